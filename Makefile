@@ -1,0 +1,68 @@
+# hybrid_sa: one-command setup, simulation, tests and benchmarks on Debian 12/13.
+# Every target is idempotent; `make setup` on a ready machine only checks and returns.
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+ROOT := $(CURDIR)
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python3
+WS := $(ROOT)/.ws
+
+APT_PACKAGES := ros-core rosbash catkin ros-message-generation ros-message-runtime \
+  python3-rostest librostest-dev python3-rosbag python3-tf2-ros \
+  $(foreach m,std geometry sensor nav visualization,python3-$(m)-msgs lib$(m)-msgs-dev ros-$(m)-msgs) \
+  python3-std-srvs libstd-srvs-dev ros-std-srvs \
+  python3-numpy python3-scipy python3-matplotlib python3-yaml python3-apriltag \
+  python3-venv python3-pip cmake g++
+
+# The environment every ROS command here runs in: the built workspace, the venv's python first,
+# src/ after devel on PYTHONPATH (DESIGN.md "Setup facts").
+ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
+  export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
+
+.PHONY: setup apt venv build sim test unit rostest bench experiments clean
+setup: apt venv build
+
+apt:
+	@missing=$$(dpkg-query -W -f='$${Package} $${db:Status-Status}\n' $(APT_PACKAGES) 2>/dev/null \
+	  | awk '$$2 == "installed" {print $$1}' | sort | comm -13 - <(tr ' ' '\n' <<< "$(APT_PACKAGES)" | sed '/^$$/d' | sort)); \
+	if [ -n "$$missing" ]; then \
+	  echo "apt: installing $$missing"; \
+	  SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+venv: $(VENV)/.installed
+$(VENV)/.installed: requirements.txt
+	[ -x $(PY) ] || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	touch $@
+
+build: $(WS)/.built
+$(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
+	mkdir -p $(WS)/src
+	ln -sfn $(ROOT) $(WS)/src/hybrid_sa
+	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
+	  || { tail -40 $(WS)/build.log; exit 1; }
+	touch $@
+
+sim: setup
+	$(ROS_ENV); roslaunch hybrid_sa sim.launch $(ARGS)
+
+unit: setup
+	$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
+
+rostest: setup
+	$(ROS_ENV); bash test/run_rostests.sh
+
+# Unit tests, then every rostest; pytest's summary line is printed last. Non-zero if anything failed.
+test: setup
+	$(ROS_ENV); cd $(ROOT) && bash test/run_all.sh
+
+bench: setup
+	$(ROS_ENV); cd $(ROOT) && python3 test/bench/run.py
+
+experiments: setup
+	$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
+
+clean:
+	rm -rf $(WS) $(VENV)

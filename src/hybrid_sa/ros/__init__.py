@@ -1,0 +1,1 @@
+"""rospy adapters of the ROS-free core: conversions, parameters, logging, tick synchronisation."""

@@ -1,0 +1,40 @@
+"""One callback per control tick with every input of that tick (DESIGN.md "Time").
+
+Lockstep: exact header stamps (message_filters.TimeSynchronizer), so a stage emits exactly one
+output per tick once all of its inputs for that tick have arrived. Free-run: each message of the
+first topic is a tick and the others contribute their latest message, None when absent or stale.
+"""
+import message_filters
+import rospy
+
+
+def lockstep_enabled():
+    """The graph-wide /lockstep parameter (true unless a launch says otherwise)."""
+    return bool(rospy.get_param("/lockstep", True))
+
+
+class TickInputs:
+    """callback(stamp, msg_0, msg_1, ...) once per tick; topics[0] defines the tick in free-run."""
+
+    def __init__(self, topics, callback, lockstep=None, max_age=0.5, queue_size=30):
+        self._callback = callback
+        self._max_age = rospy.Duration(max_age)
+        self._subs = [message_filters.Subscriber(name, msg_type) for name, msg_type in topics]
+        if lockstep_enabled() if lockstep is None else lockstep:
+            self._sync = message_filters.TimeSynchronizer(self._subs, queue_size)
+            self._sync.registerCallback(self._on_synced)
+        else:
+            self._caches = [message_filters.Cache(s, 1) for s in self._subs[1:]]
+            self._subs[0].registerCallback(self._on_tick)
+
+    def _on_synced(self, *msgs):
+        self._callback(msgs[0].header.stamp, *msgs)
+
+    def _on_tick(self, tick_msg):
+        stamp = tick_msg.header.stamp
+        latest = []
+        for cache in self._caches:
+            msg = cache.getLast()
+            fresh = msg is not None and abs(stamp - msg.header.stamp) <= self._max_age
+            latest.append(msg if fresh else None)
+        self._callback(stamp, tick_msg, *latest)
