@@ -41,7 +41,7 @@ build: $(WS)/.built
 $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
 	mkdir -p $(WS)/src
 	ln -sfn $(ROOT) $(WS)/src/hybrid_sa
-	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
+	cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
 	  || { tail -40 $(WS)/build.log; exit 1; }
 	touch $@
 
