@@ -8,11 +8,13 @@ tests=("$@")
 failed=()
 for t in "${tests[@]}"; do
   start=$(date +%s)
-  if rostest --text hybrid_sa "$t" > "/tmp/rostest_${t%.test}.log" 2>&1; then
+  log="/tmp/rostest_${t%.test}.log"
+  # rostest's exit status alone is not trusted: its summary must also say SUCCESS.
+  if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log"; then
     echo "rostest $t: passed ($(( $(date +%s) - start )) s)"
   else
     echo "rostest $t: FAILED ($(( $(date +%s) - start )) s); last lines of its log:"
-    tail -40 "/tmp/rostest_${t%.test}.log"
+    grep -E "FAIL|ERROR|Error|Traceback|assert" "$log" | head -30; tail -25 "$log"
     failed+=("$t")
   fi
 done

@@ -37,7 +37,11 @@ class SmokeRelayTest(unittest.TestCase):
         return self.outputs[stamp]
 
     def test_relay_keeps_stamp_and_value_and_rejects_nan(self):
-        rospy.sleep(0.5)  # subscriptions connect
+        deadline = rospy.get_time() + 20.0
+        while self.cmd_pub.get_num_connections() == 0 and rospy.get_time() < deadline:
+            rospy.sleep(0.1)  # the relay starts alongside this test
+        self.assertGreater(self.cmd_pub.get_num_connections(), 0, "relay never subscribed to /user/cmd_vel")
+        rospy.sleep(0.5)
         out = self.send_and_wait((0.1, -0.05, 0.02))
         self.assertAlmostEqual(out[0], 0.1)
         self.assertAlmostEqual(out[1], -0.05)
