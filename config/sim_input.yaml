@@ -1,0 +1,15 @@
+# Simulated user (thesis 3.2, eq. 3.1-3.6; scripts/sim_input_node). The user aims from the gripper
+# at the chosen goal's position in the table plane (ground truth from the world YAML, not the
+# detector), adds the error i*epsilon and commands the base speed along it, no z component.
+# One user/cmd_vel per ur/gripper_pose tick, stamped with the tick (lockstep).
+world: sim1_central    # config/worlds/<world>.yaml, where the goal positions come from
+goal: box0             # goal id the user reaches for
+error_index: 0         # i of eq. 3.4, -2..2; positive turns the command counter-clockwise (+y side)
+mode: sim_once         # sim_once | sim_tick | sim_periodic (when the user re-aims)
+epsilon_deg: 7.0       # epsilon of eq. 3.4 [deg] (thesis: 7 deg; eq. 3.3 bounds 2*epsilon)
+speed: 0.1             # base speed v_o of eq. 3.5-3.6 [m/s]; the thesis gives no value: 0.1 m/s
+                       # covers the ~0.56 m from the start to a cube in ~6 s of the 20 s limit
+period: 2.0            # sim_periodic: re-aim every period [s sim time] (sim3/sim4: 2 s, thesis 3.5)
+# Input rates of the thesis, for the record: sim_once was published at 10 Hz (200 commands in 20 s)
+# and sim_tick at 60 Hz (1200 commands). Here every tick carries the held or re-aimed command,
+# which is the same command sequence at the 60 Hz control tick.

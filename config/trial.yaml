@@ -1,0 +1,18 @@
+# Trial supervisor (thesis 3.4: success radius, 20 s limit; scripts/trial_supervisor).
+world: sim1_central        # config/worlds/<world>.yaml: goal targets and collision bodies
+goal: box0                 # the chosen goal of the trial
+success_radius: 0.02       # [m] success when the gripper centre is this close to the goal's target
+time_limit: 20.0           # [s sim time] failure when not reached by then (thesis: 200 x 10 Hz)
+pick_offset: 0.05          # [m] target = centre of the cube's top face raised by this (world.goal_target)
+direction_change_deg: 30.0 # a direction change of v_in: consecutive non-zero commands > this apart
+                           # (below the 45 deg between the MYO's eight directions)
+contact_gap: 0.1           # [s] a pair's contacts closer than this in time are one collision episode
+gripper_links: [gripper, finger, palm]   # link-name parts that make a contact the gripper's, else the arm's
+stall_timeout: 30.0        # [s wall] no tick for this long after the first one: end as "stalled"
+results_dir: ""            # where <trial_name>.csv (time series) and <trial_name>.json go; "" = none
+trial_name: ""             # file stem; "" = <world>_<arch>_<input>_<goal>_<error_index>
+# Labels copied into the TrialResult and the row of trials.csv (the launch passes them):
+sim: ""
+arch: ""
+input: ""
+error_index: 0

@@ -1,0 +1,149 @@
+"""Trial metrics of chapter 3 (ROS-free): success, time-out, collisions, direction changes, time series.
+
+A trial starts at its first control tick. It succeeds at the first tick where the gripper centre is
+within the success radius of the chosen goal's target (world.goal_target), and fails when the time
+limit (20 s sim time, thesis 3.4) is reached first. Collisions are distinct contact episodes: a
+(robot link group, other body) pair in contact again after a gap counts once more; a contact that
+lasts, or flickers within the gap, counts once.
+"""
+import csv
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class TrialOutcome:
+    """How a trial ended: success, sim time to success (or the limit), why, distance to the target."""
+    success: bool
+    time_s: float
+    reason: str
+    final_distance_m: float
+
+
+class TrialMonitor:
+    """Per tick: success within success_radius of target, time-out at time_limit (s since the first tick)."""
+
+    def __init__(self, target, success_radius, time_limit):
+        self.target = np.asarray(target, dtype=float)
+        self.success_radius = float(success_radius)
+        self.time_limit = float(time_limit)
+        self.t0 = None
+        self.outcome = None
+
+    def elapsed(self, t):
+        """Sim time since the trial's first tick (0 before it)."""
+        return 0.0 if self.t0 is None else t - self.t0
+
+    def update(self, t, p_grip):
+        """Feed one tick; returns the TrialOutcome at the tick that ends the trial, else None."""
+        if self.outcome is not None:
+            return None
+        if self.t0 is None:
+            self.t0 = t
+        d = float(np.linalg.norm(np.asarray(p_grip, dtype=float) - self.target))
+        elapsed = self.elapsed(t)
+        if d <= self.success_radius:
+            self.outcome = TrialOutcome(True, elapsed, "success", d)
+        elif elapsed >= self.time_limit - 1e-6:  # stamps are integer nanoseconds
+            self.outcome = TrialOutcome(False, self.time_limit, "timeout", d)
+        return self.outcome
+
+
+def direction_changes(v, min_angle=np.radians(30.0), min_speed=1e-6):
+    """Changes of commanded direction: consecutive non-zero commands more than min_angle apart.
+
+    Stops (|v| <= min_speed) are skipped, so stop-and-go along one direction is no change; a
+    gradual re-aim by small steps (sim_tick) is none either, a switch between the MYO's eight
+    directions (45 deg apart) is one.
+    """
+    v = np.asarray(v, dtype=float).reshape(-1, 3)
+    speed = np.linalg.norm(v, axis=1)
+    moving = v[np.isfinite(speed) & (speed > min_speed)]
+    if len(moving) < 2:
+        return 0
+    u = moving / np.linalg.norm(moving, axis=1, keepdims=True)
+    cos = np.clip(np.sum(u[1:] * u[:-1], axis=1), -1.0, 1.0)
+    return int(np.count_nonzero(cos < math.cos(min_angle)))
+
+
+def link_group(body_a, gripper_patterns=("gripper", "finger", "palm")):
+    """The robot link group of a link name: 'gripper' when it names a gripper part, else 'arm'."""
+    name = body_a.lower()
+    return "gripper" if any(p in name for p in gripper_patterns) else "arm"
+
+
+def collision_bodies(world):
+    """Names of the bodies a robot contact counts as a collision with: obstacles and goal cubes."""
+    return {o["name"] for o in world.get("obstacles", [])} | {g["id"] for g in world["goals"]}
+
+
+def contact_episodes(times, pairs, gap=0.1):
+    """Indices (into times) of the contacts that start an episode: a pair's first contact or one after a gap > gap s."""
+    times = np.asarray(times, dtype=float)
+    if len(times) == 0:
+        return np.zeros(0, dtype=int)
+    keys = np.unique(np.asarray(["\t".join(p) for p in pairs]), return_inverse=True)[1]
+    order = np.lexsort((times, keys))
+    k, t = keys[order], times[order]
+    starts = np.ones(len(t), dtype=bool)
+    starts[1:] = (k[1:] != k[:-1]) | (t[1:] - t[:-1] > gap)
+    return np.sort(order[starts])
+
+
+class SeriesRecorder:
+    """Stamped samples per channel, joined per tick into one tidy table (latest sample at or before the tick)."""
+
+    def __init__(self):
+        self.channels = {}  # name -> (column names, list of t, list of value rows)
+
+    def add(self, channel, t, values, columns):
+        """Record values (sequence matching columns) of a channel at stamp t."""
+        cols, ts, rows = self.channels.setdefault(channel, (tuple(columns), [], []))
+        if tuple(columns) != cols:
+            raise ValueError("channel %s: columns changed from %s to %s" % (channel, cols, columns))
+        ts.append(float(t))
+        rows.append(np.asarray(values, dtype=float))
+
+    def table(self, tick_times, max_age=0.5):
+        """Column name -> array over tick_times; NaN where a channel has no sample within max_age s before."""
+        tick_times = np.asarray(tick_times, dtype=float)
+        out = {}
+        for cols, ts, rows in self.channels.values():
+            ts_arr = np.asarray(ts)
+            order = np.argsort(ts_arr, kind="stable")
+            ts_arr, values = ts_arr[order], np.vstack(rows)[order]
+            idx = np.searchsorted(ts_arr, tick_times + 1e-9, side="right") - 1
+            ok = (idx >= 0) & (tick_times - ts_arr[np.maximum(idx, 0)] <= max_age)
+            joined = np.where(ok[:, None], values[np.maximum(idx, 0)], np.nan)
+            for j, c in enumerate(cols):
+                out[c] = joined[:, j]
+        return out
+
+
+def write_series_csv(path, columns, order=None):
+    """Write a dict of equal-length columns as CSV (column order: `order` first, then the rest sorted)."""
+    order = [c for c in (order or []) if c in columns]
+    names = order + sorted(c for c in columns if c not in order)
+    n = len(next(iter(columns.values()))) if columns else 0
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for i in range(n):
+            w.writerow([_fmt(columns[c][i]) for c in names])
+
+
+def read_series_csv(path):
+    """A per-trial series CSV back as a dict of float arrays (empty cells -> NaN)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    names, body = rows[0], rows[1:]
+    return {c: np.array([float(r[j]) if r[j] != "" else np.nan for r in body]) for j, c in enumerate(names)}
+
+
+def _fmt(x):
+    x = float(x)
+    return "" if math.isnan(x) else repr(round(x, 6))

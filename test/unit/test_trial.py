@@ -1,0 +1,126 @@
+"""Trial metrics (ROS-free): success / time-out, direction changes, collision episodes, series join."""
+import numpy as np
+import pytest
+
+from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, collision_bodies, contact_episodes,
+                             direction_changes, link_group, read_series_csv, write_series_csv)
+from hybrid_sa.world import goal_target, load_world
+
+DT = 1.0 / 60.0
+
+
+def test_success_at_the_first_tick_within_the_radius_timed_from_the_first_tick():
+    mon = TrialMonitor(target=[1.0, 0.0, 0.1], success_radius=0.02, time_limit=20.0)
+    t0 = 3.0  # sim time need not start at 0
+    out = None
+    for k in range(200):
+        x = 0.5 + 0.01 * k  # 0.6 m/s along x
+        out = mon.update(t0 + k * DT, [x, 0.0, 0.1])
+        if out:
+            break
+    assert out.success and out.reason == "success"
+    assert k == 49  # x = 0.99, the first within 2 cm
+    assert out.time_s == pytest.approx(49 * DT)
+    assert out.final_distance_m == pytest.approx(0.01)
+    assert mon.update(t0 + 50 * DT, [1.0, 0.0, 0.1]) is None  # ended: reported once
+
+
+def test_timeout_at_the_limit_after_exactly_1200_ticks_at_60_hz():
+    mon = TrialMonitor(target=[1.0, 0.0, 0.1], success_radius=0.02, time_limit=20.0)
+    ends = [k for k in range(1300) if mon.update(round(k * DT * 1e9) / 1e9, [0.5, 0.0, 0.1])]
+    assert ends == [1200]
+    assert not mon.outcome.success and mon.outcome.reason == "timeout"
+    assert mon.outcome.time_s == 20.0
+    assert mon.outcome.final_distance_m == pytest.approx(0.5)
+
+
+def test_success_needs_the_3d_distance_not_only_the_plane():
+    # right above the target in xy but 5 cm too high: not a success (thesis 3.5, direct in sim3)
+    mon = TrialMonitor(target=[1.0, 0.0, 0.1], success_radius=0.02, time_limit=1.0)
+    assert all(mon.update(k * DT, [1.0, 0.0, 0.15]) is None for k in range(59))
+    assert mon.update(1.0, [1.0, 0.0, 0.15]).reason == "timeout"
+
+
+def test_target_of_a_world_goal_uses_the_pick_offset():
+    world = load_world("sim1_central")
+    box0 = next(g for g in world["goals"] if g["id"] == "box0")
+    np.testing.assert_allclose(goal_target(box0, 0.05), box0["position"] + [0, 0, box0["size"] / 2 + 0.05])
+
+
+def test_direction_changes_on_hand_made_series():
+    x, y, z = np.eye(3) * 0.1
+    diag = (x + y) / np.sqrt(2)
+    zero = np.zeros(3)
+    assert direction_changes([x] * 10) == 0
+    assert direction_changes([x, x, y, y, x]) == 2
+    assert direction_changes([x, zero, zero, x, zero, x]) == 0     # stop-and-go, same direction
+    assert direction_changes([x, zero, y]) == 1                    # a change across a stop
+    assert direction_changes([x, diag, y]) == 2                    # MYO: 45 deg steps count
+    assert direction_changes([x, -x, x]) == 2
+    assert direction_changes([x, z]) == 1                          # z counts too (MYO)
+    assert direction_changes([]) == 0 and direction_changes([zero, zero]) == 0
+    assert direction_changes([x, [np.nan, 0, 0], x]) == 0          # NaN samples are skipped
+
+
+def test_gradual_reaim_is_not_a_direction_change_but_a_jump_is():
+    angles = np.radians(np.arange(0, 90, 1.0))  # turning 89 deg in 1 deg steps
+    smooth = np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+    assert direction_changes(smooth) == 0
+    assert direction_changes(smooth, min_angle=np.radians(0.5)) == len(angles) - 1
+    assert direction_changes(smooth[::40]) == 2  # 40 deg jumps
+
+
+def test_contact_episodes_per_pair_with_gap():
+    t = [0.00, 0.02, 0.03, 0.05,  # gripper/prism0: one episode (continuous)
+         0.50, 0.52,              # again after a gap: a second episode
+         0.02, 0.04,              # arm/prism0 at the same time: a distinct pair
+         0.60]                    # gripper/box0
+    pairs = [("gripper", "prism0")] * 6 + [("arm", "prism0")] * 2 + [("gripper", "box0")]
+    starts = contact_episodes(t, pairs, gap=0.1)
+    assert list(starts) == [0, 4, 6, 8]
+    assert len(contact_episodes(t, pairs, gap=1.0)) == 3  # the gap merges the two gripper episodes
+
+
+def test_contact_episodes_do_not_depend_on_message_order():
+    t = np.array([0.3, 0.0, 0.1, 0.2, 0.9])
+    pairs = [("arm", "p")] * 5
+    starts = contact_episodes(t, pairs, gap=0.15)
+    assert sorted(t[starts]) == [0.0, 0.9]
+    assert len(contact_episodes([], [], gap=0.1)) == 0
+
+
+def test_link_groups_and_counted_bodies():
+    assert link_group("gripper_finger_1_link_2") == "gripper"
+    assert link_group("wrist_3_link") == "arm"
+    assert link_group("forearm_link") == "arm"
+    world = load_world("sim1_central")
+    bodies = collision_bodies(world)
+    assert {"box0", "box1", "prism0"} <= bodies and "table" not in bodies
+
+
+def test_series_recorder_joins_channels_per_tick_and_marks_missing():
+    rec = SeriesRecorder()
+    ticks = np.arange(5) * DT
+    for t in ticks:
+        rec.add("pose", t, [t, 0, 0], ("x", "y", "z"))
+    rec.add("v_in", ticks[1], [0.1, 0, 0], ("vin_x", "vin_y", "vin_z"))
+    rec.add("v_in", ticks[3], [0.2, 0, 0], ("vin_x", "vin_y", "vin_z"))
+    table = rec.table(ticks, max_age=0.02)
+    np.testing.assert_allclose(table["x"], ticks)
+    np.testing.assert_array_equal(np.isnan(table["vin_x"]), [True, False, False, False, False])
+    np.testing.assert_allclose(table["vin_x"][1:], [0.1, 0.1, 0.2, 0.2])
+    stale = rec.table([1.0], max_age=0.5)
+    assert np.isnan(stale["vin_x"][0])
+    with pytest.raises(ValueError):
+        rec.add("v_in", 0.0, [0, 0], ("a", "b"))
+
+
+def test_series_csv_round_trip(tmp_path):
+    cols = {"t": np.array([0.0, 0.5]), "x": np.array([0.1234567891, np.nan]), "p_box0": np.array([0.5, 0.7])}
+    path = tmp_path / "s.csv"
+    write_series_csv(path, cols, order=["t", "x"])
+    assert path.read_text().splitlines()[0] == "t,x,p_box0"
+    back = read_series_csv(path)
+    np.testing.assert_allclose(back["x"][:1], [0.123457])
+    assert np.isnan(back["x"][1])
+    np.testing.assert_allclose(back["p_box0"], [0.5, 0.7])
