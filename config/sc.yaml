@@ -1,0 +1,34 @@
+# Shared control node (thesis 2.1-2.2): goal prediction (eq. 2.15-2.20, 2.23, 2.33) and assistance.
+# Distances in metres, velocities in m/s, positions in base_link.
+profile: always_attracted     # which entry of `profiles` is used (always_attracted | not_attracted)
+
+# A profile's keys override the top-level ones below.
+profiles:
+  always_attracted:           # the original node of [18]: the goals pull the gripper every tick
+    linear: 2.25              # Huber cost slope (eq. 2.23's alpha); Javdani's default
+    delta: 0.07               # m, switch between the linear (near) and constant (far) cost
+    constant: 0.2             # cost added to every step
+    m_far: 1.0                # assistance gain when farther than delta from the target
+    m_close: 1.0              # assistance gain within delta
+    attracted: true           # with u = 0, act on the last non-zero command (v_sc = u_last + a)
+  not_attracted:              # thesis 2.2: the robot moves only while the user commands
+    linear: 1.5               # lower cost per command: many small commands, each weighs less
+    delta: 0.10
+    constant: 0.1
+    m_far: 2.0                # m_far < m_close: stronger help to reach the grasp target
+    m_close: 8.0
+    attracted: false          # with u = 0, v_sc = 0 and the belief sees a zero command
+
+apply_time: 0.1               # s, x' = x + u * apply_time (T^u of eq. 2.10)
+max_prob: 0.99                # cap of any goal's probability; the excess is spread over the others
+robot_cost_multiplier: 40.0   # the assistance -grad Q is divided by this (robot cost C^r = 40 C^u)
+near_distance: 0.02           # m, below this the assistance fades linearly to zero (no jitter at the target)
+
+threshold_enabled: false      # eq. 2.24 pick: off in the chapter-3 experiments, on in the demo
+p_thresh: 0.5                 # eq. 2.24: pick when p(g) >= p(g') + p_thresh for every other goal g'
+user_pick_enabled: true       # an Empty on user/pick picks the most probable goal (once per trial)
+
+max_speed: 0.5                # m/s; a faster or non-finite user/cmd_vel is rejected (v_sc = 0 that tick);
+                              # v_sc itself is scaled down to this speed
+frame_id: base_link           # frame of v_sc and of the positions it expects
+input_frames: [base_link, world, ""]  # accepted frames of goals and gripper pose (world == base_link here)

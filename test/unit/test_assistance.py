@@ -1,0 +1,133 @@
+"""Assistance (thesis 2.2): −∇Q per target, best target, probability mix, gains, profiles, eq. 2.24."""
+import numpy as np
+import pytest
+
+from hybrid_sa.assistance import AssistancePolicy, clamp_speed, select_profile, threshold_reached
+from hybrid_sa.params import load_defaults
+from hybrid_sa.prediction import GoalPredictor, HuberCost
+
+COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
+BOX0 = np.array([0.95, 0.25, 0.09])
+BOX1 = np.array([0.95, -0.25, 0.09])
+X0 = np.array([0.45, 0.0, 0.2])
+
+
+def one_target(d, m_far=1.0, m_close=1.0):
+    """Assistance with u = 0 from a point at distance d (along −x) of a single target at the origin."""
+    policy = AssistancePolicy([[(0.0, 0, 0)]], COST, m_far=m_far, m_close=m_close, robot_cost_multiplier=40.0)
+    return policy.action(np.array([-d, 0, 0]), np.zeros(3), [1.0])
+
+
+def test_far_magnitude_and_direction_by_hand():
+    a = one_target(1.0, m_far=3.0)
+    np.testing.assert_allclose(a, [3.0 * 2.45 / 40.0, 0, 0])
+
+
+def test_near_magnitude_by_hand_uses_m_close():
+    a = one_target(0.05, m_far=3.0, m_close=5.0)
+    np.testing.assert_allclose(a, [5.0 * (0.2 + 2.25 * 0.05 / 0.07) / 40.0, 0, 0])
+
+
+def test_fades_below_two_centimetres_and_is_zero_at_the_target():
+    a = one_target(0.01)
+    np.testing.assert_allclose(a, [(0.2 + 2.25 * 0.01 / 0.07) / 40.0 * 0.5, 0, 0])
+    np.testing.assert_array_equal(one_target(0.0), np.zeros(3))
+
+
+def test_evaluated_at_the_next_position():
+    policy = AssistancePolicy([[(0.0, 0, 0)]], COST)
+    # x is 1 m away but u brings x' within δ: the near branch applies
+    a = policy.action(np.array([-1.0, 0, 0]), np.array([9.5, 0, 0]), [1.0])
+    np.testing.assert_allclose(a, [(0.2 + 2.25 * 0.05 / 0.07) / 40.0, 0, 0])
+
+
+def test_grows_near_the_goal_with_m_close():
+    far, near = one_target(0.0701, 2.0, 8.0), one_target(0.0699, 2.0, 8.0)
+    assert np.linalg.norm(near) > 3.0 * np.linalg.norm(far)
+
+
+def test_points_to_the_likely_goal():
+    policy = AssistancePolicy([[BOX0], [BOX1]], COST)
+    for p, goal in (([0.9, 0.1], BOX0), ([0.1, 0.9], BOX1)):
+        a = policy.action(X0, np.zeros(3), p)
+        to_likely, to_other = goal - X0, (BOX0 + BOX1 - goal) - X0
+        assert a @ to_likely / np.linalg.norm(to_likely) > a @ to_other / np.linalg.norm(to_other)
+        assert np.sign(a[1]) == np.sign(goal[1])
+
+
+def test_symmetric_mix_has_no_sideways_component():
+    policy = AssistancePolicy([[BOX0], [BOX1]], COST)
+    a = policy.action(X0, np.zeros(3), [0.5, 0.5])
+    assert a[1] == pytest.approx(0.0, abs=1e-15)
+    assert a[0] > 0.0
+
+
+def test_mix_is_the_probability_weighted_mean_of_the_goals():
+    both = AssistancePolicy([[BOX0], [BOX1]], COST)
+    only0, only1 = AssistancePolicy([[BOX0]], COST), AssistancePolicy([[BOX1]], COST)
+    u = np.array([0.05, 0.01, 0.0])
+    np.testing.assert_allclose(both.action(X0, u, [0.3, 0.7]),
+                               0.3 * only0.action(X0, u, [1.0]) + 0.7 * only1.action(X0, u, [1.0]))
+
+
+def test_best_target_of_a_goal_is_the_nearest_at_the_next_position():
+    near, far = np.array([0.5, 0.0, 0.0]), np.array([-0.8, 0.0, 0.0])
+    policy = AssistancePolicy([[far, near]], COST)
+    a = policy.action(np.zeros(3), np.zeros(3), [1.0])
+    assert a[0] > 0.0
+    # a fast command towards the far target makes it the best at x'
+    a = policy.action(np.zeros(3), np.array([-6.0, 0, 0]), [1.0])
+    assert a[0] < 0.0
+
+
+def test_assisted_velocity_is_u_plus_a():
+    policy = AssistancePolicy([[BOX0], [BOX1]], COST)
+    u = np.array([0.1, -0.02, 0.0])
+    np.testing.assert_allclose(policy.assisted_velocity(X0, u, [0.4, 0.6]), u + policy.action(X0, u, [0.4, 0.6]))
+
+
+def test_assistance_with_prediction_reaches_the_goal():
+    goals = [[BOX0], [BOX1]]
+    pred, policy = GoalPredictor(goals, COST), AssistancePolicy(goals, COST)
+    x = X0.copy()
+    for _ in range(600):
+        u = 0.1 * (BOX1 - x) / max(np.linalg.norm(BOX1 - x), 0.1)
+        x = x + policy.assisted_velocity(x, u, pred.update(x, u)) / 60.0
+    assert np.linalg.norm(x - BOX1) < 0.01
+    assert pred.probabilities[1] > 0.9
+
+
+def test_threshold_eq_2_24():
+    assert threshold_reached([0.8, 0.2], 0.5)
+    assert threshold_reached([0.75, 0.25], 0.5)
+    assert not threshold_reached([0.7, 0.3], 0.5)
+    assert not threshold_reached([0.6, 0.1, 0.3], 0.5)
+    assert threshold_reached([0.05, 0.9, 0.05], 0.5)
+    assert threshold_reached([1.0], 0.5)
+    assert not threshold_reached([], 0.5)
+
+
+def test_clamp_speed():
+    np.testing.assert_allclose(clamp_speed(np.array([3.0, 4.0, 0.0]), 0.5), [0.3, 0.4, 0.0])
+    v = np.array([0.1, 0.0, 0.0])
+    np.testing.assert_array_equal(clamp_speed(v, 0.5), v)
+
+
+def test_config_profiles_match_design():
+    params = load_defaults("sc")
+    attracted = select_profile(dict(params, profile="always_attracted"))
+    assert (attracted["linear"], attracted["delta"], attracted["constant"]) == (2.25, 0.07, 0.2)
+    assert attracted["attracted"] is True
+    not_attracted = select_profile(dict(params, profile="not_attracted"))
+    assert (not_attracted["linear"], not_attracted["delta"], not_attracted["constant"]) == (1.5, 0.10, 0.1)
+    assert (not_attracted["m_far"], not_attracted["m_close"], not_attracted["attracted"]) == (2.0, 8.0, False)
+    assert not_attracted["m_far"] < not_attracted["m_close"]
+    assert not_attracted["max_prob"] == 0.99 and not_attracted["robot_cost_multiplier"] == 40.0
+    assert "profiles" not in not_attracted
+
+
+def test_unknown_or_incomplete_profile_rejected():
+    with pytest.raises(ValueError, match="unknown"):
+        select_profile(dict(load_defaults("sc"), profile="sometimes"))
+    with pytest.raises(ValueError, match="lacks"):
+        select_profile({"profile": "p", "profiles": {"p": {"linear": 1.0}}})
