@@ -1,0 +1,92 @@
+"""Replay and record MYO sessions as CSV (format: hybrid_sa.imu_recording).
+
+ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covariances are marked
+-1, "not provided") and myo/gesture (std_msgs/String) at the recording's times in ROS time, so under
+use_sim_time it follows the simulator's clock (and lockstep). ImuRecorder writes what arrives on the
+same topics, timed on receipt in ROS time.
+"""
+import os
+import threading
+
+import rospy
+from sensor_msgs.msg import Imu
+from std_msgs.msg import String
+
+from hybrid_sa.imu_recording import Sample, read_recording, write_recording
+from hybrid_sa.params import config_path
+from hybrid_sa.ros.conversions import quaternion_to_array
+from hybrid_sa.ros.params import node_params
+
+
+def recording_path(name):
+    """A path as given, or a name under config/recordings/ (".csv" optional)."""
+    if os.path.exists(name):
+        return name
+    return config_path("recordings", name if name.endswith(".csv") else name + ".csv")
+
+
+class ImuReplay:
+    """Plays one recording (loop: again and again), starting start_delay s of ROS time after the clock runs."""
+
+    def __init__(self):
+        self.params = node_params("imu_replay")
+        self.path = recording_path(self.params["file"])
+        self.samples = read_recording(self.path)
+        self.imu_pub = rospy.Publisher("myo/imu", Imu, queue_size=50)
+        self.gesture_pub = rospy.Publisher("myo/gesture", String, queue_size=10)
+
+    def spin(self):
+        rate = float(self.params["rate"])
+        while not rospy.is_shutdown() and rospy.Time.now().is_zero():
+            rospy.sleep(0.01)  # sim time: wait for the first /clock
+        try:
+            start = rospy.Time.now() + rospy.Duration(self.params["start_delay"])
+            while True:
+                rospy.loginfo("imu replay: %s (%d samples, %.1f s)", self.path, len(self.samples),
+                              self.samples[-1].t / rate if self.samples else 0.0)
+                for s in self.samples:
+                    rospy.sleep(start + rospy.Duration(s.t / rate) - rospy.Time.now())
+                    self.publish(s)
+                if not self.params["loop"]:
+                    break
+                start = rospy.Time.now() + rospy.Duration(self.params["loop_pause"])
+            rospy.loginfo("imu replay: finished")
+        except (rospy.ROSInterruptException, rospy.ROSTimeMovedBackwardsException):
+            pass
+
+    def publish(self, sample):
+        if sample.q is not None:
+            msg = Imu()
+            msg.header.stamp = rospy.Time.now()
+            msg.header.frame_id = self.params["frame_id"]
+            msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = sample.q
+            msg.angular_velocity_covariance[0] = -1.0
+            msg.linear_acceleration_covariance[0] = -1.0
+            self.imu_pub.publish(msg)
+        if sample.gesture:
+            self.gesture_pub.publish(String(data=sample.gesture))
+
+
+class ImuRecorder:
+    """Collects myo/imu and myo/gesture; save() writes them (times from the first message)."""
+
+    def __init__(self, path):
+        self.path = path
+        self.samples = []
+        self._lock = threading.Lock()
+        rospy.Subscriber("myo/imu", Imu, lambda m: self._add(quaternion_to_array(m.orientation), None))
+        rospy.Subscriber("myo/gesture", String, lambda m: self._add(None, m.data.strip().upper()))
+
+    def _add(self, q, gesture):
+        with self._lock:
+            now = rospy.Time.now().to_sec()
+            if self.samples and now < self.samples[-1].t:
+                return  # time jumped back (sim reset): keep the file monotonic
+            self.samples.append(Sample(now, q, gesture))
+
+    def save(self):
+        with self._lock:
+            t0 = self.samples[0].t if self.samples else 0.0
+            rows = [Sample(s.t - t0, s.q, s.gesture) for s in self.samples]
+        write_recording(self.path, rows, comment="Recorded by hybrid_sa imu_record")
+        rospy.loginfo("imu record: %d samples to %s", len(rows), self.path)
