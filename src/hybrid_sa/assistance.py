@@ -8,7 +8,7 @@ leaves open").
 import numpy as np
 
 from hybrid_sa.params import merge
-from hybrid_sa.prediction import next_position, pad_targets
+from hybrid_sa.prediction import pad_targets, target_geometry
 
 PROFILE_KEYS = ("linear", "delta", "constant", "m_far", "m_close", "attracted")
 
@@ -38,31 +38,25 @@ class AssistancePolicy:
         self.m_close = float(m_close)
         self.robot_cost_multiplier = float(robot_cost_multiplier)
         self.near_distance = float(near_distance)
-        self._goal_index = np.arange(len(self.targets))
 
-    def target_actions(self, x, u):
-        """(G, K, 3) per-target assistance −∇_x Q at x' (unit vector to the target × c(d')), scaled and gained."""
-        diff = self.targets - next_position(x, u, self.cost.apply_time)
-        d = np.sqrt(np.einsum("...i,...i->...", diff, diff))
-        finite = np.isfinite(d)
-        d = np.where(finite, d, 0.0)  # padded targets: no action
-        # magnitude of ∇V = c(d); below near_distance it fades linearly to 0 so the gripper settles
-        magnitude = (self.cost.cost(d) / self.robot_cost_multiplier
-                     * np.minimum(d / self.near_distance, 1.0)
-                     * np.where(d > self.cost.delta, self.m_far, self.m_close))
-        safe_d = np.where(d > 0.0, d, 1.0)
-        return np.where(finite[..., None], diff, 0.0) * (magnitude / safe_d)[..., None], d, finite
+    def action(self, x, u, probabilities, geometry=None):
+        """Assistance a: −∇_x Q at x' of each goal's best target (k* = argmin_k V_k(x'), eq. 2.19), mixed by p(g).
 
-    def action(self, x, u, probabilities):
-        """Assistance a: each goal's best target (k* = argmin_k V_k(x'), eq. 2.19), mixed by p(g)."""
-        actions, d, finite = self.target_actions(x, u)
-        best = np.argmin(np.where(finite, d, np.inf), axis=1)  # V is increasing in d
+        −∇_x Q is the unit vector to the target times c(d') (= dV/dd), faded linearly to zero below
+        near_distance (no jitter at the target), times m_far or m_close, over the robot cost multiplier.
+        geometry: target_geometry(self.targets, x, u, apply_time) when already computed for this tick.
+        """
+        if geometry is None:
+            geometry = target_geometry(self.targets, x, u, self.cost.apply_time)
+        d = geometry.d_next_best
+        magnitude = (self.cost.cost(d) * np.where(d > self.cost.delta, self.m_far, self.m_close)
+                     * np.minimum(d / self.near_distance, 1.0) / self.robot_cost_multiplier)
         p = np.asarray(probabilities, dtype=float)
-        return p @ actions[self._goal_index, best] / p.sum()
+        return (p * magnitude / np.where(d > 0.0, d, 1.0)) @ geometry.to_best / p.sum()
 
-    def assisted_velocity(self, x, u, probabilities):
+    def assisted_velocity(self, x, u, probabilities, geometry=None):
         """v_sc = u + a (thesis 2.2)."""
-        return np.asarray(u, dtype=float) + self.action(x, u, probabilities)
+        return np.asarray(u, dtype=float) + self.action(x, u, probabilities, geometry)
 
 
 def threshold_reached(probabilities, p_thresh):

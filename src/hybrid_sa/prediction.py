@@ -7,6 +7,9 @@ normalisation, then the top goal capped at max_prob with the excess spread evenl
 Goals may have different numbers of targets: they are padded to one (G, K, 3) array whose unused
 entries lie at infinity, so their distance and value are +inf and they are never the best target.
 """
+import math
+from typing import NamedTuple
+
 import numpy as np
 
 
@@ -26,15 +29,14 @@ class HuberCost:
 
     def cost(self, d):
         """Step cost c(d) of eq. 2.23: linear+constant far (d > δ), linear·d/δ + constant near; also dV/dd."""
-        d = np.asarray(d, dtype=float)
-        return np.where(d > self.delta, self._far_slope, self._near_slope * d + self.constant)
+        return self._near_slope * np.minimum(d, self.delta) + self.constant  # one expression, both branches
 
     def value(self, d):
         """V(d) (eq. 2.20's V_k): d²·linear/(2δ) + constant·d for d ≤ δ, else (linear+constant)·d − linear·δ/2."""
-        d = np.asarray(d, dtype=float)
-        near = (0.5 * self._near_slope * d + self.constant) * d
-        far = self._far_slope * d - 0.5 * self.linear * self.delta
-        return np.where(d > self.delta, far, near)
+        # the near parabola up to δ, then its tangent: one expression, both branches
+        near = np.minimum(d, self.delta)
+        far = np.maximum(d - self.delta, 0.0)
+        return (0.5 * self._near_slope * near + self.constant) * near + self._far_slope * far
 
     def qvalue(self, d_now, d_next):
         """Q (eq. 2.18's Q_k) = apply_time·c(d_now) + V(d_next): one step of cost, then the value at x'."""
@@ -58,9 +60,23 @@ def target_distances(targets, positions):
     return np.sqrt(np.einsum("...i,...i->...", diff, diff))
 
 
-def next_position(x, u, apply_time):
-    """x' = T^u(x, u): the position after applying user velocity u for apply_time (eq. 2.10's x')."""
-    return np.asarray(x, dtype=float) + apply_time * np.asarray(u, dtype=float)
+class TargetGeometry(NamedTuple):
+    """Where the targets are from x and x' for one command; shared by prediction and assistance."""
+    d_now: np.ndarray        # (G, K) distances from x to every target (padding: +inf)
+    best: np.ndarray         # (G,) k* = argmin_k V_k(x') (eq. 2.19); V is increasing in d
+    d_now_best: np.ndarray   # (G,) distance from x to target k*
+    d_next_best: np.ndarray  # (G,) distance from x' to target k*
+    to_best: np.ndarray      # (G, 3) target k* − x'
+
+
+def target_geometry(targets, x, u, apply_time):
+    """TargetGeometry of the padded (G, K, 3) targets for position x and command u, x' = x + u·apply_time."""
+    x = np.asarray(x, dtype=float)
+    diff = targets - np.array([x, x + apply_time * np.asarray(u, dtype=float)])[:, None, None, :]
+    d_now, d_next = np.sqrt(np.einsum("...i,...i->...", diff, diff))
+    best = np.argmin(d_next, axis=1)
+    goals = np.arange(len(targets))
+    return TargetGeometry(d_now, best, d_now[goals, best], d_next[goals, best], diff[1, goals, best])
 
 
 def logsumexp(a):
@@ -72,7 +88,7 @@ def logsumexp(a):
 def cap_probabilities(log_p, max_prob):
     """Normalised log belief with its top goal capped at max_prob, the excess spread evenly over the others."""
     top = int(np.argmax(log_p))
-    if len(log_p) < 2 or log_p[top] <= np.log(max_prob):
+    if len(log_p) < 2 or log_p[top] <= math.log(max_prob):
         return log_p
     p = np.exp(log_p)
     p += (p[top] - max_prob) / (len(p) - 1)
@@ -91,7 +107,6 @@ class GoalPredictor:
             raise ValueError("GoalPredictor needs at least one goal")
         self.cost = cost
         self.max_prob = float(max_prob)
-        self._goal_index = np.arange(len(self.targets))
         self.reset()
 
     def reset(self):
@@ -103,17 +118,19 @@ class GoalPredictor:
         """p(g | ξ) per goal, sums to 1 (eq. 2.16)."""
         return np.exp(self.log_probabilities)
 
-    def values_and_qvalues(self, x, u):
-        """(V_g(x), Q_g(x, u)) per goal: V_g = min_k V_k(x) (2.20), Q_g = Q_k* with k* = argmin_k V_k(x') (2.18-2.19)."""
-        d_now, d_next = target_distances(self.targets, np.stack([x, next_position(x, u, self.cost.apply_time)]))
-        best = np.argmin(self.cost.value(d_next), axis=1)
-        values = self.cost.value(d_now.min(axis=1))
-        qvalues = self.cost.qvalue(d_now[self._goal_index, best], d_next[self._goal_index, best])
-        return values, qvalues
+    def values_and_qvalues(self, x, u, geometry=None):
+        """(V_g(x), Q_g(x, u)) per goal: V_g = min_k V_k(x) (2.20), Q_g = Q_k* with k* = argmin_k V_k(x') (2.18-2.19).
 
-    def update(self, x, u, w_sc=1.0):
+        geometry: target_geometry(self.targets, x, u, apply_time) when already computed for this tick.
+        """
+        if geometry is None:
+            geometry = target_geometry(self.targets, x, u, self.cost.apply_time)
+        values = self.cost.value(np.array([geometry.d_now.min(axis=1), geometry.d_next_best]))
+        return values[0], self.cost.apply_time * self.cost.cost(geometry.d_now_best) + values[1]
+
+    def update(self, x, u, w_sc=1.0, geometry=None):
         """One command: log p_g += w_sc·(V_g(x) − Q_g(x, u)) (eq. 2.17, 2.33), normalise, cap; the new p."""
-        values, qvalues = self.values_and_qvalues(x, u)
+        values, qvalues = self.values_and_qvalues(x, u, geometry)
         log_p = self.log_probabilities + w_sc * (values - qvalues)
         self.log_probabilities = cap_probabilities(log_p - logsumexp(log_p), self.max_prob)
         return self.probabilities

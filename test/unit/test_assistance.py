@@ -4,7 +4,7 @@ import pytest
 
 from hybrid_sa.assistance import AssistancePolicy, clamp_speed, select_profile, threshold_reached
 from hybrid_sa.params import load_defaults
-from hybrid_sa.prediction import GoalPredictor, HuberCost
+from hybrid_sa.prediction import GoalPredictor, HuberCost, target_geometry
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
 BOX0 = np.array([0.95, 0.25, 0.09])
@@ -78,6 +78,15 @@ def test_best_target_of_a_goal_is_the_nearest_at_the_next_position():
     # a fast command towards the far target makes it the best at x'
     a = policy.action(np.zeros(3), np.array([-6.0, 0, 0]), [1.0])
     assert a[0] < 0.0
+
+
+def test_shared_geometry_gives_the_same_results():
+    goals = [[BOX0, BOX0 + 0.03], [BOX1]]
+    pred, fresh, policy = GoalPredictor(goals, COST), GoalPredictor(goals, COST), AssistancePolicy(goals, COST)
+    u = np.array([0.1, -0.03, 0.0])
+    geometry = target_geometry(pred.targets, X0, u, COST.apply_time)
+    np.testing.assert_array_equal(pred.update(X0, u, 0.7, geometry), fresh.update(X0, u, 0.7))
+    np.testing.assert_array_equal(policy.action(X0, u, [0.2, 0.8], geometry), policy.action(X0, u, [0.2, 0.8]))
 
 
 def test_assisted_velocity_is_u_plus_a():
