@@ -74,6 +74,15 @@ def link_group(body_a, gripper_patterns=("gripper", "finger", "palm")):
     return "gripper" if any(p in name for p in gripper_patterns) else "arm"
 
 
+def world_goal(world, goal_id):
+    """The goal dict of goal_id in a loaded world; ValueError naming the world's goals otherwise."""
+    for g in world["goals"]:
+        if g["id"] == goal_id:
+            return g
+    raise ValueError("world %s has no goal %r (goals: %s)"
+                     % (world.get("name"), goal_id, ", ".join(g["id"] for g in world["goals"])))
+
+
 def collision_bodies(world):
     """Names of the bodies a robot contact counts as a collision with: obstacles and goal cubes."""
     return {o["name"] for o in world.get("obstacles", [])} | {g["id"] for g in world["goals"]}

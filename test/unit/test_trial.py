@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, collision_bodies, contact_episodes,
-                             direction_changes, link_group, read_series_csv, write_series_csv)
+                             direction_changes, link_group, read_series_csv, world_goal,
+                             write_series_csv)
 from hybrid_sa.world import goal_target, load_world
 
 DT = 1.0 / 60.0
@@ -124,3 +125,10 @@ def test_series_csv_round_trip(tmp_path):
     np.testing.assert_allclose(back["x"][:1], [0.123457])
     assert np.isnan(back["x"][1])
     np.testing.assert_allclose(back["p_box0"], [0.5, 0.7])
+
+
+def test_world_goal_names_the_available_goals_when_unknown():
+    world = load_world("sim1_central")
+    assert world_goal(world, "box1")["id"] == "box1"
+    with pytest.raises(ValueError, match="box0, box1"):
+        world_goal(world, "box7")

@@ -1,0 +1,43 @@
+<!-- One simulated trial on the kinematic fake simulator (test/rostest/fake_ur_sim.py) instead of
+     PyBullet: the simulated user drives the fake directly (the `none` chain), the supervisor ends
+     the trial. Same arguments as sim.launch where the runner passes them, so run_experiments can be
+     tested end to end without the real simulator (arch and sc_profile are accepted and ignored). -->
+<launch>
+  <arg name="arch" default="none"/>
+  <arg name="world" default="sim1_central"/>
+  <arg name="input" default="sim_periodic"/>
+  <arg name="goal" default="box0"/>
+  <arg name="error" default="0"/>
+  <arg name="sc_profile" default="not_attracted"/>
+  <arg name="record" default="false"/>
+  <arg name="results" default="/tmp/hybrid_sa_fake_trial"/>
+  <arg name="trial_name" default="fake_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
+  <arg name="required" default="true" doc="false in a rostest, whose test node must outlive the trial"/>
+  <arg name="start" default="[0.45, 0.0, 0.11]" doc="gripper start: at the target height, as the fake has no SC"/>
+
+  <param name="use_sim_time" value="true"/>
+  <param name="lockstep" value="true"/>
+  <node pkg="hybrid_sa" type="fake_ur_sim.py" name="fake_ur_sim" required="$(arg required)">
+    <param name="world" value="$(arg world)"/>
+    <rosparam param="start" subst_value="true">$(arg start)</rosparam>
+    <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
+  </node>
+  <node pkg="hybrid_sa" type="sim_input_node" name="sim_input">
+    <rosparam file="$(find hybrid_sa)/config/sim_input.yaml" command="load"/>
+    <param name="mode" value="$(arg input)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="goal" value="$(arg goal)"/>
+    <param name="error_index" value="$(arg error)"/>
+  </node>
+  <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg required)" output="screen">
+    <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="arch" value="$(arg arch)"/>
+    <param name="input" value="$(arg input)"/>
+    <param name="goal" value="$(arg goal)"/>
+    <param name="error_index" value="$(arg error)"/>
+    <param name="results_dir" value="$(arg results)"/>
+    <param name="trial_name" value="$(arg trial_name)"/>
+    <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
+  </node>
+</launch>

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Plays ur_control_node's role in the trial tests: a kinematic gripper at 60 Hz in lockstep.
+
+Per tick k: /clock = k/60 s, ur/contacts for every world cylinder/prism the gripper (a vertical
+cylinder of radius GRIPPER_RADIUS) overlaps, ur/gripper_pose stamped with the tick; then it waits
+for ur/cmd_vel stamped with that tick (CMD_TIMEOUT wall s, else zero) and integrates x += v/60.
+No physics: it passes through obstacles, which is what lets a test predict every tick offline.
+"""
+import threading
+import time
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Clock
+
+from hybrid_sa.msg import Contact
+from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
+from hybrid_sa.world import load_world
+
+RATE = 60.0
+GRIPPER_RADIUS = 0.04
+CMD_TIMEOUT = 2.0
+DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
+
+
+def tick_stamp(k):
+    """Stamp of tick k (k >= 1)."""
+    return rospy.Time.from_sec(k / RATE)
+
+
+def touching(world, x):
+    """Names of the world's cylinders/prisms the gripper at x overlaps."""
+    names = []
+    for o in world.get("obstacles", []):
+        if o["shape"] in ("cylinder", "hexagonal_prism"):
+            top = o["position"][2] + o["height"] / 2.0
+            if np.hypot(*(x[:2] - o["position"][:2])) < o["radius"] + GRIPPER_RADIUS and x[2] < top:
+                names.append(o["name"])
+    return names
+
+
+def step(x, v):
+    """Kinematic integration over one tick."""
+    return x + np.asarray(v, dtype=float) / RATE
+
+
+class FakeUrSim:
+    def __init__(self):
+        self.world = load_world(rospy.get_param("~world"))
+        start = rospy.get_param("~start", None)
+        self.x = np.array(start if start is not None else self.world["robot"]["gripper_start"], dtype=float)
+        self.max_ticks = int(rospy.get_param("~max_ticks", 3000))
+        self.subscribers = int(rospy.get_param("~subscribers", 2))  # of ur/gripper_pose before tick 1
+        self.cond = threading.Condition()
+        self.cmds = {}
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
+        self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=100)
+        rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
+
+    def on_cmd(self, msg):
+        with self.cond:
+            self.cmds[msg.header.stamp] = twist_to_array(msg)
+            self.cond.notify_all()
+
+    def spin(self):
+        while self.pose_pub.get_num_connections() < self.subscribers and not rospy.is_shutdown():
+            time.sleep(0.05)  # wall: every node sees the first tick
+        time.sleep(0.2)
+        for k in range(1, self.max_ticks + 1):
+            if rospy.is_shutdown():
+                return
+            stamp = tick_stamp(k)
+            self.clock_pub.publish(Clock(clock=stamp))
+            for name in touching(self.world, self.x):
+                msg = Contact(body_a="gripper_palm", body_b=name, position=Point(*self.x))
+                msg.header.stamp = stamp
+                msg.header.frame_id = "world"
+                self.contact_pub.publish(msg)
+            self.pose_pub.publish(make_pose_stamped(self.x, DOWN, stamp, "base_link"))
+            with self.cond:
+                self.cond.wait_for(lambda: stamp in self.cmds or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
+                v = self.cmds.pop(stamp, np.zeros(3))
+            self.x = step(self.x, v)
+
+
+if __name__ == "__main__":
+    rospy.init_node("fake_ur_sim")
+    FakeUrSim().spin()
