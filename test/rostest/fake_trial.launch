@@ -13,13 +13,11 @@
   <arg name="results" default="/tmp/hybrid_sa_fake_trial"/>
   <arg name="trial_name" default="fake_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
   <arg name="required" default="true" doc="false in a rostest, whose test node must outlive the trial"/>
-  <arg name="start" default="[0.45, 0.0, 0.11]" doc="gripper start: at the target height, as the fake has no SC"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="true"/>
   <node pkg="hybrid_sa" type="fake_ur_sim.py" name="fake_ur_sim" required="$(arg required)">
     <param name="world" value="$(arg world)"/>
-    <rosparam param="start" subst_value="true">$(arg start)</rosparam>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>
   <node pkg="hybrid_sa" type="sim_input_node" name="sim_input">

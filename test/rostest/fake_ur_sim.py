@@ -4,7 +4,8 @@
 Per tick k: /clock = k/60 s, ur/contacts for every world cylinder/prism the gripper (a vertical
 cylinder of radius GRIPPER_RADIUS) overlaps, ur/gripper_pose stamped with the tick; then it waits
 for ur/cmd_vel stamped with that tick (CMD_TIMEOUT wall s, else zero) and integrates x += v/60.
-No physics: it passes through obstacles, which is what lets a test predict every tick offline.
+It starts at the world's gripper_start (the height of the cube targets, so a planar user can
+succeed without SC). No physics: it passes through obstacles, which is what lets a test predict every tick offline.
 """
 import threading
 import time
@@ -48,8 +49,7 @@ def step(x, v):
 class FakeUrSim:
     def __init__(self):
         self.world = load_world(rospy.get_param("~world"))
-        start = rospy.get_param("~start", None)
-        self.x = np.array(start if start is not None else self.world["robot"]["gripper_start"], dtype=float)
+        self.x = self.world["robot"]["gripper_start"].copy()
         self.max_ticks = int(rospy.get_param("~max_ticks", 3000))
         self.subscribers = int(rospy.get_param("~subscribers", 2))  # of ur/gripper_pose before tick 1
         self.cond = threading.Condition()

@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fake_ur_sim  # noqa: E402  (the fake's own model: tick stamps, kinematics, contacts)
 
 
-def predict(world_name, goal_id, error_index, mode, start):
+def predict(world_name, goal_id, error_index, mode):
     """The trial computed offline: outcome, number of ticks, collision episodes, direction changes."""
     user_cfg, trial_cfg = load_defaults("sim_input"), load_defaults("trial")
     world = load_world(world_name)
@@ -33,7 +33,7 @@ def predict(world_name, goal_id, error_index, mode, start):
                          user_cfg["speed"], user_cfg["period"])
     monitor = TrialMonitor(goal_target(goal, trial_cfg["pick_offset"]), trial_cfg["success_radius"],
                            trial_cfg["time_limit"])
-    x, cmds, contacts = np.array(start, dtype=float), [], []
+    x, cmds, contacts = world["robot"]["gripper_start"].copy(), [], []
     for k in range(1, 5000):
         t = fake_ur_sim.tick_stamp(k).to_sec()
         contacts += [(t, ("gripper", name)) for name in fake_ur_sim.touching(world, x)]
@@ -54,8 +54,7 @@ class TrialTest(unittest.TestCase):
         rospy.Subscriber("/trial/result", TrialResult, lambda m: (got.append(m), done.set()))
         self.assertTrue(done.wait(60.0), "no /trial/result within 60 s")
         r = got[0]
-        outcome, ticks, collisions, changes = predict("sim1_central", "box0", -1, "sim_periodic",
-                                                      rospy.get_param("/expected_start"))
+        outcome, ticks, collisions, changes = predict("sim1_central", "box0", -1, "sim_periodic")
         self.assertTrue(outcome.success and collisions >= 1, "the scenario must succeed and collide")
         self.assertEqual((r.world, r.arch, r.input, r.goal, r.error_index),
                          ("sim1_central", "none", "sim_periodic", "box0", -1))

@@ -72,11 +72,11 @@ def test_eq_3_3_bound_holds_for_every_world_with_both_cubes():
                 world["name"], np.degrees(2 * EPS), np.degrees(bound))
             checked += 1
     assert checked >= 1
-    # sim1_central by hand: goals at +-atan(0.25/0.5) = +-26.57 deg, bound 26.57 deg
+    # sim1_central by hand: symmetric cubes at +-atan2(dy, dx) from the start, bound atan2(dy, dx)
     w = load_world("sim1_central")
     g = {x["id"]: x["position"] for x in w["goals"]}
-    assert np.degrees(max_error(w["robot"]["gripper_start"], g["box0"], g["box1"])) == pytest.approx(
-        np.degrees(np.arctan2(0.25, 0.5)))
+    d = g["box0"] - w["robot"]["gripper_start"]
+    assert max_error(w["robot"]["gripper_start"], g["box0"], g["box1"]) == pytest.approx(np.arctan2(d[1], d[0]))
 
 
 def test_max_error_wraps_angles_across_pi():
