@@ -1,0 +1,144 @@
+#!/usr/bin/env python3
+"""Keyboard teleop driven through a pseudo-terminal, as a user (or tmux send-keys) would: keys give
+the bound user/cmd_vel tick by tick, the pick key a user/pick, the stop key zero, the quit key ends
+the node and restores the terminal; with ~simulator the gripper moves the way the keys say.
+Without a terminal the teleop commands zero."""
+import os
+import pty
+import subprocess
+import termios
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import Empty
+
+from hybrid_sa.params import load_defaults
+from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
+
+V = load_defaults("keyboard")["speed"]
+
+
+class KeyboardTeleopTest(unittest.TestCase):
+    def setUp(self):
+        self.lock = threading.Lock()
+        self.cmds, self.poses, self.picks, self.logs = [], [], [], []
+        rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
+        rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
+        rospy.Subscriber("/user/pick", Empty, self.add, callback_args=self.picks)
+        rospy.Subscriber("/rosout", Log, self.add, callback_args=self.logs, queue_size=100)
+        self.procs = []
+
+    def tearDown(self):
+        for proc in self.procs:
+            if proc.poll() is None:
+                proc.terminate()
+                proc.wait(10)
+
+    def add(self, msg, store):
+        with self.lock:
+            store.append(msg)
+
+    def start_teleop(self, name, stdin):
+        proc = subprocess.Popen(["rosrun", "hybrid_sa", "keyboard_teleop", "__name:=" + name],
+                                stdin=stdin, stdout=stdin if stdin != subprocess.DEVNULL else subprocess.DEVNULL,
+                                stderr=subprocess.STDOUT if stdin != subprocess.DEVNULL else subprocess.DEVNULL)
+        self.procs.append(proc)
+        return proc
+
+    def latest_command(self, publisher):
+        with self.lock:
+            mine = [m for m in self.cmds if m._connection_header["callerid"] == publisher]
+        return (mine[-1].header.stamp.to_sec(), twist_to_array(mine[-1])) if mine else (None, None)
+
+    def wait_command(self, publisher, expected, timeout=10.0):
+        deadline = time.monotonic() + timeout
+        v = None
+        while time.monotonic() < deadline:
+            _, v = self.latest_command(publisher)
+            if v is not None and np.allclose(v, expected, atol=1e-9):
+                return rospy.get_time()
+            time.sleep(0.02)
+        self.fail("%s: user/cmd_vel is %s, expected %s" % (publisher, v, expected))
+
+    def position_at(self, t):
+        with self.lock:
+            rows = [(m.header.stamp.to_sec(), pose_to_position(m)) for m in self.poses]
+        return min(rows, key=lambda r: abs(r[0] - t))[1]
+
+    def test_keys_through_a_pseudo_terminal(self):
+        master, slave = pty.openpty()
+        before = termios.tcgetattr(slave)
+        proc = self.start_teleop("keys", slave)
+        screen = []
+        threading.Thread(target=_drain, args=(master, screen), daemon=True).start()
+        self.wait_command("/keys", (0, 0, 0), timeout=30.0)  # up and publishing zero
+        deadline = time.monotonic() + 10.0
+        while b"keyboard teleop" not in b"".join(screen) and time.monotonic() < deadline:
+            time.sleep(0.05)  # the help line: cbreak mode is set by now
+        self.assertIn(b"keyboard teleop", b"".join(screen))
+
+        steps = [(b"w", (V, 0, 0)), (b"a", (V, V, 0)), (b"s", (0, V, 0)), (b" ", (0, 0, 0)),
+                 (b"\x1b[D", (0, V, 0)), (b"\x1b[C", (0, 0, 0)), (b"\x1b[C", (0, -V, 0)),
+                 (b"r", (0, -V, V)), (b"x", (0, 0, 0)), (b"f", (0, 0, -V)), (b" ", (0, 0, 0))]
+        for key, expected in steps:
+            os.write(master, key)
+            self.wait_command("/keys", expected)
+        with self.lock:
+            stamps = [m.header.stamp for m in self.cmds if m._connection_header["callerid"] == "/keys"]
+            ticks = {m.header.stamp for m in self.poses}
+        self.assertTrue(set(stamps) <= ticks and len(stamps) == len(set(stamps)), "not one command per tick")
+
+        if rospy.get_param("~simulator", False):
+            for key, direction in ((b"w", (1, 0, 0)), (b"d", (0, -1, 0))):
+                os.write(master, key)
+                start = self.wait_command("/keys", np.multiply(direction, V))
+                rospy.sleep(1.0)
+                os.write(master, b" ")
+                moved = self.position_at(self.wait_command("/keys", (0, 0, 0))) - self.position_at(start)
+                self.assertGreater(moved @ direction, 0.5 * V, "key %r moved the gripper by %s" % (key, moved))
+
+        os.write(master, b"p")
+        deadline = time.monotonic() + 5.0
+        while not self.picks and time.monotonic() < deadline:
+            time.sleep(0.02)
+        self.assertEqual(len(self.picks), 1)
+        self.wait_command("/keys", (0, 0, 0))  # a pick does not move
+
+        os.write(master, b"q")
+        self.assertEqual(proc.wait(20), 0)
+        self.assertEqual(termios.tcgetattr(slave)[3], before[3], "terminal left in cbreak mode")
+        os.close(slave)
+
+    def test_without_a_terminal_it_commands_zero(self):
+        self.start_teleop("no_tty", subprocess.DEVNULL)
+        self.wait_command("/no_tty", (0, 0, 0), timeout=30.0)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:
+            with self.lock:
+                if any("not a terminal" in m.msg for m in self.logs if m.name == "/no_tty"):
+                    return
+            time.sleep(0.05)
+        self.fail("no error logged for a teleop without a terminal")
+
+
+def _drain(fd, screen):
+    """Keeps reading the teleop's output so its writes never block on a full pseudo-terminal."""
+    try:
+        while True:
+            data = os.read(fd, 1024)
+            if not data:
+                return
+            screen.append(data)
+    except OSError:
+        return
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_keyboard")
+    rostest.rosrun("hybrid_sa", "test_keyboard", KeyboardTeleopTest)
