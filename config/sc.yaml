@@ -28,6 +28,8 @@ threshold_enabled: false      # eq. 2.24 pick: off in the chapter-3 experiments,
 p_thresh: 0.5                 # eq. 2.24: pick when p(g) >= p(g') + p_thresh for every other goal g'
 user_pick_enabled: true       # an Empty on user/pick picks the most probable goal (once per trial)
 
+weights_max_age: 0.5          # s; blend/weights older than this (blend not running) count as w_sc = 1 (eq. 2.33)
+
 max_speed: 0.5                # m/s; a faster or non-finite user/cmd_vel is rejected (v_sc = 0 that tick);
                               # v_sc itself is scaled down to this speed
 frame_id: base_link           # frame of v_sc and of the positions it expects

@@ -1,0 +1,328 @@
+#!/usr/bin/env python3
+"""SC node with a real master: this node plays the simulator (pose ticks, integrating v_sc), the user
+(commands towards a goal) and the goal node; it checks belief convergence, one output per tick stamped
+with it, bad-input rejection with a log line while the node keeps running, belief resets, and picks.
+
+Two SC nodes run: / (always attracted, threshold off, user pick on) and /threshold (threshold on).
+"""
+import math
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import Empty
+from std_srvs.srv import Trigger
+
+from hybrid_sa.msg import BlendWeights, Goal, GoalArray, GoalBelief, PickRequest
+from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, pose_to_position, twist_to_array
+
+DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
+X0 = np.array([0.45, 0.0, 0.2])
+TARGETS = {"box0": np.array([0.95, 0.25, 0.09]), "box1": np.array([0.95, -0.25, 0.09])}
+DT = 1.0 / 60.0
+SPEED = 0.1
+
+
+def goal_msg(goal_id, targets, pose=None):
+    return Goal(id=goal_id, pose=make_pose(pose if pose is not None else targets[0] - (0, 0, 0.06), DOWN),
+                targets=[make_pose(t, DOWN) for t in targets], size=0.06)
+
+
+def goals_msg(goals):
+    msg = GoalArray(goals=goals)
+    msg.header.frame_id = "base_link"
+    return msg
+
+
+GOOD_GOALS = goals_msg([goal_msg(i, [t]) for i, t in TARGETS.items()])
+
+
+class Stamps:
+    """Strictly increasing tick stamps shared by every graph of this test (60 Hz of sim time)."""
+    n = 0
+
+    @classmethod
+    def next(cls):
+        cls.n += 1
+        return rospy.Time(1000 + cls.n // 60, (cls.n % 60) * 16666666)
+
+
+class Graph:
+    """Publishers and recorders around one SC node in namespace ns."""
+
+    def __init__(self, ns):
+        self.ns = ns
+        self.cond = threading.Condition()
+        self.outputs, self.beliefs, self.picks, self.received_at = {}, {}, [], {}
+        self.goals_pub = rospy.Publisher(ns + "/goals", GoalArray, queue_size=1, latch=True)
+        self.pose_pub = rospy.Publisher(ns + "/ur/gripper_pose", PoseStamped, queue_size=10)
+        self.cmd_pub = rospy.Publisher(ns + "/user/cmd_vel", TwistStamped, queue_size=10)
+        self.weights_pub = rospy.Publisher(ns + "/blend/weights", BlendWeights, queue_size=10)
+        self.user_pick_pub = rospy.Publisher(ns + "/user/pick", Empty, queue_size=10)
+        self.subs = [rospy.Subscriber(ns + "/sc/cmd_vel", TwistStamped, self.on_cmd),
+                     rospy.Subscriber(ns + "/sc/belief", GoalBelief, self.on_belief),
+                     rospy.Subscriber(ns + "/sc/pick", PickRequest, self.on_pick)]
+        self.reset = rospy.ServiceProxy(ns + "/sc/reset", Trigger)
+
+    def wait_connected(self, timeout=20.0):
+        deadline = time.monotonic() + timeout
+        pubs = [self.goals_pub, self.pose_pub, self.cmd_pub, self.weights_pub, self.user_pick_pub]
+        while time.monotonic() < deadline:
+            if all(p.get_num_connections() > 0 for p in pubs) and all(s.get_num_connections() > 0 for s in self.subs):
+                rospy.wait_for_service(self.ns + "/sc/reset", timeout=deadline - time.monotonic())
+                return
+            time.sleep(0.05)
+        raise AssertionError("SC node in %r did not connect" % self.ns)
+
+    def on_cmd(self, msg):
+        with self.cond:
+            self.received_at.setdefault(msg.header.stamp, time.perf_counter())
+            self.outputs.setdefault(msg.header.stamp, []).append((twist_to_array(msg), msg.header.frame_id))
+            self.cond.notify_all()
+
+    def on_belief(self, msg):
+        with self.cond:
+            self.beliefs.setdefault(msg.header.stamp, []).append((list(msg.ids), np.array(msg.probabilities)))
+            self.cond.notify_all()
+
+    def on_pick(self, msg):
+        with self.cond:
+            self.picks.append(msg)
+            self.cond.notify_all()
+
+    def tick(self, x, u, frame="base_link", timeout=5.0):
+        """Publish the pose tick and the command of one tick; (stamp, v_sc, ids, probabilities, latency s)."""
+        stamp = Stamps.next()
+        start = time.perf_counter()
+        self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
+        self.cmd_pub.publish(array_to_twist(u, stamp))
+        with self.cond:
+            ok = self.cond.wait_for(lambda: stamp in self.outputs and stamp in self.beliefs, timeout=timeout)
+        assert ok, "no sc/cmd_vel + sc/belief stamped %s from %r within %.0f s" % (stamp, self.ns, timeout)
+        (v, frame_id), = self.outputs[stamp][:1]
+        assert frame_id == "base_link", frame_id
+        ids, p = self.beliefs[stamp][0]
+        return stamp, v, ids, p, self.received_at[stamp] - start
+
+    def set_goals(self, msg, expected_ids, x=X0):
+        """Publish goals and tick (u = 0 at x) until the belief lists expected_ids uniformly."""
+        self.goals_pub.publish(msg)
+        for _ in range(200):
+            _, v, ids, p, _ = self.tick(x, np.zeros(3))
+            if ids == expected_ids and np.allclose(p, 1.0 / len(ids)):
+                return v
+            time.sleep(0.01)
+        raise AssertionError("belief of %r never became uniform over %s (last %s %s)" % (self.ns, expected_ids, ids, p))
+
+    def drive(self, goal_id, x, ticks, until=None, pace=False):
+        """The user heads for goal_id at SPEED while this 'simulator' integrates v_sc; the last x and history."""
+        history = []
+        next_time = time.perf_counter()
+        for _ in range(ticks):
+            to_goal = TARGETS[goal_id] - x
+            u = SPEED * to_goal / max(np.linalg.norm(to_goal), 0.05)
+            stamp, v, ids, p, latency = self.tick(x, u)
+            history.append((stamp, ids, p, latency))
+            x = x + v * DT
+            if until is not None and until(ids, p):
+                break
+            if pace:  # 60 Hz of wall time, as in a live run
+                next_time += DT
+                time.sleep(max(0.0, next_time - time.perf_counter()))
+        return x, history
+
+
+class LogRecorder:
+    def __init__(self):
+        self.logs = []
+        self.lock = threading.Lock()
+        rospy.Subscriber("/rosout_agg", Log, self.on_log)
+
+    def on_log(self, msg):
+        with self.lock:
+            self.logs.append(msg)
+
+    def wait_for(self, text, level, node, timeout=5.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self.lock:
+                if any(text in m.msg and m.level == level and m.name == node for m in self.logs):
+                    return
+            time.sleep(0.05)
+        with self.lock:
+            seen = [(m.name, m.msg) for m in self.logs][-10:]
+        raise AssertionError("no log %r (level %d) from %s; last: %s" % (text, level, node, seen))
+
+
+class ScNodeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.log = LogRecorder()
+        cls.sc = Graph("")
+        cls.threshold = Graph("/threshold")
+        cls.sc.wait_connected()
+        cls.threshold.wait_connected()
+        time.sleep(0.5)  # /rosout_agg connects
+
+    def p_of(self, ids, p, goal_id):
+        return p[ids.index(goal_id)]
+
+    def test_1_belief_converges_one_output_per_tick_no_pick_when_disabled(self):
+        g = self.sc
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        picks_before = len(g.picks)
+        x, history = g.drive("box1", X0.copy(), 400, pace=True,
+                             until=lambda ids, p: self.p_of(ids, p, "box1") > 0.9)
+        ticks = len(history)
+        self.assertGreater(self.p_of(*history[-1][1:3], "box1"), 0.9, "p(box1) never above 0.9 in 400 ticks")
+        self.assertLess(ticks, 300, "p(box1) > 0.9 only after %d ticks" % ticks)
+        x, more = g.drive("box1", x, 30, pace=True)
+        history += more
+        self.assertGreater(self.p_of(*more[-1][1:3], "box1"), 0.9)
+        rospy.sleep(0.3)
+        with g.cond:
+            for stamp, _, p, _ in history:
+                self.assertEqual(len(g.outputs[stamp]), 1, "not exactly one sc/cmd_vel for tick %s" % stamp)
+                self.assertEqual(len(g.beliefs[stamp]), 1, "not exactly one sc/belief for tick %s" % stamp)
+                self.assertAlmostEqual(float(np.sum(p)), 1.0, places=9)
+                self.assertLessEqual(float(np.max(p)), 0.99 + 1e-9)
+        self.assertEqual(len(g.picks), picks_before, "sc/pick fired although the threshold is disabled")
+        latencies = np.array([h[3] for h in history]) * 1e3
+        print("SC latency pose tick in -> sc/cmd_vel out over %d ticks at 60 Hz: p50 %.2f ms, p99 %.2f ms, "
+              "max %.2f ms; p(box1) > 0.9 after %d ticks" % (len(latencies), np.percentile(latencies, 50),
+                                                              np.percentile(latencies, 99), latencies.max(), ticks))
+        self.assertLess(np.percentile(latencies, 99), 50.0, "p99 latency above 50 ms")
+
+    def test_2_bad_input_rejected_with_a_log_line_and_the_node_keeps_running(self):
+        g = self.sc
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        u = np.array([0.1, -0.05, 0.0])
+        _, v, _, p_before, _ = g.tick(X0, u)
+        self.assertGreater(np.linalg.norm(v), 0.0)
+
+        _, v, _, p, _ = g.tick(X0, (math.nan, 0.0, 0.0))
+        np.testing.assert_array_equal(v, np.zeros(3))
+        np.testing.assert_array_equal(p, p_before)  # no belief update on a rejected command
+        self.log.wait_for("rejected user/cmd_vel (non-finite", Log.WARN, "/sc")
+
+        time.sleep(2.1)  # the warning is rate-limited per kind (2 s)
+        _, v, _, _, _ = g.tick(X0, (1.0, 0.0, 0.0))
+        np.testing.assert_array_equal(v, np.zeros(3))
+        self.log.wait_for("above the limit", Log.WARN, "/sc")
+
+        _, v, _, _, _ = g.tick((math.inf, 0.0, 0.2), u)
+        np.testing.assert_array_equal(v, np.zeros(3))
+        self.log.wait_for("rejected ur/gripper_pose", Log.WARN, "/sc")
+
+        _, v, _, p, _ = g.tick(X0, u)  # still running, still assisting
+        self.assertGreater(np.linalg.norm(v - u), 0.0)
+        self.assertGreater(self.p_of(["box0", "box1"], p, "box1"), self.p_of(["box0", "box1"], p_before, "box1"))
+
+        nan_target = TARGETS["box1"].copy()
+        nan_target[2] = math.nan
+        bad = goals_msg([goal_msg("box0", [TARGETS["box0"]]), goal_msg("box0", [TARGETS["box1"]]),
+                         Goal(id="empty", pose=make_pose(TARGETS["box1"], DOWN), targets=[], size=0.06),
+                         goal_msg("nan_target", [nan_target], pose=TARGETS["box1"]),
+                         goal_msg("box1", [TARGETS["box1"]])])
+        g.set_goals(bad, ["box0", "box1"])
+        self.log.wait_for("duplicate id 'box0'", Log.ERROR, "/sc")
+        self.log.wait_for("'empty' has no targets", Log.ERROR, "/sc")
+        self.log.wait_for("'nan_target' has a non-finite target", Log.ERROR, "/sc")
+
+        stamp = Stamps.n
+        g.weights_pub.publish(BlendWeights(w_sc=math.nan, w_ca=0.0, alpha=0.0))
+        time.sleep(0.2)
+        _, _, _, p, _ = g.tick(X0, u)  # a NaN weight counts as 1: the belief still moves
+        self.assertGreater(p[1], 0.5)
+        self.log.wait_for("rejected blend/weights", Log.WARN, "/sc")
+        self.assertGreater(Stamps.n, stamp)
+
+        g.goals_pub.publish(goals_msg([]))
+        for _ in range(100):
+            _, v, ids, _, _ = g.tick(X0, u)
+            if not ids:
+                break
+            time.sleep(0.01)
+        self.assertEqual(ids, [])
+        np.testing.assert_allclose(v, u)  # no goals: v_sc = v_in
+        self.log.wait_for("no goals", Log.WARN, "/sc")
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+
+    def test_3_new_goals_reset_service_and_w_sc(self):
+        g = self.sc
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        x, history = g.drive("box1", X0.copy(), 60)
+        self.assertGreater(history[-1][2][1], 0.6)
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])  # same goals again: still a reset
+        self.log.wait_for("belief reset to uniform", Log.INFO, "/sc")
+
+        x, history = g.drive("box1", X0.copy(), 60)
+        self.assertGreater(history[-1][2][1], 0.6)
+        response = g.reset()
+        self.assertTrue(response.success)
+        _, v, ids, p, _ = g.tick(X0, np.zeros(3))
+        np.testing.assert_allclose(p, [0.5, 0.5])
+
+        # eq. 2.33: w_sc = 0 from blend (stamped at the previous tick) freezes the belief
+        _, _, _, p_before, _ = g.tick(X0, np.array([0.1, -0.1, 0.0]))
+        weights = BlendWeights(w_sc=0.0, w_ca=1.0, alpha=1.0)
+        weights.header.stamp = rospy.Time(1000 + Stamps.n // 60, (Stamps.n % 60) * 16666666)
+        g.weights_pub.publish(weights)
+        time.sleep(0.2)
+        _, _, _, p, _ = g.tick(X0, np.array([0.1, -0.1, 0.0]))
+        np.testing.assert_allclose(p, p_before, atol=1e-12)
+        g.reset()
+
+    def test_4_threshold_pick_fires_once_per_trial(self):
+        g = self.threshold
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        self.assertEqual(g.picks, [])
+        x, history = g.drive("box1", X0.copy(), 400, until=lambda ids, p: bool(g.picks))
+        self.assertEqual(len(g.picks), 1, "no pick within 400 ticks")
+        pick = g.picks[0]
+        self.assertEqual(pick.goal_id, "box1")
+        np.testing.assert_allclose(pose_to_position(pick.target), TARGETS["box1"])
+        self.assertIn(pick.header.stamp, [h[0] for h in history])
+        p = history[-1][2]
+        self.assertGreaterEqual(p[1], p[0] + 0.5)  # eq. 2.24 with p_thresh 0.5
+        g.drive("box1", x, 60)
+        rospy.sleep(0.2)
+        self.assertEqual(len(g.picks), 1, "a second pick in the same trial")
+        g.reset()  # a new trial picks again
+        g.drive("box1", X0.copy(), 400, until=lambda ids, p: len(g.picks) > 1)
+        self.assertEqual(len(g.picks), 2)
+
+    def test_5_user_pick_once_per_trial(self):
+        g = self.sc
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        x, _ = g.drive("box0", X0.copy(), 80)
+        picks = len(g.picks)
+        g.user_pick_pub.publish(Empty())
+        time.sleep(0.3)
+        g.drive("box0", x, 3)
+        rospy.sleep(0.2)
+        self.assertEqual(len(g.picks), picks + 1)
+        self.assertEqual(g.picks[-1].goal_id, "box0")
+        np.testing.assert_allclose(pose_to_position(g.picks[-1].target), TARGETS["box0"])
+        g.user_pick_pub.publish(Empty())
+        time.sleep(0.3)
+        g.drive("box0", x, 3)
+        rospy.sleep(0.2)
+        self.assertEqual(len(g.picks), picks + 1, "two picks in one trial")
+        self.log.wait_for("already picked", Log.WARN, "/sc")
+        g.reset()
+        g.user_pick_pub.publish(Empty())
+        time.sleep(0.3)
+        g.drive("box0", x, 3)
+        rospy.sleep(0.2)
+        self.assertEqual(len(g.picks), picks + 2, "no pick after a reset")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_sc")
+    rostest.rosrun("hybrid_sa", "test_sc", ScNodeTest)
