@@ -130,3 +130,27 @@ class OccupancyMap:
     def clear(self):
         """Forgets every measurement."""
         self.tree.clear()
+
+
+def cell_centres(projected):
+    """World (x, y) of every cell centre of a ProjectedMap: (rows, cols, 2)."""
+    rows, cols = projected.grid.shape
+    i, j = np.meshgrid(np.arange(cols), np.arange(rows))
+    return projected.origin + (np.stack([i, j], axis=-1) + 0.5) * projected.resolution
+
+
+def inside_footprint(obstacle, xy):
+    """Which points (..., 2) lie in a world obstacle's footprint (world.py shapes: box, cylinder, hexagonal_prism)."""
+    xy = np.asarray(xy, dtype=float)
+    yaw = float(obstacle.get("yaw", 0.0))
+    c, s = np.cos(yaw), np.sin(yaw)
+    d = xy - np.asarray(obstacle["position"], dtype=float)[:2]
+    local = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+    if obstacle["shape"] == "box":
+        half = np.asarray(obstacle["size"], dtype=float)[:2] / 2.0
+        return np.all(np.abs(local) <= half, axis=-1)
+    if obstacle["shape"] == "cylinder":
+        return np.hypot(local[..., 0], local[..., 1]) <= obstacle["radius"]
+    # hexagon with circumradius r and a vertex on local x: the apothem r·cos 30° along its 6 normals
+    normals = np.stack([np.cos(np.arange(6) * np.pi / 3 + np.pi / 6), np.sin(np.arange(6) * np.pi / 3 + np.pi / 6)], -1)
+    return np.all(local @ normals.T <= obstacle["radius"] * np.cos(np.pi / 6), axis=-1)

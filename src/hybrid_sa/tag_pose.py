@@ -112,9 +112,9 @@ def depth_at(depth_image, corners, shrink=0.5):
     return float(np.median(patch)) if patch.size else None
 
 
-def cube_from_tag(world_R_tag, world_t_tag, cube_size):
-    """Cube centre (3,) and yaw [rad] from the world pose of the tag on its top face."""
-    centre = world_t_tag + world_R_tag[:, 2] * (cube_size / 2.0)
+def cube_from_tag(world_R_tag, world_t_tag, cube_size, sticker_height=0.0):
+    """Cube centre (3,) and yaw [rad] from the world pose of the tag sticker on its top face."""
+    centre = world_t_tag + world_R_tag[:, 2] * (cube_size / 2.0 + sticker_height)
     # cube x = tag x; z up = −tag z: yaw of the tag's x axis projected on the table
     yaw = np.arctan2(world_R_tag[1, 0], world_R_tag[0, 0])
     return centre, yaw
@@ -125,14 +125,9 @@ def yaw_quaternion(yaw):
     return np.array([0.0, 0.0, np.sin(yaw / 2.0), np.cos(yaw / 2.0)])
 
 
-def pick_target(centre, yaw, cube_size, pick_offset):
-    """Pick target above the cube (world.goal_target's rule) with the gripper pointing down: position, quaternion.
-
-    Orientation: the gripper's z axis down (a half turn about x), its x along the cube's x.
-    """
-    position = np.asarray(centre, float) + np.array([0.0, 0.0, cube_size / 2.0 + pick_offset])
-    down = Rotation.from_euler("z", yaw) * Rotation.from_euler("x", np.pi)
-    return position, down.as_quat()
+def pick_target(centre, cube_size, pick_offset):
+    """Pick target position above the cube: centre of its top face raised by pick_offset (world.goal_target)."""
+    return np.asarray(centre, float) + np.array([0.0, 0.0, cube_size / 2.0 + pick_offset])
 
 
 def circular_mean(angles):

@@ -4,8 +4,8 @@ import octomap
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from hybrid_sa.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyMap, filter_cloud, leaf_counts,
-                                 project_leaves)
+from hybrid_sa.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyMap, ProjectedMap, cell_centres,
+                                 filter_cloud, inside_footprint, leaf_counts, project_leaves)
 
 R = 0.01
 
@@ -186,3 +186,15 @@ def _wrap(tree):
     om = OccupancyMap(resolution=tree.getResolution())
     om.tree = tree
     return om
+
+
+def test_true_footprints_of_the_world_shapes():
+    hexagon = {"shape": "hexagonal_prism", "position": [1.0, 0.0, 0.15], "radius": 0.1}
+    inside = inside_footprint(hexagon, [[1.095, 0.0], [1.0, 0.085], [1.0, 0.09], [1.06, 0.075], [0.9, 0.0]])
+    assert list(inside) == [True, True, False, False, True]     # vertices on x, flats (apothem 0.0866) on y
+    box = {"shape": "box", "position": [0.0, 0.5, 0.1], "size": [0.2, 0.1, 0.2], "yaw": np.pi / 2}
+    assert list(inside_footprint(box, [[0.0, 0.59], [0.0, 0.61], [0.04, 0.5], [0.06, 0.5]])) == [True, False, True, False]
+    cylinder = {"shape": "cylinder", "position": [0.0, 0.0, 0.1], "radius": 0.05}
+    assert list(inside_footprint(cylinder, [[0.03, 0.03], [0.04, 0.04]])) == [True, False]
+    pm = ProjectedMap(np.zeros((2, 3), np.int8), 0.1, np.array([1.0, 2.0]))
+    np.testing.assert_allclose(cell_centres(pm)[1, 2], [1.25, 2.15])

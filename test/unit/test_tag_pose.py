@@ -116,11 +116,10 @@ def test_cube_and_pick_target_from_a_face_up_tag():
     centre, found_yaw = cube_from_tag(tag_axes(yaw), top, CUBE)
     np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
     assert found_yaw == pytest.approx(yaw)
-    position, q = pick_target(centre, found_yaw, CUBE, 0.05)
-    np.testing.assert_allclose(position, goal_target({"position": centre, "size": CUBE}, 0.05))
-    R = Rotation.from_quat(q).as_matrix()
-    np.testing.assert_allclose(R[:, 2], [0, 0, -1], atol=1e-12)          # gripper pointing down
-    np.testing.assert_allclose(R[:, 0], [np.cos(yaw), np.sin(yaw), 0], atol=1e-12)
+    np.testing.assert_allclose(pick_target(centre, CUBE, 0.05),
+                               goal_target({"position": centre, "size": CUBE}, 0.05))
+    centre, _ = cube_from_tag(tag_axes(yaw), top + [0, 0, 5e-4], CUBE, sticker_height=5e-4)
+    np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
 
 
 def test_averager_ignores_unknown_ids_averages_and_names_the_missing():

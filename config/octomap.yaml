@@ -1,0 +1,17 @@
+# OctoMap node (scripts/octomap_node): camera cloud -> OctoMap -> projected 2D map, as octomap_server.
+frame_id: world              # fixed frame of the tree and the map
+resolution: 0.01             # [m] voxel side (octomap_server: resolution)
+sensor_model:                # octomap_server's defaults
+  hit: 0.7                   # P(occupied | beam ends in the voxel)
+  miss: 0.4                  # P(occupied | beam passes through)
+  min: 0.12                  # clamping thresholds of the log-odds
+  max: 0.97
+  max_range: 3.5             # [m] beams longer than this are cut there and only clear space (-1: no limit)
+pointcloud_min_z: -0.05      # [m, world] pass-through before insertion: drops the floor and the table's
+pointcloud_max_z: 1.5        #   sides, keeps the table top (its beams clear the space above it)
+occupancy_min_z: 0.02        # [m, world] projection z-range: above the table top (z = 0) ...
+occupancy_max_z: 0.5         #   ... and below the gripper parked for the first cloud (thesis 2.3.1)
+first_map_only: true         # static map (thesis): only the first valid cloud; false = every cloud
+save_path: ""                # ~save writes the tree here (.bt); "" = $ROS_HOME/octomap.bt
+publish_markers: true        # occupied voxels as a MarkerArray (rviz) on octomap/occupied_cells_vis_array
+transform_timeout: 0.1       # [s wall] wait per try for the camera -> frame_id transform (then retry, warning)

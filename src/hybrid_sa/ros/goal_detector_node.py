@@ -1,0 +1,161 @@
+"""Goal detector: camera image (+ CameraInfo, + registered depth) -> AprilTags -> goals and clear squares.
+
+The first `average_frames` frames with a transform are averaged per tag; then `goals` (latched) and
+one `ca/clear` per goal are published once (every later subscriber of ca/clear gets them too). If a
+configured tag was not seen in those frames, an error names the missing goals, no goals are
+published, and the next `average_frames` frames are tried. ~reset starts over (another world).
+"""
+import threading
+
+import message_filters
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Point
+from sensor_msgs.msg import CameraInfo, Image
+from std_srvs.srv import Empty, EmptyResponse
+
+from hybrid_sa.msg import ClearRegion, Goal, GoalArray
+from hybrid_sa.ros.conversions import make_pose
+from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.sensors import image_to_array, transform_to_matrix
+from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube_from_tag, depth_at,
+                                pick_target, rgb_to_grey, tag_pose, yaw_quaternion)
+
+
+class GoalDetectorNode:
+    """camera/color/image_raw + camera/color/camera_info (+ camera/depth/image_raw) -> goals, ca/clear."""
+
+    def __init__(self):
+        self.params = p = node_params("tags")
+        self.tags = {int(t["id"]): t for t in p["standalone_tags"]}
+        self.detector = TagDetector(p["tag_family"], **p["detector"])
+        self.averager = GoalAverager(p["standalone_tags"], p["average_frames"])
+        self.lock = threading.Lock()
+        self.published = False
+        self.clears = []
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
+        self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
+                                         subscriber_listener=_ReplayClears(self))
+        rospy.Service("~reset", Empty, self.on_reset)
+        topics = [("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)]
+        if p["use_depth"]:
+            topics.append(("camera/depth/image_raw", Image))
+        self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
+        self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
+        self.sync.registerCallback(self.on_frame)
+
+    def on_frame(self, image, info, depth=None):
+        with self.lock:
+            if self.published:
+                return
+            try:
+                frame = self.read_frame(image, info, depth)
+            except ValueError as e:
+                warn_throttled("goals_bad_frame", "goal detector: frame dropped (%s)", e)
+                return
+            transform = self.lookup(image)
+            if transform is None:
+                return
+            self.averager.add_frame(self.cubes(*frame, *transform))
+            if self.averager.done:
+                self.finish(image.header.stamp)
+
+    def read_frame(self, image, info, depth):
+        """(grey, K, depth or None) of a frame; ValueError on a malformed one."""
+        pixels = image_to_array(image)
+        grey = rgb_to_grey(pixels) if pixels.ndim == 3 else pixels
+        K = np.asarray(info.K, float).reshape(3, 3)
+        if not (np.all(np.isfinite(K)) and K[0, 0] > 0 and K[1, 1] > 0):
+            raise ValueError("CameraInfo K %s is not a pinhole matrix" % K.ravel().tolist())
+        if (info.width, info.height) != (image.width, image.height):
+            raise ValueError("CameraInfo %d x %d for an image %d x %d"
+                             % (info.width, info.height, image.width, image.height))
+        depth_image = None
+        if depth is not None:
+            depth_image = image_to_array(depth)
+            if depth_image.shape != grey.shape or depth_image.dtype != np.float32:
+                raise ValueError("depth image %s %s does not match the colour image %s"
+                                 % (depth.encoding, depth_image.shape, grey.shape))
+        return grey, K, depth_image
+
+    def lookup(self, image):
+        frame = self.params["frame_id"]
+        try:
+            tf = self.tf_buffer.lookup_transform(frame, image.header.frame_id, image.header.stamp)
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
+                tf2_ros.InvalidArgumentException) as e:
+            warn_throttled("goals_tf", "goal detector: waiting for the transform %s <- %r (%s)",
+                           frame, image.header.frame_id, e)
+            return None
+        return transform_to_matrix(tf)
+
+    def cubes(self, grey, K, depth, rotation, translation):
+        """{tag id: (cube centre in world, yaw)} of the configured tags in one frame."""
+        out = {}
+        for det in self.detector.detect(grey):
+            tag = self.tags.get(det.tag_id)
+            if tag is None:
+                continue                                   # unknown ids are ignored
+            R, t = tag_pose(det.corners, K, float(tag["size"]))
+            if depth is not None:
+                d = depth_at(depth, det.corners)
+                if d is not None:
+                    t = centre_at_depth(K, det.center, d)
+            out[det.tag_id] = cube_from_tag(rotation @ R, rotation @ t + translation, self.cube_size(tag),
+                                            self.params["sticker_height"])
+        return out
+
+    def cube_size(self, tag):
+        return float(tag.get("cube_size", self.params["cube_size"]))
+
+    def finish(self, stamp):
+        missing = self.averager.missing()
+        if missing:
+            err_throttled("goals_missing", "goal detector: no tag of %s in the first %d frames (ids %s); "
+                          "no goals published, trying the next %d frames", ", ".join(missing),
+                          self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
+                          self.averager.frames, period=5.0)
+            self.averager.reset()
+            return
+        p = self.params
+        msg = GoalArray()
+        msg.header.stamp, msg.header.frame_id = stamp, p["frame_id"]
+        self.clears = []
+        for name, tag_id, centre, yaw in self.averager.goals():
+            size = self.cube_size(self.tags[tag_id])
+            goal = Goal(id=name, pose=make_pose(centre, yaw_quaternion(yaw)), size=size)
+            goal.targets = [make_pose(pick_target(centre, size, p["pick_offset"]), p["gripper_orientation"])]
+            msg.goals.append(goal)
+            clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p["clear_margin"])
+            clear.header.stamp, clear.header.frame_id = stamp, p["frame_id"]
+            self.clears.append(clear)
+            rospy.loginfo("goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg", name, tag_id,
+                          centre[0], centre[1], centre[2], np.degrees(yaw))
+        self.goals_pub.publish(msg)
+        for clear in self.clears:
+            self.clear_pub.publish(clear)
+        self.published = True
+
+    def on_reset(self, _req):
+        with self.lock:
+            self.averager.reset()
+            self.published = False
+            self.clears = []
+        rospy.loginfo("goal detector: reset; averaging the next %d frames", self.averager.frames)
+        return EmptyResponse()
+
+
+class _ReplayClears(rospy.SubscribeListener):
+    """Sends the goals' clear squares to a ca/clear subscriber that connects after they were published."""
+
+    def __init__(self, node):
+        super().__init__()
+        self.node = node
+
+    def peer_subscribe(self, topic_name, topic_publish, peer_publish):
+        for clear in list(self.node.clears):
+            peer_publish(clear)

@@ -1,0 +1,155 @@
+"""OctoMap node: camera/depth/points -> OctoMap in `world` -> octomap/projected_map (thesis 2.3.1).
+
+The cloud callback only keeps the newest cloud; a worker thread waits for its transform (retrying
+with a rate-limited warning, wall-clock sleeps so a paused sim clock cannot block it), inserts it
+and publishes. With first_map_only the first valid cloud makes the map and later ones are ignored
+until ~reset.
+"""
+import os
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Point, Vector3
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import ColorRGBA
+from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
+from nav_msgs.msg import OccupancyGrid
+from visualization_msgs.msg import Marker, MarkerArray
+
+from hybrid_sa.occupancy import OccupancyMap, filter_cloud
+from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid, transform_to_matrix
+
+
+class OctomapNode:
+    """Subscribes camera/depth/points; publishes octomap/projected_map (latched) and occupied voxels."""
+
+    def __init__(self):
+        self.params = p = node_params("octomap")
+        model = p["sensor_model"]
+        self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
+                                model["max_range"])
+        self.lock = threading.Lock()          # guards the tree (worker vs ~save / ~reset)
+        self.pending = None
+        self.wake = threading.Condition()
+        self.have_map = False
+        self.generation = 0                   # bumped by ~reset: clouds taken before it are dropped
+        self.not_before = rospy.Time(0)       # ~reset: clouds stamped earlier belong to the old world
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.map_pub = rospy.Publisher("octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
+        self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
+        rospy.Service("~save", Trigger, self.on_save)
+        rospy.Service("~reset", Empty, self.on_reset)
+        rospy.Subscriber("camera/depth/points", PointCloud2, self.on_cloud, queue_size=1, buff_size=1 << 25)
+        threading.Thread(target=self.work, name="octomap_worker", daemon=True).start()
+
+    def on_cloud(self, msg):
+        if (self.params["first_map_only"] and self.have_map) or msg.header.stamp < self.not_before:
+            return
+        with self.wake:
+            self.pending = msg
+            self.wake.notify()
+
+    def work(self):
+        while not rospy.is_shutdown():
+            with self.wake:
+                self.wake.wait_for(lambda: self.pending is not None or rospy.is_shutdown(), timeout=1.0)
+                msg, generation = self.pending, self.generation
+            if msg is None:
+                continue
+            transform = self.lookup(msg)
+            if transform is None:
+                time.sleep(0.1)               # keep the cloud: retry (a newer one may replace it)
+                continue
+            with self.wake:
+                if self.pending is msg:
+                    self.pending = None
+            try:
+                self.process(msg, generation, *transform)
+            except Exception as e:           # a bad cloud must not kill the worker
+                warn_throttled("octomap_process", "octomap: cloud dropped (%s: %s)", type(e).__name__, e)
+
+    def lookup(self, msg):
+        """(R, t) world <- cloud frame at the cloud's stamp, or None (warned) while unavailable."""
+        frame = self.params["frame_id"]
+        try:
+            tf = self.tf_buffer.lookup_transform(frame, msg.header.frame_id, msg.header.stamp)
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
+                tf2_ros.InvalidArgumentException) as e:
+            warn_throttled("octomap_tf", "octomap: waiting for the transform %s <- %r at t=%.3f (%s)",
+                           frame, msg.header.frame_id, msg.header.stamp.to_sec(), e)
+            return None
+        return transform_to_matrix(tf)
+
+    def process(self, msg, generation, rotation, origin):
+        p = self.params
+        try:
+            points = cloud_to_xyz(msg)
+        except ValueError as e:
+            warn_throttled("octomap_malformed", "octomap: malformed cloud dropped (%s)", e)
+            return
+        points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
+        if len(points) == 0:
+            warn_throttled("octomap_empty", "octomap: cloud with no valid point in z [%.2f, %.2f] dropped "
+                           "(%d points, all NaN/inf or outside)", p["pointcloud_min_z"], p["pointcloud_max_z"],
+                           msg.width * msg.height)
+            return
+        start = time.monotonic()
+        with self.lock:
+            if (p["first_map_only"] and self.have_map) or generation != self.generation:
+                return
+            self.map.insert(points, origin)
+            projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
+            voxels = self.map.occupied_voxels() if p["publish_markers"] else None
+            self.have_map = True
+        self.map_pub.publish(grid_to_occupancy_grid(projected, msg.header.stamp, p["frame_id"]))
+        if voxels is not None:
+            self.marker_pub.publish(self.markers(*voxels, stamp=msg.header.stamp))
+        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
+                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
+                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
+                      "; static map (first_map_only)" if p["first_map_only"] else "")
+
+    def markers(self, centres, sizes, stamp):
+        """One CUBE_LIST per voxel size (as octomap_server's occupied_cells_vis_array), coloured by height."""
+        out = MarkerArray()
+        clear = Marker(action=Marker.DELETEALL)
+        clear.header.frame_id = self.params["frame_id"]
+        out.markers.append(clear)
+        top = max(float(self.params["occupancy_max_z"]), 1e-3)
+        for i, size in enumerate(np.unique(sizes)):
+            which = sizes == size
+            m = Marker(type=Marker.CUBE_LIST, action=Marker.ADD, ns="occupied", id=i)
+            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
+            m.pose.orientation.w = 1.0
+            m.scale = Vector3(size, size, size)
+            m.points = [Point(*c) for c in centres[which].tolist()]
+            h = np.clip(centres[which, 2] / top, 0.0, 1.0)
+            m.colors = [ColorRGBA(float(a), 0.2, float(1.0 - a), 1.0) for a in h]
+            out.markers.append(m)
+        return out
+
+    def on_save(self, _req):
+        path = self.params["save_path"] or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
+                                                        "octomap.bt")
+        with self.lock:
+            if self.map.tree.size() == 0:
+                return TriggerResponse(success=False, message="no map yet: nothing inserted")
+            ok = self.map.save(path)
+        return TriggerResponse(success=ok, message=path if ok else "could not write %s" % path)
+
+    def on_reset(self, _req):
+        with self.lock:
+            self.map.clear()
+            self.have_map = False
+            self.generation += 1
+            self.not_before = rospy.Time.now()
+        with self.wake:
+            self.pending = None
+        rospy.loginfo("octomap: reset; the next cloud makes the map")
+        return EmptyResponse()

@@ -1,0 +1,235 @@
+#!/usr/bin/env python3
+"""Perception nodes on synthetic camera data (ray-cast clouds and tag images of a sim1-like scene).
+
+OctoMap: a cloud waits for the missing transform; NaN-only and malformed clouds are dropped with a
+warning; the static map keeps the first cloud, the continuous one follows; obstacle footprint
+occupied (IoU), table free; ~save writes a .bt octomap reads; ~reset takes the next cloud.
+Goals: positions from the tags within 3 mm, targets above the cubes, stray id ignored, clear squares
+also for a late subscriber; a configured id never shown -> an error naming it and no goals.
+"""
+import os
+import threading
+import time
+import unittest
+
+import numpy as np
+import octomap
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Log
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
+from std_srvs.srv import Empty, Trigger
+
+from hybrid_sa.msg import ClearRegion, GoalArray
+from hybrid_sa.occupancy import ProjectedMap, cell_centres
+from hybrid_sa.params import load_defaults
+from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
+from hybrid_sa.sim.tags import render_tag36h11
+from hybrid_sa.synthetic import depth_to_points, intrinsics, look_at, render_depth, render_tags
+
+FRAME = "camera_color_optical_frame"
+CAMERA = np.array([1.75, 0.0, 1.0])
+R_CAM = look_at(CAMERA, [0.75, 0.0, 0.0])
+K = intrinsics(640, 480, 58.0)
+TABLE = ((0.1, -0.7, -0.05), (1.4, 0.7, 0.0))
+CUBES = {0: np.array([0.95, 0.25, 0.03]), 1: np.array([0.95, -0.25, 0.03]), 5: np.array([0.6, 0.35, 0.03])}
+OBSTACLE_A = ((0.62, -0.06, 0.0), (0.82, 0.06, 0.3))
+OBSTACLE_B = ((0.40, -0.45, 0.0), (0.50, -0.35, 0.2))
+SAVE_PATH = "/tmp/hybrid_sa_rostest_perception.bt"
+
+
+def cube_box(centre, side=0.06):
+    return tuple(centre - side / 2), tuple(centre + side / 2)
+
+
+def cloud(obstacle, stamp):
+    boxes = [TABLE, obstacle] + [cube_box(c) for c in CUBES.values()]
+    return xyz_to_cloud(depth_to_points(render_depth(K, 640, 480, CAMERA, R_CAM, boxes), K), stamp, FRAME)
+
+
+def footprint_iou(pm, box, exclude):
+    """IoU of the occupied cells (cubes' squares excluded) with an axis-aligned box's footprint."""
+    xy = cell_centres(pm)
+    (x0, y0, _), (x1, y1, _) = box
+    truth = (xy[..., 0] > x0) & (xy[..., 0] < x1) & (xy[..., 1] > y0) & (xy[..., 1] < y1)
+    occupied = pm.grid == 100
+    for c in exclude:
+        occupied &= ~((np.abs(xy[..., 0] - c[0]) < 0.04) & (np.abs(xy[..., 1] - c[1]) < 0.04))
+    return np.count_nonzero(occupied & truth) / np.count_nonzero(occupied | truth)
+
+
+def value_at(pm, x, y):
+    i, j = np.floor((np.array([x, y]) - pm.origin) / pm.resolution).astype(int)
+    return pm.grid[j, i]
+
+
+class PerceptionTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tags = load_defaults("tags")
+        stickers = [(render_tag36h11(i), c + [0, 0, 0.03 + 5e-4], np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]),
+                     0.06) for i, c in CUBES.items()]
+        grey, cls.tag_depth = render_tags(K, 640, 480, CAMERA, R_CAM, stickers)
+        cls.rgb = np.repeat(grey[:, :, None], 3, axis=2)
+
+    def setUp(self):
+        self.cond = threading.Condition()
+        self.logs = []
+        self.maps = {"/octomap/projected_map": [], "/continuous/octomap/projected_map": []}
+        self.goals = {"/goals": [], "/missing/goals": []}
+        rospy.Subscriber("/rosout_agg", Log, self.on_log)
+        for topic in self.maps:
+            rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic))
+        for topic in self.goals:
+            rospy.Subscriber(topic, GoalArray, self.on_message, (self.goals, topic))
+        self.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=2)
+        self.image_pub = rospy.Publisher("/camera/color/image_raw", Image, queue_size=2)
+        self.info_pub = rospy.Publisher("/camera/color/camera_info", CameraInfo, queue_size=2)
+        self.depth_pub = rospy.Publisher("/camera/depth/image_raw", Image, queue_size=2)
+        self.tf = tf2_ros.StaticTransformBroadcaster()
+        deadline = time.monotonic() + 30.0        # both octomap nodes and both detectors subscribed
+        pubs = (self.cloud_pub, self.image_pub, self.info_pub, self.depth_pub)
+        while any(p.get_num_connections() < 2 for p in pubs) and time.monotonic() < deadline:
+            rospy.sleep(0.1)
+        rospy.sleep(0.5)
+
+    def on_log(self, msg):
+        with self.cond:
+            self.logs.append(msg)
+            self.cond.notify_all()
+
+    def on_message(self, msg, args):
+        store, topic = args
+        with self.cond:
+            store[topic].append(msg)
+            self.cond.notify_all()
+
+    def wait_for(self, predicate, timeout, what):
+        with self.cond:
+            ok = self.cond.wait_for(predicate, timeout=timeout)
+        self.assertTrue(ok, "timed out (%.0f s) waiting for %s" % (timeout, what))
+
+    def logged(self, text, level):
+        return lambda: any(text in m.msg and m.level == level for m in self.logs)
+
+    def publish_tf(self):
+        t = TransformStamped()
+        t.header.stamp = rospy.Time.now()
+        t.header.frame_id, t.child_frame_id = "world", FRAME
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = CAMERA
+        q = Rotation.from_matrix(R_CAM).as_quat()
+        t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w = q
+        self.tf.sendTransform(t)
+
+    def latest_map(self, topic):
+        with self.cond:
+            grid, resolution, origin = occupancy_grid_to_array(self.maps[topic][-1])
+        return ProjectedMap(grid, resolution, origin)
+
+    def test_1_octomap_node(self):
+        nan_cloud = xyz_to_cloud(np.full((48, 64, 3), np.nan), rospy.Time.now(), FRAME)
+        self.cloud_pub.publish(nan_cloud)
+        self.wait_for(self.logged("waiting for the transform", Log.WARN), 10.0, "the missing-transform warning")
+        self.assertEqual(self.maps["/octomap/projected_map"], [])
+        self.publish_tf()
+        self.wait_for(self.logged("no valid point", Log.WARN), 10.0, "the NaN-cloud warning")
+        malformed = xyz_to_cloud(np.zeros((10, 3)), rospy.Time.now(), FRAME)
+        malformed.fields = [PointField(name="x", offset=0, datatype=PointField.FLOAT32, count=1)]
+        self.cloud_pub.publish(malformed)
+        self.wait_for(self.logged("malformed cloud", Log.WARN), 10.0, "the malformed-cloud warning")
+        self.assertEqual(self.maps["/octomap/projected_map"], [])
+
+        self.cloud_pub.publish(cloud(OBSTACLE_A, rospy.Time.now()))
+        self.wait_for(lambda: all(self.maps.values()), 30.0, "both projected maps")
+        for topic in self.maps:
+            pm = self.latest_map(topic)
+            msg = self.maps[topic][-1]
+            self.assertEqual(msg.header.frame_id, "world")
+            self.assertAlmostEqual(msg.info.resolution, 0.01)
+            iou = footprint_iou(pm, OBSTACLE_A, CUBES.values())
+            self.assertGreaterEqual(iou, 0.8, "%s: obstacle footprint IoU %.2f" % (topic, iou))
+            for x, y in ((0.3, 0.5), (1.2, -0.5), (1.0, 0.0), (0.5, -0.3)):
+                self.assertEqual(value_at(pm, x, y), 0, "%s: table cell (%.2f, %.2f) not free" % (topic, x, y))
+            for c in CUBES.values():
+                self.assertEqual(value_at(pm, c[0], c[1]), 100, "%s: cube at %s not occupied" % (topic, c))
+
+        # a second cloud: the static map ignores it, the continuous map takes it in
+        self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
+        self.wait_for(lambda: len(self.maps["/continuous/octomap/projected_map"]) >= 2, 30.0, "the continuous update")
+        self.assertEqual(value_at(self.latest_map("/continuous/octomap/projected_map"), 0.45, -0.4), 100)
+        rospy.sleep(2.0)
+        self.assertEqual(len(self.maps["/octomap/projected_map"]), 1, "the static map changed")
+
+        if os.path.exists(SAVE_PATH):
+            os.remove(SAVE_PATH)
+        saved = rospy.ServiceProxy("/octomap/save", Trigger)()
+        self.assertTrue(saved.success, saved.message)
+        self.assertEqual(saved.message, SAVE_PATH)
+        tree = octomap.OcTree(0.1)
+        self.assertTrue(tree.readBinary(SAVE_PATH.encode()))
+        self.assertAlmostEqual(tree.getResolution(), 0.01)
+        self.assertGreater(tree.getNumLeafNodes(), 1000)
+
+        rospy.ServiceProxy("/octomap/reset", Empty)()
+        self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
+        self.wait_for(lambda: len(self.maps["/octomap/projected_map"]) >= 2, 30.0, "the map after ~reset")
+        pm = self.latest_map("/octomap/projected_map")
+        self.assertGreaterEqual(footprint_iou(pm, OBSTACLE_B, CUBES.values()), 0.8)
+        self.assertNotEqual(value_at(pm, 0.72, 0.0), 100, "the old world's obstacle survived ~reset")
+
+    def publish_frame(self, encoding="rgb8"):
+        stamp = rospy.Time.now()
+        info = CameraInfo(width=640, height=480, distortion_model="plumb_bob", D=[0.0] * 5)
+        info.K = K.ravel().tolist()
+        info.P = np.column_stack([K, np.zeros(3)]).ravel().tolist()
+        info.header.stamp, info.header.frame_id = stamp, FRAME
+        image = array_to_image(self.rgb, "rgb8", stamp, FRAME)
+        image.encoding = encoding
+        self.info_pub.publish(info)
+        self.depth_pub.publish(array_to_image(self.tag_depth, "32FC1", stamp, FRAME))
+        self.image_pub.publish(image)
+
+    def test_2_goal_detector(self):
+        self.publish_tf()
+        self.publish_frame(encoding="yuv422")
+        self.wait_for(self.logged("frame dropped", Log.WARN), 10.0, "the bad-encoding warning")
+        deadline = time.monotonic() + 30.0
+        while not self.goals["/goals"] and time.monotonic() < deadline:
+            self.publish_frame()
+            rospy.sleep(0.2)
+        self.wait_for(lambda: self.goals["/goals"], 1.0, "/goals")
+        msg = self.goals["/goals"][0]
+        self.assertEqual(msg.header.frame_id, "world")
+        self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])        # stray tag 5 ignored
+        for goal, tag_id in zip(msg.goals, (0, 1)):
+            p = np.array([goal.pose.position.x, goal.pose.position.y, goal.pose.position.z])
+            self.assertLess(np.linalg.norm(p - CUBES[tag_id]), 0.003, "%s at %s" % (goal.id, p))
+            self.assertAlmostEqual(goal.size, 0.06)
+            (target,) = goal.targets
+            t = np.array([target.position.x, target.position.y, target.position.z])
+            np.testing.assert_allclose(t, p + [0, 0, 0.03 + self.tags["pick_offset"]], atol=1e-9)
+            q = [target.orientation.x, target.orientation.y, target.orientation.z, target.orientation.w]
+            np.testing.assert_allclose(Rotation.from_quat(q).as_matrix()[:, 2], [0, 0, -1], atol=1e-6)
+        # a late subscriber still gets one clear square per goal
+        clears = []
+        rospy.Subscriber("/ca/clear", ClearRegion, lambda m: clears.append(m))
+        deadline = time.monotonic() + 5.0
+        while len(clears) < 2 and time.monotonic() < deadline:
+            rospy.sleep(0.1)
+        self.assertEqual(len(clears), 2)
+        for clear, goal in zip(clears, msg.goals):
+            self.assertAlmostEqual(clear.center.x, goal.pose.position.x)
+            self.assertAlmostEqual(clear.center.y, goal.pose.position.y)
+            self.assertAlmostEqual(clear.side, 0.06 + 2 * self.tags["clear_margin"])
+        # the detector that also expects tag 2 names it and publishes nothing
+        self.wait_for(self.logged("no tag of box2", Log.ERROR), 10.0, "the missing-tag error")
+        self.assertEqual(self.goals["/missing/goals"], [])
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_perception")
+    rostest.rosrun("hybrid_sa", "test_perception", PerceptionTest)
