@@ -1,4 +1,5 @@
-"""Assistance of the shared control (thesis 2.2): the assisted command v_sc = u + a and the pick rule (eq. 2.24).
+"""Assistance of the shared control (thesis 2.2): the assisted command v_sc = u + a, the pick rule (eq. 2.24)
+and SharedControl, one trial of the SC node without ROS.
 
 a follows the first-order approximation of argmax_a Q*(b, u, a) of [18]: per target −∇_x Q at x',
 per goal its best target, goals mixed by their probabilities; the gains m_far / m_close of the
@@ -8,7 +9,7 @@ leaves open").
 import numpy as np
 
 from hybrid_sa.params import merge
-from hybrid_sa.prediction import pad_targets, target_geometry
+from hybrid_sa.prediction import GoalPredictor, HuberCost, pad_targets, target_geometry
 
 PROFILE_KEYS = ("linear", "delta", "constant", "m_far", "m_close", "attracted")
 
@@ -69,3 +70,63 @@ def clamp_speed(v, max_speed):
     """v scaled down to norm max_speed when faster (direction kept)."""
     speed = float(np.linalg.norm(v))
     return v * (max_speed / speed) if speed > max_speed else v
+
+
+class SharedControl:
+    """One trial of the SC (thesis 2.2): belief update, assisted command, and the pick at most once.
+
+    params: an SC profile as select_profile gives it (the keys of config/sc.yaml).
+    """
+
+    def __init__(self, goals, params):
+        p = params
+        self.cost = HuberCost(p["linear"], p["delta"], p["constant"], p["apply_time"])
+        self.predictor = GoalPredictor(goals, self.cost, p["max_prob"])
+        self.policy = AssistancePolicy(goals, self.cost, p["m_far"], p["m_close"], p["robot_cost_multiplier"],
+                                       p["near_distance"])
+        self.attracted = bool(p["attracted"])
+        self.max_speed = float(p["max_speed"])
+        self.threshold_enabled = bool(p["threshold_enabled"])
+        self.p_thresh = float(p["p_thresh"])
+        self.reset()
+
+    def reset(self):
+        """A new trial: uniform belief, no held command, no pick yet."""
+        self.predictor.reset()
+        self.last_command = np.zeros(3)
+        self.picked = False
+
+    def drop_command(self):
+        """Forget the held command ("always attracted"), e.g. after a rejected input."""
+        self.last_command = np.zeros(3)
+
+    def step(self, x, u, w_sc=1.0):
+        """v_sc of this tick, after the belief update with (x, u, w_sc) (eq. 2.17, 2.33).
+
+        "always attracted": u = 0 acts as the last non-zero command (zero before the first one), and
+        v_sc = u + a every tick. "not attracted": u = 0 gives v_sc = 0 (the belief still sees u = 0).
+        v_sc is scaled down to max_speed.
+        """
+        u = np.asarray(u, dtype=float)
+        moving = bool(np.any(u != 0.0))
+        if self.attracted:
+            if moving:
+                self.last_command = u
+            else:
+                u = self.last_command
+        geometry = target_geometry(self.predictor.targets, x, u, self.cost.apply_time)
+        p = self.predictor.update(x, u, w_sc, geometry)
+        if not (moving or self.attracted):
+            return np.zeros(3)
+        return clamp_speed(self.policy.assisted_velocity(x, u, p, geometry), self.max_speed)
+
+    def pick(self, x, requested=False):
+        """(goal, target, reason) of the most probable goal's best target at x, at most once per trial:
+        when eq. 2.24 holds (if threshold_enabled) or when requested (the user's pick); else None."""
+        p = self.predictor.probabilities
+        by_threshold = self.threshold_enabled and threshold_reached(p, self.p_thresh)
+        if self.picked or not (by_threshold or requested):
+            return None
+        self.picked = True
+        g = int(np.argmax(p))
+        return g, int(self.predictor.best_targets(x)[g]), "threshold eq. 2.24" if by_threshold else "user pick"

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from hybrid_sa.assistance import AssistancePolicy, clamp_speed, select_profile, threshold_reached
+from hybrid_sa.assistance import AssistancePolicy, SharedControl, clamp_speed, select_profile, threshold_reached
 from hybrid_sa.params import load_defaults
 from hybrid_sa.prediction import GoalPredictor, HuberCost, target_geometry
 
@@ -140,3 +140,67 @@ def test_unknown_or_incomplete_profile_rejected():
         select_profile(dict(load_defaults("sc"), profile="sometimes"))
     with pytest.raises(ValueError, match="lacks"):
         select_profile({"profile": "p", "profiles": {"p": {"linear": 1.0}}})
+
+
+def shared(profile, **overrides):
+    params = select_profile(dict(load_defaults("sc"), profile=profile, **overrides))
+    return SharedControl([[BOX0], [BOX1]], params)
+
+
+def test_always_attracted_acts_on_the_last_command_when_u_is_zero():
+    sc = shared("always_attracted")
+    v0 = sc.step(X0, np.zeros(3))  # before any command: the goals' pull alone
+    np.testing.assert_allclose(v0, sc.policy.action(X0, np.zeros(3), [0.5, 0.5]))
+    u = np.array([0.1, -0.05, 0.0])
+    sc.step(X0, u)
+    p = sc.predictor.probabilities
+    v = sc.step(X0, np.zeros(3))
+    np.testing.assert_allclose(v, sc.policy.assisted_velocity(X0, u, sc.predictor.probabilities))
+    assert sc.predictor.probabilities[1] > p[1]  # the held command keeps informing the belief
+    sc.drop_command()
+    v = sc.step(X0, np.zeros(3))
+    np.testing.assert_allclose(v, sc.policy.action(X0, np.zeros(3), sc.predictor.probabilities))
+
+
+def test_not_attracted_gives_zero_without_a_command():
+    sc = shared("not_attracted")
+    u = np.array([0.1, -0.05, 0.0])
+    v = sc.step(X0, u)
+    assert np.linalg.norm(v - u) > 0.0
+    np.testing.assert_array_equal(sc.step(X0, np.zeros(3)), np.zeros(3))
+
+
+def test_shared_control_clamps_to_max_speed():
+    sc = shared("not_attracted", max_speed=0.12)
+    v = sc.step(BOX1 + (-0.09, 0, 0), np.array([0.1, 0.0, 0.0]))  # within δ: m_close = 8
+    assert np.linalg.norm(v) == pytest.approx(0.12)
+
+
+def test_pick_once_per_trial_by_threshold_or_request():
+    off = shared("always_attracted", threshold_enabled=False)
+    on = shared("always_attracted", threshold_enabled=True, p_thresh=0.5)
+    x = X0.copy()
+    for _ in range(300):
+        u = 0.1 * (BOX1 - x) / np.linalg.norm(BOX1 - x)
+        off.step(x, u)
+        on.step(x, u)
+        x = x + u / 60.0
+    assert threshold_reached(on.predictor.probabilities, 0.5)
+    assert off.pick(x) is None  # threshold disabled
+    assert on.pick(x) == (1, 0, "threshold eq. 2.24")
+    assert on.pick(x) is None and on.pick(x, requested=True) is None  # once per trial
+    assert off.pick(x, requested=True) == (1, 0, "user pick")
+    off.reset()
+    np.testing.assert_allclose(off.predictor.probabilities, [0.5, 0.5])
+    assert off.pick(x, requested=True) == (0, 0, "user pick")  # uniform: argmax is the first goal
+
+
+def test_pick_chooses_the_best_target_of_the_most_probable_goal():
+    params = select_profile(dict(load_defaults("sc"), profile="always_attracted"))
+    sc = SharedControl([[BOX0], [BOX1 + (0.1, 0, 0), BOX1]], params)
+    x = X0.copy()
+    for _ in range(200):
+        u = 0.1 * (BOX1 - x) / np.linalg.norm(BOX1 - x)
+        sc.step(x, u)
+        x = x + u / 60.0
+    assert sc.pick(x, requested=True) == (1, 1, "user pick")

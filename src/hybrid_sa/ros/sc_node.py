@@ -16,9 +16,9 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_msgs.msg import Empty
 from std_srvs.srv import Trigger, TriggerResponse
 
-from hybrid_sa.assistance import AssistancePolicy, clamp_speed, select_profile, threshold_reached
+from hybrid_sa.assistance import SharedControl, select_profile
 from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
-from hybrid_sa.prediction import GoalPredictor, HuberCost, goal_problems, target_geometry
+from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
@@ -32,15 +32,14 @@ def pose_values(pose):
 
 
 class SharedControlNode:
-    """The SC of Fig. 2.3: GoalPredictor + AssistancePolicy between user/cmd_vel and sc/cmd_vel."""
+    """The SC of Fig. 2.3 (hybrid_sa.assistance.SharedControl) between user/cmd_vel and sc/cmd_vel."""
 
     def __init__(self):
         self.params = p = select_profile(node_params("sc"))
-        self.cost = HuberCost(p["linear"], p["delta"], p["constant"], p["apply_time"])
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
         self.lock = threading.Lock()  # subscriber callbacks and the service run on their own threads
-        self.goals, self.predictor, self.policy = [], None, None
+        self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
         self.reset_trial()
         self.cmd_pub = rospy.Publisher("sc/cmd_vel", TwistStamped, queue_size=10)
         self.belief_pub = rospy.Publisher("sc/belief", GoalBelief, queue_size=10)
@@ -58,10 +57,8 @@ class SharedControlNode:
 
     def reset_trial(self):
         """Uniform belief, no held command, no pick yet, no blend weights (caller holds the lock or is __init__)."""
-        if self.predictor is not None:
-            self.predictor.reset()
-        self.last_command = np.zeros(3)
-        self.picked = False
+        if self.shared is not None:
+            self.shared.reset()
         self.pick_requested = False
         self.weights = None
 
@@ -76,13 +73,9 @@ class SharedControlNode:
         for problem in filter(None, problems):
             err_throttled("sc_goal " + problem, "sc: rejected goal: %s", problem)
         goals = [g for g, problem in zip(msg.goals, problems) if problem is None]
-        targets = [[pose_to_position(t) for t in g.targets] for g in goals]
-        p = self.params
+        shared = SharedControl([[pose_to_position(t) for t in g.targets] for g in goals], self.params) if goals else None
         with self.lock:
-            self.goals = goals
-            self.predictor = GoalPredictor(targets, self.cost, p["max_prob"]) if goals else None
-            self.policy = (AssistancePolicy(targets, self.cost, p["m_far"], p["m_close"],
-                                            p["robot_cost_multiplier"], p["near_distance"]) if goals else None)
+            self.goals, self.shared = goals, shared
             self.reset_trial()
         if goals:
             rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
@@ -97,9 +90,9 @@ class SharedControlNode:
         with self.lock:
             if not self.params["user_pick_enabled"]:
                 warn_throttled("sc_pick_disabled", "sc: user/pick ignored (user_pick_enabled is false)")
-            elif self.predictor is None:
+            elif self.shared is None:
                 warn_throttled("sc_pick_no_goals", "sc: user/pick ignored: no goals")
-            elif self.picked:
+            elif self.shared.picked:
                 warn_throttled("sc_pick_twice", "sc: user/pick ignored: already picked in this trial")
             else:
                 self.pick_requested = True  # sent on the next tick, with that tick's position and stamp
@@ -116,7 +109,7 @@ class SharedControlNode:
         with self.lock:
             v_sc, pick = self.step(stamp, pose_msg, cmd_msg)
             belief = GoalBelief(ids=[g.id for g in self.goals],
-                                probabilities=self.predictor.probabilities.tolist() if self.predictor else [])
+                                probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
         belief.header.stamp = stamp
         belief.header.frame_id = self.frame_id
         self.cmd_pub.publish(array_to_twist(v_sc, stamp, self.frame_id))
@@ -139,21 +132,14 @@ class SharedControlNode:
         problem = velocity_problem(u, self.params["max_speed"])
         if problem:
             warn_throttled("sc_bad_cmd", "sc: rejected user/cmd_vel (%s); v_sc = 0", problem)
-            self.last_command = zero
+            if self.shared is not None:
+                self.shared.drop_command()
             return zero, None
-        if self.predictor is None:
+        if self.shared is None:
             warn_throttled("sc_no_goals", "sc: no goals; v_sc = v_in")
             return u, None
-        moving = bool(np.any(u != 0.0))
-        if self.params["attracted"]:
-            if moving:
-                self.last_command = u
-            else:
-                u = self.last_command
-        geometry = target_geometry(self.predictor.targets, x, u, self.cost.apply_time)
-        p = self.predictor.update(x, u, self.w_sc(stamp), geometry)
-        v_sc = self.policy.assisted_velocity(x, u, p, geometry) if moving or self.params["attracted"] else zero
-        return clamp_speed(v_sc, self.params["max_speed"]), self.pick(stamp, x, p)
+        v_sc = self.shared.step(x, u, self.w_sc(stamp))
+        return v_sc, self.pick_request(stamp, x)
 
     def w_sc(self, stamp):
         """Eq. 2.33's weight: the latest blend weight from before this tick, 1 without a usable one."""
@@ -167,19 +153,16 @@ class SharedControlNode:
             return 1.0
         return msg.w_sc
 
-    def pick(self, stamp, x, p):
-        """PickRequest of the most probable goal's best target, once per trial (eq. 2.24 or user/pick)."""
-        if self.picked:
+    def pick_request(self, stamp, x):
+        """PickRequest when SharedControl picks at this tick (eq. 2.24 or a pending user/pick), else None."""
+        picked = self.shared.pick(x, requested=self.pick_requested)
+        self.pick_requested = False
+        if picked is None:
             return None
-        by_threshold = self.params["threshold_enabled"] and threshold_reached(p, self.params["p_thresh"])
-        if not (by_threshold or self.pick_requested):
-            return None
-        g = int(np.argmax(p))
+        g, k, reason = picked
         goal = self.goals[g]
-        msg = PickRequest(goal_id=goal.id, target=goal.targets[int(self.predictor.best_targets(x)[g])])
+        msg = PickRequest(goal_id=goal.id, target=goal.targets[k])
         msg.header.stamp = stamp
         msg.header.frame_id = self.frame_id
-        self.picked, self.pick_requested = True, False
-        rospy.loginfo("sc: pick %s (p = %.3f) by %s", goal.id, p[g],
-                      "threshold eq. 2.24" if by_threshold else "user/pick")
+        rospy.loginfo("sc: pick %s (p = %.3f) by %s", goal.id, self.shared.predictor.probabilities[g], reason)
         return msg
