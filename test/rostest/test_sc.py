@@ -55,8 +55,9 @@ class Stamps:
 class Graph:
     """Publishers and recorders around one SC node in namespace ns."""
 
-    def __init__(self, ns):
+    def __init__(self, ns, free_run=False):
         self.ns = ns
+        self.free_run = free_run  # free-run: the command goes first, the pose tick then uses the latest
         self.cond = threading.Condition()
         self.outputs, self.beliefs, self.picks, self.received_at = {}, {}, [], {}
         self.goals_pub = rospy.Publisher(ns + "/goals", GoalArray, queue_size=1, latch=True)
@@ -96,11 +97,15 @@ class Graph:
             self.cond.notify_all()
 
     def tick(self, x, u, frame="base_link", timeout=5.0):
-        """Publish the pose tick and the command of one tick; (stamp, v_sc, ids, probabilities, latency s)."""
+        """Publish the pose tick and the command (None: none) of one tick; (stamp, v_sc, ids, p, latency s)."""
         stamp = Stamps.next()
+        if self.free_run and u is not None:
+            self.cmd_pub.publish(array_to_twist(u, stamp))
+            time.sleep(0.03)
         start = time.perf_counter()
         self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
-        self.cmd_pub.publish(array_to_twist(u, stamp))
+        if not self.free_run:
+            self.cmd_pub.publish(array_to_twist(u, stamp))
         with self.cond:
             ok = self.cond.wait_for(lambda: stamp in self.outputs and stamp in self.beliefs, timeout=timeout)
         assert ok, "no sc/cmd_vel + sc/belief stamped %s from %r within %.0f s" % (stamp, self.ns, timeout)
@@ -321,6 +326,21 @@ class ScNodeTest(unittest.TestCase):
         g.drive("box0", x, 3)
         rospy.sleep(0.2)
         self.assertEqual(len(g.picks), picks + 2, "no pick after a reset")
+
+    def test_6_always_attracted_moves_on_with_the_last_command(self):
+        g = self.sc
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+        u = np.array([0.1, -0.05, 0.0])
+        _, v_cmd, _, _, _ = g.tick(X0, u)
+        for _ in range(5):  # user idle: the last command goes on, assisted
+            _, v, _, _, _ = g.tick(X0, np.zeros(3))
+            self.assertGreater(float(v @ u), 0.9 * float(u @ u))
+            np.testing.assert_allclose(v, v_cmd, atol=0.01)
+        _, v, _, _, _ = g.tick(X0, (math.nan, 0.0, 0.0))
+        np.testing.assert_array_equal(v, np.zeros(3))
+        _, v, _, _, _ = g.tick(X0, np.zeros(3))  # the rejected input dropped the held command
+        self.assertLess(np.linalg.norm(v), 0.07)  # the goals' pull alone: 2.45 / 40 m/s at most
+        self.assertGreater(np.linalg.norm(v), 0.0)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""SC node in free-run with the "not attracted" profile: one output per pose tick with the latest
+command, v_sc = 0 while the user does not command, zero and a warning once the command is stale."""
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from rosgraph_msgs.msg import Log
+
+from test_sc import GOOD_GOALS, X0, Graph, LogRecorder
+
+
+class ScFreeRunTest(unittest.TestCase):
+    def test_latest_command_per_tick_zero_without_command_and_when_stale(self):
+        log = LogRecorder()
+        g = Graph("", free_run=True)
+        g.wait_connected()
+        time.sleep(0.5)
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])
+
+        u = np.array([0.1, -0.05, 0.0])
+        g.tick(X0, u)  # the command, then ticks that only carry the pose
+        p_last = 0.5
+        for _ in range(10):
+            _, v, _, p, _ = g.tick(X0, None)
+            self.assertGreater(np.linalg.norm(v - u), 0.0)  # assisted
+            self.assertGreater(float(v @ u), 0.0)
+            self.assertGreater(p[1], p_last)  # each tick is one more update with the latest command
+            p_last = p[1]
+
+        _, v, _, _, _ = g.tick(X0, np.zeros(3))
+        np.testing.assert_array_equal(v, np.zeros(3))  # not attracted: no command, no motion
+        _, v, _, _, _ = g.tick(X0, None)
+        np.testing.assert_array_equal(v, np.zeros(3))
+
+        g.tick(X0, u)
+        for _ in range(40):  # 40 ticks of 1/60 s: the command is older than max_age (0.5 s)
+            _, v, _, _, _ = g.tick(X0, None)
+        np.testing.assert_array_equal(v, np.zeros(3))
+        log.wait_for("no recent user/cmd_vel", Log.WARN, "/sc")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_sc_freerun")
+    rostest.rosrun("hybrid_sa", "test_sc_freerun", ScFreeRunTest)
