@@ -1,8 +1,10 @@
 """SC core per tick: GoalPredictor.update + AssistancePolicy.assisted_velocity, vectorised vs a per-target loop.
 
 The loop version is the straightforward transcription of the same formulas (one Python iteration per
-goal and target, as in the reference implementation of [18]); it is checked against the vectorised
-one before timing, so the comparison is between equal results.
+goal and target), in two flavours: distances by numpy on each 3-vector (as the reference
+implementation of [18] does, one policy object per target) and by math.dist on tuples (the fastest
+pure-Python loop). Both are checked against the vectorised version before timing, so every
+comparison is between equal results.
 """
 import math
 
@@ -18,9 +20,10 @@ M_FAR, M_CLOSE, ROBOT_MULT, NEAR, MAX_PROB = 1.0, 1.0, 40.0, 0.02, 0.99
 class LoopSharedControl:
     """Per-target Python loops over the formulas of GoalPredictor.update and AssistancePolicy."""
 
-    def __init__(self, goals):
+    def __init__(self, goals, dist=math.dist):
         self.goals = [[tuple(t) for t in g] for g in goals]
         self.log_p = [-math.log(len(goals))] * len(goals)
+        self.dist = dist
 
     @staticmethod
     def value(d):
@@ -37,11 +40,11 @@ class LoopSharedControl:
         for g, targets in enumerate(self.goals):
             best_v, best_k, v_now = math.inf, 0, math.inf
             for k, t in enumerate(targets):
-                v_now = min(v_now, self.value(math.dist(x, t)))
-                v_next = self.value(math.dist(xn, t))
+                v_now = min(v_now, self.value(self.dist(x, t)))
+                v_next = self.value(self.dist(xn, t))
                 if v_next < best_v:
                     best_v, best_k = v_next, k
-            q = COST.apply_time * self.cost(math.dist(x, targets[best_k])) + best_v
+            q = COST.apply_time * self.cost(self.dist(x, targets[best_k])) + best_v
             self.log_p[g] += v_now - q
         top = max(self.log_p)
         norm = top + math.log(sum(math.exp(lp - top) for lp in self.log_p))
@@ -53,8 +56,8 @@ class LoopSharedControl:
         self.log_p = [math.log(pi) for pi in p]
         a = [0.0, 0.0, 0.0]
         for g, targets in enumerate(self.goals):
-            t = min(targets, key=lambda t: math.dist(xn, t))
-            d = math.dist(xn, t)
+            t = min(targets, key=lambda t: self.dist(xn, t))
+            d = self.dist(xn, t)
             if d == 0.0:
                 continue
             gain = (M_FAR if d > COST.delta else M_CLOSE) * self.cost(d) / ROBOT_MULT * min(d / NEAR, 1.0)
@@ -87,8 +90,13 @@ X = np.array([0.45, 0.0, 0.2])
 U = np.array([0.08, -0.05, 0.01])
 
 
-def check_equal(goals, ticks=20):
-    loop, vec = LoopSharedControl(goals), VectorisedSharedControl(goals)
+def numpy_dist(a, b):
+    """Distance of two 3-vectors by numpy, one call per pair (the per-target style of [18])."""
+    return float(np.linalg.norm(np.subtract(a, b)))
+
+
+def check_equal(goals, dist, ticks=20):
+    loop, vec = LoopSharedControl(goals, dist), VectorisedSharedControl(goals)
     x = X.copy()
     for _ in range(ticks):
         p_l, v_l = loop.tick(tuple(x), tuple(U))
@@ -99,15 +107,15 @@ def check_equal(goals, ticks=20):
 
 
 def benchmarks():
-    for n_goals, n_targets, target, loop_target in ((2, 1, "<= 0.050 ms", "reference"),
-                                                     (10, 4, "< 16.7 ms (60 Hz tick)", "reference"),
-                                                     (100, 4, "<= 0.5 ms, >= 10x faster than loop", "reference")):
+    for n_goals, n_targets, target in ((2, 1, "<= 0.050 ms"), (10, 4, "< 16.7 ms (60 Hz tick)"),
+                                       (100, 4, "<= 0.5 ms; >= 10x faster than a loop")):
         goals = make_goals(n_goals, n_targets)
-        check_equal(goals)
-        vec, loop = VectorisedSharedControl(goals), LoopSharedControl(goals)
-        x, xt = X.copy(), tuple(X)
-        ut = tuple(U)
+        vec = VectorisedSharedControl(goals)
+        x, xt, ut = X.copy(), tuple(X), tuple(U)
         yield ("SC update+action %d goals x %d targets" % (n_goals, n_targets), target,
                lambda vec=vec, x=x: vec.tick(x, U), 2000)
-        yield ("SC loop version %d goals x %d targets" % (n_goals, n_targets), loop_target,
-               lambda loop=loop, xt=xt: loop.tick(xt, ut), 200 if n_goals == 100 else 2000)
+        for flavour, dist in (("numpy", numpy_dist), ("math", math.dist)):
+            check_equal(goals, dist)
+            loop = LoopSharedControl(goals, dist)
+            yield ("SC %s loop %d goals x %d targets" % (flavour, n_goals, n_targets), "reference",
+                   lambda loop=loop, xt=xt: loop.tick(xt, ut), 100 if n_goals == 100 else 1000)
