@@ -36,14 +36,16 @@ CAMERA = np.array([1.75, 0.0, 1.0])
 R_CAM = look_at(CAMERA, [0.75, 0.0, 0.0])
 K = intrinsics(640, 480, 58.0)
 TABLE = ((0.1, -0.7, -0.05), (1.4, 0.7, 0.0))
-CUBES = {0: np.array([0.95, 0.25, 0.03]), 1: np.array([0.95, -0.25, 0.03]), 5: np.array([0.6, 0.35, 0.03])}
+TAGS = load_defaults("tags")
+SIDE = TAGS["cube_size"]
+CUBES = {0: np.array([0.95, 0.25, SIDE / 2]), 1: np.array([0.95, -0.25, SIDE / 2]), 5: np.array([0.6, 0.35, SIDE / 2])}
 OBSTACLE_A = ((0.62, -0.06, 0.0), (0.82, 0.06, 0.3))
 OBSTACLE_B = ((0.40, -0.45, 0.0), (0.50, -0.35, 0.2))
 SAVE_PATH = "/tmp/hybrid_sa_rostest_perception.bt"
 
 
-def cube_box(centre, side=0.06):
-    return tuple(centre - side / 2), tuple(centre + side / 2)
+def cube_box(centre):
+    return tuple(centre - SIDE / 2), tuple(centre + SIDE / 2)
 
 
 def cloud(obstacle, stamp):
@@ -70,9 +72,8 @@ def value_at(pm, x, y):
 class PerceptionTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.tags = load_defaults("tags")
-        stickers = [(render_tag36h11(i), c + [0, 0, 0.03 + 5e-4], np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]),
-                     0.06) for i, c in CUBES.items()]
+        stickers = [(render_tag36h11(i), c + [0, 0, SIDE / 2 + TAGS["sticker_height"]],
+                     np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]), SIDE) for i, c in CUBES.items()]
         grey, cls.tag_depth = render_tags(K, 640, 480, CAMERA, R_CAM, stickers)
         cls.rgb = np.repeat(grey[:, :, None], 3, axis=2)
 
@@ -208,10 +209,10 @@ class PerceptionTest(unittest.TestCase):
         for goal, tag_id in zip(msg.goals, (0, 1)):
             p = np.array([goal.pose.position.x, goal.pose.position.y, goal.pose.position.z])
             self.assertLess(np.linalg.norm(p - CUBES[tag_id]), 0.003, "%s at %s" % (goal.id, p))
-            self.assertAlmostEqual(goal.size, 0.06)
+            self.assertAlmostEqual(goal.size, SIDE)
             (target,) = goal.targets
             t = np.array([target.position.x, target.position.y, target.position.z])
-            np.testing.assert_allclose(t, p + [0, 0, 0.03 + self.tags["pick_offset"]], atol=1e-9)
+            np.testing.assert_allclose(t, p + [0, 0, SIDE / 2 + TAGS["pick_offset"]], atol=1e-9)
             q = [target.orientation.x, target.orientation.y, target.orientation.z, target.orientation.w]
             np.testing.assert_allclose(Rotation.from_quat(q).as_matrix()[:, 2], [0, 0, -1], atol=1e-6)
         # a late subscriber still gets one clear square per goal
@@ -224,7 +225,7 @@ class PerceptionTest(unittest.TestCase):
         for clear, goal in zip(clears, msg.goals):
             self.assertAlmostEqual(clear.center.x, goal.pose.position.x)
             self.assertAlmostEqual(clear.center.y, goal.pose.position.y)
-            self.assertAlmostEqual(clear.side, 0.06 + 2 * self.tags["clear_margin"])
+            self.assertAlmostEqual(clear.side, SIDE + 2 * TAGS["clear_margin"])
         # the detector that also expects tag 2 names it and publishes nothing
         self.wait_for(self.logged("no tag of box2", Log.ERROR), 10.0, "the missing-tag error")
         self.assertEqual(self.goals["/missing/goals"], [])

@@ -1,11 +1,13 @@
 """Goal detector: camera image (+ CameraInfo, + registered depth) -> AprilTags -> goals and clear squares.
 
-The first `average_frames` frames with a transform are averaged per tag; then `goals` (latched) and
-one `ca/clear` per goal are published once (every later subscriber of ca/clear gets them too). If a
-configured tag was not seen in those frames, an error names the missing goals, no goals are
-published, and the next `average_frames` frames are tried. ~reset starts over (another world).
+The first `average_frames` frames with a transform are averaged per tag (fewer when no new frame
+comes for `frame_timeout` wall seconds: the simulator publishes its parked frames and then waits for
+the goals); then `goals` (latched) and one `ca/clear` per goal are published once (every later
+subscriber of ca/clear gets them too). If a configured tag was not seen in those frames, an error
+names the missing goals, no goals are published, and the next frames are tried. ~reset starts over.
 """
 import threading
+import time
 
 import message_filters
 import numpy as np
@@ -35,6 +37,7 @@ class GoalDetectorNode:
         self.lock = threading.Lock()
         self.published = False
         self.clears = []
+        self.last_frame = None                # (wall time, stamp) of the last frame averaged
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
@@ -47,6 +50,7 @@ class GoalDetectorNode:
         self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
         self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
         self.sync.registerCallback(self.on_frame)
+        threading.Thread(target=self.watch_frames, name="goal_frame_timeout", daemon=True).start()
 
     def on_frame(self, image, info, depth=None):
         with self.lock:
@@ -61,8 +65,19 @@ class GoalDetectorNode:
             if transform is None:
                 return
             self.averager.add_frame(self.cubes(*frame, *transform))
+            self.last_frame = (time.monotonic(), image.header.stamp)
             if self.averager.done:
                 self.finish(image.header.stamp)
+
+    def watch_frames(self):
+        """Decides on the frames so far once none has come for frame_timeout wall seconds."""
+        timeout = float(self.params["frame_timeout"])
+        while not rospy.is_shutdown():
+            time.sleep(0.1)
+            with self.lock:
+                if self.published or self.last_frame is None or time.monotonic() - self.last_frame[0] < timeout:
+                    continue
+                self.finish(self.last_frame[1])
 
     def read_frame(self, image, info, depth):
         """(grey, K, depth or None) of a frame; ValueError on a malformed one."""
@@ -120,6 +135,7 @@ class GoalDetectorNode:
                           self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
                           self.averager.frames, period=5.0)
             self.averager.reset()
+            self.last_frame = None
             return
         p = self.params
         msg = GoalArray()
@@ -145,6 +161,7 @@ class GoalDetectorNode:
             self.averager.reset()
             self.published = False
             self.clears = []
+            self.last_frame = None
         rospy.loginfo("goal detector: reset; averaging the next %d frames", self.averager.frames)
         return EmptyResponse()
 
