@@ -1,0 +1,35 @@
+# Simulated UR10 + gripper + RGB-D camera (scripts/ur_control_node; hybrid_sa.sim). Thesis 3.1.
+world: sim1_central        # config/worlds/<world>.yaml (or a path to a .yaml)
+gui: false                 # PyBullet GUI window instead of DIRECT
+tick_rate: 60.0            # [Hz] control tick: one ur/gripper_pose, one ur/cmd_vel per tick (thesis: 60 Hz)
+substeps: 4                # physics steps per tick (240 Hz)
+start_time: 1.0            # [s] sim time of the first /clock (ROS treats time 0 as "unset")
+lockstep_timeout: 1.0      # [s wall] lockstep: no ur/cmd_vel for the tick within this -> zero command (counted, logged)
+stale_command: 0.25        # [s sim] free-run: a command older than this is replaced by zero
+max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
+wait_for: []               # latched topics that must publish once before the control ticks start
+                           # (e.g. [/octomap/projected_map, /goals]); the launch sets them
+wait_timeout: 60.0         # [s wall] give up waiting for them (logged) and start anyway
+camera:
+  start_frames: 1          # frames rendered and published (latched) with the gripper parked
+  rate: 0.0                # [Hz sim] frames during the trial (0: none; one costs ~0.15 s wall)
+arm:
+  damping: 0.05            # lambda_max of the damped least squares near singularities
+  singular_threshold: 0.05 # sigma_min below which damping sets in
+  position_gain: 10.0      # [1/s] pull onto the integrated Cartesian reference
+  orientation_gain: 10.0   # [1/s] pull back to pointing down
+  max_reference_error: 0.02  # [m] the reference stays this close to a blocked gripper
+  joint_speed_fraction: 0.5  # of the URDF joint speed limits (UR10: 2.16/2.16/3.15/3.2/3.2/3.2 rad/s)
+  finger_force: 15.0       # [N] fingers b and c (finger a: twice, it faces both)
+  finger_speed: 0.1        # [m/s] finger closing speed
+  finger_friction: 1.0
+objects:
+  cube_mass: 0.1           # [kg]
+  cube_friction: 0.8
+pick:
+  speed: 0.1               # [m/s] autonomous approach / descent / lift
+  gain: 4.0                # [1/s] proportional approach to each waypoint
+  tolerance: 0.003         # [m] waypoint reached
+  lift: 0.10               # [m] lift after closing (success: the cube rose at least lift - 2 cm)
+  close_time: 1.0          # [s sim] fingers closing
+  phase_timeout: 8.0       # [s sim] a phase that does not reach its waypoint fails the pick

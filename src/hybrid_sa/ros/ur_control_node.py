@@ -1,0 +1,296 @@
+"""UR_Control (thesis Fig. 2.4) on the simulated UR10: owns the PyBullet world and sim time.
+
+Per control tick t: /clock t, ur/gripper_pose, joint_states, tf and ur/contacts stamped t; then the
+gripper velocity ur/cmd_vel for t (lockstep: waits for the message stamped t; free-run: the latest
+command) drives one tick of physics. The camera publishes latched frames with the gripper parked
+before the ticks start, then at camera.rate. sc/pick starts an autonomous grasp; ~reset restores
+(or switches) the world. Parameters: config/sim.yaml.
+"""
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from scipy.spatial.transform import Rotation
+from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2, PointField
+from std_srvs.srv import Trigger, TriggerResponse
+
+from hybrid_sa.msg import Contact, PickRequest, PickResult
+from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
+from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import lockstep_enabled
+from hybrid_sa.sim.camera import LINK_TO_OPTICAL
+from hybrid_sa.sim.robot import cmeel_share, robot_urdf
+from hybrid_sa.sim.simulation import Simulation
+from hybrid_sa.srv import ResetWorld, ResetWorldResponse
+from hybrid_sa.validation import velocity_problem
+
+WORLD_FRAME, BASE_FRAME = "world", "base_link"
+CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
+NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
+
+
+class URControlNode:
+    def __init__(self):
+        self.params = node_params("sim")
+        self.lockstep = lockstep_enabled()
+        self.dt = 1.0 / self.params["tick_rate"]
+        self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
+        rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
+        self.time = rospy.Time.from_sec(self.params["start_time"])
+        self.ticks = self.timeouts = self.wrong_stamps = self.rejected = 0
+
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
+        self.joint_pub = rospy.Publisher("joint_states", JointState, queue_size=10)
+        self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=50)
+        self.pick_pub = rospy.Publisher("ur/pick_result", PickResult, queue_size=10, latch=True)
+        self.image_pub = rospy.Publisher("camera/color/image_raw", Image, queue_size=2, latch=True)
+        self.depth_pub = rospy.Publisher("camera/depth/image_raw", Image, queue_size=2, latch=True)
+        self.info_pub = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2, latch=True)
+        self.cloud_pub = rospy.Publisher("camera/depth/points", PointCloud2, queue_size=2, latch=True)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.tf_static = tf2_ros.StaticTransformBroadcaster()
+
+        self.cond = threading.Condition()
+        self.awaiting = None          # lockstep: the stamp whose command the loop waits for
+        self.command = None           # lockstep: that command; free-run: the latest command
+        self.requests = []            # (kind, argument, done Event, result holder) for the loop
+        self.wait_counts = {}
+        rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
+        self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params["wait_for"]]
+        rospy.Service("~reset", ResetWorld, self.on_reset)
+        rospy.Service("~render", Trigger, self.on_render)
+        rospy.on_shutdown(self._summary)
+
+    # -- callbacks (rospy threads): hand everything touching the physics to the loop
+    def on_cmd(self, msg):
+        with self.cond:
+            if not self.lockstep:
+                self.command = msg
+            elif self.awaiting is not None and msg.header.stamp == self.awaiting and self.command is None:
+                self.command = msg
+                self.cond.notify_all()
+            else:
+                self.wrong_stamps += 1
+                warn_throttled("ur_wrong_stamp", "ur_control: ignored ur/cmd_vel stamped %.4f (waiting for %s; %d so far)",
+                               msg.header.stamp.to_sec(), "%.4f" % self.awaiting.to_sec() if self.awaiting else "none",
+                               self.wrong_stamps)
+
+    def _on_waited(self, _msg, topic):
+        with self.cond:
+            self.wait_counts[topic] = self.wait_counts.get(topic, 0) + 1
+            self.cond.notify_all()
+
+    def on_reset(self, req):
+        ok, message = self._request("reset", req.world)
+        return ResetWorldResponse(success=ok, message=message)
+
+    def on_render(self, _req):
+        ok, message = self._request("render", None)
+        return TriggerResponse(success=ok, message=message)
+
+    def _request(self, kind, argument, wait=True):
+        done, result = threading.Event(), []
+        with self.cond:
+            self.requests.append((kind, argument, done, result))
+            self.cond.notify_all()
+        if not wait:
+            return None
+        while not done.wait(0.5):
+            if rospy.is_shutdown():
+                return False, "shutting down"
+        return result[0]
+
+    # -- the loop
+    def spin(self):
+        self.start_trial(wait=True)
+        next_wall = time.monotonic()
+        while not rospy.is_shutdown():
+            self.serve_requests()
+            self.tick()
+            if not self.lockstep:
+                next_wall += self.dt
+                delay = next_wall - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                else:
+                    next_wall = time.monotonic()
+
+    def tick(self):
+        t = self.time
+        with self.cond:
+            self.awaiting = t if self.lockstep else None
+            if self.lockstep:
+                self.command = None
+        self.clock_pub.publish(Clock(clock=t))
+        self.publish_state(t)
+        v = self.wait_command(t)
+        self.sim.tick(v)
+        result = self.sim.pick_result()
+        if result is not None:
+            self.publish_pick_result(t, *result)
+        self.ticks += 1
+        rate = self.params["camera"]["rate"]
+        if rate > 0 and self.ticks % max(1, int(round(self.params["tick_rate"] / rate))) == 0:
+            self.publish_camera(t + rospy.Duration.from_sec(self.dt))
+        self.time = t + rospy.Duration.from_sec(self.dt)
+
+    def wait_command(self, t):
+        """The tick's gripper velocity, validated; zero when missing, stale or invalid."""
+        with self.cond:
+            if self.lockstep:
+                if not self.cond.wait_for(lambda: self.command is not None or rospy.is_shutdown(),
+                                          self.params["lockstep_timeout"]):
+                    self.timeouts += 1
+                    warn_throttled("ur_timeout", "ur_control: no ur/cmd_vel for tick %.4f within %.2f s: zero command (%d timeouts)",
+                                   t.to_sec(), self.params["lockstep_timeout"], self.timeouts)
+                msg, self.awaiting = self.command, None
+            else:
+                msg = self.command
+                if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
+                    msg = None
+        if msg is None:
+            return np.zeros(3)
+        v = twist_to_array(msg)
+        problem = velocity_problem(v, self.params["max_speed"])
+        if problem:
+            self.rejected += 1
+            warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)
+            return np.zeros(3)
+        return v
+
+    def serve_requests(self):
+        with self.cond:
+            requests, self.requests = self.requests, []
+        for kind, argument, done, result in requests:
+            try:
+                result.append(getattr(self, "do_" + kind)(argument))
+            except Exception as e:  # a bad request must not stop the simulation
+                rospy.logerr("ur_control: %s failed: %s", kind, e)
+                result.append((False, "%s failed: %s" % (kind, e)))
+            done.set()
+
+    def do_pick(self, msg):
+        problem = self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+        if problem:
+            rospy.logwarn("ur_control: pick of %r refused: %s", msg.goal_id, problem)
+            self.publish_pick_result(self.time, msg.goal_id, False, problem)
+            return False, problem
+        rospy.loginfo("ur_control: picking %s", msg.goal_id)
+        return True, "picking"
+
+    def do_reset(self, world):
+        changed = bool(world) and world != self.sim.world["name"]
+        self.sim.load(world if changed else self.sim.world)
+        self.start_trial(wait=changed)
+        return True, "world %s reset" % self.sim.world["name"]
+
+    def do_render(self, _):
+        self.publish_camera(self.time)
+        return True, "frame stamped %.4f" % self.time.to_sec()
+
+    # -- trial start (thesis 2.3.1): first frames with the gripper parked above the costmap's z-range
+    def start_trial(self, wait):
+        self.publish_static_tf()
+        with self.cond:
+            counts = dict(self.wait_counts)
+        self.sim.place(self.sim.world["robot"]["park"])
+        self.clock_pub.publish(Clock(clock=self.time))
+        for _ in range(int(self.params["camera"]["start_frames"])):
+            self.publish_camera(self.time)
+        if wait and self.params["wait_for"]:
+            self.wait_for_topics(counts)
+        self.sim.place(self.sim.world["robot"]["gripper_start"])
+        rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
+                      self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
+                      "lockstep" if self.lockstep else "free-run", self.time.to_sec())
+
+    def wait_for_topics(self, counts_before):
+        topics = self.params["wait_for"]
+        deadline = time.monotonic() + self.params["wait_timeout"]
+        rospy.loginfo("ur_control: waiting for %s", ", ".join(topics))
+
+        def missing():
+            return [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
+        with self.cond:
+            while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
+                self.cond.wait(0.2)
+                self.clock_pub.publish(Clock(clock=self.time))   # sim time stands still meanwhile
+            still = missing()
+        if still:
+            rospy.logwarn("ur_control: gave up waiting for %s after %.0f s; starting anyway",
+                          ", ".join(still), self.params["wait_timeout"])
+        else:
+            rospy.loginfo("ur_control: %s arrived", ", ".join(topics))
+
+    # -- publishing
+    def publish_state(self, t):
+        position, quaternion = self.sim.gripper_pose()
+        self.pose_pub.publish(make_pose_stamped(position, quaternion, t, BASE_FRAME))
+        names, positions, velocities = self.sim.robot.joint_states()
+        js = JointState(name=list(names), position=positions, velocity=velocities)
+        js.header.stamp = t
+        self.joint_pub.publish(js)
+        robot = self.sim.robot
+        transforms = []
+        for link, name in robot.link_names.items():
+            if name not in NOT_TF_LINKS:
+                transforms.append(_transform(t, BASE_FRAME, name, *robot.link_pose(link)))
+        self.tf.sendTransform(transforms)
+        for link, body, point in self.sim.contacts():
+            c = Contact(body_a=link, body_b=body, position=Point(*point))
+            c.header.stamp, c.header.frame_id = t, WORLD_FRAME
+            self.contact_pub.publish(c)
+
+    def publish_static_tf(self):
+        t = self.time
+        cam = self.sim.camera
+        link_pos, link_quat = cam.link_pose()
+        self.tf_static.sendTransform([
+            _transform(t, WORLD_FRAME, BASE_FRAME, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])),
+            _transform(t, WORLD_FRAME, CAMERA_LINK, link_pos, link_quat),
+            _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat())])
+
+    def publish_camera(self, t):
+        rgb, depth, points = self.sim.render()
+        cam = self.sim.camera
+        h, w = depth.shape
+        header = rospy.Header(stamp=t, frame_id=OPTICAL_FRAME)
+        self.image_pub.publish(Image(header=header, height=h, width=w, encoding="rgb8", is_bigendian=0,
+                                     step=w * 3, data=rgb.tobytes()))
+        self.depth_pub.publish(Image(header=header, height=h, width=w, encoding="32FC1", is_bigendian=0,
+                                     step=w * 4, data=depth.astype("<f4").tobytes()))
+        k = cam.K
+        self.info_pub.publish(CameraInfo(header=header, height=h, width=w, distortion_model="plumb_bob",
+                                         D=[0.0] * 5, K=k.ravel().tolist(), R=np.eye(3).ravel().tolist(),
+                                         P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist()))
+        fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1) for i, n in enumerate("xyz")]
+        self.cloud_pub.publish(PointCloud2(header=header, height=h, width=w, fields=fields, is_bigendian=False,
+                                           point_step=12, row_step=12 * w, is_dense=False,
+                                           data=points.astype("<f4").tobytes()))
+
+    def publish_pick_result(self, t, goal_id, success, message):
+        r = PickResult(goal_id=goal_id, success=bool(success), message=message)
+        r.header.stamp, r.header.frame_id = t, BASE_FRAME
+        self.pick_pub.publish(r)
+        (rospy.loginfo if success else rospy.logwarn)("ur_control: pick %s: %s", goal_id, message)
+
+    def _summary(self):
+        rospy.loginfo("ur_control: %d ticks, %d lockstep timeouts, %d wrong-stamp and %d rejected commands",
+                      self.ticks, self.timeouts, self.wrong_stamps, self.rejected)
+
+
+def _transform(stamp, parent, child, position, quaternion):
+    tf = TransformStamped()
+    tf.header.stamp, tf.header.frame_id, tf.child_frame_id = stamp, parent, child
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = (float(c) for c in position)
+    (tf.transform.rotation.x, tf.transform.rotation.y, tf.transform.rotation.z,
+     tf.transform.rotation.w) = (float(c) for c in quaternion)
+    return tf
+

@@ -1,0 +1,221 @@
+"""UR10 with a three-finger gripper in PyBullet: Cartesian velocity of the `gripper` frame tracked
+through the arm Jacobian (damped least squares), orientation held pointing down, within joint
+position and speed limits and a workspace box (thesis 3.1, DESIGN.md "Simulation").
+
+The UR10 is example-robot-data's ur10_robot.urdf (BSD-3) with its meshes; the gripper is
+config/robot/three_finger_gripper.urdf, inserted after tool0.
+"""
+import functools
+import hashlib
+import os
+import site
+import sys
+import tempfile
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from hybrid_sa.params import config_path
+
+ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+              "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+FINGER_JOINTS = ("gripper_finger_a_joint", "gripper_finger_b_joint", "gripper_finger_c_joint")
+# Gripper pointing down (tool z = -z), fingers closing along world y: the orientation of the
+# elbow-up seed configuration below, held throughout.
+DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+DOWN_QUATERNION = Rotation.from_matrix(DOWN).as_quat()          # (x, y, z, w)
+SEED = np.array([0.0, -1.0, 1.8, -2.37, -1.5708, 0.0])         # elbow up, wrist down
+UR10_URDF = os.path.join("example-robot-data", "robots", "ur_description", "urdf", "ur10_robot.urdf")
+
+
+def cmeel_share():
+    """The share/ directory example-robot-data installs (site-packages/cmeel.prefix/share)."""
+    for d in site.getsitepackages() + [site.getusersitepackages()] + sys.path:
+        share = os.path.join(d, "cmeel.prefix", "share")
+        if os.path.isfile(os.path.join(share, UR10_URDF)):
+            return share
+    raise FileNotFoundError("example-robot-data's %s not found (pip install example-robot-data)" % UR10_URDF)
+
+
+@functools.lru_cache(maxsize=None)
+def robot_urdf(mesh_prefix=None):
+    """Path of the UR10 + gripper URDF (generated once into the temp dir).
+
+    Mesh references become mesh_prefix + <path under share/>: plain paths for PyBullet (default),
+    "file://" + share + "/" for rviz.
+    """
+    share = cmeel_share()
+    prefix = share + "/" if mesh_prefix is None else mesh_prefix
+    with open(os.path.join(share, UR10_URDF)) as f:
+        arm = f.read().replace("package://", prefix)
+    with open(config_path("robot", "three_finger_gripper.urdf")) as f:
+        gripper = f.read()
+    body = gripper[gripper.index("<robot"):]
+    body = body[body.index(">") + 1:body.rindex("</robot>")]
+    urdf = arm[:arm.rindex("</robot>")] + body + "</robot>\n"
+    digest = hashlib.sha1(urdf.encode()).hexdigest()[:12]
+    path = os.path.join(tempfile.gettempdir(), "hybrid_sa_ur10_gripper_%s.urdf" % digest)
+    if not os.path.exists(path):
+        tmp = path + ".%d" % os.getpid()
+        with open(tmp, "w") as f:
+            f.write(urdf)
+        os.replace(tmp, path)
+    return path
+
+
+def dls_joint_velocity(jacobian, twist, damping, threshold):
+    """Damped least squares q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ξ, λ² = damping²·(1 − (σ_min/threshold)²) below the threshold."""
+    u, s, vt = np.linalg.svd(jacobian, full_matrices=False)
+    sigma_min = s[-1]
+    lam2 = damping ** 2 * (1.0 - (sigma_min / threshold) ** 2) if sigma_min < threshold else 0.0
+    return vt.T @ ((s / (s ** 2 + lam2)) * (u.T @ twist))
+
+
+def limit_joint_velocity(qdot, q, lower, upper, max_speed, dt):
+    """q̇ scaled uniformly into the speed limits, then stopped short of the position limits."""
+    scale = np.max(np.abs(qdot) / max_speed)
+    if scale > 1.0:
+        qdot = qdot / scale
+    return np.clip(qdot, np.minimum((lower - q) / dt, 0.0), np.maximum((upper - q) / dt, 0.0))
+
+
+def clip_to_workspace(v, x, lower, upper, dt):
+    """Velocity with the components that would take x out of [lower, upper] within dt cut (inward motion stays free)."""
+    v = np.asarray(v, dtype=float)
+    return np.clip(v, np.minimum((lower - x) / dt, 0.0), np.maximum((upper - x) / dt, 0.0))
+
+
+def orientation_error(rotation, desired):
+    """Rotation vector (world frame) taking rotation to desired."""
+    return Rotation.from_matrix(desired @ rotation.T).as_rotvec()
+
+
+class Robot:
+    """The UR10 + gripper body: joint state, gripper pose, velocity tracking, fingers."""
+
+    def __init__(self, client, params):
+        self.client = client
+        self.params = params
+        self.id = p.loadURDF(robot_urdf(), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                             physicsClientId=client)
+        self.link_names = {-1: "world"}
+        joints = {}
+        for i in range(p.getNumJoints(self.id, physicsClientId=client)):
+            info = p.getJointInfo(self.id, i, physicsClientId=client)
+            joints[info[1].decode()] = info
+            self.link_names[i] = info[12].decode()
+        self.link_index = {name: i for i, name in self.link_names.items()}
+        self.arm = [joints[n][0] for n in ARM_JOINTS]
+        self.fingers = [joints[n][0] for n in FINGER_JOINTS]
+        self.lower = np.array([joints[n][8] for n in ARM_JOINTS])
+        self.upper = np.array([joints[n][9] for n in ARM_JOINTS])
+        self.max_joint_speed = np.array([joints[n][11] for n in ARM_JOINTS]) * params["joint_speed_fraction"]
+        self.max_force = [joints[n][10] for n in ARM_JOINTS]
+        self.finger_travel = joints[FINGER_JOINTS[0]][9]
+        # every non-fixed joint is a degree of freedom of calculateJacobian, in index order
+        self.dofs = sorted(info[0] for info in joints.values() if info[2] != p.JOINT_FIXED)
+        self.arm_columns = [self.dofs.index(j) for j in self.arm]
+        self.gripper_link = self.link_index["gripper"]
+        self.tool_link = self.link_index["tool0"]
+        for link in self.fingers:
+            p.changeDynamics(self.id, link, lateralFriction=params["finger_friction"], physicsClientId=client)
+        self.reference = None
+
+    # -- state
+    def joint_positions(self):
+        """Positions of every degree of freedom (arm then fingers, joint index order)."""
+        return np.array([s[0] for s in p.getJointStates(self.id, self.dofs, physicsClientId=self.client)])
+
+    def joint_states(self):
+        """(names, positions, velocities) of the arm and finger joints."""
+        states = p.getJointStates(self.id, self.arm + self.fingers, physicsClientId=self.client)
+        return (ARM_JOINTS + FINGER_JOINTS, [s[0] for s in states], [s[1] for s in states])
+
+    def link_pose(self, link):
+        """(position, quaternion xyzw) of a link's URDF frame in world."""
+        s = p.getLinkState(self.id, link, computeForwardKinematics=True, physicsClientId=self.client)
+        return np.array(s[4]), np.array(s[5])
+
+    def gripper_pose(self):
+        """(position, quaternion xyzw) of the `gripper` grasp frame in base_link (== world)."""
+        return self.link_pose(self.gripper_link)
+
+    def finger_positions(self):
+        return np.array([s[0] for s in p.getJointStates(self.id, self.fingers, physicsClientId=self.client)])
+
+    # -- control
+    def place(self, position, iterations=300, tolerance=1e-6):
+        """Sets the arm (kinematically, no physics) to hold the gripper at position pointing down."""
+        q = SEED.copy()
+        for _ in range(iterations):
+            self._set_arm(q)
+            x, quat = self.link_pose(self.gripper_link)
+            error = np.concatenate([position - x, orientation_error(_matrix(quat), DOWN)])
+            if np.linalg.norm(error) < tolerance:
+                break
+            q = q + dls_joint_velocity(self._jacobian(), error, self.params["damping"], self.params["singular_threshold"])
+        else:
+            raise ValueError("gripper position %s is out of the arm's reach" % np.array2string(position, precision=3))
+        self.reference = np.array(position, dtype=float)
+        self.hold()
+
+    def hold(self):
+        """Zero joint velocities and the reference at the current gripper position."""
+        self.reference = self.gripper_pose()[0]
+        p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=[0.0] * 6,
+                                    forces=self.max_force, physicsClientId=self.client)
+
+    def track(self, v, dt, workspace=None):
+        """Commands the arm joints so the gripper moves at v (m/s, base_link) for the next dt, pointing down.
+
+        A Cartesian reference integrates the command (within the workspace box) and pulls the gripper
+        back onto it, so drift does not accumulate; when the gripper is blocked the reference stays
+        within max_reference_error of it.
+        """
+        x, quat = self.gripper_pose()
+        if workspace is not None:
+            v = clip_to_workspace(v, self.reference, workspace[0], workspace[1], dt)
+        self.reference = self.reference + v * dt
+        lag = self.reference - x
+        max_lag = self.params["max_reference_error"]
+        if np.linalg.norm(lag) > max_lag:
+            lag *= max_lag / np.linalg.norm(lag)
+            self.reference = x + lag
+        twist = np.concatenate([v + self.params["position_gain"] * lag,
+                                self.params["orientation_gain"] * orientation_error(_matrix(quat), DOWN)])
+        q = self.joint_positions()[self.arm_columns]
+        qdot = dls_joint_velocity(self._jacobian(), twist, self.params["damping"], self.params["singular_threshold"])
+        qdot = limit_joint_velocity(qdot, q, self.lower, self.upper, self.max_joint_speed, dt)
+        p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=qdot,
+                                    forces=self.max_force, physicsClientId=self.client)
+        return v
+
+    def set_fingers(self, closed, reset=False):
+        """Fingers to fully closed (they stop on what they grasp) or open; reset=True sets them kinematically."""
+        target = self.finger_travel if closed else 0.0
+        if reset:
+            for j in self.fingers:
+                p.resetJointState(self.id, j, target, 0.0, physicsClientId=self.client)
+        force = self.params["finger_force"]
+        # finger a faces b and c together: twice their force keeps the grasp centred
+        for j, f in zip(self.fingers, (2.0 * force, force, force)):
+            p.setJointMotorControl2(self.id, j, p.POSITION_CONTROL, targetPosition=target, force=f,
+                                    maxVelocity=self.params["finger_speed"], physicsClientId=self.client)
+
+    def _set_arm(self, q):
+        for j, qi in zip(self.arm, q):
+            p.resetJointState(self.id, j, qi, 0.0, physicsClientId=self.client)
+
+    def _jacobian(self):
+        """6 x 6 geometric Jacobian of the gripper frame (world linear; angular) over the arm joints."""
+        q = list(self.joint_positions())
+        zeros = [0.0] * len(q)
+        lin, ang = p.calculateJacobian(self.id, self.gripper_link, [0.0, 0.0, 0.0], q, zeros, zeros,
+                                       physicsClientId=self.client)
+        return np.vstack([np.asarray(lin)[:, self.arm_columns], np.asarray(ang)[:, self.arm_columns]])
+
+
+def _matrix(quat):
+    return np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+

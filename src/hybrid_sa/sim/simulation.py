@@ -1,0 +1,115 @@
+"""The simulated UR_Control of thesis Fig. 2.4, ROS-free: one PyBullet world, the arm tracking a
+gripper velocity per control tick, contacts, the camera and autonomous picks. Deterministic: the
+same world and the same command sequence give the same trajectory (a fresh physics client per load).
+"""
+import numpy as np
+import pybullet as p
+
+from hybrid_sa.sim.camera import Camera
+from hybrid_sa.sim.grasp import GRIPPER_LINK_PREFIX, Pick
+from hybrid_sa.sim.robot import Robot
+from hybrid_sa.sim.scene import Scene
+from hybrid_sa.world import load_world
+
+
+class Simulation:
+    """World + robot + camera; tick(v) advances one control tick (tick_rate Hz, substeps physics steps)."""
+
+    def __init__(self, world, params, gui=False):
+        self.params = params
+        self.dt = 1.0 / params["tick_rate"]
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if gui:
+            p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+        self.pick = None
+        self.load(world)
+
+    def load(self, world):
+        """(Re)builds everything from a world name, path or dict; the gripper at robot.gripper_start."""
+        self.world = load_world(world) if isinstance(world, str) else world
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        p.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.params["substeps"], physicsClientId=c)
+        self.scene = Scene(c, self.world, self.params["objects"])
+        self.robot = Robot(c, self.params["arm"])
+        self.camera = Camera(self.world["camera"])
+        table = self.scene.bodies["table"]
+        for link in ("world", "base_link", "shoulder_link"):   # the base stands on the table
+            p.setCollisionFilterPair(self.robot.id, table, self.robot.link_index[link], -1, 0, physicsClientId=c)
+        ws = self.world["robot"]["workspace"]
+        self.workspace = (np.asarray(ws["min"], float), np.asarray(ws["max"], float))
+        self.pick = None
+        self.held = set()
+        self.robot.set_fingers(False, reset=True)
+        self.place(self.world["robot"]["gripper_start"])
+
+    def place(self, position):
+        """Puts the gripper at position (kinematically, pointing down): parking and the trial start."""
+        self.robot.place(np.asarray(position, dtype=float))
+
+    def tick(self, v):
+        """One control tick with gripper velocity v (ignored while a pick runs); returns the velocity applied."""
+        if self.pick is not None and self.pick.phase != "done":
+            v = self._pick_velocity()
+            applied = self.robot.track(v, self.dt)
+        else:
+            applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace)
+        for _ in range(self.params["substeps"]):
+            p.stepSimulation(physicsClientId=self.client)
+        return applied
+
+    def gripper_pose(self):
+        return self.robot.gripper_pose()
+
+    def contacts(self):
+        """[(robot link, other body, position)] once per touching pair; the grasped cube's contacts with the gripper are left out."""
+        seen = {}
+        for c in p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client):
+            if c[2] == self.robot.id:
+                continue
+            link, body = self.robot.link_names[c[3]], self.scene.name(c[2])
+            if body in self.held and link.startswith(GRIPPER_LINK_PREFIX):
+                continue
+            seen.setdefault((link, body), np.array(c[5]))
+        return [(link, body, pos) for (link, body), pos in seen.items()]
+
+    def render(self):
+        """(rgb, depth, points): one camera frame and its organized cloud (optical frame)."""
+        rgb, depth = self.camera.render(self.client)
+        return rgb, depth, self.camera.points(depth)
+
+    # -- pick
+    def start_pick(self, goal_id, target):
+        """Begins an autonomous grasp of goal_id; None when started, else why not."""
+        if goal_id not in self.scene.start_poses:
+            return "unknown goal %r" % goal_id
+        if self.pick is not None and self.pick.phase != "done":
+            return "a pick of %s is running" % self.pick.goal_id
+        self.pick = Pick(goal_id, np.asarray(target, float), self.scene.pose(goal_id)[0], self.params["pick"])
+        self.held.add(goal_id)
+        return None
+
+    def pick_result(self):
+        """(goal_id, success, message) once when the running pick has finished, else None."""
+        pick = self.pick
+        if pick is None or pick.phase != "done" or getattr(pick, "reported", False):
+            return None
+        pick.reported = True
+        if not pick.success:
+            self.held.discard(pick.goal_id)
+        return pick.goal_id, pick.success, pick.message
+
+    def _pick_velocity(self):
+        pick = self.pick
+        x = self.robot.gripper_pose()[0]
+        settled = bool(np.all(np.abs([s[1] for s in p.getJointStates(
+            self.robot.id, self.robot.fingers, physicsClientId=self.client)]) < 1e-3))
+        v, close = pick.velocity(x, self.dt, settled)
+        if pick.phase == "done" and pick.success is None:
+            pick.check_lift(self.scene.pose(pick.goal_id)[0])
+        self.robot.set_fingers(close)
+        return v
+
+    def close(self):
+        p.disconnect(physicsClientId=self.client)

@@ -1,0 +1,213 @@
+#!/usr/bin/env python3
+"""The simulated UR10 node with this test as its lockstep command source: ticks, lockstep waiting,
+velocity tracking with the gripper pointing down, workspace clipping, NaN rejection, the camera,
+contacts, reset, determinism and a pick that really lifts the cube."""
+import math
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Log
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+
+from hybrid_sa.msg import Contact, PickRequest, PickResult
+from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
+from hybrid_sa.sim.robot import DOWN
+from hybrid_sa.srv import ResetWorld
+from hybrid_sa.world import goal_target, load_world
+
+WORLD = load_world("sim1_central")
+TICK = 1.0 / 60.0
+
+
+class Driver:
+    """Answers every ur/gripper_pose tick with ur/cmd_vel stamped t = the current velocity; records poses."""
+
+    def __init__(self):
+        self.v = np.zeros(3)
+        self.paused = False
+        self.poses = []                    # (stamp, position, quaternion)
+        self.cond = threading.Condition()
+        self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10, tcp_nodelay=True)
+
+    def on_pose(self, msg):
+        with self.cond:
+            self.poses.append((msg.header.stamp, pose_to_position(msg), quaternion_to_array(msg.pose.orientation)))
+            self.cond.notify_all()
+            if self.paused:
+                return
+            v = self.v
+        self.pub.publish(array_to_twist(v, msg.header.stamp))
+
+    def run(self, v, ticks, timeout=30.0):
+        """Commands v for `ticks` ticks; returns the poses of those ticks and the one after them."""
+        with self.cond:
+            self.v = np.asarray(v, dtype=float)
+            start = len(self.poses)
+            ok = self.cond.wait_for(lambda: len(self.poses) >= start + ticks + 1, timeout)
+            self.v = np.zeros(3)
+        assert ok, "only %d of %d ticks within %.0f s" % (len(self.poses) - start, ticks, timeout)
+        return self.poses[start:start + ticks + 1]
+
+    def last(self):
+        with self.cond:
+            return self.poses[-1]
+
+
+def tilt_deg(quaternion):
+    """Angle between the gripper's orientation and pointing down."""
+    return math.degrees((Rotation.from_quat(quaternion) * Rotation.from_matrix(DOWN).inv()).magnitude())
+
+
+class URControlTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.logs = []
+        cls.contacts = []
+        cls.picks = []
+        rospy.Subscriber("/rosout", Log, cls.logs.append)
+        rospy.Subscriber("/ur/contacts", Contact, cls.contacts.append)
+        rospy.Subscriber("/ur/pick_result", PickResult, cls.picks.append)
+        cls.driver = Driver()
+        cls.pick_pub = rospy.Publisher("/sc/pick", PickRequest, queue_size=1)
+        rospy.wait_for_service("/ur_control/reset", timeout=60.0)
+        cls.reset = rospy.ServiceProxy("/ur_control/reset", ResetWorld)
+        cls.driver.run(np.zeros(3), 5, timeout=60.0)
+
+    def setUp(self):
+        self.driver.paused = False
+        self.assertTrue(self.reset("").success)
+
+    def wait_log(self, text, timeout=5.0):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if any(text in m.msg for m in self.logs):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def test_1_ticks_are_stamped_and_lockstep_waits(self):
+        poses = self.driver.run(np.zeros(3), 30)
+        stamps = np.array([s.to_sec() for s, _, _ in poses])
+        np.testing.assert_allclose(np.diff(stamps), TICK, atol=1e-6)
+        self.driver.paused = True
+        time.sleep(0.3)                                   # the node waits for the command of its tick
+        n = len(self.driver.poses)
+        time.sleep(0.5)
+        self.assertEqual(len(self.driver.poses), n, "the node ticked without the command")
+        time.sleep(0.8)                                   # past lockstep_timeout: zero command, next tick
+        self.assertGreater(len(self.driver.poses), n)
+        self.assertTrue(self.wait_log("no ur/cmd_vel for tick"))
+        self.driver.paused = False
+        self.driver.run(np.zeros(3), 5)
+
+    def test_2_velocity_is_tracked_pointing_down(self):
+        for axis in range(3):
+            v = np.zeros(3)
+            v[axis] = 0.1
+            poses = self.driver.run(v, 60)                # 1 s of sim time
+            moved = poses[-1][1] - poses[0][1]
+            self.assertAlmostEqual(moved[axis], 0.10, delta=0.005, msg="axis %d moved %s" % (axis, moved))
+            self.assertLess(np.linalg.norm(np.delete(moved, axis)), 0.003)
+            self.assertLess(max(tilt_deg(q) for _, _, q in poses), 2.0)
+            self.driver.run(np.zeros(3), 10)
+
+    def test_3_workspace_clips_the_command(self):
+        floor = WORLD["robot"]["workspace"]["min"][2]
+        poses = self.driver.run((0.0, 0.0, -0.3), 60)
+        z = poses[-1][1][2]
+        self.assertGreater(z, floor - 0.003)
+        self.assertLess(z, floor + 0.01, "the gripper should have gone down to the workspace floor")
+
+    def test_4_nan_command_is_rejected_and_the_node_keeps_running(self):
+        poses = self.driver.run((math.nan, 0.0, 0.0), 30)
+        self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
+        self.assertTrue(self.wait_log("rejected ur/cmd_vel"))
+        poses = self.driver.run((0.0, 5.0, 0.0), 10)       # absurd speed: zero as well
+        self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
+        poses = self.driver.run((0.0, 0.1, 0.0), 30)
+        self.assertGreater(poses[-1][1][1] - poses[0][1][1], 0.04)
+
+    def test_5_camera_sees_the_table_and_the_cube_tops(self):
+        image = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=10.0)
+        depth_msg = rospy.wait_for_message("/camera/depth/image_raw", Image, timeout=10.0)
+        info = rospy.wait_for_message("/camera/color/camera_info", CameraInfo, timeout=10.0)
+        cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=10.0)
+        self.assertEqual((image.encoding, image.width, image.height), ("rgb8", 640, 480))
+        rgb = np.frombuffer(image.data, np.uint8).reshape(480, 640, 3)
+        self.assertGreater(rgb.std(), 10.0)
+        depth = np.frombuffer(depth_msg.data, np.float32).reshape(480, 640)
+        finite = depth[np.isfinite(depth)]
+        self.assertGreater(finite.size, 0.9 * depth.size)
+        self.assertTrue(np.all((finite >= WORLD["camera"]["near"]) & (finite <= WORLD["camera"]["far"])))
+        self.assertEqual(info.K[0], info.K[4])
+        self.assertEqual(cloud.header.frame_id, "camera_color_optical_frame")
+        points = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
+        points = points[np.all(np.isfinite(points), axis=1)]
+        self.assertGreater(len(points), 100000)
+        buf = tf2_ros.Buffer()
+        tf2_ros.TransformListener(buf)
+        tf = buf.lookup_transform("world", cloud.header.frame_id, rospy.Time(0), rospy.Duration(5.0)).transform
+        r = Rotation.from_quat([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]).as_matrix()
+        world = points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
+
+        def heights(center, half):
+            inside = np.all(np.abs(world[:, :2] - center) < half, axis=1)
+            self.assertGreater(inside.sum(), 20)
+            return world[inside, 2]
+        self.assertAlmostEqual(np.median(heights([0.55, 0.45], 0.05)), 0.0, delta=0.01)
+        for goal in WORLD["goals"]:
+            top = goal["position"][2] + goal["size"] / 2.0
+            self.assertAlmostEqual(np.median(heights(goal["position"][:2], goal["size"] / 4.0)), top, delta=0.01)
+
+    def test_6_driving_into_the_obstacle_is_reported(self):
+        del self.contacts[:]
+        self.driver.run((0.15, 0.0, 0.0), 150)
+        time.sleep(0.2)
+        bodies = {c.body_b for c in self.contacts}
+        self.assertIn("prism0", bodies, "contacts: %s" % bodies)
+
+    def test_7_reset_restores_the_start(self):
+        self.driver.run((0.0, -0.2, 0.0), 30)
+        self.assertTrue(self.reset("").success)
+        poses = self.driver.run(np.zeros(3), 3)
+        np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-3)
+
+    def test_8_same_commands_same_trajectory(self):
+        def trajectory():
+            self.assertTrue(self.reset("").success)
+            first = self.driver.run(np.zeros(3), 1)
+            path = [p for _, p, _ in first[:1]]
+            for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05)):
+                path += [p for _, p, _ in self.driver.run(v, 40)[1:]]
+            return np.array(path)
+        a, b = trajectory(), trajectory()
+        self.assertEqual(a.shape, b.shape)
+        np.testing.assert_array_equal(a, b)
+
+    def test_9_pick_lifts_the_cube(self):
+        goal = WORLD["goals"][1]
+        request = PickRequest(goal_id=goal["id"], target=Pose())
+        request.target.position.x, request.target.position.y, request.target.position.z = goal_target(goal, 0.05)
+        request.target.orientation.w = 1.0
+        del self.picks[:]
+        self.pick_pub.publish(request)
+        deadline = time.time() + 40.0
+        while not self.picks and time.time() < deadline:
+            self.driver.run(np.zeros(3), 30)
+        self.assertTrue(self.picks, "no ur/pick_result")
+        self.assertTrue(self.picks[0].success, self.picks[0].message)
+        z = self.driver.last()[1][2]
+        self.assertGreater(z, goal["position"][2] + 0.08)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_ur_control")
+    rostest.rosrun("hybrid_sa", "test_ur_control", URControlTest)
