@@ -1,0 +1,716 @@
+"""Experiment runner of chapter 3 (ROS-free): suites, trials, trials.csv, analysis, figures, report.
+
+A suite (config/experiments/<name>.yaml) lists simulations (sim1..sim4 in the thesis), each with an
+input schedule, an SC profile and, per world, its architectures; every combination runs for each
+goal and error index. A trial is one `roslaunch hybrid_sa sim.launch ...` in its own ROS master
+(`roslaunch -p PORT`); workers run them in parallel. Results go under results/<suite>/:
+trials.csv (one row a trial, in suite order, so the same suite gives the same file), series/
+(per-trial time series and results from the trial supervisor), logs/, bags/ (optional),
+figures/ and report.md. Analysis and figures read only trials.csv and series/.
+
+Statistics: times are min-max normalised per (sim, world, goal) across architectures (thesis 3.5,
+Fig. 3.18); two architectures are compared on the trials both ran (same sim, world, goal, error)
+with the Wilcoxon signed-rank test (scipy.stats.wilcoxon, two-sided): the trials are paired, and
+times cut at the 20 s limit are far from normal.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections import OrderedDict, defaultdict
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from hybrid_sa.params import CONFIG_DIR, config_path, load_yaml
+from hybrid_sa.trial import read_series_csv
+
+RESULTS_DIR = os.path.join(os.path.dirname(CONFIG_DIR), "results")
+DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
+COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
+           "direction_changes", "final_distance_m", "sc_profile", "status", "reason", "trial_id")
+ARCH_ORDER = ("none", "sc", "direct", "hybrid")
+ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
+GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
+PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
+
+
+# --- suites and trials ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Trial:
+    """One trial of a suite: what sim.launch is given."""
+    sim: str
+    world: str
+    arch: str
+    input: str
+    goal: str
+    error_index: int
+    sc_profile: str
+
+    @property
+    def trial_id(self):
+        """File-safe unique name, e.g. sim1-sim1_central-hybrid-box0-e+1."""
+        return "%s-%s-%s-%s-e%+d" % (self.sim, self.world, self.arch, self.goal, self.error_index)
+
+    def launch_args(self):
+        """sim.launch arguments of this trial."""
+        return ["arch:=" + self.arch, "world:=" + self.world, "input:=" + self.input, "goal:=" + self.goal,
+                "error:=%d" % self.error_index, "sc_profile:=" + self.sc_profile]
+
+
+def suite_path(name):
+    """config/experiments/<name>.yaml, or name itself when it is a path to a YAML file."""
+    return name if name.endswith((".yaml", ".yml")) else config_path("experiments", name + ".yaml")
+
+
+def load_suite(name):
+    """A suite as a dict with its `name` (the file stem unless set) and its expanded `trials`."""
+    path = suite_path(name)
+    suite = load_yaml(path)
+    suite.setdefault("name", os.path.splitext(os.path.basename(path))[0])
+    suite["trials"] = expand_trials(suite)
+    return suite
+
+
+def expand_trials(suite):
+    """The suite's trials in a fixed order: sims, worlds, architectures, goals, error indices."""
+    trials = []
+    for exp in suite["experiments"]:
+        goals = exp.get("goals", suite.get("goals", ["box0", "box1"]))
+        errors = exp.get("errors", suite.get("errors", [-2, -1, 0, 1, 2]))
+        for world, archs in exp["worlds"].items():
+            for arch in archs:
+                if arch not in ARCH_ORDER:
+                    raise ValueError("suite %s, %s/%s: unknown architecture %r (one of %s)"
+                                     % (suite.get("name"), exp["sim"], world, arch, ", ".join(ARCH_ORDER)))
+                for goal in goals:
+                    for i in errors:
+                        trials.append(Trial(exp["sim"], world, arch, exp["input"], goal, int(i),
+                                            exp.get("sc_profile", "not_attracted")))
+    ids = [t.trial_id for t in trials]
+    if len(set(ids)) != len(ids):
+        raise ValueError("suite %s lists a trial twice" % suite.get("name"))
+    return trials
+
+
+def parse_only(specs):
+    """--only key=v1,v2 ... -> {key: {v1, v2}}; keys are Trial fields or trial_id (a substring)."""
+    fields = set(Trial.__dataclass_fields__) | {"trial_id"}
+    out = {}
+    for spec in specs or []:
+        key, sep, values = spec.partition("=")
+        if not sep or key not in fields:
+            raise ValueError("--only %r: expected key=value[,value] with key one of %s" % (spec, ", ".join(sorted(fields))))
+        out.setdefault(key, set()).update(values.split(","))
+    return out
+
+
+def select(trials, only):
+    """Trials matching every --only key (any of its values; trial_id matches by substring)."""
+    def keep(t):
+        for key, values in only.items():
+            if key == "trial_id":
+                if not any(v in t.trial_id for v in values):
+                    return False
+            elif str(getattr(t, key)) not in values:
+                return False
+        return True
+    return [t for t in trials if keep(t)]
+
+
+# --- trials.csv ----------------------------------------------------------------------------------
+def result_row(trial, result=None, error=None):
+    """The trials.csv row of a trial from its supervisor's result dict, or an error row."""
+    row = {"sim": trial.sim, "world": trial.world, "arch": trial.arch, "input": trial.input, "goal": trial.goal,
+           "error_index": trial.error_index, "sc_profile": trial.sc_profile, "trial_id": trial.trial_id}
+    if result is None:
+        row.update(success="", time_s="", collisions="", direction_changes="", final_distance_m="",
+                   status="error", reason=error or "no result")
+    else:
+        row.update(success=int(bool(result["success"])), time_s="%.4f" % result["time_s"],
+                   collisions=int(result["collisions"]), direction_changes=int(result["direction_changes"]),
+                   final_distance_m="%.4f" % result["final_distance_m"], status="ok", reason=result["reason"])
+    return row
+
+
+def write_trials_csv(path, rows, trials):
+    """Write rows in the suite's trial order (rows of trials not in the suite go last, by id)."""
+    rank = {t.trial_id: k for k, t in enumerate(trials)}
+    ordered = sorted(rows, key=lambda r: (rank.get(r["trial_id"], len(rank)), r["trial_id"]))
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+        w.writeheader()
+        for r in ordered:
+            w.writerow({c: r.get(c, "") for c in COLUMNS})
+    os.replace(tmp, path)  # a crash mid-write never leaves a truncated trials.csv
+
+
+def read_trials_csv(path):
+    """Rows of trials.csv as dicts ([] when the file does not exist)."""
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def pending(trials, rows):
+    """Trials without a finished row (status ok): these run; error rows are retried."""
+    done = {r["trial_id"] for r in rows if r.get("status") == "ok"}
+    return [t for t in trials if t.trial_id not in done]
+
+
+def ok_rows(rows):
+    """Finished rows with numeric fields converted."""
+    out = []
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        r = dict(r)
+        r["error_index"] = int(r["error_index"])
+        r["success"] = int(r["success"])
+        r["collisions"] = int(r["collisions"])
+        r["direction_changes"] = int(r["direction_changes"])
+        r["time_s"] = float(r["time_s"])
+        r["final_distance_m"] = float(r["final_distance_m"])
+        out.append(r)
+    return out
+
+
+# --- running trials ------------------------------------------------------------------------------
+def free_port():
+    """A TCP port nobody listens on right now (for one trial's ROS master)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=False, extra_args=()):
+    """Run one trial in its own ROS master; returns (row, timing dict). Never raises for a failed trial."""
+    series_dir, log_dir = os.path.join(out_dir, "series"), os.path.join(out_dir, "logs")
+    os.makedirs(series_dir, exist_ok=True)
+    os.makedirs(log_dir, exist_ok=True)
+    if record:
+        os.makedirs(os.path.join(out_dir, "bags"), exist_ok=True)
+    result_path = os.path.join(series_dir, trial.trial_id + ".json")
+    if os.path.exists(result_path):
+        os.remove(result_path)  # a stale result must not pass for this run's
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost")
+    cmd = (["roslaunch", "-p", str(port)] + list(launch) + trial.launch_args()
+           + ["results:=" + os.path.abspath(out_dir), "trial_name:=" + trial.trial_id,
+              "record:=" + ("true" if record else "false")] + list(extra_args))
+    log_path = os.path.join(log_dir, trial.trial_id + ".log")
+    start = time.monotonic()
+    with open(log_path, "w") as log:
+        log.write("$ %s\n" % " ".join(cmd))
+        log.flush()
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        try:
+            code = proc.wait(timeout=wall_timeout)
+            timed_out = False
+        except subprocess.TimeoutExpired:
+            timed_out = True
+            code = _stop(proc)
+    wall = time.monotonic() - start
+    timing = {"trial_id": trial.trial_id, "wall_s": round(wall, 2), "exit_code": code, "port": port}
+    if os.path.exists(result_path):
+        with open(result_path) as f:
+            return result_row(trial, json.load(f)), timing
+    if timed_out:
+        why = "wall time-out after %.0f s (roslaunch killed)" % wall_timeout
+    else:
+        why = "roslaunch exited with %s and no trial result: %s" % (code, last_problem(log_path))
+    return result_row(trial, error=why + "; log: " + os.path.relpath(log_path, out_dir)), timing
+
+
+def _stop(proc):
+    """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGKILL."""
+    for sig, wait in ((signal.SIGINT, 15.0), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            return proc.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.poll()
+
+
+def last_problem(log_path, limit=200):
+    """The most telling line of a trial log: the last error/died/Traceback-ish line, else the last line."""
+    with open(log_path, errors="replace") as f:
+        lines = [ln.strip() for ln in f if ln.strip()]
+    keys = ("error", "died", "exception", "traceback", "cannot", "not found", "fatal")
+    bad = [ln for ln in lines if any(k in ln.lower() for k in keys)]
+    line = (bad or lines or ["(empty log)"])[-1]
+    return line[:limit].replace(",", ";")
+
+
+def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=300.0,
+              record=False, progress=True):
+    """Run the suite's pending trials (resumable); returns (rows, timings of this run)."""
+    out_dir = os.path.join(out_root, suite["name"])
+    os.makedirs(out_dir, exist_ok=True)
+    csv_path = os.path.join(out_dir, "trials.csv")
+    trials = select(suite["trials"], only or {})
+    rows = {r["trial_id"]: r for r in read_trials_csv(csv_path)}
+    todo = pending(trials, list(rows.values()))
+    launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
+    timings = []
+    bar = _progress(len(todo), progress)
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = {pool.submit(run_trial, t, out_dir, launch, wall_timeout, record): t for t in todo}
+        for fut in as_completed(futures):
+            trial = futures[fut]
+            try:
+                row, timing = fut.result()
+            except Exception as e:  # a runner bug must still leave a row
+                row, timing = result_row(trial, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": trial.trial_id}
+            rows[trial.trial_id] = row  # written after every trial: an interrupted run resumes from here
+            timings.append(timing)
+            write_trials_csv(csv_path, list(rows.values()), suite["trials"])
+            _append_timing(os.path.join(out_dir, "timing.csv"), timing)
+            bar.set_postfix_str("%s %s" % (trial.trial_id, row["reason"][:24]), refresh=False)
+            bar.update(1)
+    bar.close()
+    return list(rows.values()), timings
+
+
+def _append_timing(path, timing):
+    new = not os.path.exists(path)
+    with open(path, "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=("trial_id", "wall_s", "exit_code", "port"), extrasaction="ignore",
+                           lineterminator="\n")
+        if new:
+            w.writeheader()
+        w.writerow(timing)
+
+
+def _progress(total, enabled):
+    from tqdm import tqdm
+    return tqdm(total=total, unit="trial", disable=not enabled, dynamic_ncols=True, smoothing=0.1)
+
+
+# --- analysis ------------------------------------------------------------------------------------
+def _archs(rows):
+    present = {r["arch"] for r in rows}
+    return [a for a in ARCH_ORDER if a in present]
+
+
+def _unique(seq):
+    return list(OrderedDict.fromkeys(seq))
+
+
+def normalised_times(rows):
+    """Adds time_norm: time min-max normalised per (sim, world, goal) over its architectures (Fig. 3.18)."""
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["sim"], r["world"], r["goal"])].append(r)
+    out = []
+    for r in rows:
+        times = [g["time_s"] for g in groups[(r["sim"], r["world"], r["goal"])]]
+        lo, hi = min(times), max(times)
+        out.append(dict(r, time_norm=(r["time_s"] - lo) / (hi - lo) if hi > lo else 0.0))
+    return out
+
+
+def significance(rows, pairs=PAIRS):
+    """Wilcoxon signed-rank tests (two-sided) of normalised times between architecture pairs.
+
+    Paired on (sim, world, goal, error_index); all differences zero -> p = 1 (no evidence of a
+    difference), fewer than one pair -> NaN.
+    """
+    from scipy import stats
+    norm = normalised_times(rows)
+    by_key = {(r["arch"], r["sim"], r["world"], r["goal"], r["error_index"]): r["time_norm"] for r in norm}
+    out = []
+    for a, b in pairs:
+        keys = sorted(k[1:] for k in by_key if k[0] == a and (b,) + k[1:] in by_key)
+        x = np.array([by_key[(a,) + k] for k in keys])
+        y = np.array([by_key[(b,) + k] for k in keys])
+        if len(keys) == 0:
+            stat, p = math.nan, math.nan
+        elif np.all(x == y):
+            stat, p = 0.0, 1.0
+        else:
+            res = stats.wilcoxon(x, y, alternative="two-sided")
+            stat, p = float(res.statistic), float(res.pvalue)
+        out.append({"a": a, "b": b, "n": len(keys), "mean_a": float(np.mean(x)) if len(x) else math.nan,
+                    "mean_b": float(np.mean(y)) if len(y) else math.nan, "statistic": stat, "p": p,
+                    "test": "Wilcoxon signed-rank (two-sided), paired on sim/world/goal/error"})
+    return out
+
+
+def summary(rows):
+    """Per (sim, world, arch, goal): trials, successes, time-outs, mean and std time, collisions, direction changes."""
+    groups = OrderedDict()
+    for r in sorted(rows, key=_order_key):
+        groups.setdefault((r["sim"], r["world"], r["arch"], r["goal"]), []).append(r)
+    out = []
+    for (sim, world, arch, goal), g in groups.items():
+        t = np.array([r["time_s"] for r in g])
+        out.append({"sim": sim, "world": world, "arch": arch, "goal": goal, "n": len(g),
+                    "successes": sum(r["success"] for r in g), "timeouts": sum(r["reason"] == "timeout" for r in g),
+                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)),
+                    "collisions": sum(r["collisions"] for r in g),
+                    "colliding_trials": sum(r["collisions"] > 0 for r in g),
+                    "direction_changes": float(np.mean([r["direction_changes"] for r in g]))})
+    return out
+
+
+def _order_key(r):
+    return (r["sim"], r["world"], ARCH_ORDER.index(r["arch"]) if r["arch"] in ARCH_ORDER else 9, r["goal"],
+            r["error_index"])
+
+
+def _count(rows, **match):
+    return sum(all(r[k] == v for k, v in match.items()) for r in rows)
+
+
+def thesis_comparison(rows, tests):
+    """(finding, thesis, measured) rows: chapter 3's findings next to what this run measured."""
+    def failures(sim, arch):
+        n = _count(rows, sim=sim, arch=arch)
+        return "%d of %d" % (n - sum(r["success"] for r in rows if r["sim"] == sim and r["arch"] == arch), n) if n else "not run"
+
+    def collisions(sims, arch):
+        g = [r for r in rows if r["sim"] in sims and r["arch"] == arch]
+        return ("%d collisions in %d of %d trials" % (sum(r["collisions"] for r in g),
+                                                      sum(r["collisions"] > 0 for r in g), len(g))) if g else "not run"
+
+    def mean_time(sims, arch):
+        g = [r["time_s"] for r in rows if r["sim"] in sims and r["arch"] == arch]
+        return ("%.2f s" % np.mean(g)) if g else "not run"
+
+    def timeouts(sim, world, arch):
+        g = [r for r in rows if r["sim"] == sim and r["world"] == world and r["arch"] == arch]
+        return ("%d of %d" % (sum(r["reason"] == "timeout" for r in g), len(g))) if g else "not run"
+
+    p = {(t["a"], t["b"]): t for t in tests}
+
+    def ptext(a, b):
+        t = p.get((a, b))
+        return "p = %.3g (n = %d)" % (t["p"], t["n"]) if t and t["n"] else "not run"
+
+    all_sims = sorted({r["sim"] for r in rows})
+    return [
+        ("SC Only collides with the obstacle (sim1, sim2)", "the only architecture with collisions",
+         "SC Only: %s; SC to CA: %s; Hybrid: %s" % (collisions(("sim1", "sim2"), "sc"),
+                                                     collisions(("sim1", "sim2"), "direct"),
+                                                     collisions(("sim1", "sim2"), "hybrid"))),
+        ("Mean time over all simulated trials", "SC Only fastest, Hybrid close to it, SC to CA slowest",
+         "SC Only %s, Hybrid %s, SC to CA %s" % (mean_time(all_sims, "sc"), mean_time(all_sims, "hybrid"),
+                                                 mean_time(all_sims, "direct"))),
+        ("sim1: SC to CA conflicts", "time limit reached, dominating the mean",
+         "time-outs: central %s, side %s" % (timeouts("sim1", "sim1_central", "direct"),
+                                             timeouts("sim1", "sim1_side", "direct"))),
+        ("sim2 central: SC to CA", "3 time-outs (gripper not low enough)", "time-outs: %s" % timeouts("sim2", "sim1_central", "direct")),
+        ("sim3 failures, SC to CA", "9 of 10", failures("sim3", "direct")),
+        ("sim3 failures, Hybrid", "0 of 10 (goals reached in time)", failures("sim3", "hybrid")),
+        ("sim4 failures, SC to CA", "8 of 10", failures("sim4", "direct")),
+        ("sim4 failures, Hybrid", "3 of 10", failures("sim4", "hybrid")),
+        ("Normalised times, SC Only vs SC to CA", "p < 0.05", ptext("sc", "direct")),
+        ("Normalised times, SC to CA vs Hybrid", "p < 0.05", ptext("direct", "hybrid")),
+        ("Normalised times, SC Only vs Hybrid", "similar averages", ptext("sc", "hybrid")),
+    ]
+
+
+def load_all_series(out_dir, rows):
+    """trial_id -> series dict for the rows whose series CSV exists."""
+    out = {}
+    for r in rows:
+        path = os.path.join(out_dir, "series", r["trial_id"] + ".csv")
+        if os.path.exists(path):
+            out[r["trial_id"]] = read_series_csv(path)
+    return out
+
+
+# --- figures (matplotlib's object API with the Agg canvas: no display, no global backend) --------
+def _figure(nrows, ncols, width=3.2, height=3.0):
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(width * ncols, height * nrows), constrained_layout=True)
+    axes = np.array(fig.subplots(nrows, ncols, squeeze=False))
+    return fig, axes
+
+
+def _draw_world(ax, world_name):
+    """Obstacles (grey) and cubes (goal colours) seen from above: horizontal y (left = +y), vertical x."""
+    from matplotlib.patches import Circle, Rectangle
+    from hybrid_sa.world import load_world
+    try:
+        world = load_world(world_name)
+    except (OSError, ValueError, KeyError):
+        return
+    for o in world["obstacles"]:
+        x, y = o["position"][:2]
+        if o["shape"] == "box":
+            sx, sy = o["size"][:2]
+            ax.add_patch(Rectangle((y - sy / 2, x - sx / 2), sy, sx, color="0.6", zorder=1))
+        else:
+            ax.add_patch(Circle((y, x), o["radius"], color="0.6", zorder=1))
+    for g in world["goals"]:
+        x, y = g["position"][:2]
+        s = g["size"]
+        ax.add_patch(Rectangle((y - s / 2, x - s / 2), s, s, fill=False, lw=1.5,
+                               ec=GOAL_COLOURS.get(g["id"], "k"), zorder=2))
+
+
+def _panels(rows, sim):
+    """(world, arch) panels of one sim, in suite order."""
+    g = [r for r in rows if r["sim"] == sim]
+    return [(w, a) for w in _unique(r["world"] for r in g) for a in _archs([r for r in g if r["world"] == w])]
+
+
+def _collision_ticks(s):
+    return np.flatnonzero(np.nan_to_num(s.get("collision", np.zeros(0))) > 0)
+
+
+def figure_trajectories(rows, series, sim, path):
+    """Fig. 3.5/3.9/3.14/3.15: top-view paths per world and architecture, coloured by goal,
+    a cross where a trial timed out, black squares at collisions."""
+    panels = _panels(rows, sim)
+    fig, axes = _figure(1, max(1, len(panels)))
+    for ax, (world, arch) in zip(axes[0], panels):
+        _draw_world(ax, world)
+        for r in rows:
+            s = series.get(r["trial_id"])
+            if r["sim"] != sim or r["world"] != world or r["arch"] != arch or s is None or "x" not in s:
+                continue
+            colour = GOAL_COLOURS.get(r["goal"], "k")
+            ax.plot(s["y"], s["x"], color=colour, lw=1, zorder=3)
+            if not r["success"]:
+                ax.plot(s["y"][-1], s["x"][-1], "x", color=colour, ms=8, mew=2, zorder=4)
+            c = _collision_ticks(s)
+            ax.plot(s["y"][c], s["x"][c], "ks", ms=4, zorder=5)
+        ax.set_title("%s, %s" % (world, ARCH_LABELS.get(arch, arch)), fontsize=9)
+        ax.set_aspect("equal")
+        ax.invert_xaxis()
+        ax.set_xlabel("y [m]")
+        ax.set_ylabel("x [m]")
+    fig.suptitle("%s: gripper paths (red box0, blue box1; x time-out, square collision)" % sim, fontsize=10)
+    fig.savefig(path, dpi=110)
+
+
+def _over_normalised_time(rows, series, sim, path, column, ylabel, title):
+    panels = _panels(rows, sim)
+    fig, axes = _figure(1, max(1, len(panels)), height=2.6)
+    for ax, (world, arch) in zip(axes[0], panels):
+        for r in rows:
+            s = series.get(r["trial_id"])
+            if r["sim"] != sim or r["world"] != world or r["arch"] != arch or s is None or column not in s:
+                continue
+            n = len(s[column])
+            tau = np.linspace(0.0, 1.0, n) if n > 1 else np.zeros(n)
+            ax.plot(tau, s[column], color=GOAL_COLOURS.get(r["goal"], "k"), lw=1)
+            c = _collision_ticks(s)
+            ax.plot(tau[c], s[column][c], "ks", ms=4)
+        ax.set_title("%s, %s" % (world, ARCH_LABELS.get(arch, arch)), fontsize=9)
+        ax.set_xlabel("normalised time")
+        ax.set_ylabel(ylabel)
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(path, dpi=110)
+
+
+def figure_z(rows, series, sim, path):
+    """Fig. 3.7/3.11: gripper height over normalised time, collisions as black squares."""
+    _over_normalised_time(rows, series, sim, path, "z", "z [m]", "%s: gripper height" % sim)
+
+
+def figure_belief(rows, series, sim, path):
+    """Fig. 3.8/3.12/3.17: p(box0) over normalised time (p(box1) is its complement)."""
+    _over_normalised_time(rows, series, sim, path, "p_box0", "p(box0)", "%s: belief in box0" % sim)
+
+
+def figure_times(rows, sim, path):
+    """Fig. 3.6/3.10/3.16: mean time (std bars) per world and architecture, one plot per goal,
+    and the number of collisions on the right."""
+    panels = _panels(rows, sim)
+    goals = _unique(r["goal"] for r in rows if r["sim"] == sim)
+    fig, axes = _figure(1, 2 * max(1, len(goals)), width=2.8)
+    labels = ["%s\n%s" % (w.split("_", 1)[-1], ARCH_LABELS.get(a, a)) for w, a in panels]  # sim1_side -> side
+    for k, goal in enumerate(goals):
+        sel = [[r for r in rows if r["sim"] == sim and r["world"] == w and r["arch"] == a and r["goal"] == goal]
+               for w, a in panels]
+        means = [np.mean([r["time_s"] for r in g]) if g else np.nan for g in sel]
+        stds = [np.std([r["time_s"] for r in g]) if g else np.nan for g in sel]
+        cols = [sum(r["collisions"] for r in g) for g in sel]
+        x = np.arange(len(panels))
+        ax_t, ax_c = axes[0, 2 * k], axes[0, 2 * k + 1]
+        ax_t.bar(x, means, yerr=stds, color=GOAL_COLOURS.get(goal, "0.5"), alpha=0.8, capsize=3)
+        ax_t.set_title("%s %s: mean time" % (sim, goal), fontsize=9)
+        ax_t.set_ylabel("time [s]")
+        ax_c.bar(x, cols, color="0.3")
+        ax_c.set_title("%s %s: collisions" % (sim, goal), fontsize=9)
+        for ax in (ax_t, ax_c):
+            ax.set_xticks(x)
+            ax.set_xticklabels(labels, fontsize=6)
+    fig.savefig(path, dpi=110)
+
+
+def figure_normalised(rows, tests, path):
+    """Fig. 3.18: mean min-max-normalised time per architecture with the tests' p-values."""
+    norm = normalised_times(rows)
+    archs = _archs(norm)
+    fig, axes = _figure(1, 1, width=4.5, height=3.5)
+    ax = axes[0, 0]
+    vals = [[r["time_norm"] for r in norm if r["arch"] == a] for a in archs]
+    x = np.arange(len(archs))
+    ax.bar(x, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals], capsize=4, color="0.6")
+    ax.set_xticks(x)
+    ax.set_xticklabels([ARCH_LABELS.get(a, a) for a in archs])
+    ax.set_ylabel("normalised time")
+    top = 1.15
+    for t in tests:
+        if t["a"] in archs and t["b"] in archs and t["n"]:
+            i, j = archs.index(t["a"]), archs.index(t["b"])
+            ax.plot([i, i, j, j], [top, top + 0.03, top + 0.03, top], color="k", lw=1)
+            ax.text((i + j) / 2, top + 0.04, "p=%.2g%s" % (t["p"], " *" if t["p"] < 0.05 else ""),
+                    ha="center", fontsize=8)
+            top += 0.15
+    ax.set_ylim(0, top + 0.1)
+    ax.set_title("Normalised times (Wilcoxon signed-rank, paired)", fontsize=9)
+    fig.savefig(path, dpi=110)
+
+
+def make_figures(rows, series, out_dir, tests=None):
+    """All figures of the suite under out_dir/figures; returns {caption: relative path}."""
+    fig_dir = os.path.join(out_dir, "figures")
+    os.makedirs(fig_dir, exist_ok=True)
+    made = OrderedDict()
+    for sim in _unique(r["sim"] for r in sorted(rows, key=_order_key)):
+        for kind, fn, caption in (("trajectories", figure_trajectories, "paths"),
+                                  ("z", figure_z, "gripper height over normalised time"),
+                                  ("belief", figure_belief, "p(box0) over normalised time")):
+            name = "%s_%s.png" % (sim, kind)
+            fn(rows, series, sim, os.path.join(fig_dir, name))
+            made["%s: %s" % (sim, caption)] = os.path.join("figures", name)
+        name = "%s_times.png" % sim
+        figure_times(rows, sim, os.path.join(fig_dir, name))
+        made["%s: mean times and collisions" % sim] = os.path.join("figures", name)
+    figure_normalised(rows, significance(rows) if tests is None else tests, os.path.join(fig_dir, "normalised_times.png"))
+    made["normalised times with significance tests"] = os.path.join("figures", "normalised_times.png")
+    return made
+
+
+# --- report --------------------------------------------------------------------------------------
+def _md_table(header, body):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
+    return "\n".join(lines)
+
+
+def headline_table(rows):
+    """Per sim and architecture: trials, successes, mean time, collisions (the README's table)."""
+    body = []
+    for sim in sorted({r["sim"] for r in rows}):
+        for arch in _archs([r for r in rows if r["sim"] == sim]):
+            g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
+            body.append((sim, ARCH_LABELS.get(arch, arch), len(g), sum(r["success"] for r in g),
+                         "%.2f" % np.mean([r["time_s"] for r in g]), sum(r["collisions"] for r in g)))
+    return _md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions"), body)
+
+
+def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
+    """report.md: headline, per-group table, thesis side by side, tests, figures, failed trials."""
+    rows = ok_rows(all_rows)
+    errors = [r for r in all_rows if r.get("status") != "ok"]
+    parts = ["# Suite `%s`: chapter 3 reproduced\n" % suite_name,
+             "%d trials finished, %d failed to run. Generated by `run_experiments` from `trials.csv` and "
+             "`series/`.\n" % (len(rows), len(errors)),
+             "## Headline\n", headline_table(rows), "",
+             "## Thesis and this run side by side\n",
+             _md_table(("finding", "thesis (ch. 3)", "measured"), thesis_comparison(rows, tests)), "",
+             "## Per world, architecture and goal\n",
+             _md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
+                        "std [s]", "collisions", "colliding trials", "direction changes"),
+                       [(s["sim"], s["world"], ARCH_LABELS.get(s["arch"], s["arch"]), s["goal"], s["n"],
+                         s["successes"], s["timeouts"], "%.2f" % s["time_mean"], "%.2f" % s["time_std"],
+                         s["collisions"], s["colliding_trials"], "%.2f" % s["direction_changes"])
+                        for s in summary(rows)]), "",
+             "## Significance of normalised times\n",
+             "Times min-max normalised per (sim, world, goal) over the architectures (Fig. 3.18); "
+             "%s.\n" % (tests[0]["test"] if tests else "Wilcoxon signed-rank"),
+             _md_table(("pair", "n", "mean a", "mean b", "W", "p"),
+                       [("%s vs %s" % (ARCH_LABELS.get(t["a"], t["a"]), ARCH_LABELS.get(t["b"], t["b"])), t["n"],
+                         "%.3f" % t["mean_a"], "%.3f" % t["mean_b"], "%.1f" % t["statistic"], "%.3g" % t["p"])
+                        for t in tests]), "",
+             "## Figures\n"]
+    parts += ["**%s**\n\n![%s](%s)\n" % (cap, cap, rel) for cap, rel in figures.items()]
+    if errors:
+        parts += ["## Trials that failed to run\n",
+                  _md_table(("trial", "reason"), [(r["trial_id"], r["reason"]) for r in errors]), ""]
+    if timings:
+        walls = [t["wall_s"] for t in timings if "wall_s" in t]
+        if walls:
+            parts += ["## Timing of this run\n", "%d trials, %.1f s wall per trial on average (min %.1f, max %.1f).\n"
+                      % (len(walls), np.mean(walls), min(walls), max(walls))]
+    with open(os.path.join(out_dir, "report.md"), "w") as f:
+        f.write("\n".join(parts))
+
+
+def analyse(suite_name, out_root=RESULTS_DIR, timings=None):
+    """Figures and report.md from results/<suite>/trials.csv and series/."""
+    out_dir = os.path.join(out_root, suite_name)
+    all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
+    rows = ok_rows(all_rows)
+    if not rows:
+        return None
+    tests = significance(rows)
+    figures = make_figures(rows, load_all_series(out_dir, rows), out_dir, tests)
+    write_report(suite_name, all_rows, out_dir, figures, tests, timings)
+    return os.path.join(out_dir, "report.md")
+
+
+# --- command line --------------------------------------------------------------------------------
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="run_experiments", description=__doc__.split("\n\n")[0])
+    ap.add_argument("suite", nargs="?", default="thesis", help="name under config/experiments/ or a YAML path")
+    ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel trials, each with its own ROS master")
+    ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2",
+                    help="run only matching trials (sim, world, arch, input, goal, error_index, trial_id)")
+    ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
+    ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
+                    help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
+    ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true)")
+    ap.add_argument("--timeout", type=float, default=300.0, help="wall seconds before a trial is killed")
+    ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
+    ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    suite = load_suite(args.suite)
+    only = parse_only(args.only)
+    if args.list:
+        for t in select(suite["trials"], only):
+            print(t.trial_id)
+        return 0
+    timings = None
+    if not args.analyse_only:
+        if shutil.which("roslaunch") is None:
+            print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
+            return 2
+        start = time.monotonic()
+        rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
+                                  progress=not args.no_progress)
+        wall = time.monotonic() - start
+        ran = len(timings)
+        errors = [r for r in rows if r.get("status") != "ok"]
+        sim_s = sum(float(r["time_s"]) for r in rows if r.get("status") == "ok" and
+                    r["trial_id"] in {t["trial_id"] for t in timings})
+        print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs; %.1fx real time), "
+              "%d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, sim_s / wall if wall else 0.0,
+                                    len(errors)))
+    report = analyse(suite["name"], args.out, timings)
+    out_dir = os.path.join(args.out, suite["name"])
+    print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
+    all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
+    return 1 if any(r.get("status") != "ok" for r in all_rows) else 0  # trials that failed to run

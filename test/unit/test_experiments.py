@@ -1,0 +1,195 @@
+"""Experiment runner, ROS-free parts: suites, trial lists, trials.csv, resumability, analysis,
+figures and report on a synthetic trials.csv; a failing trial process gives an error row."""
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+from hybrid_sa import experiments as ex
+from hybrid_sa.trial import write_series_csv
+
+
+def test_thesis_suite_has_the_160_trials_of_chapter_3():
+    suite = ex.load_suite("thesis")
+    trials = suite["trials"]
+    assert suite["name"] == "thesis" and len(trials) == 160
+    count = lambda **kw: sum(all(getattr(t, k) == v for k, v in kw.items()) for t in trials)
+    assert count(sim="sim1") == count(sim="sim2") == 50
+    assert count(sim="sim3") == count(sim="sim4") == 30
+    assert count(sim="sim1", world="sim1_side", arch="sc") == 0
+    assert {t.input for t in trials if t.sim == "sim1"} == {"sim_once"}
+    assert {t.sc_profile for t in trials if t.sim == "sim1"} == {"always_attracted"}
+    assert {t.input for t in trials if t.sim == "sim2"} == {"sim_tick"}
+    assert {t.sc_profile for t in trials if t.sim == "sim2"} == {"not_attracted"}
+    assert {t.input for t in trials if t.sim in ("sim3", "sim4")} == {"sim_periodic"}
+    assert sorted({t.error_index for t in trials}) == [-2, -1, 0, 1, 2]
+    assert len({t.trial_id for t in trials}) == 160
+
+
+def test_trial_launch_arguments():
+    t = ex.Trial("sim1", "sim1_central", "hybrid", "sim_once", "box0", -2, "always_attracted")
+    assert t.trial_id == "sim1-sim1_central-hybrid-box0-e-2"
+    assert t.launch_args() == ["arch:=hybrid", "world:=sim1_central", "input:=sim_once", "goal:=box0",
+                               "error:=-2", "sc_profile:=always_attracted"]
+
+
+def test_suite_errors_are_named(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("experiments:\n  - {sim: s, input: sim_once, worlds: {w: [sc, warp]}}\n")
+    with pytest.raises(ValueError, match="warp"):
+        ex.load_suite(str(bad))
+    dup = tmp_path / "dup.yaml"
+    dup.write_text("experiments:\n  - {sim: s, input: sim_once, errors: [0, 0], worlds: {w: [sc]}}\n")
+    with pytest.raises(ValueError, match="twice"):
+        ex.load_suite(str(dup))
+
+
+def test_only_filters():
+    trials = ex.load_suite("thesis")["trials"]
+    only = ex.parse_only(["sim=sim3,sim4", "arch=hybrid", "error_index=0"])
+    sel = ex.select(trials, only)
+    assert len(sel) == 4 and {t.sim for t in sel} == {"sim3", "sim4"}
+    assert len(ex.select(trials, ex.parse_only(["trial_id=sim1_side"]))) == 40
+    with pytest.raises(ValueError, match="key=value"):
+        ex.parse_only(["arch"])
+    with pytest.raises(ValueError):
+        ex.parse_only(["colour=red"])
+
+
+def _result(success, time_s, collisions=0, reason=None):
+    return {"success": success, "time_s": time_s, "collisions": collisions, "direction_changes": 1,
+            "final_distance_m": 0.015 if success else 0.2, "reason": reason or ("success" if success else "timeout")}
+
+
+def test_rows_are_written_in_suite_order_whatever_the_completion_order(tmp_path):
+    trials = ex.load_suite("smoke")["trials"]
+    rows = [ex.result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(trials)]
+    a, b = str(tmp_path / "a.csv"), str(tmp_path / "b.csv")
+    ex.write_trials_csv(a, rows, trials)
+    ex.write_trials_csv(b, rows[::-1], trials)
+    assert open(a).read() == open(b).read()
+    back = ex.read_trials_csv(a)
+    assert [r["trial_id"] for r in back] == [t.trial_id for t in trials]
+    assert list(back[0]) == list(ex.COLUMNS)
+    assert back[1]["time_s"] == "6.0000" and back[1]["success"] == "1" and back[1]["status"] == "ok"
+
+
+def test_resume_skips_finished_trials_and_retries_the_ones_that_failed_to_run():
+    trials = ex.load_suite("smoke")["trials"]
+    rows = [ex.result_row(trials[0], _result(False, 20.0)),          # finished (a time-out is finished)
+            ex.result_row(trials[1], error="roslaunch exited with 1")]  # did not run
+    assert [t.trial_id for t in ex.pending(trials, rows)] == [trials[1].trial_id, trials[2].trial_id]
+    assert rows[1]["status"] == "error" and rows[1]["success"] == ""
+
+
+def test_failed_trial_process_is_reported_in_its_row(tmp_path):
+    if shutil.which("roslaunch") is None:
+        pytest.fail("roslaunch not on PATH")
+    trial = ex.load_suite("smoke")["trials"][0]
+    row, timing = ex.run_trial(trial, str(tmp_path), launch=("hybrid_sa", "no_such.launch"), wall_timeout=60)
+    assert row["status"] == "error" and row["trial_id"] == trial.trial_id
+    assert "roslaunch exited with" in row["reason"] and "no trial result" in row["reason"]
+    assert timing["exit_code"] != 0
+    assert os.path.exists(tmp_path / "logs" / (trial.trial_id + ".log"))
+
+
+# --- analysis on a synthetic suite ----------------------------------------------------------------
+TIMES = {"sc": 6.0, "hybrid": 7.0, "direct": 16.0}
+
+
+def synthetic_rows():
+    """The thesis suite's rows with times sc < hybrid < direct, sc colliding in sim1/sim2."""
+    rows = []
+    rng = np.random.default_rng(0)
+    for t in ex.load_suite("thesis")["trials"]:
+        time_s = min(20.0, TIMES[t.arch] + rng.uniform(0, 1.5))
+        success = time_s < 20.0 and not (t.arch == "direct" and t.error_index in (-2, 2))
+        res = _result(success, time_s if success else 20.0,
+                      collisions=1 if t.arch == "sc" and t.sim in ("sim1", "sim2") and t.error_index != 0 else 0)
+        rows.append(ex.result_row(t, res))
+    return rows
+
+
+def test_normalised_times_are_min_max_per_sim_world_goal():
+    rows = ex.ok_rows(synthetic_rows())
+    norm = ex.normalised_times(rows)
+    groups = {}
+    for r in norm:
+        groups.setdefault((r["sim"], r["world"], r["goal"]), []).append(r["time_norm"])
+    for vals in groups.values():
+        assert min(vals) == 0.0 and max(vals) == pytest.approx(1.0)
+    flat = ex.normalised_times([dict(r, time_s=5.0) for r in rows[:4]])
+    assert all(r["time_norm"] == 0.0 for r in flat)  # all equal: no division by zero
+
+
+def test_significance_detects_a_consistent_difference_and_not_an_absent_one():
+    rows = ex.ok_rows(synthetic_rows())
+    tests = {(t["a"], t["b"]): t for t in ex.significance(rows)}
+    assert tests[("sc", "direct")]["n"] == 40  # paired: sim1/sim2 central, sim3, sim4 x 10
+    assert tests[("sc", "direct")]["p"] < 0.05 and tests[("direct", "hybrid")]["p"] < 0.05
+    assert "Wilcoxon" in tests[("sc", "direct")]["test"]
+    same = [dict(r, time_s=6.0) for r in rows]
+    assert all(t["p"] == 1.0 for t in ex.significance(same))
+    only_hybrid = [r for r in rows if r["arch"] == "hybrid"]
+    assert all(np.isnan(t["p"]) and t["n"] == 0 for t in ex.significance(only_hybrid))
+
+
+def test_summary_and_thesis_comparison():
+    rows = ex.ok_rows(synthetic_rows())
+    s = {(g["sim"], g["world"], g["arch"], g["goal"]): g for g in ex.summary(rows)}
+    g = s[("sim4", "sim4", "direct", "box0")]
+    assert g["n"] == 5 and g["successes"] == 3 and g["timeouts"] == 2
+    assert s[("sim1", "sim1_central", "sc", "box1")]["collisions"] == 4
+    comparison = {f: (th, m) for f, th, m in ex.thesis_comparison(rows, ex.significance(rows))}
+    assert comparison["sim4 failures, SC to CA"] == ("8 of 10", "4 of 10")
+    assert comparison["sim4 failures, Hybrid"] == ("3 of 10", "0 of 10")
+    assert "SC Only: 16 collisions in 16 of 20 trials" in comparison["SC Only collides with the obstacle (sim1, sim2)"][1]
+
+
+def _synthetic_series(trial_id, success, rng):
+    n = 120
+    tau = np.linspace(0, 1, n)
+    end = np.array([0.95, 0.25 if "box0" in trial_id else -0.25])
+    x = 0.40 + (end[0] - 0.40) * tau
+    y = end[1] * tau + rng.normal(0, 0.005, n)
+    return {"t": tau * 6.0, "x": x, "y": y, "z": 0.12 - 0.0 * tau, "p_box0": 0.5 + (0.4 if "box0" in trial_id else -0.4) * tau,
+            "collision": (np.arange(n) == 50).astype(float) if "-sc-" in trial_id else np.zeros(n)}
+
+
+def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp_path):
+    suite = ex.load_suite("thesis")
+    out_dir = tmp_path / "thesis"
+    (out_dir / "series").mkdir(parents=True)
+    rows = synthetic_rows()
+    rows[7] = ex.result_row(suite["trials"][7], error="roslaunch exited with 1 and no trial result")
+    ex.write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
+    rng = np.random.default_rng(1)
+    for r in rows:
+        if r["status"] == "ok":
+            write_series_csv(str(out_dir / "series" / (r["trial_id"] + ".csv")),
+                             _synthetic_series(r["trial_id"], r["success"], rng))
+    report = ex.analyse("thesis", str(tmp_path))
+    text = open(report).read()
+    for sim in ("sim1", "sim2", "sim3", "sim4"):
+        for kind in ("trajectories", "z", "belief", "times"):
+            png = out_dir / "figures" / ("%s_%s.png" % (sim, kind))
+            assert png.exists() and png.stat().st_size > 5000, png
+            assert "figures/%s_%s.png" % (sim, kind) in text
+    assert (out_dir / "figures" / "normalised_times.png").stat().st_size > 5000
+    assert "159 trials finished, 1 failed to run" in text
+    assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 |" in text
+    assert "Wilcoxon signed-rank" in text
+    assert rows[7]["trial_id"] in text  # the failed trial is listed, not dropped
+    assert "| sim1 | SC Only | 9 |" in ex.headline_table(ex.ok_rows(rows))  # row 7 failed to run
+
+
+def test_analysis_without_series_still_reports(tmp_path):
+    suite = ex.load_suite("smoke")
+    out_dir = tmp_path / "smoke"
+    out_dir.mkdir()
+    rows = [ex.result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(suite["trials"])]
+    ex.write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
+    report = ex.analyse("smoke", str(tmp_path))
+    assert "| smoke | Hybrid | 1 | 1 | 7.00 | 0 |" in open(report).read()
+    assert ex.analyse("nothing_here", str(tmp_path)) is None
