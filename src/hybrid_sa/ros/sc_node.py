@@ -36,6 +36,7 @@ class SharedControlNode:
 
     def __init__(self):
         self.params = p = select_profile(node_params("sc"))
+        SharedControl([[np.zeros(3)]], p)  # bad parameters fail here, at start-up, not at the first goals
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
         self.lock = threading.Lock()  # subscriber callbacks and the service run on their own threads
@@ -73,7 +74,8 @@ class SharedControlNode:
         for problem in filter(None, problems):
             err_throttled("sc_goal " + problem, "sc: rejected goal: %s", problem)
         goals = [g for g, problem in zip(msg.goals, problems) if problem is None]
-        shared = SharedControl([[pose_to_position(t) for t in g.targets] for g in goals], self.params) if goals else None
+        targets = [[pose_to_position(t) for t in g.targets] for g in goals]
+        shared = SharedControl(targets, self.params) if goals else None
         with self.lock:
             self.goals, self.shared = goals, shared
             self.reset_trial()
