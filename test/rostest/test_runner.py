@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""run_experiments on the 3-trial smoke suite with 2 workers: a valid trials.csv (one ok row per trial,
+in suite order), per-trial series, figures and report.md; a second run resumes (runs nothing); a
+fresh run gives a byte-identical trials.csv (determinism in lockstep)."""
+import csv
+import os
+import subprocess
+import tempfile
+import unittest
+
+import rospy
+import rostest
+
+from hybrid_sa.experiments import COLUMNS, load_suite
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FAKE = os.path.join(HERE, "fake_trial.launch")
+
+
+def run(out, *extra):
+    cmd = ["rosrun", "hybrid_sa", "run_experiments", "smoke", "--launch", FAKE, "--out", out, "--jobs", "2",
+           "--no-progress", "--timeout", "60"] + list(extra)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
+
+
+class RunnerTest(unittest.TestCase):
+    def test_smoke_suite_end_to_end(self):
+        trials = load_suite("smoke")["trials"]
+        with tempfile.TemporaryDirectory() as a, tempfile.TemporaryDirectory() as b:
+            first = run(a)
+            self.assertEqual(first.returncode, 0, first.stdout + first.stderr)
+            self.assertIn("3 trials run", first.stdout)
+            out = os.path.join(a, "smoke")
+            with open(os.path.join(out, "trials.csv")) as f:
+                rows = list(csv.DictReader(f))
+            self.assertEqual(tuple(rows[0]), COLUMNS)
+            self.assertEqual([r["trial_id"] for r in rows], [t.trial_id for t in trials])
+            for r in rows:
+                self.assertEqual((r["status"], r["success"], r["reason"]), ("ok", "1", "success"), r)
+                self.assertGreater(float(r["time_s"]), 1.0)
+                self.assertLess(float(r["final_distance_m"]), 0.02 + 1e-9)
+                self.assertTrue(os.path.exists(os.path.join(out, "series", r["trial_id"] + ".csv")))
+            for fig in ("smoke_trajectories.png", "smoke_times.png", "smoke_z.png", "normalised_times.png"):
+                self.assertGreater(os.path.getsize(os.path.join(out, "figures", fig)), 5000, fig)
+            with open(os.path.join(out, "report.md")) as f:
+                self.assertIn("3 trials finished, 0 failed to run", f.read())
+
+            again = run(a)  # resumable: every trial has its row
+            self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
+            self.assertIn("0 trials run", again.stdout)
+
+            fresh = run(b, "--only", "arch=sc,hybrid")
+            self.assertIn("2 trials run", fresh.stdout)
+            with open(os.path.join(out, "trials.csv")) as f:
+                expected = [ln for ln in f if "-direct-" not in ln]
+            with open(os.path.join(b, "smoke", "trials.csv")) as f:
+                self.assertEqual(f.readlines(), expected)  # same trials, same bytes
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_runner")
+    rostest.rosrun("hybrid_sa", "test_runner", RunnerTest)
