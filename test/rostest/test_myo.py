@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """MYO control through the real graph: the shipped recording (config/recordings/myo_demo.csv, see its
 header) replayed by imu_replay drives myo_control_node; user/cmd_vel follows the commanded
-directions tick by tick, a fist gives one user/pick, a stale IMU stops, and, with ~simulator, the
-simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
+directions (in lockstep one per tick, stamped with it), a fist gives one user/pick, a stale IMU
+stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
 tap restarts control with the orientation of that moment as the neutral pose."""
 import threading
 import time
@@ -87,12 +87,13 @@ class MyoReplayTest(unittest.TestCase):
                                    "gripper moved %s in %.2f-%.2f s, commanded %s" % (moved, start, end, expected))
                 self.assertLess(np.linalg.norm(moved - along * direction), 0.3 * along, "off direction")
 
-        # One command per tick, stamped with it (lockstep), and exactly one pick, at the fist (4.0 s).
-        with self.lock:
-            tick_stamps = {m.header.stamp for m in self.poses}
-            cmd_stamps = [m.header.stamp for m in self.cmds]
-        self.assertEqual(len(cmd_stamps), len(set(cmd_stamps)))
-        self.assertTrue(set(cmd_stamps) <= tick_stamps, "user/cmd_vel stamped off the ticks")
+        # In lockstep one command per tick, stamped with it; exactly one pick, at the fist (4.0 s).
+        if rospy.get_param("/lockstep"):
+            with self.lock:
+                tick_stamps = {m.header.stamp for m in self.poses}
+                cmd_stamps = [m.header.stamp for m in self.cmds]
+            self.assertEqual(len(cmd_stamps), len(set(cmd_stamps)))
+            self.assertTrue(set(cmd_stamps) <= tick_stamps, "user/cmd_vel stamped off the ticks")
         self.assertEqual(len(self.picks), 1, self.picks)
         self.assertAlmostEqual(self.picks[0] - t0, 4.0, delta=0.3)
         self.assertTrue(any("no myo/imu" in m.msg and m.level == Log.WARN for m in self.logs),

@@ -1,0 +1,21 @@
+<!-- Re-watch a recorded trial in rviz: roslaunch hybrid_sa inspect.launch bag:=results/bags/X.bag
+     rosbag play publishes the bag's time on /clock (use_sim_time); the visualization node redraws
+     the markers and trail from the recorded topics (see sim.launch's record list). -->
+<launch>
+  <arg name="bag" doc="path of the .bag to replay"/>
+  <arg name="rate" default="1.0" doc="playback speed"/>
+  <arg name="start" default="0" doc="start this many seconds into the bag"/>
+  <arg name="loop" default="false" doc="replay again and again"/>
+  <arg name="delay" default="3" doc="wall seconds before playing (rviz starts meanwhile)"/>
+  <arg name="v_out" default="/blend/cmd_vel" doc="the recorded final command: /blend/cmd_vel (hybrid),
+       /ca/cmd_vel (direct), /sc/cmd_vel (sc), /user/cmd_vel (none)"/>
+  <arg name="rviz_args" default=""/>
+  <param name="use_sim_time" value="true"/>
+  <param name="robot_description" command="rosrun hybrid_sa robot_description"/>
+  <node pkg="rosbag" type="play" name="play" output="screen"
+        args="--clock -d $(arg delay) -r $(arg rate) -s $(arg start) $(eval '-l' if loop else '') $(arg bag)"/>
+  <include file="$(find hybrid_sa)/launch/rviz.launch">
+    <arg name="v_out" value="$(arg v_out)"/>
+    <arg name="rviz_args" value="$(arg rviz_args)"/>
+  </include>
+</launch>

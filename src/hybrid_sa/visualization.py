@@ -1,0 +1,55 @@
+"""What rviz shows, without ROS: goal colours from the belief p(g), the gripper's trail, velocity arrows."""
+import numpy as np
+
+# p(g) = 0 -> blue-grey, p(g) = 1 -> orange-red: the likely goal stands out on a grey table.
+LOW_COLOR = np.array([0.35, 0.45, 0.75])
+HIGH_COLOR = np.array([1.0, 0.35, 0.05])
+
+
+def belief_color(p):
+    """RGB in [0, 1] for a goal probability p (clipped to [0, 1]; NaN, i.e. no belief yet, is grey)."""
+    if not np.isfinite(p):
+        return np.array([0.6, 0.6, 0.6])
+    p = float(np.clip(p, 0.0, 1.0))
+    return (1.0 - p) * LOW_COLOR + p * HIGH_COLOR
+
+
+def belief_scale(p, size, gain=0.5):
+    """Edge of a goal's marker: the cube's size grown by gain·p(g) (NaN counts as 0)."""
+    return size * (1.0 + gain * (float(np.clip(p, 0.0, 1.0)) if np.isfinite(p) else 0.0))
+
+
+def arrow_points(position, velocity, seconds):
+    """Start and end of a velocity arrow: from the gripper to where `seconds` of v would take it."""
+    start = np.asarray(position, dtype=float)
+    return start, start + seconds * np.asarray(velocity, dtype=float)
+
+
+class Trail:
+    """The gripper's path: points at least min_step apart, at most max_points (oldest dropped).
+
+    Starts over when time goes backwards (a bag looped, the world was reset) or the gripper jumps
+    more than jump in one sample (a reset that kept the clock).
+    """
+
+    def __init__(self, min_step=0.003, max_points=5000, jump=0.2):
+        self.min_step, self.max_points, self.jump = min_step, max_points, jump
+        self.times, self.points = [], []
+        self._last_t, self._last_p = None, None
+
+    def add(self, t, position):
+        """Feed one pose at time t; True when the trail changed."""
+        p = np.asarray(position, dtype=float)
+        if not np.all(np.isfinite(p)):
+            return False
+        restart = self._last_t is not None and (t < self._last_t or np.linalg.norm(p - self._last_p) > self.jump)
+        self._last_t, self._last_p = t, p
+        if restart:
+            self.times, self.points = [], []
+        if self.points and np.linalg.norm(p - self.points[-1]) < self.min_step:
+            return restart
+        self.times.append(t)
+        self.points.append(p)
+        if len(self.points) > self.max_points:
+            del self.times[0], self.points[0]
+        return True
