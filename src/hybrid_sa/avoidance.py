@@ -1,0 +1,96 @@
+"""Safe velocity by trajectory sampling over the costmap (thesis 2.3.2, eq. 2.25-2.28).
+
+Decisions (DESIGN.md "Details the thesis leaves open"):
+- samples v_min + i·(v_max − v_min)/(n − 1) (eq. 2.25-2.26 with the offset the thesis omits);
+- the points of eq. 2.27 are x_o + j·t_step·v, j = 0..t_samples − 1, t_step = t_max / t_samples;
+- a trajectory is discarded when one of its points is on a cell of cost >= 253 or off the map;
+- u_dist of point j is its distance to the user's point j, x_o + j·t_step·v_in;
+- the winner is rescaled to the planar norm of v_in (a winner with |v| < 1e-9 gives zero); zero
+  when no trajectory survives.
+Two additions, both for safety and fidelity to the user:
+- v_in itself is one more candidate, so in free space v_ca = v_in exactly (alpha = 0, eq. 2.29)
+  instead of the nearest grid sample's direction;
+- the command actually sent is the rescaled one, so a candidate also needs its rescaled trajectory
+  x_o + j·t_step·v·|v_in|/|v| to be safe: a slow sample that only looks safe because it is short
+  cannot win and then be sped up into an obstacle.
+One option, `escape_inscribed` (off by default, on in config/ca.yaml): with the gripper already on an
+inscribed cell (253, e.g. after cutting a cell corner between two time points) the rule above
+discards every trajectory and the robot freezes against the obstacle for good; with the option a
+trajectory may run over 253 cells while it is still leaving that initial region, never over a
+lethal, unknown or off-map cell, never re-entering 253 cells once out, out by its last point, and
+among those only the ones that get out soonest compete by eq. 2.28 (leave first, then follow the user).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from hybrid_sa.costmap import INSCRIBED
+
+STOP_EPS = 1e-9
+
+
+@dataclass
+class Evaluation:
+    """Every candidate of one CA decision (for the choice and for debug markers)."""
+    velocities: np.ndarray   # (N, 2) sampled (v_x, v_y), the last one v_in
+    commands: np.ndarray     # (N, 2) the same rescaled to |v_in| (what would be sent)
+    points: np.ndarray       # (N, T, 2) sampled trajectories S (eq. 2.27)
+    executed: np.ndarray     # (N, T, 2) trajectories of the rescaled commands
+    safe: np.ndarray         # (N,) bool: both trajectories free of cells >= 253 and on the map
+    cost: np.ndarray         # (N,) eq. 2.28 objective, inf where not safe
+    best: int                # index of S*, -1 when none is safe
+
+    @property
+    def velocity(self):
+        """v_safe: the chosen command, zeros when no trajectory survives."""
+        return self.commands[self.best].copy() if self.best >= 0 else np.zeros(2)
+
+
+class SafeVelocitySampler:
+    """Chooses the safe planar velocity closest to the user's among sampled trajectories (eq. 2.25-2.28)."""
+
+    def __init__(self, v_min=(-0.2, -0.2), v_max=(0.2, 0.2), samples=(21, 21), t_max=1.0, t_samples=20,
+                 c_scale=1.0, u_scale=1.0, escape_inscribed=False):
+        v_min, v_max = np.asarray(v_min, float).reshape(2), np.asarray(v_max, float).reshape(2)
+        nx, ny = (int(n) for n in samples)
+        if nx < 1 or ny < 1 or int(t_samples) < 1 or not t_max > 0:
+            raise ValueError("need samples >= 1, t_samples >= 1 and t_max > 0")
+        vx = np.linspace(v_min[0], v_max[0], nx)   # eq. 2.25
+        vy = np.linspace(v_min[1], v_max[1], ny)   # eq. 2.26
+        self.grid = np.stack(np.meshgrid(vx, vy, indexing="ij"), axis=-1).reshape(-1, 2)
+        self.times = np.arange(int(t_samples)) * (t_max / int(t_samples))   # j·t_step of eq. 2.27
+        self.c_scale = float(c_scale)
+        self.u_scale = float(u_scale)
+        self.escape_inscribed = bool(escape_inscribed)
+
+    def evaluate(self, costmap, position_xy, v_in_xy):
+        """All candidates' trajectories (eq. 2.27), safety and cost (eq. 2.28) with one batched cost lookup."""
+        x_o = np.asarray(position_xy, float).reshape(2)
+        v_in = np.asarray(v_in_xy, float).reshape(2)
+        velocities = np.vstack([self.grid, v_in])
+        speed = np.linalg.norm(velocities, axis=1)
+        scale = np.divide(np.linalg.norm(v_in), speed, out=np.zeros_like(speed), where=speed >= STOP_EPS)
+        commands = velocities * scale[:, None]
+        t = self.times[None, :, None]
+        points = x_o + t * velocities[:, None, :]
+        executed = x_o + t * commands[:, None, :]
+        costs = costmap.cost_at(np.stack([points, executed]))   # (2, N, T), one lookup
+        blocked = costs >= INSCRIBED
+        inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
+        if self.escape_inscribed:
+            blocked &= ~inside
+            blocked[..., -1] = costs[..., -1] >= INSCRIBED   # out by the last point
+        safe = ~np.any(blocked, axis=(0, 2))
+        if self.escape_inscribed and safe.any():   # leave as fast as possible: the shortest run only
+            run = inside.sum(axis=2).max(axis=0)
+            safe &= run == run[safe].min()
+        # u_dist of point j to the user's point j (x_o + t_j·v_in) is t_j·|v − v_in|
+        u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
+        c_sum = costs[0].sum(axis=1, dtype=np.int64)
+        cost = np.where(safe, c_sum * self.c_scale + u_dist * self.u_scale, np.inf)
+        best = int(np.argmin(cost)) if safe.any() else -1
+        return Evaluation(velocities, commands, points, executed, safe, cost, best)
+
+    def safe_velocity(self, costmap, position_xy, v_in_xy):
+        """v_safe (eq. 2.28, rescaled to |v_in|): the planar command to send, zeros when none survives."""
+        return self.evaluate(costmap, position_xy, v_in_xy).velocity

@@ -1,0 +1,111 @@
+"""2D costmap of the collision avoidance (thesis 2.3.1) with costmap_2d's values and semantics.
+
+Costs are uint8 as in costmap_2d: 0 free, 1..252 graded, 253 inscribed, 254 lethal, 255 unknown.
+Arrays are indexed [row = y, col = x]; `origin` is the (x, y) of cell [0, 0]'s outer corner, so the
+cell of point p is floor((p - origin) / resolution) and cell centres lie at origin + (i + 0.5)·res.
+"""
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+FREE_SPACE = 0
+INSCRIBED = 253
+LETHAL = 254
+NO_INFORMATION = 255
+
+
+def interpret_occupancy(grid, lethal_threshold=100, track_unknown=True):
+    """costmap_2d StaticLayer::interpretValue on int8 occupancy values (-1 unknown, 0..100)."""
+    value = np.asarray(grid).astype(np.int8).view(np.uint8)  # the C++ unsigned char cast: -1 -> 255
+    unknown = value == NO_INFORMATION
+    scaled = (value.astype(float) / lethal_threshold * LETHAL).astype(np.uint8)  # truncation, as C++
+    costs = np.where(value >= lethal_threshold, LETHAL, scaled).astype(np.uint8)
+    costs[unknown] = NO_INFORMATION if track_unknown else FREE_SPACE
+    return costs
+
+
+def inflation_cost(distance, resolution, inscribed_radius, cost_scaling_factor):
+    """costmap_2d InflationLayer::computeCost for distances in cells (thesis 2.3.1, inflation layer)."""
+    distance = np.asarray(distance, dtype=float)
+    metres = distance * resolution
+    factor = np.exp(-cost_scaling_factor * (metres - inscribed_radius))
+    cost = ((INSCRIBED - 1) * np.minimum(factor, 1.0)).astype(np.uint8)
+    cost = np.where(metres <= inscribed_radius, INSCRIBED, cost)
+    return np.where(distance == 0, LETHAL, cost).astype(np.uint8)
+
+
+def occupancy_from_costs(costs):
+    """costmap_2d's Costmap2DPublisher value mapping: 0 -> 0, 1..252 -> 1..98, 253 -> 99, 254 -> 100, 255 -> -1."""
+    table = np.empty(256, dtype=np.int8)
+    table[0] = 0
+    table[1:253] = 1 + (97 * (np.arange(1, 253) - 1)) // 251
+    table[INSCRIBED], table[LETHAL], table[NO_INFORMATION] = 99, 100, -1
+    return table[np.asarray(costs, dtype=np.uint8)]
+
+
+class Costmap2D:
+    """A costmap_2d-style grid: static-layer interpretation, goal clearing, inflation, batched lookups."""
+
+    def __init__(self, costs, resolution, origin):
+        self.costs = np.array(costs, dtype=np.uint8)
+        if self.costs.ndim != 2 or self.costs.size == 0:
+            raise ValueError("costs must be a non-empty 2D array, got shape %s" % (self.costs.shape,))
+        if not (np.isfinite(resolution) and resolution > 0):
+            raise ValueError("resolution must be positive, got %r" % (resolution,))
+        self.resolution = float(resolution)
+        self.origin = np.asarray(origin, dtype=float).reshape(2)
+
+    @classmethod
+    def from_occupancy(cls, grid, resolution, origin, lethal_threshold=100, track_unknown=True):
+        """From an OccupancyGrid's data as a [row = y, col = x] array, as costmap_2d's static layer."""
+        return cls(interpret_occupancy(grid, lethal_threshold, track_unknown), resolution, origin)
+
+    @property
+    def shape(self):
+        """(rows, cols) = (cells along y, cells along x)."""
+        return self.costs.shape
+
+    def cell_centers(self):
+        """(rows, cols, 2) array of every cell's centre (x, y)."""
+        rows, cols = self.shape
+        xs = self.origin[0] + (np.arange(cols) + 0.5) * self.resolution
+        ys = self.origin[1] + (np.arange(rows) + 0.5) * self.resolution
+        return np.stack(np.meshgrid(xs, ys), axis=-1)
+
+    def clear_square(self, center_xy, side):
+        """In place: every cell whose centre lies in the axis-aligned square (edges included) becomes free."""
+        centers = self.cell_centers()
+        inside = np.all(np.abs(centers - np.asarray(center_xy, dtype=float)) <= side / 2.0, axis=-1)
+        self.costs[inside] = FREE_SPACE
+
+    def inflate(self, inscribed_radius, inflation_radius, cost_scaling_factor):
+        """New map inflated as costmap_2d's InflationLayer: Euclidean cell distance to the nearest lethal cell."""
+        out = self.costs.copy()
+        cell_inflation_radius = int(inflation_radius / self.resolution)  # Costmap2D::cellDistance truncates
+        lethal = self.costs == LETHAL
+        if cell_inflation_radius == 0 or not lethal.any():
+            return Costmap2D(out, self.resolution, self.origin)
+        distance = distance_transform_edt(~lethal)
+        reach = distance <= cell_inflation_radius
+        cost = inflation_cost(distance[reach], self.resolution, inscribed_radius, cost_scaling_factor)
+        old = out[reach]
+        # unknown cells take only inscribed/lethal costs (costmap_2d with inflate_unknown false)
+        unknown = old == NO_INFORMATION
+        out[reach] = np.where(unknown, np.where(cost >= INSCRIBED, cost, old), np.maximum(old, cost))
+        return Costmap2D(out, self.resolution, self.origin)
+
+    def cost_at(self, points_xy):
+        """Costs of the cells containing (..., 2) points in one lookup; off the map (or non-finite) -> 255."""
+        idx = (np.asarray(points_xy, dtype=float) - self.origin) / self.resolution
+        np.floor(idx, out=idx)
+        rows, cols = self.shape
+        ix, iy = idx[..., 0], idx[..., 1]
+        outside = ~((ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows))   # NaN compares False: outside
+        flat = iy * cols + ix
+        flat[outside] = 0
+        out = self.costs.ravel().take(flat.astype(np.intp))
+        out[outside] = NO_INFORMATION
+        return out
+
+    def to_occupancy(self):
+        """The costs as OccupancyGrid values (costmap_2d's publisher mapping), [row = y, col = x]."""
+        return occupancy_from_costs(self.costs)
