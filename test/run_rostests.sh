@@ -9,8 +9,10 @@ failed=()
 for t in "${tests[@]}"; do
   start=$(date +%s)
   log="/tmp/rostest_${t%.test}.log"
-  # rostest's exit status alone is not trusted: its summary must also say SUCCESS.
-  if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log"; then
+  # rostest's exit status alone is not trusted: its summary must say SUCCESS with at least one test
+  # (a test node named like a launched node replaces it and runs nothing).
+  if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log" \
+     && ! grep -qE '^ \* TESTS: 0$' "$log"; then
     echo "rostest $t: passed ($(( $(date +%s) - start )) s)"
   else
     echo "rostest $t: FAILED ($(( $(date +%s) - start )) s); last lines of its log:"
