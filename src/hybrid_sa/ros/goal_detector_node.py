@@ -6,6 +6,7 @@ the goals); then `goals` (latched) and one `ca/clear` per goal are published onc
 subscriber of ca/clear gets them too). If a configured tag was not seen in those frames, an error
 names the missing goals, no goals are published, and the next frames are tried. ~reset starts over.
 """
+import collections
 import threading
 import time
 
@@ -38,6 +39,7 @@ class GoalDetectorNode:
         self.published = False
         self.clears = []
         self.last_frame = None                # (wall time, stamp) of the last frame averaged
+        self.pending = collections.deque(maxlen=int(p["average_frames"]))   # (header, frame) awaiting tf
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
@@ -50,7 +52,7 @@ class GoalDetectorNode:
         self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
         self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
         self.sync.registerCallback(self.on_frame)
-        threading.Thread(target=self.watch_frames, name="goal_frame_timeout", daemon=True).start()
+        threading.Thread(target=self.work, name="goal_detector_worker", daemon=True).start()
 
     def on_frame(self, image, info, depth=None):
         with self.lock:
@@ -61,23 +63,28 @@ class GoalDetectorNode:
             except ValueError as e:
                 warn_throttled("goals_bad_frame", "goal detector: frame dropped (%s)", e)
                 return
-            transform = self.lookup(image)
-            if transform is None:
-                return
-            self.averager.add_frame(self.cubes(*frame, *transform))
-            self.last_frame = (time.monotonic(), image.header.stamp)
-            if self.averager.done:
-                self.finish(image.header.stamp)
+            self.pending.append((image.header, frame))
 
-    def watch_frames(self):
-        """Decides on the frames so far once none has come for frame_timeout wall seconds."""
+    def work(self):
+        """Averages the pending frames once their transform is known; decides after N frames or frame_timeout."""
         timeout = float(self.params["frame_timeout"])
         while not rospy.is_shutdown():
-            time.sleep(0.1)
+            time.sleep(0.05)
             with self.lock:
-                if self.published or self.last_frame is None or time.monotonic() - self.last_frame[0] < timeout:
+                if self.published:
                     continue
-                self.finish(self.last_frame[1])
+                if self.pending:
+                    header, frame = self.pending[0]
+                    transform = self.lookup(header)
+                    if transform is None:
+                        continue                   # keep the frame (the simulator's are latched, few)
+                    self.pending.popleft()
+                    self.averager.add_frame(self.cubes(*frame, *transform))
+                    self.last_frame = (time.monotonic(), header.stamp)
+                    if self.averager.done:
+                        self.finish(header.stamp)
+                elif self.last_frame is not None and time.monotonic() - self.last_frame[0] >= timeout:
+                    self.finish(self.last_frame[1])
 
     def read_frame(self, image, info, depth):
         """(grey, K, depth or None) of a frame; ValueError on a malformed one."""
@@ -97,14 +104,14 @@ class GoalDetectorNode:
                                  % (depth.encoding, depth_image.shape, grey.shape))
         return grey, K, depth_image
 
-    def lookup(self, image):
+    def lookup(self, header):
         frame = self.params["frame_id"]
         try:
-            tf = self.tf_buffer.lookup_transform(frame, image.header.frame_id, image.header.stamp)
+            tf = self.tf_buffer.lookup_transform(frame, header.frame_id, header.stamp)
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
                 tf2_ros.InvalidArgumentException) as e:
             warn_throttled("goals_tf", "goal detector: waiting for the transform %s <- %r (%s)",
-                           frame, image.header.frame_id, e)
+                           frame, header.frame_id, e)
             return None
         return transform_to_matrix(tf)
 
@@ -162,6 +169,7 @@ class GoalDetectorNode:
             self.published = False
             self.clears = []
             self.last_frame = None
+            self.pending.clear()
         rospy.loginfo("goal detector: reset; averaging the next %d frames", self.averager.frames)
         return EmptyResponse()
 
