@@ -169,20 +169,23 @@ class Robot:
     def track(self, v, dt, workspace=None):
         """Commands the arm joints so the gripper moves at v (m/s, base_link) for the next dt, pointing down.
 
-        A Cartesian reference integrates the command (within the workspace box) and pulls the gripper
-        back onto it, so drift does not accumulate; when the gripper is blocked the reference stays
-        within max_reference_error of it.
+        A Cartesian reference integrates the command (within the workspace box) and the gripper is
+        pulled onto it, so drift does not accumulate. When the gripper is blocked (an obstacle) the
+        reference stops max_reference_error ahead of it and only that bounded pull remains.
         """
         x, quat = self.gripper_pose()
         if workspace is not None:
             v = clip_to_workspace(v, self.reference, workspace[0], workspace[1], dt)
-        self.reference = self.reference + v * dt
-        lag = self.reference - x
         max_lag = self.params["max_reference_error"]
-        if np.linalg.norm(lag) > max_lag:
+        ahead = self.reference + v * dt
+        free = np.linalg.norm(ahead - x) <= max(max_lag, np.linalg.norm(self.reference - x))
+        if free:
+            self.reference = ahead
+        lag = self.reference - x
+        if np.linalg.norm(lag) > max_lag:            # pushed away: return at the bounded pull's speed
             lag *= max_lag / np.linalg.norm(lag)
-            self.reference = x + lag
-        twist = np.concatenate([v + self.params["position_gain"] * lag,
+        feedforward = v if free else np.zeros(3)
+        twist = np.concatenate([feedforward + self.params["position_gain"] * lag,
                                 self.params["orientation_gain"] * orientation_error(_matrix(quat), DOWN)])
         q = self.joint_positions()[self.arm_columns]
         qdot = dls_joint_velocity(self._jacobian(), twist, self.params["damping"], self.params["singular_threshold"])

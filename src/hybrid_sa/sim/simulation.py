@@ -56,8 +56,12 @@ class Simulation:
         else:
             applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace)
         for _ in range(self.params["substeps"]):
-            p.stepSimulation(physicsClientId=self.client)
+            self.tick_physics()
         return applied
+
+    def tick_physics(self):
+        """One physics substep."""
+        p.stepSimulation(physicsClientId=self.client)
 
     def gripper_pose(self):
         return self.robot.gripper_pose()
@@ -106,8 +110,10 @@ class Simulation:
         settled = bool(np.all(np.abs([s[1] for s in p.getJointStates(
             self.robot.id, self.robot.fingers, physicsClientId=self.client)]) < 1e-3))
         v, close = pick.velocity(x, self.dt, settled)
-        if pick.phase == "done" and pick.success is None:
-            pick.check_lift(self.scene.pose(pick.goal_id)[0])
+        if pick.phase == "done":
+            if pick.success is None:
+                pick.check_lift(self.scene.pose(pick.goal_id)[0])
+            close = pick.success          # a held cube stays held
         self.robot.set_fingers(close)
         return v
 

@@ -1,0 +1,22 @@
+# sim1/sim2, side configuration (thesis Fig. 3.4 right): the hexagonal prism of sim1_central moved
+# towards box0's side, onto the straight line from the start to box0 (which crosses x = 0.68 at
+# y = 0.127), so box0 is the harder goal. Dimensions and frames: see sim1_central.yaml.
+name: sim1_side
+table: {center: [0.6, 0.0, -0.025], size: [1.6, 1.6, 0.05], height: 0.75}   # box; top face z = 0
+robot:
+  gripper_start: [0.40, 0.0, 0.12]    # gripper (grasp centre) at the start of the trial, pointing down
+  park: [0.40, 0.0, 0.85]             # above the costmap z-range while the first cloud is taken
+  workspace: {min: [0.25, -0.60, 0.04], max: [1.15, 0.60, 0.80]}   # box the gripper's commands stay in
+goals:                                # cubes: id, tag36h11 id, centre, side; box0 left (+y), box1 right
+  - {id: box0, tag_id: 0, position: [0.95, 0.25, 0.035], size: 0.07}
+  - {id: box1, tag_id: 1, position: [0.95, -0.25, 0.035], size: 0.07}
+obstacles:                            # hexagonal prism: circumradius 0.07, 0.25 tall
+  - {name: prism0, shape: hexagonal_prism, position: [0.68, 0.13, 0.125], radius: 0.07, height: 0.25}
+camera:                               # Kinect-like, opposite the robot, looking down at the table
+  position: [1.45, 0.0, 0.95]
+  target: [0.70, 0.0, 0.0]
+  width: 640
+  height: 480
+  vertical_fov_deg: 58.0
+  near: 0.3
+  far: 4.0
