@@ -40,6 +40,7 @@ COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "t
 ARCH_ORDER = ("none", "sc", "direct", "hybrid")
 ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
+TIMING_COLUMNS = ("trial_id", "wall_s", "startup_wall_s", "ticking_wall_s", "ticks", "exit_code", "port")
 PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
 
 
@@ -204,7 +205,8 @@ def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=
     if os.path.exists(result_path):
         os.remove(result_path)  # a stale result must not pass for this run's
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost")
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
+               ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, trial.trial_id)))  # node logs with the trial
     cmd = (["roslaunch", "-p", str(port)] + list(launch) + trial.launch_args()
            + ["results:=" + os.path.abspath(out_dir), "trial_name:=" + trial.trial_id,
               "record:=" + ("true" if record else "false")] + list(extra_args))
@@ -224,7 +226,9 @@ def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=
     timing = {"trial_id": trial.trial_id, "wall_s": round(wall, 2), "exit_code": code, "port": port}
     if os.path.exists(result_path):
         with open(result_path) as f:
-            return result_row(trial, json.load(f)), timing
+            result = json.load(f)
+        timing.update(result.get("wall") or {})  # the supervisor's startup and ticking wall times
+        return result_row(trial, result), timing
     if timed_out:
         why = "wall time-out after %.0f s (roslaunch killed)" % wall_timeout
     else:
@@ -289,7 +293,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
 def _append_timing(path, timing):
     new = not os.path.exists(path)
     with open(path, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=("trial_id", "wall_s", "exit_code", "port"), extrasaction="ignore",
+        w = csv.DictWriter(f, fieldnames=TIMING_COLUMNS, extrasaction="ignore",
                            lineterminator="\n")
         if new:
             w.writeheader()
@@ -620,6 +624,18 @@ def headline_table(rows):
     return _md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions"), body)
 
 
+def timing_summary(timings):
+    """One line: trials, mean wall per trial, of which start-up (launch to first tick) and ticking."""
+    def mean(key):
+        vals = [t[key] for t in timings if t.get(key) is not None]
+        return np.mean(vals) if vals else math.nan
+    ticks, ticking = mean("ticks"), mean("ticking_wall_s")
+    return ("%d trials: %.1f s wall per trial on average, of which %.1f s from the supervisor's start to the "
+            "first tick and %.1f s ticking (%.0f ticks/s, %.1fx real time at 60 Hz)"
+            % (len(timings), mean("wall_s"), mean("startup_wall_s"), ticking, ticks / ticking,
+               ticks / ticking / 60.0))
+
+
 def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
     """report.md: headline, per-group table, thesis side by side, tests, figures, failed trials."""
     rows = ok_rows(all_rows)
@@ -650,10 +666,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
         parts += ["## Trials that failed to run\n",
                   _md_table(("trial", "reason"), [(r["trial_id"], r["reason"]) for r in errors]), ""]
     if timings:
-        walls = [t["wall_s"] for t in timings if "wall_s" in t]
-        if walls:
-            parts += ["## Timing of this run\n", "%d trials, %.1f s wall per trial on average (min %.1f, max %.1f).\n"
-                      % (len(walls), np.mean(walls), min(walls), max(walls))]
+        parts += ["## Timing of this run\n", timing_summary(timings) + "\n"]
     with open(os.path.join(out_dir, "report.md"), "w") as f:
         f.write("\n".join(parts))
 
@@ -709,6 +722,8 @@ def main(argv=None):
         print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs; %.1fx real time), "
               "%d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, sim_s / wall if wall else 0.0,
                                     len(errors)))
+        if ran:
+            print("run_experiments: " + timing_summary(timings))
     report = analyse(suite["name"], args.out, timings)
     out_dir = os.path.join(args.out, suite["name"])
     print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))

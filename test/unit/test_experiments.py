@@ -193,3 +193,10 @@ def test_analysis_without_series_still_reports(tmp_path):
     report = ex.analyse("smoke", str(tmp_path))
     assert "| smoke | Hybrid | 1 | 1 | 7.00 | 0 |" in open(report).read()
     assert ex.analyse("nothing_here", str(tmp_path)) is None
+
+
+def test_timing_summary():
+    line = ex.timing_summary([{"wall_s": 10.0, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
+                              {"wall_s": 8.0, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
+    assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
+    assert "225 ticks/s, 3.8x real time" in line

@@ -49,6 +49,8 @@ class TrialSupervisor:
         self.end_stamp = None      # stamp of the deciding tick
         self.decided_wall = None
         self.last_tick_wall = None
+        self.first_tick_wall = None
+        self.started_wall = time.monotonic()
         self.done = False
         self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=1, latch=True)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=100)
@@ -76,6 +78,8 @@ class TrialSupervisor:
                 warn_throttled("trial_bad_pose", "trial_supervisor: non-finite gripper pose at t=%.3f ignored", t)
                 return
             self.ticks.append(t)
+            if self.first_tick_wall is None:
+                self.first_tick_wall = self.last_tick_wall
             self.recorder.add("pose", t, position, ("x", "y", "z"))
             if self.monitor.update(t, position) is not None:
                 self.end_stamp = t
@@ -158,14 +162,18 @@ class TrialSupervisor:
             result.reason = "stalled: no tick for %.0f s" % self.p["stall_timeout"] if len(ticks) else "no ticks"
             result.final_distance_m = (float(np.linalg.norm(np.array([columns["x"][-1], columns["y"][-1],
                                        columns["z"][-1]]) - self.target)) if len(ticks) else float("nan"))
-        self.write(columns, result)
+        wall = (self.last_tick_wall - self.first_tick_wall) if len(ticks) > 1 else 0.0
+        timing = {"ticks": len(ticks), "ticking_wall_s": round(wall, 3),
+                  "startup_wall_s": round(self.first_tick_wall - self.started_wall, 3) if len(ticks) else None}
+        self.write(columns, result, timing)
         self.result_pub.publish(result)
-        print("trial %s: %s after %.2f s sim time (%d ticks), %d collision(s), %d direction change(s), "
-              "final distance %.3f m" % (self.name, result.reason, result.time_s, len(ticks), result.collisions,
-                                         result.direction_changes, result.final_distance_m), flush=True)
+        print("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
+              "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
+              % (self.name, result.reason, result.time_s, result.collisions, result.direction_changes,
+                 result.final_distance_m, len(ticks), wall, (len(ticks) - 1) / wall if wall > 0 else 0.0), flush=True)
         threading.Thread(target=_shutdown_soon, daemon=True).start()
 
-    def write(self, columns, result):
+    def write(self, columns, result, timing):
         if not self.p["results_dir"]:
             return
         out = os.path.join(self.p["results_dir"], "series")
@@ -175,7 +183,7 @@ class TrialSupervisor:
         fields = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
                   "direction_changes", "final_distance_m", "reason")
         with open(os.path.join(out, self.name + ".json"), "w") as f:
-            json.dump({k: getattr(result, k) for k in fields}, f, indent=1)
+            json.dump(dict({k: getattr(result, k) for k in fields}, wall=timing), f, indent=1)
 
 
 def _per_tick(event_times, ticks):
