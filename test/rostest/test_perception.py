@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
 from std_srvs.srv import Empty, Trigger
+from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.occupancy import ProjectedMap, cell_centres
@@ -82,6 +83,8 @@ class PerceptionTest(unittest.TestCase):
         self.logs = []
         self.maps = {"/octomap/projected_map": [], "/continuous/octomap/projected_map": []}
         self.goals = {"/goals": [], "/missing/goals": []}
+        self.markers = []
+        rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, lambda m: self.markers.append(m))
         rospy.Subscriber("/rosout_agg", Log, self.on_log)
         for topic in self.maps:
             rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic))
@@ -157,6 +160,13 @@ class PerceptionTest(unittest.TestCase):
                 self.assertEqual(value_at(pm, x, y), 0, "%s: table cell (%.2f, %.2f) not free" % (topic, x, y))
             for c in CUBES.values():
                 self.assertEqual(value_at(pm, c[0], c[1]), 100, "%s: cube at %s not occupied" % (topic, c))
+
+        # occupied voxels for rviz: cube lists in world, the obstacle's top among them
+        self.wait_for(lambda: self.markers, 5.0, "the occupied-voxel markers")
+        cubes = [m for m in self.markers[-1].markers if m.type == Marker.CUBE_LIST]
+        self.assertTrue(cubes and all(m.header.frame_id == "world" for m in cubes))
+        tops = [p for m in cubes for p in m.points if 0.62 < p.x < 0.82 and abs(p.y) < 0.06 and abs(p.z - 0.3) < 0.02]
+        self.assertGreater(len(tops), 100)
 
         # a second cloud: the static map ignores it, the continuous map takes it in
         self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
