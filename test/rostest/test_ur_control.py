@@ -32,6 +32,7 @@ class Driver:
     def __init__(self):
         self.v = np.zeros(3)
         self.paused = False
+        self.plan = None                   # (first stamp, velocities by tick index from it)
         self.poses = []                    # (stamp, position, quaternion)
         self.cond = threading.Condition()
         self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
@@ -41,10 +42,30 @@ class Driver:
         with self.cond:
             self.poses.append((msg.header.stamp, pose_to_position(msg), quaternion_to_array(msg.pose.orientation)))
             self.cond.notify_all()
-            if self.paused:
+            if self.paused or rospy.is_shutdown():
                 return
-            v = self.v
+            v = self.planned(msg.header.stamp)
         self.pub.publish(array_to_twist(v, msg.header.stamp))
+
+    def planned(self, stamp):
+        if self.plan is None:
+            return self.v
+        index = int(round((stamp - self.plan[0]).to_sec() / TICK))
+        return self.plan[1][index] if 0 <= index < len(self.plan[1]) else np.zeros(3)
+
+    def follow(self, first, plan, timeout=30.0):
+        """Commands plan[k] at the tick stamped first + k ticks (also answering that tick if it came
+        while paused); returns the poses of the ticks first .. first + len(plan)."""
+        with self.cond:
+            self.plan, self.paused = (first, plan), False
+            waiting = [s for s, _, _ in self.poses if s >= first]
+            for stamp in waiting:
+                self.pub.publish(array_to_twist(self.planned(stamp), stamp))
+            ok = self.cond.wait_for(lambda: sum(s >= first for s, _, _ in self.poses) > len(plan), timeout)
+            self.plan = None
+            poses = [pose for pose in self.poses if pose[0] >= first][:len(plan) + 1]
+        assert ok, "the planned ticks did not arrive within %.0f s" % timeout
+        return poses
 
     def run(self, v, ticks, timeout=30.0):
         """Commands v for `ticks` ticks; returns the poses of those ticks and the one after them."""
@@ -181,16 +202,20 @@ class URControlTest(unittest.TestCase):
         np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-3)
 
     def test_8_same_commands_same_trajectory(self):
+        plan = [np.array(v, float) for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05))
+                for _ in range(40)]
+
         def trajectory():
-            self.assertTrue(self.reset("").success)
-            first = self.driver.run(np.zeros(3), 1)
-            path = [p for _, p, _ in first[:1]]
-            for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05)):
-                path += [p for _, p, _ in self.driver.run(v, 40)[1:]]
-            return np.array(path)
+            self.driver.paused = True      # no tick is answered until the plan's first tick is known
+            reply = self.reset("")
+            self.assertTrue(reply.success)
+            secs, nsecs = reply.message.rsplit(" ", 1)[1].split(".")
+            first = rospy.Time(int(secs), int(nsecs))
+            return np.array([p for _, p, _ in self.driver.follow(first, plan)])
         a, b = trajectory(), trajectory()
-        self.assertEqual(a.shape, b.shape)
+        self.assertEqual(a.shape, (len(plan) + 1, 3))
         np.testing.assert_array_equal(a, b)
+        np.testing.assert_allclose(a[0], WORLD["robot"]["gripper_start"], atol=1e-6)
 
     def test_9_pick_lifts_the_cube(self):
         goal = WORLD["goals"][1]

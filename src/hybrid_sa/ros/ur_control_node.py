@@ -4,7 +4,8 @@ Per control tick t: /clock t, ur/gripper_pose, joint_states, tf and ur/contacts 
 gripper velocity ur/cmd_vel for t (lockstep: waits for the message stamped t; free-run: the latest
 command) drives one tick of physics. The camera publishes latched frames with the gripper parked
 before the ticks start, then at camera.rate. sc/pick starts an autonomous grasp; ~reset restores
-(or switches) the world. Parameters: config/sim.yaml.
+(or switches) the world, its message ends with the sim time of the first tick after it ("ticks
+resume at <secs>.<nsecs, 9 digits>"; sim time never runs backwards). Parameters: config/sim.yaml.
 """
 import threading
 import time
@@ -189,7 +190,7 @@ class URControlNode:
         changed = bool(world) and world != self.sim.world["name"]
         self.sim.load(world if changed else self.sim.world)
         self.start_trial(wait=changed)
-        return True, "world %s reset" % self.sim.world["name"]
+        return True, "world %s reset; ticks resume at %d.%09d" % (self.sim.world["name"], self.time.secs, self.time.nsecs)
 
     def do_render(self, _):
         self.publish_camera(self.time)
