@@ -10,4 +10,6 @@ max_speed: 0.5                # m/s; a faster or non-finite input -> zero output
 timeout: 0.25                 # s wall; a tick (ur/gripper_pose) whose v_sc or v_ca has not come by then
                               # gets a zero command. Keep it below the simulator's lockstep timeout so
                               # the zero, not the simulator's own fallback, ends the tick.
+dead_grace: 0.03              # s wall; the same while that input is known dead (missed a tick, nothing since):
+                              # the trial runs on at ~30 ticks/s with the robot stopped
 frame_id: base_link           # frame of blend/cmd_vel

@@ -1,0 +1,148 @@
+"""Hybrid blend node (thesis 2.4, Fig. 2.3): v_out = w_sc·v_sc + w_ca·v_ca per tick (eq. 2.29-2.32).
+
+Subscribes (relative names) sc/cmd_vel, ca/cmd_vel and user/cmd_vel (v_in, for the angle) through
+TickInputs, and ur/gripper_pose as the tick for its watchdog. Publishes blend/cmd_vel and
+blend/weights (w_sc, w_ca, alpha), both stamped with the tick; SC reads w_sc (eq. 2.33).
+
+Fail-safe. A dead SC or CA must stop the robot, not hand it to the other one. In lockstep the
+synchroniser never fires without all three inputs, so a watchdog keyed on the pose ticks publishes a
+zero command for any tick whose inputs have not all come within `timeout` (wall seconds: sim time
+stands still while the simulator waits for this very command). An input that missed a tick counts as
+dead until its next message: while it is dead, a tick waits only `dead_grace` before its zero, so the
+simulator keeps stepping (the robot stopped) instead of stalling `timeout` per tick. In free-run the
+tick is sc/cmd_vel; a missing or stale ca/cmd_vel gives zero, a missing user/cmd_vel is a zero v_in.
+Invalid inputs (NaN/inf, too fast) give zero that tick. Every zero tick publishes the weights
+w_sc = 0, w_ca = 1, alpha = π: the CA's full intervention, which also freezes SC's belief (eq. 2.33).
+A command that arrives for a tick already answered with zero is dropped: one output per tick.
+"""
+import collections
+import functools
+import math
+import threading
+import time
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+
+from hybrid_sa.blend import blend, ca_weight, intervention_angle
+from hybrid_sa.msg import BlendWeights
+from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
+from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import TickInputs, lockstep_enabled
+from hybrid_sa.validation import velocity_problem
+
+INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
+ANSWERED_KEPT = 600     # ticks remembered as answered (10 s at 60 Hz)
+WATCH_PERIOD = 0.01     # s wall between watchdog checks
+
+
+class BlendNode:
+    """Mixes v_sc and v_ca by the CA's intervention angle; zero when an input is dead or invalid."""
+
+    def __init__(self):
+        self.params = node_params("blend")
+        lockstep = lockstep_enabled()
+        self.required = INPUTS if lockstep else INPUTS[:2]
+        self.lock = threading.Lock()
+        self.pending = collections.OrderedDict()    # tick stamp -> wall deadline
+        self.answered = collections.OrderedDict()   # tick stamps already published
+        self.newest = {topic: None for topic in INPUTS}   # newest stamp received per input
+        self.dead = set()
+        self.last_tick = None
+        self.cmd_pub = rospy.Publisher("blend/cmd_vel", TwistStamped, queue_size=10)
+        self.weights_pub = rospy.Publisher("blend/weights", BlendWeights, queue_size=10)
+        for topic in INPUTS:
+            rospy.Subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
+        rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
+        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, lockstep=lockstep)
+        threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
+
+    def on_input(self, topic, msg):
+        with self.lock:
+            stamp = msg.header.stamp
+            if self.newest[topic] is None or stamp > self.newest[topic]:
+                self.newest[topic] = stamp
+            if topic in self.dead:
+                self.dead.discard(topic)
+                rospy.loginfo("blend: %s is arriving again", topic)
+
+    def missing(self, stamp, topics):
+        return [t for t in topics if self.newest[t] is None or self.newest[t] < stamp]
+
+    def on_pose_tick(self, msg):
+        stamp = msg.header.stamp
+        with self.lock:
+            if self.last_tick is not None and stamp < self.last_tick:   # sim time restarted
+                self.pending.clear()
+                self.answered.clear()
+            self.last_tick = stamp
+            if stamp not in self.answered:
+                waiting_on_dead = self.missing(stamp, sorted(self.dead))
+                wait = self.params["dead_grace"] if waiting_on_dead else self.params["timeout"]
+                self.pending[stamp] = time.monotonic() + wait
+
+    def watch(self):
+        while not rospy.is_shutdown():
+            time.sleep(WATCH_PERIOD)
+            with self.lock:
+                now = time.monotonic()
+                for stamp in [s for s, deadline in self.pending.items() if deadline <= now]:
+                    del self.pending[stamp]
+                    if stamp in self.answered:
+                        continue
+                    missing = self.missing(stamp, self.required)
+                    known = bool(missing) and self.dead.issuperset(missing)
+                    self.dead.update(missing)
+                    self.publish_zero(stamp)
+                    names = ", ".join(missing) or "synchronised inputs"
+                    # keyed by the inputs, so a second dead node is not silenced by the first
+                    if known:
+                        err_throttled("blend_dead " + names, "blend: %s not arriving; commanding zero every "
+                                      "tick until it is back", names)
+                    else:
+                        err_throttled("blend_timeout " + names, "blend: no %s for tick %.3f within %.2f s "
+                                      "(node dead?); commanding zero", names, stamp.to_sec(), self.params["timeout"])
+
+    def on_tick(self, stamp, sc, ca, user):
+        with self.lock:
+            if stamp in self.answered:
+                return   # already answered with zero by the watchdog
+            self.pending.pop(stamp, None)
+            mixed = self.mix(sc, ca, user)
+            if mixed is None:
+                self.publish_zero(stamp)
+            else:
+                self.publish(stamp, *mixed)
+
+    def mix(self, sc, ca, user):
+        """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
+        if ca is None:
+            err_throttled("blend_no_ca", "blend: no fresh ca/cmd_vel for this tick (CA dead?); commanding zero")
+            return None
+        v = {}
+        for topic, msg in zip(INPUTS, (sc, ca, user)):
+            v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
+            problem = velocity_problem(v[topic], self.params["max_speed"])
+            if problem:
+                warn_throttled("blend_bad_" + topic, "blend: rejected %s (%s); commanding zero", topic, problem)
+                return None
+        p = self.params
+        alpha = intervention_angle(v["user/cmd_vel"], v["ca/cmd_vel"], p["stop_angle"])
+        w_ca = ca_weight(alpha, p["k"], p["alpha_thresh"], p["h"])
+        return blend(v["sc/cmd_vel"], v["ca/cmd_vel"], w_ca), 1.0 - w_ca, w_ca, alpha
+
+    def publish_zero(self, stamp):
+        self.publish(stamp, np.zeros(3), 0.0, 1.0, math.pi)
+
+    def publish(self, stamp, v_out, w_sc, w_ca, alpha):
+        """One output per tick (called with the lock held)."""
+        self.answered[stamp] = True
+        while len(self.answered) > ANSWERED_KEPT:
+            self.answered.popitem(last=False)
+        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
+        weights = BlendWeights(w_sc=w_sc, w_ca=w_ca, alpha=alpha)
+        weights.header.stamp = stamp
+        weights.header.frame_id = self.params["frame_id"]
+        self.weights_pub.publish(weights)

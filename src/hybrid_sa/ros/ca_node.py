@@ -1,0 +1,162 @@
+"""Collision avoidance node (thesis 2.3): static map -> cleared goal squares -> inflation -> v_ca per tick.
+
+Subscribes (relative names): octomap/projected_map (OccupancyGrid, the first one is kept with
+first_map_only), ca/clear (ClearRegion, every square is applied before inflating), ur/gripper_pose +
+user/cmd_vel per tick (the launch remaps user/cmd_vel to /sc/cmd_vel in the "direct" architecture).
+Publishes ca/costmap (latched, costmap_2d's cost -> occupancy mapping), ca/cmd_vel stamped with the
+tick and, with debug_markers, ca/trajectories (MarkerArray).
+
+Safety: before a map has arrived the whole command is zero, z included: the gripper is parked above
+the map's z-range for the first cloud and must stay there until the map is taken (thesis 2.3.1). With
+a map, z passes through (the CA is planar) and the plane is zero when no trajectory survives. A bad
+input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
+"""
+import threading
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from hybrid_sa.avoidance import SafeVelocitySampler
+from hybrid_sa.costmap import Costmap2D
+from hybrid_sa.msg import ClearRegion
+from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
+from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import TickInputs
+from hybrid_sa.validation import velocity_problem
+
+SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
+
+
+def grid_problem(msg):
+    """Why an OccupancyGrid cannot be used as the static map, or None."""
+    info = msg.info
+    if info.width == 0 or info.height == 0 or len(msg.data) != info.width * info.height:
+        return "%dx%d cells but %d values" % (info.width, info.height, len(msg.data))
+    if not (np.isfinite(info.resolution) and info.resolution > 0):
+        return "resolution %r" % info.resolution
+    o = info.origin
+    q = np.array([o.orientation.x, o.orientation.y, o.orientation.z, o.orientation.w])
+    if not np.all(np.isfinite(vector_to_array(o.position))) or not np.allclose(np.abs(q), (0, 0, 0, 1), atol=1e-6):
+        return "origin must be finite and unrotated"
+    return None
+
+
+class CollisionAvoidanceNode:
+    """v_ca = SafeVelocitySampler over the inflated static map, once per tick."""
+
+    def __init__(self):
+        self.params = p = node_params("ca")
+        self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
+        self.frames = set(p["frames"])
+        self.lock = threading.Lock()
+        self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
+        self.clears = {}            # (x, y, side) rounded to 0.1 mm -> (center_xy, side): repeats are harmless
+        self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
+        self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
+        self.cmd_pub = rospy.Publisher("ca/cmd_vel", TwistStamped, queue_size=10)
+        self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
+        rospy.Subscriber("octomap/projected_map", OccupancyGrid, self.on_map, queue_size=1)
+        rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick)
+
+    def on_map(self, msg):
+        if self.static is not None and self.params["first_map_only"]:
+            return
+        problem = grid_problem(msg) or self.frame_problem(msg.header.frame_id)
+        if problem:
+            warn_throttled("ca_bad_map", "CA: ignoring octomap/projected_map (%s)", problem)
+            return
+        info = msg.info
+        grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
+        static = Costmap2D.from_occupancy(grid, info.resolution, (info.origin.position.x, info.origin.position.y),
+                                          self.params["lethal_threshold"], self.params["track_unknown"])
+        with self.lock:
+            self.static = (static, msg.header, info)
+            self.rebuild()
+        rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
+                      " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
+
+    def on_clear(self, msg):
+        center = vector_to_array(msg.center)[:2]
+        problem = self.frame_problem(msg.header.frame_id)
+        if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
+            problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
+        if problem:
+            warn_throttled("ca_bad_clear", "CA: ignoring ca/clear (%s)", problem)
+            return
+        key = (round(center[0], 4), round(center[1], 4), round(msg.side, 4))
+        with self.lock:
+            if key in self.clears:
+                return
+            self.clears[key] = (center, msg.side)
+            if self.static is not None:
+                self.rebuild()
+
+    def rebuild(self):
+        """Static map, every clear square, inflation; then publish it (called with the lock held)."""
+        static, header, info = self.static
+        cm = Costmap2D(static.costs, static.resolution, static.origin)
+        for center, side in self.clears.values():
+            cm.clear_square(center, side)
+        p = self.params
+        self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
+        out = OccupancyGrid(header=header, info=info)
+        out.data = self.costmap.to_occupancy().ravel().tolist()
+        self.costmap_pub.publish(out)
+
+    def frame_problem(self, frame_id):
+        return None if frame_id.lstrip("/") in self.frames else "frame %r not in %s" % (frame_id, sorted(self.frames))
+
+    def on_tick(self, stamp, pose, cmd):
+        v = self.command(pose, cmd)
+        self.cmd_pub.publish(array_to_twist(v, stamp, self.params["frame_id"]))
+
+    def command(self, pose, cmd):
+        """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
+        v_in = twist_to_array(cmd) if cmd is not None else np.zeros(3)
+        x = pose_to_position(pose)
+        problem = velocity_problem(v_in, self.params["max_speed"])
+        if problem:
+            warn_throttled("ca_bad_input", "CA: rejected the input command (%s); commanding zero", problem)
+            return np.zeros(3)
+        problem = (None if np.all(np.isfinite(x)) else "non-finite gripper position") \
+            or self.frame_problem(pose.header.frame_id) or (cmd is not None and self.frame_problem(cmd.header.frame_id))
+        if problem:
+            warn_throttled("ca_bad_pose", "CA: rejected this tick's pose/command (%s); commanding zero", problem)
+            return np.zeros(3)
+        costmap = self.costmap
+        if costmap is None:
+            warn_throttled("ca_no_map", "CA: no map on octomap/projected_map yet; commanding zero (z too: the "
+                           "gripper stays parked until the map is taken)")
+            return np.zeros(3)
+        evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
+        if evaluation.best < 0 and np.any(v_in[:2]):
+            warn_throttled("ca_no_trajectory", "CA: no safe trajectory from (%.3f, %.3f) (cell cost %d); stopping "
+                           "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])
+        if self.marker_pub is not None:
+            self.marker_pub.publish(self.markers(evaluation, x[2], pose.header.stamp))
+        return np.array([*evaluation.velocity, v_in[2]])
+
+    def markers(self, evaluation, z, stamp):
+        """Sampled trajectories (grey safe, red discarded, every n-th) and the chosen one (green)."""
+        stride = max(1, int(self.params["debug_marker_stride"]))
+        shown = [(i, ColorRGBA(0.6, 0.6, 0.6, 0.5) if evaluation.safe[i] else ColorRGBA(0.9, 0.1, 0.1, 0.4), 0.002)
+                 for i in range(0, len(evaluation.safe), stride)]
+        if evaluation.best >= 0:
+            shown.append((evaluation.best, ColorRGBA(0.1, 0.9, 0.1, 1.0), 0.006))
+        out = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
+        for n, (i, color, width) in enumerate(shown):
+            m = Marker(ns="ca_trajectories", id=n, type=Marker.LINE_STRIP, action=Marker.ADD)
+            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
+            m.pose.orientation.w = 1.0
+            m.scale.x = width
+            m.color = color
+            trajectory = evaluation.executed[i] if i == evaluation.best else evaluation.points[i]
+            m.points = [Point(px, py, z) for px, py in trajectory]
+            out.markers.append(m)
+        return out

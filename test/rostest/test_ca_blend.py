@@ -1,0 +1,253 @@
+#!/usr/bin/env python3
+"""CA and blend nodes on a real master, lockstep: zero before the map; the costmap with cleared goal
+squares; a user heading straight at the obstacle turned aside with the same norm and the weights
+favouring CA; free space left alone; NaN rejected with a log line; a missing v_sc or v_ca -> zero;
+the nodes keep running throughout. Test methods run in name order and share one graph."""
+import math
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Clock, Log
+
+from hybrid_sa.blend import blend, ca_weight, intervention_angle
+from hybrid_sa.msg import BlendWeights, ClearRegion
+from hybrid_sa.params import load_defaults
+from hybrid_sa.ros.conversions import array_to_twist, make_pose_stamped, twist_to_array
+
+BLEND = load_defaults("blend")
+RES, ORIGIN, N = 0.01, (0.0, -1.0), 200        # 2 m x 2 m at 1 cm
+OBSTACLE, OBSTACLE_R = (0.72, 0.0), 0.06       # sim1's central prism
+GOALS = {"box0": (0.95, 0.25), "box1": (0.95, -0.25)}
+CUBE, CLEAR_SIDE = 0.06, 0.10
+NEAR = (0.55, 0.0, 0.2)                        # gripper in front of the obstacle
+FREE = (0.3, -0.5, 0.2)
+V_USER = np.array([0.1, 0.0, 0.01])            # straight at the obstacle, a little up
+
+
+def cell_centers():
+    idx = np.arange(N) + 0.5
+    return np.stack(np.meshgrid(ORIGIN[0] + idx * RES, ORIGIN[1] + idx * RES), axis=-1)
+
+
+def test_map():
+    """Occupancy (row = y): obstacle disc and both goal cubes occupied, unknown strip x < 0.05."""
+    c = cell_centers()
+    grid = np.zeros((N, N), np.int8)
+    grid[np.linalg.norm(c - OBSTACLE, axis=-1) <= OBSTACLE_R] = 100
+    for g in GOALS.values():
+        grid[np.all(np.abs(c - g) <= CUBE / 2, axis=-1)] = 100
+    grid[c[..., 0] < 0.05] = -1
+    msg = OccupancyGrid()
+    msg.header.frame_id = "world"
+    msg.info.resolution, msg.info.width, msg.info.height = RES, N, N
+    msg.info.origin.position.x, msg.info.origin.position.y = ORIGIN
+    msg.info.origin.orientation.w = 1.0
+    msg.data = grid.ravel().tolist()
+    return msg
+
+
+def cell(grid, xy):
+    col, row = (int(math.floor((xy[i] - ORIGIN[i]) / RES)) for i in (0, 1))
+    return grid[row, col]
+
+
+def angle_deg(a, b):
+    return math.degrees(math.acos(np.clip(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)), -1, 1)))
+
+
+class CaBlendTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.cond = threading.Condition()
+        cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {}}
+        cls.arrival, cls.counts = {}, {}
+        cls.costmaps, cls.logs = [], []
+        cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
+        cls.user_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
+        cls.sc_pub = rospy.Publisher("/sc/cmd_vel", TwistStamped, queue_size=10)
+        cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
+        cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
+        for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
+                            ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights)]:
+            rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50)
+        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, queue_size=5)
+        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
+        cls.t = 1.0
+        deadline = time.time() + 40.0
+        wanted = [(cls.pose_pub, 3), (cls.user_pub, 2), (cls.sc_pub, 2), (cls.clear_pub, 2)]
+        while time.time() < deadline and any(p.get_num_connections() < n for p, n in wanted):
+            time.sleep(0.1)
+        time.sleep(0.5)
+
+    @classmethod
+    def on_output(cls, msg, topic):
+        with cls.cond:
+            value = msg if topic == "/blend/weights" else twist_to_array(msg)
+            cls.out[topic].setdefault(msg.header.stamp, value)
+            cls.counts[(topic, msg.header.stamp)] = cls.counts.get((topic, msg.header.stamp), 0) + 1
+            cls.arrival.setdefault((topic, msg.header.stamp), time.time())
+            cls.cond.notify_all()
+
+    @classmethod
+    def on_costmap(cls, msg):
+        with cls.cond:
+            cls.costmaps.append(msg)
+            cls.cond.notify_all()
+
+    @classmethod
+    def on_log(cls, msg):
+        with cls.cond:
+            cls.logs.append(msg)
+            cls.cond.notify_all()
+
+    def tick(self, position, v_user=V_USER, v_sc=V_USER, user=True, sc=True, sc_first=False):
+        """One control tick as the simulator, user and SC would publish it; returns (stamp, wall time)."""
+        CaBlendTest.t += 1.0 / 60.0
+        stamp = rospy.Time.from_sec(round(CaBlendTest.t, 6))
+        self.clock_pub.publish(Clock(clock=stamp))
+        sent = time.time()
+        if sc and sc_first:   # a revived SC's message reaching the blend before the pose tick (no race)
+            self.sc_pub.publish(array_to_twist(v_sc, stamp))
+            time.sleep(0.1)
+        self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
+        if user:
+            self.user_pub.publish(array_to_twist(v_user, stamp))
+        if sc and not sc_first:
+            self.sc_pub.publish(array_to_twist(v_sc, stamp))
+        return stamp, sent
+
+    def wait(self, topic, stamp, timeout=5.0):
+        with self.cond:
+            self.cond.wait_for(lambda: stamp in self.out[topic], timeout=timeout)
+        self.assertIn(stamp, self.out[topic], "no %s stamped %.3f within %.0f s" % (topic, stamp.to_sec(), timeout))
+        return self.out[topic][stamp]
+
+    def wait_log(self, node, text, timeout=5.0):
+        def found():
+            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
+        with self.cond:
+            self.cond.wait_for(found, timeout=timeout)
+        self.assertTrue(found(), "no warning from %s containing %r; got %s"
+                        % (node, text, [(m.name, m.level, m.msg[:40]) for m in self.logs]))
+
+    def expect_normal_blend(self, stamp, v_sc, v_user):
+        """blend/cmd_vel and weights of this tick equal eq. 2.29-2.32 on what CA answered."""
+        v_ca = self.wait("/ca/cmd_vel", stamp)
+        weights = self.wait("/blend/weights", stamp)
+        v_out = self.wait("/blend/cmd_vel", stamp)
+        alpha = intervention_angle(v_user, v_ca, BLEND["stop_angle"])
+        w_ca = ca_weight(alpha, BLEND["k"], BLEND["alpha_thresh"], BLEND["h"])
+        self.assertAlmostEqual(weights.alpha, alpha, places=9)
+        self.assertAlmostEqual(weights.w_ca, w_ca, places=9)
+        self.assertAlmostEqual(weights.w_sc + weights.w_ca, 1.0, places=12)
+        np.testing.assert_allclose(v_out, blend(v_sc, v_ca, w_ca), atol=1e-12)
+        return v_ca, weights, v_out
+
+    def test_1_zero_before_the_map(self):
+        stamp, _ = self.tick(NEAR)
+        np.testing.assert_array_equal(self.wait("/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])   # z too
+        np.testing.assert_allclose(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0], atol=1e-12)
+        self.assertGreater(self.wait("/blend/weights", stamp).w_ca, 0.999)   # the CA stopping a moving user
+        self.wait_log("/ca", "no map")
+
+    def test_2_costmap_inflated_with_goal_squares_free(self):
+        box0, box1 = GOALS["box0"], GOALS["box1"]
+        self.clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))   # before the map
+        time.sleep(0.3)
+        self.map_pub.publish(test_map())
+        time.sleep(0.3)
+        region = ClearRegion(center=Point(box1[0], box1[1], 0.03), side=CLEAR_SIDE)
+        region.header.frame_id = "world"
+        self.clear_pub.publish(region)                                                         # after it
+        self.clear_pub.publish(region)                                                         # repeated: harmless
+
+        def latest_grid():
+            return np.array(self.costmaps[-1].data, np.int8).reshape(N, N) if self.costmaps else None
+
+        def both_free():
+            g = latest_grid()
+            return g is not None and cell(g, box0) == 0 and cell(g, box1) == 0
+        with self.cond:
+            self.cond.wait_for(both_free, timeout=10.0)
+        self.assertTrue(both_free(), "no /ca/costmap with both goal squares free")
+        msg, grid = self.costmaps[-1], latest_grid()
+        self.assertEqual((msg.info.width, msg.info.height), (N, N))
+        self.assertAlmostEqual(msg.info.resolution, RES, places=6)   # float32 in the message
+        self.assertEqual(msg.header.frame_id, "world")
+        c = cell_centers()
+        for g in GOALS.values():   # the cube and its margin: free, and not inflated from the cube
+            self.assertTrue(np.all(grid[np.all(np.abs(c - g) <= CLEAR_SIDE / 2 - RES, axis=-1)] == 0))
+        self.assertEqual(cell(grid, OBSTACLE), 100)                                  # lethal -> 100
+        self.assertEqual(cell(grid, (OBSTACLE[0] - OBSTACLE_R - 0.04, 0.0)), 99)      # inscribed -> 99
+        graded = cell(grid, (OBSTACLE[0] - OBSTACLE_R - 0.11, 0.0))
+        self.assertTrue(1 <= graded <= 98, graded)                                   # inflated -> 1..98
+        self.assertEqual(cell(grid, FREE), 0)
+        self.assertEqual(cell(grid, (0.02, 0.5)), -1)                                # unknown -> -1
+
+    def test_3_straight_at_the_obstacle_is_turned_aside_and_ca_dominates(self):
+        stamp, _ = self.tick(NEAR)
+        v_ca, weights, _ = self.expect_normal_blend(stamp, V_USER, V_USER)
+        self.assertAlmostEqual(np.linalg.norm(v_ca[:2]), np.linalg.norm(V_USER[:2]), places=9)
+        self.assertAlmostEqual(v_ca[2], V_USER[2], places=12)                          # z passes through
+        self.assertTrue(20.0 < angle_deg(v_ca[:2], V_USER[:2]) < 90.0, v_ca)
+        self.assertGreater(weights.w_ca, 0.9)
+
+    def test_4_free_space_is_left_to_the_shared_control(self):
+        v_sc = np.array([0.06, 0.05, 0.0])
+        stamp, _ = self.tick(FREE, v_sc=v_sc)
+        v_ca, weights, v_out = self.expect_normal_blend(stamp, v_sc, V_USER)
+        np.testing.assert_allclose(v_ca, V_USER, atol=1e-12)
+        self.assertLess(weights.w_ca, 0.01)
+        np.testing.assert_allclose(v_out, v_sc, atol=1e-3)
+        # the "direct" CA (input remapped to /sc/cmd_vel) avoids on v_sc instead of v_in
+        np.testing.assert_allclose(self.wait("/direct/ca/cmd_vel", stamp), v_sc, atol=1e-12)
+
+    def test_5_nan_is_rejected_with_a_log_line_and_the_nodes_keep_running(self):
+        stamp, _ = self.tick(NEAR, v_user=np.array([math.nan, 0.0, 0.0]))
+        np.testing.assert_array_equal(self.wait("/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.wait_log("/ca", "rejected")
+        self.wait_log("/blend", "rejected user/cmd_vel")
+        stamp, _ = self.tick(NEAR, v_sc=np.array([0.1, math.inf, 0.0]))
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.assertEqual(self.wait("/blend/weights", stamp).w_sc, 0.0)
+        self.wait_log("/blend", "rejected sc/cmd_vel")
+        stamp, _ = self.tick(NEAR)
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+
+    def test_6_missing_v_sc_or_v_ca_gives_zero_not_the_other(self):
+        timeout = BLEND["timeout"]
+        stamp, sent = self.tick(FREE, sc=False)   # SC dead: v_ca (= v_in here) must not pass through
+        self.assertEqual(self.wait("/ca/cmd_vel", stamp)[0], V_USER[0])
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.assertGreaterEqual(self.arrival[("/blend/cmd_vel", stamp)] - sent, timeout * 0.9)
+        self.assertEqual(self.wait("/blend/weights", stamp).w_ca, 1.0)
+        self.wait_log("/blend", "sc/cmd_vel")
+        stamp, _ = self.tick(FREE, sc=False)      # still dead: answered at once, so the simulator steps on
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.wait_log("/blend", "not arriving")
+        stamp, _ = self.tick(FREE, sc_first=True)   # SC back
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+        stamp, _ = self.tick(FREE, user=False)   # no v_in: the CA has no input, v_ca never comes
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.wait_log("/blend", "ca/cmd_vel")
+        late = array_to_twist(V_USER, stamp)     # a late input for an answered tick changes nothing
+        self.user_pub.publish(late)
+        time.sleep(0.5)
+        np.testing.assert_array_equal(self.out["/blend/cmd_vel"][stamp], [0.0, 0.0, 0.0])
+        self.assertIn(stamp, self.out["/ca/cmd_vel"], "the late v_in did reach the CA")
+        self.assertEqual(self.counts[("/blend/cmd_vel", stamp)], 1, "one output per tick")
+        stamp, _ = self.tick(NEAR)
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_ca_blend")
+    rostest.rosrun("hybrid_sa", "test_ca_blend", CaBlendTest)
