@@ -23,6 +23,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections import OrderedDict, defaultdict
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -187,11 +188,32 @@ def ok_rows(rows):
 
 
 # --- running trials ------------------------------------------------------------------------------
-def free_port():
-    """A TCP port nobody listens on right now (for one trial's ROS master)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
+class PortPool:
+    """Master ports for concurrent trials: free when taken and never one another worker holds.
+
+    (Two workers handed the same port would share one master: roslaunch -p joins a running one.)
+    """
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.taken = set()
+
+    def acquire(self):
+        with self.lock:
+            while True:
+                with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+                    s.bind(("localhost", 0))
+                    port = s.getsockname()[1]
+                if port not in self.taken:
+                    self.taken.add(port)
+                    return port
+
+    def release(self, port):
+        with self.lock:
+            self.taken.discard(port)
+
+
+PORTS = PortPool()
 
 
 def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=False, extra_args=()):
@@ -204,7 +226,7 @@ def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=
     result_path = os.path.join(series_dir, trial.trial_id + ".json")
     if os.path.exists(result_path):
         os.remove(result_path)  # a stale result must not pass for this run's
-    port = free_port()
+    port = PORTS.acquire()
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
                ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, trial.trial_id)))  # node logs with the trial
     cmd = (["roslaunch", "-p", str(port)] + list(launch) + trial.launch_args()
@@ -222,6 +244,8 @@ def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=
         except subprocess.TimeoutExpired:
             timed_out = True
             code = _stop(proc)
+        finally:
+            PORTS.release(port)
     wall = time.monotonic() - start
     timing = {"trial_id": trial.trial_id, "wall_s": round(wall, 2), "exit_code": code, "port": port}
     if os.path.exists(result_path):

@@ -200,3 +200,11 @@ def test_timing_summary():
                               {"wall_s": 8.0, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
     assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
     assert "225 ticks/s, 3.8x real time" in line
+
+
+def test_port_pool_never_hands_out_a_held_port():
+    pool = ex.PortPool()
+    ports = [pool.acquire() for _ in range(50)]
+    assert len(set(ports)) == 50  # the OS may offer a just-closed port again; the pool must not
+    pool.release(ports[0])
+    assert ports[0] not in pool.taken

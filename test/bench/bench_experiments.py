@@ -1,0 +1,47 @@
+"""Experiment runner: analysis of a 160-trial suite, and the wall time of one trial through sim.launch.
+
+The trial figure sizes the thesis suite: 160 trials at --jobs 2 within 10 min needs <= 7.5 s a trial
+per worker (both workers share the 2 cores, so measure under the same load).
+"""
+import importlib.util
+import os
+import tempfile
+
+from hybrid_sa import experiments as ex
+from hybrid_sa.trial import write_series_csv
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _unit_helpers():
+    path = os.path.join(HERE, "..", "unit", "test_experiments.py")
+    spec = importlib.util.spec_from_file_location("test_experiments_helpers", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _analysis_setup():
+    helpers = _unit_helpers()
+    root = tempfile.mkdtemp(prefix="bench_experiments_")
+    suite = ex.load_suite("thesis")
+    out_dir = os.path.join(root, "thesis")
+    os.makedirs(os.path.join(out_dir, "series"))
+    rows = helpers.synthetic_rows()
+    ex.write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
+    import numpy as np
+    rng = np.random.default_rng(0)
+    for r in rows:
+        write_series_csv(os.path.join(out_dir, "series", r["trial_id"] + ".csv"),
+                         helpers._synthetic_series(r["trial_id"], r["success"], rng))
+    return root
+
+
+def benchmarks():
+    root = _analysis_setup()
+    yield ("experiments: analyse 160 trials (figures + report)", "< 30 s",
+           lambda: ex.analyse("thesis", root), 1)
+    trial = ex.select(ex.load_suite("smoke")["trials"], {"arch": {"hybrid"}})[0]
+    out = tempfile.mkdtemp(prefix="bench_trial_")
+    yield ("experiments: one smoke trial via sim.launch (wall)", "<= 7.5 s (thesis suite <= 10 min, --jobs 2)",
+           lambda: ex.run_trial(trial, out, wall_timeout=120), 2)
