@@ -9,6 +9,7 @@ resume at <secs>.<nsecs, 9 digits>"; sim time never runs backwards). Parameters:
 """
 import threading
 import time
+import warnings
 
 import numpy as np
 import rospy
@@ -18,6 +19,7 @@ from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2, PointField
 from std_srvs.srv import Trigger, TriggerResponse
+from tf2_msgs.msg import TFMessage
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
@@ -45,16 +47,20 @@ class URControlNode:
         self.time = rospy.Time.from_sec(self.params["start_time"])
         self.ticks = self.timeouts = self.wrong_stamps = self.rejected = 0
 
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
-        self.joint_pub = rospy.Publisher("joint_states", JointState, queue_size=10)
-        self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=50)
+        # Per-tick topics publish synchronously (queue_size=None): rospy's queued publishers yield
+        # the thread after every message, which costs more than the whole tick on a loaded machine.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None)
+            self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=None, tcp_nodelay=True)
+            self.joint_pub = rospy.Publisher("joint_states", JointState, queue_size=None)
+            self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=None)
+            self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=None)
         self.pick_pub = rospy.Publisher("ur/pick_result", PickResult, queue_size=10, latch=True)
         self.image_pub = rospy.Publisher("camera/color/image_raw", Image, queue_size=2, latch=True)
         self.depth_pub = rospy.Publisher("camera/depth/image_raw", Image, queue_size=2, latch=True)
         self.info_pub = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher("camera/depth/points", PointCloud2, queue_size=2, latch=True)
-        self.tf = tf2_ros.TransformBroadcaster()
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
 
         self.cond = threading.Condition()
@@ -239,11 +245,9 @@ class URControlNode:
         js.header.stamp = t
         self.joint_pub.publish(js)
         robot = self.sim.robot
-        transforms = []
-        for link, name in robot.link_names.items():
-            if name not in NOT_TF_LINKS:
-                transforms.append(_transform(t, BASE_FRAME, name, *robot.link_pose(link)))
-        self.tf.sendTransform(transforms)
+        links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
+        self.tf_pub.publish(TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
+                                       for link, (position, quaternion) in zip(links, robot.link_poses(links))]))
         for link, body, point in self.sim.contacts():
             c = Contact(body_a=link, body_b=body, position=Point(*point))
             c.header.stamp, c.header.frame_id = t, WORLD_FRAME

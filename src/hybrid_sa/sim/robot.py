@@ -137,6 +137,11 @@ class Robot:
         s = p.getLinkState(self.id, link, computeForwardKinematics=True, physicsClientId=self.client)
         return np.array(s[4]), np.array(s[5])
 
+    def link_poses(self, links):
+        """[(position, quaternion xyzw)] of several links' URDF frames in world, one batched call."""
+        states = p.getLinkStates(self.id, links, computeForwardKinematics=True, physicsClientId=self.client)
+        return [(s[4], s[5]) for s in states]
+
     def gripper_pose(self):
         """(position, quaternion xyzw) of the `gripper` grasp frame in base_link (== world)."""
         return self.link_pose(self.gripper_link)
