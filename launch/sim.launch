@@ -1,0 +1,83 @@
+<!-- The whole system on the simulated UR10 (thesis Fig. 2.4, 3.2): simulator + camera, perception,
+     input, shared control, collision avoidance, blend and the trial supervisor. Headless by
+     default; a simulated trial ends by itself (the supervisor is required) and the launch exits.
+     The nodes do not know the architecture: `arch` only decides which run and what is remapped. -->
+<launch>
+  <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid"/>
+  <arg name="world" default="sim1_central" doc="a world under config/worlds/"/>
+  <arg name="input" default="sim_tick" doc="sim_once | sim_tick | sim_periodic | myo | keyboard"/>
+  <arg name="goal" default="box0" doc="the simulated user's goal: box0 | box1"/>
+  <arg name="error" default="0" doc="i of eq. 3.4: the user's error is i * 7 degrees, -2..2"/>
+  <arg name="sc_profile" default="$(eval 'always_attracted' if input == 'sim_once' else 'not_attracted')"
+       doc="always_attracted | not_attracted (config/sc.yaml)"/>
+  <arg name="lockstep" default="true" doc="the simulator waits for each tick's command"/>
+  <arg name="record" default="false" doc="record a bag into results/bags/"/>
+  <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
+  <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
+  <arg name="gui" default="false" doc="PyBullet GUI window"/>
+  <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
+
+  <param name="use_sim_time" value="true"/>
+  <param name="lockstep" value="$(arg lockstep)"/>
+
+  <!-- Final stage of each architecture (Fig. 3.2) feeds the simulator. -->
+  <arg name="ur_input" value="$(eval {'none': '/user/cmd_vel', 'sc': '/sc/cmd_vel', 'direct': '/ca/cmd_vel', 'hybrid': '/blend/cmd_vel'}[arch])"/>
+  <arg name="with_sc" value="$(eval arch in ('sc', 'direct', 'hybrid'))"/>
+  <arg name="with_ca" value="$(eval arch in ('direct', 'hybrid'))"/>
+
+  <!-- Simulator, RGB-D camera and time. It waits for the goals and the first map before the first tick. -->
+  <node pkg="hybrid_sa" type="ur_control_node" name="ur_control" required="true">
+    <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <rosparam param="wait_for">[/goals, /octomap/projected_map]</rosparam>
+    <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
+  </node>
+
+  <!-- Perception: camera cloud -> OctoMap -> projected map; camera image -> AprilTag goals. -->
+  <node pkg="hybrid_sa" type="octomap_node" name="octomap">
+    <rosparam file="$(find hybrid_sa)/config/octomap.yaml" command="load"/>
+  </node>
+  <node pkg="hybrid_sa" type="goal_detector_node" name="goal_detector">
+    <rosparam file="$(find hybrid_sa)/config/tags.yaml" command="load"/>
+  </node>
+
+  <!-- User input. -->
+  <node if="$(eval input.startswith('sim_'))" pkg="hybrid_sa" type="sim_input_node" name="sim_input">
+    <rosparam file="$(find hybrid_sa)/config/sim_input.yaml" command="load"/>
+    <param name="mode" value="$(arg input)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="goal" value="$(arg goal)"/>
+    <param name="error_index" value="$(arg error)"/>
+  </node>
+
+  <!-- Shared control (SC): goal prediction and assistance; w_sc from the blend (eq. 2.33). -->
+  <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc_node" name="sc">
+    <rosparam file="$(find hybrid_sa)/config/sc.yaml" command="load"/>
+    <param name="profile" value="$(arg sc_profile)"/>
+  </node>
+
+  <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"). -->
+  <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca_node" name="ca">
+    <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
+    <remap if="$(eval arch == 'direct')" from="user/cmd_vel" to="/sc/cmd_vel"/>
+  </node>
+  <node if="$(eval arch == 'hybrid')" pkg="hybrid_sa" type="blend_node" name="blend">
+    <rosparam file="$(find hybrid_sa)/config/blend.yaml" command="load"/>
+  </node>
+
+  <!-- Ends the trial (success or time-out), prints and publishes the outcome; the launch exits. -->
+  <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="true" output="screen">
+    <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="arch" value="$(arg arch)"/>
+    <param name="input" value="$(arg input)"/>
+    <param name="goal" value="$(arg goal)"/>
+    <param name="error_index" value="$(arg error)"/>
+    <param name="results_dir" value="$(arg results)"/>
+    <param name="trial_name" value="$(arg trial_name)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg results)/bags/$(arg trial_name).bag /clock /tf /tf_static /joint_states /ur/gripper_pose /user/cmd_vel /sc/cmd_vel /sc/belief /ca/cmd_vel /ca/costmap /blend/cmd_vel /blend/weights /goals /octomap/projected_map /ur/contacts /trial/result /camera/color/image_raw /camera/color/camera_info"/>
+</launch>
