@@ -1,11 +1,11 @@
 # Visualization node (scripts/visualization_node): markers and the gripper trail for rviz
 # (config/hybrid_sa.rviz). Inputs: goals, sc/belief, ur/gripper_pose, and the velocities below.
 rate: 20.0             # Hz (ROS time): markers and trail at most this often (driven by ur/gripper_pose)
-arrow_seconds: 1.0     # an arrow ends where 1 s of that velocity would take the gripper (0.15 m/s -> 15 cm)
+arrow_seconds: 2.0     # an arrow ends where 2 s of that velocity would take the gripper (0.1 m/s -> 20 cm)
 arrow_shaft: 0.008     # m, shaft diameter (head: twice as wide)
 stale: 0.5             # s: a velocity older than this (relative to the pose) is not drawn
 belief_size_gain: 0.5  # a goal's cube grows by this fraction at p(g) = 1 (colour shows p(g) too)
-label_height: 0.03     # m, text size of the goal labels
+label_height: 0.04     # m, text size of the goal labels and velocity names
 velocities:            # arrow per topic (relative names; launch files remap v_out per architecture)
   - {name: v_in, topic: user/cmd_vel, color: [1.0, 1.0, 1.0]}
   - {name: v_sc, topic: sc/cmd_vel, color: [0.2, 0.8, 0.2]}

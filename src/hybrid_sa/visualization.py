@@ -53,3 +53,15 @@ class Trail:
         if len(self.points) > self.max_points:
             del self.times[0], self.points[0]
         return True
+
+
+def render_area(image):
+    """The 3D view of config/hybrid_sa.rviz's layout in a full-window screenshot (H, W, 3): right of
+    the left dock (470 of 1280 px), between the toolbar and the time panel."""
+    h, w = image.shape[:2]
+    return image[int(0.1 * h):int(0.85 * h), int(0.4 * w):int(0.98 * w)]
+
+
+def pixel_std(image):
+    """Standard deviation of the pixel values: about 0 for a blank (uniform) image."""
+    return float(np.asarray(image, dtype=float).std())

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from hybrid_sa.visualization import HIGH_COLOR, LOW_COLOR, Trail, arrow_points, belief_color, belief_scale
+from hybrid_sa.visualization import (HIGH_COLOR, LOW_COLOR, Trail, arrow_points, belief_color, belief_scale,
+                                     pixel_std, render_area)
 
 
 def test_belief_colour_and_size_grow_with_probability():
@@ -35,3 +36,10 @@ def test_trail_thins_caps_and_restarts():
     assert len(trail.points) == 1
     assert trail.add(0.2, (0.5, 0, 0))         # jumped: a reset
     assert len(trail.points) == 1 and trail.points[0][0] == 0.5
+
+
+def test_blank_images_have_no_pixel_variance():
+    blank = np.full((800, 1280, 3), 48, dtype=np.uint8)
+    assert pixel_std(render_area(blank)) == 0.0
+    blank[400:420, 700:720] = 255
+    assert render_area(blank).shape == (600, 742, 3) and pixel_std(render_area(blank)) > 5.0

@@ -29,6 +29,7 @@ class VisualizationNode:
         self.velocities = {}           # name -> (stamp s, v)
         self.trail = Trail(**p["trail"])
         self.last_published = None
+        self.trail_changed = False     # since the trail was last published
         self.marker_pub = rospy.Publisher("viz/markers", MarkerArray, queue_size=5)
         self.trail_pub = rospy.Publisher("viz/trail", Path, queue_size=5)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=1)
@@ -58,14 +59,15 @@ class VisualizationNode:
         t = msg.header.stamp.to_sec()
         position = pose_to_position(msg)
         with self.lock:
-            changed = self.trail.add(t, position)
+            self.trail_changed |= self.trail.add(t, position)
             if self.last_published is not None and t < self.last_published:
                 self.last_published = None  # time went back: a bag looped or the world was reset
             if self.last_published is not None and t - self.last_published < 1.0 / self.params["rate"]:
                 return
             self.last_published = t
             markers = self.goal_markers() + self.velocity_markers(msg, position, t)
-            path = self.path(msg.header) if changed else None
+            path = self.path(msg.header) if self.trail_changed else None
+            self.trail_changed = False
         self.marker_pub.publish(MarkerArray(markers=markers))
         if path is not None:
             self.trail_pub.publish(path)
@@ -112,9 +114,10 @@ class VisualizationNode:
             if arrow.action == Marker.DELETE:
                 label.action = Marker.DELETE
             else:
-                label.pose.position = Point(*(end + np.array([0.0, 0.0, 0.02])))
+                # stacked by index, so the names of arrows that coincide stay readable
+                label.pose.position = Point(*(end + np.array([0.0, 0.0, (0.5 + i) * p["label_height"]])))
                 label.pose.orientation.w = 1.0
-                label.scale.z = 0.025
+                label.scale.z = 0.75 * p["label_height"]
                 label.text = spec["name"]
             markers += [arrow, label]
         return markers
