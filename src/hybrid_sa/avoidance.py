@@ -34,11 +34,20 @@ class Evaluation:
     """Every candidate of one CA decision (for the choice and for debug markers)."""
     velocities: np.ndarray   # (N, 2) sampled (v_x, v_y), the last one v_in
     commands: np.ndarray     # (N, 2) the same rescaled to |v_in| (what would be sent)
-    points: np.ndarray       # (N, T, 2) sampled trajectories S (eq. 2.27)
-    executed: np.ndarray     # (N, T, 2) trajectories of the rescaled commands
+    xy: np.ndarray           # (2, N, 2, T): axis, candidate, [sampled S (eq. 2.27), rescaled], time point
     safe: np.ndarray         # (N,) bool: both trajectories free of cells >= 253 and on the map
     cost: np.ndarray         # (N,) eq. 2.28 objective, inf where not safe
     best: int                # index of S*, -1 when none is safe
+
+    @property
+    def points(self):
+        """(N, T, 2) sampled trajectories S of eq. 2.27."""
+        return self.xy[:, :, 0].transpose(1, 2, 0)
+
+    @property
+    def executed(self):
+        """(N, T, 2) trajectories of the rescaled commands."""
+        return self.xy[:, :, 1].transpose(1, 2, 0)
 
     @property
     def velocity(self):
@@ -59,6 +68,11 @@ class SafeVelocitySampler:
         vy = np.linspace(v_min[1], v_max[1], ny)   # eq. 2.26
         self.grid = np.stack(np.meshgrid(vx, vy, indexing="ij"), axis=-1).reshape(-1, 2)
         self.times = np.arange(int(t_samples)) * (t_max / int(t_samples))   # j·t_step of eq. 2.27
+        speed = np.hypot(self.grid[:, 0], self.grid[:, 1])[:, None]
+        self.directions = np.divide(self.grid, speed, out=np.zeros_like(self.grid), where=speed >= STOP_EPS)
+        # (axis, sample, T): v·t_j and v̂·t_j of the grid, so a decision only shifts and scales them
+        self._grid_times = self.grid.T[:, :, None] * self.times
+        self._direction_times = self.directions.T[:, :, None] * self.times
         self.c_scale = float(c_scale)
         self.u_scale = float(u_scale)
         self.escape_inscribed = bool(escape_inscribed)
@@ -67,29 +81,31 @@ class SafeVelocitySampler:
         """All candidates' trajectories (eq. 2.27), safety and cost (eq. 2.28) with one batched cost lookup."""
         x_o = np.asarray(position_xy, float).reshape(2)
         v_in = np.asarray(v_in_xy, float).reshape(2)
+        v_norm = np.hypot(*v_in)
         velocities = np.vstack([self.grid, v_in])
-        speed = np.linalg.norm(velocities, axis=1)
-        scale = np.divide(np.linalg.norm(v_in), speed, out=np.zeros_like(speed), where=speed >= STOP_EPS)
-        commands = velocities * scale[:, None]
-        t = self.times[None, :, None]
-        points = x_o + t * velocities[:, None, :]
-        executed = x_o + t * commands[:, None, :]
-        costs = costmap.cost_at(np.stack([points, executed]))   # (2, N, T), one lookup
-        blocked = costs >= INSCRIBED
-        inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
-        if self.escape_inscribed:
-            blocked &= ~inside
+        commands = np.vstack([self.directions * v_norm, v_in])
+        # positions (axis, candidate, [sampled, rescaled], time point); the last candidate is v_in itself
+        xy = np.empty((2, len(velocities), 2, len(self.times)))
+        xy[:, :-1, 0] = self._grid_times + x_o[:, None, None]
+        xy[:, :-1, 1] = self._direction_times * v_norm + x_o[:, None, None]
+        xy[:, -1, :] = (x_o[:, None] + v_in[:, None] * self.times)[:, None]
+        costs = costmap.cost_at_xy(xy[0], xy[1])   # one lookup for every candidate and time point
+        if self.escape_inscribed and costs[0, 0, 0] == INSCRIBED:   # j = 0 is x_o for every candidate
+            inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
+            blocked = (costs >= INSCRIBED) & ~inside
             blocked[..., -1] = costs[..., -1] >= INSCRIBED   # out by the last point
-        safe = ~np.any(blocked, axis=(0, 2))
-        if self.escape_inscribed and safe.any():   # leave as fast as possible: the shortest run only
-            run = inside.sum(axis=2).max(axis=0)
-            safe &= run == run[safe].min()
+            safe = ~np.any(blocked, axis=(1, 2))
+            if safe.any():   # leave as fast as possible: the shortest run only
+                run = inside.sum(axis=2).max(axis=1)
+                safe &= run == run[safe].min()
+        else:
+            safe = costs.reshape(len(costs), -1).max(axis=1) < INSCRIBED
         # u_dist of point j to the user's point j (x_o + t_j·v_in) is t_j·|v − v_in|
-        u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
-        c_sum = costs[0].sum(axis=1, dtype=np.int64)
+        u_dist = np.hypot(velocities[:, 0] - v_in[0], velocities[:, 1] - v_in[1]) * self.times.sum()
+        c_sum = costs[:, 0].sum(axis=1, dtype=np.int64)
         cost = np.where(safe, c_sum * self.c_scale + u_dist * self.u_scale, np.inf)
         best = int(np.argmin(cost)) if safe.any() else -1
-        return Evaluation(velocities, commands, points, executed, safe, cost, best)
+        return Evaluation(velocities, commands, xy, safe, cost, best)
 
     def safe_velocity(self, costmap, position_xy, v_in_xy):
         """v_safe (eq. 2.28, rescaled to |v_in|): the planar command to send, zeros when none survives."""

@@ -95,15 +95,19 @@ class Costmap2D:
 
     def cost_at(self, points_xy):
         """Costs of the cells containing (..., 2) points in one lookup; off the map (or non-finite) -> 255."""
-        idx = (np.asarray(points_xy, dtype=float) - self.origin) / self.resolution
-        np.floor(idx, out=idx)
+        points = np.asarray(points_xy, dtype=float)
+        return self.cost_at_xy(points[..., 0], points[..., 1])
+
+    def cost_at_xy(self, xs, ys):
+        """cost_at for coordinates given as two arrays of one shape (contiguous batches are faster)."""
+        fx = (np.asarray(xs, dtype=float) - self.origin[0]) / self.resolution
+        fy = (np.asarray(ys, dtype=float) - self.origin[1]) / self.resolution
         rows, cols = self.shape
-        ix, iy = idx[..., 0], idx[..., 1]
-        outside = ~((ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows))   # NaN compares False: outside
-        flat = iy * cols + ix
-        flat[outside] = 0
-        out = self.costs.ravel().take(flat.astype(np.intp))
-        out[outside] = NO_INFORMATION
+        inside = (fx >= 0) & (fx < cols) & (fy >= 0) & (fy < rows)   # NaN compares False: outside
+        with np.errstate(invalid="ignore"):   # off-map and NaN cells are replaced below
+            flat = fy.astype(np.intp) * cols + fx.astype(np.intp)   # truncation == floor when inside
+        out = self.costs.ravel().take(flat, mode="clip")
+        out[~inside] = NO_INFORMATION
         return out
 
     def to_occupancy(self):
