@@ -42,6 +42,7 @@ ARCH_ORDER = ("none", "sc", "direct", "hybrid")
 ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
 TIMING_COLUMNS = ("trial_id", "wall_s", "startup_wall_s", "ticking_wall_s", "ticks", "exit_code", "port")
+FINISHED = ("success", "timeout")  # the supervisor's reasons for a trial that ran to its end
 PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
 
 
@@ -137,9 +138,11 @@ def result_row(trial, result=None, error=None):
         row.update(success="", time_s="", collisions="", direction_changes="", final_distance_m="",
                    status="error", reason=error or "no result")
     else:
+        finished = result["reason"] in FINISHED  # else the graph stalled: the trial did not really run
         row.update(success=int(bool(result["success"])), time_s="%.4f" % result["time_s"],
                    collisions=int(result["collisions"]), direction_changes=int(result["direction_changes"]),
-                   final_distance_m="%.4f" % result["final_distance_m"], status="ok", reason=result["reason"])
+                   final_distance_m="%.4f" % result["final_distance_m"], status="ok" if finished else "error",
+                   reason=result["reason"])
     return row
 
 
@@ -216,7 +219,7 @@ class PortPool:
 PORTS = PortPool()
 
 
-def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=300.0, record=False, extra_args=()):
+def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
     """Run one trial in its own ROS master; returns (row, timing dict). Never raises for a failed trial."""
     series_dir, log_dir = os.path.join(out_dir, "series"), os.path.join(out_dir, "logs")
     os.makedirs(series_dir, exist_ok=True)
@@ -284,7 +287,7 @@ def last_problem(log_path, limit=200):
     return line[:limit].replace(",", ";")
 
 
-def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=300.0,
+def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
               record=False, progress=True):
     """Run the suite's pending trials (resumable); returns (rows, timings of this run)."""
     out_dir = os.path.join(out_root, suite["name"])
@@ -719,7 +722,7 @@ def main(argv=None):
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
                     help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
     ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true)")
-    ap.add_argument("--timeout", type=float, default=300.0, help="wall seconds before a trial is killed")
+    ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
     ap.add_argument("--no-progress", action="store_true")

@@ -81,6 +81,9 @@ def test_resume_skips_finished_trials_and_retries_the_ones_that_failed_to_run():
             ex.result_row(trials[1], error="roslaunch exited with 1")]  # did not run
     assert [t.trial_id for t in ex.pending(trials, rows)] == [trials[1].trial_id, trials[2].trial_id]
     assert rows[1]["status"] == "error" and rows[1]["success"] == ""
+    stalled = ex.result_row(trials[2], _result(False, 3.0, reason="stalled: no tick for 30 s"))
+    assert stalled["status"] == "error" and stalled["time_s"] == "3.0000"  # kept, but not finished
+    assert trials[2] in ex.pending(trials, rows + [stalled])
 
 
 def test_failed_trial_process_is_reported_in_its_row(tmp_path):
