@@ -2,7 +2,8 @@
 """CA and blend nodes on a real master, lockstep: zero before the map; the costmap with cleared goal
 squares; a user heading straight at the obstacle turned aside with the same norm and the weights
 favouring CA; free space left alone; NaN rejected with a log line; a missing v_sc or v_ca -> zero;
-the nodes keep running throughout. Test methods run in name order and share one graph."""
+the nodes keep running throughout; closed loop (the test integrates the gripper): hybrid goes around
+the obstacle with w_ca rising near it and falling after. Test methods run in name order, one graph."""
 import math
 import threading
 import time
@@ -14,6 +15,7 @@ import rostest
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
 from rosgraph_msgs.msg import Clock, Log
+from visualization_msgs.msg import MarkerArray
 
 from hybrid_sa.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights, ClearRegion
@@ -79,6 +81,8 @@ class CaBlendTest(unittest.TestCase):
             rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50)
         rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, queue_size=5)
         rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
+        cls.markers = []
+        rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.markers.append, queue_size=5)
         cls.t = 1.0
         deadline = time.time() + 40.0
         wanted = [(cls.pose_pub, 3), (cls.user_pub, 2), (cls.sc_pub, 2), (cls.clear_pub, 2)]
@@ -246,6 +250,31 @@ class CaBlendTest(unittest.TestCase):
         self.assertEqual(self.counts[("/blend/cmd_vel", stamp)], 1, "one output per tick")
         stamp, _ = self.tick(NEAR)
         self.expect_normal_blend(stamp, V_USER, V_USER)
+
+
+    def test_7_closed_loop_hybrid_goes_around_with_the_weights_moving_to_ca_and_back(self):
+        x, w_ca, latency = np.array(NEAR[:2]) - (0.1, 0.0), [], []
+        clearance = math.inf
+        for _ in range(300):   # 5 s of sim time, user and SC straight at the obstacle
+            stamp, sent = self.tick((x[0], x[1], NEAR[2]), v_user=np.array([0.1, 0.0, 0.0]),
+                                    v_sc=np.array([0.1, 0.0, 0.0]))
+            v_out = self.wait("/blend/cmd_vel", stamp)
+            latency.append(self.arrival[("/blend/cmd_vel", stamp)] - sent)
+            w_ca.append(self.wait("/blend/weights", stamp).w_ca)
+            x = x + v_out[:2] / 60.0
+            clearance = min(clearance, np.linalg.norm(x - OBSTACLE) - OBSTACLE_R)
+        self.assertGreater(clearance, 0.055, "the gripper (radius 0.055) touched the obstacle")
+        self.assertGreater(x[0], OBSTACLE[0] + OBSTACLE_R + 0.05, "did not get past the obstacle")
+        self.assertGreater(max(w_ca), 0.9)
+        self.assertLess(w_ca[-1], 0.05, "the weights did not go back to SC after the obstacle")
+        p50, p99 = np.percentile(latency, [50, 99]) * 1e3
+        rospy.loginfo("pose tick -> blend/cmd_vel through CA + blend: p50 %.1f ms, p99 %.1f ms", p50, p99)
+        print("pose tick -> blend/cmd_vel through CA + blend: p50 %.1f ms, p99 %.1f ms" % (p50, p99))
+        self.assertLess(p50, 16.7, "the chain's median latency exceeds a 60 Hz tick")   # p99: load spikes
+        self.assertTrue(self.markers, "no debug MarkerArray from the CA with debug_markers")
+        chosen = [m for m in self.markers[-1].markers if m.color.g > 0.8]
+        self.assertEqual(len(chosen), 1)
+        self.assertEqual(len(chosen[0].points), load_defaults("ca")["t_samples"])
 
 
 if __name__ == "__main__":
