@@ -104,7 +104,7 @@ class URControlTest(unittest.TestCase):
 
     def setUp(self):
         self.driver.paused = False
-        self.assertTrue(self.reset("").success)
+        self.assertTrue(self.reset("sim1_central").success)
 
     def wait_log(self, text, timeout=5.0):
         deadline = time.time() + timeout
@@ -195,11 +195,20 @@ class URControlTest(unittest.TestCase):
         bodies = {c.body_b for c in self.contacts}
         self.assertIn("prism0", bodies, "contacts: %s" % bodies)
 
-    def test_7_reset_restores_the_start(self):
+    def test_7_reset_restores_the_start_and_switches_worlds(self):
         self.driver.run((0.0, -0.2, 0.0), 30)
         self.assertTrue(self.reset("").success)
         poses = self.driver.run(np.zeros(3), 3)
         np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-3)
+        bad = self.reset("no_such_world")
+        self.assertFalse(bad.success)
+        self.assertIn("no_such_world", bad.message)
+        self.assertTrue(self.reset("sim3").success)             # the wall of sim3 is now in the way
+        del self.contacts[:]
+        self.driver.run((0.15, 0.06, 0.0), 150)
+        time.sleep(0.2)
+        self.assertTrue({c.body_b for c in self.contacts} & {"wall_left", "wall_right"},
+                        "contacts: %s" % {c.body_b for c in self.contacts})
 
     def test_8_same_commands_same_trajectory(self):
         plan = [np.array(v, float) for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05))
@@ -231,6 +240,12 @@ class URControlTest(unittest.TestCase):
         self.assertTrue(self.picks[0].success, self.picks[0].message)
         z = self.driver.last()[1][2]
         self.assertGreater(z, goal["position"][2] + 0.08)
+        del self.picks[:]
+        request.goal_id = "box9"
+        self.pick_pub.publish(request)
+        self.driver.run(np.zeros(3), 10)
+        time.sleep(0.2)
+        self.assertTrue(self.picks and not self.picks[0].success and "unknown goal" in self.picks[0].message)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 Per control tick t: /clock t, ur/gripper_pose, joint_states, tf and ur/contacts stamped t; then the
 gripper velocity ur/cmd_vel for t (lockstep: waits for the message stamped t; free-run: the latest
 command) drives one tick of physics. The camera publishes latched frames with the gripper parked
-before the ticks start, then at camera.rate. sc/pick starts an autonomous grasp; ~reset restores
+before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
+start takes: wait in wall time before the first tick), then at camera.rate. sc/pick starts an autonomous grasp; ~reset restores
 (or switches) the world, its message ends with the sim time of the first tick after it ("ticks
 resume at <secs>.<nsecs, 9 digits>"; sim time never runs backwards). Parameters: config/sim.yaml.
 """

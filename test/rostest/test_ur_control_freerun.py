@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""Free-run UR10 node: no tick before the wait_for topics, first frames with the gripper parked,
+ticks at wall-clock rate with the latest command, a stale command stops the gripper, the camera
+publishes during the trial at its configured rate."""
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from sensor_msgs.msg import Image, PointCloud2
+from std_msgs.msg import Empty
+from scipy.spatial.transform import Rotation
+
+from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
+from hybrid_sa.world import load_world
+
+WORLD = load_world("sim1_central")
+
+
+class FreeRunTest(unittest.TestCase):
+    def setUp(self):
+        self.poses, self.images = [], []
+        self.lock = threading.Lock()
+        rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose)
+        rospy.Subscriber("/camera/color/image_raw", Image, lambda m: self.images.append(m.header.stamp))
+        self.cmd_pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=1)
+        self.ready_pub = rospy.Publisher("/test_ready", Empty, queue_size=1, latch=True)
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+
+    def on_pose(self, msg):
+        with self.lock:
+            self.poses.append((time.time(), msg.header.stamp.to_sec(), pose_to_position(msg)))
+
+    def cloud_in_world(self, cloud, points):
+        # poll in wall time: sim time stands still until the first tick, so a sim-time timeout would hang
+        deadline = time.time() + 10.0
+        while not self.tf_buffer.can_transform("world", cloud.header.frame_id, rospy.Time(0)):
+            self.assertLess(time.time(), deadline, "no transform world <- %s" % cloud.header.frame_id)
+            time.sleep(0.05)
+        tf = self.tf_buffer.lookup_transform("world", cloud.header.frame_id, rospy.Time(0)).transform
+        r = Rotation.from_quat([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]).as_matrix()
+        points = points[np.all(np.isfinite(points), axis=1)]
+        return points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
+
+    def wait_poses(self, n, timeout=20.0):
+        deadline = time.time() + timeout
+        while len(self.poses) < n and time.time() < deadline:
+            time.sleep(0.02)
+        self.assertGreaterEqual(len(self.poses), n)
+
+    def test_start_gate_then_wall_clock_ticks_with_the_latest_command(self):
+        cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=30.0)
+        points = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
+        self.assertGreater(np.isfinite(points[:, 2]).sum(), 100000)
+        time.sleep(1.0)
+        self.assertEqual(self.poses, [], "ticks before /test_ready")
+        # the first frame was taken with the gripper parked: nothing seen near the gripper's start
+        pos = self.cloud_in_world(cloud, points)
+        near = np.linalg.norm(pos[:, :2] - WORLD["robot"]["gripper_start"][:2], axis=1) < 0.05
+        self.assertFalse(np.any(near & (pos[:, 2] > 0.03) & (pos[:, 2] < 0.5)), "gripper seen at its start")
+
+        self.ready_pub.publish(Empty())
+        self.wait_poses(30)
+        np.testing.assert_allclose(self.poses[0][2], WORLD["robot"]["gripper_start"], atol=2e-3)
+        wall = self.poses[-1][0] - self.poses[0][0]
+        sim = self.poses[-1][1] - self.poses[0][1]
+        self.assertAlmostEqual(sim / wall, 1.0, delta=0.3)          # about real time
+
+        # a fresh command moves the gripper at its speed in sim time; once stale, the gripper stops
+        _, t0, start = self.poses[-1]
+        deadline = time.time() + 10.0
+        while self.poses[-1][1] < t0 + 0.5 and time.time() < deadline:    # 0.5 s of sim time
+            self.cmd_pub.publish(array_to_twist((0.0, 0.1, 0.0), rospy.Time.now()))
+            time.sleep(0.02)
+        _, t1, end = self.poses[-1]
+        self.assertGreater(t1 - t0, 0.5, "sim time stalled at %.3f" % t1)
+        self.assertAlmostEqual((end[1] - start[1]) / (t1 - t0), 0.1, delta=0.025)
+        time.sleep(0.6)                                              # > stale_command
+        a = self.poses[-1][2]
+        time.sleep(0.5)
+        self.assertLess(np.linalg.norm(self.poses[-1][2] - a), 2e-3)
+        # the camera renders during the trial (2 Hz sim time), besides the start frame
+        first_tick = self.poses[0][1]
+        self.assertGreaterEqual(sum(s.to_sec() > first_tick for s in self.images), 2)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_ur_control_freerun")
+    rostest.rosrun("hybrid_sa", "test_ur_control_freerun", FreeRunTest)
