@@ -15,6 +15,7 @@ from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
@@ -187,6 +188,16 @@ class URControlTest(unittest.TestCase):
         for goal in WORLD["goals"]:
             top = goal["position"][2] + goal["size"] / 2.0
             self.assertAlmostEqual(np.median(heights(goal["position"][:2], goal["size"] / 4.0)), top, delta=0.01)
+        # a frame on request, stamped with the current tick
+        render = rospy.ServiceProxy("/ur_control/render", Trigger)
+        self.assertTrue(render().success)
+        deadline = time.time() + 10.0
+        while time.time() < deadline:
+            fresh = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=10.0)
+            if fresh.header.stamp > image.header.stamp:
+                break
+            time.sleep(0.1)
+        self.assertGreater(fresh.header.stamp, image.header.stamp)
 
     def test_6_driving_into_the_obstacle_is_reported(self):
         del self.contacts[:]

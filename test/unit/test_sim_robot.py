@@ -158,6 +158,23 @@ def test_pick_lifts_the_cube_by_friction(fresh, goal_index):
     assert fresh.scene.pose(goal["id"])[0][2] > goal["position"][2] + 0.07
 
 
+def test_a_cube_that_slips_is_a_failed_pick():
+    """Fingers too weak to hold the cube: it stays on the table and the pick reports failure."""
+    weak = dict(PARAMS, arm=dict(PARAMS["arm"], finger_force=0.05))
+    sim = Simulation("sim1_central", weak)
+    try:
+        goal = sim.world["goals"][0]
+        assert sim.start_pick(goal["id"], goal_target(goal, 0.05)) is None
+        result = None
+        for _ in range(1500):
+            sim.tick(np.zeros(3))
+            result = result or sim.pick_result()
+        assert result is not None and not result[1] and "not held" in result[2], result
+        assert sim.scene.pose(goal["id"])[0][2] < goal["position"][2] + 0.01
+    finally:
+        sim.close()
+
+
 def test_pick_of_an_unknown_goal_is_refused(fresh):
     assert "unknown goal" in fresh.start_pick("box7", (0.9, 0.0, 0.1))
 
