@@ -34,6 +34,7 @@ class Driver:
         self.v = np.zeros(3)
         self.paused = False
         self.plan = None                   # (first stamp, velocities by tick index from it)
+        self.frame = "base_link"
         self.poses = []                    # (stamp, position, quaternion)
         self.cond = threading.Condition()
         self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
@@ -46,7 +47,7 @@ class Driver:
             if self.paused or rospy.is_shutdown():
                 return
             v = self.planned(msg.header.stamp)
-        self.pub.publish(array_to_twist(v, msg.header.stamp))
+        self.pub.publish(array_to_twist(v, msg.header.stamp, self.frame))
 
     def planned(self, stamp):
         if self.plan is None:
@@ -153,6 +154,10 @@ class URControlTest(unittest.TestCase):
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         self.assertTrue(self.wait_log("rejected ur/cmd_vel"))
         poses = self.driver.run((0.0, 5.0, 0.0), 10)       # absurd speed: zero as well
+        self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
+        self.driver.frame = "tool0"                          # a command in another frame: zero too
+        poses = self.driver.run((0.0, 0.1, 0.0), 10)
+        self.driver.frame = "base_link"
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         poses = self.driver.run((0.0, 0.1, 0.0), 30)
         self.assertGreater(poses[-1][1][1] - poses[0][1][1], 0.04)

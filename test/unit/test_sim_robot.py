@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, strategies as st
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.params import load_defaults
@@ -175,8 +175,10 @@ def test_a_cube_that_slips_is_a_failed_pick():
         sim.close()
 
 
-def test_pick_of_an_unknown_goal_is_refused(fresh):
+def test_pick_of_an_unknown_goal_or_a_nan_target_is_refused(fresh):
     assert "unknown goal" in fresh.start_pick("box7", (0.9, 0.0, 0.1))
+    assert "non-finite" in fresh.start_pick("box0", (0.9, math.nan, 0.1))
+    assert fresh.pick is None
 
 
 @pytest.mark.parametrize("name", CHAPTER3)

@@ -4,9 +4,11 @@ Per control tick t: /clock t, ur/gripper_pose, joint_states, tf and ur/contacts 
 gripper velocity ur/cmd_vel for t (lockstep: waits for the message stamped t; free-run: the latest
 command) drives one tick of physics. The camera publishes latched frames with the gripper parked
 before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
-start takes: wait in wall time before the first tick), then at camera.rate. sc/pick starts an autonomous grasp; ~reset restores
-(or switches) the world, its message ends with the sim time of the first tick after it ("ticks
-resume at <secs>.<nsecs, 9 digits>"; sim time never runs backwards). Parameters: config/sim.yaml.
+start takes: wait in wall time before the first tick), then at camera.rate and on ~render.
+sc/pick starts an autonomous grasp; ~reset restores (or switches) the world, its message ends with
+the sim time of the first tick after it ("ticks resume at <secs>.<nsecs, 9 digits>"; sim time never
+runs backwards). Commands in a frame other than base_link/world (or none) are rejected like NaN.
+Parameters: config/sim.yaml.
 """
 import threading
 import time
@@ -36,6 +38,7 @@ from hybrid_sa.validation import velocity_problem
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
 NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
+COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
 
 
 class URControlNode:
@@ -167,6 +170,8 @@ class URControlNode:
             return np.zeros(3)
         v = twist_to_array(msg)
         problem = velocity_problem(v, self.params["max_speed"])
+        if msg.header.frame_id not in COMMAND_FRAMES:
+            problem = "frame %r, expected %s" % (msg.header.frame_id, BASE_FRAME)
         if problem:
             self.rejected += 1
             warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)

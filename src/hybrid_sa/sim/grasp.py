@@ -31,6 +31,7 @@ class Pick:
         self.phase_time = 0.0
         self.success = None
         self.message = ""
+        self.reported = False
 
     def velocity(self, x, dt, fingers_settled):
         """Gripper velocity for this tick; advances the phase. Returns (v, close_fingers)."""

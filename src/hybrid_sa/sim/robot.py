@@ -146,9 +146,6 @@ class Robot:
         """(position, quaternion xyzw) of the `gripper` grasp frame in base_link (== world)."""
         return self.link_pose(self.gripper_link)
 
-    def finger_positions(self):
-        return np.array([s[0] for s in p.getJointStates(self.id, self.fingers, physicsClientId=self.client)])
-
     # -- control
     def place(self, position, iterations=300, tolerance=1e-6):
         """Sets the arm (kinematically, no physics) to hold the gripper at position pointing down."""

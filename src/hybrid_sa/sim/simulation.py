@@ -88,6 +88,8 @@ class Simulation:
         """Begins an autonomous grasp of goal_id; None when started, else why not."""
         if goal_id not in self.scene.start_poses:
             return "unknown goal %r" % goal_id
+        if not np.all(np.isfinite(target)):
+            return "non-finite target %s" % np.array2string(np.asarray(target, float), precision=3)
         if self.pick is not None and self.pick.phase != "done":
             return "a pick of %s is running" % self.pick.goal_id
         self.pick = Pick(goal_id, np.asarray(target, float), self.scene.pose(goal_id)[0], self.params["pick"])
@@ -97,7 +99,7 @@ class Simulation:
     def pick_result(self):
         """(goal_id, success, message) once when the running pick has finished, else None."""
         pick = self.pick
-        if pick is None or pick.phase != "done" or getattr(pick, "reported", False):
+        if pick is None or pick.phase != "done" or pick.reported:
             return None
         pick.reported = True
         if not pick.success:
