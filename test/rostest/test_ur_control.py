@@ -14,7 +14,7 @@ import tf2_ros
 from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
-from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult
@@ -117,6 +117,10 @@ class URControlTest(unittest.TestCase):
         return False
 
     def test_1_ticks_are_stamped_and_lockstep_waits(self):
+        joints = rospy.wait_for_message("/joint_states", JointState, timeout=10.0)
+        self.assertEqual(joints.name[:6], ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                                           "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"])
+        self.assertTrue(np.all(np.isfinite(joints.position)))
         poses = self.driver.run(np.zeros(3), 30)
         stamps = np.array([s.to_sec() for s, _, _ in poses])
         np.testing.assert_allclose(np.diff(stamps), TICK, atol=1e-6)
@@ -184,6 +188,14 @@ class URControlTest(unittest.TestCase):
         tf = buf.lookup_transform("world", cloud.header.frame_id, rospy.Time(0), rospy.Duration(5.0)).transform
         r = Rotation.from_quat([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]).as_matrix()
         world = points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
+
+        # every frame of DESIGN.md is on tf; the gripper frame is where ur/gripper_pose says
+        for frame in ("base_link", "shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link",
+                      "wrist_2_link", "wrist_3_link", "tool0", "gripper", "camera_link"):
+            buf.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(5.0))
+        stamp, position, _ = self.driver.last()
+        grip = buf.lookup_transform("base_link", "gripper", stamp, rospy.Duration(5.0)).transform.translation
+        np.testing.assert_allclose([grip.x, grip.y, grip.z], position, atol=1e-6)
 
         def heights(center, half):
             inside = np.all(np.abs(world[:, :2] - center) < half, axis=1)
