@@ -67,7 +67,8 @@
   </node>
 
   <!-- Ends the trial (success or time-out), prints and publishes the outcome; the launch exits. -->
-  <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="true" output="screen">
+  <arg name="supervisor_required" default="true" doc="false: the graph runs on after the trial (tests)"/>
+  <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg supervisor_required)" output="screen">
     <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="arch" value="$(arg arch)"/>
