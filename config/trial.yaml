@@ -16,3 +16,9 @@ sim: ""
 arch: ""
 input: ""
 error_index: 0
+# Several trials in one launch (the runner's --batch): "goal:error_index goal:error_index ...";
+# "" = the one trial of goal/error_index. Between trials the supervisor uses these services:
+trials: ""
+user_node: /sim_input          # its ~hold (std_srvs/SetBool) and its goal/error_index/start_stamp params
+sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; the reply names the first tick after the reset
+sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (architectures with SC)

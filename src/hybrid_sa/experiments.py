@@ -41,7 +41,8 @@ COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "t
 ARCH_ORDER = ("none", "sc", "direct", "hybrid")
 ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
-TIMING_COLUMNS = ("trial_id", "wall_s", "startup_wall_s", "ticking_wall_s", "ticks", "exit_code", "port")
+TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
+                  "exit_code", "port")
 FINISHED = ("success", "timeout")  # the supervisor's reasons for a trial that ran to its end
 PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
 
@@ -219,30 +220,50 @@ class PortPool:
 PORTS = PortPool()
 
 
-def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
-    """Run one trial in its own ROS master; returns (row, timing dict). Never raises for a failed trial."""
+def batches(trials, size):
+    """Consecutive trials that can share one launch (same sim, world, arch, input, SC profile), <= size each."""
+    out = []
+    for t in trials:
+        key = (t.sim, t.world, t.arch, t.input, t.sc_profile)
+        if out and len(out[-1][1]) < size and out[-1][0] == key:
+            out[-1][1].append(t)
+        else:
+            out.append((key, [t]))
+    return [group for _, group in out]
+
+
+def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
+    """Run trials of one batch in one launch with its own ROS master (the supervisor resets the world
+    between them); returns [(row, timing)] in order. Never raises for a failed trial."""
     series_dir, log_dir = os.path.join(out_dir, "series"), os.path.join(out_dir, "logs")
     os.makedirs(series_dir, exist_ok=True)
     os.makedirs(log_dir, exist_ok=True)
     if record:
         os.makedirs(os.path.join(out_dir, "bags"), exist_ok=True)
-    result_path = os.path.join(series_dir, trial.trial_id + ".json")
-    if os.path.exists(result_path):
-        os.remove(result_path)  # a stale result must not pass for this run's
+    for t in trials:
+        path = os.path.join(series_dir, t.trial_id + ".json")
+        if os.path.exists(path):
+            os.remove(path)  # a stale result must not pass for this run's
+    first = trials[0]
+    if len(trials) == 1:
+        naming = ["trial_name:=" + first.trial_id]
+    else:
+        naming = ["trial_name:=%s-%s-%s" % (first.sim, first.world, first.arch),
+                  "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
     port = PORTS.acquire()
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
-               ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, trial.trial_id)))  # node logs with the trial
-    cmd = (["roslaunch", "-p", str(port)] + list(launch) + trial.launch_args()
-           + ["results:=" + os.path.abspath(out_dir), "trial_name:=" + trial.trial_id,
-              "record:=" + ("true" if record else "false")] + list(extra_args))
-    log_path = os.path.join(log_dir, trial.trial_id + ".log")
+               ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id)))  # node logs with the trial
+    cmd = (["roslaunch", "-p", str(port)] + list(launch) + first.launch_args() + naming
+           + ["results:=" + os.path.abspath(out_dir), "record:=" + ("true" if record else "false")] + list(extra_args))
+    log_path = os.path.join(log_dir, first.trial_id + ".log")
     start = time.monotonic()
+    timeout = wall_timeout * len(trials)
     with open(log_path, "w") as log:
         log.write("$ %s\n" % " ".join(cmd))
         log.flush()
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
         try:
-            code = proc.wait(timeout=wall_timeout)
+            code = proc.wait(timeout=timeout)
             timed_out = False
         except subprocess.TimeoutExpired:
             timed_out = True
@@ -250,17 +271,24 @@ def run_trial(trial, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=
         finally:
             PORTS.release(port)
     wall = time.monotonic() - start
-    timing = {"trial_id": trial.trial_id, "wall_s": round(wall, 2), "exit_code": code, "port": port}
-    if os.path.exists(result_path):
-        with open(result_path) as f:
-            result = json.load(f)
-        timing.update(result.get("wall") or {})  # the supervisor's startup and ticking wall times
-        return result_row(trial, result), timing
     if timed_out:
-        why = "wall time-out after %.0f s (roslaunch killed)" % wall_timeout
+        why = "wall time-out after %.0f s (roslaunch killed)" % timeout
     else:
         why = "roslaunch exited with %s and no trial result: %s" % (code, last_problem(log_path))
-    return result_row(trial, error=why + "; log: " + os.path.relpath(log_path, out_dir)), timing
+    why += "; log: " + os.path.relpath(log_path, out_dir)
+    out = []
+    for t in trials:
+        timing = {"trial_id": t.trial_id, "launch_wall_s": round(wall, 2), "trials_in_launch": len(trials),
+                  "exit_code": code, "port": port}
+        path = os.path.join(series_dir, t.trial_id + ".json")
+        if os.path.exists(path):
+            with open(path) as f:
+                result = json.load(f)
+            timing.update(result.get("wall") or {})  # the supervisor's startup and ticking wall times
+            out.append((result_row(t, result), timing))
+        else:
+            out.append((result_row(t, error=why), timing))
+    return out
 
 
 def _stop(proc):
@@ -288,8 +316,8 @@ def last_problem(log_path, limit=200):
 
 
 def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
-              record=False, progress=True):
-    """Run the suite's pending trials (resumable); returns (rows, timings of this run)."""
+              record=False, progress=True, batch=1):
+    """Run the suite's pending trials (resumable), up to `batch` per launch; returns (rows, timings of this run)."""
     out_dir = os.path.join(out_root, suite["name"])
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "trials.csv")
@@ -300,19 +328,22 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     timings = []
     bar = _progress(len(todo), progress)
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(run_trial, t, out_dir, launch, wall_timeout, record): t for t in todo}
+        futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record): group
+                   for group in batches(todo, max(1, batch))}
         for fut in as_completed(futures):
-            trial = futures[fut]
+            group = futures[fut]
             try:
-                row, timing = fut.result()
-            except Exception as e:  # a runner bug must still leave a row
-                row, timing = result_row(trial, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": trial.trial_id}
-            rows[trial.trial_id] = row  # written after every trial: an interrupted run resumes from here
-            timings.append(timing)
+                results = fut.result()
+            except Exception as e:  # a runner bug must still leave rows
+                results = [(result_row(t, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": t.trial_id})
+                           for t in group]
+            for row, timing in results:
+                rows[row["trial_id"]] = row  # written after every launch: an interrupted run resumes from here
+                timings.append(timing)
+                _append_timing(os.path.join(out_dir, "timing.csv"), timing)
             write_trials_csv(csv_path, list(rows.values()), suite["trials"])
-            _append_timing(os.path.join(out_dir, "timing.csv"), timing)
-            bar.set_postfix_str("%s %s" % (trial.trial_id, row["reason"][:24]), refresh=False)
-            bar.update(1)
+            bar.set_postfix_str("%s %s" % (group[-1].trial_id, results[-1][0]["reason"][:24]), refresh=False)
+            bar.update(len(group))
     bar.close()
     return list(rows.values()), timings
 
@@ -652,15 +683,16 @@ def headline_table(rows):
 
 
 def timing_summary(timings):
-    """One line: trials, mean wall per trial, of which start-up (launch to first tick) and ticking."""
-    def mean(key):
-        vals = [t[key] for t in timings if t.get(key) is not None]
-        return np.mean(vals) if vals else math.nan
-    ticks, ticking = mean("ticks"), mean("ticking_wall_s")
-    return ("%d trials: %.1f s wall per trial on average, of which %.1f s from the supervisor's start to the "
-            "first tick and %.1f s ticking (%.0f ticks/s, %.1fx real time at 60 Hz)"
-            % (len(timings), mean("wall_s"), mean("startup_wall_s"), ticking, ticks / ticking,
-               ticks / ticking / 60.0))
+    """One line: trials, mean wall per trial (launch wall shared by its trials), start-up and ticking."""
+    def mean(values):
+        values = [v for v in values if v is not None]
+        return np.mean(values) if values else math.nan
+    per_trial = mean([t["launch_wall_s"] / t["trials_in_launch"] for t in timings if "launch_wall_s" in t])
+    ticks, ticking = mean([t.get("ticks") for t in timings]), mean([t.get("ticking_wall_s") for t in timings])
+    return ("%d trials: %.1f s wall per trial on average, of which %.1f s from the supervisor's start (or the "
+            "reset) to the first tick and %.1f s ticking (%.0f ticks/s, %.1fx real time at 60 Hz)"
+            % (len(timings), per_trial, mean([t.get("startup_wall_s") for t in timings]), ticking,
+               ticks / ticking, ticks / ticking / 60.0))
 
 
 def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
@@ -721,7 +753,10 @@ def main(argv=None):
     ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
                     help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
-    ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true)")
+    ap.add_argument("--batch", type=int, default=1, metavar="N",
+                    help="up to N trials of the same sim/world/arch per launch, the world reset between them "
+                         "(needs sim.launch's `trials` argument; 1 = a fresh launch per trial)")
+    ap.add_argument("--bags", action="store_true", help="record a bag per launch (record:=true)")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
@@ -740,7 +775,7 @@ def main(argv=None):
             return 2
         start = time.monotonic()
         rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
-                                  progress=not args.no_progress)
+                                  progress=not args.no_progress, batch=args.batch)
         wall = time.monotonic() - start
         ran = len(timings)
         errors = [r for r in rows if r.get("status") != "ok"]

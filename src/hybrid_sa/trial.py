@@ -83,6 +83,21 @@ def world_goal(world, goal_id):
                      % (world.get("name"), goal_id, ", ".join(g["id"] for g in world["goals"])))
 
 
+def trial_specs(p):
+    """[(name, goal, error_index)] of one launch: p["trials"] ("goal:i goal:i ...", named
+    <trial_name>-<goal>-e<+i>), or the single trial of p["goal"] / p["error_index"] named trial_name."""
+    if not str(p["trials"]).strip():
+        name = p["trial_name"] or "%s_%s_%s_%s_%s" % (p["world"], p["arch"], p["input"], p["goal"], p["error_index"])
+        return [(name, p["goal"], int(p["error_index"]))]
+    specs = []
+    for item in str(p["trials"]).replace(",", " ").split():
+        goal, sep, error = item.partition(":")
+        if not sep:
+            raise ValueError("trials: %r is not goal:error_index" % item)
+        specs.append(("%s-%s-e%+d" % (p["trial_name"], goal, int(error)), goal, int(error)))
+    return specs
+
+
 def collision_bodies(world):
     """Names of the bodies a robot contact counts as a collision with: obstacles and goal cubes."""
     return {o["name"] for o in world.get("obstacles", [])} | {g["id"] for g in world["goals"]}
@@ -156,3 +171,85 @@ def read_series_csv(path):
 def _fmt(x):
     x = float(x)
     return "" if math.isnan(x) else repr(round(x, 6))
+
+
+class TrialRecord:
+    """One trial from stamped inputs: its outcome, metrics and time series (the supervisor's ROS-free core).
+
+    params: success_radius, time_limit, contact_gap, direction_change_deg, gripper_links (config/trial.yaml).
+    Samples stamped before `start` (ticks of a previous trial in the same launch) are ignored.
+    """
+
+    def __init__(self, target, bodies, params, start=0.0):
+        self.target = np.asarray(target, dtype=float)
+        self.bodies = set(bodies)
+        self.params = params
+        self.start = float(start)
+        self.monitor = TrialMonitor(self.target, params["success_radius"], params["time_limit"])
+        self.recorder = SeriesRecorder()
+        self.ticks = []
+        self.contacts = []   # (t, (link group, body))
+        self.end = None      # stamp of the deciding tick
+
+    def _in_trial(self, t):
+        return t >= self.start - 1e-6 and (self.end is None or t <= self.end + 1e-6)
+
+    def add_pose(self, t, position):
+        """A tick; True when it decides the trial (later ticks are ignored)."""
+        if not self._in_trial(t) or self.end is not None:
+            return False
+        self.ticks.append(t)
+        self.recorder.add("pose", t, position, ("x", "y", "z"))
+        if self.monitor.update(t, position) is not None:
+            self.end = t
+            return True
+        return False
+
+    def add_contact(self, t, body_a, body_b):
+        """A robot contact; returns its (link group, body) pair when it counts as a collision, else None."""
+        if body_b in self.bodies:
+            pair = (link_group(body_a, self.params["gripper_links"]), body_b)
+        elif body_a in self.bodies:
+            pair = (link_group(body_b, self.params["gripper_links"]), body_a)
+        else:
+            return None
+        if self._in_trial(t):
+            self.contacts.append((t, pair))
+        return pair
+
+    def add_sample(self, channel, t, values, columns):
+        """A stamped sample of a recorded channel (velocities, weights, belief)."""
+        if t >= self.start - 1e-6:
+            self.recorder.add(channel, t, values, columns)
+
+    def finish(self, failure=None):
+        """(result dict, series columns); failure names why the trial could not end normally."""
+        ticks = np.asarray(self.ticks)
+        t0 = ticks[0] if len(ticks) else self.start
+        t_end = self.end if self.end is not None else (ticks[-1] if len(ticks) else t0)
+        contacts = [c for c in self.contacts if t0 - 1e-6 <= c[0] <= t_end + 1e-6]
+        starts = contact_episodes([c[0] for c in contacts], [c[1] for c in contacts], self.params["contact_gap"])
+        columns = self.recorder.table(ticks, max_age=0.5) if len(ticks) else {}
+        v_in = np.stack([columns.get("v_in_" + a, np.full(len(ticks), np.nan)) for a in "xyz"], axis=1)
+        if len(ticks):
+            columns["t"] = ticks - t0
+            columns["in_contact"] = _per_tick([c[0] for c in contacts], ticks)
+            columns["collision"] = _per_tick([contacts[i][0] for i in starts], ticks)
+        outcome = self.monitor.outcome
+        result = {"collisions": len(starts),
+                  "direction_changes": direction_changes(v_in, np.radians(self.params["direction_change_deg"])),
+                  "stamp": t_end, "ticks": len(ticks)}
+        if outcome is not None and failure is None:
+            result.update(success=outcome.success, time_s=outcome.time_s, reason=outcome.reason,
+                          final_distance_m=outcome.final_distance_m)
+        else:
+            last = np.array([columns["x"][-1], columns["y"][-1], columns["z"][-1]]) if len(ticks) else None
+            result.update(success=False, time_s=self.monitor.elapsed(t_end), reason=failure or "no ticks",
+                          final_distance_m=float(np.linalg.norm(last - self.target)) if last is not None else math.nan)
+        return result, columns
+
+
+def _per_tick(event_times, ticks):
+    """Number of events falling in each tick's interval (previous tick, this tick]."""
+    idx = np.searchsorted(ticks, np.asarray(event_times, dtype=float) - 1e-9, side="left")
+    return np.bincount(np.clip(idx, 0, len(ticks) - 1), minlength=len(ticks)).astype(float)

@@ -44,4 +44,4 @@ def benchmarks():
     trial = ex.select(ex.load_suite("smoke")["trials"], {"arch": {"hybrid"}})[0]
     out = tempfile.mkdtemp(prefix="bench_trial_")
     yield ("experiments: one smoke trial via sim.launch (wall)", "<= 7.5 s (thesis suite <= 10 min, --jobs 2)",
-           lambda: ex.run_trial(trial, out, wall_timeout=120), 2)
+           lambda: ex.run_trials([trial], out, wall_timeout=120), 2)

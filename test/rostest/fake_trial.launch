@@ -12,6 +12,7 @@
   <arg name="record" default="false"/>
   <arg name="results" default="/tmp/hybrid_sa_fake_trial"/>
   <arg name="trial_name" default="fake_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
+  <arg name="trials" default="" doc="several trials in this launch: goal:error ... (the runner option batch)"/>
   <arg name="required" default="true" doc="false in a rostest, whose test node must outlive the trial"/>
 
   <param name="use_sim_time" value="true"/>
@@ -36,6 +37,8 @@
     <param name="error_index" value="$(arg error)"/>
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
+    <param name="trials" value="$(arg trials)"/>
+    <param name="sim_reset" value="/fake_ur_sim/reset"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>
 </launch>

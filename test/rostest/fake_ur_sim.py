@@ -6,6 +6,8 @@ cylinder of radius GRIPPER_RADIUS) overlaps, ur/gripper_pose stamped with the ti
 for ur/cmd_vel stamped with that tick (CMD_TIMEOUT wall s, else zero) and integrates x += v/60.
 It starts at the world's gripper_start (the height of the cube targets, so a planar user can
 succeed without SC). No physics: it passes through obstacles, which is what lets a test predict every tick offline.
+~reset (hybrid_sa/ResetWorld) puts the gripper back at the start between two ticks and replies, as
+ur_control_node does, "ticks resume at <secs>.<nsecs>".
 """
 import threading
 import time
@@ -16,12 +18,13 @@ from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 
 from hybrid_sa.msg import Contact
+from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.world import load_world
 
 RATE = 60.0
 GRIPPER_RADIUS = 0.04
-CMD_TIMEOUT = 2.0
+CMD_TIMEOUT = 1.0
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
 
 
@@ -50,7 +53,7 @@ class FakeUrSim:
     def __init__(self):
         self.world = load_world(rospy.get_param("~world"))
         self.x = self.world["robot"]["gripper_start"].copy()
-        self.max_ticks = int(rospy.get_param("~max_ticks", 3000))
+        self.max_ticks = int(rospy.get_param("~max_ticks", 100000))
         self.subscribers = int(rospy.get_param("~subscribers", 2))  # of ur/gripper_pose before tick 1
         self.cond = threading.Condition()
         self.cmds = {}
@@ -58,6 +61,16 @@ class FakeUrSim:
         self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
         self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=100)
         rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
+        self.resets = []  # (event, [resume stamp]) of pending ~reset calls, served between ticks
+        rospy.Service("~reset", ResetWorld, self.on_reset)
+
+    def on_reset(self, _req):
+        done, resume = threading.Event(), []
+        with self.cond:
+            self.resets.append((done, resume))
+        done.wait()
+        stamp = resume[0]
+        return ResetWorldResponse(success=True, message="reset; ticks resume at %d.%09d" % (stamp.secs, stamp.nsecs))
 
     def on_cmd(self, msg):
         with self.cond:
@@ -71,6 +84,13 @@ class FakeUrSim:
         for k in range(1, self.max_ticks + 1):
             if rospy.is_shutdown():
                 return
+            with self.cond:
+                resets, self.resets = self.resets, []
+            if resets:
+                self.x = self.world["robot"]["gripper_start"].copy()
+            for done, resume in resets:
+                resume.append(tick_stamp(k))
+                done.set()
             stamp = tick_stamp(k)
             self.clock_pub.publish(Clock(clock=stamp))
             for name in touching(self.world, self.x):

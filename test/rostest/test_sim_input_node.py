@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """sim_input_node answers each ur/gripper_pose with exactly one user/cmd_vel stamped with that tick,
 equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and a warning,
-and the node keeps going."""
+and the node keeps going. Held, it answers nothing; released with a new goal and start stamp, it
+answers the tick that came meanwhile (when not older than the start) with the new goal."""
 import threading
 import unittest
 
@@ -10,13 +11,14 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Log
-from std_srvs.srv import Empty
+from std_srvs.srv import SetBool
 
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.sim_input import simulated_command
 from hybrid_sa.world import load_world
 
-BOX1 = next(g for g in load_world("sim1_central")["goals"] if g["id"] == "box1")["position"]
+GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}
+BOX1 = GOALS["box1"]
 
 
 class SimInputNodeTest(unittest.TestCase):
@@ -27,7 +29,7 @@ class SimInputNodeTest(unittest.TestCase):
         self.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=30)
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.on_cmd)
         log_sub = rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m))
-        rospy.wait_for_service("/sim_input/reset", timeout=20.0)
+        rospy.wait_for_service("/sim_input/hold", timeout=20.0)
         while self.pose_pub.get_num_connections() < 1 or log_sub.get_num_connections() < 1:
             rospy.sleep(0.05)
 
@@ -36,12 +38,15 @@ class SimInputNodeTest(unittest.TestCase):
             self.cmds.setdefault(msg.header.stamp, []).append(twist_to_array(msg))
             self.cond.notify_all()
 
-    def tick(self, k, position, frame="base_link"):
+    def tick(self, k, position, frame="base_link", answered=True):
         stamp = rospy.Time(100 + k)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, frame))
         with self.cond:
-            self.cond.wait_for(lambda: stamp in self.cmds, timeout=5.0)
-        self.assertIn(stamp, self.cmds, "no user/cmd_vel for tick %d" % k)
+            self.cond.wait_for(lambda: stamp in self.cmds, timeout=5.0 if answered else 0.5)
+        if answered:
+            self.assertIn(stamp, self.cmds, "no user/cmd_vel for tick %d" % k)
+        else:
+            self.assertNotIn(stamp, self.cmds, "tick %d answered while held or before the start" % k)
         return stamp
 
     def test_one_command_per_tick_and_bad_poses_give_zero(self):
@@ -59,10 +64,21 @@ class SimInputNodeTest(unittest.TestCase):
         self.assertTrue(any("non-finite" in w for w in warnings), warnings)
         self.assertTrue(any("camera_link" in w for w in warnings), warnings)
 
-        rospy.ServiceProxy("/sim_input/reset", Empty)()
+        hold = rospy.ServiceProxy("/sim_input/hold", SetBool)
+        self.assertTrue(hold(True).success)
         p = np.array([0.6, 0.1, 0.2])
-        again = self.tick(30, p)  # still alive, still right
-        np.testing.assert_allclose(self.cmds[again][0], simulated_command(p, BOX1, 2), atol=1e-12)
+        self.tick(30, p, answered=False)
+        waiting = self.tick(31, p, answered=False)
+        rospy.set_param("/sim_input/goal", "box0")
+        rospy.set_param("/sim_input/error_index", -1)
+        rospy.set_param("/sim_input/start_stamp", waiting.to_sec())
+        self.assertTrue(hold(False).success)
+        with self.cond:
+            self.cond.wait_for(lambda: waiting in self.cmds, timeout=5.0)
+        np.testing.assert_allclose(self.cmds[waiting][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
+        self.tick(29, p, answered=False)  # older than the start: a tick of the previous trial
+        later = self.tick(32, p)  # still alive, new goal
+        np.testing.assert_allclose(self.cmds[later][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
         rospy.sleep(0.3)
         self.assertTrue(all(len(v) == 1 for v in self.cmds.values()), "more than one command for a tick")
 

@@ -90,7 +90,7 @@ def test_failed_trial_process_is_reported_in_its_row(tmp_path):
     if shutil.which("roslaunch") is None:
         pytest.fail("roslaunch not on PATH")
     trial = ex.load_suite("smoke")["trials"][0]
-    row, timing = ex.run_trial(trial, str(tmp_path), launch=("hybrid_sa", "no_such.launch"), wall_timeout=60)
+    [(row, timing)] = ex.run_trials([trial], str(tmp_path), launch=("hybrid_sa", "no_such.launch"), wall_timeout=60)
     assert row["status"] == "error" and row["trial_id"] == trial.trial_id
     assert "roslaunch exited with" in row["reason"] and "no trial result" in row["reason"]
     assert timing["exit_code"] != 0
@@ -199,10 +199,22 @@ def test_analysis_without_series_still_reports(tmp_path):
 
 
 def test_timing_summary():
-    line = ex.timing_summary([{"wall_s": 10.0, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
-                              {"wall_s": 8.0, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
+    line = ex.timing_summary([
+        {"launch_wall_s": 10.0, "trials_in_launch": 1, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
+        {"launch_wall_s": 16.0, "trials_in_launch": 2, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
     assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
     assert "225 ticks/s, 3.8x real time" in line
+
+
+def test_batches_share_a_launch_only_within_sim_world_arch():
+    trials = ex.load_suite("thesis")["trials"]
+    groups = ex.batches(trials, 10)
+    assert len(groups) == 16 and all(len(g) == 10 for g in groups)  # 2 goals x 5 errors each
+    for g in groups:
+        assert len({(t.sim, t.world, t.arch, t.input, t.sc_profile) for t in g}) == 1
+    assert [t for g in groups for t in g] == trials  # order kept
+    assert [len(g) for g in ex.batches(trials, 4)][:3] == [4, 4, 2]
+    assert all(len(g) == 1 for g in ex.batches(trials, 1))
 
 
 def test_port_pool_never_hands_out_a_held_port():

@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, collision_bodies, contact_episodes,
-                             direction_changes, link_group, read_series_csv, world_goal,
+from hybrid_sa.params import load_defaults
+from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
+                             direction_changes, link_group, read_series_csv, trial_specs, world_goal,
                              write_series_csv)
 from hybrid_sa.world import goal_target, load_world
 
@@ -132,3 +133,51 @@ def test_world_goal_names_the_available_goals_when_unknown():
     assert world_goal(world, "box1")["id"] == "box1"
     with pytest.raises(ValueError, match="box0, box1"):
         world_goal(world, "box7")
+
+
+def test_trial_specs_single_and_sequence():
+    p = {"trials": "", "trial_name": "", "world": "w", "arch": "hybrid", "input": "sim_tick", "goal": "box1",
+         "error_index": -1}
+    assert trial_specs(p) == [("w_hybrid_sim_tick_box1_-1", "box1", -1)]
+    assert trial_specs(dict(p, trial_name="x")) == [("x", "box1", -1)]
+    seq = trial_specs(dict(p, trials="box0:-2 box0:0,box1:2", trial_name="sim1-w-hybrid"))
+    assert seq == [("sim1-w-hybrid-box0-e-2", "box0", -2), ("sim1-w-hybrid-box0-e+0", "box0", 0),
+                   ("sim1-w-hybrid-box1-e+2", "box1", 2)]
+    with pytest.raises(ValueError, match="goal:error_index"):
+        trial_specs(dict(p, trials="box0"))
+
+
+def _record(start=0.0):
+    params = load_defaults("trial")
+    return TrialRecord([1.0, 0.0, 0.1], {"prism0", "box0"}, params, start)
+
+
+def test_trial_record_from_stamped_inputs():
+    rec = _record(start=10.0)
+    assert not rec.add_pose(9.0, [0.5, 0.0, 0.1])          # a tick of the previous trial
+    assert rec.add_contact(9.0, "gripper_palm", "prism0") == ("gripper", "prism0")  # counted pair, too early
+    rec.add_sample("v_in", 9.0, [9, 9, 9], ("v_in_x", "v_in_y", "v_in_z"))
+    decided = False
+    for k in range(40):
+        t = 10.0 + k * DT
+        rec.add_sample("v_in", t, [0.6, 0.0, 0.0], ("v_in_x", "v_in_y", "v_in_z"))
+        if 5 <= k < 9:
+            rec.add_contact(t, "forearm_link", "prism0")
+        assert rec.add_contact(t, "gripper_palm", "table") is None
+        decided = rec.add_pose(t, [0.505 + 0.02 * k, 0.0, 0.1])
+        if decided:
+            break
+    assert decided and k == 24  # x = 0.985: the first within 2 cm
+    assert not rec.add_pose(10.0 + 25 * DT, [1.0, 0.0, 0.1])  # decided: later ticks are not the trial's
+    result, columns = rec.finish()
+    assert result["success"] and result["time_s"] == pytest.approx(24 * DT)
+    assert result["collisions"] == 1 and result["ticks"] == len(columns["t"]) == 25
+    assert columns["t"][0] == 0.0 and columns["v_in_x"][0] == 0.6  # the sample before start is not used
+    assert columns["collision"].sum() == 1 and columns["in_contact"].sum() == 4
+    stalled, _ = rec.finish("stalled: no tick for 30 s")
+    assert not stalled["success"] and stalled["reason"].startswith("stalled")
+
+
+def test_trial_record_without_ticks():
+    result, columns = _record().finish()
+    assert result["reason"] == "no ticks" and columns == {} and np.isnan(result["final_distance_m"])

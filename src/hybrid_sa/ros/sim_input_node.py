@@ -1,10 +1,15 @@
-"""Simulated user node (thesis 3.2): one user/cmd_vel per ur/gripper_pose tick, stamped with the tick."""
+"""Simulated user node (thesis 3.2): one user/cmd_vel per ur/gripper_pose tick, stamped with the tick.
+
+~hold (std_srvs/SetBool) lets the trial supervisor run several trials in one launch: true stops
+answering ticks (so the lockstep chain stops); false re-reads goal, error_index and start_stamp,
+starts a fresh user and answers ticks from start_stamp on (the one that came while held included).
+"""
 import threading
 
 import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from std_srvs.srv import Empty, EmptyResponse
+from std_srvs.srv import SetBool, SetBoolResponse
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.ros.log import warn_throttled
@@ -21,27 +26,48 @@ class SimInputNode:
     """Aims at the ground-truth goal of the world YAML (not the detector's estimate) per its schedule."""
 
     def __init__(self):
+        self.lock = threading.Lock()
+        self.held, self.pending = False, None
+        self.configure()
+        self.pub = rospy.Publisher("user/cmd_vel", TwistStamped, queue_size=30)
+        rospy.Service("~hold", SetBool, self.on_hold)
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped)], self.on_tick)
+
+    def configure(self):
+        """A fresh user from the parameters (config/sim_input.yaml merged with ~)."""
         p = node_params("sim_input")
         goal = world_goal(load_world(p["world"]), p["goal"])
         self.user = SimulatedUser(goal["position"], p["error_index"], p["mode"],
                                   epsilon=np.radians(p["epsilon_deg"]), speed=p["speed"], period=p["period"])
-        self.lock = threading.Lock()
-        self.pub = rospy.Publisher("user/cmd_vel", TwistStamped, queue_size=30)
-        rospy.Service("~reset", Empty, self.on_reset)
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped)], self.on_tick)
-        rospy.loginfo("sim_input: %s towards %s at %s, error %+d x %.1f deg, %.3f m/s",
+        self.start = float(p["start_stamp"])
+        rospy.loginfo("sim_input: %s towards %s at %s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
                       p["mode"], p["goal"], np.round(goal["position"][:2], 3), p["error_index"],
-                      p["epsilon_deg"], p["speed"])
+                      p["epsilon_deg"], p["speed"], self.start)
 
-    def on_reset(self, _req):
+    def on_hold(self, req):
         with self.lock:
-            self.user.reset()
-        return EmptyResponse()
+            if req.data:
+                self.held, self.pending = True, None
+                return SetBoolResponse(success=True, message="holding")
+            try:
+                self.configure()
+            except (ValueError, KeyError) as e:
+                return SetBoolResponse(success=False, message="still holding: %s" % e)
+            self.held = False
+            pending, self.pending = self.pending, None
+        if pending is not None:
+            self.on_tick(pending.header.stamp, pending)
+        return SetBoolResponse(success=True, message="user from t=%.3f" % self.start)
 
     def on_tick(self, stamp, pose):
         position = pose_to_position(pose)
         frame = pose.header.frame_id.lstrip("/")
         with self.lock:
+            if self.held:
+                self.pending = pose
+                return
+            if stamp.to_sec() < self.start - 1e-6:
+                return  # a tick of the previous trial, before the reset
             if not np.all(np.isfinite(position)):
                 warn_throttled("sim_input_bad_pose", "sim_input: non-finite gripper pose %s; commanding zero", position)
                 v = np.zeros(3)

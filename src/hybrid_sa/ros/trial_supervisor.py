@@ -2,114 +2,129 @@
 
 Records, per ur/gripper_pose tick, the pose and whatever of v_in, v_sc, v_ca, v_blend, v_out,
 blend weights and belief the architecture publishes, plus contacts, into
-<results_dir>/series/<trial_name>.csv, and the outcome into <trial_name>.json next to it.
+<results_dir>/series/<trial name>.csv, and the outcome into <trial name>.json next to it.
 The trial ends at the tick that decides it; the supervisor waits for the next tick (so that tick's
-contacts and commands are in), publishes a latched trial/result, prints one line and shuts down
-(exit code 0 whatever the outcome; the launch marks it required, so the whole launch ends).
+contacts and commands are in), publishes trial/result (latched), prints one line.
+
+One trial per launch by default; with `trials` ("box0:-2 box0:-1 ...", goal:error_index pairs) it
+runs them in turn in the same graph, named <trial_name>-<goal>-e<+i>. Between two trials it holds
+the simulated user (<user_node>/hold: the lockstep chain stops), resets the world (sim_reset,
+whose reply names the first tick after it, T), resets the belief (sc_reset, when that service
+exists), sets the user's goal, error_index and start_stamp = T, and releases it: the next trial
+starts at tick T with every node in the state of a fresh launch. After the last trial (or when the
+graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks it required.
 """
 import json
 import os
+import re
 import threading
 import time
 
 import numpy as np
+import rosgraph
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
+from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, collision_bodies, contact_episodes,
-                             direction_changes, link_group, world_goal, write_series_csv)
+from hybrid_sa.srv import ResetWorld
+from hybrid_sa.trial import TrialRecord, collision_bodies, trial_specs, world_goal, write_series_csv
 from hybrid_sa.world import goal_target, load_world
 
 VELOCITIES = {"v_in": "user/cmd_vel", "v_sc": "sc/cmd_vel", "v_ca": "ca/cmd_vel",
               "v_blend": "blend/cmd_vel", "v_out": "ur/cmd_vel"}
 COLUMN_ORDER = ["t", "x", "y", "z"] + ["%s_%s" % (v, a) for v in VELOCITIES for a in "xyz"] + [
     "w_sc", "w_ca", "alpha", "in_contact", "collision"]
+RESULT_FIELDS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
+                 "direction_changes", "final_distance_m", "reason")
 FINISH_WAIT = 1.0  # wall s to wait for the tick after the deciding one before finishing anyway
+RESUME = re.compile(r"ticks resume at (\d+)\.(\d{9})")
 
 
 class TrialSupervisor:
-    """One trial: TrialMonitor on the pose ticks, contact episodes, the time series, the result."""
+    """Runs the launch's trials one after the other, each a TrialRecord fed from the topics."""
 
     def __init__(self):
         self.p = p = node_params("trial")
-        world = load_world(p["world"])
-        self.target = goal_target(world_goal(world, p["goal"]), p["pick_offset"])
-        self.monitor = TrialMonitor(self.target, p["success_radius"], p["time_limit"])
-        self.bodies = collision_bodies(world)
-        self.name = p["trial_name"] or "%s_%s_%s_%s_%s" % (p["world"], p["arch"], p["input"], p["goal"], p["error_index"])
+        self.world = load_world(p["world"])
+        self.bodies = collision_bodies(self.world)
+        self.specs = trial_specs(p)
+        for _, goal, _ in self.specs:
+            world_goal(self.world, goal)  # an unknown goal fails here, before any tick
         self.lock = threading.Lock()
-        self.recorder = SeriesRecorder()
-        self.ticks = []            # stamps (s) of the trial's ticks
-        self.contacts = []         # (t, (link group, body))
-        self.ignored_bodies = set()
-        self.end_stamp = None      # stamp of the deciding tick
-        self.decided_wall = None
-        self.last_tick_wall = None
-        self.first_tick_wall = None
+        self.index = 0
+        self.record = self.new_record(0.0)
+        self.state = "running"    # running -> deciding -> (switching -> running ...) -> done
+        self.backlog = None       # inputs that arrive while switching, replayed into the next record
+        self.ignored = set()
         self.started_wall = time.monotonic()
-        self.done = False
-        self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=1, latch=True)
+        self.first_tick_wall = self.last_tick_wall = self.decided_wall = None
+        self.next_tick_seen = False
+        self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=len(self.specs), latch=True)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=100)
         rospy.Subscriber("ur/contacts", Contact, self.on_contact, queue_size=1000)
         for name, topic in VELOCITIES.items():
             rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=100)
         rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=100)
         rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=100)
-        rospy.loginfo("trial_supervisor: %s, target %s, radius %.3f m, limit %.1f s",
-                      self.name, np.round(self.target, 3), p["success_radius"], p["time_limit"])
+        rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m, limit %.1f s", len(self.specs),
+                      self.specs[0][0], p["success_radius"], p["time_limit"])
+
+    def new_record(self, start):
+        _, goal, _ = self.specs[self.index]
+        target = goal_target(world_goal(self.world, goal), self.p["pick_offset"])
+        return TrialRecord(target, self.bodies, self.p, start)
 
     # --- inputs --------------------------------------------------------------------------------
-    def on_pose(self, msg):
-        t = msg.header.stamp.to_sec()
-        position = pose_to_position(msg)
-        with self.lock:
-            self.last_tick_wall = time.monotonic()
-            if self.done:
-                return
-            if self.end_stamp is not None:
-                if t > self.end_stamp:
-                    self.finish_locked()
-                return
-            if not np.all(np.isfinite(position)):
-                warn_throttled("trial_bad_pose", "trial_supervisor: non-finite gripper pose at t=%.3f ignored", t)
-                return
-            self.ticks.append(t)
-            if self.first_tick_wall is None:
-                self.first_tick_wall = self.last_tick_wall
-            self.recorder.add("pose", t, position, ("x", "y", "z"))
-            if self.monitor.update(t, position) is not None:
-                self.end_stamp = t
-                self.decided_wall = time.monotonic()
-
-    def on_contact(self, msg):
-        a, b = msg.body_a, msg.body_b
-        if b in self.bodies:
-            pair = (link_group(a, self.p["gripper_links"]), b)
-        elif a in self.bodies:
-            pair = (link_group(b, self.p["gripper_links"]), a)
+    def _feed(self, kind, *args):
+        """Route an input to the current record, or to the backlog while switching (lock held)."""
+        if self.state == "switching":
+            self.backlog.append((kind, args))
+        elif kind == "pose":
+            self._pose(*args)
+        elif kind == "contact":
+            if self.record.add_contact(*args) is None and args[1:] not in self.ignored:
+                self.ignored.add(args[1:])
+                rospy.loginfo("trial_supervisor: contact %s / %s is not a collision (neither is an "
+                              "obstacle or a goal of the world)", *args[1:])
         else:
-            with self.lock:
-                if (a, b) not in self.ignored_bodies:
-                    self.ignored_bodies.add((a, b))
-                    rospy.loginfo("trial_supervisor: contact %s / %s is not a collision (neither is an "
-                                  "obstacle or a goal of the world)", a, b)
+            self.record.add_sample(*args)
+
+    def _pose(self, t, position):
+        self.last_tick_wall = time.monotonic()
+        if self.state == "deciding":
+            self.next_tick_seen = self.next_tick_seen or t > self.record.end
+        elif self.state == "running":
+            if self.first_tick_wall is None and t >= self.record.start - 1e-6:
+                self.first_tick_wall = self.last_tick_wall
+            if self.record.add_pose(t, position):
+                self.state, self.decided_wall, self.next_tick_seen = "deciding", time.monotonic(), False
+
+    def on_pose(self, msg):
+        position = pose_to_position(msg)
+        if not np.all(np.isfinite(position)):
+            warn_throttled("trial_bad_pose", "trial_supervisor: non-finite gripper pose at t=%.3f ignored",
+                           msg.header.stamp.to_sec())
             return
         with self.lock:
-            self.contacts.append((msg.header.stamp.to_sec(), pair))
+            self._feed("pose", msg.header.stamp.to_sec(), position)
+
+    def on_contact(self, msg):
+        with self.lock:
+            self._feed("contact", msg.header.stamp.to_sec(), msg.body_a, msg.body_b)
 
     def on_velocity(self, msg, name):
-        v = twist_to_array(msg)
         with self.lock:
-            self.recorder.add(name, msg.header.stamp.to_sec(), v, ["%s_%s" % (name, a) for a in "xyz"])
+            self._feed("sample", name, msg.header.stamp.to_sec(), twist_to_array(msg),
+                       ["%s_%s" % (name, a) for a in "xyz"])
 
     def on_weights(self, msg):
         with self.lock:
-            self.recorder.add("weights", msg.header.stamp.to_sec(), [msg.w_sc, msg.w_ca, msg.alpha],
-                              ("w_sc", "w_ca", "alpha"))
+            self._feed("sample", "weights", msg.header.stamp.to_sec(), [msg.w_sc, msg.w_ca, msg.alpha],
+                       ("w_sc", "w_ca", "alpha"))
 
     def on_belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
@@ -118,80 +133,93 @@ class TrialSupervisor:
             return
         with self.lock:
             for goal_id, prob in zip(msg.ids, msg.probabilities):
-                self.recorder.add("p_" + goal_id, msg.header.stamp.to_sec(), [prob], ["p_" + goal_id])
+                self._feed("sample", "p_" + goal_id, msg.header.stamp.to_sec(), [prob], ["p_" + goal_id])
 
-    # --- the end -------------------------------------------------------------------------------
+    # --- ending and switching trials -----------------------------------------------------------
     def spin(self):
-        """Wall-clock watchdog (sim time may stand still): finish late ticks, end stalled trials."""
-        while not rospy.is_shutdown():
-            time.sleep(0.05)
+        """Wall-clock loop (sim time may stand still): end decided trials, switch, end stalled graphs."""
+        while not rospy.is_shutdown() and self.state != "done":
+            time.sleep(0.01)
             with self.lock:
                 now = time.monotonic()
-                if self.done:
-                    continue
-                if self.end_stamp is not None and now - self.decided_wall > FINISH_WAIT:
-                    self.finish_locked()
-                elif self.last_tick_wall is not None and now - self.last_tick_wall > self.p["stall_timeout"]:
-                    self.finish_locked(stalled=True)
+                decided = self.state == "deciding" and (self.next_tick_seen or now - self.decided_wall > FINISH_WAIT)
+                stalled = (self.state == "running" and self.last_tick_wall is not None
+                           and now - self.last_tick_wall > self.p["stall_timeout"])
+            if decided or stalled:
+                self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else None)
+        time.sleep(0.5)  # wall: let the latched result reach connected subscribers
+        rospy.signal_shutdown("trials finished")
 
-    def finish_locked(self, stalled=False):
-        """Compute the metrics, write the files, publish and print the result, shut down."""
-        self.done = True
-        outcome = self.monitor.outcome
-        ticks = np.asarray(self.ticks)
-        t0 = ticks[0] if len(ticks) else 0.0
-        t_end = self.end_stamp if self.end_stamp is not None else (ticks[-1] if len(ticks) else t0)
-        contacts = [(t, pair) for t, pair in self.contacts if t0 - 1e-6 <= t <= t_end + 1e-6]
-        starts = contact_episodes([c[0] for c in contacts], [c[1] for c in contacts], self.p["contact_gap"])
-        columns = self.recorder.table(ticks, max_age=0.5) if len(ticks) else {}
-        v_in = np.stack([columns.get("v_in_" + a, np.full(len(ticks), np.nan)) for a in "xyz"], axis=1)
-        if len(ticks):
-            columns["t"] = ticks - t0
-            columns["in_contact"] = _per_tick([c[0] for c in contacts], ticks)
-            columns["collision"] = _per_tick([contacts[i][0] for i in starts], ticks)
-        result = TrialResult(world=self.p["world"], arch=self.p["arch"], input=self.p["input"],
-                             goal=self.p["goal"], error_index=int(self.p["error_index"]), sim=self.p["sim"])
-        result.header.stamp = rospy.Time.from_sec(t_end)
-        result.collisions = len(starts)
-        result.direction_changes = direction_changes(v_in, np.radians(self.p["direction_change_deg"]))
-        if outcome is not None and not stalled:
-            result.success, result.time_s, result.reason = outcome.success, outcome.time_s, outcome.reason
-            result.final_distance_m = outcome.final_distance_m
-        else:
-            result.success, result.time_s = False, self.monitor.elapsed(t_end)
-            result.reason = "stalled: no tick for %.0f s" % self.p["stall_timeout"] if len(ticks) else "no ticks"
-            result.final_distance_m = (float(np.linalg.norm(np.array([columns["x"][-1], columns["y"][-1],
-                                       columns["z"][-1]]) - self.target)) if len(ticks) else float("nan"))
-        wall = (self.last_tick_wall - self.first_tick_wall) if len(ticks) > 1 else 0.0
-        timing = {"ticks": len(ticks), "ticking_wall_s": round(wall, 3),
-                  "startup_wall_s": round(self.first_tick_wall - self.started_wall, 3) if len(ticks) else None}
-        self.write(columns, result, timing)
-        self.result_pub.publish(result)
+    def end_trial(self, failure):
+        with self.lock:
+            result, columns = self.record.finish(failure)
+            name, goal, error = self.specs[self.index]
+            timing = {"ticks": result["ticks"], "startup_wall_s": None, "ticking_wall_s": 0.0}
+            if self.first_tick_wall is not None:
+                timing.update(startup_wall_s=round(self.first_tick_wall - self.started_wall, 3),
+                              ticking_wall_s=round(self.last_tick_wall - self.first_tick_wall, 3))
+            last = failure is not None or self.index + 1 == len(self.specs)
+            self.state = "done" if last else "switching"
+            self.backlog = []
+        msg = TrialResult(sim=self.p["sim"], world=self.p["world"], arch=self.p["arch"], input=self.p["input"],
+                          goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
+        msg.header.stamp = rospy.Time.from_sec(result["stamp"])
+        self.write(name, columns, msg, timing)
+        self.result_pub.publish(msg)
+        ticking = timing["ticking_wall_s"]
         print("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
               "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
-              % (self.name, result.reason, result.time_s, result.collisions, result.direction_changes,
-                 result.final_distance_m, len(ticks), wall, (len(ticks) - 1) / wall if wall > 0 else 0.0), flush=True)
-        threading.Thread(target=_shutdown_soon, daemon=True).start()
+              % (name, msg.reason, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
+                 result["ticks"], ticking, (result["ticks"] - 1) / ticking if ticking > 0 else 0.0), flush=True)
+        if not last:
+            try:
+                self.switch()
+            except (rospy.ServiceException, rospy.ROSException, ValueError) as e:
+                rospy.logerr("trial_supervisor: could not start trial %s: %s; stopping", self.specs[self.index + 1][0], e)
+                with self.lock:
+                    self.state = "done"
 
-    def write(self, columns, result, timing):
+    def switch(self):
+        """Hold the user, reset the world and the belief, re-aim the user, start the next record at tick T."""
+        user = self.p["user_node"].rstrip("/")
+        _, goal, error = self.specs[self.index + 1]
+        hold = rospy.ServiceProxy(user + "/hold", SetBool)
+        hold(True)  # the chain stops at the next tick
+        reply = rospy.ServiceProxy(self.p["sim_reset"], ResetWorld)(world="")
+        match = RESUME.search(reply.message)
+        if not reply.success or not match:
+            raise ValueError("%s: %s" % (self.p["sim_reset"], reply.message))
+        start = rospy.Time(int(match.group(1)), int(match.group(2))).to_sec()
+        if _service_exists(self.p["sc_reset"]):
+            rospy.ServiceProxy(self.p["sc_reset"], Trigger)()
+        rospy.set_param(user + "/goal", goal)
+        rospy.set_param(user + "/error_index", error)
+        rospy.set_param(user + "/start_stamp", start)
+        with self.lock:
+            self.index += 1
+            self.record = self.new_record(start)
+            self.state = "running"
+            self.started_wall = self.last_tick_wall = time.monotonic()
+            self.first_tick_wall = None
+            backlog, self.backlog = self.backlog, None
+            for kind, args in backlog:
+                self._feed(kind, *args)
+        hold(False)  # the user re-reads goal, error and start, and answers tick T
+
+    def write(self, name, columns, msg, timing):
         if not self.p["results_dir"]:
             return
         out = os.path.join(self.p["results_dir"], "series")
         os.makedirs(out, exist_ok=True)
         if columns:
-            write_series_csv(os.path.join(out, self.name + ".csv"), columns, order=COLUMN_ORDER)
-        fields = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
-                  "direction_changes", "final_distance_m", "reason")
-        with open(os.path.join(out, self.name + ".json"), "w") as f:
-            json.dump(dict({k: getattr(result, k) for k in fields}, wall=timing), f, indent=1)
+            write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
+        with open(os.path.join(out, name + ".json"), "w") as f:
+            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing), f, indent=1)
 
 
-def _per_tick(event_times, ticks):
-    """Number of events falling in each tick's interval (previous tick, this tick]."""
-    idx = np.searchsorted(ticks, np.asarray(event_times, dtype=float) - 1e-9, side="left")
-    return np.bincount(np.clip(idx, 0, len(ticks) - 1), minlength=len(ticks)).astype(float)
-
-
-def _shutdown_soon():
-    time.sleep(0.5)  # wall: let the latched result reach connected subscribers
-    rospy.signal_shutdown("trial finished")
+def _service_exists(name):
+    try:
+        rosgraph.Master(rospy.get_name()).lookupService(rospy.resolve_name(name))
+        return True
+    except (rosgraph.MasterError, OSError):
+        return False
