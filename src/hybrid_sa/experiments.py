@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import socket
@@ -315,8 +316,18 @@ def last_problem(log_path, limit=200):
     return line[:limit].replace(",", ";")
 
 
+def declared_args(launch):
+    """Names of the arguments a launch file declares (roslaunch --ros-args); empty if it cannot be read."""
+    try:
+        out = subprocess.run(["roslaunch", "--ros-args"] + list(launch), capture_output=True, text=True,
+                             timeout=30).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return set()
+    return set(re.findall(r"^\s+(\w+)(?: \(default|:)", out, flags=re.M))
+
+
 def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
-              record=False, progress=True, batch=1):
+              record=False, progress=True, batch=10):
     """Run the suite's pending trials (resumable), up to `batch` per launch; returns (rows, timings of this run)."""
     out_dir = os.path.join(out_root, suite["name"])
     os.makedirs(out_dir, exist_ok=True)
@@ -325,6 +336,10 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     rows = {r["trial_id"]: r for r in read_trials_csv(csv_path)}
     todo = pending(trials, list(rows.values()))
     launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
+    if batch > 1 and todo and "trials" not in declared_args(launch):
+        print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
+              file=sys.stderr)
+        batch = 1
     timings = []
     bar = _progress(len(todo), progress)
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
@@ -753,9 +768,9 @@ def main(argv=None):
     ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
                     help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
-    ap.add_argument("--batch", type=int, default=1, metavar="N",
+    ap.add_argument("--batch", type=int, default=10, metavar="N",
                     help="up to N trials of the same sim/world/arch per launch, the world reset between them "
-                         "(needs sim.launch's `trials` argument; 1 = a fresh launch per trial)")
+                         "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
     ap.add_argument("--bags", action="store_true", help="record a bag per launch (record:=true)")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")

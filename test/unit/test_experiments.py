@@ -223,3 +223,12 @@ def test_port_pool_never_hands_out_a_held_port():
     assert len(set(ports)) == 50  # the OS may offer a just-closed port again; the pool must not
     pool.release(ports[0])
     assert ports[0] not in pool.taken
+
+
+def test_declared_args_of_a_launch_file():
+    if shutil.which("roslaunch") is None:
+        pytest.fail("roslaunch not on PATH")
+    here = os.path.dirname(os.path.abspath(__file__))
+    args = ex.declared_args([os.path.join(here, "..", "rostest", "fake_trial.launch")])
+    assert {"arch", "world", "input", "goal", "error", "trials", "trial_name", "results"} <= args
+    assert ex.declared_args(["hybrid_sa", "no_such.launch"]) == set()
