@@ -1,5 +1,5 @@
 # MYO experiment 3 (thesis 3.6.2, Fig. 3.25): "shares the workspace of sim4": the same central and
-# side blocks and two 0.20 m passages, here with full 3D control by a second user.
+# side blocks and two 0.24 m passages, here with full 3D control by a second user.
 # Dimensions and frames: see sim1_central.yaml and sim4.yaml.
 name: myo3
 table: {center: [0.6, 0.0, -0.025], size: [1.6, 1.6, 0.05], height: 0.75}   # box; top face z = 0
@@ -10,10 +10,10 @@ robot:
 goals:                                # cubes: id, tag36h11 id, centre, side; box0 left (+y), box1 right
   - {id: box0, tag_id: 0, position: [0.95, 0.25, 0.035], size: 0.07}
   - {id: box1, tag_id: 1, position: [0.95, -0.25, 0.035], size: 0.07}
-obstacles:                            # parallelepipeds, 0.25 tall (as sim4)
-  - {name: block_center, shape: box, position: [0.68, 0.0, 0.125], size: [0.10, 0.30, 0.25]}
-  - {name: block_left, shape: box, position: [0.68, 0.475, 0.125], size: [0.10, 0.25, 0.25]}
-  - {name: block_right, shape: box, position: [0.68, -0.475, 0.125], size: [0.10, 0.25, 0.25]}
+obstacles:                            # parallelepipeds, 0.25 tall (as sim4): centre 0.26 wide, sides 0.23
+  - {name: block_center, shape: box, position: [0.68, 0.0, 0.125], size: [0.10, 0.26, 0.25]}
+  - {name: block_left, shape: box, position: [0.68, 0.485, 0.125], size: [0.10, 0.23, 0.25]}
+  - {name: block_right, shape: box, position: [0.68, -0.485, 0.125], size: [0.10, 0.23, 0.25]}
 camera:                               # Kinect-like, opposite the robot, looking down at the table
   position: [1.45, 0.0, 0.95]
   target: [0.70, 0.0, 0.0]

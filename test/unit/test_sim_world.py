@@ -42,16 +42,17 @@ def test_world_geometry_is_consistent(name):
             assert _planar_distance(o, point[:2]) > clearance
 
 
-@pytest.mark.parametrize("name, gaps", [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.15, 0.35), (-0.35, -0.15)])])
+@pytest.mark.parametrize("name, gaps", [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.13, 0.37), (-0.37, -0.13)]),
+                                        ("myo3", [(0.13, 0.37), (-0.37, -0.13)])])
 def test_passages_are_just_wider_than_the_gripper(name, gaps):
-    """Along x = the wall, the free y intervals are exactly the documented passages (diameter + 7 cm)."""
+    """Along x = the wall, the free y intervals are exactly the documented passages (diameter + 7..11 cm)."""
     world = load_world(name)
     ys = np.round(np.arange(-0.60, 0.60001, 0.005), 4)
     x = world["obstacles"][0]["position"][0]
     free = np.array([all(_planar_distance(o, (x, y)) > 0 for o in world["obstacles"]) for y in ys])
     expected = np.zeros_like(free)
     for a, b in gaps:
-        assert 2 * GRIPPER_RADIUS < b - a < 2 * GRIPPER_RADIUS + 0.08
+        assert 2 * GRIPPER_RADIUS + 0.06 < b - a < 2 * GRIPPER_RADIUS + 0.12
         expected |= (ys > a) & (ys < b)
     np.testing.assert_array_equal(free, expected)
 
