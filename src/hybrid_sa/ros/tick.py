@@ -19,7 +19,9 @@ class TickInputs:
     def __init__(self, topics, callback, lockstep=None, max_age=0.5, queue_size=30):
         self._callback = callback
         self._max_age = rospy.Duration(max_age)
-        self._subs = [message_filters.Subscriber(name, msg_type) for name, msg_type in topics]
+        # tcp_nodelay: a tick is one small message that must not wait in Nagle's buffer.
+        self._subs = [message_filters.Subscriber(name, msg_type, tcp_nodelay=True)
+                      for name, msg_type in topics]
         if lockstep_enabled() if lockstep is None else lockstep:
             self._sync = message_filters.TimeSynchronizer(self._subs, queue_size)
             self._sync.registerCallback(self._on_synced)
