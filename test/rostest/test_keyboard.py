@@ -95,13 +95,15 @@ class KeyboardTeleopTest(unittest.TestCase):
         self.assertTrue(set(stamps) <= ticks and len(stamps) == len(set(stamps)), "not one command per tick")
 
         if rospy.get_param("~simulator", False):
-            for key, direction in ((b"w", (1, 0, 0)), (b"d", (0, -1, 0))):
+            # Back towards the robot, then to the left: away from the obstacle in front (sim1_central).
+            for key, direction in ((b"s", (-1, 0, 0)), (b"a", (0, 1, 0))):
                 os.write(master, key)
                 start = self.wait_command("/keys", np.multiply(direction, V))
                 rospy.sleep(1.0)
                 os.write(master, b" ")
                 moved = self.position_at(self.wait_command("/keys", (0, 0, 0))) - self.position_at(start)
-                self.assertGreater(moved @ direction, 0.5 * V, "key %r moved the gripper by %s" % (key, moved))
+                self.assertGreater(moved @ direction, 0.5 * V, "key %r moved the gripper by %s from %s"
+                                   % (key, moved, self.position_at(start)))
 
         os.write(master, b"p")
         deadline = time.monotonic() + 5.0
