@@ -26,6 +26,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from collections import OrderedDict, defaultdict
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -219,6 +220,7 @@ class PortPool:
 
 
 PORTS = PortPool()
+RUNNING = set()  # roslaunch processes of this run: in their own sessions, so Ctrl-C must stop them here
 
 
 def batches(trials, size):
@@ -263,6 +265,7 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
         log.write("$ %s\n" % " ".join(cmd))
         log.flush()
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        RUNNING.add(proc)
         try:
             code = proc.wait(timeout=timeout)
             timed_out = False
@@ -270,6 +273,7 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
             timed_out = True
             code = _stop(proc)
         finally:
+            RUNNING.discard(proc)
             PORTS.release(port)
     wall = time.monotonic() - start
     if timed_out:
@@ -342,9 +346,10 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
         batch = 1
     timings = []
     bar = _progress(len(todo), progress)
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record): group
-                   for group in batches(todo, max(1, batch))}
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
+    futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record): group
+               for group in batches(todo, max(1, batch))}
+    try:
         for fut in as_completed(futures):
             group = futures[fut]
             try:
@@ -359,7 +364,15 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
             write_trials_csv(csv_path, list(rows.values()), suite["trials"])
             bar.set_postfix_str("%s %s" % (group[-1].trial_id, results[-1][0]["reason"][:24]), refresh=False)
             bar.update(len(group))
-    bar.close()
+    except KeyboardInterrupt:
+        for f in futures:
+            f.cancel()
+        for proc in list(RUNNING):
+            _stop(proc)
+        raise
+    finally:
+        pool.shutdown(wait=True)
+        bar.close()
     return list(rows.values()), timings
 
 
@@ -420,7 +433,9 @@ def significance(rows, pairs=PAIRS):
         elif np.all(x == y):
             stat, p = 0.0, 1.0
         else:
-            res = stats.wilcoxon(x, y, alternative="two-sided")
+            with warnings.catch_warnings():  # zeros and small n: scipy falls back to the normal approximation
+                warnings.simplefilter("ignore", UserWarning)
+                res = stats.wilcoxon(x, y, alternative="two-sided")
             stat, p = float(res.statistic), float(res.pvalue)
         out.append({"a": a, "b": b, "n": len(keys), "mean_a": float(np.mean(x)) if len(x) else math.nan,
                     "mean_b": float(np.mean(y)) if len(y) else math.nan, "statistic": stat, "p": p,
