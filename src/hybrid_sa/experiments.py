@@ -775,7 +775,9 @@ def analyse(suite_name, out_root=RESULTS_DIR, timings=None):
 
 # --- command line --------------------------------------------------------------------------------
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="run_experiments", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="run_experiments", description="Runs an experiment suite through "
+                                 "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
+                                 "figures/, report.md.")
     ap.add_argument("suite", nargs="?", default="thesis", help="name under config/experiments/ or a YAML path")
     ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel trials, each with its own ROS master")
     ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2",
