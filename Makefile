@@ -12,14 +12,14 @@ APT_PACKAGES := ros-core rosbash catkin ros-message-generation ros-message-runti
   $(foreach m,std geometry sensor nav visualization,python3-$(m)-msgs lib$(m)-msgs-dev ros-$(m)-msgs) \
   python3-std-srvs libstd-srvs-dev ros-std-srvs \
   python3-numpy python3-scipy python3-matplotlib python3-yaml python3-apriltag \
-  python3-venv python3-pip cmake g++
+  python3-venv python3-pip cmake g++ rviz xvfb libgl1-mesa-dri python3-pil
 
 # The environment every ROS command here runs in: the built workspace, the venv's python first,
 # src/ after devel on PYTHONPATH (DESIGN.md "Setup facts").
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
 
-.PHONY: setup apt venv build sim test unit rostest bench experiments clean
+.PHONY: setup apt venv build sim test unit rostest bench experiments screenshot clean
 setup: apt venv build
 
 apt:
@@ -63,6 +63,10 @@ bench: setup
 
 experiments: setup
 	$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
+
+# rviz under Xvfb replays the shipped bag and writes docs/rviz.png.
+screenshot: setup
+	$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
 
 clean:
 	rm -rf $(WS) $(VENV)

@@ -31,6 +31,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-apriltag</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>rviz</exec_depend>
 
   <test_depend>rostest</test_depend>
+  <test_depend>xvfb</test_depend>
 </package>

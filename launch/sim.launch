@@ -10,7 +10,12 @@
   <arg name="error" default="0" doc="i of eq. 3.4: the user's error is i * 7 degrees, -2..2"/>
   <arg name="sc_profile" default="$(eval 'always_attracted' if input == 'sim_once' else 'not_attracted')"
        doc="always_attracted | not_attracted (config/sc.yaml)"/>
-  <arg name="lockstep" default="true" doc="the simulator waits for each tick's command"/>
+  <arg name="lockstep" default="$(eval input not in ('myo', 'keyboard'))"
+       doc="the simulator waits for each tick's command (off by default for a human: wall-clock rate)"/>
+  <arg name="myo_imu" default="/myo_raw/myo_imu" doc="input:=myo: the MYO driver's sensor_msgs/Imu (ros_myo)"/>
+  <arg name="myo_gesture" default="/myo_raw/myo_gest_str" doc="input:=myo: its std_msgs/String pose names"/>
+  <arg name="myo_replay" default="" doc="input:=myo: replay this recording (name under config/recordings/ or a path) instead of a driver"/>
+  <arg name="planar" default="false" doc="input:=myo: no z (the first MYO experiment, 3.6.1)"/>
   <arg name="record" default="false" doc="record a bag into results/bags/"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
   <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
@@ -51,6 +56,25 @@
     <param name="error_index" value="$(arg error)"/>
   </node>
 
+  <group if="$(eval input == 'myo')">
+    <node pkg="hybrid_sa" type="myo_control_node" name="myo_control" output="screen">
+      <rosparam file="$(find hybrid_sa)/config/myo.yaml" command="load"/>
+      <param name="planar" value="$(arg planar)"/>
+      <remap from="myo/imu" to="$(arg myo_imu)"/>
+      <remap from="myo/gesture" to="$(arg myo_gesture)"/>
+    </node>
+    <node if="$(eval myo_replay != '')" pkg="hybrid_sa" type="imu_replay" name="imu_replay">
+      <rosparam file="$(find hybrid_sa)/config/imu_replay.yaml" command="load"/>
+      <param name="file" value="$(arg myo_replay)"/>
+      <remap from="myo/imu" to="$(arg myo_imu)"/>
+      <remap from="myo/gesture" to="$(arg myo_gesture)"/>
+    </node>
+  </group>
+  <!-- The teleop reads the launching terminal: start the launch in a terminal (output="screen"). -->
+  <node if="$(eval input == 'keyboard')" pkg="hybrid_sa" type="keyboard_teleop" name="keyboard_teleop" output="screen">
+    <rosparam file="$(find hybrid_sa)/config/keyboard.yaml" command="load"/>
+  </node>
+
   <!-- Shared control (SC): goal prediction and assistance; w_sc from the blend (eq. 2.33). -->
   <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc_node" name="sc">
     <rosparam file="$(find hybrid_sa)/config/sc.yaml" command="load"/>
@@ -80,5 +104,10 @@
   </node>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg results)/bags/$(arg trial_name).bag /clock /tf /tf_static /joint_states /ur/gripper_pose /user/cmd_vel /sc/cmd_vel /sc/belief /ca/cmd_vel /ca/costmap /blend/cmd_vel /blend/weights /goals /octomap/projected_map /ur/contacts /trial/result /camera/color/image_raw /camera/color/camera_info"/>
+        args="-O $(arg results)/bags/$(arg trial_name).bag /tf /tf_static /joint_states /ur/gripper_pose /user/cmd_vel /sc/cmd_vel /sc/belief /ca/cmd_vel /ca/costmap /blend/cmd_vel /blend/weights /goals /octomap/projected_map /ur/contacts /trial/result /camera/color/image_raw /camera/color/camera_info /user/pick $(arg myo_imu) $(arg myo_gesture)"/>
+  <!-- No /clock in the bag: rosbag play makes it (option clock), and two clocks make rviz drop its tf. -->
+
+  <include if="$(arg rviz)" file="$(find hybrid_sa)/launch/rviz.launch">
+    <arg name="v_out" value="$(arg ur_input)"/>
+  </include>
 </launch>
