@@ -19,6 +19,7 @@
   <arg name="record" default="false" doc="record a bag into results/bags/"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
   <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
+  <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
 
@@ -101,6 +102,8 @@
     <param name="error_index" value="$(arg error)"/>
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
+    <param name="trials" value="$(arg trials)"/>
+    <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
