@@ -3,6 +3,8 @@
 
 A benchmark module defines benchmarks(), yielding (name, target, fn, repeats): fn() is timed
 `repeats` times after one warm-up call; target is the speed goal as text (e.g. "< 16.7 ms, 60 Hz").
+repeats 0: fn() is called once and measures itself, returning its samples in seconds (e.g. the
+latencies of many ticks of a running graph); the row's statistics are over those samples.
 """
 import glob
 import importlib.util
@@ -24,13 +26,20 @@ def load(path):
 
 
 def time_it(fn, repeats):
+    """Samples [s]: `repeats` timings of fn() after a warm-up call, or (repeats 0) what fn() returns."""
+    if repeats == 0:
+        return list(fn())
     fn()
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times), max(times)
+    return times
+
+
+def p99(samples):
+    return statistics.quantiles(samples, n=100, method="inclusive")[98] if len(samples) > 1 else samples[0]
 
 
 def main(only=()):
@@ -39,10 +48,11 @@ def main(only=()):
         for name, target, fn, repeats in load(path).benchmarks():
             if only and not any(o in name for o in only):
                 continue
-            med, lo, hi = time_it(fn, repeats)
-            rows.append((name, "%.3f" % (med * 1e3), "%.3f" % (lo * 1e3), "%.3f" % (hi * 1e3), str(repeats), target))
-            print("%-48s median %9s ms" % (name, rows[-1][1]), flush=True)
-    header = ("benchmark", "median ms", "min ms", "max ms", "runs", "target")
+            samples = time_it(fn, repeats)
+            stats = (statistics.median(samples), p99(samples), min(samples), max(samples))
+            rows.append((name,) + tuple("%.3f" % (v * 1e3) for v in stats) + (str(len(samples)), target))
+            print("%-48s median %9s ms, p99 %9s ms" % (name, rows[-1][1], rows[-1][2]), flush=True)
+    header = ("benchmark", "median ms", "p99 ms", "min ms", "max ms", "runs", "target")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     table = "\n".join(lines)
