@@ -265,6 +265,8 @@ class URControlNode:
         link_pos, link_quat = cam.link_pose()
         self.tf_static.sendTransform([
             _transform(t, WORLD_FRAME, BASE_FRAME, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])),
+            # The URDF's fixed "base" link (UR controller base), so rviz's RobotModel finds every link.
+            _transform(t, BASE_FRAME, "base", np.zeros(3), Rotation.from_euler("z", -np.pi).as_quat()),
             _transform(t, WORLD_FRAME, CAMERA_LINK, link_pos, link_quat),
             _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat())])
 
