@@ -2,7 +2,14 @@
 
 A trial starts at its first control tick. It succeeds at the first tick where the gripper centre is
 within the success radius of the chosen goal's target (world.goal_target), and fails when the time
-limit (20 s sim time, thesis 3.4) is reached first. Collisions are distinct contact episodes: a
+limit (20 s sim time, thesis 3.4) is reached first.
+
+Human mode (MYO, keyboard; thesis 3.6): the user may also end the trial (the pick gesture or key).
+Then the trial ends at the first tick stamped at or after the user's decision, and it is a success
+("user_pick", success true) only if the gripper is within the success radius at that tick (3 cm in
+3.6.2), else a failure ("user_pick", success false; final_distance_m says by how much). A decision
+before the trial's first tick is ignored. The time limit may be off (0), and with end_at_radius
+false only the user ends a trial (3.6.1: "on user decision"). Collisions are distinct contact episodes: a
 (robot link group, other body) pair in contact again after a gap counts once more; a contact that
 lasts, or flickers within the gap, counts once.
 """
@@ -23,18 +30,29 @@ class TrialOutcome:
 
 
 class TrialMonitor:
-    """Per tick: success within success_radius of target, time-out at time_limit (s since the first tick)."""
+    """Per tick: success within success_radius of target, time-out at time_limit (s since the first tick; <= 0: none),
+    and in human mode the user's decision (user_pick); end_at_radius false: reaching the radius alone ends nothing."""
 
-    def __init__(self, target, success_radius, time_limit):
+    def __init__(self, target, success_radius, time_limit, end_at_radius=True):
         self.target = np.asarray(target, dtype=float)
         self.success_radius = float(success_radius)
         self.time_limit = float(time_limit)
+        self.end_at_radius = bool(end_at_radius)
         self.t0 = None
+        self.pick_t = None
         self.outcome = None
 
     def elapsed(self, t):
         """Sim time since the trial's first tick (0 before it)."""
         return 0.0 if self.t0 is None else t - self.t0
+
+    def user_pick(self, t):
+        """The user ends the trial at ROS time t (decided at the next tick); False when ignored
+        (before the first tick, already ended or already picked)."""
+        if self.t0 is None or t < self.t0 - 1e-6 or self.outcome is not None or self.pick_t is not None:
+            return False
+        self.pick_t = float(t)
+        return True
 
     def update(self, t, p_grip):
         """Feed one tick; returns the TrialOutcome at the tick that ends the trial, else None."""
@@ -44,9 +62,11 @@ class TrialMonitor:
             self.t0 = t
         d = float(np.linalg.norm(np.asarray(p_grip, dtype=float) - self.target))
         elapsed = self.elapsed(t)
-        if d <= self.success_radius:
+        if self.end_at_radius and d <= self.success_radius:
             self.outcome = TrialOutcome(True, elapsed, "success", d)
-        elif elapsed >= self.time_limit - 1e-6:  # stamps are integer nanoseconds
+        elif self.pick_t is not None and t >= self.pick_t - 1e-6:
+            self.outcome = TrialOutcome(d <= self.success_radius, elapsed, "user_pick", d)
+        elif self.time_limit > 0 and elapsed >= self.time_limit - 1e-6:  # stamps are integer nanoseconds
             self.outcome = TrialOutcome(False, self.time_limit, "timeout", d)
         return self.outcome
 
@@ -85,7 +105,10 @@ def world_goal(world, goal_id):
 
 def trial_specs(p):
     """[(name, goal, error_index)] of one launch: p["trials"] ("goal:i goal:i ...", named
-    <trial_name>-<goal>-e<+i>), or the single trial of p["goal"] / p["error_index"] named trial_name."""
+    <trial_name>-<goal>-e<+i>), or the single trial of p["goal"] / p["error_index"] named trial_name.
+    Human mode (p["end_on_user_pick"]) is one trial per launch: a human cannot be held between trials."""
+    if p.get("end_on_user_pick", False) and str(p["trials"]).strip():
+        raise ValueError("trials %r: a human input (end_on_user_pick) runs one trial per launch" % p["trials"])
     if not str(p["trials"]).strip():
         name = p["trial_name"] or "%s_%s_%s_%s_%s" % (p["world"], p["arch"], p["input"], p["goal"], p["error_index"])
         return [(name, p["goal"], int(p["error_index"]))]
@@ -176,7 +199,8 @@ def _fmt(x):
 class TrialRecord:
     """One trial from stamped inputs: its outcome, metrics and time series (the supervisor's ROS-free core).
 
-    params: success_radius, time_limit, contact_gap, direction_change_deg, gripper_links (config/trial.yaml).
+    params: success_radius, time_limit, end_at_radius, contact_gap, direction_change_deg, gripper_links
+    (config/trial.yaml).
     Samples stamped before `start` (ticks of a previous trial in the same launch) are ignored.
     """
 
@@ -185,7 +209,8 @@ class TrialRecord:
         self.bodies = set(bodies)
         self.params = params
         self.start = float(start)
-        self.monitor = TrialMonitor(self.target, params["success_radius"], params["time_limit"])
+        self.monitor = TrialMonitor(self.target, params["success_radius"], params["time_limit"],
+                                    params["end_at_radius"])
         self.recorder = SeriesRecorder()
         self.ticks = []
         self.contacts = []   # (t, (link group, body))
@@ -204,6 +229,10 @@ class TrialRecord:
             self.end = t
             return True
         return False
+
+    def add_pick(self, t):
+        """The user's decision to end the trial at ROS time t; False when ignored (see TrialMonitor.user_pick)."""
+        return self._in_trial(t) and self.end is None and self.monitor.user_pick(t)
 
     def add_contact(self, t, body_a, body_b):
         """A robot contact; returns its (link group, body) pair when it counts as a collision, else None."""

@@ -1,6 +1,7 @@
-"""Trial metrics (ROS-free): success / time-out, direction changes, collision episodes, series join."""
+"""Trial metrics (ROS-free): success / time-out / user's pick, direction changes, collision episodes, series join."""
 import numpy as np
 import pytest
+from hypothesis import given, strategies as st
 
 from hybrid_sa.params import load_defaults
 from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
@@ -181,3 +182,108 @@ def test_trial_record_from_stamped_inputs():
 def test_trial_record_without_ticks():
     result, columns = _record().finish()
     assert result["reason"] == "no ticks" and columns == {} and np.isnan(result["final_distance_m"])
+
+
+# --- human mode (thesis 3.6): the user ends the trial; 3 cm (3.6.2); no time limit -----------------------
+
+def _human(**kw):
+    return TrialMonitor(target=[1.0, 0.0, 0.1], **dict(dict(success_radius=0.03, time_limit=0.0), **kw))
+
+
+def test_user_pick_ends_at_the_first_tick_at_or_after_it_success_only_within_the_radius():
+    # 5 cm from the target: off it; 2.5 cm: on it (3.6.1 style, or reaching it would end the trial first)
+    for x, success, end_at_radius in ((0.95, False, True), (0.975, True, False)):
+        mon = _human(end_at_radius=end_at_radius)
+        assert mon.update(2.0, [0.5, 0.0, 0.1]) is None
+        assert mon.user_pick(2.0 + 2.5 * DT)        # between ticks 2 and 3
+        assert mon.update(2.0 + DT, [x, 0.0, 0.1]) is None
+        assert mon.update(2.0 + 2 * DT, [x, 0.0, 0.1]) is None
+        out = mon.update(2.0 + 3 * DT, [x, 0.0, 0.1])
+        assert (out.reason, out.success) == ("user_pick", success)
+        assert out.time_s == pytest.approx(3 * DT) and out.final_distance_m == pytest.approx(1.0 - x)
+        assert not mon.user_pick(2.0 + 4 * DT) and mon.update(2.0 + 4 * DT, [x, 0, 0.1]) is None
+
+
+def test_user_pick_at_a_tick_stamp_decides_that_tick():
+    mon = _human()
+    mon.update(0.0, [0.5, 0.0, 0.1])
+    assert mon.user_pick(DT)
+    assert mon.update(DT, [0.5, 0.0, 0.1]).reason == "user_pick"
+
+
+def test_picks_before_the_first_tick_or_twice_are_ignored():
+    mon = _human()
+    assert not mon.user_pick(1.0)                     # the trial has not started
+    mon.update(1.5, [0.5, 0.0, 0.1])
+    assert not mon.user_pick(1.2)                     # stamped before its first tick
+    assert mon.update(1.5 + DT, [0.5, 0.0, 0.1]) is None
+    assert mon.user_pick(1.6) and not mon.user_pick(1.7)
+    assert mon.update(1.6, [0.5, 0.0, 0.1]).time_s == pytest.approx(0.1)
+
+
+def test_reaching_3_cm_ends_a_human_trial_as_success_before_a_pending_pick():
+    mon = _human()
+    mon.update(0.0, [0.9, 0.0, 0.1])
+    mon.user_pick(0.5 * DT)
+    out = mon.update(DT, [0.98, 0.0, 0.1])            # 2 cm: the radius decides, not the pick
+    assert (out.reason, out.success) == ("success", True)
+
+
+def test_no_time_limit_when_it_is_zero():
+    mon = _human()
+    assert all(mon.update(k * 0.5, [0.5, 0.0, 0.1]) is None for k in range(20000))  # 10 000 s
+    assert mon.outcome is None
+
+
+def test_without_end_at_radius_only_the_user_ends_the_trial():
+    mon = _human(end_at_radius=False)
+    assert all(mon.update(k * DT, [0.9 + 0.01 * k, 0.0, 0.1]) is None for k in range(20))  # passes the target
+    mon.user_pick(20 * DT)
+    out = mon.update(20 * DT, [1.01, 0.0, 0.1])
+    assert (out.reason, out.success) == ("user_pick", True) and out.final_distance_m == pytest.approx(0.01)
+
+
+@given(st.floats(0.0, 2.0))
+def test_the_deciding_tick_is_the_first_at_or_after_the_pick(pick_after):
+    mon = _human()
+    ticks = np.round(np.arange(200) * DT * 1e9) / 1e9
+    mon.update(ticks[0], [0.5, 0.0, 0.1])
+    mon.user_pick(pick_after)
+    end = next(t for t in ticks[1:] if mon.update(t, [0.5, 0.0, 0.1]))
+    assert end == ticks[1:][np.searchsorted(ticks[1:], pick_after - 1e-6)]
+
+
+def test_human_trial_record_counts_direction_changes_up_to_the_pick():
+    params = dict(load_defaults("trial"), end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
+    rec = TrialRecord([1.0, 0.0, 0.1], {"box0"}, params, start=0.0)
+    assert not rec.add_pick(0.0)                      # no tick yet
+    v = {0: (0, 0.15, 0), 30: (0.15, 0, 0), 60: (0, 0, 0.15), 90: (0, 0, 0), 120: (0, -0.15, 0)}
+    cmd, decided = (0, 0, 0), False
+    for k in range(150):
+        t = k * DT
+        cmd = v.get(k, cmd)
+        rec.add_sample("v_in", t, cmd, ("v_in_x", "v_in_y", "v_in_z"))
+        if k == 100:
+            assert rec.add_pick(t + 0.5 * DT)         # the fist, between ticks 100 and 101
+        decided = rec.add_pose(t, [0.5, 0.0, 0.1])
+        if decided:
+            break
+    assert decided and k == 101
+    assert not rec.add_pick(102 * DT)
+    result, columns = rec.finish()
+    assert (result["reason"], result["success"]) == ("user_pick", False)
+    assert result["time_s"] == pytest.approx(101 * DT) and result["ticks"] == 102
+    assert result["direction_changes"] == 2           # +y -> +x -> +z; the stop and -y come later or are no change
+
+
+def test_human_mode_is_one_trial_per_launch():
+    p = {"trials": "", "trial_name": "t", "world": "w", "arch": "hybrid", "input": "myo", "goal": "box0",
+         "error_index": 0, "end_on_user_pick": True}
+    assert trial_specs(p) == [("t", "box0", 0)]
+    with pytest.raises(ValueError, match="one trial per launch"):
+        trial_specs(dict(p, trials="box0:0 box1:0"))
+
+
+def test_simulated_trials_keep_their_defaults():
+    p = load_defaults("trial")
+    assert (p["end_on_user_pick"], p["end_at_radius"], p["success_radius"], p["time_limit"]) == (False, True, 0.02, 20.0)
