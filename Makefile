@@ -19,7 +19,7 @@ APT_PACKAGES := ros-core rosbash catkin ros-message-generation ros-message-runti
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
 
-.PHONY: setup apt venv build sim test unit rostest bench experiments screenshot clean
+.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot clean
 setup: apt venv build
 
 apt:
@@ -37,10 +37,16 @@ $(VENV)/.installed: requirements.txt
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
 	touch $@
 
-build: $(WS)/.built
+# .ws/src/hybrid_sa holds one symlink per top-level entry of the repo (not one link to the repo root:
+# that would put .ws inside its own package, and rosrun's `find -L` would loop and find every
+# executable several times).
+build: link $(WS)/.built
+link:
+	@[ ! -L $(WS)/src/hybrid_sa ] || rm $(WS)/src/hybrid_sa
+	@mkdir -p $(WS)/src/hybrid_sa
+	@for f in $(ROOT)/*; do ln -sfn "$$f" $(WS)/src/hybrid_sa/; done
+	@find $(WS)/src/hybrid_sa -maxdepth 1 -xtype l -delete
 $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
-	mkdir -p $(WS)/src
-	ln -sfn $(ROOT) $(WS)/src/hybrid_sa
 	cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
 	  || { tail -40 $(WS)/build.log; exit 1; }
 	touch $@
