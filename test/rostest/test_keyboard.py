@@ -92,7 +92,9 @@ class KeyboardTeleopTest(unittest.TestCase):
         with self.lock:
             stamps = [m.header.stamp for m in self.cmds if m._connection_header["callerid"] == "/keys"]
             ticks = {m.header.stamp for m in self.poses}
-        self.assertTrue(set(stamps) <= ticks and len(stamps) == len(set(stamps)), "not one command per tick")
+        # Only ticks this test saw: the teleop may have answered ticks before our subscription connected.
+        seen = [s for s in stamps if s >= min(ticks)]
+        self.assertTrue(set(seen) <= ticks and len(stamps) == len(set(stamps)), "not one command per tick")
 
         if rospy.get_param("~simulator", False):
             # Back towards the robot, then to the left: away from the obstacle in front (sim1_central).
