@@ -18,8 +18,7 @@
   <arg name="loop_flag" value="$(eval '-l' if loop else '')"/>
   <arg name="duration_flag" value="$(eval '-u ' + str(duration) if str(duration) else '')"/>
   <param name="use_sim_time" value="true"/>
-  <!-- the script by path: rosrun finds it several times when the workspace lives in the package -->
-  <param name="robot_description" command="$(find hybrid_sa)/scripts/robot_description"/>
+  <param name="robot_description" command="rosrun hybrid_sa robot_description"/>
   <node pkg="rosbag" type="play" name="play" output="screen"
         args="--clock -d $(arg delay) -r $(arg rate) -s $(arg start) $(arg loop_flag) $(arg duration_flag) $(arg bag_path)"/>
   <include file="$(find hybrid_sa)/launch/rviz.launch">

@@ -103,6 +103,10 @@
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
+    <!-- A human (MYO, keyboard) ends the trial with a pick, or within 3 cm (thesis 3.6.2); no time limit. -->
+    <param if="$(eval input in ('myo', 'keyboard'))" name="end_on_user_pick" value="true"/>
+    <param if="$(eval input in ('myo', 'keyboard'))" name="success_radius" value="0.03"/>
+    <param if="$(eval input in ('myo', 'keyboard'))" name="time_limit" value="0.0"/>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
 

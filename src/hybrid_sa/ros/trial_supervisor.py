@@ -1,4 +1,5 @@
-"""Trial supervisor (thesis 3.4): ends a trial at success or time-out, records it, publishes the outcome.
+"""Trial supervisor (thesis 3.4, 3.6): ends a trial at success, time-out or the user's decision, records
+it, publishes the outcome.
 
 Records, per ur/gripper_pose tick, the pose and whatever of v_in, v_sc, v_ca, v_blend, v_out,
 blend weights and belief the architecture publishes, plus contacts, into
@@ -13,6 +14,10 @@ whose reply names the first tick after it, T), resets the belief (sc_reset, when
 exists), sets the user's goal, error_index and start_stamp = T, and releases it: the next trial
 starts at tick T with every node in the state of a fresh launch. After the last trial (or when the
 graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks it required.
+
+Human mode (end_on_user_pick, set by sim.launch for input myo / keyboard): user/pick (std_msgs/Empty)
+ends the trial at the first tick at or after its arrival (ROS time), a success only within
+success_radius (hybrid_sa.trial); one trial per launch, so the simulated user's hold is never used.
 """
 import json
 import os
@@ -24,6 +29,7 @@ import numpy as np
 import rosgraph
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
+from std_msgs.msg import Empty
 from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult
@@ -70,8 +76,12 @@ class TrialSupervisor:
             rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=100)
         rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=100)
         rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=100)
-        rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m, limit %.1f s", len(self.specs),
-                      self.specs[0][0], p["success_radius"], p["time_limit"])
+        if p["end_on_user_pick"]:
+            rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
+        rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
+                      self.specs[0][0], p["success_radius"], "" if p["end_at_radius"] else " (at the user's pick)",
+                      "%.1f s" % p["time_limit"] if p["time_limit"] > 0 else "none",
+                      ", ends on user/pick" if p["end_on_user_pick"] else "")
 
     def new_record(self, start):
         _, goal, _ = self.specs[self.index]
@@ -85,6 +95,12 @@ class TrialSupervisor:
             self.backlog.append((kind, args))
         elif kind == "pose":
             self._pose(*args)
+        elif kind == "pick":
+            if self.record.add_pick(*args):
+                rospy.loginfo("trial_supervisor: user/pick at t=%.3f: the trial ends at the next tick", *args)
+            else:
+                rospy.loginfo("trial_supervisor: user/pick at t=%.3f ignored (before the first tick, or the "
+                              "trial is already decided)", *args)
         elif kind == "contact":
             if self.record.add_contact(*args) is None and args[1:] not in self.ignored:
                 self.ignored.add(args[1:])
@@ -111,6 +127,10 @@ class TrialSupervisor:
             return
         with self.lock:
             self._feed("pose", msg.header.stamp.to_sec(), position)
+
+    def on_pick(self, _msg):
+        with self.lock:
+            self._feed("pick", rospy.Time.now().to_sec())
 
     def on_contact(self, msg):
         with self.lock:
@@ -167,9 +187,11 @@ class TrialSupervisor:
         self.write(name, columns, msg, timing)
         self.result_pub.publish(msg)
         ticking = timing["ticking_wall_s"]
+        verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
+            msg.reason, "success" if msg.success else "failure")
         print("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
               "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
-              % (name, msg.reason, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
+              % (name, verdict, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
                  result["ticks"], ticking, (result["ticks"] - 1) / ticking if ticking > 0 else 0.0), flush=True)
         if not last:
             try:

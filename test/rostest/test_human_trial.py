@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Human mode of the trial supervisor on the real graph (sim.launch input:=myo, the shipped recording):
+the fist ends the trial at the next tick with reason "user_pick" (a failure: the gripper is far from
+box0), without a 20 s limit or the simulated user's hold service; v_in's direction changes up to
+the fist (+y, +x, +z: two) are in the TrialResult, the JSON and the series CSV."""
+import json
+import os
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Empty, String
+from std_srvs.srv import SetBool, SetBoolResponse
+
+from hybrid_sa.msg import TrialResult
+from hybrid_sa.params import load_defaults
+from hybrid_sa.trial import direction_changes, read_series_csv
+
+OUT = "/tmp/hybrid_sa_rostest_human/series"
+FIST_AT = 4.0  # s after the recording's first sample (config/recordings/myo_demo.csv)
+
+
+class HumanTrialTest(unittest.TestCase):
+    def setUp(self):
+        self.lock = threading.Lock()
+        self.results, self.picks, self.fists, self.imu, self.holds = [], [], [], [], []
+        rospy.Subscriber("/trial/result", TrialResult, self.add, callback_args=self.results)
+        rospy.Subscriber("/user/pick", Empty, lambda m: self.add(rospy.get_time(), self.picks))
+        rospy.Subscriber("/myo_raw/myo_gest_str", String,
+                         lambda m: m.data == "FIST" and self.add(rospy.get_time(), self.fists))
+        rospy.Subscriber("/myo_raw/myo_imu", Imu, lambda m: self.add(m.header.stamp.to_sec(), self.imu))
+        # Stands in for the simulated user's hold: a human trial must never call it.
+        rospy.Service("/sim_input/hold", SetBool, lambda req: (self.add(req.data, self.holds), SetBoolResponse(True, ""))[1])
+
+    def add(self, item, store):
+        with self.lock:
+            store.append(item)
+
+    def test_fist_ends_the_trial(self):
+        started = time.time()
+        deadline = time.monotonic() + 70.0
+        while not self.results and time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.1)
+        self.assertTrue(self.results, "no /trial/result within 70 s (sim time %.2f)" % rospy.get_time())
+        r = self.results[0]
+        self.assertEqual((r.arch, r.world, r.input, r.goal), ("hybrid", "sim1_central", "myo", "box0"))
+        self.assertEqual((r.reason, r.success), ("user_pick", False))
+        self.assertGreater(r.final_distance_m, 0.03)
+
+        # The trial ends at the first tick at or after the pick, the fist's (one pick, ~4 s into the replay).
+        self.assertEqual(len(self.picks), 1, self.picks)
+        self.assertEqual(len(self.fists), 1, self.fists)
+        self.assertAlmostEqual(self.fists[0] - self.imu[0], FIST_AT, delta=0.1)
+        decided = r.header.stamp.to_sec()
+        self.assertGreaterEqual(decided, self.picks[0] - 1e-6)
+        self.assertLess(decided - self.picks[0], 0.1, "the trial ended %.3f s after the pick" % (decided - self.picks[0]))
+        first_tick = decided - r.time_s
+        self.assertLess(first_tick, self.imu[0], "the trial started after the replay")
+
+        # Direction changes of v_in up to the fist: +y -> +x -> +z (the 45 deg-apart MYO directions count).
+        self.assertEqual(r.direction_changes, 2)
+        with open(os.path.join(OUT, "human_trial.json")) as f:
+            saved = json.load(f)
+        self.assertGreater(os.path.getmtime(os.path.join(OUT, "human_trial.json")), started - 60)
+        self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]), ("user_pick", False, 2))
+        series = read_series_csv(os.path.join(OUT, "human_trial.csv"))
+        self.assertAlmostEqual(series["t"][-1], r.time_s, places=5)
+        v_in = np.stack([series["v_in_" + a] for a in "xyz"], axis=1)
+        cfg = load_defaults("trial")
+        self.assertEqual(direction_changes(v_in, np.radians(cfg["direction_change_deg"])), 2)
+        v = load_defaults("myo")["speed"]
+        moving = v_in[np.linalg.norm(np.nan_to_num(v_in), axis=1) > 0]
+        self.assertTrue(np.allclose(np.abs(moving).max(axis=1), v), "v_in is not the MYO's per-axis v_o")
+        self.assertEqual(self.holds, [])
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_human_trial")
+    rostest.rosrun("hybrid_sa", "test_human_trial", HumanTrialTest)
