@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Human mode of the trial supervisor on the real graph (sim.launch input:=myo, the shipped recording):
-the fist ends the trial at the next tick with reason "user_pick" (a failure: the gripper is far from
-box0), without a 20 s limit or the simulated user's hold service; v_in's direction changes up to
-the fist (+y, +x, +z: two) are in the TrialResult, the JSON and the series CSV."""
+"""Human mode of the trial supervisor on the real graph (sim.launch input:=myo, a recording replayed):
+the fist ends the trial at the next tick with reason "user_pick", without a 20 s limit or the
+simulated user's hold service; v_in's direction changes up to the fist are in the TrialResult, the
+JSON and the series CSV. Cases (~case): fist_off_target (human_trial.test, myo_demo.csv: +y, +x, +z
+then a fist far from box0, a failure) and pick_on_target (human_pick.test, myo_reach_box0.csv, 3.6.1:
++y, +x to 1.4 cm from box0's target, through the 3 cm sphere without ending, then a fist: a success)."""
 import json
 import os
 import threading
@@ -18,10 +20,17 @@ from std_srvs.srv import SetBool, SetBoolResponse
 
 from hybrid_sa.msg import TrialResult
 from hybrid_sa.params import load_defaults
-from hybrid_sa.trial import direction_changes, read_series_csv
+from hybrid_sa.trial import direction_changes, read_series_csv, world_goal
+from hybrid_sa.world import goal_target, load_world
 
-OUT = "/tmp/hybrid_sa_rostest_human/series"
-FIST_AT = 4.0  # s after the recording's first sample (config/recordings/myo_demo.csv)
+# fist_at: s after the recording's first sample (see the recordings' headers).
+CASES = {
+    "fist_off_target": dict(arch="hybrid", out="/tmp/hybrid_sa_rostest_human", name="human_trial", fist_at=4.0,
+                            success=False, changes=2),
+    "pick_on_target": dict(arch="none", out="/tmp/hybrid_sa_rostest_human_pick", name="human_pick", fist_at=6.8,
+                           success=True, changes=1),
+}
+RADIUS = 0.03  # sim.launch's success_radius for a human (3.6.2)
 
 
 class HumanTrialTest(unittest.TestCase):
@@ -41,42 +50,54 @@ class HumanTrialTest(unittest.TestCase):
             store.append(item)
 
     def test_fist_ends_the_trial(self):
+        case = CASES[rospy.get_param("~case")]
         started = time.time()
         deadline = time.monotonic() + 70.0
         while not self.results and time.monotonic() < deadline and not rospy.is_shutdown():
             time.sleep(0.1)
         self.assertTrue(self.results, "no /trial/result within 70 s (sim time %.2f)" % rospy.get_time())
         r = self.results[0]
-        self.assertEqual((r.arch, r.world, r.input, r.goal), ("hybrid", "sim1_central", "myo", "box0"))
-        self.assertEqual((r.reason, r.success), ("user_pick", False))
-        self.assertGreater(r.final_distance_m, 0.03)
+        self.assertEqual((r.arch, r.world, r.input, r.goal), (case["arch"], "sim1_central", "myo", "box0"))
+        self.assertEqual((r.reason, r.success), ("user_pick", case["success"]))
+        if case["success"]:
+            self.assertLessEqual(r.final_distance_m, RADIUS)
+        else:
+            self.assertGreater(r.final_distance_m, RADIUS)
 
-        # The trial ends at the first tick at or after the pick, the fist's (one pick, ~4 s into the replay).
+        # The trial ends at the first tick at or after the pick, the fist's (one pick).
         self.assertEqual(len(self.picks), 1, self.picks)
         self.assertEqual(len(self.fists), 1, self.fists)
-        self.assertAlmostEqual(self.fists[0] - self.imu[0], FIST_AT, delta=0.1)
+        self.assertAlmostEqual(self.fists[0] - self.imu[0], case["fist_at"], delta=0.1)
         decided = r.header.stamp.to_sec()
         self.assertGreaterEqual(decided, self.picks[0] - 1e-6)
         self.assertLess(decided - self.picks[0], 0.1, "the trial ended %.3f s after the pick" % (decided - self.picks[0]))
-        first_tick = decided - r.time_s
-        self.assertLess(first_tick, self.imu[0], "the trial started after the replay")
+        self.assertLess(decided - r.time_s, self.imu[0], "the trial started after the replay")
 
-        # Direction changes of v_in up to the fist: +y -> +x -> +z (the 45 deg-apart MYO directions count).
-        self.assertEqual(r.direction_changes, 2)
-        with open(os.path.join(OUT, "human_trial.json")) as f:
+        # Direction changes of v_in up to the fist (the 45 deg-apart MYO directions count).
+        self.assertEqual(r.direction_changes, case["changes"])
+        path = os.path.join(case["out"], "series", case["name"])
+        with open(path + ".json") as f:
             saved = json.load(f)
-        self.assertGreater(os.path.getmtime(os.path.join(OUT, "human_trial.json")), started - 60)
-        self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]), ("user_pick", False, 2))
-        series = read_series_csv(os.path.join(OUT, "human_trial.csv"))
+        self.assertGreater(os.path.getmtime(path + ".json"), started - 60)
+        self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]),
+                         ("user_pick", case["success"], case["changes"]))
+        series = read_series_csv(path + ".csv")
         self.assertAlmostEqual(series["t"][-1], r.time_s, places=5)
         v_in = np.stack([series["v_in_" + a] for a in "xyz"], axis=1)
         cfg = load_defaults("trial")
-        self.assertEqual(direction_changes(v_in, np.radians(cfg["direction_change_deg"])), 2)
+        self.assertEqual(direction_changes(v_in, np.radians(cfg["direction_change_deg"])), case["changes"])
         v = load_defaults("myo")["speed"]
         moving = v_in[np.linalg.norm(np.nan_to_num(v_in), axis=1) > 0]
         self.assertTrue(np.allclose(np.abs(moving).max(axis=1), v), "v_in is not the MYO's per-axis v_o")
+        if case["success"]:
+            # 3.6.1: the gripper was within 3 cm for a while before the fist, and the trial went on.
+            target = goal_target(world_goal(load_world("sim1_central"), "box0"), cfg["pick_offset"])
+            d = np.linalg.norm(np.stack([series[a] for a in "xyz"], axis=1) - target, axis=1)
+            inside = np.flatnonzero(d <= RADIUS)
+            self.assertGreater(len(inside), 10)
+            self.assertLess(series["t"][inside[0]], r.time_s - 0.5)
+            np.testing.assert_array_equal(v_in[:, 2][~np.isnan(v_in[:, 2])], 0.0)  # planar
         self.assertEqual(self.holds, [])
-
 
 if __name__ == "__main__":
     rospy.init_node("test_human_trial")

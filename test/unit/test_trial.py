@@ -1,9 +1,13 @@
 """Trial metrics (ROS-free): success / time-out / user's pick, direction changes, collision episodes, series join."""
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from hybrid_sa.params import load_defaults
+from hybrid_sa.imu_recording import read_recording
+from hybrid_sa.myo import MyoController
+from hybrid_sa.params import config_path, load_defaults
 from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
                              direction_changes, link_group, read_series_csv, trial_specs, world_goal,
                              write_series_csv)
@@ -287,3 +291,32 @@ def test_human_mode_is_one_trial_per_launch():
 def test_simulated_trials_keep_their_defaults():
     p = load_defaults("trial")
     assert (p["end_on_user_pick"], p["end_at_radius"], p["success_radius"], p["time_limit"]) == (False, True, 0.02, 20.0)
+
+
+def test_shipped_reach_recording_ends_a_planar_human_trial_on_box0_by_its_fist():
+    # config/recordings/myo_reach_box0.csv (human_pick.test) through the MYO controller at 60 Hz,
+    # the gripper integrating v_in (arch none): inside 3 cm of box0's target before the fist, which ends it.
+    cfg, trial = load_defaults("myo"), load_defaults("trial")
+    myo = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"], True,
+                        cfg["stale_timeout"], cfg["start_active"])
+    world = load_world("sim1_central")
+    mon = TrialMonitor(goal_target(world_goal(world, "box0"), trial["pick_offset"]), 0.03, 0.0, end_at_radius=False)
+    samples, i, inside, cmds = read_recording(config_path("recordings", "myo_reach_box0.csv")), 0, [], []
+    x = np.asarray(world["robot"]["gripper_start"], dtype=float)
+    for k in range(600):
+        t = k * DT
+        while i < len(samples) and samples[i].t <= t:
+            if samples[i].q is not None:
+                myo.on_orientation(samples[i].q, samples[i].t)
+            if samples[i].gesture and myo.on_gesture(samples[i].gesture, samples[i].t) == "pick":
+                mon.user_pick(samples[i].t)
+            i += 1
+        if mon.update(t, x):
+            break
+        inside.append(np.linalg.norm(x - mon.target) <= 0.03)
+        cmds.append(myo.command(t))
+        x = x + myo.command(t) * DT
+    out = mon.outcome
+    assert (out.reason, out.success) == ("user_pick", True) and out.time_s == pytest.approx(6.8, abs=DT)
+    assert out.final_distance_m == pytest.approx(0.014, abs=0.003)
+    assert sum(inside) > 30 and direction_changes(cmds) == 1
