@@ -6,7 +6,8 @@ time_limit: 20.0           # [s sim time] failure when not reached by then (thes
 # Human mode (thesis 3.6; sim.launch sets end_on_user_pick true, success_radius 0.03 and time_limit 0
 # for input myo / keyboard): the user ends the trial with user/pick (std_msgs/Empty: the MYO's fist,
 # the teleop's pick key), decided at the first tick at or after it: reason "user_pick", a success
-# only when the gripper is within success_radius then. One trial per launch (no trials, no hold).
+# only when the gripper is within success_radius then. One trial per launch (no trials, no hold);
+# its files never overwrite an earlier run's (<trial_name>-2, -3, ...).
 end_on_user_pick: false    # true: user/pick ends the trial
 end_at_radius: true        # false: reaching success_radius ends nothing, only the user does (3.6.1)
 pick_offset: 0.05          # [m] target = centre of the cube's top face raised by this (world.goal_target)

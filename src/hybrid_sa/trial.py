@@ -15,6 +15,7 @@ lasts, or flickers within the gap, counts once.
 """
 import csv
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -119,6 +120,15 @@ def trial_specs(p):
             raise ValueError("trials: %r is not goal:error_index" % item)
         specs.append(("%s-%s-e%+d" % (p["trial_name"], goal, int(error)), goal, int(error)))
     return specs
+
+
+def unused_stem(directory, name):
+    """name, or name-2, name-3, ... : the first stem with no .json or .csv in directory (human runs keep every trial)."""
+    stem, n = name, 1
+    while any(os.path.exists(os.path.join(directory, stem + ext)) for ext in (".json", ".csv")):
+        n += 1
+        stem = "%s-%d" % (name, n)
+    return stem
 
 
 def collision_bodies(world):

@@ -2,11 +2,12 @@
 """Human mode of the trial supervisor on the real graph (sim.launch input:=myo, a recording replayed):
 the fist ends the trial at the next tick with reason "user_pick", without a 20 s limit or the
 simulated user's hold service; v_in's direction changes up to the fist are in the TrialResult, the
-JSON and the series CSV. Cases (~case): fist_off_target (human_trial.test, myo_demo.csv: +y, +x, +z
+JSON and the series CSV, written next to an earlier run's without overwriting it. Cases (~case): fist_off_target (human_trial.test, myo_demo.csv: +y, +x, +z
 then a fist far from box0, a failure) and pick_on_target (human_pick.test, myo_reach_box0.csv, 3.6.1:
 +y, +x to 1.4 cm from box0's target, through the 3 cm sphere without ending, then a fist: a success)."""
 import json
 import os
+import shutil
 import threading
 import time
 import unittest
@@ -52,6 +53,15 @@ class HumanTrialTest(unittest.TestCase):
     def test_fist_ends_the_trial(self):
         case = CASES[rospy.get_param("~case")]
         started = time.time()
+        # An earlier run of the same name: a human run must not overwrite it (it becomes <name>-2).
+        series_dir = os.path.join(case["out"], "series")
+        shutil.rmtree(series_dir, ignore_errors=True)
+        os.makedirs(series_dir)
+        earlier = os.path.join(series_dir, case["name"] + ".json")
+        with open(earlier, "w") as f:
+            f.write("{}")
+        rospy.sleep(0.5)
+        self.assertFalse(self.results, "the trial ended before the test started")
         deadline = time.monotonic() + 70.0
         while not self.results and time.monotonic() < deadline and not rospy.is_shutdown():
             time.sleep(0.1)
@@ -75,10 +85,12 @@ class HumanTrialTest(unittest.TestCase):
 
         # Direction changes of v_in up to the fist (the 45 deg-apart MYO directions count).
         self.assertEqual(r.direction_changes, case["changes"])
-        path = os.path.join(case["out"], "series", case["name"])
+        with open(earlier) as f:
+            self.assertEqual(f.read(), "{}")
+        path = os.path.join(series_dir, case["name"] + "-2")
         with open(path + ".json") as f:
             saved = json.load(f)
-        self.assertGreater(os.path.getmtime(path + ".json"), started - 60)
+        self.assertGreater(os.path.getmtime(path + ".json"), started)
         self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]),
                          ("user_pick", case["success"], case["changes"]))
         series = read_series_csv(path + ".csv")

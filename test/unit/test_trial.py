@@ -9,7 +9,7 @@ from hybrid_sa.imu_recording import read_recording
 from hybrid_sa.myo import MyoController
 from hybrid_sa.params import config_path, load_defaults
 from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
-                             direction_changes, link_group, read_series_csv, trial_specs, world_goal,
+                             direction_changes, link_group, read_series_csv, trial_specs, unused_stem, world_goal,
                              write_series_csv)
 from hybrid_sa.world import goal_target, load_world
 
@@ -320,3 +320,11 @@ def test_shipped_reach_recording_ends_a_planar_human_trial_on_box0_by_its_fist()
     assert (out.reason, out.success) == ("user_pick", True) and out.time_s == pytest.approx(6.8, abs=DT)
     assert out.final_distance_m == pytest.approx(0.014, abs=0.003)
     assert sum(inside) > 30 and direction_changes(cmds) == 1
+
+
+def test_unused_stem_numbers_human_runs_instead_of_overwriting(tmp_path):
+    assert unused_stem(tmp_path, "hybrid_myo1_myo_box0_0") == "hybrid_myo1_myo_box0_0"
+    (tmp_path / "hybrid_myo1_myo_box0_0.json").write_text("{}")
+    assert unused_stem(tmp_path, "hybrid_myo1_myo_box0_0") == "hybrid_myo1_myo_box0_0-2"
+    (tmp_path / "hybrid_myo1_myo_box0_0-2.csv").write_text("t\n")
+    assert unused_stem(tmp_path, "hybrid_myo1_myo_box0_0") == "hybrid_myo1_myo_box0_0-3"

@@ -17,7 +17,8 @@ graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks
 
 Human mode (end_on_user_pick, set by sim.launch for input myo / keyboard): user/pick (std_msgs/Empty)
 ends the trial at the first tick at or after its arrival (ROS time), a success only within
-success_radius (hybrid_sa.trial); one trial per launch, so the simulated user's hold is never used.
+success_radius (hybrid_sa.trial); one trial per launch, so the simulated user's hold is never used,
+and a run never overwrites an earlier one of the same name (<trial name>-2, -3, ...).
 """
 import json
 import os
@@ -37,7 +38,8 @@ from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.trial import TrialRecord, collision_bodies, trial_specs, world_goal, write_series_csv
+from hybrid_sa.trial import (TrialRecord, collision_bodies, trial_specs, unused_stem, world_goal,
+                             write_series_csv)
 from hybrid_sa.world import goal_target, load_world
 
 VELOCITIES = {"v_in": "user/cmd_vel", "v_sc": "sc/cmd_vel", "v_ca": "ca/cmd_vel",
@@ -184,7 +186,7 @@ class TrialSupervisor:
         msg = TrialResult(sim=self.p["sim"], world=self.p["world"], arch=self.p["arch"], input=self.p["input"],
                           goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
         msg.header.stamp = rospy.Time.from_sec(result["stamp"])
-        self.write(name, columns, msg, timing)
+        name = self.write(name, columns, msg, timing)
         self.result_pub.publish(msg)
         ticking = timing["ticking_wall_s"]
         verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
@@ -229,14 +231,18 @@ class TrialSupervisor:
         hold(False)  # the user re-reads goal, error and start, and answers tick T
 
     def write(self, name, columns, msg, timing):
+        """Series CSV and JSON of a trial; returns the file stem (human mode: numbered, never overwriting)."""
         if not self.p["results_dir"]:
-            return
+            return name
         out = os.path.join(self.p["results_dir"], "series")
         os.makedirs(out, exist_ok=True)
+        if self.p["end_on_user_pick"]:
+            name = unused_stem(out, name)
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
             json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing), f, indent=1)
+        return name
 
 
 def _service_exists(name):
