@@ -8,8 +8,12 @@ stop_angle: 3.1416            # rad, alpha when v_ca is zero but v_in is not: th
                               # plain eq. 2.29 reading)
 max_speed: 0.5                # m/s; a faster or non-finite input -> zero output that tick
 timeout: 0.25                 # s wall; a tick (ur/gripper_pose) whose v_sc or v_ca has not come by then
-                              # gets a zero command. Keep it below the simulator's lockstep timeout so
-                              # the zero, not the simulator's own fallback, ends the tick.
+                              # (lockstep: this long after its v_in) gets a zero command. Keep it below the
+                              # simulator's lockstep timeout so the zero, not its own fallback, ends the tick.
 dead_grace: 0.03              # s wall; the same while that input is known dead (missed a tick, nothing since):
                               # the trial runs on at ~30 ticks/s with the robot stopped
+user_timeout: 0.8             # s wall, lockstep: a tick whose v_in has not come (the user paused, e.g. held
+                              # between two trials) waits this long before its zero and marks nothing dead;
+                              # then SC and CA get timeout (dead_grace) from v_in on. Below the simulator's
+                              # lockstep_timeout (1.0); long, so a resumed user is not cut off (determinism)
 frame_id: base_link           # frame of blend/cmd_vel

@@ -9,6 +9,9 @@ lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values 
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
                               # false: unknown counts as free space
 frames: [world, base_link, ""]  # accepted frame_ids of map, ClearRegion and pose (world == base_link)
+wait_for_goals: true          # no costmap (and zero commands) until the goals (topic goals) have come and
+                              # each goal's (x, y) lies in a ca/clear square: the first costmap is complete.
+                              # false: without a goal detector, the map and the squares so far suffice
 
 # Inflation layer (costmap_2d's formula).
 inscribed_radius: 0.07        # gripper radius in the plane (0.055: palm + fingers, config/robot) plus

@@ -29,6 +29,12 @@ p_thresh: 0.5                 # eq. 2.24: pick when p(g) >= p(g') + p_thresh for
 user_pick_enabled: true       # an Empty on user/pick picks the most probable goal (once per trial)
 
 weights_max_age: 0.5          # s; blend/weights older than this (blend not running) count as w_sc = 1 (eq. 2.33)
+wait_for_weights: auto        # lockstep: tick t uses exactly the weights blend stamped with the previous tick,
+                              # waiting for them (true), or the latest (false); auto: true while blend/weights
+                              # has a connected publisher (arch:=hybrid), false otherwise
+weights_wait: 0.2             # s wall; then the latest weights are used (logged). Below blend's timeout (0.25)
+weights_connect_timeout: 10.0 # s wall; with weights expected, the goals' uniform belief (the readiness the
+                              # simulator waits for) waits this long for blend/weights to connect
 
 max_speed: 0.5                # m/s; a faster or non-finite user/cmd_vel is rejected (v_sc = 0 that tick);
                               # v_sc itself is scaled down to this speed

@@ -7,9 +7,10 @@ start_time: 1.0            # [s] sim time of the first /clock (ROS treats time 0
 lockstep_timeout: 1.0      # [s wall] lockstep: no ur/cmd_vel for the tick within this -> zero command (counted, logged)
 stale_command: 0.25        # [s sim] free-run: a command older than this is replaced by zero
 max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
-wait_for: []               # latched topics that must publish once before the control ticks start
-                           # (e.g. [/octomap/projected_map, /goals]); the launch sets them. After a
-                           # ~reset to another world they must publish again (same world: no wait)
+wait_for: []               # latched topics that must publish once before the control ticks start: every
+                           # node's readiness (sim.launch: /goals, /octomap/projected_map, and /ca/costmap,
+                           # /sc/belief when CA, SC run). After a ~reset to another world they must publish
+                           # again (same world: no wait)
 wait_timeout: 60.0         # [s wall] give up waiting for them (logged) and start anyway
 camera:
   start_frames: 1          # frames rendered and published (latched) with the gripper parked

@@ -36,7 +36,7 @@
     <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="gui" value="$(arg gui)"/>
-    <rosparam param="wait_for">[/goals, /octomap/projected_map]</rosparam>
+    <rosparam param="wait_for" subst_value="true">$(eval '[/goals, /octomap/projected_map' + (', /ca/costmap' if arch in ('direct', 'hybrid') else '') + (', /sc/belief' if arch in ('sc', 'direct', 'hybrid') else '') + ']')</rosparam>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
 

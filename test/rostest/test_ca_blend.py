@@ -3,7 +3,10 @@
 squares; a user heading straight at the obstacle turned aside with the same norm and the weights
 favouring CA; free space left alone; NaN rejected with a log line; a missing v_sc or v_ca -> zero;
 the nodes keep running throughout; closed loop (the test integrates the gripper): hybrid goes around
-the obstacle with w_ca rising near it and falling after. Test methods run in name order, one graph."""
+the obstacle with w_ca rising near it and falling after; a CA waiting for its goals (/ready) publishes
+no costmap and commands zero until each goal has its clear square; lockstep determinism of the blend:
+a late v_in (a paused user) is waited for and marks nothing dead, a newer pose tick ends an older
+unanswered one without an answer. Test methods run in name order, one graph."""
 import math
 import threading
 import time
@@ -18,9 +21,9 @@ from rosgraph_msgs.msg import Clock, Log
 from visualization_msgs.msg import MarkerArray
 
 from hybrid_sa.blend import blend, ca_weight, intervention_angle
-from hybrid_sa.msg import BlendWeights, ClearRegion
+from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray
 from hybrid_sa.params import load_defaults
-from hybrid_sa.ros.conversions import array_to_twist, make_pose_stamped, twist_to_array
+from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 
 BLEND = load_defaults("blend")
 RES, ORIGIN, N = 0.01, (0.0, -1.0), 200        # 2 m x 2 m at 1 cm
@@ -67,7 +70,8 @@ class CaBlendTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.cond = threading.Condition()
-        cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {}}
+        cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {},
+                   "/ready/ca/cmd_vel": {}}
         cls.arrival, cls.counts = {}, {}
         cls.costmaps, cls.logs = [], []
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -76,16 +80,22 @@ class CaBlendTest(unittest.TestCase):
         cls.sc_pub = rospy.Publisher("/sc/cmd_vel", TwistStamped, queue_size=10)
         cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
+        cls.ready_clear_pub = rospy.Publisher("/ready/ca/clear", ClearRegion, queue_size=10)
+        cls.ready_goals_pub = rospy.Publisher("/ready/goals", GoalArray, queue_size=1, latch=True)
         for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
-                            ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights)]:
+                            ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights),
+                            ("/ready/ca/cmd_vel", TwistStamped)]:
             rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50)
         rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, queue_size=5)
+        cls.ready_costmaps = []
+        rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.ready_costmaps.append, queue_size=5)
         rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
         cls.markers = []
         rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.markers.append, queue_size=5)
         cls.t = 1.0
         deadline = time.time() + 40.0
-        wanted = [(cls.pose_pub, 3), (cls.user_pub, 2), (cls.sc_pub, 2), (cls.clear_pub, 2)]
+        wanted = [(cls.pose_pub, 4), (cls.user_pub, 3), (cls.sc_pub, 2), (cls.clear_pub, 2),
+                  (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1)]
         while time.time() < deadline and any(p.get_num_connections() < n for p, n in wanted):
             time.sleep(0.1)
         time.sleep(0.5)
@@ -275,6 +285,64 @@ class CaBlendTest(unittest.TestCase):
         chosen = [m for m in self.markers[-1].markers if m.color.g > 0.8]
         self.assertEqual(len(chosen), 1)
         self.assertEqual(len(chosen[0].points), load_defaults("ca")["t_samples"])
+
+    def test_8_a_ca_waiting_for_its_goals_has_no_map_until_every_goal_square_came(self):
+        v_user = np.array([0.06, 0.05, 0.0])
+
+        def ready_cmd():
+            stamp, _ = self.tick(FREE, v_user=v_user, v_sc=v_user)
+            return self.wait("/ready/ca/cmd_vel", stamp)
+        # the map is in (test 2) but no goals: no costmap, zero (z too)
+        np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
+        self.wait_log("/ready/ca", "waiting for the goals")
+        goals = GoalArray(goals=[Goal(id=i, pose=make_pose((x, y, 0.03), (0, 0, 0, 1)), size=CUBE)
+                                 for i, (x, y) in GOALS.items()])
+        goals.header.frame_id = "world"
+        self.ready_goals_pub.publish(goals)
+        box0, box1 = GOALS["box0"], GOALS["box1"]
+        self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
+        time.sleep(0.5)
+        self.assertEqual(self.ready_costmaps, [], "a costmap before the square of box1")
+        np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
+        self.ready_clear_pub.publish(ClearRegion(center=Point(box1[0] + 0.01, box1[1], 0.03), side=CLEAR_SIDE))
+        with self.cond:
+            self.cond.wait_for(lambda: self.ready_costmaps, timeout=10.0)
+        self.assertEqual(len(self.ready_costmaps), 1, "not one costmap once every square came")
+        grid = np.array(self.ready_costmaps[0].data, np.int8).reshape(N, N)
+        self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))   # the first costmap has both squares free
+        np.testing.assert_allclose(ready_cmd(), v_user, atol=1e-12)      # free space: v_in passes
+
+    def test_9_a_paused_user_is_waited_for_and_marks_nothing_dead(self):
+        def late_user(stamp, delay, then_sc=None):
+            def send():
+                self.user_pub.publish(array_to_twist(V_USER, stamp))
+                if then_sc is not None:
+                    time.sleep(then_sc)
+                    self.sc_pub.publish(array_to_twist(V_USER, stamp))
+            timer = threading.Timer(delay, send)
+            timer.start()
+            return timer
+        # v_in 0.4 s late (past timeout, within user_timeout): SC and CA answer after it, a normal mix
+        stamp, sent = self.tick(FREE, user=False)
+        late_user(stamp, 0.4).join()
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+        self.assertGreater(self.arrival[("/blend/cmd_vel", stamp)] - sent, 0.4)
+        # no v_in at all: zero after user_timeout, and nobody counts as dead afterwards
+        stamp, sent = self.tick(FREE, user=False, sc=False)
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.assertGreater(self.arrival[("/blend/cmd_vel", stamp)] - sent, BLEND["user_timeout"] * 0.9)
+        self.wait_log("/blend", "user paused")
+        stamp, _ = self.tick(FREE, user=False, sc=False)   # v_in 0.1 s late, v_sc 0.1 s after it: no dead_grace
+        late_user(stamp, 0.1, then_sc=0.1).join()
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+        # a newer pose tick (the simulator moved on: a reset during its wait) ends the older one unanswered
+        old, _ = self.tick(FREE, user=False, sc=False)
+        time.sleep(0.1)
+        stamp, _ = self.tick(FREE)
+        self.expect_normal_blend(stamp, V_USER, V_USER)
+        time.sleep(BLEND["user_timeout"] + 0.2)
+        self.assertNotIn(old, self.out["/blend/cmd_vel"], "an answer for a tick the simulator has left")
+        self.assertNotIn(old, self.out["/blend/weights"])
 
 
 if __name__ == "__main__":

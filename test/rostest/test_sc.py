@@ -3,7 +3,9 @@
 (commands towards a goal) and the goal node; it checks belief convergence, one output per tick stamped
 with it, bad-input rejection with a log line while the node keeps running, belief resets, and picks.
 
-Two SC nodes run: / (always attracted, threshold off, user pick on) and /threshold (threshold on).
+Two SC nodes run: / (always attracted, threshold off, user pick on) and /threshold (threshold on),
+both with the latest blend weights; /waiting (wait_for_weights auto, default config) waits in
+lockstep for the weights of its previous tick (eq. 2.33, DESIGN "Time") and announces its goals.
 """
 import math
 import threading
@@ -19,6 +21,7 @@ from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import BlendWeights, Goal, GoalArray, GoalBelief, PickRequest
+from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, pose_to_position, twist_to_array
 
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
@@ -26,6 +29,7 @@ X0 = np.array([0.45, 0.0, 0.2])
 TARGETS = {"box0": np.array([0.95, 0.25, 0.09]), "box1": np.array([0.95, -0.25, 0.09])}
 DT = 1.0 / 60.0
 SPEED = 0.1
+WEIGHTS_WAIT = load_defaults("sc")["weights_wait"]
 
 
 def goal_msg(goal_id, targets, pose=None):
@@ -170,8 +174,10 @@ class ScNodeTest(unittest.TestCase):
         cls.log = LogRecorder()
         cls.sc = Graph("")
         cls.threshold = Graph("/threshold")
+        cls.waiting = Graph("/waiting")
         cls.sc.wait_connected()
         cls.threshold.wait_connected()
+        cls.waiting.wait_connected()
         time.sleep(0.5)  # /rosout_agg connects
 
     def p_of(self, ids, p, goal_id):
@@ -341,6 +347,49 @@ class ScNodeTest(unittest.TestCase):
         _, v, _, _, _ = g.tick(X0, np.zeros(3))  # the rejected input dropped the held command
         self.assertLess(np.linalg.norm(v), 0.07)  # the goals' pull alone: 2.45 / 40 m/s at most
         self.assertGreater(np.linalg.norm(v), 0.0)
+
+    def test_7_lockstep_uses_exactly_the_previous_ticks_weights(self):
+        g = self.waiting
+
+        def weights(stamp, w_sc):
+            msg = BlendWeights(w_sc=w_sc, w_ca=1.0 - w_sc, alpha=0.0)
+            msg.header.stamp = stamp
+            g.weights_pub.publish(msg)
+
+        # readiness: the goals' uniform belief, latched, stamped 0 (no tick yet)
+        g.goals_pub.publish(GOOD_GOALS)
+        time.sleep(0.3)
+        ready = rospy.wait_for_message("/waiting/sc/belief", GoalBelief, timeout=10.0)
+        self.assertEqual((ready.header.stamp, list(ready.ids)), (rospy.Time(0), ["box0", "box1"]))
+        np.testing.assert_allclose(ready.probabilities, [0.5, 0.5])
+
+        u = np.array([0.05, -0.1, 0.0])   # towards box1
+        stamp_a, _, _, p_a, latency = g.tick(X0, u)   # the first tick has no previous one: w_sc = 1 at once
+        self.assertGreater(p_a[1], 0.5)
+        self.assertLess(latency, WEIGHTS_WAIT)
+        # the weights of tick A say 0; a later message (not a tick's) says 1: the next tick uses A's
+        weights(stamp_a, 0.0)
+        weights(stamp_a + rospy.Duration(0, 1000000), 1.0)
+        time.sleep(0.2)
+        stamp_b, _, _, p_b, _ = g.tick(X0, u)
+        np.testing.assert_allclose(p_b, p_a, atol=1e-12, err_msg="tick B did not use the weights of tick A")
+        # the weights of tick B come 0.1 s after tick C: C waits for them
+        timer = threading.Timer(0.1, weights, (stamp_b, 0.0))
+        timer.start()
+        _, _, _, p_c, latency = g.tick(X0, u)
+        timer.join()
+        self.assertGreater(latency, 0.09, "tick C did not wait for the weights of tick B")
+        np.testing.assert_allclose(p_c, p_b, atol=1e-12)
+        # the weights of tick C never come: after weights_wait the latest (B's, w_sc 0), logged
+        _, _, _, p_d, latency = g.tick(X0, u)
+        self.assertGreater(latency, 0.9 * WEIGHTS_WAIT)
+        np.testing.assert_allclose(p_d, p_c, atol=1e-12)
+        self.log.wait_for("no blend/weights for tick", Log.WARN, "/waiting/sc")
+        # after a reset there is no previous tick again: w_sc = 1 without waiting
+        self.assertTrue(g.reset().success)
+        _, _, _, p_e, latency = g.tick(X0, u)
+        self.assertGreater(p_e[1], 0.5)
+        self.assertLess(latency, WEIGHTS_WAIT)
 
 
 if __name__ == "__main__":

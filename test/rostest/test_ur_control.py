@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The simulated UR10 node with this test as its lockstep command source: ticks, lockstep waiting,
 velocity tracking with the gripper pointing down, workspace clipping, NaN rejection, the camera,
-contacts, reset, determinism and a pick that really lifts the cube."""
+contacts, reset (also while a tick waits for its command), determinism and a pick that really lifts the cube."""
 import math
 import threading
 import time
@@ -274,6 +274,29 @@ class URControlTest(unittest.TestCase):
         self.driver.run(np.zeros(3), 10)
         time.sleep(0.2)
         self.assertTrue(self.picks and not self.picks[0].success and "unknown goal" in self.picks[0].message)
+
+    def test_10_reset_is_served_while_a_tick_waits_for_its_command(self):
+        start = time.monotonic()
+        self.assertTrue(self.reset("").success)   # between ticks: the time the reset itself takes
+        between = time.monotonic() - start
+        self.driver.run((0.0, 0.1, 0.0), 20)
+        self.driver.paused = True                 # a held user: no command for the next tick
+        time.sleep(0.2)
+        waiting = self.driver.last()[0]           # the tick the node waits for (lockstep_timeout 1.0 s)
+        start = time.monotonic()
+        reply = self.reset("")
+        took = time.monotonic() - start
+        self.assertTrue(reply.success, reply.message)
+        self.assertLess(took, between + 0.5, "~reset waited for the lockstep timeout (%.2f s, %.2f s between "
+                        "ticks)" % (took, between))
+        secs, nsecs = reply.message.rsplit(" ", 1)[1].split(".")
+        resume = rospy.Time(int(secs), int(nsecs))
+        self.assertEqual(resume, waiting + rospy.Duration.from_sec(TICK))   # the waiting tick is abandoned
+        poses = self.driver.follow(resume, [np.zeros(3)] * 3)
+        self.assertEqual(poses[0][0], resume)
+        np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-6)
+        self.assertFalse(any("tick %.4f" % waiting.to_sec() in m.msg for m in self.logs),
+                         "the abandoned tick timed out")
 
 
 if __name__ == "__main__":

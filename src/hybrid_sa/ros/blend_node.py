@@ -7,13 +7,23 @@ blend/weights (w_sc, w_ca, alpha), both stamped with the tick; SC reads w_sc (eq
 Fail-safe. A dead SC or CA must stop the robot, not hand it to the other one. In lockstep the
 synchroniser never fires without all three inputs, so a watchdog keyed on the pose ticks publishes a
 zero command for any tick whose inputs have not all come within `timeout` (wall seconds: sim time
-stands still while the simulator waits for this very command). An input that missed a tick counts as
-dead until its next message: while it is dead, a tick waits only `dead_grace` before its zero, so the
-simulator keeps stepping (the robot stopped) instead of stalling `timeout` per tick. In free-run the
-tick is sc/cmd_vel; a missing or stale ca/cmd_vel gives zero, a missing user/cmd_vel is a zero v_in.
-Invalid inputs (NaN/inf, too fast) give zero that tick. Every zero tick publishes the weights
-w_sc = 0, w_ca = 1, alpha = π: the CA's full intervention, which also freezes SC's belief (eq. 2.33).
-A command that arrives for a tick already answered with zero is dropped: one output per tick.
+stands still while the simulator waits for this very command) of its v_in. An input that missed a
+tick counts as dead until its next message: while it is dead, a tick waits only `dead_grace` after
+its v_in before its zero, so the simulator keeps stepping (the robot stopped) instead of stalling
+`timeout` per tick. In free-run the tick is sc/cmd_vel; a missing or stale ca/cmd_vel gives zero, a
+missing user/cmd_vel is a zero v_in. Invalid inputs (NaN/inf, too fast) give zero that tick. Every
+zero tick publishes the weights w_sc = 0, w_ca = 1, alpha = π: the CA's full intervention, which also
+freezes SC's belief (eq. 2.33). A command that arrives for a tick already answered with zero is
+dropped: one output per tick.
+
+Determinism (DESIGN "Time"): a zero by the watchdog depends on wall time, so it must not hit a tick
+whose inputs are merely late. Hence, in lockstep: a tick whose v_in has not come (the user paused,
+as the trial supervisor's hold between two trials does; SC and CA cannot answer without it) waits
+`user_timeout` from the pose tick, marks nothing dead, and once v_in comes SC and CA get the full
+`timeout` (or `dead_grace` when dead) from then on; a newer pose tick ends every older pending tick
+without an answer (the simulator has moved on: it timed out, or it was reset during the wait). The
+weights of a tick are published before its command, so SC (which waits for the weights of its
+previous tick) has them on their way before the simulator can produce the next tick.
 """
 import collections
 import functools
@@ -30,10 +40,11 @@ from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs, lockstep_enabled
+from hybrid_sa.ros.tick import TickInputs, lockstep_enabled, quiet_at_shutdown
 from hybrid_sa.validation import velocity_problem
 
 INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
+USER = INPUTS[2]
 ANSWERED_KEPT = 600     # ticks remembered as answered (10 s at 60 Hz)
 WATCH_PERIOD = 0.01     # s wall between watchdog checks
 
@@ -43,10 +54,10 @@ class BlendNode:
 
     def __init__(self):
         self.params = node_params("blend")
-        lockstep = lockstep_enabled()
+        self.lockstep = lockstep = lockstep_enabled()
         self.required = INPUTS if lockstep else INPUTS[:2]
         self.lock = threading.Lock()
-        self.pending = collections.OrderedDict()    # tick stamp -> wall deadline
+        self.pending = collections.OrderedDict()    # tick stamp -> PendingTick
         self.answered = collections.OrderedDict()   # tick stamps already published
         self.newest = {topic: None for topic in INPUTS}   # newest stamp received per input
         self.dead = set()
@@ -64,6 +75,8 @@ class BlendNode:
             stamp = msg.header.stamp
             if self.newest[topic] is None or stamp > self.newest[topic]:
                 self.newest[topic] = stamp
+            if topic == USER and stamp in self.pending and self.pending[stamp].user_wall is None:
+                self.pending[stamp].user_wall = time.monotonic()
             if topic in self.dead:
                 self.dead.discard(topic)
                 rospy.loginfo("blend: %s is arriving again", topic)
@@ -77,26 +90,40 @@ class BlendNode:
             if self.last_tick is not None and stamp < self.last_tick:   # sim time restarted
                 self.pending.clear()
                 self.answered.clear()
+            elif self.lockstep:   # the simulator has left every older tick: no answer is due any more
+                for old in [s for s in self.pending if s < stamp]:
+                    del self.pending[old]
+                    self.mark_answered(old)
             self.last_tick = stamp
             if stamp not in self.answered:
-                waiting_on_dead = self.missing(stamp, sorted(self.dead))
-                wait = self.params["dead_grace"] if waiting_on_dead else self.params["timeout"]
-                self.pending[stamp] = time.monotonic() + wait
+                grace = bool(self.missing(stamp, sorted(self.dead - {USER})))
+                user_wall = time.monotonic() if USER not in self.required or not self.missing(stamp, [USER]) else None
+                self.pending[stamp] = PendingTick(time.monotonic(), user_wall, grace)
+
+    def deadline(self, tick):
+        """Wall time at which a pending tick gets its zero (see the module docstring)."""
+        if tick.user_wall is None:
+            return tick.pose_wall + self.params["user_timeout"]
+        return tick.user_wall + self.params["dead_grace" if tick.grace else "timeout"]
 
     def watch(self):
         while not rospy.is_shutdown():
             time.sleep(WATCH_PERIOD)
-            with self.lock:
+            with self.lock, quiet_at_shutdown():
                 now = time.monotonic()
-                for stamp in [s for s, deadline in self.pending.items() if deadline <= now]:
-                    del self.pending[stamp]
+                for stamp in [s for s, tick in self.pending.items() if self.deadline(tick) <= now]:
+                    user_missing = self.pending.pop(stamp).user_wall is None
                     if stamp in self.answered:
                         continue
                     missing = self.missing(stamp, self.required)
-                    known = bool(missing) and self.dead.issuperset(missing)
-                    self.dead.update(missing)
                     self.publish_zero(stamp)
                     names = ", ".join(missing) or "synchronised inputs"
+                    if user_missing:   # a paused user, not a dead SC or CA
+                        warn_throttled("blend_no_user", "blend: no %s for tick %.3f within %.2f s (user paused?); "
+                                       "commanding zero", names, stamp.to_sec(), self.params["user_timeout"])
+                        continue
+                    known = bool(missing) and self.dead.issuperset(missing)
+                    self.dead.update(missing)
                     # keyed by the inputs, so a second dead node is not silenced by the first
                     if known:
                         err_throttled("blend_dead " + names, "blend: %s not arriving; commanding zero every "
@@ -136,13 +163,24 @@ class BlendNode:
     def publish_zero(self, stamp):
         self.publish(stamp, np.zeros(3), 0.0, 1.0, math.pi)
 
-    def publish(self, stamp, v_out, w_sc, w_ca, alpha):
-        """One output per tick (called with the lock held)."""
+    def mark_answered(self, stamp):
         self.answered[stamp] = True
         while len(self.answered) > ANSWERED_KEPT:
             self.answered.popitem(last=False)
-        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
+
+    def publish(self, stamp, v_out, w_sc, w_ca, alpha):
+        """One output per tick, the weights first (called with the lock held)."""
+        self.mark_answered(stamp)
         weights = BlendWeights(w_sc=w_sc, w_ca=w_ca, alpha=alpha)
         weights.header.stamp = stamp
         weights.header.frame_id = self.params["frame_id"]
         self.weights_pub.publish(weights)
+        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
+
+
+class PendingTick:
+    """A pose tick awaiting its inputs: wall times of the tick and of its v_in, whether a dead input is due."""
+    __slots__ = ("pose_wall", "user_wall", "grace")
+
+    def __init__(self, pose_wall, user_wall, grace):
+        self.pose_wall, self.user_wall, self.grace = pose_wall, user_wall, grace

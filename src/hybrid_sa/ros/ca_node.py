@@ -1,15 +1,23 @@
 """Collision avoidance node (thesis 2.3): static map -> cleared goal squares -> inflation -> v_ca per tick.
 
 Subscribes (relative names): octomap/projected_map (OccupancyGrid, the first one is kept with
-first_map_only), ca/clear (ClearRegion, every square is applied before inflating), ur/gripper_pose +
-user/cmd_vel per tick (the launch remaps user/cmd_vel to /sc/cmd_vel in the "direct" architecture).
-Publishes ca/costmap (latched, costmap_2d's cost -> occupancy mapping), ca/cmd_vel stamped with the
-tick and, with debug_markers, ca/trajectories (MarkerArray).
+first_map_only), ca/clear (ClearRegion, every square is applied before inflating), goals (GoalArray,
+with wait_for_goals), ur/gripper_pose + user/cmd_vel per tick (the launch remaps user/cmd_vel to
+/sc/cmd_vel in the "direct" architecture). Publishes ca/costmap (latched, costmap_2d's cost ->
+occupancy mapping), ca/cmd_vel stamped with the tick and, with debug_markers, ca/trajectories.
 
-Safety: before a map has arrived the whole command is zero, z included: the gripper is parked above
-the map's z-range for the first cloud and must stay there until the map is taken (thesis 2.3.1). With
-a map, z passes through (the CA is planar) and the plane is zero when no trajectory survives. A bad
-input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
+Readiness (determinism: the first ticks must not depend on which message came first). With
+wait_for_goals the costmap is built only once the map, the goals and a clear square containing every
+goal's (x, y) are in (the goal detector latches goals and replays its clears, one per goal, to late
+subscribers), so the first costmap, the one the ticks use, already has every goal square free; until
+then the node is in its "no map" state. It is published latched on ca/costmap, which the simulator
+waits for (its wait_for) before the first tick. Later goals whose squares have not come keep the
+previous costmap. Without wait_for_goals (no goal detector) the map and the squares so far suffice.
+
+Safety: before the costmap is built the whole command is zero, z included: the gripper is parked
+above the map's z-range for the first cloud and must stay there until the map is taken (thesis
+2.3.1). With a map, z passes through (the CA is planar) and the plane is zero when no trajectory
+survives. A bad input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
 """
 import threading
 
@@ -22,11 +30,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D
-from hybrid_sa.msg import ClearRegion
+from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs
+from hybrid_sa.ros.tick import TickInputs, quiet_at_shutdown
 from hybrid_sa.validation import velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
@@ -56,12 +64,15 @@ class CollisionAvoidanceNode:
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clears = {}            # (x, y, side) rounded to 0.1 mm -> (center_xy, side): repeats are harmless
+        self.goals = None           # {id: (x, y)} of the latest goals (wait_for_goals), None before any
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = rospy.Publisher("ca/cmd_vel", TwistStamped, queue_size=10)
         self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, self.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
+        if p["wait_for_goals"]:
+            rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick)
 
     def on_map(self, msg):
@@ -81,6 +92,16 @@ class CollisionAvoidanceNode:
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
                       " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
 
+    def on_goals(self, msg):
+        problem = self.frame_problem(msg.header.frame_id)
+        goals = {g.id: vector_to_array(g.pose.position)[:2] for g in msg.goals}
+        if problem or not all(np.all(np.isfinite(xy)) for xy in goals.values()):
+            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position")
+            return
+        with self.lock:
+            self.goals = goals
+            self.rebuild()
+
     def on_clear(self, msg):
         center = vector_to_array(msg.center)[:2]
         problem = self.frame_problem(msg.header.frame_id)
@@ -94,11 +115,27 @@ class CollisionAvoidanceNode:
             if key in self.clears:
                 return
             self.clears[key] = (center, msg.side)
-            if self.static is not None:
-                self.rebuild()
+            self.rebuild()
+
+    def waiting_for(self):
+        """What the costmap still waits for (module docstring, "Readiness"), or None (lock held)."""
+        if self.static is None:
+            return "the map"
+        if not self.params["wait_for_goals"]:
+            return None
+        if self.goals is None:
+            return "the goals"
+        uncleared = sorted(g for g, xy in self.goals.items() if not any(
+            np.all(np.abs(xy - center) <= side / 2.0) for center, side in self.clears.values()))
+        return "the clear squares of %s" % ", ".join(uncleared) if uncleared else None
 
     def rebuild(self):
-        """Static map, every clear square, inflation; then publish it (called with the lock held)."""
+        """Static map, every clear square, inflation; then publish it, once ready (called with the lock held)."""
+        missing = self.waiting_for()
+        if missing:
+            if self.static is not None:
+                rospy.loginfo("CA: map kept; the costmap waits for %s", missing)
+            return
         static, header, info = self.static
         cm = Costmap2D(static.costs, static.resolution, static.origin)
         for center, side in self.clears.values():
@@ -107,7 +144,10 @@ class CollisionAvoidanceNode:
         self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
         out = OccupancyGrid(header=header, info=info)
         out.data = self.costmap.to_occupancy().ravel().tolist()
-        self.costmap_pub.publish(out)
+        with quiet_at_shutdown():
+            self.costmap_pub.publish(out)
+        rospy.loginfo("CA: costmap with %d clear square(s)%s published", len(self.clears),
+                      " for goals %s" % sorted(self.goals) if self.goals else "")
 
     def frame_problem(self, frame_id):
         return None if frame_id.lstrip("/") in self.frames else "frame %r not in %s" % (frame_id, sorted(self.frames))
@@ -131,8 +171,10 @@ class CollisionAvoidanceNode:
             return np.zeros(3)
         costmap = self.costmap
         if costmap is None:
-            warn_throttled("ca_no_map", "CA: no map on octomap/projected_map yet; commanding zero (z too: the "
-                           "gripper stays parked until the map is taken)")
+            with self.lock:
+                missing = self.waiting_for()
+            warn_throttled("ca_no_map", "CA: no map yet (waiting for %s); commanding zero (z too: the gripper "
+                           "stays parked until the map is taken)", missing)
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
         if evaluation.best < 0 and np.any(v_in[:2]):

@@ -1,14 +1,31 @@
 """Shared control node (thesis 2.1-2.2): predicts the user's goal from v_in and assists the motion to it.
 
 One output per control tick (ur/gripper_pose), stamped with it: sc/cmd_vel (v_sc) and sc/belief;
-sc/pick once per trial (eq. 2.24 when enabled, or an explicit user/pick). The belief update of tick
-t is weighted by the w_sc that blend published for tick t-1 (eq. 2.33; 1 when there is none).
+sc/pick once per trial (eq. 2.24 when enabled, or an explicit user/pick), published before that
+tick's v_sc so the simulator has it when the command arrives.
+
+Eq. 2.33's feedback (DESIGN "Time"): the belief update of tick t is weighted by the w_sc that blend
+published for tick t-1, 1 before the first. In lockstep with weights expected (wait_for_weights: true,
+or auto and blend/weights has a connected publisher, i.e. arch:=hybrid) t-1 means exactly the
+previous tick this node processed: the weights stamped with it are used, waited for when they have
+not arrived yet (blend publishes them before the simulator can produce tick t, but on another
+connection), and only after weights_wait wall seconds without them the latest are used (logged).
+No deadlock: blend's weights for t-1 need only v_sc of t-1, already published. Before the first tick
+and after a reset or new goals there is no previous tick: w_sc = 1. Otherwise (free-run, no blend)
+the latest weights stamped before t are used, 1 when none are or they are older than weights_max_age.
+
+Readiness (the simulator's wait_for lists sc/belief): sc/belief is latched, and on usable goals the
+node publishes the uniform belief over them, stamped 0 (not a tick), once blend/weights is connected
+when weights are expected (so blend's weights of tick 0 reach this node). The simulator's first tick
+then finds the goals here.
 
 Bad input never stops the node: a rejected command or gripper pose gives v_sc = 0 for that tick
 without a belief update (the robot stops rather than move on data in doubt, and in "always
 attracted" the held command is dropped too); bad goals are rejected one by one, naming them.
 """
+import collections
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -22,8 +39,12 @@ from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs
+from hybrid_sa.ros.tick import TickInputs, lockstep_enabled, quiet_at_shutdown
 from hybrid_sa.validation import velocity_problem
+
+
+WEIGHTS_KEPT = 120  # blend/weights remembered by stamp (2 s at 60 Hz)
+WAIT_MODES = (True, False, "auto")
 
 
 def pose_values(pose):
@@ -37,31 +58,40 @@ class SharedControlNode:
     def __init__(self):
         self.params = p = select_profile(node_params("sc"))
         SharedControl([[np.zeros(3)]], p)  # bad parameters fail here, at start-up, not at the first goals
+        if p["wait_for_weights"] not in WAIT_MODES:
+            raise ValueError("sc: wait_for_weights must be true, false or auto, not %r" % p["wait_for_weights"])
+        self.lockstep = lockstep_enabled()
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
-        self.lock = threading.Lock()  # subscriber callbacks and the service run on their own threads
+        # Subscriber callbacks and the service run on their own threads; a tick waiting for its weights
+        # releases the lock (Condition.wait) so that on_weights can deliver them.
+        self.lock = threading.Condition()
         self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
+        self.recent_weights = collections.OrderedDict()  # stamp -> BlendWeights
         self.reset_trial()
         self.cmd_pub = rospy.Publisher("sc/cmd_vel", TwistStamped, queue_size=10)
-        self.belief_pub = rospy.Publisher("sc/belief", GoalBelief, queue_size=10)
+        self.belief_pub = rospy.Publisher("sc/belief", GoalBelief, queue_size=10, latch=True)
         self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)
+        self.weights_sub = rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
-        rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
         rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
                                  self.on_tick)
         rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
-                      "threshold %s (p_thresh %.2f), user pick %s", p["profile"], p["linear"], p["delta"],
-                      p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
-                      p["p_thresh"], "on" if p["user_pick_enabled"] else "off")
+                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
+                      p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
+                      p["p_thresh"], "on" if p["user_pick_enabled"] else "off",
+                      p["wait_for_weights"] if self.lockstep else "off (free-run)")
 
     def reset_trial(self):
-        """Uniform belief, no held command, no pick yet, no blend weights (caller holds the lock or is __init__)."""
+        """Uniform belief, no held command, no pick, no previous tick, no weights (caller holds the lock or is __init__)."""
         if self.shared is not None:
             self.shared.reset()
         self.pick_requested = False
-        self.weights = None
+        self.weights = None      # the latest blend/weights
+        self.last_tick = None    # stamp of the last tick processed: whose weights the next tick uses
+        self.recent_weights.clear()
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
@@ -79,14 +109,48 @@ class SharedControlNode:
         with self.lock:
             self.goals, self.shared = goals, shared
             self.reset_trial()
-        if goals:
-            rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
-        else:
+        if not goals:
             rospy.logwarn("sc: new goals message without usable goals: v_sc = v_in until goals arrive")
+            return
+        rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
+        self.wait_for_blend()
+        ready = GoalBelief(ids=[g.id for g in goals], probabilities=[1.0 / len(goals)] * len(goals))
+        ready.header.frame_id = self.frame_id   # stamp 0: the belief before any tick
+        with quiet_at_shutdown():
+            self.belief_pub.publish(ready)
+
+    def wait_for_blend(self):
+        """When weights are expected, block (wall clock, weights_connect_timeout) until blend/weights is connected."""
+        mode = self.params["wait_for_weights"]
+        if not self.lockstep or mode is False or (mode == "auto" and not self.weights_published()):
+            return
+        deadline = time.monotonic() + self.params["weights_connect_timeout"]
+        while self.weights_sub.get_num_connections() == 0 and not rospy.is_shutdown() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        if self.weights_sub.get_num_connections() == 0:
+            rospy.logwarn("sc: blend/weights not connected after %.0f s; announcing the goals anyway",
+                          self.params["weights_connect_timeout"])
+
+    def weights_published(self):
+        """Whether the master lists a publisher of blend/weights (auto mode, before it is connected)."""
+        try:
+            return any(topic == self.weights_sub.resolved_name for topic, _ in rospy.get_published_topics())
+        except (rospy.ROSException, OSError) as e:
+            rospy.logwarn("sc: could not ask the master for blend/weights publishers (%s)", e)
+            return False
+
+    def weights_expected(self):
+        """Lockstep and wait_for_weights true, or auto with a connected blend/weights publisher."""
+        mode = self.params["wait_for_weights"]
+        return self.lockstep and (mode is True or (mode == "auto" and self.weights_sub.get_num_connections() > 0))
 
     def on_weights(self, msg):
         with self.lock:
             self.weights = msg
+            self.recent_weights[msg.header.stamp] = msg
+            while len(self.recent_weights) > WEIGHTS_KEPT:
+                self.recent_weights.popitem(last=False)
+            self.lock.notify_all()
 
     def on_pick(self, _msg):
         with self.lock:
@@ -109,17 +173,33 @@ class SharedControlNode:
     # --- the tick ------------------------------------------------------------------------------------
     def on_tick(self, stamp, pose_msg, cmd_msg):
         with self.lock:
-            v_sc, pick = self.step(stamp, pose_msg, cmd_msg)
+            weights = self.tick_weights(stamp)
+            v_sc, pick = self.step(stamp, pose_msg, cmd_msg, weights)
+            self.last_tick = stamp
             belief = GoalBelief(ids=[g.id for g in self.goals],
                                 probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
         belief.header.stamp = stamp
         belief.header.frame_id = self.frame_id
-        self.cmd_pub.publish(array_to_twist(v_sc, stamp, self.frame_id))
-        self.belief_pub.publish(belief)
         if pick is not None:
             self.pick_pub.publish(pick)
+        self.cmd_pub.publish(array_to_twist(v_sc, stamp, self.frame_id))
+        self.belief_pub.publish(belief)
 
-    def step(self, stamp, pose_msg, cmd_msg):
+    def tick_weights(self, stamp):
+        """The BlendWeights eq. 2.33 uses at this tick (see the module docstring), or None (caller holds the lock)."""
+        prev = self.last_tick
+        if not self.weights_expected() or (prev is not None and not prev < stamp):
+            return self.weights   # free-run, no blend, or the clock went back: the latest (w_sc checks its age)
+        if prev is None:
+            return None           # the first tick of a trial
+        if self.lock.wait_for(lambda: prev in self.recent_weights or rospy.is_shutdown(), self.params["weights_wait"]):
+            return self.recent_weights.get(prev, self.weights)
+        warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; using "
+                       "the latest (this trial is no longer reproducible)", prev.to_sec(), self.params["weights_wait"],
+                       stamp.to_sec())
+        return self.weights
+
+    def step(self, stamp, pose_msg, cmd_msg, weights):
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
         zero = np.zeros(3)
         x = pose_to_position(pose_msg)
@@ -140,12 +220,11 @@ class SharedControlNode:
         if self.shared is None:
             warn_throttled("sc_no_goals", "sc: no goals; v_sc = v_in")
             return u, None
-        v_sc = self.shared.step(x, u, self.w_sc(stamp))
+        v_sc = self.shared.step(x, u, self.w_sc(stamp, weights))
         return v_sc, self.pick_request(stamp, x)
 
-    def w_sc(self, stamp):
-        """Eq. 2.33's weight: the latest blend weight from before this tick, 1 without a usable one."""
-        msg = self.weights
+    def w_sc(self, stamp, msg):
+        """Eq. 2.33's weight from the tick's BlendWeights (stamped before it), 1 without a usable one."""
         if msg is None or not msg.header.stamp < stamp:
             return 1.0
         if not 0.0 <= msg.w_sc <= 1.0:  # also false for NaN

@@ -4,8 +4,25 @@ Lockstep: exact header stamps (message_filters.TimeSynchronizer), so a stage emi
 output per tick once all of its inputs for that tick have arrived. Free-run: each message of the
 first topic is a tick and the others contribute their latest message, None when absent or stale.
 """
+import contextlib
+
 import message_filters
 import rospy
+
+
+@contextlib.contextmanager
+def quiet_at_shutdown():
+    """Swallows rospy.ROSException (e.g. "publish() to a closed topic") once rospy is shutting down.
+
+    At shutdown rospy closes the publishers while callbacks and loops still run; their last publish
+    is pointless then, not an error. The topics close in a pre-shutdown hook, before is_shutdown()
+    turns true, hence is_shutdown_requested(). Before shutdown the exception propagates as usual.
+    """
+    try:
+        yield
+    except rospy.ROSException:
+        if not rospy.core.is_shutdown_requested():
+            raise
 
 
 def lockstep_enabled():
@@ -30,7 +47,8 @@ class TickInputs:
             self._subs[0].registerCallback(self._on_tick)
 
     def _on_synced(self, *msgs):
-        self._callback(msgs[0].header.stamp, *msgs)
+        with quiet_at_shutdown():
+            self._callback(msgs[0].header.stamp, *msgs)
 
     def _on_tick(self, tick_msg):
         stamp = tick_msg.header.stamp
@@ -39,4 +57,5 @@ class TickInputs:
             msg = cache.getLast()
             fresh = msg is not None and abs(stamp - msg.header.stamp) <= self._max_age
             latest.append(msg if fresh else None)
-        self._callback(stamp, tick_msg, *latest)
+        with quiet_at_shutdown():
+            self._callback(stamp, tick_msg, *latest)

@@ -9,6 +9,15 @@ sc/pick starts an autonomous grasp; ~reset restores (or switches) the world, its
 the sim time of the first tick after it ("ticks resume at <secs>.<nsecs, 9 digits>"; sim time never
 runs backwards). Commands in a frame other than base_link/world (or none) are rejected like NaN.
 Parameters: config/sim.yaml.
+
+Requests are served between ticks, and ~reset and ~render also while the loop waits for a lockstep
+command (a paused user sends none: the trial supervisor's reset must not wait for the timeout). A
+reset during that wait abandons the tick: its command would act on the world before the reset, so
+no physics step, and the next tick (the reply's) follows it. Picks wait for the next tick boundary:
+SC publishes sc/pick before the command of its tick, so the pick starts at the tick after it.
+Readiness: no tick before every topic of wait_for has published once (the launch lists the goals,
+the map and, when those nodes run, the CA's costmap and the SC's belief, both latched): every node
+has its inputs when the first tick comes, so the first ticks do not depend on start-up timing.
 """
 import threading
 import time
@@ -28,7 +37,7 @@ from hybrid_sa.msg import Contact, PickRequest, PickResult
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import lockstep_enabled
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
@@ -38,6 +47,7 @@ from hybrid_sa.validation import velocity_problem
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
 NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
+SERVED_WHILE_WAITING = ("reset", "render")
 COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
 
 
@@ -71,6 +81,7 @@ class URControlNode:
         self.awaiting = None          # lockstep: the stamp whose command the loop waits for
         self.command = None           # lockstep: that command; free-run: the latest command
         self.requests = []            # (kind, argument, done Event, result holder) for the loop
+        self.tick_abandoned = False   # a reset came while the loop waited for this tick's command
         self.wait_counts = {}
         rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
@@ -123,8 +134,9 @@ class URControlNode:
         self.start_trial(wait=True)
         next_wall = time.monotonic()
         while not rospy.is_shutdown():
-            self.serve_requests()
-            self.tick()
+            with quiet_at_shutdown():
+                self.serve_requests()
+                self.tick()
             if not self.lockstep:
                 next_wall += self.dt
                 delay = next_wall - time.monotonic()
@@ -142,6 +154,8 @@ class URControlNode:
         self.clock_pub.publish(Clock(clock=t))
         self.publish_state(t)
         v = self.wait_command(t)
+        if v is None:
+            return   # reset during the wait: the world restarts at self.time
         self.sim.tick(v)
         result = self.sim.pick_result()
         if result is not None:
@@ -153,19 +167,17 @@ class URControlNode:
         self.time = t + rospy.Duration.from_sec(self.dt)
 
     def wait_command(self, t):
-        """The tick's gripper velocity, validated; zero when missing, stale or invalid."""
-        with self.cond:
-            if self.lockstep:
-                if not self.cond.wait_for(lambda: self.command is not None or rospy.is_shutdown(),
-                                          self.params["lockstep_timeout"]):
-                    self.timeouts += 1
-                    warn_throttled("ur_timeout", "ur_control: no ur/cmd_vel for tick %.4f within %.2f s: zero command (%d timeouts)",
-                                   t.to_sec(), self.params["lockstep_timeout"], self.timeouts)
-                msg, self.awaiting = self.command, None
-            else:
+        """The tick's gripper velocity, validated; zero when missing, stale or invalid; None when a reset
+        served during the lockstep wait abandoned the tick."""
+        if self.lockstep:
+            msg = self.wait_lockstep_command(t)
+            if self.tick_abandoned:
+                return None
+        else:
+            with self.cond:
                 msg = self.command
-                if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
-                    msg = None
+            if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
+                msg = None
         if msg is None:
             return np.zeros(3)
         v = twist_to_array(msg)
@@ -178,9 +190,33 @@ class URControlNode:
             return np.zeros(3)
         return v
 
-    def serve_requests(self):
+    def wait_lockstep_command(self, t):
+        """The command stamped t (None after lockstep_timeout), serving ~reset and ~render meanwhile."""
+        deadline = time.monotonic() + self.params["lockstep_timeout"]
+        self.tick_abandoned = False
+
+        def servable():
+            return any(r[0] in SERVED_WHILE_WAITING for r in self.requests)
+        while not self.tick_abandoned:
+            with self.cond:
+                woken = self.cond.wait_for(lambda: self.command is not None or rospy.is_shutdown() or servable(),
+                                           deadline - time.monotonic())
+                if self.command is not None or rospy.is_shutdown() or not woken:
+                    if not woken:
+                        self.timeouts += 1
+                        warn_throttled("ur_timeout", "ur_control: no ur/cmd_vel for tick %.4f within %.2f s: zero "
+                                       "command (%d timeouts)", t.to_sec(), self.params["lockstep_timeout"],
+                                       self.timeouts)
+                    msg, self.awaiting = self.command, None
+                    return msg
+            self.serve_requests(SERVED_WHILE_WAITING)
+        return None
+
+    def serve_requests(self, kinds=None):
+        """Runs the queued requests (only those of kinds, when given) on the loop's thread."""
         with self.cond:
-            requests, self.requests = self.requests, []
+            requests = [r for r in self.requests if kinds is None or r[0] in kinds]
+            self.requests = [r for r in self.requests if kinds is not None and r[0] not in kinds]
         for kind, argument, done, result in requests:
             try:
                 result.append(getattr(self, "do_" + kind)(argument))
@@ -199,6 +235,10 @@ class URControlNode:
         return True, "picking"
 
     def do_reset(self, world):
+        with self.cond:
+            if self.awaiting is not None:   # tick `awaiting` was published: the world restarts at the next one
+                self.time = self.awaiting + rospy.Duration.from_sec(self.dt)
+                self.awaiting, self.command, self.tick_abandoned = None, None, True
         changed = bool(world) and world != self.sim.world["name"]
         self.sim.load(world if changed else self.sim.world)
         self.start_trial(wait=changed)
