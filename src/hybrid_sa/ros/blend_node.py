@@ -96,7 +96,7 @@ class BlendNode:
                     self.mark_answered(old)
             self.last_tick = stamp
             if stamp not in self.answered:
-                grace = bool(self.missing(stamp, sorted(self.dead - {USER})))
+                grace = bool(self.missing(stamp, sorted(self.dead)))   # v_in is never counted dead
                 user_wall = time.monotonic() if USER not in self.required or not self.missing(stamp, [USER]) else None
                 self.pending[stamp] = PendingTick(time.monotonic(), user_wall, grace)
 

@@ -86,11 +86,11 @@ class CollisionAvoidanceNode:
         grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
         static = Costmap2D.from_occupancy(grid, info.resolution, (info.origin.position.x, info.origin.position.y),
                                           self.params["lethal_threshold"], self.params["track_unknown"])
+        rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
+                      " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
         with self.lock:
             self.static = (static, msg.header, info)
             self.rebuild()
-        rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
-                      " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
 
     def on_goals(self, msg):
         problem = self.frame_problem(msg.header.frame_id)

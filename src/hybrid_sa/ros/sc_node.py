@@ -192,7 +192,11 @@ class SharedControlNode:
             return self.weights   # free-run, no blend, or the clock went back: the latest (w_sc checks its age)
         if prev is None:
             return None           # the first tick of a trial
-        if self.lock.wait_for(lambda: prev in self.recent_weights or rospy.is_shutdown(), self.params["weights_wait"]):
+        arrived = self.lock.wait_for(lambda: prev in self.recent_weights or self.last_tick != prev or rospy.is_shutdown(),
+                                     self.params["weights_wait"])
+        if self.last_tick != prev:
+            return None           # reset (or new goals) while waiting: a new trial's first tick
+        if arrived:
             return self.recent_weights.get(prev, self.weights)
         warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; using "
                        "the latest (this trial is no longer reproducible)", prev.to_sec(), self.params["weights_wait"],
