@@ -28,6 +28,9 @@
 
   <!-- Final stage of each architecture (Fig. 3.2) feeds the simulator. -->
   <arg name="ur_input" value="$(eval {'none': '/user/cmd_vel', 'sc': '/sc/cmd_vel', 'direct': '/ca/cmd_vel', 'hybrid': '/blend/cmd_vel'}[arch])"/>
+  <!-- With `trials`, the first trial's goal and error come from its first entry. -->
+  <arg name="first_goal" value="$(eval trials.split()[0].split(':')[0] if trials else goal)"/>
+  <arg name="first_error" value="$(eval trials.split()[0].split(':')[1] if trials else error)"/>
   <arg name="with_sc" value="$(eval arch in ('sc', 'direct', 'hybrid'))"/>
   <arg name="with_ca" value="$(eval arch in ('direct', 'hybrid'))"/>
 
@@ -53,8 +56,8 @@
     <rosparam file="$(find hybrid_sa)/config/sim_input.yaml" command="load"/>
     <param name="mode" value="$(arg input)"/>
     <param name="world" value="$(arg world)"/>
-    <param name="goal" value="$(arg goal)"/>
-    <param name="error_index" value="$(arg error)"/>
+    <param name="goal" value="$(arg first_goal)"/>
+    <param name="error_index" value="$(arg first_error)"/>
   </node>
 
   <group if="$(eval input == 'myo')">
@@ -80,6 +83,7 @@
   <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc_node" name="sc">
     <rosparam file="$(find hybrid_sa)/config/sc.yaml" command="load"/>
     <param name="profile" value="$(arg sc_profile)"/>
+    <param name="wait_for_weights" value="$(eval arch == 'hybrid')"/>
   </node>
 
   <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"). -->
@@ -98,8 +102,8 @@
     <param name="world" value="$(arg world)"/>
     <param name="arch" value="$(arg arch)"/>
     <param name="input" value="$(arg input)"/>
-    <param name="goal" value="$(arg goal)"/>
-    <param name="error_index" value="$(arg error)"/>
+    <param name="goal" value="$(arg first_goal)"/>
+    <param name="error_index" value="$(arg first_error)"/>
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
