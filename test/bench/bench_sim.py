@@ -63,8 +63,11 @@ class RosTicks:
         pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
         zero = np.zeros(3)
 
+        from hybrid_sa.ros.tick import quiet_at_shutdown
+
         def on_pose(msg):
-            pub.publish(array_to_twist(zero, msg.header.stamp))
+            with quiet_at_shutdown():
+                pub.publish(array_to_twist(zero, msg.header.stamp))
             with self.cond:
                 self.count += 1
                 self.cond.notify_all()

@@ -14,6 +14,7 @@ import statistics
 import sys
 import time
 
+KEPT_HEADING = "## Measured outside make bench"
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
@@ -58,10 +59,17 @@ def main(only=()):
     table = "\n".join(lines)
     print("\n" + table)
     if not only:
-        with open(os.path.join(ROOT, "docs", "benchmarks.md"), "w") as f:
-            f.write("# Benchmarks\n\n`make bench` on %s, Python %s, %d CPUs, %s.\n\n%s\n"
+        path = os.path.join(ROOT, "docs", "benchmarks.md")
+        kept = ""  # measurements made outside make bench (e.g. the experiment suite) survive a rerun
+        if os.path.exists(path):
+            with open(path) as f:
+                text = f.read()
+            if KEPT_HEADING in text:
+                kept = "\n" + text[text.index(KEPT_HEADING):]
+        with open(path, "w") as f:
+            f.write("# Benchmarks\n\n`make bench` on %s, Python %s, %d CPUs, %s.\n\n%s\n%s"
                     % (platform.machine(), platform.python_version(), os.cpu_count(),
-                       time.strftime("%Y-%m-%d"), table))
+                       time.strftime("%Y-%m-%d"), table, kept))
 
 
 if __name__ == "__main__":
