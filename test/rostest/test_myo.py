@@ -93,7 +93,11 @@ class MyoReplayTest(unittest.TestCase):
                 tick_stamps = {m.header.stamp for m in self.poses}
                 cmd_stamps = [m.header.stamp for m in self.cmds]
             self.assertEqual(len(cmd_stamps), len(set(cmd_stamps)))
-            self.assertTrue(set(cmd_stamps) <= tick_stamps, "user/cmd_vel stamped off the ticks")
+            # Over the ticks this test saw: its subscriptions may connect after the node's, or the
+            # last tick's pose may still be in flight.
+            seen = {s for s in cmd_stamps if min(tick_stamps) <= s <= max(tick_stamps)}
+            self.assertGreater(len(seen), 0.9 * len(cmd_stamps))
+            self.assertTrue(seen <= tick_stamps, "user/cmd_vel stamped off the ticks")
         self.assertEqual(len(self.picks), 1, self.picks)
         self.assertAlmostEqual(self.picks[0] - t0, 4.0, delta=0.3)
         self.assertTrue(any("no myo/imu" in m.msg and m.level == Log.WARN for m in self.logs),
