@@ -51,8 +51,11 @@ $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard 
 	  || { tail -40 $(WS)/build.log; exit 1; }
 	touch $@
 
+# One default headless trial; its outcome is printed, its data and bag land in results/.
 sim: setup
-	$(ROS_ENV); roslaunch hybrid_sa sim.launch $(ARGS)
+	touch $(WS)/.sim_start
+	$(ROS_ENV); roslaunch hybrid_sa sim.launch record:=true $(ARGS); \
+	  for bag in $$(find $(ROOT)/results/bags -name '*.bag' -newer $(WS)/.sim_start); do echo "bag: $$bag"; done
 
 unit: setup
 	$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
