@@ -8,7 +8,7 @@ PY := $(VENV)/bin/python3
 WS := $(ROOT)/.ws
 
 APT_PACKAGES := ros-core rosbash catkin ros-message-generation ros-message-runtime \
-  python3-rostest librostest-dev python3-rosbag python3-tf2-ros \
+  python3-rostest librostest-dev python3-rosbag python3-tf2-ros python3-tf2-msgs python3-message-filters \
   $(foreach m,std geometry sensor nav visualization,python3-$(m)-msgs lib$(m)-msgs-dev ros-$(m)-msgs) \
   python3-std-srvs libstd-srvs-dev ros-std-srvs \
   python3-numpy python3-scipy python3-matplotlib python3-yaml python3-apriltag \
