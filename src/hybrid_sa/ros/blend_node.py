@@ -40,7 +40,7 @@ from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs, lockstep_enabled, quiet_at_shutdown
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.validation import velocity_problem
 
 INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
@@ -62,8 +62,8 @@ class BlendNode:
         self.newest = {topic: None for topic in INPUTS}   # newest stamp received per input
         self.dead = set()
         self.last_tick = None
-        self.cmd_pub = rospy.Publisher("blend/cmd_vel", TwistStamped, queue_size=10)
-        self.weights_pub = rospy.Publisher("blend/weights", BlendWeights, queue_size=10)
+        self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
+        self.weights_pub = tick_publisher("blend/weights", BlendWeights)
         for topic in INPUTS:
             rospy.Subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)

@@ -34,7 +34,7 @@ from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs, quiet_at_shutdown
+from hybrid_sa.ros.tick import quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.validation import velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
@@ -67,7 +67,7 @@ class CollisionAvoidanceNode:
         self.goals = None           # {id: (x, y)} of the latest goals (wait_for_goals), None before any
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
-        self.cmd_pub = rospy.Publisher("ca/cmd_vel", TwistStamped, queue_size=10)
+        self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
         self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, self.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)

@@ -22,6 +22,7 @@ from hybrid_sa.ros.conversions import array_to_twist
 from hybrid_sa.ros.input_tick import InputTicker
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.validation import velocity_problem
 
 HELP = ("keyboard teleop: {+x} / {-x} along x, {+y} / {-y} along y, {+z} / {-z} up / down, "
@@ -35,7 +36,7 @@ class KeyboardTeleop:
         self.params = p = node_params("keyboard")
         self.command = KeyboardCommand(p["keys"], p["speed"], p["hold_time"])
         self._lock = threading.Lock()
-        self.cmd_pub = rospy.Publisher("user/cmd_vel", TwistStamped, queue_size=10)
+        self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         self._fd = (stream or sys.stdin).fileno()
         self._tty = os.isatty(self._fd)

@@ -20,6 +20,7 @@ from hybrid_sa.ros.conversions import array_to_twist, quaternion_to_array
 from hybrid_sa.ros.input_tick import InputTicker
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.validation import velocity_problem
 
 
@@ -31,7 +32,7 @@ class MyoControlNode:
         self.controller = MyoController(math.radians(p["threshold_deg"]), p["speed"], p["axis_map"],
                                         p["planar"], p["stale_timeout"], p["start_active"])
         self._lock = threading.Lock()
-        self.cmd_pub = rospy.Publisher("user/cmd_vel", TwistStamped, queue_size=10)
+        self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         rospy.Subscriber("myo/imu", Imu, self.on_imu, queue_size=50)
         rospy.Subscriber("myo/gesture", String, self.on_gesture, queue_size=50)

@@ -5,9 +5,21 @@ output per tick once all of its inputs for that tick have arrived. Free-run: eac
 first topic is a tick and the others contribute their latest message, None when absent or stale.
 """
 import contextlib
+import warnings
 
 import message_filters
 import rospy
+
+
+def tick_publisher(topic, msg_type, latch=False):
+    """A publisher for once-per-tick messages: synchronous (queue_size=None) and tcp_nodelay.
+
+    rospy's queued publishers hand every message to another thread, which on a loaded 2-core
+    machine costs more than a whole stage of the chain; a tick message must leave at once.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # rospy warns about queue_size=None, which is meant here
+        return rospy.Publisher(topic, msg_type, queue_size=None, tcp_nodelay=True, latch=latch)
 
 
 @contextlib.contextmanager

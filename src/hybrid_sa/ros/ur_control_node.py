@@ -21,7 +21,6 @@ has its inputs when the first tick comes, so the first ticks do not depend on st
 """
 import threading
 import time
-import warnings
 
 import numpy as np
 import rospy
@@ -37,7 +36,7 @@ from hybrid_sa.msg import Contact, PickRequest, PickResult
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
@@ -61,15 +60,11 @@ class URControlNode:
         self.time = rospy.Time.from_sec(self.params["start_time"])
         self.ticks = self.timeouts = self.wrong_stamps = self.rejected = 0
 
-        # Per-tick topics publish synchronously (queue_size=None): rospy's queued publishers yield
-        # the thread after every message, which costs more than the whole tick on a loaded machine.
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None)
-            self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=None, tcp_nodelay=True)
-            self.joint_pub = rospy.Publisher("joint_states", JointState, queue_size=None)
-            self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=None)
-            self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=None)
+        self.clock_pub = tick_publisher("/clock", Clock)
+        self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
+        self.joint_pub = tick_publisher("joint_states", JointState)
+        self.contact_pub = tick_publisher("ur/contacts", Contact)
+        self.tf_pub = tick_publisher("/tf", TFMessage)
         self.pick_pub = rospy.Publisher("ur/pick_result", PickResult, queue_size=10, latch=True)
         self.image_pub = rospy.Publisher("camera/color/image_raw", Image, queue_size=2, latch=True)
         self.depth_pub = rospy.Publisher("camera/depth/image_raw", Image, queue_size=2, latch=True)
