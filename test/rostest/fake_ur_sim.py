@@ -60,7 +60,7 @@ class FakeUrSim:
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
         self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=100)
-        rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
+        self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
         self.resets = []  # (event, [resume stamp]) of pending ~reset calls, served between ticks
         rospy.Service("~reset", ResetWorld, self.on_reset)
 
@@ -78,8 +78,10 @@ class FakeUrSim:
             self.cond.notify_all()
 
     def spin(self):
-        while self.pose_pub.get_num_connections() < self.subscribers and not rospy.is_shutdown():
-            time.sleep(0.05)  # wall: every node sees the first tick
+        # Wall time: every node sees the first tick, and the first command can reach us.
+        while ((self.pose_pub.get_num_connections() < self.subscribers or self.cmd_sub.get_num_connections() < 1)
+               and not rospy.is_shutdown()):
+            time.sleep(0.05)
         time.sleep(0.2)
         for k in range(1, self.max_ticks + 1):
             if rospy.is_shutdown():
