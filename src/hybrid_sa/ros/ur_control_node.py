@@ -78,7 +78,7 @@ class URControlNode:
         self.requests = []            # (kind, argument, done Event, result holder) for the loop
         self.tick_abandoned = False   # a reset came while the loop waited for this tick's command
         self.wait_counts = {}
-        rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
+        self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
         self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params["wait_for"]]
         rospy.Service("~reset", ResetWorld, self.on_reset)
@@ -265,7 +265,10 @@ class URControlNode:
         rospy.loginfo("ur_control: waiting for %s", ", ".join(topics))
 
         def missing():
-            return [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
+            out = [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
+            if self.lockstep and self.cmd_sub.get_num_connections() == 0:
+                out.append("a publisher on " + self.cmd_sub.resolved_name)  # or tick 1 times out
+            return out
         with self.cond:
             while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
                 self.cond.wait(0.2)
