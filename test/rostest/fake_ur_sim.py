@@ -24,7 +24,7 @@ from hybrid_sa.world import load_world
 
 RATE = 60.0
 GRIPPER_RADIUS = 0.04
-CMD_TIMEOUT = 1.0
+CMD_TIMEOUT = 2.0  # [s wall] generous: a time-out (zero command) would break the determinism checks under load
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
 
 

@@ -34,6 +34,7 @@ from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.validation import velocity_problem
 
@@ -83,8 +84,8 @@ class CollisionAvoidanceNode:
             warn_throttled("ca_bad_map", "CA: ignoring octomap/projected_map (%s)", problem)
             return
         info = msg.info
-        grid = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
-        static = Costmap2D.from_occupancy(grid, info.resolution, (info.origin.position.x, info.origin.position.y),
+        grid, resolution, origin = occupancy_grid_to_array(msg)
+        static = Costmap2D.from_occupancy(grid, resolution, origin,
                                           self.params["lethal_threshold"], self.params["track_unknown"])
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
                       " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")

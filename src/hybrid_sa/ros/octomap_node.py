@@ -64,7 +64,7 @@ class OctomapNode:
                 continue
             transform = self.lookup(msg)
             if transform is None:
-                time.sleep(0.1)               # keep the cloud: retry (a newer one may replace it)
+                time.sleep(self.params["transform_timeout"])  # keep the cloud: retry (a newer one may replace it)
                 continue
             with self.wake:
                 if self.pending is msg:

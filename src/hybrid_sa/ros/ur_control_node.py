@@ -28,7 +28,7 @@ import tf2_ros
 from scipy.spatial.transform import Rotation
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2, PointField
+from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
@@ -36,6 +36,7 @@ from hybrid_sa.msg import Contact, PickRequest, PickResult
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
@@ -310,21 +311,15 @@ class URControlNode:
 
     def publish_camera(self, t):
         rgb, depth, points = self.sim.render()
-        cam = self.sim.camera
+        self.image_pub.publish(array_to_image(rgb, "rgb8", t, OPTICAL_FRAME))
+        self.depth_pub.publish(array_to_image(depth, "32FC1", t, OPTICAL_FRAME))
         h, w = depth.shape
-        header = rospy.Header(stamp=t, frame_id=OPTICAL_FRAME)
-        self.image_pub.publish(Image(header=header, height=h, width=w, encoding="rgb8", is_bigendian=0,
-                                     step=w * 3, data=rgb.tobytes()))
-        self.depth_pub.publish(Image(header=header, height=h, width=w, encoding="32FC1", is_bigendian=0,
-                                     step=w * 4, data=depth.astype("<f4").tobytes()))
-        k = cam.K
-        self.info_pub.publish(CameraInfo(header=header, height=h, width=w, distortion_model="plumb_bob",
-                                         D=[0.0] * 5, K=k.ravel().tolist(), R=np.eye(3).ravel().tolist(),
-                                         P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist()))
-        fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1) for i, n in enumerate("xyz")]
-        self.cloud_pub.publish(PointCloud2(header=header, height=h, width=w, fields=fields, is_bigendian=False,
-                                           point_step=12, row_step=12 * w, is_dense=False,
-                                           data=points.astype("<f4").tobytes()))
+        k = self.sim.camera.K
+        info = CameraInfo(height=h, width=w, distortion_model="plumb_bob", D=[0.0] * 5, K=k.ravel().tolist(),
+                          R=np.eye(3).ravel().tolist(), P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist())
+        info.header.stamp, info.header.frame_id = t, OPTICAL_FRAME
+        self.info_pub.publish(info)
+        self.cloud_pub.publish(xyz_to_cloud(points, t, OPTICAL_FRAME))
 
     def publish_pick_result(self, t, goal_id, success, message):
         r = PickResult(goal_id=goal_id, success=bool(success), message=message)

@@ -24,7 +24,6 @@ FINGER_JOINTS = ("gripper_finger_a_joint", "gripper_finger_b_joint", "gripper_fi
 # Gripper pointing down (tool z = -z), fingers closing along world y: the orientation of the
 # elbow-up seed configuration below, held throughout.
 DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-DOWN_QUATERNION = Rotation.from_matrix(DOWN).as_quat()          # (x, y, z, w)
 SEED = np.array([0.0, -1.0, 1.8, -2.37, -1.5708, 0.0])         # elbow up, wrist down
 UR10_URDF = os.path.join("example-robot-data", "robots", "ur_description", "urdf", "ur10_robot.urdf")
 

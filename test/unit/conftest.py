@@ -1,0 +1,7 @@
+"""pytest configuration of the unit suite."""
+from hypothesis import HealthCheck, settings
+
+# The machines here have 2 shared cores: timing-based health checks and deadlines would fail at
+# random under load, so properties are judged on their inputs only.
+settings.register_profile("hybrid_sa", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("hybrid_sa")
