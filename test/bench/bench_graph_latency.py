@@ -1,13 +1,12 @@
 """End-to-end latency of the real graph (issue 6): pose tick -> final command through SC + CA + blend.
 
 launch/sim.launch (arch hybrid, sim1_central, a sim_tick user towards box0) runs unchanged under its
-own roslaunch and master on a free port; this process only listens. Latency of tick t = receipt here
-of blend/cmd_vel stamped t (the simulator's input in hybrid) - receipt here of the tick's start: the
-first to arrive of /clock t, ur/gripper_pose t (the simulator publishes both before it waits) and the
-user's, SC's and CA's outputs stamped t (each caused by that pose: the simulator's per-subscriber
-sending threads sometimes deliver the pose here after they delivered it to the user's node). It
-spans the simulated user, SC and CA in parallel, the blend and the ROS hops between them; the
-simulator's physics step is not in it (bench_sim times that). Two regimes:
+own roslaunch and master on a free port. The simulator itself measures each tick (ur/tick_timing):
+perf_counter just before it publishes ur/gripper_pose t -> its receipt of ur/cmd_vel (here
+blend/cmd_vel) stamped t. That spans the simulated user, SC and CA in parallel, the blend and every
+ROS hop between them, from the simulator's own sending of the pose to every subscriber to its own
+receipt of the command; the physics step is not in it (bench_sim times that). This process only
+subscribes to ur/tick_timing, so it adds no subscriber to the chain's topics. Two regimes:
 - lockstep (the default of experiments and tests): each tick's chain runs to its end before the
   simulator steps, back to back, as fast as the graph goes (the rate is printed); every stage sees
   every input of tick t;
@@ -16,9 +15,7 @@ simulator's physics step is not in it (bench_sim times that). Two regimes:
   the latest v_ca.
 rospy joins one master per process and bench_sim joins another, so each measurement runs in a child
 process (`python3 bench_graph_latency.py lockstep|freerun [ticks]`, printing its samples as JSON) and
-reports its samples (repeats 0, test/bench/run.py). The receipt times are this observer's: it raises
-its own priority where allowed, but on a loaded machine it can still read a tick's start late, which
-shortens that sample (down to ~0), or its command late, which lengthens it.
+reports its samples (repeats 0, test/bench/run.py).
 """
 import json
 import os
@@ -54,37 +51,23 @@ def free_port():
 
 
 class Latency:
-    """Receipt times of each tick's start and of its final command, here (perf_counter)."""
+    """ur/tick_timing samples of `ticks` consecutive ticks after WARMUP, and their receipt times here."""
 
     def __init__(self, ticks):
         import rospy
-        from geometry_msgs.msg import PoseStamped, TwistStamped
-        from rosgraph_msgs.msg import Clock
+        from hybrid_sa.msg import TickTiming
         self.ticks = ticks
         self.cond = threading.Condition()
-        self.started, self.latencies, self.seen = {}, [], 0
+        self.latencies, self.seen = [], 0
         self.first = self.last = None
-        rospy.Subscriber("/clock", Clock, self.on_start, queue_size=100, tcp_nodelay=True)
-        for topic, kind in [("/ur/gripper_pose", PoseStamped), ("/user/cmd_vel", TwistStamped),
-                            ("/sc/cmd_vel", TwistStamped), ("/ca/cmd_vel", TwistStamped)]:
-            rospy.Subscriber(topic, kind, self.on_start, queue_size=100, tcp_nodelay=True)
-        rospy.Subscriber("/blend/cmd_vel", TwistStamped, self.on_command, queue_size=100, tcp_nodelay=True)
+        rospy.Subscriber("/ur/tick_timing", TickTiming, self.on_timing, queue_size=200)
 
-    def on_start(self, msg):
-        now = time.perf_counter()
-        stamp = msg.clock if hasattr(msg, "clock") else msg.header.stamp
-        with self.cond:
-            self.started[stamp] = min(now, self.started.get(stamp, now))
-
-    def on_command(self, msg):
+    def on_timing(self, msg):
         now = time.perf_counter()
         with self.cond:
-            start = self.started.pop(msg.header.stamp, None)
-            if start is None:
-                return
             self.seen += 1
             if self.seen > WARMUP and len(self.latencies) < self.ticks:
-                self.latencies.append(now - start)
+                self.latencies.append(msg.command_latency)
                 self.first = self.first or now
                 self.last = now
             self.cond.notify_all()
@@ -117,10 +100,6 @@ def measure(mode, ticks=TICKS):
             if time.time() > deadline or launch.poll() is not None:
                 raise RuntimeError("roslaunch on port %d did not start" % port)
             time.sleep(0.2)
-        try:
-            os.nice(-10)   # this light observer (not the graph, started before) reads its receipts on time
-        except PermissionError:
-            pass
         rospy.init_node("bench_graph_latency", disable_signals=True)
         return Latency(ticks).wait()
     finally:

@@ -5,6 +5,7 @@ comes for `frame_timeout` wall seconds: the simulator publishes its parked frame
 the goals); then `goals` (latched) and one `ca/clear` per goal are published once (every later
 subscriber of ca/clear gets them too). If a configured tag was not seen in those frames, an error
 names the missing goals, no goals are published, and the next frames are tried. ~reset starts over.
+tf is listened to only while goals are being detected (TransformsWhileNeeded).
 """
 import collections
 import threading
@@ -13,7 +14,6 @@ import time
 import message_filters
 import numpy as np
 import rospy
-import tf2_ros
 from geometry_msgs.msg import Point
 from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Empty, EmptyResponse
@@ -22,7 +22,8 @@ from hybrid_sa.msg import ClearRegion, Goal, GoalArray
 from hybrid_sa.ros.conversions import make_pose
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.sensors import image_to_array, transform_to_matrix
+from hybrid_sa.ros.sensors import image_to_array
+from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube_from_tag, depth_at,
                                 pick_target, rgb_to_grey, tag_pose, yaw_quaternion)
 
@@ -40,8 +41,7 @@ class GoalDetectorNode:
         self.clears = []
         self.last_frame = None                # (wall time, stamp) of the last frame averaged
         self.pending = collections.deque(maxlen=int(p["average_frames"]))   # (header, frame) awaiting tf
-        self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.transforms = TransformsWhileNeeded()
         self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
         self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
                                          subscriber_listener=_ReplayClears(self))
@@ -75,7 +75,7 @@ class GoalDetectorNode:
                     continue
                 if self.pending:
                     header, frame = self.pending[0]
-                    transform = self.lookup(header)
+                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector")
                     if transform is None:
                         continue                   # keep the frame (the simulator's are latched, few)
                     self.pending.popleft()
@@ -103,17 +103,6 @@ class GoalDetectorNode:
                 raise ValueError("depth image %s %s does not match the colour image %s"
                                  % (depth.encoding, depth_image.shape, grey.shape))
         return grey, K, depth_image
-
-    def lookup(self, header):
-        frame = self.params["frame_id"]
-        try:
-            tf = self.tf_buffer.lookup_transform(frame, header.frame_id, header.stamp)
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                tf2_ros.InvalidArgumentException) as e:
-            warn_throttled("goals_tf", "goal detector: waiting for the transform %s <- %r (%s)",
-                           frame, header.frame_id, e)
-            return None
-        return transform_to_matrix(tf)
 
     def cubes(self, grey, K, depth, rotation, translation):
         """{tag id: (cube centre in world, yaw)} of the configured tags in one frame."""
@@ -162,6 +151,7 @@ class GoalDetectorNode:
         for clear in self.clears:
             self.clear_pub.publish(clear)
         self.published = True
+        self.transforms.stop()
 
     def on_reset(self, _req):
         with self.lock:
@@ -170,6 +160,7 @@ class GoalDetectorNode:
             self.clears = []
             self.last_frame = None
             self.pending.clear()
+            self.transforms.listen()
         rospy.loginfo("goal detector: reset; averaging the next %d frames", self.averager.frames)
         return EmptyResponse()
 

@@ -3,7 +3,7 @@
 The cloud callback only keeps the newest cloud; a worker thread waits for its transform (retrying
 with a rate-limited warning, wall-clock sleeps so a paused sim clock cannot block it), inserts it
 and publishes. With first_map_only the first valid cloud makes the map and later ones are ignored
-until ~reset.
+until ~reset; tf is listened to only until then (TransformsWhileNeeded).
 """
 import os
 import threading
@@ -11,7 +11,6 @@ import time
 
 import numpy as np
 import rospy
-import tf2_ros
 from geometry_msgs.msg import Point, Vector3
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import ColorRGBA
@@ -22,7 +21,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid, transform_to_matrix
+from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid
+from hybrid_sa.ros.transforms import TransformsWhileNeeded
 
 
 class OctomapNode:
@@ -39,8 +39,7 @@ class OctomapNode:
         self.have_map = False
         self.generation = 0                   # bumped by ~reset: clouds taken before it are dropped
         self.not_before = rospy.Time(0)       # ~reset: clouds stamped earlier belong to the old world
-        self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.transforms = TransformsWhileNeeded()
         self.map_pub = rospy.Publisher("octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
         rospy.Service("~save", Trigger, self.on_save)
@@ -62,7 +61,7 @@ class OctomapNode:
                 msg, generation = self.pending, self.generation
             if msg is None:
                 continue
-            transform = self.lookup(msg)
+            transform = self.transforms.lookup(self.params["frame_id"], msg.header, "octomap")
             if transform is None:
                 time.sleep(self.params["transform_timeout"])  # keep the cloud: retry (a newer one may replace it)
                 continue
@@ -73,18 +72,6 @@ class OctomapNode:
                 self.process(msg, generation, *transform)
             except Exception as e:           # a bad cloud must not kill the worker
                 warn_throttled("octomap_process", "octomap: cloud dropped (%s: %s)", type(e).__name__, e)
-
-    def lookup(self, msg):
-        """(R, t) world <- cloud frame at the cloud's stamp, or None (warned) while unavailable."""
-        frame = self.params["frame_id"]
-        try:
-            tf = self.tf_buffer.lookup_transform(frame, msg.header.frame_id, msg.header.stamp)
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                tf2_ros.InvalidArgumentException) as e:
-            warn_throttled("octomap_tf", "octomap: waiting for the transform %s <- %r at t=%.3f (%s)",
-                           frame, msg.header.frame_id, msg.header.stamp.to_sec(), e)
-            return None
-        return transform_to_matrix(tf)
 
     def process(self, msg, generation, rotation, origin):
         p = self.params
@@ -107,6 +94,8 @@ class OctomapNode:
             projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
             voxels = self.map.occupied_voxels() if p["publish_markers"] else None
             self.have_map = True
+            if p["first_map_only"]:
+                self.transforms.stop()
         self.map_pub.publish(grid_to_occupancy_grid(projected, msg.header.stamp, p["frame_id"]))
         if voxels is not None:
             self.marker_pub.publish(self.markers(*voxels, stamp=msg.header.stamp))
@@ -149,6 +138,7 @@ class OctomapNode:
             self.have_map = False
             self.generation += 1
             self.not_before = rospy.Time.now()
+            self.transforms.listen()
         with self.wake:
             self.pending = None
         rospy.loginfo("octomap: reset; the next cloud makes the map")

@@ -14,7 +14,7 @@ from std_srvs.srv import SetBool, SetBoolResponse
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import TickInputs
+from hybrid_sa.ros.tick import TickInputs, tick_publisher
 from hybrid_sa.sim_input import SimulatedUser
 from hybrid_sa.trial import world_goal
 from hybrid_sa.world import load_world
@@ -29,7 +29,7 @@ class SimInputNode:
         self.lock = threading.Lock()
         self.held, self.pending = False, None
         self.configure()
-        self.pub = rospy.Publisher("user/cmd_vel", TwistStamped, queue_size=30)
+        self.pub = tick_publisher("user/cmd_vel", TwistStamped)
         rospy.Service("~hold", SetBool, self.on_hold)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped)], self.on_tick)
 

@@ -1,8 +1,10 @@
 """UR_Control (thesis Fig. 2.4) on the simulated UR10: owns the PyBullet world and sim time.
 
-Per control tick t: /clock t, ur/gripper_pose, joint_states, tf and ur/contacts stamped t; then the
-gripper velocity ur/cmd_vel for t (lockstep: waits for the message stamped t; free-run: the latest
-command) drives one tick of physics. The camera publishes latched frames with the gripper parked
+Per control tick t: ur/gripper_pose, /clock t, joint_states, tf and ur/contacts stamped t (the pose
+first: it starts the chain, and every node wakes for /clock); then the gripper velocity ur/cmd_vel
+for t (lockstep: waits for the message stamped t; free-run: the latest command at the tick's wall-clock
+end, normally the one stamped t) drives one tick of physics. ur/tick_timing reports, per tick, the wall time from the pose to its command's receipt
+(only built while somebody subscribes: make bench). The camera publishes latched frames with the gripper parked
 before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
 start takes: wait in wall time before the first tick), then at camera.rate and on ~render.
 sc/pick starts an autonomous grasp; ~reset restores (or switches) the world, its message ends with
@@ -19,6 +21,7 @@ Readiness: no tick before every topic of wait_for has published once (the launch
 the map and, when those nodes run, the CA's costmap and the SC's belief, both latched): every node
 has its inputs when the first tick comes, so the first ticks do not depend on start-up timing.
 """
+import collections
 import threading
 import time
 
@@ -32,7 +35,7 @@ from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
-from hybrid_sa.msg import Contact, PickRequest, PickResult
+from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
@@ -49,6 +52,7 @@ CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
 NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
 SERVED_WHILE_WAITING = ("reset", "render")
 COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
+TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
 
 class URControlNode:
@@ -66,6 +70,9 @@ class URControlNode:
         self.joint_pub = tick_publisher("joint_states", JointState)
         self.contact_pub = tick_publisher("ur/contacts", Contact)
         self.tf_pub = tick_publisher("/tf", TFMessage)
+        self.timing_pub = rospy.Publisher("ur/tick_timing", TickTiming, queue_size=100)
+        self.pose_wall = collections.OrderedDict()   # tick stamp -> perf_counter before its pose went out
+        self.latencies = []                          # (stamp, s) measured since the loop last published them
         self.pick_pub = rospy.Publisher("ur/pick_result", PickResult, queue_size=10, latch=True)
         self.image_pub = rospy.Publisher("camera/color/image_raw", Image, queue_size=2, latch=True)
         self.depth_pub = rospy.Publisher("camera/depth/image_raw", Image, queue_size=2, latch=True)
@@ -88,7 +95,11 @@ class URControlNode:
 
     # -- callbacks (rospy threads): hand everything touching the physics to the loop
     def on_cmd(self, msg):
+        received = time.perf_counter()
         with self.cond:
+            sent = self.pose_wall.pop(msg.header.stamp, None)
+            if sent is not None:
+                self.latencies.append((msg.header.stamp, received - sent))
             if not self.lockstep:
                 self.command = msg
             elif self.awaiting is not None and msg.header.stamp == self.awaiting and self.command is None:
@@ -128,18 +139,11 @@ class URControlNode:
     # -- the loop
     def spin(self):
         self.start_trial(wait=True)
-        next_wall = time.monotonic()
+        self.next_wall = time.monotonic()
         while not rospy.is_shutdown():
             with quiet_at_shutdown():
                 self.serve_requests()
                 self.tick()
-            if not self.lockstep:
-                next_wall += self.dt
-                delay = next_wall - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
-                else:
-                    next_wall = time.monotonic()
 
     def tick(self):
         t = self.time
@@ -147,7 +151,6 @@ class URControlNode:
             self.awaiting = t if self.lockstep else None
             if self.lockstep:
                 self.command = None
-        self.clock_pub.publish(Clock(clock=t))
         self.publish_state(t)
         v = self.wait_command(t)
         if v is None:
@@ -157,6 +160,7 @@ class URControlNode:
         if result is not None:
             self.publish_pick_result(t, *result)
         self.ticks += 1
+        self.publish_timing()
         rate = self.params["camera"]["rate"]
         if rate > 0 and self.ticks % max(1, int(round(self.params["tick_rate"] / rate))) == 0:
             self.publish_camera(t + rospy.Duration.from_sec(self.dt))
@@ -170,6 +174,7 @@ class URControlNode:
             if self.tick_abandoned:
                 return None
         else:
+            self.wait_wall_tick()
             with self.cond:
                 msg = self.command
             if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
@@ -185,6 +190,19 @@ class URControlNode:
             warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)
             return np.zeros(3)
         return v
+
+    def wait_wall_tick(self):
+        """Free-run: sleeps to the tick's wall-clock end (1/tick_rate after the last; a late tick is not caught up).
+
+        The step comes after the wait, not right after the pose: it then uses the answer to this very
+        pose (as lockstep does, when the graph keeps up), and the physics does not compete with the chain.
+        """
+        self.next_wall += self.dt
+        delay = self.next_wall - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        else:
+            self.next_wall = time.monotonic()
 
     def wait_lockstep_command(self, t):
         """The command stamped t (None after lockstep_timeout), serving ~reset and ~render meanwhile."""
@@ -284,7 +302,13 @@ class URControlNode:
     # -- publishing
     def publish_state(self, t):
         position, quaternion = self.sim.gripper_pose()
-        self.pose_pub.publish(make_pose_stamped(position, quaternion, t, BASE_FRAME))
+        pose = make_pose_stamped(position, quaternion, t, BASE_FRAME)
+        with self.cond:
+            self.pose_wall[t] = time.perf_counter()
+            while len(self.pose_wall) > TIMED_TICKS:
+                self.pose_wall.popitem(last=False)
+        self.pose_pub.publish(pose)
+        self.clock_pub.publish(Clock(clock=t))   # after the pose: every node wakes for it, the chain first
         names, positions, velocities = self.sim.robot.joint_states()
         js = JointState(name=list(names), position=positions, velocity=velocities)
         js.header.stamp = t
@@ -297,6 +321,17 @@ class URControlNode:
             c = Contact(body_a=link, body_b=body, position=Point(*point))
             c.header.stamp, c.header.frame_id = t, WORLD_FRAME
             self.contact_pub.publish(c)
+
+    def publish_timing(self):
+        """ur/tick_timing for the commands received since the last call (after the step: off the chain)."""
+        with self.cond:
+            latencies, self.latencies = self.latencies, []
+        if self.timing_pub.get_num_connections() == 0:
+            return
+        for stamp, latency in latencies:
+            msg = TickTiming(command_latency=latency)
+            msg.header.stamp = stamp
+            self.timing_pub.publish(msg)
 
     def publish_static_tf(self):
         t = self.time
