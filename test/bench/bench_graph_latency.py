@@ -1,7 +1,8 @@
 """End-to-end latency of the real graph (issue 6): pose tick -> final command through SC + CA + blend.
 
 launch/sim.launch (arch hybrid, sim1_central, a sim_tick user towards box0) runs unchanged under its
-own roslaunch and master on a free port. The simulator itself measures each tick (ur/tick_timing):
+own roslaunch and master on a free port, with a trial that never ends (no time limit, no end at the
+goal), so the trial supervisor records throughout, as in every real trial. The simulator itself measures each tick (ur/tick_timing):
 perf_counter just before it publishes ur/gripper_pose t -> its receipt of ur/cmd_vel (here
 blend/cmd_vel) stamped t. That spans the simulated user, SC and CA in parallel, the blend and every
 ROS hop between them, from the simulator's own sending of the pose to every subscriber to its own
@@ -40,6 +41,9 @@ LAUNCH = """<launch>
     <arg name="results" value=""/>
     <arg name="supervisor_required" value="false"/>
   </include>
+  <!-- The supervisor records the whole time (its CPU counts): the trial never ends. -->
+  <param name="trial_supervisor/time_limit" value="0.0"/>
+  <param name="trial_supervisor/end_at_radius" value="false"/>
 </launch>
 """
 

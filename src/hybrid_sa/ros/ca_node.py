@@ -35,7 +35,7 @@ from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
-from hybrid_sa.ros.tick import quiet_at_shutdown, tick_publisher, TickInputs
+from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.validation import velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
@@ -60,6 +60,7 @@ class CollisionAvoidanceNode:
 
     def __init__(self):
         self.params = p = node_params("ca")
+        keep_freed_heap()           # the decision's numpy temporaries, every tick
         self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
         self.frames = set(p["frames"])
         self.lock = threading.Lock()

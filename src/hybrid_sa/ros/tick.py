@@ -5,6 +5,7 @@ output per tick once all of its inputs for that tick have arrived. Free-run: eac
 first topic is a tick and the others contribute their latest message, None when absent or stale.
 """
 import contextlib
+import ctypes
 import warnings
 
 import message_filters
@@ -20,6 +21,23 @@ def tick_publisher(topic, msg_type, latch=False):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # rospy warns about queue_size=None, which is meant here
         return rospy.Publisher(topic, msg_type, queue_size=None, tcp_nodelay=True, latch=latch)
+
+
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3   # glibc malloc.h
+
+
+def keep_freed_heap(trim_threshold=256 << 20, mmap_threshold=16 << 20):
+    """glibc malloc: keep freed memory for the next tick instead of handing it back to the OS at once.
+
+    A CA decision allocates ~1 MB of numpy temporaries in a rospy thread, and glibc trimmed that
+    thread's arena after every decision: each tick faulted ~250 fresh zeroed pages back in (0.4 ms;
+    lockstep ran at 260 instead of 320 ticks/s). False where mallopt is unavailable (not glibc).
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    return bool(mallopt(M_TRIM_THRESHOLD, trim_threshold)) and bool(mallopt(M_MMAP_THRESHOLD, mmap_threshold))
 
 
 @contextlib.contextmanager
