@@ -1,15 +1,9 @@
 """Synthetic pinhole views (ray-cast with numpy) of boxes and tagged cubes on a table.
 
-For tests and benchmarks of the perception that must run without the simulator. Camera frame
-convention as ROS's optical frames: z forward, x right, y down; pixel (u, v) centres at integers.
+For tests and benchmarks of the perception that must run without the simulator. The camera model
+(frames, K, back-projection) is hybrid_sa.pinhole's.
 """
 import numpy as np
-
-
-def intrinsics(width=640, height=480, vertical_fov_deg=58.0):
-    """Pinhole K (square pixels, principal point at the image centre) from the vertical FOV."""
-    f = (height / 2.0) / np.tan(np.radians(vertical_fov_deg) / 2.0)
-    return np.array([[f, 0.0, (width - 1) / 2.0], [0.0, f, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
 
 
 def look_at(position, target, up=(0.0, 0.0, 1.0)):
@@ -51,14 +45,6 @@ def render_depth(K, width, height, position, rotation, boxes, max_depth=4.0):
     rays = pixel_rays(K, width, height, rotation)
     depth = box_hits(np.asarray(position, float), rays, boxes)
     return np.where(depth <= max_depth, depth, np.nan).astype(np.float32)
-
-
-def depth_to_points(depth, K):
-    """Organized optical-frame cloud (H, W, 3) of a depth image (NaN stays NaN)."""
-    height, width = depth.shape
-    U, V = np.meshgrid(np.arange(width), np.arange(height))
-    z = depth.astype(float)
-    return np.stack([(U - K[0, 2]) / K[0, 0] * z, (V - K[1, 2]) / K[1, 1] * z, z], axis=-1)
 
 
 def render_tags(K, width, height, position, rotation, tags, background=170, supersample=3):

@@ -125,11 +125,6 @@ def yaw_quaternion(yaw):
     return np.array([0.0, 0.0, np.sin(yaw / 2.0), np.cos(yaw / 2.0)])
 
 
-def pick_target(centre, cube_size, pick_offset):
-    """Pick target position above the cube: centre of its top face raised by pick_offset (world.goal_target)."""
-    return np.asarray(centre, float) + np.array([0.0, 0.0, cube_size / 2.0 + pick_offset])
-
-
 def circular_mean(angles):
     """Mean direction of angles [rad]."""
     angles = np.asarray(angles, float)

@@ -54,7 +54,7 @@ def loop_safe_velocity(sampler, cm, position, v_in, per_point=True):
             return cm.cost_at(np.asarray(position) + sampler.times[:, None] * (vx, vy)).tolist()
         return [cost(position[0] + t * vx, position[1] + t * vy) for t in times]
 
-    best, best_cost, best_command = None, math.inf, (0.0, 0.0)
+    best, best_command = None, (0.0, 0.0)
     for vx, vy in [tuple(v) for v in sampler.grid.tolist()] + [tuple(v_in)]:
         speed = math.hypot(vx, vy)
         scale = vin_norm / speed if speed >= 1e-9 else 0.0

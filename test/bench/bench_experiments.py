@@ -1,7 +1,9 @@
 """Experiment runner: analysis of a 160-trial suite, and the wall time of one trial through sim.launch.
 
-The trial figure sizes the thesis suite: 160 trials at --jobs 2 within 10 min needs <= 7.5 s a trial
-per worker (both workers share the 2 cores, so measure under the same load).
+The trial figure is one launch from nothing: roslaunch, every node's start-up, the first camera frame,
+the map and the goals, then one trial. The thesis suite (target <= 10 min at --jobs 2, measured by
+make experiments: docs/benchmarks.md) batches up to 10 trials per launch, so it pays that start-up
+once per batch.
 """
 import importlib.util
 import os
@@ -43,5 +45,5 @@ def benchmarks():
            lambda: ex.analyse("thesis", root), 1)
     trial = ex.select(ex.load_suite("smoke")["trials"], {"arch": {"hybrid"}})[0]
     out = tempfile.mkdtemp(prefix="bench_trial_")
-    yield ("experiments: one smoke trial via sim.launch (wall)", "<= 7.5 s (thesis suite <= 10 min, --jobs 2)",
+    yield ("experiments: one smoke trial via sim.launch (wall)", "reference: start-up + 1 trial (the suite runs 10 per launch)",
            lambda: ex.run_trials([trial], out, wall_timeout=120), 2)

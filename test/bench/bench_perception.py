@@ -10,7 +10,8 @@ from hybrid_sa.params import load_defaults
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.synthetic import depth_to_points, intrinsics, look_at, render_depth, render_tags
+from hybrid_sa.pinhole import depth_to_points, intrinsics
+from hybrid_sa.synthetic import look_at, render_depth, render_tags
 from hybrid_sa.tag_pose import TagDetector, rgb_to_grey, tag_pose
 
 OCTOMAP = load_defaults("octomap")

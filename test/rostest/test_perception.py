@@ -30,7 +30,8 @@ from hybrid_sa.occupancy import ProjectedMap, cell_centres
 from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.synthetic import depth_to_points, intrinsics, look_at, render_depth, render_tags
+from hybrid_sa.pinhole import depth_to_points, intrinsics
+from hybrid_sa.synthetic import look_at, render_depth, render_tags
 
 FRAME = "camera_color_optical_frame"
 CAMERA = np.array([1.75, 0.0, 1.0])

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The simulated UR10 node with this test as its lockstep command source: ticks, lockstep waiting,
 velocity tracking with the gripper pointing down, workspace clipping, NaN rejection, the camera,
-contacts, reset (also while a tick waits for its command), determinism and a pick that really lifts the cube."""
+contacts, reset (also while a tick waits for its command), determinism, a pick that really lifts the cube
+and ur/tick_timing."""
 import math
 import threading
 import time
@@ -17,7 +18,7 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger
 
-from hybrid_sa.msg import Contact, PickRequest, PickResult
+from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
 from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
@@ -297,6 +298,30 @@ class URControlTest(unittest.TestCase):
         np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-6)
         self.assertFalse(any("tick %.4f" % waiting.to_sec() in m.msg for m in self.logs),
                          "the abandoned tick timed out")
+
+    def test_11_tick_timing_reports_each_answered_tick(self):
+        timings = {}
+        sub = rospy.Subscriber("/ur/tick_timing", TickTiming, lambda m: timings.setdefault(m.header.stamp, m))
+        try:
+            deadline = time.monotonic() + 5.0
+            while sub.get_num_connections() == 0 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            poses = self.driver.run(np.zeros(3), 30)
+            self.driver.paused = True              # one tick without a command: it times out (1 s)
+            time.sleep(0.3)
+            unanswered = self.driver.last()[0]
+            time.sleep(1.2)
+            self.driver.paused = False
+            self.driver.run(np.zeros(3), 3)
+            time.sleep(0.2)
+        finally:
+            sub.unregister()
+        answered = [s for s, _, _ in poses[:-1]]   # the last pose's command may still be on its way
+        self.assertTrue(all(s in timings for s in answered), "ticks without a timing: %s"
+                        % [s.to_sec() for s in answered if s not in timings])
+        latencies = [timings[s].command_latency for s in answered]
+        self.assertTrue(all(0.0 < latency < 0.5 for latency in latencies), latencies)
+        self.assertNotIn(unanswered, timings, "a timed-out tick has no command, so no timing")
 
 
 if __name__ == "__main__":

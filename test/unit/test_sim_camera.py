@@ -6,7 +6,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.params import load_defaults
-from hybrid_sa.sim.camera import depth_to_points, metric_depth
+from hybrid_sa.pinhole import depth_to_points
+from hybrid_sa.sim.camera import metric_depth
 from hybrid_sa.sim.simulation import Simulation
 
 from test_sim_world import CHAPTER3
@@ -35,7 +36,7 @@ def test_metric_depth_inverts_the_opengl_buffer():
 
 def test_points_follow_the_pinhole_model():
     depth = np.full((5, 7), 2.0, np.float32)
-    pts = depth_to_points(depth, fx=100.0, fy=100.0, cx=3.0, cy=2.0)
+    pts = depth_to_points(depth, np.array([[100.0, 0.0, 3.0], [0.0, 100.0, 2.0], [0.0, 0.0, 1.0]]))
     np.testing.assert_allclose(pts[2, 3], [0.0, 0.0, 2.0])
     np.testing.assert_allclose(pts[0, 6], [3 * 2.0 / 100, -2 * 2.0 / 100, 2.0], rtol=1e-6)
 

@@ -5,9 +5,10 @@ from hypothesis import given, settings, strategies as st
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.sim.tags import render_tag36h11, tag_black_side
-from hybrid_sa.synthetic import intrinsics, look_at, render_tags
+from hybrid_sa.pinhole import intrinsics
+from hybrid_sa.synthetic import look_at, render_tags
 from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, circular_mean,
-                                cube_from_tag, depth_at, homography, pick_target,
+                                cube_from_tag, depth_at, homography,
                                 pose_from_homography, project, rgb_to_grey, tag_object_points,
                                 tag_pose)
 from hybrid_sa.world import goal_target
@@ -110,14 +111,13 @@ def test_depth_at_reads_the_tag_surface_and_none_without_data():
     np.testing.assert_allclose(centre_at_depth(K, K[:2, 2] + [K[0, 0], 0], 2.0), [2.0, 0.0, 2.0])
 
 
-def test_cube_and_pick_target_from_a_face_up_tag():
+def test_cube_and_its_pick_target_from_a_face_up_tag():
     yaw = 0.7
     top = np.array([0.9, 0.2, 0.06])
     centre, found_yaw = cube_from_tag(tag_axes(yaw), top, CUBE)
     np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
     assert found_yaw == pytest.approx(yaw)
-    np.testing.assert_allclose(pick_target(centre, CUBE, 0.05),
-                               goal_target({"position": centre, "size": CUBE}, 0.05))
+    np.testing.assert_allclose(goal_target({"position": centre, "size": CUBE}, 0.05), [0.9, 0.2, 0.03 + CUBE / 2 + 0.05])
     centre, _ = cube_from_tag(tag_axes(yaw), top + [0, 0, 5e-4], CUBE, sticker_height=5e-4)
     np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
 

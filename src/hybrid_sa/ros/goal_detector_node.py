@@ -25,7 +25,8 @@ from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import image_to_array
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube_from_tag, depth_at,
-                                pick_target, rgb_to_grey, tag_pose, yaw_quaternion)
+                                rgb_to_grey, tag_pose, yaw_quaternion)
+from hybrid_sa.world import goal_target
 
 
 class GoalDetectorNode:
@@ -140,7 +141,8 @@ class GoalDetectorNode:
         for name, tag_id, centre, yaw in self.averager.goals():
             size = self.cube_size(self.tags[tag_id])
             goal = Goal(id=name, pose=make_pose(centre, yaw_quaternion(yaw)), size=size)
-            goal.targets = [make_pose(pick_target(centre, size, p["pick_offset"]), p["gripper_orientation"])]
+            target = goal_target({"position": centre, "size": size}, p["pick_offset"])
+            goal.targets = [make_pose(target, p["gripper_orientation"])]
             msg.goals.append(goal)
             clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p["clear_margin"])
             clear.header.stamp, clear.header.frame_id = stamp, p["frame_id"]

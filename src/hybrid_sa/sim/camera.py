@@ -4,6 +4,8 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from hybrid_sa.pinhole import depth_to_points, intrinsics
+
 # camera_link (x forward, y left, z up) -> camera_color_optical_frame (z forward, x right, y down)
 LINK_TO_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
@@ -11,15 +13,6 @@ LINK_TO_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]
 def metric_depth(buffer, near, far):
     """Depth (m along the optical axis) from the OpenGL depth buffer d: z = far·near / (far − (far − near)·d)."""
     return far * near / (far - (far - near) * buffer)
-
-
-def depth_to_points(depth, fx, fy, cx, cy):
-    """(H, W, 3) float32 points in the optical frame from a depth image: X = (u − cx)·z/fx, Y = (v − cy)·z/fy."""
-    h, w = depth.shape
-    u = (np.arange(w, dtype=np.float32) - cx) / fx
-    v = (np.arange(h, dtype=np.float32) - cy) / fy
-    z = depth.astype(np.float32)
-    return np.stack([u[None, :] * z, v[:, None] * z, z], axis=-1)
 
 
 class Camera:
@@ -32,8 +25,8 @@ class Camera:
         self.near, self.far = float(config["near"]), float(config["far"])
         fov = float(config["vertical_fov_deg"])
         # square pixels: PyBullet's projection keeps the vertical FOV and scales x by the aspect
-        self.fy = self.fx = (self.height / 2.0) / np.tan(np.radians(fov) / 2.0)
-        self.cx, self.cy = (self.width - 1) / 2.0, (self.height - 1) / 2.0
+        self.K = intrinsics(self.width, self.height, fov)
+        (self.fx, _, self.cx), (_, self.fy, self.cy) = self.K[:2]
         self.view = p.computeViewMatrix(self.position.tolist(), self.target.tolist(), [0.0, 0.0, 1.0])
         self.projection = p.computeProjectionMatrixFOV(fov, self.width / self.height, self.near, self.far)
         forward = self.target - self.position
@@ -41,11 +34,6 @@ class Camera:
         left = np.cross([0.0, 0.0, 1.0], forward)
         left /= np.linalg.norm(left)
         self.link_rotation = np.column_stack([forward, left, np.cross(forward, left)])
-
-    @property
-    def K(self):
-        """3 x 3 intrinsic matrix (CameraInfo K)."""
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
 
     def link_pose(self):
         """(position, quaternion xyzw) of camera_link in world."""
@@ -68,7 +56,7 @@ class Camera:
 
     def points(self, depth):
         """The organized cloud (H, W, 3) float32 of a depth image, in camera_color_optical_frame."""
-        return depth_to_points(depth, self.fx, self.fy, self.cx, self.cy)
+        return depth_to_points(depth, self.K).astype(np.float32)
 
     def optical_to_world(self, points):
         """Points (..., 3) from camera_color_optical_frame to world."""
