@@ -223,6 +223,8 @@ class TrialRecord:
                                     params["end_at_radius"])
         self.recorder = SeriesRecorder()
         self.ticks = []
+        self.missed_ticks = 0   # gaps in the pose stamps: ticks this record never saw (a lagging subscriber)
+        self._tick = None
         self.contacts = []   # (t, (link group, body))
         self.end = None      # stamp of the deciding tick
 
@@ -233,6 +235,10 @@ class TrialRecord:
         """A tick; True when it decides the trial (later ticks are ignored)."""
         if not self._in_trial(t) or self.end is not None:
             return False
+        step = t - self.ticks[-1] if self.ticks else 0.0
+        if step > 0:   # the tick period is the smallest step seen
+            self._tick = min(self._tick or step, step)
+            self.missed_ticks += max(0, int(round(step / self._tick)) - 1)
         self.ticks.append(t)
         self.recorder.add("pose", t, position, ("x", "y", "z"))
         if self.monitor.update(t, position) is not None:

@@ -20,6 +20,7 @@ from rosgraph_msgs.msg import Clock
 from hybrid_sa.msg import Contact
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
+from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.world import load_world
 
 RATE = 60.0
@@ -57,9 +58,10 @@ class FakeUrSim:
         self.subscribers = int(rospy.get_param("~subscribers", 2))  # of ur/gripper_pose before tick 1
         self.cond = threading.Condition()
         self.cmds = {}
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.pose_pub = rospy.Publisher("ur/gripper_pose", PoseStamped, queue_size=10)
-        self.contact_pub = rospy.Publisher("ur/contacts", Contact, queue_size=100)
+        # synchronous, as ur_control_node's: a queued publisher drops ticks for a subscriber that lags
+        self.clock_pub = tick_publisher("/clock", Clock)
+        self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
+        self.contact_pub = tick_publisher("ur/contacts", Contact)
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
         self.resets = []  # (event, [resume stamp]) of pending ~reset calls, served between ticks
         rospy.Service("~reset", ResetWorld, self.on_reset)

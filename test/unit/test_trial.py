@@ -183,6 +183,14 @@ def test_trial_record_from_stamped_inputs():
     assert not stalled["success"] and stalled["reason"].startswith("stalled")
 
 
+def test_trial_record_counts_the_pose_ticks_it_missed():
+    rec = _record()
+    for k in [0, 1, 2, 5, 6, 10]:   # 3, 4 and 7, 8, 9 never arrived (a subscriber that fell behind)
+        rec.add_pose(k * DT, [0.0, 0.0, 0.5])
+    assert rec.missed_ticks == 5
+    assert _record().missed_ticks == 0
+
+
 def test_trial_record_without_ticks():
     result, columns = _record().finish()
     assert result["reason"] == "no ticks" and columns == {} and np.isnan(result["final_distance_m"])

@@ -72,12 +72,14 @@ class TrialSupervisor:
         self.first_tick_wall = self.last_tick_wall = self.decided_wall = None
         self.next_tick_seen = False
         self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=len(self.specs), latch=True)
-        rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=100)
-        rospy.Subscriber("ur/contacts", Contact, self.on_contact, queue_size=1000)
+        # queue_size None: a recorder that falls behind must catch up, never drop a tick (rospy drops
+        # the oldest of a burst beyond queue_size; a missed pose can miss the success radius)
+        rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=None)
+        rospy.Subscriber("ur/contacts", Contact, self.on_contact, queue_size=None)
         for name, topic in VELOCITIES.items():
-            rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=100)
-        rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=100)
-        rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=100)
+            rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=None)
+        rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=None)
+        rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=None)
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
@@ -118,8 +120,12 @@ class TrialSupervisor:
         elif self.state == "running":
             if self.first_tick_wall is None and t >= self.record.start - 1e-6:
                 self.first_tick_wall = self.last_tick_wall
+            missed = self.record.missed_ticks
             if self.record.add_pose(t, position):
                 self.state, self.decided_wall, self.next_tick_seen = "deciding", time.monotonic(), False
+            if self.record.missed_ticks > missed:
+                warn_throttled("trial_missed_ticks", "trial_supervisor: %d pose tick(s) missed so far in this trial "
+                               "(at t=%.3f): its metrics may be wrong", self.record.missed_ticks, t)
 
     def on_pose(self, msg):
         position = pose_to_position(msg)
