@@ -40,13 +40,12 @@ from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, TickInputs
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import velocity_problem
 
 INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
 USER = INPUTS[2]
 ANSWERED_KEPT = 600     # ticks remembered as answered (10 s at 60 Hz)
-WATCH_PERIOD = 0.01     # s wall between watchdog checks
 
 
 class BlendNode:
@@ -65,8 +64,8 @@ class BlendNode:
         self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
         self.weights_pub = tick_publisher("blend/weights", BlendWeights)
         for topic in INPUTS:
-            rospy.Subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
-        rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
+            tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
+        tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
         self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, lockstep=lockstep)
         threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
 
@@ -107,8 +106,13 @@ class BlendNode:
         return tick.user_wall + self.params["dead_grace" if tick.grace else "timeout"]
 
     def watch(self):
+        """Zeros the pending ticks whose deadline has passed; wakes at the earliest deadline, and at
+        least every dead_grace (no tick can fall due sooner after it arrives), not at a fixed rate."""
+        shortest = min(self.params[k] for k in ("dead_grace", "timeout", "user_timeout"))
         while not rospy.is_shutdown():
-            time.sleep(WATCH_PERIOD)
+            with self.lock:
+                due = min((self.deadline(tick) for tick in self.pending.values()), default=math.inf)
+            time.sleep(max(0.0, min(due - time.monotonic(), shortest)))
             with self.lock, quiet_at_shutdown():
                 now = time.monotonic()
                 for stamp in [s for s, tick in self.pending.items() if self.deadline(tick) <= now]:

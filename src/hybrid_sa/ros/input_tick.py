@@ -6,7 +6,7 @@ Free-run: at tick_rate in ROS time (sim time under use_sim_time), stamped now; i
 import rospy
 from geometry_msgs.msg import PoseStamped
 
-from hybrid_sa.ros.tick import lockstep_enabled
+from hybrid_sa.ros.tick import lockstep_enabled, tick_subscriber
 
 
 class InputTicker:
@@ -15,8 +15,8 @@ class InputTicker:
     def __init__(self, callback, tick_rate, lockstep=None):
         self._callback = callback
         if lockstep_enabled() if lockstep is None else lockstep:
-            self._sub = rospy.Subscriber("ur/gripper_pose", PoseStamped,
-                                         lambda msg: callback(msg.header.stamp), queue_size=30)
+            self._sub = tick_subscriber("ur/gripper_pose", PoseStamped, lambda msg: callback(msg.header.stamp),
+                                        queue_size=30)
         else:
             self._timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._on_timer)
 

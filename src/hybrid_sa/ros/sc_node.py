@@ -39,7 +39,7 @@ from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, TickInputs
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import velocity_problem
 
 
@@ -72,7 +72,7 @@ class SharedControlNode:
         self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
         self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
         self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)
-        self.weights_sub = rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
+        self.weights_sub = tick_subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)

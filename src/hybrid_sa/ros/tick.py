@@ -40,6 +40,15 @@ def keep_freed_heap(trim_threshold=256 << 20, mmap_threshold=16 << 20):
     return bool(mallopt(M_TRIM_THRESHOLD, trim_threshold)) and bool(mallopt(M_MMAP_THRESHOLD, mmap_threshold))
 
 
+def tick_subscriber(topic, msg_type, callback, **kwargs):
+    """A subscriber of a once-per-tick topic: tcp_nodelay, so no tick waits in Nagle's buffer.
+
+    rospy shares one connection per topic and process, and the first subscriber's setting can be
+    the one its handshake sends: every subscriber of a tick topic in a node must ask for it.
+    """
+    return rospy.Subscriber(topic, msg_type, callback, tcp_nodelay=True, **kwargs)
+
+
 @contextlib.contextmanager
 def quiet_at_shutdown():
     """Swallows rospy.ROSException (e.g. "publish() to a closed topic") once rospy is shutting down.

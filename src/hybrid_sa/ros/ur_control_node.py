@@ -1,11 +1,12 @@
 """UR_Control (thesis Fig. 2.4) on the simulated UR10: owns the PyBullet world and sim time.
 
 Per control tick t: ur/gripper_pose, /clock t, joint_states, tf and ur/contacts stamped t (the pose
-first: it starts the chain, and every node wakes for /clock); then the gripper velocity ur/cmd_vel
-for t (lockstep: waits for the message stamped t; free-run: the latest command at the tick's wall-clock
-end, normally the one stamped t) drives one tick of physics. ur/tick_timing reports, per tick, the wall time from the pose to its command's receipt
-(only built while somebody subscribes: make bench). The camera publishes latched frames with the gripper parked
-before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
+first: it starts the chain, and every node wakes for /clock; joint_states and tf are built only
+while somebody subscribes); then the gripper velocity ur/cmd_vel for t (lockstep: waits for the
+message stamped t; free-run: the latest command at the tick's wall-clock end, normally the one
+stamped t) drives one tick of physics. ur/tick_timing reports per tick the wall time from the pose
+to the receipt of its command (measured only while somebody subscribes: make bench). The camera
+publishes latched frames with the gripper parked before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
 start takes: wait in wall time before the first tick), then at camera.rate and on ~render.
 sc/pick starts an autonomous grasp; ~reset restores (or switches) the world, its message ends with
 the sim time of the first tick after it ("ticks resume at <secs>.<nsecs, 9 digits>"; sim time never
@@ -303,20 +304,23 @@ class URControlNode:
     def publish_state(self, t):
         position, quaternion = self.sim.gripper_pose()
         pose = make_pose_stamped(position, quaternion, t, BASE_FRAME)
-        with self.cond:
-            self.pose_wall[t] = time.perf_counter()
-            while len(self.pose_wall) > TIMED_TICKS:
-                self.pose_wall.popitem(last=False)
+        if self.timing_pub.get_num_connections():
+            with self.cond:
+                self.pose_wall[t] = time.perf_counter()
+                while len(self.pose_wall) > TIMED_TICKS:
+                    self.pose_wall.popitem(last=False)
         self.pose_pub.publish(pose)
         self.clock_pub.publish(Clock(clock=t))   # after the pose: every node wakes for it, the chain first
-        names, positions, velocities = self.sim.robot.joint_states()
-        js = JointState(name=list(names), position=positions, velocity=velocities)
-        js.header.stamp = t
-        self.joint_pub.publish(js)
         robot = self.sim.robot
-        links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
-        self.tf_pub.publish(TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
-                                       for link, (position, quaternion) in zip(links, robot.link_poses(links))]))
+        if self.joint_pub.get_num_connections():
+            names, positions, velocities = robot.joint_states()
+            js = JointState(name=list(names), position=positions, velocity=velocities)
+            js.header.stamp = t
+            self.joint_pub.publish(js)
+        if self.tf_pub.get_num_connections():
+            links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
+            self.tf_pub.publish(TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
+                                           for link, (position, quaternion) in zip(links, robot.link_poses(links))]))
         for link, body, point in self.sim.contacts():
             c = Contact(body_a=link, body_b=body, position=Point(*point))
             c.header.stamp, c.header.frame_id = t, WORLD_FRAME
