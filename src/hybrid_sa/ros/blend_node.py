@@ -21,9 +21,10 @@ whose inputs are merely late. Hence, in lockstep: a tick whose v_in has not come
 as the trial supervisor's hold between two trials does; SC and CA cannot answer without it) waits
 `user_timeout` from the pose tick, marks nothing dead, and once v_in comes SC and CA get the full
 `timeout` (or `dead_grace` when dead) from then on; a newer pose tick ends every older pending tick
-without an answer (the simulator has moved on: it timed out, or it was reset during the wait). The
-weights of a tick are published before its command, so SC (which waits for the weights of its
-previous tick) has them on their way before the simulator can produce the next tick.
+without an answer (the simulator has moved on: it timed out, or it was reset during the wait). A
+tick's command is published before its weights (the command ends the tick's latency); the weights
+follow within microseconds, long before the simulator's physics step yields the next tick, for
+which SC waits for them.
 """
 import collections
 import functools
@@ -173,13 +174,13 @@ class BlendNode:
             self.answered.popitem(last=False)
 
     def publish(self, stamp, v_out, w_sc, w_ca, alpha):
-        """One output per tick, the weights first (called with the lock held)."""
+        """One output per tick, the command first (called with the lock held)."""
         self.mark_answered(stamp)
+        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
         weights = BlendWeights(w_sc=w_sc, w_ca=w_ca, alpha=alpha)
         weights.header.stamp = stamp
         weights.header.frame_id = self.params["frame_id"]
         self.weights_pub.publish(weights)
-        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
 
 
 class PendingTick:
