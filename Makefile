@@ -7,7 +7,7 @@ VENV := $(ROOT)/.venv
 PY := $(VENV)/bin/python3
 WS := $(ROOT)/.ws
 
-APT_PACKAGES := ros-core rosbash catkin ros-message-generation ros-message-runtime \
+APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation ros-message-runtime \
   python3-rostest librostest-dev python3-rosbag python3-tf2-ros python3-tf2-msgs python3-message-filters \
   $(foreach m,std geometry sensor nav visualization,python3-$(m)-msgs lib$(m)-msgs-dev ros-$(m)-msgs) \
   python3-std-srvs libstd-srvs-dev ros-std-srvs \
@@ -23,13 +23,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
 setup: apt venv build
 
 apt:
-	@missing=$$(dpkg-query -W -f='$${Package} $${db:Status-Status}\n' $(APT_PACKAGES) 2>/dev/null \
-	  | awk '$$2 == "installed" {print $$1}' | sort | comm -13 - <(tr ' ' '\n' <<< "$(APT_PACKAGES)" | sed '/^$$/d' | sort)); \
-	if [ -n "$$missing" ]; then \
-	  echo "apt: installing $$missing"; \
-	  SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
-	fi
+	@bash $(ROOT)/tools/apt_install.sh $(WS)/apt.log $(APT_PACKAGES)
 
 venv: $(VENV)/.installed
 $(VENV)/.installed: requirements.txt
@@ -47,7 +41,7 @@ link:
 	@for f in $(ROOT)/*; do ln -sfn "$$f" $(WS)/src/hybrid_sa/; done
 	@find $(WS)/src/hybrid_sa -maxdepth 1 -xtype l -delete
 $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
-	cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
+	cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DPython_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
 	  || { tail -40 $(WS)/build.log; exit 1; }
 	touch $@
 

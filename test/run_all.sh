@@ -3,9 +3,11 @@
 # repeated last; the exit status is non-zero when anything failed.
 set -u
 cd "$(dirname "$0")/.."
-python3 -m pytest test/unit -q -p no:cacheprovider 2>&1 | tee /tmp/hybrid_sa_unit.log
+unit_log=$(mktemp -t hybrid_sa_unit.XXXXXX)
+trap 'rm -f "$unit_log"' EXIT
+python3 -m pytest test/unit -q -p no:cacheprovider 2>&1 | tee "$unit_log"
 unit=${PIPESTATUS[0]}
 bash test/run_rostests.sh
 ros=$?
-echo "unit tests: $(tail -1 /tmp/hybrid_sa_unit.log)"
+echo "unit tests: $(tail -1 "$unit_log")"
 [ "$unit" -eq 0 ] && [ "$ros" -eq 0 ]

@@ -3,12 +3,19 @@
 # Usage: run_rostests.sh [name.test ...]   (default: all of test/rostest/)
 set -u
 cd "$(dirname "$0")/rostest"
+# Logs and the tests' result folders go to a directory of this run alone, so two runs on one
+# machine never share a file; it is kept only when something failed.
+own_tmp=
+if [ -z "${HYBRID_SA_TEST_TMP:-}" ]; then
+  own_tmp=1; HYBRID_SA_TEST_TMP=$(mktemp -d -t hybrid_sa_rostest.XXXXXX)
+fi
+export HYBRID_SA_TEST_TMP
 tests=("$@")
 [ ${#tests[@]} -gt 0 ] || tests=(*.test)
 failed=()
 for t in "${tests[@]}"; do
   start=$(date +%s)
-  log="/tmp/rostest_${t%.test}.log"
+  log="$HYBRID_SA_TEST_TMP/rostest_${t%.test}.log"
   # rostest's exit status alone is not trusted: its summary must say SUCCESS with at least one test
   # (a test node named like a launched node replaces it and runs nothing).
   if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log" \
@@ -21,4 +28,4 @@ for t in "${tests[@]}"; do
   fi
 done
 echo "rostests: $(( ${#tests[@]} - ${#failed[@]} )) passed, ${#failed[@]} failed ${failed[*]:-}"
-[ ${#failed[@]} -eq 0 ]
+if [ ${#failed[@]} -eq 0 ]; then [ -z "$own_tmp" ] || rm -rf "$HYBRID_SA_TEST_TMP"; else echo "rostest logs: $HYBRID_SA_TEST_TMP"; exit 1; fi

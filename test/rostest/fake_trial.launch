@@ -10,7 +10,7 @@
   <arg name="error" default="0"/>
   <arg name="sc_profile" default="not_attracted"/>
   <arg name="record" default="false"/>
-  <arg name="results" default="/tmp/hybrid_sa_fake_trial"/>
+  <arg name="results" default="$(optenv HYBRID_SA_TEST_TMP /tmp)/hybrid_sa_fake_trial"/>
   <arg name="trial_name" default="fake_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
   <arg name="trials" default="" doc="several trials in this launch: goal:error ... (the runner option batch)"/>
   <arg name="required" default="true" doc="false in a rostest, whose test node must outlive the trial"/>

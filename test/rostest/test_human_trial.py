@@ -24,11 +24,13 @@ from hybrid_sa.params import load_defaults
 from hybrid_sa.trial import direction_changes, read_series_csv, world_goal
 from hybrid_sa.world import goal_target, load_world
 
+TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
+
 # fist_at: s after the recording's first sample (see the recordings' headers).
 CASES = {
-    "fist_off_target": dict(arch="hybrid", out="/tmp/hybrid_sa_rostest_human", name="human_trial", fist_at=4.0,
+    "fist_off_target": dict(arch="hybrid", out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human"), name="human_trial", fist_at=4.0,
                             success=False, changes=2),
-    "pick_on_target": dict(arch="none", out="/tmp/hybrid_sa_rostest_human_pick", name="human_pick", fist_at=6.8,
+    "pick_on_target": dict(arch="none", out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human_pick"), name="human_pick", fist_at=6.8,
                            success=True, changes=1),
 }
 RADIUS = 0.03  # sim.launch's success_radius for a human (3.6.2)

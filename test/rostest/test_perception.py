@@ -33,6 +33,8 @@ from hybrid_sa.sim.tags import render_tag36h11
 from hybrid_sa.pinhole import depth_to_points, intrinsics
 from hybrid_sa.synthetic import look_at, render_depth, render_tags
 
+TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
+
 FRAME = "camera_color_optical_frame"
 CAMERA = np.array([1.75, 0.0, 1.0])
 R_CAM = look_at(CAMERA, [0.75, 0.0, 0.0])
@@ -43,7 +45,7 @@ SIDE = TAGS["cube_size"]
 CUBES = {0: np.array([0.95, 0.25, SIDE / 2]), 1: np.array([0.95, -0.25, SIDE / 2]), 5: np.array([0.6, 0.35, SIDE / 2])}
 OBSTACLE_A = ((0.62, -0.06, 0.0), (0.82, 0.06, 0.3))
 OBSTACLE_B = ((0.40, -0.45, 0.0), (0.50, -0.35, 0.2))
-SAVE_PATH = "/tmp/hybrid_sa_rostest_perception.bt"
+SAVE_PATH = os.path.join(TEST_TMP, "hybrid_sa_rostest_perception.bt")
 
 
 def cube_box(centre):

@@ -23,6 +23,8 @@ from hybrid_sa.world import goal_target, load_world
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fake_ur_sim  # noqa: E402  (the fake's own model: tick stamps, kinematics, contacts)
 
+TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
+
 
 def predict(world_name, goal_id, error_index, mode):
     """The trial computed offline: outcome, number of ticks, collision episodes, direction changes."""
@@ -64,7 +66,7 @@ class TrialTest(unittest.TestCase):
         self.assertEqual(r.collisions, collisions)
         self.assertEqual(r.direction_changes, changes)
 
-        out = "/tmp/hybrid_sa_rostest_trial/series"
+        out = os.path.join(TEST_TMP, "hybrid_sa_rostest_trial", "series")
         with open(os.path.join(out, "trial_test.json")) as f:
             saved = json.load(f)
         self.assertGreater(os.path.getmtime(os.path.join(out, "trial_test.json")), started - 60)
