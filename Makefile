@@ -19,7 +19,7 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
 
-.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot clean
+.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot fresh-check clean
 setup: apt venv build
 
 apt:
@@ -27,9 +27,10 @@ apt:
 
 venv: $(VENV)/.installed
 $(VENV)/.installed: requirements.txt
-	[ -x $(PY) ] || /usr/bin/python3 -m venv --system-site-packages $(VENV)
-	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
-	touch $@
+	@start=$$SECONDS; echo "venv: installing requirements.txt into $(VENV)"; \
+	  [ -x $(PY) ] || /usr/bin/python3 -m venv --system-site-packages $(VENV); \
+	  $(PY) -m pip install -q --disable-pip-version-check -r requirements.txt; \
+	  touch $@; echo "venv: ready in $$((SECONDS - start)) s"
 
 # .ws/src/hybrid_sa holds one symlink per top-level entry of the repo (not one link to the repo root:
 # that would put .ws inside its own package, and rosrun's `find -L` would loop and find every
@@ -41,9 +42,10 @@ link:
 	@for f in $(ROOT)/*; do ln -sfn "$$f" $(WS)/src/hybrid_sa/; done
 	@find $(WS)/src/hybrid_sa -maxdepth 1 -xtype l -delete
 $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
-	cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DPython_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 \
-	  || { tail -40 $(WS)/build.log; exit 1; }
-	touch $@
+	@start=$$SECONDS; echo "build: catkin_make in $(WS) (log: $(WS)/build.log)"; \
+	  cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DPython_EXECUTABLE=$(PY) \
+	    -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 || { tail -40 $(WS)/build.log; exit 1; }; \
+	  touch $@; echo "build: done in $$((SECONDS - start)) s"
 
 # One default headless trial; its outcome is printed, its data and bag land in results/.
 sim: setup
@@ -70,6 +72,10 @@ experiments: setup
 # rviz under Xvfb replays the shipped bag and writes docs/rviz.png.
 screenshot: setup
 	$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
+
+# The two commands on brand-new minimal Debian roots (root and mmdebstrap needed; see docs/setup.md).
+fresh-check:
+	bash $(ROOT)/tools/fresh_check.sh $(RELEASES)
 
 clean:
 	rm -rf $(WS) $(VENV)

@@ -23,6 +23,7 @@ else
 fi
 
 mkdir -p "$(dirname "$log")"
+start=$SECONDS
 echo "apt: installing ${#missing[@]} packages: ${missing[*]} (log: $log)"
 if ! { "${sudo[@]}" apt-get update && DEBIAN_FRONTEND=noninteractive "${sudo[@]}" \
        apt-get install -y --no-install-recommends "${missing[@]}"; } > "$log" 2>&1; then
@@ -33,4 +34,4 @@ if ! { "${sudo[@]}" apt-get update && DEBIAN_FRONTEND=noninteractive "${sudo[@]}
   [ -n "$bad" ] && echo "apt: packages it could not install: $bad" >&2
   exit 1
 fi
-echo "apt: done ($(grep -c '^Setting up ' "$log") packages set up)"
+echo "apt: done in $((SECONDS - start)) s ($(grep -c '^Setting up ' "$log") packages set up)"
