@@ -37,12 +37,11 @@ cleanup() {
   if findmnt -rn -o TARGET | grep -q "^$root/"; then
     echo "fresh-check: $root still has mounts; left in place" >&2
   else
+    echo "fresh-check: root size $(du -sh "$root" | cut -f1)"
     rm -rf "$root"
   fi
   root=
 }
-trap cleanup EXIT
-trap 'cleanup; exit 130' INT TERM
 
 mnt() {  # mnt TARGET ARGS...: mount and remember for cleanup
   local target=$1; shift
@@ -73,14 +72,17 @@ done
 
 phase() { printf 'fresh-check %s: %-10s %4d s\n' "$1" "$2" "$3" | tee -a "$cache/logs/summary.txt"; }
 
+# Runs in a subshell with errexit on: any failed step ends it, and its EXIT trap unmounts.
 check_release() {
   local rel=$1 tarball="$cache/$1-minbase.tar" log="$cache/logs/$1.log" t0 rc=0
+  trap cleanup EXIT
+  trap 'exit 130' INT TERM
   t0=$SECONDS
   if [ ! -f "$tarball" ] || [ -n "$(find "$tarball" -mtime +7)" ]; then
     echo "fresh-check $rel: building the minbase root (mmdebstrap)"
-    mmdebstrap --quiet --variant=minbase --include=git,make "$rel" "$tarball.part" > "$log.mmdebstrap" 2>&1 \
-      || { tail -20 "$log.mmdebstrap"; return 1; }
-    mv "$tarball.part" "$tarball"
+    mmdebstrap --quiet --variant=minbase --include=git,make "$rel" "$cache/$rel-minbase.part.tar" \
+      > "$log.mmdebstrap" 2>&1 || { tail -20 "$log.mmdebstrap"; return 1; }
+    mv "$cache/$rel-minbase.part.tar" "$tarball"
   fi
   root=$(mktemp -d "${TMPDIR:-/var/tmp}/hybrid_sa_fresh_$rel.XXXXXX")
   tar -C "$root" -xf "$tarball"
@@ -132,7 +134,6 @@ check_release() {
     fi
   done
   [ $rc -ne 0 ] || grep -E '(rostests|unit tests): ' "$log" | tail -2 | sed "s/^/fresh-check $rel: /"
-  echo "fresh-check $rel: root size $(du -sh --one-file-system "$root" | cut -f1)"
   cleanup
   phase "$rel" total $((SECONDS - t0))
   return $rc
@@ -142,7 +143,10 @@ check_release() {
 failed=()
 for rel in "${releases[@]}"; do
   : > "$cache/logs/$rel.log"
-  check_release "$rel" || failed+=("$rel")
+  set +e
+  (set -e; check_release "$rel")
+  [ $? -eq 0 ] || failed+=("$rel")
+  set -e
 done
 [ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; exit 1; }
 echo "fresh-check: passed on ${releases[*]} (commit $commit)"
