@@ -16,8 +16,14 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
 
 # The environment every ROS command here runs in: the built workspace, the venv's python first,
 # src/ after devel on PYTHONPATH (DESIGN.md "Setup facts").
+# A ROS_MASTER_URI the user set is kept; otherwise each command gets its own master on a free
+# loopback port (catkin's profile would point it at 11311 and join any roscore already there).
+USER_MASTER_URI := $(ROS_MASTER_URI)
+export USER_MASTER_URI
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
-  export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
+  export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src; \
+  export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
+    s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
 .PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot fresh-check clean
 setup: apt venv build
@@ -49,29 +55,29 @@ $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard 
 
 # One default headless trial; its outcome is printed, its data and bag land in results/.
 sim: setup
-	touch $(WS)/.sim_start
-	$(ROS_ENV); roslaunch hybrid_sa sim.launch record:=true $(ARGS); \
+	@touch $(WS)/.sim_start
+	@$(ROS_ENV); roslaunch hybrid_sa sim.launch record:=true $(ARGS); \
 	  for bag in $$(find $(ROOT)/results/bags -name '*.bag' -newer $(WS)/.sim_start); do echo "bag: $$bag"; done
 
 unit: setup
-	$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
+	@$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
 
 rostest: setup
-	$(ROS_ENV); bash test/run_rostests.sh
+	@$(ROS_ENV); bash test/run_rostests.sh
 
 # Unit tests, then every rostest; pytest's summary line is printed last. Non-zero if anything failed.
 test: setup
-	$(ROS_ENV); cd $(ROOT) && bash test/run_all.sh
+	@$(ROS_ENV); cd $(ROOT) && bash test/run_all.sh
 
 bench: setup
-	$(ROS_ENV); cd $(ROOT) && python3 test/bench/run.py
+	@$(ROS_ENV); cd $(ROOT) && python3 test/bench/run.py
 
 experiments: setup
-	$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
+	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
 
 # rviz under Xvfb replays the shipped bag and writes docs/rviz.png.
 screenshot: setup
-	$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
+	@$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
 
 # The two commands on brand-new minimal Debian roots (root and mmdebstrap needed; see docs/setup.md).
 fresh-check:

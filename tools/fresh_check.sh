@@ -17,7 +17,8 @@ releases=("$@")
 [ ${#releases[@]} -gt 0 ] || releases=(bookworm trixie)
 
 [ "$(id -u)" -eq 0 ] || { echo "fresh-check: needs root (mmdebstrap, chroot, mounts)" >&2; exit 1; }
-command -v mmdebstrap > /dev/null || { echo "fresh-check: needs mmdebstrap (apt-get install mmdebstrap)" >&2; exit 1; }
+mkdir -p "$cache/logs"
+command -v mmdebstrap > /dev/null || bash "$repo/tools/apt_install.sh" "$cache/logs/apt-host.log" mmdebstrap
 [ -z "$(git -C "$repo" status --porcelain --untracked-files=no)" ] \
   || echo "fresh-check: the tree has uncommitted changes; only commit $commit is checked"
 mkdir -p "$cache/logs" "$cache/pip"

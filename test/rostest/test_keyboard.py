@@ -94,7 +94,11 @@ class KeyboardTeleopTest(unittest.TestCase):
             ticks = {m.header.stamp for m in self.poses}
         # Only ticks this test saw: the teleop may have answered ticks before our subscription connected.
         seen = [s for s in stamps if s >= min(ticks)]
-        self.assertTrue(set(seen) <= ticks and len(stamps) == len(set(stamps)), "not one command per tick")
+        unknown = sorted(s.to_sec() for s in set(seen) - ticks)
+        self.assertEqual(unknown, [], "commands stamped with no tick the test saw (of %d ticks from %.4f)"
+                         % (len(ticks), min(ticks).to_sec()))
+        repeated = sorted({s.to_sec() for s in stamps if stamps.count(s) > 1})
+        self.assertEqual(repeated, [], "several commands for one tick")
 
         if rospy.get_param("~simulator", False):
             # Back towards the robot, then to the left: away from the obstacle in front (sim1_central).

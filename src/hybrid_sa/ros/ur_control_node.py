@@ -272,7 +272,7 @@ class URControlNode:
         self.clock_pub.publish(Clock(clock=self.time))
         for _ in range(int(self.params["camera"]["start_frames"])):
             self.publish_camera(self.time)
-        if wait and self.params["wait_for"]:
+        if wait and (self.params["wait_for"] or self.lockstep):
             self.wait_for_topics(counts)
         self.sim.place(self.sim.world["robot"]["gripper_start"])
         rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
@@ -282,12 +282,13 @@ class URControlNode:
     def wait_for_topics(self, counts_before):
         topics = self.params["wait_for"]
         deadline = time.monotonic() + self.params["wait_timeout"]
-        rospy.loginfo("ur_control: waiting for %s", ", ".join(topics))
+        waited = topics + (["the command's publishers"] if self.lockstep else [])
+        rospy.loginfo("ur_control: waiting for %s", ", ".join(waited))
 
         def missing():
             out = [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
-            if self.lockstep and self.cmd_sub.get_num_connections() == 0:
-                out.append("a publisher on " + self.cmd_sub.resolved_name)  # or tick 1 times out
+            if self.lockstep:
+                out += self.command_chain_missing()
             return out
         with self.cond:
             while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
@@ -298,7 +299,16 @@ class URControlNode:
             rospy.logwarn("ur_control: gave up waiting for %s after %.0f s; starting anyway",
                           ", ".join(still), self.params["wait_timeout"])
         else:
-            rospy.loginfo("ur_control: %s arrived", ", ".join(topics))
+            rospy.loginfo("ur_control: ready (%s)", ", ".join(waited))
+
+    def command_chain_missing(self):
+        """Lockstep readiness: a publisher on ur/cmd_vel, each connected to ur/gripper_pose (every stage
+        answers a pose tick); otherwise tick 1 is published before its answerer listens and times out."""
+        publishers = {c.callerid_pub for c in self.cmd_sub.impl.connections}
+        if not publishers:
+            return ["a publisher on " + self.cmd_sub.resolved_name]
+        listening = {c.endpoint_id for c in self.pose_pub.impl.connections}
+        return ["%s's subscription to %s" % (p, self.pose_pub.resolved_name) for p in sorted(publishers - listening)]
 
     # -- publishing
     def publish_state(self, t):
