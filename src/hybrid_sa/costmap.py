@@ -3,7 +3,30 @@
 Costs are uint8 as in costmap_2d: 0 free, 1..252 graded, 253 inscribed, 254 lethal, 255 unknown.
 Arrays are indexed [row = y, col = x]; `origin` is the (x, y) of cell [0, 0]'s outer corner, so the
 cell of point p is floor((p - origin) / resolution) and cell centres lie at origin + (i + 0.5)·res.
+
+costmap_2d's own inflation tests (ros-planning/navigation, costmap_2d/test/inflation_tests.cpp) run
+against this module in test/unit/test_costmap2d_port.py. Where we differ from costmap_2d (noetic),
+on purpose, each checked there:
+- Nearest obstacle. The cost of a cell is that of its distance to the truly nearest lethal cell
+  (an exact Euclidean distance transform). costmap_2d's InflationLayer propagates a wavefront over
+  4-neighbours in which each cell inherits the source of the cell that reached it first, so near two
+  or more obstacles a cell can keep a farther source and get a lower cost (or none, when that source
+  is beyond the radius). We keep the exact distance: it is never below costmap_2d's cost on a known
+  cell (conservative for a collision check), it depends only on where the obstacles are, not on the
+  order in which a queue visits them, and it is one vectorised call; nothing here wants
+  costmap_2d's lower values, so there is no option to reproduce them.
+- Radius to cells. costmap_2d's Costmap2D::cellDistance is ceil(radius / resolution); we round
+  the quotient up the same way but first snap a quotient within a relative 1e-6 of a whole number
+  onto it (cell_distance), because an OccupancyGrid's float32 resolution turns 0.15 m at 0.01 m into
+  15.0000003, which a bare ceil makes 16 cells.
+- Static layer. Ours is StaticLayer::interpretValue with trinary_costmap false (DESIGN.md: values
+  below the lethal threshold are scaled); costmap_2d's default, trinary_costmap true, maps them to
+  free. OctoMap's projected map holds only -1, 0 and 100, on which both agree. unknown_cost_value is
+  costmap_2d's default -1, and a lethal_threshold outside costmap_2d's clamp range 0..100 is refused
+  rather than clamped. inflate_unknown is costmap_2d's default false.
 """
+import math
+
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
@@ -11,16 +34,30 @@ FREE_SPACE = 0
 INSCRIBED = 253
 LETHAL = 254
 NO_INFORMATION = 255
+# relative slack of cell_distance: float32 resolutions (an OccupancyGrid's) are off by up to 6e-8
+CELL_DISTANCE_TOLERANCE = 1e-6
 
 
 def interpret_occupancy(grid, lethal_threshold=100, track_unknown=True):
-    """costmap_2d StaticLayer::interpretValue on int8 occupancy values (-1 unknown, 0..100)."""
+    """costmap_2d StaticLayer::interpretValue (trinary_costmap false) on int8 occupancy values
+    (-1 unknown, 0..100); lethal_threshold in costmap_2d's range 0..100."""
+    if not 0 <= lethal_threshold <= 100:
+        raise ValueError("lethal_threshold must lie in 0..100 (costmap_2d's range), got %r" % (lethal_threshold,))
     value = np.asarray(grid).astype(np.int8).view(np.uint8)  # the C++ unsigned char cast: -1 -> 255
     unknown = value == NO_INFORMATION
-    scaled = (value.astype(float) / lethal_threshold * LETHAL).astype(np.uint8)  # truncation, as C++
+    # truncation, as C++; with threshold 0 every known value is lethal and the quotient is unused
+    scaled = (value.astype(float) / max(lethal_threshold, 1) * LETHAL).astype(np.uint8)
     costs = np.where(value >= lethal_threshold, LETHAL, scaled).astype(np.uint8)
     costs[unknown] = NO_INFORMATION if track_unknown else FREE_SPACE
     return costs
+
+
+def cell_distance(world_dist, resolution):
+    """costmap_2d Costmap2D::cellDistance, ceil(world_dist / resolution) and at least 0, with a quotient
+    within CELL_DISTANCE_TOLERANCE (relative) of a whole number taken as that number: 0.15 m at the
+    float32 resolution 0.0099999998 is 15 cells, not 16 (module docstring)."""
+    cells = world_dist / resolution
+    return max(0, math.ceil(cells - CELL_DISTANCE_TOLERANCE * max(1.0, abs(cells))))
 
 
 def inflation_cost(distance, resolution, inscribed_radius, cost_scaling_factor):
@@ -78,9 +115,10 @@ class Costmap2D:
         self.costs[inside] = FREE_SPACE
 
     def inflate(self, inscribed_radius, inflation_radius, cost_scaling_factor):
-        """New map inflated as costmap_2d's InflationLayer: Euclidean cell distance to the nearest lethal cell."""
+        """New map inflated as costmap_2d's InflationLayer out to cell_distance(inflation_radius) cells, with
+        the Euclidean cell distance to the truly nearest lethal cell (module docstring)."""
         out = self.costs.copy()
-        cell_inflation_radius = int(inflation_radius / self.resolution)  # Costmap2D::cellDistance truncates
+        cell_inflation_radius = cell_distance(inflation_radius, self.resolution)
         lethal = self.costs == LETHAL
         if cell_inflation_radius == 0 or not lethal.any():
             return Costmap2D(out, self.resolution, self.origin)

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from hybrid_sa.costmap import Costmap2D, occupancy_from_costs
+from hybrid_sa.costmap import Costmap2D, cell_distance, occupancy_from_costs
+from hybrid_sa.params import load_defaults
 
 # One lethal cell at the centre of a 9x9 map, resolution 0.25 m, inscribed 0.25 m, inflation 1.0 m
 # (4 cells), cost_scaling_factor 2: cost = 254 at d = 0, 253 for d·res <= 0.25, else
@@ -36,7 +37,7 @@ def reference_inflation(costs, resolution, inscribed, inflation, k):
     unknown cells only take costs >= 253)."""
     rows, cols = costs.shape
     lethal = [(r, c) for r in range(rows) for c in range(cols) if costs[r, c] == 254]
-    cell_radius = int(inflation / resolution)
+    cell_radius = math.ceil(inflation / resolution)   # Costmap2D::cellDistance
     out = costs.copy()
     for r in range(rows):
         for c in range(cols):
@@ -87,11 +88,51 @@ def test_inflation_returns_a_new_map():
     assert cm.costs.sum() == 254
 
 
-def test_inflation_radius_truncates_to_whole_cells():
-    # 0.6 m / 0.25 m = 2.4 -> 2 cells: d = 2 is inflated (152), d = √5 (0.559 m < 0.6 m) is not
+def test_inflation_radius_rounds_up_to_whole_cells():
+    # Costmap2D::cellDistance: 0.6 m / 0.25 m = 2.4 -> 3 cells: d = 2 (152), d = √5 (135) and d = 3
+    # (0.75 m, beyond 0.6 m: 92) are inflated, d = √10 > 3 cells is not
     inflated = single_obstacle_map().inflate(0.25, 0.6, 2.0).costs
     assert inflated[4, 6] == 152
-    assert inflated[5, 6] == 0
+    assert inflated[5, 6] == 135
+    assert inflated[4, 7] == 92
+    assert inflated[5, 7] == 0
+    # 0.2 m / 0.25 m = 0.8 -> 1 cell: the 4 neighbours (0.25 m > inscribed 0.1 m) get
+    # int(252·exp(-2·0.15)) = 186, the diagonals (√2 cells) nothing
+    one = single_obstacle_map().inflate(0.1, 0.2, 2.0).costs
+    assert one[3:6, 3:6].tolist() == [[0, 186, 0], [186, 254, 186], [0, 186, 0]]
+    assert one.sum() == 254 + 4 * 186
+
+
+def test_cell_distance_rounds_up_but_not_floating_point_noise():
+    # Costmap2D::cellDistance = max(0, ceil(d / res)): a real fraction of a cell rounds up
+    assert cell_distance(4.1, 1.0) == 5
+    assert cell_distance(10.5, 1.0) == 11
+    assert cell_distance(0.1501, 0.01) == 16      # 0.1 mm beyond 15 cells
+    assert cell_distance(0.0, 0.01) == 0
+    assert cell_distance(-1.0, 0.5) == 0
+    # quotients a rounding error off a whole number: 0.07 / 0.01 = 7.000000000000001,
+    # 0.6 / 0.2 = 2.9999999999999996, 0.15 m at the float32 resolution of an OccupancyGrid = 15.0000003
+    assert cell_distance(0.07, 0.01) == 7
+    assert cell_distance(0.6, 0.2) == 3
+    assert cell_distance(0.15, float(np.float32(0.01))) == 15
+    assert cell_distance(3.0, float(np.float32(0.1))) == 30
+
+
+def test_shipped_configuration_inflates_exactly_15_cells_at_either_float_width():
+    ca, resolution = load_defaults("ca"), load_defaults("octomap")["resolution"]
+    assert (ca["inflation_radius"], resolution) == (0.15, 0.01)   # the case this test is about
+    costs = np.zeros((41, 41), np.uint8)
+    costs[20, 20] = 254
+    rows, cols = np.indices(costs.shape)
+    within = (rows - 20) ** 2 + (cols - 20) ** 2 <= 15 ** 2
+    params = ca["inscribed_radius"], ca["inflation_radius"], ca["cost_scaling_factor"]
+    expected = reference_inflation(costs, resolution, *params)
+    for res in (resolution, float(np.float32(resolution))):   # as in config, as an OccupancyGrid carries it
+        inflated = Costmap2D(costs, res, (0.0, 0.0)).inflate(*params).costs
+        # out to 15 cells (the graded cost there is 252·e^-0.8 = 113), nothing beyond
+        assert inflated[20, 35] == 113 and inflated[21, 35] == 0 and inflated[20, 36] == 0
+        np.testing.assert_array_equal(inflated > 0, within)
+        np.testing.assert_array_equal(inflated, expected)
 
 
 def test_inflation_keeps_higher_costs_and_unknown():
@@ -119,8 +160,8 @@ def test_inflation_matches_cellwise_reference_on_random_maps():
 def test_inflation_without_obstacles_or_radius_changes_nothing():
     free = Costmap2D(np.full((5, 5), 7, np.uint8), 0.25, (0.0, 0.0))
     np.testing.assert_array_equal(free.inflate(0.25, 1.0, 2.0).costs, free.costs)
-    tiny = single_obstacle_map().inflate(0.1, 0.2, 2.0)   # 0.2 / 0.25 -> 0 cells: costmap_2d skips
-    assert tiny.costs.sum() == 254
+    none = single_obstacle_map().inflate(0.1, 0.0, 2.0)   # 0 cells: costmap_2d skips the inflation
+    assert none.costs.sum() == 254
 
 
 def test_clear_square_frees_cells_whose_centres_are_inside():
