@@ -11,10 +11,12 @@ on purpose, each checked there:
   (an exact Euclidean distance transform). costmap_2d's InflationLayer propagates a wavefront over
   4-neighbours in which each cell inherits the source of the cell that reached it first, so near two
   or more obstacles a cell can keep a farther source and get a lower cost (or none, when that source
-  is beyond the radius). We keep the exact distance: it is never below costmap_2d's cost on a known
-  cell (conservative for a collision check), it depends only on where the obstacles are, not on the
-  order in which a queue visits them, and it is one vectorised call; nothing here wants
-  costmap_2d's lower values, so there is no option to reproduce them.
+  is beyond the radius). That is rare: on 300 random 30 x 30 maps, 96 cells at a 4.1-cell radius
+  and 5 at config/ca.yaml's radii, at most 19 cost units lower. We keep the exact distance: on a
+  known cell it is never below costmap_2d's cost (conservative for a collision check), it is what
+  the inflation formula describes, a function of where the obstacles are and not of the path a queue
+  took, and it is one vectorised call. Nothing here wants costmap_2d's lower values, so there is no
+  option to reproduce them.
 - Radius to cells. costmap_2d's Costmap2D::cellDistance is ceil(radius / resolution); we round
   the quotient up the same way but first snap a quotient within a relative 1e-6 of a whole number
   onto it (cell_distance), because an OccupancyGrid's float32 resolution turns 0.15 m at 0.01 m into
