@@ -10,7 +10,7 @@ How the C++ set-up maps onto Costmap2D.inflate(inscribed_radius, inflation_radiu
 - inscribed_radius: costmap_2d takes it from the footprint (LayeredCostmap::setFootprint ->
   calculateMinAndMaxDistances: the least distance from the robot centre to the polygon's vertices and
   edges). setRadii(layers, length, width, r) sets the rectangle (±width, ±length), whose inscribed
-  radius is min(length, width). Its circumscribed radius (the tests' comments) does not enter the
+  radius is min(length, width). The circumscribed radius (in the tests' comments) does not enter the
   inflation costs, so it has no counterpart here.
 - inflation_radius: setRadii's r (parameter inflation/inflation_radius), in cells by
   Costmap2D::cellDistance, ceil(r / resolution).
@@ -18,11 +18,12 @@ How the C++ set-up maps onto Costmap2D.inflate(inscribed_radius, inflation_radiu
 - Map: resizeMap(w, h, 1, 0, 0) or TenByTen.yaml: resolution 1 m, origin (0, 0); getCost(mx, my) is
   costs[my, mx]. LayeredCostmap("frame", false, false) tracks no unknown: the master starts free.
 - Layers, in costmap_2d's order. The static layer (TenByTen through map_server's trinary conversion,
-  then StaticLayer::interpretValue with its defaults: -1 -> 255, >= 100 -> 254) overwrites the master.
-  The obstacle layer marks each observation's cell lethal: its clearing rays free only its own cells and
-  come before all marking (static observations persist), its footprint clearing never applies (the
-  footprint around the robot at (0, 0) leaves the map, so setConvexPolygonCost refuses it), and
-  CostmapLayer::updateWithMax lets its free cells replace the master's unknown ones. Then inflation.
+  then StaticLayer::interpretValue with its defaults: -1 -> 255, >= 100 -> 254, 0 free, trinary or
+  not) overwrites the master. The obstacle layer marks each observation's cell lethal: its clearing
+  rays free only its own cells and come before all marking (static observations persist), its
+  footprint clearing never applies (the footprint around the robot at (0, 0) leaves the map, so
+  setConvexPolygonCost refuses it), and CostmapLayer::updateWithMax lets its free cells replace the
+  master's unknown ones. Then inflation.
 - updateMap after further observations: costmap_2d recomputes a window around what changed; as the
   tests only add obstacles, that is the whole map built anew, which is what `layered_costmap` does.
 
@@ -36,8 +37,7 @@ import numpy as np
 import pytest
 from scipy.ndimage import distance_transform_edt
 
-from hybrid_sa.costmap import (FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, Costmap2D,
-                               cell_distance, interpret_occupancy)
+from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, Costmap2D, interpret_occupancy
 from hybrid_sa.params import load_defaults
 
 COST_SCALING_FACTOR = 1.0   # inflation_tests.launch: <param name="inflation/cost_scaling_factor" value="1" />
@@ -116,25 +116,27 @@ def cell_hypot(dx, dy):
 def costmap2d_wavefront(costmap, inscribed_radius, inflation_radius, cost_scaling_factor):
     """Test-only: costmap_2d's InflationLayer::updateCosts over the whole map (inflate_unknown false).
     Returns (costs, source distance per cell in cells, inf where the wavefront never came)."""
-    costs, res = costmap.costs.copy(), costmap.resolution
-    radius = cell_distance(inflation_radius, res)
-    reached = np.full(costs.shape, np.inf)
-    if radius == 0:
-        return costs, reached
-    rows, cols = np.nonzero(costs == LETHAL)
-    bins = {0.0: [(x, y, x, y) for y, x in zip(rows, cols)]}   # row-major, as its loop over j, i
+    res, shape = costmap.resolution, costmap.shape
+    radius = max(0, math.ceil(inflation_radius / res))   # Costmap2D::cellDistance as written
+    costs = costmap.costs.tolist()   # plain lists: this loop runs cell by cell
+    reached = {}                     # (x, y) -> distance to its source; seen_ is "in reached"
+    lethal = [(x, y, x, y) for y, row in enumerate(costs) for x, c in enumerate(row) if c == LETHAL]
+    bins = {0.0: lethal if radius > 0 else []}   # row-major, as its loop over j, i
     for _, (x, y, sx, sy) in binned(bins):
-        if np.isfinite(reached[y, x]):   # seen_
+        if (x, y) in reached:
             continue
-        reached[y, x] = cell_hypot(x - sx, y - sy)
-        cost = compute_cost(reached[y, x], inscribed_radius, cost_scaling_factor, res)
-        old = int(costs[y, x])
-        costs[y, x] = cost if old == NO_INFORMATION and cost >= INSCRIBED else max(old, cost)
-        for nx, ny in neighbours(x, y, costs.shape):   # enqueue
+        reached[x, y] = cell_hypot(x - sx, y - sy)
+        cost = compute_cost(reached[x, y], inscribed_radius, cost_scaling_factor, res)
+        old = costs[y][x]
+        costs[y][x] = cost if old == NO_INFORMATION and cost >= INSCRIBED else max(old, cost)
+        for nx, ny in neighbours(x, y, shape):   # enqueue
             distance = cell_hypot(nx - sx, ny - sy)
-            if not np.isfinite(reached[ny, nx]) and distance <= radius:
+            if (nx, ny) not in reached and distance <= radius:
                 bins.setdefault(distance, []).append((nx, ny, sx, sy))
-    return costs, reached
+    source_distance = np.full(shape, np.inf)
+    for (x, y), distance in reached.items():
+        source_distance[y, x] = distance
+    return np.array(costs, np.uint8), source_distance
 
 
 def ours(costmap, *params):
