@@ -140,14 +140,17 @@ check_release() {
   return $rc
 }
 
-: > "$cache/logs/summary.txt"
-failed=()
-for rel in "${releases[@]}"; do
-  : > "$cache/logs/$rel.log"
-  set +e
-  (set -e; check_release "$rel")
-  [ $? -eq 0 ] || failed+=("$rel")
-  set -e
-done
-[ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; exit 1; }
-echo "fresh-check: passed on ${releases[*]} (commit $commit)"
+main() {
+  : > "$cache/logs/summary.txt"
+  local failed=() rel
+  for rel in "${releases[@]}"; do
+    : > "$cache/logs/$rel.log"
+    set +e
+    (set -e; check_release "$rel")
+    [ $? -eq 0 ] || failed+=("$rel")
+    set -e
+  done
+  [ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; return 1; }
+  echo "fresh-check: passed on ${releases[*]} (commit $commit)"
+}
+main; exit  # one line: bash has read all of it before a checkout changes this file
