@@ -15,6 +15,7 @@ times cut at the 20 s limit are far from normal.
 """
 import argparse
 import csv
+import glob
 import json
 import math
 import os
@@ -33,13 +34,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hybrid_sa import provenance as prov
 from hybrid_sa.params import CONFIG_DIR, config_path, load_yaml
 from hybrid_sa.trial import read_series_csv
+from hybrid_sa.world import world_path
 
 RESULTS_DIR = os.path.join(os.path.dirname(CONFIG_DIR), "results")
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
-           "direction_changes", "final_distance_m", "sc_profile", "status", "reason", "trial_id")
+           "direction_changes", "final_distance_m", "sc_profile", "status", "reason", "trial_id", "provenance")
 ARCH_ORDER = ("none", "sc", "direct", "hybrid")
 ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
@@ -82,6 +85,7 @@ def load_suite(name):
     path = suite_path(name)
     suite = load_yaml(path)
     suite.setdefault("name", os.path.splitext(os.path.basename(path))[0])
+    suite["path"] = os.path.abspath(path)
     suite["trials"] = expand_trials(suite)
     return suite
 
@@ -191,6 +195,69 @@ def ok_rows(rows):
         r["final_distance_m"] = float(r["final_distance_m"])
         out.append(r)
     return out
+
+
+# --- provenance (hybrid_sa.provenance) ---------------------------------------------------------
+class ProvenanceError(RuntimeError):
+    """Results on disk this run must not resume or analyse as they are; the message says how to proceed."""
+
+
+def launch_files(launch):
+    """Files of a launch that go into the provenance: a path as given; for `hybrid_sa FILE` the package's
+    launch/ files (it includes some of them); none for another package's (the record names it)."""
+    if len(launch) == 1:
+        return [os.path.abspath(launch[0])]
+    if launch[0] == "hybrid_sa":
+        return sorted(glob.glob(os.path.join(prov.PACKAGE_ROOT, "launch", "*.launch")))
+    return []
+
+
+def run_provenance(suite, launch, **context):
+    """The provenance of a suite run, one record for all its trials: the code, every node YAML, the
+    worlds of all the suite's trials, the suite file and the launch files. A change to any of them
+    makes a new provenance for every row (a world changed for sim4 also refuses resuming sim1's rows):
+    a table of one provenance then means one state of everything. Per trial the launch adds
+    Trial.launch_args(), given by the row's columns and the suite file. Not in it: --jobs, --batch
+    (test_runner_batch: same rows), --timeout and --bags (a passive recorder in lockstep); the
+    record's context notes --bags."""
+    worlds = sorted({t.world for t in suite["trials"]})
+    files = prov.node_config_files() + [world_path(w) for w in worlds] + [suite["path"]] + launch_files(launch)
+    return prov.make_record(prov.code_state(), prov.file_hashes(files),
+                            {"command": ["roslaunch"] + list(launch),
+                             "per_trial": "arch world input goal error sc_profile (Trial.launch_args)"},
+                            by="run_experiments", suite=suite["name"], **context)
+
+
+def read_results(out_dir):
+    """Rows of <out_dir>/trials.csv; ProvenanceError for one without a provenance column (older version)."""
+    rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
+    if rows and "provenance" not in rows[0]:
+        raise ProvenanceError(
+            "%s has no provenance column: an older run_experiments wrote it, and nothing says which code and "
+            "configuration produced its %d rows, so they are neither resumed nor analysed. Start over with "
+            "--fresh: the old results stay, moved to %s.<date of that trials.csv>/."
+            % (os.path.join(out_dir, "trials.csv"), len(rows), out_dir))
+    return rows
+
+
+def check_resume(out_dir, rows, current, allow_mixed=False):
+    """Nothing to say when every finished row has the current provenance; else ProvenanceError naming what
+    changed, or with allow_mixed a note in provenance/mixed.json (the report's header shows it)."""
+    counts = prov.foreign(rows, current["id"])
+    if not counts:
+        return
+    records_dir = os.path.join(out_dir, "provenance")
+    lines = prov.conflict_lines(counts, prov.load_records(records_dir), current)
+    if allow_mixed:
+        prov.note_mixed(records_dir, current["id"], counts)
+        print("run_experiments: --allow-mixed: this run (provenance %s) adds rows next to\n  %s"
+              % (current["id"], "\n  ".join(lines)), file=sys.stderr)
+        return
+    raise ProvenanceError(
+        "%s holds results of another provenance than this run's (%s):\n  %s\nNothing was run. Either\n"
+        "  --fresh        start over; the old results stay, moved to %s.<date>/\n"
+        "  --allow-mixed  add this run's rows next to them (the report's header and tables say so)"
+        % (os.path.join(out_dir, "trials.csv"), current["id"], "\n  ".join(lines), out_dir))
 
 
 # --- running trials ------------------------------------------------------------------------------
@@ -331,33 +398,63 @@ def declared_args(launch):
 
 
 def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
-              record=False, progress=True, batch=10):
-    """Run the suite's pending trials (resumable), up to `batch` per launch; returns (rows, timings of this run)."""
+              record=False, progress=True, batch=10, fresh=False, allow_mixed=False):
+    """Run the suite's pending trials, up to `batch` per launch; returns (rows, timings of this run).
+
+    Resumes only rows of this run's provenance (ProvenanceError before anything runs otherwise);
+    fresh: the old results move to a dated directory first; allow_mixed: resume anyway, noted.
+    Every row, series JSON and bag sidecar gets the run's provenance; if the code or configuration
+    changes while trials run, the trials finishing from then on are error rows and the rest is not
+    started."""
     out_dir = os.path.join(out_root, suite["name"])
+    launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
+    if fresh and os.path.exists(out_dir):
+        print("run_experiments: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "trials.csv")
     trials = select(suite["trials"], only or {})
-    rows = {r["trial_id"]: r for r in read_trials_csv(csv_path)}
-    todo = pending(trials, list(rows.values()))
-    launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
-    if batch > 1 and todo and "trials" not in declared_args(launch):
+    stored = read_results(out_dir)
+    current = run_provenance(suite, launch, bags=record)
+    check_resume(out_dir, stored, current, allow_mixed)
+    record_path = prov.save_record(os.path.join(out_dir, "provenance"), current)
+    rows = {r["trial_id"]: r for r in stored}
+    todo = pending(trials, stored)
+    declared = declared_args(launch) if todo else set()
+    if batch > 1 and todo and "trials" not in declared:
         print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
               file=sys.stderr)
         batch = 1
-    timings = []
+    extra = ["provenance:=" + os.path.abspath(record_path)] if "provenance" in declared else []
+    timings, changed = [], None
     bar = _progress(len(todo), progress)
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))
-    futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record): group
+    futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record, extra): group
                for group in batches(todo, max(1, batch))}
     try:
         for fut in as_completed(futures):
+            if fut.cancelled():
+                continue
             group = futures[fut]
             try:
                 results = fut.result()
             except Exception as e:  # a runner bug must still leave rows
                 results = [(result_row(t, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": t.trial_id})
                            for t in group]
+            now = run_provenance(suite, launch) if changed is None else current
+            if now["id"] != current["id"]:
+                changed = prov.differences(current, now)
+                for f in futures:
+                    f.cancel()
+                print("run_experiments: the code or configuration changed during the run (%s): trials finishing "
+                      "from now on are error rows, the others are not started" % "; ".join(changed), file=sys.stderr)
             for row, timing in results:
+                row["provenance"] = current["id"]
+                series = os.path.join(out_dir, "series", row["trial_id"] + ".json")
+                if os.path.exists(series):
+                    prov.stamp_json(series, current)  # also when the launch did not take the record
+                if changed:
+                    row.update(status="error", reason="code or configuration changed during the run: "
+                               + "; ".join(changed)[:300])
                 rows[row["trial_id"]] = row  # written after every launch: an interrupted run resumes from here
                 timings.append(timing)
                 _append_timing(os.path.join(out_dir, "timing.csv"), timing)
@@ -453,7 +550,7 @@ def summary(rows):
         t = np.array([r["time_s"] for r in g])
         out.append({"sim": sim, "world": world, "arch": arch, "goal": goal, "n": len(g),
                     "successes": sum(r["success"] for r in g), "timeouts": sum(r["reason"] == "timeout" for r in g),
-                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)),
+                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)), "provenance": _provenance_cell(g),
                     "collisions": sum(r["collisions"] for r in g),
                     "colliding_trials": sum(r["collisions"] > 0 for r in g),
                     "direction_changes": float(np.mean([r["direction_changes"] for r in g]))})
@@ -702,14 +799,64 @@ def _md_table(header, body):
 
 
 def headline_table(rows):
-    """Per sim and architecture: trials, successes, mean time, collisions (the README's table)."""
+    """Per sim and architecture: trials, successes, mean time, collisions (the README's table); rows of
+    several provenances add a column naming each group's."""
+    mixed = len(_provenances(rows)) > 1
     body = []
     for sim in sorted({r["sim"] for r in rows}):
         for arch in _archs([r for r in rows if r["sim"] == sim]):
             g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
             body.append((sim, ARCH_LABELS.get(arch, arch), len(g), sum(r["success"] for r in g),
-                         "%.2f" % np.mean([r["time_s"] for r in g]), sum(r["collisions"] for r in g)))
-    return _md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions"), body)
+                         "%.2f" % np.mean([r["time_s"] for r in g]), sum(r["collisions"] for r in g))
+                        + ((_provenance_cell(g),) if mixed else ()))
+    return _md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions")
+                     + (("provenance",) if mixed else ()), body)
+
+
+def _provenances(rows):
+    """{provenance id: rows} in order of first appearance."""
+    counts = OrderedDict()
+    for r in rows:
+        counts[r.get("provenance", "")] = counts.get(r.get("provenance", ""), 0) + 1
+    return counts
+
+
+def _provenance_cell(rows):
+    return ", ".join("%s (%d)" % kv for kv in _provenances(rows).items())
+
+
+def _mixed_note(rows, what):
+    """A line saying which provenances the rows of one table or figure mix (None for one)."""
+    return "*Mixed provenance: %s come from %s.*\n" % (what, _provenance_cell(rows)) if len(_provenances(rows)) > 1 else None
+
+
+def provenance_section(rows, out_dir):
+    """The report's header on provenance: the one record's summary, or a table of the mixed ones and why."""
+    records_dir = os.path.join(out_dir, "provenance")
+    records = prov.load_records(records_dir)
+    ids = _provenances(rows)
+
+    def described(pid):
+        rec = records.get(pid)
+        return prov.summary(rec) if rec else "its record (provenance/%s.json) is missing" % pid
+
+    if len(ids) == 1:
+        [(pid, n)] = ids.items()
+        return ["## Provenance\n", "All %d finished rows have provenance `%s` (`provenance/%s.json`): %s.\n"
+                % (n, pid, pid, described(pid))]
+    notes = prov.mixed_notes(records_dir)
+    why = ("mixed explicitly with `--allow-mixed` (%s; `provenance/mixed.json`)" % ", ".join(n["time"] for n in notes)
+           if notes else "mixed without `--allow-mixed` (was trials.csv edited by hand?)")
+    first = records.get(next(iter(ids)))
+    body = []
+    for pid, n in ids.items():
+        changed = prov.differences(first, records[pid]) if first and pid in records else []
+        body.append(("`%s`" % pid, n, described(pid),
+                     "; ".join(changed[:8] + (["..."] if len(changed) > 8 else [])) or "-"))
+    return ["## Provenance\n",
+            "**Mixed provenance**: the %d finished rows come from %d states of code, configuration and software, "
+            "%s. Every table and figure below says which it mixes.\n" % (len(rows), len(ids), why),
+            _md_table(("provenance", "rows", "code, configuration, versions", "differs from the first by"), body), ""]
 
 
 def timing_summary(timings):
@@ -726,44 +873,52 @@ def timing_summary(timings):
 
 
 def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
-    """report.md: headline, per-group table, thesis side by side, tests, figures, failed trials."""
+    """report.md: provenance, headline, per-group table, thesis side by side, tests, figures, failed trials."""
     rows = ok_rows(all_rows)
     errors = [r for r in all_rows if r.get("status") != "ok"]
+    mixed = len(_provenances(rows)) > 1
     parts = ["# Suite `%s`: chapter 3 reproduced\n" % suite_name,
              "%d trials finished, %d failed to run. Generated by `run_experiments` from `trials.csv` and "
-             "`series/`.\n" % (len(rows), len(errors)),
+             "`series/`.\n" % (len(rows), len(errors))] + provenance_section(rows, out_dir) + [
              "## Headline\n", headline_table(rows), "",
-             "## Thesis and this run side by side\n",
+             "## Thesis and this run side by side\n", _mixed_note(rows, "the measured values"),
              _md_table(("finding", "thesis (ch. 3)", "measured"), thesis_comparison(rows, tests)), "",
              "## Per world, architecture and goal\n",
              _md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
-                        "std [s]", "collisions", "colliding trials", "direction changes"),
+                        "std [s]", "collisions", "colliding trials", "direction changes")
+                       + (("provenance",) if mixed else ()),
                        [(s["sim"], s["world"], ARCH_LABELS.get(s["arch"], s["arch"]), s["goal"], s["n"],
                          s["successes"], s["timeouts"], "%.2f" % s["time_mean"], "%.2f" % s["time_std"],
                          s["collisions"], s["colliding_trials"], "%.2f" % s["direction_changes"])
+                        + ((s["provenance"],) if mixed else ())
                         for s in summary(rows)]), "",
              "## Significance of normalised times\n",
              "Times min-max normalised per (sim, world, goal) over the architectures (Fig. 3.18); "
              "%s.\n" % (tests[0]["test"] if tests else "Wilcoxon signed-rank"),
+             _mixed_note(rows, "the normalised and paired times"),
              _md_table(("pair", "n", "mean a", "mean b", "W", "p"),
                        [("%s vs %s" % (ARCH_LABELS.get(t["a"], t["a"]), ARCH_LABELS.get(t["b"], t["b"])), t["n"],
                          "%.3f" % t["mean_a"], "%.3f" % t["mean_b"], "%.1f" % t["statistic"], "%.3g" % t["p"])
                         for t in tests]), "",
              "## Figures\n"]
-    parts += ["**%s**\n\n![%s](%s)\n" % (cap, cap, rel) for cap, rel in figures.items()]
+    sims = {r["sim"] for r in rows}
+    for cap, rel in figures.items():
+        sim = cap.split(":")[0]  # "sim1: paths"; the normalised times show every sim
+        shown = [r for r in rows if r["sim"] == sim] if sim in sims else rows
+        parts.append("**%s**\n\n%s![%s](%s)\n" % (cap, _mixed_note(shown, "its rows") or "", cap, rel))
     if errors:
         parts += ["## Trials that failed to run\n",
                   _md_table(("trial", "reason"), [(r["trial_id"], r["reason"]) for r in errors]), ""]
     if timings:
         parts += ["## Timing of this run\n", timing_summary(timings) + "\n"]
     with open(os.path.join(out_dir, "report.md"), "w") as f:
-        f.write("\n".join(parts))
+        f.write("\n".join(p for p in parts if p is not None))
 
 
 def analyse(suite_name, out_root=RESULTS_DIR, timings=None):
     """Figures and report.md from results/<suite>/trials.csv and series/."""
     out_dir = os.path.join(out_root, suite_name)
-    all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
+    all_rows = read_results(out_dir)
     rows = ok_rows(all_rows)
     if not rows:
         return None
@@ -793,6 +948,12 @@ def main(argv=None):
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
     ap.add_argument("--no-progress", action="store_true")
+    mixing = ap.add_mutually_exclusive_group()
+    mixing.add_argument("--fresh", action="store_true",
+                        help="start over: the old results/<suite>/ moves to results/<suite>.<its date>/ first")
+    mixing.add_argument("--allow-mixed", action="store_true",
+                        help="resume although the results on disk have another provenance (code, config, "
+                             "versions); recorded, and the report says so")
     args = ap.parse_args(argv)
     suite = load_suite(args.suite)
     only = parse_only(args.only)
@@ -806,8 +967,13 @@ def main(argv=None):
             print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
             return 2
         start = time.monotonic()
-        rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
-                                  progress=not args.no_progress, batch=args.batch)
+        try:
+            rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
+                                      progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
+                                      allow_mixed=args.allow_mixed)
+        except ProvenanceError as e:
+            print("run_experiments: %s" % e, file=sys.stderr)
+            return 2
         wall = time.monotonic() - start
         ran = len(timings)
         errors = [r for r in rows if r.get("status") != "ok"]
@@ -818,7 +984,11 @@ def main(argv=None):
                                     len(errors)))
         if ran:
             print("run_experiments: " + timing_summary(timings))
-    report = analyse(suite["name"], args.out, timings)
+    try:
+        report = analyse(suite["name"], args.out, timings)
+    except ProvenanceError as e:
+        print("run_experiments: %s" % e, file=sys.stderr)
+        return 2
     out_dir = os.path.join(args.out, suite["name"])
     print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
     all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
