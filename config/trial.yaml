@@ -29,3 +29,7 @@ trials: ""
 user_node: /sim_input          # its ~hold (std_srvs/SetBool) and its goal/error_index/start_stamp params
 sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; the reply names the first tick after the reset
 sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (architectures with SC)
+# Provenance (hybrid_sa.provenance), written into every trial's JSON and beside the bag:
+provenance: ""   # a record file (run_experiments: results/<suite>/provenance/<id>.json); "" = collect one at start
+launch: ""       # the launch and its arguments, for a record collected here (sim.launch sets it)
+bag: ""          # the bag rosbag record writes (sim.launch sets it when recording); "" = none

@@ -22,6 +22,7 @@
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
+  <arg name="provenance" default="" doc="a provenance record file for the trials' JSON and the bag's sidecar (run_experiments passes its own); empty: the supervisor collects one"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="$(arg lockstep)"/>
@@ -107,6 +108,9 @@
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
+    <param name="provenance" value="$(arg provenance)"/>
+    <param name="launch" value="sim.launch arch:=$(arg arch) world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) sc_profile:=$(arg sc_profile) lockstep:=$(arg lockstep) planar:=$(arg planar) myo_replay:=$(arg myo_replay) trials:=$(arg trials)"/>
+    <param if="$(arg record)" name="bag" value="$(arg results)/bags/$(arg trial_name).bag"/>
     <!-- A human (MYO, keyboard) ends the trial with a pick, or within 3 cm (thesis 3.6.2); no time limit. -->
     <param if="$(eval input in ('myo', 'keyboard'))" name="end_on_user_pick" value="true"/>
     <param if="$(eval input in ('myo', 'keyboard'))" name="success_radius" value="0.03"/>

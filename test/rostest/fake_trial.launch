@@ -14,6 +14,7 @@
   <arg name="trial_name" default="fake_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
   <arg name="trials" default="" doc="several trials in this launch: goal:error ... (the runner option batch)"/>
   <arg name="required" default="true" doc="false in a rostest, whose test node must outlive the trial"/>
+  <arg name="provenance" default="" doc="a provenance record file (run_experiments); empty: the supervisor collects one"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="true"/>
@@ -38,6 +39,8 @@
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
+    <param name="provenance" value="$(arg provenance)"/>
+    <param name="launch" value="fake_trial.launch world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) trials:=$(arg trials)"/>
     <param name="sim_reset" value="/fake_ur_sim/reset"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>

@@ -19,6 +19,11 @@ Human mode (end_on_user_pick, set by sim.launch for input myo / keyboard): user/
 ends the trial at the first tick at or after its arrival (ROS time), a success only within
 success_radius (hybrid_sa.trial); one trial per launch, so the simulated user's hold is never used,
 and a run never overwrites an earlier one of the same name (<trial name>-2, -3, ...).
+
+Provenance (hybrid_sa.provenance): every trial's JSON holds the record under "provenance": the one
+in the file `provenance` names (run_experiments passes its run's), else one collected at start
+(code, node YAMLs, world, the `launch` string sim.launch sets). With `bag` (sim.launch sets it
+when recording) the record also goes beside the bag, <stem>.provenance.json.
 """
 import json
 import os
@@ -34,6 +39,7 @@ from std_msgs.msg import Empty
 from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult
+from hybrid_sa.provenance import trial_provenance, write_bag_sidecar
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
@@ -62,6 +68,9 @@ class TrialSupervisor:
         self.specs = trial_specs(p)
         for _, goal, _ in self.specs:
             world_goal(self.world, goal)  # an unknown goal fails here, before any tick
+        self.provenance = trial_provenance(p["provenance"], p["world"], p["launch"])
+        if p["bag"]:
+            write_bag_sidecar(p["bag"], self.provenance)
         self.lock = threading.Lock()
         self.index = 0
         self.record = self.new_record(0.0)
@@ -247,7 +256,8 @@ class TrialSupervisor:
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
-            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing), f, indent=1)
+            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, provenance=self.provenance), f,
+                      indent=1)
         return name
 
 
