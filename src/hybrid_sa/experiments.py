@@ -8,6 +8,14 @@ trials.csv (one row a trial, in suite order, so the same suite gives the same fi
 (per-trial time series and results from the trial supervisor), logs/, bags/ (optional),
 figures/ and report.md. Analysis and figures read only trials.csv and series/.
 
+Provenance (hybrid_sa.provenance): a run has one record (code, config files, launch, versions) in
+provenance/<id>.json; each row's `provenance` column names it, and the trial's series JSON (and a
+recorded bag's <stem>.provenance.json) holds it whole. A rerun resumes only where the finished rows
+have the run's provenance, otherwise it stops before running anything and names what changed;
+--fresh moves the old results to results/<suite>.<date>/, --allow-mixed resumes anyway, noted in
+provenance/mixed.json. report.md states the provenance in its header; with rows of several, every
+table and figure says which it mixes. A trials.csv without the column (an older version) is refused.
+
 Statistics: times are min-max normalised per (sim, world, goal) across architectures (thesis 3.5,
 Fig. 3.18); two architectures are compared on the trials both ran (same sim, world, goal, error)
 with the Wilcoxon signed-rank test (scipy.stats.wilcoxon, two-sided): the trials are paired, and

@@ -188,7 +188,7 @@ def trial_provenance(record_path="", world=None, launch=""):
             raise ValueError("provenance: cannot read the record %r: %s" % (record_path, e))
     from hybrid_sa.world import world_path
     files = node_config_files() + ([world_path(world)] if world else [])
-    return make_record(code_state(), file_hashes(files), {"args": launch.split()}, by="trial_supervisor")
+    return make_record(code_state(), file_hashes(files), {"args": launch}, by="trial_supervisor")
 
 
 def load_record(path):

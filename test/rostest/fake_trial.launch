@@ -41,6 +41,8 @@
     <param name="trials" value="$(arg trials)"/>
     <param name="provenance" value="$(arg provenance)"/>
     <param name="launch" value="fake_trial.launch world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) trials:=$(arg trials)"/>
+    <!-- No recorder here: `record` only has the supervisor write the bag's provenance sidecar, as in sim.launch. -->
+    <param if="$(arg record)" name="bag" value="$(arg results)/bags/$(arg trial_name).bag"/>
     <param name="sim_reset" value="/fake_ur_sim/reset"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>

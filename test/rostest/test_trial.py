@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """A trial through the real sim_input_node and trial_supervisor on the kinematic fake simulator
 ends exactly as the same user, monitor and contact model predict offline, tick for tick, and its
-TrialResult, JSON and time-series CSV agree."""
+TrialResult, JSON and time-series CSV agree; the JSON and the bag's sidecar carry the supervisor's
+provenance (this checkout's commit, the world's and the node YAMLs' hashes, the launch arguments)."""
 import json
 import os
 import sys
@@ -14,7 +15,8 @@ import rospy
 import rostest
 
 from hybrid_sa.msg import TrialResult
-from hybrid_sa.params import load_defaults
+from hybrid_sa.params import CONFIG_DIR, load_defaults
+from hybrid_sa.provenance import code_state, sha256_file
 from hybrid_sa.sim_input import SimulatedUser
 from hybrid_sa.trial import (TrialMonitor, contact_episodes, direction_changes, read_series_csv,
                              world_goal)
@@ -71,6 +73,14 @@ class TrialTest(unittest.TestCase):
             saved = json.load(f)
         self.assertGreater(os.path.getmtime(os.path.join(out, "trial_test.json")), started - 60)
         self.assertEqual((saved["success"], saved["collisions"]), (True, collisions))
+        record = saved["provenance"]
+        self.assertEqual(record["code"], code_state())
+        self.assertEqual(record["files"]["config/worlds/sim1_central.yaml"],
+                         sha256_file(os.path.join(CONFIG_DIR, "worlds", "sim1_central.yaml")))
+        self.assertIn("config/trial.yaml", record["files"])
+        self.assertIn("error:=-1", record["launch"]["args"])
+        with open(os.path.join(TEST_TMP, "hybrid_sa_rostest_trial", "bags", "trial_test.provenance.json")) as f:
+            self.assertEqual(json.load(f), record)
         series = read_series_csv(os.path.join(out, "trial_test.csv"))
         self.assertEqual(len(series["t"]), ticks)
         self.assertAlmostEqual(series["t"][-1], outcome.time_s, places=5)
