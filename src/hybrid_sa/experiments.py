@@ -835,7 +835,9 @@ def _provenance_cell(rows):
 
 def _mixed_note(rows, what):
     """A line saying which provenances the rows of one table or figure mix (None for one)."""
-    return "*Mixed provenance: %s come from %s.*\n" % (what, _provenance_cell(rows)) if len(_provenances(rows)) > 1 else None
+    if len(_provenances(rows)) < 2:
+        return None
+    return "*Mixed provenance: %s come from %s.*\n" % (what, _provenance_cell(rows))
 
 
 def provenance_section(rows, out_dir):

@@ -85,9 +85,10 @@ def node_config_files(config_dir=CONFIG_DIR):
 
 # --- code ----------------------------------------------------------------------------------------
 def _git(root, *args):
-    """stdout (bytes) of `git -C root ...`, None when git is missing or fails."""
+    """stdout (bytes) of `git -C root ...`, None when git is missing or fails. No optional locks: a
+    status taken while trials run must never block the user's own git commands."""
     try:
-        out = subprocess.run(["git", "-C", root] + list(args), capture_output=True, timeout=30)
+        out = subprocess.run(["git", "--no-optional-locks", "-C", root] + list(args), capture_output=True, timeout=30)
     except (OSError, subprocess.TimeoutExpired):
         return None
     return out.stdout if out.returncode == 0 else None

@@ -81,8 +81,8 @@ def test_differences_name_files_commit_and_versions_and_the_id_ignores_the_conte
     same = prov.make_record(code, prov.file_hashes(files, str(tmp_path)), {"command": ["roslaunch", "x"]}, by="b")
     assert same["id"] == old["id"] and len(old["id"]) == prov.ID_LENGTH and prov.differences(old, same) == []
     _tree(tmp_path, {"config/ca.yaml": "a: 2\n"})
-    new = prov.make_record(dict(code, commit="b" * 40), prov.file_hashes(files + [str(tmp_path / "w.yaml")], str(tmp_path)),
-                           {"command": ["roslaunch", "x"]})
+    new = prov.make_record(dict(code, commit="b" * 40),
+                           prov.file_hashes(files + [str(tmp_path / "w.yaml")], str(tmp_path)), {"command": ["roslaunch", "x"]})
     new["versions"] = dict(new["versions"], numpy="9.9")
     assert prov.differences(old, new) == ["config/ca.yaml: changed", "w.yaml: added",
                                           "commit: aaaaaaaaaa -> bbbbbbbbbb",
@@ -134,7 +134,8 @@ def test_same_code_and_config_resume_and_a_changed_config_value_refuses_before_r
 
     ex.run_suite(changed, str(tmp_path), progress=False, allow_mixed=True)  # explicit: recorded
     [note] = prov.mixed_notes(os.path.join(out_dir, "provenance"))
-    assert note["next_to"] == {rows[0]["provenance"]: 4} and note["added"] == ex.run_provenance(changed, ex.DEFAULT_LAUNCH)["id"]
+    assert note["next_to"] == {rows[0]["provenance"]: 4}
+    assert note["added"] == ex.run_provenance(changed, ex.DEFAULT_LAUNCH)["id"]
 
 
 def test_fresh_moves_the_old_results_to_a_dated_directory(tmp_path):
@@ -155,8 +156,8 @@ def test_a_trials_csv_without_provenance_is_refused_with_the_way_out(tmp_path):
     out_dir = tmp_path / "mini"
     out_dir.mkdir()
     old_columns = [c for c in ex.COLUMNS if c != "provenance"]
-    lines = [",".join(old_columns)] + [",".join({"trial_id": t.trial_id, "status": "ok"}.get(c, "1") for c in old_columns)
-                                       for t in suite["trials"]]
+    lines = [",".join(old_columns)] + [",".join({"trial_id": t.trial_id, "status": "ok"}.get(c, "1")
+                                                for c in old_columns) for t in suite["trials"]]
     (out_dir / "trials.csv").write_text("\n".join(lines) + "\n")
     for run in (lambda: ex.run_suite(suite, str(tmp_path), progress=False), lambda: ex.analyse("mini", str(tmp_path))):
         with pytest.raises(ex.ProvenanceError, match="no provenance column.*--fresh"):
