@@ -58,7 +58,9 @@ class RunnerTest(unittest.TestCase):
                 self.assertTrue(os.path.exists(os.path.join(out, "series", r["trial_id"] + ".csv")))
                 self.assertEqual(r["provenance"], pid)
                 with open(os.path.join(out, "series", r["trial_id"] + ".json")) as f:
-                    self.assertEqual(json.load(f)["provenance"]["id"], pid)  # written by the supervisor
+                    saved = json.load(f)
+                self.assertEqual(saved["provenance"]["id"], pid)  # written by the supervisor
+                self.assertIn("world:=%s input:=%s" % (r["world"], r["input"]), saved["launch"])
             with open(os.path.join(out, "provenance", pid + ".json")) as f:
                 record = json.load(f)
             self.assertIn("config/experiments/smoke.yaml", record["files"])

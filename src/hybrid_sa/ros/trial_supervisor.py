@@ -22,7 +22,8 @@ and a run never overwrites an earlier one of the same name (<trial name>-2, -3, 
 
 Provenance (hybrid_sa.provenance): every trial's JSON holds the record under "provenance": the one
 in the file `provenance` names (run_experiments passes its run's), else one collected at start
-(code, node YAMLs, world, the `launch` string sim.launch sets). With `bag` (sim.launch sets it
+(code, node YAMLs, world, the `launch` string sim.launch sets); and under "launch" that string, the
+launch's exact arguments. With `bag` (sim.launch sets it
 when recording) the record also goes beside the bag, <stem>.provenance.json.
 """
 import json
@@ -256,8 +257,8 @@ class TrialSupervisor:
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
-            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, provenance=self.provenance), f,
-                      indent=1)
+            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, launch=self.p["launch"],
+                           provenance=self.provenance), f, indent=1)
         return name
 
 
