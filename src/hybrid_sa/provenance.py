@@ -195,6 +195,8 @@ def trial_provenance(record_path="", world=None, launch=""):
 def load_record(path):
     with open(path) as f:
         record = json.load(f)
+    if not isinstance(record, dict):
+        raise ValueError("not a record")
     if record.get("id") != record_id(record):
         raise ValueError("its id %r does not match its content" % record.get("id"))
     return record

@@ -81,8 +81,8 @@ def test_differences_name_files_commit_and_versions_and_the_id_ignores_the_conte
     same = prov.make_record(code, prov.file_hashes(files, str(tmp_path)), {"command": ["roslaunch", "x"]}, by="b")
     assert same["id"] == old["id"] and len(old["id"]) == prov.ID_LENGTH and prov.differences(old, same) == []
     _tree(tmp_path, {"config/ca.yaml": "a: 2\n"})
-    new = prov.make_record(dict(code, commit="b" * 40),
-                           prov.file_hashes(files + [str(tmp_path / "w.yaml")], str(tmp_path)), {"command": ["roslaunch", "x"]})
+    more = prov.file_hashes(files + [str(tmp_path / "w.yaml")], str(tmp_path))
+    new = prov.make_record(dict(code, commit="b" * 40), more, {"command": ["roslaunch", "x"]})
     new["versions"] = dict(new["versions"], numpy="9.9")
     assert prov.differences(old, new) == ["config/ca.yaml: changed", "w.yaml: added",
                                           "commit: aaaaaaaaaa -> bbbbbbbbbb",
@@ -136,6 +136,8 @@ def test_same_code_and_config_resume_and_a_changed_config_value_refuses_before_r
     [note] = prov.mixed_notes(os.path.join(out_dir, "provenance"))
     assert note["next_to"] == {rows[0]["provenance"]: 4}
     assert note["added"] == ex.run_provenance(changed, ex.DEFAULT_LAUNCH)["id"]
+    report = open(ex.analyse("mini", str(tmp_path))).read()  # no row of the new provenance yet: not mixed
+    assert "All 4 finished rows have provenance `%s`" % rows[0]["provenance"] in report
 
 
 def test_fresh_moves_the_old_results_to_a_dated_directory(tmp_path):
@@ -208,3 +210,6 @@ def test_the_report_states_the_provenance_and_marks_mixed_tables(tmp_path):
     assert "| s | Hybrid | 2 | 2 | 4.00 | 0 | %s (1), %s (1) |" % (first["id"], second["id"]) in text
     assert "| s | SC Only | 2 | 2 | 4.00 | 0 | %s (2) |" % first["id"] in text
     assert "*Mixed provenance: the normalised and paired times come from" in text
+    prov.note_mixed(os.path.join(out_dir, "provenance"), second["id"], {first["id"]: 3})
+    [note] = prov.mixed_notes(os.path.join(out_dir, "provenance"))
+    assert "mixed explicitly with `--allow-mixed` (%s" % note["time"] in open(ex.analyse("mini", str(tmp_path))).read()
