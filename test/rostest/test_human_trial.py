@@ -95,8 +95,8 @@ class HumanTrialTest(unittest.TestCase):
         self.assertGreater(os.path.getmtime(path + ".json"), started)
         self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]),
                          ("user_pick", case["success"], case["changes"]))
-        self.assertIn("input:=myo", saved["provenance"]["launch"]["args"])  # a human run carries its provenance
-        self.assertIn("myo_replay:=myo_demo", saved["provenance"]["launch"]["args"])
+        self.assertIn("arch:=%s world:=sim1_central input:=myo" % case["arch"],  # a human run carries its provenance
+                      saved["provenance"]["launch"]["args"])
         series = read_series_csv(path + ".csv")
         self.assertAlmostEqual(series["t"][-1], r.time_s, places=5)
         v_in = np.stack([series["v_in_" + a] for a in "xyz"], axis=1)
