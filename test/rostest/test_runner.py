@@ -2,13 +2,11 @@
 """run_experiments on the 3-trial smoke suite with 2 workers: a valid trials.csv (one ok row per trial,
 in suite order, each with the run's provenance, also in its series JSON and the report's header),
 per-trial series, figures and report.md; a second run resumes (runs nothing); a fresh run gives a
-byte-identical trials.csv (determinism in lockstep). Provenance guards the resume: after a config
-value changes the rerun refuses and runs nothing, --fresh starts over and keeps the old results,
-a trials.csv without provenance (older version) is refused."""
+byte-identical trials.csv (determinism in lockstep). The provenance rules of a rerun:
+test_runner_provenance.py."""
 import csv
 import json
 import os
-import shutil
 import subprocess
 import tempfile
 import unittest
@@ -26,16 +24,6 @@ def run(out, *extra, suite="smoke"):
     cmd = ["rosrun", "hybrid_sa", "run_experiments", suite, "--launch", FAKE, "--out", out, "--jobs", "2",
            "--no-progress", "--timeout", "60"] + list(extra)
     return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
-
-
-def read(path):
-    with open(path) as f:
-        return f.read()
-
-
-def rows_of(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
 
 
 class RunnerTest(unittest.TestCase):
@@ -82,47 +70,6 @@ class RunnerTest(unittest.TestCase):
                 expected = [ln for ln in f if "-direct-" not in ln]
             with open(os.path.join(b, "smoke", "trials.csv")) as f:
                 self.assertEqual(f.readlines(), expected)  # same trials, same bytes
-
-    def test_provenance_guards_the_resume(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            suite = os.path.join(tmp, "one.yaml")
-            shutil.copy(load_suite("smoke")["path"], suite)
-            with open(suite) as f:
-                text = f.read().replace("name: smoke", "name: one").replace("[sc, direct, hybrid]", "[hybrid]")
-            with open(suite, "w") as f:
-                f.write(text)
-            first = run(tmp, suite=suite)
-            self.assertIn("1 trials run", first.stdout, first.stdout + first.stderr)
-            out = os.path.join(tmp, "one")
-            before = read(os.path.join(out, "trials.csv"))
-
-            with open(suite, "w") as f:  # a config value changes; the trial ids stay
-                f.write(text.replace("sc_profile: not_attracted", "sc_profile: always_attracted"))
-            refused = run(tmp, suite=suite)
-            self.assertEqual(refused.returncode, 2, refused.stdout + refused.stderr)
-            self.assertIn("1 row(s) of provenance %s" % rows_of(os.path.join(out, "trials.csv"))[0]["provenance"],
-                          refused.stderr)
-            self.assertIn("%s: changed" % os.path.realpath(suite), refused.stderr)
-            self.assertIn("Nothing was run", refused.stderr)
-            self.assertEqual(read(os.path.join(out, "trials.csv")), before)
-
-            fresh = run(tmp, "--fresh", suite=suite)
-            self.assertEqual(fresh.returncode, 0, fresh.stdout + fresh.stderr)
-            self.assertIn("1 trials run", fresh.stdout)
-            [kept] = [d for d in os.listdir(tmp) if d.startswith("one.") and os.path.isdir(os.path.join(tmp, d))]
-            self.assertEqual(read(os.path.join(tmp, kept, "trials.csv")), before)
-            self.assertNotEqual(rows_of(os.path.join(out, "trials.csv"))[0]["provenance"],
-                                rows_of(os.path.join(tmp, kept, "trials.csv"))[0]["provenance"])
-
-            rows = rows_of(os.path.join(out, "trials.csv"))  # as an older version wrote it: no provenance
-            with open(os.path.join(out, "trials.csv"), "w") as f:
-                w = csv.DictWriter(f, fieldnames=[c for c in COLUMNS if c != "provenance"], extrasaction="ignore")
-                w.writeheader()
-                w.writerows(rows)
-            old = run(tmp, suite=suite)
-            self.assertEqual(old.returncode, 2, old.stdout + old.stderr)
-            self.assertIn("no provenance column", old.stderr)
-            self.assertIn("--fresh", old.stderr)
 
 
 if __name__ == "__main__":
