@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """run_experiments on the 3-trial smoke suite with 2 workers: a valid trials.csv (one ok row per trial,
-in suite order), per-trial series, figures and report.md; a second run resumes (runs nothing); a
-fresh run gives a byte-identical trials.csv (determinism in lockstep)."""
+in suite order, each with the run's provenance, also in its series JSON and the report's header),
+per-trial series, figures and report.md; a second run resumes (runs nothing); a fresh run gives a
+byte-identical trials.csv (determinism in lockstep). The provenance rules of a rerun:
+test_runner_provenance.py."""
 import csv
+import json
 import os
 import subprocess
 import tempfile
@@ -17,8 +20,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 FAKE = os.path.join(HERE, "fake_trial.launch")
 
 
-def run(out, *extra):
-    cmd = ["rosrun", "hybrid_sa", "run_experiments", "smoke", "--launch", FAKE, "--out", out, "--jobs", "2",
+def run(out, *extra, suite="smoke"):
+    cmd = ["rosrun", "hybrid_sa", "run_experiments", suite, "--launch", FAKE, "--out", out, "--jobs", "2",
            "--no-progress", "--timeout", "60"] + list(extra)
     return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
 
@@ -35,15 +38,27 @@ class RunnerTest(unittest.TestCase):
                 rows = list(csv.DictReader(f))
             self.assertEqual(tuple(rows[0]), COLUMNS)
             self.assertEqual([r["trial_id"] for r in rows], [t.trial_id for t in trials])
+            pid = rows[0]["provenance"]
             for r in rows:
                 self.assertEqual((r["status"], r["success"], r["reason"]), ("ok", "1", "success"), r)
                 self.assertGreater(float(r["time_s"]), 1.0)
                 self.assertLess(float(r["final_distance_m"]), 0.02 + 1e-9)
                 self.assertTrue(os.path.exists(os.path.join(out, "series", r["trial_id"] + ".csv")))
+                self.assertEqual(r["provenance"], pid)
+                with open(os.path.join(out, "series", r["trial_id"] + ".json")) as f:
+                    saved = json.load(f)
+                self.assertEqual(saved["provenance"]["id"], pid)  # written by the supervisor
+                self.assertIn("world:=%s input:=%s" % (r["world"], r["input"]), saved["launch"])
+            with open(os.path.join(out, "provenance", pid + ".json")) as f:
+                record = json.load(f)
+            self.assertIn("config/experiments/smoke.yaml", record["files"])
+            self.assertIn("config/worlds/sim1_central.yaml", record["files"])
             for fig in ("smoke_trajectories.png", "smoke_times.png", "smoke_z.png", "normalised_times.png"):
                 self.assertGreater(os.path.getsize(os.path.join(out, "figures", fig)), 5000, fig)
             with open(os.path.join(out, "report.md")) as f:
-                self.assertIn("3 trials finished, 0 failed to run", f.read())
+                report = f.read()
+            self.assertIn("3 trials finished, 0 failed to run", report)
+            self.assertIn("All 3 finished rows have provenance `%s`" % pid, report)
 
             again = run(a)  # resumable: every trial has its row
             self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
