@@ -10,6 +10,8 @@ if [ -z "${HYBRID_SA_TEST_TMP:-}" ]; then
   own_tmp=1; HYBRID_SA_TEST_TMP=$(mktemp -d -t hybrid_sa_rostest.XXXXXX)
 fi
 export HYBRID_SA_TEST_TMP
+# rostest writes its result files under ROS_HOME (~/.ros/test_results): one per run as well.
+export ROS_HOME=$HYBRID_SA_TEST_TMP/ros_home
 tests=("$@")
 [ ${#tests[@]} -gt 0 ] || tests=(*.test)
 failed=()
