@@ -45,11 +45,10 @@ $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard 
 	  || { tail -40 $(WS)/build.log; exit 1; }
 	touch $@
 
-# One default headless trial; its outcome is printed, its data and bag land in results/.
+# One default headless trial; its outcome and bag are printed, its data and bag land in results/.
+# Non-zero when the trial could not run (scripts/run_sim: roslaunch alone exits 0 whatever happened).
 sim: setup
-	touch $(WS)/.sim_start
-	$(ROS_ENV); roslaunch hybrid_sa sim.launch record:=true $(ARGS); \
-	  for bag in $$(find $(ROOT)/results/bags -name '*.bag' -newer $(WS)/.sim_start); do echo "bag: $$bag"; done
+	$(ROS_ENV); rosrun hybrid_sa run_sim record:=true $(ARGS)
 
 unit: setup
 	$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider

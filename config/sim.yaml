@@ -5,6 +5,9 @@ tick_rate: 60.0            # [Hz] control tick: one ur/gripper_pose, one ur/cmd_
 substeps: 4                # physics steps per tick (240 Hz)
 start_time: 1.0            # [s] sim time of the first /clock (ROS treats time 0 as "unset")
 lockstep_timeout: 1.0      # [s wall] lockstep: no ur/cmd_vel for the tick within this -> zero command (counted, logged)
+wait_for_trial: false      # true (sim.launch): each tick also waits (up to lockstep_timeout) for the trial
+                           # supervisor's verdict on trial/tick; the tick that ends the trial is the last
+                           # one: no step, no tick, no /clock until ~reset (the next trial) or shutdown
 stale_command: 0.25        # [s sim] free-run: a command older than this is replaced by zero
 max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
 wait_for: []               # latched topics that must publish once before the control ticks start: every

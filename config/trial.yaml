@@ -29,3 +29,12 @@ trials: ""
 user_node: /sim_input          # its ~hold (std_srvs/SetBool) and its goal/error_index/start_stamp params
 sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; the reply names the first tick after the reset
 sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (architectures with SC)
+# Ending and recording (sim.launch sets them):
+end_launch: false          # true: after the last trial, end the launch (SIGINT to its roslaunch: no "REQUIRED
+                           # process has died" banner); false: only this node ends (tests: the graph runs on)
+status_file: ""            # JSON written at the end: {"ran", "problem", "trials"} (scripts/run_sim's exit status)
+bag_dir: ""                # one bag per trial, <bag_dir>/<trial name>.bag (created where missing); "" = none
+bag_topics: [tf, tf_static, joint_states, ur/gripper_pose, user/cmd_vel, sc/cmd_vel, sc/belief, ca/cmd_vel,
+             ca/costmap, blend/cmd_vel, blend/weights, goals, octomap/projected_map, ur/contacts,
+             camera/color/image_raw, camera/color/camera_info, user/pick, myo/imu, myo/gesture]
+                           # recorded topics (+ trial/result); relative names (sim.launch remaps myo/*)

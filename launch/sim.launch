@@ -16,7 +16,8 @@
   <arg name="myo_gesture" default="/myo_raw/myo_gest_str" doc="input:=myo: its std_msgs/String pose names"/>
   <arg name="myo_replay" default="" doc="input:=myo: replay this recording (name under config/recordings/ or a path) instead of a driver"/>
   <arg name="planar" default="false" doc="input:=myo: no z (the first MYO experiment, 3.6.1)"/>
-  <arg name="record" default="false" doc="record a bag into results/bags/"/>
+  <arg name="record" default="false" doc="record one bag per trial into results/bags/"/>
+  <arg name="status_file" default="" doc="the trial supervisor writes whether the trials ran here (scripts/run_sim)"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
   <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
@@ -39,6 +40,7 @@
     <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="gui" value="$(arg gui)"/>
+    <param name="wait_for_trial" value="true"/>
     <rosparam param="wait_for" subst_value="true">$(eval '[/goals, /octomap/projected_map' + (', /ca/costmap' if arch in ('direct', 'hybrid') else '') + (', /sc/belief' if arch in ('sc', 'direct', 'hybrid') else '') + ']')</rosparam>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
@@ -95,7 +97,8 @@
     <rosparam file="$(find hybrid_sa)/config/blend.yaml" command="load"/>
   </node>
 
-  <!-- Ends the trial (success or time-out), prints and publishes the outcome; the launch exits. -->
+  <!-- Ends the trial (success or time-out): the simulator stops at its last tick; prints and publishes
+       the outcome, records the bag (record:=true), then ends the launch (required: also when it dies). -->
   <arg name="supervisor_required" default="true" doc="false: the graph runs on after the trial (tests)"/>
   <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg supervisor_required)" output="screen">
     <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
@@ -107,16 +110,19 @@
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
+    <param name="end_launch" value="$(arg supervisor_required)"/>
+    <param name="status_file" value="$(arg status_file)"/>
+    <param if="$(arg record)" name="bag_dir" value="$(arg results)/bags"/>
     <!-- A human (MYO, keyboard) ends the trial with a pick, or within 3 cm (thesis 3.6.2); no time limit. -->
     <param if="$(eval input in ('myo', 'keyboard'))" name="end_on_user_pick" value="true"/>
     <param if="$(eval input in ('myo', 'keyboard'))" name="success_radius" value="0.03"/>
     <param if="$(eval input in ('myo', 'keyboard'))" name="time_limit" value="0.0"/>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
+    <remap from="myo/imu" to="$(arg myo_imu)"/>
+    <remap from="myo/gesture" to="$(arg myo_gesture)"/>
+    <!-- Bags (config/trial.yaml bag_topics): no /clock, rosbag play makes it (option clock), and two
+         clocks make rviz drop its tf. -->
   </node>
-
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg results)/bags/$(arg trial_name).bag /tf /tf_static /joint_states /ur/gripper_pose /user/cmd_vel /sc/cmd_vel /sc/belief /ca/cmd_vel /ca/costmap /blend/cmd_vel /blend/weights /goals /octomap/projected_map /ur/contacts /trial/result /camera/color/image_raw /camera/color/camera_info /user/pick $(arg myo_imu) $(arg myo_gesture)"/>
-  <!-- No /clock in the bag: rosbag play makes it (option clock), and two clocks make rviz drop its tf. -->
 
   <include if="$(arg rviz)" file="$(find hybrid_sa)/launch/rviz.launch">
     <arg name="v_out" value="$(arg ur_input)"/>

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+FINISHED_REASONS = ("success", "timeout", "user_pick")   # a trial that ran to its end (else: could not run)
+
 
 @dataclass
 class TrialOutcome:
@@ -245,6 +247,15 @@ class TrialRecord:
             self.end = t
             return True
         return False
+
+    def missing_at_end(self):
+        """Channels still without a sample at the deciding tick among those that had one at the tick
+        before it (all channels when the first tick decides): the end waits for them."""
+        if self.end is None:
+            return []
+        previous = self.ticks[-2] if len(self.ticks) > 1 else -math.inf
+        latest = {name: max(ts) for name, (_, ts, _) in self.recorder.channels.items() if name != "pose"}
+        return sorted(name for name, t in latest.items() if previous - 1e-6 <= t < self.end - 1e-6)
 
     def add_pick(self, t):
         """The user's decision to end the trial at ROS time t; False when ignored (see TrialMonitor.user_pick)."""

@@ -4,8 +4,18 @@ it, publishes the outcome.
 Records, per ur/gripper_pose tick, the pose and whatever of v_in, v_sc, v_ca, v_blend, v_out,
 blend weights and belief the architecture publishes, plus contacts, into
 <results_dir>/series/<trial name>.csv, and the outcome into <trial name>.json next to it.
-The trial ends at the tick that decides it; the supervisor waits for the next tick (so that tick's
-contacts and commands are in), publishes trial/result (latched), prints one line.
+The trial ends at the tick that decides it, and the simulator stops there: the supervisor answers
+every ur/gripper_pose with its verdict on trial/tick (TrialTick, ended true at the deciding tick),
+which ur_control waits for before it steps. Then it waits until that tick's commands, weights and
+belief are in (every channel that had a sample at the tick before; at most FINISH_WAIT), publishes
+trial/result (latched), prints one line. trial/tick is advertised only once this node is connected
+to the simulator's poses (and, when recording, to every publisher of the recorded topics), so the
+simulator's readiness includes the supervisor's: no first tick goes unseen.
+
+Recording (bag_dir set: sim.launch record:=true): one bag per trial, <bag_dir>/<trial name>.bag, holding
+the trial from its start (the latched messages that describe it) to its last tick and its
+trial/result (hybrid_sa.ros.trial_bag). The folder is created where missing; a bag that cannot be
+written fails the trial ("could not run", below) instead of a trial without its record.
 
 One trial per launch by default; with `trials` ("box0:-2 box0:-1 ...", goal:error_index pairs) it
 runs them in turn in the same graph, named <trial_name>-<goal>-e<+i>. Between two trials it holds
@@ -13,7 +23,12 @@ the simulated user (<user_node>/hold: the lockstep chain stops), resets the worl
 whose reply names the first tick after it, T), resets the belief (sc_reset, when that service
 exists), sets the user's goal, error_index and start_stamp = T, and releases it: the next trial
 starts at tick T with every node in the state of a fresh launch. After the last trial (or when the
-graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks it required.
+graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks it required, and with
+end_launch it ends the launch itself (SIGINT to the roslaunch that started it: a clean shut-down
+instead of roslaunch's "REQUIRED process has died"). A trial that could not run (a bad world, goal,
+trials or results folder, no bag, a stalled graph, no tick) is logged with its reason; at start-up
+the node then exits 1. status_file (set by scripts/run_sim) receives {"ran": bool, "problem": str,
+"trials": [...]} at the end: roslaunch itself exits 0 whatever its nodes do.
 
 Human mode (end_on_user_pick, set by sim.launch for input myo / keyboard): user/pick (std_msgs/Empty)
 ends the trial at the first tick at or after its arrival (ROS time), a success only within
@@ -23,23 +38,28 @@ and a run never overwrites an earlier one of the same name (<trial name>-2, -3, 
 import json
 import os
 import re
+import signal
+import sys
 import threading
 import time
 
 import numpy as np
 import rosgraph
+import rosbag
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_msgs.msg import Empty
 from std_srvs.srv import SetBool, Trigger
 
-from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult
+from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult, TrialTick
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.tick import tick_publisher
+from hybrid_sa.ros.trial_bag import TrialBag
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.trial import (TrialRecord, collision_bodies, trial_specs, unused_stem, world_goal,
-                             write_series_csv)
+from hybrid_sa.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
+                             world_goal, write_series_csv)
 from hybrid_sa.world import goal_target, load_world
 
 VELOCITIES = {"v_in": "user/cmd_vel", "v_sc": "sc/cmd_vel", "v_ca": "ca/cmd_vel",
@@ -48,7 +68,8 @@ COLUMN_ORDER = ["t", "x", "y", "z"] + ["%s_%s" % (v, a) for v in VELOCITIES for 
     "w_sc", "w_ca", "alpha", "in_contact", "collision"]
 RESULT_FIELDS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
                  "direction_changes", "final_distance_m", "reason")
-FINISH_WAIT = 1.0  # wall s to wait for the tick after the deciding one before finishing anyway
+FINISH_WAIT = 1.0  # wall s to wait for the deciding tick's samples before finishing anyway
+CONNECT_WAIT = 60.0  # wall s to wait for the simulator's (and the recorded) publishers before going on
 RESUME = re.compile(r"ticks resume at (\d+)\.(\d{9})")
 
 
@@ -70,11 +91,14 @@ class TrialSupervisor:
         self.ignored = set()
         self.started_wall = time.monotonic()
         self.first_tick_wall = self.last_tick_wall = self.decided_wall = None
-        self.next_tick_seen = False
+        self.outcomes = []        # (trial name, reason, success) of the trials ended so far
+        if p["results_dir"]:
+            os.makedirs(os.path.join(p["results_dir"], "series"), exist_ok=True)   # a bad folder fails here
+        self.tick_pub = None      # trial/tick, advertised once connected (wait_connected)
         self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=len(self.specs), latch=True)
         # queue_size None: a recorder that falls behind must catch up, never drop a tick (rospy drops
         # the oldest of a burst beyond queue_size; a missed pose can miss the success radius)
-        rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=None)
+        self.pose_sub = rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=None)
         rospy.Subscriber("ur/contacts", Contact, self.on_contact, queue_size=None)
         for name, topic in VELOCITIES.items():
             rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=None)
@@ -82,6 +106,10 @@ class TrialSupervisor:
         rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=None)
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
+        # After the typed subscriptions: rospy gives every subscriber of a topic the first one's type.
+        self.bag = TrialBag(p["bag_topics"], p["bag_dir"]) if p["bag_dir"] else None
+        if self.bag is not None:
+            self.bag.open(self.specs[0][0])
         rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
                       self.specs[0][0], p["success_radius"], "" if p["end_at_radius"] else " (at the user's pick)",
                       "%.1f s" % p["time_limit"] if p["time_limit"] > 0 else "none",
@@ -113,19 +141,24 @@ class TrialSupervisor:
         else:
             self.record.add_sample(*args)
 
-    def _pose(self, t, position):
+    def _pose(self, stamp, position):
+        t = stamp.to_sec()
         self.last_tick_wall = time.monotonic()
-        if self.state == "deciding":
-            self.next_tick_seen = self.next_tick_seen or t > self.record.end
-        elif self.state == "running":
+        ended = self.state != "running"   # a tick after the end: the simulator must not go on either
+        if self.state == "running":
             if self.first_tick_wall is None and t >= self.record.start - 1e-6:
                 self.first_tick_wall = self.last_tick_wall
             missed = self.record.missed_ticks
-            if self.record.add_pose(t, position):
-                self.state, self.decided_wall, self.next_tick_seen = "deciding", time.monotonic(), False
+            ended = self.record.add_pose(t, position)
+            if ended:
+                self.state, self.decided_wall = "deciding", time.monotonic()
             if self.record.missed_ticks > missed:
                 warn_throttled("trial_missed_ticks", "trial_supervisor: %d pose tick(s) missed so far in this trial "
                                "(at t=%.3f): its metrics may be wrong", self.record.missed_ticks, t)
+        if self.tick_pub is not None:
+            verdict = TrialTick(ended=ended)
+            verdict.header.stamp = stamp
+            self.tick_pub.publish(verdict)
 
     def on_pose(self, msg):
         position = pose_to_position(msg)
@@ -134,7 +167,7 @@ class TrialSupervisor:
                            msg.header.stamp.to_sec())
             return
         with self.lock:
-            self._feed("pose", msg.header.stamp.to_sec(), position)
+            self._feed("pose", msg.header.stamp, position)
 
     def on_pick(self, _msg):
         with self.lock:
@@ -164,19 +197,53 @@ class TrialSupervisor:
                 self._feed("sample", "p_" + goal_id, msg.header.stamp.to_sec(), [prob], ["p_" + goal_id])
 
     # --- ending and switching trials -----------------------------------------------------------
+    def wait_connected(self):
+        """Advertises trial/tick (the simulator waits for it) once the poses, and the recorded topics'
+        publishers the master lists, are connected: the first tick and its messages reach this node."""
+        deadline = time.monotonic() + CONNECT_WAIT
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            missing = [] if self.pose_sub.get_num_connections() else [self.pose_sub.resolved_name]
+            missing += self.bag.unconnected() if self.bag is not None else []
+            if not missing:
+                break
+            time.sleep(0.05)
+        else:
+            if not rospy.is_shutdown():
+                rospy.logwarn("trial_supervisor: not connected to %s after %.0f s; going on", ", ".join(missing),
+                              CONNECT_WAIT)
+        self.tick_pub = tick_publisher("trial/tick", TrialTick)
+
+    def deciding_done(self):
+        """The deciding tick's samples are in (each channel and recorded topic that had the tick before)."""
+        record = self.record
+        previous = record.ticks[-2] if len(record.ticks) > 1 else -np.inf
+        return not record.missing_at_end() and (self.bag is None or not self.bag.behind(previous, record.end))
+
     def spin(self):
         """Wall-clock loop (sim time may stand still): end decided trials, switch, end stalled graphs."""
+        self.wait_connected()
         while not rospy.is_shutdown() and self.state != "done":
             time.sleep(0.01)
             with self.lock:
                 now = time.monotonic()
-                decided = self.state == "deciding" and (self.next_tick_seen or now - self.decided_wall > FINISH_WAIT)
+                decided = self.state == "deciding" and (now - self.decided_wall > FINISH_WAIT or self.deciding_done())
                 stalled = (self.state == "running" and self.last_tick_wall is not None
                            and now - self.last_tick_wall > self.p["stall_timeout"])
-            if decided or stalled:
-                self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else None)
+                broken = self.state == "running" and self.bag is not None and self.bag.error
+            if decided or stalled or broken:
+                self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
+                               "recording failed: %s" % broken if broken else None)
+        ran = len(self.outcomes) == len(self.specs) and all(r in FINISHED_REASONS for _, r, _ in self.outcomes)
+        write_status(self.p["status_file"], ran, None if ran else self.problem(), self.outcomes)
         time.sleep(0.5)  # wall: let the latched result reach connected subscribers
-        rospy.signal_shutdown("trials finished")
+        end_launch(self.p["end_launch"], "trials finished")
+
+    def problem(self):
+        """Why not every trial ran: the first trial that ended without a finished outcome, or the first not run."""
+        for name, reason, _ in self.outcomes:
+            if reason not in FINISHED_REASONS:
+                return "trial %s: %s" % (name, reason)
+        return "trial %s did not run" % self.specs[len(self.outcomes)][0]
 
     def end_trial(self, failure):
         with self.lock:
@@ -193,6 +260,19 @@ class TrialSupervisor:
                           goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
         msg.header.stamp = rospy.Time.from_sec(result["stamp"])
         name = self.write(name, columns, msg, timing)
+        bag = None
+        if self.bag is not None:
+            self.bag.write("trial/result", msg)
+            bag = self.bag.close(name)
+            if not last:
+                try:
+                    self.bag.open(self.specs[self.index + 1][0])   # before the reset: it re-publishes the start
+                except (OSError, rosbag.ROSBagException) as e:
+                    rospy.logerr("trial_supervisor: no bag for trial %s: %s; stopping", self.specs[self.index + 1][0], e)
+                    last = True
+                    with self.lock:
+                        self.state = "done"
+        self.outcomes.append((name, msg.reason, msg.success))
         self.result_pub.publish(msg)
         ticking = timing["ticking_wall_s"]
         verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
@@ -201,6 +281,8 @@ class TrialSupervisor:
               "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
               % (name, verdict, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
                  result["ticks"], ticking, (result["ticks"] - 1) / ticking if ticking > 0 else 0.0), flush=True)
+        if bag is not None:
+            print("bag: %s" % bag, flush=True)
         if not last:
             try:
                 self.switch()
@@ -257,3 +339,51 @@ def _service_exists(name):
         return True
     except (rosgraph.MasterError, OSError):
         return False
+
+
+def write_status(path, ran, problem, outcomes):
+    """The launch's status for scripts/run_sim (path "": none): whether every trial ran, why not."""
+    if not path:
+        return
+    trials = [{"name": n, "reason": r, "success": bool(s)} for n, r, s in outcomes]
+    with open(path + ".tmp", "w") as f:
+        json.dump({"ran": bool(ran), "problem": problem, "trials": trials}, f, indent=1)
+    os.replace(path + ".tmp", path)
+
+
+def end_launch(enabled, reason):
+    """Shuts this node down; with `enabled`, the whole launch, by SIGINT to the roslaunch that started
+    it (roslaunch's own Ctrl-C shut-down), then waits for roslaunch to stop this node."""
+    parent = os.getppid()
+    if enabled and _is_roslaunch(parent):
+        rospy.loginfo("trial_supervisor: %s; ending the launch", reason)
+        os.kill(parent, signal.SIGINT)
+        deadline = time.monotonic() + 30.0
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    rospy.signal_shutdown(reason)
+
+
+def _is_roslaunch(pid):
+    try:
+        with open("/proc/%d/cmdline" % pid, "rb") as f:
+            return any(os.path.basename(a) == b"roslaunch" for a in f.read().split(b"\0")[:2])
+    except OSError:
+        return False
+
+
+def main():
+    """The node: runs the launch's trials; a trial that cannot start (bad parameters, results folder or
+    bag) is logged with its reason, written to status_file, and the node exits 1."""
+    rospy.init_node("trial_supervisor")
+    try:
+        supervisor = TrialSupervisor()
+    except (ValueError, KeyError, OSError, rosbag.ROSBagException) as e:
+        problem = "the trial could not run: %s" % e
+        rospy.logfatal("trial_supervisor: %s", problem)
+        try:
+            write_status(rospy.get_param("~status_file", ""), False, problem, [])
+        except OSError as e2:
+            rospy.logerr("trial_supervisor: could not write the status file: %s", e2)
+        sys.exit(1)
+    supervisor.spin()

@@ -18,6 +18,11 @@ command (a paused user sends none: the trial supervisor's reset must not wait fo
 reset during that wait abandons the tick: its command would act on the world before the reset, so
 no physics step, and the next tick (the reply's) follows it. Picks wait for the next tick boundary:
 SC publishes sc/pick before the command of its tick, so the pick starts at the tick after it.
+Trial ends (wait_for_trial, set by sim.launch): every tick also waits for the trial supervisor's
+verdict on it (trial/tick, stamped t; a time-out counts as "goes on", logged). At the tick that ends
+the trial the simulator stops: no physics step, no further tick and no /clock step until a ~reset
+starts the next trial (at the tick after the last one) or the launch ends; ~reset and ~render are
+served meanwhile. So a recording ends with the trial's last tick, in lockstep and free-run alike.
 Readiness: no tick before every topic of wait_for has published once (the launch lists the goals,
 the map and, when those nodes run, the CA's costmap and the SC's belief, both latched): every node
 has its inputs when the first tick comes, so the first ticks do not depend on start-up timing.
@@ -36,12 +41,12 @@ from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
-from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
+from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher
+from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
@@ -64,7 +69,7 @@ class URControlNode:
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
         rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
         self.time = rospy.Time.from_sec(self.params["start_time"])
-        self.ticks = self.timeouts = self.wrong_stamps = self.rejected = 0
+        self.ticks = self.timeouts = self.wrong_stamps = self.rejected = self.verdict_timeouts = 0
 
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
@@ -87,6 +92,10 @@ class URControlNode:
         self.requests = []            # (kind, argument, done Event, result holder) for the loop
         self.tick_abandoned = False   # a reset came while the loop waited for this tick's command
         self.wait_counts = {}
+        self.verdicts = {}            # tick stamp -> the trial supervisor's verdict: True when it ends the trial
+        self.paused = False           # the trial ended: no tick until ~reset
+        self.trial_sub = (tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
+                          if self.params["wait_for_trial"] else None)
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
         self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params["wait_for"]]
@@ -111,6 +120,11 @@ class URControlNode:
                 warn_throttled("ur_wrong_stamp", "ur_control: ignored ur/cmd_vel stamped %.4f (waiting for %s; %d so far)",
                                msg.header.stamp.to_sec(), "%.4f" % self.awaiting.to_sec() if self.awaiting else "none",
                                self.wrong_stamps)
+
+    def on_verdict(self, msg):
+        with self.cond:
+            self.verdicts[msg.header.stamp] = msg.ended
+            self.cond.notify_all()
 
     def _on_waited(self, _msg, topic):
         with self.cond:
@@ -156,6 +170,9 @@ class URControlNode:
         v = self.wait_command(t)
         if v is None:
             return   # reset during the wait: the world restarts at self.time
+        if self.trial_ended(t):
+            self.pause(t)
+            return
         self.sim.tick(v)
         result = self.sim.pick_result()
         if result is not None:
@@ -191,6 +208,34 @@ class URControlNode:
             warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)
             return np.zeros(3)
         return v
+
+    def trial_ended(self, t):
+        """The trial supervisor's verdict on tick t (wait_for_trial): True when t ends the trial.
+        No verdict within lockstep_timeout: the trial goes on (counted, logged)."""
+        if self.trial_sub is None:
+            return False
+        with self.cond:
+            arrived = self.cond.wait_for(lambda: t in self.verdicts or rospy.is_shutdown(),
+                                         self.params["lockstep_timeout"])
+            ended = self.verdicts.pop(t, False)
+            for stamp in [s for s in self.verdicts if s < t]:
+                del self.verdicts[stamp]   # verdicts on ticks of an abandoned wait
+        if not arrived:
+            self.verdict_timeouts += 1
+            warn_throttled("ur_verdict_timeout", "ur_control: no trial/tick verdict for tick %.4f within %.2f s: "
+                           "going on (%d so far)", t.to_sec(), self.params["lockstep_timeout"], self.verdict_timeouts)
+        return ended
+
+    def pause(self, t):
+        """The trial ended at tick t: nothing moves and sim time stands at t until a ~reset (next trial)."""
+        self.time = t + rospy.Duration.from_sec(self.dt)   # the next trial's first tick, not published yet
+        self.paused = True
+        rospy.loginfo("ur_control: the trial ended at tick %.4f; stopped until a reset", t.to_sec())
+        while self.paused and not rospy.is_shutdown():
+            with self.cond:
+                self.cond.wait_for(lambda: self.requests or rospy.is_shutdown(), 0.5)
+            self.serve_requests()
+        self.next_wall = time.monotonic()   # free-run: the next trial's ticks start now, not in the past
 
     def wait_wall_tick(self):
         """Free-run: sleeps to the tick's wall-clock end (1/tick_rate after the last; a late tick is not caught up).
@@ -254,6 +299,7 @@ class URControlNode:
             if self.awaiting is not None:   # tick `awaiting` was published: the world restarts at the next one
                 self.time = self.awaiting + rospy.Duration.from_sec(self.dt)
                 self.awaiting, self.command, self.tick_abandoned = None, None, True
+        self.paused = False
         changed = bool(world) and world != self.sim.world["name"]
         self.sim.load(world if changed else self.sim.world)
         self.start_trial(wait=changed)
@@ -272,7 +318,7 @@ class URControlNode:
         self.clock_pub.publish(Clock(clock=self.time))
         for _ in range(int(self.params["camera"]["start_frames"])):
             self.publish_camera(self.time)
-        if wait and self.params["wait_for"]:
+        if wait and (self.params["wait_for"] or self.trial_sub is not None):
             self.wait_for_topics(counts)
         self.sim.place(self.sim.world["robot"]["gripper_start"])
         rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
@@ -286,8 +332,9 @@ class URControlNode:
 
         def missing():
             out = [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
-            if self.lockstep and self.cmd_sub.get_num_connections() == 0:
-                out.append("a publisher on " + self.cmd_sub.resolved_name)  # or tick 1 times out
+            for sub in [self.cmd_sub] * self.lockstep + [self.trial_sub] * (self.trial_sub is not None):
+                if sub.get_num_connections() == 0:
+                    out.append("a publisher on " + sub.resolved_name)  # or tick 1 times out
             return out
         with self.cond:
             while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
@@ -367,8 +414,9 @@ class URControlNode:
         (rospy.loginfo if success else rospy.logwarn)("ur_control: pick %s: %s", goal_id, message)
 
     def _summary(self):
-        rospy.loginfo("ur_control: %d ticks, %d lockstep timeouts, %d wrong-stamp and %d rejected commands",
-                      self.ticks, self.timeouts, self.wrong_stamps, self.rejected)
+        rospy.loginfo("ur_control: %d ticks, %d lockstep timeouts, %d wrong-stamp and %d rejected commands, "
+                      "%d trial verdict timeouts", self.ticks, self.timeouts, self.wrong_stamps, self.rejected,
+                      self.verdict_timeouts)
 
 
 def _transform(stamp, parent, child, position, quaternion):

@@ -1,0 +1,49 @@
+"""The launcher of `make sim`: `roslaunch hybrid_sa sim.launch <args>`, with an exit status that says
+whether the trial ran (roslaunch exits 0 whatever its nodes do, a required one dying included).
+
+The trial supervisor writes its status to a file named by the launch argument status_file (a fresh
+temporary file here). Exit status: 0 when every trial of the launch ran to an outcome (success,
+time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
+bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
+with the reason printed; roslaunch's own status when that is not 0 (e.g. an unknown argument).
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+LAUNCH = ["hybrid_sa", "sim.launch"]
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    fd, status_path = tempfile.mkstemp(prefix="hybrid_sa_status_", suffix=".json")
+    os.close(fd)
+    os.remove(status_path)   # written by the supervisor at its end: absent means no outcome
+    try:
+        proc = subprocess.Popen(["roslaunch"] + LAUNCH + list(argv) + ["status_file:=" + status_path])
+        while True:
+            try:
+                code = proc.wait()
+                break
+            except KeyboardInterrupt:
+                continue   # the terminal's Ctrl-C reached roslaunch too: wait for its shut-down
+        status = None
+        if os.path.exists(status_path):
+            with open(status_path) as f:
+                status = json.load(f)
+    finally:
+        if os.path.exists(status_path):
+            os.remove(status_path)
+    if code != 0:
+        print("run_sim: roslaunch exited with %d" % code, file=sys.stderr)
+        return code
+    if status is None:
+        print("run_sim: the trial could not run: the launch ended without a trial outcome (see the errors above)",
+              file=sys.stderr)
+        return 1
+    if not status["ran"]:
+        print("run_sim: %s" % status["problem"], file=sys.stderr)
+        return 1
+    return 0
