@@ -788,7 +788,7 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=10, metavar="N",
                     help="up to N trials of the same sim/world/arch per launch, the world reset between them "
                          "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
-    ap.add_argument("--bags", action="store_true", help="record a bag per launch (record:=true)")
+    ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true): <out>/bags/<trial_id>.bag")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")

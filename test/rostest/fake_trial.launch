@@ -39,6 +39,7 @@
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
     <param name="sim_reset" value="/fake_ur_sim/reset"/>
+    <param name="end_launch" value="$(arg required)"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>
 </launch>

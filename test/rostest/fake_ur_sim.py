@@ -6,6 +6,8 @@ cylinder of radius GRIPPER_RADIUS) overlaps, ur/gripper_pose stamped with the ti
 for ur/cmd_vel stamped with that tick (CMD_TIMEOUT wall s, else zero) and integrates x += v/60.
 It starts at the world's gripper_start (the height of the cube targets, so a planar user can
 succeed without SC). No physics: it passes through obstacles, which is what lets a test predict every tick offline.
+As ur_control_node with wait_for_trial (~wait_for_trial, default true): each tick also waits for the
+trial supervisor's trial/tick verdict, and the tick that ends the trial is the last until a ~reset.
 ~reset (hybrid_sa/ResetWorld) puts the gripper back at the start between two ticks and replies, as
 ur_control_node does, "ticks resume at <secs>.<nsecs>".
 """
@@ -17,7 +19,7 @@ import rospy
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 
-from hybrid_sa.msg import Contact
+from hybrid_sa.msg import Contact, TrialTick
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.ros.tick import tick_publisher
@@ -63,6 +65,9 @@ class FakeUrSim:
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
         self.contact_pub = tick_publisher("ur/contacts", Contact)
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
+        self.verdicts = {}
+        self.trial_sub = (rospy.Subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=30)
+                          if rospy.get_param("~wait_for_trial", True) else None)
         self.resets = []  # (event, [resume stamp]) of pending ~reset calls, served between ticks
         rospy.Service("~reset", ResetWorld, self.on_reset)
 
@@ -70,6 +75,7 @@ class FakeUrSim:
         done, resume = threading.Event(), []
         with self.cond:
             self.resets.append((done, resume))
+            self.cond.notify_all()
         done.wait()
         stamp = resume[0]
         return ResetWorldResponse(success=True, message="reset; ticks resume at %d.%09d" % (stamp.secs, stamp.nsecs))
@@ -79,9 +85,15 @@ class FakeUrSim:
             self.cmds[msg.header.stamp] = twist_to_array(msg)
             self.cond.notify_all()
 
+    def on_verdict(self, msg):
+        with self.cond:
+            self.verdicts[msg.header.stamp] = msg.ended
+            self.cond.notify_all()
+
     def spin(self):
         # Wall time: every node sees the first tick, and the first command can reach us.
-        while ((self.pose_pub.get_num_connections() < self.subscribers or self.cmd_sub.get_num_connections() < 1)
+        while ((self.pose_pub.get_num_connections() < self.subscribers or self.cmd_sub.get_num_connections() < 1
+                or (self.trial_sub is not None and self.trial_sub.get_num_connections() < 1))
                and not rospy.is_shutdown()):
             time.sleep(0.05)
         time.sleep(0.2)
@@ -106,6 +118,12 @@ class FakeUrSim:
             with self.cond:
                 self.cond.wait_for(lambda: stamp in self.cmds or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
                 v = self.cmds.pop(stamp, np.zeros(3))
+                if self.trial_sub is not None:
+                    self.cond.wait_for(lambda: stamp in self.verdicts or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
+                    if self.verdicts.pop(stamp, False):   # the trial's last tick: nothing until a reset
+                        while not (self.resets or rospy.is_shutdown()):
+                            self.cond.wait(0.2)   # a shut-down does not notify
+                        continue
             self.x = step(self.x, v)
 
 

@@ -183,6 +183,23 @@ def test_trial_record_from_stamped_inputs():
     assert not stalled["success"] and stalled["reason"].startswith("stalled")
 
 
+def test_the_end_waits_for_the_deciding_ticks_samples_of_every_channel_live_at_the_tick_before():
+    rec = _record()
+    for k in range(3):
+        t = k * DT
+        rec.add_sample("v_in", t, [0.1, 0.0, 0.0], ("v_in_x", "v_in_y", "v_in_z"))
+        if k == 0:   # a channel that stopped publishing (v_sc of "not attracted" with u = 0) is not waited for
+            rec.add_sample("v_sc", t, [0.1, 0.0, 0.0], ("v_sc_x", "v_sc_y", "v_sc_z"))
+        if k < 2:    # the deciding tick's weights and v_in are late
+            rec.add_sample("weights", t, [1.0, 0.0, 0.0], ("w_sc", "w_ca", "alpha"))
+    assert rec.missing_at_end() == []   # not decided yet
+    assert rec.add_pose(0.0, [0.0, 0.0, 0.5]) is False and rec.add_pose(DT, [0.0, 0.0, 0.5]) is False
+    assert rec.add_pose(2 * DT, [1.0, 0.0, 0.1])   # success
+    assert rec.missing_at_end() == ["weights"]
+    rec.add_sample("weights", 2 * DT, [1.0, 0.0, 0.0], ("w_sc", "w_ca", "alpha"))
+    assert rec.missing_at_end() == []
+
+
 def test_trial_record_counts_the_pose_ticks_it_missed():
     rec = _record()
     for k in [0, 1, 2, 5, 6, 10]:   # 3, 4 and 7, 8, 9 never arrived (a subscriber that fell behind)
