@@ -99,7 +99,7 @@
 
   <!-- Ends the trial (success or time-out): the simulator stops at its last tick; prints and publishes
        the outcome, records the bag (record:=true), then ends the launch (required: also when it dies). -->
-  <arg name="supervisor_required" default="true" doc="false: the graph runs on after the trial (tests)"/>
+  <arg name="supervisor_required" default="true" doc="false: the launch runs on after the trial, the simulator stopped at its last tick (tests)"/>
   <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg supervisor_required)" output="screen">
     <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>

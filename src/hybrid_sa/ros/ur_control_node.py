@@ -332,7 +332,8 @@ class URControlNode:
 
         def missing():
             out = [t for t in topics if self.wait_counts.get(t, 0) <= counts_before.get(t, 0)]
-            for sub in [self.cmd_sub] * self.lockstep + [self.trial_sub] * (self.trial_sub is not None):
+            answering = ([self.cmd_sub] if self.lockstep else []) + ([self.trial_sub] if self.trial_sub else [])
+            for sub in answering:
                 if sub.get_num_connections() == 0:
                     out.append("a publisher on " + sub.resolved_name)  # or tick 1 times out
             return out
