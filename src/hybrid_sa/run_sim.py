@@ -5,7 +5,8 @@ The trial supervisor writes its status to a file named by the launch argument st
 temporary file here). Exit status: 0 when every trial of the launch ran to an outcome (success,
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
 bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
-with the reason printed; roslaunch's own status when that is not 0 (e.g. an unknown argument).
+with the reason printed; 130 after a Ctrl-C; roslaunch's own status when that is not 0 (e.g. an
+unknown argument).
 """
 import json
 import os
@@ -18,24 +19,22 @@ LAUNCH = ["hybrid_sa", "sim.launch"]
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    fd, status_path = tempfile.mkstemp(prefix="hybrid_sa_status_", suffix=".json")
-    os.close(fd)
-    os.remove(status_path)   # written by the supervisor at its end: absent means no outcome
-    try:
+    interrupted, status = False, None
+    with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
+        status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end
         proc = subprocess.Popen(["roslaunch"] + LAUNCH + list(argv) + ["status_file:=" + status_path])
         while True:
             try:
                 code = proc.wait()
                 break
             except KeyboardInterrupt:
-                continue   # the terminal's Ctrl-C reached roslaunch too: wait for its shut-down
-        status = None
+                interrupted = True   # the terminal's Ctrl-C reached roslaunch too: wait for its shut-down
         if os.path.exists(status_path):
             with open(status_path) as f:
                 status = json.load(f)
-    finally:
-        if os.path.exists(status_path):
-            os.remove(status_path)
+    if interrupted:
+        print("run_sim: interrupted", file=sys.stderr)
+        return 130
     if code != 0:
         print("run_sim: roslaunch exited with %d" % code, file=sys.stderr)
         return code

@@ -15,7 +15,8 @@ simulator's readiness includes the supervisor's: no first tick goes unseen.
 Recording (bag_dir set: sim.launch record:=true): one bag per trial, <bag_dir>/<trial name>.bag, holding
 the trial from its start (the latched messages that describe it) to its last tick and its
 trial/result (hybrid_sa.ros.trial_bag). The folder is created where missing; a bag that cannot be
-written fails the trial ("could not run", below) instead of a trial without its record.
+written fails the trial ("could not run", below) instead of a trial without its record. A launch
+interrupted mid-trial leaves that trial's bag as <trial name>.interrupted.bag (there is no result).
 
 One trial per launch by default; with `trials` ("box0:-2 box0:-1 ...", goal:error_index pairs) it
 runs them in turn in the same graph, named <trial_name>-<goal>-e<+i>. Between two trials it holds
@@ -233,6 +234,8 @@ class TrialSupervisor:
             if decided or stalled or broken:
                 self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
                                "recording failed: %s" % broken if broken else None)
+        if self.bag is not None and self.state != "done":   # interrupted (Ctrl-C): no result, not a trial's bag
+            self.bag.close(self.specs[self.index][0] + ".interrupted")
         ran = len(self.outcomes) == len(self.specs) and all(r in FINISHED_REASONS for _, r, _ in self.outcomes)
         write_status(self.p["status_file"], ran, None if ran else self.problem(), self.outcomes)
         time.sleep(0.5)  # wall: let the latched result reach connected subscribers
@@ -355,7 +358,7 @@ def end_launch(enabled, reason):
     """Shuts this node down; with `enabled`, the whole launch, by SIGINT to the roslaunch that started
     it (roslaunch's own Ctrl-C shut-down), then waits for roslaunch to stop this node."""
     parent = os.getppid()
-    if enabled and _is_roslaunch(parent):
+    if enabled and not rospy.is_shutdown() and _is_roslaunch(parent):
         rospy.loginfo("trial_supervisor: %s; ending the launch", reason)
         os.kill(parent, signal.SIGINT)
         deadline = time.monotonic() + 30.0
