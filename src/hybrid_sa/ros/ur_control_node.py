@@ -342,10 +342,10 @@ class URControlNode:
                 self.cond.wait(0.2)
                 self.clock_pub.publish(Clock(clock=self.time))   # sim time stands still meanwhile
             still = missing()
-        if still:
+        if still and not rospy.is_shutdown():
             rospy.logwarn("ur_control: gave up waiting for %s after %.0f s; starting anyway",
                           ", ".join(still), self.params["wait_timeout"])
-        else:
+        elif not still:
             rospy.loginfo("ur_control: %s arrived", ", ".join(topics))
 
     # -- publishing
