@@ -23,10 +23,11 @@ import rospy
 class TrialBag:
     """Records topics (names resolved in the caller's namespace) into one bag at a time under directory."""
 
-    def __init__(self, topics, directory):
+    def __init__(self, topics, directory, events=()):
         self.directory = directory
+        self.events = {rospy.resolve_name(t) for t in events}   # zero or more a tick: never "behind"
         self.lock = threading.Lock()
-        self.bag = self.path = None
+        self.bag = self.path = self.name = None   # the open bag, its file and its trial
         self.error = None
         self.early = []      # (topic, message) received before sim time was valid
         self.latched = {}    # topic -> last message from a latching publisher
@@ -47,6 +48,7 @@ class TrialBag:
         with self.lock:
             self.path = os.path.join(self.directory, name + ".bag.active")
             self.bag = rosbag.Bag(self.path, "w")
+            self.name = name
             self.error = None
             for topic, msg in sorted(self.latched.items()):
                 self._write(topic, msg)
@@ -64,7 +66,7 @@ class TrialBag:
             for topic, msg in self.early:   # sim time never became valid
                 self._write_at(rospy.Time(0, 1), topic, msg)
             self.early = []
-            bag, self.bag = self.bag, None
+            bag, self.bag, self.name = self.bag, None, None
             bag.close()
             path = os.path.join(self.directory, name + ".bag")
             os.replace(self.path, path)
@@ -95,10 +97,12 @@ class TrialBag:
 
     def behind(self, previous, tick):
         """Topics whose last message is stamped `previous` (a tick before `tick`): per-tick topics whose
-        message of `tick` has not arrived yet."""
+        message of `tick` has not arrived yet (event topics aside)."""
         out = []
         with self.lock:
             for topic, (msg, stamp) in self.last.items():
+                if topic in self.events:
+                    continue
                 if stamp is None:
                     stamp = _stamp(msg)
                     self.last[topic] = (msg, stamp)

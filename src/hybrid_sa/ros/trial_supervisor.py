@@ -108,7 +108,7 @@ class TrialSupervisor:
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         # After the typed subscriptions: rospy gives every subscriber of a topic the first one's type.
-        self.bag = TrialBag(p["bag_topics"], p["bag_dir"]) if p["bag_dir"] else None
+        self.bag = TrialBag(p["bag_topics"], p["bag_dir"], events=["ur/contacts"]) if p["bag_dir"] else None
         if self.bag is not None:
             self.bag.open(self.specs[0][0])
         rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
@@ -214,11 +214,15 @@ class TrialSupervisor:
                               CONNECT_WAIT)
         self.tick_pub = tick_publisher("trial/tick", TrialTick)
 
-    def deciding_done(self):
-        """The deciding tick's samples are in (each channel and recorded topic that had the tick before)."""
+    def deciding_done(self, now):
+        """The deciding tick's samples are in (each channel and recorded topic that had the tick before),
+        or FINISH_WAIT has passed (logged with what is missing)."""
         record = self.record
         previous = record.ticks[-2] if len(record.ticks) > 1 else -np.inf
-        return not record.missing_at_end() and (self.bag is None or not self.bag.behind(previous, record.end))
+        missing = record.missing_at_end() + (self.bag.behind(previous, record.end) if self.bag is not None else [])
+        if missing and now - self.decided_wall > FINISH_WAIT:
+            rospy.logwarn("trial_supervisor: ending the trial without the deciding tick's %s", ", ".join(missing))
+        return not missing or now - self.decided_wall > FINISH_WAIT
 
     def spin(self):
         """Wall-clock loop (sim time may stand still): end decided trials, switch, end stalled graphs."""
@@ -227,15 +231,15 @@ class TrialSupervisor:
             time.sleep(0.01)
             with self.lock:
                 now = time.monotonic()
-                decided = self.state == "deciding" and (now - self.decided_wall > FINISH_WAIT or self.deciding_done())
+                decided = self.state == "deciding" and self.deciding_done(now)
                 stalled = (self.state == "running" and self.last_tick_wall is not None
                            and now - self.last_tick_wall > self.p["stall_timeout"])
                 broken = self.state == "running" and self.bag is not None and self.bag.error
             if decided or stalled or broken:
                 self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
                                "recording failed: %s" % broken if broken else None)
-        if self.bag is not None and self.state != "done":   # interrupted (Ctrl-C): no result, not a trial's bag
-            self.bag.close(self.specs[self.index][0] + ".interrupted")
+        if self.bag is not None and self.bag.name is not None:   # interrupted (Ctrl-C): not a trial's bag
+            self.bag.close(self.bag.name + ".interrupted")
         ran = len(self.outcomes) == len(self.specs) and all(r in FINISHED_REASONS for _, r, _ in self.outcomes)
         write_status(self.p["status_file"], ran, None if ran else self.problem(), self.outcomes)
         time.sleep(0.5)  # wall: let the latched result reach connected subscribers
