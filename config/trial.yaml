@@ -32,4 +32,12 @@ sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (archit
 # Provenance (hybrid_sa.provenance), written into every trial's JSON and beside the bag:
 provenance: ""   # a record file (run_experiments: results/<suite>/provenance/<id>.json); "" = collect one at start
 launch: ""       # the launch and its arguments, for a record collected here (sim.launch sets it)
-bag: ""          # the bag rosbag record writes (sim.launch sets it when recording); "" = none
+# Ending and recording (sim.launch sets them):
+end_launch: false          # true: after the last trial, end the launch (SIGINT to its roslaunch: no "REQUIRED
+                           # process has died" banner); false: only this node ends (tests: the graph runs on)
+status_file: ""            # JSON written at the end: {"ran", "problem", "trials"} (scripts/run_sim's exit status)
+bag_dir: ""                # one bag per trial, <bag_dir>/<trial name>.bag (created where missing); "" = none
+bag_topics: [tf, tf_static, joint_states, ur/gripper_pose, user/cmd_vel, sc/cmd_vel, sc/belief, ca/cmd_vel,
+             ca/costmap, blend/cmd_vel, blend/weights, goals, octomap/projected_map, ur/contacts,
+             camera/color/image_raw, camera/color/camera_info, user/pick, myo/imu, myo/gesture]
+                           # recorded topics (+ trial/result); relative names (sim.launch remaps myo/*)

@@ -41,9 +41,9 @@
     <param name="trials" value="$(arg trials)"/>
     <param name="provenance" value="$(arg provenance)"/>
     <param name="launch" value="fake_trial.launch world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) trials:=$(arg trials)"/>
-    <!-- No recorder here: `record` only has the supervisor write the bag's provenance sidecar, as in sim.launch. -->
-    <param if="$(arg record)" name="bag" value="$(arg results)/bags/$(arg trial_name).bag"/>
+    <param if="$(arg record)" name="bag_dir" value="$(arg results)/bags"/>
     <param name="sim_reset" value="/fake_ur_sim/reset"/>
+    <param name="end_launch" value="$(arg required)"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>
 </launch>
