@@ -56,7 +56,7 @@ $(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard 
 # One default headless trial; its outcome and bag are printed, its data and bag land in results/.
 # Non-zero when the trial could not run (scripts/run_sim: roslaunch alone exits 0 whatever happened).
 sim: setup
-	@$(ROS_ENV); rosrun hybrid_sa run_sim record:=true $(ARGS)
+	@$(ROS_ENV); rosrun hybrid_sa run_sim record:=true results:=$(ROOT)/results $(ARGS)
 
 unit: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
