@@ -84,7 +84,12 @@ class TrialBagTest(unittest.TestCase):
             self.assertEqual(again, first, "two identical runs, different bags")
             self.check_trial(batch, outcomes[1][0], int(outcomes[1][1]))
             self.assertEqual(sorted(os.listdir(os.path.join(batch, "bags"))),
-                             ["again-box0-e+0.bag", "again-box1-e+0.bag"])
+                             ["again-box0-e+0.bag", "again-box0-e+0.provenance.json",
+                              "again-box1-e+0.bag", "again-box1-e+0.provenance.json"])
+            sidecars = [json.load(open(os.path.join(batch, "bags", n + ".provenance.json"))) for n, _ in outcomes]
+            series = json.load(open(os.path.join(batch, "series", outcomes[0][0] + ".json")))
+            self.assertEqual(sidecars[0], sidecars[1], "one launch, one provenance")
+            self.assertEqual(sidecars[0]["id"], series["provenance"]["id"], "bag and series disagree")
 
             with open(os.path.join(tmp, "a_file"), "w"):
                 pass
