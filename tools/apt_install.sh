@@ -28,10 +28,7 @@ echo "apt: installing ${#missing[@]} packages: ${missing[*]} (log: $log)"
 if ! { "${sudo[@]}" apt-get update && DEBIAN_FRONTEND=noninteractive "${sudo[@]}" \
        apt-get install -y --no-install-recommends "${missing[@]}"; } > "$log" 2>&1; then
   echo "apt: failed; apt's errors (whole output in $log):" >&2
-  grep -E '^(E|W): ' "$log" | tail -15 >&2
-  bad=$(grep -oE "(Unable to locate package|Package '?)[^ ']+|has no installation candidate" "$log" \
-        | sed -E "s/^(Unable to locate package|Package '?)//" | grep -v 'has no' | sort -u | tr '\n' ' ')
-  [ -n "$bad" ] && echo "apt: packages it could not install: $bad" >&2
+  grep -E '^(E|W): ' "$log" | tail -15 >&2   # apt's E: lines name the package it could not install
   exit 1
 fi
 echo "apt: done in $((SECONDS - start)) s ($(grep -c '^Setting up ' "$log") packages set up)"
