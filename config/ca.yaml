@@ -29,6 +29,9 @@ c_scale: 1.0                  # weight of the cell costs (0..252 each) in eq. 2.
 u_scale: 10000.0              # weight of the distance to the user's trajectory [1/m] in eq. 2.28
 escape_inscribed: true        # on an inscribed cell, leave by the quickest safe way instead of freezing
 
+planar: false                 # true: v_ca's z is zero, the thesis's planar CA (2.3, 3.4): in "direct" nothing
+                              # then moves z, in "hybrid" only the SC's share w_sc*v_sc. false: the input's z
+                              # passes through (physical protocol). DESIGN.md "Two protocols"
 max_speed: 0.5                # m/s; a faster or non-finite input is rejected: zero that tick
 frame_id: base_link           # frame of ca/cmd_vel
 debug_markers: false          # publish ca/trajectories (MarkerArray: surviving, discarded and chosen)

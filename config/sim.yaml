@@ -7,6 +7,13 @@ start_time: 1.0            # [s] sim time of the first /clock (ROS treats time 0
 lockstep_timeout: 1.0      # [s wall] lockstep: no ur/cmd_vel for the tick within this -> zero command (counted, logged)
 stale_command: 0.25        # [s sim] free-run: a command older than this is replaced by zero
 max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
+obstacles: blocking        # blocking | ghost. blocking: the world's obstacles stop the arm (real physics);
+                           # ghost: the robot passes through them and every overlap of a robot link with
+                           # one is still published on ur/contacts (thesis 3.5; DESIGN.md "Two protocols").
+                           # Goal cubes and the table are physical in both modes
+start_z: 0.0               # [m] 0, or 0.04..0.80: grasp-centre height at each trial's start, replacing the z
+                           # of the world's robot.gripper_start (0: keep it). Thesis protocol: 0.04, finger
+                           # tips 2 cm above the table ("just above the table", 3.1)
 wait_for: []               # latched topics that must publish once before the control ticks start: every
                            # node's readiness (sim.launch: /goals, /octomap/projected_map, and /ca/costmap,
                            # /sc/belief when CA, SC run). After a ~reset to another world they must publish

@@ -20,6 +20,11 @@
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
   <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
+  <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
+  <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
+  <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
+       doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
+  <arg name="start_z" default="0.0" doc="[m] gripper start height; 0: the world's gripper_start (thesis protocol: 0.04)"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
 
@@ -39,6 +44,8 @@
     <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="gui" value="$(arg gui)"/>
+    <param name="obstacles" value="$(arg obstacles)"/>
+    <param name="start_z" value="$(arg start_z)"/>
     <rosparam param="wait_for" subst_value="true">$(eval '[/goals, /octomap/projected_map' + (', /ca/costmap' if arch in ('direct', 'hybrid') else '') + (', /sc/belief' if arch in ('sc', 'direct', 'hybrid') else '') + ']')</rosparam>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
@@ -86,10 +93,11 @@
     <param name="wait_for_weights" value="$(eval arch == 'hybrid')"/>
   </node>
 
-  <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"). -->
+  <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"): ca_input. -->
   <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca_node" name="ca">
     <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
-    <remap if="$(eval arch == 'direct')" from="user/cmd_vel" to="/sc/cmd_vel"/>
+    <param name="planar" value="$(arg ca_planar)"/>
+    <remap if="$(eval ca_input == 'v_sc')" from="user/cmd_vel" to="/sc/cmd_vel"/>
   </node>
   <node if="$(eval arch == 'hybrid')" pkg="hybrid_sa" type="blend_node" name="blend">
     <rosparam file="$(find hybrid_sa)/config/blend.yaml" command="load"/>

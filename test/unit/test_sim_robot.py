@@ -120,6 +120,39 @@ def test_driving_into_the_obstacle_reports_contacts(fresh):
     assert "table" not in bodies
 
 
+def test_ghost_obstacles_let_the_arm_through_and_report_every_overlap(fresh):
+    """Thesis protocol: the same drive that the prism stops passes through it, overlapping it for many ticks."""
+    blocked = run(fresh, (0.15, 0.0, 0.0), 150)[-1][0]
+    ghost = Simulation("sim1_central", dict(PARAMS, obstacles="ghost"))
+    try:
+        overlapping = 0
+        for _ in range(150):
+            ghost.tick((0.15, 0.0, 0.0))
+            touched = {(link, body) for link, body, _ in ghost.contacts()}
+            overlapping += any(body == "prism0" for _, body in touched)
+            assert not any(body == "table" for _, body in touched)
+        passed = ghost.gripper_pose()[0]
+    finally:
+        ghost.close()
+    assert blocked[0] < 0.68 - 0.07                       # stopped in front of the prism (centre 0.68, r 0.07)
+    assert passed[0] == pytest.approx(0.40 + 0.15 * 2.5, abs=0.01)   # went on as if it were not there
+    assert overlapping > 30                               # 0.25 m of prism and gripper at 0.15 m/s: ~100 ticks
+
+
+def test_unknown_obstacle_mode_is_refused():
+    with pytest.raises(ValueError, match="obstacles"):
+        Simulation("sim1_central", dict(PARAMS, obstacles="soft"))
+
+
+def test_start_z_replaces_only_the_height_of_the_start(sim):
+    low = Simulation("sim1_central", dict(PARAMS, start_z=0.04))
+    try:
+        start = low.gripper_pose()[0]
+    finally:
+        low.close()
+    assert np.allclose(start, np.r_[sim.world["robot"]["gripper_start"][:2], 0.04], atol=1e-5)
+
+
 def test_contact_with_a_cube_is_named(fresh):
     fresh.place((0.95, -0.20, 0.17))             # a finger right above the cube
     links, bodies = set(), set()

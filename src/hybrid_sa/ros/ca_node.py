@@ -16,8 +16,9 @@ previous costmap. Without wait_for_goals (no goal detector) the map and the squa
 
 Safety: before the costmap is built the whole command is zero, z included: the gripper is parked
 above the map's z-range for the first cloud and must stay there until the map is taken (thesis
-2.3.1). With a map, z passes through (the CA is planar) and the plane is zero when no trajectory
-survives. A bad input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
+2.3.1). With a map, the plane is zero when no trajectory survives; z passes through from the input
+(`planar: false`, the physical protocol) or is zero (`planar: true`, the thesis's planar CA, 2.3/3.4:
+"it cannot move on that axis"; then in "direct" nothing moves z, in "hybrid" only w_sc·v_sc's z does). A bad input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
 """
 import threading
 
@@ -184,7 +185,7 @@ class CollisionAvoidanceNode:
                            "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])
         if self.marker_pub is not None:
             self.marker_pub.publish(self.markers(evaluation, x[2], pose.header.stamp))
-        return np.array([*evaluation.velocity, v_in[2]])
+        return np.array([*evaluation.velocity, 0.0 if self.params["planar"] else v_in[2]])
 
     def markers(self, evaluation, z, stamp):
         """Sampled trajectories (grey safe, red discarded, every n-th) and the chosen one (green)."""

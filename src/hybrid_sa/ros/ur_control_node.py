@@ -274,7 +274,7 @@ class URControlNode:
             self.publish_camera(self.time)
         if wait and (self.params["wait_for"] or self.lockstep):
             self.wait_for_topics(counts)
-        self.sim.place(self.sim.world["robot"]["gripper_start"])
+        self.sim.place(self.sim.start_position())
         rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
                       self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
                       "lockstep" if self.lockstep else "free-run", self.time.to_sec())

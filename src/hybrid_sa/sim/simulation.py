@@ -1,6 +1,13 @@
 """The simulated UR_Control of thesis Fig. 2.4, ROS-free: one PyBullet world, the arm tracking a
 gripper velocity per control tick, contacts, the camera and autonomous picks. Deterministic: the
 same world and the same command sequence give the same trajectory (a fresh physics client per load).
+
+Obstacle mode (params["obstacles"], DESIGN.md "Two protocols"): `blocking` (real physics: an obstacle
+stops the arm) or `ghost` (the thesis's protocol, 3.5: "results not affected by obstacles"): collisions
+between the robot's links and the world's obstacles are filtered out of the physics, and every
+overlap is still found geometrically (getClosestPoints at distance 0) and reported as a contact, so
+collisions count the same way in both modes. Goal cubes and the table stay physical in both: the
+cubes are what the gripper grasps, the table what the arm stands on.
 """
 import numpy as np
 import pybullet as p
@@ -11,6 +18,8 @@ from hybrid_sa.sim.robot import Robot
 from hybrid_sa.sim.scene import Scene
 from hybrid_sa.world import load_world
 
+OBSTACLE_MODES = ("blocking", "ghost")
+
 
 class Simulation:
     """World + robot + camera; tick(v) advances one control tick (tick_rate Hz, substeps physics steps)."""
@@ -18,6 +27,9 @@ class Simulation:
     def __init__(self, world, params, gui=False):
         self.params = params
         self.dt = 1.0 / params["tick_rate"]
+        if params["obstacles"] not in OBSTACLE_MODES:
+            raise ValueError("obstacles: %r, expected one of %s" % (params["obstacles"], ", ".join(OBSTACLE_MODES)))
+        self.ghost = params["obstacles"] == "ghost"
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         if gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=self.client)
@@ -37,16 +49,28 @@ class Simulation:
         table = self.scene.bodies["table"]
         for link in ("world", "base_link", "shoulder_link"):   # the base stands on the table
             p.setCollisionFilterPair(self.robot.id, table, self.robot.link_index[link], -1, 0, physicsClientId=c)
+        self.ghosts = [self.scene.bodies[o["name"]] for o in self.world["obstacles"]] if self.ghost else []
+        for body in self.ghosts:        # ghost obstacles: no physics between them and any robot link
+            for link in self.robot.link_names:
+                p.setCollisionFilterPair(self.robot.id, body, link, -1, 0, physicsClientId=c)
         ws = self.world["robot"]["workspace"]
         self.workspace = (np.asarray(ws["min"], float), np.asarray(ws["max"], float))
         self.pick = None
         self.held = set()
         self.robot.set_fingers(False, reset=True)
-        self.place(self.world["robot"]["gripper_start"])
+        self.place(self.start_position())
 
     def place(self, position):
         """Puts the gripper at position (kinematically, pointing down): parking and the trial start."""
         self.robot.place(np.asarray(position, dtype=float))
+
+    def start_position(self):
+        """The gripper's start of a trial: the world's robot.gripper_start, its z replaced by params["start_z"]
+        when that is positive (the thesis's protocol: the gripper just above the table, 3.1)."""
+        start = np.array(self.world["robot"]["gripper_start"], dtype=float)
+        if self.params["start_z"] > 0:
+            start[2] = self.params["start_z"]
+        return start
 
     def tick(self, v):
         """One control tick with gripper velocity v (ignored while a pick runs); returns the velocity applied."""
@@ -67,9 +91,13 @@ class Simulation:
         return self.robot.gripper_pose()
 
     def contacts(self):
-        """[(robot link, other body, position)] once per touching pair; the grasped cube's contacts with the gripper are left out."""
+        """[(robot link, other body, position)] once per touching pair; the grasped cube's contacts with the
+        gripper are left out. Ghost obstacles: every overlap with a robot link (no physics contact exists)."""
         seen = {}
-        for c in p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client):
+        points = list(p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client))
+        for body in self.ghosts:
+            points += p.getClosestPoints(self.robot.id, body, 0.0, physicsClientId=self.client)
+        for c in points:
             if c[2] == self.robot.id:
                 continue
             link, body = self.robot.link_names[c[3]], self.scene.name(c[2])
