@@ -1,8 +1,20 @@
-# The simulated experiments of thesis chapter 3 (3.4-3.5): 160 trials.
+# The simulated experiments of thesis chapter 3 (3.4-3.5) under the thesis's own protocol (DESIGN.md
+# "Two protocols"): obstacles do not stop the robot, every overlap counts as a collision ("results not
+# affected by obstacles", 3.5); the CA is planar, v_ca's z is zero (2.3, 3.4: "it cannot move on that
+# axis"); the gripper starts just above the table (3.1, Fig. 3.1) with the targets on top of the cubes
+# (z 0.12: the pick pose 5 cm above the top face, pick_offset of trial.yaml / tags.yaml), so the SC has
+# to raise it by 8 cm. 160 trials, plus 20 of the ablation below. Same worlds, users, SC, CA and blend
+# as suite `physical`: the two suites differ only in launch_args.
 # Each experiment: its input schedule (config/sim_input.yaml), the SC profile (config/sc.yaml) and,
 # per world (config/worlds/), the architectures it ran; every one for each goal and error index
-# (e = i * 7 deg, eq. 3.4). Trials run with `run_experiments thesis` (see its --help).
+# (e = i * 7 deg, eq. 3.4). launch_args (suite-wide, or per experiment) are sim.launch arguments given
+# to every trial; an experiment with ablation_of is reported beside that sim, not in its statistics.
+# Trials run with `run_experiments thesis` (see its --help); the physical protocol: suite `physical`.
 name: thesis
+launch_args:                         # sim.launch arguments of every trial
+  obstacles: ghost                   # the robot passes through obstacles, overlaps counted
+  ca_planar: true                    # v_ca's z = 0: in direct nothing moves z, in hybrid w_sc * v_sc_z
+  start_z: 0.04                      # [m] grasp centre at the start: finger tips 2 cm above the table
 goals: [box0, box1]
 errors: [-2, -1, 0, 1, 2]
 experiments:
@@ -28,3 +40,17 @@ experiments:
     sc_profile: not_attracted
     worlds:
       sim4: [sc, direct, hybrid]
+  - sim: sim3_ca_vsc                 # ablation: Hybrid with the CA fed v_sc instead of v_in (the
+    ablation_of: sim3                # sim3/sim4 trade-off of issue 14: what the CA follows decides
+    input: sim_periodic              # which passage geometry the hybrid gets through)
+    sc_profile: not_attracted
+    launch_args: {ca_input: v_sc}
+    worlds:
+      sim3: [hybrid]
+  - sim: sim4_ca_vsc
+    ablation_of: sim4
+    input: sim_periodic
+    sc_profile: not_attracted
+    launch_args: {ca_input: v_sc}
+    worlds:
+      sim4: [hybrid]

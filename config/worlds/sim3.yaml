@@ -1,7 +1,7 @@
 # sim3, narrow central passage (thesis 3.5, Fig. 3.13 left): a wall across the table at x 0.63-0.73
-# with one 0.20 m gap on the centre line, so every path goes through the middle. The gap is the
-# gripper's diameter (2 x 0.065 m, the CA's inscribed radius) plus 3.5 cm a side: passable only on a
-# precise straight line with the avoidance. The wall reaches the workspace's y limits (+-0.60).
+# with one 0.20 m gap on the centre line, so every path goes through the middle. The gap follows the
+# passage rule of sim4.yaml: the CA's footprint (2 x its 0.07 m inscribed radius) plus 3 cm a side,
+# passable only on a precise straight line with the avoidance. The wall reaches the workspace's y limits (+-0.60).
 # Dimensions and frames: see sim1_central.yaml.
 name: sim3
 table: {center: [0.6, 0.0, -0.025], size: [1.6, 1.6, 0.05], height: 0.75}   # box; top face z = 0

@@ -33,7 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybrid_sa.params import CONFIG_DIR, config_path, load_yaml
+from hybrid_sa import findings as thesis_findings
+from hybrid_sa.mechanisms import VELOCITIES, mechanism_counts, mechanisms, planar_speed
+from hybrid_sa.params import CONFIG_DIR, config_path, load_defaults, load_yaml
 from hybrid_sa.trial import read_series_csv
 
 RESULTS_DIR = os.path.join(os.path.dirname(CONFIG_DIR), "results")
@@ -44,9 +46,11 @@ ARCH_ORDER = ("none", "sc", "direct", "hybrid")
 ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
-                  "exit_code", "port")
+                  "exit_code", "port", "port_retries")
 FINISHED = ("success", "timeout")  # the supervisor's reasons for a trial that ran to its end
 PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
+PROTOCOL_SUITES = ("thesis", "physical")   # the two protocols, side by side in every report
+FAILED_PANELS = 9                          # failed trials drawn per sim (figure of the mechanisms)
 
 
 # --- suites and trials ---------------------------------------------------------------------------
@@ -60,6 +64,7 @@ class Trial:
     goal: str
     error_index: int
     sc_profile: str
+    launch_extra: tuple = ()   # ((name, value), ...): the suite's / experiment's launch_args
 
     @property
     def trial_id(self):
@@ -69,7 +74,8 @@ class Trial:
     def launch_args(self):
         """sim.launch arguments of this trial."""
         return ["arch:=" + self.arch, "world:=" + self.world, "input:=" + self.input, "goal:=" + self.goal,
-                "error:=%d" % self.error_index, "sc_profile:=" + self.sc_profile]
+                "error:=%d" % self.error_index, "sc_profile:=" + self.sc_profile] + [
+                    "%s:=%s" % kv for kv in self.launch_extra]
 
 
 def suite_path(name):
@@ -86,12 +92,24 @@ def load_suite(name):
     return suite
 
 
+def launch_extra(suite, exp):
+    """The experiment's launch_args over the suite's, as sorted (name, value) pairs (booleans lower case)."""
+    args = dict(suite.get("launch_args") or {}, **(exp.get("launch_args") or {}))
+    return tuple(sorted((k, str(v).lower() if isinstance(v, bool) else str(v)) for k, v in args.items()))
+
+
+def ablations(suite):
+    """{sim: the sim it is an ablation of} for the suite's experiments with ablation_of."""
+    return {exp["sim"]: exp["ablation_of"] for exp in suite.get("experiments", []) if exp.get("ablation_of")}
+
+
 def expand_trials(suite):
     """The suite's trials in a fixed order: sims, worlds, architectures, goals, error indices."""
     trials = []
     for exp in suite["experiments"]:
         goals = exp.get("goals", suite.get("goals", ["box0", "box1"]))
         errors = exp.get("errors", suite.get("errors", [-2, -1, 0, 1, 2]))
+        extra = launch_extra(suite, exp)
         for world, archs in exp["worlds"].items():
             for arch in archs:
                 if arch not in ARCH_ORDER:
@@ -100,7 +118,7 @@ def expand_trials(suite):
                 for goal in goals:
                     for i in errors:
                         trials.append(Trial(exp["sim"], world, arch, exp["input"], goal, int(i),
-                                            exp.get("sc_profile", "not_attracted")))
+                                            exp.get("sc_profile", "not_attracted"), extra))
     ids = [t.trial_id for t in trials]
     if len(set(ids)) != len(ids):
         raise ValueError("suite %s lists a trial twice" % suite.get("name"))
@@ -194,25 +212,52 @@ def ok_rows(rows):
 
 
 # --- running trials ------------------------------------------------------------------------------
+def ephemeral_ports(path="/proc/sys/net/ipv4/ip_local_port_range"):
+    """(low, high) of the kernel's ephemeral port range (Linux's default when it cannot be read)."""
+    try:
+        with open(path) as f:
+            low, high = (int(v) for v in f.read().split()[:2])
+        return low, high
+    except (OSError, ValueError):
+        return 32768, 60999
+
+
+def port_free(port):
+    """Nothing is bound to port on any interface (a port in TIME_WAIT counts as taken)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind(("", port))
+        except OSError:
+            return False
+    return True
+
+
 class PortPool:
     """Master ports for concurrent trials: free when taken and never one another worker holds.
 
     (Two workers handed the same port would share one master: roslaunch -p joins a running one.)
+    Ports come from below the kernel's ephemeral range, where no bind to port 0 lands (rostest's
+    masters, every node's XML-RPC server), so another process taking one between this probe and
+    roslaunch's own bind is rare; run_trials detects it and retries on another port (PORT_ATTEMPTS).
+    Each pool starts at an offset from its process id, so concurrent runners start apart.
     """
 
-    def __init__(self):
+    LOW = 20000
+
+    def __init__(self, low=LOW):
         self.lock = threading.Lock()
         self.taken = set()
+        self.low, self.high = low, max(low + 1000, ephemeral_ports()[0])
+        self.next = self.low + (os.getpid() * 7) % (self.high - self.low)
 
     def acquire(self):
         with self.lock:
-            while True:
-                with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-                    s.bind(("localhost", 0))
-                    port = s.getsockname()[1]
-                if port not in self.taken:
+            for _ in range(self.high - self.low):
+                port, self.next = self.next, self.low + (self.next + 1 - self.low) % (self.high - self.low)
+                if port not in self.taken and port_free(port):
                     self.taken.add(port)
                     return port
+        raise RuntimeError("no free port in [%d, %d)" % (self.low, self.high))
 
     def release(self, port):
         with self.lock:
@@ -220,6 +265,10 @@ class PortPool:
 
 
 PORTS = PortPool()
+PORT_ATTEMPTS = 4   # launches of one batch before its trials are given up for a port problem
+PORT_TROUBLE = ("is already in use", "could not contact master", "roscore cannot run")
+OWN_MASTER = "auto-starting new master"   # roslaunch's line when it starts the master itself
+MASTER_UP = "ROS_MASTER_URI="              # ... and once a master (its own or a running one) answers
 RUNNING = set()  # roslaunch processes of this run: in their own sessions, so Ctrl-C must stop them here
 
 
@@ -227,7 +276,7 @@ def batches(trials, size):
     """Consecutive trials that can share one launch (same sim, world, arch, input, SC profile), <= size each."""
     out = []
     for t in trials:
-        key = (t.sim, t.world, t.arch, t.input, t.sc_profile)
+        key = (t.sim, t.world, t.arch, t.input, t.sc_profile, t.launch_extra)
         if out and len(out[-1][1]) < size and out[-1][0] == key:
             out[-1][1].append(t)
         else:
@@ -253,28 +302,23 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
     else:
         naming = ["trial_name:=%s-%s-%s" % (first.sim, first.world, first.arch),
                   "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
-    port = PORTS.acquire()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
-               ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id)))  # node logs with the trial
-    cmd = (["roslaunch", "-p", str(port)] + list(launch) + first.launch_args() + naming
-           + ["results:=" + os.path.abspath(out_dir), "record:=" + ("true" if record else "false")] + list(extra_args))
+    args = (list(launch) + first.launch_args() + naming
+            + ["results:=" + os.path.abspath(out_dir), "record:=" + ("true" if record else "false")] + list(extra_args))
     log_path = os.path.join(log_dir, first.trial_id + ".log")
     start = time.monotonic()
     timeout = wall_timeout * len(trials)
-    with open(log_path, "w") as log:
-        log.write("$ %s\n" % " ".join(cmd))
-        log.flush()
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
-        RUNNING.add(proc)
-        try:
-            code = proc.wait(timeout=timeout)
-            timed_out = False
-        except subprocess.TimeoutExpired:
-            timed_out = True
-            code = _stop(proc)
-        finally:
-            RUNNING.discard(proc)
-            PORTS.release(port)
+    for retries in range(PORT_ATTEMPTS):
+        port = PORTS.acquire()
+        with open(log_path, "w" if retries == 0 else "a") as log:
+            code, timed_out, master = _launch(["roslaunch", "-p", str(port)] + args, log, log_path, timeout, env=dict(
+                os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
+                ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id))))   # node logs with the trial
+        PORTS.release(port)
+        if master != "taken":
+            break
+        with open(log_path, "a") as log:
+            log.write("run_experiments: port %d was not ours (another process bound it, or a master already "
+                      "ran there); %s\n" % (port, "retrying on another" if retries + 1 < PORT_ATTEMPTS else "giving up"))
     wall = time.monotonic() - start
     if timed_out:
         why = "wall time-out after %.0f s (roslaunch killed)" % timeout
@@ -284,7 +328,7 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
     out = []
     for t in trials:
         timing = {"trial_id": t.trial_id, "launch_wall_s": round(wall, 2), "trials_in_launch": len(trials),
-                  "exit_code": code, "port": port}
+                  "exit_code": code, "port": port, "port_retries": retries}
         path = os.path.join(series_dir, t.trial_id + ".json")
         if os.path.exists(path):
             with open(path) as f:
@@ -294,6 +338,45 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
         else:
             out.append((result_row(t, error=why), timing))
     return out
+
+
+def _master_state(log_path, offset):
+    """From the log after offset: 'own' once it shows the launch started the master it uses, 'taken'
+    when the port was bound by another process or a master already ran there (roslaunch -p then joins
+    it), None while it shows neither yet."""
+    with open(log_path, errors="replace") as f:
+        f.seek(offset)
+        text = f.read()
+    up = text.find(MASTER_UP)
+    if up >= 0:
+        return "own" if OWN_MASTER in text[:up] else "taken"
+    return "taken" if any(k in text for k in PORT_TROUBLE) else None
+
+
+def _launch(cmd, log, log_path, timeout, env):
+    """Runs one roslaunch into log; returns (exit code, timed out, master state). A launch whose master
+    is not its own is stopped at once: its nodes must not join another run's graph."""
+    log.write("$ %s\n" % " ".join(cmd))
+    log.flush()
+    offset = log.tell()
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+    RUNNING.add(proc)
+    deadline, master = time.monotonic() + timeout, None
+    try:
+        while True:
+            try:
+                code = proc.wait(timeout=0.5 if master is None else max(0.0, deadline - time.monotonic()))
+                return code, False, master or _master_state(log_path, offset)
+            except subprocess.TimeoutExpired:
+                pass
+            if master is None:
+                master = _master_state(log_path, offset)
+                if master == "taken":
+                    return _stop(proc), False, master
+            if time.monotonic() >= deadline:
+                return _stop(proc), True, master
+    finally:
+        RUNNING.discard(proc)
 
 
 def _stop(proc):
@@ -465,58 +548,6 @@ def _order_key(r):
             r["error_index"])
 
 
-def _count(rows, **match):
-    return sum(all(r[k] == v for k, v in match.items()) for r in rows)
-
-
-def thesis_comparison(rows, tests):
-    """(finding, thesis, measured) rows: chapter 3's findings next to what this run measured."""
-    def failures(sim, arch):
-        n = _count(rows, sim=sim, arch=arch)
-        return "%d of %d" % (n - sum(r["success"] for r in rows if r["sim"] == sim and r["arch"] == arch), n) if n else "not run"
-
-    def collisions(sims, arch):
-        g = [r for r in rows if r["sim"] in sims and r["arch"] == arch]
-        return ("%d collisions in %d of %d trials" % (sum(r["collisions"] for r in g),
-                                                      sum(r["collisions"] > 0 for r in g), len(g))) if g else "not run"
-
-    def mean_time(sims, arch):
-        g = [r["time_s"] for r in rows if r["sim"] in sims and r["arch"] == arch]
-        return ("%.2f s" % np.mean(g)) if g else "not run"
-
-    def timeouts(sim, world, arch):
-        g = [r for r in rows if r["sim"] == sim and r["world"] == world and r["arch"] == arch]
-        return ("%d of %d" % (sum(r["reason"] == "timeout" for r in g), len(g))) if g else "not run"
-
-    p = {(t["a"], t["b"]): t for t in tests}
-
-    def ptext(a, b):
-        t = p.get((a, b))
-        return "p = %.3g (n = %d)" % (t["p"], t["n"]) if t and t["n"] else "not run"
-
-    all_sims = sorted({r["sim"] for r in rows})
-    return [
-        ("SC Only collides with the obstacle (sim1, sim2)", "the only architecture with collisions",
-         "SC Only: %s; SC to CA: %s; Hybrid: %s" % (collisions(("sim1", "sim2"), "sc"),
-                                                     collisions(("sim1", "sim2"), "direct"),
-                                                     collisions(("sim1", "sim2"), "hybrid"))),
-        ("Mean time over all simulated trials", "SC Only fastest, Hybrid close to it, SC to CA slowest",
-         "SC Only %s, Hybrid %s, SC to CA %s" % (mean_time(all_sims, "sc"), mean_time(all_sims, "hybrid"),
-                                                 mean_time(all_sims, "direct"))),
-        ("sim1: SC to CA conflicts", "time limit reached, dominating the mean",
-         "time-outs: central %s, side %s" % (timeouts("sim1", "sim1_central", "direct"),
-                                             timeouts("sim1", "sim1_side", "direct"))),
-        ("sim2 central: SC to CA", "3 time-outs (gripper not low enough)", "time-outs: %s" % timeouts("sim2", "sim1_central", "direct")),
-        ("sim3 failures, SC to CA", "9 of 10", failures("sim3", "direct")),
-        ("sim3 failures, Hybrid", "0 of 10 (goals reached in time)", failures("sim3", "hybrid")),
-        ("sim4 failures, SC to CA", "8 of 10", failures("sim4", "direct")),
-        ("sim4 failures, Hybrid", "3 of 10", failures("sim4", "hybrid")),
-        ("Normalised times, SC Only vs SC to CA", "p < 0.05", ptext("sc", "direct")),
-        ("Normalised times, SC to CA vs Hybrid", "p < 0.05", ptext("direct", "hybrid")),
-        ("Normalised times, SC Only vs Hybrid", "similar averages", ptext("sc", "hybrid")),
-    ]
-
-
 def load_all_series(out_dir, rows):
     """trial_id -> series dict for the rows whose series CSV exists."""
     out = {}
@@ -674,6 +705,35 @@ def figure_normalised(rows, tests, path):
     fig.savefig(path, dpi=110)
 
 
+def figure_failures(rows, series, found, sim, path):
+    """Per failed trial (up to FAILED_PANELS): planar speeds of v_in, v_sc, v_ca, v_out and w_ca over time."""
+    failed = [r for r in sorted(rows, key=_order_key) if r["sim"] == sim and r["trial_id"] in found][:FAILED_PANELS]
+    if not failed:
+        return False
+    cols = min(3, len(failed))
+    fig, axes = _figure((len(failed) + cols - 1) // cols, cols, width=3.6, height=2.4)
+    for ax, r in zip(axes.ravel(), failed):
+        s = series[r["trial_id"]]
+        for name in VELOCITIES:
+            ax.plot(s["t"], planar_speed(s, name), lw=1, label="|%s|" % name)
+        ax.set_ylim(0, 0.25)
+        ax.set_xlabel("t [s]", fontsize=7)
+        ax.set_ylabel("planar speed [m/s]", fontsize=7)
+        if np.any(np.isfinite(s.get("w_ca", [np.nan]))):
+            ax2 = ax.twinx()
+            ax2.plot(s["t"], s["w_ca"], "k:", lw=1)
+            ax2.set_ylim(-0.05, 1.05)
+            ax2.set_ylabel("w_ca (dotted)", fontsize=7)
+        ax.set_title("%s %s e%+d: %s" % (ARCH_LABELS.get(r["arch"], r["arch"]), r["goal"], r["error_index"],
+                                         found[r["trial_id"]]["mechanism"]), fontsize=8)
+    axes.ravel()[0].legend(fontsize=6, loc="upper right")
+    for ax in axes.ravel()[len(failed):]:
+        ax.axis("off")
+    fig.suptitle("%s: failed trials, what each node commanded" % sim, fontsize=10)
+    fig.savefig(path, dpi=100)
+    return True
+
+
 def make_figures(rows, series, out_dir, tests=None):
     """All figures of the suite under out_dir/figures; returns {caption: relative path}."""
     fig_dir = os.path.join(out_dir, "figures")
@@ -719,22 +779,139 @@ def timing_summary(timings):
         return np.mean(values) if values else math.nan
     per_trial = mean([t["launch_wall_s"] / t["trials_in_launch"] for t in timings if "launch_wall_s" in t])
     ticks, ticking = mean([t.get("ticks") for t in timings]), mean([t.get("ticking_wall_s") for t in timings])
+    launches = {(t.get("port"), t.get("launch_wall_s"), t.get("port_retries")) for t in timings}
     return ("%d trials: %.1f s wall per trial on average, of which %.1f s from the supervisor's start (or the "
-            "reset) to the first tick and %.1f s ticking (%.0f ticks/s, %.1fx real time at 60 Hz)"
-            % (len(timings), per_trial, mean([t.get("startup_wall_s") for t in timings]), ticking,
-               ticks / ticking, ticks / ticking / 60.0))
+            "reset) to the first tick and %.1f s ticking (%.0f ticks/s, %.1fx real time at 60 Hz); %d launch "
+            "retries for a port another process took" % (len(timings), per_trial, mean([t.get("startup_wall_s") for t in timings]),
+                                                         ticking, ticks / ticking, ticks / ticking / 60.0,
+                                                         sum(r or 0 for _, _, r in launches)))
 
 
-def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
-    """report.md: headline, per-group table, thesis side by side, tests, figures, failed trials."""
-    rows = ok_rows(all_rows)
+def _cell(g):
+    if not g:
+        return "not run"
+    return "%d/%d, %.2f s, %d coll." % (sum(r["success"] for r in g), len(g), np.mean([r["time_s"] for r in g]),
+                                         sum(r["collisions"] for r in g))
+
+
+def protocols_table(out_root, stated, suites=PROTOCOL_SUITES):
+    """Per sim and architecture: what the thesis states, then successes/trials, mean time, collisions of
+    each protocol suite found under out_root (ablations left out)."""
+    found = OrderedDict()
+    for name in suites:
+        rows = ok_rows(read_trials_csv(os.path.join(out_root, name, "trials.csv")))
+        found[name] = [r for r in rows if r["sim"] not in ablations(_suite_or_empty(name))]
+    keys = sorted({(r["sim"], r["arch"]) for rows in found.values() for r in rows},
+                  key=lambda k: (k[0], ARCH_ORDER.index(k[1]) if k[1] in ARCH_ORDER else 9))
+    body = [(sim, ARCH_LABELS.get(arch, arch), (stated.get(sim) or {}).get(arch, "—"))
+            + tuple(_cell([r for r in rows if r["sim"] == sim and r["arch"] == arch]) for rows in found.values())
+            for sim, arch in keys]
+    return _md_table(("sim", "architecture", "thesis (ch. 3)") + tuple("`%s`" % n for n in found), body)
+
+
+def _suite_or_empty(name):
+    try:
+        return load_yaml(suite_path(name))
+    except OSError:
+        return {}
+
+
+def with_ca_input(rows, suite):
+    """Rows with ca_input: v_sc in direct (Fig. 3.2) and where the experiment's launch_args say so, else v_in."""
+    fed = {exp["sim"]: dict(launch_extra(suite, exp)).get("ca_input") for exp in suite.get("experiments", [])}
+    return [dict(r, ca_input="v_sc" if r["arch"] == "direct" or fed.get(r["sim"]) == "v_sc" else "v_in") for r in rows]
+
+
+def mechanism_section(rows, found):
+    """Per sim: each architecture's failures by mechanism, then one line per failed trial with its numbers."""
+    def num(x, fmt="%.2f"):
+        return fmt % x if np.isfinite(x) else "—"
+    parts = []
+    for sim in _unique(r["sim"] for r in sorted(rows, key=_order_key)):
+        g = [r for r in rows if r["sim"] == sim]
+        lines = ["- %s (CA fed %s): %d of %d failed: %s" % (
+            ARCH_LABELS.get(a, a), ", ".join(sorted({r["ca_input"] for r in g if r["arch"] == a})) if a in ("direct", "hybrid")
+            else "—", sum(not r["success"] for r in g if r["arch"] == a), sum(r["arch"] == a for r in g),
+            mechanism_counts([r for r in g if r["arch"] == a], found)) for a in _archs(g)]
+        failed = [r for r in sorted(g, key=_order_key) if r["trial_id"] in found]
+        parts += ["### %s\n" % sim] + lines + [""]
+        if failed:
+            parts += [_md_table(("trial", "mechanism", "xy error [m]", "z error [m]", "mean w_ca", "w_ca > 0.9",
+                                 "CA stops", "mean alpha [rad]") + tuple("|%s| [m/s]" % v for v in VELOCITIES),
+                                [(r["trial_id"], f["mechanism"], num(f["xy_error_m"], "%.3f"), num(f["z_error_m"], "%+.3f"),
+                                  num(f["w_ca_mean"]), num(f["w_ca_high"]),
+                                  num(f["ca_stop_share"]), num(f["alpha_mean"]))
+                                 + tuple(num(f[v + "_speed"], "%.3f") for v in VELOCITIES)
+                                 for r in failed for f in [found[r["trial_id"]]]]), ""]
+    return parts
+
+
+def tradeoff_section(rows, found, suite):
+    """For each ablation sim: its base sim's architectures and the ablation, what the CA followed, outcome."""
+    parts = []
+    for ablation, base in ablations(suite).items():
+        body = []
+        for sim in (base, ablation):
+            for arch in ("direct", "hybrid"):
+                g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
+                if not g:
+                    continue
+                series_ca = [found[r["trial_id"]]["v_ca_speed"] for r in g if r["trial_id"] in found]
+                body.append((sim, ARCH_LABELS.get(arch, arch), g[0]["ca_input"], "%d/%d" % (sum(r["success"] for r in g), len(g)),
+                             "%.2f" % np.mean([r["time_s"] for r in g]), mechanism_counts(g, found),
+                             "%.3f" % np.mean(series_ca) if series_ca else "—"))
+        parts += ["### %s: the CA fed v_in or v_sc\n" % base,
+                  _md_table(("sim", "architecture", "CA fed", "successes", "mean time [s]", "failures by mechanism",
+                             "mean planar |v_ca| of failed [m/s]"), body), ""]
+    return parts
+
+
+def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, suite=None, series=None, found=None):
+    """report.md: headline, protocols and thesis side by side, findings, failure mechanisms, the CA-input
+    trade-off, the values the thesis does not give, per-group table, tests, figures, failed trials."""
+    suite = suite or {}
+    series = series or {}
+    found = found or {}
+    abl = ablations(suite)
+    every = with_ca_input(ok_rows(all_rows), suite)
+    rows = [r for r in every if r["sim"] not in abl]
     errors = [r for r in all_rows if r.get("status") != "ok"]
+    data = thesis_findings.load_findings()
+    protocol = ", ".join("%s:=%s" % kv for kv in launch_extra(suite, {})) or "sim.launch's defaults"
     parts = ["# Suite `%s`: chapter 3 reproduced\n" % suite_name,
              "%d trials finished, %d failed to run. Generated by `run_experiments` from `trials.csv` and "
-             "`series/`.\n" % (len(rows), len(errors)),
+             "`series/`. Protocol: %s.%s\n" % (len(every), len(errors), protocol,
+                                              " Ablations (reported in their own section, not in the statistics): %s."
+                                              % ", ".join("%s of %s" % kv for kv in abl.items()) if abl else ""),
              "## Headline\n", headline_table(rows), "",
-             "## Thesis and this run side by side\n",
-             _md_table(("finding", "thesis (ch. 3)", "measured"), thesis_comparison(rows, tests)), "",
+             "## The thesis and both protocols side by side\n",
+             "Each cell: successes/trials, mean time, collisions; `thesis` runs the thesis's protocol (ghost obstacles, "
+             "planar CA, gripper just above the table), `physical` today's physics (DESIGN.md \"Two protocols\"); a "
+             "suite not yet run shows \"not run\".\n",
+             protocols_table(os.path.dirname(out_dir), data.get("headline", {})), "",
+             "## The thesis's findings and this run\n",
+             "Reproduced by each measure's rule (hybrid_sa.findings; a failure count within %d of the thesis's); "
+             "*why* is read from the data: the failures' mechanisms (next section) and the time-outs.\n"
+             % data.get("failure_tolerance", 2),
+             _md_table(("finding", "thesis (ch. 3)", "measured", "reproduced", "why (from the data)"),
+                       thesis_findings.compare(data, rows, tests, series, found)), "",
+             "## Failure mechanisms, read from the series\n",
+             "Each failed trial is classed by where it ended (hybrid_sa.mechanisms: `wrong goal`; `z short`: at the "
+             "goal in the plane, not in 3D; `stopped in front` / `moving in front` of the obstacles; `between "
+             "obstacles`; `past, too slow`) with what the nodes did: w_ca (hybrid), the share of ticks the CA "
+             "stopped a moving input, the mean intervention angle, and the planar speeds of v_in, v_sc, v_ca and "
+             "v_out (figures `*_failures.png`: those over time).\n"]
+    parts += mechanism_section(every, found)
+    if abl:
+        parts += ["## Trade-off: the CA fed v_in or v_sc\n",
+                  "In Hybrid the CA follows v_in (Fig. 2.3), in SC to CA v_sc (Fig. 3.2); the ablation feeds the "
+                  "hybrid's CA v_sc. The CA rescales its answer to its input's planar speed (|v_in| = the user's "
+                  "speed, |v_sc| faster where the SC assists).\n"]
+        parts += tradeoff_section(every, found, suite)
+    parts += ["## Values the thesis does not give\n",
+              "Ours as the configuration holds them now, and where each comes from (config/experiments/"
+              "thesis_findings.yaml). None was tuned towards the thesis's numbers.\n",
+              _md_table(("value", "ours", "source"), thesis_findings.unstated_table(data)), "",
              "## Per world, architecture and goal\n",
              _md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
                         "std [s]", "collisions", "colliding trials", "direction changes"),
@@ -760,16 +937,26 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None):
         f.write("\n".join(parts))
 
 
-def analyse(suite_name, out_root=RESULTS_DIR, timings=None):
-    """Figures and report.md from results/<suite>/trials.csv and series/."""
+def analyse(suite_name, out_root=RESULTS_DIR, timings=None, suite=None):
+    """Figures and report.md from results/<suite>/trials.csv and series/ (the suite's YAML, by name
+    unless given, tells its ablations and launch_args)."""
     out_dir = os.path.join(out_root, suite_name)
     all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
-    rows = ok_rows(all_rows)
-    if not rows:
+    suite = suite if suite is not None else _suite_or_empty(suite_name)
+    every = with_ca_input(ok_rows(all_rows), suite)
+    if not every:
         return None
+    rows = [r for r in every if r["sim"] not in ablations(suite)]
     tests = significance(rows)
-    figures = make_figures(rows, load_all_series(out_dir, rows), out_dir, tests)
-    write_report(suite_name, all_rows, out_dir, figures, tests, timings)
+    series = load_all_series(out_dir, every)
+    trial = load_defaults("trial")
+    found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
+    figures = make_figures(rows, series, out_dir, tests)
+    for sim in _unique(r["sim"] for r in sorted(every, key=_order_key)):
+        name = "%s_failures.png" % sim
+        if figure_failures(every, series, found, sim, os.path.join(out_dir, "figures", name)):
+            figures["%s: failed trials, speeds and w_ca over time" % sim] = os.path.join("figures", name)
+    write_report(suite_name, all_rows, out_dir, figures, tests, timings, suite, series, found)
     return os.path.join(out_dir, "report.md")
 
 
@@ -818,7 +1005,7 @@ def main(argv=None):
                                     len(errors)))
         if ran:
             print("run_experiments: " + timing_summary(timings))
-    report = analyse(suite["name"], args.out, timings)
+    report = analyse(suite["name"], args.out, timings, suite)
     out_dir = os.path.join(args.out, suite["name"])
     print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
     all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))

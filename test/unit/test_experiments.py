@@ -1,19 +1,29 @@
 """Experiment runner, ROS-free parts: suites, trial lists, trials.csv, resumability, analysis,
 figures and report on a synthetic trials.csv; a failing trial process gives an error row."""
+import json
 import os
 import shutil
+import stat
 
 import numpy as np
 import pytest
 
 from hybrid_sa import experiments as ex
+from hybrid_sa import findings
 from hybrid_sa.trial import write_series_csv
 
+ABLATIONS = {"sim3_ca_vsc": "sim3", "sim4_ca_vsc": "sim4"}
 
-def test_thesis_suite_has_the_160_trials_of_chapter_3():
-    suite = ex.load_suite("thesis")
-    trials = suite["trials"]
-    assert suite["name"] == "thesis" and len(trials) == 160
+
+@pytest.mark.parametrize("name", ["thesis", "physical"])
+def test_both_protocol_suites_have_the_160_trials_of_chapter_3_and_the_ablation(name):
+    suite = ex.load_suite(name)
+    assert suite["name"] == name and len(suite["trials"]) == 180
+    assert ex.ablations(suite) == ABLATIONS
+    assert {t.launch_extra for t in suite["trials"] if t.sim in ABLATIONS} == {
+        ex.launch_extra(suite, {"launch_args": {"ca_input": "v_sc"}})}
+    assert {t.arch for t in suite["trials"] if t.sim in ABLATIONS} == {"hybrid"}
+    trials = [t for t in suite["trials"] if t.sim not in ABLATIONS]
     count = lambda **kw: sum(all(getattr(t, k) == v for k, v in kw.items()) for t in trials)
     assert count(sim="sim1") == count(sim="sim2") == 50
     assert count(sim="sim3") == count(sim="sim4") == 30
@@ -27,11 +37,25 @@ def test_thesis_suite_has_the_160_trials_of_chapter_3():
     assert len({t.trial_id for t in trials}) == 160
 
 
+def test_the_two_protocols_differ_only_in_their_launch_args():
+    thesis, physical = ex.load_suite("thesis"), ex.load_suite("physical")
+    assert [t.trial_id for t in thesis["trials"]] == [t.trial_id for t in physical["trials"]]
+    assert dict(ex.launch_extra(thesis, {})) == {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
+    assert ex.launch_extra(physical, {}) == ()
+    strip = lambda t: t.__class__(*(getattr(t, f) for f in t.__dataclass_fields__ if f != "launch_extra"))
+    assert [strip(t) for t in thesis["trials"]] == [strip(t) for t in physical["trials"]]
+
+
 def test_trial_launch_arguments():
     t = ex.Trial("sim1", "sim1_central", "hybrid", "sim_once", "box0", -2, "always_attracted")
     assert t.trial_id == "sim1-sim1_central-hybrid-box0-e-2"
     assert t.launch_args() == ["arch:=hybrid", "world:=sim1_central", "input:=sim_once", "goal:=box0",
                                "error:=-2", "sc_profile:=always_attracted"]
+    suite = {"launch_args": {"obstacles": "ghost", "ca_planar": True}}
+    extra = ex.launch_extra(suite, {"launch_args": {"ca_input": "v_sc", "obstacles": "blocking"}})
+    assert extra == (("ca_input", "v_sc"), ("ca_planar", "true"), ("obstacles", "blocking"))  # experiment wins
+    t = ex.Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 0, "not_attracted", extra)
+    assert t.launch_args()[-3:] == ["ca_input:=v_sc", "ca_planar:=true", "obstacles:=blocking"]
 
 
 def test_suite_errors_are_named(tmp_path):
@@ -106,6 +130,8 @@ def synthetic_rows():
     rows = []
     rng = np.random.default_rng(0)
     for t in ex.load_suite("thesis")["trials"]:
+        if t.sim in ABLATIONS:
+            continue
         time_s = min(20.0, TIMES[t.arch] + rng.uniform(0, 1.5))
         success = time_s < 20.0 and not (t.arch == "direct" and t.error_index in (-2, 2))
         res = _result(success, time_s if success else 20.0,
@@ -144,18 +170,32 @@ def test_summary_and_thesis_comparison():
     g = s[("sim4", "sim4", "direct", "box0")]
     assert g["n"] == 5 and g["successes"] == 3 and g["timeouts"] == 2
     assert s[("sim1", "sim1_central", "sc", "box1")]["collisions"] == 4
-    comparison = {f: (th, m) for f, th, m in ex.thesis_comparison(rows, ex.significance(rows))}
-    assert comparison["sim4 failures, SC to CA"] == ("8 of 10", "4 of 10")
-    assert comparison["sim4 failures, Hybrid"] == ("3 of 10", "0 of 10")
-    assert "SC Only: 16 collisions in 16 of 20 trials" in comparison["SC Only collides with the obstacle (sim1, sim2)"][1]
+    data = findings.load_findings()
+    comparison = {f: (th, m, ok, why) for f, th, m, ok, why in
+                  findings.compare(data, rows, ex.significance(rows), {}, {})}
+    assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "**no**")   # 4 away from 8
+    assert comparison["sim4 failures, Hybrid"][1:] == ("0 of 10", "**no**", "every trial succeeded")
+    assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"
+    sc = comparison["SC Only collides with the obstacle (sim1, sim2)"]
+    assert "SC Only: 16 collisions in 16 of 20 trials" in sc[1] and sc[2] == "yes"
+    assert comparison["Mean time over all simulated trials"][2] == "yes"          # sc < hybrid < direct
+    assert comparison["sim3 and sim4 share SC Only's data"][2] == "not run"        # no series given
+    # the findings table is data: every finding's measure exists, every unstated value is read from config/
+    assert {f["measure"] for f in data["findings"]} <= set(findings.MEASURES)
+    table = findings.unstated_table(data)
+    assert len(table) == len(data["unstated"])
+    assert any("u_scale = 10000.0" in ours for _, ours, _ in table)
+    assert any("start_z = 0.04" in ours for _, ours, _ in table)
 
 
 def _synthetic_series(trial_id, success, rng):
+    """At the goal when successful; else stopped 0.15 m out, in front of every world's obstacles."""
     n = 120
     tau = np.linspace(0, 1, n)
-    end = np.array([0.95, 0.25 if "box0" in trial_id else -0.25])
-    x = 0.40 + (end[0] - 0.40) * tau
-    y = end[1] * tau + rng.normal(0, 0.005, n)
+    end = np.array([0.95 if success else 0.55, (0.25 if "box0" in trial_id else -0.25) * (1 if success else 0.2)])
+    ramp = tau if success else np.minimum(2 * tau, 1.0)
+    x = 0.40 + (end[0] - 0.40) * ramp
+    y = end[1] * ramp + rng.normal(0, 0.005, n) * (1 if success else 0)
     return {"t": tau * 6.0, "x": x, "y": y, "z": 0.12 - 0.0 * tau, "p_box0": 0.5 + (0.4 if "box0" in trial_id else -0.4) * tau,
             "collision": (np.arange(n) == 50).astype(float) if "-sc-" in trial_id else np.zeros(n)}
 
@@ -181,7 +221,11 @@ def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp
             assert "figures/%s_%s.png" % (sim, kind) in text
     assert (out_dir / "figures" / "normalised_times.png").stat().st_size > 5000
     assert "159 trials finished, 1 failed to run" in text
-    assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 |" in text
+    assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 | **no** | every trial succeeded |" in text
+    assert "- SC to CA (CA fed v_sc): 4 of 10 failed: 4 stopped in front" in text      # sim3's mechanism
+    assert (out_dir / "figures" / "sim3_failures.png").stat().st_size > 5000
+    assert "## Values the thesis does not give" in text and "## The thesis and both protocols side by side" in text
+    assert "| sim3 | SC to CA | 1/10 | 6/10, " in text and "| not run |" in text      # physical not run here
     assert "Wilcoxon signed-rank" in text
     assert rows[7]["trial_id"] in text  # the failed trial is listed, not dropped
     assert "| sim1 | SC Only | 9 |" in ex.headline_table(ex.ok_rows(rows))  # row 7 failed to run
@@ -203,13 +247,13 @@ def test_timing_summary():
         {"launch_wall_s": 10.0, "trials_in_launch": 1, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
         {"launch_wall_s": 16.0, "trials_in_launch": 2, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
     assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
-    assert "225 ticks/s, 3.8x real time" in line
+    assert "225 ticks/s, 3.8x real time" in line and "0 launch retries" in line
 
 
 def test_batches_share_a_launch_only_within_sim_world_arch():
     trials = ex.load_suite("thesis")["trials"]
     groups = ex.batches(trials, 10)
-    assert len(groups) == 16 and all(len(g) == 10 for g in groups)  # 2 goals x 5 errors each
+    assert len(groups) == 18 and all(len(g) == 10 for g in groups)  # 2 goals x 5 errors each
     for g in groups:
         assert len({(t.sim, t.world, t.arch, t.input, t.sc_profile) for t in g}) == 1
     assert [t for g in groups for t in g] == trials  # order kept
@@ -232,3 +276,35 @@ def test_declared_args_of_a_launch_file():
     args = ex.declared_args([os.path.join(here, "..", "rostest", "fake_trial.launch")])
     assert {"arch", "world", "input", "goal", "error", "trials", "trial_name", "results"} <= args
     assert ex.declared_args(["hybrid_sa", "no_such.launch"]) == set()
+
+
+def test_master_state_tells_an_own_master_from_a_taken_port(tmp_path):
+    log = tmp_path / "log"
+    cases = [("", None), ("auto-starting new master\n", None),
+             ("auto-starting new master\nROS_MASTER_URI=http://localhost:1\n", "own"),
+             ("ROS_MASTER_URI=http://localhost:1\n", "taken"),                # joined a master already there
+             ("auto-starting new master\nERROR: Unable to start XML-RPC server, port 1 is already in use\n", "taken")]
+    for text, state in cases:
+        log.write_text("old attempt: is already in use\n" + text)
+        assert ex._master_state(str(log), len("old attempt: is already in use\n")) == state, text
+
+
+def test_a_launch_that_lost_its_port_is_retried_on_another_and_counted(tmp_path, monkeypatch):
+    """A stand-in roslaunch: the first launch finds its port taken, the second runs the trial."""
+    fake = tmp_path / "bin" / "roslaunch"
+    fake.parent.mkdir()
+    fake.write_text("""#!/bin/sh
+if [ ! -e "$0.once" ]; then touch "$0.once"; echo "auto-starting new master"
+  echo "ERROR: Unable to start XML-RPC server, port $2 is already in use"; sleep 30; exit 1; fi
+echo "auto-starting new master"; echo "ROS_MASTER_URI=http://localhost:$2"
+for a in "$@"; do case "$a" in results:=*) out="${a#results:=}";; trial_name:=*) name="${a#trial_name:=}";; esac; done
+printf '%s' '""" + json.dumps(dict(_result(True, 4.0), wall={})) + """' > "$out/series/$name.json"
+""")
+    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+    monkeypatch.setenv("PATH", "%s:%s" % (fake.parent, os.environ["PATH"]))
+    trial = ex.load_suite("smoke")["trials"][0]
+    [(row, timing)] = ex.run_trials([trial], str(tmp_path / "out"), wall_timeout=60)
+    assert row["status"] == "ok" and row["success"] == 1
+    assert timing["port_retries"] == 1 and timing["launch_wall_s"] < 20   # the taken launch was stopped at once
+    log = open(tmp_path / "out" / "logs" / (trial.trial_id + ".log")).read()
+    assert log.count("$ roslaunch -p") == 2 and "retrying on another" in log
