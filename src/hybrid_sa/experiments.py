@@ -836,9 +836,11 @@ def mechanism_section(rows, found):
         failed = [r for r in sorted(g, key=_order_key) if r["trial_id"] in found]
         parts += ["### %s\n" % sim] + lines + [""]
         if failed:
-            parts += [_md_table(("trial", "mechanism", "xy error [m]", "z error [m]", "mean w_ca", "w_ca > 0.9",
+            parts += [_md_table(("trial", "mechanism", "end: xy error [m]", "end: z error [m]",
+                                 "closest in xy [m] at t [s], z error then [m]", "mean w_ca", "w_ca > 0.9",
                                  "CA stops", "mean alpha [rad]") + tuple("|%s| [m/s]" % v for v in VELOCITIES),
                                 [(r["trial_id"], f["mechanism"], num(f["xy_error_m"], "%.3f"), num(f["z_error_m"], "%+.3f"),
+                                  "%.3f at %.1f, %+.3f" % (f["closest_xy_m"], f["closest_t_s"], f["closest_z_error_m"]),
                                   num(f["w_ca_mean"]), num(f["w_ca_high"]),
                                   num(f["ca_stop_share"]), num(f["alpha_mean"]))
                                  + tuple(num(f[v + "_speed"], "%.3f") for v in VELOCITIES)
@@ -897,7 +899,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
                        thesis_findings.compare(data, rows, tests, series, found)), "",
              "## Failure mechanisms, read from the series\n",
              "Each failed trial is classed by where it ended (hybrid_sa.mechanisms: `wrong goal`; `z short`: at the "
-             "goal in the plane, not in 3D; `stopped in front` / `moving in front` of the obstacles; `between "
+             "goal in the plane, not in 3D; `overshot`: it was there in the plane and went on; `stopped in front` / `moving in front` of the obstacles; `between "
              "obstacles`; `past, too slow`) with what the nodes did: w_ca (hybrid), the share of ticks the CA "
              "stopped a moving input, the mean intervention angle, and the planar speeds of v_in, v_sc, v_ca and "
              "v_out (figures `*_failures.png`: those over time).\n"]

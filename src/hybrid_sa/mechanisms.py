@@ -4,6 +4,8 @@ A failed trial is put into one class by where it ended, relative to its world's 
 - `wrong goal`: it ended nearer (in the plane) to the other goal's target than to its own;
 - `z short`: within the success radius of its target in the plane, but not in 3D (nothing raised the
   gripper enough in time: thesis 3.4/3.5, "the gripper wasn't close enough to the target");
+- `overshot`: it was within the success radius in the plane at some tick (not in 3D: else it had
+  succeeded), and went on beyond it (a held command, the gripper still too low);
 - `stopped in front` / `moving in front`: it never got past the obstacles' front face and, over its
   last STILL_WINDOW seconds, moved slower / faster than STILL_SPEED (stuck against, or sliding and
   oscillating in front of, the obstacles: thesis 3.4, "a conflict between the two nodes");
@@ -54,6 +56,8 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
     target = goal_target(world_goal(world, row["goal"]), pick_offset)
     others = [goal_target(g, pick_offset) for g in world["goals"] if g["id"] != row["goal"]]
     end = np.array([series["x"][-1], series["y"][-1], series["z"][-1]])
+    planar_to_target = np.hypot(series["x"] - target[0], series["y"] - target[1])
+    closest = int(np.nanargmin(planar_to_target))
     xy_error = float(np.hypot(*(end[:2] - target[:2])))
     t = series["t"]
     last = t >= t[-1] - STILL_WINDOW
@@ -63,6 +67,8 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
         mechanism = "wrong goal"
     elif xy_error < success_radius:
         mechanism = "z short"
+    elif planar_to_target[closest] < success_radius:
+        mechanism = "overshot"
     elif front is not None and end[0] < front:
         mechanism = "stopped in front" if _nanmean(gripper_speed[last]) < STILL_SPEED else "moving in front"
     elif front is not None and end[0] <= back:
@@ -73,6 +79,8 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
     v_ca = planar_speed(series, "v_ca")
     moving = np.isfinite(v_ca) & (ca_input > MOVING_EPS)
     out = {"mechanism": mechanism, "xy_error_m": xy_error, "z_error_m": float(end[2] - target[2]),
+           "closest_xy_m": float(planar_to_target[closest]), "closest_t_s": float(t[closest]),
+           "closest_z_error_m": float(series["z"][closest] - target[2]),
            "w_ca_mean": _nanmean(series.get("w_ca", [np.nan])),
            "w_ca_high": _nanmean(np.asarray(series.get("w_ca", [np.nan])) > 0.9)
            if np.any(np.isfinite(series.get("w_ca", [np.nan]))) else float("nan"),

@@ -15,7 +15,7 @@ ONLY = ["--only", "sim=sim2", "--only", "world=sim1_central", "--only", "arch=hy
 
 
 def run(out, batch):
-    cmd = ["rosrun", "hybrid_sa", "run_experiments", "thesis", "--launch", FAKE, "--out", out, "--jobs", "2",
+    cmd = ["rosrun", "hybrid_sa", "run_experiments", "physical", "--launch", FAKE, "--out", out, "--jobs", "2",
            "--no-progress", "--timeout", "30", "--batch", str(batch)] + ONLY
     return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
 
@@ -28,13 +28,13 @@ class RunnerBatchTest(unittest.TestCase):
             self.assertIn("5 trials run", batched.stdout)
             fresh = run(b, 1)
             self.assertEqual(fresh.returncode, 0, fresh.stdout + fresh.stderr)
-            with open(os.path.join(a, "thesis", "trials.csv")) as f:
+            with open(os.path.join(a, "physical", "trials.csv")) as f:
                 batch_rows = f.read()
-            with open(os.path.join(b, "thesis", "trials.csv")) as f:
+            with open(os.path.join(b, "physical", "trials.csv")) as f:
                 fresh_rows = f.read()
             self.assertEqual(batch_rows.count(",ok,"), 5, batch_rows)
             self.assertEqual(batch_rows, fresh_rows)
-            with open(os.path.join(a, "thesis", "timing.csv")) as f:
+            with open(os.path.join(a, "physical", "timing.csv")) as f:
                 self.assertEqual(sum(",5," in line for line in f), 5)  # all five shared one launch
 
 

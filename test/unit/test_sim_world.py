@@ -42,7 +42,23 @@ def test_world_geometry_is_consistent(name):
             assert _planar_distance(o, point[:2]) > clearance
 
 
-@pytest.mark.parametrize("name, gaps", [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.13, 0.37), (-0.37, -0.13)]),
+def test_sim3_and_sim4_passages_follow_one_clearance_rule():
+    """Thesis Fig. 3.13: both "just big enough"; one width for the central passage and the side ones."""
+    passages = _free_intervals("sim3") + _free_intervals("sim4")
+    assert len(passages) == 3 and len({round(b - a, 3) for a, b in passages}) == 1
+
+
+def _free_intervals(name):
+    """(y_min, y_max) of the free stretches of the obstacles' line x, at 5 mm steps (ends rounded to 5 cm)."""
+    world = load_world(name)
+    ys = np.round(np.arange(-0.60, 0.60001, 0.005), 4)
+    x = world["obstacles"][0]["position"][0]
+    free = [all(_planar_distance(o, (x, y)) > 0 for o in world["obstacles"]) for y in ys]
+    edges = np.flatnonzero(np.diff(np.r_[0, free, 0]))
+    return [(round(ys[a] - 0.005, 2), round(ys[b - 1] + 0.005, 2)) for a, b in zip(edges[::2], edges[1::2])]
+
+
+@pytest.mark.parametrize("name, gaps", [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.15, 0.35), (-0.35, -0.15)]),
                                         ("myo3", [(0.13, 0.37), (-0.37, -0.13)])])
 def test_passages_are_just_wider_than_the_gripper(name, gaps):
     """Along x = the wall, the free y intervals are exactly the documented passages (diameter + 7..11 cm)."""
