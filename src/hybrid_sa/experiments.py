@@ -548,6 +548,27 @@ def _order_key(r):
             r["error_index"])
 
 
+def with_collision_split(rows, out_dir):
+    """Rows with obstacle_collisions and cube_collisions from each trial's JSON (collisions_by: episodes
+    per "link group/body"); None for both where the JSON has no such breakdown."""
+    from hybrid_sa.world import load_world
+    goals, out = {}, []
+    for r in rows:
+        path = os.path.join(out_dir, "series", r["trial_id"] + ".json")
+        by = None
+        if os.path.exists(path):
+            with open(path) as f:
+                by = json.load(f).get("collisions_by")
+        if by is None:
+            out.append(dict(r, obstacle_collisions=None, cube_collisions=None))
+            continue
+        if r["world"] not in goals:
+            goals[r["world"]] = {g["id"] for g in load_world(r["world"])["goals"]}
+        cubes = sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in goals[r["world"]])
+        out.append(dict(r, obstacle_collisions=sum(by.values()) - cubes, cube_collisions=cubes))
+    return out
+
+
 def load_all_series(out_dir, rows):
     """trial_id -> series dict for the rows whose series CSV exists."""
     out = {}
@@ -787,11 +808,19 @@ def timing_summary(timings):
                                                          sum(r or 0 for _, _, r in launches)))
 
 
+def _collisions_text(g):
+    """'N coll.' and, where every trial has the breakdown, '(n with obstacles)'."""
+    text = "%d coll." % sum(r["collisions"] for r in g)
+    if g and all(r.get("obstacle_collisions") is not None for r in g):
+        text += " (%d obst.)" % sum(r["obstacle_collisions"] for r in g)
+    return text
+
+
 def _cell(g):
     if not g:
         return "not run"
-    return "%d/%d, %.2f s, %d coll." % (sum(r["success"] for r in g), len(g), np.mean([r["time_s"] for r in g]),
-                                         sum(r["collisions"] for r in g))
+    return "%d/%d, %.2f s, %s" % (sum(r["success"] for r in g), len(g), np.mean([r["time_s"] for r in g]),
+                                  _collisions_text(g))
 
 
 def protocols_table(out_root, stated, suites=PROTOCOL_SUITES):
@@ -800,7 +829,8 @@ def protocols_table(out_root, stated, suites=PROTOCOL_SUITES):
     found = OrderedDict()
     for name in suites:
         rows = ok_rows(read_trials_csv(os.path.join(out_root, name, "trials.csv")))
-        found[name] = [r for r in rows if r["sim"] not in ablations(_suite_or_empty(name))]
+        found[name] = with_collision_split([r for r in rows if r["sim"] not in ablations(_suite_or_empty(name))],
+                                           os.path.join(out_root, name))
     keys = sorted({(r["sim"], r["arch"]) for rows in found.values() for r in rows},
                   key=lambda k: (k[0], ARCH_ORDER.index(k[1]) if k[1] in ARCH_ORDER else 9))
     body = [(sim, ARCH_LABELS.get(arch, arch), (stated.get(sim) or {}).get(arch, "—"))
@@ -829,10 +859,11 @@ def mechanism_section(rows, found):
     parts = []
     for sim in _unique(r["sim"] for r in sorted(rows, key=_order_key)):
         g = [r for r in rows if r["sim"] == sim]
-        lines = ["- %s (CA fed %s): %d of %d failed: %s" % (
+        lines = ["- %s (CA fed %s): %d of %d failed: %s; %s" % (
             ARCH_LABELS.get(a, a), ", ".join(sorted({r["ca_input"] for r in g if r["arch"] == a})) if a in ("direct", "hybrid")
             else "—", sum(not r["success"] for r in g if r["arch"] == a), sum(r["arch"] == a for r in g),
-            mechanism_counts([r for r in g if r["arch"] == a], found)) for a in _archs(g)]
+            mechanism_counts([r for r in g if r["arch"] == a], found),
+            _collisions_text([r for r in g if r["arch"] == a]).replace("coll.", "collisions")) for a in _archs(g)]
         failed = [r for r in sorted(g, key=_order_key) if r["trial_id"] in found]
         parts += ["### %s\n" % sim] + lines + [""]
         if failed:
@@ -875,7 +906,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
     series = series or {}
     found = found or {}
     abl = ablations(suite)
-    every = with_ca_input(ok_rows(all_rows), suite)
+    every = with_collision_split(with_ca_input(ok_rows(all_rows), suite), out_dir)
     rows = [r for r in every if r["sim"] not in abl]
     errors = [r for r in all_rows if r.get("status") != "ok"]
     data = thesis_findings.load_findings()

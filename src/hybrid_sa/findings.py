@@ -29,14 +29,19 @@ def _label(arch):
 
 
 def only_sc_collides(ctx, sims):
-    """Reproduced when SC Only collided in some trial and neither SC to CA nor Hybrid in any."""
+    """Reproduced when SC Only collided with an obstacle in some trial and neither SC to CA nor Hybrid in
+    any (the thesis's collisions are with the obstacle, Fig. 3.5; a low gripper touching a cube is its
+    "colliding with the object"). Counts all collisions where the rows lack the obstacle/cube split."""
+    rows = _select(ctx["rows"], sims=sims)
+    key = "obstacle_collisions" if rows and all(r.get("obstacle_collisions") is not None for r in rows) else "collisions"
     parts, colliding = [], {}
     for arch in ("sc", "direct", "hybrid"):
-        g = _select(ctx["rows"], sims=sims, arch=arch)
+        g = _select(rows, arch=arch)
         if g:
-            colliding[arch] = sum(r["collisions"] > 0 for r in g)
-            parts.append("%s: %d collisions in %d of %d trials" % (_label(arch), sum(r["collisions"] for r in g),
-                                                                    colliding[arch], len(g)))
+            colliding[arch] = sum(r[key] > 0 for r in g)
+            parts.append("%s: %d %s in %d of %d trials" % (
+                _label(arch), sum(r[key] for r in g), "obstacle collisions" if key != "collisions" else "collisions",
+                colliding[arch], len(g)))
     if "sc" not in colliding:
         return "; ".join(parts) or "not run", "not run", ""
     others = [a for a in ("direct", "hybrid") if colliding.get(a)]

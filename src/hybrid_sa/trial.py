@@ -16,6 +16,7 @@ lasts, or flickers within the gap, counts once.
 import csv
 import math
 import os
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -281,7 +282,8 @@ class TrialRecord:
             columns["in_contact"] = _per_tick([c[0] for c in contacts], ticks)
             columns["collision"] = _per_tick([contacts[i][0] for i in starts], ticks)
         outcome = self.monitor.outcome
-        result = {"collisions": len(starts),
+        by_pair = Counter("%s/%s" % contacts[i][1] for i in starts)   # e.g. {"arm/prism0": 1, "gripper/box1": 2}
+        result = {"collisions": len(starts), "collisions_by": dict(sorted(by_pair.items())),
                   "direction_changes": direction_changes(v_in, np.radians(self.params["direction_change_deg"])),
                   "stamp": t_end, "ticks": len(ticks)}
         if outcome is not None and failure is None:

@@ -308,3 +308,15 @@ printf '%s' '""" + json.dumps(dict(_result(True, 4.0), wall={})) + """' > "$out/
     assert timing["port_retries"] == 1 and timing["launch_wall_s"] < 20   # the taken launch was stopped at once
     log = open(tmp_path / "out" / "logs" / (trial.trial_id + ".log")).read()
     assert log.count("$ roslaunch -p") == 2 and "retrying on another" in log
+
+
+def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path):
+    trials = ex.load_suite("smoke")["trials"]
+    (tmp_path / "series").mkdir()
+    rows = ex.ok_rows([ex.result_row(t, _result(False, 20.0, collisions=3)) for t in trials])
+    with open(tmp_path / "series" / (trials[0].trial_id + ".json"), "w") as f:
+        json.dump({"collisions_by": {"arm/prism0": 1, "gripper/box1": 2}}, f)
+    split = ex.with_collision_split(rows, str(tmp_path))
+    assert (split[0]["obstacle_collisions"], split[0]["cube_collisions"]) == (1, 2)
+    assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
+    assert ex._collisions_text(split[:1]) == "3 coll. (1 obst.)" and ex._collisions_text(split) == "9 coll."

@@ -177,6 +177,7 @@ def test_trial_record_from_stamped_inputs():
     result, columns = rec.finish()
     assert result["success"] and result["time_s"] == pytest.approx(24 * DT)
     assert result["collisions"] == 1 and result["ticks"] == len(columns["t"]) == 25
+    assert result["collisions_by"] == {"arm/prism0": 1}   # forearm_link is the arm's
     assert columns["t"][0] == 0.0 and columns["v_in_x"][0] == 0.6  # the sample before start is not used
     assert columns["collision"].sum() == 1 and columns["in_contact"].sum() == 4
     stalled, _ = rec.finish("stalled: no tick for 30 s")

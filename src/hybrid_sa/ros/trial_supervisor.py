@@ -192,7 +192,7 @@ class TrialSupervisor:
         msg = TrialResult(sim=self.p["sim"], world=self.p["world"], arch=self.p["arch"], input=self.p["input"],
                           goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
         msg.header.stamp = rospy.Time.from_sec(result["stamp"])
-        name = self.write(name, columns, msg, timing)
+        name = self.write(name, columns, msg, timing, result["collisions_by"])
         self.result_pub.publish(msg)
         ticking = timing["ticking_wall_s"]
         verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
@@ -236,8 +236,9 @@ class TrialSupervisor:
                 self._feed(kind, *args)
         hold(False)  # the user re-reads goal, error and start, and answers tick T
 
-    def write(self, name, columns, msg, timing):
-        """Series CSV and JSON of a trial; returns the file stem (human mode: numbered, never overwriting)."""
+    def write(self, name, columns, msg, timing, collisions_by):
+        """Series CSV and JSON of a trial (collisions_by: episodes per "link group/body"); returns the file
+        stem (human mode: numbered, never overwriting)."""
         if not self.p["results_dir"]:
             return name
         out = os.path.join(self.p["results_dir"], "series")
@@ -247,7 +248,8 @@ class TrialSupervisor:
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
-            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing), f, indent=1)
+            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, collisions_by=collisions_by), f,
+                      indent=1)
         return name
 
 
