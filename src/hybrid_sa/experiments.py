@@ -879,7 +879,7 @@ def mechanism_section(rows, found):
     return parts
 
 
-def tradeoff_section(rows, found, suite):
+def tradeoff_section(rows, found, suite, series):
     """For each ablation sim: its base sim's architectures and the ablation, what the CA followed, outcome."""
     parts = []
     for ablation, base in ablations(suite).items():
@@ -889,13 +889,13 @@ def tradeoff_section(rows, found, suite):
                 g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
                 if not g:
                     continue
-                series_ca = [found[r["trial_id"]]["v_ca_speed"] for r in g if r["trial_id"] in found]
+                series_ca = [np.nanmean(planar_speed(series[r["trial_id"]], "v_ca")) for r in g if r["trial_id"] in series]
                 body.append((sim, ARCH_LABELS.get(arch, arch), g[0]["ca_input"], "%d/%d" % (sum(r["success"] for r in g), len(g)),
                              "%.2f" % np.mean([r["time_s"] for r in g]), mechanism_counts(g, found),
                              "%.3f" % np.mean(series_ca) if series_ca else "—"))
         parts += ["### %s: the CA fed v_in or v_sc\n" % base,
                   _md_table(("sim", "architecture", "CA fed", "successes", "mean time [s]", "failures by mechanism",
-                             "mean planar |v_ca| of failed [m/s]"), body), ""]
+                             "mean planar |v_ca| [m/s]"), body), ""]
     return parts
 
 
@@ -930,7 +930,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
                        thesis_findings.compare(data, rows, tests, series, found)), "",
              "## Failure mechanisms, read from the series\n",
              "Each failed trial is classed by where it ended (hybrid_sa.mechanisms: `wrong goal`; `z short`: at the "
-             "goal in the plane, not in 3D; `overshot`: it was there in the plane and went on; `stopped in front` / `moving in front` of the obstacles; `between "
+             "goal in the plane, not in 3D; `overshot`: it was there in the plane, or ended past the goals' row; `stopped in front` / `moving in front` of the obstacles; `between "
              "obstacles`; `past, too slow`) with what the nodes did: w_ca (hybrid), the share of ticks the CA "
              "stopped a moving input, the mean intervention angle, and the planar speeds of v_in, v_sc, v_ca and "
              "v_out (figures `*_failures.png`: those over time).\n"]
@@ -940,7 +940,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
                   "In Hybrid the CA follows v_in (Fig. 2.3), in SC to CA v_sc (Fig. 3.2); the ablation feeds the "
                   "hybrid's CA v_sc. The CA rescales its answer to its input's planar speed (|v_in| = the user's "
                   "speed, |v_sc| faster where the SC assists).\n"]
-        parts += tradeoff_section(every, found, suite)
+        parts += tradeoff_section(every, found, suite, series)
     parts += ["## Values the thesis does not give\n",
               "Ours as the configuration holds them now, and where each comes from (config/experiments/"
               "thesis_findings.yaml). None was tuned towards the thesis's numbers.\n",

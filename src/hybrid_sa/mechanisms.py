@@ -5,7 +5,8 @@ A failed trial is put into one class by where it ended, relative to its world's 
 - `z short`: within the success radius of its target in the plane, but not in 3D (nothing raised the
   gripper enough in time: thesis 3.4/3.5, "the gripper wasn't close enough to the target");
 - `overshot`: it was within the success radius in the plane at some tick (not in 3D: else it had
-  succeeded), and went on beyond it (a held command, the gripper still too low);
+  succeeded), or it ended beyond the goals' row (x past the target's by more than the radius): it
+  went on past the goal (a held command, the gripper still too low when it passed);
 - `stopped in front` / `moving in front`: it never got past the obstacles' front face and, over its
   last STILL_WINDOW seconds, moved slower / faster than STILL_SPEED (stuck against, or sliding and
   oscillating in front of, the obstacles: thesis 3.4, "a conflict between the two nodes");
@@ -67,7 +68,7 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
         mechanism = "wrong goal"
     elif xy_error < success_radius:
         mechanism = "z short"
-    elif planar_to_target[closest] < success_radius:
+    elif planar_to_target[closest] < success_radius or end[0] > target[0] + success_radius:
         mechanism = "overshot"
     elif front is not None and end[0] < front:
         mechanism = "stopped in front" if _nanmean(gripper_speed[last]) < STILL_SPEED else "moving in front"

@@ -29,6 +29,7 @@ ROW = {"trial_id": "t", "world": "sim3", "goal": "box1", "arch": "hybrid", "succ
     ([(0.40, 0.0, 0.12), (0.55, 0.0, 0.12), (0.55, 0.0, 0.12)], "stopped in front"),            # halts before the wall (x 0.63)
     ([(0.40, 0.0, 0.04), (0.95, -0.25, 0.04)], "z short"),                   # above box1's centre, 8 cm low
     ([(0.40, 0.0, 0.04), (0.95, -0.25, 0.08), (1.10, -0.32, 0.12)], "overshot"),
+    ([(0.40, 0.0, 0.04), (0.95, -0.20, 0.10), (1.15, -0.30, 0.12)], "overshot"),   # 5 cm beside it, then past
     ([(0.40, 0.0, 0.12), (0.95, 0.20, 0.12)], "wrong goal"),                  # ends near box0
     ([(0.40, 0.0, 0.12), (0.68, 0.0, 0.12)], "between obstacles"),            # in the passage
     ([(0.40, 0.0, 0.12), (0.85, -0.10, 0.12)], "past, too slow"),
