@@ -549,8 +549,9 @@ def _order_key(r):
 
 
 def with_collision_split(rows, out_dir):
-    """Rows with obstacle_collisions and cube_collisions from each trial's JSON (collisions_by: episodes
-    per "link group/body"); None for both where the JSON has no such breakdown."""
+    """Rows with obstacle_collisions, gripper_obstacle_collisions (the gripper's own, what the thesis
+    marks on the gripper's path, Fig. 3.5/3.7) and cube_collisions from each trial's JSON
+    (collisions_by: episodes per "link group/body"); None where the JSON has no such breakdown."""
     from hybrid_sa.world import load_world
     goals, out = {}, []
     for r in rows:
@@ -560,12 +561,14 @@ def with_collision_split(rows, out_dir):
             with open(path) as f:
                 by = json.load(f).get("collisions_by")
         if by is None:
-            out.append(dict(r, obstacle_collisions=None, cube_collisions=None))
+            out.append(dict(r, obstacle_collisions=None, gripper_obstacle_collisions=None, cube_collisions=None))
             continue
         if r["world"] not in goals:
             goals[r["world"]] = {g["id"] for g in load_world(r["world"])["goals"]}
         cubes = sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in goals[r["world"]])
-        out.append(dict(r, obstacle_collisions=sum(by.values()) - cubes, cube_collisions=cubes))
+        gripper = sum(n for pair, n in by.items() if pair.startswith("gripper/") and pair[8:] not in goals[r["world"]])
+        out.append(dict(r, obstacle_collisions=sum(by.values()) - cubes, gripper_obstacle_collisions=gripper,
+                        cube_collisions=cubes))
     return out
 
 
@@ -809,10 +812,11 @@ def timing_summary(timings):
 
 
 def _collisions_text(g):
-    """'N coll.' and, where every trial has the breakdown, '(n with obstacles)'."""
+    """'N coll.' and, where every trial has the breakdown, '(obstacles n, by the gripper m)'."""
     text = "%d coll." % sum(r["collisions"] for r in g)
     if g and all(r.get("obstacle_collisions") is not None for r in g):
-        text += " (%d obst.)" % sum(r["obstacle_collisions"] for r in g)
+        text += " (obst. %d, gripper %d)" % (sum(r["obstacle_collisions"] for r in g),
+                                              sum(r["gripper_obstacle_collisions"] for r in g))
     return text
 
 

@@ -29,18 +29,21 @@ def _label(arch):
 
 
 def only_sc_collides(ctx, sims):
-    """Reproduced when SC Only collided with an obstacle in some trial and neither SC to CA nor Hybrid in
-    any (the thesis's collisions are with the obstacle, Fig. 3.5; a low gripper touching a cube is its
-    "colliding with the object"). Counts all collisions where the rows lack the obstacle/cube split."""
+    """Reproduced when SC Only's gripper collided with an obstacle in some trial and neither SC to CA's
+    nor Hybrid's in any: the thesis marks collisions on the gripper's path, the obstacle drawn "with
+    the collision distance around it" (Fig. 3.5, 3.7); the arm's overlaps and a low gripper touching a
+    cube (its "colliding with the object") are reported apart. Counts all collisions where the rows
+    lack the split."""
     rows = _select(ctx["rows"], sims=sims)
-    key = "obstacle_collisions" if rows and all(r.get("obstacle_collisions") is not None for r in rows) else "collisions"
+    key = ("gripper_obstacle_collisions" if rows and all(r.get("gripper_obstacle_collisions") is not None for r in rows)
+           else "collisions")
     parts, colliding = [], {}
     for arch in ("sc", "direct", "hybrid"):
         g = _select(rows, arch=arch)
         if g:
             colliding[arch] = sum(r[key] > 0 for r in g)
             parts.append("%s: %d %s in %d of %d trials" % (
-                _label(arch), sum(r[key] for r in g), "obstacle collisions" if key != "collisions" else "collisions",
+                _label(arch), sum(r[key] for r in g), "gripper-obstacle collisions" if key != "collisions" else "collisions",
                 colliding[arch], len(g)))
     if "sc" not in colliding:
         return "; ".join(parts) or "not run", "not run", ""

@@ -317,6 +317,6 @@ def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path)
     with open(tmp_path / "series" / (trials[0].trial_id + ".json"), "w") as f:
         json.dump({"collisions_by": {"arm/prism0": 1, "gripper/box1": 2}}, f)
     split = ex.with_collision_split(rows, str(tmp_path))
-    assert (split[0]["obstacle_collisions"], split[0]["cube_collisions"]) == (1, 2)
+    assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (1, 0, 2)
     assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
-    assert ex._collisions_text(split[:1]) == "3 coll. (1 obst.)" and ex._collisions_text(split) == "9 coll."
+    assert ex._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and ex._collisions_text(split) == "9 coll."
