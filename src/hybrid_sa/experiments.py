@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hybrid_sa import findings as thesis_findings
-from hybrid_sa.mechanisms import VELOCITIES, mechanism_counts, mechanisms, planar_speed
+from hybrid_sa.mechanisms import VELOCITIES, mean_finite, mechanism_counts, mechanisms, planar_speed
 from hybrid_sa.params import CONFIG_DIR, config_path, load_defaults, load_yaml
 from hybrid_sa.trial import read_series_csv
 
@@ -893,10 +893,10 @@ def tradeoff_section(rows, found, suite, series):
                 g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
                 if not g:
                     continue
-                series_ca = [np.nanmean(planar_speed(series[r["trial_id"]], "v_ca")) for r in g if r["trial_id"] in series]
+                series_ca = [mean_finite(planar_speed(series[r["trial_id"]], "v_ca")) for r in g if r["trial_id"] in series]
                 body.append((sim, ARCH_LABELS.get(arch, arch), g[0]["ca_input"], "%d/%d" % (sum(r["success"] for r in g), len(g)),
                              "%.2f" % np.mean([r["time_s"] for r in g]), mechanism_counts(g, found),
-                             "%.3f" % np.mean(series_ca) if series_ca else "—"))
+                             "%.3f" % mean_finite(series_ca) if series_ca else "—"))
         parts += ["### %s: the CA fed v_in or v_sc\n" % base,
                   _md_table(("sim", "architecture", "CA fed", "successes", "mean time [s]", "failures by mechanism",
                              "mean planar |v_ca| [m/s]"), body), ""]

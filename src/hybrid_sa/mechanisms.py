@@ -46,7 +46,8 @@ def obstacle_x_range(world):
     return (min(lo), max(hi)) if lo else (None, None)
 
 
-def _nanmean(a):
+def mean_finite(a):
+    """Mean of the finite values of a; NaN when there are none (no warning)."""
     a = np.asarray(a, float)
     return float(np.nanmean(a)) if np.any(np.isfinite(a)) else float("nan")
 
@@ -71,7 +72,7 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
     elif planar_to_target[closest] < success_radius or end[0] > target[0] + success_radius:
         mechanism = "overshot"
     elif front is not None and end[0] < front:
-        mechanism = "stopped in front" if _nanmean(gripper_speed[last]) < STILL_SPEED else "moving in front"
+        mechanism = "stopped in front" if mean_finite(gripper_speed[last]) < STILL_SPEED else "moving in front"
     elif front is not None and end[0] <= back:
         mechanism = "between obstacles"
     else:
@@ -82,13 +83,13 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
     out = {"mechanism": mechanism, "xy_error_m": xy_error, "z_error_m": float(end[2] - target[2]),
            "closest_xy_m": float(planar_to_target[closest]), "closest_t_s": float(t[closest]),
            "closest_z_error_m": float(series["z"][closest] - target[2]),
-           "w_ca_mean": _nanmean(series.get("w_ca", [np.nan])),
-           "w_ca_high": _nanmean(np.asarray(series.get("w_ca", [np.nan])) > 0.9)
+           "w_ca_mean": mean_finite(series.get("w_ca", [np.nan])),
+           "w_ca_high": mean_finite(np.asarray(series.get("w_ca", [np.nan])) > 0.9)
            if np.any(np.isfinite(series.get("w_ca", [np.nan]))) else float("nan"),
            "ca_stop_share": float(np.mean(v_ca[moving] < MOVING_EPS)) if moving.any() else float("nan"),
-           "alpha_mean": _nanmean(series.get("alpha", [np.nan]))}
+           "alpha_mean": mean_finite(series.get("alpha", [np.nan]))}
     for name in VELOCITIES:
-        out[name + "_speed"] = _nanmean(planar_speed(series, name))
+        out[name + "_speed"] = mean_finite(planar_speed(series, name))
     return out
 
 
