@@ -94,7 +94,7 @@ unstated:
     source: chosen to cover the ~0.56 m from the start to a cube in ~6 s of the 20 s limit
   - name: success radius ("a certain threshold", 3.4) [m]
     config: trial.yaml success_radius
-    source: ours, 2 cm; below the pick's own tolerance to line the fingers up with a 7 cm cube
+    source: ours, 2 cm, a fraction of the 7 cm cube the fingers must close around
   - name: target height above the cube's top face ("pick pose on top of them", 3.1) [m]
     config: trial.yaml pick_offset
     source: ours, the height the autonomous pick descends from (grasp centre at the cube's centre)
@@ -110,6 +110,12 @@ unstated:
   - name: obstacle height; cube side; distances on the table [m]
     value: "0.25; 0.07; cubes 0.95 m out, 0.25 m to either side; start 0.40 m out"
     source: Fig. 3.4's layout; the obstacle taller than the cubes (3.4); UR10 reach
+  - name: SC profile of sim3 and sim4 (the thesis names it only for sim1, sim2)
+    value: not_attracted (both suites)
+    source: not attracted, as sim2, whose user sim3/sim4 refine (3.5)
+  - name: sim1's input rate (thesis 10 Hz)
+    value: 60 Hz (the control tick)
+    source: the held command answers every 60 Hz tick; the same command sequence as 10 Hz
   - name: SC cost, always attracted (linear, delta, constant)
     config: sc.yaml profiles.always_attracted.linear, profiles.always_attracted.delta, profiles.always_attracted.constant
     source: Javdani et al. [18], reference implementation's defaults
@@ -130,7 +136,7 @@ unstated:
     source: gripper radius 0.055 + 1.5 cm for 1 cm cells; costmap_2d's default scaling factor
   - name: CA sampling (v_min, v_max [m/s], samples, t_max [s], t_samples)
     config: ca.yaml v_min, v_max, samples, t_max, t_samples
-    source: ours, covering the commands' speeds (<= 0.2 m/s) at 2 cm steps, 1 s look-ahead
+    source: ours, covering the commands' speeds (<= 0.2 m/s) in 0.02 m/s steps, 1 s look-ahead
   - name: CA weights c_scale, u_scale (eq. 2.28)
     config: ca.yaml c_scale, u_scale
     source: tuned on sim1's obstacle so that a user heading at it is turned aside and no one stops
