@@ -50,7 +50,7 @@ TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall
 FINISHED = ("success", "timeout")  # the supervisor's reasons for a trial that ran to its end
 PAIRS = (("sc", "direct"), ("direct", "hybrid"), ("sc", "hybrid"))
 PROTOCOL_SUITES = ("thesis", "physical")   # the two protocols, side by side in every report
-FAILED_PANELS = 9                          # failed trials drawn per sim (figure of the mechanisms)
+FAILED_PANELS = 3                          # failed trials drawn per sim and architecture (mechanisms figure)
 
 
 # --- suites and trials ---------------------------------------------------------------------------
@@ -730,13 +730,17 @@ def figure_normalised(rows, tests, path):
 
 
 def figure_failures(rows, series, found, sim, path):
-    """Per failed trial (up to FAILED_PANELS): planar speeds of v_in, v_sc, v_ca, v_out and w_ca over time."""
-    failed = [r for r in sorted(rows, key=_order_key) if r["sim"] == sim and r["trial_id"] in found][:FAILED_PANELS]
+    """A row per architecture, its first FAILED_PANELS failed trials: planar speeds of v_in, v_sc, v_ca,
+    v_out and w_ca over time."""
+    failed = [r for r in sorted(rows, key=_order_key) if r["sim"] == sim and r["trial_id"] in found]
+    per_arch = [[r for r in failed if r["arch"] == a][:FAILED_PANELS] for a in _archs(failed)]
     if not failed:
         return False
-    cols = min(3, len(failed))
-    fig, axes = _figure((len(failed) + cols - 1) // cols, cols, width=3.6, height=2.4)
-    for ax, r in zip(axes.ravel(), failed):
+    fig, axes = _figure(len(per_arch), FAILED_PANELS, width=3.6, height=2.4)
+    for ax_row, group in zip(axes, per_arch):
+        for ax in ax_row[len(group):]:
+            ax.axis("off")
+    for ax, r in ((ax, r) for ax_row, group in zip(axes, per_arch) for ax, r in zip(ax_row, group)):
         s = series[r["trial_id"]]
         for name in VELOCITIES:
             ax.plot(s["t"], planar_speed(s, name), lw=1, label="|%s|" % name)
@@ -750,9 +754,7 @@ def figure_failures(rows, series, found, sim, path):
             ax2.set_ylabel("w_ca (dotted)", fontsize=7)
         ax.set_title("%s %s e%+d: %s" % (ARCH_LABELS.get(r["arch"], r["arch"]), r["goal"], r["error_index"],
                                          found[r["trial_id"]]["mechanism"]), fontsize=8)
-    axes.ravel()[0].legend(fontsize=6, loc="upper right")
-    for ax in axes.ravel()[len(failed):]:
-        ax.axis("off")
+    axes[0, 0].legend(fontsize=6, loc="upper right")
     fig.suptitle("%s: failed trials, what each node commanded" % sim, fontsize=10)
     fig.savefig(path, dpi=100)
     return True
