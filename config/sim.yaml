@@ -10,6 +10,13 @@ wait_for_trial: false      # true (sim.launch): each tick also waits (up to lock
                            # one: no step, no tick, no /clock until ~reset (the next trial) or shutdown
 stale_command: 0.25        # [s sim] free-run: a command older than this is replaced by zero
 max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
+obstacles: blocking        # blocking | ghost. blocking: the world's obstacles stop the arm (real physics);
+                           # ghost: the robot passes through them and every overlap of a robot link with
+                           # one is still published on ur/contacts (thesis 3.5; DESIGN.md "Two protocols").
+                           # Goal cubes and the table are physical in both modes
+start_z: 0.0               # [m] 0, or 0.04..0.80: grasp-centre height at each trial's start, replacing the z
+                           # of the world's robot.gripper_start (0: keep it). Thesis protocol: 0.04, finger
+                           # tips 2 cm above the table ("just above the table", 3.1)
 wait_for: []               # latched topics that must publish once before the control ticks start: every
                            # node's readiness (sim.launch: /goals, /octomap/projected_map, and /ca/costmap,
                            # /sc/belief when CA, SC run). After a ~reset to another world they must publish
