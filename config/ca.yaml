@@ -9,6 +9,9 @@ lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values 
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
                               # false: unknown counts as free space
 frames: [world, base_link, ""]  # accepted frame_ids of map, ClearRegion and pose (world == base_link)
+clear_margin: 0.03            # m; a ca/clear square is applied only inside the square around a held goal of
+                              # half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal
+                              # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit
 wait_for_goals: true          # no costmap (and zero commands) until the goals (topic goals) have come and
                               # each goal's (x, y) lies in a ca/clear square: the first costmap is complete.
                               # false: without a goal detector, the map and the squares so far suffice

@@ -6,7 +6,7 @@ the nodes keep running throughout; closed loop (the test integrates the gripper)
 the obstacle with w_ca rising near it and falling after; a CA waiting for its goals (/ready) publishes
 no costmap and commands zero until each goal has its clear square; lockstep determinism of the blend:
 a late v_in (a paused user) is waited for and marks nothing dead, a newer pose tick ends an older
-unanswered one without an answer. Test methods run in name order, one graph."""
+unanswered one without an answer; a clear square around no goal is refused, naming its sender. Test methods run in name order, one graph."""
 import math
 import threading
 import time
@@ -57,6 +57,13 @@ def test_map():
     return msg
 
 
+def goal_array():
+    goals = GoalArray(goals=[Goal(id=i, pose=make_pose((x, y, 0.03), (0, 0, 0, 1)), size=CUBE)
+                             for i, (x, y) in GOALS.items()])
+    goals.header.frame_id = "world"
+    return goals
+
+
 def cell(grid, xy):
     col, row = (int(math.floor((xy[i] - ORIGIN[i]) / RES)) for i in (0, 1))
     return grid[row, col]
@@ -80,6 +87,7 @@ class CaBlendTest(unittest.TestCase):
         cls.sc_pub = rospy.Publisher("/sc/cmd_vel", TwistStamped, queue_size=10)
         cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
+        cls.goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1, latch=True)
         cls.ready_clear_pub = rospy.Publisher("/ready/ca/clear", ClearRegion, queue_size=10)
         cls.ready_goals_pub = rospy.Publisher("/ready/goals", GoalArray, queue_size=1, latch=True)
         for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
@@ -174,7 +182,8 @@ class CaBlendTest(unittest.TestCase):
     def test_2_costmap_inflated_with_goal_squares_free(self):
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))   # before the map
-        time.sleep(0.3)
+        time.sleep(0.3)                                                                        # and the goals
+        self.goals_pub.publish(goal_array())
         self.map_pub.publish(test_map())
         time.sleep(0.3)
         region = ClearRegion(center=Point(box1[0], box1[1], 0.03), side=CLEAR_SIDE)
@@ -204,6 +213,16 @@ class CaBlendTest(unittest.TestCase):
         self.assertTrue(1 <= graded <= 98, graded)                                   # inflated -> 1..98
         self.assertEqual(cell(grid, FREE), 0)
         self.assertEqual(cell(grid, (0.02, 0.5)), -1)                                # unknown -> -1
+
+    def test_2_refuses_a_square_around_no_goal_naming_the_sender(self):
+        before = len(self.costmaps)
+        self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))   # over the prism
+        self.clear_pub.publish(ClearRegion(center=Point(GOALS["box0"][0], GOALS["box0"][1], 0.03), side=0.30))
+        self.wait_log("/ca", "not applying ca/clear from %s" % rospy.get_name())
+        time.sleep(0.3)
+        self.assertEqual(len(self.costmaps), before, "a refused square rebuilt the costmap")
+        grid = np.array(self.costmaps[-1].data, np.int8).reshape(N, N)
+        self.assertEqual(cell(grid, OBSTACLE), 100)           # the prism is still lethal
 
     def test_3_straight_at_the_obstacle_is_turned_aside_and_ca_dominates(self):
         stamp, _ = self.tick(NEAR)
@@ -295,10 +314,7 @@ class CaBlendTest(unittest.TestCase):
         # the map is in (test 2) but no goals: no costmap, zero (z too)
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.wait_log("/ready/ca", "waiting for the goals")
-        goals = GoalArray(goals=[Goal(id=i, pose=make_pose((x, y, 0.03), (0, 0, 0, 1)), size=CUBE)
-                                 for i, (x, y) in GOALS.items()])
-        goals.header.frame_id = "world"
-        self.ready_goals_pub.publish(goals)
+        self.ready_goals_pub.publish(goal_array())
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
         time.sleep(0.5)

@@ -1,8 +1,8 @@
 """Collision avoidance node (thesis 2.3): static map -> cleared goal squares -> inflation -> v_ca per tick.
 
 Subscribes (relative names): octomap/projected_map (OccupancyGrid, the first one is kept with
-first_map_only), ca/clear (ClearRegion, every square is applied before inflating), goals (GoalArray,
-with wait_for_goals), ur/gripper_pose + user/cmd_vel per tick (the launch remaps user/cmd_vel to
+first_map_only), ca/clear (ClearRegion: a square bound to a held goal is applied before inflating,
+see "Clear squares"), goals (GoalArray), ur/gripper_pose + user/cmd_vel per tick (the launch remaps user/cmd_vel to
 /sc/cmd_vel in the "direct" architecture). Publishes ca/costmap (latched, costmap_2d's cost ->
 occupancy mapping), ca/cmd_vel stamped with the tick and, with debug_markers, ca/trajectories.
 
@@ -13,6 +13,13 @@ subscribers), so the first costmap, the one the ticks use, already has every goa
 then the node is in its "no map" state. It is published latched on ca/costmap, which the simulator
 waits for (its wait_for) before the first tick. Later goals whose squares have not come keep the
 previous costmap. Without wait_for_goals (no goal detector) the map and the squares so far suffice.
+
+Clear squares (DESIGN.md "Safety rules": only what the system derived may change the costmap): a
+square is applied only while it lies around a goal held from `goals`, no larger than the goal's
+footprint plus clear_margin (hybrid_sa.goal_clearing); new goals drop the squares no longer bound to
+them, ~reset (std_srvs/Empty) forgets goals and squares (back to the "no map" state with
+wait_for_goals). Any other square is not applied, with a warning per sender (its caller id) at most
+every 2 s; in ROS 1 any process on the machine can publish on ca/clear.
 
 Safety: before the costmap is built the whole command is zero, z included: the gripper is parked
 above the map's z-range for the first cloud and must stay there until the map is taken (thesis
@@ -26,10 +33,12 @@ import rospy
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import ColorRGBA
+from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D
+from hybrid_sa.goal_clearing import GoalClearing
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled
@@ -65,16 +74,15 @@ class CollisionAvoidanceNode:
         self.frames = set(p["frames"])
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
-        self.clears = {}            # (x, y, side) rounded to 0.1 mm -> (center_xy, side): repeats are harmless
-        self.goals = None           # {id: (x, y)} of the latest goals (wait_for_goals), None before any
+        self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
         self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, self.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
-        if p["wait_for_goals"]:
-            rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
+        rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
+        rospy.Service("~reset", Empty, self.on_reset)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick)
 
     def on_map(self, msg):
@@ -96,12 +104,15 @@ class CollisionAvoidanceNode:
 
     def on_goals(self, msg):
         problem = self.frame_problem(msg.header.frame_id)
-        goals = {g.id: vector_to_array(g.pose.position)[:2] for g in msg.goals}
-        if problem or not all(np.all(np.isfinite(xy)) for xy in goals.values()):
-            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position")
+        goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
+        if problem or not all(np.all(np.isfinite(xy)) and np.isfinite(size) and size >= 0
+                              for xy, size in goals.values()):
+            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position or bad size")
             return
         with self.lock:
-            self.goals = goals
+            dropped = self.clearing.set_goals(goals)
+            if dropped:
+                rospy.loginfo("CA: new goals %s: %d clear square(s) no longer around a goal dropped", sorted(goals), dropped)
             self.rebuild()
 
     def on_clear(self, msg):
@@ -109,15 +120,28 @@ class CollisionAvoidanceNode:
         problem = self.frame_problem(msg.header.frame_id)
         if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
             problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
+        sender = getattr(msg, "_connection_header", {}).get("callerid", "?")
         if problem:
-            warn_throttled("ca_bad_clear", "CA: ignoring ca/clear (%s)", problem)
+            warn_throttled("ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)", sender, problem)
             return
-        key = (round(center[0], 4), round(center[1], 4), round(msg.side, 4))
         with self.lock:
-            if key in self.clears:
-                return
-            self.clears[key] = (center, msg.side)
+            applied, goal_id = self.clearing.offer(center, msg.side)
+            goals = self.clearing.goals
+            if applied:
+                self.rebuild()
+        if goal_id is None:
+            warn_throttled("ca_unbound_clear " + sender, "CA: not applying ca/clear from %s: the %.3f m square at "
+                           "(%.3f, %.3f) lies around no held goal (%s; limit: footprint + clear_margin %.3f m)",
+                           sender, msg.side, center[0], center[1],
+                           "goals %s" % sorted(goals) if goals is not None else "no goals yet", self.clearing.margin)
+
+    def on_reset(self, _req):
+        with self.lock:
+            self.clearing.reset()
+            self.costmap = None if self.params["wait_for_goals"] else self.costmap
             self.rebuild()
+        rospy.loginfo("CA: reset: goals and clear squares forgotten")
+        return EmptyResponse()
 
     def waiting_for(self):
         """What the costmap still waits for (module docstring, "Readiness"), or None (lock held)."""
@@ -125,10 +149,10 @@ class CollisionAvoidanceNode:
             return "the map"
         if not self.params["wait_for_goals"]:
             return None
-        if self.goals is None:
+        goals = self.clearing.goals
+        if goals is None:
             return "the goals"
-        uncleared = sorted(g for g, xy in self.goals.items() if not any(
-            np.all(np.abs(xy - center) <= side / 2.0) for center, side in self.clears.values()))
+        uncleared = sorted(g for g, (xy, _size) in goals.items() if not self.clearing.covers(xy))
         return "the clear squares of %s" % ", ".join(uncleared) if uncleared else None
 
     def rebuild(self):
@@ -140,7 +164,8 @@ class CollisionAvoidanceNode:
             return
         static, header, info = self.static
         cm = Costmap2D(static.costs, static.resolution, static.origin)
-        for center, side in self.clears.values():
+        squares = self.clearing.applied
+        for center, side in squares:
             cm.clear_square(center, side)
         p = self.params
         self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
@@ -148,8 +173,8 @@ class CollisionAvoidanceNode:
         out.data = self.costmap.to_occupancy().ravel().tolist()
         with quiet_at_shutdown():
             self.costmap_pub.publish(out)
-        rospy.loginfo("CA: costmap with %d clear square(s)%s published", len(self.clears),
-                      " for goals %s" % sorted(self.goals) if self.goals else "")
+        rospy.loginfo("CA: costmap with %d clear square(s)%s published", len(squares),
+                      " for goals %s" % sorted(self.clearing.goals) if self.clearing.goals else "")
 
     def frame_problem(self, frame_id):
         return None if frame_id.lstrip("/") in self.frames else "frame %r not in %s" % (frame_id, sorted(self.frames))
