@@ -40,7 +40,7 @@ from hybrid_sa.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled
-from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import velocity_problem
 
@@ -54,6 +54,7 @@ class BlendNode:
 
     def __init__(self):
         self.params = node_params("blend")
+        check_timeout_order("blend", self.params, {"sc": rospy.resolve_name("sc")})
         self.lockstep = lockstep = lockstep_enabled()
         self.required = INPUTS if lockstep else INPUTS[:2]
         self.lock = threading.Lock()

@@ -39,7 +39,7 @@ from tf2_msgs.msg import TFMessage
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
-from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
@@ -59,6 +59,7 @@ TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 class URControlNode:
     def __init__(self):
         self.params = node_params("sim")
+        check_timeout_order("sim", self.params, {"sc": rospy.resolve_name("sc"), "blend": rospy.resolve_name("blend")})
         self.lockstep = lockstep_enabled()
         self.dt = 1.0 / self.params["tick_rate"]
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))

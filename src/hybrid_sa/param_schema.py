@@ -1,0 +1,363 @@
+"""One typed schema per node: every parameter's type, unit, allowed range and meaning (DESIGN.md
+"Safety rules"). config/<name>.yaml stays the documented default of each value (its comments say
+why); this module says what a value may be. `validate(name, params)` lists every problem (an unknown
+key, a wrong type, a value out of range) as "key: value ...; allowed: ...", and the nodes exit
+non-zero at start when there is one (hybrid_sa.ros.params.node_params).
+
+Decisions: an int is accepted where a float is expected (roslaunch types "1" as int), a bool never is
+a number; a range is what keeps the system safe and meaningful, not what the thesis used, so values
+a researcher might try (a slower tick, a larger map) stay allowed.
+"""
+import math
+import numbers
+
+
+class ParameterError(ValueError):
+    """A node's parameters break its schema; the message names every key, value and allowed range."""
+
+
+class Spec:
+    """One parameter: a type check and a range, with its unit and meaning for the message."""
+
+    def __init__(self, meaning="", unit=""):
+        self.meaning, self.unit = meaning, unit
+
+    def problems(self, key, value):
+        """[(key, value, allowed)] for what is wrong with value (empty when it is fine)."""
+        return [] if self.accepts(value) else [(key, value, self.allowed())]
+
+    def accepts(self, value):
+        raise NotImplementedError
+
+    def allowed(self):
+        raise NotImplementedError
+
+    def _unit(self):
+        return " " + self.unit if self.unit else ""
+
+
+class Real(Spec):
+    """A finite number in [lo, hi] (open ends with lo_open / hi_open; None: unbounded)."""
+
+    def __init__(self, lo=None, hi=None, unit="", meaning="", lo_open=False, hi_open=False, integer=False):
+        super().__init__(meaning, unit)
+        self.lo, self.hi, self.lo_open, self.hi_open, self.integer = lo, hi, lo_open, hi_open, integer
+
+    def accepts(self, value):
+        kind = numbers.Integral if self.integer else numbers.Real
+        if isinstance(value, bool) or not isinstance(value, kind) or not math.isfinite(value):
+            return False
+        if self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo):
+            return False
+        return self.hi is None or not (value >= self.hi if self.hi_open else value > self.hi)
+
+    def allowed(self):
+        kind = "an integer" if self.integer else "a number"
+        lo = "-inf" if self.lo is None else repr(self.lo)
+        hi = "inf" if self.hi is None else repr(self.hi)
+        return "%s in %s%s, %s%s%s" % (kind, "(" if self.lo_open or self.lo is None else "[", lo, hi,
+                                       ")" if self.hi_open or self.hi is None else "]", self._unit())
+
+
+def Int(lo=None, hi=None, unit="", meaning=""):
+    return Real(lo, hi, unit, meaning, integer=True)
+
+
+def Positive(hi=None, unit="", meaning=""):
+    """A number > 0 (and <= hi)."""
+    return Real(0.0, hi, unit, meaning, lo_open=True)
+
+
+class Flag(Spec):
+    def accepts(self, value):
+        return isinstance(value, bool)
+
+    def allowed(self):
+        return "true or false"
+
+
+class Text(Spec):
+    """A string, one of `choices` when given."""
+
+    def __init__(self, meaning="", choices=None):
+        super().__init__(meaning)
+        self.choices = tuple(choices) if choices is not None else None
+
+    def accepts(self, value):
+        return isinstance(value, str) and (self.choices is None or value in self.choices)
+
+    def allowed(self):
+        return "one of %s" % ", ".join(map(repr, self.choices)) if self.choices else "a string"
+
+
+class Either(Spec):
+    """Any one of several specs (e.g. true, false or "auto")."""
+
+    def __init__(self, *specs, meaning=""):
+        super().__init__(meaning)
+        self.specs = specs
+
+    def accepts(self, value):
+        return any(s.accepts(value) for s in self.specs)
+
+    def allowed(self):
+        return " or ".join(s.allowed() for s in self.specs)
+
+
+class List(Spec):
+    """A list of items of one spec; `length` fixes its length, `min_length` bounds it."""
+
+    def __init__(self, item, length=None, min_length=0, meaning="", unit=""):
+        super().__init__(meaning, unit)
+        self.item, self.length, self.min_length = item, length, min_length
+
+    def problems(self, key, value):
+        if not isinstance(value, (list, tuple)) or (self.length is not None and len(value) != self.length) \
+                or len(value) < self.min_length:
+            return [(key, value, self.allowed())]
+        return [p for i, v in enumerate(value) for p in self.item.problems("%s[%d]" % (key, i), v)]
+
+    def accepts(self, value):
+        return not self.problems("", value)
+
+    def allowed(self):
+        size = ("%d " % self.length) if self.length is not None else ("at least %d " % self.min_length
+                                                                       if self.min_length else "")
+        return "a list of %sitems, each %s" % (size, self.item.allowed())
+
+
+class Group(Spec):
+    """A dict with these keys (all required but `optional`); unknown keys are problems."""
+
+    def __init__(self, fields, optional=(), meaning=""):
+        super().__init__(meaning)
+        self.fields, self.optional = fields, set(optional)
+
+    def problems(self, key, value):
+        prefix = key + "." if key else ""
+        if not isinstance(value, dict):
+            return [(key, value, self.allowed())]
+        out = [(prefix + str(k), v, "no such parameter (known: %s)" % ", ".join(sorted(self.fields)))
+               for k, v in value.items() if k not in self.fields]
+        for k, spec in self.fields.items():
+            if k in value:
+                out += spec.problems(prefix + k, value[k])
+            elif k not in self.optional:
+                out.append((prefix + k, None, "required: " + spec.allowed()))
+        return out
+
+    def accepts(self, value):
+        return not self.problems("", value)
+
+    def allowed(self):
+        return "a dict with keys %s" % ", ".join(sorted(self.fields))
+
+
+class MapOf(Spec):
+    """A dict of any string keys whose values follow one spec (e.g. sc's profiles)."""
+
+    def __init__(self, value, meaning=""):
+        super().__init__(meaning)
+        self.value = value
+
+    def problems(self, key, value):
+        if not isinstance(value, dict):
+            return [(key, value, self.allowed())]
+        return [p for k, v in value.items() for p in self.value.problems("%s.%s" % (key, k), v)]
+
+    def allowed(self):
+        return "a dict of names to %s" % self.value.allowed()
+
+
+SPEED = Real(0.0, 2.0, "m/s", "commands faster than this (or non-finite) are replaced by zero", lo_open=True)
+FRAME = Text("a tf frame id")
+FRAMES = List(Text(), min_length=1, meaning="accepted frame_ids of stamped inputs")
+TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
+WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
+
+SAMPLER = {
+    "v_min": List(Real(-2.0, 0.0, "m/s"), 2, meaning="lower (v_x, v_y) of the sampled velocities"),
+    "v_max": List(Real(0.0, 2.0, "m/s"), 2, meaning="upper (v_x, v_y) of the sampled velocities"),
+    "samples": List(Int(1, 201), 2, meaning="samples per axis"),
+    "t_max": Positive(10.0, "s", "look-ahead of each trajectory"),
+    "t_samples": Int(1, 1000, meaning="time points per trajectory"),
+    "c_scale": Real(0.0, None, meaning="weight of the cell costs, eq. 2.28"),
+    "u_scale": Real(0.0, None, "1/m", "weight of the distance to the user's trajectory, eq. 2.28"),
+    "escape_inscribed": Flag("leave an inscribed cell by the quickest safe way"),
+}
+
+PROFILE = {
+    "linear": Positive(None, "", "Huber cost slope (eq. 2.23)"),
+    "delta": Positive(1.0, "m", "switch between linear and constant cost"),
+    "constant": Real(0.0, None, meaning="cost added to every step"),
+    "m_far": Real(0.0, None, meaning="assistance gain far from the target"),
+    "m_close": Real(0.0, None, meaning="assistance gain near the target"),
+    "attracted": Flag("with u = 0, act on the last non-zero command"),
+}
+
+SCHEMAS = {
+    "blend": Group({
+        "k": Positive(None, "1/rad", "slope of the sigmoid of eq. 2.30"),
+        "alpha_thresh": Real(0.0, math.pi, "rad", "angle of full intervention (eq. 2.30)", lo_open=True),
+        "h": Real(0.0, 1.0, meaning="w_ca = 0.5 at alpha = h * alpha_thresh", lo_open=True),
+        "stop_angle": Real(0.0, math.pi + 1e-3, "rad", "alpha when v_ca is zero but v_in is not"),
+        "max_speed": SPEED,
+        "timeout": Positive(5.0, "s", "a tick's missing v_sc or v_ca gives zero after this"),
+        "dead_grace": Positive(5.0, "s", "the same while that input is known dead"),
+        "user_timeout": Positive(10.0, "s", "lockstep: a missing v_in gives zero after this"),
+        "frame_id": FRAME,
+    }),
+    "ca": Group({
+        "first_map_only": Flag("keep the first projected map"),
+        "lethal_threshold": Int(1, 100, meaning="occupancy >= this is lethal"),
+        "track_unknown": Flag("unknown cells are obstacles"),
+        "frames": FRAMES,
+        "clear_margin": Real(0.0, 0.1, "m", "margin around a goal's footprint a clear square may cover"),
+        "wait_for_goals": Flag("no costmap until the goals and their clear squares came"),
+        "inscribed_radius": Real(0.0, 0.5, "m", "gripper radius in the plane", lo_open=True),
+        "inflation_radius": Real(0.0, 2.0, "m", "graded cost out to this distance", lo_open=True),
+        "cost_scaling_factor": Positive(None, "1/m", "k of the graded cost"),
+        **SAMPLER,
+        "max_speed": SPEED,
+        "frame_id": FRAME,
+        "debug_markers": Flag("publish ca/trajectories"),
+        "debug_marker_stride": Int(1, None, meaning="draw every n-th trajectory"),
+    }),
+    "sc": Group({
+        "profile": Text("entry of profiles in use", ("always_attracted", "not_attracted")),
+        "profiles": MapOf(Group(PROFILE, optional=PROFILE)),
+        **PROFILE,
+        "apply_time": Positive(10.0, "s", "T^u of eq. 2.10"),
+        "max_prob": Real(0.0, 1.0, meaning="cap of any goal's probability", lo_open=True),
+        "robot_cost_multiplier": Positive(None, "", "robot cost C^r = this * C^u"),
+        "near_distance": Real(0.0, 1.0, "m", "assistance fades to zero below this"),
+        "threshold_enabled": Flag("eq. 2.24 pick"),
+        "p_thresh": Real(0.0, 1.0, meaning="eq. 2.24 margin"),
+        "user_pick_enabled": Flag("user/pick picks the most probable goal"),
+        "weights_max_age": Positive(5.0, "s", "older blend/weights count as w_sc = 1"),
+        "wait_for_weights": Either(Flag(), Text(choices=["auto"]), meaning="lockstep: wait for the weights"),
+        "weights_wait": Positive(5.0, "s", "wait for the previous tick's weights this long"),
+        "weights_connect_timeout": Positive(600.0, "s", "wait for blend/weights to connect"),
+        "max_speed": SPEED,
+        "frame_id": FRAME,
+        "input_frames": FRAMES,
+    }, optional=PROFILE),
+    "sim": Group({
+        "world": WORLD,
+        "gui": Flag("PyBullet GUI"),
+        "tick_rate": TICK_RATE,
+        "substeps": Int(1, 100, meaning="physics steps per tick"),
+        "start_time": Positive(None, "s", "sim time of the first /clock"),
+        "lockstep_timeout": Positive(60.0, "s", "lockstep: no command for the tick within this -> zero"),
+        "stale_command": Positive(5.0, "s", "free-run: an older command is replaced by zero"),
+        "max_speed": SPEED,
+        "wait_for": List(Text(), meaning="latched topics awaited before the first tick"),
+        "wait_timeout": Positive(3600.0, "s", "give up waiting for them"),
+        "camera": Group({"start_frames": Int(0, 100), "rate": Real(0.0, 100.0, "Hz")}),
+        "arm": Group({
+            "damping": Real(0.0, 1.0), "singular_threshold": Real(0.0, 1.0),
+            "position_gain": Real(0.0, 1000.0, "1/s"), "orientation_gain": Real(0.0, 1000.0, "1/s"),
+            "max_reference_error": Real(0.0, 0.5, "m"), "joint_speed_fraction": Real(0.0, 1.0, lo_open=True),
+            "finger_force": Real(0.0, 1000.0, "N"), "finger_speed": Positive(10.0, "m/s"),
+            "finger_friction": Real(0.0, 10.0)}),
+        "objects": Group({"cube_mass": Positive(100.0, "kg"), "cube_friction": Real(0.0, 10.0)}),
+        "pick": Group({
+            "speed": Positive(2.0, "m/s"), "gain": Positive(100.0, "1/s"), "tolerance": Positive(0.1, "m"),
+            "lift": Real(0.0, 1.0, "m"), "close_time": Real(0.0, 60.0, "s"), "phase_timeout": Positive(600.0, "s")}),
+    }),
+    "octomap": Group({
+        "frame_id": FRAME,
+        "resolution": Real(0.001, 1.0, "m", "voxel side"),
+        "sensor_model": Group({"hit": Real(0.5, 1.0, lo_open=True, hi_open=True),
+                               "miss": Real(0.0, 0.5, lo_open=True, hi_open=True),
+                               "min": Real(0.0, 1.0, lo_open=True, hi_open=True),
+                               "max": Real(0.0, 1.0, lo_open=True, hi_open=True),
+                               "max_range": Either(Real(-1.0, -1.0), Positive(None, "m"))}),
+        "pointcloud_min_z": Real(None, None, "m"), "pointcloud_max_z": Real(None, None, "m"),
+        "occupancy_min_z": Real(None, None, "m"), "occupancy_max_z": Real(None, None, "m"),
+        "first_map_only": Flag("only the first valid cloud"),
+        "save_path": Text("~save writes the tree here"),
+        "publish_markers": Flag("occupied voxels as markers"),
+        "transform_timeout": Positive(60.0, "s", "wait per try for the camera transform"),
+    }),
+    "tags": Group({
+        "tag_family": Text("libapriltag family", ("tag36h11", "tag25h9", "tag16h5", "tagStandard41h12")),
+        "standalone_tags": List(Group({"id": Int(0, None), "size": Positive(1.0, "m"), "name": Text(),
+                                       "cube_size": Positive(1.0, "m")}, optional=["cube_size"]), min_length=1),
+        "cube_size": Positive(1.0, "m", "side of a goal cube"),
+        "sticker_height": Real(0.0, 0.01, "m"),
+        "pick_offset": Real(0.0, 0.5, "m"),
+        "gripper_orientation": List(Real(-1.0, 1.0), 4, meaning="target orientation (x, y, z, w)"),
+        "clear_margin": Real(0.0, 0.1, "m", "added on each side of a cube to its clear square"),
+        "average_frames": Int(1, 1000),
+        "frame_timeout": Positive(60.0, "s"),
+        "use_depth": Flag(),
+        "frame_id": FRAME,
+        "detector": Group({"threads": Int(1, 64), "decimate": Real(1.0, 8.0), "blur": Real(0.0, 10.0),
+                           "refine_edges": Flag(), "max_hamming": Int(0, 3)}),
+    }),
+    "trial": Group({
+        "world": WORLD, "goal": Text("the chosen goal"),
+        "success_radius": Positive(1.0, "m"), "time_limit": Real(0.0, None, "s", "0: none"),
+        "end_on_user_pick": Flag(), "end_at_radius": Flag(), "pick_offset": Real(0.0, 0.5, "m"),
+        "direction_change_deg": Real(0.0, 180.0, "deg"), "contact_gap": Real(0.0, 10.0, "s"),
+        "gripper_links": List(Text()), "stall_timeout": Positive(3600.0, "s"),
+        "results_dir": Text(), "trial_name": Text(), "sim": Text(), "arch": Text(), "input": Text(),
+        "error_index": Int(-2, 2), "trials": Text(), "user_node": Text(), "sim_reset": Text(), "sc_reset": Text(),
+    }),
+    "sim_input": Group({
+        "world": WORLD, "goal": Text("goal id the user reaches for"), "error_index": Int(-2, 2, meaning="i of eq. 3.4"),
+        "mode": Text("when the user re-aims", ("sim_once", "sim_tick", "sim_periodic")),
+        "epsilon_deg": Real(0.0, 45.0, "deg"), "speed": Real(0.0, 2.0, "m/s"),
+        "period": Positive(600.0, "s"), "start_stamp": Real(0.0, None, "s"),
+    }),
+    "keyboard": Group({
+        "speed": Real(0.0, 2.0, "m/s", "per axis"), "hold_time": Real(0.0, 10.0, "s"),
+        "keys": Group({k: List(Text(), min_length=1) for k in ("+x", "-x", "+y", "-y", "+z", "-z", "pick", "stop", "quit")}),
+        "tick_rate": TICK_RATE, "max_speed": SPEED,
+    }),
+    "myo": Group({
+        "threshold_deg": Real(0.0, 90.0, "deg"), "speed": Real(0.0, 2.0, "m/s"),
+        "axis_map": List(Text(), 3), "planar": Flag(), "start_active": Flag(),
+        "stale_timeout": Positive(10.0, "s"), "tick_rate": TICK_RATE, "max_speed": SPEED,
+    }),
+    "imu_replay": Group({
+        "file": Text(), "rate": Positive(100.0), "start_delay": Real(0.0, None, "s"), "loop": Flag(),
+        "loop_pause": Real(0.0, None, "s"), "frame_id": FRAME,
+    }),
+    "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0), "max_speed": SPEED}),
+    "visualization": Group({
+        "rate": Positive(1000.0, "Hz"), "arrow_seconds": Positive(60.0, "s"), "arrow_shaft": Positive(1.0, "m"),
+        "stale": Positive(60.0, "s"), "belief_size_gain": Real(0.0, 10.0), "label_height": Positive(1.0, "m"),
+        "velocities": List(Group({"name": Text(), "topic": Text(), "color": List(Real(0.0, 1.0), 3)})),
+        "trail": Group({"min_step": Real(0.0, 1.0, "m"), "max_points": Int(1, None), "jump": Positive(10.0, "m")}),
+    }),
+}
+
+
+def problems(name, params):
+    """[(key, value, allowed)] of every problem of node `name`'s parameters."""
+    return SCHEMAS[name].problems("", params)
+
+
+def validate(name, params):
+    """params when they fit the schema of `name`; ParameterError naming every problem otherwise."""
+    found = problems(name, params)
+    if found:
+        raise ParameterError("%s parameters: %s" % (name, "; ".join(
+            "%s = %r; allowed: %s" % problem for problem in found)))
+    return params
+
+
+# Cross-node timeouts [s wall], shortest first (DESIGN.md "Time"): each stage gives up on its input
+# before the stage downstream gives up on it, so a zero, not a fallback, ends the tick.
+TIMEOUT_ORDER = ("sc/weights_wait", "blend/timeout", "blend/user_timeout", "sim/lockstep_timeout")
+
+
+def timeout_order_problem(values):
+    """Why the timeouts {name: seconds} (absent ones skipped) break TIMEOUT_ORDER, or None."""
+    present = [(k, values[k]) for k in TIMEOUT_ORDER if values.get(k) is not None]
+    for (a, va), (b, vb) in zip(present, present[1:]):
+        if not va < vb:
+            return "%s (%r s) must be below %s (%r s); order: %s" % (a, va, b, vb, " < ".join(TIMEOUT_ORDER))
+    return None

@@ -1,0 +1,39 @@
+#!/usr/bin/env python3
+"""Each node with one bad parameter (or the graph with its timeouts out of order) exits non-zero at
+start and its message names the key, the value and the allowed range. The nodes run against this
+test's master under names of their own, so their private parameters do not meet."""
+import subprocess
+import unittest
+
+import rospy
+import rostest
+
+# (script, private parameter assignments, what its message must contain)
+CASES = [
+    ("ca_node", ["_inscribed_radius:=-0.07"], "inscribed_radius = -0.07; allowed: a number in (0.0, 0.5] m"),
+    ("ca_node", ["_samples:=abc"], "samples = 'abc'; allowed: a list of 2 items"),
+    ("ca_node", ["_inscribed_raduis:=0.07"], "inscribed_raduis = 0.07; allowed: no such parameter"),
+    ("sc_node", ["_max_speed:=-0.5"], "max_speed = -0.5; allowed: a number in (0.0, 2.0] m/s"),
+    ("blend_node", ["_timeout:=-0.25"], "timeout = -0.25; allowed: a number in (0.0, 5.0] s"),
+    ("blend_node", ["_timeout:=0.9"], "blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)"),
+    ("octomap_node", ["_resolution:=-0.01"], "resolution = -0.01; allowed: a number in [0.001, 1.0] m"),
+    ("ur_control_node", ["_tick_rate:=0"], "tick_rate = 0; allowed: a number in [1.0, 1000.0] Hz"),
+    ("sim_input_node", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
+]
+
+
+class BadConfigTest(unittest.TestCase):
+    def test_every_bad_value_stops_its_node_naming_it(self):
+        for n, (script, assignments, expected) in enumerate(CASES):
+            with self.subTest(script=script, assignments=assignments):
+                run = subprocess.run(["rosrun", "hybrid_sa", script, "__name:=bad_%d" % n] + assignments,
+                                     capture_output=True, text=True, timeout=60)
+                self.assertEqual(run.returncode, 2, "%s %s: exit %d\n%s" % (script, assignments, run.returncode,
+                                                                             run.stderr[-2000:]))
+                self.assertIn(expected, run.stdout + run.stderr)
+                self.assertNotIn("Traceback", run.stderr)
+
+
+if __name__ == "__main__":
+    rospy.init_node("bad_config_test")
+    rostest.rosrun("hybrid_sa", "bad_config", BadConfigTest)

@@ -1,0 +1,55 @@
+"""Parameter schemas (hybrid_sa.param_schema): every shipped YAML validates; the faults of issue 13 are named."""
+import glob
+import os
+
+import pytest
+
+from hybrid_sa.param_schema import ParameterError, SCHEMAS, timeout_order_problem, validate
+from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
+
+
+def test_every_node_config_has_a_schema_and_validates():
+    names = sorted(os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(CONFIG_DIR, "*.yaml")))
+    assert sorted(SCHEMAS) == names
+    for name in names:
+        validate(name, load_defaults(name))
+
+
+@pytest.mark.parametrize("name, override, key, allowed", [
+    ("ca", {"inscribed_radius": -0.07}, "inscribed_radius", "(0.0, 0.5] m"),
+    ("sc", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
+    ("blend", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
+    ("blend", {"timeout": -0.25}, "timeout", "(0.0, 5.0] s"),
+    ("octomap", {"resolution": -0.01}, "resolution", "[0.001, 1.0] m"),
+    ("ca", {"samples": "abc"}, "samples", "a list of 2 items"),
+    ("ca", {"samples": [21, "abc"]}, "samples[1]", "an integer"),
+    ("keyboard", {"tick_rate": 0}, "tick_rate", "[1.0, 1000.0] Hz"),
+    ("ca", {"inscribed_raduis": 0.07}, "inscribed_raduis", "no such parameter"),
+    ("sim", {"arm": {"dampng": 0.1}}, "arm.dampng", "no such parameter"),
+    ("sc", {"wait_for_weights": "yes"}, "wait_for_weights", "'auto'"),
+    ("sim_input", {"error_index": 7}, "error_index", "[-2, 2]"),
+    ("ca", {"debug_markers": 1}, "debug_markers", "true or false"),
+    ("sim", {"max_speed": float("nan")}, "max_speed", "a number"),
+])
+def test_a_bad_value_is_named_with_its_key_value_and_range(name, override, key, allowed):
+    with pytest.raises(ParameterError) as e:
+        validate(name, merge(load_defaults(name), override))
+    message = str(e.value)
+    assert message.startswith(name + " parameters: " + key + " = ")
+    assert allowed in message
+
+
+def test_ints_pass_as_floats_but_bools_do_not():
+    validate("sim", merge(load_defaults("sim"), {"tick_rate": 30}))
+    with pytest.raises(ParameterError):
+        validate("sim", merge(load_defaults("sim"), {"tick_rate": True}))
+
+
+def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
+    shipped = {"sc/weights_wait": load_defaults("sc")["weights_wait"], "blend/timeout": load_defaults("blend")["timeout"],
+               "blend/user_timeout": load_defaults("blend")["user_timeout"],
+               "sim/lockstep_timeout": load_defaults("sim")["lockstep_timeout"]}
+    assert timeout_order_problem(shipped) is None
+    assert timeout_order_problem({"sc/weights_wait": 0.2, "sim/lockstep_timeout": 1.0}) is None   # a graph without blend
+    problem = timeout_order_problem(dict(shipped, **{"blend/timeout": 0.9}))
+    assert problem.startswith("blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)")
