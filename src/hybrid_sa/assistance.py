@@ -10,6 +10,7 @@ import numpy as np
 
 from hybrid_sa.params import merge
 from hybrid_sa.prediction import GoalPredictor, HuberCost, pad_targets, target_geometry
+from hybrid_sa.validation import clamp_speed
 
 PROFILE_KEYS = ("linear", "delta", "constant", "m_far", "m_close", "attracted")
 
@@ -66,12 +67,6 @@ def threshold_reached(probabilities, p_thresh):
     return len(p) > 0 and (len(p) == 1 or p[-1] >= p[-2] + p_thresh)
 
 
-def clamp_speed(v, max_speed):
-    """v scaled down to norm max_speed when faster (direction kept)."""
-    speed = float(np.linalg.norm(v))
-    return v * (max_speed / speed) if speed > max_speed else v
-
-
 class SharedControl:
     """One trial of the SC (thesis 2.2): belief update, assisted command, and the pick at most once.
 
@@ -105,7 +100,7 @@ class SharedControl:
 
         "always attracted": u = 0 acts as the last non-zero command (zero before the first one), and
         v_sc = u + a every tick. "not attracted": u = 0 gives v_sc = 0 (the belief still sees u = 0).
-        v_sc is scaled down to max_speed.
+        v_sc is scaled down below max_speed (validation.clamp_speed's margin).
         """
         u = np.asarray(u, dtype=float)
         moving = bool(np.any(u != 0.0))

@@ -1,6 +1,18 @@
 """Input checks shared by every node: a command is finite and within its speed limit."""
 import numpy as np
 
+# A clamp stays this fraction below the limit it serves, so float rounding (or a node's slightly
+# different check) never rejects a clamped command downstream, and the arm has room for its dynamics.
+CLAMP_MARGIN = 0.01
+
+
+def clamp_speed(v, max_speed):
+    """v scaled down to norm max_speed * (1 - CLAMP_MARGIN) when faster than that (direction kept)."""
+    v = np.asarray(v, dtype=float)
+    limit = max_speed * (1.0 - CLAMP_MARGIN)
+    speed = float(np.linalg.norm(v))
+    return v * (limit / speed) if speed > limit else v
+
 
 def velocity_problem(v, max_speed):
     """Why velocity v cannot be used (a short reason), or None when it is finite and |v| <= max_speed."""

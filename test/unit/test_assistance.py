@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from hybrid_sa.assistance import AssistancePolicy, SharedControl, clamp_speed, select_profile, threshold_reached
+from hybrid_sa.assistance import AssistancePolicy, SharedControl, select_profile, threshold_reached
+from hybrid_sa.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
 from hybrid_sa.params import load_defaults
 from hybrid_sa.prediction import GoalPredictor, HuberCost, target_geometry
 
@@ -117,7 +118,11 @@ def test_threshold_eq_2_24():
 
 
 def test_clamp_speed():
-    np.testing.assert_allclose(clamp_speed(np.array([3.0, 4.0, 0.0]), 0.5), [0.3, 0.4, 0.0])
+    clamped = clamp_speed(np.array([3.0, 4.0, 0.0]), 0.5)
+    np.testing.assert_allclose(clamped, np.array([0.3, 0.4, 0.0]) * (1 - CLAMP_MARGIN))
+    assert velocity_problem(clamped, 0.5) is None                       # below the check it serves
+    for v in np.random.default_rng(3).normal(size=(1000, 3)):          # never at the edge (issue 13: 1.8 %)
+        assert velocity_problem(clamp_speed(v, 0.5), 0.5) is None
     v = np.array([0.1, 0.0, 0.0])
     np.testing.assert_array_equal(clamp_speed(v, 0.5), v)
 
@@ -173,7 +178,7 @@ def test_not_attracted_gives_zero_without_a_command():
 def test_shared_control_clamps_to_max_speed():
     sc = shared("not_attracted", max_speed=0.12)
     v = sc.step(BOX1 + (-0.09, 0, 0), np.array([0.1, 0.0, 0.0]))  # within δ: m_close = 8
-    assert np.linalg.norm(v) == pytest.approx(0.12)
+    assert np.linalg.norm(v) == pytest.approx(0.12 * (1 - CLAMP_MARGIN))   # just below the limit
 
 
 def test_pick_once_per_trial_by_threshold_or_request():

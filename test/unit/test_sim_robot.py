@@ -191,3 +191,17 @@ def test_every_world_builds_and_its_poses_are_reachable(sim, name):
         sim.place(goal["position"])
         assert tilt_deg(sim.gripper_pose()[1]) < 0.1
     sim.place(sim.world["robot"]["park"])
+
+
+@pytest.mark.parametrize("pattern", ["straight", "reversal", "square"])
+def test_the_gripper_never_runs_faster_than_max_speed_plus_5_percent_at_0_49_m_s_commands(fresh, pattern):
+    """Issue 13: the pull onto the reference made the gripper reach 0.6 m/s under a 0.5 m/s limit."""
+    directions = {"straight": [(1, 0, 0)] * 4, "reversal": [(1, 0, 0), (-1, 0, 0)] * 2,
+                  "square": [(1, 0, 0), (0, 1, 0), (-1, 0, 0), (0, -1, 0)]}[pattern]
+    poses = []
+    for d in directions:
+        poses += run(fresh, 0.49 * np.array(d, dtype=float), 20)
+    positions = np.array([x for x, _ in poses])
+    speeds = np.linalg.norm(np.diff(positions, axis=0), axis=1) / fresh.dt
+    assert speeds.max() > 0.4                                   # it did move at about the commanded speed
+    assert speeds.max() <= PARAMS["max_speed"] * 1.05

@@ -45,7 +45,7 @@ from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import clamp_speed, velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
 
@@ -209,7 +209,8 @@ class CollisionAvoidanceNode:
                            "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])
         if self.marker_pub is not None:
             self.marker_pub.publish(self.markers(evaluation, x[2], pose.header.stamp))
-        return np.array([*evaluation.velocity, v_in[2]])
+        # a sampled (v_x, v_y) with v_in's z can be faster than v_in: kept below the limits downstream
+        return clamp_speed(np.array([*evaluation.velocity, v_in[2]]), self.params["max_speed"])
 
     def markers(self, evaluation, z, stamp):
         """Sampled trajectories (grey safe, red discarded, every n-th) and the chosen one (green)."""

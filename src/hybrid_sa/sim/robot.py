@@ -17,6 +17,7 @@ import pybullet as p
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.params import config_path
+from hybrid_sa.validation import clamp_speed
 
 ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
               "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
@@ -167,12 +168,14 @@ class Robot:
         p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=[0.0] * 6,
                                     forces=self.max_force, physicsClientId=self.client)
 
-    def track(self, v, dt, workspace=None):
+    def track(self, v, dt, workspace=None, max_speed=None):
         """Commands the arm joints so the gripper moves at v (m/s, base_link) for the next dt, pointing down.
 
         A Cartesian reference integrates the command (within the workspace box) and the gripper is
         pulled onto it, so drift does not accumulate. When the gripper is blocked (an obstacle) the
-        reference stops max_reference_error ahead of it and only that bounded pull remains.
+        reference stops max_reference_error ahead of it and only that bounded pull remains. With
+        max_speed, the Cartesian velocity the joints are asked for (command + pull) is clamped below it
+        (validation.clamp_speed): the pull alone reached 0.65 m/s at a 0.5 m/s command limit.
         """
         x, quat = self.gripper_pose()
         if workspace is not None:
@@ -186,7 +189,10 @@ class Robot:
         if np.linalg.norm(lag) > max_lag:            # pushed away: return at the bounded pull's speed
             lag *= max_lag / np.linalg.norm(lag)
         feedforward = v if free else np.zeros(3)
-        twist = np.concatenate([feedforward + self.params["position_gain"] * lag,
+        linear = feedforward + self.params["position_gain"] * lag
+        if max_speed is not None:
+            linear = clamp_speed(linear, max_speed)
+        twist = np.concatenate([linear,
                                 self.params["orientation_gain"] * orientation_error(_matrix(quat), DOWN)])
         q = self.joint_positions()[self.arm_columns]
         qdot = dls_joint_velocity(self._jacobian(), twist, self.params["damping"], self.params["singular_threshold"])

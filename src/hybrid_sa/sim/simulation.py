@@ -52,9 +52,9 @@ class Simulation:
         """One control tick with gripper velocity v (ignored while a pick runs); returns the velocity applied."""
         if self.pick is not None and self.pick.phase != "done":
             v = self._pick_velocity()
-            applied = self.robot.track(v, self.dt)
+            applied = self.robot.track(v, self.dt, max_speed=self.params["max_speed"])
         else:
-            applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace)
+            applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace, self.params["max_speed"])
         for _ in range(self.params["substeps"]):
             self.tick_physics()
         return applied
