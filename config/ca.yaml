@@ -33,6 +33,8 @@ u_scale: 10000.0              # weight of the distance to the user's trajectory 
 escape_inscribed: true        # on an inscribed cell, leave by the quickest safe way instead of freezing
 
 max_speed: 0.5                # m/s; a faster or non-finite input is rejected: zero that tick
+input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
+                              # zero that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of ca/cmd_vel
 debug_markers: false          # publish ca/trajectories (MarkerArray: surviving, discarded and chosen)
 debug_marker_stride: 4        # draw every n-th sampled trajectory (all 442 is heavy for rviz)

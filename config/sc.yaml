@@ -38,5 +38,7 @@ weights_connect_timeout: 10.0 # s wall; with weights expected, the goals' unifor
 
 max_speed: 0.5                # m/s; a faster or non-finite user/cmd_vel is rejected (v_sc = 0 that tick);
                               # v_sc itself is scaled down to this speed
+input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
+                              # v_sc = 0 that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of v_sc and of the positions it expects
 input_frames: [base_link, world, ""]  # accepted frames of goals and gripper pose (world == base_link here)

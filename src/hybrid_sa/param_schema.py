@@ -172,6 +172,7 @@ class MapOf(Spec):
 SPEED = Real(0.0, 2.0, "m/s", "commands faster than this (or non-finite) are replaced by zero", lo_open=True)
 FRAME = Text("a tf frame id")
 FRAMES = List(Text(), min_length=1, meaning="accepted frame_ids of stamped inputs")
+INPUT_TIMEOUT = Positive(5.0, "s", "free-run: an input further than this from the tick is missing (zero command)")
 TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
 WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
 
@@ -219,6 +220,7 @@ SCHEMAS = {
         "cost_scaling_factor": Positive(None, "1/m", "k of the graded cost"),
         **SAMPLER,
         "max_speed": SPEED,
+        "input_timeout": INPUT_TIMEOUT,
         "frame_id": FRAME,
         "debug_markers": Flag("publish ca/trajectories"),
         "debug_marker_stride": Int(1, None, meaning="draw every n-th trajectory"),
@@ -239,6 +241,7 @@ SCHEMAS = {
         "weights_wait": Positive(5.0, "s", "wait for the previous tick's weights this long"),
         "weights_connect_timeout": Positive(600.0, "s", "wait for blend/weights to connect"),
         "max_speed": SPEED,
+        "input_timeout": INPUT_TIMEOUT,
         "frame_id": FRAME,
         "input_frames": FRAMES,
     }, optional=PROFILE),
@@ -325,7 +328,8 @@ SCHEMAS = {
         "file": Text(), "rate": Positive(100.0), "start_delay": Real(0.0, None, "s"), "loop": Flag(),
         "loop_pause": Real(0.0, None, "s"), "frame_id": FRAME,
     }),
-    "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0), "max_speed": SPEED}),
+    "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0), "max_speed": SPEED,
+                    "input_timeout": INPUT_TIMEOUT}),
     "visualization": Group({
         "rate": Positive(1000.0, "Hz"), "arrow_seconds": Positive(60.0, "s"), "arrow_shaft": Positive(1.0, "m"),
         "stale": Positive(60.0, "s"), "belief_size_gain": Real(0.0, 10.0), "label_height": Positive(1.0, "m"),

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """SC node in free-run with the "not attracted" profile: one output per pose tick with the latest
-command, v_sc = 0 while the user does not command, zero and a warning once the command is stale."""
+command, v_sc = 0 while the user does not command, zero and a warning once the command is older than input_timeout."""
 import time
 import unittest
 
@@ -9,6 +9,7 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 
+from hybrid_sa.params import load_defaults
 from test_sc import GOOD_GOALS, X0, Graph, LogRecorder
 
 
@@ -36,10 +37,14 @@ class ScFreeRunTest(unittest.TestCase):
         np.testing.assert_array_equal(v, np.zeros(3))
 
         g.tick(X0, u)
-        for _ in range(40):  # 40 ticks of 1/60 s: the command is older than max_age (0.5 s)
+        limit = load_defaults("sc")["input_timeout"]
+        for k in range(1, 31):  # ticks of 1/60 s: the command lives input_timeout (0.25 s), not longer
             _, v, _, _, _ = g.tick(X0, None)
-        np.testing.assert_array_equal(v, np.zeros(3))
-        log.wait_for("no recent user/cmd_vel", Log.WARN, "/sc")
+            if k / 60.0 < limit - 1e-3:
+                self.assertGreater(np.linalg.norm(v), 0.0, "tick %d after the command" % k)
+            elif k / 60.0 > limit + 1e-3:
+                np.testing.assert_array_equal(v, np.zeros(3), "tick %d after the command" % k)
+        log.wait_for("no fresh user/cmd_vel", Log.WARN, "/sc")
 
 
 if __name__ == "__main__":

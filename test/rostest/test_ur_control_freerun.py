@@ -12,13 +12,16 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import Image, PointCloud2
+from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
+from hybrid_sa.params import load_defaults
 from hybrid_sa.world import load_world
 
 WORLD = load_world("sim1_central")
+SIM = load_defaults("sim")
 
 
 class FreeRunTest(unittest.TestCase):
@@ -26,6 +29,8 @@ class FreeRunTest(unittest.TestCase):
         self.poses, self.images = [], []
         self.lock = threading.Lock()
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose)
+        self.logs = []
+        rospy.Subscriber("/rosout", Log, self.logs.append, queue_size=100)
         rospy.Subscriber("/camera/color/image_raw", Image, lambda m: self.images.append(m.header.stamp))
         self.cmd_pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=1)
         self.ready_pub = rospy.Publisher("/test_ready", Empty, queue_size=1, latch=True)
@@ -75,7 +80,8 @@ class FreeRunTest(unittest.TestCase):
         _, t0, start = self.poses[-1]
         deadline = time.time() + 10.0
         while self.poses[-1][1] < t0 + 0.5 and time.time() < deadline:    # 0.5 s of sim time
-            self.cmd_pub.publish(array_to_twist((0.0, 0.1, 0.0), rospy.Time.now()))
+            last_stamp = rospy.Time.now()
+            self.cmd_pub.publish(array_to_twist((0.0, 0.1, 0.0), last_stamp))
             time.sleep(0.02)
         _, t1, end = self.poses[-1]
         self.assertGreater(t1 - t0, 0.5, "sim time stalled at %.3f" % t1)
@@ -84,6 +90,15 @@ class FreeRunTest(unittest.TestCase):
         a = self.poses[-1][2]
         time.sleep(0.5)
         self.assertLess(np.linalg.norm(self.poses[-1][2] - a), 2e-3)
+        # it stopped within stale_command + one tick of the last command (at 0.1 m/s, plus the arm's lag)
+        with self.lock:
+            at_last = next(x for _, stamp, x in self.poses if stamp >= last_stamp.to_sec())
+        limit = 0.1 * (SIM["stale_command"] + 1.0 / SIM["tick_rate"])
+        stop_distance = np.linalg.norm(self.poses[-1][2] - at_last)
+        print("free-run stop distance after the last command: %.1f mm (limit %.1f mm + 5 mm)"
+              % (stop_distance * 1e3, limit * 1e3))
+        self.assertLess(stop_distance, limit + 0.005)
+        self.assertTrue(any("stale ur/cmd_vel" in m.msg and m.name == "/ur_control" for m in self.logs))
         # the camera renders during the trial (2 Hz sim time), besides the start frame
         first_tick = self.poses[0][1]
         self.assertGreaterEqual(sum(s.to_sec() > first_tick for s in self.images), 2)

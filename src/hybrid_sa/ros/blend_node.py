@@ -39,7 +39,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from hybrid_sa.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
-from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.log import ZeroedCommands
 from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import velocity_problem
@@ -68,7 +68,9 @@ class BlendNode:
         for topic in INPUTS:
             tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
         tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
-        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, lockstep=lockstep)
+        self.zeroed = ZeroedCommands("blend")
+        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, self.params["timeout"],
+                                 lockstep=lockstep)
         threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
 
     def on_input(self, topic, msg):
@@ -125,18 +127,17 @@ class BlendNode:
                     self.publish_zero(stamp)
                     names = ", ".join(missing) or "synchronised inputs"
                     if user_missing:   # a paused user, not a dead SC or CA
-                        warn_throttled("blend_no_user", "blend: no %s for tick %.3f within %.2f s (user paused?); "
-                                       "commanding zero", names, stamp.to_sec(), self.params["user_timeout"])
+                        self.zeroed.zero("no " + names, "tick %.3f, none within %.2f s: user paused?", stamp.to_sec(),
+                                         self.params["user_timeout"])
                         continue
                     known = bool(missing) and self.dead.issuperset(missing)
                     self.dead.update(missing)
-                    # keyed by the inputs, so a second dead node is not silenced by the first
+                    # caused by the inputs, so a second dead node is not silenced by the first
                     if known:
-                        err_throttled("blend_dead " + names, "blend: %s not arriving; commanding zero every "
-                                      "tick until it is back", names)
+                        self.zeroed.zero(names + " not arriving", "every tick until it is back", error=True)
                     else:
-                        err_throttled("blend_timeout " + names, "blend: no %s for tick %.3f within %.2f s "
-                                      "(node dead?); commanding zero", names, stamp.to_sec(), self.params["timeout"])
+                        self.zeroed.zero("no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
+                                         stamp.to_sec(), self.params["timeout"], error=True)
 
     def on_tick(self, stamp, sc, ca, user):
         with self.lock:
@@ -152,14 +153,15 @@ class BlendNode:
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
         if ca is None:
-            err_throttled("blend_no_ca", "blend: no fresh ca/cmd_vel for this tick (CA dead?); commanding zero")
+            self.zeroed.zero("no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params["timeout"],
+                             error=True)
             return None
         v = {}
         for topic, msg in zip(INPUTS, (sc, ca, user)):
             v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
             problem = velocity_problem(v[topic], self.params["max_speed"])
             if problem:
-                warn_throttled("blend_bad_" + topic, "blend: rejected %s (%s); commanding zero", topic, problem)
+                self.zeroed.zero("rejected " + topic, "%s", problem)
                 return None
         p = self.params
         alpha = intervention_angle(v["user/cmd_vel"], v["ca/cmd_vel"], p["stop_angle"])

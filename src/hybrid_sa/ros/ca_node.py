@@ -41,7 +41,7 @@ from hybrid_sa.costmap import Costmap2D
 from hybrid_sa.goal_clearing import GoalClearing
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
@@ -83,7 +83,9 @@ class CollisionAvoidanceNode:
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Service("~reset", Empty, self.on_reset)
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick)
+        self.zeroed = ZeroedCommands("CA")
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick,
+                                 p["input_timeout"])
 
     def on_map(self, msg):
         if self.static is not None and self.params["first_map_only"]:
@@ -185,23 +187,26 @@ class CollisionAvoidanceNode:
 
     def command(self, pose, cmd):
         """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
-        v_in = twist_to_array(cmd) if cmd is not None else np.zeros(3)
+        if cmd is None:
+            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            return np.zeros(3)
+        v_in = twist_to_array(cmd)
         x = pose_to_position(pose)
         problem = velocity_problem(v_in, self.params["max_speed"])
         if problem:
-            warn_throttled("ca_bad_input", "CA: rejected the input command (%s); commanding zero", problem)
+            self.zeroed.zero("rejected the input command", "%s", problem)
             return np.zeros(3)
         problem = (None if np.all(np.isfinite(x)) else "non-finite gripper position") \
-            or self.frame_problem(pose.header.frame_id) or (cmd is not None and self.frame_problem(cmd.header.frame_id))
+            or self.frame_problem(pose.header.frame_id) or self.frame_problem(cmd.header.frame_id)
         if problem:
-            warn_throttled("ca_bad_pose", "CA: rejected this tick's pose/command (%s); commanding zero", problem)
+            self.zeroed.zero("rejected this tick's pose/command", "%s", problem)
             return np.zeros(3)
         costmap = self.costmap
         if costmap is None:
             with self.lock:
                 missing = self.waiting_for()
-            warn_throttled("ca_no_map", "CA: no map yet (waiting for %s); commanding zero (z too: the gripper "
-                           "stays parked until the map is taken)", missing)
+            self.zeroed.zero("no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
+                             missing)
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
         if evaluation.best < 0 and np.any(v_in[:2]):

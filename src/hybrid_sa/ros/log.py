@@ -4,6 +4,7 @@ rospy's *_throttle functions key on the calling line, so a shared helper would s
 problem; these key on what the caller names. The period is wall time: in lockstep, sim time may run
 many times faster (or stand still).
 """
+import collections
 import time
 
 import rospy
@@ -29,3 +30,23 @@ def warn_throttled(key, msg, *args, period=2.0):
 def err_throttled(key, msg, *args, period=2.0):
     """rospy.logerr at most once per period (wall seconds) for this key; True when logged."""
     return _throttled(rospy.logerr, key, period, msg, *args)
+
+
+class ZeroedCommands:
+    """Zero commands counted by cause, each cause logged under its own throttle key: one problem
+    (a dead node) cannot hide another (a bad frame) in the log (DESIGN.md "Safety rules")."""
+
+    def __init__(self, node):
+        self.node = node
+        self.counts = collections.Counter()
+
+    def zero(self, cause, detail, *args, error=False):
+        """Count one zero command of this cause and log it (at most every 2 s per cause)."""
+        self.counts[cause] += 1
+        log = err_throttled if error else warn_throttled
+        log("%s zero %s" % (self.node, cause), "%s: %s (" + detail + "); commanding zero (%d so far)",
+            self.node, cause, *args, self.counts[cause])
+
+    def summary(self):
+        """'cause n, cause n' (or 'none')."""
+        return ", ".join("%s %d" % kv for kv in sorted(self.counts.items())) or "none"

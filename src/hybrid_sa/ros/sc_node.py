@@ -37,7 +37,7 @@ from hybrid_sa.assistance import SharedControl, select_profile
 from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
-from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import velocity_problem
@@ -76,8 +76,9 @@ class SharedControlNode:
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)
+        self.zeroed = ZeroedCommands("sc")
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick)
+                                 self.on_tick, p["input_timeout"])
         rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
                       "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
                       p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
@@ -208,16 +209,15 @@ class SharedControlNode:
         zero = np.zeros(3)
         x = pose_to_position(pose_msg)
         if pose_msg.header.frame_id not in self.input_frames or not np.all(np.isfinite(x)):
-            warn_throttled("sc_bad_pose", "sc: rejected ur/gripper_pose (frame %r, position %s); v_sc = 0",
-                           pose_msg.header.frame_id, x)
+            self.zeroed.zero("rejected ur/gripper_pose", "frame %r, position %s", pose_msg.header.frame_id, x)
             return zero, None
         if cmd_msg is None:
-            warn_throttled("sc_no_cmd", "sc: no recent user/cmd_vel at this tick; v_sc = 0")
+            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
             return zero, None
         u = twist_to_array(cmd_msg)
         problem = velocity_problem(u, self.params["max_speed"])
         if problem:
-            warn_throttled("sc_bad_cmd", "sc: rejected user/cmd_vel (%s); v_sc = 0", problem)
+            self.zeroed.zero("rejected user/cmd_vel", "%s", problem)
             if self.shared is not None:
                 self.shared.drop_command()
             return zero, None

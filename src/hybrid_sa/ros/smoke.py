@@ -38,7 +38,7 @@ class SmokeRelay:
         self.params = node_params("smoke")
         self.pub = rospy.Publisher("ur/cmd_vel", TwistStamped, queue_size=10)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick)
+                                 self.on_tick, self.params["input_timeout"])
 
     def on_tick(self, stamp, _pose, cmd):
         v = twist_to_array(cmd) if cmd is not None else np.zeros(3)

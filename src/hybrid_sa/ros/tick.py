@@ -70,11 +70,19 @@ def lockstep_enabled():
 
 
 class TickInputs:
-    """callback(stamp, msg_0, msg_1, ...) once per tick; topics[0] defines the tick in free-run."""
+    """callback(stamp, msg_0, msg_1, ...) once per tick; topics[0] defines the tick in free-run.
 
-    def __init__(self, topics, callback, lockstep=None, max_age=0.5, queue_size=30):
+    max_age [s]: free-run, the latest message of another topic stamped further than this from the
+    tick counts as absent (None); each node passes its documented timeout (DESIGN.md "Safety rules":
+    a dead upstream node stops the gripper within its timeout plus one tick). Needed with more than
+    one topic.
+    """
+
+    def __init__(self, topics, callback, max_age=None, lockstep=None, queue_size=30):
+        if len(topics) > 1 and not (max_age is not None and max_age > 0):
+            raise ValueError("TickInputs of %d topics needs max_age > 0, got %r" % (len(topics), max_age))
         self._callback = callback
-        self._max_age = rospy.Duration(max_age)
+        self._max_age = rospy.Duration.from_sec(max_age or 0.0)
         # tcp_nodelay: a tick is one small message that must not wait in Nagle's buffer.
         self._subs = [message_filters.Subscriber(name, msg_type, tcp_nodelay=True)
                       for name, msg_type in topics]

@@ -38,7 +38,7 @@ from tf2_msgs.msg import TFMessage
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher
@@ -65,7 +65,8 @@ class URControlNode:
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
         rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
         self.time = rospy.Time.from_sec(self.params["start_time"])
-        self.ticks = self.timeouts = self.wrong_stamps = self.rejected = 0
+        self.ticks = self.wrong_stamps = 0
+        self.zeroed = ZeroedCommands("ur_control")
 
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
@@ -179,17 +180,22 @@ class URControlNode:
             self.wait_wall_tick()
             with self.cond:
                 msg = self.command
-            if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
-                msg = None
+            if msg is None:
+                self.zeroed.zero("no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
+                return np.zeros(3)
+            age = (t - msg.header.stamp).to_sec()
+            if age > self.params["stale_command"]:
+                self.zeroed.zero("stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
+                                 self.params["stale_command"])
+                return np.zeros(3)
         if msg is None:
-            return np.zeros(3)
+            return np.zeros(3)   # lockstep timeout, counted and logged by wait_lockstep_command
         v = twist_to_array(msg)
         problem = velocity_problem(v, self.params["max_speed"])
         if msg.header.frame_id not in COMMAND_FRAMES:
             problem = "frame %r, expected %s" % (msg.header.frame_id, BASE_FRAME)
         if problem:
-            self.rejected += 1
-            warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)
+            self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
             return np.zeros(3)
         return v
 
@@ -219,10 +225,8 @@ class URControlNode:
                                            deadline - time.monotonic())
                 if self.command is not None or rospy.is_shutdown() or not woken:
                     if not woken:
-                        self.timeouts += 1
-                        warn_throttled("ur_timeout", "ur_control: no ur/cmd_vel for tick %.4f within %.2f s: zero "
-                                       "command (%d timeouts)", t.to_sec(), self.params["lockstep_timeout"],
-                                       self.timeouts)
+                        self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout "
+                                         "%.2f s", t.to_sec(), self.params["lockstep_timeout"])
                     msg, self.awaiting = self.command, None
                     return msg
             self.serve_requests(SERVED_WHILE_WAITING)
@@ -368,8 +372,8 @@ class URControlNode:
         (rospy.loginfo if success else rospy.logwarn)("ur_control: pick %s: %s", goal_id, message)
 
     def _summary(self):
-        rospy.loginfo("ur_control: %d ticks, %d lockstep timeouts, %d wrong-stamp and %d rejected commands",
-                      self.ticks, self.timeouts, self.wrong_stamps, self.rejected)
+        rospy.loginfo("ur_control: %d ticks, %d wrong-stamp commands; zero commands by cause: %s",
+                      self.ticks, self.wrong_stamps, self.zeroed.summary())
 
 
 def _transform(stamp, parent, child, position, quaternion):
