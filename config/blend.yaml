@@ -17,3 +17,4 @@ user_timeout: 0.8             # s wall, lockstep: a tick whose v_in has not come
                               # then SC and CA get timeout (dead_grace) from v_in on. Below the simulator's
                               # lockstep_timeout (1.0); long, so a resumed user is not cut off (determinism)
 frame_id: base_link           # frame of blend/cmd_vel
+input_frames: [base_link, world, ""]  # accepted frames of v_sc, v_ca and v_in (world == base_link here)

@@ -41,4 +41,4 @@ max_speed: 0.5                # m/s; a faster or non-finite user/cmd_vel is reje
 input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
                               # v_sc = 0 that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of v_sc and of the positions it expects
-input_frames: [base_link, world, ""]  # accepted frames of goals and gripper pose (world == base_link here)
+input_frames: [base_link, world, ""]  # accepted frames of goals, gripper pose and user/cmd_vel (world == base_link here)

@@ -2,4 +2,5 @@
 tick_rate: 60.0        # Hz of sim time, the control tick of DESIGN.md
 real_time_factor: 1.0  # sim seconds per wall second
 max_speed: 0.5         # m/s; faster or non-finite commands are replaced by zero
+input_frames: [base_link, world, ""]  # accepted frames of user/cmd_vel
 input_timeout: 0.25    # s sim; free-run: a user/cmd_vel further than this from the tick is missing (zero)

@@ -207,6 +207,7 @@ SCHEMAS = {
         "dead_grace": Positive(5.0, "s", "the same while that input is known dead"),
         "user_timeout": Positive(10.0, "s", "lockstep: a missing v_in gives zero after this"),
         "frame_id": FRAME,
+        "input_frames": FRAMES,
     }),
     "ca": Group({
         "first_map_only": Flag("keep the first projected map"),
@@ -329,7 +330,7 @@ SCHEMAS = {
         "loop_pause": Real(0.0, None, "s"), "frame_id": FRAME,
     }),
     "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0), "max_speed": SPEED,
-                    "input_timeout": INPUT_TIMEOUT}),
+                    "input_timeout": INPUT_TIMEOUT, "input_frames": FRAMES}),
     "visualization": Group({
         "rate": Positive(1000.0, "Hz"), "arrow_seconds": Positive(60.0, "s"), "arrow_shaft": Positive(1.0, "m"),
         "stale": Positive(60.0, "s"), "belief_size_gain": Real(0.0, 10.0), "label_height": Positive(1.0, "m"),

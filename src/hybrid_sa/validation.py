@@ -1,4 +1,5 @@
-"""Input checks shared by every node: a command is finite and within its speed limit."""
+"""Input checks shared by every node: a stamped input is in an accepted frame; a command is finite
+and within its speed limit (and a clamp stays below that limit)."""
 import numpy as np
 
 # A clamp stays this fraction below the limit it serves, so float rounding (or a node's slightly
@@ -12,6 +13,14 @@ def clamp_speed(v, max_speed):
     limit = max_speed * (1.0 - CLAMP_MARGIN)
     speed = float(np.linalg.norm(v))
     return v * (limit / speed) if speed > limit else v
+
+
+def frame_problem(frame_id, accepted):
+    """Why a stamped input in frame_id cannot be used (not one of the accepted frames), or None.
+
+    A leading '/' is ignored (tf2 drops it too); "" (no frame) is accepted only when listed.
+    """
+    return None if frame_id.lstrip("/") in accepted else "frame %r not in %s" % (frame_id, sorted(accepted))
 
 
 def velocity_problem(v, max_speed):

@@ -129,20 +129,20 @@ class CaBlendTest(unittest.TestCase):
             cls.logs.append(msg)
             cls.cond.notify_all()
 
-    def tick(self, position, v_user=V_USER, v_sc=V_USER, user=True, sc=True, sc_first=False):
+    def tick(self, position, v_user=V_USER, v_sc=V_USER, user=True, sc=True, sc_first=False, sc_frame="base_link"):
         """One control tick as the simulator, user and SC would publish it; returns (stamp, wall time)."""
         CaBlendTest.t += 1.0 / 60.0
         stamp = rospy.Time.from_sec(round(CaBlendTest.t, 6))
         self.clock_pub.publish(Clock(clock=stamp))
         sent = time.time()
         if sc and sc_first:   # a revived SC's message reaching the blend before the pose tick (no race)
-            self.sc_pub.publish(array_to_twist(v_sc, stamp))
+            self.sc_pub.publish(array_to_twist(v_sc, stamp, sc_frame))
             time.sleep(0.1)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
         if user:
             self.user_pub.publish(array_to_twist(v_user, stamp))
         if sc and not sc_first:
-            self.sc_pub.publish(array_to_twist(v_sc, stamp))
+            self.sc_pub.publish(array_to_twist(v_sc, stamp, sc_frame))
         return stamp, sent
 
     def wait(self, topic, stamp, timeout=5.0):
@@ -252,6 +252,9 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertEqual(self.wait("/blend/weights", stamp).w_sc, 0.0)
         self.wait_log("/blend", "rejected sc/cmd_vel")
+        stamp, _ = self.tick(NEAR, sc_frame="tool0")
+        np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
+        self.wait_log("/blend", "rejected the frame of sc/cmd_vel (frame 'tool0'")
         stamp, _ = self.tick(NEAR)
         self.expect_normal_blend(stamp, V_USER, V_USER)
 

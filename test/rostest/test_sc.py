@@ -100,16 +100,16 @@ class Graph:
             self.picks.append(msg)
             self.cond.notify_all()
 
-    def tick(self, x, u, frame="base_link", timeout=5.0):
+    def tick(self, x, u, frame="base_link", timeout=5.0, cmd_frame="base_link"):
         """Publish the pose tick and the command (None: none) of one tick; (stamp, v_sc, ids, p, latency s)."""
         stamp = Stamps.next()
         if self.free_run and u is not None:
-            self.cmd_pub.publish(array_to_twist(u, stamp))
+            self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
             time.sleep(0.03)
         start = time.perf_counter()
         self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
         if not self.free_run:
-            self.cmd_pub.publish(array_to_twist(u, stamp))
+            self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
         with self.cond:
             ok = self.cond.wait_for(lambda: stamp in self.outputs and stamp in self.beliefs, timeout=timeout)
         assert ok, "no sc/cmd_vel + sc/belief stamped %s from %r within %.0f s" % (stamp, self.ns, timeout)
@@ -229,6 +229,10 @@ class ScNodeTest(unittest.TestCase):
         _, v, _, _, _ = g.tick((math.inf, 0.0, 0.2), u)
         np.testing.assert_array_equal(v, np.zeros(3))
         self.log.wait_for("rejected ur/gripper_pose", Log.WARN, "/sc")
+
+        _, v, _, p, _ = g.tick(X0, u, cmd_frame="tool0")   # a command in the tool frame is not base_link's
+        np.testing.assert_array_equal(v, np.zeros(3))
+        self.log.wait_for("rejected the frame of user/cmd_vel (frame 'tool0'", Log.WARN, "/sc")
 
         _, v, _, p, _ = g.tick(X0, u)  # still running, still assisting
         self.assertGreater(np.linalg.norm(v - u), 0.0)

@@ -42,7 +42,7 @@ from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import ZeroedCommands
 from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
 USER = INPUTS[2]
@@ -54,6 +54,7 @@ class BlendNode:
 
     def __init__(self):
         self.params = node_params("blend")
+        self.input_frames = set(self.params["input_frames"])
         check_timeout_order("blend", self.params, {"sc": rospy.resolve_name("sc")})
         self.lockstep = lockstep = lockstep_enabled()
         self.required = INPUTS if lockstep else INPUTS[:2]
@@ -159,6 +160,10 @@ class BlendNode:
         v = {}
         for topic, msg in zip(INPUTS, (sc, ca, user)):
             v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
+            if msg is not None and frame_problem(msg.header.frame_id, self.input_frames):
+                self.zeroed.zero("rejected the frame of " + topic, "%s", frame_problem(msg.header.frame_id,
+                                                                                       self.input_frames))
+                return None
             problem = velocity_problem(v[topic], self.params["max_speed"])
             if problem:
                 self.zeroed.zero("rejected " + topic, "%s", problem)

@@ -45,7 +45,7 @@ from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
-from hybrid_sa.validation import clamp_speed, velocity_problem
+from hybrid_sa.validation import clamp_speed, frame_problem, velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
 
@@ -179,7 +179,7 @@ class CollisionAvoidanceNode:
                       " for goals %s" % sorted(self.clearing.goals) if self.clearing.goals else "")
 
     def frame_problem(self, frame_id):
-        return None if frame_id.lstrip("/") in self.frames else "frame %r not in %s" % (frame_id, sorted(self.frames))
+        return frame_problem(frame_id, self.frames)
 
     def on_tick(self, stamp, pose, cmd):
         v = self.command(pose, cmd)

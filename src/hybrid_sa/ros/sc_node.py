@@ -40,7 +40,7 @@ from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaterni
 from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 
 WEIGHTS_KEPT = 120  # blend/weights remembered by stamp (2 s at 60 Hz)
@@ -96,9 +96,9 @@ class SharedControlNode:
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
-        if msg.header.frame_id not in self.input_frames:
-            err_throttled("sc_goals_frame", "sc: rejected goals in frame %r (expected one of %s)",
-                          msg.header.frame_id, sorted(self.input_frames))
+        problem = frame_problem(msg.header.frame_id, self.input_frames)
+        if problem:
+            err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)
             return
         problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
                                  [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
@@ -208,13 +208,21 @@ class SharedControlNode:
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
         zero = np.zeros(3)
         x = pose_to_position(pose_msg)
-        if pose_msg.header.frame_id not in self.input_frames or not np.all(np.isfinite(x)):
-            self.zeroed.zero("rejected ur/gripper_pose", "frame %r, position %s", pose_msg.header.frame_id, x)
+        problem = frame_problem(pose_msg.header.frame_id, self.input_frames) \
+            or (None if np.all(np.isfinite(x)) else "position %s" % x)
+        if problem:
+            self.zeroed.zero("rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
             self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
             return zero, None
         u = twist_to_array(cmd_msg)
+        problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)
+        if problem:   # a tool0 command relabelled base_link drove 10.6 cm into the prism (issue 13)
+            self.zeroed.zero("rejected the frame of user/cmd_vel", "%s", problem)
+            if self.shared is not None:
+                self.shared.drop_command()
+            return zero, None
         problem = velocity_problem(u, self.params["max_speed"])
         if problem:
             self.zeroed.zero("rejected user/cmd_vel", "%s", problem)

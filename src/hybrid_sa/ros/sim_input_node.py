@@ -17,6 +17,7 @@ from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import TickInputs, tick_publisher
 from hybrid_sa.sim_input import SimulatedUser
 from hybrid_sa.trial import world_goal
+from hybrid_sa.validation import frame_problem
 from hybrid_sa.world import load_world
 
 POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.world)
@@ -61,7 +62,6 @@ class SimInputNode:
 
     def on_tick(self, stamp, pose):
         position = pose_to_position(pose)
-        frame = pose.header.frame_id.lstrip("/")
         with self.lock:
             if self.held:
                 self.pending = pose
@@ -71,9 +71,9 @@ class SimInputNode:
             if not np.all(np.isfinite(position)):
                 warn_throttled("sim_input_bad_pose", "sim_input: non-finite gripper pose %s; commanding zero", position)
                 v = np.zeros(3)
-            elif frame not in POSE_FRAMES:
-                warn_throttled("sim_input_frame", "sim_input: gripper pose in frame %r, expected one of %s; "
-                               "commanding zero", frame, POSE_FRAMES)
+            elif frame_problem(pose.header.frame_id, POSE_FRAMES):
+                warn_throttled("sim_input_frame", "sim_input: rejected the gripper pose (%s); commanding zero",
+                               frame_problem(pose.header.frame_id, POSE_FRAMES))
                 v = np.zeros(3)
             else:
                 v = self.user.step(stamp.to_sec(), position)

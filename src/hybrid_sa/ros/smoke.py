@@ -10,7 +10,7 @@ from hybrid_sa.ros.conversions import array_to_twist, make_pose_stamped, twist_t
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import TickInputs
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 
 class SmokeTickSource:
@@ -42,7 +42,8 @@ class SmokeRelay:
 
     def on_tick(self, stamp, _pose, cmd):
         v = twist_to_array(cmd) if cmd is not None else np.zeros(3)
-        problem = velocity_problem(v, self.params["max_speed"])
+        problem = (cmd is not None and frame_problem(cmd.header.frame_id, self.params["input_frames"])) \
+            or velocity_problem(v, self.params["max_speed"])
         if problem:
             warn_throttled("relay_bad_velocity", "smoke relay: rejected user/cmd_vel (%s); commanding zero", problem)
             v = np.zeros(3)

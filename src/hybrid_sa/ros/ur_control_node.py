@@ -46,7 +46,7 @@ from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
@@ -191,9 +191,7 @@ class URControlNode:
         if msg is None:
             return np.zeros(3)   # lockstep timeout, counted and logged by wait_lockstep_command
         v = twist_to_array(msg)
-        problem = velocity_problem(v, self.params["max_speed"])
-        if msg.header.frame_id not in COMMAND_FRAMES:
-            problem = "frame %r, expected %s" % (msg.header.frame_id, BASE_FRAME)
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
         if problem:
             self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
             return np.zeros(3)
@@ -246,7 +244,7 @@ class URControlNode:
             done.set()
 
     def do_pick(self, msg):
-        problem = self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
         if problem:
             rospy.logwarn("ur_control: pick of %r refused: %s", msg.goal_id, problem)
             self.publish_pick_result(self.time, msg.goal_id, False, problem)
