@@ -23,6 +23,27 @@
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
 
+  <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
+       "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
+       (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
+  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
+  <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
+    ('arch:=%s: valid none, sc, direct, hybrid' % arch, arch not in ('none', 'sc', 'direct', 'hybrid')),
+    ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),
+     world not in worlds.split() and not str(world).endswith('.yaml')),
+    ('input:=%s: valid sim_once, sim_tick, sim_periodic, myo, keyboard' % input,
+     input not in ('sim_once', 'sim_tick', 'sim_periodic', 'myo', 'keyboard')),
+    ('goal:=%s: valid box0, box1' % goal, goal not in ('box0', 'box1')),
+    ('error:=%s: valid -2, -1, 0, 1, 2' % error, str(error) not in ('-2', '-1', '0', '1', '2')),
+    ('sc_profile:=%s: valid always_attracted, not_attracted' % sc_profile,
+     sc_profile not in ('always_attracted', 'not_attracted')),
+    ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
+     not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
+    ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
+         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('gui', gui), ('rviz', rviz))]
+    if bad))"/>
+  <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
+
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="$(arg lockstep)"/>
 

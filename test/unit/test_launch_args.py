@@ -1,0 +1,56 @@
+"""sim.launch checks its arguments before anything starts (roslaunch --nodes parses the launch, as
+roslaunch does before it starts any node): a bad one exits non-zero naming the argument and its
+valid values. Needs the ROS environment (make unit sets it), no master."""
+import glob
+import os
+import subprocess
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from hybrid_sa.params import CONFIG_DIR
+
+LAUNCH = os.path.join(os.path.dirname(CONFIG_DIR), "launch", "sim.launch")
+
+
+def parse(*args):
+    return subprocess.run(["roslaunch", "--nodes", LAUNCH, *args], capture_output=True, text=True, timeout=60)
+
+
+def test_the_launchs_world_list_is_config_worlds():
+    worlds = next(a.get("value") for a in ET.parse(LAUNCH).getroot().iter("arg") if a.get("name") == "worlds")
+    shipped = {os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(CONFIG_DIR, "worlds", "*.yaml"))}
+    assert set(worlds.split()) == shipped
+
+
+@pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
+                                  ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"]])
+def test_valid_arguments_parse(args):
+    run = parse(*args)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "/ur_control" in run.stdout
+
+
+BAD = {   # argument -> what the message says about it
+    "arch:=foo": "arch:=foo: valid none, sc, direct, hybrid",
+    "world:=nowhere": "world:=nowhere: valid sim1_central, sim1_side",
+    "input:=foo": "input:=foo: valid sim_once, sim_tick, sim_periodic, myo, keyboard",
+    "goal:=box9": "goal:=box9: valid box0, box1",
+    "error:=0.5": "error:=0.5: valid -2, -1, 0, 1, 2",
+    "sc_profile:=always": "sc_profile:=always: valid always_attracted, not_attracted",
+    "trials:=box0:1 box1:9": "trials:=box0:1 box1:9: valid entries goal:error",
+    "gui:=maybe": "gui:=maybe: valid true, false",
+}
+
+
+def test_every_bad_argument_is_named_with_its_valid_values_in_one_message():
+    run = parse(*BAD)
+    assert run.returncode != 0
+    for message in BAD.values():
+        assert message in run.stdout + run.stderr
+
+
+def test_one_bad_argument_stops_the_launch():
+    run = parse("error:=7")
+    assert run.returncode != 0
+    assert "sim.launch: error:=7: valid -2, -1, 0, 1, 2" in run.stdout + run.stderr
