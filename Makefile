@@ -17,7 +17,7 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
 # The environment every ROS command here runs in: the built workspace, the venv's python first,
 # src/ after devel on PYTHONPATH (DESIGN.md "Setup facts").
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
-  export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=localhost PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
+  export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=$${ROS_HOSTNAME:-$${ROS_IP:-localhost}} PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
 
 .PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot clean
 setup: apt venv build

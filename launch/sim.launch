@@ -43,6 +43,9 @@
          for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
+  <!-- Loopback by default (README "Security"): each node's servers bind 127.0.0.1 unless the user
+       chose an address (ROS_HOSTNAME or ROS_IP); the master is the caller's (make exports localhost). -->
+  <env name="ROS_HOSTNAME" value="$(eval optenv('ROS_HOSTNAME', '') or optenv('ROS_IP', '') or 'localhost')"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="$(arg lockstep)"/>
