@@ -19,7 +19,7 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
 ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export PATH=$(VENV)/bin:$$PATH ROS_HOSTNAME=$${ROS_HOSTNAME:-$${ROS_IP:-localhost}} PYTHONPATH=$$PYTHONPATH:$(ROOT)/src
 
-.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot clean
+.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot reliability clean
 setup: apt venv build
 
 apt:
@@ -63,6 +63,14 @@ test: setup
 
 bench: setup
 	$(ROS_ENV); cd $(ROOT) && python3 test/bench/run.py
+
+# The fault matrix (issue 13): the fault rostests and those asserting the message faults, then
+# docs/reliability.md from what they measured. Non-zero if any test fails or any case was unsafe.
+reliability: setup
+	rm -f $(WS)/faults.jsonl
+	$(ROS_ENV); cd $(ROOT) && HYBRID_SA_FAULTS_OUT=$(WS)/faults.jsonl bash test/run_rostests.sh \
+	  faults_lockstep.test faults_freerun.test bad_config.test ca_blend.test sc.test ur_control.test ur_control_freerun.test \
+	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/reliability.md
 
 experiments: setup
 	$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)

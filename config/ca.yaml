@@ -14,7 +14,8 @@ clear_margin: 0.03            # m; a ca/clear square is applied only inside the 
                               # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit
 wait_for_goals: true          # no costmap (and zero commands) until the goals (topic goals) have come and
                               # each goal's (x, y) lies in a ca/clear square: the first costmap is complete.
-                              # false: without a goal detector, the map and the squares so far suffice
+                              # false: the map and the squares so far suffice (a square is still applied
+                              # only around a goal held from `goals`: clear_margin)
 
 # Inflation layer (costmap_2d's formula).
 inscribed_radius: 0.07        # gripper radius in the plane (0.055: palm + fingers, config/robot) plus

@@ -8,6 +8,8 @@ import unittest
 import rospy
 import rostest
 
+from test_faults import record
+
 # (script, private parameter assignments, what its message must contain)
 CASES = [
     ("ca_node", ["_inscribed_radius:=-0.07"], "inscribed_radius = -0.07; allowed: a number in (0.0, 0.5] m"),
@@ -24,14 +26,18 @@ CASES = [
 
 class BadConfigTest(unittest.TestCase):
     def test_every_bad_value_stops_its_node_naming_it(self):
-        for n, (script, assignments, expected) in enumerate(CASES):
+        runs = [subprocess.Popen(["rosrun", "hybrid_sa", script, "__name:=bad_%d" % n] + assignments,
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                for n, (script, assignments, _) in enumerate(CASES)]   # together: each start-up takes seconds
+        for run, (script, assignments, expected) in zip(runs, CASES):
+            output, _ = run.communicate(timeout=120)
             with self.subTest(script=script, assignments=assignments):
-                run = subprocess.run(["rosrun", "hybrid_sa", script, "__name:=bad_%d" % n] + assignments,
-                                     capture_output=True, text=True, timeout=60)
+                record({"kind": "parameter", "case": "%s %s" % (script, " ".join(assignments)), "exit": run.returncode,
+                        "message": next((line.strip() for line in output.splitlines() if expected in line), "")})
                 self.assertEqual(run.returncode, 2, "%s %s: exit %d\n%s" % (script, assignments, run.returncode,
-                                                                             run.stderr[-2000:]))
-                self.assertIn(expected, run.stdout + run.stderr)
-                self.assertNotIn("Traceback", run.stderr)
+                                                                             output[-2000:]))
+                self.assertIn(expected, output)
+                self.assertNotIn("Traceback", output)
 
 
 if __name__ == "__main__":

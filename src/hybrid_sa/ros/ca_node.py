@@ -12,7 +12,7 @@ goal's (x, y) are in (the goal detector latches goals and replays its clears, on
 subscribers), so the first costmap, the one the ticks use, already has every goal square free; until
 then the node is in its "no map" state. It is published latched on ca/costmap, which the simulator
 waits for (its wait_for) before the first tick. Later goals whose squares have not come keep the
-previous costmap. Without wait_for_goals (no goal detector) the map and the squares so far suffice.
+previous costmap. Without wait_for_goals the map and the squares so far suffice.
 
 Clear squares (DESIGN.md "Safety rules": only what the system derived may change the costmap): a
 square is applied only while it lies around a goal held from `goals`, no larger than the goal's
