@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from hybrid_sa.param_schema import ParameterError, SCHEMAS, timeout_order_problem, validate
+from hybrid_sa.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, timeout_order_problem, validate
 from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
 
 
@@ -53,3 +53,20 @@ def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
     assert timeout_order_problem({"sc/weights_wait": 0.2, "sim/lockstep_timeout": 1.0}) is None   # a graph without blend
     problem = timeout_order_problem(dict(shipped, **{"blend/timeout": 0.9}))
     assert problem.startswith("blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)")
+
+
+def leaves(spec, key=""):
+    """(key, spec) of every named parameter of a schema, nested groups included."""
+    if isinstance(spec, Group):
+        return [leaf for k, s in spec.fields.items() for leaf in leaves(s, key + "." + k if key else k)]
+    if isinstance(spec, MapOf):
+        return leaves(spec.value, key + ".<name>")
+    if isinstance(spec, List) and isinstance(spec.item, Group):
+        return [(key, spec)] + leaves(spec.item, key + "[]")
+    return [(key, spec)]
+
+
+def test_every_parameter_says_what_it_means():
+    for name, schema in SCHEMAS.items():
+        for key, spec in leaves(schema):
+            assert spec.meaning, "%s: %s has no meaning in the schema" % (name, key)
