@@ -9,9 +9,13 @@ lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values 
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
                               # false: unknown counts as free space
 frames: [world, base_link, ""]  # accepted frame_ids of map, ClearRegion and pose (world == base_link)
+clear_margin: 0.03            # m; a ca/clear square is applied only inside the square around a held goal of
+                              # half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal
+                              # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit
 wait_for_goals: true          # no costmap (and zero commands) until the goals (topic goals) have come and
                               # each goal's (x, y) lies in a ca/clear square: the first costmap is complete.
-                              # false: without a goal detector, the map and the squares so far suffice
+                              # false: the map and the squares so far suffice (a square is still applied
+                              # only around a goal held from `goals`: clear_margin)
 
 # Inflation layer (costmap_2d's formula).
 inscribed_radius: 0.07        # gripper radius in the plane (0.055: palm + fingers, config/robot) plus
@@ -33,6 +37,8 @@ planar: false                 # true: v_ca's z is zero, the thesis's planar CA (
                               # then moves z, in "hybrid" only the SC's share w_sc*v_sc. false: the input's z
                               # passes through (physical protocol). DESIGN.md "Two protocols"
 max_speed: 0.5                # m/s; a faster or non-finite input is rejected: zero that tick
+input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
+                              # zero that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of ca/cmd_vel
 debug_markers: false          # publish ca/trajectories (MarkerArray: surviving, discarded and chosen)
 debug_marker_stride: 4        # draw every n-th sampled trajectory (all 442 is heavy for rviz)

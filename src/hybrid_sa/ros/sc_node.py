@@ -37,10 +37,10 @@ from hybrid_sa.assistance import SharedControl, select_profile
 from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
-from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 
 WEIGHTS_KEPT = 120  # blend/weights remembered by stamp (2 s at 60 Hz)
@@ -76,8 +76,9 @@ class SharedControlNode:
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)
+        self.zeroed = ZeroedCommands("sc")
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick)
+                                 self.on_tick, p["input_timeout"])
         rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
                       "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
                       p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
@@ -95,9 +96,9 @@ class SharedControlNode:
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
-        if msg.header.frame_id not in self.input_frames:
-            err_throttled("sc_goals_frame", "sc: rejected goals in frame %r (expected one of %s)",
-                          msg.header.frame_id, sorted(self.input_frames))
+        problem = frame_problem(msg.header.frame_id, self.input_frames)
+        if problem:
+            err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)
             return
         problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
                                  [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
@@ -207,17 +208,24 @@ class SharedControlNode:
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
         zero = np.zeros(3)
         x = pose_to_position(pose_msg)
-        if pose_msg.header.frame_id not in self.input_frames or not np.all(np.isfinite(x)):
-            warn_throttled("sc_bad_pose", "sc: rejected ur/gripper_pose (frame %r, position %s); v_sc = 0",
-                           pose_msg.header.frame_id, x)
+        problem = frame_problem(pose_msg.header.frame_id, self.input_frames) \
+            or (None if np.all(np.isfinite(x)) else "position %s" % x)
+        if problem:
+            self.zeroed.zero("rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
-            warn_throttled("sc_no_cmd", "sc: no recent user/cmd_vel at this tick; v_sc = 0")
+            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
             return zero, None
         u = twist_to_array(cmd_msg)
+        problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)
+        if problem:   # a tool0 command relabelled base_link drove 10.6 cm into the prism (issue 13)
+            self.zeroed.zero("rejected the frame of user/cmd_vel", "%s", problem)
+            if self.shared is not None:
+                self.shared.drop_command()
+            return zero, None
         problem = velocity_problem(u, self.params["max_speed"])
         if problem:
-            warn_throttled("sc_bad_cmd", "sc: rejected user/cmd_vel (%s); v_sc = 0", problem)
+            self.zeroed.zero("rejected user/cmd_vel", "%s", problem)
             if self.shared is not None:
                 self.shared.drop_command()
             return zero, None

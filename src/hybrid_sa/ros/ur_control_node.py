@@ -43,15 +43,15 @@ from tf2_msgs.msg import TFMessage
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
-from hybrid_sa.ros.log import warn_throttled
-from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
+from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
@@ -64,12 +64,14 @@ TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 class URControlNode:
     def __init__(self):
         self.params = node_params("sim")
+        check_timeout_order("sim", self.params, {"sc": rospy.resolve_name("sc"), "blend": rospy.resolve_name("blend")})
         self.lockstep = lockstep_enabled()
         self.dt = 1.0 / self.params["tick_rate"]
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
         rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
         self.time = rospy.Time.from_sec(self.params["start_time"])
-        self.ticks = self.timeouts = self.wrong_stamps = self.rejected = self.verdict_timeouts = 0
+        self.ticks = self.wrong_stamps = self.verdict_timeouts = 0
+        self.zeroed = ZeroedCommands("ur_control")
 
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
@@ -195,17 +197,20 @@ class URControlNode:
             self.wait_wall_tick()
             with self.cond:
                 msg = self.command
-            if msg is not None and (t - msg.header.stamp).to_sec() > self.params["stale_command"]:
-                msg = None
+            if msg is None:
+                self.zeroed.zero("no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
+                return np.zeros(3)
+            age = (t - msg.header.stamp).to_sec()
+            if age > self.params["stale_command"]:
+                self.zeroed.zero("stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
+                                 self.params["stale_command"])
+                return np.zeros(3)
         if msg is None:
-            return np.zeros(3)
+            return np.zeros(3)   # lockstep timeout, counted and logged by wait_lockstep_command
         v = twist_to_array(msg)
-        problem = velocity_problem(v, self.params["max_speed"])
-        if msg.header.frame_id not in COMMAND_FRAMES:
-            problem = "frame %r, expected %s" % (msg.header.frame_id, BASE_FRAME)
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
         if problem:
-            self.rejected += 1
-            warn_throttled("ur_bad_velocity", "ur_control: rejected ur/cmd_vel (%s); commanding zero", problem)
+            self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
             return np.zeros(3)
         return v
 
@@ -263,10 +268,8 @@ class URControlNode:
                                            deadline - time.monotonic())
                 if self.command is not None or rospy.is_shutdown() or not woken:
                     if not woken:
-                        self.timeouts += 1
-                        warn_throttled("ur_timeout", "ur_control: no ur/cmd_vel for tick %.4f within %.2f s: zero "
-                                       "command (%d timeouts)", t.to_sec(), self.params["lockstep_timeout"],
-                                       self.timeouts)
+                        self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout "
+                                         "%.2f s", t.to_sec(), self.params["lockstep_timeout"])
                     msg, self.awaiting = self.command, None
                     return msg
             self.serve_requests(SERVED_WHILE_WAITING)
@@ -286,7 +289,7 @@ class URControlNode:
             done.set()
 
     def do_pick(self, msg):
-        problem = self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
         if problem:
             rospy.logwarn("ur_control: pick of %r refused: %s", msg.goal_id, problem)
             self.publish_pick_result(self.time, msg.goal_id, False, problem)
@@ -427,9 +430,8 @@ class URControlNode:
         (rospy.loginfo if success else rospy.logwarn)("ur_control: pick %s: %s", goal_id, message)
 
     def _summary(self):
-        rospy.loginfo("ur_control: %d ticks, %d lockstep timeouts, %d wrong-stamp and %d rejected commands, "
-                      "%d trial verdict timeouts", self.ticks, self.timeouts, self.wrong_stamps, self.rejected,
-                      self.verdict_timeouts)
+        rospy.loginfo("ur_control: %d ticks, %d wrong-stamp commands, %d trial verdict timeouts; zero commands "
+                      "by cause: %s", self.ticks, self.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
 
 
 def _transform(stamp, parent, child, position, quaternion):
