@@ -44,10 +44,13 @@
     ('error:=%s: valid -2, -1, 0, 1, 2' % error, str(error) not in ('-2', '-1', '0', '1', '2')),
     ('sc_profile:=%s: valid always_attracted, not_attracted' % sc_profile,
      sc_profile not in ('always_attracted', 'not_attracted')),
+    ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
+    ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
-         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('gui', gui), ('rviz', rviz))]
+         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('ca_planar', ca_planar),
+                      ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
   <!-- Loopback by default (README "Security"): each node's servers bind 127.0.0.1 unless the user
