@@ -127,7 +127,8 @@ check_release() {
          | while IFS= read -r line; do printf '[%5d s] %s\n' $((SECONDS - t0)) "$line"; done >> "$log"; then
       rc=1
     fi
-    grep -E '^\[ *[0-9]+ s\] (apt|venv|build): ' "$log" | sed "s/^/fresh-check $rel: /" | tail -3 || true
+    [ "$target" != sim ] || grep -E '^\[ *[0-9]+ s\] (apt|venv|build): (done|ready) in ' "$log" \
+      | cut -c1-100 | sed "s/^/fresh-check $rel: /" || true
     phase "$rel" "make $target" $((SECONDS - t))
     if [ $rc -ne 0 ]; then
       echo "fresh-check $rel: make $target FAILED; last lines of $log:"; tail -40 "$log"
