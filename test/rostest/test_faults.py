@@ -53,6 +53,7 @@ DEAD_LOG = {
 MOVING = 0.02      # m from the start before the kill: the gripper is moving
 STILL = 3e-3       # m: moved less than this after the limit counts as stopped (the arm settling onto
                    # its held reference after braking from 0.1 m/s: up to 2 mm)
+LOG_PERIOD = 2.0   # s wall: hybrid_sa.ros.log's throttle per cause
 AFTER = 30         # ticks observed after the kill (fewer when ticks are slow: a dead lockstep chain)
 
 
@@ -122,7 +123,13 @@ class FaultsTest(unittest.TestCase):
         settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
         late = [p for t, p in after if t >= settled - 1e-6]
         said = DEAD_LOG[node][0 if self.lockstep else 1]
-        message = next((m.msg for m in self.logs[logs_before:] if said in m.msg and m.level >= Log.WARN), "")
+
+        def message():
+            return next((m.msg for m in self.logs[logs_before:] if said in m.msg and m.level >= Log.WARN), "")
+        # the same cause may have been logged at start-up (a first free-run tick before the CA's first
+        # answer): its throttle then holds the line back for up to LOG_PERIOD
+        self.wait_for(lambda: message() or time.monotonic() - killed > LOG_PERIOD + 2.0, 10.0, "the warning")
+        message = message()
         late_motion = float(np.linalg.norm(np.ptp(np.array(late), axis=0))) if len(late) > 1 else 0.0
         row = {"kind": "kill", "mode": "lockstep" if self.lockstep else "free-run", "killed": node, "limit_s": limit,
                "limit": ("next tick (the chain waits)" if self.lockstep else "%s %.2f s + one tick" % (limit_name,
