@@ -8,6 +8,7 @@ Decisions: an int is accepted where a float is expected (roslaunch types "1" as 
 a number; a range is what keeps the system safe and meaningful, not what the thesis used, so values
 a researcher might try (a slower tick, a larger map) stay allowed.
 """
+import abc
 import math
 import numbers
 
@@ -16,7 +17,7 @@ class ParameterError(ValueError):
     """A node's parameters break its schema; the message names every key, value and allowed range."""
 
 
-class Spec:
+class Spec(abc.ABC):
     """One parameter: a type check and a range, with its unit and meaning for the message."""
 
     def __init__(self, meaning="", unit=""):
@@ -26,11 +27,13 @@ class Spec:
         """[(key, value, allowed)] for what is wrong with value (empty when it is fine)."""
         return [] if self.accepts(value) else [(key, value, self.allowed())]
 
+    @abc.abstractmethod
     def accepts(self, value):
-        raise NotImplementedError
+        """Whether value fits."""
 
+    @abc.abstractmethod
     def allowed(self):
-        raise NotImplementedError
+        """What fits, in words for the message."""
 
     def _unit(self):
         return " " + self.unit if self.unit else ""
@@ -164,6 +167,9 @@ class MapOf(Spec):
         if not isinstance(value, dict):
             return [(key, value, self.allowed())]
         return [p for k, v in value.items() for p in self.value.problems("%s.%s" % (key, k), v)]
+
+    def accepts(self, value):
+        return not self.problems("", value)
 
     def allowed(self):
         return "a dict of names to %s" % self.value.allowed()
