@@ -40,5 +40,11 @@ max_speed: 0.5                # m/s; a faster or non-finite input is rejected: z
 input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
                               # zero that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of ca/cmd_vel
+goal_aware: false             # true (arch:=hybrid_goal): among the safe candidates the SC's belief chooses the side
+                              # of an obstacle by the geodesic distance to the goal the user aims at (hybrid_sa.
+                              # goal_aware, eq. G.1-G.5); false: the thesis's eq. 2.28 alone
+belief_wait: 0.2              # s wall; goal_aware, lockstep: a tick waits this long for the sc/belief of the
+                              # previous tick (published with it, on another connection), then uses the latest
+belief_max_age: 0.5           # s; goal_aware, free-run: an sc/belief older than this counts as none (no goal term)
 debug_markers: false          # publish ca/trajectories (MarkerArray: surviving, discarded and chosen)
 debug_marker_stride: 4        # draw every n-th sampled trajectory (all 442 is heavy for rviz)

@@ -3,7 +3,7 @@
      default; a simulated trial ends by itself (the supervisor is required) and the launch exits.
      The nodes do not know the architecture: `arch` only decides which run and what is remapped. -->
 <launch>
-  <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid"/>
+  <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid | hybrid_goal (hybrid with a goal-aware CA, hybrid_sa.goal_aware)"/>
   <arg name="world" default="sim1_central" doc="a world under config/worlds/"/>
   <arg name="input" default="sim_tick" doc="sim_once | sim_tick | sim_periodic | myo | keyboard"/>
   <arg name="goal" default="box0" doc="the simulated user's goal: box0 | box1"/>
@@ -35,7 +35,7 @@
        (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
   <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
-    ('arch:=%s: valid none, sc, direct, hybrid' % arch, arch not in ('none', 'sc', 'direct', 'hybrid')),
+    ('arch:=%s: valid none, sc, direct, hybrid, hybrid_goal' % arch, arch not in ('none', 'sc', 'direct', 'hybrid', 'hybrid_goal')),
     ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),
      world not in worlds.split() and not str(world).endswith('.yaml')),
     ('input:=%s: valid sim_once, sim_tick, sim_periodic, myo, keyboard' % input,
@@ -61,12 +61,14 @@
   <param name="lockstep" value="$(arg lockstep)"/>
 
   <!-- Final stage of each architecture (Fig. 3.2) feeds the simulator. -->
-  <arg name="ur_input" value="$(eval {'none': '/user/cmd_vel', 'sc': '/sc/cmd_vel', 'direct': '/ca/cmd_vel', 'hybrid': '/blend/cmd_vel'}[arch])"/>
+  <arg name="ur_input" value="$(eval {'none': '/user/cmd_vel', 'sc': '/sc/cmd_vel', 'direct': '/ca/cmd_vel', 'hybrid': '/blend/cmd_vel', 'hybrid_goal': '/blend/cmd_vel'}[arch])"/>
   <!-- With `trials`, the first trial's goal and error come from its first entry. -->
   <arg name="first_goal" value="$(eval trials.split()[0].split(':')[0] if trials else goal)"/>
   <arg name="first_error" value="$(eval trials.split()[0].split(':')[1] if trials else error)"/>
-  <arg name="with_sc" value="$(eval arch in ('sc', 'direct', 'hybrid'))"/>
-  <arg name="with_ca" value="$(eval arch in ('direct', 'hybrid'))"/>
+  <!-- hybrid_goal is hybrid's graph (Fig. 2.3) with the CA's goal_aware mode (it reads sc/belief). -->
+  <arg name="blended" value="$(eval arch in ('hybrid', 'hybrid_goal'))"/>
+  <arg name="with_sc" value="$(eval arch in ('sc', 'direct', 'hybrid', 'hybrid_goal'))"/>
+  <arg name="with_ca" value="$(eval arch in ('direct', 'hybrid', 'hybrid_goal'))"/>
 
   <!-- Simulator, RGB-D camera and time. It waits for the goals and the first map before the first tick. -->
   <node pkg="hybrid_sa" type="ur_control_node" name="ur_control" required="true">
@@ -76,7 +78,7 @@
     <param name="wait_for_trial" value="true"/>
     <param name="obstacles" value="$(arg obstacles)"/>
     <param name="start_z" value="$(arg start_z)"/>
-    <rosparam param="wait_for" subst_value="true">$(eval '[/goals, /octomap/projected_map' + (', /ca/costmap' if arch in ('direct', 'hybrid') else '') + (', /sc/belief' if arch in ('sc', 'direct', 'hybrid') else '') + ']')</rosparam>
+    <rosparam param="wait_for" subst_value="true">$(eval '[/goals, /octomap/projected_map' + (', /ca/costmap' if arch in ('direct', 'hybrid', 'hybrid_goal') else '') + (', /sc/belief' if arch in ('sc', 'direct', 'hybrid', 'hybrid_goal') else '') + ']')</rosparam>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
   </node>
 
@@ -120,16 +122,17 @@
   <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc_node" name="sc">
     <rosparam file="$(find hybrid_sa)/config/sc.yaml" command="load"/>
     <param name="profile" value="$(arg sc_profile)"/>
-    <param name="wait_for_weights" value="$(eval arch == 'hybrid')"/>
+    <param name="wait_for_weights" value="$(arg blended)"/>
   </node>
 
   <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"): ca_input. -->
   <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca_node" name="ca">
     <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
     <param name="planar" value="$(arg ca_planar)"/>
+    <param name="goal_aware" value="$(eval arch == 'hybrid_goal')"/>
     <remap if="$(eval ca_input == 'v_sc')" from="user/cmd_vel" to="/sc/cmd_vel"/>
   </node>
-  <node if="$(eval arch == 'hybrid')" pkg="hybrid_sa" type="blend_node" name="blend">
+  <node if="$(arg blended)" pkg="hybrid_sa" type="blend_node" name="blend">
     <rosparam file="$(find hybrid_sa)/config/blend.yaml" command="load"/>
   </node>
 

@@ -53,8 +53,8 @@ RESULTS_DIR = os.path.join(os.path.dirname(CONFIG_DIR), "results")
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
            "direction_changes", "final_distance_m", "sc_profile", "status", "reason", "trial_id", "provenance")
-ARCH_ORDER = ("none", "sc", "direct", "hybrid")
-ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
+ARCH_ORDER = ("none", "sc", "direct", "hybrid", "hybrid_goal")
+ARCH_LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid", "hybrid_goal": "Hybrid goal-aware"}
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
                   "exit_code", "port", "port_retries")

@@ -41,6 +41,7 @@ from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D
 from hybrid_sa.goal_clearing import GoalClearing
 from hybrid_sa.msg import ClearRegion, GoalArray
+from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
@@ -77,6 +78,7 @@ class CollisionAvoidanceNode:
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
+        self.goal_aware = GoalAwareMode(p) if p["goal_aware"] else None   # arch:=hybrid_goal (eq. G.1-G.5)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
         self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
@@ -143,6 +145,8 @@ class CollisionAvoidanceNode:
             self.clearing.reset()
             self.costmap = None if self.params["wait_for_goals"] else self.costmap
             self.rebuild()
+        if self.goal_aware is not None:
+            self.goal_aware.reset()
         rospy.loginfo("CA: reset: goals and clear squares forgotten")
         return EmptyResponse()
 
@@ -171,7 +175,10 @@ class CollisionAvoidanceNode:
         for center, side in squares:
             cm.clear_square(center, side)
         p = self.params
-        self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
+        costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
+        if self.goal_aware is not None:
+            self.goal_aware.on_costmap(costmap, self.clearing.goals)
+        self.costmap = costmap
         out = OccupancyGrid(header=header, info=info)
         out.data = self.costmap.to_occupancy().ravel().tolist()
         with quiet_at_shutdown():
@@ -183,10 +190,10 @@ class CollisionAvoidanceNode:
         return frame_problem(frame_id, self.frames)
 
     def on_tick(self, stamp, pose, cmd):
-        v = self.command(pose, cmd)
+        v = self.command(pose, cmd, stamp)
         self.cmd_pub.publish(array_to_twist(v, stamp, self.params["frame_id"]))
 
-    def command(self, pose, cmd):
+    def command(self, pose, cmd, stamp):
         """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
         if cmd is None:
             self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
@@ -210,6 +217,8 @@ class CollisionAvoidanceNode:
                              missing)
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
+        if self.goal_aware is not None:
+            evaluation = self.goal_aware.choose(costmap, evaluation, stamp)
         if evaluation.best < 0 and np.any(v_in[:2]):
             warn_throttled("ca_no_trajectory", "CA: no safe trajectory from (%.3f, %.3f) (cell cost %d); stopping "
                            "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])

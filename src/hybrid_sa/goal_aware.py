@@ -1,0 +1,179 @@
+"""Goal-aware collision avoidance of the `hybrid_goal` architecture (beyond the thesis; issue 18).
+
+Why. The thesis's CA (eq. 2.25-2.28) knows only the user's command v_in. In front of a wall it
+keeps the safe candidate nearest v_in: with the user's error pointing away from the passage it
+slides the wrong way (sim3), aimed at the goal through a block it stops (sim4), and the blend then
+hands the robot to it (w_ca -> 1, eq. 2.30) so the SC's knowledge of the goal is thrown away. The
+thesis's conclusion asks for "an additional policy to coordinate movements". Here the SC's belief
+informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, the blend of eq.
+2.29-2.32 unchanged, w_sc back into the belief by eq. 2.33):
+
+    D_g(c) = geodesic distance [m] from cell c to goal g's cell through the cells of cost < 253,
+             8-connected (steps res, res*sqrt(2)); inf where g cannot be reached         (G.1)
+    D_g(c) = D_g(c') + |c - c'|  on a cell of cost >= 253, c' its nearest cell of cost < 253 (G.1')
+    w_g    = max(0, p_g - 1/N) / (1 - 1/N)      confidence of the belief in g, N goals     (G.2)
+    g_u    = argmax_g  v_in . e_g(x_o) / (|v_in| |e_g|),  e_g = goal_g - x_o (plane):
+             the goal the user's command points at now (none on a tie)                     (G.3)
+    P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
+             (S of eq. 2.27 rescaled to |v_in|, as the CA sends it): progress towards g_u  (G.4)
+    S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w_gu * P(S) ]  over safe S,
+             applied only when eq. 2.28's own S* is not v_in; else S*_G = v_in             (G.5)
+
+Argument.
+- Side of an obstacle by the goal (G.1, G.4): D is the distance around obstacles, not through them,
+  so a slide towards the passage that leads to g_u lowers it and a slide away raises it; a stop
+  gains nothing. This is the "goal distance" of base_local_planner's trajectory scoring (DWA), on the
+  CA's own inflated costmap, so it knows exactly which passages the gripper fits.
+- Same units, one scale (G.5): eq. 2.28's u_dist (DESIGN.md) is sum_j |x_j - x_j^u|, metres summed
+  over the trajectory's points, weighted by u_scale; P is metres of cost-to-go summed over the same
+  points. With the same u_scale a metre gained towards the goal weighs what a metre of deviation from
+  the user's path does, at full confidence; no new gain was introduced (none to tune).
+- The user stays in charge:
+  * (G.5) where the thesis's CA leaves v_in alone (free space, a safe v_in that eq. 2.28 keeps),
+    v_ca = v_in exactly: hybrid_goal's output is hybrid's there;
+  * (G.2) a uniform belief (0.5/0.5) gives w = 0: no goal term, the thesis's choice; the belief
+    steers only as far as it is sure;
+  * (G.3) only the goal the user's command points at now can inform the CA, so the CA never pulls
+    towards a goal the user is not aiming at, whatever the belief says; a user who turns to the
+    other goal switches the old goal's help off at once, and the belief (eq. 2.33) follows.
+- Safety is the thesis's: only trajectories eq. 2.27/2.28 keeps as safe compete (escape_inscribed
+  included); the goal term only re-orders them. Where D is not finite at x_o or on a safe candidate
+  (g_u behind a gap the gripper does not fit, or off the map) the term carries no information and the
+  thesis's choice stands. On an inscribed cell (escape_inscribed) eq. G.1' lets the goal choose among
+  the quickest ways out.
+- The blend is eq. 2.29-2.32 as in `hybrid`: alpha is measured between v_in and v_ca, so a CA that
+  takes the robot towards the passage against the user's literal command counts as intervening (w_ca
+  high, the SC's straight pull into the wall not mixed in) and freezes the belief as eq. 2.33 says
+  (the motion is then not the user's).
+Known limit: the CA sees the belief of the previous tick (the SC publishes it after its v_sc); in a
+batch of trials the first tick after a reset may see the last belief of the trial before, which
+cannot matter at a start in free space, where (G.5) gives v_in.
+"""
+import dataclasses
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from hybrid_sa.costmap import INSCRIBED
+
+# (row, col) steps of the 8-connected grid, each undirected edge once
+NEIGHBOUR_STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+def geodesic_distance(traversable, resolution, source_rc):
+    """Eq. G.1: (rows, cols) distance [m] from cell source_rc through traversable cells; inf elsewhere."""
+    traversable = np.asarray(traversable, bool)
+    rows, cols = traversable.shape
+    r, c = source_rc
+    out = np.full((rows, cols), np.inf)
+    if not (0 <= r < rows and 0 <= c < cols and traversable[r, c]):
+        return out
+    index = np.arange(rows * cols).reshape(rows, cols)
+    heads, tails, lengths = [], [], []
+    for dr, dc in NEIGHBOUR_STEPS:
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = (slice(0, rows - dr), slice(c0, c1))
+        b = (slice(dr, rows), slice(c0 + dc, c1 + dc))
+        ok = traversable[a] & traversable[b]
+        heads.append(index[a][ok])
+        tails.append(index[b][ok])
+        lengths.append(np.full(int(ok.sum()), resolution * np.hypot(dr, dc)))
+    graph = coo_matrix((np.concatenate(lengths), (np.concatenate(heads), np.concatenate(tails))),
+                       shape=(rows * cols, rows * cols)).tocsr()
+    return dijkstra(graph, directed=False, indices=r * cols + c).reshape(rows, cols)
+
+
+def goal_distance_fields(costmap, goals_xy):
+    """Eq. G.1 for every goal: (G, rows, cols) over the cells a gripper centre may occupy (cost < 253),
+    extended to the other cells as the field at the nearest such cell plus the straight way to it (eq. G.1'),
+    so that a gripper already on an inscribed cell (escape_inscribed) still knows which way out leads on."""
+    traversable = costmap.costs < INSCRIBED
+    fields = []
+    if not traversable.any():
+        return np.full((len(np.reshape(goals_xy, (-1, 2))), *costmap.shape), np.inf)
+    way, (near_r, near_c) = distance_transform_edt(~traversable, return_indices=True)
+    for xy in np.reshape(np.asarray(goals_xy, float), (-1, 2)):
+        col, row = np.floor((xy - costmap.origin) / costmap.resolution).astype(int)
+        field = geodesic_distance(traversable, costmap.resolution, (row, col))
+        fields.append(field[near_r, near_c] + way * costmap.resolution)
+    return np.array(fields).reshape(-1, *costmap.shape)
+
+
+def confidence(probabilities):
+    """Eq. G.2: w_g = max(0, p_g - 1/N) / (1 - 1/N); 0 for a uniform belief, 1 for a certain one."""
+    p = np.asarray(probabilities, float)
+    n = len(p)
+    if n < 2:
+        return np.ones(n)
+    return np.maximum(0.0, p - 1.0 / n) / (1.0 - 1.0 / n)
+
+
+def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
+    """Eq. G.3: index of the goal v_in points at most nearly (cosine of the planar angle); -1 on a tie or
+    with no command."""
+    v = np.asarray(v_in_xy, float)
+    e = np.reshape(np.asarray(goals_xy, float), (-1, 2)) - np.asarray(position_xy, float)
+    norms = np.hypot(e[:, 0], e[:, 1]) * np.hypot(*v)
+    if len(e) == 0 or not np.hypot(*v) > 0:
+        return -1
+    cosine = np.divide(e @ v, norms, out=np.full(len(e), -np.inf), where=norms > 0)
+    order = np.argsort(cosine)[::-1]
+    if len(e) > 1 and cosine[order[0]] - cosine[order[1]] < tie:
+        return -1
+    return int(order[0])
+
+
+class GoalAwareAvoidance:
+    """Eq. G.1-G.5 over one costmap and its goals: re-chooses among the safe candidates of an Evaluation."""
+
+    def __init__(self, costmap, goal_ids, goals_xy, u_scale):
+        self.costmap = costmap
+        self.goal_ids = list(goal_ids)
+        self.goals_xy = np.reshape(np.asarray(goals_xy, float), (-1, 2))
+        self.fields = goal_distance_fields(costmap, self.goals_xy)
+        self.u_scale = float(u_scale)
+
+    def weights(self, belief):
+        """Eq. G.2 per goal of this map from a {goal id: p} belief (goals it lacks: p = 0; none: uniform)."""
+        if not belief:
+            return np.zeros(len(self.goal_ids))
+        p = np.array([belief.get(g, 0.0) for g in self.goal_ids], float)
+        total = p.sum()
+        return confidence(p / total) if total > 0 else np.zeros(len(p))
+
+    def progress(self, evaluation, goal):
+        """Eq. G.4 of every candidate (inf where a point's D is not finite)."""
+        field = self.fields[goal]
+        x_o = evaluation.executed[-1, 0]          # j = 0 is x_o for every candidate
+        d_o = self._lookup(field, x_o[None])[0]
+        points = evaluation.executed               # (N, T, 2)
+        d = self._lookup(field, points.reshape(-1, 2)).reshape(points.shape[:2])
+        with np.errstate(invalid="ignore"):   # inf - inf: no information (checked by the caller)
+            return (d - d_o).sum(axis=1)
+
+    def _lookup(self, field, points):
+        rows, cols = field.shape
+        cells = np.floor((points - self.costmap.origin) / self.costmap.resolution)
+        inside = (cells[:, 0] >= 0) & (cells[:, 0] < cols) & (cells[:, 1] >= 0) & (cells[:, 1] < rows)
+        out = np.full(len(points), np.inf)
+        out[inside] = field[cells[inside, 1].astype(int), cells[inside, 0].astype(int)]
+        return out
+
+    def choose(self, evaluation, belief):
+        """Eq. G.5: the Evaluation with `best` re-chosen (the same object when the thesis's choice stands)."""
+        user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
+        if evaluation.best < 0 or evaluation.best == user:
+            return evaluation
+        x_o = evaluation.executed[-1, 0]
+        g = user_goal(x_o, evaluation.velocities[user], self.goals_xy)
+        weight = self.weights(belief)[g] if g >= 0 else 0.0
+        if weight <= 0.0:
+            return evaluation
+        progress = self.progress(evaluation, g)
+        if not np.all(np.isfinite(progress[evaluation.safe])):
+            return evaluation
+        cost = np.where(evaluation.safe, evaluation.cost + self.u_scale * weight * np.where(evaluation.safe, progress, 0.0),
+                        np.inf)
+        return dataclasses.replace(evaluation, cost=cost, best=int(np.argmin(cost)))
