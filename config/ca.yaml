@@ -42,7 +42,7 @@ input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this fr
 frame_id: base_link           # frame of ca/cmd_vel
 goal_aware: false             # true (arch:=hybrid_goal): among the safe candidates the SC's belief chooses the side
                               # of an obstacle by the geodesic distance to the goal the user aims at (hybrid_sa.
-                              # goal_aware, eq. G.1-G.5); false: the thesis's eq. 2.28 alone
+                              # goal_aware, eq. G.1-G.6); false: the thesis's eq. 2.28 alone
 belief_wait: 0.2              # s wall; goal_aware, lockstep: a tick waits this long for the sc/belief of the
                               # previous tick (published with it, on another connection), then uses the latest
 belief_max_age: 0.5           # s; goal_aware, free-run: an sc/belief older than this counts as none (no goal term)

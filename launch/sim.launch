@@ -33,7 +33,7 @@
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
        (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
-  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
+  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid, hybrid_goal' % arch, arch not in ('none', 'sc', 'direct', 'hybrid', 'hybrid_goal')),
     ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),

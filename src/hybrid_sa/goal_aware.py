@@ -18,6 +18,8 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
              (S of eq. 2.27 rescaled to |v_in|, as the CA sends it): progress towards g_u  (G.4)
     S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w_gu * P(S) ]  over safe S,
              applied only when eq. 2.28's own S* is not v_in; else S*_G = v_in             (G.5)
+    v_S    = v * min(1, |v_in| / |v|):  the command sent for the sampled v of S, safe when its own
+             trajectory x_o + j*t_step*v_S is; x_j of eq. G.4 are its points               (G.6)
 
 Argument.
 - Side of an obstacle by the goal (G.1, G.4): D is the distance around obstacles, not through them,
@@ -36,6 +38,13 @@ Argument.
   * (G.3) only the goal the user's command points at now can inform the CA, so the CA never pulls
     towards a goal the user is not aiming at, whatever the belief says; a user who turns to the
     other goal switches the old goal's help off at once, and the belief (eq. 2.33) follows.
+- Speed (G.6): the thesis sends every winner at |v_in|, so every candidate is a straight line of
+  |v_in|*t_max (0.1 m at the user's 0.1 m/s); at the mouth of a passage whose band of centre
+  positions is a few cm wide no such line fits and eq. 2.28's stop wins (sim4: the gripper waits at
+  the corner of the central block; measured in both the kinematic loop and the simulator). A local
+  planner slows down there instead (base_local_planner samples speeds for this): hybrid_goal sends a
+  sample at its own speed up to |v_in|, never faster, with the trajectory it actually drives checked.
+  This applies only where the CA intervenes (G.5), belief or not.
 - Safety is the thesis's: only trajectories eq. 2.27/2.28 keeps as safe compete (escape_inscribed
   included); the goal term only re-orders them. Where D is not finite at x_o or on a safe candidate
   (g_u behind a gap the gripper does not fit, or off the map) the term carries no information and the
@@ -126,14 +135,14 @@ def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
 
 
 class GoalAwareAvoidance:
-    """Eq. G.1-G.5 over one costmap and its goals: re-chooses among the safe candidates of an Evaluation."""
+    """Eq. G.1-G.6 over one costmap and its goals: re-chooses among the candidates of an Evaluation of `sampler`."""
 
-    def __init__(self, costmap, goal_ids, goals_xy, u_scale):
+    def __init__(self, costmap, goal_ids, goals_xy, sampler):
         self.costmap = costmap
         self.goal_ids = list(goal_ids)
         self.goals_xy = np.reshape(np.asarray(goals_xy, float), (-1, 2))
         self.fields = goal_distance_fields(costmap, self.goals_xy)
-        self.u_scale = float(u_scale)
+        self.sampler = sampler
 
     def weights(self, belief):
         """Eq. G.2 per goal of this map from a {goal id: p} belief (goals it lacks: p = 0; none: uniform)."""
@@ -143,12 +152,10 @@ class GoalAwareAvoidance:
         total = p.sum()
         return confidence(p / total) if total > 0 else np.zeros(len(p))
 
-    def progress(self, evaluation, goal):
-        """Eq. G.4 of every candidate (inf where a point's D is not finite)."""
+    def progress(self, goal, x_o, points):
+        """Eq. G.4 of (N, T, 2) trajectories from x_o (inf where a point's D is not finite)."""
         field = self.fields[goal]
-        x_o = evaluation.executed[-1, 0]          # j = 0 is x_o for every candidate
-        d_o = self._lookup(field, x_o[None])[0]
-        points = evaluation.executed               # (N, T, 2)
+        d_o = self._lookup(field, np.reshape(x_o, (1, 2)))[0]
         d = self._lookup(field, points.reshape(-1, 2)).reshape(points.shape[:2])
         with np.errstate(invalid="ignore"):   # inf - inf: no information (checked by the caller)
             return (d - d_o).sum(axis=1)
@@ -161,19 +168,39 @@ class GoalAwareAvoidance:
         out[inside] = field[cells[inside, 1].astype(int), cells[inside, 0].astype(int)]
         return out
 
+    def sent(self, evaluation):
+        """Eq. G.6: (commands, safe, sent trajectories (N, T, 2), eq. 2.28 objective) with every candidate sent
+        at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates while escaping an
+        inscribed cell."""
+        points, executed = evaluation.points, evaluation.executed
+        costs = self.costmap.cost_at(points)                 # (N, T) along the sampled S (eq. 2.27)
+        if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
+            return evaluation.commands, evaluation.safe, executed, evaluation.cost
+        v = evaluation.velocities
+        v_in = v[-1]
+        speed, limit = np.hypot(v[:, 0], v[:, 1]), np.hypot(*v_in)
+        slower = speed <= limit
+        commands = np.where(slower[:, None], v, evaluation.commands)
+        trajectories = np.where(slower[:, None, None], points, executed)
+        safe = self.costmap.cost_at(trajectories).max(axis=1) < INSCRIBED
+        u_dist = np.hypot(*(v - v_in).T) * self.sampler.times.sum()
+        objective = costs.sum(axis=1, dtype=np.int64) * self.sampler.c_scale + u_dist * self.sampler.u_scale
+        return commands, safe, trajectories, np.where(safe, objective, np.inf)
+
     def choose(self, evaluation, belief):
-        """Eq. G.5: the Evaluation with `best` re-chosen (the same object when the thesis's choice stands)."""
+        """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept)."""
         user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
-        if evaluation.best < 0 or evaluation.best == user:
+        if evaluation.best == user or not np.any(evaluation.velocities[user]):
             return evaluation
-        x_o = evaluation.executed[-1, 0]
+        commands, safe, trajectories, objective = self.sent(evaluation)
+        if not safe.any():
+            return evaluation
+        x_o = trajectories[-1, 0]
         g = user_goal(x_o, evaluation.velocities[user], self.goals_xy)
         weight = self.weights(belief)[g] if g >= 0 else 0.0
-        if weight <= 0.0:
-            return evaluation
-        progress = self.progress(evaluation, g)
-        if not np.all(np.isfinite(progress[evaluation.safe])):
-            return evaluation
-        cost = np.where(evaluation.safe, evaluation.cost + self.u_scale * weight * np.where(evaluation.safe, progress, 0.0),
-                        np.inf)
-        return dataclasses.replace(evaluation, cost=cost, best=int(np.argmin(cost)))
+        cost = objective
+        if weight > 0.0:
+            progress = self.progress(g, x_o, trajectories)
+            if np.all(np.isfinite(progress[safe])):
+                cost = objective + self.sampler.u_scale * weight * np.where(safe, progress, 0.0)
+        return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))

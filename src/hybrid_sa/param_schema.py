@@ -232,7 +232,7 @@ SCHEMAS = {
         "frame_id": FRAME,
         "debug_markers": Flag("publish ca/trajectories"),
         "debug_marker_stride": Int(1, None, meaning="draw every n-th trajectory"),
-        "goal_aware": Flag("the belief informs the choice among safe candidates (arch:=hybrid_goal, eq. G.1-G.5)"),
+        "goal_aware": Flag("the belief informs the choice among safe candidates (arch:=hybrid_goal, eq. G.1-G.6)"),
         "belief_wait": Positive(5.0, "s", "goal_aware, lockstep: wait this long for the previous tick's sc/belief"),
         "belief_max_age": Positive(10.0, "s", "goal_aware, free-run: an older sc/belief counts as none"),
     }),

@@ -78,7 +78,7 @@ class CollisionAvoidanceNode:
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
-        self.goal_aware = GoalAwareMode(p) if p["goal_aware"] else None   # arch:=hybrid_goal (eq. G.1-G.5)
+        self.goal_aware = GoalAwareMode(p, self.sampler) if p["goal_aware"] else None   # hybrid_goal (eq. G.1-G.6)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
         self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None

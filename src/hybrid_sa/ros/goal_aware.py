@@ -1,4 +1,4 @@
-"""The CA node's goal-aware mode (arch:=hybrid_goal; hybrid_sa.goal_aware, eq. G.1-G.5): sc/belief in, a re-chosen
+"""The CA node's goal-aware mode (arch:=hybrid_goal; hybrid_sa.goal_aware, eq. G.1-G.6): sc/belief in, a re-chosen
 candidate out. The CA node calls `on_costmap` when it swaps its costmap and `choose` once per tick.
 
 Which belief (determinism, DESIGN.md "Time"): the SC publishes its belief of tick t after v_sc(t), in parallel
@@ -23,8 +23,8 @@ BELIEFS_KEPT = 120   # 2 s at 60 Hz
 class GoalAwareMode:
     """Belief by tick and the eq. G.1 fields of the current costmap."""
 
-    def __init__(self, params):
-        self.u_scale = params["u_scale"]
+    def __init__(self, params, sampler):
+        self.sampler = sampler
         self.wait = params["belief_wait"]
         self.max_age = rospy.Duration.from_sec(params["belief_max_age"])
         self.lockstep = lockstep_enabled()
@@ -48,7 +48,7 @@ class GoalAwareMode:
     def on_costmap(self, costmap, goals):
         """The fields of a new costmap and its goals ({id: (xy, size)}), before the node swaps it in."""
         ids = sorted(goals or {})
-        self.avoidance = GoalAwareAvoidance(costmap, ids, [goals[g][0] for g in ids], self.u_scale) if ids else None
+        self.avoidance = GoalAwareAvoidance(costmap, ids, [goals[g][0] for g in ids], self.sampler) if ids else None
 
     def reset(self):
         with self.cond:
