@@ -1,6 +1,8 @@
 # Trial supervisor (thesis 3.4: success radius, 20 s limit; scripts/trial_supervisor).
 world: sim1_central        # config/worlds/<world>.yaml: goal targets and collision bodies
 goal: box0                 # the chosen goal of the trial
+switch_to: ""              # a goal id: the simulated user switches to it halfway (sim_input.yaml), success is
+                           # judged on it; "": the chosen goal
 success_radius: 0.02       # [m] success when the gripper centre is this close to the goal's target
 time_limit: 20.0           # [s sim time] failure when not reached by then (thesis: 200 x 10 Hz); 0 = none
 # Human mode (thesis 3.6; sim.launch sets end_on_user_pick true, success_radius 0.03 and time_limit 0

@@ -8,6 +8,7 @@
   <arg name="input" default="sim_tick" doc="sim_once | sim_tick | sim_periodic | myo | keyboard"/>
   <arg name="goal" default="box0" doc="the simulated user's goal: box0 | box1"/>
   <arg name="error" default="0" doc="i of eq. 3.4: the user's error is i * 7 degrees, -2..2"/>
+  <arg name="switch_to" default="" doc="the simulated user re-aims at this goal halfway (box0 | box1; empty: no switch); success is judged on it"/>
   <arg name="sc_profile" default="$(eval 'always_attracted' if input == 'sim_once' else 'not_attracted')"
        doc="always_attracted | not_attracted (config/sc.yaml)"/>
   <arg name="lockstep" default="$(eval input not in ('myo', 'keyboard'))"
@@ -42,6 +43,7 @@
      input not in ('sim_once', 'sim_tick', 'sim_periodic', 'myo', 'keyboard')),
     ('goal:=%s: valid box0, box1' % goal, goal not in ('box0', 'box1')),
     ('error:=%s: valid -2, -1, 0, 1, 2' % error, str(error) not in ('-2', '-1', '0', '1', '2')),
+    ('switch_to:=%s: valid empty, box0, box1' % switch_to, switch_to not in ('', 'box0', 'box1')),
     ('sc_profile:=%s: valid always_attracted, not_attracted' % sc_profile,
      sc_profile not in ('always_attracted', 'not_attracted')),
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
@@ -97,6 +99,7 @@
     <param name="world" value="$(arg world)"/>
     <param name="goal" value="$(arg first_goal)"/>
     <param name="error_index" value="$(arg first_error)"/>
+    <param name="switch_to" value="$(arg switch_to)"/>
   </node>
 
   <group if="$(eval input == 'myo')">
@@ -149,6 +152,7 @@
     <param name="results_dir" value="$(arg results)"/>
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
+    <param name="switch_to" value="$(arg switch_to)"/>
     <param name="provenance" value="$(arg provenance)"/>
     <param name="launch" value="sim.launch arch:=$(arg arch) world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) sc_profile:=$(arg sc_profile) lockstep:=$(arg lockstep) planar:=$(arg planar) myo_replay:=$(arg myo_replay) trials:=$(arg trials)"/>
     <param name="end_launch" value="$(arg supervisor_required)"/>

@@ -51,3 +51,23 @@ experiments:
       gen21: [none, sc, direct, hybrid, hybrid_goal]
       gen22: [none, sc, direct, hybrid, hybrid_goal]
       gen23: [none, sc, direct, hybrid, hybrid_goal]
+  - sim: switch_to_box1              # the user aims at box0 and switches to box1 halfway (sim_input.yaml
+    input: sim_periodic              # switch_to); success is judged on box1. Not in the statistics: the
+    sc_profile: not_attracted        # `goal` column is the first goal
+    ablation_of: thesis_worlds
+    goals: [box0]
+    launch_args: {switch_to: box1}
+    worlds:
+      sim1_central: [hybrid, hybrid_goal]
+      sim3: [hybrid, hybrid_goal]
+      sim4: [hybrid, hybrid_goal]
+  - sim: switch_to_box0
+    input: sim_periodic
+    sc_profile: not_attracted
+    ablation_of: thesis_worlds
+    goals: [box1]
+    launch_args: {switch_to: box0}
+    worlds:
+      sim1_central: [hybrid, hybrid_goal]
+      sim3: [hybrid, hybrid_goal]
+      sim4: [hybrid, hybrid_goal]

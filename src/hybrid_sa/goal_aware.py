@@ -17,7 +17,8 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
     P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
              (S of eq. 2.27 rescaled to |v_in|, as the CA sends it): progress towards g_u  (G.4)
     S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w_gu * P(S) ]  over safe S,
-             applied only when eq. 2.28's own S* is not v_in; else S*_G = v_in             (G.5)
+             applied only when v_in's own trajectory is not among eq. 2.28's best; else
+             the thesis's S* (v_in, or a sample of equal cost: the same command)          (G.5)
     v_S    = v * min(1, |v_in| / |v|):  the command sent for the sampled v of S, safe when its own
              trajectory x_o + j*t_step*v_S is; x_j of eq. G.4 are its points               (G.6)
 
@@ -190,8 +191,9 @@ class GoalAwareAvoidance:
     def choose(self, evaluation, belief):
         """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept)."""
         user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
-        if evaluation.best == user or not np.any(evaluation.velocities[user]):
-            return evaluation
+        if not np.any(evaluation.velocities[user]) or (
+                evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]):
+            return evaluation                      # v_in is (one of) eq. 2.28's best: the thesis's answer
         commands, safe, trajectories, objective = self.sent(evaluation)
         if not safe.any():
             return evaluation

@@ -337,6 +337,7 @@ SCHEMAS = {
     }),
     "trial": Group({
         "world": WORLD, "goal": Text("the chosen goal"),
+        "switch_to": Text("the user switches to this goal halfway; success is judged on it (empty: goal)"),
         "success_radius": Positive(1.0, "m", "success within this of the goal's target"),
         "time_limit": Real(0.0, None, "s", "failure when not reached by then (0: none)"),
         "end_on_user_pick": Flag("user/pick ends the trial"),
@@ -368,6 +369,7 @@ SCHEMAS = {
         "speed": Real(0.0, 2.0, "m/s", "v_o of eq. 3.5-3.6"),
         "period": Positive(600.0, "s", "sim_periodic: re-aim every period"),
         "start_stamp": Real(0.0, None, "s", "ticks before it are not answered"),
+        "switch_to": Text("halfway to goal the user re-aims at this goal (empty: no switch)"),
     }),
     "keyboard": Group({
         "speed": Real(0.0, 2.0, "m/s", "per axis"), "hold_time": Real(0.0, 10.0, "s", "a key counts as held this long"),

@@ -10,6 +10,12 @@ Schedules (when the user re-aims, thesis 3.4-3.5):
   10 Hz, unchanged, so publishing it every tick is the same command sequence),
 - sim_tick: re-aims every tick (sim2: 60 Hz, 1200 commands in 20 s),
 - sim_periodic: re-aims every `period` seconds of sim time and holds in between (sim3, sim4: 2 s).
+
+A user who changes their mind (issue 18, beyond the thesis): with a `switch_goal` the user aims at
+the first goal until the gripper has covered half the way to it (its planar distance to that goal is
+at most half the distance at the first tick), then re-aims at once at the other goal and keeps to it
+under the same schedule. Halfway by distance, not by time, so it lies at the same place whatever the
+architecture's speed.
 """
 import numpy as np
 
@@ -46,12 +52,13 @@ def simulated_command(p_grip, p_goal, error_index, epsilon=np.radians(7.0), spee
 class SimulatedUser:
     """One simulated user: the command for each tick under its schedule (ROS-free, sim time in s)."""
 
-    def __init__(self, p_goal, error_index, mode, epsilon=np.radians(7.0), speed=0.1, period=2.0):
+    def __init__(self, p_goal, error_index, mode, epsilon=np.radians(7.0), speed=0.1, period=2.0, switch_goal=None):
         if mode not in MODES:
             raise ValueError("simulated input mode %r: expected one of %s" % (mode, MODES))
         if mode == "sim_periodic" and not period > 0.0:
             raise ValueError("sim_periodic needs a period > 0 s, got %r" % (period,))
-        self.p_goal = np.asarray(p_goal, dtype=float)
+        self.first_goal = np.asarray(p_goal, dtype=float)
+        self.switch_goal = None if switch_goal is None else np.asarray(switch_goal, dtype=float)
         self.error_index = int(error_index)
         self.mode = mode
         self.epsilon = float(epsilon)
@@ -64,6 +71,8 @@ class SimulatedUser:
         self.command = None
         self.aimed_at = None
         self.aims = 0  # aims since the last reset
+        self.p_goal = self.first_goal
+        self.halfway = None  # planar distance to the first goal at which the user switches
 
     def due(self, t):
         """Whether the user re-aims at sim time t under its schedule."""
@@ -75,11 +84,23 @@ class SimulatedUser:
             return t - self.aimed_at >= self.period - 1e-6  # stamps are integer nanoseconds
         return False
 
+    def switch_due(self, p_grip):
+        """Whether the user switches to switch_goal at this tick (halfway to the first goal, once)."""
+        if self.switch_goal is None or self.p_goal is self.switch_goal:
+            return False
+        distance = np.hypot(*(self.first_goal[:2] - np.asarray(p_grip, dtype=float)[:2]))
+        if self.halfway is None:
+            self.halfway = distance / 2.0
+        return distance <= self.halfway
+
     def step(self, t, p_grip):
         """The command v_in (3,) for the tick at sim time t with the gripper at p_grip."""
         if self.aimed_at is not None and t < self.aimed_at:
             self.reset()  # time went backwards: the simulation was reset
-        if self.due(t):
+        switching = self.switch_due(p_grip)
+        if switching:
+            self.p_goal = self.switch_goal
+        if switching or self.due(t):
             self.command = simulated_command(p_grip, self.p_goal, self.error_index, self.epsilon, self.speed)
             self.aimed_at = t
             self.aims += 1

@@ -37,12 +37,15 @@ class SimInputNode:
     def configure(self):
         """A fresh user from the parameters (config/sim_input.yaml merged with ~)."""
         p = node_params("sim_input")
-        goal = world_goal(load_world(p["world"]), p["goal"])
-        self.user = SimulatedUser(goal["position"], p["error_index"], p["mode"],
-                                  epsilon=np.radians(p["epsilon_deg"]), speed=p["speed"], period=p["period"])
+        world = load_world(p["world"])
+        goal = world_goal(world, p["goal"])
+        switch = world_goal(world, p["switch_to"])["position"] if p["switch_to"] else None   # issue 18
+        self.user = SimulatedUser(goal["position"], p["error_index"], p["mode"], epsilon=np.radians(p["epsilon_deg"]),
+                                  speed=p["speed"], period=p["period"], switch_goal=switch)
         self.start = float(p["start_stamp"])
-        rospy.loginfo("sim_input: %s towards %s at %s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
-                      p["mode"], p["goal"], np.round(goal["position"][:2], 3), p["error_index"],
+        rospy.loginfo("sim_input: %s towards %s at %s%s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
+                      p["mode"], p["goal"], np.round(goal["position"][:2], 3),
+                      ", then halfway to %s" % p["switch_to"] if p["switch_to"] else "", p["error_index"],
                       p["epsilon_deg"], p["speed"], self.start)
 
     def on_hold(self, req):

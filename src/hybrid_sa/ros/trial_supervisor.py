@@ -125,6 +125,7 @@ class TrialSupervisor:
 
     def new_record(self, start):
         _, goal, _ = self.specs[self.index]
+        goal = self.p["switch_to"] or goal   # a simulated user who switches goal halfway (sim_input.yaml)
         target = goal_target(world_goal(self.world, goal), self.p["pick_offset"])
         return TrialRecord(target, self.bodies, self.p, start)
 

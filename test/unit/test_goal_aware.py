@@ -1,0 +1,128 @@
+"""hybrid_goal's goal-aware CA (hybrid_sa.goal_aware, eq. G.1-G.6): the user stays in charge, the goal picks the side."""
+import numpy as np
+import pytest
+
+from hybrid_sa.avoidance import SafeVelocitySampler
+from hybrid_sa.costmap import Costmap2D, LETHAL
+from hybrid_sa.goal_aware import confidence, geodesic_distance, GoalAwareAvoidance, user_goal
+from hybrid_sa.params import load_defaults
+from hybrid_sa.passages import world_costmap
+from hybrid_sa.sim_input import simulated_command
+from hybrid_sa.world import load_world
+
+CA = load_defaults("ca")
+SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
+SAMPLER = SafeVelocitySampler(**{k: CA[k] for k in SAMPLER_KEYS})
+
+
+def world_avoidance(name):
+    world = load_world(name)
+    cm = world_costmap(world, 0.01, CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])
+    goals = {g["id"]: g["position"][:2] for g in world["goals"]}
+    return world, cm, GoalAwareAvoidance(cm, list(goals), list(goals.values()), SAMPLER)
+
+
+def test_geodesic_distance_goes_around_a_wall_through_its_gap():
+    free = np.ones((30, 30), bool)
+    d = geodesic_distance(free, 0.01, (0, 0))
+    assert d[0, 29] == pytest.approx(0.29)
+    assert d[29, 29] == pytest.approx(0.29 * np.sqrt(2))
+    free[15, :25] = False                      # a wall across, its gap at columns 25-29
+    d = geodesic_distance(free, 0.01, (0, 0))
+    # round the wall's end at (15, 25): octile 10 + 15 sqrt2 there, 11 + 14 sqrt2 back (cells of 1 cm)
+    assert d[29, 0] == pytest.approx(0.01 * (21 + 29 * np.sqrt(2)))
+    assert np.isinf(d[15, 0])
+    free[15, :] = False                        # closed: the far side cannot be reached
+    assert np.isinf(geodesic_distance(free, 0.01, (0, 0))[29, 0])
+    assert np.isinf(geodesic_distance(free, 0.01, (15, 3))).all()   # source on an obstacle
+
+
+def test_confidence_is_zero_at_a_uniform_belief_and_one_at_certainty():
+    np.testing.assert_allclose(confidence([0.5, 0.5]), [0, 0])
+    np.testing.assert_allclose(confidence([1.0, 0.0]), [1, 0])
+    np.testing.assert_allclose(confidence([0.75, 0.25]), [0.5, 0])
+    np.testing.assert_allclose(confidence([1 / 3] * 3), [0, 0, 0], atol=1e-12)
+
+
+def test_user_goal_is_the_goal_the_command_points_at_and_none_on_a_tie():
+    goals = [(1.0, 0.5), (1.0, -0.5)]
+    assert user_goal((0, 0), (1.0, 0.2), goals) == 0
+    assert user_goal((0, 0), (1.0, -0.01), goals) == 1
+    assert user_goal((0, 0), (1.0, 0.0), goals) == -1
+    assert user_goal((0, 0), (0.0, 0.0), goals) == -1
+
+
+def test_free_space_gives_exactly_the_hybrids_command():
+    free = Costmap2D(np.zeros((200, 200), np.uint8), 0.01, (0.0, -1.0))
+    aware = GoalAwareAvoidance(free, ["box0", "box1"], [(0.95, 0.25), (0.95, -0.25)], SAMPLER)
+    for v_in in [(0.1, 0.0), (0.07, 0.03), (-0.013, 0.151), (0.0, -0.2)]:
+        thesis = SAMPLER.evaluate(free, (0.4, 0.0), v_in)
+        for belief in ({"box0": 0.99, "box1": 0.01}, {"box0": 0.01, "box1": 0.99}, None):
+            chosen = aware.choose(thesis, belief)
+            assert chosen is thesis
+            np.testing.assert_allclose(chosen.velocity, v_in, atol=1e-12)
+
+
+@pytest.mark.parametrize("world", ["sim3", "sim4", "sim1_central"])
+def test_wherever_the_thesis_keeps_v_in_so_does_hybrid_goal(world):
+    _, cm, aware = world_avoidance(world)
+    rng = np.random.default_rng(3)
+    kept = 0
+    for _ in range(300):
+        x = rng.uniform((0.40, -0.45), (0.62, 0.45))
+        v_in = simulated_command(np.r_[x, 0], np.r_[aware.goals_xy[rng.integers(2)], 0], rng.integers(-2, 3))[:2]
+        thesis = SAMPLER.evaluate(cm, x, v_in)
+        if np.allclose(thesis.velocity, v_in, atol=1e-12):
+            kept += 1
+            assert aware.choose(thesis, {"box0": 0.99, "box1": 0.01}) is thesis
+    assert kept > 50, "the sample must contain positions where the CA leaves the user alone"
+
+
+def test_a_uniform_belief_adds_nothing_and_a_belief_never_pulls_towards_a_goal_the_user_does_not_aim_at():
+    """sim4, in front of the central block, the user aiming at box0 (left, +y): with 0.5/0.5 the choice is the
+    one without any belief (no goal term: the belief steers nothing), and however sure the belief is of box1
+    (right), it never moves the gripper to the right: only the goal the user aims at informs the CA."""
+    _, cm, aware = world_avoidance("sim4")
+    box0 = np.r_[aware.goals_xy[0], 0]
+    checked = 0
+    for x in np.stack(np.meshgrid(np.linspace(0.48, 0.56, 5), np.linspace(-0.12, 0.12, 9)), -1).reshape(-1, 2):
+        for error in range(-2, 3):
+            v_in = simulated_command(np.r_[x, 0], box0, error)[:2]
+            thesis = SAMPLER.evaluate(cm, x, v_in)
+            if np.allclose(thesis.velocity, v_in) or user_goal(x, v_in, aware.goals_xy) != 0:
+                continue
+            checked += 1
+            none = aware.choose(thesis, None).velocity
+            np.testing.assert_array_equal(aware.choose(thesis, {"box0": 0.5, "box1": 0.5}).velocity, none)
+            np.testing.assert_array_equal(aware.choose(thesis, {"box0": 0.01, "box1": 0.99}).velocity, none)
+            sure = aware.choose(thesis, {"box0": 0.99, "box1": 0.01}).velocity
+            assert sure[1] >= -1e-12, "the goal the user aims at lies to the left"
+    assert checked > 20
+
+
+def closed_loop(world, goal, error, belief, seconds=12.0):
+    """Kinematic gripper driven by the CA alone (no SC, no blend), the sim3/sim4 user re-aiming every 2 s."""
+    w, cm, aware = world_avoidance(world)
+    target = next(g["position"] for g in w["goals"] if g["id"] == goal)
+    x, v_in = np.array(w["robot"]["gripper_start"][:2]), None
+    for k in range(int(seconds * 60)):
+        if k % 120 == 0:
+            v_in = simulated_command(np.r_[x, 0], target, error)[:2]
+        evaluation = SAMPLER.evaluate(cm, x, v_in)
+        if belief is not None:
+            evaluation = aware.choose(evaluation, belief)
+        assert cm.cost_at([x])[0] < LETHAL, "never on an obstacle"
+        x = x + evaluation.velocity / 60.0
+        if np.hypot(*(x - target[:2])) < 0.03:
+            return True
+    return False
+
+
+def test_sim3_outward_error_slides_to_the_passage_where_the_thesis_slides_away():
+    assert not closed_loop("sim3", "box0", 2, None), "the thesis's CA slides along the wall away from the gap"
+    assert closed_loop("sim3", "box0", 2, {"box0": 0.9, "box1": 0.1})
+
+
+def test_sim4_aimed_through_the_central_block_goes_round_by_the_goals_passage():
+    assert not closed_loop("sim4", "box1", -1, None), "the thesis's CA stops in front of the block"
+    assert closed_loop("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9})
