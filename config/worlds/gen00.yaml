@@ -14,11 +14,11 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.957, 0.376, 0.035]
+  position: [0.925, 0.337, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.949, 0.051, 0.035]
+  position: [0.946, -0.295, 0.035]
   size: 0.07
 obstacles:
 - name: wall0

@@ -14,25 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.925, 0.337, 0.035]
+  position: [0.907, 0.16, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.896, -0.394, 0.035]
+  position: [0.886, -0.229, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.668, -0.535, 0.125]
-  size: [0.1, 0.13, 0.25]
+  position: [0.681, -0.4105, 0.125]
+  size: [0.1, 0.379, 0.25]
 - name: wall1
   shape: box
-  position: [0.668, -0.105, 0.125]
-  size: [0.1, 0.196, 0.25]
+  position: [0.681, 0.1285, 0.125]
+  size: [0.1, 0.189, 0.25]
 - name: wall2
   shape: box
-  position: [0.668, 0.4275, 0.125]
-  size: [0.1, 0.345, 0.25]
+  position: [0.681, 0.531, 0.125]
+  size: [0.1, 0.138, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.47, -0.203]
-- [-0.007, 0.255]
+- [-0.221, 0.034]
+- [0.223, 0.462]

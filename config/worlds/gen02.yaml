@@ -14,25 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.955, 0.299, 0.035]
+  position: [0.885, 0.144, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.982, -0.136, 0.035]
+  position: [0.911, -0.361, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.675, -0.4105, 0.125]
-  size: [0.1, 0.379, 0.25]
+  position: [0.622, -0.479, 0.125]
+  size: [0.1, 0.242, 0.25]
 - name: wall1
   shape: box
-  position: [0.675, 0.1285, 0.125]
-  size: [0.1, 0.189, 0.25]
+  position: [0.622, -0.02, 0.125]
+  size: [0.1, 0.134, 0.25]
 - name: wall2
   shape: box
-  position: [0.675, 0.531, 0.125]
-  size: [0.1, 0.138, 0.25]
+  position: [0.622, 0.431, 0.125]
+  size: [0.1, 0.338, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.221, 0.034]
-- [0.223, 0.462]
+- [-0.358, -0.087]
+- [0.047, 0.262]

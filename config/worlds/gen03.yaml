@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.945, 0.314, 0.035]
+  position: [0.925, 0.205, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.891, -0.165, 0.035]
+  position: [0.958, -0.318, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.632, -0.554, 0.125]
-  size: [0.1, 0.092, 0.25]
+  position: [0.628, -0.44, 0.125]
+  size: [0.1, 0.32, 0.25]
 - name: wall1
   shape: box
-  position: [0.632, -0.0425, 0.125]
-  size: [0.1, 0.333, 0.25]
-- name: wall2
-  shape: box
-  position: [0.632, 0.4685, 0.125]
-  size: [0.1, 0.263, 0.25]
+  position: [0.628, 0.2925, 0.125]
+  size: [0.1, 0.615, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.508, -0.209]
-- [0.124, 0.337]
+- [-0.28, -0.015]

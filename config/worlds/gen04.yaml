@@ -23,12 +23,16 @@ goals:
 obstacles:
 - name: wall0
   shape: box
-  position: [0.685, -0.204, 0.125]
-  size: [0.1, 0.792, 0.25]
+  position: [0.654, -0.557, 0.125]
+  size: [0.1, 0.086, 0.25]
 - name: wall1
   shape: box
-  position: [0.685, 0.506, 0.125]
-  size: [0.1, 0.188, 0.25]
+  position: [0.654, -0.1525, 0.125]
+  size: [0.1, 0.145, 0.25]
+- name: wall2
+  shape: box
+  position: [0.654, 0.375, 0.125]
+  size: [0.1, 0.45, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [0.192, 0.412]
+- [-0.514, -0.225]
+- [-0.08, 0.15]

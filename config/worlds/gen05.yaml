@@ -14,21 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.958, -0.072, 0.035]
+  position: [0.919, 0.388, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.999, -0.337, 0.035]
+  position: [0.894, -0.294, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.699, -0.2355, 0.125]
-  size: [0.1, 0.729, 0.25]
+  position: [0.699, -0.5405, 0.125]
+  size: [0.1, 0.119, 0.25]
 - name: wall1
   shape: box
-  position: [0.699, 0.498, 0.125]
-  size: [0.1, 0.204, 0.25]
+  position: [0.699, -0.2295, 0.125]
+  size: [0.1, 0.093, 0.25]
+- name: wall2
+  shape: box
+  position: [0.699, 0.3105, 0.125]
+  size: [0.1, 0.579, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [0.129, 0.396]
+- [-0.481, -0.276]
+- [-0.183, 0.021]

@@ -14,21 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.94, 0.327, 0.035]
+  position: [0.915, 0.396, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.96, -0.259, 0.035]
+  position: [0.881, -0.294, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.643, -0.54, 0.125]
-  size: [0.1, 0.12, 0.25]
+  position: [0.635, -0.566, 0.125]
+  size: [0.1, 0.068, 0.25]
 - name: wall1
   shape: box
-  position: [0.643, 0.2095, 0.125]
-  size: [0.1, 0.781, 0.25]
+  position: [0.635, -0.232, 0.125]
+  size: [0.1, 0.11, 0.25]
+- name: wall2
+  shape: box
+  position: [0.635, 0.3405, 0.125]
+  size: [0.1, 0.519, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.48, -0.181]
+- [-0.532, -0.287]
+- [-0.177, 0.081]

@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.915, 0.396, 0.035]
+  position: [0.941, 0.357, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.935, -0.39, 0.035]
+  position: [0.912, -0.375, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.665, -0.53, 0.125]
-  size: [0.1, 0.14, 0.25]
+  position: [0.666, -0.3425, 0.125]
+  size: [0.1, 0.515, 0.25]
 - name: wall1
   shape: box
-  position: [0.665, -0.176, 0.125]
-  size: [0.1, 0.052, 0.25]
-- name: wall2
-  shape: box
-  position: [0.665, 0.327, 0.125]
-  size: [0.1, 0.546, 0.25]
+  position: [0.666, 0.3735, 0.125]
+  size: [0.1, 0.453, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.46, -0.202]
-- [-0.15, 0.054]
+- [-0.085, 0.147]

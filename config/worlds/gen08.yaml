@@ -14,21 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.918, 0.397, 0.035]
+  position: [0.986, 0.376, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.912, -0.204, 0.035]
+  position: [0.998, -0.114, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.653, -0.15, 0.125]
-  size: [0.1, 0.9, 0.25]
+  position: [0.687, -0.5315, 0.125]
+  size: [0.1, 0.137, 0.25]
 - name: wall1
   shape: box
-  position: [0.653, 0.5515, 0.125]
-  size: [0.1, 0.097, 0.25]
+  position: [0.687, -0.215, 0.125]
+  size: [0.1, 0.066, 0.25]
+- name: wall2
+  shape: box
+  position: [0.687, 0.3515, 0.125]
+  size: [0.1, 0.497, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [0.3, 0.503]
+- [-0.463, -0.248]
+- [-0.182, 0.103]

@@ -14,25 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.935, 0.281, 0.035]
+  position: [0.961, 0.318, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.902, -0.316, 0.035]
+  position: [0.962, -0.216, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.673, -0.528, 0.125]
-  size: [0.1, 0.144, 0.25]
+  position: [0.674, -0.4075, 0.125]
+  size: [0.1, 0.385, 0.25]
 - name: wall1
   shape: box
-  position: [0.673, -0.044, 0.125]
-  size: [0.1, 0.246, 0.25]
+  position: [0.674, 0.0445, 0.125]
+  size: [0.1, 0.055, 0.25]
 - name: wall2
   shape: box
-  position: [0.673, 0.488, 0.125]
-  size: [0.1, 0.224, 0.25]
+  position: [0.674, 0.4785, 0.125]
+  size: [0.1, 0.243, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.456, -0.167]
-- [0.079, 0.376]
+- [-0.215, 0.017]
+- [0.072, 0.357]

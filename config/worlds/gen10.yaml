@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.931, 0.242, 0.035]
+  position: [0.937, 0.385, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.941, -0.27, 0.035]
+  position: [0.911, -0.138, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.678, -0.3465, 0.125]
-  size: [0.1, 0.507, 0.25]
+  position: [0.717, -0.2875, 0.125]
+  size: [0.1, 0.625, 0.25]
 - name: wall1
   shape: box
-  position: [0.678, 0.3565, 0.125]
-  size: [0.1, 0.487, 0.25]
+  position: [0.717, 0.4155, 0.125]
+  size: [0.1, 0.369, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.093, 0.113]
+- [0.025, 0.231]

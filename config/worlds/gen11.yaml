@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.923, 0.147, 0.035]
+  position: [0.963, 0.35, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.996, -0.235, 0.035]
+  position: [0.938, -0.234, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.636, -0.4655, 0.125]
-  size: [0.1, 0.269, 0.25]
+  position: [0.718, -0.477, 0.125]
+  size: [0.1, 0.246, 0.25]
 - name: wall1
   shape: box
-  position: [0.636, 0.284, 0.125]
-  size: [0.1, 0.632, 0.25]
+  position: [0.718, 0.224, 0.125]
+  size: [0.1, 0.752, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.331, -0.032]
+- [-0.354, -0.152]

@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.957, -0.01, 0.035]
+  position: [0.916, 0.221, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.892, -0.348, 0.035]
+  position: [0.957, -0.281, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.718, -0.5315, 0.125]
-  size: [0.1, 0.137, 0.25]
+  position: [0.704, -0.2535, 0.125]
+  size: [0.1, 0.693, 0.25]
 - name: wall1
   shape: box
-  position: [0.718, -0.154, 0.125]
-  size: [0.1, 0.168, 0.25]
-- name: wall2
-  shape: box
-  position: [0.718, 0.397, 0.125]
-  size: [0.1, 0.406, 0.25]
+  position: [0.704, 0.474, 0.125]
+  size: [0.1, 0.252, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.463, -0.238]
-- [-0.07, 0.194]
+- [0.093, 0.348]

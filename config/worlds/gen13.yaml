@@ -14,25 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.946, 0.27, 0.035]
+  position: [0.922, 0.198, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.986, -0.011, 0.035]
+  position: [0.975, -0.309, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.635, -0.487, 0.125]
-  size: [0.1, 0.226, 0.25]
+  position: [0.636, -0.5125, 0.125]
+  size: [0.1, 0.175, 0.25]
 - name: wall1
   shape: box
-  position: [0.635, -0.064, 0.125]
-  size: [0.1, 0.176, 0.25]
+  position: [0.636, -0.126, 0.125]
+  size: [0.1, 0.124, 0.25]
 - name: wall2
   shape: box
-  position: [0.635, 0.4585, 0.125]
-  size: [0.1, 0.283, 0.25]
+  position: [0.636, 0.409, 0.125]
+  size: [0.1, 0.382, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.374, -0.152]
-- [0.024, 0.317]
+- [-0.425, -0.188]
+- [-0.064, 0.218]

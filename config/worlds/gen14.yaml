@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.97, 0.399, 0.035]
+  position: [0.897, 0.38, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.931, 0.136, 0.035]
+  position: [0.927, -0.36, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.694, -0.4965, 0.125]
-  size: [0.1, 0.207, 0.25]
+  position: [0.683, -0.3005, 0.125]
+  size: [0.1, 0.599, 0.25]
 - name: wall1
   shape: box
-  position: [0.694, 0.23, 0.125]
-  size: [0.1, 0.74, 0.25]
+  position: [0.683, 0.429, 0.125]
+  size: [0.1, 0.342, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.393, -0.14]
+- [-0.001, 0.258]

@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.921, 0.01, 0.035]
+  position: [0.968, 0.229, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.924, -0.285, 0.035]
+  position: [0.939, -0.398, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.714, -0.213, 0.125]
-  size: [0.1, 0.774, 0.25]
+  position: [0.702, -0.4675, 0.125]
+  size: [0.1, 0.265, 0.25]
 - name: wall1
   shape: box
-  position: [0.714, 0.5235, 0.125]
-  size: [0.1, 0.153, 0.25]
+  position: [0.702, 0.2515, 0.125]
+  size: [0.1, 0.697, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [0.174, 0.447]
+- [-0.335, -0.097]

@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.916, 0.221, 0.035]
+  position: [0.937, 0.145, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.957, -0.281, 0.035]
+  position: [0.907, -0.304, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.672, -0.3635, 0.125]
-  size: [0.1, 0.473, 0.25]
+  position: [0.681, -0.4615, 0.125]
+  size: [0.1, 0.277, 0.25]
 - name: wall1
   shape: box
-  position: [0.672, 0.366, 0.125]
-  size: [0.1, 0.468, 0.25]
+  position: [0.681, 0.2385, 0.125]
+  size: [0.1, 0.723, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.127, 0.132]
+- [-0.323, -0.123]

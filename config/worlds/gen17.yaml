@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.95, 0.252, 0.035]
+  position: [0.996, 0.19, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.899, -0.105, 0.035]
+  position: [0.957, -0.368, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.636, -0.5015, 0.125]
-  size: [0.1, 0.197, 0.25]
+  position: [0.648, -0.3175, 0.125]
+  size: [0.1, 0.565, 0.25]
 - name: wall1
   shape: box
-  position: [0.636, 0.248, 0.125]
-  size: [0.1, 0.704, 0.25]
+  position: [0.648, 0.3995, 0.125]
+  size: [0.1, 0.401, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.403, -0.104]
+- [-0.035, 0.199]

@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.956, 0.231, 0.035]
+  position: [0.986, 0.115, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.899, -0.119, 0.035]
+  position: [0.889, -0.296, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.708, -0.5375, 0.125]
-  size: [0.1, 0.125, 0.25]
+  position: [0.637, -0.507, 0.125]
+  size: [0.1, 0.186, 0.25]
 - name: wall1
   shape: box
-  position: [0.708, -0.059, 0.125]
-  size: [0.1, 0.322, 0.25]
-- name: wall2
-  shape: box
-  position: [0.708, 0.472, 0.125]
-  size: [0.1, 0.256, 0.25]
+  position: [0.637, 0.198, 0.125]
+  size: [0.1, 0.804, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.475, -0.22]
-- [0.102, 0.344]
+- [-0.414, -0.204]

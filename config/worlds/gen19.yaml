@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.903, 0.201, 0.035]
+  position: [0.964, 0.096, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.943, -0.33, 0.035]
+  position: [0.945, -0.397, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.679, -0.4345, 0.125]
-  size: [0.1, 0.331, 0.25]
+  position: [0.708, -0.4315, 0.125]
+  size: [0.1, 0.337, 0.25]
 - name: wall1
   shape: box
-  position: [0.679, 0.032, 0.125]
-  size: [0.1, 0.074, 0.25]
-- name: wall2
-  shape: box
-  position: [0.679, 0.461, 0.125]
-  size: [0.1, 0.278, 0.25]
+  position: [0.708, 0.304, 0.125]
+  size: [0.1, 0.592, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.269, -0.005]
-- [0.069, 0.322]
+- [-0.263, 0.008]

@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.997, 0.283, 0.035]
+  position: [0.932, 0.375, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.927, -0.36, 0.035]
+  position: [0.882, -0.107, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.657, -0.3375, 0.125]
-  size: [0.1, 0.525, 0.25]
+  position: [0.629, -0.5455, 0.125]
+  size: [0.1, 0.109, 0.25]
 - name: wall1
   shape: box
-  position: [0.657, 0.386, 0.125]
-  size: [0.1, 0.428, 0.25]
+  position: [0.629, 0.1715, 0.125]
+  size: [0.1, 0.857, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.075, 0.172]
+- [-0.491, -0.257]

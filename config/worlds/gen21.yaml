@@ -14,21 +14,25 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.954, 0.189, 0.035]
+  position: [0.964, 0.17, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.939, -0.398, 0.035]
+  position: [0.888, -0.242, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.634, -0.4265, 0.125]
-  size: [0.1, 0.347, 0.25]
+  position: [0.675, -0.519, 0.125]
+  size: [0.1, 0.162, 0.25]
 - name: wall1
   shape: box
-  position: [0.634, 0.3145, 0.125]
-  size: [0.1, 0.571, 0.25]
+  position: [0.675, -0.115, 0.125]
+  size: [0.1, 0.094, 0.25]
+- name: wall2
+  shape: box
+  position: [0.675, 0.4155, 0.125]
+  size: [0.1, 0.369, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +42,5 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.253, 0.029]
+- [-0.438, -0.162]
+- [-0.068, 0.231]

@@ -14,25 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.925, 0.333, 0.035]
+  position: [0.975, 0.186, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.886, -0.083, 0.035]
+  position: [0.948, -0.329, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.652, -0.4935, 0.125]
-  size: [0.1, 0.213, 0.25]
+  position: [0.632, -0.3995, 0.125]
+  size: [0.1, 0.401, 0.25]
 - name: wall1
   shape: box
-  position: [0.652, -0.0225, 0.125]
-  size: [0.1, 0.159, 0.25]
-- name: wall2
-  shape: box
-  position: [0.652, 0.4345, 0.125]
-  size: [0.1, 0.331, 0.25]
+  position: [0.632, 0.3385, 0.125]
+  size: [0.1, 0.523, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -42,5 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.387, -0.102]
-- [0.057, 0.269]
+- [-0.199, 0.077]

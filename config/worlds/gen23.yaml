@@ -14,21 +14,21 @@ robot:
 goals:
 - id: box0
   tag_id: 0
-  position: [0.893, 0.279, 0.035]
+  position: [0.904, 0.267, 0.035]
   size: 0.07
 - id: box1
   tag_id: 1
-  position: [0.969, -0.13, 0.035]
+  position: [0.901, -0.181, 0.035]
   size: 0.07
 obstacles:
 - name: wall0
   shape: box
-  position: [0.649, -0.3565, 0.125]
-  size: [0.1, 0.487, 0.25]
+  position: [0.635, -0.247, 0.125]
+  size: [0.1, 0.706, 0.25]
 - name: wall1
   shape: box
-  position: [0.649, 0.388, 0.125]
-  size: [0.1, 0.424, 0.25]
+  position: [0.635, 0.4925, 0.125]
+  size: [0.1, 0.215, 0.25]
 camera:
   position: [1.45, 0.0, 0.95]
   target: [0.7, 0.0, 0.0]
@@ -38,4 +38,4 @@ camera:
   near: 0.3
   far: 4.0
 gaps:
-- [-0.113, 0.176]
+- [0.106, 0.385]

@@ -15,8 +15,10 @@ cannot pass over it), at x in [0.62, 0.72] (front face 0.57-0.67: at least 0.10 
 CA footprint), and reaches the workspace's y limits (+-0.60) as sim3's does. Wall pieces between
 and beside gaps are at least 0.05 m wide. Goals: cubes of 0.07 m at x in [0.88, 1.00] (within the
 UR10's comfortable reach with the gripper pointing down, as sim1-sim4's 0.95) and y in
-[-0.40, 0.40], at least 0.25 m apart in y (two distinct directions for the simulated user, eq. 3.3),
-box0 the one on the left (+y) as in every other world. Everything else (table, robot start, camera)
+[-0.40, 0.40], so far apart as seen from the start that eq. 3.3's bound (half the angle between them)
+is at least 3 epsilon: the user with the largest error, 2 epsilon, still aims nearer its own goal than
+the bisector by one error step (eq. 3.3 itself only asks for more than 2 epsilon; the thesis's worlds
+have 3.5 epsilon), box0 the one on the left (+y) as in every other world. Everything else (table, robot start, camera)
 is sim3's.
 """
 import copy
@@ -26,7 +28,8 @@ import numpy as np
 import yaml
 
 from hybrid_sa.costmap import Costmap2D, LETHAL
-from hybrid_sa.params import config_path
+from hybrid_sa.params import config_path, load_defaults
+from hybrid_sa.sim_input import max_error
 from hybrid_sa.world import check_world, load_world
 
 GRIPPER_DIAMETER = 0.11     # [m] palm + fingers in the plane (config/ca.yaml inscribed_radius comment)
@@ -40,7 +43,8 @@ Y_LIMIT = 0.60              # the workspace's y limits: the wall reaches them
 MIN_PIECE = 0.05            # [m] narrowest wall piece
 GOAL_X = (0.88, 1.00)
 GOAL_Y = 0.40
-GOAL_SEPARATION = 0.25
+EPSILON = np.radians(load_defaults("sim_input")["epsilon_deg"])   # epsilon of eq. 3.4
+MIN_BOUND = 3 * EPSILON     # eq. 3.3's bound |phi_0 - phi_1| / 2 seen from the start (module docstring)
 CUBE = 0.07
 TEMPLATE = "sim3"           # table, robot and camera of the generated worlds
 
@@ -104,11 +108,11 @@ def passage_world(rng, name):
         {"name": "wall%d" % i, "shape": "box", "position": [wall_x, round((a + b) / 2, 4), WALL_HEIGHT / 2],
          "size": [WALL_THICKNESS, round(b - a, 4), WALL_HEIGHT]}
         for i, (a, b) in enumerate(zip(edges[::2], edges[1::2]))]
+    start = np.asarray(world["robot"]["gripper_start"], float)
     while True:
-        ys = rng.uniform(-GOAL_Y, GOAL_Y, 2)
-        if abs(ys[0] - ys[1]) >= GOAL_SEPARATION:
+        ys, xs = rng.uniform(-GOAL_Y, GOAL_Y, 2), rng.uniform(*GOAL_X, 2)
+        if max_error(start, (xs[0], ys[0]), (xs[1], ys[1])) >= MIN_BOUND:
             break
-    xs = rng.uniform(*GOAL_X, 2)
     left, right = (0, 1) if ys[0] > ys[1] else (1, 0)
     world["goals"] = [{"id": "box%d" % k, "tag_id": k, "position": [round(float(xs[i]), 3), round(float(ys[i]), 3),
                                                                       CUBE / 2], "size": CUBE}
