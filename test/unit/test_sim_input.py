@@ -136,3 +136,22 @@ def test_bad_schedule_parameters_are_rejected_with_a_clear_error():
         SimulatedUser([1, 0, 0], 0, "sim_sometimes")
     with pytest.raises(ValueError, match="period"):
         SimulatedUser([1, 0, 0], 0, "sim_periodic", period=0.0)
+
+
+def test_a_switching_user_re_aims_at_the_other_goal_halfway_and_keeps_to_it():
+    box0, box1 = np.array([0.95, 0.25, 0.03]), np.array([0.95, -0.25, 0.03])
+    user = SimulatedUser(box0, 0, "sim_periodic", period=2.0, switch_goal=box1)
+    start = np.array([0.40, 0.0, 0.12])
+    half = np.hypot(*(box0 - start)[:2]) / 2
+    x, switched_at, closest = start.copy(), None, np.inf
+    for k in range(900):
+        v = user.step(k / 60.0, x)
+        if switched_at is None and user.p_goal is user.switch_goal:
+            switched_at = x.copy()
+            np.testing.assert_allclose(v, simulated_command(x, box1, 0))   # at once, not at the next period
+        x = x + v / 60.0
+        closest = min(closest, np.hypot(*(box1 - x)[:2]))
+    assert np.hypot(*(box0 - switched_at)[:2]) == pytest.approx(half, abs=0.002)
+    assert closest < 0.01, "followed the new goal to it"
+    user.reset()
+    np.testing.assert_allclose(user.step(0.0, start), simulated_command(start, box0, 0))   # a new trial: box0 first
