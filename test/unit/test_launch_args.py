@@ -24,7 +24,8 @@ def test_the_launchs_world_list_is_config_worlds():
 
 
 @pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
-                                  ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"]])
+                                  ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"],
+                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"]])
 def test_valid_arguments_parse(args):
     run = parse(*args)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -32,7 +33,8 @@ def test_valid_arguments_parse(args):
 
 
 BAD = {   # argument -> what the message says about it
-    "arch:=foo": "arch:=foo: valid none, sc, direct, hybrid",
+    "arch:=foo": "arch:=foo: valid none, sc, direct, hybrid, hybrid_goal",
+    "switch_to:=box7": "switch_to:=box7: valid empty, box0, box1",
     "world:=nowhere": "world:=nowhere: valid sim1_central, sim1_side",
     "input:=foo": "input:=foo: valid sim_once, sim_tick, sim_periodic, myo, keyboard",
     "goal:=box9": "goal:=box9: valid box0, box1",
