@@ -11,12 +11,15 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
     D_g(c) = geodesic distance [m] from cell c to goal g's cell through the cells of cost < 253,
              8-connected (steps res, res*sqrt(2)); inf where g cannot be reached         (G.1)
     D_g(c) = D_g(c') + |c - c'|  on a cell of cost >= 253, c' its nearest cell of cost < 253 (G.1')
-    w_g    = max(0, p_g - 1/N) / (1 - 1/N)      confidence of the belief in g, N goals     (G.2)
+    n_g    = the step from x_o's cell to its 8-neighbour of least D_g: where the way to g starts
+             (the steps of two goals agree when they are less than 90 deg apart)           (G.2)
     g_u    = argmax_g  v_in . e_g(x_o) / (|v_in| |e_g|),  e_g = goal_g - x_o (plane):
              the goal the user's command points at now (none on a tie)                     (G.3)
+    w      = sum_g p_g [n_g . n_gu > 0]:  the belief that the user's way starts where the way
+             to g_u does (g_u's own p, plus every goal reached by way of the same side)    (G.3')
     P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
              (S of eq. 2.27 rescaled to |v_in|, as the CA sends it): progress towards g_u  (G.4)
-    S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w_gu * P(S) ]  over safe S,
+    S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w * P(S) ]  over safe S,
              applied only when v_in's own trajectory is not among eq. 2.28's best; else
              the thesis's S* (v_in, or a sample of equal cost: the same command)          (G.5)
     v_S    = v * min(1, |v_in| / |v|):  the command sent for the sampled v of S, safe when its own
@@ -34,11 +37,15 @@ Argument.
 - The user stays in charge:
   * (G.5) where the thesis's CA leaves v_in alone (free space, a safe v_in that eq. 2.28 keeps),
     v_ca = v_in exactly: hybrid_goal's output is hybrid's there;
-  * (G.2) a uniform belief (0.5/0.5) gives w = 0: no goal term, the thesis's choice; the belief
-    steers only as far as it is sure;
-  * (G.3) only the goal the user's command points at now can inform the CA, so the CA never pulls
-    towards a goal the user is not aiming at, whatever the belief says; a user who turns to the
-    other goal switches the old goal's help off at once, and the belief (eq. 2.33) follows.
+  * (G.3) only the goal the user's command points at now gives the direction, so the CA never pulls
+    towards a goal the user is not aiming at, whatever the belief says: a belief of 0.5/0.5 (or one
+    sure of the other goal) never steers into a side the user did not choose; a user who turns to the
+    other goal turns the help with them at that tick, and the belief (eq. 2.33) follows;
+  * (G.3') the belief sets how strongly: by the probability of every goal whose way starts on the
+    same side as g_u's. In sim4 (a passage per goal) that is p of g_u alone; in sim3 (one passage to
+    both goals) it is 1, however unsure the SC is between the goals, since both lie the same way. A
+    goal the belief is sure of but the user does not aim at adds nothing when its way differs, so a
+    stale belief cannot hold back a user who changed goals.
 - Speed (G.6): the thesis sends every winner at |v_in|, so every candidate is a straight line of
   |v_in|*t_max (0.1 m at the user's 0.1 m/s); at the mouth of a passage whose band of centre
   positions is a few cm wide no such line fits and eq. 2.28's stop wins (sim4: the gripper waits at
@@ -111,13 +118,20 @@ def goal_distance_fields(costmap, goals_xy):
     return np.array(fields).reshape(-1, *costmap.shape)
 
 
-def confidence(probabilities):
-    """Eq. G.2: w_g = max(0, p_g - 1/N) / (1 - 1/N); 0 for a uniform belief, 1 for a certain one."""
-    p = np.asarray(probabilities, float)
-    n = len(p)
-    if n < 2:
-        return np.ones(n)
-    return np.maximum(0.0, p - 1.0 / n) / (1.0 - 1.0 / n)
+def first_steps(fields, cell):
+    """Eq. G.2: (G, 2) integer (x, y) steps (-1, 0 or 1 each) from cell (row, col) to its 8-neighbour of least
+    D_g; zero where no neighbour is lower (at the goal, or unreachable). Integers: n_g . n_gu has no rounding."""
+    r, c = cell
+    steps = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc])
+    rows, cols = fields.shape[1:]
+    rr, cc = r + steps[:, 0], c + steps[:, 1]
+    inside = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols)
+    here = fields[:, r, c] if 0 <= r < rows and 0 <= c < cols else np.full(len(fields), np.inf)
+    around = np.full((len(fields), len(steps)), np.inf)
+    around[:, inside] = fields[:, rr[inside], cc[inside]]
+    best = np.argmin(around, axis=1)
+    descends = around[np.arange(len(fields)), best] < here
+    return np.where(descends[:, None], steps[best][:, ::-1], 0)
 
 
 def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
@@ -145,13 +159,16 @@ class GoalAwareAvoidance:
         self.fields = goal_distance_fields(costmap, self.goals_xy)
         self.sampler = sampler
 
-    def weights(self, belief):
-        """Eq. G.2 per goal of this map from a {goal id: p} belief (goals it lacks: p = 0; none: uniform)."""
-        if not belief:
-            return np.zeros(len(self.goal_ids))
-        p = np.array([belief.get(g, 0.0) for g in self.goal_ids], float)
-        total = p.sum()
-        return confidence(p / total) if total > 0 else np.zeros(len(p))
+    def weight(self, belief, x_o, goal):
+        """Eq. G.3' from a {goal id: p} belief (goals it lacks: p = 0; no belief: 0) for the user's goal."""
+        p = np.array([belief.get(g, 0.0) for g in self.goal_ids], float) if belief else np.zeros(len(self.goal_ids))
+        if not p.sum() > 0:
+            return 0.0
+        cell = np.floor((np.asarray(x_o, float) - self.costmap.origin) / self.costmap.resolution).astype(int)[::-1]
+        n = first_steps(self.fields, cell)
+        same_way = n @ n[goal] > 0
+        same_way[goal] = True
+        return float(p[same_way].sum() / p.sum())
 
     def progress(self, goal, x_o, points):
         """Eq. G.4 of (N, T, 2) trajectories from x_o (inf where a point's D is not finite)."""
@@ -199,7 +216,7 @@ class GoalAwareAvoidance:
             return evaluation
         x_o = trajectories[-1, 0]
         g = user_goal(x_o, evaluation.velocities[user], self.goals_xy)
-        weight = self.weights(belief)[g] if g >= 0 else 0.0
+        weight = self.weight(belief, x_o, g) if g >= 0 else 0.0
         cost = objective
         if weight > 0.0:
             progress = self.progress(g, x_o, trajectories)

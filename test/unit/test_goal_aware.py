@@ -4,7 +4,7 @@ import pytest
 
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D, LETHAL
-from hybrid_sa.goal_aware import confidence, geodesic_distance, GoalAwareAvoidance, user_goal
+from hybrid_sa.goal_aware import first_steps, geodesic_distance, GoalAwareAvoidance, user_goal
 from hybrid_sa.params import load_defaults
 from hybrid_sa.passages import world_costmap
 from hybrid_sa.sim_input import simulated_command
@@ -37,11 +37,22 @@ def test_geodesic_distance_goes_around_a_wall_through_its_gap():
     assert np.isinf(geodesic_distance(free, 0.01, (15, 3))).all()   # source on an obstacle
 
 
-def test_confidence_is_zero_at_a_uniform_belief_and_one_at_certainty():
-    np.testing.assert_allclose(confidence([0.5, 0.5]), [0, 0])
-    np.testing.assert_allclose(confidence([1.0, 0.0]), [1, 0])
-    np.testing.assert_allclose(confidence([0.75, 0.25]), [0.5, 0])
-    np.testing.assert_allclose(confidence([1 / 3] * 3), [0, 0, 0], atol=1e-12)
+def test_the_way_to_a_goal_starts_down_its_distance_field():
+    free = np.ones((30, 30), bool)
+    free[15, :25] = False
+    fields = np.array([geodesic_distance(free, 0.01, (29, 0)), geodesic_distance(free, 0.01, (0, 29))])
+    steps = first_steps(fields, (10, 5))             # below the wall: both ways start towards its gap (+x)
+    assert steps[0][0] == 1 and steps[1][0] == 1
+    np.testing.assert_array_equal(first_steps(fields, (29, 0))[0], (0.0, 0.0))   # at the goal
+
+
+def test_the_belief_weighs_every_goal_whose_way_starts_on_the_user_goals_side():
+    for world, shared in (("sim3", True), ("sim4", False)):
+        _, cm, aware = world_avoidance(world)
+        x_o = (0.54, 0.1)                            # in front of the wall, left of the centre line
+        assert aware.weight({"box0": 0.5, "box1": 0.5}, x_o, 0) == pytest.approx(1.0 if shared else 0.5)
+        assert aware.weight({"box0": 0.2, "box1": 0.8}, x_o, 0) == pytest.approx(1.0 if shared else 0.2)
+        assert aware.weight(None, x_o, 0) == 0.0
 
 
 def test_user_goal_is_the_goal_the_command_points_at_and_none_on_a_tie():
@@ -78,10 +89,10 @@ def test_wherever_the_thesis_keeps_v_in_so_does_hybrid_goal(world):
     assert kept > 50, "the sample must contain positions where the CA leaves the user alone"
 
 
-def test_a_uniform_belief_adds_nothing_and_a_belief_never_pulls_towards_a_goal_the_user_does_not_aim_at():
-    """sim4, in front of the central block, the user aiming at box0 (left, +y): with 0.5/0.5 the choice is the
-    one without any belief (no goal term: the belief steers nothing), and however sure the belief is of box1
-    (right), it never moves the gripper to the right: only the goal the user aims at informs the CA."""
+def test_no_belief_ever_steers_into_the_side_the_user_did_not_choose():
+    """sim4, in front of the central block, the user aiming at box0 (left, +y): whether the belief is 0.5/0.5,
+    sure of box0 or sure of box1 (right), the CA never moves the gripper to the right; without a belief it
+    answers what the thesis's CA does among the same candidates."""
     _, cm, aware = world_avoidance("sim4")
     box0 = np.r_[aware.goals_xy[0], 0]
     checked = 0
@@ -92,11 +103,8 @@ def test_a_uniform_belief_adds_nothing_and_a_belief_never_pulls_towards_a_goal_t
             if np.allclose(thesis.velocity, v_in) or user_goal(x, v_in, aware.goals_xy) != 0:
                 continue
             checked += 1
-            none = aware.choose(thesis, None).velocity
-            np.testing.assert_array_equal(aware.choose(thesis, {"box0": 0.5, "box1": 0.5}).velocity, none)
-            np.testing.assert_array_equal(aware.choose(thesis, {"box0": 0.01, "box1": 0.99}).velocity, none)
-            sure = aware.choose(thesis, {"box0": 0.99, "box1": 0.01}).velocity
-            assert sure[1] >= -1e-12, "the goal the user aims at lies to the left"
+            for belief in ({"box0": 0.5, "box1": 0.5}, {"box0": 0.99, "box1": 0.01}, {"box0": 0.01, "box1": 0.99}):
+                assert aware.choose(thesis, belief).velocity[1] >= -1e-12, (x, error, belief)
     assert checked > 20
 
 
