@@ -18,7 +18,7 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
     w      = sum_g p_g [n_g . n_gu > 0]:  the belief that the user's way starts where the way
              to g_u does (g_u's own p, plus every goal reached by way of the same side)    (G.3')
     P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
-             (S of eq. 2.27 rescaled to |v_in|, as the CA sends it): progress towards g_u  (G.4)
+             (eq. G.6): progress towards g_u                                               (G.4)
     S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w * P(S) ]  over safe S,
              applied only when v_in's own trajectory is not among eq. 2.28's best; else
              the thesis's S* (v_in, or a sample of equal cost: the same command)          (G.5)
@@ -33,7 +33,7 @@ Argument.
 - Same units, one scale (G.5): eq. 2.28's u_dist (DESIGN.md) is sum_j |x_j - x_j^u|, metres summed
   over the trajectory's points, weighted by u_scale; P is metres of cost-to-go summed over the same
   points. With the same u_scale a metre gained towards the goal weighs what a metre of deviation from
-  the user's path does, at full confidence; no new gain was introduced (none to tune).
+  the user's path does when w = 1; no new gain was introduced (none to tune).
 - The user stays in charge:
   * (G.5) where the thesis's CA leaves v_in alone (free space, a safe v_in that eq. 2.28 keeps),
     v_ca = v_in exactly: hybrid_goal's output is hybrid's there;
