@@ -416,16 +416,3 @@ def validate(name, params):
             "%s = %r; allowed: %s" % problem for problem in found)))
     return params
 
-
-# Cross-node timeouts [s wall], shortest first (DESIGN.md "Time"): each stage gives up on its input
-# before the stage downstream gives up on it, so a zero, not a fallback, ends the tick.
-TIMEOUT_ORDER = ("sc/weights_wait", "blend/timeout", "blend/user_timeout", "sim/lockstep_timeout")
-
-
-def timeout_order_problem(values):
-    """Why the timeouts {name: seconds} (absent ones skipped) break TIMEOUT_ORDER, or None."""
-    present = [(k, values[k]) for k in TIMEOUT_ORDER if values.get(k) is not None]
-    for (a, va), (b, vb) in zip(present, present[1:]):
-        if not va < vb:
-            return "%s (%r s) must be below %s (%r s); order: %s" % (a, va, b, vb, " < ".join(TIMEOUT_ORDER))
-    return None

@@ -9,7 +9,7 @@ succeed without SC). No physics: it passes through obstacles, which is what lets
 As ur_control_node with wait_for_trial (~wait_for_trial, default true): each tick also waits for the
 trial supervisor's trial/tick verdict, and the tick that ends the trial is the last until a ~reset.
 ~reset (hybrid_sa/ResetWorld) puts the gripper back at the start between two ticks and replies, as
-ur_control_node does, "ticks resume at <secs>.<nsecs>".
+ur_control_node does, with the first tick after it (resume).
 """
 import threading
 import time
@@ -78,7 +78,7 @@ class FakeUrSim:
             self.cond.notify_all()
         done.wait()
         stamp = resume[0]
-        return ResetWorldResponse(success=True, message="reset; ticks resume at %d.%09d" % (stamp.secs, stamp.nsecs))
+        return ResetWorldResponse(success=True, message="reset; ticks resume at %.4f" % stamp.to_sec(), resume=stamp)
 
     def on_cmd(self, msg):
         with self.cond:

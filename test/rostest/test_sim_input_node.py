@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """sim_input_node answers each ur/gripper_pose with exactly one user/cmd_vel stamped with that tick,
 equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and a warning,
-and the node keeps going. Held, it answers nothing; released with a new goal and start stamp, it
+and the node keeps going. Held, it answers nothing; started with a new goal and start stamp (~start), it
 answers the tick that came meanwhile (when not older than the start) with the new goal."""
 import threading
 import unittest
@@ -15,6 +15,7 @@ from std_srvs.srv import SetBool
 
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.sim_input import simulated_command
+from hybrid_sa.srv import StartTrial
 from hybrid_sa.world import load_world
 
 GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}
@@ -69,10 +70,9 @@ class SimInputNodeTest(unittest.TestCase):
         p = np.array([0.6, 0.1, 0.2])
         self.tick(30, p, answered=False)
         waiting = self.tick(31, p, answered=False)
-        rospy.set_param("/sim_input/goal", "box0")
-        rospy.set_param("/sim_input/error_index", -1)
-        rospy.set_param("/sim_input/start_stamp", waiting.to_sec())
-        self.assertTrue(hold(False).success)
+        start = rospy.ServiceProxy("/sim_input/start", StartTrial)
+        self.assertFalse(start(goal="box9", error_index=-1, start=waiting).success)   # not a goal of the world
+        self.assertTrue(start(goal="box0", error_index=-1, start=waiting).success)
         with self.cond:
             self.cond.wait_for(lambda: waiting in self.cmds, timeout=5.0)
         np.testing.assert_allclose(self.cmds[waiting][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)

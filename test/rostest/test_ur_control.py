@@ -247,9 +247,7 @@ class URControlTest(unittest.TestCase):
             self.driver.paused = True      # no tick is answered until the plan's first tick is known
             reply = self.reset("")
             self.assertTrue(reply.success)
-            secs, nsecs = reply.message.rsplit(" ", 1)[1].split(".")
-            first = rospy.Time(int(secs), int(nsecs))
-            return np.array([p for _, p, _ in self.driver.follow(first, plan)])
+            return np.array([p for _, p, _ in self.driver.follow(reply.resume, plan)])
         a, b = trajectory(), trajectory()
         self.assertEqual(a.shape, (len(plan) + 1, 3))
         np.testing.assert_array_equal(a, b)
@@ -290,8 +288,7 @@ class URControlTest(unittest.TestCase):
         self.assertTrue(reply.success, reply.message)
         self.assertLess(took, between + 0.5, "~reset waited for the lockstep timeout (%.2f s, %.2f s between "
                         "ticks)" % (took, between))
-        secs, nsecs = reply.message.rsplit(" ", 1)[1].split(".")
-        resume = rospy.Time(int(secs), int(nsecs))
+        resume = reply.resume
         self.assertEqual(resume, waiting + rospy.Duration.from_sec(TICK))   # the waiting tick is abandoned
         poses = self.driver.follow(resume, [np.zeros(3)] * 3)
         self.assertEqual(poses[0][0], resume)

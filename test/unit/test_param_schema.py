@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from hybrid_sa.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, timeout_order_problem, validate
+from hybrid_sa.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, validate
+from hybrid_sa.tick_protocol import timeout_order_problem
 from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
 
 

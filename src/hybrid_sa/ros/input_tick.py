@@ -1,4 +1,4 @@
-"""When an input device publishes: one command per control tick (DESIGN.md "Time").
+"""When an input device publishes: one command per control tick (docs/architecture.md "One tick").
 
 Lockstep: on each ur/gripper_pose, stamped with its tick, so the chain can sync on the stamp.
 Free-run: at tick_rate in ROS time (sim time under use_sim_time), stamped now; it needs no simulator.

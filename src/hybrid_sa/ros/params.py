@@ -2,8 +2,9 @@
 against the node's schema (hybrid_sa.param_schema): a bad value stops the node at start."""
 import rospy
 
-from hybrid_sa.param_schema import ParameterError, timeout_order_problem, TIMEOUT_ORDER, validate
+from hybrid_sa.param_schema import ParameterError, validate
 from hybrid_sa.params import load_defaults, merge
+from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
 
 def exit_on_bad_configuration(message):

@@ -1,29 +1,12 @@
 """Shared control node (thesis 2.1-2.2): predicts the user's goal from v_in and assists the motion to it.
 
-One output per control tick (ur/gripper_pose), stamped with it: sc/cmd_vel (v_sc) and sc/belief;
-sc/pick once per trial (eq. 2.24 when enabled, or an explicit user/pick), published before that
-tick's v_sc so the simulator has it when the command arrives.
-
-Eq. 2.33's feedback (DESIGN "Time"): the belief update of tick t is weighted by the w_sc that blend
-published for tick t-1, 1 before the first. In lockstep with weights expected (wait_for_weights: true,
-or auto and blend/weights has a connected publisher, i.e. arch:=hybrid) t-1 means exactly the
-previous tick this node processed: the weights stamped with it are used, waited for when they have
-not arrived yet (blend publishes them before the simulator can produce tick t, but on another
-connection), and only after weights_wait wall seconds without them the latest are used (logged).
-No deadlock: blend's weights for t-1 need only v_sc of t-1, already published. Before the first tick
-and after a reset or new goals there is no previous tick: w_sc = 1. Otherwise (free-run, no blend)
-the latest weights stamped before t are used, 1 when none are or they are older than weights_max_age.
-
-Readiness (the simulator's wait_for lists sc/belief): sc/belief is latched, and on usable goals the
-node publishes the uniform belief over them, stamped 0 (not a tick), once blend/weights is connected
-when weights are expected (so blend's weights of tick 0 reach this node). The simulator's first tick
-then finds the goals here.
-
-Bad input never stops the node: a rejected command or gripper pose gives v_sc = 0 for that tick
-without a belief update (the robot stops rather than move on data in doubt, and in "always
-attracted" the held command is dropped too); bad goals are rejected one by one, naming them.
+Per control tick (ur/gripper_pose with user/cmd_vel) it publishes v_sc on sc/cmd_vel and the belief
+on sc/belief, stamped with the tick, and once per trial a pick on sc/pick (eq. 2.24 or user/pick),
+before that tick's v_sc. The belief update of tick t uses the w_sc blend published for tick t-1
+(eq. 2.33, hybrid_sa.tick_protocol.PreviousTickWeights); on usable goals the latched uniform belief
+tells the simulator this node is ready. A rejected input gives v_sc = 0 that tick, without a belief
+update. Protocol and timeouts: docs/architecture.md.
 """
-import collections
 import threading
 import time
 
@@ -40,10 +23,9 @@ from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaterni
 from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
+from hybrid_sa.tick_protocol import feedback_weight, PreviousTickWeights
 from hybrid_sa.validation import frame_problem, velocity_problem
 
-
-WEIGHTS_KEPT = 120  # blend/weights remembered by stamp (2 s at 60 Hz)
 WAIT_MODES = (True, False, "auto")
 
 
@@ -67,7 +49,7 @@ class SharedControlNode:
         # releases the lock (Condition.wait) so that on_weights can deliver them.
         self.lock = threading.Condition()
         self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
-        self.recent_weights = collections.OrderedDict()  # stamp -> BlendWeights
+        self.weights = PreviousTickWeights(p["weights_wait"], self.lock, rospy.is_shutdown)
         self.reset_trial()
         self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
         self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
@@ -90,9 +72,7 @@ class SharedControlNode:
         if self.shared is not None:
             self.shared.reset()
         self.pick_requested = False
-        self.weights = None      # the latest blend/weights
-        self.last_tick = None    # stamp of the last tick processed: whose weights the next tick uses
-        self.recent_weights.clear()
+        self.weights.reset()
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
@@ -146,12 +126,7 @@ class SharedControlNode:
         return self.lockstep and (mode is True or (mode == "auto" and self.weights_sub.get_num_connections() > 0))
 
     def on_weights(self, msg):
-        with self.lock:
-            self.weights = msg
-            self.recent_weights[msg.header.stamp] = msg
-            while len(self.recent_weights) > WEIGHTS_KEPT:
-                self.recent_weights.popitem(last=False)
-            self.lock.notify_all()
+        self.weights.add(msg.header.stamp, msg)
 
     def on_pick(self, _msg):
         with self.lock:
@@ -174,9 +149,13 @@ class SharedControlNode:
     # --- the tick ------------------------------------------------------------------------------------
     def on_tick(self, stamp, pose_msg, cmd_msg):
         with self.lock:
-            weights = self.tick_weights(stamp)
+            weights, late = self.weights.for_tick(stamp, self.weights_expected())
+            if late is not None:
+                warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; "
+                               "using the latest (this trial is no longer reproducible)", late.to_sec(),
+                               self.params["weights_wait"], stamp.to_sec())
             v_sc, pick = self.step(stamp, pose_msg, cmd_msg, weights)
-            self.last_tick = stamp
+            self.weights.ticked(stamp)
             belief = GoalBelief(ids=[g.id for g in self.goals],
                                 probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
         belief.header.stamp = stamp
@@ -185,24 +164,6 @@ class SharedControlNode:
             self.pick_pub.publish(pick)
         self.cmd_pub.publish(array_to_twist(v_sc, stamp, self.frame_id))
         self.belief_pub.publish(belief)
-
-    def tick_weights(self, stamp):
-        """The BlendWeights eq. 2.33 uses at this tick (see the module docstring), or None (caller holds the lock)."""
-        prev = self.last_tick
-        if not self.weights_expected() or (prev is not None and not prev < stamp):
-            return self.weights   # free-run, no blend, or the clock went back: the latest (w_sc checks its age)
-        if prev is None:
-            return None           # the first tick of a trial
-        arrived = self.lock.wait_for(lambda: prev in self.recent_weights or self.last_tick != prev or rospy.is_shutdown(),
-                                     self.params["weights_wait"])
-        if self.last_tick != prev:
-            return None           # reset (or new goals) while waiting: a new trial's first tick
-        if arrived:
-            return self.recent_weights.get(prev, self.weights)
-        warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; using "
-                       "the latest (this trial is no longer reproducible)", prev.to_sec(), self.params["weights_wait"],
-                       stamp.to_sec())
-        return self.weights
 
     def step(self, stamp, pose_msg, cmd_msg, weights):
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
@@ -236,15 +197,12 @@ class SharedControlNode:
         return v_sc, self.pick_request(stamp, x)
 
     def w_sc(self, stamp, msg):
-        """Eq. 2.33's weight from the tick's BlendWeights (stamped before it), 1 without a usable one."""
-        if msg is None or not msg.header.stamp < stamp:
-            return 1.0
-        if not 0.0 <= msg.w_sc <= 1.0:  # also false for NaN
+        """Eq. 2.33's weight from the tick's BlendWeights, 1 without a usable one."""
+        w_sc, rejected = feedback_weight(stamp, msg.header.stamp if msg is not None else None,
+                                         msg.w_sc if msg is not None else None, self.params["weights_max_age"])
+        if rejected:
             warn_throttled("sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not in [0, 1]); using 1", msg.w_sc)
-            return 1.0
-        if (stamp - msg.header.stamp).to_sec() > self.params["weights_max_age"]:
-            return 1.0
-        return msg.w_sc
+        return w_sc
 
     def pick_request(self, stamp, x):
         """PickRequest when SharedControl picks at this tick (eq. 2.24 or a pending user/pick), else None."""

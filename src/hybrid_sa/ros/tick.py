@@ -1,4 +1,5 @@
-"""One callback per control tick with every input of that tick (DESIGN.md "Time").
+"""One callback per control tick with every input of that tick, and the publishers and subscribers
+of tick topics (docs/architecture.md "One tick").
 
 Lockstep: exact header stamps (message_filters.TimeSynchronizer), so a stage emits exactly one
 output per tick once all of its inputs for that tick have arrived. Free-run: each message of the
@@ -10,6 +11,8 @@ import warnings
 
 import message_filters
 import rospy
+
+from hybrid_sa.tick_protocol import fresh
 
 
 def tick_publisher(topic, msg_type, latch=False):
@@ -73,16 +76,16 @@ class TickInputs:
     """callback(stamp, msg_0, msg_1, ...) once per tick; topics[0] defines the tick in free-run.
 
     max_age [s]: free-run, the latest message of another topic stamped further than this from the
-    tick counts as absent (None); each node passes its documented timeout (DESIGN.md "Safety rules":
-    a dead upstream node stops the gripper within its timeout plus one tick). Needed with more than
-    one topic.
+    tick counts as absent (None, hybrid_sa.tick_protocol.fresh); each node passes its documented
+    timeout, so a dead upstream node stops the gripper within it plus one tick. Needed with more
+    than one topic.
     """
 
     def __init__(self, topics, callback, max_age=None, lockstep=None, queue_size=30):
         if len(topics) > 1 and not (max_age is not None and max_age > 0):
             raise ValueError("TickInputs of %d topics needs max_age > 0, got %r" % (len(topics), max_age))
         self._callback = callback
-        self._max_age = rospy.Duration.from_sec(max_age or 0.0)
+        self._max_age = max_age
         # tcp_nodelay: a tick is one small message that must not wait in Nagle's buffer.
         self._subs = [message_filters.Subscriber(name, msg_type, tcp_nodelay=True)
                       for name, msg_type in topics]
@@ -102,7 +105,6 @@ class TickInputs:
         latest = []
         for cache in self._caches:
             msg = cache.getLast()
-            fresh = msg is not None and abs(stamp - msg.header.stamp) <= self._max_age
-            latest.append(msg if fresh else None)
+            latest.append(msg if msg is not None and fresh(stamp, msg.header.stamp, self._max_age) else None)
         with quiet_at_shutdown():
             self._callback(stamp, tick_msg, *latest)

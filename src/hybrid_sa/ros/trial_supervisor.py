@@ -43,7 +43,6 @@ launch's exact arguments. Each recorded bag gets the record beside it, <stem>.pr
 """
 import json
 import os
-import re
 import signal
 import sys
 import threading
@@ -64,7 +63,7 @@ from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.ros.trial_bag import TrialBag
-from hybrid_sa.srv import ResetWorld
+from hybrid_sa.srv import ResetWorld, StartTrial
 from hybrid_sa.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
                              world_goal, write_series_csv)
 from hybrid_sa.world import goal_target, load_world
@@ -77,7 +76,6 @@ RESULT_FIELDS = ("sim", "world", "arch", "input", "goal", "error_index", "succes
                  "direction_changes", "final_distance_m", "reason")
 FINISH_WAIT = 1.0  # wall s to wait for the deciding tick's samples before finishing anyway
 CONNECT_WAIT = 60.0  # wall s to wait for the simulator's (and the recorded) publishers before going on
-RESUME = re.compile(r"ticks resume at (\d+)\.(\d{9})")
 
 
 class TrialSupervisor:
@@ -311,18 +309,13 @@ class TrialSupervisor:
         """Hold the user, reset the world and the belief, re-aim the user, start the next record at tick T."""
         user = self.p["user_node"].rstrip("/")
         _, goal, error = self.specs[self.index + 1]
-        hold = rospy.ServiceProxy(user + "/hold", SetBool)
-        hold(True)  # the chain stops at the next tick
+        rospy.ServiceProxy(user + "/hold", SetBool)(True)  # the chain stops at the next tick
         reply = rospy.ServiceProxy(self.p["sim_reset"], ResetWorld)(world="")
-        match = RESUME.search(reply.message)
-        if not reply.success or not match:
+        if not reply.success:
             raise ValueError("%s: %s" % (self.p["sim_reset"], reply.message))
-        start = rospy.Time(int(match.group(1)), int(match.group(2))).to_sec()
+        start = reply.resume.to_sec()
         if _service_exists(self.p["sc_reset"]):
             rospy.ServiceProxy(self.p["sc_reset"], Trigger)()
-        rospy.set_param(user + "/goal", goal)
-        rospy.set_param(user + "/error_index", error)
-        rospy.set_param(user + "/start_stamp", start)
         with self.lock:
             self.index += 1
             self.record = self.new_record(start)
@@ -332,7 +325,9 @@ class TrialSupervisor:
             backlog, self.backlog = self.backlog, None
             for kind, args in backlog:
                 self._feed(kind, *args)
-        hold(False)  # the user re-reads goal, error and start, and answers tick T
+        started = rospy.ServiceProxy(user + "/start", StartTrial)(goal=goal, error_index=error, start=reply.resume)
+        if not started.success:   # the user answers tick T
+            raise ValueError("%s/start: %s" % (user, started.message))
 
     def write(self, name, columns, msg, timing, collisions_by):
         """Series CSV and JSON of a trial (collisions_by: episodes per "link group/body"); returns the file

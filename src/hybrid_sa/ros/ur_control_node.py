@@ -1,31 +1,12 @@
 """UR_Control (thesis Fig. 2.4) on the simulated UR10: owns the PyBullet world and sim time.
 
-Per control tick t: ur/gripper_pose, /clock t, joint_states, tf and ur/contacts stamped t (the pose
-first: it starts the chain, and every node wakes for /clock; joint_states and tf are built only
-while somebody subscribes); then the gripper velocity ur/cmd_vel for t (lockstep: waits for the
-message stamped t; free-run: the latest command at the tick's wall-clock end, normally the one
-stamped t) drives one tick of physics. ur/tick_timing reports per tick the wall time from the pose
-to the receipt of its command (measured only while somebody subscribes: make bench). The camera
-publishes latched frames with the gripper parked before the ticks start (sim time stands still meanwhile, so stamps do not depend on how long the
-start takes: wait in wall time before the first tick), then at camera.rate and on ~render.
-sc/pick starts an autonomous grasp; ~reset restores (or switches) the world, its message ends with
-the sim time of the first tick after it ("ticks resume at <secs>.<nsecs, 9 digits>"; sim time never
-runs backwards). Commands in a frame other than base_link/world (or none) are rejected like NaN.
-Parameters: config/sim.yaml.
-
-Requests are served between ticks, and ~reset and ~render also while the loop waits for a lockstep
-command (a paused user sends none: the trial supervisor's reset must not wait for the timeout). A
-reset during that wait abandons the tick: its command would act on the world before the reset, so
-no physics step, and the next tick (the reply's) follows it. Picks wait for the next tick boundary:
-SC publishes sc/pick before the command of its tick, so the pick starts at the tick after it.
-Trial ends (wait_for_trial, set by sim.launch): every tick also waits for the trial supervisor's
-verdict on it (trial/tick, stamped t; a time-out counts as "goes on", logged). At the tick that ends
-the trial the simulator stops: no physics step, no further tick and no /clock step until a ~reset
-starts the next trial (at the tick after the last one) or the launch ends; ~reset and ~render are
-served meanwhile. So a recording ends with the trial's last tick, in lockstep and free-run alike.
-Readiness: no tick before every topic of wait_for has published once (the launch lists the goals,
-the map and, when those nodes run, the CA's costmap and the SC's belief, both latched): every node
-has its inputs when the first tick comes, so the first ticks do not depend on start-up timing.
+Per control tick it publishes ur/gripper_pose (first: it starts the chain), /clock, joint_states, tf
+and ur/contacts stamped with the tick, then steps the physics with that tick's ur/cmd_vel (lockstep:
+waits for it, hybrid_sa.tick_protocol.LockstepGate; free-run: the latest at the tick's wall-clock
+end). With wait_for_trial it also waits for the trial supervisor's verdict and stops at the tick that
+ends the trial until ~reset (hybrid_sa/ResetWorld, whose reply carries the first tick after it).
+No tick before every node has its inputs (wait_for). Protocol and timeouts: docs/architecture.md;
+parameters: config/sim.yaml.
 """
 import collections
 import threading
@@ -51,6 +32,7 @@ from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
+from hybrid_sa.tick_protocol import LockstepGate, RequestQueue, seconds, Verdicts
 from hybrid_sa.validation import frame_problem, velocity_problem
 
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
@@ -70,7 +52,7 @@ class URControlNode:
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
         rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
         self.time = rospy.Time.from_sec(self.params["start_time"])
-        self.ticks = self.wrong_stamps = self.verdict_timeouts = 0
+        self.ticks = self.verdict_timeouts = 0
         self.zeroed = ZeroedCommands("ur_control")
 
         self.clock_pub = tick_publisher("/clock", Clock)
@@ -89,12 +71,11 @@ class URControlNode:
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
 
         self.cond = threading.Condition()
-        self.awaiting = None          # lockstep: the stamp whose command the loop waits for
-        self.command = None           # lockstep: that command; free-run: the latest command
-        self.requests = []            # (kind, argument, done Event, result holder) for the loop
-        self.tick_abandoned = False   # a reset came while the loop waited for this tick's command
+        timeout = self.params["lockstep_timeout"]
+        self.gate = LockstepGate(self.lockstep, timeout, self.cond, stop=rospy.is_shutdown)
+        self.requests = RequestQueue(self.cond)
+        self.verdicts = Verdicts(timeout, self.cond, stop=rospy.is_shutdown)
         self.wait_counts = {}
-        self.verdicts = {}            # tick stamp -> the trial supervisor's verdict: True when it ends the trial
         self.paused = False           # the trial ended: no tick until ~reset
         self.trial_sub = (tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
                           if self.params["wait_for_trial"] else None)
@@ -112,21 +93,14 @@ class URControlNode:
             sent = self.pose_wall.pop(msg.header.stamp, None)
             if sent is not None:
                 self.latencies.append((msg.header.stamp, received - sent))
-            if not self.lockstep:
-                self.command = msg
-            elif self.awaiting is not None and msg.header.stamp == self.awaiting and self.command is None:
-                self.command = msg
-                self.cond.notify_all()
-            else:
-                self.wrong_stamps += 1
+            if not self.gate.offer(msg.header.stamp, msg):
+                awaiting = self.gate.awaiting
                 warn_throttled("ur_wrong_stamp", "ur_control: ignored ur/cmd_vel stamped %.4f (waiting for %s; %d so far)",
-                               msg.header.stamp.to_sec(), "%.4f" % self.awaiting.to_sec() if self.awaiting else "none",
-                               self.wrong_stamps)
+                               msg.header.stamp.to_sec(), "%.4f" % awaiting.to_sec() if awaiting else "none",
+                               self.gate.wrong_stamps)
 
     def on_verdict(self, msg):
-        with self.cond:
-            self.verdicts[msg.header.stamp] = msg.ended
-            self.cond.notify_all()
+        self.verdicts.add(msg.header.stamp, msg.ended)
 
     def _on_waited(self, _msg, topic):
         with self.cond:
@@ -134,24 +108,21 @@ class URControlNode:
             self.cond.notify_all()
 
     def on_reset(self, req):
-        ok, message = self._request("reset", req.world)
-        return ResetWorldResponse(success=ok, message=message)
+        ok, message, *resume = self._request("reset", req.world)
+        return ResetWorldResponse(success=ok, message=message, resume=resume[0] if resume else rospy.Time())
 
     def on_render(self, _req):
         ok, message = self._request("render", None)
         return TriggerResponse(success=ok, message=message)
 
     def _request(self, kind, argument, wait=True):
-        done, result = threading.Event(), []
-        with self.cond:
-            self.requests.append((kind, argument, done, result))
-            self.cond.notify_all()
+        request = self.requests.put(kind, argument)
         if not wait:
             return None
-        while not done.wait(0.5):
+        while not request.done.wait(0.5):
             if rospy.is_shutdown():
                 return False, "shutting down"
-        return result[0]
+        return request.result
 
     # -- the loop
     def spin(self):
@@ -164,10 +135,7 @@ class URControlNode:
 
     def tick(self):
         t = self.time
-        with self.cond:
-            self.awaiting = t if self.lockstep else None
-            if self.lockstep:
-                self.command = None
+        self.gate.open(t)
         self.publish_state(t)
         v = self.wait_command(t)
         if v is None:
@@ -190,23 +158,27 @@ class URControlNode:
         """The tick's gripper velocity, validated; zero when missing, stale or invalid; None when a reset
         served during the lockstep wait abandoned the tick."""
         if self.lockstep:
-            msg = self.wait_lockstep_command(t)
-            if self.tick_abandoned:
+            msg, timed_out = self.gate.wait(lambda: self.requests.queued(SERVED_WHILE_WAITING),
+                                            lambda: self.serve_requests(SERVED_WHILE_WAITING))
+            if self.gate.abandoned:
                 return None
+            if timed_out:
+                self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout %.2f s",
+                                 t.to_sec(), self.params["lockstep_timeout"])
         else:
             self.wait_wall_tick()
             with self.cond:
-                msg = self.command
+                msg = self.gate.command
             if msg is None:
                 self.zeroed.zero("no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
                 return np.zeros(3)
-            age = (t - msg.header.stamp).to_sec()
+            age = seconds(t - msg.header.stamp)
             if age > self.params["stale_command"]:
                 self.zeroed.zero("stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
                                  self.params["stale_command"])
                 return np.zeros(3)
         if msg is None:
-            return np.zeros(3)   # lockstep timeout, counted and logged by wait_lockstep_command
+            return np.zeros(3)   # lockstep timeout, logged above
         v = twist_to_array(msg)
         problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
         if problem:
@@ -219,12 +191,7 @@ class URControlNode:
         No verdict within lockstep_timeout: the trial goes on (counted, logged)."""
         if self.trial_sub is None:
             return False
-        with self.cond:
-            arrived = self.cond.wait_for(lambda: t in self.verdicts or rospy.is_shutdown(),
-                                         self.params["lockstep_timeout"])
-            ended = self.verdicts.pop(t, False)
-            for stamp in [s for s in self.verdicts if s < t]:
-                del self.verdicts[stamp]   # verdicts on ticks of an abandoned wait
+        ended, arrived = self.verdicts.ended(t)
         if not arrived:
             self.verdict_timeouts += 1
             warn_throttled("ur_verdict_timeout", "ur_control: no trial/tick verdict for tick %.4f within %.2f s: "
@@ -238,7 +205,7 @@ class URControlNode:
         rospy.loginfo("ur_control: the trial ended at tick %.4f; stopped until a reset", t.to_sec())
         while self.paused and not rospy.is_shutdown():
             with self.cond:
-                self.cond.wait_for(lambda: self.requests or rospy.is_shutdown(), 0.5)
+                self.cond.wait_for(lambda: self.requests.queued() or rospy.is_shutdown(), 0.5)
             self.serve_requests()
         self.next_wall = time.monotonic()   # free-run: the next trial's ticks start now, not in the past
 
@@ -255,38 +222,15 @@ class URControlNode:
         else:
             self.next_wall = time.monotonic()
 
-    def wait_lockstep_command(self, t):
-        """The command stamped t (None after lockstep_timeout), serving ~reset and ~render meanwhile."""
-        deadline = time.monotonic() + self.params["lockstep_timeout"]
-        self.tick_abandoned = False
-
-        def servable():
-            return any(r[0] in SERVED_WHILE_WAITING for r in self.requests)
-        while not self.tick_abandoned:
-            with self.cond:
-                woken = self.cond.wait_for(lambda: self.command is not None or rospy.is_shutdown() or servable(),
-                                           deadline - time.monotonic())
-                if self.command is not None or rospy.is_shutdown() or not woken:
-                    if not woken:
-                        self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout "
-                                         "%.2f s", t.to_sec(), self.params["lockstep_timeout"])
-                    msg, self.awaiting = self.command, None
-                    return msg
-            self.serve_requests(SERVED_WHILE_WAITING)
-        return None
-
     def serve_requests(self, kinds=None):
         """Runs the queued requests (only those of kinds, when given) on the loop's thread."""
-        with self.cond:
-            requests = [r for r in self.requests if kinds is None or r[0] in kinds]
-            self.requests = [r for r in self.requests if kinds is not None and r[0] not in kinds]
-        for kind, argument, done, result in requests:
+        for request in self.requests.take(kinds):
             try:
-                result.append(getattr(self, "do_" + kind)(argument))
+                request.result = getattr(self, "do_" + request.kind)(request.argument)
             except Exception as e:  # a bad request must not stop the simulation
-                rospy.logerr("ur_control: %s failed: %s", kind, e)
-                result.append((False, "%s failed: %s" % (kind, e)))
-            done.set()
+                rospy.logerr("ur_control: %s failed: %s", request.kind, e)
+                request.result = (False, "%s failed: %s" % (request.kind, e))
+            request.done.set()
 
     def do_pick(self, msg):
         problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
@@ -298,15 +242,14 @@ class URControlNode:
         return True, "picking"
 
     def do_reset(self, world):
-        with self.cond:
-            if self.awaiting is not None:   # tick `awaiting` was published: the world restarts at the next one
-                self.time = self.awaiting + rospy.Duration.from_sec(self.dt)
-                self.awaiting, self.command, self.tick_abandoned = None, None, True
+        abandoned = self.gate.abandon()
+        if abandoned is not None:   # that tick was published: the world restarts at the next one
+            self.time = abandoned + rospy.Duration.from_sec(self.dt)
         self.paused = False
         changed = bool(world) and world != self.sim.world["name"]
         self.sim.load(world if changed else self.sim.world)
         self.start_trial(wait=changed)
-        return True, "world %s reset; ticks resume at %d.%09d" % (self.sim.world["name"], self.time.secs, self.time.nsecs)
+        return True, "world %s reset; ticks resume at %.4f" % (self.sim.world["name"], self.time.to_sec()), self.time
 
     def do_render(self, _):
         self.publish_camera(self.time)
@@ -431,7 +374,7 @@ class URControlNode:
 
     def _summary(self):
         rospy.loginfo("ur_control: %d ticks, %d wrong-stamp commands, %d trial verdict timeouts; zero commands "
-                      "by cause: %s", self.ticks, self.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
+                      "by cause: %s", self.ticks, self.gate.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
 
 
 def _transform(stamp, parent, child, position, quaternion):
