@@ -15,7 +15,7 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
   python3-venv python3-pip cmake g++ rviz xvfb libgl1-mesa-dri python3-pil
 
 # The environment every ROS command here runs in: the built workspace, the venv's python first,
-# src/ after devel on PYTHONPATH (DESIGN.md "Setup facts").
+# src/ after devel on PYTHONPATH (docs/setup.md).
 # A ROS_MASTER_URI the user set is kept; otherwise each command gets its own master on a free
 # loopback port (catkin's profile would point it at 11311 and join any roscore already there).
 USER_MASTER_URI := $(ROS_MASTER_URI)

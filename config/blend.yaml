@@ -4,7 +4,7 @@ alpha_thresh: 0.7854          # rad (45 deg): above this angle w_ca is ~1 (0.993
 h: 0.5                        # w_ca = w_sc = 0.5 at alpha = h * alpha_thresh (22.5 deg)
 stop_angle: 3.1416            # rad, alpha when v_ca is zero but v_in is not: the CA stopping a moving
                               # user (no safe trajectory, or no map yet) is full intervention (w_ca ~1);
-                              # 0 would hand the robot to the shared control exactly then (DESIGN's
+                              # 0 would hand the robot to the shared control exactly then (the
                               # plain eq. 2.29 reading)
 max_speed: 0.5                # m/s; a faster or non-finite input -> zero output that tick
 timeout: 0.25                 # s wall; a tick (ur/gripper_pose) whose v_sc or v_ca has not come by then

@@ -3,7 +3,7 @@
 # (tools: hybrid_sa.avoidance with the map below) so that a user heading straight at the obstacle
 # at 0.1-0.2 m/s is turned aside, a user passing clear of it is left alone, and no one stops.
 
-# Static layer (costmap_2d's static layer semantics, DESIGN.md "Costmap").
+# Static layer (costmap_2d's static layer semantics, hybrid_sa.costmap).
 first_map_only: true          # keep the first octomap/projected_map (the thesis's static map)
 lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values are scaled to 0..253
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
@@ -35,7 +35,7 @@ escape_inscribed: true        # on an inscribed cell, leave by the quickest safe
 
 planar: false                 # true: v_ca's z is zero, the thesis's planar CA (2.3, 3.4): in "direct" nothing
                               # then moves z, in "hybrid" only the SC's share w_sc*v_sc. false: the input's z
-                              # passes through (physical protocol). DESIGN.md "Two protocols"
+                              # passes through (physical protocol). docs/architecture.md "Two protocols"
 max_speed: 0.5                # m/s; a faster or non-finite input is rejected: zero that tick
 input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this from the pose tick is missing:
                               # zero that tick (a dead input node stops the gripper within this + one tick)

@@ -12,7 +12,7 @@ stale_command: 0.25        # [s sim] free-run: a command older than this is repl
 max_speed: 0.5             # [m/s] commands faster than this (or NaN/inf) are replaced by zero
 obstacles: blocking        # blocking | ghost. blocking: the world's obstacles stop the arm (real physics);
                            # ghost: the robot passes through them and every overlap of a robot link with
-                           # one is still published on ur/contacts (thesis 3.5; DESIGN.md "Two protocols").
+                           # one is still published on ur/contacts (thesis 3.5; docs/architecture.md "Two protocols").
                            # Goal cubes and the table are physical in both modes
 start_z: 0.0               # [m] 0, or 0.04..0.80: grasp-centre height at each trial's start, replacing the z
                            # of the world's robot.gripper_start (0: keep it). Thesis protocol: 0.04, finger

@@ -1,4 +1,4 @@
-# The simulated experiments of thesis chapter 3 (3.4-3.5) under the physical protocol (DESIGN.md "Two
+# The simulated experiments of thesis chapter 3 (3.4-3.5) under the physical protocol (docs/architecture.md "Two
 # protocols"): obstacles block the arm, the CA passes its input's z through, the gripper starts at the
 # worlds' gripper_start (the targets' height). 160 trials, plus 20 of the ablation below.
 # Each experiment: its input schedule (config/sim_input.yaml), the SC profile (config/sc.yaml) and,

@@ -1,4 +1,4 @@
-# The simulated experiments of thesis chapter 3 (3.4-3.5) under the thesis's own protocol (DESIGN.md
+# The simulated experiments of thesis chapter 3 (3.4-3.5) under the thesis's own protocol (docs/architecture.md
 # "Two protocols"): obstacles do not stop the robot, every overlap counts as a collision ("results not
 # affected by obstacles", 3.5); the CA is planar, v_ca's z is zero (2.3, 3.4: "it cannot move on that
 # axis"); the gripper starts just above the table (3.1, Fig. 3.1) with the targets on top of the cubes

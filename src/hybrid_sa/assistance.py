@@ -3,8 +3,7 @@ and SharedControl, one trial of the SC node without ROS.
 
 a follows the first-order approximation of argmax_a Q*(b, u, a) of [18]: per target −∇_x Q at x',
 per goal its best target, goals mixed by their probabilities; the gains m_far / m_close of the
-thesis scale it far from (d > δ) and close to (d ≤ δ) a target (DESIGN.md "Details the thesis
-leaves open").
+thesis scale it far from (d > δ) and close to (d ≤ δ) a target (a detail the thesis leaves open).
 """
 import numpy as np
 

@@ -10,8 +10,9 @@ def intervention_angle(v_in, v_ca, stop_angle=0.0):
     """Eq. 2.29: angle [0, π] between v_in and v_ca (linear parts, 3D or 2D).
 
     A zero v_in gives 0 (nothing to intervene on). A zero v_ca with a non-zero v_in gives stop_angle:
-    0 by DESIGN.md; the blend node configures π, because the CA stopping a moving user is the
-    strongest intervention there is and must not hand the robot to the shared control.
+    0 by default (the plain reading of eq. 2.29); the blend node configures π, because the CA
+    stopping a moving user is the strongest intervention there is and must not hand the robot to
+    the shared control.
     """
     v_in = np.asarray(v_in, dtype=float)
     v_ca = np.asarray(v_ca, dtype=float)

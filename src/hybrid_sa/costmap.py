@@ -21,7 +21,7 @@ on purpose, each checked there:
   the quotient up the same way but first snap a quotient within a relative 1e-6 of a whole number
   onto it (cell_distance), because an OccupancyGrid's float32 resolution turns 0.15 m at 0.01 m into
   15.0000003, which a bare ceil makes 16 cells.
-- Static layer. Ours is StaticLayer::interpretValue with trinary_costmap false (DESIGN.md: values
+- Static layer. Ours is StaticLayer::interpretValue with trinary_costmap false (a decision: values
   below the lethal threshold are scaled); costmap_2d's default, trinary_costmap true, maps them to
   free. OctoMap's projected map holds only -1, 0 and 100, on which both agree. unknown_cost_value is
   costmap_2d's default -1, and a lethal_threshold outside costmap_2d's clamp range 0..100 is refused

@@ -1,5 +1,5 @@
-"""Which clear squares the CA may free in its costmap: only squares around goals it holds (DESIGN.md
-"Safety rules"; thesis 2.3.1 frees the goal objects so that the gripper may reach them).
+"""Which clear squares the CA may free in its costmap: only squares around goals it holds
+(docs/architecture.md "Rules every node keeps"; thesis 2.3.1 frees the goal objects so that the gripper may reach them).
 
 A square (centre (x, y), side s) is *bound* to a goal when it lies inside the goal's limit square:
 centred on the goal, half side = footprint + margin, where the footprint is size / sqrt(2), the

@@ -1,8 +1,8 @@
-"""One typed schema per node: every parameter's type, unit, allowed range and meaning (DESIGN.md
-"Safety rules"). config/<name>.yaml stays the documented default of each value (its comments say
-why); this module says what a value may be. `validate(name, params)` lists every problem (an unknown
-key, a wrong type, a value out of range) as "key: value ...; allowed: ...", and the nodes exit
-non-zero at start when there is one (hybrid_sa.ros.params.node_params).
+"""One typed schema per node: every parameter's type, unit, allowed range and meaning
+(docs/architecture.md "Rules every node keeps"). config/<name>.yaml stays the documented default of
+each value (its comments say why); this module says what a value may be. `validate(name, params)`
+lists every problem (an unknown key, a wrong type, a value out of range) as "key: value ...;
+allowed: ...", and the nodes exit non-zero at start when there is one (hybrid_sa.ros.params.node_params).
 
 Decisions: an int is accepted where a float is expected (roslaunch types "1" as int), a bool never is
 a number; a range is what keeps the system safe and meaningful, not what the thesis used, so values

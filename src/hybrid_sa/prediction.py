@@ -1,7 +1,7 @@
 """Goal prediction of the shared control (thesis 2.1.2, eq. 2.15-2.23, 2.33).
 
 Translation only (the thesis ignores rotation). The belief and its cap follow the reference
-implementation of [18] (Javdani et al.), as DESIGN.md decides: log-space update, logsumexp
+implementation of [18] (Javdani et al.), a decision the thesis leaves open: log-space update, logsumexp
 normalisation, then the top goal capped at max_prob with the excess spread evenly over the others.
 
 Goals may have different numbers of targets: they are padded to one (G, K, 3) array whose unused

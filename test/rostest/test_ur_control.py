@@ -190,7 +190,7 @@ class URControlTest(unittest.TestCase):
         r = Rotation.from_quat([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]).as_matrix()
         world = points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
 
-        # every frame of DESIGN.md is on tf; the gripper frame is where ur/gripper_pose says
+        # every frame of the package is on tf; the gripper frame is where ur/gripper_pose says
         for frame in ("base_link", "shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link",
                       "wrist_2_link", "wrist_3_link", "tool0", "gripper", "camera_link"):
             buf.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(5.0))

@@ -1,31 +1,11 @@
 """Collision avoidance node (thesis 2.3): static map -> cleared goal squares -> inflation -> v_ca per tick.
 
-Subscribes (relative names): octomap/projected_map (OccupancyGrid, the first one is kept with
-first_map_only), ca/clear (ClearRegion: a square bound to a held goal is applied before inflating,
-see "Clear squares"), goals (GoalArray), ur/gripper_pose + user/cmd_vel per tick (the launch remaps user/cmd_vel to
-/sc/cmd_vel in the "direct" architecture). Publishes ca/costmap (latched, costmap_2d's cost ->
-occupancy mapping), ca/cmd_vel stamped with the tick and, with debug_markers, ca/trajectories.
-
-Readiness (determinism: the first ticks must not depend on which message came first). With
-wait_for_goals the costmap is built only once the map, the goals and a clear square containing every
-goal's (x, y) are in (the goal detector latches goals and replays its clears, one per goal, to late
-subscribers), so the first costmap, the one the ticks use, already has every goal square free; until
-then the node is in its "no map" state. It is published latched on ca/costmap, which the simulator
-waits for (its wait_for) before the first tick. Later goals whose squares have not come keep the
-previous costmap. Without wait_for_goals the map and the squares so far suffice.
-
-Clear squares (DESIGN.md "Safety rules": only what the system derived may change the costmap): a
-square is applied only while it lies around a goal held from `goals`, no larger than the goal's
-footprint plus clear_margin (hybrid_sa.goal_clearing); new goals drop the squares no longer bound to
-them, ~reset (std_srvs/Empty) forgets goals and squares (back to the "no map" state with
-wait_for_goals). Any other square is not applied, with a warning per sender (its caller id) at most
-every 2 s; in ROS 1 any process on the machine can publish on ca/clear.
-
-Safety: before the costmap is built the whole command is zero, z included: the gripper is parked
-above the map's z-range for the first cloud and must stay there until the map is taken (thesis
-2.3.1). With a map, the plane is zero when no trajectory survives; z passes through from the input
-(`planar: false`, the physical protocol) or is zero (`planar: true`, the thesis's planar CA, 2.3/3.4:
-"it cannot move on that axis"; then in "direct" nothing moves z, in "hybrid" only w_sc·v_sc's z does). A bad input (NaN/inf, too fast, unknown frame) gives zero that tick with a rate-limited warning.
+From the first octomap/projected_map, the goals and the clear squares (ca/clear) around them it
+builds a costmap_2d-style costmap (ca/costmap, latched: the simulator waits for it), and per tick
+(ur/gripper_pose with user/cmd_vel, or v_sc in "direct") publishes the safe velocity closest to the
+input on ca/cmd_vel. Only squares around goals it holds may free the costmap; before the costmap is
+built the command is zero (the gripper stays parked for the first cloud); `planar` zeroes z (the
+thesis's planar CA). Readiness and the rules on clear squares: docs/architecture.md "The CA's costmap".
 """
 import threading
 

@@ -34,7 +34,7 @@ def err_throttled(key, msg, *args, period=2.0):
 
 class ZeroedCommands:
     """Zero commands counted by cause, each cause logged under its own throttle key: one problem
-    (a dead node) cannot hide another (a bad frame) in the log (DESIGN.md "Safety rules")."""
+    (a dead node) cannot hide another (a bad frame) in the log (docs/architecture.md "Rules every node keeps")."""
 
     def __init__(self, node):
         self.node = node

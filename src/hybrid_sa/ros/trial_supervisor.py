@@ -1,45 +1,12 @@
-"""Trial supervisor (thesis 3.4, 3.6): ends a trial at success, time-out or the user's decision, records
-it, publishes the outcome.
+"""Trial supervisor (thesis 3.4, 3.6): ends a trial at success, time-out or the user's pick, records it
+and publishes the outcome.
 
-Records, per ur/gripper_pose tick, the pose and whatever of v_in, v_sc, v_ca, v_blend, v_out,
-blend weights and belief the architecture publishes, plus contacts, into
-<results_dir>/series/<trial name>.csv, and the outcome into <trial name>.json next to it.
-The trial ends at the tick that decides it, and the simulator stops there: the supervisor answers
-every ur/gripper_pose with its verdict on trial/tick (TrialTick, ended true at the deciding tick),
-which ur_control waits for before it steps. Then it waits until that tick's commands, weights and
-belief are in (every channel that had a sample at the tick before; at most FINISH_WAIT), publishes
-trial/result (latched), prints one line. trial/tick is advertised only once this node is connected
-to the simulator's poses (and, when recording, to every publisher of the recorded topics), so the
-simulator's readiness includes the supervisor's: no first tick goes unseen.
-
-Recording (bag_dir set: sim.launch record:=true): one bag per trial, <bag_dir>/<trial name>.bag, holding
-the trial from its start (the latched messages that describe it) to its last tick and its
-trial/result (hybrid_sa.ros.trial_bag). The folder is created where missing; a bag that cannot be
-written fails the trial ("could not run", below) instead of a trial without its record. A launch
-interrupted mid-trial leaves that trial's bag as <trial name>.interrupted.bag (there is no result).
-
-One trial per launch by default; with `trials` ("box0:-2 box0:-1 ...", goal:error_index pairs) it
-runs them in turn in the same graph, named <trial_name>-<goal>-e<+i>. Between two trials it holds
-the simulated user (<user_node>/hold: the lockstep chain stops), resets the world (sim_reset,
-whose reply names the first tick after it, T), resets the belief (sc_reset, when that service
-exists), sets the user's goal, error_index and start_stamp = T, and releases it: the next trial
-starts at tick T with every node in the state of a fresh launch. After the last trial (or when the
-graph stalls) it shuts down, exit code 0 whatever the outcomes; the launch marks it required, and with
-end_launch it ends the launch itself (SIGINT to the roslaunch that started it: a clean shut-down
-instead of roslaunch's "REQUIRED process has died"). A trial that could not run (a bad world, goal,
-trials or results folder, no bag, a stalled graph, no tick) is logged with its reason; at start-up
-the node then exits 1. status_file (set by scripts/run_sim) receives {"ran": bool, "problem": str,
-"trials": [...]} at the end: roslaunch itself exits 0 whatever its nodes do.
-
-Human mode (end_on_user_pick, set by sim.launch for input myo / keyboard): user/pick (std_msgs/Empty)
-ends the trial at the first tick at or after its arrival (ROS time), a success only within
-success_radius (hybrid_sa.trial); one trial per launch, so the simulated user's hold is never used,
-and a run never overwrites an earlier one of the same name (<trial name>-2, -3, ...).
-
-Provenance (hybrid_sa.provenance): every trial's JSON holds the record under "provenance": the one
-in the file `provenance` names (run_experiments passes its run's), else one collected at start
-(code, node YAMLs, world, the `launch` string sim.launch sets); and under "launch" that string, the
-launch's exact arguments. Each recorded bag gets the record beside it, <stem>.provenance.json.
+It answers every ur/gripper_pose with its verdict on trial/tick (the simulator waits for it and stops
+at the deciding tick), records every tick's pose, velocities, weights, belief and contacts into
+<results_dir>/series/<trial name>.csv and .json (with the run's provenance), optionally one bag per
+trial, and publishes trial/result. With `trials` it runs several trials in one graph, resetting the
+world, the SC and the simulated user between them. Its status_file tells scripts/run_sim whether
+every trial ran. Details: docs/architecture.md "The trial supervisor".
 """
 import json
 import os

@@ -1,6 +1,6 @@
 """UR10 with a three-finger gripper in PyBullet: Cartesian velocity of the `gripper` frame tracked
 through the arm Jacobian (damped least squares), orientation held pointing down, within joint
-position and speed limits and a workspace box (thesis 3.1, DESIGN.md "Simulation").
+position and speed limits and a workspace box (thesis 3.1).
 
 The UR10 is example-robot-data's ur10_robot.urdf (BSD-3) with its meshes; the gripper is
 config/robot/three_finger_gripper.urdf, inserted after tool0.

@@ -2,8 +2,8 @@
 gripper velocity per control tick, contacts, the camera and autonomous picks. Deterministic: the
 same world and the same command sequence give the same trajectory (a fresh physics client per load).
 
-Obstacle mode (params["obstacles"], DESIGN.md "Two protocols"): `blocking` (real physics: an obstacle
-stops the arm) or `ghost` (the thesis's protocol, 3.5: "results not affected by obstacles"): collisions
+Obstacle mode (params["obstacles"], docs/architecture.md "Two protocols"): `blocking` (real
+physics: an obstacle stops the arm) or `ghost` (the thesis's protocol, 3.5: "results not affected by obstacles"): collisions
 between the robot's links and the world's obstacles are filtered out of the physics, and every
 overlap is still found geometrically (getClosestPoints at distance 0) and reported as a contact, so
 collisions count the same way in both modes. Goal cubes and the table stay physical in both: the
