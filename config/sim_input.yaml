@@ -10,8 +10,8 @@ epsilon_deg: 7.0       # epsilon of eq. 3.4 [deg] (thesis: 7 deg; eq. 3.3 bounds
 speed: 0.1             # base speed v_o of eq. 3.5-3.6 [m/s]; the thesis gives no value: 0.1 m/s
                        # covers the ~0.56 m from the start to a cube in ~6 s of the 20 s limit
 period: 2.0            # sim_periodic: re-aim every period [s sim time] (sim3/sim4: 2 s, thesis 3.5)
-start_stamp: 0.0       # [s sim time] ticks before it are not answered (set by the trial supervisor
-                       # when it runs several trials in one launch; see ~hold)
+start_stamp: 0.0       # [s sim time] ticks before it are not answered (the launch's trial; the next
+                       # trials of a launch come through ~start, hybrid_sa/StartTrial)
 # Input rates of the thesis, for the record: sim_once was published at 10 Hz (200 commands in 20 s)
 # and sim_tick at 60 Hz (1200 commands). Here every tick carries the held or re-aimed command,
 # which is the same command sequence at the 60 Hz control tick.

@@ -26,8 +26,8 @@ error_index: 0
 # Several trials in one launch (the runner's --batch): "goal:error_index goal:error_index ...";
 # "" = the one trial of goal/error_index. Between trials the supervisor uses these services:
 trials: ""
-user_node: /sim_input          # its ~hold (std_srvs/SetBool) and its goal/error_index/start_stamp params
-sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; the reply names the first tick after the reset
+user_node: /sim_input          # its ~hold (std_srvs/SetBool) and ~start (hybrid_sa/StartTrial: goal, error, T)
+sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; its reply's resume is the first tick after the reset, T
 sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (architectures with SC)
 # Provenance (hybrid_sa.provenance), written into every trial's JSON and beside the bag:
 provenance: ""   # a record file (run_experiments: results/<suite>/provenance/<id>.json); "" = collect one at start

@@ -207,9 +207,9 @@ class PreviousTickWeights:
 
 
 def feedback_weight(stamp, weights_stamp, w_sc, max_age):
-    """(w_sc for the belief update of tick `stamp`, whether the weight was rejected): 1 without weights
-    stamped before the tick, for weights older than max_age [s] and for a w_sc outside [0, 1] (rejected)."""
-    if weights_stamp is None or not weights_stamp < stamp:
+    """(w_sc for the belief update of tick `stamp`, whether the weight was rejected): 1 for weights not
+    stamped before the tick, older than max_age [s], or with a w_sc outside [0, 1] (rejected)."""
+    if not weights_stamp < stamp:
         return 1.0, False
     if not 0.0 <= w_sc <= 1.0:   # also false for NaN
         return 1.0, True

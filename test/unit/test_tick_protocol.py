@@ -286,7 +286,6 @@ def test_weights_are_remembered_up_to_a_bound():
 
 
 @pytest.mark.parametrize("weights_stamp, w_sc, expected", [
-    (None, None, (1.0, False)),     # no weights
     (2.0, 0.3, (1.0, False)),       # stamped with the tick itself, not before it
     (1.9, 0.3, (0.3, False)),
     (1.9, math.nan, (1.0, True)),

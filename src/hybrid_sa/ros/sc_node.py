@@ -198,8 +198,9 @@ class SharedControlNode:
 
     def w_sc(self, stamp, msg):
         """Eq. 2.33's weight from the tick's BlendWeights, 1 without a usable one."""
-        w_sc, rejected = feedback_weight(stamp, msg.header.stamp if msg is not None else None,
-                                         msg.w_sc if msg is not None else None, self.params["weights_max_age"])
+        if msg is None:
+            return 1.0
+        w_sc, rejected = feedback_weight(stamp, msg.header.stamp, msg.w_sc, self.params["weights_max_age"])
         if rejected:
             warn_throttled("sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not in [0, 1]); using 1", msg.w_sc)
         return w_sc
