@@ -255,7 +255,11 @@ def test_a_reset_during_the_wait_makes_the_tick_a_first_tick():
     clock = FakeClock()
     f = feedback(clock)
     f.ticked(1)
-    clock.at(0.1, f.reset)
+
+    def new_trial():
+        f.reset()
+        f.add(0.5, "the new trial's")
+    clock.at(0.1, new_trial)
     assert f.for_tick(2, expected=True) == (None, None)
     assert clock.now == pytest.approx(0.1)
 
@@ -361,6 +365,10 @@ def test_a_reset_served_during_the_wait_abandons_the_tick():
     assert g.abandoned and abandoned == [7]
     assert clock.now == pytest.approx(0.3)
     assert not g.offer(7, "the abandoned tick's command")
+    g.open(8)                                          # the next tick waits afresh
+    clock.at(0.5, lambda: g.offer(8, "cmd"))
+    assert g.wait(lambda: queue.queued(("reset",)), serve) == ("cmd", False)
+    assert not g.abandoned
 
 
 def test_a_render_served_during_the_wait_keeps_the_deadline():
