@@ -67,11 +67,12 @@ class DeterminismTest(unittest.TestCase):
             self.cond.wait_for(lambda: len(self.results) >= 2, RESULT_WAIT)
             results = list(self.results)
         self.assertEqual(len(results), 2, "not two trial results within %.0f s" % RESULT_WAIT)
-        second_start = rospy.get_param("/sim_input/start_stamp")
         time.sleep(0.5)   # the deciding ticks' beliefs and weights
         with self.cond:
             self.assertIn(rospy.Time.from_sec(START), self.poses, "missed the first tick of the launch")
             first = self.trial(START, results[0].header.stamp)
+            # the simulator stops at the first trial's deciding tick: the next tick is the second trial's first
+            second_start = min(t for t in self.poses if t > results[0].header.stamp).to_sec()
             second = self.trial(second_start, results[1].header.stamp)
         for r in results:
             self.assertTrue(r.success, r.reason)
