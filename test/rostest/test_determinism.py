@@ -72,7 +72,7 @@ class DeterminismTest(unittest.TestCase):
             self.assertIn(rospy.Time.from_sec(START), self.poses, "missed the first tick of the launch")
             first = self.trial(START, results[0].header.stamp)
             # the simulator stops at the first trial's deciding tick: the next tick is the second trial's first
-            second_start = min(t for t in self.poses if t > results[0].header.stamp).to_sec()
+            second_start = min(t.to_sec() for t in self.poses if t.to_sec() > results[0].header.stamp.to_sec() + 1e-6)
             second = self.trial(second_start, results[1].header.stamp)
         for r in results:
             self.assertTrue(r.success, r.reason)
