@@ -18,6 +18,11 @@ def load_findings(path=None):
     return load_yaml(path or config_path("experiments", "thesis_findings.yaml"))
 
 
+def compared_pairs(findings=None):
+    """The architecture pairs whose normalised times the thesis compares (Fig. 3.18): its p_value findings', in order."""
+    return tuple(tuple(f["pair"]) for f in (findings or load_findings())["findings"] if f["measure"] == "p_value")
+
+
 def _select(rows, sims=None, arch=None, world=None, sim=None):
     sims = set(sims or ([sim] if sim else []))
     return [r for r in rows if (not sims or r["sim"] in sims) and (arch is None or r["arch"] == arch)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hybrid_sa import experiments as ex
+from hybrid_sa.experiments import report, runner
 from hybrid_sa import findings
 from hybrid_sa.trial import write_series_csv
 
@@ -286,7 +287,7 @@ def test_master_state_tells_an_own_master_from_a_taken_port(tmp_path):
              ("auto-starting new master\nERROR: Unable to start XML-RPC server, port 1 is already in use\n", "taken")]
     for text, state in cases:
         log.write_text("old attempt: is already in use\n" + text)
-        assert ex._master_state(str(log), len("old attempt: is already in use\n")) == state, text
+        assert runner._master_state(str(log), len("old attempt: is already in use\n")) == state, text
 
 
 def test_a_launch_that_lost_its_port_is_retried_on_another_and_counted(tmp_path, monkeypatch):
@@ -319,4 +320,4 @@ def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path)
     split = ex.with_collision_split(rows, str(tmp_path))
     assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (1, 0, 2)
     assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
-    assert ex._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and ex._collisions_text(split) == "9 coll."
+    assert report._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and report._collisions_text(split) == "9 coll."

@@ -11,6 +11,7 @@ import time
 import pytest
 
 from hybrid_sa import experiments as ex
+from hybrid_sa.experiments import runner
 from hybrid_sa import provenance as prov
 
 GIT = ["git", "-c", "user.email=test@example.org", "-c", "user.name=test"]
@@ -183,8 +184,8 @@ def test_a_change_during_the_run_makes_error_rows_and_stops(tmp_path, monkeypatc
                                    "final_distance_m": 0.01, "reason": "success"}), {"trial_id": t.trial_id})
                 for t in trials]
 
-    monkeypatch.setattr(ex, "run_trials", trials_that_edit_the_suite)
-    monkeypatch.setattr(ex, "declared_args", lambda launch: {"trials", "provenance"})
+    monkeypatch.setattr(runner, "run_trials", trials_that_edit_the_suite)
+    monkeypatch.setattr(runner, "declared_args", lambda launch: {"trials", "provenance"})
     rows, _ = ex.run_suite(suite, str(tmp_path), progress=False, batch=1)
     assert rows and all(r["status"] == "error" and "changed during the run" in r["reason"]
                         and suite["path"] in r["reason"] for r in rows)

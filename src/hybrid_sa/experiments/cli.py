@@ -1,0 +1,77 @@
+"""run_experiments: the command line (scripts/run_experiments, make experiments)."""
+import argparse
+import os
+import shutil
+import sys
+import time
+
+from hybrid_sa.experiments.report import analyse, timing_summary
+from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
+from hybrid_sa.experiments.runner import run_suite
+from hybrid_sa.experiments.suite import load_suite, parse_only, select
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="run_experiments", description="Runs an experiment suite through "
+                                 "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
+                                 "figures/, report.md.")
+    ap.add_argument("suite", nargs="?", default="thesis", help="name under config/experiments/ or a YAML path")
+    ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel trials, each with its own ROS master")
+    ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2",
+                    help="run only matching trials (sim, world, arch, input, goal, error_index, trial_id)")
+    ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
+    ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
+                    help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
+    ap.add_argument("--batch", type=int, default=10, metavar="N",
+                    help="up to N trials of the same sim/world/arch per launch, the world reset between them "
+                         "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
+    ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true): <out>/bags/<trial_id>.bag")
+    ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
+    ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
+    ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
+    ap.add_argument("--no-progress", action="store_true")
+    mixing = ap.add_mutually_exclusive_group()
+    mixing.add_argument("--fresh", action="store_true",
+                        help="start over: the old results/<suite>/ moves to results/<suite>.<its date>/ first")
+    mixing.add_argument("--allow-mixed", action="store_true",
+                        help="resume although the results on disk have another provenance (code, config, "
+                             "versions); recorded, and the report says so")
+    args = ap.parse_args(argv)
+    suite = load_suite(args.suite)
+    only = parse_only(args.only)
+    if args.list:
+        for t in select(suite["trials"], only):
+            print(t.trial_id)
+        return 0
+    timings = None
+    if not args.analyse_only:
+        if shutil.which("roslaunch") is None:
+            print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
+            return 2
+        start = time.monotonic()
+        try:
+            rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
+                                      progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
+                                      allow_mixed=args.allow_mixed)
+        except ProvenanceError as e:
+            print("run_experiments: %s" % e, file=sys.stderr)
+            return 2
+        wall = time.monotonic() - start
+        ran = len(timings)
+        errors = [r for r in rows if r.get("status") != "ok"]
+        sim_s = sum(float(r["time_s"]) for r in rows if r.get("status") == "ok" and
+                    r["trial_id"] in {t["trial_id"] for t in timings})
+        print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs; %.1fx real time), "
+              "%d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, sim_s / wall if wall else 0.0,
+                                    len(errors)))
+        if ran:
+            print("run_experiments: " + timing_summary(timings))
+    try:
+        report = analyse(suite["name"], args.out, timings, suite)
+    except ProvenanceError as e:
+        print("run_experiments: %s" % e, file=sys.stderr)
+        return 2
+    out_dir = os.path.join(args.out, suite["name"])
+    print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
+    all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
+    return 1 if any(r.get("status") != "ok" for r in all_rows) else 0  # trials that failed to run
