@@ -142,7 +142,7 @@ unstated:
     source: tuned on sim1's obstacle so that a user heading at it is turned aside and no one stops
   - name: costmap resolution [m]
     config: octomap.yaml resolution
-    source: DESIGN.md (1-2 cm)
+    source: the package's design (1-2 cm)
   - name: blend sigmoid k, alpha_thresh [rad], h (eq. 2.30)
     config: blend.yaml k, alpha_thresh, h
     source: ours, w_ca ~1 above 45 deg, 0.5 at 22.5 deg

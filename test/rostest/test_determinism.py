@@ -2,7 +2,7 @@
 """Determinism on the real graph (launch/sim.launch, lockstep, sim1_central): two batched trials of the
 same goal and error in one launch (trials "box0:1 box0:1": the supervisor holds the user, resets the
 world and the belief in between) give exactly the same gripper pose, belief and (hybrid) blend
-weight sequences, tick for tick (DESIGN "Time": same world, config, goal and seed => the same
+weight sequences, tick for tick (docs/architecture.md: same world, config, goal and seed => the same
 trajectory). The second trial starts after a reset, the first after a fresh start: both the SC's
 eq. 2.33 feedback (weights of the previous tick) and every node's readiness before the first tick
 are exercised. ~arch: hybrid | direct. supervisor_required:=false: the graph outlives the trials.

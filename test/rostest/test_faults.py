@@ -2,8 +2,8 @@
 """Dead nodes on the real graph (launch/sim.launch, arch:=hybrid, sim1_central, a user re-aimed at
 box1 every tick), lockstep or free-running (~lockstep): for each of the CA, the SC, the blend and the
 simulated user in turn, the world is reset, the gripper gets moving, the node is killed (SIGKILL: a
-crash, no goodbye) and the gripper must stop within that failure's timeout plus one tick (DESIGN.md
-"Safety rules"), the simulator ticking on; the node is then started again (its parameters are still
+crash, no goodbye) and the gripper must stop within that failure's timeout plus one tick (docs/architecture.md
+"Rules every node keeps"), the simulator ticking on; the node is then started again (its parameters are still
 on the server) for the next case. Lockstep: sim time waits for the chain, so the timeouts are wall
 time and the gripper stops at the next tick; free-run: the freshness limits are the node's
 parameters (blend timeout, sim stale_command, CA/SC input_timeout).

@@ -5,7 +5,7 @@ with it, bad-input rejection with a log line while the node keeps running, belie
 
 Two SC nodes run: / (always attracted, threshold off, user pick on) and /threshold (threshold on),
 both with the latest blend weights; /waiting (wait_for_weights auto, default config) waits in
-lockstep for the weights of its previous tick (eq. 2.33, DESIGN "Time") and announces its goals.
+lockstep for the weights of its previous tick (eq. 2.33, docs/architecture.md) and announces its goals.
 """
 import math
 import threading

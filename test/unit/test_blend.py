@@ -22,7 +22,7 @@ def test_intervention_angle_eq_2_29():
 
 
 def test_intervention_angle_with_a_zero_vector():
-    assert intervention_angle((0, 0, 0), (1, 0, 0)) == 0.0     # DESIGN.md: zero on either side -> 0
+    assert intervention_angle((0, 0, 0), (1, 0, 0)) == 0.0     # zero on either side -> 0
     assert intervention_angle((1, 0, 0), (0, 0, 0)) == 0.0
     assert intervention_angle((0, 0, 0), (0, 0, 0), stop_angle=math.pi) == 0.0   # nothing to intervene on
     assert intervention_angle((1, 0, 0), (0, 0, 0), stop_angle=math.pi) == math.pi  # the CA stops a moving user

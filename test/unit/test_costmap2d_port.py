@@ -343,7 +343,7 @@ ALL_INT8 = np.arange(-128, 128, dtype=np.int8)
 @pytest.mark.parametrize("track_unknown", [True, False])
 def test_static_layer_is_interpret_value_with_trinary_costmap_false(lethal_threshold, track_unknown):
     """Every int8 value (-1 unknown, 0..100, and the invalid rest) as StaticLayer::interpretValue with
-    unknown_cost_value -1 and trinary_costmap false (DESIGN.md: lower values are scaled)."""
+    unknown_cost_value -1 and trinary_costmap false (our decision: lower values are scaled)."""
     expected = [interpret_value(int(v), lethal_threshold, track_unknown, False) for v in ALL_INT8]
     assert interpret_occupancy(ALL_INT8, lethal_threshold, track_unknown).tolist() == expected
 

@@ -1,4 +1,4 @@
-"""OctoMap insertion and octomap_server's projection rule (DESIGN.md "Costmap")."""
+"""OctoMap insertion and octomap_server's projection rule (hybrid_sa.occupancy)."""
 import numpy as np
 import octomap
 import pytest

@@ -206,8 +206,8 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
              "## Headline\n", headline_table(rows), "",
              "## The thesis and both protocols side by side\n",
              "Each cell: successes/trials, mean time, collisions; `thesis` runs the thesis's protocol (ghost obstacles, "
-             "planar CA, gripper just above the table), `physical` today's physics (DESIGN.md \"Two protocols\"); a "
-             "suite not yet run shows \"not run\".\n",
+             "planar CA, gripper just above the table), `physical` today's physics (docs/architecture.md \"Two "
+             "protocols\"); a suite not yet run shows \"not run\".\n",
              protocols_table(os.path.dirname(out_dir), data.get("headline", {})), "",
              "## The thesis's findings and this run\n", _mixed_note(rows, "the measured values"),
              "Reproduced by each measure's rule (hybrid_sa.findings; a failure count within %d of the thesis's); "
