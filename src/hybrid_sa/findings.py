@@ -10,12 +10,17 @@ import numpy as np
 from hybrid_sa.mechanisms import mechanism_counts
 from hybrid_sa.params import config_path, load_yaml
 
-LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid"}
+LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid", "hybrid_goal": "Hybrid goal-aware"}
 SAME_PATH_TOLERANCE = 1e-3   # [m] two trials' paths are "the same" when no tick is farther apart
 
 
 def load_findings(path=None):
     return load_yaml(path or config_path("experiments", "thesis_findings.yaml"))
+
+
+def compared_pairs(findings=None):
+    """The architecture pairs whose normalised times the thesis compares (Fig. 3.18): its p_value findings', in order."""
+    return tuple(tuple(f["pair"]) for f in (findings or load_findings())["findings"] if f["measure"] == "p_value")
 
 
 def _select(rows, sims=None, arch=None, world=None, sim=None):

@@ -2,7 +2,7 @@
 """Determinism on the real graph (launch/sim.launch, lockstep, sim1_central): two batched trials of the
 same goal and error in one launch (trials "box0:1 box0:1": the supervisor holds the user, resets the
 world and the belief in between) give exactly the same gripper pose, belief and (hybrid) blend
-weight sequences, tick for tick (DESIGN "Time": same world, config, goal and seed => the same
+weight sequences, tick for tick (docs/architecture.md: same world, config, goal and seed => the same
 trajectory). The second trial starts after a reset, the first after a fresh start: both the SC's
 eq. 2.33 feedback (weights of the previous tick) and every node's readiness before the first tick
 are exercised. ~arch: hybrid | direct. supervisor_required:=false: the graph outlives the trials.
@@ -67,11 +67,12 @@ class DeterminismTest(unittest.TestCase):
             self.cond.wait_for(lambda: len(self.results) >= 2, RESULT_WAIT)
             results = list(self.results)
         self.assertEqual(len(results), 2, "not two trial results within %.0f s" % RESULT_WAIT)
-        second_start = rospy.get_param("/sim_input/start_stamp")
         time.sleep(0.5)   # the deciding ticks' beliefs and weights
         with self.cond:
             self.assertIn(rospy.Time.from_sec(START), self.poses, "missed the first tick of the launch")
             first = self.trial(START, results[0].header.stamp)
+            # the simulator stops at the first trial's deciding tick: the next tick is the second trial's first
+            second_start = min(t.to_sec() for t in self.poses if t.to_sec() > results[0].header.stamp.to_sec() + 1e-6)
             second = self.trial(second_start, results[1].header.stamp)
         for r in results:
             self.assertTrue(r.success, r.reason)
