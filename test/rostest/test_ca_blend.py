@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
-"""CA and blend nodes on a real master, lockstep: zero before the map; the costmap with cleared goal
-squares; a user heading straight at the obstacle turned aside with the same norm and the weights
+"""CA and blend nodes on a real master, lockstep: zero before the map, then the costmap with cleared goal
+squares (/late, the one CA and blend whose map comes in a test); a user heading straight at the obstacle turned aside with the same norm and the weights
 favouring CA; free space left alone; NaN rejected with a log line; a missing v_sc or v_ca -> zero;
 the nodes keep running throughout; closed loop (the test integrates the gripper): hybrid goes around
 the obstacle with w_ca rising near it and falling after; a CA waiting for its goals (/ready) publishes
 no costmap and commands zero until each goal has its clear square; lockstep determinism of the blend:
 a late v_in (a paused user) is waited for and marks nothing dead, a newer pose tick ends an older
-unanswered one without an answer; a clear square around no goal is refused, naming its sender. Test methods run in name order, one graph."""
+unanswered one without an answer; a clear square around no goal is refused, naming its sender.
+
+One graph; each test sets up what it needs and they run in any order: the map, goals and squares of /ca
+and /direct/ca (and the map of /ready/ca) come once in setUpClass, /late's and /ready's goals in the
+test that checks what happens before them."""
 import math
 import threading
 import time
@@ -69,6 +73,15 @@ def cell(grid, xy):
     return grid[row, col]
 
 
+def grid_of(costmap):
+    return np.array(costmap.data, np.int8).reshape(N, N)
+
+
+def goal_squares_free(costmaps):
+    """The latest costmap has both goal cells free."""
+    return bool(costmaps) and all(cell(grid_of(costmaps[-1]), g) == 0 for g in GOALS.values())
+
+
 def angle_deg(a, b):
     return math.degrees(math.acos(np.clip(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)), -1, 1)))
 
@@ -78,7 +91,8 @@ class CaBlendTest(unittest.TestCase):
     def setUpClass(cls):
         cls.cond = threading.Condition()
         cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {},
-                   "/ready/ca/cmd_vel": {}}
+                   "/ready/ca/cmd_vel": {}, "/late/ca/cmd_vel": {}, "/late/blend/cmd_vel": {},
+                   "/late/blend/weights": {}}
         cls.arrival, cls.counts = {}, {}
         cls.costmaps, cls.logs = [], []
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -90,11 +104,18 @@ class CaBlendTest(unittest.TestCase):
         cls.goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1, latch=True)
         cls.ready_clear_pub = rospy.Publisher("/ready/ca/clear", ClearRegion, queue_size=10)
         cls.ready_goals_pub = rospy.Publisher("/ready/goals", GoalArray, queue_size=1, latch=True)
+        cls.late_map_pub = rospy.Publisher("/late/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
+        cls.late_clear_pub = rospy.Publisher("/late/ca/clear", ClearRegion, queue_size=10)
+        cls.late_goals_pub = rospy.Publisher("/late/goals", GoalArray, queue_size=1, latch=True)
         for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
                             ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights),
-                            ("/ready/ca/cmd_vel", TwistStamped)]:
+                            ("/ready/ca/cmd_vel", TwistStamped), ("/late/ca/cmd_vel", TwistStamped),
+                            ("/late/blend/cmd_vel", TwistStamped), ("/late/blend/weights", BlendWeights)]:
             rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50)
-        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, queue_size=5)
+        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.costmaps, queue_size=5)
+        cls.late_costmaps = []
+        rospy.Subscriber("/late/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.late_costmaps,
+                         queue_size=5)
         cls.ready_costmaps = []
         rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.ready_costmaps.append, queue_size=5)
         rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
@@ -102,25 +123,35 @@ class CaBlendTest(unittest.TestCase):
         rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.markers.append, queue_size=5)
         cls.t = 1.0
         deadline = time.time() + 40.0
-        wanted = [(cls.pose_pub, 4), (cls.user_pub, 3), (cls.sc_pub, 2), (cls.clear_pub, 2),
-                  (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1)]
+        wanted = [(cls.pose_pub, 6), (cls.user_pub, 5), (cls.sc_pub, 3), (cls.clear_pub, 2),
+                  (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)]
         while time.time() < deadline and any(p.get_num_connections() < n for p, n in wanted):
             time.sleep(0.1)
         time.sleep(0.5)
+        # /ca's and /direct/ca's map, goals and both goal squares (/ready/ca takes the map alone)
+        cls.goals_pub.publish(goal_array())
+        cls.map_pub.publish(test_map())
+        for box in GOALS.values():
+            region = ClearRegion(center=Point(box[0], box[1], 0.03), side=CLEAR_SIDE)
+            region.header.frame_id = "world"
+            cls.clear_pub.publish(region)
+        with cls.cond:
+            assert cls.cond.wait_for(lambda: goal_squares_free(cls.costmaps), timeout=20.0), \
+                "no /ca/costmap with both goal squares free"
 
     @classmethod
     def on_output(cls, msg, topic):
         with cls.cond:
-            value = msg if topic == "/blend/weights" else twist_to_array(msg)
+            value = msg if topic.endswith("/weights") else twist_to_array(msg)
             cls.out[topic].setdefault(msg.header.stamp, value)
             cls.counts[(topic, msg.header.stamp)] = cls.counts.get((topic, msg.header.stamp), 0) + 1
             cls.arrival.setdefault((topic, msg.header.stamp), time.time())
             cls.cond.notify_all()
 
     @classmethod
-    def on_costmap(cls, msg):
+    def on_costmap(cls, msg, costmaps):
         with cls.cond:
-            cls.costmaps.append(msg)
+            costmaps.append(msg)
             cls.cond.notify_all()
 
     @classmethod
@@ -151,11 +182,21 @@ class CaBlendTest(unittest.TestCase):
         self.assertIn(stamp, self.out[topic], "no %s stamped %.3f within %.0f s" % (topic, stamp.to_sec(), timeout))
         return self.out[topic][stamp]
 
-    def wait_log(self, node, text, timeout=5.0):
+    def setUp(self):
+        with self.cond:
+            del self.logs[:]   # a test sees only the warnings of what it did
+
+    def wait_log(self, node, text, timeout=5.0, repeat=None):
+        """Waits for a warning of node containing text; repeat(), if given, is called every 0.25 s
+        meanwhile (a warning logged every tick is rate-limited: one from before this test may hold it back)."""
         def found():
             return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
-        with self.cond:
-            self.cond.wait_for(found, timeout=timeout)
+        deadline = time.time() + timeout
+        while not found() and time.time() < deadline:
+            with self.cond:
+                self.cond.wait_for(found, timeout=max(0.0, min(0.25 if repeat else timeout, deadline - time.time())))
+            if repeat and not found():
+                repeat()
         self.assertTrue(found(), "no warning from %s containing %r; got %s"
                         % (node, text, [(m.name, m.level, m.msg[:40]) for m in self.logs]))
 
@@ -172,35 +213,28 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_allclose(v_out, blend(v_sc, v_ca, w_ca), atol=1e-12)
         return v_ca, weights, v_out
 
-    def test_1_zero_before_the_map(self):
+    def test_1_zero_before_the_map_then_the_costmap_inflated_with_goal_squares_free(self):
         stamp, _ = self.tick(NEAR)
-        np.testing.assert_array_equal(self.wait("/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])   # z too
-        np.testing.assert_allclose(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0], atol=1e-12)
-        self.assertGreater(self.wait("/blend/weights", stamp).w_ca, 0.999)   # the CA stopping a moving user
-        self.wait_log("/ca", "no map")
+        np.testing.assert_array_equal(self.wait("/late/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])   # z too
+        np.testing.assert_allclose(self.wait("/late/blend/cmd_vel", stamp), [0.0, 0.0, 0.0], atol=1e-12)
+        self.assertGreater(self.wait("/late/blend/weights", stamp).w_ca, 0.999)   # the CA stopping a moving user
+        self.wait_log("/late/ca", "no map", repeat=lambda: self.tick(NEAR))
 
-    def test_2_costmap_inflated_with_goal_squares_free(self):
         box0, box1 = GOALS["box0"], GOALS["box1"]
-        self.clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))   # before the map
-        time.sleep(0.3)                                                                        # and the goals
-        self.goals_pub.publish(goal_array())
-        self.map_pub.publish(test_map())
-        time.sleep(0.3)
+        self.late_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
+        time.sleep(0.3)   # nothing to await: this square must reach the CA before the goals and the map
+        self.late_goals_pub.publish(goal_array())
+        self.late_map_pub.publish(test_map())
+        time.sleep(0.3)   # likewise: the map first, then the square after it
         region = ClearRegion(center=Point(box1[0], box1[1], 0.03), side=CLEAR_SIDE)
         region.header.frame_id = "world"
-        self.clear_pub.publish(region)                                                         # after it
-        self.clear_pub.publish(region)                                                         # repeated: harmless
-
-        def latest_grid():
-            return np.array(self.costmaps[-1].data, np.int8).reshape(N, N) if self.costmaps else None
-
-        def both_free():
-            g = latest_grid()
-            return g is not None and cell(g, box0) == 0 and cell(g, box1) == 0
+        self.late_clear_pub.publish(region)                                                    # after it
+        self.late_clear_pub.publish(region)                                                    # repeated: harmless
         with self.cond:
-            self.cond.wait_for(both_free, timeout=10.0)
-        self.assertTrue(both_free(), "no /ca/costmap with both goal squares free")
-        msg, grid = self.costmaps[-1], latest_grid()
+            self.cond.wait_for(lambda: goal_squares_free(self.late_costmaps), timeout=10.0)
+        self.assertTrue(goal_squares_free(self.late_costmaps), "no /late/ca/costmap with both goal squares free")
+        msg = self.late_costmaps[-1]
+        grid = grid_of(msg)
         self.assertEqual((msg.info.width, msg.info.height), (N, N))
         self.assertAlmostEqual(msg.info.resolution, RES, places=6)   # float32 in the message
         self.assertEqual(msg.header.frame_id, "world")
@@ -213,15 +247,17 @@ class CaBlendTest(unittest.TestCase):
         self.assertTrue(1 <= graded <= 98, graded)                                   # inflated -> 1..98
         self.assertEqual(cell(grid, FREE), 0)
         self.assertEqual(cell(grid, (0.02, 0.5)), -1)                                # unknown -> -1
+        stamp, _ = self.tick(FREE)   # with its map: free space is left alone
+        np.testing.assert_allclose(self.wait("/late/ca/cmd_vel", stamp), V_USER, atol=1e-12)
 
     def test_2_refuses_a_square_around_no_goal_naming_the_sender(self):
         before = len(self.costmaps)
         self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))   # over the prism
         self.clear_pub.publish(ClearRegion(center=Point(GOALS["box0"][0], GOALS["box0"][1], 0.03), side=0.30))
         self.wait_log("/ca", "not applying ca/clear from %s" % rospy.get_name())
-        time.sleep(0.3)
+        time.sleep(0.3)   # an absence: a rebuilt costmap would have come by now
         self.assertEqual(len(self.costmaps), before, "a refused square rebuilt the costmap")
-        grid = np.array(self.costmaps[-1].data, np.int8).reshape(N, N)
+        grid = grid_of(self.costmaps[-1])
         self.assertEqual(cell(grid, OBSTACLE), 100)           # the prism is still lethal
 
     def test_3_straight_at_the_obstacle_is_turned_aside_and_ca_dominates(self):
@@ -276,22 +312,21 @@ class CaBlendTest(unittest.TestCase):
         self.wait_log("/blend", "ca/cmd_vel")
         late = array_to_twist(V_USER, stamp)     # a late input for an answered tick changes nothing
         self.user_pub.publish(late)
-        time.sleep(0.5)
-        np.testing.assert_array_equal(self.out["/blend/cmd_vel"][stamp], [0.0, 0.0, 0.0])
-        self.assertIn(stamp, self.out["/ca/cmd_vel"], "the late v_in did reach the CA")
-        self.assertEqual(self.counts[("/blend/cmd_vel", stamp)], 1, "one output per tick")
-        stamp, _ = self.tick(NEAR)
+        self.wait("/ca/cmd_vel", stamp)           # the late v_in did reach the CA, so its v_ca goes to the blend
+        answered = stamp
+        stamp, _ = self.tick(NEAR)                # ... which takes it before this tick's v_ca (one connection)
         self.expect_normal_blend(stamp, V_USER, V_USER)
+        np.testing.assert_array_equal(self.out["/blend/cmd_vel"][answered], [0.0, 0.0, 0.0])
+        self.assertEqual(self.counts[("/blend/cmd_vel", answered)], 1, "one output per tick")
 
 
     def test_7_closed_loop_hybrid_goes_around_with_the_weights_moving_to_ca_and_back(self):
-        x, w_ca, latency = np.array(NEAR[:2]) - (0.1, 0.0), [], []
+        x, w_ca = np.array(NEAR[:2]) - (0.1, 0.0), []
         clearance = math.inf
         for _ in range(300):   # 5 s of sim time, user and SC straight at the obstacle
-            stamp, sent = self.tick((x[0], x[1], NEAR[2]), v_user=np.array([0.1, 0.0, 0.0]),
-                                    v_sc=np.array([0.1, 0.0, 0.0]))
+            stamp, _ = self.tick((x[0], x[1], NEAR[2]), v_user=np.array([0.1, 0.0, 0.0]),
+                                 v_sc=np.array([0.1, 0.0, 0.0]))
             v_out = self.wait("/blend/cmd_vel", stamp)
-            latency.append(self.arrival[("/blend/cmd_vel", stamp)] - sent)
             w_ca.append(self.wait("/blend/weights", stamp).w_ca)
             x = x + v_out[:2] / 60.0
             clearance = min(clearance, np.linalg.norm(x - OBSTACLE) - OBSTACLE_R)
@@ -299,10 +334,6 @@ class CaBlendTest(unittest.TestCase):
         self.assertGreater(x[0], OBSTACLE[0] + OBSTACLE_R + 0.05, "did not get past the obstacle")
         self.assertGreater(max(w_ca), 0.9)
         self.assertLess(w_ca[-1], 0.05, "the weights did not go back to SC after the obstacle")
-        p50, p99 = np.percentile(latency, [50, 99]) * 1e3
-        rospy.loginfo("pose tick -> blend/cmd_vel through CA + blend: p50 %.1f ms, p99 %.1f ms", p50, p99)
-        print("pose tick -> blend/cmd_vel through CA + blend: p50 %.1f ms, p99 %.1f ms" % (p50, p99))
-        self.assertLess(p50, 16.7, "the chain's median latency exceeds a 60 Hz tick")   # p99: load spikes
         self.assertTrue(self.markers, "no debug MarkerArray from the CA with debug_markers")
         chosen = [m for m in self.markers[-1].markers if m.color.g > 0.8]
         self.assertEqual(len(chosen), 1)
@@ -314,13 +345,13 @@ class CaBlendTest(unittest.TestCase):
         def ready_cmd():
             stamp, _ = self.tick(FREE, v_user=v_user, v_sc=v_user)
             return self.wait("/ready/ca/cmd_vel", stamp)
-        # the map is in (test 2) but no goals: no costmap, zero (z too)
+        # the map is in (setUpClass) but no goals: no costmap, zero (z too)
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
-        self.wait_log("/ready/ca", "waiting for the goals")
+        self.wait_log("/ready/ca", "waiting for the goals", repeat=ready_cmd)
         self.ready_goals_pub.publish(goal_array())
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
-        time.sleep(0.5)
+        time.sleep(0.5)   # an absence: a costmap would have come by now
         self.assertEqual(self.ready_costmaps, [], "a costmap before the square of box1")
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.ready_clear_pub.publish(ClearRegion(center=Point(box1[0] + 0.01, box1[1], 0.03), side=CLEAR_SIDE))

@@ -65,6 +65,7 @@ class RunnerTest(unittest.TestCase):
             self.assertIn("0 trials run", again.stdout)
 
             fresh = run(b, "--only", "arch=sc,hybrid")
+            self.assertEqual(fresh.returncode, 0, fresh.stdout + fresh.stderr)
             self.assertIn("2 trials run", fresh.stdout)
             with open(os.path.join(out, "trials.csv")) as f:
                 expected = [ln for ln in f if "-direct-" not in ln]

@@ -108,6 +108,7 @@ class URControlTest(unittest.TestCase):
     def setUp(self):
         self.driver.paused = False
         self.assertTrue(self.reset("sim1_central").success)
+        del self.logs[:], self.contacts[:], self.picks[:]   # each test checks only what it caused
 
     def wait_log(self, text, timeout=5.0):
         deadline = time.time() + timeout
