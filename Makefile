@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot reliability fresh-check clean
+.PHONY: setup apt venv build link sim test unit rostest install-check bench experiments screenshot reliability fresh-check clean
 setup: apt venv build
 
 apt:
@@ -64,7 +64,12 @@ unit: setup
 rostest: setup
 	@$(ROS_ENV); bash test/run_rostests.sh
 
-# Unit tests, then every rostest; pytest's summary line is printed last. Non-zero if anything failed.
+# catkin_make install into a temporary workspace and one trial from that install space alone.
+install-check: setup
+	@bash $(ROOT)/test/install_check.sh
+
+# Unit tests, every rostest, then the install check; pytest's summary line is printed last. Non-zero
+# if anything failed.
 test: setup
 	@$(ROS_ENV); cd $(ROOT) && bash test/run_all.sh
 

@@ -4,7 +4,32 @@ import os
 
 import yaml
 
-CONFIG_DIR = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "config"))
+PACKAGE = "hybrid_sa"
+
+
+def package_dir():
+    """The package's directory, found the ROS way, as roslaunch's $(find hybrid_sa) finds it: rospkg
+    over ROS_PACKAGE_PATH (the source package from a devel space, share/hybrid_sa from an install
+    space, where config/ and launch/ are installed). Without ROS (no rospkg, or the package on no
+    path: plain pytest in a checkout) the source checkout this module lies in."""
+    try:
+        import rospkg
+    except ImportError:
+        rospkg = None
+    if rospkg is not None:
+        try:
+            return rospkg.RosPack().get_path(PACKAGE)
+        except rospkg.ResourceNotFound:
+            pass
+    checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+    if os.path.exists(os.path.join(checkout, "package.xml")):
+        return checkout
+    raise RuntimeError("%s: the package is on no ROS_PACKAGE_PATH (source the setup.bash of its devel or "
+                       "install space)" % PACKAGE)
+
+
+# The real path (a devel space's source package may be a directory of symlinks into the checkout).
+CONFIG_DIR = os.path.realpath(os.path.join(package_dir(), "config"))
 
 
 def config_path(*parts):
