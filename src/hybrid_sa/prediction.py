@@ -125,8 +125,8 @@ class GoalPredictor:
         """
         if geometry is None:
             geometry = target_geometry(self.targets, x, u, self.cost.apply_time)
-        values = self.cost.value(np.array([geometry.d_now.min(axis=1), geometry.d_next_best]))
-        return values[0], self.cost.apply_time * self.cost.cost(geometry.d_now_best) + values[1]
+        return (self.cost.value(geometry.d_now.min(axis=1)),
+                self.cost.qvalue(geometry.d_now_best, geometry.d_next_best))
 
     def update(self, x, u, w_sc=1.0, geometry=None):
         """One command: log p_g += w_sc·(V_g(x) − Q_g(x, u)) (eq. 2.17, 2.33), normalise, cap; the new p."""

@@ -3,6 +3,9 @@
 Two inputs: the PyBullet camera's frame of sim1_central (gripper parked, as the nodes get it) and a
 synthetic ray-cast view of a similar scene (table, box, two tagged cubes; no simulator involved).
 """
+import os
+import sys
+
 import numpy as np
 
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
@@ -11,8 +14,10 @@ from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.sim.tags import render_tag36h11
 from hybrid_sa.pinhole import depth_to_points, intrinsics
-from hybrid_sa.synthetic import look_at, render_depth, render_tags
 from hybrid_sa.tag_pose import TagDetector, rgb_to_grey, tag_pose
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 
 OCTOMAP = load_defaults("octomap")
 TAGS = load_defaults("tags")

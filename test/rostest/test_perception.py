@@ -8,6 +8,7 @@ Goals: positions from the tags within 3 mm, targets above the cubes, stray id ig
 also for a late subscriber; a configured id never shown -> an error naming it and no goals.
 """
 import os
+import sys
 import threading
 import time
 import unittest
@@ -31,7 +32,9 @@ from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
 from hybrid_sa.sim.tags import render_tag36h11
 from hybrid_sa.pinhole import depth_to_points, intrinsics
-from hybrid_sa.synthetic import look_at, render_depth, render_tags
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 
 TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
 

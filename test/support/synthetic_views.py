@@ -1,6 +1,7 @@
 """Synthetic pinhole views (ray-cast with numpy) of boxes and tagged cubes on a table.
 
-For tests and benchmarks of the perception that must run without the simulator. The camera model
+For tests and benchmarks of the perception that must run without the simulator (test-only code: the
+unit tests get test/support/ on sys.path from conftest.py, rostests and benchmarks add it themselves). The camera model
 (frames, K, back-projection) is hybrid_sa.pinhole's.
 """
 import numpy as np

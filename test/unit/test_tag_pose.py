@@ -6,11 +6,11 @@ from scipy.spatial.transform import Rotation
 
 from hybrid_sa.sim.tags import render_tag36h11, tag_black_side
 from hybrid_sa.pinhole import intrinsics
-from hybrid_sa.synthetic import look_at, render_tags
 from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, circular_mean,
                                 cube_from_tag, depth_at, homography,
                                 pose_from_homography, project, rgb_to_grey, tag_object_points,
                                 tag_pose)
+from synthetic_views import look_at, render_tags   # test/support (conftest.py)
 from hybrid_sa.world import goal_target
 
 K = intrinsics(640, 480, 58.0)
