@@ -385,8 +385,6 @@ SCHEMAS = {
         "start_delay": Real(0.0, None, "s", "before the first sample"), "loop": Flag("play again and again"),
         "loop_pause": Real(0.0, None, "s", "between two plays"), "frame_id": FRAME,
     }),
-    "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0, meaning="sim seconds per wall second"),
-                    "max_speed": SPEED, "input_timeout": INPUT_TIMEOUT, "input_frames": FRAMES}),
     "visualization": Group({
         "rate": Positive(1000.0, "Hz", "markers at most this often"),
         "arrow_seconds": Positive(60.0, "s", "an arrow's length in seconds of its velocity"),

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Smoke graph: a command stamped with a tick comes out of the relay stamped with that tick; a NaN
-command comes out as zero and the relay keeps running."""
+"""Smoke graph (smoke_graph.py): a command stamped with a tick comes out of the relay stamped with that
+tick; a NaN command comes out as zero and the relay keeps running."""
 import math
 import threading
 import unittest
@@ -20,7 +20,12 @@ class SmokeRelayTest(unittest.TestCase):
         self.cond = threading.Condition()
         self.cmd_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
         rospy.Subscriber("/ur/cmd_vel", TwistStamped, self.on_output)
-        rospy.Subscriber("/rosout_agg", Log, lambda m: self.logs.append(m))
+        rospy.Subscriber("/rosout_agg", Log, self.on_log)
+
+    def on_log(self, msg):
+        with self.cond:
+            self.logs.append(msg)
+            self.cond.notify_all()
 
     def on_output(self, msg):
         with self.cond:
@@ -49,9 +54,11 @@ class SmokeRelayTest(unittest.TestCase):
 
         out = self.send_and_wait((math.nan, 0.0, 0.0))
         self.assertEqual(list(out), [0.0, 0.0, 0.0])
-        rospy.sleep(0.5)
-        self.assertTrue(any("rejected" in m.msg and m.level == Log.WARN for m in self.logs),
-                        "no warning logged for the NaN command")
+        def warned():
+            return any("rejected" in m.msg and m.level == Log.WARN for m in self.logs)
+        with self.cond:
+            self.cond.wait_for(warned, timeout=5.0)
+        self.assertTrue(warned(), "no warning logged for the NaN command")
 
         out = self.send_and_wait((0.0, 0.2, 0.0))  # still alive
         self.assertAlmostEqual(out[1], 0.2)

@@ -1,4 +1,4 @@
-# Smoke graph (plumbing check of issue 2): a sim-time tick source and a velocity relay.
+# Parameters of the smoke graph's test fixtures (smoke_graph.py): a sim-time tick source and a velocity relay.
 tick_rate: 60.0        # Hz of sim time, the control tick of DESIGN.md
 real_time_factor: 1.0  # sim seconds per wall second
 max_speed: 0.5         # m/s; faster or non-finite commands are replaced by zero
