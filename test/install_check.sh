@@ -14,8 +14,9 @@ start=$SECONDS
 mkdir -p "$tmp/ws/src/hybrid_sa"
 (cd "$ROOT" && git ls-files -z -co --exclude-standard -- ':!results' | xargs -0 tar -cf -) \
   | tar -xf - -C "$tmp/ws/src/hybrid_sa"
-(cd "$tmp/ws" && catkin_make install -DPYTHON_EXECUTABLE="$PY" -DPython_EXECUTABLE="$PY" -DCATKIN_ENABLE_TESTING=OFF \
-   -DCMAKE_INSTALL_PREFIX="$tmp/install" > "$tmp/build.log" 2>&1) \
+# A clean environment here too: a sourced devel space would be chained into the install's setup.bash.
+(cd "$tmp/ws" && env -i HOME="$HOME" PATH=/usr/local/bin:/usr/bin:/bin catkin_make install -DPYTHON_EXECUTABLE="$PY" \
+   -DPython_EXECUTABLE="$PY" -DCATKIN_ENABLE_TESTING=OFF -DCMAKE_INSTALL_PREFIX="$tmp/install" > "$tmp/build.log" 2>&1) \
   || { tail -30 "$tmp/build.log"; echo "install-check: catkin_make install failed"; exit 1; }
 rm -rf "$tmp/ws"   # from here on only the install space exists
 echo "install-check: installed in $((SECONDS - start)) s"
