@@ -30,7 +30,7 @@ Argument.
   so a slide towards the passage that leads to g_u lowers it and a slide away raises it; a stop
   gains nothing. This is the "goal distance" of base_local_planner's trajectory scoring (DWA), on the
   CA's own inflated costmap, so it knows exactly which passages the gripper fits.
-- Same units, one scale (G.5): eq. 2.28's u_dist (DESIGN.md) is sum_j |x_j - x_j^u|, metres summed
+- Same units, one scale (G.5): eq. 2.28's u_dist (avoidance.py) is sum_j |x_j - x_j^u|, metres summed
   over the trajectory's points, weighted by u_scale; P is metres of cost-to-go summed over the same
   points. With the same u_scale a metre gained towards the goal weighs what a metre of deviation from
   the user's path does when w = 1; no new gain was introduced (none to tune).

@@ -1,7 +1,7 @@
 """The CA node's goal-aware mode (arch:=hybrid_goal; hybrid_sa.goal_aware, eq. G.1-G.6): sc/belief in, a re-chosen
 candidate out. The CA node calls `on_costmap` when it swaps its costmap and `choose` once per tick.
 
-Which belief (determinism, DESIGN.md "Time"): the SC publishes its belief of tick t after v_sc(t), in parallel
+Which belief (determinism, docs/architecture.md): the SC publishes its belief of tick t after v_sc(t), in parallel
 with the CA's own tick t, so tick t uses the belief stamped with the previous tick this node processed; in
 lockstep it waits for it up to `belief_wait` wall seconds (the SC published it before the simulator could make
 tick t, but on another connection), then takes the latest (logged: no longer reproducible). Free-run: the latest
