@@ -52,7 +52,27 @@ class Evaluation:
     @property
     def velocity(self):
         """v_safe: the chosen command, zeros when no trajectory survives."""
-        return self.commands[self.best].copy() if self.best >= 0 else np.zeros(2)
+        return self.commands[self.best].copy() if self.best >= 0 else np.zeros(self.commands.shape[1])
+
+
+def surviving(costs, escape_inscribed):
+    """Which candidates survive (module docstring): costs (N, 2, T) of the sampled and the rescaled trajectory."""
+    if escape_inscribed and costs[0, 0, 0] == INSCRIBED:   # j = 0 is x_o for every candidate
+        inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
+        blocked = (costs >= INSCRIBED) & ~inside
+        blocked[..., -1] = costs[..., -1] >= INSCRIBED   # out by the last point
+        safe = ~np.any(blocked, axis=(1, 2))
+        if safe.any():   # leave as fast as possible: the shortest run only
+            run = inside.sum(axis=2).max(axis=1)
+            safe &= run == run[safe].min()
+        return safe
+    return costs.reshape(len(costs), -1).max(axis=1) < INSCRIBED
+
+
+def trajectory_cost(costs, safe, u_dist, c_scale, u_scale):
+    """Eq. 2.28's objective per candidate over its sampled trajectory's cells, inf where not safe."""
+    c_sum = costs[:, 0].sum(axis=1, dtype=np.int64)
+    return np.where(safe, c_sum * c_scale + u_dist * u_scale, np.inf)
 
 
 class SafeVelocitySampler:
@@ -90,20 +110,10 @@ class SafeVelocitySampler:
         xy[:, :-1, 1] = self._direction_times * v_norm + x_o[:, None, None]
         xy[:, -1, :] = (x_o[:, None] + v_in[:, None] * self.times)[:, None]
         costs = costmap.cost_at_xy(xy[0], xy[1])   # one lookup for every candidate and time point
-        if self.escape_inscribed and costs[0, 0, 0] == INSCRIBED:   # j = 0 is x_o for every candidate
-            inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
-            blocked = (costs >= INSCRIBED) & ~inside
-            blocked[..., -1] = costs[..., -1] >= INSCRIBED   # out by the last point
-            safe = ~np.any(blocked, axis=(1, 2))
-            if safe.any():   # leave as fast as possible: the shortest run only
-                run = inside.sum(axis=2).max(axis=1)
-                safe &= run == run[safe].min()
-        else:
-            safe = costs.reshape(len(costs), -1).max(axis=1) < INSCRIBED
+        safe = surviving(costs, self.escape_inscribed)
         # u_dist of point j to the user's point j (x_o + t_j·v_in) is t_j·|v − v_in|
         u_dist = np.hypot(velocities[:, 0] - v_in[0], velocities[:, 1] - v_in[1]) * self.times.sum()
-        c_sum = costs[:, 0].sum(axis=1, dtype=np.int64)
-        cost = np.where(safe, c_sum * self.c_scale + u_dist * self.u_scale, np.inf)
+        cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
         best = int(np.argmin(cost)) if safe.any() else -1
         return Evaluation(velocities, commands, xy, safe, cost, best)
 
