@@ -33,6 +33,28 @@ c_scale: 1.0                  # weight of the cell costs (0..252 each) in eq. 2.
 u_scale: 10000.0              # weight of the distance to the user's trajectory [1/m] in eq. 2.28
 escape_inscribed: true        # on an inscribed cell, leave by the quickest safe way instead of freezing
 
+ca_mode: planar               # planar: the thesis's CA on the 2D costmap (eq. 2.25-2.28); volumetric: 3D cost from
+                              # the OctoMap's leaves, (v_x, v_y, v_z) sampled, the arm's links checked
+                              # (hybrid_sa.volumetric, eq. 2.25V-2.28V; `planar` below does not apply)
+volumetric:
+  resolution: 0.01            # m, 3D cost voxel (the OctoMap's resolution, octomap.yaml)
+  min_z: 0.02                 # m, z-range of the 3D map: octomap.yaml's occupancy_min_z/max_z (the parked
+  max_z: 0.5                  #   gripper above it, the table top below it)
+  v_min: [-0.2, -0.2, -0.2]   # (v_x, v_y, v_z) range sampled
+  v_max: [0.2, 0.2, 0.2]
+  samples: [9, 9, 9]          # samples per axis (odd: v = 0 included); 729 candidates + v_in
+  t_max: 1.0                  # s, look-ahead (as the planar sampler)
+  t_samples: 20               # time points per trajectory
+  arm_check: true             # check the arm's links (spheres from robot_description) along the predicted motion
+  arm_links: [forearm_link, wrist_1_link, wrist_2_link, wrist_3_link, gripper_palm]   # the fingers are the
+                              # gripper point's inscribed sphere; base, shoulder and upper arm stay near the base
+                              # (in the map: the camera sees them), never over the table
+  tip_link: gripper           # the commanded frame
+  arm_padding: 0.02           # m, a sphere must keep this beyond its radius from every lethal voxel
+  arm_time_stride: 2          # check the arm every n-th time point of the look-ahead
+  arm_batch: 64               # candidates arm-checked at a time, in order of eq. 2.28's cost
+  damping: 0.05               # the simulator's damped least squares (sim.yaml arm.damping / singular_threshold)
+  singular_threshold: 0.05
 planar: false                 # true: v_ca's z is zero, the thesis's planar CA (2.3, 3.4): in "direct" nothing
                               # then moves z, in "hybrid" only the SC's share w_sc*v_sc. false: the input's z
                               # passes through (physical protocol). DESIGN.md "Two protocols"

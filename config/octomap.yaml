@@ -13,5 +13,7 @@ occupancy_min_z: 0.02        # [m, world] projection z-range: above the table to
 occupancy_max_z: 0.5         #   ... and below the gripper parked for the first cloud (thesis 2.3.1)
 first_map_only: true         # static map (thesis): only the first valid cloud; false = every cloud
 save_path: ""                # ~save writes the tree here (.bt); "" = $ROS_HOME/octomap.bt
+publish_leaves: true         # the leaves in the occupancy z-range on octomap/leaves (x, y, z, size, occupied):
+                             #   the volumetric CA's 3D map (ca.yaml ca_mode)
 publish_markers: true        # occupied voxels as a MarkerArray (rviz) on octomap/occupied_cells_vis_array
 transform_timeout: 0.1       # [s wall] wait per try for the camera -> frame_id transform (then retry, warning)

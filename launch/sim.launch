@@ -23,6 +23,7 @@
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
+  <arg name="ca_mode" default="planar" doc="planar (the thesis's 2D CA) | volumetric (3D cost and arm check, config/ca.yaml)"/>
   <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
        doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
   <arg name="start_z" default="0.0" doc="[m] gripper start height; 0: the world's gripper_start (thesis protocol: 0.04)"/>
@@ -46,6 +47,7 @@
      sc_profile not in ('always_attracted', 'not_attracted')),
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
+    ('ca_mode:=%s: valid planar, volumetric' % ca_mode, ca_mode not in ('planar', 'volumetric')),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
@@ -127,6 +129,7 @@
   <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca_node" name="ca">
     <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
     <param name="planar" value="$(arg ca_planar)"/>
+    <param name="ca_mode" value="$(arg ca_mode)"/>
     <remap if="$(eval ca_input == 'v_sc')" from="user/cmd_vel" to="/sc/cmd_vel"/>
   </node>
   <node if="$(eval arch == 'hybrid')" pkg="hybrid_sa" type="blend_node" name="blend">

@@ -193,6 +193,25 @@ SAMPLER = {
     "escape_inscribed": Flag("leave an inscribed cell by the quickest safe way"),
 }
 
+VOLUMETRIC = Group({
+    "resolution": Real(0.002, 0.1, "m", "3D cost voxel"),
+    "min_z": Real(None, None, "m", "3D map z-range, lower end (octomap occupancy_min_z)"),
+    "max_z": Real(None, None, "m", "3D map z-range, upper end (octomap occupancy_max_z)"),
+    "v_min": List(Real(-2.0, 0.0, "m/s"), 3, meaning="lower (v_x, v_y, v_z) of the sampled velocities"),
+    "v_max": List(Real(0.0, 2.0, "m/s"), 3, meaning="upper (v_x, v_y, v_z) of the sampled velocities"),
+    "samples": List(Int(1, 41), 3, meaning="samples per axis"),
+    "t_max": Positive(10.0, "s", "look-ahead of each trajectory"),
+    "t_samples": Int(1, 1000, meaning="time points per trajectory"),
+    "arm_check": Flag("check the arm's links along the predicted motion"),
+    "arm_links": List(Text("a URDF link with collision geometry"), min_length=1, meaning="links approximated by spheres"),
+    "tip_link": Text("the URDF link of the commanded gripper frame"),
+    "arm_padding": Real(0.0, 0.2, "m", "clearance beyond each sphere's radius"),
+    "arm_time_stride": Int(1, 1000, meaning="arm check on every n-th time point"),
+    "arm_batch": Int(1, 100000, meaning="candidates arm-checked at a time"),
+    "damping": Real(0.0, 1.0, meaning="damped least squares lambda_max (as sim.yaml arm.damping)"),
+    "singular_threshold": Positive(1.0, "", "sigma_min below which damping sets in"),
+}, meaning="ca_mode volumetric")
+
 PROFILE = {
     "linear": Positive(None, "", "Huber cost slope (eq. 2.23)"),
     "delta": Positive(1.0, "m", "switch between linear and constant cost"),
@@ -223,6 +242,8 @@ SCHEMAS = {
         "clear_margin": Real(0.0, 0.1, "m", "margin around a goal's footprint a clear square may cover"),
         "wait_for_goals": Flag("no costmap until the goals and their clear squares came"),
         "planar": Flag("v_ca's z is zero (the thesis's planar CA); false: the input's z passes through"),
+        "ca_mode": Text("planar: 2D costmap; volumetric: 3D cost and arm check", ("planar", "volumetric")),
+        "volumetric": VOLUMETRIC,
         "inscribed_radius": Real(0.0, 0.5, "m", "gripper radius in the plane", lo_open=True),
         "inflation_radius": Real(0.0, 2.0, "m", "graded cost out to this distance", lo_open=True),
         "cost_scaling_factor": Positive(None, "1/m", "k of the graded cost"),
@@ -308,6 +329,7 @@ SCHEMAS = {
         "first_map_only": Flag("only the first valid cloud"),
         "save_path": Text("~save writes the tree here"),
         "publish_markers": Flag("occupied voxels as markers"),
+        "publish_leaves": Flag("the leaves in the z-range on octomap/leaves (volumetric CA)"),
         "transform_timeout": Positive(60.0, "s", "wait per try for the camera transform"),
     }),
     "tags": Group({

@@ -33,6 +33,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
+from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
 from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
@@ -46,6 +47,7 @@ from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
+from hybrid_sa.ros.volumetric_ca import VolumetricCA
 from hybrid_sa.validation import clamp_speed, frame_problem, velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
@@ -85,8 +87,11 @@ class CollisionAvoidanceNode:
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Service("~reset", Empty, self.on_reset)
         self.zeroed = ZeroedCommands("CA")
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick,
-                                 p["input_timeout"])
+        # ca_mode volumetric (hybrid_sa.ros.volumetric_ca): 3D cost and arm check, joint_states per tick
+        self.volumetric = VolumetricCA(p, self.on_volumetric_map) if p["ca_mode"] == "volumetric" else None
+        arm_input = [("joint_states", JointState)] if self.volumetric and p["volumetric"]["arm_check"] else []
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)] + arm_input,
+                                 self.on_tick, p["input_timeout"])
 
     def on_map(self, msg):
         if self.static is not None and self.params["first_map_only"]:
@@ -113,6 +118,8 @@ class CollisionAvoidanceNode:
             warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position or bad size")
             return
         with self.lock:
+            if self.volumetric is not None:
+                self.volumetric.set_goals(msg)
             dropped = self.clearing.set_goals(goals)
             if dropped:
                 rospy.loginfo("CA: new goals %s: %d clear square(s) no longer around a goal dropped", sorted(goals), dropped)
@@ -146,10 +153,16 @@ class CollisionAvoidanceNode:
         rospy.loginfo("CA: reset: goals and clear squares forgotten")
         return EmptyResponse()
 
+    def on_volumetric_map(self):
+        with self.lock:
+            self.rebuild()
+
     def waiting_for(self):
         """What the costmap still waits for (module docstring, "Readiness"), or None (lock held)."""
         if self.static is None:
             return "the map"
+        if self.volumetric is not None and not self.volumetric.has_map:
+            return "the 3D map (octomap/leaves)"
         if not self.params["wait_for_goals"]:
             return None
         goals = self.clearing.goals
@@ -172,6 +185,8 @@ class CollisionAvoidanceNode:
             cm.clear_square(center, side)
         p = self.params
         self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
+        if self.volumetric is not None:
+            self.volumetric.build(squares)
         out = OccupancyGrid(header=header, info=info)
         out.data = self.costmap.to_occupancy().ravel().tolist()
         with quiet_at_shutdown():
@@ -182,11 +197,11 @@ class CollisionAvoidanceNode:
     def frame_problem(self, frame_id):
         return frame_problem(frame_id, self.frames)
 
-    def on_tick(self, stamp, pose, cmd):
-        v = self.command(pose, cmd)
+    def on_tick(self, stamp, pose, cmd, joint_state=None):
+        v = self.command(pose, cmd, joint_state)
         self.cmd_pub.publish(array_to_twist(v, stamp, self.params["frame_id"]))
 
-    def command(self, pose, cmd):
+    def command(self, pose, cmd, joint_state=None):
         """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
         if cmd is None:
             self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
@@ -209,6 +224,8 @@ class CollisionAvoidanceNode:
             self.zeroed.zero("no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
                              missing)
             return np.zeros(3)
+        if self.volumetric is not None:
+            return self.volumetric.command(x, v_in, joint_state, self.zeroed)
         evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
         if evaluation.best < 0 and np.any(v_in[:2]):
             warn_throttled("ca_no_trajectory", "CA: no safe trajectory from (%.3f, %.3f) (cell cost %d); stopping "

@@ -23,6 +23,7 @@ from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
+from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
 
 
 class OctomapNode:
@@ -42,6 +43,9 @@ class OctomapNode:
         self.transforms = TransformsWhileNeeded()
         self.map_pub = rospy.Publisher("octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
+        # the leaves in the z-range for the volumetric CA (free, occupied; absent: unknown)
+        self.leaves_pub = rospy.Publisher("octomap/leaves", PointCloud2, queue_size=1, latch=True) \
+            if p["publish_leaves"] else None
         rospy.Service("~save", Trigger, self.on_save)
         rospy.Service("~reset", Empty, self.on_reset)
         rospy.Subscriber("camera/depth/points", PointCloud2, self.on_cloud, queue_size=1, buff_size=1 << 25)
@@ -93,9 +97,12 @@ class OctomapNode:
             self.map.insert(points, origin)
             projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
             voxels = self.map.occupied_voxels() if p["publish_markers"] else None
+            leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if self.leaves_pub else None
             self.have_map = True
             if p["first_map_only"]:
                 self.transforms.stop()
+        if leaves is not None:   # before the projected map: a CA waiting for both gets both at once
+            self.leaves_pub.publish(leaves_to_cloud(*leaves, msg.header.stamp, p["frame_id"]))
         self.map_pub.publish(grid_to_occupancy_grid(projected, msg.header.stamp, p["frame_id"]))
         if voxels is not None:
             self.marker_pub.publish(self.markers(*voxels, stamp=msg.header.stamp))
