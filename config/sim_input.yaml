@@ -10,6 +10,9 @@ epsilon_deg: 7.0       # epsilon of eq. 3.4 [deg] (thesis: 7 deg; eq. 3.3 bounds
 speed: 0.1             # base speed v_o of eq. 3.5-3.6 [m/s]; the thesis gives no value: 0.1 m/s
                        # covers the ~0.56 m from the start to a cube in ~6 s of the 20 s limit
 period: 2.0            # sim_periodic: re-aim every period [s sim time] (sim3/sim4: 2 s, thesis 3.5)
+z_control: false       # true: the user also controls z, aiming at the grasp target in 3D (eq. 3.6Z,
+                       # thesis 3.6.2's users; hybrid_sa.sim_input); false: no z component (chapter 3's sims)
+pick_offset: 0.05      # [m] z_control: target = top face centre raised by this (trial.yaml pick_offset)
 start_stamp: 0.0       # [s sim time] ticks before it are not answered (set by the trial supervisor
                        # when it runs several trials in one launch; see ~hold)
 # Input rates of the thesis, for the record: sim_once was published at 10 Hz (200 commands in 20 s)

@@ -23,6 +23,7 @@
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
+  <arg name="user_z" default="false" doc="simulated input: the user also controls z, aiming at the grasp target in 3D (3.6.2)"/>
   <arg name="ca_mode" default="planar" doc="planar (the thesis's 2D CA) | volumetric (3D cost and arm check, config/ca.yaml)"/>
   <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
        doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
@@ -34,7 +35,7 @@
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
        (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
-  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
+  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid' % arch, arch not in ('none', 'sc', 'direct', 'hybrid')),
     ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),
@@ -51,7 +52,7 @@
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
-         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('ca_planar', ca_planar),
+         for n, v in (('lockstep', lockstep), ('planar', planar), ('user_z', user_z), ('record', record), ('ca_planar', ca_planar),
                       ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
@@ -97,6 +98,7 @@
     <param name="world" value="$(arg world)"/>
     <param name="goal" value="$(arg first_goal)"/>
     <param name="error_index" value="$(arg first_error)"/>
+    <param name="z_control" value="$(arg user_z)"/>
   </node>
 
   <group if="$(eval input == 'myo')">

@@ -386,6 +386,8 @@ SCHEMAS = {
         "epsilon_deg": Real(0.0, 45.0, "deg", "epsilon of eq. 3.4"),
         "speed": Real(0.0, 2.0, "m/s", "v_o of eq. 3.5-3.6"),
         "period": Positive(600.0, "s", "sim_periodic: re-aim every period"),
+        "z_control": Flag("aim at the grasp target in 3D (eq. 3.6Z)"),
+        "pick_offset": Real(0.0, 0.5, "m", "z_control: target above the top face"),
         "start_stamp": Real(0.0, None, "s", "ticks before it are not answered"),
     }),
     "keyboard": Group({

@@ -10,6 +10,11 @@ Schedules (when the user re-aims, thesis 3.4-3.5):
   10 Hz, unchanged, so publishing it every tick is the same command sequence),
 - sim_tick: re-aims every tick (sim2: 60 Hz, 1200 commands in 20 s),
 - sim_periodic: re-aims every `period` seconds of sim time and holds in between (sim3, sim4: 2 s).
+
+z control (issue 19; the users of 3.6.2 control elevation, z_control): the user aims at the goal's grasp
+target in 3D, the planar heading as eq. 3.1-3.4 (error i*epsilon in the plane) and the elevation
+theta = atan2(z_target - z_grip, planar distance) towards the target:
+v_in = v_o (cos theta cos phi_c, cos theta sin phi_c, sin theta)                              (3.6Z)
 """
 import numpy as np
 
@@ -43,10 +48,22 @@ def simulated_command(p_grip, p_goal, error_index, epsilon=np.radians(7.0), spee
     return np.stack([v_o * np.cos(phi_c), v_o * np.sin(phi_c), np.zeros_like(phi_c)], axis=-1)
 
 
+def simulated_command_3d(p_grip, p_target, error_index, epsilon=np.radians(7.0), speed=0.1):
+    """Eq. 3.6Z (module docstring): zero where gripper and target coincide."""
+    p_grip = np.asarray(p_grip, dtype=float)
+    p_target = np.asarray(p_target, dtype=float)
+    phi_c = command_angle(goal_direction(p_grip, p_target), error_index, epsilon)
+    d = p_target - p_grip
+    theta = np.arctan2(d[..., 2], np.linalg.norm(d[..., :2], axis=-1))
+    v_o = np.where(np.linalg.norm(d, axis=-1) > 1e-9, speed, 0.0)
+    return np.stack([v_o * np.cos(theta) * np.cos(phi_c), v_o * np.cos(theta) * np.sin(phi_c), v_o * np.sin(theta)],
+                    axis=-1)
+
+
 class SimulatedUser:
     """One simulated user: the command for each tick under its schedule (ROS-free, sim time in s)."""
 
-    def __init__(self, p_goal, error_index, mode, epsilon=np.radians(7.0), speed=0.1, period=2.0):
+    def __init__(self, p_goal, error_index, mode, epsilon=np.radians(7.0), speed=0.1, period=2.0, z_control=False):
         if mode not in MODES:
             raise ValueError("simulated input mode %r: expected one of %s" % (mode, MODES))
         if mode == "sim_periodic" and not period > 0.0:
@@ -57,6 +74,7 @@ class SimulatedUser:
         self.epsilon = float(epsilon)
         self.speed = float(speed)
         self.period = float(period)
+        self.aim = simulated_command_3d if z_control else simulated_command   # p_goal: the target with z_control
         self.reset()
 
     def reset(self):
@@ -80,7 +98,7 @@ class SimulatedUser:
         if self.aimed_at is not None and t < self.aimed_at:
             self.reset()  # time went backwards: the simulation was reset
         if self.due(t):
-            self.command = simulated_command(p_grip, self.p_goal, self.error_index, self.epsilon, self.speed)
+            self.command = self.aim(p_grip, self.p_goal, self.error_index, self.epsilon, self.speed)
             self.aimed_at = t
             self.aims += 1
         return self.command.copy()

@@ -18,7 +18,7 @@ from hybrid_sa.ros.tick import TickInputs, tick_publisher
 from hybrid_sa.sim_input import SimulatedUser
 from hybrid_sa.trial import world_goal
 from hybrid_sa.validation import frame_problem
-from hybrid_sa.world import load_world
+from hybrid_sa.world import goal_target, load_world
 
 POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.world)
 
@@ -38,8 +38,9 @@ class SimInputNode:
         """A fresh user from the parameters (config/sim_input.yaml merged with ~)."""
         p = node_params("sim_input")
         goal = world_goal(load_world(p["world"]), p["goal"])
-        self.user = SimulatedUser(goal["position"], p["error_index"], p["mode"],
-                                  epsilon=np.radians(p["epsilon_deg"]), speed=p["speed"], period=p["period"])
+        aim = goal_target(goal, p["pick_offset"]) if p["z_control"] else goal["position"]
+        self.user = SimulatedUser(aim, p["error_index"], p["mode"], epsilon=np.radians(p["epsilon_deg"]),
+                                  speed=p["speed"], period=p["period"], z_control=p["z_control"])
         self.start = float(p["start_stamp"])
         rospy.loginfo("sim_input: %s towards %s at %s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
                       p["mode"], p["goal"], np.round(goal["position"][:2], 3), p["error_index"],

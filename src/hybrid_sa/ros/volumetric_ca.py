@@ -69,15 +69,7 @@ class VolumetricCA:
         self.goals = {}             # id -> (centre xy, bottom z, targets (K, 3))
         self.costmap = None         # Costmap3D the ticks use (swapped whole)
         self.problem = None         # why no command can be given with this map and these goals
-        self.arm, self.arm_problem = None, None
-        if v["arm_check"]:
-            try:
-                self.arm = ArmModel.from_urdf(rospy.get_param("/robot_description", ""), v["arm_links"], v["tip_link"])
-                rospy.loginfo("CA volumetric: arm as %d spheres from robot_description (%s)", len(self.arm.sphere_radius),
-                              ", ".join(v["arm_links"]))
-            except ArmModelError as e:
-                self.arm_problem = "the arm cannot be approximated from robot_description: %s" % e
-                rospy.logerr("CA volumetric: %s; every command is zero", self.arm_problem)
+        self.arm, self.arm_problem = None, ("robot_description not read yet" if v["arm_check"] else None)
         rospy.Subscriber("octomap/leaves", PointCloud2, self.on_leaves, queue_size=1, buff_size=1 << 26)
 
     @property
@@ -95,6 +87,19 @@ class VolumetricCA:
         self.leaves = leaves
         self.on_map()
 
+    def load_arm(self):
+        """The arm model from robot_description (the simulator sets it before its first cloud, so it is read
+        with the first 3D map); a description that cannot be approximated makes every command zero."""
+        v = self.params["volumetric"]
+        try:
+            self.arm = ArmModel.from_urdf(rospy.get_param("/robot_description", ""), v["arm_links"], v["tip_link"])
+            self.arm_problem = None
+            rospy.loginfo("CA volumetric: arm as %d spheres from robot_description (%s)", len(self.arm.sphere_radius),
+                          ", ".join(v["arm_links"]))
+        except ArmModelError as e:
+            self.arm_problem = "the arm cannot be approximated from robot_description: %s" % e
+            rospy.logerr("CA volumetric: %s; every command is zero", self.arm_problem)
+
     def set_goals(self, msg):
         self.goals = {g.id: (vector_to_array(g.pose.position)[:2], g.pose.position.z - g.size / 2.0,
                              np.array([vector_to_array(t.position) for t in g.targets]).reshape(-1, 3))
@@ -103,6 +108,8 @@ class VolumetricCA:
     def build(self, squares):
         """The 3D cost for these clear squares (called by the node's rebuild, its lock held)."""
         p, v = self.params, self.params["volumetric"]
+        if v["arm_check"] and self.arm is None:
+            self.load_arm()
         columns = []
         for center, side in squares:   # each square is bound to a held goal: its nearest one's bottom
             if self.goals:
