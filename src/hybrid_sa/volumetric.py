@@ -119,23 +119,26 @@ class Costmap3D:
                  columns=()):
         """costmap_2d's inflation in 3D around the lethal voxels [z, y, x], goal columns costed by the rest."""
         lethal = np.asarray(lethal, dtype=bool)
-        in_column = np.zeros(lethal.shape, dtype=bool)
+        distance = distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
+        radius = cell_distance(inflation_radius, resolution)
+        to_cost = distance.copy()   # the distance the cost law is applied to
         xs, ys, zs = (origin[a] + (np.arange(lethal.shape[2 - a]) + 0.5) * resolution for a in range(3))
         for column in columns:
             in_x = np.abs(xs - column.center[0]) <= column.side / 2.0
             in_y = np.abs(ys - column.center[1]) <= column.side / 2.0
             in_z = zs >= column.z_bottom
-            in_column |= in_z[:, None, None] & in_y[None, :, None] & in_x[None, None, :]
-        distance = distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
-        if in_column.any():
-            others = lethal & ~in_column
-            d_others = distance_transform_edt(~others) if others.any() else np.full(lethal.shape, np.inf)
-            cell_distance_to_cost = np.where(in_column, d_others, distance)
-        else:
-            cell_distance_to_cost = distance
-        reach = cell_distance_to_cost <= cell_distance(inflation_radius, resolution)
+            if not (in_x.any() and in_y.any() and in_z.any()):
+                continue
+            # the other obstacles within the inflation radius of the column: a local transform suffices
+            box = tuple(slice(max(0, np.flatnonzero(m)[0] - radius - 1), np.flatnonzero(m)[-1] + radius + 2)
+                        for m in (in_z, in_y, in_x))
+            inside = (in_z[:, None, None] & in_y[None, :, None] & in_x[None, None, :])[box]
+            others = lethal[box] & ~inside
+            local = distance_transform_edt(~others) if others.any() else np.full(others.shape, np.inf)
+            to_cost[box] = np.where(inside, local, to_cost[box])
+        reach = to_cost <= radius
         costs = np.full(lethal.shape, FREE_SPACE, dtype=np.uint8)
-        costs[reach] = inflation_cost(cell_distance_to_cost[reach], resolution, inscribed_radius, cost_scaling_factor)
+        costs[reach] = inflation_cost(to_cost[reach], resolution, inscribed_radius, cost_scaling_factor)
         return cls(costs, distance * resolution, resolution, origin)
 
     def _index(self, xs, ys, zs):
@@ -225,8 +228,10 @@ class VolumetricSampler:
             if arm is None:
                 best = int(order[0])
             else:
-                for start in range(0, len(order), self.arm_batch):
-                    batch = order[start:start + self.arm_batch]
+                # the best first (free space: it passes), then batches in order of cost
+                for start, stop in zip([0, 1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)),
+                                       [1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)) + [len(order)]):
+                    batch = order[start:stop]
                     ok = self.arm_clear(costmap, arm, commands[batch])
                     arm_safe[batch] = ok
                     checked += len(batch)

@@ -12,6 +12,8 @@ height information, a robot description whose arm cannot be approximated (the re
 start), a joint state without the arm's joints, a goal whose grasp target lies in the inflated volume
 (the map and the goals disagree: no command until new goals or a new map).
 """
+import time
+
 import numpy as np
 import rospy
 from sensor_msgs.msg import PointCloud2, PointField
@@ -115,7 +117,7 @@ class VolumetricCA:
             if self.goals:
                 xy, bottom, _ = min(self.goals.values(), key=lambda g: np.hypot(*(g[0] - center)))
                 columns.append(GoalColumn(np.asarray(center, float), float(side), bottom))
-        start = rospy.get_time()
+        start = time.monotonic()
         try:
             cm = Costmap3D.from_leaves(*self.leaves, v["resolution"], v["min_z"], v["max_z"], p["inscribed_radius"],
                                        p["inflation_radius"], p["cost_scaling_factor"], columns)
@@ -131,7 +133,7 @@ class VolumetricCA:
             rospy.logerr("CA volumetric: %s; commands are zero", self.problem)
         self.costmap = cm
         rospy.loginfo("CA volumetric: 3D cost %s voxels at %.3f m with %d goal column(s) (%.2f s)",
-                      "x".join(map(str, cm.costs.shape[::-1])), cm.resolution, len(columns), rospy.get_time() - start)
+                      "x".join(map(str, cm.costs.shape[::-1])), cm.resolution, len(columns), time.monotonic() - start)
 
     def joint_positions(self, joint_state):
         """The arm model's joint positions from a JointState, or None when a joint is missing or not finite."""
