@@ -153,7 +153,7 @@ class Costmap3D:
     def cost_at_xyz(self, xs, ys, zs):
         """Costs at points given as three arrays of one shape; off the map 255, above its top free."""
         flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = self.costs.ravel().take(flat, mode="clip")
+        out = np.array(self.costs.ravel().take(flat, mode="clip"))   # an array also for scalar points
         out[above] = FREE_SPACE
         out[~in_xy | below] = NO_INFORMATION
         return out
@@ -161,7 +161,7 @@ class Costmap3D:
     def distance_at_xyz(self, xs, ys, zs):
         """Distance [m] to the nearest lethal voxel; inf outside the map (module docstring)."""
         flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = self.distance.ravel().take(flat, mode="clip")
+        out = np.array(self.distance.ravel().take(flat, mode="clip"))
         out[~in_xy | below | above] = np.inf
         return out
 

@@ -79,3 +79,15 @@ def test_occupancy_grid_round_trip_rows_are_y():
     back, resolution, origin = occupancy_grid_to_array(msg)
     np.testing.assert_array_equal(back, grid)
     assert resolution == pytest.approx(0.01) and np.allclose(origin, [0.1, -0.7])
+
+
+def test_octomap_leaves_round_trip_and_a_cloud_without_voxel_sizes():
+    """octomap/leaves (the volumetric CA's 3D map): x, y, z, size, occupied; a plain xyz cloud is refused."""
+    from hybrid_sa.ros.volumetric_ca import cloud_to_leaves, leaves_to_cloud
+    from hybrid_sa.volumetric import MapError
+    centres = np.array([[0.5, 0.1, 0.105], [0.6, -0.1, 0.3]])
+    msg = leaves_to_cloud(centres, [0.01, 0.04], [True, False], STAMP, "world")
+    back, sizes, occupied = cloud_to_leaves(msg)
+    assert np.allclose(back, centres, atol=1e-7) and np.allclose(sizes, [0.01, 0.04]) and list(occupied) == [True, False]
+    with pytest.raises(MapError, match="size, occupied"):
+        cloud_to_leaves(xyz_to_cloud(centres, STAMP, "world"))

@@ -136,3 +136,21 @@ def test_bad_schedule_parameters_are_rejected_with_a_clear_error():
         SimulatedUser([1, 0, 0], 0, "sim_sometimes")
     with pytest.raises(ValueError, match="period"):
         SimulatedUser([1, 0, 0], 0, "sim_periodic", period=0.0)
+
+
+def test_z_control_aims_at_the_target_in_3d():
+    """Eq. 3.6Z: the planar heading of eq. 3.1-3.4 and the elevation towards the target, at the base speed."""
+    from hybrid_sa.sim_input import simulated_command_3d
+    grip, target = np.array([0.4, 0.0, 0.04]), np.array([0.95, 0.25, 0.12])
+    v = simulated_command_3d(grip, target, 0, EPS, 0.1)
+    assert np.isclose(np.linalg.norm(v), 0.1)
+    assert np.allclose(v / 0.1, (target - grip) / np.linalg.norm(target - grip))
+    v1 = simulated_command_3d(grip, target, 1, EPS, 0.1)
+    assert np.isclose(v1[2], v[2])                                       # the error turns the plane only
+    assert np.isclose(np.arctan2(v1[1], v1[0]) - np.arctan2(v[1], v[0]), EPS)
+    assert np.array_equal(simulated_command_3d(target, target, 0, EPS, 0.1), np.zeros(3))
+    above = simulated_command_3d(target + [0, 0, 0.1], target, 2, EPS, 0.1)
+    assert np.allclose(above, [0, 0, -0.1])                              # straight down onto it
+    user = SimulatedUser(target, 0, "sim_tick", EPS, 0.1, z_control=True)
+    assert np.allclose(user.step(0.0, grip), v)
+    assert SimulatedUser(target, 0, "sim_tick", EPS, 0.1).step(0.0, grip)[2] == 0.0   # default: no z
