@@ -94,7 +94,7 @@ class VolumetricCA:
         with the first 3D map); a description that cannot be approximated makes every command zero."""
         v = self.params["volumetric"]
         try:
-            self.arm = ArmModel.from_urdf(rospy.get_param("/robot_description", ""), v["arm_links"], v["tip_link"])
+            self.arm = ArmModel.from_urdf(rospy.get_param("robot_description", ""), v["arm_links"], v["tip_link"])
             self.arm_problem = None
             rospy.loginfo("CA volumetric: arm as %d spheres from robot_description (%s)", len(self.arm.sphere_radius),
                           ", ".join(v["arm_links"]))

@@ -1,0 +1,189 @@
+#!/usr/bin/env python3
+"""ca_mode volumetric on a real master (ca_volumetric.test): before the 3D map zero; a wall across the way
+is passed over at the user's speed; a description whose arm cannot be approximated, a map without height
+information and a goal inside the inflated volume each give zero commands and a warning naming the cause;
+every CA keeps running."""
+import threading
+import time
+import unittest
+
+import numpy as np
+import pybullet as p
+import rosnode
+import rospy
+import rostest
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Clock, Log
+from sensor_msgs.msg import JointState, PointCloud2
+
+from hybrid_sa.msg import ClearRegion, Goal, GoalArray
+from hybrid_sa.params import load_defaults
+from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
+from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
+from hybrid_sa.sim.robot import Robot
+
+RES = 0.01
+LO, HI = np.array([0.2, -0.4, 0.0]), np.array([1.2, 0.4, 0.5])
+WALL = (0.65, 0.70, 0.14)                  # x from, x to, top
+GOALS = {"box0": (0.95, 0.25), "box1": (0.95, -0.25)}
+CUBE = 0.07
+START = np.array([0.52, 0.0, 0.12])        # in front of the wall
+V_USER = np.array([0.1, 0.0, 0.0])         # straight at it
+
+
+def leaves(flat=False):
+    """1 cm leaves over the map: the wall and both cubes occupied, the rest free (flat: one layer only)."""
+    axes = [np.arange(LO[a], HI[a], RES) + RES / 2 for a in range(3)]
+    if flat:
+        axes[2] = axes[2][10:11]
+    x, y, z = (v.ravel() for v in np.meshgrid(*axes, indexing="ij"))
+    occupied = (x >= WALL[0]) & (x <= WALL[1]) & (z <= WALL[2])
+    for gx, gy in GOALS.values():
+        occupied |= (np.abs(x - gx) <= CUBE / 2) & (np.abs(y - gy) <= CUBE / 2) & (z <= CUBE)
+    keep = z >= 0.02
+    return np.column_stack([x, y, z])[keep], np.full(keep.sum(), RES), occupied[keep]
+
+
+def projected_map():
+    n = np.rint((HI[:2] - LO[:2]) / RES).astype(int)
+    xs = LO[0] + (np.arange(n[0]) + 0.5) * RES
+    grid = np.zeros((n[1], n[0]), np.int8)
+    grid[:, (xs >= WALL[0]) & (xs <= WALL[1])] = 100
+    msg = OccupancyGrid()
+    msg.header.frame_id = "world"
+    msg.info.resolution, msg.info.width, msg.info.height = RES, int(n[0]), int(n[1])
+    msg.info.origin.position.x, msg.info.origin.position.y = LO[:2]
+    msg.info.origin.orientation.w = 1.0
+    msg.data = grid.ravel().tolist()
+    return msg
+
+
+def goal_array(inside=False):
+    goals = []
+    for gid, (x, y) in GOALS.items():
+        target = (0.675, 0.0, 0.10) if inside else (x, y, CUBE + 0.05)   # inside: in the wall
+        goals.append(Goal(id=gid, pose=make_pose((x, y, CUBE / 2), (0, 0, 0, 1)), size=CUBE,
+                          targets=[make_pose(target, (0, 0, 0, 1))]))
+    out = GoalArray(goals=goals)
+    out.header.frame_id = "world"
+    return out
+
+
+class CaVolumetricTest(unittest.TestCase):
+    CAS = ("/ca", "/badarm/ca", "/flat/ca", "/goalin/ca")
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_ca_volumetric")
+        cls.cond = threading.Condition()
+        cls.out = {ns: {} for ns in cls.CAS}
+        cls.logs = []
+        client = p.connect(p.DIRECT)
+        cls.robot = Robot(client, load_defaults("sim")["arm"])
+        cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
+        cls.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)
+        cls.user_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
+        cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
+        cls.leaves_pub = rospy.Publisher("/octomap/leaves", PointCloud2, queue_size=1, latch=True)
+        cls.flat_pub = rospy.Publisher("/flat/octomap/leaves", PointCloud2, queue_size=1, latch=True)
+        cls.clear_pubs = [rospy.Publisher(ns.replace("/ca", "") + "/ca/clear", ClearRegion, queue_size=10)
+                          for ns in cls.CAS]
+        cls.goal_pubs = {ns: rospy.Publisher(ns.replace("/ca", "") + "/goals", GoalArray, queue_size=1, latch=True)
+                         for ns in cls.CAS}
+        for ns in cls.CAS:
+            rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
+        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=500)
+        cls.t = 1.0
+        deadline = time.time() + 60.0
+        while time.time() < deadline and any(pub.get_num_connections() < 4 for pub in
+                                             (cls.pose_pub, cls.user_pub, cls.joint_pub)):
+            time.sleep(0.1)
+        time.sleep(0.5)
+
+    @classmethod
+    def on_output(cls, msg, ns):
+        with cls.cond:
+            cls.out[ns].setdefault(msg.header.stamp, twist_to_array(msg))
+            cls.cond.notify_all()
+
+    @classmethod
+    def on_log(cls, msg):
+        with cls.cond:
+            cls.logs.append(msg)
+            cls.cond.notify_all()
+
+    def tick(self, position, v_user=V_USER):
+        CaVolumetricTest.t += 1.0 / 60.0
+        stamp = rospy.Time.from_sec(round(CaVolumetricTest.t, 6))
+        self.robot.place(np.asarray(position, float))
+        names, positions, velocities = self.robot.joint_states()
+        js = JointState(name=list(names), position=positions, velocity=velocities)
+        js.header.stamp = stamp
+        self.clock_pub.publish(Clock(clock=stamp))
+        self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
+        self.joint_pub.publish(js)
+        self.user_pub.publish(array_to_twist(v_user, stamp))
+        return stamp
+
+    def answers(self, stamp, timeout=10.0):
+        with self.cond:
+            self.cond.wait_for(lambda: all(stamp in self.out[ns] for ns in self.CAS), timeout=timeout)
+        missing = [ns for ns in self.CAS if stamp not in self.out[ns]]
+        self.assertFalse(missing, "no answer stamped %.3f from %s" % (stamp.to_sec(), missing))
+        return {ns: self.out[ns][stamp] for ns in self.CAS}
+
+    def wait_log(self, node, text, timeout=10.0):
+        def found():
+            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
+        with self.cond:
+            self.cond.wait_for(found, timeout=timeout)
+        self.assertTrue(found(), "no warning from %s containing %r; got %s"
+                        % (node, text, sorted({(m.name, m.msg[:60]) for m in self.logs if m.level >= Log.WARN})))
+
+    def test_1_zero_before_the_3d_map(self):
+        self.map_pub.publish(projected_map())    # the planar map alone does not do: it has no height
+        time.sleep(0.5)
+        out = self.answers(self.tick(START))
+        for ns in self.CAS:
+            np.testing.assert_array_equal(out[ns], np.zeros(3))
+        self.wait_log("/ca", "waiting for the 3D map")
+
+    def test_2_over_the_wall_and_the_bad_inputs(self):
+        for ns, pub in self.goal_pubs.items():
+            pub.publish(goal_array(inside=ns == "/goalin/ca"))
+        stamp = rospy.Time.from_sec(CaVolumetricTest.t)
+        for pub in self.clear_pubs:
+            for gid, (x, y) in GOALS.items():
+                region = ClearRegion(center=Point(x, y, CUBE / 2), side=CUBE + 0.06)
+                region.header.frame_id, region.header.stamp = "world", stamp
+                pub.publish(region)
+        cloud = leaves_to_cloud(*leaves(), stamp, "world")
+        self.leaves_pub.publish(cloud)
+        self.flat_pub.publish(leaves_to_cloud(*leaves(flat=True), stamp, "world"))
+        deadline = time.time() + 30.0
+        while time.time() < deadline:            # the 3D cost takes a moment to build
+            out = self.answers(self.tick(START))
+            if np.any(out["/ca"]):
+                break
+            time.sleep(0.2)
+        v = out["/ca"]
+        self.assertGreater(v[2], 0.03, "not up over the wall: %s" % v)
+        self.assertGreater(v[0], 0.0)
+        self.assertAlmostEqual(np.linalg.norm(v), np.linalg.norm(V_USER), places=9)
+        for ns in ("/badarm/ca", "/flat/ca", "/goalin/ca"):
+            np.testing.assert_array_equal(out[ns], np.zeros(3), err_msg=ns)
+        self.wait_log("/badarm/ca", "cannot be approximated")
+        self.wait_log("/flat/ca", "no height information")
+        self.wait_log("/goalin/ca", "inside the inflated volume")
+
+    def test_3_all_still_running(self):
+        out = self.answers(self.tick(START + [0.0, 0.0, 0.1]))
+        self.assertTrue(np.any(out["/ca"]))
+        for ns in self.CAS:
+            self.assertTrue(rosnode.rosnode_ping(ns, max_count=1), ns)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("hybrid_sa", "ca_volumetric", CaVolumetricTest)
