@@ -55,6 +55,18 @@ class Evaluation:
         return self.commands[self.best].copy() if self.best >= 0 else np.zeros(self.commands.shape[1])
 
 
+def candidates(sampler, x_o, v_in, v_norm):
+    """The sampled velocities and v_in, their commands rescaled to |v_in| and both trajectories (eq. 2.27):
+    positions (axis, candidate, [sampled, rescaled], time point); the last candidate is v_in itself."""
+    velocities = np.vstack([sampler.grid, v_in])
+    commands = np.vstack([sampler.directions * v_norm, v_in])
+    points = np.empty((len(x_o), len(velocities), 2, len(sampler.times)))
+    points[:, :-1, 0] = sampler._grid_times + x_o[:, None, None]
+    points[:, :-1, 1] = sampler._direction_times * v_norm + x_o[:, None, None]
+    points[:, -1, :] = (x_o[:, None] + v_in[:, None] * sampler.times)[:, None]
+    return velocities, commands, points
+
+
 def surviving(costs, escape_inscribed):
     """Which candidates survive (module docstring): costs (N, 2, T) of the sampled and the rescaled trajectory."""
     if escape_inscribed and costs[0, 0, 0] == INSCRIBED:   # j = 0 is x_o for every candidate
@@ -102,13 +114,7 @@ class SafeVelocitySampler:
         x_o = np.asarray(position_xy, float).reshape(2)
         v_in = np.asarray(v_in_xy, float).reshape(2)
         v_norm = np.hypot(*v_in)
-        velocities = np.vstack([self.grid, v_in])
-        commands = np.vstack([self.directions * v_norm, v_in])
-        # positions (axis, candidate, [sampled, rescaled], time point); the last candidate is v_in itself
-        xy = np.empty((2, len(velocities), 2, len(self.times)))
-        xy[:, :-1, 0] = self._grid_times + x_o[:, None, None]
-        xy[:, :-1, 1] = self._direction_times * v_norm + x_o[:, None, None]
-        xy[:, -1, :] = (x_o[:, None] + v_in[:, None] * self.times)[:, None]
+        velocities, commands, xy = candidates(self, x_o, v_in, v_norm)
         costs = costmap.cost_at_xy(xy[0], xy[1])   # one lookup for every candidate and time point
         safe = surviving(costs, self.escape_inscribed)
         # u_dist of point j to the user's point j (x_o + t_j·v_in) is t_j·|v − v_in|

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from hybrid_sa.avoidance import STOP_EPS, Evaluation, surviving, trajectory_cost
+from hybrid_sa.avoidance import STOP_EPS, Evaluation, candidates, surviving, trajectory_cost
 from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, cell_distance, inflation_cost
 
 UNKNOWN, FREE, OCCUPIED = 0, 1, 2
@@ -210,12 +210,7 @@ class VolumetricSampler:
         x_o = np.asarray(position, float).reshape(3)
         v_in = np.asarray(v_in, float).reshape(3)
         v_norm = np.linalg.norm(v_in)
-        velocities = np.vstack([self.grid, v_in])
-        commands = np.vstack([self.directions * v_norm, v_in])
-        xyz = np.empty((3, len(velocities), 2, len(self.times)))
-        xyz[:, :-1, 0] = self._grid_times + x_o[:, None, None]
-        xyz[:, :-1, 1] = self._direction_times * v_norm + x_o[:, None, None]
-        xyz[:, -1, :] = (x_o[:, None] + v_in[:, None] * self.times)[:, None]
+        velocities, commands, xyz = candidates(self, x_o, v_in, v_norm)
         costs = costmap.cost_at_xyz(xyz[0], xyz[1], xyz[2])
         safe = surviving(costs, self.escape_inscribed)
         u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
