@@ -14,7 +14,8 @@ Eq. 2.25-2.28 generalised (the planar ones in hybrid_sa.avoidance, same decision
 
 u_dist of point j is its distance to the user's point j; v_in itself is a candidate; the command sent is
 the winner rescaled to |v_in| (3D norm) and its rescaled trajectory must be safe too; zero when nothing
-survives; `escape_inscribed` as in the planar sampler (hybrid_sa.avoidance.surviving, shared).
+survives; `escape_inscribed` as in the planar sampler (hybrid_sa.avoidance.surviving, shared), and for the
+arm: a sphere already too close may move on while it gets no closer (VolumetricSampler.arm_clear).
 
 3D cost (Costmap3D, costmap_2d's cost law in 3D, hybrid_sa.costmap.inflation_cost reused):
 - Voxels from the OctoMap's leaves in the CA's z-range (octomap_node publishes them on octomap/leaves:
@@ -237,11 +238,19 @@ class VolumetricSampler:
         return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, arm_safe, checked)
 
     def arm_clear(self, costmap, arm, commands):
-        """Which commands (K, 3) keep every sphere clear along c_s + t·M_s·v (eq. 2.27A) over the look-ahead."""
+        """Which commands (K, 3) keep every sphere clear along c_s + t·M_s·v (eq. 2.27A) over the look-ahead.
+
+        With escape_inscribed, a sphere already within its radius + arm_padding of an obstacle (the bounding
+        spheres are conservative: it need not touch) may go on as long as it gets no closer than it is now;
+        without, every candidate fails and the arm freezes there for good."""
         rates = np.einsum("sij,kj->ksi", arm.M, commands)                    # (K, S, 3)
         points = arm.centres[None, :, None, :] + rates[:, :, None, :] * self.arm_times[None, None, :, None]
         d = costmap.distance_at_xyz(points[..., 0], points[..., 1], points[..., 2])   # (K, S, T)
-        return np.all(d > (arm.radii + self.arm_padding)[None, :, None], axis=(1, 2))
+        blocked = d <= (arm.radii + self.arm_padding)[None, :, None]
+        if self.escape_inscribed:
+            now = costmap.distance_at_xyz(*arm.centres.T)[None, :, None]
+            blocked &= d < now
+        return ~np.any(blocked, axis=(1, 2))
 
     def safe_velocity(self, costmap, position, v_in, arm=None):
         """v_safe (3,) to send, zeros when none survives."""

@@ -137,3 +137,18 @@ def test_arm_check_discards_what_swings_a_link_into_an_obstacle():
     assert np.isclose(np.linalg.norm(out), 0.12)
     stuck = ArmMotion(np.array([[0.65, 0.0, 0.35]]), np.array([0.05]), np.array([np.eye(3)]))   # a link inside
     assert np.array_equal(s.safe_velocity(cm, (0.60, 0.0, 0.12), v, stuck), np.zeros(3))
+
+
+def test_arm_too_close_already_leaves_instead_of_freezing():
+    """escape_inscribed: a sphere within radius + padding of an obstacle may move, but not closer."""
+    obstacle = box_mask((0.60, -0.05, 0.30), (0.70, 0.05, 0.40))
+    cm = Costmap3D.inflated(obstacle, RES, ORIGIN, INSCRIBED_R, INFLATION_R, K)
+    near = ArmMotion(np.array([[0.54, 0.0, 0.35]]), np.array([0.05]), np.array([np.eye(3)]))   # 5.5 cm off its face
+    v = np.array([0.07, 0.07, 0.0])                                                          # on, and aside
+    assert np.array_equal(sampler().safe_velocity(cm, (0.60, 0.0, 0.12), v, near), np.zeros(3))
+    s = sampler(escape_inscribed=True)
+    out = s.safe_velocity(cm, (0.60, 0.0, 0.12), v, near)
+    assert np.isclose(np.linalg.norm(out), np.linalg.norm(v)) and out[0] <= 1e-9   # aside, not towards it
+    points = near.centres[0] + np.outer(s.arm_times, near.M[0] @ out)
+    d = cm.distance_at_xyz(*points.T)
+    assert np.all(d >= d[0])
