@@ -31,8 +31,11 @@ arm: a sphere already too close may move on while it gets no closer (VolumetricS
   obstacles only, so the gripper may descend into it from above and grasp; outside the column the goal's
   voxels are lethal and inflate like any obstacle, so approaching the cube from the side below its top
   is refused (the goal collisions of 3.6.2). A support under the goal (a pedestal) stays an obstacle.
-- Lookups: outside the map in x/y or below its bottom -> 255 (unknown: unsafe for the gripper point,
-  as in 2D); above its top -> free (the map's z-range ends below the parked gripper, thesis 2.3.1).
+- Lookups: outside the map in x/y -> 255 (unknown: unsafe for the gripper point, as in 2D); above its
+  top -> free (the map's z-range ends below the parked gripper, thesis 2.3.1); below its bottom -> free:
+  that is the table top the z-range cuts, as the 2D map does (the simulator's workspace box keeps the
+  gripper above it), and a look-ahead that reaches down there (a 1 s trajectory descending onto a goal's
+  target at 0.2 m/s) must not make the descent itself unsafe.
   Arm spheres outside the map meet nothing (d = inf): the camera maps the table, not the robot's base.
 """
 from dataclasses import dataclass
@@ -155,8 +158,8 @@ class Costmap3D:
         """Costs at points given as three arrays of one shape; off the map 255, above its top free."""
         flat, in_xy, below, above = self._index(xs, ys, zs)
         out = np.array(self.costs.ravel().take(flat, mode="clip"))   # an array also for scalar points
-        out[above] = FREE_SPACE
-        out[~in_xy | below] = NO_INFORMATION
+        out[above | below] = FREE_SPACE
+        out[~in_xy] = NO_INFORMATION
         return out
 
     def distance_at_xyz(self, xs, ys, zs):

@@ -48,10 +48,18 @@ def test_cost_law_is_costmap_2d_in_3d():
 def test_lookups_off_the_map():
     cm = wall_map()
     assert cm.cost_at_xyz(0.1, 0.0, 0.1) == NO_INFORMATION        # beside the map
-    assert cm.cost_at_xyz(0.4, 0.0, 0.0) == NO_INFORMATION        # below its bottom
+    assert cm.cost_at_xyz(0.4, 0.0, 0.0) == FREE_SPACE            # below its bottom: the table the z-range cuts
     assert cm.cost_at_xyz(0.67, 0.0, 0.7) == FREE_SPACE           # above its top
     assert cm.cost_at_xyz(np.nan, 0.0, 0.1) == NO_INFORMATION
     assert np.isinf(cm.distance_at_xyz(0.1, 0.0, 0.1))
+
+
+def test_a_fast_descent_onto_a_goal_is_not_refused_for_its_look_ahead():
+    """v_sc near a low target: 0.2 m/s down, whose 1 s look-ahead ends below the map (the table)."""
+    cube = box_mask((0.90, -0.035, 0.0), (0.97, 0.035, 0.07))
+    cm = Costmap3D.inflated(cube, RES, ORIGIN, INSCRIBED_R, INFLATION_R, K, [GoalColumn(np.array([0.935, 0.0]), 0.13, 0.0)])
+    v = np.array([0.01, 0.0, -0.2])
+    assert np.array_equal(sampler().safe_velocity(cm, (0.935, 0.0, 0.16), v), v)
 
 
 def test_unknown_beneath_occupied_is_lethal_and_a_seen_free_underside_stays_free():
