@@ -1,5 +1,5 @@
 # A post only the forearm would hit (issue 19): on the straight way to box1 the grasp centre passes it at
-# 0.12 m in the plane (outside the inscribed radius, inside the inflation: the planar CA only pays a graded
+# 0.09 m in the plane (outside the inscribed radius, inside the inflation: the planar CA only pays a graded
 # cost), while the forearm, trailing the wrist on the robot's right, sweeps through its top (0.32 m; forearm
 # spheres' bottom about 0.25-0.29 m there: hybrid_sa.arm_model FK along that line).
 # Dimensions and frames: see sim1_central.yaml; made for the volumetric CA (issue 19, config/experiments/volumetric.yaml).
@@ -13,7 +13,7 @@ goals:                                # cubes: id, tag36h11 id, centre, side; bo
   - {id: box0, tag_id: 0, position: [0.95, 0.25, 0.035], size: 0.07}
   - {id: box1, tag_id: 1, position: [0.95, -0.25, 0.035], size: 0.07}
 obstacles:
-  - {name: post0, shape: box, position: [0.675, -0.30, 0.16], size: [0.06, 0.06, 0.32]}
+  - {name: post0, shape: box, position: [0.675, -0.30, 0.16], size: [0.10, 0.10, 0.32]}
 camera:                               # Kinect-like, opposite the robot, looking down at the table
   position: [1.45, 0.0, 0.95]
   target: [0.70, 0.0, 0.0]
