@@ -13,7 +13,7 @@ goals:                                # cubes: id, tag36h11 id, centre, side; bo
   - {id: box0, tag_id: 0, position: [0.95, 0.25, 0.035], size: 0.07}
   - {id: box1, tag_id: 1, position: [0.95, -0.25, 0.035], size: 0.07}
 obstacles:
-  - {name: post0, shape: box, position: [0.675, -0.30, 0.16], size: [0.10, 0.10, 0.32]}
+  - {name: post0, shape: box, position: [0.67, -0.30, 0.16], size: [0.10, 0.10, 0.32]}
 camera:                               # Kinect-like, opposite the robot, looking down at the table
   position: [1.45, 0.0, 0.95]
   target: [0.70, 0.0, 0.0]
