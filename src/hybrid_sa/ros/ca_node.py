@@ -1,4 +1,6 @@
 """Collision avoidance node (thesis 2.3): static map -> cleared goal squares -> inflation -> v_ca per tick.
+With ca_mode volumetric the decision is hybrid_sa.ros.volumetric_ca's (3D cost, arm check; joint_states
+join the tick's inputs); the planar costmap is still built and published as below.
 
 Subscribes (relative names): octomap/projected_map (OccupancyGrid, the first one is kept with
 first_map_only), ca/clear (ClearRegion: a square bound to a held goal is applied before inflating,
