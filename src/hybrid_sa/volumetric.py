@@ -37,6 +37,9 @@ arm: a sphere already too close may move on while it gets no closer (VolumetricS
   gripper above it), and a look-ahead that reaches down there (a 1 s trajectory descending onto a goal's
   target at 0.2 m/s) must not make the descent itself unsafe.
   Arm spheres outside the map meet nothing (d = inf): the camera maps the table, not the robot's base.
+  Inside a goal column the arm, like the gripper point, sees the other obstacles only: a palm sphere
+  whose 1 s look-ahead dips onto the cube while the gripper descends onto its target (the user stops
+  there) must not refuse the descent; the cube's sides still count outside the column.
 """
 from dataclasses import dataclass
 
@@ -125,7 +128,7 @@ class Costmap3D:
         lethal = np.asarray(lethal, dtype=bool)
         distance = distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
         radius = cell_distance(inflation_radius, resolution)
-        to_cost = distance.copy()   # the distance the cost law is applied to
+        to_cost = distance   # the distance the cost law (and the arm check) is applied to
         xs, ys, zs = (origin[a] + (np.arange(lethal.shape[2 - a]) + 0.5) * resolution for a in range(3))
         for column in columns:
             in_x = np.abs(xs - column.center[0]) <= column.side / 2.0
@@ -139,11 +142,12 @@ class Costmap3D:
             inside = (in_z[:, None, None] & in_y[None, :, None] & in_x[None, None, :])[box]
             others = lethal[box] & ~inside
             local = distance_transform_edt(~others) if others.any() else np.full(others.shape, np.inf)
+            to_cost = to_cost.copy() if to_cost is distance else to_cost
             to_cost[box] = np.where(inside, local, to_cost[box])
         reach = to_cost <= radius
         costs = np.full(lethal.shape, FREE_SPACE, dtype=np.uint8)
         costs[reach] = inflation_cost(to_cost[reach], resolution, inscribed_radius, cost_scaling_factor)
-        return cls(costs, distance * resolution, resolution, origin)
+        return cls(costs, to_cost * resolution, resolution, origin)
 
     def _index(self, xs, ys, zs):
         f = [(np.asarray(v, dtype=float) - self.origin[a]) / self.resolution for a, v in enumerate((xs, ys, zs))]

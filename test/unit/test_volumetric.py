@@ -92,7 +92,8 @@ def test_goal_column_free_from_above_but_its_sides_inflate():
     assert cm.cost_at_xyz(0.84, 0.0, 0.20) < INSCRIBED             # above: the way in
     plain = Costmap3D.inflated(cube, RES, ORIGIN, INSCRIBED_R, INFLATION_R, K)
     assert plain.cost_at_xyz(0.935, 0.0, 0.12) >= INSCRIBED        # without the column the target is blocked
-    assert cm.distance_at_xyz(0.935, 0.0, 0.12) < 0.06             # the arm still sees the cube
+    assert np.isinf(cm.distance_at_xyz(0.935, 0.0, 0.12))          # the arm sees the other obstacles there
+    assert cm.distance_at_xyz(0.84, 0.0, 0.05) < 0.075              # and the cube outside the column
 
 
 def test_from_leaves_refuses_a_map_without_height():
