@@ -12,6 +12,9 @@ speed: 0.1             # base speed v_o of eq. 3.5-3.6 [m/s]; the thesis gives n
 period: 2.0            # sim_periodic: re-aim every period [s sim time] (sim3/sim4: 2 s, thesis 3.5)
 switch_to: ""          # a goal id: halfway to `goal` (half its planar distance at the first tick) the user
                        # re-aims at this goal and keeps to it (issue 18); "": no switch
+z_control: false       # true: the user also controls z, aiming at the grasp target in 3D (eq. 3.6Z,
+                       # thesis 3.6.2's users; hybrid_sa.sim_input); false: no z component (chapter 3's sims)
+pick_offset: 0.05      # [m] z_control: target = top face centre raised by this (trial.yaml pick_offset)
 start_stamp: 0.0       # [s sim time] ticks before it are not answered (the launch's trial; the next
                        # trials of a launch come through ~start, hybrid_sa/StartTrial)
 # Input rates of the thesis, for the record: sim_once was published at 10 Hz (200 commands in 20 s)

@@ -24,6 +24,8 @@
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
+  <arg name="user_z" default="false" doc="simulated input: the user also controls z, aiming at the grasp target in 3D (3.6.2)"/>
+  <arg name="ca_mode" default="planar" doc="planar (the thesis's 2D CA) | volumetric (3D cost and arm check, config/ca.yaml)"/>
   <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
        doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
   <arg name="start_z" default="0.0" doc="[m] gripper start height; 0: the world's gripper_start (thesis protocol: 0.04)"/>
@@ -34,7 +36,7 @@
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
        (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
-  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23"/>
+  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid, hybrid_goal' % arch, arch not in ('none', 'sc', 'direct', 'hybrid', 'hybrid_goal')),
     ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),
@@ -48,10 +50,13 @@
      sc_profile not in ('always_attracted', 'not_attracted')),
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
+    ('ca_mode:=%s: valid planar, volumetric' % ca_mode, ca_mode not in ('planar', 'volumetric')),
+    ('ca_mode:=volumetric with arch:=hybrid_goal: valid only planar (the goal-aware CA scores planar candidates)',
+     ca_mode == 'volumetric' and arch == 'hybrid_goal'),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
-         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('ca_planar', ca_planar),
+         for n, v in (('lockstep', lockstep), ('planar', planar), ('user_z', user_z), ('record', record), ('ca_planar', ca_planar),
                       ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
@@ -100,6 +105,7 @@
     <param name="goal" value="$(arg first_goal)"/>
     <param name="error_index" value="$(arg first_error)"/>
     <param name="switch_to" value="$(arg switch_to)"/>
+    <param name="z_control" value="$(arg user_z)"/>
   </node>
 
   <group if="$(eval input == 'myo')">
@@ -133,6 +139,7 @@
     <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
     <param name="planar" value="$(arg ca_planar)"/>
     <param name="goal_aware" value="$(eval arch == 'hybrid_goal')"/>
+    <param name="ca_mode" value="$(arg ca_mode)"/>
     <remap if="$(eval ca_input == 'v_sc')" from="user/cmd_vel" to="/sc/cmd_vel"/>
   </node>
   <node if="$(arg blended)" pkg="hybrid_sa" type="blend_node" name="blend">

@@ -56,3 +56,9 @@ def test_one_bad_argument_stops_the_launch():
     run = parse("error:=7")
     assert run.returncode != 0
     assert "sim.launch: error:=7: valid -2, -1, 0, 1, 2" in run.stdout + run.stderr
+
+
+def test_the_goal_aware_ca_is_refused_with_the_volumetric_one():
+    run = parse("arch:=hybrid_goal", "ca_mode:=volumetric")
+    assert run.returncode != 0
+    assert "ca_mode:=volumetric with arch:=hybrid_goal: valid only planar" in run.stdout + run.stderr

@@ -20,7 +20,7 @@ from hybrid_sa.sim_input import SimulatedUser
 from hybrid_sa.srv import StartTrial, StartTrialResponse
 from hybrid_sa.trial import world_goal
 from hybrid_sa.validation import frame_problem
-from hybrid_sa.world import load_world
+from hybrid_sa.world import goal_target, load_world
 
 POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.world)
 
@@ -43,14 +43,19 @@ class SimInputNode:
         """A fresh user aiming at goal_id with error_index (then halfway at switch_to, if set), from start [s] on."""
         p = self.params
         goal = world_goal(self.world, goal_id)
-        switch = world_goal(self.world, p["switch_to"])["position"] if p["switch_to"] else None   # issue 18
-        self.user = SimulatedUser(goal["position"], error_index, p["mode"], epsilon=np.radians(p["epsilon_deg"]),
-                                  speed=p["speed"], period=p["period"], switch_goal=switch)
+        self.user = SimulatedUser(self.aim(goal_id), error_index, p["mode"], epsilon=np.radians(p["epsilon_deg"]),
+                                  speed=p["speed"], period=p["period"], z_control=p["z_control"],
+                                  switch_goal=self.aim(p["switch_to"]) if p["switch_to"] else None)   # issue 18
         self.start = start
         rospy.loginfo("sim_input: %s towards %s at %s%s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
                       p["mode"], goal_id, np.round(goal["position"][:2], 3),
                       ", then halfway to %s" % p["switch_to"] if p["switch_to"] else "", error_index,
                       p["epsilon_deg"], p["speed"], self.start)
+
+    def aim(self, goal_id):
+        """Where the user aims for goal_id: its position, or its grasp target with z_control (eq. 3.6Z)."""
+        goal = world_goal(self.world, goal_id)
+        return goal_target(goal, self.params["pick_offset"]) if self.params["z_control"] else goal["position"]
 
     def on_hold(self, req):
         with self.lock:
