@@ -9,9 +9,14 @@ lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values 
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
                               # false: unknown counts as free space
 frames: [world, base_link, ""]  # accepted frame_ids of map, ClearRegion and pose (world == base_link)
+goal_publishers: [goal_detector]  # the only nodes whose goals and ca/clear squares are taken (their caller
+                              # id; relative names in this node's namespace): in ROS 1 any process can publish
 clear_margin: 0.03            # m; a ca/clear square is applied only inside the square around a held goal of
                               # half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal
-                              # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit
+                              # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit; a square
+                              # never frees an occupied region the goal's footprint does not explain
+max_goal_size: 0.10           # m; a goals message with a larger (or negative, non-finite) size is ignored: a goal
+                              # as large as an obstacle would explain it (the cubes are 0.07, config/worlds)
 wait_for_goals: true          # no costmap (and zero commands) until the goals (topic goals) have come and
                               # each goal's (x, y) lies in a ca/clear square: the first costmap is complete.
                               # false: the map and the squares so far suffice (a square is still applied

@@ -17,3 +17,5 @@ start_active: true    # control is on from the first orientation; a double tap t
 stale_timeout: 0.5    # s (ROS time) without an IMU message -> zero command
 tick_rate: 60.0       # Hz: free-run (lockstep false) publishing rate; in lockstep one per ur/gripper_pose
 max_speed: 0.5        # m/s; a command above it (a misconfigured speed) is replaced by zero
+imu_frames: [myo, myo_raw]  # accepted frame_ids of myo/imu (the armband's reference; imu_replay sends "myo"):
+                      # another frame is another IMU, whose orientation axis_map does not describe

@@ -42,3 +42,5 @@ input_timeout: 0.25           # s; free-run: a user/cmd_vel further than this fr
                               # v_sc = 0 that tick (a dead input node stops the gripper within this + one tick)
 frame_id: base_link           # frame of v_sc and of the positions it expects
 input_frames: [base_link, world, ""]  # accepted frames of goals, gripper pose and user/cmd_vel (world == base_link here)
+goal_publishers: [goal_detector]  # the only nodes whose goals are taken (caller id; relative names in this
+                              # node's namespace): in ROS 1 any process can publish

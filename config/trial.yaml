@@ -41,3 +41,5 @@ bag_topics: [tf, tf_static, joint_states, ur/gripper_pose, user/cmd_vel, sc/cmd_
              ca/costmap, blend/cmd_vel, blend/weights, goals, octomap/projected_map, ur/contacts,
              camera/color/image_raw, camera/color/camera_info, user/pick, myo/imu, myo/gesture]
                            # recorded topics (+ trial/result); relative names (sim.launch remaps myo/*)
+input_frames: [world, base_link, ""]  # accepted frame_ids of ur/gripper_pose and the recorded velocities;
+                           # another is not recorded (rate-limited warning): the metrics are in world

@@ -6,6 +6,8 @@ arrow_shaft: 0.008     # m, shaft diameter (head: twice as wide)
 stale: 0.5             # s: a velocity older than this (relative to the pose) is not drawn
 belief_size_gain: 0.5  # a goal's cube grows by this fraction at p(g) = 1 (colour shows p(g) too)
 label_height: 0.04     # m, text size of the goal labels and velocity names
+frames: [world, base_link, ""]  # accepted frame_ids of goals, gripper pose and velocities (others not drawn)
+goal_publishers: [goal_detector, play]  # goals drawn only from these nodes (inspect.launch's rosbag is "play")
 velocities:            # arrow per topic (relative names; launch files remap v_out per architecture)
   - {name: v_in, topic: user/cmd_vel, color: [1.0, 1.0, 1.0]}
   - {name: v_sc, topic: sc/cmd_vel, color: [0.2, 0.8, 0.2]}

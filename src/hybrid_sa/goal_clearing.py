@@ -7,8 +7,21 @@ half-extent of an upright cube of that size at any yaw (the goal detector estima
 limit does not depend on it). A square bound to no held goal is not applied: it waits among the
 latest `max_pending` unbound squares for the next goals (goals and squares come on different topics,
 in either order), and goals that change drop every applied square no longer bound to them.
+
+What an applied square frees (free_mask): every cell in it except the lethal cells of an occupied
+region (8-connected lethal cells of the static map) that its goal's own footprint does not explain. A
+region is explained when it could be the goal's cube at some yaw, with one cell of discretisation on
+each side: every cell centre within size/sqrt(2) + res of the goal's (x, y), and at most
+((size + 2 res) / res)^2 cells. So a goal that claims to stand on an obstacle, in its inflation or
+beside it (a wrong detection, or a sender that got past goal_publishers) frees the free and unknown
+cells of its square but never the obstacle's lethal cells, and an obstacle touching a real goal keeps
+the goal itself lethal (the CA then steers around both: a safe failure, logged). Measured on the
+shipped sim1_central map (0.01 m): each 0.07 m cube is 64 cells within 0.050 m of its centre (limit 81
+cells, 0.059 m), the prism 149 cells out to 0.065 m from its centre. An obstacle no larger than a goal,
+wholly under it, is indistinguishable from the goal and is freed.
 """
 import numpy as np
+from scipy.ndimage import label
 
 TOLERANCE = 1e-6   # [m] float rounding of a square computed as size + 2 margin
 
@@ -69,6 +82,25 @@ class GoalClearing:
             if self.bound_goal(c, s) is not None:
                 self._applied[k] = self._pending.pop(k)
         return len(dropped)
+
+    def free_mask(self, lethal, centers, resolution):
+        """(cells the applied squares free, lethal cells inside them kept): lethal (rows, cols) bool of the
+        static map, centers (rows, cols, 2) its cell centres, resolution its cell side [m]; see the
+        module docstring."""
+        regions, count = label(lethal, structure=np.ones((3, 3), dtype=bool))
+        sizes = np.bincount(regions.ravel(), minlength=count + 1)
+        free = np.zeros(lethal.shape, dtype=bool)
+        kept = 0
+        for center, side in self._applied.values():
+            xy, size = self.goals[self.bound_goal(center, side)]
+            inside = np.all(np.abs(centers - center) <= side / 2.0, axis=-1)
+            beyond = np.linalg.norm(centers - xy, axis=-1) > size / np.sqrt(2.0) + resolution + TOLERANCE
+            too_large = sizes > ((size + 2 * resolution) / resolution) ** 2 + TOLERANCE
+            unexplained = np.union1d(regions[beyond & lethal], np.flatnonzero(too_large))
+            held = lethal & np.isin(regions, unexplained)
+            free |= inside & ~held
+            kept += int(np.count_nonzero(inside & held))
+        return free, kept
 
     def covers(self, xy):
         """True when an applied square contains the point (x, y)."""

@@ -9,6 +9,7 @@ a number; a range is what keeps the system safe and meaningful, not what the the
 a researcher might try (a slower tick, a larger map) stay allowed.
 """
 import abc
+import itertools
 import math
 import numbers
 
@@ -178,6 +179,8 @@ class MapOf(Spec):
 SPEED = Real(0.0, 2.0, "m/s", "commands faster than this (or non-finite) are replaced by zero", lo_open=True)
 FRAME = Text("a tf frame id")
 FRAMES = List(Text(), min_length=1, meaning="accepted frame_ids of stamped inputs")
+GOAL_PUBLISHERS = List(Text(), min_length=1, meaning="nodes whose goals (and ca/clear squares) are taken; "
+                       "relative names resolve in the node's namespace")
 INPUT_TIMEOUT = Positive(5.0, "s", "free-run: an input further than this from the tick is missing (zero command)")
 TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
 WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
@@ -221,6 +224,8 @@ SCHEMAS = {
         "track_unknown": Flag("unknown cells are obstacles"),
         "frames": FRAMES,
         "clear_margin": Real(0.0, 0.1, "m", "margin around a goal's footprint a clear square may cover"),
+        "goal_publishers": GOAL_PUBLISHERS,
+        "max_goal_size": Positive(1.0, "m", "a goals message with a larger goal is ignored"),
         "wait_for_goals": Flag("no costmap until the goals and their clear squares came"),
         "planar": Flag("v_ca's z is zero (the thesis's planar CA); false: the input's z passes through"),
         "inscribed_radius": Real(0.0, 0.5, "m", "gripper radius in the plane", lo_open=True),
@@ -252,6 +257,7 @@ SCHEMAS = {
         "input_timeout": INPUT_TIMEOUT,
         "frame_id": FRAME,
         "input_frames": FRAMES,
+        "goal_publishers": GOAL_PUBLISHERS,
     }, optional=PROFILE),
     "sim": Group({
         "world": WORLD,
@@ -357,6 +363,7 @@ SCHEMAS = {
         "status_file": Text("JSON status written at the end, for run_sim (empty: none)"),
         "bag_dir": Text("one bag per trial in this folder (empty: no recording)"),
         "bag_topics": List(Text(), meaning="topics recorded into each trial's bag"),
+        "input_frames": FRAMES,
     }),
     "sim_input": Group({
         "world": WORLD, "goal": Text("goal id the user reaches for"), "error_index": Int(-2, 2, meaning="i of eq. 3.4"),
@@ -378,6 +385,7 @@ SCHEMAS = {
         "planar": Flag("no z"), "start_active": Flag("control on from the first orientation"),
         "stale_timeout": Positive(10.0, "s", "without an IMU message for this long: zero"),
         "tick_rate": TICK_RATE, "max_speed": SPEED,
+        "imu_frames": List(Text(), min_length=1, meaning="accepted frame_ids of myo/imu (the armband's)"),
     }),
     "imu_replay": Group({
         "file": Text("a recording: a path or a name under config/recordings/"),
@@ -394,6 +402,8 @@ SCHEMAS = {
         "stale": Positive(60.0, "s", "an older velocity is not drawn"),
         "belief_size_gain": Real(0.0, 10.0, meaning="a goal's cube grows by this at p(g) = 1"),
         "label_height": Positive(1.0, "m", "text size"),
+        "frames": FRAMES,
+        "goal_publishers": GOAL_PUBLISHERS,
         "velocities": List(Group({"name": Text("arrow label"), "topic": Text("TwistStamped topic"),
                                   "color": List(Real(0.0, 1.0), 3, meaning="RGB")}), meaning="one arrow per topic"),
         "trail": Group({"min_step": Real(0.0, 1.0, "m", "between trail points"),
@@ -428,4 +438,25 @@ def timeout_order_problem(values):
     for (a, va), (b, vb) in zip(present, present[1:]):
         if not va < vb:
             return "%s (%r s) must be below %s (%r s); order: %s" % (a, va, b, vb, " < ".join(TIMEOUT_ORDER))
+    return None
+
+
+# Cross-node speed limits [m/s] by stage, upstream first (DESIGN.md "Safety rules"): what a stage sends
+# must pass the check of every stage after it (the input nodes feed SC and CA, SC feeds CA in "direct"
+# and the blend, CA the blend, any of them the simulator), so every limit is at most every later
+# stage's; otherwise commands near the limit become zeroed ticks and "too fast" warnings downstream.
+SPEED_ORDER = (("myo/max_speed", "keyboard/max_speed", "sim_input/speed"), ("sc/max_speed",), ("ca/max_speed",),
+               ("blend/max_speed",), ("sim/max_speed",))
+
+
+def speed_order_problem(values):
+    """Why the speed limits {name: m/s} (absent ones skipped) break SPEED_ORDER, or None; the pair of
+    nearest stages is named first (the one whose limit was most likely meant)."""
+    present = [[(k, values[k]) for k in stage if values.get(k) is not None] for stage in SPEED_ORDER]
+    for gap in range(1, len(present)):
+        for upstream, downstream in zip(present, present[gap:]):
+            for (a, va), (b, vb) in itertools.product(upstream, downstream):
+                if not va <= vb:
+                    return "%s (%r m/s) must be at most %s (%r m/s); order: %s" % (
+                        a, va, b, vb, " <= ".join(", ".join(stage) for stage in SPEED_ORDER))
     return None

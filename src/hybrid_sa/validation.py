@@ -1,5 +1,6 @@
 """Input checks shared by every node: a stamped input is in an accepted frame; a command is finite
-and within its speed limit (and a clamp stays below that limit)."""
+and within its speed limit (and a clamp stays below that limit); a message comes from a node allowed
+to send it."""
 import numpy as np
 
 # A clamp stays this fraction below the limit it serves, so float rounding (or a node's slightly
@@ -32,3 +33,12 @@ def velocity_problem(v, max_speed):
     if speed > max_speed:
         return "speed %.3f m/s above the limit %.3f m/s" % (speed, max_speed)
     return None
+
+
+def sender_problem(callerid, allowed):
+    """Why a message published by node `callerid` (its connection header's caller id) is refused (not one
+    of the allowed node names), or None. In ROS 1 any process can publish on any topic; this binds a
+    topic to the node that has business sending it (a process may still take that node's name: the
+    master then shuts the real one down, which its own launch reports)."""
+    return None if callerid in allowed else "sent by %s, not by %s" % (callerid, " or ".join(sorted(allowed)))
+

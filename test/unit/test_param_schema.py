@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from hybrid_sa.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, timeout_order_problem, validate
+from hybrid_sa.param_schema import (Group, List, MapOf, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER,
+                                    timeout_order_problem, validate)
 from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
 
 
@@ -53,6 +54,17 @@ def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
     assert timeout_order_problem({"sc/weights_wait": 0.2, "sim/lockstep_timeout": 1.0}) is None   # a graph without blend
     problem = timeout_order_problem(dict(shipped, **{"blend/timeout": 0.9}))
     assert problem.startswith("blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)")
+
+
+def test_the_shipped_speed_limits_are_ordered_and_a_downstream_limit_below_an_upstream_one_is_named():
+    shipped = {key: load_defaults(key.split("/")[0])[key.split("/")[1]] for stage in SPEED_ORDER for key in stage}
+    assert speed_order_problem(shipped) is None
+    assert speed_order_problem({"sc/max_speed": 0.5, "sim/max_speed": 0.6}) is None   # arch:=sc: no CA, no blend
+    problem = speed_order_problem(dict(shipped, **{"blend/max_speed": 0.4}))
+    assert problem.startswith("ca/max_speed (0.5 m/s) must be at most blend/max_speed (0.4 m/s)")
+    # a stage skipped (no CA in this graph) still orders what is around it
+    problem = speed_order_problem({"myo/max_speed": 0.6, "sim/max_speed": 0.5})
+    assert problem.startswith("myo/max_speed (0.6 m/s) must be at most sim/max_speed (0.5 m/s)")
 
 
 def leaves(spec, key=""):

@@ -14,12 +14,15 @@ then the node is in its "no map" state. It is published latched on ca/costmap, w
 waits for (its wait_for) before the first tick. Later goals whose squares have not come keep the
 previous costmap. Without wait_for_goals the map and the squares so far suffice.
 
-Clear squares (DESIGN.md "Safety rules": only what the system derived may change the costmap): a
-square is applied only while it lies around a goal held from `goals`, no larger than the goal's
-footprint plus clear_margin (hybrid_sa.goal_clearing); new goals drop the squares no longer bound to
-them, ~reset (std_srvs/Empty) forgets goals and squares (back to the "no map" state with
-wait_for_goals). Any other square is not applied, with a warning per sender (its caller id) at most
-every 2 s; in ROS 1 any process on the machine can publish on ca/clear.
+Clear squares (DESIGN.md "Safety rules": only what the system derived may change the costmap): goals
+and squares are taken only from the nodes of goal_publishers (the goal detector; the publisher's
+caller id, hybrid_sa.ros.senders: in ROS 1 any process on the machine can publish), others are
+refused with a warning per sender at most every 2 s. A square is applied only while it lies around a
+goal held from `goals`, no larger than the goal's footprint plus clear_margin, and it frees no lethal
+cell of an occupied region reaching beyond that goal's footprint (hybrid_sa.goal_clearing: a goal
+claiming to stand on or beside an obstacle never frees the obstacle); new goals drop the squares no
+longer bound to them, ~reset (std_srvs/Empty) forgets goals and squares (back to the "no map" state
+with wait_for_goals). Any other square is not applied, with a warning per sender at most every 2 s.
 
 Safety: before the costmap is built the whole command is zero, z included: the gripper is parked
 above the map's z-range for the first cloud and must stay there until the map is taken (thesis
@@ -38,12 +41,13 @@ from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.costmap import Costmap2D
+from hybrid_sa.costmap import Costmap2D, FREE_SPACE, LETHAL
 from hybrid_sa.goal_clearing import GoalClearing
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.senders import AllowedSenders, caller_id
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.validation import clamp_speed, frame_problem, velocity_problem
@@ -76,6 +80,7 @@ class CollisionAvoidanceNode:
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
+        self.senders = AllowedSenders("CA", p["goal_publishers"])
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
@@ -106,11 +111,14 @@ class CollisionAvoidanceNode:
             self.rebuild()
 
     def on_goals(self, msg):
+        if self.senders.refused("goals", msg):
+            return
         problem = self.frame_problem(msg.header.frame_id)
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
-        if problem or not all(np.all(np.isfinite(xy)) and np.isfinite(size) and size >= 0
+        if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
                               for xy, size in goals.values()):
-            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position or bad size")
+            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position, or a size "
+                           "outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
             return
         with self.lock:
             dropped = self.clearing.set_goals(goals)
@@ -119,11 +127,13 @@ class CollisionAvoidanceNode:
             self.rebuild()
 
     def on_clear(self, msg):
+        if self.senders.refused("ca/clear", msg):
+            return
         center = vector_to_array(msg.center)[:2]
         problem = self.frame_problem(msg.header.frame_id)
         if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
             problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
-        sender = getattr(msg, "_connection_header", {}).get("callerid", "?")
+        sender = caller_id(msg)
         if problem:
             warn_throttled("ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)", sender, problem)
             return
@@ -168,8 +178,11 @@ class CollisionAvoidanceNode:
         static, header, info = self.static
         cm = Costmap2D(static.costs, static.resolution, static.origin)
         squares = self.clearing.applied
-        for center, side in squares:
-            cm.clear_square(center, side)
+        free, kept = self.clearing.free_mask(cm.costs == LETHAL, cm.cell_centers(), cm.resolution)
+        cm.costs[free] = FREE_SPACE
+        if kept:
+            rospy.logwarn("CA: %d lethal cell(s) inside the clear squares kept: an occupied region reaching beyond "
+                          "its goal's footprint (an obstacle under or beside a goal) is never freed", kept)
         p = self.params
         self.costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
         out = OccupancyGrid(header=header, info=info)

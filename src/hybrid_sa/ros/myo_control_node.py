@@ -1,7 +1,7 @@
 """MYO control node (thesis 3.3): sensor_msgs/Imu + gesture names -> user/cmd_vel and user/pick.
 
 Subscribes myo/imu (sensor_msgs/Imu: orientation only; orientation_covariance[0] == -1, the
-message's "no orientation" mark, is rejected) and myo/gesture (std_msgs/String: the pose name as
+message's "no orientation" mark, and a frame_id outside imu_frames, another IMU, are rejected) and myo/gesture (std_msgs/String: the pose name as
 ros_myo's myo_gest_str, see config/myo.yaml). Publishes user/cmd_vel (TwistStamped, base_link) once
 per tick (hybrid_sa.ros.input_tick) and user/pick (std_msgs/Empty) on a fist. Staleness is judged in
 ROS time: an IMU message counts from when it is received, so the driver's clock does not matter.
@@ -21,7 +21,7 @@ from hybrid_sa.ros.input_tick import InputTicker
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.validation import frame_problem, velocity_problem
 
 
 class MyoControlNode:
@@ -42,6 +42,10 @@ class MyoControlNode:
                       p["axis_map"], p["threshold_deg"], p["speed"], ", planar" if p["planar"] else "")
 
     def on_imu(self, msg):
+        problem = frame_problem(msg.header.frame_id, self.params["imu_frames"])
+        if problem:
+            warn_throttled("myo_imu_frame", "myo control: myo/imu ignored (%s): not the armband's orientation", problem)
+            return
         if msg.orientation_covariance[0] == -1.0:
             warn_throttled("myo_no_orientation", "myo control: myo/imu carries no orientation "
                            "(orientation_covariance[0] == -1); ignored")

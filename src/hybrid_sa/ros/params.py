@@ -2,7 +2,10 @@
 against the node's schema (hybrid_sa.param_schema): a bad value stops the node at start."""
 import rospy
 
-from hybrid_sa.param_schema import ParameterError, timeout_order_problem, TIMEOUT_ORDER, validate
+import itertools
+
+from hybrid_sa.param_schema import (ParameterError, speed_order_problem, SPEED_ORDER, timeout_order_problem,
+                                    TIMEOUT_ORDER, validate)
 from hybrid_sa.params import load_defaults, merge
 
 
@@ -24,13 +27,25 @@ def check_timeout_order(own, params, others):
     """The cross-node timeouts (TIMEOUT_ORDER) of this node (schema name `own`, its params) and of the
     graph's other nodes, {schema name: resolved node name}, read from the parameter server; a node
     whose parameters are not there (not in this graph) is skipped. Exits on a wrong order."""
+    problem = timeout_order_problem(cross_node_values(TIMEOUT_ORDER, own, params, others))
+    if problem:
+        exit_on_bad_configuration(problem)
+
+
+def check_speed_order(own, params, others):
+    """The same for the cross-node speed limits (SPEED_ORDER)."""
+    problem = speed_order_problem(cross_node_values(itertools.chain(*SPEED_ORDER), own, params, others))
+    if problem:
+        exit_on_bad_configuration(problem)
+
+
+def cross_node_values(keys, own, params, others):
+    """{"schema/param": value} of the keys: this node's from params, the others' from the server when there."""
     values = {}
-    for key in TIMEOUT_ORDER:
+    for key in keys:
         schema, param = key.split("/")
         if schema == own:
             values[key] = params[param]
         elif schema in others and rospy.has_param(others[schema] + "/" + param):
             values[key] = rospy.get_param(others[schema] + "/" + param)
-    problem = timeout_order_problem(values)
-    if problem:
-        exit_on_bad_configuration(problem)
+    return values

@@ -21,7 +21,8 @@ then finds the goals here.
 
 Bad input never stops the node: a rejected command or gripper pose gives v_sc = 0 for that tick
 without a belief update (the robot stops rather than move on data in doubt, and in "always
-attracted" the held command is dropped too); bad goals are rejected one by one, naming them.
+attracted" the held command is dropped too); bad goals are rejected one by one, naming them. Goals
+are taken only from the nodes of goal_publishers (the goal detector; hybrid_sa.ros.senders).
 """
 import collections
 import threading
@@ -39,6 +40,7 @@ from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.senders import AllowedSenders
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.validation import frame_problem, velocity_problem
 
@@ -63,6 +65,7 @@ class SharedControlNode:
         self.lockstep = lockstep_enabled()
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
+        self.senders = AllowedSenders("sc", p["goal_publishers"])
         # Subscriber callbacks and the service run on their own threads; a tick waiting for its weights
         # releases the lock (Condition.wait) so that on_weights can deliver them.
         self.lock = threading.Condition()
@@ -96,6 +99,8 @@ class SharedControlNode:
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
+        if self.senders.refused("goals", msg):
+            return
         problem = frame_problem(msg.header.frame_id, self.input_frames)
         if problem:
             err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)

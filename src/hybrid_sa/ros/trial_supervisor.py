@@ -65,6 +65,7 @@ from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.ros.trial_bag import TrialBag
 from hybrid_sa.srv import ResetWorld
+from hybrid_sa.validation import frame_problem
 from hybrid_sa.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
                              world_goal, write_series_csv)
 from hybrid_sa.world import goal_target, load_world
@@ -170,9 +171,11 @@ class TrialSupervisor:
 
     def on_pose(self, msg):
         position = pose_to_position(msg)
-        if not np.all(np.isfinite(position)):
-            warn_throttled("trial_bad_pose", "trial_supervisor: non-finite gripper pose at t=%.3f ignored",
-                           msg.header.stamp.to_sec())
+        problem = frame_problem(msg.header.frame_id, self.p["input_frames"]) \
+            or (None if np.all(np.isfinite(position)) else "non-finite position")
+        if problem:
+            warn_throttled("trial_bad_pose", "trial_supervisor: gripper pose at t=%.3f ignored (%s)",
+                           msg.header.stamp.to_sec(), problem)
             return
         with self.lock:
             self._feed("pose", msg.header.stamp, position)
@@ -186,6 +189,10 @@ class TrialSupervisor:
             self._feed("contact", msg.header.stamp.to_sec(), msg.body_a, msg.body_b)
 
     def on_velocity(self, msg, name):
+        problem = frame_problem(msg.header.frame_id, self.p["input_frames"])
+        if problem:
+            warn_throttled("trial_bad_frame " + name, "trial_supervisor: %s not recorded (%s)", name, problem)
+            return
         with self.lock:
             self._feed("sample", name, msg.header.stamp.to_sec(), twist_to_array(msg),
                        ["%s_%s" % (name, a) for a in "xyz"])

@@ -44,7 +44,7 @@ from tf2_msgs.msg import TFMessage
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
-from hybrid_sa.ros.params import check_timeout_order, node_params
+from hybrid_sa.ros.params import check_speed_order, check_timeout_order, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
@@ -58,6 +58,9 @@ CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
 NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
 SERVED_WHILE_WAITING = ("reset", "render")
 COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
+# the nodes whose speed limits the graph's start checks (sim.launch's names; param_schema.SPEED_ORDER)
+SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "myo": "myo_control", "keyboard": "keyboard_teleop",
+               "sim_input": "sim_input"}
 TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
 
@@ -65,6 +68,7 @@ class URControlNode:
     def __init__(self):
         self.params = node_params("sim")
         check_timeout_order("sim", self.params, {"sc": rospy.resolve_name("sc"), "blend": rospy.resolve_name("blend")})
+        check_speed_order("sim", self.params, {schema: rospy.resolve_name(node) for schema, node in SPEED_NODES.items()})
         self.lockstep = lockstep_enabled()
         self.dt = 1.0 / self.params["tick_rate"]
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))

@@ -3,6 +3,8 @@ arrows v_in, v_sc, v_ca, v_out at the gripper, and the gripper's trail (nav_msgs
 
 Publishes viz/markers (visualization_msgs/MarkerArray) and viz/trail (nav_msgs/Path) on
 ur/gripper_pose ticks, at most `rate` Hz of ROS time, so a replayed bag redraws as it plays.
+Goals are drawn only from the nodes of goal_publishers (hybrid_sa.ros.senders); goals, poses and
+velocities in a frame outside `frames` are not drawn (rate-limited warning).
 """
 import threading
 
@@ -17,12 +19,15 @@ from hybrid_sa.msg import GoalArray, GoalBelief
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.senders import AllowedSenders
+from hybrid_sa.validation import frame_problem
 from hybrid_sa.visualization import Trail, arrow_points, belief_color, belief_scale
 
 
 class VisualizationNode:
     def __init__(self):
         self.params = p = node_params("visualization")
+        self.senders = AllowedSenders("visualization", p["goal_publishers"])
         self.lock = threading.Lock()
         self.goals = None
         self.belief = {}
@@ -38,7 +43,15 @@ class VisualizationNode:
             rospy.Subscriber(v["topic"], TwistStamped, self.on_velocity, callback_args=v["name"], queue_size=10)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10)
 
+    def frame_refused(self, topic, msg):
+        problem = frame_problem(msg.header.frame_id, self.params["frames"])
+        if problem:
+            warn_throttled("viz_frame " + topic, "visualization: %s not drawn (%s)", topic, problem)
+        return problem is not None
+
     def on_goals(self, msg):
+        if self.senders.refused("goals", msg) or self.frame_refused("goals", msg):
+            return
         with self.lock:
             self.goals = msg
 
@@ -51,11 +64,15 @@ class VisualizationNode:
             self.belief = dict(zip(msg.ids, msg.probabilities))
 
     def on_velocity(self, msg, name):
+        if self.frame_refused(name, msg):
+            return
         v = twist_to_array(msg)
         with self.lock:
             self.velocities[name] = (msg.header.stamp.to_sec(), v if np.all(np.isfinite(v)) else None)
 
     def on_pose(self, msg):
+        if self.frame_refused("ur/gripper_pose", msg):
+            return
         t = msg.header.stamp.to_sec()
         position = pose_to_position(msg)
         with self.lock:

@@ -1,0 +1,30 @@
+"""Binds a topic to the nodes that have business sending it (issue 13): the publisher's caller id,
+from rospy's connection header, against configured node names; others are refused with a warning
+per sender and topic, at most every 2 s (hybrid_sa.validation.sender_problem says what remains open)."""
+import rosgraph.names
+import rospy
+
+from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.validation import sender_problem
+
+
+def caller_id(msg):
+    """The node that published msg (rospy sets the connection header on every message it delivers), or '?'."""
+    return getattr(msg, "_connection_header", {}).get("callerid", "?")
+
+
+class AllowedSenders:
+    """`refused(topic, msg)` is True (and warns) unless msg comes from one of the node names (relative
+    names resolve in this node's namespace, as the launch that names the publisher sees them)."""
+
+    def __init__(self, node, names, key="goal_publishers"):
+        self.node, self.key = node, key
+        self.allowed = {rosgraph.names.resolve_name(n, rospy.get_namespace()) for n in names}
+
+    def refused(self, topic, msg):
+        sender = caller_id(msg)
+        problem = sender_problem(sender, self.allowed)
+        if problem:
+            warn_throttled("%s refused %s %s" % (self.node, topic, sender), "%s: refusing %s %s (parameter %s)",
+                           self.node, topic, problem, self.key)
+        return problem is not None
