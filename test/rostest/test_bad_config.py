@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Each node with one bad parameter (or the graph with its timeouts out of order) exits non-zero at
+"""Each node with one bad parameter (or the graph with its timeouts or speed limits out of order) exits non-zero at
 start and its message names the key, the value and the allowed range. The nodes run against this
 test's master under names of their own, so their private parameters do not meet."""
 import subprocess
@@ -20,6 +20,9 @@ CASES = [
     ("blend_node", ["_timeout:=0.9"], "blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)"),
     ("octomap_node", ["_resolution:=-0.01"], "resolution = -0.01; allowed: a number in [0.001, 1.0] m"),
     ("ur_control_node", ["_tick_rate:=0"], "tick_rate = 0; allowed: a number in [1.0, 1000.0] Hz"),
+    # bad_config.test sets /blend/max_speed 0.5: the graph's speed limits out of order
+    ("ur_control_node", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most sim/max_speed (0.4 m/s)"),
+    ("myo_control_node", ["_imu_frames:=[]"], "imu_frames = []; allowed: a list of at least 1 items"),
     ("sim_input_node", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
 ]
 

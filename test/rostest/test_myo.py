@@ -3,7 +3,8 @@
 header) replayed by imu_replay drives myo_control_node; user/cmd_vel follows the commanded
 directions (in lockstep one per tick, stamped with it), a fist gives one user/pick, a stale IMU
 stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
-tap restarts control with the orientation of that moment as the neutral pose."""
+tap restarts control with the orientation of that moment as the neutral pose; another IMU (a frame
+outside imu_frames) is ignored."""
 import threading
 import time
 import unittest
@@ -61,9 +62,10 @@ class MyoReplayTest(unittest.TestCase):
             rows = [(m.header.stamp.to_sec(), pose_to_position(m)) for m in self.poses]
         return min(rows, key=lambda r: abs(r[0] - t))[1]
 
-    def imu(self, q, covariance=0.0):
+    def imu(self, q, covariance=0.0, frame_id=load_defaults("imu_replay")["frame_id"]):
         msg = Imu()
         msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = frame_id
         msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = q
         msg.orientation_covariance[0] = covariance
         self.imu_pub.publish(msg)
@@ -137,6 +139,19 @@ class MyoReplayTest(unittest.TestCase):
         self.assertGreater(len(late), 5)
         for v in late:
             np.testing.assert_allclose(v, (-V, 0.0, 0.0))
+
+        # Another IMU: the neutral pose (zero, were it taken) in frame imu_link is ignored, so v_in stays
+        # that of the armband's last orientation until it is stale; a warning names the frame.
+        foreign = rospy.get_time()
+        for _ in range(6):
+            self.imu(quaternion_from_euler(0.0, -0.6, 0.0), frame_id="imu_link")
+            rospy.sleep(0.05)
+        held = self.commands(0.0, foreign + 0.1, rospy.get_time())
+        self.assertGreater(len(held), 5)
+        for v in held:
+            np.testing.assert_allclose(v, (-V, 0.0, 0.0))
+        rospy.sleep(0.3)
+        self.assertTrue(any("myo/imu ignored (frame 'imu_link'" in m.msg for m in self.logs if m.level == Log.WARN))
 
 
 if __name__ == "__main__":
