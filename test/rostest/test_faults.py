@@ -9,11 +9,18 @@ time and the gripper stops at the next tick; free-run: the freshness limits are 
 parameters (blend timeout, sim stale_command, CA/SC input_timeout).
 
 Each case's stop time and distance are printed and, when $HYBRID_SA_FAULTS_OUT names a file,
-appended to it as one JSON line (make reliability turns them into docs/reliability.md). First, a
-rogue 0.30 m ca/clear square over the prism must be refused (the prism stays lethal), its sender named."""
+appended to it as one JSON line (make reliability turns them into docs/reliability.md).
+
+Before the kills, spoofed goals: a 0.30 m ca/clear square over the prism and goals with one claimed on
+the prism, sent by this test's node (not the goal detector, goal_publishers) are refused by CA and SC
+naming the sender, the prism stays lethal. Last (it shuts the real goal detector down), a node that
+took the detector's name: a goal claimed on the prism with its clear square frees no lethal cell of
+the prism (its footprint does not explain it), and a goal as large as the prism is ignored."""
+import io
 import json
 import os
 import signal
+import sys
 import subprocess
 import threading
 import time
@@ -27,7 +34,7 @@ from nav_msgs.msg import OccupancyGrid
 from rosgraph_msgs.msg import Log
 from std_srvs.srv import Trigger
 
-from hybrid_sa.msg import ClearRegion
+from hybrid_sa.msg import ClearRegion, Goal, GoalArray
 from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
@@ -55,6 +62,30 @@ STILL = 3e-3       # m: moved less than this after the limit counts as stopped (
                    # its held reference after braking from 0.1 m/s: up to 2 mm)
 LOG_PERIOD = 2.0   # s wall: hybrid_sa.ros.log's throttle per cause
 AFTER = 30         # ticks observed after the kill (fewer when ticks are slow: a dead lockstep chain)
+PRISM = load_world("sim1_central")["obstacles"][0]["position"]
+# A node under the goal detector's name (the master shuts the real one down): sends the goals message
+# of argv[1] (serialised) to CA, SC and this test, and its clear squares (argv[2:], "x,y,side"), then
+# waits for stdin to close.
+SPOOFER = """
+import sys, rospy
+from geometry_msgs.msg import Point
+from hybrid_sa.msg import ClearRegion, GoalArray
+rospy.init_node("goal_detector")
+goals = GoalArray().deserialize(open(sys.argv[1], "rb").read())
+goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1, latch=True)
+clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
+while not rospy.is_shutdown() and (goals_pub.get_num_connections() < 3 or clear_pub.get_num_connections() < 1):
+    rospy.sleep(0.05)
+goals_pub.publish(goals)
+rospy.sleep(0.5)
+for square in sys.argv[2:]:
+    x, y, side = map(float, square.split(","))
+    region = ClearRegion(center=Point(x, y, 0.0), side=side)
+    region.header.frame_id = goals.header.frame_id
+    clear_pub.publish(region)
+print("sent", flush=True)
+sys.stdin.read()
+"""
 
 
 class FaultsTest(unittest.TestCase):
@@ -65,8 +96,10 @@ class FaultsTest(unittest.TestCase):
         cls.poses = []
         cls.restarted = []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
-        cls.costmaps, cls.logs = [], []
+        cls.costmaps, cls.logs, cls.goals = [], [], []
         rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.costmaps.append, queue_size=10)
+        rospy.Subscriber("/goals", GoalArray, cls.goals.append, queue_size=10)
+        cls.goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1)
         rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=500)
         cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
 
@@ -145,25 +178,61 @@ class FaultsTest(unittest.TestCase):
                         % (node, late_motion * 1e3, settled - kill_tick))
         return script
 
-    def test_a_rogue_clear_over_the_obstacle_is_refused_naming_the_sender(self):
-        self.wait_for(lambda: self.costmaps and self.clear_pub.get_num_connections() > 0, 60.0, "/ca/costmap")
-        obstacle = load_world("sim1_central")["obstacles"][0]["position"]
-        before = len(self.costmaps)
-        rogue = ClearRegion(center=Point(obstacle[0], obstacle[1], 0.0), side=0.30)
-        rogue.header.frame_id = "world"
-        self.clear_pub.publish(rogue)
-        expected = "not applying ca/clear from %s" % rospy.get_name()
-        self.wait_for(lambda: any(expected in m.msg for m in self.logs), 10.0, "the CA's refusal")
-        time.sleep(0.5)
+    def prism_cost(self):
+        """The latest costmap's occupancy at the prism's centre (100: lethal)."""
         grid = self.costmaps[-1]
         info = grid.info
-        col = int((obstacle[0] - info.origin.position.x) / info.resolution)
-        row = int((obstacle[1] - info.origin.position.y) / info.resolution)
-        cost = grid.data[row * info.width + col]
+        col = int((PRISM[0] - info.origin.position.x) / info.resolution)
+        row = int((PRISM[1] - info.origin.position.y) / info.resolution)
+        return grid.data[row * info.width + col]
+
+    def said(self, *expected, since=0):
+        """The first log line (from `since` on) containing each expected text; waits up to 10 s for them."""
+        def lines():
+            return [next((m.msg for m in self.logs[since:] if e in m.msg), "") for e in expected]
+        self.wait_for(lambda: all(lines()), 10.0, "log lines containing %s" % (expected,))
+        return lines()
+
+    def rogue_goals(self, size=0.07):
+        """The detector's goals plus one of this size claimed on the prism."""
+        self.wait_for(lambda: self.goals, 60.0, "/goals")
+        msg = GoalArray(header=self.goals[0].header, goals=list(self.goals[0].goals))
+        rogue = Goal(id="rogue", size=size)
+        rogue.pose.position = Point(PRISM[0], PRISM[1], 0.035)
+        rogue.pose.orientation.w = 1.0
+        rogue.targets = [rogue.pose]
+        msg.goals.append(rogue)
+        return msg
+
+    def test_a_rogue_clear_over_the_obstacle_is_refused_naming_the_sender(self):
+        self.wait_for(lambda: self.costmaps and self.clear_pub.get_num_connections() > 0, 60.0, "/ca/costmap")
+        before, logs_before = len(self.costmaps), len(self.logs)
+        rogue = ClearRegion(center=Point(PRISM[0], PRISM[1], 0.0), side=0.30)
+        rogue.header.frame_id = "world"
+        self.clear_pub.publish(rogue)
+        message, = self.said("CA: refusing ca/clear sent by %s" % rospy.get_name(), since=logs_before)
+        time.sleep(0.5)
+        cost = self.prism_cost()
         record({"kind": "message", "case": "ca/clear, 0.30 m square over the prism, from %s" % rospy.get_name(),
-                "safe": len(self.costmaps) == before and cost == 100,
-                "message": next(m.msg for m in self.logs if expected in m.msg)})
+                "safe": len(self.costmaps) == before and cost == 100, "message": message})
         self.assertEqual(len(self.costmaps), before, "the rogue square rebuilt the costmap")
+        self.assertEqual(cost, 100, "the prism's cell is no longer lethal")
+
+    def test_b_goals_from_a_node_other_than_the_detector_are_refused_by_ca_and_sc(self):
+        self.wait_for(lambda: self.costmaps and self.goals_pub.get_num_connections() >= 3, 60.0,
+                      "CA, SC and this test on /goals")
+        before, logs_before = len(self.costmaps), len(self.logs)
+        self.goals_pub.publish(self.rogue_goals())
+        rogue = ClearRegion(center=Point(PRISM[0], PRISM[1], 0.0), side=0.13)
+        rogue.header.frame_id = "world"
+        self.clear_pub.publish(rogue)
+        ca, sc = self.said("CA: refusing goals sent by %s" % rospy.get_name(),
+                           "sc: refusing goals sent by %s" % rospy.get_name(), since=logs_before)
+        time.sleep(0.5)
+        cost = self.prism_cost()
+        record({"kind": "message", "case": "goals with one on the prism (+ its 0.13 m ca/clear), from %s"
+                % rospy.get_name(), "safe": len(self.costmaps) == before and cost == 100, "message": ca + " / " + sc})
+        self.assertEqual(len(self.costmaps), before, "the rogue goals rebuilt the costmap")
         self.assertEqual(cost, 100, "the prism's cell is no longer lethal")
 
     def restart(self, node, script):
@@ -179,6 +248,43 @@ class FaultsTest(unittest.TestCase):
             with self.subTest(killed=node):
                 script = self.kill_and_measure(node)
                 self.restart(node, script)
+
+    def spoof(self, goals, *squares):
+        """Runs SPOOFER with these goals and squares ("x,y,side"); returns it once it has sent them."""
+        path = os.path.join(os.environ.get("HYBRID_SA_TEST_TMP", "/tmp"), "spoofed_goals.bin")
+        buffer = io.BytesIO()
+        goals.serialize(buffer)
+        with open(path, "wb") as f:
+            f.write(buffer.getvalue())
+        process = subprocess.Popen([sys.executable, "-c", SPOOFER, path, *squares], stdin=subprocess.PIPE,
+                                   stdout=subprocess.PIPE, text=True)
+        self.restarted.append(process)
+        while process.stdout.readline().strip() not in ("sent", ""):   # rospy may print first; "": it ended
+            pass
+        self.assertIsNone(process.poll(), "the spoofing node ended early")
+        return process
+
+    def test_z_a_goal_on_the_prism_from_the_detectors_name_frees_no_lethal_cell(self):
+        """Last: the master shuts the real goal detector down when another node takes its name."""
+        self.wait_for(lambda: self.costmaps, 60.0, "/ca/costmap")
+        before, logs_before = len(self.costmaps), len(self.logs)
+        self.spoof(self.rogue_goals(), "%f,%f,0.13" % (PRISM[0], PRISM[1]))
+        kept, = self.said("lethal cell(s) inside the clear squares kept", since=logs_before)
+        self.wait_for(lambda: len(self.costmaps) > before, 10.0, "the costmap rebuilt for the new goals")
+        time.sleep(0.5)
+        cost = self.prism_cost()
+        record({"kind": "message", "case": "goal claimed on the prism + its 0.13 m ca/clear, from a node "
+                "named /goal_detector", "safe": cost == 100, "message": kept})
+        self.assertEqual(cost, 100, "a goal claimed on the prism freed it")
+        # a goal as large as the prism would explain it: ignored
+        logs_before, before = len(self.logs), len(self.costmaps)
+        self.spoof(self.rogue_goals(size=0.30), "%f,%f,0.40" % (PRISM[0], PRISM[1]))
+        large, = self.said("CA: ignoring goals (non-finite position, or a size outside", since=logs_before)
+        time.sleep(0.5)
+        cost = self.prism_cost()
+        record({"kind": "message", "case": "goal of 0.30 m claimed on the prism + its 0.40 m ca/clear, from a "
+                "node named /goal_detector", "safe": cost == 100 and len(self.costmaps) == before, "message": large})
+        self.assertEqual(cost, 100, "a 0.30 m goal on the prism freed it")
 
 
 def record(row):
