@@ -17,9 +17,7 @@
   <arg name="bag_path" value="$(eval bag if bag.startswith('/') else env('PWD') + '/' + bag)"/>
   <arg name="loop_flag" value="$(eval '-l' if loop else '')"/>
   <arg name="duration_flag" value="$(eval '-u ' + str(duration) if str(duration) else '')"/>
-  <!-- Loopback by default (README "Security"): each node's servers bind 127.0.0.1 unless the user
-       chose an address (ROS_HOSTNAME or ROS_IP); the master is the caller's (make exports localhost). -->
-  <env name="ROS_HOSTNAME" value="$(eval optenv('ROS_HOSTNAME', '') or optenv('ROS_IP', '') or 'localhost')"/>
+  <include file="$(find hybrid_sa)/launch/address_check.launch"><arg name="launch" value="inspect.launch"/></include>
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" command="rosrun hybrid_sa robot_description"/>
   <node pkg="rosbag" type="play" name="play" output="screen"

@@ -32,7 +32,8 @@
 
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
-       (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
+       (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. Then
+       the address (address_check.launch: no ROS_HOSTNAME or ROS_IP, no launch). -->
   <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid' % arch, arch not in ('none', 'sc', 'direct', 'hybrid')),
@@ -53,9 +54,7 @@
                       ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
-  <!-- Loopback by default (README "Security"): each node's servers bind 127.0.0.1 unless the user
-       chose an address (ROS_HOSTNAME or ROS_IP); the master is the caller's (make exports localhost). -->
-  <env name="ROS_HOSTNAME" value="$(eval optenv('ROS_HOSTNAME', '') or optenv('ROS_IP', '') or 'localhost')"/>
+  <include file="$(find hybrid_sa)/launch/address_check.launch"><arg name="launch" value="sim.launch"/></include>
 
   <param name="use_sim_time" value="true"/>
   <param name="lockstep" value="$(arg lockstep)"/>

@@ -6,7 +6,9 @@ temporary file here). Exit status: 0 when every trial of the launch ran to an ou
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
 bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
 with the reason printed; 130 after a Ctrl-C; roslaunch's own status when that is not 0 (e.g. an
-unknown argument).
+unknown argument). ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README
+"Security": the master roslaunch starts and rosout then listen on loopback; sim.launch refuses to
+run without an address).
 """
 import json
 import os
@@ -22,7 +24,10 @@ def main(argv=None):
     interrupted, status = False, None
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
         status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end
-        proc = subprocess.Popen(["roslaunch"] + LAUNCH + list(argv) + ["status_file:=" + status_path])
+        env = dict(os.environ)
+        if not (env.get("ROS_HOSTNAME") or env.get("ROS_IP")):
+            env["ROS_HOSTNAME"] = "localhost"
+        proc = subprocess.Popen(["roslaunch"] + LAUNCH + list(argv) + ["status_file:=" + status_path], env=env)
         while True:
             try:
                 code = proc.wait()

@@ -13,8 +13,11 @@ from hybrid_sa.params import CONFIG_DIR
 LAUNCH = os.path.join(os.path.dirname(CONFIG_DIR), "launch", "sim.launch")
 
 
-def parse(*args):
-    return subprocess.run(["roslaunch", "--nodes", LAUNCH, *args], capture_output=True, text=True, timeout=60)
+def parse(*args, launch=LAUNCH, **env):
+    """roslaunch --nodes; env: variables to set, None to remove."""
+    environ = {k: v for k, v in dict(os.environ, **env).items() if v is not None}
+    return subprocess.run(["roslaunch", "--nodes", launch, *args], capture_output=True, text=True, timeout=60,
+                          env=environ)
 
 
 def test_the_launchs_world_list_is_config_worlds():
@@ -54,3 +57,18 @@ def test_one_bad_argument_stops_the_launch():
     run = parse("error:=7")
     assert run.returncode != 0
     assert "sim.launch: error:=7: valid -2, -1, 0, 1, 2" in run.stdout + run.stderr
+
+
+NO_ADDRESS = "neither ROS_HOSTNAME nor ROS_IP is set: the master and rosout would listen on every interface"
+
+
+@pytest.mark.parametrize("name, args", [("sim.launch", []), ("inspect.launch", ["bag:=x.bag"]), ("smoke.launch", [])])
+def test_a_launch_without_an_address_stops(name, args):
+    run = parse(*args, launch=os.path.join(os.path.dirname(LAUNCH), name), ROS_HOSTNAME=None, ROS_IP=None)
+    assert run.returncode != 0
+    assert "%s: %s" % (name, NO_ADDRESS) in run.stdout + run.stderr
+
+
+def test_ros_ip_alone_is_an_address():
+    run = parse(ROS_HOSTNAME=None, ROS_IP="127.0.0.1")
+    assert run.returncode == 0, run.stdout + run.stderr
