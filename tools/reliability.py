@@ -8,7 +8,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "test", "unit"))
-from test_launch_args import BAD, parse  # noqa: E402  (the cases live with their unit test)
+from test_launch_args import BAD, NO_ADDRESS, parse  # noqa: E402  (the cases live with their unit test)
 
 # Message faults asserted by the other rostests of the same run (make reliability runs them too).
 ASSERTED = [
@@ -18,8 +18,11 @@ ASSERTED = [
     ("NaN / too fast / foreign-frame ur/cmd_vel at the simulator", "zero command, warning", "ur_control.test"),
     ("stale ur/cmd_vel in free-run", "zero after stale_command, warning; stop distance measured",
      "ur_control_freerun.test"),
-    ("ca/clear square around no goal (0.30 m over the prism)", "refused naming the sender, prism stays lethal",
-     "ca_blend.test"),
+    ("ca/clear square around no goal (0.30 m over the prism), from the allowed publisher",
+     "not applied, warning naming the sender, prism stays lethal", "ca_blend.test"),
+    ("myo/imu in frame imu_link (another IMU)", "ignored, warning naming the frame; v_in stale, then zero", "myo.test"),
+    ("goal claimed on sim1's prism (shipped map, 149 lethal cells)", "none of the prism's cells freed, both cubes "
+     "freed", "test_goal_clearing.py (unit)"),
 ]
 
 
@@ -41,6 +44,10 @@ def main(faults_path, out_path):
         text = run.stdout + run.stderr
         args.append({"case": arg, "exit": run.returncode,
                      "message": next((line.strip() for line in text.splitlines() if expected in line), "")})
+    run = parse(ROS_HOSTNAME=None, ROS_IP=None)
+    args.append({"case": "(no argument; neither ROS_HOSTNAME nor ROS_IP set)", "exit": run.returncode,
+                 "message": next((line.strip() for line in (run.stdout + run.stderr).splitlines() if NO_ADDRESS in line),
+                                 "")})
     safe = ([r["safe"] for r in kills + messages] + [r["exit"] == 2 for r in params]
             + [r["exit"] != 0 for r in args])
     clear = [bool(r["message"]) for r in kills + messages + params + args]
@@ -76,7 +83,13 @@ def main(faults_path, out_path):
            "",
            "## Bad messages on the running graph",
            "",
-           table(["case", "safe", "message"], [[r["case"], "yes" if r["safe"] else "**no**", r["message"][:140]]
+           "Spoofed goals: goals and ca/clear squares are taken only from `goal_publishers` (the goal detector),",
+           "by the publisher's caller id. A node that takes the detector's name is believed (the master shuts the",
+           "real detector down), so a clear square still frees no lethal cell of an occupied region its goal's",
+           "footprint does not explain, and a goal larger than `max_goal_size` is ignored. Safe: the prism's",
+           "centre cell stays lethal (occupancy 100) and no costmap is rebuilt where the input was refused.",
+           "",
+           table(["case", "safe", "message"], [[r["case"], "yes" if r["safe"] else "**no**", r["message"][:240]]
                                                 for r in messages]),
            "",
            "Asserted by the rostests of the same run:",
