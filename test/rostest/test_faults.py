@@ -246,8 +246,12 @@ class FaultsTest(unittest.TestCase):
     def test_each_dead_node_stops_the_gripper_within_its_timeout(self):
         for node in NODES:
             with self.subTest(killed=node):
-                script = self.kill_and_measure(node)
-                self.restart(node, script)
+                try:
+                    script = self.kill_and_measure(node)
+                    self.restart(node, script)
+                except AssertionError as e:   # rosunit's XML drops a subtest's failure text: print it
+                    print("faults: %s failed: %s" % (node, e))
+                    raise
 
     def spoof(self, goals, *squares):
         """Runs SPOOFER with these goals and squares ("x,y,side"); returns it once it has sent them."""
