@@ -140,16 +140,16 @@ class MyoReplayTest(unittest.TestCase):
         for v in late:
             np.testing.assert_allclose(v, (-V, 0.0, 0.0))
 
-        # Another IMU: the neutral pose (zero, were it taken) in frame imu_link is ignored, so v_in stays
-        # that of the armband's last orientation until it is stale; a warning names the frame.
+        # Another IMU: an orientation in frame imu_link that would command +x is ignored: v_in stays that
+        # of the armband's last orientation (-x), then zero once that is stale; a warning names the frame.
         foreign = rospy.get_time()
-        for _ in range(6):
-            self.imu(quaternion_from_euler(0.0, -0.6, 0.0), frame_id="imu_link")
+        for _ in range(12):
+            self.imu(quaternion_from_euler(0.0, -0.6 - 0.5, 0.0), frame_id="imu_link")
             rospy.sleep(0.05)
-        held = self.commands(0.0, foreign + 0.1, rospy.get_time())
-        self.assertGreater(len(held), 5)
-        for v in held:
-            np.testing.assert_allclose(v, (-V, 0.0, 0.0))
+        seen = self.commands(0.0, foreign, rospy.get_time())
+        self.assertGreater(len(seen), 5)
+        for v in seen:
+            self.assertTrue(np.allclose(v, (-V, 0.0, 0.0)) or np.allclose(v, 0.0), "v_in %s from another IMU" % v)
         rospy.sleep(0.3)
         self.assertTrue(any("myo/imu ignored (frame 'imu_link'" in m.msg for m in self.logs if m.level == Log.WARN))
 
