@@ -3,7 +3,9 @@
 From the first octomap/projected_map, the goals and the clear squares (ca/clear) around them it
 builds a costmap_2d-style costmap (ca/costmap, latched: the simulator waits for it), and per tick
 (ur/gripper_pose with user/cmd_vel, or v_sc in "direct") publishes the safe velocity closest to the
-input on ca/cmd_vel. Only squares around goals it holds may free the costmap; before the costmap is
+input on ca/cmd_vel. Goals and squares are taken only from the nodes of goal_publishers (the caller
+id, hybrid_sa.ros.senders); a square frees only cells around a goal it holds, never the lethal cells
+of an obstacle reaching beyond that goal's footprint (hybrid_sa.goal_clearing). Before the costmap is
 built the command is zero (the gripper stays parked for the first cloud); `planar` zeroes z (the
 thesis's planar CA). Readiness and the rules on clear squares: docs/architecture.md "The CA's costmap".
 With ca_mode volumetric the decision is hybrid_sa.ros.volumetric_ca's (3D cost, arm check; joint_states
@@ -22,13 +24,14 @@ from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.costmap import Costmap2D
+from hybrid_sa.costmap import Costmap2D, FREE_SPACE, LETHAL
 from hybrid_sa.goal_clearing import GoalClearing
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.senders import AllowedSenders, caller_id
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
 from hybrid_sa.ros.volumetric_ca import VolumetricCA
@@ -62,6 +65,7 @@ class CollisionAvoidanceNode:
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
+        self.senders = AllowedSenders("CA", p["goal_publishers"])
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.goal_aware = GoalAwareMode(p, self.sampler) if p["goal_aware"] else None   # hybrid_goal (eq. G.1-G.6)
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
@@ -96,11 +100,14 @@ class CollisionAvoidanceNode:
             self.rebuild()
 
     def on_goals(self, msg):
+        if self.senders.refused("goals", msg):
+            return
         problem = self.frame_problem(msg.header.frame_id)
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
-        if problem or not all(np.all(np.isfinite(xy)) and np.isfinite(size) and size >= 0
+        if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
                               for xy, size in goals.values()):
-            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position or bad size")
+            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position, or a size "
+                           "outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
             return
         with self.lock:
             if self.volumetric is not None:
@@ -111,11 +118,13 @@ class CollisionAvoidanceNode:
             self.rebuild()
 
     def on_clear(self, msg):
+        if self.senders.refused("ca/clear", msg):
+            return
         center = vector_to_array(msg.center)[:2]
         problem = self.frame_problem(msg.header.frame_id)
         if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
             problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
-        sender = getattr(msg, "_connection_header", {}).get("callerid", "?")
+        sender = caller_id(msg)
         if problem:
             warn_throttled("ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)", sender, problem)
             return
@@ -168,8 +177,11 @@ class CollisionAvoidanceNode:
         static, header, info = self.static
         cm = Costmap2D(static.costs, static.resolution, static.origin)
         squares = self.clearing.applied
-        for center, side in squares:
-            cm.clear_square(center, side)
+        free, kept = self.clearing.free_mask(cm.costs == LETHAL, cm.cell_centers(), cm.resolution)
+        cm.costs[free] = FREE_SPACE
+        if kept:
+            rospy.logwarn("CA: %d lethal cell(s) inside the clear squares kept: an occupied region reaching beyond "
+                          "its goal's footprint (an obstacle under or beside a goal) is never freed", kept)
         p = self.params
         costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
         if self.goal_aware is not None:

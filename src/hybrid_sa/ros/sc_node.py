@@ -5,7 +5,8 @@ on sc/belief, stamped with the tick, and once per trial a pick on sc/pick (eq. 2
 before that tick's v_sc. The belief update of tick t uses the w_sc blend published for tick t-1
 (eq. 2.33, hybrid_sa.tick_protocol.PreviousTickWeights); on usable goals the latched uniform belief
 tells the simulator this node is ready. A rejected input gives v_sc = 0 that tick, without a belief
-update. Protocol and timeouts: docs/architecture.md.
+update. Goals are taken only from the nodes of goal_publishers (hybrid_sa.ros.senders). Protocol and
+timeouts: docs/architecture.md.
 """
 import threading
 import time
@@ -22,6 +23,7 @@ from hybrid_sa.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
 from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.senders import AllowedSenders
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.tick_protocol import feedback_weight, PreviousTickWeights
 from hybrid_sa.validation import frame_problem, velocity_problem
@@ -45,6 +47,7 @@ class SharedControlNode:
         self.lockstep = lockstep_enabled()
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
+        self.senders = AllowedSenders("sc", p["goal_publishers"])
         # Subscriber callbacks and the service run on their own threads; a tick waiting for its weights
         # releases the lock (Condition.wait) so that on_weights can deliver them.
         self.lock = threading.Condition()
@@ -76,6 +79,8 @@ class SharedControlNode:
 
     # --- inputs other than the tick ---------------------------------------------------------------
     def on_goals(self, msg):
+        if self.senders.refused("goals", msg):
+            return
         problem = frame_problem(msg.header.frame_id, self.input_frames)
         if problem:
             err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)
