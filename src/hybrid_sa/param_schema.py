@@ -202,6 +202,38 @@ PROFILE = {
     "attracted": Flag("with u = 0, act on the last non-zero command"),
 }
 
+# A simulated operator's profile (config/operators/<profile>.yaml; hybrid_sa.operator_model says what
+# each does). Ranges: what a person at a MYO can plausibly be, not what one profile uses.
+OPERATOR_PROFILE = Group({
+    "description": Text("what kind of person this profile is"),
+    "reaction_delay_s": Real(0.0, 2.0, "s", "visuomotor delay: it sees the gripper this late"),
+    "prediction": Real(0.0, 1.0, meaning="share of the seen motion it extrapolates over its delay"),
+    "perception_error_m": Real(0.0, 0.2, "m", "std per axis of its fixed misjudgement of the gripper's position"),
+    "aim_error_deg": Real(0.0, 60.0, "deg", "std of its aiming error (azimuth; in 3D also elevation)"),
+    "aim_period_s": Positive(60.0, "s", "a new aiming error is drawn this often"),
+    "gain_deg_per_m": Positive(20000.0, "deg/m", "arm deflection per metre of perceived error"),
+    "max_deflection_deg": Real(0.0, 85.0, "deg", "largest arm deflection per axis", lo_open=True),
+    "arm_frequency_hz": Real(0.05, 10.0, "Hz", "natural frequency of the arm's response"),
+    "arm_damping": Real(0.05, 3.0, meaning="damping ratio of the arm's response (< 1 overshoots)"),
+    "max_arm_speed_deg_s": Positive(2000.0, "deg/s", "angular speed limit of the arm"),
+    "tremor_deg": Real(0.0, 10.0, "deg", "tremor amplitude per angle"),
+    "tremor_hz": Real(0.0, 30.0, "Hz", "tremor frequency"),
+    "fine_radius_m": Real(0.0, 1.0, "m", "within this of the goal it moves in pulses and waits to see each"),
+    "clearance_m": Real(0.0, 0.5, "m", "how far it keeps the gripper from an obstacle's footprint"),
+    "satisfied_radius_m": Positive(0.5, "m", "it fists once it believes the gripper is this close to the goal"),
+    "dwell_s": Real(0.0, 10.0, "s", "... and has been for this long"),
+    "give_up_s": Positive(3600.0, "s", "it fists (gives up) after this long in a trial"),
+})
+
+
+def validate_profile(profile, name="operator profile"):
+    """An operator profile when it fits OPERATOR_PROFILE; ParameterError naming every problem otherwise."""
+    found = OPERATOR_PROFILE.problems("", profile)
+    if found:
+        raise ParameterError("%s: %s" % (name, "; ".join("%s = %r; allowed: %s" % f for f in found)))
+    return profile
+
+
 SCHEMAS = {
     "blend": Group({
         "k": Positive(None, "1/rad", "slope of the sigmoid of eq. 2.30"),
@@ -384,6 +416,41 @@ SCHEMAS = {
         "rate": Positive(100.0, meaning="playback speed"),
         "start_delay": Real(0.0, None, "s", "before the first sample"), "loop": Flag("play again and again"),
         "loop_pause": Real(0.0, None, "s", "between two plays"), "frame_id": FRAME,
+    }),
+    "sim_operator": Group({
+        "profile": Text("a profile under config/operators/ or a path to a .yaml"),
+        "seed": Int(0, 2 ** 31 - 1, meaning="seed of the operator's random draws"),
+        "imu_rate": Real(1.0, 1000.0, "Hz", "IMU messages per second of ROS time (the MYO: 50 Hz)"),
+        "frame_id": FRAME, "world": WORLD, "goal": Text("the goal id it reaches for"),
+        "planar": Flag("it commands no z (3.6.1)"),
+        "start_double_tap": Flag("it double-taps to start the MYO control"),
+        "neutral_rpy_deg": List(Real(-180.0, 180.0, "deg"), 3, meaning="the armband's neutral orientation"),
+    }),
+    "study": Group({
+        "version": Int(1, None, meaning="the study folder format this runner writes"),
+        "participant_pattern": Text("a regular expression a participant id must match"),
+        "simulated_prefix": Text("ids starting with it run with the simulated operator"),
+        "seed": Int(0, 2 ** 31 - 1, meaning="the study's seed; with the id it gives each participant's"),
+        "trials_per_goal": Int(1, 100, meaning="trials of each goal per architecture"),
+        "operator_profiles": List(Text(), min_length=1, meaning="profiles of simulated participants, by number"),
+        "min_trials_for_tests": Int(2, None, meaning="trials per group below which no test is run"),
+        "wall_timeout": Positive(86400.0, "s", "a trial's launch is stopped after this long (wall)"),
+        "parts": MapOf(Group({
+            "section": Text("the thesis's section"), "world": WORLD,
+            "archs": List(Text(choices=("none", "sc", "direct", "hybrid")), min_length=1,
+                          meaning="architectures of the part"),
+            "goals": List(Text(), min_length=1, meaning="goal ids"),
+            "planar": Flag("the user commands no z"),
+            "end_at_radius": Flag("reaching the success radius ends the trial (else only the user)"),
+        }), meaning="the parts of the study by number"),
+        "findings": List(Group({
+            "part": Either(Int(1, None), Text(choices=("all",))),
+            "claim": Text("the thesis's finding"), "figure": Text("its figure"),
+            "measure": Text(choices=("time_s", "direction_changes", "collisions")),
+            "rule": Text(choices=("lowest", "highest", "only_nonzero", "zero", "lower_than")),
+            "arch": Text(choices=("none", "sc", "direct", "hybrid")),
+            "other": Text(choices=("none", "sc", "direct", "hybrid")),
+        }, optional=("other",)), meaning="the findings of 3.6 compared with the data"),
     }),
     "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0, meaning="sim seconds per wall second"),
                     "max_speed": SPEED, "input_timeout": INPUT_TIMEOUT, "input_frames": FRAMES}),

@@ -1,0 +1,12 @@
+# Simulated operator node (scripts/sim_operator; hybrid_sa.operator_model): publishes myo/imu
+# (sensor_msgs/Imu, orientation only) and myo/gesture (std_msgs/String) as a MYO driver would, from a
+# model of a person watching the gripper (ur/gripper_pose) and the goal. sim.launch operator:=<profile>.
+profile: steady            # config/operators/<profile>.yaml, or a path to a .yaml
+seed: 0                    # the operator's random draws (aim, misjudgement, tremor phase)
+imu_rate: 50.0             # [Hz ROS time] the MYO's IMU rate
+frame_id: myo              # header.frame_id of the Imu messages
+world: myo1                # config/worlds/<world>.yaml: the scene it sees (goals, obstacles)
+goal: box0                 # the goal it reaches for
+planar: false              # true: it commands no z (3.6.1)
+start_double_tap: false    # true: it double-taps first (config/myo.yaml start_active false)
+neutral_rpy_deg: [0.0, 0.0, 30.0]   # the armband's orientation at rest in its own reference frame
