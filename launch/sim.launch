@@ -10,12 +10,15 @@
   <arg name="error" default="0" doc="i of eq. 3.4: the user's error is i * 7 degrees, -2..2"/>
   <arg name="sc_profile" default="$(eval 'always_attracted' if input == 'sim_once' else 'not_attracted')"
        doc="always_attracted | not_attracted (config/sc.yaml)"/>
-  <arg name="lockstep" default="$(eval input not in ('myo', 'keyboard'))"
+  <arg name="operator" default="" doc="input:=myo: a simulated person drives the MYO control, this profile (config/operators/: steady, slow, erratic, or a .yaml path); empty: a real MYO or myo_replay"/>
+  <arg name="operator_seed" default="0" doc="operator: the seed of its random draws (a non-negative integer)"/>
+  <arg name="lockstep" default="$(eval input not in ('myo', 'keyboard') or operator != '')"
        doc="the simulator waits for each tick's command (off by default for a human: wall-clock rate)"/>
   <arg name="myo_imu" default="/myo_raw/myo_imu" doc="input:=myo: the MYO driver's sensor_msgs/Imu (ros_myo)"/>
   <arg name="myo_gesture" default="/myo_raw/myo_gest_str" doc="input:=myo: its std_msgs/String pose names"/>
   <arg name="myo_replay" default="" doc="input:=myo: replay this recording (name under config/recordings/ or a path) instead of a driver"/>
   <arg name="planar" default="false" doc="input:=myo: no z (the first MYO experiment, 3.6.1)"/>
+  <arg name="end_at_radius" default="true" doc="input:=myo or keyboard: reaching the 3 cm ends the trial (3.6.2); false: only the user's pick does (3.6.1)"/>
   <arg name="record" default="false" doc="record one bag per trial into results/bags/"/>
   <arg name="status_file" default="" doc="the trial supervisor writes whether the trials ran here (scripts/run_sim)"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
@@ -34,6 +37,7 @@
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
        (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. -->
   <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3"/>
+  <arg name="operators" value="erratic slow steady"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid' % arch, arch not in ('none', 'sc', 'direct', 'hybrid')),
     ('world:=%s: valid %s, or a path to a .yaml' % (world, worlds.replace(' ', ', ')),
@@ -46,10 +50,13 @@
      sc_profile not in ('always_attracted', 'not_attracted')),
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
+    ('operator:=%s: valid %s, or a path to a .yaml; only with input:=myo and no myo_replay' % (operator, operators.replace(' ', ', ')),
+     operator != '' and (input != 'myo' or myo_replay != '' or (operator not in operators.split() and not str(operator).endswith('.yaml')))),
+    ('operator_seed:=%s: valid a non-negative integer' % operator_seed, not str(operator_seed).isdigit()),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
-         for n, v in (('lockstep', lockstep), ('planar', planar), ('record', record), ('ca_planar', ca_planar),
+         for n, v in (('lockstep', lockstep), ('planar', planar), ('end_at_radius', end_at_radius), ('record', record), ('ca_planar', ca_planar),
                       ('gui', gui), ('rviz', rviz))]
     if bad))"/>
   <arg name="args_checked" value="$(eval {}['sim.launch: ' + arg_problems] if arg_problems else 'ok')"/>
@@ -110,6 +117,17 @@
       <remap from="myo/imu" to="$(arg myo_imu)"/>
       <remap from="myo/gesture" to="$(arg myo_gesture)"/>
     </node>
+    <!-- operator: a simulated person (hybrid_sa.operator_model) watches the gripper and moves the "armband". -->
+    <node if="$(eval operator != '')" pkg="hybrid_sa" type="sim_operator" name="sim_operator">
+      <rosparam file="$(find hybrid_sa)/config/sim_operator.yaml" command="load"/>
+      <param name="profile" value="$(arg operator)"/>
+      <param name="seed" value="$(arg operator_seed)"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="goal" value="$(arg first_goal)"/>
+      <param name="planar" value="$(arg planar)"/>
+      <remap from="myo/imu" to="$(arg myo_imu)"/>
+      <remap from="myo/gesture" to="$(arg myo_gesture)"/>
+    </node>
   </group>
   <!-- The teleop reads the launching terminal: start the launch in a terminal (output="screen"). -->
   <node if="$(eval input == 'keyboard')" pkg="hybrid_sa" type="keyboard_teleop" name="keyboard_teleop" output="screen">
@@ -147,7 +165,7 @@
     <param name="trial_name" value="$(arg trial_name)"/>
     <param name="trials" value="$(arg trials)"/>
     <param name="provenance" value="$(arg provenance)"/>
-    <param name="launch" value="sim.launch arch:=$(arg arch) world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) sc_profile:=$(arg sc_profile) lockstep:=$(arg lockstep) planar:=$(arg planar) myo_replay:=$(arg myo_replay) trials:=$(arg trials)"/>
+    <param name="launch" value="sim.launch arch:=$(arg arch) world:=$(arg world) input:=$(arg input) goal:=$(arg goal) error:=$(arg error) sc_profile:=$(arg sc_profile) lockstep:=$(arg lockstep) planar:=$(arg planar) end_at_radius:=$(arg end_at_radius) myo_replay:=$(arg myo_replay) operator:=$(arg operator) operator_seed:=$(arg operator_seed) trials:=$(arg trials)"/>
     <param name="end_launch" value="$(arg supervisor_required)"/>
     <param name="status_file" value="$(arg status_file)"/>
     <param if="$(arg record)" name="bag_dir" value="$(arg results)/bags"/>
@@ -155,6 +173,7 @@
     <param if="$(eval input in ('myo', 'keyboard'))" name="end_on_user_pick" value="true"/>
     <param if="$(eval input in ('myo', 'keyboard'))" name="success_radius" value="0.03"/>
     <param if="$(eval input in ('myo', 'keyboard'))" name="time_limit" value="0.0"/>
+    <param if="$(eval input in ('myo', 'keyboard'))" name="end_at_radius" value="$(arg end_at_radius)"/>
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
     <remap from="myo/imu" to="$(arg myo_imu)"/>
     <remap from="myo/gesture" to="$(arg myo_gesture)"/>

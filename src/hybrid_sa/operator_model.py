@@ -37,13 +37,33 @@ pose, q_in = q(roll, pitch, yaw) · q_neutral, so eq. 3.7 recovers them.
 Decision: the scene is the world YAML's ground truth (what a person at the table sees), not the
 AprilTag detector's estimate.
 """
+import os
+
 import numpy as np
 
 from hybrid_sa.myo import parse_axis_map, quaternion_from_euler, quaternion_multiply
 from hybrid_sa.param_schema import validate_profile
+from hybrid_sa.params import config_path, load_yaml
 
 GESTURE_HOLD = 0.2    # [s] a gesture pose is held this long, then REST
 SUBSTEP = 0.005       # [s] integration step of the arm dynamics
+
+
+def profile_path(name):
+    """config/operators/<name>.yaml, or name itself when it is a path to a .yaml."""
+    return name if name.endswith((".yaml", ".yml")) else config_path("operators", name + ".yaml")
+
+
+def available_profiles():
+    return sorted(f[:-5] for f in os.listdir(config_path("operators")) if f.endswith(".yaml"))
+
+
+def load_profile(name):
+    """An operator profile, checked (ParameterError naming the key; ValueError for a missing file)."""
+    path = profile_path(name)
+    if not os.path.isfile(path):
+        raise ValueError("operator profile %s: no file %s (profiles: %s)" % (name, path, ", ".join(available_profiles())))
+    return validate_profile(load_yaml(path), "operator profile %s" % name)
 
 
 def footprints(world, clearance):

@@ -182,6 +182,8 @@ INPUT_TIMEOUT = Positive(5.0, "s", "free-run: an input further than this from th
 TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
 WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
 
+ARCHS = ("none", "sc", "direct", "hybrid")
+
 SAMPLER = {
     "v_min": List(Real(-2.0, 0.0, "m/s"), 2, meaning="lower (v_x, v_y) of the sampled velocities"),
     "v_max": List(Real(0.0, 2.0, "m/s"), 2, meaning="upper (v_x, v_y) of the sampled velocities"),
@@ -437,19 +439,20 @@ SCHEMAS = {
         "wall_timeout": Positive(86400.0, "s", "a trial's launch is stopped after this long (wall)"),
         "parts": MapOf(Group({
             "section": Text("the thesis's section"), "world": WORLD,
-            "archs": List(Text(choices=("none", "sc", "direct", "hybrid")), min_length=1,
+            "archs": List(Text(choices=ARCHS), min_length=1,
                           meaning="architectures of the part"),
             "goals": List(Text(), min_length=1, meaning="goal ids"),
             "planar": Flag("the user commands no z"),
             "end_at_radius": Flag("reaching the success radius ends the trial (else only the user)"),
         }), meaning="the parts of the study by number"),
         "findings": List(Group({
-            "part": Either(Int(1, None), Text(choices=("all",))),
+            "part": Either(Int(1, None), Text(choices=("all",)), meaning="the part it is about, or all"),
             "claim": Text("the thesis's finding"), "figure": Text("its figure"),
-            "measure": Text(choices=("time_s", "direction_changes", "collisions")),
-            "rule": Text(choices=("lowest", "highest", "only_nonzero", "zero", "lower_than")),
-            "arch": Text(choices=("none", "sc", "direct", "hybrid")),
-            "other": Text(choices=("none", "sc", "direct", "hybrid")),
+            "measure": Text("the trials.csv column compared", ("time_s", "direction_changes", "collisions")),
+            "rule": Text("how the architecture's mean must compare",
+                         ("lowest", "highest", "only_nonzero", "zero", "lower_than")),
+            "arch": Text("the architecture the finding is about", ARCHS),
+            "other": Text("lower_than: the architecture it is compared with", ARCHS),
         }, optional=("other",)), meaning="the findings of 3.6 compared with the data"),
     }),
     "smoke": Group({"tick_rate": TICK_RATE, "real_time_factor": Positive(1000.0, meaning="sim seconds per wall second"),

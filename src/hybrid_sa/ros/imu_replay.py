@@ -56,15 +56,20 @@ class ImuReplay:
 
     def publish(self, sample):
         if sample.q is not None:
-            msg = Imu()
-            msg.header.stamp = rospy.Time.now()
-            msg.header.frame_id = self.params["frame_id"]
-            msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = sample.q
-            msg.angular_velocity_covariance[0] = -1.0
-            msg.linear_acceleration_covariance[0] = -1.0
-            self.imu_pub.publish(msg)
+            self.imu_pub.publish(imu_message(sample.q, rospy.Time.now(), self.params["frame_id"]))
         if sample.gesture:
             self.gesture_pub.publish(String(data=sample.gesture))
+
+
+def imu_message(q, stamp, frame_id):
+    """sensor_msgs/Imu with orientation q (x, y, z, w) only: the other two marked -1, "not provided"."""
+    msg = Imu()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = (float(c) for c in q)
+    msg.angular_velocity_covariance[0] = -1.0
+    msg.linear_acceleration_covariance[0] = -1.0
+    return msg
 
 
 class ImuRecorder:
