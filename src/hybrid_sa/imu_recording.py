@@ -14,12 +14,21 @@ Format (one header line, then one row per sample; lines starting with "#" are co
 """
 import csv
 import math
+import os
 
 import numpy as np
 
 from hybrid_sa.myo import quaternion_from_euler, quaternion_multiply
+from hybrid_sa.params import config_path
 
 HEADER = ("t", "qx", "qy", "qz", "qw", "gesture")
+
+
+def recording_path(name):
+    """A path as given, or a name under config/recordings/ (".csv" optional)."""
+    if os.path.exists(name):
+        return name
+    return config_path("recordings", name if name.endswith(".csv") else name + ".csv")
 
 
 class Sample:

@@ -5,24 +5,15 @@ ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covari
 use_sim_time it follows the simulator's clock (and lockstep). ImuRecorder writes what arrives on the
 same topics, timed on receipt in ROS time.
 """
-import os
 import threading
 
 import rospy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from hybrid_sa.imu_recording import Sample, read_recording, write_recording
-from hybrid_sa.params import config_path
+from hybrid_sa.imu_recording import Sample, read_recording, recording_path, write_recording
 from hybrid_sa.ros.conversions import quaternion_to_array
 from hybrid_sa.ros.params import node_params
-
-
-def recording_path(name):
-    """A path as given, or a name under config/recordings/ (".csv" optional)."""
-    if os.path.exists(name):
-        return name
-    return config_path("recordings", name if name.endswith(".csv") else name + ".csv")
 
 
 class ImuReplay:

@@ -1,0 +1,221 @@
+"""The report of the human study (thesis 3.6, Fig. 3.19-3.28) from a study folder's trials.csv and series/.
+
+Per part: the gripper's paths per architecture (Fig. 3.19/3.22/3.25, collisions as black squares),
+mean times with the collisions (3.20/3.23/3.26), mean direction changes (3.21/3.24/3.27), and for the
+3D parts the height over normalised time (the "position over time" beside Fig. 3.22); over all parts
+the scatter of time against direction changes with a least-squares line per architecture (3.28).
+The thesis's findings (config/study.yaml `findings`) are checked against the data by rule, side by
+side. Significance (decided here): a participant's trials of two architectures are not paired (other
+order, other repetitions), so the architectures of a part are compared with the Kruskal-Wallis test
+and pairwise with the two-sided Mann-Whitney U test (scipy.stats), each only when every group has at
+least min_trials_for_tests trials; nothing is corrected for multiple comparisons (the p-values are
+shown as they are).
+"""
+import csv
+import math
+import os
+from itertools import combinations
+
+import numpy as np
+
+from hybrid_sa import experiments as ex
+
+MEASURES = {"time_s": "time [s]", "direction_changes": "direction changes", "collisions": "collisions"}
+ARCH_COLOURS = {"none": "tab:gray", "sc": "tab:orange", "direct": "tab:green", "hybrid": "tab:purple"}
+FIGURES = {1: ("3.19", "3.20", "3.21"), 2: ("3.22", "3.23", "3.24"), 3: ("3.25", "3.26", "3.27")}
+
+
+def study_rows(folder):
+    """The finished rows of a study folder, numbers converted, with part as an int."""
+    from hybrid_sa.study import read_rows
+    return [dict(r, part=int(r["part"]), repetition=int(r["repetition"])) for r in ex.ok_rows(read_rows(folder))]
+
+
+def _mean(values):
+    return float(np.mean(values)) if len(values) else math.nan
+
+
+def arch_means(rows, measure):
+    return {a: _mean([r[measure] for r in rows if r["arch"] == a]) for a in ex._archs(rows)}
+
+
+def check_finding(finding, rows):
+    """(measured text, verdict) of one finding: verdict yes / no / not run."""
+    sel = rows if finding["part"] == "all" else [r for r in rows if r["part"] == finding["part"]]
+    m, arch = finding["measure"], finding["arch"]
+    means = arch_means(sel, m)
+    text = ", ".join("%s %.2f" % (ex.ARCH_LABELS[a], v) for a, v in means.items()) or "no trials"
+    other = finding.get("other")
+    if arch not in means or (other and other not in means) or len(means) < 2:
+        return text, "not run"
+    others = [v for a, v in means.items() if a != arch]
+    rule = finding["rule"]
+    verdict = {"lowest": means[arch] < min(others), "highest": means[arch] > max(others),
+               "only_nonzero": means[arch] > 0 and all(v == 0 for v in others), "zero": means[arch] == 0,
+               "lower_than": other is not None and means[arch] < means[other]}[rule]
+    return text, "yes" if verdict else "no"
+
+
+def tests(rows, min_trials):
+    """Kruskal-Wallis over the architectures and Mann-Whitney U per pair, per part and measure."""
+    from scipy import stats
+    out = []
+    for part in sorted({r["part"] for r in rows}):
+        sel = [r for r in rows if r["part"] == part]
+        archs = ex._archs(sel)
+        for m in ("time_s", "direction_changes"):
+            groups = {a: np.array([r[m] for r in sel if r["arch"] == a], dtype=float) for a in archs}
+            sizes = ", ".join("%s %d" % (ex.ARCH_LABELS[a], len(g)) for a, g in groups.items())
+            enough = all(len(g) >= min_trials for g in groups.values())
+            if not enough or len(groups) < 2:
+                out.append((part, MEASURES[m], "all", sizes, "", "too few trials (< %d per architecture)" % min_trials))
+                continue
+            pooled = np.concatenate(list(groups.values()))
+            if np.all(pooled == pooled[0]):
+                out.append((part, MEASURES[m], "Kruskal-Wallis", sizes, "", "all values equal"))
+                continue
+            res = stats.kruskal(*groups.values())
+            out.append((part, MEASURES[m], "Kruskal-Wallis", sizes, "H=%.2f" % res.statistic, "%.3g" % res.pvalue))
+            for a, b in combinations(archs, 2):
+                res = stats.mannwhitneyu(groups[a], groups[b], alternative="two-sided")
+                out.append((part, MEASURES[m], "Mann-Whitney U, %s vs %s" % (ex.ARCH_LABELS[a], ex.ARCH_LABELS[b]),
+                            "%d, %d" % (len(groups[a]), len(groups[b])), "U=%.1f" % res.statistic, "%.3g" % res.pvalue))
+    return out
+
+
+def summary_table(rows):
+    body = []
+    for s in ex.summary(rows):
+        sel = [r for r in rows if (r["sim"], r["arch"], r["goal"]) == (s["sim"], s["arch"], s["goal"])]
+        body.append((s["sim"][4:], s["world"], ex.ARCH_LABELS[s["arch"]], s["goal"], s["n"], s["successes"],
+                     "%.2f" % s["time_mean"], "%.2f" % s["time_std"], s["collisions"], s["colliding_trials"],
+                     "%.2f" % s["direction_changes"], "%.3f" % _mean([r["final_distance_m"] for r in sel])))
+    return ex._md_table(("part", "world", "architecture", "goal", "n", "successes", "mean time [s]", "std [s]",
+                         "collisions", "colliding trials", "direction changes", "final distance [m]"), body)
+
+
+# --- figures (matplotlib's object API, as hybrid_sa.experiments) -------------------------------
+def figure_direction_changes(rows, sim, path):
+    """Fig. 3.21/3.24/3.27: mean direction changes (std bars) per architecture, one plot per goal."""
+    goals = ex._unique(r["goal"] for r in rows if r["sim"] == sim)
+    fig, axes = ex._figure(1, max(1, len(goals)), width=3.0)
+    for ax, goal in zip(axes[0], goals):
+        sel = [r for r in rows if r["sim"] == sim and r["goal"] == goal]
+        archs = ex._archs(sel)
+        values = [[r["direction_changes"] for r in sel if r["arch"] == a] for a in archs]
+        x = np.arange(len(archs))
+        ax.bar(x, [np.mean(v) for v in values], yerr=[np.std(v) for v in values], capsize=3,
+               color=[ARCH_COLOURS[a] for a in archs])
+        ax.set_xticks(x)
+        ax.set_xticklabels([ex.ARCH_LABELS[a] for a in archs], fontsize=7)
+        ax.set_title("%s %s: direction changes" % (sim, goal), fontsize=9)
+        ax.set_ylabel("direction changes of v_in")
+    fig.savefig(path, dpi=110)
+
+
+def figure_scatter(rows, path):
+    """Fig. 3.28: every trial's time against its direction changes, a least-squares line per architecture."""
+    fig, axes = ex._figure(1, 1, width=5.0, height=3.8)
+    ax = axes[0, 0]
+    for a in ex._archs(rows):
+        t = np.array([r["time_s"] for r in rows if r["arch"] == a])
+        d = np.array([r["direction_changes"] for r in rows if r["arch"] == a], dtype=float)
+        ax.plot(t, d, "o", color=ARCH_COLOURS[a], ms=4, label=ex.ARCH_LABELS[a])
+        if len(t) >= 2 and np.ptp(t) > 0:
+            slope, intercept = np.polyfit(t, d, 1)
+            xs = np.array([t.min(), t.max()])
+            ax.plot(xs, intercept + slope * xs, "-", color=ARCH_COLOURS[a], lw=1.5)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("direction changes")
+    ax.legend(fontsize=7)
+    ax.set_title("All trials with user control (least-squares line per architecture)", fontsize=9)
+    fig.savefig(path, dpi=110)
+
+
+def make_figures(rows, series, folder):
+    """{caption: relative path} of every figure of the report."""
+    fig_dir = os.path.join(folder, "figures")
+    os.makedirs(fig_dir, exist_ok=True)
+    made = {}
+    for part in sorted({r["part"] for r in rows}):
+        sim = "part%d" % part
+        paths, times, changes = FIGURES.get(part, ("", "", ""))
+        planar = all(np.allclose(np.nan_to_num(series[r["trial_id"]].get("v_in_z", np.zeros(1))), 0)
+                     for r in rows if r["part"] == part and r["trial_id"] in series)
+        jobs = [("paths", ex.figure_trajectories, (rows, series, sim), "Fig. %s: gripper paths" % paths),
+                ("times", ex.figure_times, (rows, sim), "Fig. %s: mean times and collisions" % times),
+                ("direction_changes", figure_direction_changes, (rows, sim), "Fig. %s: direction changes" % changes)]
+        if not planar:
+            jobs.append(("z", ex.figure_z, (rows, series, sim), "beside Fig. %s: gripper height over time" % paths))
+        for kind, fn, args, caption in jobs:
+            name = "%s_%s.png" % (sim, kind)
+            fn(*args, os.path.join(fig_dir, name))
+            made["part %d, %s" % (part, caption)] = os.path.join("figures", name)
+    figure_scatter(rows, os.path.join(fig_dir, "all_time_vs_direction_changes.png"))
+    made["all parts, Fig. 3.28: time against direction changes"] = os.path.join("figures", "all_time_vs_direction_changes.png")
+    return made
+
+
+# --- report ------------------------------------------------------------------------------------
+def render(title, rows, series, folder, cfg, intro):
+    if not rows:
+        text = "# %s\n\nNo finished trials yet.\n" % title
+    else:
+        figures = make_figures(rows, series, folder)
+        findings = [(f["part"], f["figure"], f["claim"]) + check_finding(f, rows) for f in cfg["findings"]]
+        parts = ["# %s\n" % title, intro, "",
+                 "## The thesis's findings of 3.6 and these trials\n",
+                 "Each finding checked by its rule on the architectures' means (config/study.yaml); \"not run\": "
+                 "the part or an architecture has no finished trial.\n",
+                 ex._md_table(("part", "figure", "thesis", "measured (mean per architecture)", "holds here"), findings),
+                 "", "## Per part, architecture and goal\n", summary_table(rows), "",
+                 "## Significance\n",
+                 "Kruskal-Wallis over the architectures of a part, then two-sided Mann-Whitney U per pair (unpaired "
+                 "trials), only with at least %d trials per architecture; uncorrected p-values.\n"
+                 % cfg["min_trials_for_tests"],
+                 ex._md_table(("part", "measure", "test", "n", "statistic", "p"), tests(rows, cfg["min_trials_for_tests"])),
+                 "", "## Figures\n"]
+        parts += ["**%s**\n\n![%s](%s)\n" % (cap, cap, rel) for cap, rel in figures.items()]
+        text = "\n".join(parts)
+    path = os.path.join(folder, "report.md")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def write_report(folder, cfg):
+    """report.md (and figures/) of one participant's study folder."""
+    from hybrid_sa.study import read_meta
+    meta = read_meta(folder)
+    rows = study_rows(folder)
+    sources = sorted({r["source"].split(" seed")[0] for r in rows})
+    intro = ("Participant %s (%s), study seed %d; %d finished trials from %s. Generated by `run_experiments study` "
+             "from `trials.csv` and `series/`; the plan and its order are in `plan.csv`."
+             % (meta["participant"], "simulated operator %s" % meta["operator"] if meta["operator"] else "a person",
+                meta["seed"], len(rows), ", ".join(sources) or "nothing yet"))
+    return render("Human study (thesis 3.6): %s" % meta["participant"], rows, ex.load_all_series(folder, rows),
+                  folder, cfg, intro)
+
+
+def report_all(study_root, cfg):
+    """results/study/trials.csv (every participant's rows) and report.md over all of them."""
+    from hybrid_sa.study import STUDY_COLUMNS, read_meta, read_rows
+    rows, series, every = [], {}, []
+    for name in sorted(os.listdir(study_root)) if os.path.isdir(study_root) else []:
+        folder = os.path.join(study_root, name)
+        if not os.path.isfile(os.path.join(folder, "study.json")):
+            continue
+        read_meta(folder)
+        every += read_rows(folder)
+        mine = study_rows(folder)
+        rows += mine
+        series.update(ex.load_all_series(folder, mine))
+    os.makedirs(study_root, exist_ok=True)
+    with open(os.path.join(study_root, "trials.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=STUDY_COLUMNS, lineterminator="\n")
+        w.writeheader()
+        w.writerows({c: r.get(c, "") for c in STUDY_COLUMNS} for r in every)
+    people = sorted({r["participant"] for r in rows})
+    intro = "%d participants (%s), %d finished trials; their rows together in `trials.csv`." % (
+        len(people), ", ".join(people), len(rows))
+    return render("Human study (thesis 3.6): all participants", rows, series, study_root, cfg, intro)
