@@ -14,7 +14,7 @@ max_arm_speed_deg_s: 200.0
 tremor_deg: 3.0
 tremor_hz: 10.0
 fine_radius_m: 0.05
-clearance_m: 0.04
+clearance_m: 0.08
 satisfied_radius_m: 0.03
 dwell_s: 0.3
 give_up_s: 90.0

@@ -13,7 +13,7 @@ max_arm_speed_deg_s: 60.0
 tremor_deg: 1.0
 tremor_hz: 7.0
 fine_radius_m: 0.10
-clearance_m: 0.08
+clearance_m: 0.12
 satisfied_radius_m: 0.025
 dwell_s: 1.0
 give_up_s: 120.0

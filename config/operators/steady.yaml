@@ -15,7 +15,7 @@ max_arm_speed_deg_s: 120.0
 tremor_deg: 0.5             # physiological tremor: fractions of a degree at 8-12 Hz
 tremor_hz: 9.0
 fine_radius_m: 0.08        # within 8 cm of the goal it moves in short pulses and waits to see each
-clearance_m: 0.06           # keeps the gripper 6 cm from an obstacle's footprint
+clearance_m: 0.10           # keeps the gripper centre 10 cm from an obstacle (its palm is 5.5 cm in radius)
 satisfied_radius_m: 0.02    # fists when it believes the gripper within 2 cm ...
 dwell_s: 0.5                # ... for half a second
 give_up_s: 90.0
