@@ -164,3 +164,14 @@ def test_a_bad_profile_is_named():
     with pytest.raises(ParameterError) as e:
         SimulatedOperator(dict(profile("steady"), reaction_dealy_s=0.2), TARGET)
     assert "reaction_dealy_s" in str(e.value)
+
+
+def test_every_shipped_profile_validates_and_every_parameter_says_what_it_means():
+    from hybrid_sa.operator_model import available_profiles, load_profile
+    from hybrid_sa.param_schema import OPERATOR_PROFILE
+    assert available_profiles() == ["erratic", "slow", "steady"]
+    for name in available_profiles():
+        assert set(load_profile(name)) == set(OPERATOR_PROFILE.fields)
+    assert all(spec.meaning for spec in OPERATOR_PROFILE.fields.values())
+    with pytest.raises(ValueError, match="profiles: erratic, slow, steady"):
+        load_profile("calm")
