@@ -31,10 +31,12 @@ import re
 import shutil
 import sys
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
+from hybrid_sa import experiments as ex
 from hybrid_sa import provenance as prov
 from hybrid_sa.experiments import COLUMNS, DEFAULT_LAUNCH, RESULTS_DIR, launch_files, result_row, run_trials
 from hybrid_sa.imu_recording import read_recording, recording_path
@@ -204,8 +206,10 @@ def read_meta(folder):
     try:
         with open(path) as f:
             meta = json.load(f)
-        meta["version"], meta["participant"], meta["config"]  # noqa: B018 (the keys a folder must have)
-    except (OSError, ValueError, KeyError, TypeError) as e:
+        missing = [k for k in ("version", "participant", "seed", "operator", "config") if k not in meta]
+        if missing:
+            raise ValueError("study.json lacks %s" % ", ".join(missing))
+    except (OSError, ValueError, TypeError) as e:
         raise StudyError("%s is not a study folder this runner can read (%s): nothing was changed; move it "
                          "away or use another participant id" % (folder, e)) from None
     return meta
@@ -224,13 +228,13 @@ def open_study(participant, cfg, out_root=RESULTS_DIR):
         if meta["participant"] != participant:
             raise StudyError("%s belongs to participant %r, not %r: nothing was changed"
                              % (folder, meta["participant"], participant))
-        stored = dict(meta["config"], parts={int(k): v for k, v in meta["config"]["parts"].items()})
-        return folder, meta, make_plan(participant, stored, meta["seed"], meta["operator"])
+        meta["config"]["parts"] = {int(k): v for k, v in meta["config"]["parts"].items()}
+        return folder, meta, make_plan(participant, meta["config"], meta["seed"], meta["operator"])
     if os.path.exists(folder) and os.listdir(folder):
         raise StudyError("%s exists without a study.json (not a study folder): nothing was changed" % folder)
     seed = participant_seed(cfg["seed"], participant)
     operator = operator_profile(participant, cfg) if simulated(participant, cfg) else ""
-    config = {k: v for k, v in cfg.items() if k != "path"}
+    config = {k: v for k, v in cfg.items() if k != "path"}   # the plan and prompts follow it from now on
     meta = {"version": cfg["version"], "participant": participant, "seed": seed, "operator": operator,
             "config": config, "config_file": cfg["path"]}
     os.makedirs(folder, exist_ok=True)
@@ -338,7 +342,7 @@ def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DE
         meta["seed"], len(todo), len([t for t in plan if t.part in parts]), ", ".join(map(str, parts))))
     done_before = len([t for t in plan if t.part in parts]) - len(todo)
     for k, trial in enumerate(todo, done_before + 1):
-        text = "study %s: next %s." % (participant, describe(trial, k, done_before + len(todo), cfg))
+        text = "study %s: next %s." % (participant, describe(trial, k, done_before + len(todo), meta["config"]))
         if meta["operator"]:
             say(text + " (simulated operator: starting)")
         elif ask(text + "\n  Enter: start (then double-tap on the MYO if it waits for one); p: pause > ").strip().lower() \
@@ -346,13 +350,24 @@ def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DE
             say("study %s: paused before trial %d; the same command continues here" % (participant, k))
             return folder, rows, True
         trial = fresh_attempt(trial, folder, rows)
-        rows = run_one(trial, folder, record, current["id"], launch, cfg["wall_timeout"], say, runner)
+        rows = run_one(trial, folder, record, current["id"], launch, meta["config"]["wall_timeout"], say, runner)
     return folder, rows, False
 
 
 def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=print, runner=run_trials):
-    """Runs one trial and adds its row; returns all rows."""
-    (row, _timing), = runner([trial], folder, launch, wall_timeout, False, ["provenance:=" + os.path.abspath(record_path)])
+    """Runs one trial and adds its row; returns all rows. The launch runs in a worker thread, so Ctrl-C
+    here stops it (its own process group) before the interrupt goes on."""
+    pool = ThreadPoolExecutor(max_workers=1)
+    job = pool.submit(runner, [trial], folder, launch, wall_timeout, False,
+                      ["provenance:=" + os.path.abspath(record_path)])
+    try:
+        (row, _timing), = job.result()
+    except KeyboardInterrupt:
+        for proc in list(ex.RUNNING):
+            ex._stop(proc)
+        raise
+    finally:
+        pool.shutdown(wait=True)
     row = row_of(trial, row, record_id)
     if row["status"] != "ok" and row["reason"] == "user_pick":
         row["status"] = "ok"   # a human trial ends with the user's pick: that is a finished trial
