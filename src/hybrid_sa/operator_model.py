@@ -25,7 +25,9 @@ velocities. What the person does, and the profile parameter that says how much
   MYO's command is all or nothing per axis).
 - Goes around obstacles it sees: while the straight line to the goal crosses an obstacle's
   footprint grown by `clearance_m`, it aims at the corner of that footprint that makes the
-  shorter way (re-decided at every step, so it turns for the goal once past).
+  shorter way (re-decided at every step, so it turns for the goal once past); inside that grown
+  footprint (the assistance pulled it in, or it misjudged) it pulls out by the nearest side first,
+  the "fight against the assistance" of 3.6.1.
 - Gestures (edge-triggered as the drivers report poses): a double tap at the start when the MYO
   control waits for one (start_double_tap); a fist when it believes the gripper is within
   `satisfied_radius_m` of the goal and it has stayed there for `dwell_s` (the user's decision of
@@ -47,6 +49,7 @@ from hybrid_sa.params import config_path, load_yaml
 
 GESTURE_HOLD = 0.2    # [s] a gesture pose is held this long, then REST
 SUBSTEP = 0.005       # [s] integration step of the arm dynamics
+ESCAPE = 0.01         # [m] how far beyond an obstacle's grown footprint it heads when inside it
 
 
 def profile_path(name):
@@ -94,9 +97,18 @@ def segment_hits_box(a, b, lo, hi):
 
 
 def via_point(p, goal, boxes):
-    """Where a person heads from p to reach goal around the boxes: the goal when the straight line is
-    free, else the corner (of a box in the way) with a free first leg and the shortest way."""
+    """Where a person heads from p to reach goal around the boxes: out of a box by its nearest side when
+    p is inside one (closer to the obstacle than it wants: it pulls away, also against the assistance);
+    the goal when the straight line is free; else the corner (of a box in the way) with a free first
+    leg and the shortest way."""
     p, goal = np.asarray(p[:2], float), np.asarray(goal[:2], float)
+    for lo, hi in boxes:
+        if np.all(p > lo) and np.all(p < hi):   # too close (pulled in, or it misjudged): out by the nearest side
+            gaps = np.array([p - lo, hi - p])           # [low/high side, axis]
+            side, axis = np.unravel_index(np.argmin(gaps), gaps.shape)
+            out = p.copy()
+            out[axis] = lo[axis] - ESCAPE if side == 0 else hi[axis] + ESCAPE
+            return out
     if not any(segment_hits_box(p, goal, lo, hi) for lo, hi in boxes):
         return goal
     best, best_len = goal, np.inf

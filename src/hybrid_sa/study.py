@@ -36,9 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybrid_sa import experiments as ex
 from hybrid_sa import provenance as prov
-from hybrid_sa.experiments import COLUMNS, DEFAULT_LAUNCH, RESULTS_DIR, launch_files, result_row, run_trials
+from hybrid_sa.experiments import runner as ex_runner
+from hybrid_sa.experiments.results import COLUMNS, RESULTS_DIR, launch_files
+from hybrid_sa.experiments.runner import DEFAULT_LAUNCH, run_trials
 from hybrid_sa.imu_recording import read_recording, recording_path
 from hybrid_sa.param_schema import ParameterError, validate
 from hybrid_sa.params import config_path, load_yaml
@@ -318,10 +319,10 @@ def describe(trial, k, n, cfg):
                trial.repetition))
 
 
-def row_of(trial, result_row_, record_id):
-    row = dict(result_row_, participant=trial.participant, part=trial.part, repetition=trial.repetition,
-               order=trial.order, source=trial.source, provenance=record_id)
-    return row
+def row_of(trial, row, record_id):
+    """The runner's row of a trial with the study's columns."""
+    return dict(row, participant=trial.participant, part=trial.part, repetition=trial.repetition,
+                order=trial.order, source=trial.source, provenance=record_id)
 
 
 def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DEFAULT_LAUNCH, ask=input,
@@ -363,8 +364,8 @@ def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=pri
     try:
         (row, _timing), = job.result()
     except KeyboardInterrupt:
-        for proc in list(ex.RUNNING):
-            ex._stop(proc)
+        for proc in list(ex_runner.RUNNING):
+            ex_runner._stop(proc)
         raise
     finally:
         pool.shutdown(wait=True)

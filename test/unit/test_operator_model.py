@@ -155,6 +155,8 @@ def test_via_point_is_the_goal_when_free_and_a_corner_when_blocked():
     np.testing.assert_array_equal(via_point([0.4, 0.2, 0], [0.9, 0.2, 0], box), [0.9, 0.2])
     c = via_point([0.4, 0.02, 0], [0.9, 0.05, 0], box)
     assert c[1] > 0.1 and 0.59 <= c[0] <= 0.6   # the near corner on the left, the shorter side
+    out = via_point([0.62, -0.08, 0], [0.9, -0.3, 0], box)  # inside, nearest the -y side: out that way
+    assert out[0] == pytest.approx(0.62) and out[1] < -0.1
 
 
 def test_a_bad_profile_is_named():

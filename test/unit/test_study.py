@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from hybrid_sa import study
-from hybrid_sa.experiments import result_row
+from hybrid_sa.experiments.results import result_row
 from hybrid_sa.imu_recording import write_recording
 from hybrid_sa.myo import MyoController
 from hybrid_sa.operator_model import SimulatedOperator, load_profile
