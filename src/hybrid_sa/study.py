@@ -20,7 +20,8 @@ Folder results/study/<participant>/ (never overwritten): study.json (format vers
 seed, who operates, the study configuration as it was), plan.csv, trials.csv (the suites' columns
 plus participant, part, repetition, order, source; a row is added per trial and none is ever
 replaced), series/ and logs/ (per attempt: a trial that failed to run is retried under a new name,
-<id>-a2, ...), provenance/, figures/ and report.md (regenerated from the data).
+<id>-a2, ...), recordings/ (the sessions replayed as trials, copied), provenance/, figures/ and
+report.md (regenerated from the data).
 Pause and resume: the study continues with the first planned trial without a finished row, at the
 next launch of the same command; answering p at the prompt pauses cleanly.
 """
@@ -382,7 +383,8 @@ def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=pri
 
 
 def check_recording(path):
-    """The recording's samples, or StudyError (a corrupt or truncated file, or one with no IMU sample)."""
+    """The recording's file (a path, or a name under config/recordings/) once it reads as a whole;
+    StudyError for a missing, corrupt or truncated file, or one with no orientation sample."""
     resolved = recording_path(path)
     try:
         samples = read_recording(resolved)
@@ -410,9 +412,15 @@ def run_replay(participant, recording, part, arch, goal, cfg=None, out_root=RESU
             and r["arch"] == arch and r["goal"] == goal]
     trial = StudyTrial(participant, part, spec["world"], arch, goal, max(reps, default=0) + 1, 0, spec["planar"],
                        spec["end_at_radius"], replay=os.path.abspath(resolved))
+    trial = fresh_attempt(trial, folder, rows)
+    # The participant's folder keeps the session it replayed, under the trial's name.
+    kept = os.path.join(folder, "recordings", trial.trial_id + ".csv")
+    os.makedirs(os.path.dirname(kept), exist_ok=True)
+    shutil.copyfile(resolved, kept)
+    trial = StudyTrial(**dict(trial.__dict__, replay=kept))
     current = study_provenance(cfg, plan, launch)
     record = prov.save_record(os.path.join(folder, "provenance"), current)
-    run_one(fresh_attempt(trial, folder, rows), folder, record, current["id"], launch, cfg["wall_timeout"], say, runner)
+    run_one(trial, folder, record, current["id"], launch, cfg["wall_timeout"], say, runner)
     return folder
 
 

@@ -198,7 +198,8 @@ def test_a_replay_is_a_trial_of_the_participant(tmp_path):
     runner = KinematicRunner()
     folder = study.run_replay("P03", str(rec), 1, "hybrid", "box1", tiny(), str(tmp_path), say=quiet, runner=runner)
     (row,) = study.read_rows(folder)
-    assert row["source"] == "replay:" + str(rec) and (row["part"], row["arch"], row["goal"]) == ("1", "hybrid", "box1")
+    kept = os.path.join(folder, "recordings", row["trial_id"] + ".csv")
+    assert row["source"] == "replay:" + kept and open(kept).read() == rec.read_text() and (row["part"], row["arch"], row["goal"]) == ("1", "hybrid", "box1")
     study.run_replay("P03", str(rec), 1, "hybrid", "box1", tiny(), str(tmp_path), say=quiet, runner=runner)
     assert [r["repetition"] for r in study.read_rows(folder)] == ["1", "2"]
 
