@@ -347,13 +347,20 @@ def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DE
         text = "study %s: next %s." % (participant, describe(trial, k, done_before + len(todo), meta["config"]))
         if meta["operator"]:
             say(text + " (simulated operator: starting)")
-        elif ask(text + "\n  Enter: start (then double-tap on the MYO if it waits for one); p: pause > ").strip().lower() \
-                .startswith("p"):
+        elif _answer(ask, text + "\n  Enter: start (then double-tap on the MYO if it waits for one); p: pause > ") == "p":
             say("study %s: paused before trial %d; the same command continues here" % (participant, k))
             return folder, rows, True
         trial = fresh_attempt(trial, folder, rows)
         rows = run_one(trial, folder, record, current["id"], launch, meta["config"]["wall_timeout"], say, runner)
     return folder, rows, False
+
+
+def _answer(ask, prompt):
+    """The first letter of the answer, lower case; "p" (pause) when there is no terminal to answer."""
+    try:
+        return (ask(prompt).strip().lower() + " ")[0]
+    except EOFError:
+        return "p"
 
 
 def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=print, runner=run_trials):

@@ -163,6 +163,14 @@ def test_pause_and_resume_across_launches_never_replace_a_row(tmp_path):
     assert study.run_study("P07", None, cfg, str(tmp_path), say=quiet, runner=runner)[1] == rows  # nothing left
 
 
+def test_without_a_terminal_a_person_s_study_pauses_before_the_first_trial(tmp_path):
+    def no_terminal(_):
+        raise EOFError
+    runner = KinematicRunner()
+    _, rows, paused = study.run_study("P08", None, tiny(), str(tmp_path), ask=no_terminal, say=quiet, runner=runner)
+    assert paused and rows == [] and runner.ran == []
+
+
 def test_a_trial_that_failed_to_run_is_retried_under_a_new_name(tmp_path):
     cfg = tiny()
     plan = study.open_study("sim-P01", cfg, str(tmp_path))[2]
