@@ -144,6 +144,7 @@ class SimulatedOperator:
         self.axes = parse_axis_map(axis_map)
         self.planar = planar
         self.myo_speed = float(myo_speed)   # v_o and gamma_t of eq. 3.10, as the person learned them
+        self.myo_threshold = np.radians(myo_threshold_deg)
         # lag of the second-order arm behind a ramp of its input: 2 zeta / omega
         self.arm_lag = self.p["arm_damping"] / (np.pi * self.p["arm_frequency_hz"])
         self.rng = np.random.default_rng(seed)
@@ -154,7 +155,7 @@ class SimulatedOperator:
         self.tremor_phase = self.rng.uniform(0.0, 2.0 * np.pi, 3)
         self.angle = np.zeros(3)      # arm deflection per command axis x, y, z [rad]
         self.rate = np.zeros(3)       # its rate [rad/s]
-        self.pulse_extra = self._pulse_extra(np.radians(myo_threshold_deg))
+        self.pulse_extra = self._pulse_extra(self.myo_threshold)
         self.seen = []                # (t, gripper position) as observed
         self.t = None                 # time of the last step
         self.t0 = None                # first observation: the trial runs
@@ -220,7 +221,8 @@ class SimulatedOperator:
     def wanted_deflection(self, t):
         """Arm deflection [rad] per axis x, y, z it wants at t (zero before it reacts or once done).
 
-        Far from the goal it steers continuously: clip(gain * error, ±max_deflection). Within
+        Far from the goal it steers continuously: clip(gain * error, ±max_deflection), scaled up to the
+        full tilt when no axis would pass the MYO's threshold. Within
         fine_radius_m it moves and waits (the intermittent control of teleoperation with delay): it
         stops, waits to see where the gripper is, then tilts each axis fully for as long as it thinks
         that axis needs at the MYO's speed, and waits again (reaction delay and arm settling)."""
@@ -232,7 +234,11 @@ class SimulatedOperator:
         near = np.linalg.norm(d[:2] if self.planar else d) <= self.p["fine_radius_m"]
         if not near:
             self.pulse, self.wait_until = None, None
-            return np.clip(np.radians(self.p["gain_deg_per_m"]) * self._aimed_error(t, p), -limit, limit)
+            tilt = np.clip(np.radians(self.p["gain_deg_per_m"]) * self._aimed_error(t, p), -limit, limit)
+            top = np.abs(tilt).max()
+            # Away from the goal it always means to move: a tilt that would not pass the threshold it has
+            # learned (a short way to a corner, out of a clearance) it makes full on its main axis.
+            return tilt * (limit / top) if 0.0 < top < self.myo_threshold else tilt
         settle = self.p["reaction_delay_s"] + 1.0 / self.p["arm_frequency_hz"]
         if self.wait_until is None:             # just arrived near: stop and look
             self.wait_until = t + settle

@@ -177,3 +177,12 @@ def test_every_shipped_profile_validates_and_every_parameter_says_what_it_means(
     assert all(spec.meaning for spec in OPERATOR_PROFILE.fields.values())
     with pytest.raises(ValueError, match="profiles: erratic, slow, steady"):
         load_profile("calm")
+
+
+def test_away_from_the_goal_a_short_way_still_gets_a_tilt_past_the_threshold():
+    box = (np.array([0.60, -0.08]) - 0.10, np.array([0.72, 0.16]) + 0.10)   # myo1's block, grown by 10 cm
+    op = SimulatedOperator(profile("steady", perception_error_m=0.0, aim_error_deg=0.0), TARGET - [0, 0.5, 0],
+                           [box], axis_map=MYO["axis_map"], seed=0)
+    op.observe(0.0, np.array([0.5015, -0.152, 0.12]))   # just inside the clearance, where a run stalled
+    tilt = op.wanted_deflection(1.0)
+    assert np.degrees(np.abs(tilt).max()) >= MYO["threshold_deg"]
