@@ -5,24 +5,15 @@ ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covari
 use_sim_time it follows the simulator's clock (and lockstep). ImuRecorder writes what arrives on the
 same topics, timed on receipt in ROS time.
 """
-import os
 import threading
 
 import rospy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from hybrid_sa.imu_recording import Sample, read_recording, write_recording
-from hybrid_sa.params import config_path
+from hybrid_sa.imu_recording import Sample, read_recording, recording_path, write_recording
 from hybrid_sa.ros.conversions import quaternion_to_array
 from hybrid_sa.ros.params import node_params
-
-
-def recording_path(name):
-    """A path as given, or a name under config/recordings/ (".csv" optional)."""
-    if os.path.exists(name):
-        return name
-    return config_path("recordings", name if name.endswith(".csv") else name + ".csv")
 
 
 class ImuReplay:
@@ -56,15 +47,20 @@ class ImuReplay:
 
     def publish(self, sample):
         if sample.q is not None:
-            msg = Imu()
-            msg.header.stamp = rospy.Time.now()
-            msg.header.frame_id = self.params["frame_id"]
-            msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = sample.q
-            msg.angular_velocity_covariance[0] = -1.0
-            msg.linear_acceleration_covariance[0] = -1.0
-            self.imu_pub.publish(msg)
+            self.imu_pub.publish(imu_message(sample.q, rospy.Time.now(), self.params["frame_id"]))
         if sample.gesture:
             self.gesture_pub.publish(String(data=sample.gesture))
+
+
+def imu_message(q, stamp, frame_id):
+    """sensor_msgs/Imu with orientation q (x, y, z, w) only: the other two marked -1, "not provided"."""
+    msg = Imu()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = (float(c) for c in q)
+    msg.angular_velocity_covariance[0] = -1.0
+    msg.linear_acceleration_covariance[0] = -1.0
+    return msg
 
 
 class ImuRecorder:
