@@ -185,7 +185,7 @@ INPUT_TIMEOUT = Positive(5.0, "s", "free-run: an input further than this from th
 TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
 WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
 
-ARCHS = ("none", "sc", "direct", "hybrid")
+ARCHS = ("none", "sc", "direct", "hybrid", "hybrid_goal")   # sim.launch's arch values
 
 SAMPLER = {
     "v_min": List(Real(-2.0, 0.0, "m/s"), 2, meaning="lower (v_x, v_y) of the sampled velocities"),
