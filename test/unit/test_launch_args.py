@@ -70,7 +70,7 @@ def test_the_goal_aware_ca_is_refused_with_the_volumetric_one():
 NO_ADDRESS = "neither ROS_HOSTNAME nor ROS_IP is set: the master and rosout would listen on every interface"
 
 
-@pytest.mark.parametrize("name, args", [("sim.launch", []), ("inspect.launch", ["bag:=x.bag"]))])
+@pytest.mark.parametrize("name, args", [("sim.launch", []), ("inspect.launch", ["bag:=x.bag"])])
 def test_a_launch_without_an_address_stops(name, args):
     run = parse(*args, launch=os.path.join(os.path.dirname(LAUNCH), name), ROS_HOSTNAME=None, ROS_IP=None)
     assert run.returncode != 0
