@@ -28,6 +28,7 @@
   <arg name="start_z" default="0.0" doc="[m] gripper start height; 0: the world's gripper_start (thesis protocol: 0.04)"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="rviz" default="false" doc="rviz with config/hybrid_sa.rviz"/>
+  <arg name="params" default="" doc="a YAML file {node name: {parameter: value}} loaded after every node's config (run_experiments sweep: a point's values); empty: none"/>
   <arg name="provenance" default="" doc="a provenance record file for the trials' JSON and the bag's sidecar (run_experiments passes its own); empty: the supervisor collects one"/>
 
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
@@ -46,6 +47,8 @@
      sc_profile not in ('always_attracted', 'not_attracted')),
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
+    ('params:=%s: valid a path to a .yaml file, or empty' % params,
+     params != '' and not str(params).endswith('.yaml')),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,
      not set(trials.split()) &lt;= set('%s:%d' % (g, i) for g in ('box0', 'box1') for i in range(-2, 3))),
     ] + [('%s:=%s: valid true, false' % (n, v), str(v).lower() not in ('true', 'false'))
@@ -161,6 +164,9 @@
     <!-- Bags (config/trial.yaml bag_topics): no /clock, rosbag play makes it (option clock), and two
          clocks make rviz drop its tf. -->
   </node>
+
+  <!-- Last, so that its values win over every node's config (roslaunch: the last setting of a parameter). -->
+  <rosparam if="$(eval params != '')" file="$(arg params)" command="load"/>
 
   <include if="$(arg rviz)" file="$(find hybrid_sa)/launch/rviz.launch">
     <arg name="v_out" value="$(arg ur_input)"/>

@@ -1167,6 +1167,10 @@ def analyse(suite_name, out_root=RESULTS_DIR, timings=None, suite=None):
 
 # --- command line --------------------------------------------------------------------------------
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["sweep"]:   # run_experiments sweep <spec>: hybrid_sa.sweep
+        from hybrid_sa import sweep
+        return sweep.main(argv[1:])
     ap = argparse.ArgumentParser(prog="run_experiments", description="Runs an experiment suite through "
                                  "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
                                  "figures/, report.md.")

@@ -40,6 +40,7 @@ BAD = {   # argument -> what the message says about it
     "sc_profile:=always": "sc_profile:=always: valid always_attracted, not_attracted",
     "trials:=box0:1 box1:9": "trials:=box0:1 box1:9: valid entries goal:error",
     "gui:=maybe": "gui:=maybe: valid true, false",
+    "params:=point.txt": "params:=point.txt: valid a path to a .yaml file, or empty",
 }
 
 

@@ -1,0 +1,145 @@
+"""Where a sweep's batches run: a local thread pool (each thread a roslaunch with its own master) or Ray.
+
+Both engines take the same function and arguments (hybrid_sa.sweep.run_batch) and hand back a
+concurrent.futures.Future of (node, result), so the runner does not know which one it has:
+
+- LocalEngine(jobs): today's pool of `jobs` threads (run_experiments --jobs).
+- RayEngine(jobs): an embedded Ray started here with num_cpus=jobs and a small object store
+  (nothing to start by hand), or RayEngine(address=...) joining a running cluster (`auto` or
+  HOST:PORT), whose CPUs then decide how many batches run at once. Each batch is one Ray task of one
+  CPU; every node must have the README's setup on the same checkout path (the task imports
+  hybrid_sa and runs roslaunch there).
+
+Ctrl-C: LocalEngine stops the launches of its threads; RayEngine cancels its tasks without force, so
+each task gets a KeyboardInterrupt and stops its own roslaunch (and master) before it ends; then Ray
+is shut down. A forced cancel would kill the worker and leave its roslaunch, in its own session,
+running.
+"""
+import socket
+from concurrent.futures import ThreadPoolExecutor
+
+OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
+ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
+
+
+class EngineError(RuntimeError):
+    """The engine cannot start (Ray missing, cluster unreachable); the message says what to do."""
+
+
+def _stop_launches():
+    from hybrid_sa.experiments import RUNNING, _stop
+    for proc in list(RUNNING):
+        _stop(proc)
+
+
+def _call(fn, *args):
+    """(node, fn(*args)): the node is the Ray node id inside a Ray task, else "local"."""
+    node = "local"
+    try:
+        import ray
+        if ray.is_initialized():
+            node = ray.get_runtime_context().get_node_id()[:8]
+    except ImportError:
+        pass
+    try:
+        return node, fn(*args)
+    except KeyboardInterrupt:   # ray.cancel: the task's launches must not outlive it
+        _stop_launches()
+        raise
+
+
+class LocalEngine:
+    """`jobs` threads on this machine."""
+
+    name = "local"
+
+    def __init__(self, jobs=1):
+        self.jobs = max(1, jobs)
+        self.pool = ThreadPoolExecutor(max_workers=self.jobs)
+
+    def describe(self):
+        return "local pool, %d worker(s)" % self.jobs
+
+    def submit(self, fn, *args):
+        return self.pool.submit(_call, fn, *args)
+
+    def interrupt(self):
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        _stop_launches()
+
+    def close(self):
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def check_address(address):
+    """EngineError unless HOST:PORT answers within ADDRESS_TIMEOUT ("auto" is Ray's to find)."""
+    if address == "auto":
+        return
+    host, sep, port = address.rpartition(":")
+    if not sep or not port.isdigit():
+        raise EngineError("--address %r: expected auto or HOST:PORT (the head's `ray start --head --port`)" % address)
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=ADDRESS_TIMEOUT).close()
+    except OSError as e:
+        raise EngineError("--address %s: no Ray head answers there (%s); start one with `ray start --head "
+                          "--port %s` (README \"Sweeps on a cluster\")" % (address, e, port))
+
+
+class RayEngine:
+    """An embedded local Ray of `jobs` CPUs, or the cluster at `address`."""
+
+    name = "ray"
+
+    def __init__(self, jobs=1, address=None):
+        try:
+            import ray
+        except ImportError:
+            raise EngineError("the Ray engine needs the `ray` package: `make sweep-setup` installs "
+                              "requirements-sweep.txt into .venv (or use --engine local)")
+        if address:
+            check_address(address)
+        self.ray, self.address, self.refs = ray, address, []
+        kwargs = dict(include_dashboard=False, logging_level="warning", configure_logging=True)
+        try:
+            if address:
+                ray.init(address=address, **kwargs)
+            else:
+                ray.init(num_cpus=max(1, jobs), object_store_memory=OBJECT_STORE_BYTES, **kwargs)
+        except (ConnectionError, RuntimeError, ValueError) as e:
+            raise EngineError("Ray did not start%s: %s" % (" at " + address if address else "", e))
+        self.jobs = int(ray.cluster_resources().get("CPU", jobs))
+        self.remote = ray.remote(num_cpus=1, max_retries=0)(_call)
+
+    def describe(self):
+        nodes = [n for n in self.ray.nodes() if n.get("Alive")]
+        return "Ray %s (%s), %d node(s), %d CPU(s)" % (self.ray.__version__, self.address or "embedded",
+                                                       len(nodes), self.jobs)
+
+    def submit(self, fn, *args):
+        ref = self.remote.remote(fn, *args)
+        self.refs.append(ref)
+        return ref.future()
+
+    def interrupt(self):
+        for ref in self.refs:
+            try:
+                self.ray.cancel(ref, force=False)
+            except Exception:  # already finished or gone: nothing to stop
+                pass
+        try:   # let the tasks stop their launches (experiments._stop: up to 20 s each)
+            self.ray.wait(self.refs, num_returns=len(self.refs), timeout=25.0)
+        except Exception:
+            pass
+
+    def close(self):
+        self.ray.shutdown()
+
+
+def make_engine(name, jobs=1, address=None):
+    """The engine of --engine (ray unless local) and --address."""
+    if name == "local":
+        if address:
+            raise EngineError("--address joins a Ray cluster: it needs --engine ray")
+        return LocalEngine(jobs)
+    return RayEngine(jobs, address)
+
