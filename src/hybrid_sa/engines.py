@@ -15,6 +15,7 @@ each task gets a KeyboardInterrupt and stops its own roslaunch (and master) befo
 is shut down. A forced cancel would kill the worker and leave its roslaunch, in its own session,
 running.
 """
+import signal
 import socket
 from concurrent.futures import ThreadPoolExecutor
 
@@ -41,11 +42,17 @@ def _call(fn, *args):
             node = ray.get_runtime_context().get_node_id()[:8]
     except ImportError:
         pass
+    # A Ray worker blocks SIGINT, and a child inherits the mask: roslaunch and its nodes would never see
+    # the supervisor's SIGINT at the trial's end and would shut down only by SIGTERM after roslaunch's
+    # time-outs (a trial of 14 s took 100). Unblocked while this thread starts the launches.
+    blocked = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:
         return node, fn(*args)
     except KeyboardInterrupt:   # ray.cancel: the task's launches must not outlive it
         _stop_launches()
         raise
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
 
 
 class LocalEngine:
