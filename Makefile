@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv build link sim test unit rostest bench experiments screenshot reliability fresh-check clean
+.PHONY: setup apt venv sweep-setup build link sim test unit rostest bench experiments sweep-test screenshot reliability fresh-check clean
 setup: apt venv build
 
 apt:
@@ -37,6 +37,13 @@ $(VENV)/.installed: requirements.txt
 	  [ -x $(PY) ] || /usr/bin/python3 -m venv --system-site-packages $(VENV); \
 	  $(PY) -m pip install -q --disable-pip-version-check -r requirements.txt; \
 	  touch $@; echo "venv: ready in $$((SECONDS - start)) s"
+
+# Ray for `run_experiments sweep` (requirements-sweep.txt): not part of `make setup`, so `make sim` does not wait for it.
+sweep-setup: setup $(VENV)/.installed-sweep
+$(VENV)/.installed-sweep: requirements-sweep.txt $(VENV)/.installed
+	@start=$$SECONDS; echo "sweep-setup: installing requirements-sweep.txt into $(VENV)"; \
+	  $(PY) -m pip install -q --disable-pip-version-check -r requirements-sweep.txt; \
+	  touch $@; echo "sweep-setup: ready in $$((SECONDS - start)) s"
 
 # .ws/src/hybrid_sa holds one symlink per top-level entry of the repo (not one link to the repo root:
 # that would put .ws inside its own package, and rosrun's `find -L` would loop and find every
@@ -61,11 +68,11 @@ sim: setup
 unit: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
 
-rostest: setup
+rostest: setup sweep-setup
 	@$(ROS_ENV); bash test/run_rostests.sh
 
 # Unit tests, then every rostest; pytest's summary line is printed last. Non-zero if anything failed.
-test: setup
+test: setup sweep-setup
 	@$(ROS_ENV); cd $(ROOT) && bash test/run_all.sh
 
 bench: setup
@@ -79,8 +86,13 @@ reliability: setup
 	  faults_lockstep.test faults_freerun.test bad_config.test ca_blend.test sc.test ur_control.test ur_control_freerun.test \
 	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/reliability.md
 
-experiments: setup
+experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
+
+# Sweeps on Ray end to end (test/rostest/sweep/, about 3 min, so not in `make test`): local pool and
+# a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.
+sweep-test: sweep-setup
+	@$(ROS_ENV); cd $(ROOT) && bash test/run_rostests.sh sweep_ray.test
 
 # rviz under Xvfb replays the shipped bag and writes docs/rviz.png.
 screenshot: setup

@@ -15,12 +15,16 @@ each task gets a KeyboardInterrupt and stops its own roslaunch (and master) befo
 is shut down. A forced cancel would kill the worker and leave its roslaunch, in its own session,
 running.
 """
+import os
 import signal
 import socket
 from concurrent.futures import ThreadPoolExecutor
 
 OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
 ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
+# "0": Ray on Linux takes 127.0.0.1 as its node address, as on Windows and macOS, instead of the
+# machine's routable one; read when ray is imported. For the embedded Ray and a one-machine cluster.
+LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 
 class EngineError(RuntimeError):
@@ -98,6 +102,8 @@ class RayEngine:
     name = "ray"
 
     def __init__(self, jobs=1, address=None):
+        if not address:   # Ray's single-machine mode: its node address is 127.0.0.1 (README "Security": loopback)
+            os.environ.setdefault(LOOPBACK_ENV, "0")
         try:
             import ray
         except ImportError:
@@ -111,7 +117,7 @@ class RayEngine:
             if address:
                 ray.init(address=address, **kwargs)
             else:
-                ray.init(num_cpus=max(1, jobs), object_store_memory=OBJECT_STORE_BYTES, **kwargs)
+                ray.init(address="local", num_cpus=max(1, jobs), object_store_memory=OBJECT_STORE_BYTES, **kwargs)
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise EngineError("Ray did not start%s: %s" % (" at " + address if address else "", e))
         self.jobs = int(ray.cluster_resources().get("CPU", jobs))

@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""run_experiments sweep on Ray, end to end with the real sim.launch (config/experiments/sweep_smoke.yaml:
+two points, one trial each, the user's speed swept). The local pool and a two-node Ray cluster on
+loopback (ray.cluster_utils.Cluster, one CPU a node, so both nodes run a point) give identical
+sweep.csv rows, each point's own speed reaching the nodes (the faster user is sooner); a rerun runs
+nothing; SIGINT (Ctrl-C) to a sweep on the embedded Ray ends it with 130 and leaves no roslaunch,
+master or raylet behind."""
+import csv
+import os
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+import rostest
+
+from hybrid_sa.engines import LOOPBACK_ENV
+
+os.environ[LOOPBACK_ENV] = "0"   # before ray is imported: the cluster's nodes on 127.0.0.1
+import ray  # noqa: E402
+from ray.cluster_utils import Cluster  # noqa: E402
+
+STORE = 80 * 1024 ** 2
+
+
+def sweep(out, *extra, timeout=300):
+    cmd = ["rosrun", "hybrid_sa", "run_experiments", "sweep", "sweep_smoke", "--out", out, "--no-progress"] + list(extra)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=dict(os.environ))
+
+
+def read(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def processes(word):
+    """Command lines of the running processes that contain word."""
+    out = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout.splitlines()
+    return [ln for ln in out if word in ln and "ps -eo" not in ln]
+
+
+class SweepRayTest(unittest.TestCase):
+    def test_cluster_rows_equal_the_local_pools_and_a_rerun_resumes(self):
+        with tempfile.TemporaryDirectory() as local, tempfile.TemporaryDirectory() as cluster_out:
+            run = sweep(local, "--engine", "local", "--jobs", "2")
+            self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+            expected = read(os.path.join(local, "sweep_smoke", "sweep.csv"))
+            self.assertEqual([(r["point"], r["status"], r["reason"]) for r in expected],
+                             [("p000", "ok", "success"), ("p001", "ok", "success")])
+            slow, fast = (float(r["time_s"]) for r in expected)
+            self.assertLess(fast, slow)   # sim_input/speed 0.14 vs 0.1 reached the simulated user
+            cluster = Cluster(initialize_head=True, head_node_args={
+                "num_cpus": 1, "object_store_memory": STORE, "include_dashboard": False})
+            try:
+                cluster.add_node(num_cpus=1, object_store_memory=STORE)
+                run = sweep(cluster_out, "--address", cluster.address)
+                self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+                self.assertIn("2 node(s), 2 CPU(s)", run.stdout)
+                out = os.path.join(cluster_out, "sweep_smoke")
+                self.assertEqual(read(os.path.join(out, "sweep.csv")), expected)
+                self.assertEqual(len({t["node"] for t in read(os.path.join(out, "timing.csv"))}), 2)
+                for r in expected:
+                    self.assertTrue(os.path.exists(os.path.join(out, "points", r["point"], "series",
+                                                                r["trial_id"] + ".csv")))
+                self.assertTrue(os.path.exists(os.path.join(out, "report.md")))
+                again = sweep(cluster_out, "--address", cluster.address)
+                self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
+                self.assertIn("0 trials run", again.stdout)
+            finally:
+                ray.shutdown()
+                cluster.shutdown()
+
+    def test_ctrl_c_stops_the_workers_and_their_masters(self):
+        with tempfile.TemporaryDirectory() as out:
+            cmd = ["rosrun", "hybrid_sa", "run_experiments", "sweep", "sweep_smoke", "--out", out, "--no-progress",
+                   "--jobs", "2"]
+            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            deadline = time.monotonic() + 180
+            while not processes("hybrid_sa_sweep_") and time.monotonic() < deadline and proc.poll() is None:
+                time.sleep(0.5)
+            self.assertTrue(processes("hybrid_sa_sweep_"), "no trial started")
+            time.sleep(3.0)   # the nodes are up
+            proc.send_signal(signal.SIGINT)
+            text, _ = proc.communicate(timeout=120)
+            self.assertEqual(proc.returncode, 130, text)
+            self.assertIn("interrupted", text)
+            time.sleep(2.0)
+            self.assertEqual(processes("hybrid_sa_sweep_"), [])   # roslaunch, its master and nodes
+            self.assertEqual(processes("raylet"), [])
+
+
+if __name__ == "__main__":
+    rostest.rosrun("hybrid_sa", "sweep_ray", SweepRayTest)
