@@ -217,11 +217,21 @@ def _value_problems(name, value, nodes, owned, args, via):
     if path[0] in owned.get(nodes[config], ()):
         return ["%s: the launch sets %s's %r itself (from its arguments): sweep that argument instead "
                 "(launch/<argument>)" % (name, nodes[config], path[0])]
-    merged = merge(load_defaults(config), _nested(path, value))
-    found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for k, v, a in param_schema.problems(config, merged)]
-    timeouts = param_schema.timeout_order_problem(
-        {k: merged.get(k.split("/")[1]) for k in param_schema.TIMEOUT_ORDER if k.split("/")[0] == config})
-    return found + (["%s = %r: %s" % (name, value, timeouts)] if timeouts else [])
+    return config_problems({config: _nested(path, value)}, name)
+
+
+def config_problems(overrides, name):
+    """Schema problems of every node config with its overrides {config: nested}, and the timeouts' order
+    across the nodes (param_schema.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
+    merged = {c: merge(load_defaults(c), o) for c, o in overrides.items()}
+    found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for c, m in merged.items()
+             for k, v, a in param_schema.problems(c, m)]
+    values = {}
+    for k in param_schema.TIMEOUT_ORDER:
+        config, key = k.split("/")
+        values[k] = (merged.get(config) or load_defaults(config)).get(key)
+    timeouts = param_schema.timeout_order_problem(values)
+    return found + (["%s: %s" % (name, timeouts)] if timeouts else [])
 
 
 def _ends(dist):
@@ -267,6 +277,14 @@ def load_sweep(name, launch=None, check_launch=True):
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
     values = sample_values(params, spec.get("sampling", "grid"), spec.get("samples", 1), spec.get("seed", 0))
     problems = [p for v in values for n in params for p in _value_problems(n, v[n], *info)]
+    if not problems:   # the point's values together (two timeouts of one order, two keys of one node)
+        for v in values:
+            overrides = {}
+            for n in params:
+                if n not in SPECIAL and not n.startswith(LAUNCH_PREFIX):
+                    config, _, key = n.partition("/")
+                    overrides = merge(overrides, {config: _nested([k for k in key.split("/") if k], v[n])})
+            problems += config_problems(overrides, point_label(v)) if overrides else []
     points = []
     for i, v in enumerate(values):
         try:
