@@ -32,7 +32,7 @@ class EngineError(RuntimeError):
 
 
 def _stop_launches():
-    from hybrid_sa.experiments import RUNNING, _stop
+    from hybrid_sa.experiments.runner import RUNNING, _stop
     for proc in list(RUNNING):
         _stop(proc)
 

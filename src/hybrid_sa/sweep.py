@@ -42,6 +42,7 @@ import itertools
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -52,10 +53,11 @@ from concurrent.futures import FIRST_COMPLETED, wait
 import numpy as np
 import yaml
 
-from hybrid_sa import experiments as ex
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa.engines import EngineError, make_engine
+from hybrid_sa.experiments import results, runner
+from hybrid_sa.experiments import suite as suites
 from hybrid_sa.params import config_path, load_defaults, load_yaml, merge
 from hybrid_sa.world import world_path
 
@@ -191,8 +193,8 @@ def _value_problems(name, value, nodes, owned, args, via):
             return ["%s: %r; expected a name" % (name, value)]
         if name == "world" and not os.path.exists(world_path(value)):
             return ["world: %r: no config/worlds/%s.yaml" % (value, value)]
-        if name == "suite" and not os.path.exists(ex.suite_path(value)):
-            return ["suite: %r: no %s" % (value, ex.suite_path(value))]
+        if name == "suite" and not os.path.exists(suites.suite_path(value)):
+            return ["suite: %r: no %s" % (value, suites.suite_path(value))]
         return []
     if name.startswith(LAUNCH_PREFIX):
         arg = name[len(LAUNCH_PREFIX):]
@@ -263,7 +265,7 @@ def load_sweep(name, launch=None, check_launch=True):
     spec = load_yaml(path)
     spec.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     spec["path"] = os.path.abspath(path)
-    spec["launch"] = tuple(launch or spec.get("launch") or ex.DEFAULT_LAUNCH)
+    spec["launch"] = tuple(launch or spec.get("launch") or runner.DEFAULT_LAUNCH)
     problems = _shape_problems(spec)
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(problems)))
@@ -310,8 +312,8 @@ def point_label(values):
 
 def make_point(pid, values, spec, nodes):
     """The point's trials: its suite's (--only of the spec, its world), with its launch arguments."""
-    suite = ex.load_suite(values.get("suite", spec.get("suite")))
-    trials = ex.select(suite["trials"], ex.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
+    suite = suites.load_suite(values.get("suite", spec.get("suite")))
+    trials = suites.select(suite["trials"], suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
                                                       for k, v in (spec.get("only") or {}).items()]))
     if "world" in values:
         trials = [t for t in trials if t.world == values["world"]]
@@ -338,7 +340,7 @@ def sweep_provenance(spec):
     worlds = sorted({t.world for p in spec["points"] for t in p.trials})
     suites = sorted({p.suite["path"] for p in spec["points"]})
     files = (prov.node_config_files() + [world_path(w) for w in worlds] + suites + [spec["path"]]
-             + ex.launch_files(spec["launch"]))
+             + results.launch_files(spec["launch"]))
     return prov.make_record(prov.code_state(), prov.file_hashes(files),
                             {"command": ["roslaunch"] + list(spec["launch"]),
                              "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>"},
@@ -358,18 +360,18 @@ def run_batch(trials, launch, wall_timeout, record, node_params, declared):
             with open(path, "w") as f:
                 yaml.safe_dump(node_params, f, default_flow_style=False)
             extra.append("params:=" + path)
-        results = ex.run_trials(trials, tmp, launch, wall_timeout, False, extra)
+        outcome = runner.run_trials(trials, tmp, launch, wall_timeout, False, extra)
         files = {}
         for sub in ("series", "logs"):
             for folder, _, names in os.walk(os.path.join(tmp, sub)):
                 for n in names:
                     with open(os.path.join(folder, n), "rb") as f:
                         files[os.path.relpath(os.path.join(folder, n), tmp)] = f.read()
-    return results, files
+    return outcome, files
 
 
 def columns(spec):
-    return ("point",) + tuple(spec["parameters"]) + ex.COLUMNS
+    return ("point",) + tuple(spec["parameters"]) + results.COLUMNS
 
 
 def write_sweep_csv(path, spec, rows):
@@ -399,7 +401,7 @@ def _write_files(point_dir, files, record):
 def _append_timing(path, timing):
     new = not os.path.exists(path)
     with open(path, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=("point", "node", "attempt") + ex.TIMING_COLUMNS, extrasaction="ignore",
+        w = csv.DictWriter(f, fieldnames=("point", "node", "attempt") + runner.TIMING_COLUMNS, extrasaction="ignore",
                            lineterminator="\n")
         if new:
             w.writeheader()
@@ -416,7 +418,7 @@ def check_resume(out_dir, rows, current):
                          % (os.path.join(out_dir, "sweep.csv"), current["id"], "\n  ".join(lines), out_dir))
 
 
-def run_sweep(spec, engine, out_root=ex.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
+def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
               limit=None):
     """Run the pending trials of the sweep's points (the first `limit` points when given) on the engine;
     returns (rows, timings of this run, [rows that failed twice]). Rows are written after every batch."""
@@ -425,16 +427,16 @@ def run_sweep(spec, engine, out_root=ex.RESULTS_DIR, batch=10, wall_timeout=120.
         print("sweep: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "sweep.csv")
-    stored = ex.read_trials_csv(csv_path)
+    stored = results.read_trials_csv(csv_path)
     current = sweep_provenance(spec)
     check_resume(out_dir, stored, current)
     prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {(r["point"], r["trial_id"]): r for r in stored}
     points = spec["points"][:limit] if limit else spec["points"]
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
-    work = [(p, g) for p in points for g in ex.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
+    work = [(p, g) for p in points for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
                                                        max(1, batch))]
-    declared = ex.declared_args(spec["launch"]) if work else set()
+    declared = runner.declared_args(spec["launch"]) if work else set()
     if batch > 1 and work and "trials" not in declared:
         batch = 1
         work = [(p, [t]) for p, g in work for t in g]
@@ -462,14 +464,14 @@ def run_sweep(spec, engine, out_root=ex.RESULTS_DIR, batch=10, wall_timeout=120.
             for fut in finished:
                 point, group, attempt = futures.pop(fut)
                 try:
-                    node, (results, files) = fut.result()
+                    node, (outcome, files) = fut.result()
                 except Exception as e:  # a task that died (worker lost, import error) still leaves rows
                     node, files = "?", {}
-                    results = [(ex.result_row(t, error="runner: %s: %s" % (type(e).__name__, str(e)[:200])),
+                    outcome = [(results.result_row(t, error="runner: %s: %s" % (type(e).__name__, str(e)[:200])),
                                 {"trial_id": t.trial_id}) for t in group]
                 _write_files(os.path.join(out_dir, "points", point.id), files, current)
-                retry = [t for t, (row, _) in zip(group, results) if row["status"] != "ok"]
-                for row, timing in results:
+                retry = [t for t, (row, _) in zip(group, outcome) if row["status"] != "ok"]
+                for row, timing in outcome:
                     row.update(point.values, point=point.id, provenance=current["id"])
                     rows[(point.id, row["trial_id"])] = row
                     timing.update(point=point.id, node=node, attempt=attempt)
@@ -480,7 +482,7 @@ def run_sweep(spec, engine, out_root=ex.RESULTS_DIR, batch=10, wall_timeout=120.
                     submit(point, retry, 2)
                 else:
                     failed += [rows[(point.id, t.trial_id)] for t in retry]
-                bar.set_postfix_str("%s %s" % (point.id, results[-1][0]["reason"][:24]), refresh=False)
+                bar.set_postfix_str("%s %s" % (point.id, outcome[-1][0]["reason"][:24]), refresh=False)
                 bar.update(len(group) - (len(retry) if attempt == 1 else 0))
     except KeyboardInterrupt:
         engine.interrupt()
@@ -491,6 +493,18 @@ def run_sweep(spec, engine, out_root=ex.RESULTS_DIR, batch=10, wall_timeout=120.
 
 
 # --- command line -----------------------------------------------------------------------------------
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _interruptible():
+    """SIGTERM (kill, a job scheduler) stops a sweep as Ctrl-C does; and SIGINT is handled even when this
+    process was started with it ignored (a background job of a non-interactive shell): an ignored SIGINT
+    is inherited by roslaunch and its nodes, which then shut down only by SIGTERM, 15 s per launch."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
                                  "spec over node parameters, launch arguments, worlds and suites) through "
@@ -501,7 +515,7 @@ def main(argv=None):
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
     ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel batches on this machine (not with --address)")
     ap.add_argument("--limit", type=int, default=None, metavar="N", help="run only the first N points")
-    ap.add_argument("--out", default=ex.RESULTS_DIR, help="results root (default: the package's results/)")
+    ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")
     ap.add_argument("--batch", type=int, default=10, metavar="N", help="as run_experiments --batch")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds per trial before it is killed")
@@ -523,6 +537,7 @@ def main(argv=None):
             print("%s  %d trials  %s" % (p.id, len(p.trials), point_label(p.values)))
         return 0
     from hybrid_sa import sweep_report
+    _interruptible()
     failed = []
     if not args.analyse_only:
         try:

@@ -17,8 +17,9 @@ import re
 
 import numpy as np
 
-from hybrid_sa import experiments as ex
 from hybrid_sa import findings as thesis_findings
+from hybrid_sa.experiments import analysis, figures, report, results
+from hybrid_sa.experiments import suite as suites
 from hybrid_sa.mechanisms import mechanisms
 from hybrid_sa.params import load_defaults, merge
 
@@ -43,12 +44,12 @@ def complete_points(spec, rows):
 
 def point_findings(point, rows, point_dir, data):
     """compare()'s (finding, thesis, measured, reproduced, why) for one point's rows."""
-    every = ex.with_collision_split(ex.with_ca_input(ex.ok_rows(rows), point.suite), point_dir)
-    stats_rows = [r for r in every if r["sim"] not in ex.ablations(point.suite)]
-    series = ex.load_all_series(point_dir, every)
+    every = analysis.with_collision_split(report.with_ca_input(results.ok_rows(rows), point.suite), point_dir)
+    stats_rows = [r for r in every if r["sim"] not in suites.ablations(point.suite)]
+    series = analysis.load_all_series(point_dir, every)
     trial = merge(load_defaults("trial"), point.node_params.get("trial_supervisor", {}))
     found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
-    return thesis_findings.compare(data, stats_rows, ex.significance(stats_rows), series, found)
+    return thesis_findings.compare(data, stats_rows, analysis.significance(stats_rows), series, found)
 
 
 def robustness(spec, complete, out_dir, data=None):
@@ -78,7 +79,7 @@ def robustness_table(entries):
             listed += "; ... and %d more" % (len(breaks) - BREAKS_LISTED)
         body.append((f, thesis, "%d of %d" % (held, n) if n else "not measured",
                      "%.0f %%" % (100 * share) if n else "—", listed or "—"))
-    return ex._md_table(("finding", "thesis (ch. 3)", "holds at", "share", "breaks at"), body)
+    return report._md_table(("finding", "thesis (ch. 3)", "holds at", "share", "breaks at"), body)
 
 
 def _axis(values):
@@ -103,11 +104,11 @@ def _value(row, name):
 
 def heatmap(rows, a, b, path):
     """Success rate and mean time per architecture over parameters a (x) and b (y, None: one row)."""
-    ex_rows = ex.ok_rows(rows)
-    archs = ex._archs(ex_rows)
+    ex_rows = results.ok_rows(rows)
+    archs = analysis._archs(ex_rows)
     xlabels, xi = _axis([_value(r, a) for r in ex_rows])
     ylabels, yi = _axis([_value(r, b) for r in ex_rows]) if b else (["all"], [0] * len(ex_rows))
-    fig, axes = ex._figure(2, len(archs), width=3.0 + 0.3 * len(xlabels), height=2.2 + 0.3 * len(ylabels))
+    fig, axes = figures._figure(2, len(archs), width=3.0 + 0.3 * len(xlabels), height=2.2 + 0.3 * len(ylabels))
     for col, arch in enumerate(archs):
         for row, (metric, label, cmap) in enumerate((("success", "success rate", "viridis"),
                                                      ("time_s", "mean time [s]", "magma_r"))):
@@ -128,7 +129,7 @@ def heatmap(rows, a, b, path):
             ax.set_yticks(range(len(ylabels)), ylabels, fontsize=7)
             ax.set_xlabel(a, fontsize=8)
             ax.set_ylabel(b or "", fontsize=8)
-            ax.set_title("%s: %s" % (ex.ARCH_LABELS.get(arch, arch), label), fontsize=9)
+            ax.set_title("%s: %s" % (suites.ARCH_LABELS.get(arch, arch), label), fontsize=9)
             fig.colorbar(image, ax=ax, shrink=0.8)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     fig.savefig(path, dpi=90)
@@ -139,17 +140,17 @@ def _file_name(*names):
     return "heat_" + "__".join(re.sub(r"[^A-Za-z0-9_.-]", "_", n) for n in names if n) + ".png"
 
 
-def analyse(spec, out_root=ex.RESULTS_DIR):
+def analyse(spec, out_root=results.RESULTS_DIR):
     """figures/ and report.md of results/<sweep>/ from sweep.csv; None without a complete point."""
     out_dir = os.path.join(out_root, spec["name"])
-    rows = ex.read_trials_csv(os.path.join(out_dir, "sweep.csv"))
+    rows = results.read_trials_csv(os.path.join(out_dir, "sweep.csv"))
     complete, incomplete = complete_points(spec, rows)
     if not complete:
         return None
     done = [r for _, g in complete for r in g]
     swept = [n for n in spec["parameters"] if len({r[n] for r in done}) > 1]
     pairs = list(itertools.combinations(swept, 2)) or [(n, None) for n in swept]
-    figures = [heatmap(done, a, b, os.path.join(out_dir, "figures", _file_name(a, b))) for a, b in pairs]
+    drawn = [heatmap(done, a, b, os.path.join(out_dir, "figures", _file_name(a, b))) for a, b in pairs]
     entries = robustness(spec, complete, out_dir)
     total = len(spec["points"])
     parts = ["# Sweep `%s`\n" % spec["name"],
@@ -163,12 +164,12 @@ def analyse(spec, out_root=ex.RESULTS_DIR):
              "Share of the complete points where each finding holds (hybrid_sa.findings' rules), and the "
              "points where it breaks.\n", robustness_table(entries), "",
              "## Points\n",
-             ex._md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
+             report._md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
                           [(p.id,) + tuple(p.values[n] for n in spec["parameters"])
                            + (len(g), sum(int(r["success"]) for r in g),
                               "%.2f" % np.mean([float(r["time_s"]) for r in g])) for p, g in complete]), "",
              "## Heatmaps\n"]
-    parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in figures]
+    parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(parts))

@@ -134,7 +134,7 @@ def test_rows_per_point_a_failed_trial_is_retried_once_then_named_and_a_rerun_re
     spec = smoke_sweep(tmp_path)
     calls = []
     sc_trial = "smoke-sim1_central-sc-box1-e+0"
-    monkeypatch.setattr(sweep.ex, "declared_args", lambda launch: {"trials", "params", "provenance"})
+    monkeypatch.setattr(sweep.runner, "declared_args", lambda launch: {"trials", "params", "provenance"})
     monkeypatch.setattr(sweep, "run_batch", fake_batch(fail_always={(0.2, sc_trial)},
                                                        fail_once={(0.1, sc_trial)}, calls=calls))
     engine = LocalEngine(2)
@@ -161,7 +161,7 @@ def test_rows_per_point_a_failed_trial_is_retried_once_then_named_and_a_rerun_re
 
 def test_the_report_has_the_robustness_table_and_heatmaps(tmp_path, monkeypatch):
     spec = load(tmp_path, {"sim_input/speed": [0.1, 0.2], "blend/k": [5.0, 10.0]})
-    monkeypatch.setattr(sweep.ex, "declared_args", lambda launch: {"trials", "params", "provenance"})
+    monkeypatch.setattr(sweep.runner, "declared_args", lambda launch: {"trials", "params", "provenance"})
     monkeypatch.setattr(sweep, "run_batch", fake_batch(calls=[]))
     engine = LocalEngine(1)
     sweep.run_sweep(spec, engine, str(tmp_path / "out"), progress=False, limit=3)
