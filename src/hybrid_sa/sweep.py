@@ -38,6 +38,7 @@ of its own provenance (code, configs, worlds, suites, the spec), and refuses oth
 import argparse
 import csv
 import dataclasses
+import functools
 import itertools
 import math
 import os
@@ -55,7 +56,7 @@ import yaml
 
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
-from hybrid_sa.engines import EngineError, make_engine
+from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
 from hybrid_sa.params import config_path, load_defaults, load_yaml, merge
@@ -222,16 +223,19 @@ def _value_problems(name, value, nodes, owned, args, via):
     return config_problems({config: _nested(path, value)}, name)
 
 
+_defaults = functools.lru_cache(maxsize=None)(load_defaults)   # read only: merge() copies
+
+
 def config_problems(overrides, name):
     """Schema problems of every node config with its overrides {config: nested}, and the timeouts' order
     across the nodes (param_schema.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
-    merged = {c: merge(load_defaults(c), o) for c, o in overrides.items()}
+    merged = {c: merge(_defaults(c), o) for c, o in overrides.items()}
     found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for c, m in merged.items()
              for k, v, a in param_schema.problems(c, m)]
     values = {}
     for k in param_schema.TIMEOUT_ORDER:
         config, key = k.split("/")
-        values[k] = (merged.get(config) or load_defaults(config)).get(key)
+        values[k] = (merged.get(config) or _defaults(config)).get(key)
     timeouts = param_schema.timeout_order_problem(values)
     return found + (["%s: %s" % (name, timeouts)] if timeouts else [])
 
@@ -287,10 +291,10 @@ def load_sweep(name, launch=None, check_launch=True):
                     config, _, key = n.partition("/")
                     overrides = merge(overrides, {config: _nested([k for k in key.split("/") if k], v[n])})
             problems += config_problems(overrides, point_label(v)) if overrides else []
-    points = []
+    points, loaded = [], {}
     for i, v in enumerate(values):
         try:
-            points.append(make_point("p%03d" % i, v, spec, info[0]))
+            points.append(make_point("p%03d" % i, v, spec, info[0], loaded))
         except (ValueError, OSError) as e:
             problems.append("point p%03d (%s): %s" % (i, point_label(v), e))
     combos = sorted({t.launch_extra for p in points for t in p.trials})
@@ -310,9 +314,11 @@ def point_label(values):
     return ", ".join("%s=%s" % kv for kv in values.items())
 
 
-def make_point(pid, values, spec, nodes):
-    """The point's trials: its suite's (--only of the spec, its world), with its launch arguments."""
-    suite = suites.load_suite(values.get("suite", spec.get("suite")))
+def make_point(pid, values, spec, nodes, loaded):
+    """The point's trials: its suite's (--only of the spec, its world), with its launch arguments;
+    loaded: {suite name: suite} of the points so far."""
+    name = values.get("suite", spec.get("suite"))
+    suite = loaded[name] = loaded.get(name) or suites.load_suite(name)
     trials = suites.select(suite["trials"], suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
                                                       for k, v in (spec.get("only") or {}).items()]))
     if "world" in values:
@@ -528,8 +534,10 @@ def main(argv=None):
         print("sweep: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
         return 2
     try:
+        if args.address and not args.list:
+            check_address(args.address)   # the quickest check first
         spec = load_sweep(args.spec, args.launch, check_launch=not args.list)
-    except SweepError as e:
+    except (SweepError, EngineError) as e:
         print("sweep: %s" % e, file=sys.stderr)
         return 2
     if args.list:
