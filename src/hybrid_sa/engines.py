@@ -21,6 +21,7 @@ import socket
 from concurrent.futures import ThreadPoolExecutor
 
 OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
+STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner._stop: up to 20 s, roslaunch's own more)
 ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
 # "0": Ray on Linux takes 127.0.0.1 as its node address, as on Windows and macOS, instead of the
 # machine's routable one; read when ray is imported. For the embedded Ray and a one-machine cluster.
@@ -140,7 +141,7 @@ class RayEngine:
             except Exception:  # already finished or gone: nothing to stop
                 pass
         try:   # let the tasks stop their launches (experiments._stop: up to 20 s each)
-            self.ray.wait(self.refs, num_returns=len(self.refs), timeout=25.0)
+            self.ray.wait(self.refs, num_returns=len(self.refs), timeout=STOP_WAIT)
         except Exception:
             pass
 
