@@ -56,6 +56,7 @@ import yaml
 
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
+from hybrid_sa import tick_protocol
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -228,15 +229,15 @@ _defaults = functools.lru_cache(maxsize=None)(load_defaults)   # read only: merg
 
 def config_problems(overrides, name):
     """Schema problems of every node config with its overrides {config: nested}, and the timeouts' order
-    across the nodes (param_schema.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
+    across the nodes (tick_protocol.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
     merged = {c: merge(_defaults(c), o) for c, o in overrides.items()}
     found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for c, m in merged.items()
              for k, v, a in param_schema.problems(c, m)]
     values = {}
-    for k in param_schema.TIMEOUT_ORDER:
+    for k in tick_protocol.TIMEOUT_ORDER:
         config, key = k.split("/")
         values[k] = (merged.get(config) or _defaults(config)).get(key)
-    timeouts = param_schema.timeout_order_problem(values)
+    timeouts = tick_protocol.timeout_order_problem(values)
     return found + (["%s: %s" % (name, timeouts)] if timeouts else [])
 
 
