@@ -367,7 +367,10 @@ def run_batch(trials, launch, wall_timeout, record, node_params, declared):
             with open(path, "w") as f:
                 yaml.safe_dump(node_params, f, default_flow_style=False)
             extra.append("params:=" + path)
-        outcome = runner.run_trials(trials, tmp, launch, wall_timeout, False, extra)
+        try:
+            outcome = runner.run_trials(trials, tmp, launch, wall_timeout, False, extra)
+        finally:
+            end_leftovers(tmp)
         files = {}
         for sub in ("series", "logs"):
             for folder, _, names in os.walk(os.path.join(tmp, sub)):
@@ -375,6 +378,21 @@ def run_batch(trials, launch, wall_timeout, record, node_params, declared):
                     with open(os.path.join(folder, n), "rb") as f:
                         files[os.path.relpath(os.path.join(folder, n), tmp)] = f.read()
     return outcome, files
+
+
+def end_leftovers(folder):
+    """SIGTERM every process whose command line names folder, a batch's scratch folder: its launch's
+    master and nodes (each in its own session) outlive a roslaunch killed before it stopped them
+    (Ctrl-C or a wall time-out on a loaded machine); after a normal end there are none."""
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open("/proc/%s/cmdline" % entry, "rb") as f:
+                    named = folder.encode() in f.read()
+                if named and int(entry) != os.getpid():
+                    os.kill(int(entry), signal.SIGTERM)
+            except OSError:
+                pass
 
 
 def columns(spec):
