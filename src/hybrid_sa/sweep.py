@@ -380,19 +380,34 @@ def run_batch(trials, launch, wall_timeout, record, node_params, declared):
     return outcome, files
 
 
-def end_leftovers(folder):
-    """SIGTERM every process whose command line names folder, a batch's scratch folder: its launch's
-    master and nodes (each in its own session) outlive a roslaunch killed before it stopped them
-    (Ctrl-C or a wall time-out on a loaded machine); after a normal end there are none."""
+def _named(folder):
+    out = []
     for entry in os.listdir("/proc"):
-        if entry.isdigit():
+        if entry.isdigit() and int(entry) != os.getpid():
             try:
                 with open("/proc/%s/cmdline" % entry, "rb") as f:
-                    named = folder.encode() in f.read()
-                if named and int(entry) != os.getpid():
-                    os.kill(int(entry), signal.SIGTERM)
+                    if folder.encode() in f.read():
+                        out.append(int(entry))
             except OSError:
                 pass
+    return out
+
+
+def end_leftovers(folder, grace=5.0):
+    """End every process whose command line names folder, a batch's scratch folder: its launch's master
+    and nodes (each in its own session) outlive a roslaunch killed before it stopped them (Ctrl-C or a
+    wall time-out on a loaded machine); SIGTERM, then SIGKILL after `grace` s. After a normal end there
+    are none."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        pids = _named(folder)
+        for pid in pids:
+            try:
+                os.kill(pid, sig)
+            except OSError:
+                pass
+        deadline = time.monotonic() + grace
+        while pids and _named(folder) and time.monotonic() < deadline:
+            time.sleep(0.2)
 
 
 def columns(spec):
