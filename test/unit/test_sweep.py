@@ -73,7 +73,7 @@ def test_points_apply_worlds_suites_and_launch_arguments(tmp_path):
     ({"sc/no_such_gain": [1.0]}, "sc/no_such_gain: no_such_gain = 1.0; allowed: no such parameter"),
     ({"blend/h": [0.5, 1.5]}, "blend/h: h = 1.5; allowed: a number in (0.0, 1.0]"),
     ({"warp/speed": [1]}, "warp/speed: no node config 'warp'"),
-    ({"smoke/tick_rate": [30.0]}, "no node of the launch loads config/smoke.yaml"),
+    ({"study/seed": [1]}, "no node of the launch loads config/study.yaml"),
     ({"sc/profile": ["always_attracted"]}, "sweep that argument instead"),
     ({"launch/arch": ["sc"]}, "the launch has no argument 'arch' a sweep may set"),
     ({"launch/start_z": [0.02]}, "launch/start_z: 0.02: a number in [0.0, 0.0] or a number in [0.04, 0.8] m"),
