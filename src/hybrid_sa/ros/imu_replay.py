@@ -3,7 +3,7 @@
 ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covariances are marked
 -1, "not provided") and myo/gesture (std_msgs/String) at the recording's times in ROS time, so under
 use_sim_time it follows the simulator's clock (and lockstep). ImuRecorder writes what arrives on the
-same topics, timed on receipt in ROS time.
+same topics, timed on receipt in ROS time (an IMU outside myo.yaml's imu_frames is not recorded).
 """
 import threading
 
@@ -12,8 +12,11 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
 from hybrid_sa.imu_recording import Sample, read_recording, recording_path, write_recording
+from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.conversions import quaternion_to_array
+from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.validation import frame_problem
 
 
 class ImuReplay:
@@ -70,8 +73,16 @@ class ImuRecorder:
         self.path = path
         self.samples = []
         self._lock = threading.Lock()
-        rospy.Subscriber("myo/imu", Imu, lambda m: self._add(quaternion_to_array(m.orientation), None))
+        self.imu_frames = load_defaults("myo")["imu_frames"]   # what the MYO control would accept
+        rospy.Subscriber("myo/imu", Imu, self.on_imu)
         rospy.Subscriber("myo/gesture", String, lambda m: self._add(None, m.data.strip().upper()))
+
+    def on_imu(self, msg):
+        problem = frame_problem(msg.header.frame_id, self.imu_frames)
+        if problem:
+            warn_throttled("imu_record_frame", "imu record: myo/imu not recorded (%s): not the armband's", problem)
+            return
+        self._add(quaternion_to_array(msg.orientation), None)
 
     def _add(self, q, gesture):
         with self._lock:
