@@ -62,6 +62,8 @@
     ('operator:=%s: valid %s, or a path to a .yaml; only with input:=myo and no myo_replay' % (operator, operators.replace(' ', ', ')),
      operator != '' and (input != 'myo' or myo_replay != '' or (operator not in operators.split() and not str(operator).endswith('.yaml')))),
     ('operator_seed:=%s: valid a non-negative integer' % operator_seed, not str(operator_seed).isdigit()),
+    ('start_z:=%s: valid 0, or a height in [0.04, 0.8] m' % start_z,
+     not (str(start_z).replace('.', '', 1).isdigit() and (float(start_z) == 0 or 0.04 &lt;= float(start_z) &lt;= 0.8))),
     ('params:=%s: valid a path to a .yaml file, or empty' % params,
      params != '' and not str(params).endswith('.yaml')),
     ('trials:=%s: valid entries goal:error, goal box0 or box1, error -2..2' % trials,

@@ -28,7 +28,7 @@ def test_the_launchs_world_list_is_config_worlds():
 
 @pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
                                   ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"],
-                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"]])
+                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"], ["start_z:=0.04"]])
 def test_valid_arguments_parse(args):
     run = parse(*args)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -45,6 +45,7 @@ BAD = {   # argument -> what the message says about it
     "sc_profile:=always": "sc_profile:=always: valid always_attracted, not_attracted",
     "trials:=box0:1 box1:9": "trials:=box0:1 box1:9: valid entries goal:error",
     "gui:=maybe": "gui:=maybe: valid true, false",
+    "start_z:=-0.1": "start_z:=-0.1: valid 0, or a height in [0.04, 0.8] m",
     "params:=point.txt": "params:=point.txt: valid a path to a .yaml file, or empty",
 }
 
