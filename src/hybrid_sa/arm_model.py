@@ -142,8 +142,11 @@ def bounding_spheres(points):
     mids = (edges[:-1] + edges[1:]) / 2.0
     slab = np.clip(np.searchsorted(edges, along, side="right") - 1, 0, n - 1)
     centres = centre + np.outer(mids, axis)
-    radii = np.zeros(n)
-    np.maximum.at(radii, slab, np.linalg.norm(points - centres[slab], axis=1))
+    # A slab's sphere bounds the points of its neighbours too: the shape between two sampled points on
+    # either side of a slab edge (a mesh edge, a cylinder's rim) lies in the sphere that holds both.
+    near = np.abs(slab[None, :] - np.arange(n)[:, None]) <= 1
+    distance = np.linalg.norm(points[None, :, :] - centres[:, None, :], axis=2)
+    radii = np.where(near, distance, 0.0).max(axis=1)
     keep = np.bincount(slab, minlength=n) > 0
     return centres[keep], radii[keep]
 
