@@ -3,13 +3,14 @@
 # suite's 160 trials of sim1-sim4 (the ablations left out) through the real node graph.
 # Ranges: plausible values around ours, each kept inside what its role needs (m_far < m_close as
 # thesis 2.2 requires; the CA's gripper radius leaves sim3/sim4's 0.20 m passages passable).
-# Sized for about an hour on the 2-core machine with --jobs 2 (README "Sensitivity sweeps"):
+# Sized for about an hour on the 2-core machine with --jobs 2 (8 points x 160 trials at ~2.8 s a
+# trial; README "Sensitivity sweeps"):
 #   make experiments ARGS="sweep sensitivity --jobs 2"
 name: sensitivity
 suite: thesis
 only: {sim: [sim1, sim2, sim3, sim4]}
 sampling: random
-samples: 11
+samples: 8
 seed: 16
 parameters:
   sim_input/speed: {uniform: [0.07, 0.14]}                   # user's base speed v_o [m/s] (ours 0.1)

@@ -131,25 +131,24 @@ def _round(value):
 
 def sample_values(parameters, sampling, samples, seed):
     """[{name: value}] of the points: every combination of the lists (grid), or `samples` draws
-    (random: a list's value uniformly, uniform / log_uniform / integers [lo, hi] inclusive)."""
+    (random: a list's value uniformly, uniform / log_uniform / integers [lo, hi] inclusive), drawn point
+    by point, so the first k points are the same whatever `samples` is (a spec can be resized)."""
     names = list(parameters)
     if sampling == "grid":
         return [dict(zip(names, combo)) for combo in itertools.product(*(parameters[n] for n in names))]
     rng = np.random.default_rng(seed)
-    columns = {}
-    for n in names:
-        dist = parameters[n]
-        if isinstance(dist, list):
-            columns[n] = [dist[i] for i in rng.integers(0, len(dist), samples)]
-        else:
-            kind, (lo, hi) = next(iter(dist.items()))
-            if kind == "uniform":
-                columns[n] = [_round(v) for v in rng.uniform(lo, hi, samples)]
-            elif kind == "log_uniform":
-                columns[n] = [_round(v) for v in np.exp(rng.uniform(math.log(lo), math.log(hi), samples))]
-            else:
-                columns[n] = [int(v) for v in rng.integers(lo, hi + 1, samples)]
-    return [{n: columns[n][i] for n in names} for i in range(samples)]
+    return [{n: _draw(rng, parameters[n]) for n in names} for _ in range(samples)]
+
+
+def _draw(rng, dist):
+    if isinstance(dist, list):
+        return dist[int(rng.integers(0, len(dist)))]
+    kind, (lo, hi) = next(iter(dist.items()))
+    if kind == "uniform":
+        return _round(rng.uniform(lo, hi))
+    if kind == "log_uniform":
+        return _round(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+    return int(rng.integers(lo, hi + 1))
 
 
 def _nested(key_path, value):

@@ -58,6 +58,7 @@ def test_grid_is_every_combination_and_random_draws_stay_in_their_ranges():
                for d in draws)
     assert {d["i"] for d in draws} == {2, 3, 4} and sum(d["l"] < 100 for d in draws) > 50   # log: a decade each
     assert draws == sweep.sample_values(params, "random", 200, 3) != sweep.sample_values(params, "random", 200, 4)
+    assert sweep.sample_values(params, "random", 7, 3) == draws[:7]   # resizing a spec keeps its first points
 
 
 def test_points_apply_worlds_suites_and_launch_arguments(tmp_path):
