@@ -57,8 +57,6 @@
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
     ('ca_mode:=%s: valid planar, volumetric' % ca_mode, ca_mode not in ('planar', 'volumetric')),
-    ('ca_mode:=volumetric with arch:=hybrid_goal: valid only planar (the goal-aware CA scores planar candidates)',
-     ca_mode == 'volumetric' and arch == 'hybrid_goal'),
     ('operator:=%s: valid %s, or a path to a .yaml; only with input:=myo and no myo_replay' % (operator, operators.replace(' ', ', ')),
      operator != '' and (input != 'myo' or myo_replay != '' or (operator not in operators.split() and not str(operator).endswith('.yaml')))),
     ('operator_seed:=%s: valid a non-negative integer' % operator_seed, not str(operator_seed).isdigit()),

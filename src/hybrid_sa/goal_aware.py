@@ -67,6 +67,7 @@ batch of trials the first tick after a reset may see the last belief of the tria
 cannot matter at a start in free space, where (G.5) gives v_in.
 """
 import dataclasses
+import functools
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
@@ -149,6 +150,16 @@ def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
     return int(order[0])
 
 
+@dataclasses.dataclass
+class CandidateSpace:
+    """Where GoalAwareAvoidance re-chooses: the sampler (times, c_scale, u_scale), cost_of((N, T, D) trajectories)
+    -> (N, T) costs, and pick(commands, cost) -> (index or -1, acceptable (N,)): the first candidate in order of
+    cost that a further check accepts (the volumetric arm check), or None (the lowest cost wins)."""
+    sampler: object
+    cost_of: object
+    pick: object = None
+
+
 class GoalAwareAvoidance:
     """Eq. G.1-G.6 over one costmap and its goals: re-chooses among the candidates of an Evaluation of `sampler`."""
 
@@ -186,40 +197,61 @@ class GoalAwareAvoidance:
         out[inside] = field[cells[inside, 1].astype(int), cells[inside, 0].astype(int)]
         return out
 
-    def sent(self, evaluation):
-        """Eq. G.6: (commands, safe, sent trajectories (N, T, 2), eq. 2.28 objective) with every candidate sent
+    def planar(self):
+        """The thesis's candidates: this costmap's cell costs and the planar sampler, nothing more to check."""
+        return CandidateSpace(self.sampler, self.costmap.cost_at)
+
+    def sent(self, evaluation, space):
+        """Eq. G.6: (commands, safe, sent trajectories (N, T, D), eq. 2.28 objective) with every candidate sent
         at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates while escaping an
         inscribed cell."""
         points, executed = evaluation.points, evaluation.executed
-        costs = self.costmap.cost_at(points)                 # (N, T) along the sampled S (eq. 2.27)
+        costs = space.cost_of(points)                               # (N, T) along the sampled S (eq. 2.27)
         if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
             return evaluation.commands, evaluation.safe, executed, evaluation.cost
         v = evaluation.velocities
         v_in = v[-1]
-        speed, limit = np.hypot(v[:, 0], v[:, 1]), np.hypot(*v_in)
+        speed, limit = norm(v), norm(v_in)
         slower = speed <= limit
         commands = np.where(slower[:, None], v, evaluation.commands)
         trajectories = np.where(slower[:, None, None], points, executed)
-        safe = self.costmap.cost_at(trajectories).max(axis=1) < INSCRIBED
-        u_dist = np.hypot(*(v - v_in).T) * self.sampler.times.sum()
-        objective = costs.sum(axis=1, dtype=np.int64) * self.sampler.c_scale + u_dist * self.sampler.u_scale
+        safe = space.cost_of(trajectories).max(axis=1) < INSCRIBED
+        u_dist = norm(v - v_in) * space.sampler.times.sum()
+        objective = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale + u_dist * space.sampler.u_scale
         return commands, safe, trajectories, np.where(safe, objective, np.inf)
 
-    def choose(self, evaluation, belief):
-        """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept)."""
+    def choose(self, evaluation, belief, space=None):
+        """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept).
+
+        Over the planar candidates by default; the volumetric CA passes its CandidateSpace (3D sampler and
+        cost, the arm check best-first over the re-chosen order). The goal term stays
+        planar (G.1-G.4 on the CA's 2D costmap, x/y of the points): the 2D projection blocks what any height
+        blocks, so a wall the 3D CA may pass over leaves D infinite behind it and the thesis's choice stands."""
         user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
         if not np.any(evaluation.velocities[user]) or (
                 evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]):
             return evaluation                      # v_in is (one of) eq. 2.28's best: the thesis's answer
-        commands, safe, trajectories, objective = self.sent(evaluation)
+        space = space or self.planar()
+        commands, safe, trajectories, objective = self.sent(evaluation, space)
         if not safe.any():
             return evaluation
-        x_o = trajectories[-1, 0]
-        g = user_goal(x_o, evaluation.velocities[user], self.goals_xy)
+        x_o = trajectories[-1, 0, :2]
+        g = user_goal(x_o, evaluation.velocities[user][:2], self.goals_xy)
         weight = self.weight(belief, x_o, g) if g >= 0 else 0.0
         cost = objective
         if weight > 0.0:
-            progress = self.progress(g, x_o, trajectories)
+            progress = self.progress(g, x_o, trajectories[..., :2])
             if np.all(np.isfinite(progress[safe])):
-                cost = objective + self.sampler.u_scale * weight * np.where(safe, progress, 0.0)
-        return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
+                cost = objective + space.sampler.u_scale * weight * np.where(safe, progress, 0.0)
+        if space.pick is None:
+            return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
+        best, acceptable = space.pick(commands, cost)
+        if best < 0:
+            return evaluation                      # nothing re-chosen passes (the arm): the thesis's answer
+        return dataclasses.replace(evaluation, commands=commands, safe=safe & acceptable,
+                                   cost=np.where(acceptable, cost, np.inf), best=best)
+
+
+def norm(v):
+    """|v| of (..., D) vectors by nested hypot (for D = 2 exactly np.hypot, as the planar sampler computes it)."""
+    return functools.reduce(np.hypot, np.moveaxis(np.asarray(v, float), -1, 0))

@@ -48,6 +48,7 @@ from scipy.ndimage import distance_transform_edt
 
 from hybrid_sa.avoidance import STOP_EPS, Evaluation, candidates, surviving, trajectory_cost
 from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, cell_distance, inflation_cost
+from hybrid_sa.goal_aware import CandidateSpace
 
 UNKNOWN, FREE, OCCUPIED = 0, 1, 2
 
@@ -223,26 +224,34 @@ class VolumetricSampler:
         safe = surviving(costs, self.escape_inscribed)
         u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
         cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
-        arm_safe = np.ones(len(velocities), dtype=bool)
-        checked = 0
-        best = -1
+        best, arm_safe, checked = -1, np.ones(len(velocities), dtype=bool), 0
         if safe.any():
-            order = np.argsort(cost, kind="stable")[:int(safe.sum())]
             if arm is None:
-                best = int(order[0])
+                best = int(np.argsort(cost, kind="stable")[0])
             else:
-                # the best first (free space: it passes), then batches in order of cost
-                for start, stop in zip([0, 1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)),
-                                       [1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)) + [len(order)]):
-                    batch = order[start:stop]
-                    ok = self.arm_clear(costmap, arm, commands[batch])
-                    arm_safe[batch] = ok
-                    checked += len(batch)
-                    if ok.any():
-                        best = int(batch[np.argmax(ok)])
-                        break
+                best, arm_safe, checked = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)
         return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, arm_safe, checked)
+
+    def first_arm_clear(self, costmap, arm, commands, cost):
+        """Eq. 2.27A over the finite-cost candidates in order of cost until one passes: (its index or -1,
+        arm_safe (N,) with True where not checked, how many were checked). The best first (free space: it
+        passes), then batches of arm_batch."""
+        order = np.argsort(cost, kind="stable")[:int(np.isfinite(cost).sum())]
+        arm_safe = np.ones(len(cost), dtype=bool)
+        bounds = [0, 1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)) + [len(order)]
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            batch = order[start:stop]
+            ok = self.arm_clear(costmap, arm, commands[batch])
+            arm_safe[batch] = ok
+            if ok.any():
+                return int(batch[np.argmax(ok)]), arm_safe, stop
+        return -1, arm_safe, len(order)
+
+    def candidate_space(self, costmap, arm=None):
+        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): the 3D cost, the arm check best-first."""
+        pick = None if arm is None else (lambda commands, cost: self.first_arm_clear(costmap, arm, commands, cost)[:2])
+        return CandidateSpace(self, lambda p: costmap.cost_at_xyz(p[..., 0], p[..., 1], p[..., 2]), pick)
 
     def arm_clear(self, costmap, arm, commands):
         """Which commands (K, 3) keep every sphere clear along c_s + t·M_s·v (eq. 2.27A) over the look-ahead.

@@ -8,6 +8,7 @@ from hybrid_sa.goal_aware import first_steps, geodesic_distance, GoalAwareAvoida
 from hybrid_sa.params import load_defaults
 from hybrid_sa.passages import world_costmap
 from hybrid_sa.sim_input import simulated_command
+from hybrid_sa.volumetric import ArmMotion, Costmap3D, VolumetricSampler
 from hybrid_sa.world import load_world
 
 CA = load_defaults("ca")
@@ -134,3 +135,76 @@ def test_sim3_outward_error_slides_to_the_passage_where_the_thesis_slides_away()
 def test_sim4_aimed_through_the_central_block_goes_round_by_the_goals_passage():
     assert not closed_loop("sim4", "box1", -1, None), "the thesis's CA stops in front of the block"
     assert closed_loop("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9})
+
+
+# --- the volumetric CA's candidates (ca_mode volumetric): 3D cost, arm check; the goal term stays planar ---
+VOLUMETRIC_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "arm_padding", "arm_time_stride", "arm_batch")
+VSAMPLER = VolumetricSampler(c_scale=CA["c_scale"], u_scale=CA["u_scale"], escape_inscribed=CA["escape_inscribed"],
+                             **{k: CA["volumetric"][k] for k in VOLUMETRIC_KEYS})
+
+
+def world_costmap_3d(world, resolution=0.01):
+    """The world's box obstacles as lethal voxels over the map's whole height (z 0.02-0.50: nothing to pass over)."""
+    origin = np.array([0.2, -0.65, 0.02])
+    shape = (48, 130, 100)                                   # z, y, x
+    ys = origin[1] + (np.arange(shape[1]) + 0.5) * resolution
+    xs = origin[0] + (np.arange(shape[2]) + 0.5) * resolution
+    lethal = np.zeros(shape, bool)
+    for o in world["obstacles"]:
+        assert o["shape"] == "box"
+        (px, py, _), (sx, sy, _) = o["position"], o["size"]
+        lethal |= ((np.abs(ys - py) <= sy / 2)[:, None] & (np.abs(xs - px) <= sx / 2)[None, :])[None]
+    return Costmap3D.inflated(lethal, resolution, origin, CA["inscribed_radius"], CA["inflation_radius"],
+                              CA["cost_scaling_factor"])
+
+
+def closed_loop_3d(world, goal, error, belief, seconds=12.0, arm_offset=None):
+    """closed_loop with the volumetric CA (the user in the plane, z held): (reached, ticks at which the arm check
+    changed the goal-aware choice). With arm_offset a sphere that far from the gripper, moving as it does, is
+    arm-checked: every command sent must keep it clear."""
+    w, _, aware = world_avoidance(world)
+    cm = world_costmap_3d(w)
+    target = next(g["position"] for g in w["goals"] if g["id"] == goal)
+    x = np.array(w["robot"]["gripper_start"], float)
+    overruled = 0
+    for k in range(int(seconds * 60)):
+        if k % 120 == 0:
+            v_in = simulated_command(np.r_[x[:2], 0], np.r_[target[:2], 0], error)
+        arm = None if arm_offset is None else ArmMotion((x + arm_offset)[None], np.array([0.05]), np.eye(3)[None])
+        evaluation = VSAMPLER.evaluate(cm, x, v_in, arm)
+        if belief is not None:
+            chosen = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm))
+            if arm is not None:
+                assert chosen.best < 0 or VSAMPLER.arm_clear(cm, arm, chosen.velocity[None])[0], "arm swung in"
+                blind = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm))
+                overruled += bool(blind.best >= 0 and not VSAMPLER.arm_clear(cm, arm, blind.velocity[None])[0])
+            evaluation = chosen
+        assert cm.cost_at_xyz(*x[:, None])[0] < LETHAL, "never on an obstacle"
+        x = x + evaluation.velocity / 60.0
+        if np.hypot(*(x[:2] - target[:2])) < 0.03:
+            return True, overruled
+    return False, overruled
+
+
+def test_volumetric_free_space_gives_exactly_the_volumetric_hybrids_command():
+    free = Costmap2D(np.zeros((200, 200), np.uint8), 0.01, (0.0, -1.0))
+    free_3d = Costmap3D.inflated(np.zeros((48, 200, 200), bool), 0.01, (0.0, -1.0, 0.02), CA["inscribed_radius"],
+                                 CA["inflation_radius"], CA["cost_scaling_factor"])
+    aware = GoalAwareAvoidance(free, ["box0", "box1"], [(0.95, 0.25), (0.95, -0.25)], SAMPLER)
+    for v_in in [(0.1, 0.0, 0.0), (0.07, 0.03, -0.02), (-0.013, 0.151, 0.05), (0.0, -0.2, 0.0)]:
+        thesis = VSAMPLER.evaluate(free_3d, (0.4, 0.0, 0.15), v_in)
+        for belief in ({"box0": 0.99, "box1": 0.01}, {"box0": 0.01, "box1": 0.99}, None):
+            chosen = aware.choose(thesis, belief, VSAMPLER.candidate_space(free_3d))
+            assert chosen is thesis
+            np.testing.assert_allclose(chosen.velocity, v_in, atol=1e-12)
+
+
+@pytest.mark.parametrize("world, goal, error, belief, alone", [("sim3", "box0", 2, {"box0": 0.9, "box1": 0.1}, False),
+                                                               ("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9}, True)])
+def test_volumetric_goes_by_the_goals_passage_with_the_arm_checked(world, goal, error, belief, alone):
+    assert closed_loop_3d(world, goal, error, None)[0] == alone   # sim3: the volumetric CA alone slides away too
+    assert closed_loop_3d(world, goal, error, belief)[0]
+    # a sphere 12 cm ahead of the gripper and 25 cm above it (the walls rise through the map's height) reaches
+    # each wall first: the re-chosen commands are arm-checked (asserted at every tick), and the check changes them
+    reached, overruled = closed_loop_3d(world, goal, error, belief, arm_offset=np.array([0.12, 0.0, 0.25]))
+    assert reached and overruled > 20

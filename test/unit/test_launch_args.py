@@ -28,7 +28,8 @@ def test_the_launchs_world_list_is_config_worlds():
 
 @pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
                                   ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"],
-                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"], ["start_z:=0.04"]])
+                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"], ["start_z:=0.04"],
+                                  ["arch:=hybrid_goal", "ca_mode:=volumetric", "user_z:=true"]])
 def test_valid_arguments_parse(args):
     run = parse(*args)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -61,12 +62,6 @@ def test_one_bad_argument_stops_the_launch():
     run = parse("error:=7")
     assert run.returncode != 0
     assert "sim.launch: error:=7: valid -2, -1, 0, 1, 2" in run.stdout + run.stderr
-
-
-def test_the_goal_aware_ca_is_refused_with_the_volumetric_one():
-    run = parse("arch:=hybrid_goal", "ca_mode:=volumetric")
-    assert run.returncode != 0
-    assert "ca_mode:=volumetric with arch:=hybrid_goal: valid only planar" in run.stdout + run.stderr
 
 
 NO_ADDRESS = "neither ROS_HOSTNAME nor ROS_IP is set: the master and rosout would listen on every interface"

@@ -9,9 +9,10 @@ of an obstacle reaching beyond that goal's footprint (hybrid_sa.goal_clearing). 
 built the command is zero (the gripper stays parked for the first cloud); `planar` zeroes z (the
 thesis's planar CA). Readiness and the rules on clear squares: docs/architecture.md "The CA's costmap".
 With ca_mode volumetric the decision is hybrid_sa.ros.volumetric_ca's (3D cost, arm check; joint_states
-join the tick's inputs); the planar costmap is still built and published. goal_aware (hybrid_goal) scores
-planar candidates only, so sim.launch refuses it with ca_mode volumetric.
+join the tick's inputs); the planar costmap is still built and published, and goal_aware (hybrid_goal)
+re-chooses among the 3D candidates with its planar goal term (hybrid_sa.goal_aware.choose).
 """
+import functools
 import threading
 
 import numpy as np
@@ -227,7 +228,9 @@ class CollisionAvoidanceNode:
                              missing)
             return np.zeros(3)
         if self.volumetric is not None:
-            return self.volumetric.command(x, v_in, joint_state, self.zeroed)
+            rechoose = None if self.goal_aware is None else functools.partial(self.goal_aware.choose, costmap,
+                                                                             stamp=stamp)
+            return self.volumetric.command(x, v_in, joint_state, self.zeroed, rechoose)
         evaluation = self.sampler.evaluate(costmap, x[:2], v_in[:2])
         if self.goal_aware is not None:
             evaluation = self.goal_aware.choose(costmap, evaluation, stamp)

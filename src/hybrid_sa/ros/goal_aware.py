@@ -67,10 +67,11 @@ class GoalAwareMode:
             earlier = [s for s in self.beliefs if s < stamp and (self.lockstep or stamp - s <= self.max_age)]
             return self.beliefs[max(earlier)] if earlier else None
 
-    def choose(self, costmap, evaluation, stamp):
-        """Eq. G.5 over this tick's Evaluation (the thesis's when the fields are not of this costmap)."""
+    def choose(self, costmap, evaluation, stamp, space=None):
+        """Eq. G.5 over this tick's Evaluation (the thesis's when the fields are not of this planar costmap);
+        space: the volumetric CA's candidates (hybrid_sa.goal_aware.CandidateSpace), else the planar ones."""
         avoidance = self.avoidance
         belief = self.belief(stamp)
         if avoidance is None or avoidance.costmap is not costmap:
             return evaluation
-        return avoidance.choose(evaluation, belief)
+        return avoidance.choose(evaluation, belief, space)

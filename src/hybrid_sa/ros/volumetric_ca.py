@@ -145,8 +145,9 @@ class VolumetricCA:
         q = np.array([joint_state.position[index[n]] for n in self.arm.joint_names])
         return q if np.all(np.isfinite(q)) else None
 
-    def command(self, x, v_in, joint_state, zeroed):
-        """v_ca (3,) for this tick, or zeros with the reason given to zeroed (ZeroedCommands)."""
+    def command(self, x, v_in, joint_state, zeroed, rechoose=None):
+        """v_ca (3,) for this tick, or zeros with the reason given to zeroed (ZeroedCommands); rechoose: the
+        goal-aware mode's choice (hybrid_goal), given the 3D cost and the arm check."""
         costmap = self.costmap
         problem = self.arm_problem or self.problem or (None if costmap is not None else "no 3D map yet")
         arm = None
@@ -161,6 +162,8 @@ class VolumetricCA:
             zeroed.zero("volumetric CA cannot decide", "%s", problem)
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x, v_in, arm)
+        if rechoose is not None:
+            evaluation = rechoose(evaluation, space=self.sampler.candidate_space(costmap, arm))
         if evaluation.best < 0 and np.any(v_in):
             warn_throttled("ca_no_trajectory_3d", "CA volumetric: no safe trajectory from (%.3f, %.3f, %.3f) "
                            "(gripper cost %d, %d candidate(s) failed the arm check); stopping", x[0], x[1], x[2],
