@@ -34,7 +34,7 @@ from hybrid_sa.params import CONFIG_DIR
 UNKNOWN = "unknown"
 PACKAGE_ROOT = os.path.dirname(os.path.realpath(CONFIG_DIR))
 CODE_PATHS = ("src", "scripts", "launch", "config", "msg", "srv", "test", "CMakeLists.txt", "package.xml",
-              "setup.py", "requirements.txt", "Makefile")
+              "setup.py", "requirements.txt", "requirements-sweep.txt", "Makefile")
 ID_KEYS = ("code", "files", "launch", "versions")
 ID_LENGTH = 12
 SECTIONS = ("files", "code", "launch", "versions")  # the order differences are listed in

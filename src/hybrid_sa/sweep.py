@@ -340,9 +340,10 @@ def make_point(pid, values, spec, nodes, loaded):
 
 
 # --- running --------------------------------------------------------------------------------------
-def sweep_provenance(spec):
+def sweep_provenance(spec, engine=None):
     """One record for the sweep: code, every node YAML, the worlds and suites of all its points, the spec
-    and the launch files (a point's values are in the spec, its params.yaml made from them)."""
+    and the launch files (a point's values are in the spec, its params.yaml made from them); the engine (and
+    Ray's version) as context only: every engine gives the same rows (make sweep-test)."""
     worlds = sorted({t.world for p in spec["points"] for t in p.trials})
     suites = sorted({p.suite["path"] for p in spec["points"]})
     files = (prov.node_config_files() + [world_path(w) for w in worlds] + suites + [spec["path"]]
@@ -350,7 +351,8 @@ def sweep_provenance(spec):
     return prov.make_record(prov.code_state(), prov.file_hashes(files),
                             {"command": ["roslaunch"] + list(spec["launch"]),
                              "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>"},
-                            by="run_experiments sweep", sweep=spec["name"])
+                            by="run_experiments sweep", sweep=spec["name"],
+                            engine=engine.describe() if engine is not None else prov.UNKNOWN)
 
 
 def run_batch(trials, launch, wall_timeout, record, node_params, declared):
@@ -467,7 +469,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "sweep.csv")
     stored = results.read_trials_csv(csv_path)
-    current = sweep_provenance(spec)
+    current = sweep_provenance(spec, engine)
     check_resume(out_dir, stored, current)
     prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {(r["point"], r["trial_id"]): r for r in stored}

@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from hybrid_sa import experiments as ex
+from hybrid_sa import provenance as prov
 from hybrid_sa import sweep
 from hybrid_sa import sweep_report
 from hybrid_sa.engines import EngineError, LocalEngine, check_address, make_engine
@@ -153,6 +154,8 @@ def test_rows_per_point_a_failed_trial_is_retried_once_then_named_and_a_rerun_re
     assert {r["sim_input/speed"] for r in table if r["point"] == "p001"} == {"0.2"}
     assert (out / "points" / "p000" / "series" / (sc_trial + ".json")).exists()
     assert yaml.safe_load((out / "points" / "p001" / "params.yaml").read_text())["params"] == {"sim_input": {"speed": 0.2}}
+    (record,) = prov.load_records(str(out / "provenance")).values()
+    assert record["context"]["engine"] == "local pool, 2 worker(s)"   # context: a resume with another engine is fine
     calls.clear()
     engine = LocalEngine(1)
     sweep.run_sweep(spec, engine, str(tmp_path / "out"), progress=False)
