@@ -1,0 +1,115 @@
+"""The `passages` suite's report (issue 18): `python3 -m hybrid_sa.passages_report <results>/passages`
+prints it as markdown.
+
+Rows are grouped by protocol (an experiment whose sim ends in `_ghost` ran the thesis's: obstacles do
+not block, overlaps counted, v_ca's z zero; the others the physical one), world family (sim1-sim4, their
+mirrors, the generated worlds; the switching users apart) and architecture: trials, successes,
+time-outs, mean time (a time-out counts its full time, as the thesis's tables do), collisions, mean
+direction changes of v_in. Then issue 18's goal for hybrid_goal, checked from the same rows: no collision
+and no time-out per protocol and family, and its mean time no worse than the best of direct and hybrid
+in every sim1-sim4 world; last, every failed hybrid_goal trial with its failure mechanism read from the
+series (hybrid_sa.mechanisms).
+"""
+import os
+import sys
+
+import numpy as np
+
+from hybrid_sa.experiments.analysis import load_all_series
+from hybrid_sa.experiments.results import ok_rows, read_trials_csv
+from hybrid_sa.experiments.suite import ARCH_ORDER
+from hybrid_sa.mechanisms import mechanisms
+from hybrid_sa.params import load_defaults
+
+FAMILIES = ("sim1-sim4", "mirrors", "generated", "switch")
+GHOST_SUFFIX = "_ghost"
+
+
+def protocol(row):
+    return "thesis" if row["sim"].endswith(GHOST_SUFFIX) else "physical"
+
+
+def family(row):
+    if row["sim"].startswith("switch"):
+        return "switch"
+    if row["world"].startswith("gen"):
+        return "generated"
+    return "mirrors" if "mirror" in row["world"] else "sim1-sim4"
+
+
+def summary(rows):
+    """(n, successes, time-outs, mean time [s], collisions, mean direction changes) of finished rows."""
+    return (len(rows), sum(r["success"] for r in rows), sum(r["reason"] == "timeout" for r in rows),
+            float(np.mean([r["time_s"] for r in rows])), sum(r["collisions"] for r in rows),
+            float(np.mean([r["direction_changes"] for r in rows])))
+
+
+def _groups(rows, key):
+    out = {}
+    for r in rows:
+        out.setdefault(key(r), []).append(r)
+    return out
+
+
+def family_table(rows):
+    lines = ["| protocol | family | arch | trials | success | time-outs | mean time [s] | collisions | "
+             "mean dir. changes |", "|" + "---|" * 9]
+    groups = _groups(rows, lambda r: (protocol(r), FAMILIES.index(family(r)), ARCH_ORDER.index(r["arch"])))
+    for (proto, fam, arch), g in sorted(groups.items()):
+        n, s, to, t, c, dc = summary(g)
+        lines.append("| %s | %s | %s | %d | %d/%d | %d | %.2f | %d | %.1f |"
+                     % (proto, FAMILIES[fam], ARCH_ORDER[arch], n, s, n, to, t, c, dc))
+    return lines
+
+
+def goal_check(rows):
+    """Issue 18's goal, line by line: hybrid_goal's collisions and time-outs per protocol and family, its mean
+    time against the best of direct and hybrid per sim1-sim4 world (same trials: world, goal, error)."""
+    lines = ["| protocol | family | hybrid_goal trials | collisions | time-outs | met |", "|" + "---|" * 6]
+    hg = [r for r in rows if r["arch"] == "hybrid_goal"]
+    for (proto, fam), g in sorted(_groups(hg, lambda r: (protocol(r), FAMILIES.index(family(r)))).items()):
+        n, _, to, _, c, _ = summary(g)
+        lines.append("| %s | %s | %d | %d | %d | %s |" % (proto, FAMILIES[fam], n, c, to, "yes" if c == to == 0 else "no"))
+    lines += ["", "| protocol | world | hybrid_goal mean time [s] | direct | hybrid | met |", "|" + "---|" * 6]
+    cells = _groups([r for r in rows if family(r) == "sim1-sim4"], lambda r: (protocol(r), r["world"]))
+    for (proto, world), g in sorted(cells.items()):
+        by_arch = _groups(g, lambda r: r["arch"])
+        if not {"hybrid_goal", "direct", "hybrid"} <= set(by_arch):
+            continue
+        common = set.intersection(*({(r["goal"], r["error_index"]) for r in by_arch[a]}
+                                    for a in ("hybrid_goal", "direct", "hybrid")))
+        means = {a: float(np.mean([r["time_s"] for r in by_arch[a] if (r["goal"], r["error_index"]) in common]))
+                 for a in ("hybrid_goal", "direct", "hybrid")}
+        best = min(means["direct"], means["hybrid"])
+        lines.append("| %s | %s | %.2f | %.2f | %.2f | %s |" % (
+            proto, world, means["hybrid_goal"], means["direct"], means["hybrid"],
+            "yes" if means["hybrid_goal"] <= best else "no (+%.2f s)" % (means["hybrid_goal"] - best)))
+    return lines
+
+
+def failures(rows, out_dir):
+    """Every failed hybrid_goal trial with its mechanism and what the nodes did (from the series)."""
+    failed = [r for r in rows if r["arch"] == "hybrid_goal" and not r["success"]]
+    if not failed:
+        return ["No hybrid_goal trial failed."]
+    trial = load_defaults("trial")
+    found = mechanisms(failed, load_all_series(out_dir, failed), trial["pick_offset"], trial["success_radius"])
+    lines = ["| trial | reason | mechanism | end xy error [m] | mean w_ca | CA stop share |", "|" + "---|" * 6]
+    for r in failed:
+        m = found.get(r["trial_id"])
+        lines.append("| %s | %s | %s |" % (r["trial_id"], r["reason"], "no series | | |" if m is None else
+                                          "%s | %.3f | %.2f | %.2f" % (m["mechanism"], m["xy_error_m"], m["w_ca_mean"],
+                                                                      m["ca_stop_share"])))
+    return lines
+
+
+def report(out_dir):
+    """The markdown report of the suite run in out_dir (trials.csv, series/)."""
+    rows = ok_rows(read_trials_csv(os.path.join(out_dir, "trials.csv")))
+    return "\n".join(["## Per protocol, world family and architecture", ""] + family_table(rows)
+                     + ["", "## Issue 18's goal for hybrid_goal", ""] + goal_check(rows)
+                     + ["", "## Failed hybrid_goal trials", ""] + failures(rows, out_dir)) + "\n"
+
+
+if __name__ == "__main__":
+    print(report(sys.argv[1]), end="")
