@@ -534,18 +534,6 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
 
 
 # --- command line -----------------------------------------------------------------------------------
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
-def _interruptible():
-    """SIGTERM (kill, a job scheduler) stops a sweep as Ctrl-C does; and SIGINT is handled even when this
-    process was started with it ignored (a background job of a non-interactive shell): an ignored SIGINT
-    is inherited by roslaunch and its nodes, which then shut down only by SIGTERM, 15 s per launch."""
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _interrupt)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
                                  "spec over node parameters, launch arguments, worlds and suites) through "
@@ -580,7 +568,7 @@ def main(argv=None):
             print("%s  %d trials  %s" % (p.id, len(p.trials), point_label(p.values)))
         return 0
     from hybrid_sa import sweep_report
-    _interruptible()
+    runner.interruptible()
     failed = []
     if not args.analyse_only:
         try:

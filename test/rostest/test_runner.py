@@ -2,13 +2,16 @@
 """run_experiments on the 3-trial smoke suite with 2 workers: a valid trials.csv (one ok row per trial,
 in suite order, each with the run's provenance, also in its series JSON and the report's header),
 per-trial series, figures and report.md; a second run resumes (runs nothing); a fresh run gives a
-byte-identical trials.csv (determinism in lockstep). The provenance rules of a rerun:
-test_runner_provenance.py."""
+byte-identical trials.csv (determinism in lockstep). Ctrl-C of a run started with SIGINT ignored (a
+background job of a non-interactive shell) ends it with 130 and leaves no roslaunch, master or node.
+The provenance rules of a rerun: test_runner_provenance.py."""
 import csv
 import json
 import os
+import signal
 import subprocess
 import tempfile
+import time
 import unittest
 
 import rospy
@@ -71,6 +74,32 @@ class RunnerTest(unittest.TestCase):
                 expected = [ln for ln in f if "-direct-" not in ln]
             with open(os.path.join(b, "smoke", "trials.csv")) as f:
                 self.assertEqual(f.readlines(), expected)  # same trials, same bytes
+
+    def test_ctrl_c_in_a_background_job_stops_every_launch(self):
+        with tempfile.TemporaryDirectory() as out:
+            cmd = ["rosrun", "hybrid_sa", "run_experiments", "smoke", "--launch", FAKE, "--out", out, "--jobs", "2",
+                   "--no-progress", "--batch", "1"]
+            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                    preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+            deadline = time.monotonic() + 40
+            while not [p for p in processes(out) if "fake_ur_sim" in p] and time.monotonic() < deadline:
+                time.sleep(0.2)
+            self.assertTrue(processes(out), "no trial started")
+            time.sleep(2.0)   # the nodes are up (a node still in init_node may sit out SIGINT)
+            started = time.monotonic()
+            proc.send_signal(signal.SIGINT)
+            text, _ = proc.communicate(timeout=40)
+            self.assertEqual(proc.returncode, 130, text)
+            self.assertIn("interrupted", text)
+            self.assertLess(time.monotonic() - started, 12.0, "SIGINT reached roslaunch (no 15 s SIGTERM fallback)")
+            time.sleep(1.0)
+            self.assertEqual(processes(out), [])   # roslaunch, its master and nodes (their logs are under out)
+
+
+def processes(word):
+    """Command lines of the running processes that contain word."""
+    lines = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout.splitlines()
+    return [ln for ln in lines if word in ln and "ps -eo" not in ln and "run_experiments" not in ln]
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ import time
 
 from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
-from hybrid_sa.experiments.runner import run_suite
+from hybrid_sa.experiments.runner import interruptible, run_suite
 from hybrid_sa.experiments.suite import load_suite, parse_only, select
 
 
@@ -56,6 +56,7 @@ def main(argv=None):
             print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
             return 2
         start = time.monotonic()
+        interruptible()
         try:
             rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
                                       progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
@@ -63,6 +64,10 @@ def main(argv=None):
         except ProvenanceError as e:
             print("run_experiments: %s" % e, file=sys.stderr)
             return 2
+        except KeyboardInterrupt:
+            print("run_experiments: interrupted; the launches are stopped, the finished rows are in trials.csv: "
+                  "a rerun resumes", file=sys.stderr)
+            return 130
         wall = time.monotonic() - start
         ran = len(timings)
         errors = [r for r in rows if r.get("status") != "ok"]

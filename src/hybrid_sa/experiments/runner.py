@@ -203,6 +203,18 @@ def _stop(proc):
     return proc.poll()
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def interruptible():
+    """SIGTERM (kill, a job scheduler) stops a run as Ctrl-C does; and SIGINT is handled even when this
+    process was started with it ignored (a background job of a non-interactive shell): an ignored SIGINT
+    is inherited by roslaunch and its nodes, which then shut down only by SIGTERM, 15 s per launch."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
 def last_problem(log_path, limit=200):
     """The most telling line of a trial log: the last error/died/Traceback-ish line, else the last line."""
     with open(log_path, errors="replace") as f:
