@@ -20,8 +20,8 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
     P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
              (eq. G.6): progress towards g_u                                               (G.4)
     S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w * P(S) ]  over safe S,
-             applied only when v_in's own trajectory is not among eq. 2.28's best; else
-             the thesis's S* (v_in, or a sample of equal cost: the same command)          (G.5)
+             applied only when v_in's own trajectory is not among eq. 2.28's best and the goal
+             term informs (w > 0, P finite on every safe S); else the thesis's S*          (G.5)
     v_S    = v * min(1, |v_in| / |v|):  the command sent for the sampled v of S, safe when its own
              trajectory x_o + j*t_step*v_S is; x_j of eq. G.4 are its points               (G.6)
 
@@ -52,7 +52,10 @@ Argument.
   the corner of the central block; measured in both the kinematic loop and the simulator). A local
   planner slows down there instead (base_local_planner samples speeds for this): hybrid_goal sends a
   sample at its own speed up to |v_in|, never faster, with the trajectory it actually drives checked.
-  This applies only where the CA intervenes (G.5), belief or not.
+  This applies only where (G.5) re-chooses: the CA intervenes and the goal term informs. Without the
+  goal term a slower sample straight on is always nearer v_in than any way round (u_dist (1-s)|v_in|),
+  so the gripper would creep ever slower towards an obstacle instead of stopping, sliding or (in 3D)
+  passing over it as the thesis's CA does.
 - Safety is the thesis's: only trajectories eq. 2.27/2.28 keeps as safe compete (escape_inscribed
   included); the goal term only re-orders them. Where D is not finite at x_o or on a safe candidate
   (g_u behind a gap the gripper does not fit, or off the map) the term carries no information and the
@@ -231,18 +234,19 @@ class GoalAwareAvoidance:
         if not np.any(evaluation.velocities[user]) or (
                 evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]):
             return evaluation                      # v_in is (one of) eq. 2.28's best: the thesis's answer
+        x_o = evaluation.points[user, 0, :2]
+        g = user_goal(x_o, evaluation.velocities[user][:2], self.goals_xy)
+        weight = self.weight(belief, x_o, g) if g >= 0 else 0.0
+        if weight == 0.0:
+            return evaluation                      # no goal term: the thesis's answer
         space = space or self.planar()
         commands, safe, trajectories, objective = self.sent(evaluation, space)
         if not safe.any():
             return evaluation
-        x_o = trajectories[-1, 0, :2]
-        g = user_goal(x_o, evaluation.velocities[user][:2], self.goals_xy)
-        weight = self.weight(belief, x_o, g) if g >= 0 else 0.0
-        cost = objective
-        if weight > 0.0:
-            progress = self.progress(g, x_o, trajectories[..., :2])
-            if np.all(np.isfinite(progress[safe])):
-                cost = objective + space.sampler.u_scale * weight * np.where(safe, progress, 0.0)
+        progress = self.progress(g, x_o, trajectories[..., :2])
+        if not np.all(np.isfinite(progress[safe])):
+            return evaluation                      # the goal unreachable on the map: no information
+        cost = objective + space.sampler.u_scale * weight * np.where(safe, progress, 0.0)
         if space.pick is None:
             return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
         best, acceptable = space.pick(commands, cost)

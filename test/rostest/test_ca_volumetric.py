@@ -2,7 +2,8 @@
 """ca_mode volumetric on a real master (ca_volumetric.test): before the 3D map zero; a wall across the way
 is passed over at the user's speed; a description whose arm cannot be approximated, a map without height
 information and a goal inside the inflated volume each give zero commands and a warning naming the cause;
-every CA keeps running."""
+the goal-aware CA (hybrid_goal) in volumetric mode, with no way round the wall on the map, answers exactly
+what the volumetric CA does, with the belief of every tick on time; every CA keeps running."""
 import threading
 import time
 import unittest
@@ -17,7 +18,7 @@ from nav_msgs.msg import OccupancyGrid
 from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState, PointCloud2
 
-from hybrid_sa.msg import ClearRegion, Goal, GoalArray
+from hybrid_sa.msg import ClearRegion, Goal, GoalArray, GoalBelief
 from hybrid_sa.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
@@ -71,7 +72,7 @@ def goal_array(inside=False):
 
 
 class CaVolumetricTest(unittest.TestCase):
-    CAS = ("/ca", "/badarm/ca", "/flat/ca", "/goalin/ca")
+    CAS = ("/ca", "/badarm/ca", "/flat/ca", "/goalin/ca", "/goal/ca")
 
     @classmethod
     def setUpClass(cls):
@@ -85,6 +86,7 @@ class CaVolumetricTest(unittest.TestCase):
         cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
         cls.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)
         cls.user_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
+        cls.belief_pub = rospy.Publisher("/sc/belief", GoalBelief, queue_size=10)
         cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         cls.leaves_pub = rospy.Publisher("/octomap/leaves", PointCloud2, queue_size=1, latch=True)
         cls.flat_pub = rospy.Publisher("/flat/octomap/leaves", PointCloud2, queue_size=1, latch=True)
@@ -97,7 +99,7 @@ class CaVolumetricTest(unittest.TestCase):
         rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=500)
         cls.t = 1.0
         deadline = time.time() + 60.0
-        while time.time() < deadline and any(pub.get_num_connections() < 4 for pub in
+        while time.time() < deadline and any(pub.get_num_connections() < 5 for pub in
                                              (cls.pose_pub, cls.user_pub, cls.joint_pub)):
             time.sleep(0.1)
         time.sleep(0.5)
@@ -125,6 +127,9 @@ class CaVolumetricTest(unittest.TestCase):
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
         self.joint_pub.publish(js)
         self.user_pub.publish(array_to_twist(v_user, stamp))
+        belief = GoalBelief(ids=sorted(GOALS), probabilities=[0.9, 0.1])   # the SC's, after its v_sc of this tick
+        belief.header.stamp = stamp
+        self.belief_pub.publish(belief)
         return stamp
 
     def answers(self, stamp, timeout=10.0):
@@ -165,7 +170,7 @@ class CaVolumetricTest(unittest.TestCase):
         deadline = time.time() + 30.0
         while time.time() < deadline:            # the 3D cost takes a moment to build
             out = self.answers(self.tick(START))
-            if np.any(out["/ca"]):
+            if np.any(out["/ca"]) and np.any(out["/goal/ca"]):
                 break
             time.sleep(0.2)
         v = out["/ca"]
@@ -174,6 +179,10 @@ class CaVolumetricTest(unittest.TestCase):
         self.assertAlmostEqual(np.linalg.norm(v), np.linalg.norm(V_USER), places=9)
         for ns in ("/badarm/ca", "/flat/ca", "/goalin/ca"):
             np.testing.assert_array_equal(out[ns], np.zeros(3), err_msg=ns)
+        # the wall has no gap: no way round to the goals on the map, no goal term, the volumetric CA's answer
+        np.testing.assert_array_equal(out["/goal/ca"], v, err_msg="goal-aware CA without goal information")
+        self.assertFalse([m.msg for m in self.logs if m.name == "/goal/ca" and m.level >= Log.WARN
+                          and "sc/belief" in m.msg], "the goal-aware CA waited for a belief")
         self.wait_log("/badarm/ca", "cannot be approximated")
         self.wait_log("/flat/ca", "no height information")
         self.wait_log("/goalin/ca", "inside the inflated volume")
