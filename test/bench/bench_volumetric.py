@@ -1,5 +1,6 @@
-"""Volumetric CA (issue 19): one decision with the arm check at 60 Hz (target <= 5 ms), the planar decision
-on the same scene beside it, and the 3D cost rebuilt from a new map (target <= 1 s).
+"""Volumetric CA (issue 19): one decision with the arm check at 60 Hz (target <= 5 ms), hybrid_goal's (the
+goal-aware re-choice on top), the planar decision on the same scene beside it, and the 3D cost rebuilt
+from a new map (target <= 1 s).
 
 The scene is forearm_post's first PyBullet frame (gripper parked, as the nodes get it) in a fresh 1 cm
 OctoMap; the decisions are taken with the arm placed as on the way to box1 beside the post, where the
@@ -10,6 +11,7 @@ import numpy as np
 from hybrid_sa.arm_model import ArmModel
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D
+from hybrid_sa.goal_aware import GoalAwareAvoidance
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
 from hybrid_sa.params import load_defaults
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
@@ -72,6 +74,8 @@ def benchmarks():
     def law(J, twist):
         return dls_joint_velocity(J, twist, VOL["damping"], VOL["singular_threshold"])
 
+    aware = GoalAwareAvoidance(cm2, [g["id"] for g in goals], [g["position"][:2] for g in goals], planar)
+    belief = {g["id"]: (0.9 if g["id"] == "box1" else 0.1) for g in goals}
     n = len(sampler.grid) + 1
     for name, pose in POSES.items():
         q = joints[name]
@@ -83,6 +87,16 @@ def benchmarks():
         yield ("ca3d: decision %s + arm check, %s (%d arm-checked, %s)" % (
             "x".join(map(str, VOL["samples"])), name, e.arm_checked, "stop" if e.best < 0 else "moves"),
             "<= 5 ms at 60 Hz (issue 19)", decide, 200)
+
+        def decide_goal_aware(q=q, pose=pose):
+            centres, M = arm.motion(q, law)
+            motion = ArmMotion(centres, arm.sphere_radius, M)
+            thesis = sampler.evaluate(cm3, pose, V_IN, motion)
+            return thesis, aware.choose(thesis, belief, sampler.candidate_space(cm3, motion))
+        thesis, chosen = decide_goal_aware()
+        yield ("ca3d: hybrid_goal's decision (the same, then eq. G.5-G.6 and the arm check again), %s (%s)" % (
+            name, "re-chosen" if chosen is not thesis else "the volumetric CA's answer kept"),
+            "<= 5 ms at 60 Hz (issue 19)", decide_goal_aware, 200)
         yield ("ca3d: decision %s without the arm, %s (%d candidates)" % ("x".join(map(str, VOL["samples"])), name, n),
                "reference", lambda pose=pose: sampler.evaluate(cm3, pose, V_IN), 200)
         yield ("ca: planar decision 21x21x20 on the same scene, %s" % name, "reference (planar, eq. 2.25-2.28)",
