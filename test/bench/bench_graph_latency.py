@@ -21,12 +21,13 @@ reports its samples (repeats 0, test/bench/run.py).
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+
+from hybrid_sa.ports import free_port
 
 TICKS = 1200            # measured ticks (20 s of sim time at 60 Hz), after WARMUP
 WARMUP = 60             # first ticks left out (start-up: caches, the CA's first map)
@@ -46,12 +47,6 @@ LAUNCH = """<launch>
   <param name="trial_supervisor/end_at_radius" value="false"/>
 </launch>
 """
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 class Latency:

@@ -5,7 +5,6 @@ The ROS benchmark starts its own master on a free port and the node, and stops b
 """
 import atexit
 import os
-import socket
 import subprocess
 import threading
 import time
@@ -13,6 +12,7 @@ import time
 import numpy as np
 
 from hybrid_sa.params import load_defaults
+from hybrid_sa.ports import free_port
 from hybrid_sa.sim.simulation import Simulation
 
 ROS_TICKS = 600
@@ -36,9 +36,7 @@ class RosTicks:
     """roscore + ur_control_node on a free port; fn() = ROS_TICKS lockstep ticks answered with zero."""
 
     def __init__(self):
-        with socket.socket() as s:
-            s.bind(("localhost", 0))
-            port = s.getsockname()[1]
+        port = free_port()
         env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost")
         os.environ.update(ROS_MASTER_URI=env["ROS_MASTER_URI"], ROS_HOSTNAME="localhost")
         self.procs = [subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,

@@ -9,7 +9,6 @@ the folder."""
 import json
 import os
 import re
-import socket
 import subprocess
 import tempfile
 import unittest
@@ -18,6 +17,7 @@ import rosbag
 import rospy
 import rostest
 
+from hybrid_sa.ports import free_port
 from hybrid_sa.trial import read_series_csv
 
 TICK_TOPICS = ("/ur/gripper_pose", "/tf", "/joint_states", "/user/cmd_vel", "/sc/cmd_vel", "/ca/cmd_vel",
@@ -27,10 +27,7 @@ OUTCOME = re.compile(r"^trial (\S+): .* \((\d+) ticks in", re.M)
 
 def run_sim(*args):
     """One run of make sim's launcher on its own master; (exit code, stdout + stderr)."""
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        port = s.getsockname()[1]
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % free_port())
     p = subprocess.run(["rosrun", "hybrid_sa", "run_sim", "record:=true"] + list(args), env=env,
                        capture_output=True, text=True, timeout=150)
     return p.returncode, p.stdout + p.stderr

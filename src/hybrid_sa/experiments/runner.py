@@ -5,7 +5,6 @@ import json
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -16,30 +15,11 @@ from hybrid_sa import provenance as prov
 from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, read_results, result_row,
                                            run_provenance, write_trials_csv)
 from hybrid_sa.experiments.suite import select
+from hybrid_sa.ports import ephemeral_ports, port_free
 
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
                   "exit_code", "port", "port_retries")
-
-
-def ephemeral_ports(path="/proc/sys/net/ipv4/ip_local_port_range"):
-    """(low, high) of the kernel's ephemeral port range (Linux's default when it cannot be read)."""
-    try:
-        with open(path) as f:
-            low, high = (int(v) for v in f.read().split()[:2])
-        return low, high
-    except (OSError, ValueError):
-        return 32768, 60999
-
-
-def port_free(port):
-    """Nothing is bound to port on any interface (a port in TIME_WAIT counts as taken)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        try:
-            s.bind(("", port))
-        except OSError:
-            return False
-    return True
 
 
 class PortPool:

@@ -5,7 +5,6 @@ next to other sessions and in CI. The 3D view is rendered in software (Mesa llvm
 """
 import os
 import signal
-import socket
 import subprocess
 import time
 
@@ -14,6 +13,7 @@ import rosbag
 from PIL import ImageGrab
 
 from hybrid_sa.params import config_path
+from hybrid_sa.ports import free_port
 from hybrid_sa.visualization import pixel_std, render_area
 
 DEFAULT_BAG = config_path("recordings", "hybrid_sim1_central_box0.bag")
@@ -27,12 +27,6 @@ def free_display(first=90):
     while os.path.exists("/tmp/.X%d-lock" % n) or os.path.exists("/tmp/.X11-unix/X%d" % n):
         n += 1
     return n
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 def bag_duration(path):
