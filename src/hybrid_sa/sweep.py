@@ -462,7 +462,8 @@ def check_resume(out_dir, rows, current):
 def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
               limit=None):
     """Run the pending trials of the sweep's points (the first `limit` points when given) on the engine;
-    returns (rows, timings of this run, [rows that failed twice]). Rows are written after every batch."""
+    returns (rows, timings of this run, [rows that failed twice, or finished after the code or configuration
+    changed]). Rows are written after every batch."""
     out_dir = os.path.join(out_root, spec["name"])
     if fresh and os.path.exists(out_dir):
         print("sweep: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
@@ -491,7 +492,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     from tqdm import tqdm
     bar = tqdm(total=sum(len(g) for _, g in work), unit="trial", disable=not progress, dynamic_ncols=True,
                smoothing=0.1)
-    futures, timings, failed = {}, [], []
+    futures, timings, failed, changed = {}, [], [], None
 
     def submit(point, group, attempt):
         fut = engine.submit(run_batch, group, spec["launch"], wall_timeout, current, point.node_params, declared)
@@ -504,6 +505,8 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
             finished, _ = wait(list(futures), return_when=FIRST_COMPLETED)
             for fut in finished:
                 point, group, attempt = futures.pop(fut)
+                if fut.cancelled():
+                    continue
                 try:
                     node, (outcome, files) = fut.result()
                 except Exception as e:  # a task that died (worker lost, import error) still leaves rows
@@ -511,7 +514,19 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
                     outcome = [(results.result_row(t, error="runner: %s: %s" % (type(e).__name__, str(e)[:200])),
                                 {"trial_id": t.trial_id}) for t in group]
                 _write_files(os.path.join(out_dir, "points", point.id), files, current)
-                retry = [t for t, (row, _) in zip(group, outcome) if row["status"] != "ok"]
+                if changed is None:
+                    now = sweep_provenance(spec, engine)
+                    if now["id"] != current["id"]:
+                        changed = "; ".join(prov.differences(current, now))
+                        for f in futures:
+                            f.cancel()
+                        print("sweep: the code or configuration changed during the run (%s): trials finishing from "
+                              "now on are error rows, the others are not started" % changed, file=sys.stderr)
+                if changed:
+                    for row, _ in outcome:
+                        row.update(status="error", reason="code or configuration changed during the run: "
+                                   + changed[:300])
+                retry = [t for t, (row, _) in zip(group, outcome) if row["status"] != "ok" and not changed]
                 for row, timing in outcome:
                     row.update(point.values, point=point.id, provenance=current["id"])
                     rows[(point.id, row["trial_id"])] = row
@@ -523,6 +538,8 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
                     submit(point, retry, 2)
                 else:
                     failed += [rows[(point.id, t.trial_id)] for t in retry]
+                if changed:
+                    failed += [rows[(point.id, t.trial_id)] for t in group]
                 bar.set_postfix_str("%s %s" % (point.id, outcome[-1][0]["reason"][:24]), refresh=False)
                 bar.update(len(group) - (len(retry) if attempt == 1 else 0))
     except KeyboardInterrupt:
@@ -596,7 +613,7 @@ def main(argv=None):
             ran, wall, wall / ran if ran else 0.0, engine.describe() if engine.name == "local" else
             "Ray, %d CPU(s)" % engine.jobs))
         for r in failed:
-            print("sweep: failed twice: %s %s: %s" % (r["point"], r["trial_id"], r["reason"]), file=sys.stderr)
+            print("sweep: not finished: %s %s: %s" % (r["point"], r["trial_id"], r["reason"]), file=sys.stderr)
     report = sweep_report.analyse(spec, args.out)
     print("sweep: %s" % (report or "no finished trials"))
     return 1 if failed else 0

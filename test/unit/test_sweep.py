@@ -132,6 +132,27 @@ def smoke_sweep(tmp_path):
     return load(tmp_path, {"sim_input/speed": [0.1, 0.2]})
 
 
+def test_a_change_during_the_run_makes_error_rows(tmp_path, monkeypatch):
+    spec = smoke_sweep(tmp_path)
+    calls = []
+    batch = fake_batch(calls=calls)
+
+    def edited_meanwhile(*args):
+        with open(spec["path"], "a") as f:   # the spec is part of the sweep's provenance
+            f.write("# edited while the first batch ran\n")
+        return batch(*args)
+    monkeypatch.setattr(sweep.runner, "declared_args", lambda launch: {"trials", "params", "provenance"})
+    monkeypatch.setattr(sweep, "run_batch", edited_meanwhile)
+    engine = LocalEngine(1)
+    rows, _, failed = sweep.run_sweep(spec, engine, str(tmp_path / "out"), progress=False)
+    engine.close()
+    # every trial that ran after the edit has an error row (those still queued are not started: how many
+    # depends on how soon the pool's thread takes the next batch), none is ok, all are named at the end
+    assert 3 <= len(rows) == len(calls) <= 6 and len(failed) == len(rows)
+    assert all(r["status"] == "error" and r["reason"].startswith("code or configuration changed during the run: ")
+               and "t.yaml" in r["reason"] for r in rows)
+
+
 def test_rows_per_point_a_failed_trial_is_retried_once_then_named_and_a_rerun_resumes(tmp_path, monkeypatch):
     spec = smoke_sweep(tmp_path)
     calls = []
