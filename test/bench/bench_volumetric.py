@@ -62,8 +62,10 @@ def benchmarks():
            % (len(leaves[0]), "x".join(map(str, cm3.costs.shape[::-1]))), "<= 1 s (issue 19)", rebuild, 5)
 
     projected = tree.project(OCTOMAP["occupancy_min_z"], OCTOMAP["occupancy_max_z"])
-    cm2 = Costmap2D.from_occupancy(projected.grid, projected.resolution, projected.origin).inflate(
-        CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])
+    cm2 = Costmap2D.from_occupancy(projected.grid, projected.resolution, projected.origin)
+    for g in goals:   # the goals' clear squares, as the CA node frees them before inflating
+        cm2.clear_square(np.asarray(g["position"][:2]), g["size"] + 0.06)
+    cm2 = cm2.inflate(CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])
     planar = SafeVelocitySampler(**{k: CA[k] for k in ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale",
                                                        "u_scale", "escape_inscribed")})
     sampler = VolumetricSampler(c_scale=CA["c_scale"], u_scale=CA["u_scale"], escape_inscribed=CA["escape_inscribed"],
