@@ -4,8 +4,9 @@ prints it as markdown.
 Rows are grouped by protocol (an experiment whose sim ends in `_ghost` ran the thesis's: obstacles do
 not block, overlaps counted, v_ca's z zero; the others the physical one), world family (sim1-sim4, their
 mirrors, the generated worlds; the switching users apart) and architecture: trials, successes,
-time-outs, mean time (a time-out counts its full time, as the thesis's tables do), collisions, mean
-direction changes of v_in. Then issue 18's goal for hybrid_goal, checked from the same rows: no collision
+time-outs, mean time (a time-out counts its full time, as the thesis's tables do), collisions (contact
+episodes with obstacles and cubes, as the trial counts them) and of those the gripper's own with an
+obstacle (the rest: other links of the arm, or a cube), mean direction changes of v_in. Then issue 18's goal for hybrid_goal, checked from the same rows: no collision
 and no time-out per protocol and family, and its mean time no worse than the best of direct and hybrid
 in every sim1-sim4 world; last, every failed hybrid_goal trial with its failure mechanism read from the
 series (hybrid_sa.mechanisms).
@@ -15,7 +16,7 @@ import sys
 
 import numpy as np
 
-from hybrid_sa.experiments.analysis import load_all_series
+from hybrid_sa.experiments.analysis import load_all_series, with_collision_split
 from hybrid_sa.experiments.results import ok_rows, read_trials_csv
 from hybrid_sa.experiments.suite import ARCH_ORDER
 from hybrid_sa.mechanisms import mechanisms
@@ -38,10 +39,16 @@ def family(row):
 
 
 def summary(rows):
-    """(n, successes, time-outs, mean time [s], collisions, mean direction changes) of finished rows."""
+    """(n, successes, time-outs, mean time [s], collisions, of them the gripper's with an obstacle (None when a
+    trial has no breakdown), mean direction changes) of finished rows."""
+    gripper = [r.get("gripper_obstacle_collisions") for r in rows]
     return (len(rows), sum(r["success"] for r in rows), sum(r["reason"] == "timeout" for r in rows),
             float(np.mean([r["time_s"] for r in rows])), sum(r["collisions"] for r in rows),
-            float(np.mean([r["direction_changes"] for r in rows])))
+            None if None in gripper else sum(gripper), float(np.mean([r["direction_changes"] for r in rows])))
+
+
+def _gripper(n):
+    return "?" if n is None else "%d" % n
 
 
 def _groups(rows, key):
@@ -53,23 +60,25 @@ def _groups(rows, key):
 
 def family_table(rows):
     lines = ["| protocol | family | arch | trials | success | time-outs | mean time [s] | collisions | "
-             "mean dir. changes |", "|" + "---|" * 9]
+             "of them gripper-obstacle | mean dir. changes |", "|" + "---|" * 10]
     groups = _groups(rows, lambda r: (protocol(r), FAMILIES.index(family(r)), ARCH_ORDER.index(r["arch"])))
     for (proto, fam, arch), g in sorted(groups.items()):
-        n, s, to, t, c, dc = summary(g)
-        lines.append("| %s | %s | %s | %d | %d/%d | %d | %.2f | %d | %.1f |"
-                     % (proto, FAMILIES[fam], ARCH_ORDER[arch], n, s, n, to, t, c, dc))
+        n, s, to, t, c, gc, dc = summary(g)
+        lines.append("| %s | %s | %s | %d | %d/%d | %d | %.2f | %d | %s | %.1f |"
+                     % (proto, FAMILIES[fam], ARCH_ORDER[arch], n, s, n, to, t, c, _gripper(gc), dc))
     return lines
 
 
 def goal_check(rows):
     """Issue 18's goal, line by line: hybrid_goal's collisions and time-outs per protocol and family, its mean
     time against the best of direct and hybrid per sim1-sim4 world (same trials: world, goal, error)."""
-    lines = ["| protocol | family | hybrid_goal trials | collisions | time-outs | met |", "|" + "---|" * 6]
+    lines = ["| protocol | family | hybrid_goal trials | collisions | of them gripper-obstacle | time-outs | met |",
+             "|" + "---|" * 7]
     hg = [r for r in rows if r["arch"] == "hybrid_goal"]
     for (proto, fam), g in sorted(_groups(hg, lambda r: (protocol(r), FAMILIES.index(family(r)))).items()):
-        n, _, to, _, c, _ = summary(g)
-        lines.append("| %s | %s | %d | %d | %d | %s |" % (proto, FAMILIES[fam], n, c, to, "yes" if c == to == 0 else "no"))
+        n, _, to, _, c, gc, _ = summary(g)
+        lines.append("| %s | %s | %d | %d | %s | %d | %s |" % (proto, FAMILIES[fam], n, c, _gripper(gc), to,
+                                                             "yes" if c == to == 0 else "no"))
     lines += ["", "| protocol | world | hybrid_goal mean time [s] | direct | hybrid | met |", "|" + "---|" * 6]
     cells = _groups([r for r in rows if family(r) == "sim1-sim4"], lambda r: (protocol(r), r["world"]))
     for (proto, world), g in sorted(cells.items()):
@@ -105,7 +114,7 @@ def failures(rows, out_dir):
 
 def report(out_dir):
     """The markdown report of the suite run in out_dir (trials.csv, series/)."""
-    rows = ok_rows(read_trials_csv(os.path.join(out_dir, "trials.csv")))
+    rows = with_collision_split(ok_rows(read_trials_csv(os.path.join(out_dir, "trials.csv"))), out_dir)
     return "\n".join(["## Per protocol, world family and architecture", ""] + family_table(rows)
                      + ["", "## Issue 18's goal for hybrid_goal", ""] + goal_check(rows)
                      + ["", "## Failed hybrid_goal trials", ""] + failures(rows, out_dir)) + "\n"

@@ -1,4 +1,6 @@
 """The passages suite's report (hybrid_sa.passages_report) on a small hand-made results folder."""
+import json
+
 from hybrid_sa.passages_report import report
 
 HEADER = ("sim,world,arch,input,goal,error_index,success,time_s,collisions,direction_changes,final_distance_m,"
@@ -22,14 +24,17 @@ def test_families_protocols_the_goal_and_the_failures(tmp_path):
         for sim, world, arch, goal, e, s, t, c in ROWS:
             f.write("%s,%s,%s,sim_periodic,%s,%d,%d,%.1f,%d,0,0.1,not_attracted,ok,%s,%s-%s-%s-%s-e%+d\n"
                     % (sim, world, arch, goal, e, s, t, c, "success" if s else "timeout", sim, world, arch, goal, e))
+    for trial_id, by in (("thesis_worlds_ghost-sim3-direct-box0-e+0", {"arm/wall_left": 1}),
+                         ("generated-gen00-hybrid_goal-box1-e+0", {"gripper/wall": 1, "arm/box1": 1})):
+        (tmp_path / "series" / (trial_id + ".json")).write_text(json.dumps({"collisions_by": by}))
     with open(tmp_path / "series" / "thesis_worlds_ghost-sim3-hybrid_goal-box0-e+0.csv", "w") as f:
         f.write("t,x,y,z,v_in_x,v_in_y,v_ca_x,v_ca_y,w_ca\n")   # stopped in front of sim3's wall (x 0.63)
         f.write("".join("%.3f,0.5,0.05,0.12,0.1,0.0,0.0,0.0,1.0\n" % (i / 60.0) for i in range(200)))
     text = report(str(tmp_path))
-    assert "| physical | sim1-sim4 | hybrid_goal | 2 | 2/2 | 0 | 5.50 | 0 | 0.0 |" in text
-    assert "| thesis | sim1-sim4 | direct | 1 | 1/1 | 0 | 3.00 | 1 | 0.0 |" in text
-    assert "| physical | sim1-sim4 | 2 | 0 | 0 | yes |" in text          # no collision, no time-out
-    assert "| physical | generated | 1 | 2 | 0 | no |" in text           # a collision
+    assert "| physical | sim1-sim4 | hybrid_goal | 2 | 2/2 | 0 | 5.50 | 0 | ? | 0.0 |" in text   # no breakdown
+    assert "| thesis | sim1-sim4 | direct | 1 | 1/1 | 0 | 3.00 | 1 | 0 | 0.0 |" in text          # the forearm's
+    assert "| physical | sim1-sim4 | 2 | 0 | ? | 0 | yes |" in text      # no collision, no time-out
+    assert "| physical | generated | 1 | 2 | 1 | 0 | no |" in text       # collisions, one of the gripper
     assert "| physical | sim3 | 5.50 | 12.00 | 13.00 | yes |" in text    # against the best of direct and hybrid
     assert "| thesis | sim3 | 20.00 | 3.00 | 3.50 | no (+17.00 s) |" in text
     assert "| thesis_worlds_ghost-sim3-hybrid_goal-box0-e+0 | timeout | stopped in front | 0.492 | 1.00 | 1.00 |" in text
