@@ -38,6 +38,7 @@ class Evaluation:
     safe: np.ndarray         # (N,) bool: both trajectories free of cells >= 253 and on the map
     cost: np.ndarray         # (N,) eq. 2.28 objective, inf where not safe
     best: int                # index of S*, -1 when none is safe
+    costs: np.ndarray = None  # (N, 2, T) cell costs along both trajectories (for a re-choice: hybrid_sa.goal_aware)
 
     @property
     def points(self):
@@ -121,7 +122,7 @@ class SafeVelocitySampler:
         u_dist = np.hypot(velocities[:, 0] - v_in[0], velocities[:, 1] - v_in[1]) * self.times.sum()
         cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
         best = int(np.argmin(cost)) if safe.any() else -1
-        return Evaluation(velocities, commands, xy, safe, cost, best)
+        return Evaluation(velocities, commands, xy, safe, cost, best, costs)
 
     def safe_velocity(self, costmap, position_xy, v_in_xy):
         """v_safe (eq. 2.28, rescaled to |v_in|): the planar command to send, zeros when none survives."""

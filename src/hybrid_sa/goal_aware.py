@@ -155,11 +155,10 @@ def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
 
 @dataclasses.dataclass
 class CandidateSpace:
-    """Where GoalAwareAvoidance re-chooses: the sampler (times, c_scale, u_scale), cost_of((N, T, D) trajectories)
-    -> (N, T) costs, and pick(commands, cost) -> (index or -1, acceptable (N,)): the first candidate in order of
-    cost that a further check accepts (the volumetric arm check), or None (the lowest cost wins)."""
+    """Where GoalAwareAvoidance re-chooses: the sampler of the Evaluation (times, c_scale, u_scale) and
+    pick(commands, cost) -> (index or -1, acceptable (N,)): the first candidate in order of cost that a further
+    check accepts (the volumetric arm check), or None (the lowest cost wins)."""
     sampler: object
-    cost_of: object
     pick: object = None
 
 
@@ -201,15 +200,15 @@ class GoalAwareAvoidance:
         return out
 
     def planar(self):
-        """The thesis's candidates: this costmap's cell costs and the planar sampler, nothing more to check."""
-        return CandidateSpace(self.sampler, self.costmap.cost_at)
+        """The thesis's candidates: the planar sampler, nothing more to check."""
+        return CandidateSpace(self.sampler)
 
     def sent(self, evaluation, space):
         """Eq. G.6: (commands, safe, sent trajectories (N, T, D), eq. 2.28 objective) with every candidate sent
         at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates while escaping an
-        inscribed cell."""
+        inscribed cell. The cell costs are the Evaluation's own: both trajectories were looked up there."""
         points, executed = evaluation.points, evaluation.executed
-        costs = space.cost_of(points)                               # (N, T) along the sampled S (eq. 2.27)
+        costs = evaluation.costs[:, 0]                        # (N, T) along the sampled S (eq. 2.27)
         if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
             return evaluation.commands, evaluation.safe, executed, evaluation.cost
         v = evaluation.velocities
@@ -218,7 +217,7 @@ class GoalAwareAvoidance:
         slower = speed <= limit
         commands = np.where(slower[:, None], v, evaluation.commands)
         trajectories = np.where(slower[:, None, None], points, executed)
-        safe = space.cost_of(trajectories).max(axis=1) < INSCRIBED
+        safe = np.where(slower[:, None], costs, evaluation.costs[:, 1]).max(axis=1) < INSCRIBED
         u_dist = norm(v - v_in) * space.sampler.times.sum()
         objective = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale + u_dist * space.sampler.u_scale
         return commands, safe, trajectories, np.where(safe, objective, np.inf)

@@ -231,7 +231,7 @@ class VolumetricSampler:
             else:
                 best, arm_safe, checked = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)
-        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, arm_safe, checked)
+        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe, checked)
 
     def first_arm_clear(self, costmap, arm, commands, cost):
         """Eq. 2.27A over the finite-cost candidates in order of cost until one passes: (its index or -1,
@@ -249,9 +249,9 @@ class VolumetricSampler:
         return -1, arm_safe, len(order)
 
     def candidate_space(self, costmap, arm=None):
-        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): the 3D cost, the arm check best-first."""
+        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): this sampler, the arm check best-first."""
         pick = None if arm is None else (lambda commands, cost: self.first_arm_clear(costmap, arm, commands, cost)[:2])
-        return CandidateSpace(self, lambda p: costmap.cost_at_xyz(p[..., 0], p[..., 1], p[..., 2]), pick)
+        return CandidateSpace(self, pick)
 
     def arm_clear(self, costmap, arm, commands):
         """Which commands (K, 3) keep every sphere clear along c_s + t·M_s·v (eq. 2.27A) over the look-ahead.
