@@ -94,8 +94,8 @@ reliability: setup
 experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
 
-# Sweeps on Ray end to end (test/rostest/sweep/, about 3 min, so not in `make test`): local pool and
-# a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.
+# Sweeps on Ray end to end (test/rostest/sweep_ray.test, about 1 min; part of `make test` too): local
+# pool and a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.
 sweep-test: sweep-setup
 	@$(ROS_ENV); cd $(ROOT) && bash test/run_rostests.sh sweep_ray.test
 
