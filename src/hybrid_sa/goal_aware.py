@@ -225,9 +225,8 @@ class GoalAwareAvoidance:
     def choose(self, evaluation, belief, space=None):
         """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept).
 
-        Over the planar candidates by default; the volumetric CA passes its CandidateSpace (3D sampler and
-        cost, the arm check best-first over the re-chosen order). The goal term stays
-        planar (G.1-G.4 on the CA's 2D costmap, x/y of the points): the 2D projection blocks what any height
+        Over the planar candidates by default; the volumetric CA passes its CandidateSpace (3D sampler, the
+        arm check best-first over the re-chosen order). The goal term stays planar (G.1-G.4 on the CA's 2D costmap, x/y of the points): the 2D projection blocks what any height
         blocks, so a wall the 3D CA may pass over leaves D infinite behind it and the thesis's choice stands."""
         user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
         if not np.any(evaluation.velocities[user]) or (

@@ -227,7 +227,7 @@ class VolumetricSampler:
         best, arm_safe, checked = -1, np.ones(len(velocities), dtype=bool), 0
         if safe.any():
             if arm is None:
-                best = int(np.argsort(cost, kind="stable")[0])
+                best = int(np.argmin(cost))
             else:
                 best, arm_safe, checked = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)

@@ -147,7 +147,7 @@ class VolumetricCA:
 
     def command(self, x, v_in, joint_state, zeroed, rechoose=None):
         """v_ca (3,) for this tick, or zeros with the reason given to zeroed (ZeroedCommands); rechoose: the
-        goal-aware mode's choice (hybrid_goal), given the 3D cost and the arm check."""
+        goal-aware mode's choice (hybrid_goal), given this sampler's candidates and the arm check."""
         costmap = self.costmap
         problem = self.arm_problem or self.problem or (None if costmap is not None else "no 3D map yet")
         arm = None
