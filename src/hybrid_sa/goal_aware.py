@@ -17,23 +17,36 @@ informs the CA, inside the thesis's structure (SC and CA in parallel on v_in, th
              the goal the user's command points at now (none on a tie)                     (G.3)
     w      = sum_g p_g [n_g . n_gu > 0]:  the belief that the user's way starts where the way
              to g_u does (g_u's own p, plus every goal reached by way of the same side)    (G.3')
-    P(S)   = sum_j ( D_gu(x_j) - D_gu(x_o) ),  x_j the points of the command actually sent
-             (eq. G.6): progress towards g_u                                               (G.4)
-    S*_G   = argmin_S  [ eq. 2.28's objective of S + u_scale * w * P(S) ]  over safe S,
-             applied only when v_in's own trajectory is not among eq. 2.28's best and the goal
-             term informs (w > 0, P finite on every safe S); else the thesis's S*          (G.5)
+    x^g_j  = the point at arc length |v_in| * t_j along the descent of D_gu from x_o (cell to
+             8-neighbour of least D_gu, from x_o through the cells' centres), held at its end:
+             the way to g_u at the user's speed; in 3D with the user's own z               (G.4)
+    S*_G   = argmin_S  c_scale * sum_j cost(x_j)
+                       + u_scale * [ (1 - w) sum_j |x_j - x^u_j| + w sum_j |x_j - x^g_j| ]
+             over safe S (x_j the points of the command actually sent, eq. G.6; x^u_j the user's
+             trajectory of eq. 2.28): eq. 2.28 with the user's trajectory replaced, in belief
+             weight w, by the way to the goal the user points at. Applied only when v_in's own
+             trajectory is not among eq. 2.28's best and the goal term informs (w > 0, D_gu(x_o)
+             finite); else the thesis's S*                                                 (G.5)
     v_S    = v * min(1, |v_in| / |v|):  the command sent for the sampled v of S, safe when its own
-             trajectory x_o + j*t_step*v_S is; x_j of eq. G.4 are its points               (G.6)
+             trajectory x_o + j*t_step*v_S is; x_j of eq. G.5 are its points               (G.6)
 
 Argument.
 - Side of an obstacle by the goal (G.1, G.4): D is the distance around obstacles, not through them,
-  so a slide towards the passage that leads to g_u lowers it and a slide away raises it; a stop
-  gains nothing. This is the "goal distance" of base_local_planner's trajectory scoring (DWA), on the
-  CA's own inflated costmap, so it knows exactly which passages the gripper fits.
-- Same units, one scale (G.5): eq. 2.28's u_dist (avoidance.py) is sum_j |x_j - x_j^u|, metres summed
-  over the trajectory's points, weighted by u_scale; P is metres of cost-to-go summed over the same
-  points. With the same u_scale a metre gained towards the goal weighs what a metre of deviation from
-  the user's path does when w = 1; no new gain was introduced (none to tune).
+  so its descent from x_o is the shortest way to g_u round every obstacle, through the passages the
+  gripper fits (the CA's own inflated costmap); this is the "goal distance" of base_local_planner's
+  trajectory scoring (DWA). In front of a wall x^g runs along it to the gap and into it.
+- What the user's command means (G.5): eq. 2.28 keeps the safe candidate nearest the user's own
+  trajectory. Where that trajectory runs into a wall the user aims at a goal behind it, so the
+  trajectory the command stands for is the way to that goal at the commanded speed; the belief says
+  how sure that reading is (w), and eq. 2.28's distance is taken to the mix of the two. Same units,
+  the thesis's one scale u_scale for both, no new gain (none to tune); with w = 0 it is eq. 2.28.
+- Why not progress against the literal command (the first version, session 5: u_scale * w * sum_j
+  (D_gu(x_j) - D_gu(x_o)) added to eq. 2.28's objective): where the way turns away from v_in by more
+  than ~120 deg (a gap on the other goal's side, the gripper at its mouth), a slide along the way
+  deviates from v_in by about 2 |v_in| t_j per point and gains at most |v_in| t_j, while a stop
+  deviates by |v_in| t_j and gains nothing; with the cell costs of a narrow mouth the stop won and the
+  gripper waited there to the time-out (9 of 240 generated trials; gen00 box0: 4 cm short of the gap).
+  Measured against x^g the stop deviates by the whole way and a slide along it by almost nothing.
 - The user stays in charge:
   * (G.5) where the thesis's CA leaves v_in alone (free space, a safe v_in that eq. 2.28 keeps),
     v_ca = v_in exactly: hybrid_goal's output is hybrid's there;
@@ -57,9 +70,8 @@ Argument.
   so the gripper would creep ever slower towards an obstacle instead of stopping, sliding or (in 3D)
   passing over it as the thesis's CA does.
 - Safety is the thesis's: only trajectories eq. 2.27/2.28 keeps as safe compete (escape_inscribed
-  included); the goal term only re-orders them. Where D is not finite at x_o or on a safe candidate
-  (g_u behind a gap the gripper does not fit, or off the map) the term carries no information and the
-  thesis's choice stands. On an inscribed cell (escape_inscribed) eq. G.1' lets the goal choose among
+  included); the goal term only re-orders them. Where D_gu is not finite at x_o (g_u behind a gap
+  the gripper does not fit, or off the map) there is no way to follow and the thesis's choice stands. On an inscribed cell (escape_inscribed) eq. G.1' lets the goal choose among
   the quickest ways out.
 - The blend is eq. 2.29-2.32 as in `hybrid`: alpha is measured between v_in and v_ca, so a CA that
   takes the robot towards the passage against the user's literal command counts as intervening (w_ca
@@ -183,13 +195,26 @@ class GoalAwareAvoidance:
         same_way[goal] = True
         return float(p[same_way].sum() / p.sum())
 
-    def progress(self, goal, x_o, points):
-        """Eq. G.4 of (N, T, 2) trajectories from x_o (inf where a point's D is not finite)."""
-        field = self.fields[goal]
-        d_o = self._lookup(field, np.reshape(x_o, (1, 2)))[0]
-        d = self._lookup(field, points.reshape(-1, 2)).reshape(points.shape[:2])
-        with np.errstate(invalid="ignore"):   # inf - inf: no information (checked by the caller)
-            return (d - d_o).sum(axis=1)
+    def way(self, goal, x_o, times, speed):
+        """Eq. G.4: (T, 2) points x^g_j at arc length speed * t_j along the descent of D_goal from x_o (held at
+        its end: the goal's cell, or where D stops falling); None where D_goal(x_o) is not finite."""
+        field = self.fields[goal][None]
+        res, origin = self.costmap.resolution, self.costmap.origin
+        cell = np.floor((np.asarray(x_o, float) - origin) / res).astype(int)[::-1]
+        if not np.isfinite(self._lookup(field[0], np.reshape(x_o, (1, 2)))[0]):
+            return None
+        path, length, wanted = [np.asarray(x_o, float)], 0.0, speed * times[-1]
+        while length < wanted:
+            step = first_steps(field, cell)[0]
+            if not step.any():
+                break
+            cell = cell + step[::-1]
+            path.append(origin + (cell[::-1] + 0.5) * res)
+            length += np.hypot(*(path[-1] - path[-2]))
+        path = np.array(path)
+        arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
+        s = np.minimum(speed * np.asarray(times), arc[-1])
+        return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
 
     def _lookup(self, field, points):
         rows, cols = field.shape
@@ -204,30 +229,31 @@ class GoalAwareAvoidance:
         return CandidateSpace(self.sampler)
 
     def sent(self, evaluation, space):
-        """Eq. G.6: (commands, safe, sent trajectories (N, T, D), eq. 2.28 objective) with every candidate sent
-        at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates while escaping an
-        inscribed cell. The cell costs are the Evaluation's own: both trajectories were looked up there."""
+        """Eq. G.6: (commands, safe, sent trajectories (N, T, D), cell term c_scale * sum of costs (N,), user
+        distance [m] (N,) of eq. 2.28) with every candidate sent at its sampled speed capped at |v_in|; the
+        thesis's own (rescaled) candidates while escaping an inscribed cell. The cell costs are the Evaluation's
+        own: both trajectories were looked up there."""
         points, executed = evaluation.points, evaluation.executed
         costs = evaluation.costs[:, 0]                        # (N, T) along the sampled S (eq. 2.27)
-        if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
-            return evaluation.commands, evaluation.safe, executed, evaluation.cost
         v = evaluation.velocities
         v_in = v[-1]
-        speed, limit = norm(v), norm(v_in)
-        slower = speed <= limit
+        u_dist = norm(v - v_in) * space.sampler.times.sum()
+        cells = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale
+        if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
+            return evaluation.commands, evaluation.safe, executed, cells, u_dist
+        slower = norm(v) <= norm(v_in)
         commands = np.where(slower[:, None], v, evaluation.commands)
         trajectories = np.where(slower[:, None, None], points, executed)
         safe = np.where(slower[:, None], costs, evaluation.costs[:, 1]).max(axis=1) < INSCRIBED
-        u_dist = norm(v - v_in) * space.sampler.times.sum()
-        objective = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale + u_dist * space.sampler.u_scale
-        return commands, safe, trajectories, np.where(safe, objective, np.inf)
+        return commands, safe, trajectories, cells, u_dist
 
     def choose(self, evaluation, belief, space=None):
         """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept).
 
         Over the planar candidates by default; the volumetric CA passes its CandidateSpace (3D sampler, the
-        arm check best-first over the re-chosen order). The goal term stays planar (G.1-G.4 on the CA's 2D costmap, x/y of the points): the 2D projection blocks what any height
-        blocks, so a wall the 3D CA may pass over leaves D infinite behind it and the thesis's choice stands."""
+        arm check best-first over the re-chosen order). The way stays planar (G.1-G.4 on the CA's 2D costmap;
+        z of x^g is the user's): the 2D projection blocks what any height blocks, so a wall the 3D CA may pass
+        over leaves D infinite behind it and the thesis's choice stands."""
         user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
         if not np.any(evaluation.velocities[user]) or (
                 evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]):
@@ -238,13 +264,16 @@ class GoalAwareAvoidance:
         if weight == 0.0:
             return evaluation                      # no goal term: the thesis's answer
         space = space or self.planar()
-        commands, safe, trajectories, objective = self.sent(evaluation, space)
+        commands, safe, trajectories, cells, u_user = self.sent(evaluation, space)
         if not safe.any():
             return evaluation
-        progress = self.progress(g, x_o, trajectories[..., :2])
-        if not np.all(np.isfinite(progress[safe])):
+        way = self.way(g, x_o, space.sampler.times, norm(evaluation.velocities[user]))
+        if way is None:
             return evaluation                      # the goal unreachable on the map: no information
-        cost = objective + space.sampler.u_scale * weight * np.where(safe, progress, 0.0)
+        reference = evaluation.points[user].copy()   # the user's trajectory x^u_j (eq. 2.27); in 3D its z is kept
+        reference[:, :2] = way
+        u_goal = norm(trajectories - reference).sum(axis=1)
+        cost = np.where(safe, cells + space.sampler.u_scale * ((1 - weight) * u_user + weight * u_goal), np.inf)
         if space.pick is None:
             return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
         best, acceptable = space.pick(commands, cost)

@@ -56,6 +56,26 @@ def test_the_belief_weighs_every_goal_whose_way_starts_on_the_user_goals_side():
         assert aware.weight(None, x_o, 0) == 0.0
 
 
+def test_the_way_runs_along_the_wall_to_its_gap_at_the_users_speed():
+    """Eq. G.4 in front of gen00's wall (its one gap on the right, y -0.49..-0.26, box0 far left): x^g starts at
+    x_o, heads right towards the gap although box0 lies left, its points spaced |v_in| t_j apart along the way,
+    on cells the gripper may occupy; held at the goal at the end of the way."""
+    w, cm, aware = world_avoidance("gen00")
+    x_o, speed = np.array([0.5, -0.1]), 0.1
+    way = aware.way(0, x_o, SAMPLER.times, speed)
+    np.testing.assert_allclose(way[0], x_o)
+    assert np.all(np.diff(way[:, 1]) < 0), "along the wall to the right, to the gap"
+    steps = np.hypot(*np.diff(way, axis=0).T)
+    assert steps.sum() == pytest.approx(speed * SAMPLER.times[-1], abs=0.011)   # cell centres: within a cell
+    assert np.all(steps <= speed * np.diff(SAMPLER.times) + 1e-9)
+    assert np.all(cm.cost_at(way[1:]) < 253)
+    box0 = np.array(next(g["position"][:2] for g in w["goals"] if g["id"] == "box0"))
+    near = box0 + (0.01, 0.0)
+    np.testing.assert_allclose(aware.way(0, near, SAMPLER.times, speed)[-1], box0, atol=0.011)
+    closed = GoalAwareAvoidance(cm, ["box0"], [(0.66, 0.17)], SAMPLER)   # a goal inside the wall: no way
+    assert closed.way(0, x_o, SAMPLER.times, speed) is None
+
+
 def test_user_goal_is_the_goal_the_command_points_at_and_none_on_a_tie():
     goals = [(1.0, 0.5), (1.0, -0.5)]
     assert user_goal((0, 0), (1.0, 0.2), goals) == 0
@@ -135,6 +155,16 @@ def test_sim3_outward_error_slides_to_the_passage_where_the_thesis_slides_away()
 def test_sim4_aimed_through_the_central_block_goes_round_by_the_goals_passage():
     assert not closed_loop("sim4", "box1", -1, None), "the thesis's CA stops in front of the block"
     assert closed_loop("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9})
+
+
+@pytest.mark.parametrize("world, goal, error", [("gen00", "box0", 0), ("gen05", "box0", 2), ("gen12", "box1", -2)])
+def test_a_gap_on_the_other_goals_side_is_reached_where_the_way_turns_back(world, goal, error):
+    """The gap lies on the other goal's side: at its mouth the way turns away from the user's command by more
+    than 120 deg. Progress against the literal command (session 5's G.4) let a stop win there; the way as the
+    user's trajectory (eq. G.4-G.5) goes through. Without the goal term the thesis's CA does not reach it."""
+    belief = {goal: 0.55, ({"box0", "box1"} - {goal}).pop(): 0.45}
+    assert not closed_loop(world, goal, error, None, seconds=15.0)
+    assert closed_loop(world, goal, error, belief, seconds=15.0)
 
 
 # --- the volumetric CA's candidates (ca_mode volumetric): 3D cost, arm check; the goal term stays planar ---
