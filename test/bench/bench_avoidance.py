@@ -5,7 +5,9 @@ every comparison is between equal results: one Python iteration per trajectory w
 trajectory's 20 points (Costmap2D.cost_at per trajectory), and a pure-Python one with a scalar cost
 lookup per point (the fastest loop). The issue's targets: one CA
 decision median <= 1 ms on a 2 m x 2 m map at 1 cm and >= 20x faster than the loop; the blend
-<= 20 us; the 60 Hz tick budget is 16.7 ms.
+<= 20 us; the 60 Hz tick budget is 16.7 ms. hybrid_goal's CA (hybrid_sa.goal_aware, issue 18): its decision
+where it re-chooses (the thesis's evaluation, then eq. G.3-G.6) at the mouth of gen00's gap, and its goal
+fields (eq. G.1, once per costmap), on the world's own costmap.
 """
 import math
 
@@ -14,13 +16,18 @@ import numpy as np
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.costmap import INSCRIBED, Costmap2D
+from hybrid_sa.goal_aware import goal_distance_fields, GoalAwareAvoidance
 from hybrid_sa.params import load_defaults
+from hybrid_sa.passages import world_costmap
+from hybrid_sa.world import load_world
 
 CA = load_defaults("ca")
 BLEND = load_defaults("blend")
 SAMPLER = {k: CA[k] for k in ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale",
                               "escape_inscribed")}
 POSITION, V_IN = (0.55, 0.02), (0.1, 0.0)   # in front of sim1's obstacle, heading into it
+# gen00, the gripper at the mouth of the wall's one gap (right), the user aiming at box0 (far left)
+MOUTH, MOUTH_V_IN, MOUTH_BELIEF = (0.548, -0.293), (0.0514, 0.0858), {"box0": 0.557, "box1": 0.443}
 
 
 def table_map(resolution):
@@ -102,6 +109,19 @@ def benchmarks():
                "once per map / ClearRegion; << 1 s",
                lambda cm=cm: cm.inflate(CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"]),
                30)
+    world = load_world("gen00")
+    cm = world_costmap(world, 0.01, CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])
+    goals = {g["id"]: g["position"][:2] for g in world["goals"]}
+    aware = GoalAwareAvoidance(cm, list(goals), list(goals.values()), sampler)
+
+    def goal_aware_decision():
+        return aware.choose(sampler.evaluate(cm, MOUTH, MOUTH_V_IN), MOUTH_BELIEF).velocity
+    thesis = sampler.safe_velocity(cm, MOUTH, MOUTH_V_IN)
+    assert np.hypot(*(goal_aware_decision() - thesis)) > 0.05, "at the mouth hybrid_goal must re-choose"
+    yield ("ca: hybrid_goal decision at gen00's gap mouth (re-chosen), %dx%d" % cm.shape,
+           "60 Hz tick 16.7 ms (beside the thesis's <= 1 ms)", goal_aware_decision, 300)
+    yield ("ca: hybrid_goal goal fields (eq. G.1, 2 goals), %dx%d" % cm.shape, "once per costmap; << 1 s",
+           lambda: goal_distance_fields(cm, list(goals.values())), 10)
     v_in, v_ca, v_sc = np.array([0.1, 0.0, 0.01]), np.array([0.07, 0.07, 0.01]), np.array([0.09, 0.03, 0.0])
 
     def one_blend():
