@@ -134,20 +134,17 @@ def goal_distance_fields(costmap, goals_xy):
     return np.array(fields).reshape(-1, *costmap.shape)
 
 
-def first_steps(fields, cell):
-    """Eq. G.2: (G, 2) integer (x, y) steps (-1, 0 or 1 each) from cell (row, col) to its 8-neighbour of least
-    D_g; zero where no neighbour is lower (at the goal, or unreachable). Integers: n_g . n_gu has no rounding."""
-    r, c = cell
+def descent_steps(fields):
+    """Eq. G.2 at every cell: (G, rows, cols, 2) integer (x, y) steps (-1, 0 or 1 each) to the cell's 8-neighbour
+    of least D_g (the first in row-major order on a tie); zero where no neighbour is lower (at the goal, or
+    unreachable). Integers: n_g . n_gu has no rounding."""
+    _, rows, cols = fields.shape
     steps = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc])
-    rows, cols = fields.shape[1:]
-    rr, cc = r + steps[:, 0], c + steps[:, 1]
-    inside = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols)
-    here = fields[:, r, c] if 0 <= r < rows and 0 <= c < cols else np.full(len(fields), np.inf)
-    around = np.full((len(fields), len(steps)), np.inf)
-    around[:, inside] = fields[:, rr[inside], cc[inside]]
-    best = np.argmin(around, axis=1)
-    descends = around[np.arange(len(fields)), best] < here
-    return np.where(descends[:, None], steps[best][:, ::-1], 0)
+    padded = np.pad(fields, ((0, 0), (1, 1), (1, 1)), constant_values=np.inf)
+    around = np.stack([padded[:, 1 + dr:1 + dr + rows, 1 + dc:1 + dc + cols] for dr, dc in steps], axis=-1)
+    best = np.argmin(around, axis=-1)
+    descends = np.take_along_axis(around, best[..., None], axis=-1)[..., 0] < fields
+    return np.where(descends[..., None], steps[best][..., ::-1], 0)
 
 
 def user_goal(position_xy, v_in_xy, goals_xy, tie=1e-9):
@@ -182,6 +179,7 @@ class GoalAwareAvoidance:
         self.goal_ids = list(goal_ids)
         self.goals_xy = np.reshape(np.asarray(goals_xy, float), (-1, 2))
         self.fields = goal_distance_fields(costmap, self.goals_xy)
+        self.steps = descent_steps(self.fields)     # eq. G.2 at every cell, for G.3' and the descent of G.4
         self.sampler = sampler
 
     def weight(self, belief, x_o, goal):
@@ -189,8 +187,9 @@ class GoalAwareAvoidance:
         p = np.array([belief.get(g, 0.0) for g in self.goal_ids], float) if belief else np.zeros(len(self.goal_ids))
         if not p.sum() > 0:
             return 0.0
-        cell = np.floor((np.asarray(x_o, float) - self.costmap.origin) / self.costmap.resolution).astype(int)[::-1]
-        n = first_steps(self.fields, cell)
+        r, c = self._cell(x_o)
+        rows, cols = self.costmap.shape
+        n = self.steps[:, r, c] if 0 <= r < rows and 0 <= c < cols else np.zeros((len(p), 2), int)
         same_way = n @ n[goal] > 0
         same_way[goal] = True
         return float(p[same_way].sum() / p.sum())
@@ -198,23 +197,24 @@ class GoalAwareAvoidance:
     def way(self, goal, x_o, times, speed):
         """Eq. G.4: (T, 2) points x^g_j at arc length speed * t_j along the descent of D_goal from x_o (held at
         its end: the goal's cell, or where D stops falling); None where D_goal(x_o) is not finite."""
-        field = self.fields[goal][None]
-        res, origin = self.costmap.resolution, self.costmap.origin
-        cell = np.floor((np.asarray(x_o, float) - origin) / res).astype(int)[::-1]
-        if not np.isfinite(self._lookup(field[0], np.reshape(x_o, (1, 2)))[0]):
+        if not np.isfinite(self._lookup(self.fields[goal], np.reshape(x_o, (1, 2)))[0]):
             return None
+        res, origin = self.costmap.resolution, self.costmap.origin
+        (r, c), steps = self._cell(x_o), self.steps[goal]
         path, length, wanted = [np.asarray(x_o, float)], 0.0, speed * times[-1]
-        while length < wanted:
-            step = first_steps(field, cell)[0]
-            if not step.any():
-                break
-            cell = cell + step[::-1]
-            path.append(origin + (cell[::-1] + 0.5) * res)
+        while length < wanted and steps[r, c].any():   # each step is to a neighbour of lower, finite D: on the map
+            r, c = r + steps[r, c, 1], c + steps[r, c, 0]
+            path.append(origin + (np.array([c, r]) + 0.5) * res)
             length += np.hypot(*(path[-1] - path[-2]))
         path = np.array(path)
         arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
         s = np.minimum(speed * np.asarray(times), arc[-1])
         return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
+
+    def _cell(self, xy):
+        """(row, col) of the cell holding xy (possibly off the map)."""
+        col, row = np.floor((np.asarray(xy, float) - self.costmap.origin) / self.costmap.resolution).astype(int)
+        return row, col
 
     def _lookup(self, field, points):
         rows, cols = field.shape

@@ -7,7 +7,7 @@ lookup per point (the fastest loop). The issue's targets: one CA
 decision median <= 1 ms on a 2 m x 2 m map at 1 cm and >= 20x faster than the loop; the blend
 <= 20 us; the 60 Hz tick budget is 16.7 ms. hybrid_goal's CA (hybrid_sa.goal_aware, issue 18): its decision
 where it re-chooses (the thesis's evaluation, then eq. G.3-G.6) at the mouth of gen00's gap, and its goal
-fields (eq. G.1, once per costmap), on the world's own costmap.
+fields and descent steps (eq. G.1-G.2, once per costmap), on the world's own costmap.
 """
 import math
 
@@ -16,7 +16,7 @@ import numpy as np
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.costmap import INSCRIBED, Costmap2D
-from hybrid_sa.goal_aware import goal_distance_fields, GoalAwareAvoidance
+from hybrid_sa.goal_aware import GoalAwareAvoidance
 from hybrid_sa.params import load_defaults
 from hybrid_sa.passages import world_costmap
 from hybrid_sa.world import load_world
@@ -120,8 +120,8 @@ def benchmarks():
     assert np.hypot(*(goal_aware_decision() - thesis)) > 0.05, "at the mouth hybrid_goal must re-choose"
     yield ("ca: hybrid_goal decision at gen00's gap mouth (re-chosen), %dx%d" % cm.shape,
            "60 Hz tick 16.7 ms (beside the thesis's <= 1 ms)", goal_aware_decision, 300)
-    yield ("ca: hybrid_goal goal fields (eq. G.1, 2 goals), %dx%d" % cm.shape, "once per costmap; << 1 s",
-           lambda: goal_distance_fields(cm, list(goals.values())), 10)
+    yield ("ca: hybrid_goal goal fields and descent steps (eq. G.1-G.2, 2 goals), %dx%d" % cm.shape,
+           "once per costmap; << 1 s", lambda: GoalAwareAvoidance(cm, list(goals), list(goals.values()), sampler), 10)
     v_in, v_ca, v_sc = np.array([0.1, 0.0, 0.01]), np.array([0.07, 0.07, 0.01]), np.array([0.09, 0.03, 0.0])
 
     def one_blend():

@@ -4,7 +4,7 @@ import pytest
 
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D, LETHAL
-from hybrid_sa.goal_aware import first_steps, geodesic_distance, GoalAwareAvoidance, user_goal
+from hybrid_sa.goal_aware import descent_steps, geodesic_distance, GoalAwareAvoidance, user_goal
 from hybrid_sa.params import load_defaults
 from hybrid_sa.passages import world_costmap
 from hybrid_sa.sim_input import simulated_command
@@ -42,9 +42,9 @@ def test_the_way_to_a_goal_starts_down_its_distance_field():
     free = np.ones((30, 30), bool)
     free[15, :25] = False
     fields = np.array([geodesic_distance(free, 0.01, (29, 0)), geodesic_distance(free, 0.01, (0, 29))])
-    steps = first_steps(fields, (10, 5))             # below the wall: both ways start towards its gap (+x)
+    steps = descent_steps(fields)[:, 10, 5]          # below the wall: both ways start towards its gap (+x)
     assert steps[0][0] == 1 and steps[1][0] == 1
-    np.testing.assert_array_equal(first_steps(fields, (29, 0))[0], (0.0, 0.0))   # at the goal
+    np.testing.assert_array_equal(descent_steps(fields)[0, 29, 0], (0.0, 0.0))   # at the goal
 
 
 def test_the_belief_weighs_every_goal_whose_way_starts_on_the_user_goals_side():
