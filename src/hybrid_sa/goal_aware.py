@@ -71,8 +71,8 @@ Argument.
   passing over it as the thesis's CA does.
 - Safety is the thesis's: only trajectories eq. 2.27/2.28 keeps as safe compete (escape_inscribed
   included); the goal term only re-orders them. Where D_gu is not finite at x_o (g_u behind a gap
-  the gripper does not fit, or off the map) there is no way to follow and the thesis's choice stands. On an inscribed cell (escape_inscribed) eq. G.1' lets the goal choose among
-  the quickest ways out.
+  the gripper does not fit, or off the map) there is no way to follow and the thesis's choice stands.
+  On an inscribed cell (escape_inscribed) eq. G.1' lets the goal choose among the quickest ways out.
 - The blend is eq. 2.29-2.32 as in `hybrid`: alpha is measured between v_in and v_ca, so a CA that
   takes the robot towards the passage against the user's literal command counts as intervening (w_ca
   high, the SC's straight pull into the wall not mixed in) and freezes the belief as eq. 2.33 says
