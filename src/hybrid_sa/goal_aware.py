@@ -38,8 +38,9 @@ Argument.
 - What the user's command means (G.5): eq. 2.28 keeps the safe candidate nearest the user's own
   trajectory. Where that trajectory runs into a wall the user aims at a goal behind it, so the
   trajectory the command stands for is the way to that goal at the commanded speed; the belief says
-  how sure that reading is (w), and eq. 2.28's distance is taken to the mix of the two. Same units,
-  the thesis's one scale u_scale for both, no new gain (none to tune); with w = 0 it is eq. 2.28.
+  how sure that reading is (w), and eq. 2.28's distance becomes the w-weighted mix of the distances
+  to the two. Same units, the thesis's one scale u_scale for both, no new gain (none to tune); with
+  w = 0 it is eq. 2.28.
 - Why not progress against the literal command (the first version, session 5: u_scale * w * sum_j
   (D_gu(x_j) - D_gu(x_o)) added to eq. 2.28's objective): where the way turns away from v_in by more
   than ~120 deg (a gap on the other goal's side, the gripper at its mouth), a slide along the way
