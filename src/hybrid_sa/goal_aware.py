@@ -188,9 +188,8 @@ class GoalAwareAvoidance:
         p = np.array([belief.get(g, 0.0) for g in self.goal_ids], float) if belief else np.zeros(len(self.goal_ids))
         if not p.sum() > 0:
             return 0.0
-        r, c = self._cell(x_o)
-        rows, cols = self.costmap.shape
-        n = self.steps[:, r, c] if 0 <= r < rows and 0 <= c < cols else np.zeros((len(p), 2), int)
+        cell = self._cell(x_o)
+        n = self.steps[(slice(None), *cell)] if cell else np.zeros((len(p), 2), int)
         same_way = n @ n[goal] > 0
         same_way[goal] = True
         return float(p[same_way].sum() / p.sum())
@@ -198,10 +197,11 @@ class GoalAwareAvoidance:
     def way(self, goal, x_o, times, speed):
         """Eq. G.4: (T, 2) points x^g_j at arc length speed * t_j along the descent of D_goal from x_o (held at
         its end: the goal's cell, or where D stops falling); None where D_goal(x_o) is not finite."""
-        if not np.isfinite(self._lookup(self.fields[goal], np.reshape(x_o, (1, 2)))[0]):
+        cell = self._cell(x_o)
+        if cell is None or not np.isfinite(self.fields[(goal, *cell)]):
             return None
         res, origin = self.costmap.resolution, self.costmap.origin
-        (r, c), steps = self._cell(x_o), self.steps[goal]
+        (r, c), steps = cell, self.steps[goal]
         path, length, wanted = [np.asarray(x_o, float)], 0.0, speed * times[-1]
         while length < wanted and steps[r, c].any():   # each step is to a neighbour of lower, finite D: on the map
             r, c = r + steps[r, c, 1], c + steps[r, c, 0]
@@ -213,17 +213,10 @@ class GoalAwareAvoidance:
         return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
 
     def _cell(self, xy):
-        """(row, col) of the cell holding xy (possibly off the map)."""
+        """(row, col) of the cell holding xy; None off the map."""
         col, row = np.floor((np.asarray(xy, float) - self.costmap.origin) / self.costmap.resolution).astype(int)
-        return row, col
-
-    def _lookup(self, field, points):
-        rows, cols = field.shape
-        cells = np.floor((points - self.costmap.origin) / self.costmap.resolution)
-        inside = (cells[:, 0] >= 0) & (cells[:, 0] < cols) & (cells[:, 1] >= 0) & (cells[:, 1] < rows)
-        out = np.full(len(points), np.inf)
-        out[inside] = field[cells[inside, 1].astype(int), cells[inside, 0].astype(int)]
-        return out
+        rows, cols = self.costmap.shape
+        return (row, col) if 0 <= row < rows and 0 <= col < cols else None
 
     def planar(self):
         """The thesis's candidates: the planar sampler, nothing more to check."""
