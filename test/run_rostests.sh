@@ -15,6 +15,18 @@ export ROS_HOME=$HYBRID_SA_TEST_TMP/ros_home
 tests=("$@")
 [ ${#tests[@]} -gt 0 ] || tests=(*.test)
 failed=()
+summary=()
+# "rostest failure: <file> <case>: <message> | <failing line>" for each failed case of a log: rosunit
+# prints a case as "[pkg.rosunit-node/case][FAILURE]---", its message, its traceback, a line of dashes.
+failed_cases() {
+  awk -v t="$1" '
+    match($0, /\]\[(FAILURE|ERROR)\]-*$/) { n = split(substr($0, 1, RSTART - 1), p, "/"); name = p[n]
+      msg = ""; last = ""; inside = 1; next }
+    inside && /^-+$/ { gsub(/^ +/, "", last); printf "rostest failure: %s %s: %s | %s\n", t, name, msg, last
+      inside = 0; next }
+    inside && NF { if (msg == "") msg = $0; else last = $0 }' "$2" | head -10
+  grep -q '\]\[\(FAILURE\|ERROR\)\]' "$2" || echo "rostest failure: $1: no case failed; its log ends: $(tail -1 "$2")"
+}
 for t in "${tests[@]}"; do
   start=$(date +%s)
   log="$HYBRID_SA_TEST_TMP/rostest_${t%.test}.log"
@@ -27,7 +39,9 @@ for t in "${tests[@]}"; do
     echo "rostest $t: FAILED ($(( $(date +%s) - start )) s); last lines of its log:"
     grep -E "FAIL|ERROR|Error|Traceback|assert" "$log" | head -30; tail -25 "$log"
     failed+=("$t")
+    summary+=("$(failed_cases "$t" "$log")")
   fi
 done
 echo "rostests: $(( ${#tests[@]} - ${#failed[@]} )) passed, ${#failed[@]} failed ${failed[*]:-}"
+[ ${#summary[@]} -eq 0 ] || printf '%s\n' "${summary[@]}"
 if [ ${#failed[@]} -eq 0 ]; then [ -z "$own_tmp" ] || rm -rf "$HYBRID_SA_TEST_TMP"; else echo "rostest logs: $HYBRID_SA_TEST_TMP"; exit 1; fi

@@ -132,6 +132,7 @@ check_release() {
     phase "$rel" "make $target" $((SECONDS - t))
     if [ $rc -ne 0 ]; then
       echo "fresh-check $rel: make $target FAILED; last lines of $log:"; tail -40 "$log"
+      grep -E 'rostest failure: ' "$log" | cut -c1-300 | sed "s/^/fresh-check $rel: /" || true
       break
     fi
   done

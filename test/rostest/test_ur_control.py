@@ -34,6 +34,7 @@ class Driver:
     def __init__(self):
         self.v = np.zeros(3)
         self.paused = False
+        self.held = None                   # the stamp of the first tick left unanswered by hold()
         self.plan = None                   # (first stamp, velocities by tick index from it)
         self.frame = "base_link"
         self.poses = []                    # (stamp, position, quaternion)
@@ -44,6 +45,8 @@ class Driver:
     def on_pose(self, msg):
         with self.cond:
             self.poses.append((msg.header.stamp, pose_to_position(msg), quaternion_to_array(msg.pose.orientation)))
+            if self.paused and self.held is None:
+                self.held = msg.header.stamp
             self.cond.notify_all()
             if self.paused or rospy.is_shutdown():
                 return
@@ -79,6 +82,21 @@ class Driver:
             self.v = np.zeros(3)
         assert ok, "only %d of %d ticks within %.0f s" % (len(self.poses) - start, ticks, timeout)
         return self.poses[start:start + ticks + 1]
+
+    def hold(self, timeout=10.0):
+        """Stops answering; returns the stamp of the first tick left unanswered, once its pose has come
+        (the node then waits for its command)."""
+        with self.cond:
+            self.paused, self.held = True, None
+            ok = self.cond.wait_for(lambda: self.held is not None, timeout)
+            assert ok, "no tick within %.0f s" % timeout
+            return self.held
+
+    def wait_ticks_after(self, stamp, timeout=10.0):
+        """Waits for the pose of a tick after stamp."""
+        with self.cond:
+            ok = self.cond.wait_for(lambda: self.poses[-1][0] > stamp, timeout)
+        assert ok, "no tick after %.4f within %.0f s" % (stamp.to_sec(), timeout)
 
     def last(self):
         with self.cond:
@@ -126,13 +144,11 @@ class URControlTest(unittest.TestCase):
         poses = self.driver.run(np.zeros(3), 30)
         stamps = np.array([s.to_sec() for s, _, _ in poses])
         np.testing.assert_allclose(np.diff(stamps), TICK, atol=1e-6)
-        self.driver.paused = True
-        time.sleep(0.3)                                   # the node waits for the command of its tick
+        held = self.driver.hold()                         # the node waits for the command of this tick
         n = len(self.driver.poses)
-        time.sleep(0.5)
+        time.sleep(0.5)                                   # within lockstep_timeout (1.0 s)
         self.assertEqual(len(self.driver.poses), n, "the node ticked without the command")
-        time.sleep(0.8)                                   # past lockstep_timeout: zero command, next tick
-        self.assertGreater(len(self.driver.poses), n)
+        self.driver.wait_ticks_after(held)                # past lockstep_timeout: zero command, next tick
         self.assertTrue(self.wait_log("no ur/cmd_vel for tick"))
         self.driver.paused = False
         self.driver.run(np.zeros(3), 5)
@@ -280,9 +296,8 @@ class URControlTest(unittest.TestCase):
         self.assertTrue(self.reset("").success)   # between ticks: the time the reset itself takes
         between = time.monotonic() - start
         self.driver.run((0.0, 0.1, 0.0), 20)
-        self.driver.paused = True                 # a held user: no command for the next tick
-        time.sleep(0.2)
-        waiting = self.driver.last()[0]           # the tick the node waits for (lockstep_timeout 1.0 s)
+        waiting = self.driver.hold()              # a held user: the node waits for this tick's command
+        #                                           (lockstep_timeout 1.0 s)
         start = time.monotonic()
         reply = self.reset("")
         took = time.monotonic() - start
@@ -305,10 +320,8 @@ class URControlTest(unittest.TestCase):
             while sub.get_num_connections() == 0 and time.monotonic() < deadline:
                 time.sleep(0.05)
             poses = self.driver.run(np.zeros(3), 30)
-            self.driver.paused = True              # one tick without a command: it times out (1 s)
-            time.sleep(0.3)
-            unanswered = self.driver.last()[0]
-            time.sleep(1.2)
+            unanswered = self.driver.hold()        # one tick without a command: it times out (1 s)
+            self.driver.wait_ticks_after(unanswered)
             self.driver.paused = False
             self.driver.run(np.zeros(3), 3)
             time.sleep(0.2)
