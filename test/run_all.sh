@@ -13,6 +13,6 @@ bash test/run_rostests.sh 2>&1 | tee "$ros_log"
 ros=${PIPESTATUS[0]}
 bash test/install_check.sh
 install=$?
-grep -E '^(rostests: |rostest failure: )' "$ros_log" || true
+grep -E '^(rostests: |rostest failure: |rostest near its time-limit: )' "$ros_log" || true
 echo "unit tests: $(tail -1 "$unit_log")"
 [ "$unit" -eq 0 ] && [ "$ros" -eq 0 ] && [ "$install" -eq 0 ]

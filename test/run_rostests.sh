@@ -25,8 +25,14 @@ failed_cases() {
     inside && /^-+$/ { gsub(/^ +/, "", last); printf "rostest failure: %s %s: %s | %s\n", t, name, msg, last
       inside = 0; next }
     inside && NF { if (msg == "") msg = $0; else last = $0 }' "$2" | head -10
-  grep -q '\]\[\(FAILURE\|ERROR\)\]' "$2" || echo "rostest failure: $1: no case failed; its log ends: $(tail -1 "$2")"
+  # no failed case: the test node itself failed (a time-out, a crash); rostest says why on "ERROR: ..."
+  grep -q '\]\[\(FAILURE\|ERROR\)\]' "$2" || echo "rostest failure: $1: no case failed; \
+$(grep -m1 -E '^(ERROR|FAILURE): ' "$2" || echo "its log ends: $(tail -1 "$2")")"
 }
+# A passing test that used most of its time-limit fails on a slower or busier machine: named at the end.
+near_limit=()
+# (the sum of its test nodes' time-limits, which rostest runs one after another)
+time_limit() { grep -o 'time-limit="[0-9.]*"' "$1" | tr -dc '0-9.\n' | awk '{ s += $1 } END { if (NR) printf "%d", s }'; }
 for t in "${tests[@]}"; do
   start=$(date +%s)
   log="$HYBRID_SA_TEST_TMP/rostest_${t%.test}.log"
@@ -34,7 +40,10 @@ for t in "${tests[@]}"; do
   # (a test node named like a launched node replaces it and runs nothing).
   if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log" \
      && ! grep -qE '^ \* TESTS: 0$' "$log"; then
-    echo "rostest $t: passed ($(( $(date +%s) - start )) s)"
+    took=$(( $(date +%s) - start )); limit=$(time_limit "$t")
+    echo "rostest $t: passed ($took s)"
+    [ -z "$limit" ] || [ $(( took * 10 )) -lt $(( limit * 7 )) ] \
+      || near_limit+=("rostest near its time-limit: $t took $took s of its ${limit} s")
   else
     echo "rostest $t: FAILED ($(( $(date +%s) - start )) s); last lines of its log:"
     grep -E "FAIL|ERROR|Error|Traceback|assert" "$log" | head -30; tail -25 "$log"
@@ -44,4 +53,5 @@ for t in "${tests[@]}"; do
 done
 echo "rostests: $(( ${#tests[@]} - ${#failed[@]} )) passed, ${#failed[@]} failed ${failed[*]:-}"
 [ ${#summary[@]} -eq 0 ] || printf '%s\n' "${summary[@]}"
+[ ${#near_limit[@]} -eq 0 ] || printf '%s\n' "${near_limit[@]}"
 if [ ${#failed[@]} -eq 0 ]; then [ -z "$own_tmp" ] || rm -rf "$HYBRID_SA_TEST_TMP"; else echo "rostest logs: $HYBRID_SA_TEST_TMP"; exit 1; fi

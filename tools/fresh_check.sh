@@ -137,6 +137,7 @@ check_release() {
     fi
   done
   [ $rc -ne 0 ] || grep -E '(rostests|unit tests): ' "$log" | tail -2 | sed "s/^/fresh-check $rel: /"
+  grep -oE 'rostest near its time-limit: .*' "$log" | sort -u | sed "s/^/fresh-check $rel: /" || true
   cleanup
   phase "$rel" total $((SECONDS - t0))
   return $rc
