@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make test: the pytest unit suite (no ROS master), every rostest, then the package from an install
-# space (install_check.sh). The rostests' count and failed cases, then pytest's summary line, are
-# repeated last (a CI log shows its end); the exit status is non-zero when anything failed.
+# space (install_check.sh). The rostests' count, failed cases and tests near their time-limit,
+# then pytest's summary line, are repeated last (a CI log shows its end); the exit status is
+# non-zero when anything failed.
 set -u
 cd "$(dirname "$0")/.."
 unit_log=$(mktemp -t hybrid_sa_unit.XXXXXX)
