@@ -28,45 +28,28 @@ INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
 USER = INPUTS[2]
 
 
-class BlendNode:
-    """Mixes v_sc and v_ca by the CA's intervention angle; zero when an input is dead or invalid."""
+class BlendStage:
+    """The blend's logic without its transport: the watchdog's bookkeeping (inputs, pose ticks, zeros) and
+    one tick's output; called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike.
+    Each output is (blend/cmd_vel TwistStamped, blend/weights BlendWeights). The caller serialises calls."""
 
-    def __init__(self):
-        self.params = p = node_params("blend")
+    def __init__(self, params, lockstep):
+        self.params = p = params
         self.input_frames = set(p["input_frames"])
-        check_timeout_order("blend", p, {"sc": rospy.resolve_name("sc")})
-        lockstep = lockstep_enabled()
-        self.lock = threading.Lock()   # serialises the watchdog's calls and the publishing of a tick
         self.watchdog = BlendWatchdog(INPUTS, USER, lockstep, p["timeout"], p["dead_grace"], p["user_timeout"])
-        self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
-        self.weights_pub = tick_publisher("blend/weights", BlendWeights)
-        for topic in INPUTS:
-            tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
-        tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
         self.zeroed = ZeroedCommands("blend")
-        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, p["timeout"],
-                                 lockstep=lockstep)
-        threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
 
-    def on_input(self, topic, msg):
-        with self.lock:
-            if self.watchdog.on_input(topic, msg.header.stamp):
-                rospy.loginfo("blend: %s is arriving again", topic)
+    def on_input(self, topic, stamp):
+        if self.watchdog.on_input(topic, stamp):
+            rospy.loginfo("blend: %s is arriving again", topic)
 
-    def on_pose_tick(self, msg):
-        with self.lock:
-            self.watchdog.on_pose_tick(msg.header.stamp)
-
-    def watch(self):
-        """Publishes the watchdog's zeros; wakes when the next one can fall due, not at a fixed rate."""
-        while not rospy.is_shutdown():
-            with self.lock:
-                wake_in = self.watchdog.wake_in()
-            time.sleep(wake_in)
-            with self.lock, quiet_at_shutdown():
-                for zero in self.watchdog.expire():
-                    self.publish_zero(zero.stamp)
-                    self.log_zero(zero)
+    def expired(self):
+        """The outputs of the ticks the watchdog answers with zero now."""
+        out = []
+        for zero in self.watchdog.expire():
+            out.append(self.zero_output(zero.stamp))
+            self.log_zero(zero)
+        return out
 
     def log_zero(self, zero):
         names = ", ".join(zero.missing) or "synchronised inputs"
@@ -79,15 +62,12 @@ class BlendNode:
             self.zeroed.zero("no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
                              zero.stamp.to_sec(), self.params["timeout"], error=True)
 
-    def on_tick(self, stamp, sc, ca, user):
-        with self.lock:
-            if not self.watchdog.answer(stamp):
-                return   # already answered with zero by the watchdog
-            mixed = self.mix(sc, ca, user)
-            if mixed is None:
-                self.publish_zero(stamp)
-            else:
-                self.publish(stamp, *mixed)
+    def tick(self, stamp, sc, ca, user):
+        """The output of tick `stamp`, or None when the watchdog has answered it already."""
+        if not self.watchdog.answer(stamp):
+            return None
+        mixed = self.mix(sc, ca, user)
+        return self.zero_output(stamp) if mixed is None else self.output(stamp, *mixed)
 
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
@@ -111,15 +91,60 @@ class BlendNode:
         w_ca = ca_weight(alpha, p["k"], p["alpha_thresh"], p["h"])
         return blend(v["sc/cmd_vel"], v["ca/cmd_vel"], w_ca), 1.0 - w_ca, w_ca, alpha
 
-    def publish_zero(self, stamp):
+    def zero_output(self, stamp):
         """Zero, with the CA's full intervention as weights (w_sc = 0 also freezes the SC's belief, eq. 2.33)."""
-        self.publish(stamp, np.zeros(3), 0.0, 1.0, math.pi)
+        return self.output(stamp, np.zeros(3), 0.0, 1.0, math.pi)
 
-    def publish(self, stamp, v_out, w_sc, w_ca, alpha):
-        """The tick's output, the command first: it ends the tick's latency (called with the lock held)."""
-        self.cmd_pub.publish(array_to_twist(v_out, stamp, self.params["frame_id"]))
+    def output(self, stamp, v_out, w_sc, w_ca, alpha):
         weights = BlendWeights(w_sc=w_sc, w_ca=w_ca, alpha=alpha)
         weights.header.stamp = stamp
         weights.header.frame_id = self.params["frame_id"]
-        self.weights_pub.publish(weights)
+        return array_to_twist(v_out, stamp, self.params["frame_id"]), weights
 
+
+class BlendNode:
+    """Mixes v_sc and v_ca by the CA's intervention angle; zero when an input is dead or invalid: BlendStage and its topics."""
+
+    def __init__(self):
+        p = node_params("blend")
+        check_timeout_order("blend", p, {"sc": rospy.resolve_name("sc")})
+        lockstep = lockstep_enabled()
+        self.stage = BlendStage(p, lockstep)
+        self.lock = threading.Lock()   # serialises the stage's calls and the publishing of a tick
+        self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
+        self.weights_pub = tick_publisher("blend/weights", BlendWeights)
+        for topic in INPUTS:
+            tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
+        tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
+        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, p["timeout"],
+                                 lockstep=lockstep)
+        threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
+
+    def on_input(self, topic, msg):
+        with self.lock:
+            self.stage.on_input(topic, msg.header.stamp)
+
+    def on_pose_tick(self, msg):
+        with self.lock:
+            self.stage.watchdog.on_pose_tick(msg.header.stamp)
+
+    def watch(self):
+        """Publishes the watchdog's zeros; wakes when the next one can fall due, not at a fixed rate."""
+        while not rospy.is_shutdown():
+            with self.lock:
+                wake_in = self.stage.watchdog.wake_in()
+            time.sleep(wake_in)
+            with self.lock, quiet_at_shutdown():
+                for output in self.stage.expired():
+                    self.publish(*output)
+
+    def on_tick(self, stamp, sc, ca, user):
+        with self.lock:
+            output = self.stage.tick(stamp, sc, ca, user)
+            if output is not None:
+                self.publish(*output)
+
+    def publish(self, cmd, weights):
+        """The tick's output, the command first: it ends the tick's latency (called with the lock held)."""
+        self.cmd_pub.publish(cmd)
+        self.weights_pub.publish(weights)

@@ -19,7 +19,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import ColorRGBA
 from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
@@ -27,14 +27,14 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D, FREE_SPACE, LETHAL
 from hybrid_sa.goal_clearing import GoalClearing
-from hybrid_sa.msg import ClearRegion, GoalArray
+from hybrid_sa.msg import ClearRegion, GoalArray, GoalBelief
 from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders, caller_id
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
-from hybrid_sa.ros.tick import keep_freed_heap, quiet_at_shutdown, tick_publisher, TickInputs
+from hybrid_sa.ros.tick import keep_freed_heap, lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.ros.volumetric_ca import VolumetricCA
 from hybrid_sa.validation import clamp_speed, frame_problem, velocity_problem
 
@@ -55,33 +55,27 @@ def grid_problem(msg):
     return None
 
 
-class CollisionAvoidanceNode:
-    """v_ca = SafeVelocitySampler over the inflated static map, once per tick."""
+class CollisionAvoidanceStage:
+    """The CA's logic without its transport: the costmap from map, goals and clear squares, and v_ca per
+    tick (command()); called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike.
+    publish_costmap(OccupancyGrid) and publish_markers(MarkerArray) (None: no debug markers) hand out
+    what the node publishes; robot_description() gives the URDF (volumetric arm check)."""
 
-    def __init__(self):
-        self.params = p = node_params("ca")
-        keep_freed_heap()           # the decision's numpy temporaries, every tick
+    def __init__(self, params, lockstep, publish_costmap, publish_markers=None, robot_description=lambda: "",
+                 stop=lambda: False):
+        self.params = p = params
         self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
         self.frames = set(p["frames"])
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
-        self.senders = AllowedSenders("CA", p["goal_publishers"])
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
-        self.goal_aware = GoalAwareMode(p, self.sampler) if p["goal_aware"] else None   # hybrid_goal (eq. G.1-G.6)
-        self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
-        self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
-        self.marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
-        rospy.Subscriber("octomap/projected_map", OccupancyGrid, self.on_map, queue_size=1)
-        rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
-        rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
-        rospy.Service("~reset", Empty, self.on_reset)
+        self.publish_costmap, self.publish_markers = publish_costmap, publish_markers
+        self.goal_aware = GoalAwareMode(p, self.sampler, lockstep, stop) if p["goal_aware"] else None   # eq. G.1-G.6
         self.zeroed = ZeroedCommands("CA")
         # ca_mode volumetric (hybrid_sa.ros.volumetric_ca): 3D cost and arm check, joint_states per tick
-        self.volumetric = VolumetricCA(p, self.on_volumetric_map) if p["ca_mode"] == "volumetric" else None
-        arm_input = [("joint_states", JointState)] if self.volumetric and p["volumetric"]["arm_check"] else []
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)] + arm_input,
-                                 self.on_tick, p["input_timeout"])
+        self.volumetric = (VolumetricCA(p, self.on_volumetric_map, robot_description)
+                           if p["ca_mode"] == "volumetric" else None)
 
     def on_map(self, msg):
         if self.static is not None and self.params["first_map_only"]:
@@ -101,8 +95,6 @@ class CollisionAvoidanceNode:
             self.rebuild()
 
     def on_goals(self, msg):
-        if self.senders.refused("goals", msg):
-            return
         problem = self.frame_problem(msg.header.frame_id)
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
         if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
@@ -118,14 +110,12 @@ class CollisionAvoidanceNode:
                 rospy.loginfo("CA: new goals %s: %d clear square(s) no longer around a goal dropped", sorted(goals), dropped)
             self.rebuild()
 
-    def on_clear(self, msg):
-        if self.senders.refused("ca/clear", msg):
-            return
+    def on_clear(self, msg, sender):
+        """A clear square from `sender` (its node name; the node has checked it may send one)."""
         center = vector_to_array(msg.center)[:2]
         problem = self.frame_problem(msg.header.frame_id)
         if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
             problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
-        sender = caller_id(msg)
         if problem:
             warn_throttled("ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)", sender, problem)
             return
@@ -140,7 +130,7 @@ class CollisionAvoidanceNode:
                            sender, msg.side, center[0], center[1],
                            "goals %s" % sorted(goals) if goals is not None else "no goals yet", self.clearing.margin)
 
-    def on_reset(self, _req):
+    def reset(self):
         with self.lock:
             self.clearing.reset()
             self.costmap = None if self.params["wait_for_goals"] else self.costmap
@@ -148,7 +138,6 @@ class CollisionAvoidanceNode:
         if self.goal_aware is not None:
             self.goal_aware.reset()
         rospy.loginfo("CA: reset: goals and clear squares forgotten")
-        return EmptyResponse()
 
     def on_volumetric_map(self):
         with self.lock:
@@ -192,17 +181,16 @@ class CollisionAvoidanceNode:
         self.costmap = costmap
         out = OccupancyGrid(header=header, info=info)
         out.data = self.costmap.to_occupancy().ravel().tolist()
-        with quiet_at_shutdown():
-            self.costmap_pub.publish(out)
+        self.publish_costmap(out)
         rospy.loginfo("CA: costmap with %d clear square(s)%s published", len(squares),
                       " for goals %s" % sorted(self.clearing.goals) if self.clearing.goals else "")
 
     def frame_problem(self, frame_id):
         return frame_problem(frame_id, self.frames)
 
-    def on_tick(self, stamp, pose, cmd, joint_state=None):
-        v = self.command(pose, cmd, stamp, joint_state)
-        self.cmd_pub.publish(array_to_twist(v, stamp, self.params["frame_id"]))
+    def tick(self, stamp, pose, cmd, joint_state=None):
+        """v_ca TwistStamped of tick `stamp`."""
+        return array_to_twist(self.command(pose, cmd, stamp, joint_state), stamp, self.params["frame_id"])
 
     def command(self, pose, cmd, stamp, joint_state=None):
         """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
@@ -237,8 +225,8 @@ class CollisionAvoidanceNode:
         if evaluation.best < 0 and np.any(v_in[:2]):
             warn_throttled("ca_no_trajectory", "CA: no safe trajectory from (%.3f, %.3f) (cell cost %d); stopping "
                            "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])
-        if self.marker_pub is not None:
-            self.marker_pub.publish(self.markers(evaluation, x[2], pose.header.stamp))
+        if self.publish_markers is not None:
+            self.publish_markers(self.markers(evaluation, x[2], pose.header.stamp))
         # a sampled (v_x, v_y) with v_in's z can be faster than v_in: kept below the limits downstream
         v_z = 0.0 if self.params["planar"] else v_in[2]
         return clamp_speed(np.array([*evaluation.velocity, v_z]), self.params["max_speed"])
@@ -261,3 +249,49 @@ class CollisionAvoidanceNode:
             m.points = [Point(px, py, z) for px, py in trajectory]
             out.markers.append(m)
         return out
+
+
+class CollisionAvoidanceNode:
+    """v_ca = SafeVelocitySampler over the inflated static map, once per tick: CollisionAvoidanceStage and its topics."""
+
+    def __init__(self):
+        p = node_params("ca")
+        keep_freed_heap()           # the decision's numpy temporaries, every tick
+        self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
+        self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
+        marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
+        self.stage = stage = CollisionAvoidanceStage(
+            p, lockstep_enabled(), self.publish_costmap, marker_pub.publish if marker_pub else None,
+            lambda: rospy.get_param("robot_description", ""), rospy.is_shutdown)
+        self.senders = AllowedSenders("CA", p["goal_publishers"])
+        rospy.Subscriber("octomap/projected_map", OccupancyGrid, stage.on_map, queue_size=1)
+        rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
+        rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
+        if stage.goal_aware is not None:
+            tick_subscriber("sc/belief", GoalBelief, stage.goal_aware.on_belief, queue_size=10)
+        if stage.volumetric is not None:
+            rospy.Subscriber("octomap/leaves", PointCloud2, stage.volumetric.on_leaves, queue_size=1,
+                             buff_size=1 << 26)
+        rospy.Service("~reset", Empty, self.on_reset)
+        arm_input = [("joint_states", JointState)] if stage.volumetric and p["volumetric"]["arm_check"] else []
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)] + arm_input,
+                                 self.on_tick, p["input_timeout"])
+
+    def publish_costmap(self, msg):
+        with quiet_at_shutdown():
+            self.costmap_pub.publish(msg)
+
+    def on_goals(self, msg):
+        if not self.senders.refused("goals", msg):
+            self.stage.on_goals(msg)
+
+    def on_clear(self, msg):
+        if not self.senders.refused("ca/clear", msg):
+            self.stage.on_clear(msg, caller_id(msg))
+
+    def on_reset(self, _req):
+        self.stage.reset()
+        return EmptyResponse()
+
+    def on_tick(self, stamp, pose, cmd, joint_state=None):
+        self.cmd_pub.publish(self.stage.tick(stamp, pose, cmd, joint_state))

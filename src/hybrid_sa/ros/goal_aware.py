@@ -13,26 +13,24 @@ import threading
 import rospy
 
 from hybrid_sa.goal_aware import GoalAwareAvoidance
-from hybrid_sa.msg import GoalBelief
 from hybrid_sa.ros.log import warn_throttled
-from hybrid_sa.ros.tick import lockstep_enabled, tick_subscriber
 
 BELIEFS_KEPT = 120   # 2 s at 60 Hz
 
 
 class GoalAwareMode:
-    """Belief by tick and the eq. G.1 fields of the current costmap."""
+    """Belief by tick (on_belief: the node's sc/belief subscription) and the eq. G.1 fields of the current
+    costmap; `stop` ends a wait for a belief."""
 
-    def __init__(self, params, sampler):
+    def __init__(self, params, sampler, lockstep, stop=lambda: False):
         self.sampler = sampler
         self.wait = params["belief_wait"]
         self.max_age = rospy.Duration.from_sec(params["belief_max_age"])
-        self.lockstep = lockstep_enabled()
+        self.lockstep, self.stop = lockstep, stop
         self.cond = threading.Condition()
         self.beliefs = collections.OrderedDict()   # stamp -> {id: p}
         self.last_tick = None
         self.avoidance = None                      # GoalAwareAvoidance of the costmap in use
-        tick_subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=10)
 
     def on_belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
@@ -60,7 +58,7 @@ class GoalAwareMode:
         with self.cond:
             prev, self.last_tick = self.last_tick, stamp
             if self.lockstep and prev is not None and prev < stamp:
-                if self.cond.wait_for(lambda: prev in self.beliefs or rospy.is_shutdown(), self.wait):
+                if self.cond.wait_for(lambda: prev in self.beliefs or self.stop(), self.wait):
                     return self.beliefs.get(prev)
                 warn_throttled("ca_belief_late", "CA: no sc/belief for tick %.4f within %.2f s; using the latest "
                                "(this trial is no longer reproducible)", prev.to_sec(), self.wait)

@@ -36,39 +36,25 @@ def pose_values(pose):
     return np.concatenate([pose_to_position(pose), quaternion_to_array(pose.orientation)])
 
 
-class SharedControlNode:
-    """The SC of Fig. 2.3 (hybrid_sa.assistance.SharedControl) between user/cmd_vel and sc/cmd_vel."""
+class SharedControlStage:
+    """The SC's logic without its transport: goals, resets, picks and one tick (tick()), called by the node
+    and by the in-process engine (hybrid_sa.ros.inproc) alike. `stop` ends a wait for the weights."""
 
-    def __init__(self):
-        self.params = p = select_profile(node_params("sc"))
+    def __init__(self, params, lockstep, stop=lambda: False):
+        self.params = p = select_profile(params)
         SharedControl([[np.zeros(3)]], p)  # bad parameters fail here, at start-up, not at the first goals
         if p["wait_for_weights"] not in WAIT_MODES:
             raise ValueError("sc: wait_for_weights must be true, false or auto, not %r" % p["wait_for_weights"])
-        self.lockstep = lockstep_enabled()
+        self.lockstep = lockstep
         self.frame_id = p["frame_id"]
         self.input_frames = set(p["input_frames"])
-        self.senders = AllowedSenders("sc", p["goal_publishers"])
-        # Subscriber callbacks and the service run on their own threads; a tick waiting for its weights
-        # releases the lock (Condition.wait) so that on_weights can deliver them.
+        # The node's subscriber callbacks and service run on their own threads; a tick waiting for its
+        # weights releases the lock (Condition.wait) so that the weights can be delivered.
         self.lock = threading.Condition()
         self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
-        self.weights = PreviousTickWeights(p["weights_wait"], self.lock, rospy.is_shutdown)
-        self.reset_trial()
-        self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
-        self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
-        self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)
-        self.weights_sub = tick_subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
-        rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
-        rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
-        rospy.Service("~reset", Trigger, self.on_reset)
+        self.weights = PreviousTickWeights(p["weights_wait"], self.lock, stop)
         self.zeroed = ZeroedCommands("sc")
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick, p["input_timeout"])
-        rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
-                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
-                      p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
-                      p["p_thresh"], "on" if p["user_pick_enabled"] else "off",
-                      p["wait_for_weights"] if self.lockstep else "off (free-run)")
+        self.reset_trial()
 
     def reset_trial(self):
         """Uniform belief, no held command, no pick, no previous tick, no weights (caller holds the lock or is __init__)."""
@@ -77,14 +63,13 @@ class SharedControlNode:
         self.pick_requested = False
         self.weights.reset()
 
-    # --- inputs other than the tick ---------------------------------------------------------------
-    def on_goals(self, msg):
-        if self.senders.refused("goals", msg):
-            return
+    def set_goals(self, msg):
+        """New goals (sender already checked): the belief restarts; the uniform belief that announces them
+        (stamp 0), or None when none is usable."""
         problem = frame_problem(msg.header.frame_id, self.input_frames)
         if problem:
             err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)
-            return
+            return None
         problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
                                  [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
         for problem in filter(None, problems):
@@ -97,43 +82,14 @@ class SharedControlNode:
             self.reset_trial()
         if not goals:
             rospy.logwarn("sc: new goals message without usable goals: v_sc = v_in until goals arrive")
-            return
+            return None
         rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
-        self.wait_for_blend()
         ready = GoalBelief(ids=[g.id for g in goals], probabilities=[1.0 / len(goals)] * len(goals))
         ready.header.frame_id = self.frame_id   # stamp 0: the belief before any tick
-        with quiet_at_shutdown():
-            self.belief_pub.publish(ready)
+        return ready
 
-    def wait_for_blend(self):
-        """When weights are expected, block (wall clock, weights_connect_timeout) until blend/weights is connected."""
-        mode = self.params["wait_for_weights"]
-        if not self.lockstep or mode is False or (mode == "auto" and not self.weights_published()):
-            return
-        deadline = time.monotonic() + self.params["weights_connect_timeout"]
-        while self.weights_sub.get_num_connections() == 0 and not rospy.is_shutdown() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        if self.weights_sub.get_num_connections() == 0:
-            rospy.logwarn("sc: blend/weights not connected after %.0f s; announcing the goals anyway",
-                          self.params["weights_connect_timeout"])
-
-    def weights_published(self):
-        """Whether the master lists a publisher of blend/weights (auto mode, before it is connected)."""
-        try:
-            return any(topic == self.weights_sub.resolved_name for topic, _ in rospy.get_published_topics())
-        except (rospy.ROSException, OSError) as e:
-            rospy.logwarn("sc: could not ask the master for blend/weights publishers (%s)", e)
-            return False
-
-    def weights_expected(self):
-        """Lockstep and wait_for_weights true, or auto with a connected blend/weights publisher."""
-        mode = self.params["wait_for_weights"]
-        return self.lockstep and (mode is True or (mode == "auto" and self.weights_sub.get_num_connections() > 0))
-
-    def on_weights(self, msg):
-        self.weights.add(msg.header.stamp, msg)
-
-    def on_pick(self, _msg):
+    def request_pick(self):
+        """user/pick: sent with the next tick's position and stamp, when allowed."""
         with self.lock:
             if not self.params["user_pick_enabled"]:
                 warn_throttled("sc_pick_disabled", "sc: user/pick ignored (user_pick_enabled is false)")
@@ -142,19 +98,19 @@ class SharedControlNode:
             elif self.shared.picked:
                 warn_throttled("sc_pick_twice", "sc: user/pick ignored: already picked in this trial")
             else:
-                self.pick_requested = True  # sent on the next tick, with that tick's position and stamp
+                self.pick_requested = True
 
-    def on_reset(self, _req):
+    def reset(self):
+        """A new trial (~reset): the goals' ids."""
         with self.lock:
             self.reset_trial()
-            ids = [g.id for g in self.goals]
-        rospy.loginfo("sc: reset: belief uniform over %s", ids)
-        return TriggerResponse(success=True, message="belief reset to uniform over %s" % ids)
+            return [g.id for g in self.goals]
 
-    # --- the tick ------------------------------------------------------------------------------------
-    def on_tick(self, stamp, pose_msg, cmd_msg):
+    def tick(self, stamp, pose_msg, cmd_msg, weights_expected):
+        """(v_sc TwistStamped, belief GoalBelief, PickRequest or None) of tick `stamp`; the belief update
+        uses the weights of the previous tick (eq. 2.33), waited for when expected."""
         with self.lock:
-            weights, late = self.weights.for_tick(stamp, self.weights_expected())
+            weights, late = self.weights.for_tick(stamp, weights_expected)
             if late is not None:
                 warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; "
                                "using the latest (this trial is no longer reproducible)", late.to_sec(),
@@ -165,10 +121,7 @@ class SharedControlNode:
                                 probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
         belief.header.stamp = stamp
         belief.header.frame_id = self.frame_id
-        if pick is not None:
-            self.pick_pub.publish(pick)
-        self.cmd_pub.publish(array_to_twist(v_sc, stamp, self.frame_id))
-        self.belief_pub.publish(belief)
+        return array_to_twist(v_sc, stamp, self.frame_id), belief, pick
 
     def step(self, stamp, pose_msg, cmd_msg, weights):
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
@@ -223,3 +176,77 @@ class SharedControlNode:
         msg.header.frame_id = self.frame_id
         rospy.loginfo("sc: pick %s (p = %.3f) by %s", goal.id, self.shared.predictor.probabilities[g], reason)
         return msg
+
+
+class SharedControlNode:
+    """The SC of Fig. 2.3 between user/cmd_vel and sc/cmd_vel: SharedControlStage and its topics."""
+
+    def __init__(self):
+        self.stage = stage = SharedControlStage(node_params("sc"), lockstep_enabled(), rospy.is_shutdown)
+        p = self.params = stage.params
+        self.lockstep = stage.lockstep
+        self.senders = AllowedSenders("sc", p["goal_publishers"])
+        self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
+        self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
+        self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)
+        self.weights_sub = tick_subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=10)
+        rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
+        rospy.Subscriber("user/pick", Empty, lambda _msg: stage.request_pick(), queue_size=10)
+        rospy.Service("~reset", Trigger, self.on_reset)
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
+                                 self.on_tick, p["input_timeout"])
+        rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
+                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
+                      p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
+                      p["p_thresh"], "on" if p["user_pick_enabled"] else "off",
+                      p["wait_for_weights"] if self.lockstep else "off (free-run)")
+
+    def on_goals(self, msg):
+        if self.senders.refused("goals", msg):
+            return
+        ready = self.stage.set_goals(msg)
+        if ready is None:
+            return
+        self.wait_for_blend()
+        with quiet_at_shutdown():
+            self.belief_pub.publish(ready)
+
+    def wait_for_blend(self):
+        """When weights are expected, block (wall clock, weights_connect_timeout) until blend/weights is connected."""
+        mode = self.params["wait_for_weights"]
+        if not self.lockstep or mode is False or (mode == "auto" and not self.weights_published()):
+            return
+        deadline = time.monotonic() + self.params["weights_connect_timeout"]
+        while self.weights_sub.get_num_connections() == 0 and not rospy.is_shutdown() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        if self.weights_sub.get_num_connections() == 0:
+            rospy.logwarn("sc: blend/weights not connected after %.0f s; announcing the goals anyway",
+                          self.params["weights_connect_timeout"])
+
+    def weights_published(self):
+        """Whether the master lists a publisher of blend/weights (auto mode, before it is connected)."""
+        try:
+            return any(topic == self.weights_sub.resolved_name for topic, _ in rospy.get_published_topics())
+        except (rospy.ROSException, OSError) as e:
+            rospy.logwarn("sc: could not ask the master for blend/weights publishers (%s)", e)
+            return False
+
+    def weights_expected(self):
+        """Lockstep and wait_for_weights true, or auto with a connected blend/weights publisher."""
+        mode = self.params["wait_for_weights"]
+        return self.lockstep and (mode is True or (mode == "auto" and self.weights_sub.get_num_connections() > 0))
+
+    def on_weights(self, msg):
+        self.stage.weights.add(msg.header.stamp, msg)
+
+    def on_reset(self, _req):
+        ids = self.stage.reset()
+        rospy.loginfo("sc: reset: belief uniform over %s", ids)
+        return TriggerResponse(success=True, message="belief reset to uniform over %s" % ids)
+
+    def on_tick(self, stamp, pose_msg, cmd_msg):
+        v_sc, belief, pick = self.stage.tick(stamp, pose_msg, cmd_msg, self.weights_expected())
+        if pick is not None:
+            self.pick_pub.publish(pick)
+        self.cmd_pub.publish(v_sc)
+        self.belief_pub.publish(belief)

@@ -25,19 +25,17 @@ from hybrid_sa.world import goal_target, load_world
 POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.world)
 
 
-class SimInputNode:
-    """Aims at the ground-truth goal of the world YAML (not the detector's estimate) per its schedule."""
+class SimInputStage:
+    """The simulated user without its transport: one command per tick (tick()), held between trials;
+    called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike. Aims at the
+    ground-truth goal of the world YAML (not the detector's estimate) per its schedule."""
 
-    def __init__(self):
+    def __init__(self, params):
         self.lock = threading.Lock()
         self.held, self.pending = False, None
-        self.params = p = node_params("sim_input")
+        self.params = p = params
         self.world = load_world(p["world"])
         self.configure(p["goal"], p["error_index"], float(p["start_stamp"]))
-        self.pub = tick_publisher("user/cmd_vel", TwistStamped)
-        rospy.Service("~hold", SetBool, self.on_hold)
-        rospy.Service("~start", StartTrial, self.on_start)
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped)], self.on_tick)
 
     def configure(self, goal_id, error_index, start):
         """A fresh user aiming at goal_id with error_index (then halfway at switch_to, if set), from start [s] on."""
@@ -57,37 +55,34 @@ class SimInputNode:
         goal = world_goal(self.world, goal_id)
         return goal_target(goal, self.params["pick_offset"]) if self.params["z_control"] else goal["position"]
 
-    def on_hold(self, req):
+    def hold(self, held):
+        """~hold: true stops answering ticks; false answers again. The tick that came while held, to be
+        answered now (None: none)."""
         with self.lock:
-            self.held = req.data
+            self.held = held
             pending, self.pending = self.pending, None
-        self.answer(None if req.data else pending)
-        return SetBoolResponse(success=True, message="holding" if req.data else "answering from t=%.3f" % self.start)
+        return None if held else pending
 
-    def on_start(self, req):
+    def start_trial(self, goal_id, error_index, start):
+        """~start: a fresh user from tick `start` [s] on; (the tick that came while held or None, problem or None)."""
         with self.lock:
             try:
-                self.configure(req.goal, req.error_index, req.start.to_sec())
+                self.configure(goal_id, error_index, start)
             except (ValueError, KeyError) as e:
-                return StartTrialResponse(success=False, message="still holding: %s" % e)
+                return None, "still holding: %s" % e
             self.held = False
             pending, self.pending = self.pending, None
-        self.answer(pending)
-        return StartTrialResponse(success=True, message="user from t=%.3f" % self.start)
+        return pending, None
 
-    def answer(self, pending):
-        """Answers the tick that came while held (None: none)."""
-        if pending is not None:
-            self.on_tick(pending.header.stamp, pending)
-
-    def on_tick(self, stamp, pose):
+    def tick(self, stamp, pose):
+        """user/cmd_vel TwistStamped of tick `stamp`, or None (held, or a tick of the previous trial)."""
         position = pose_to_position(pose)
         with self.lock:
             if self.held:
                 self.pending = pose
-                return
+                return None
             if stamp.to_sec() < self.start - 1e-6:
-                return  # a tick of the previous trial, before the reset
+                return None  # a tick of the previous trial, before the reset
             if not np.all(np.isfinite(position)):
                 warn_throttled("sim_input_bad_pose", "sim_input: non-finite gripper pose %s; commanding zero", position)
                 v = np.zeros(3)
@@ -97,4 +92,36 @@ class SimInputNode:
                 v = np.zeros(3)
             else:
                 v = self.user.step(stamp.to_sec(), position)
-        self.pub.publish(array_to_twist(v, stamp))
+        return array_to_twist(v, stamp)
+
+
+class SimInputNode:
+    """SimInputStage between ur/gripper_pose and user/cmd_vel, with its ~hold and ~start services."""
+
+    def __init__(self):
+        self.stage = SimInputStage(node_params("sim_input"))
+        self.pub = tick_publisher("user/cmd_vel", TwistStamped)
+        rospy.Service("~hold", SetBool, self.on_hold)
+        rospy.Service("~start", StartTrial, self.on_start)
+        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped)], self.on_tick)
+
+    def on_hold(self, req):
+        self.answer(self.stage.hold(req.data))
+        return SetBoolResponse(success=True, message="holding" if req.data else "answering from t=%.3f" % self.stage.start)
+
+    def on_start(self, req):
+        pending, problem = self.stage.start_trial(req.goal, req.error_index, req.start.to_sec())
+        if problem:
+            return StartTrialResponse(success=False, message=problem)
+        self.answer(pending)
+        return StartTrialResponse(success=True, message="user from t=%.3f" % self.stage.start)
+
+    def answer(self, pending):
+        """Answers the tick that came while held (None: none)."""
+        if pending is not None:
+            self.on_tick(pending.header.stamp, pending)
+
+    def on_tick(self, stamp, pose):
+        cmd = self.stage.tick(stamp, pose)
+        if cmd is not None:
+            self.pub.publish(cmd)

@@ -59,9 +59,10 @@ def cloud_to_leaves(msg):
 
 
 class VolumetricCA:
-    """3D cost, arm model and sampler of one CA node; command() is its decision per tick."""
+    """3D cost, arm model and sampler of one CA node; command() is its decision per tick, on_leaves takes
+    octomap/leaves (the node subscribes)."""
 
-    def __init__(self, params, on_map):
+    def __init__(self, params, on_map, robot_description):
         self.params = params
         v = params["volumetric"]
         self.sampler = VolumetricSampler(c_scale=params["c_scale"], u_scale=params["u_scale"],
@@ -72,7 +73,7 @@ class VolumetricCA:
         self.costmap = None         # Costmap3D the ticks use (swapped whole)
         self.problem = None         # why no command can be given with this map and these goals
         self.arm, self.arm_problem = None, ("robot_description not read yet" if v["arm_check"] else None)
-        rospy.Subscriber("octomap/leaves", PointCloud2, self.on_leaves, queue_size=1, buff_size=1 << 26)
+        self.robot_description = robot_description   # () -> the URDF (the simulator sets it before its first cloud)
 
     @property
     def has_map(self):
@@ -94,7 +95,7 @@ class VolumetricCA:
         with the first 3D map); a description that cannot be approximated makes every command zero."""
         v = self.params["volumetric"]
         try:
-            self.arm = ArmModel.from_urdf(rospy.get_param("robot_description", ""), v["arm_links"], v["tip_link"])
+            self.arm = ArmModel.from_urdf(self.robot_description(), v["arm_links"], v["tip_link"])
             self.arm_problem = None
             rospy.loginfo("CA volumetric: arm as %d spheres from robot_description (%s)", len(self.arm.sphere_radius),
                           ", ".join(v["arm_links"]))
