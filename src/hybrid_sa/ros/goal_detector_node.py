@@ -29,63 +29,20 @@ from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube
 from hybrid_sa.world import goal_target
 
 
-class GoalDetectorNode:
-    """camera/color/image_raw + camera/color/camera_info (+ camera/depth/image_raw) -> goals, ca/clear."""
+class GoalDetectorStage:
+    """The goal detector's logic without its transport: frames read, their tags averaged (add_frame()) and the
+    goals decided (finish()); called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike."""
 
-    def __init__(self):
-        self.params = p = node_params("tags")
+    def __init__(self, params):
+        self.params = p = params
         self.tags = {int(t["id"]): t for t in p["standalone_tags"]}
         self.detector = TagDetector(p["tag_family"], **p["detector"])
         self.averager = GoalAverager(p["standalone_tags"], p["average_frames"])
-        self.lock = threading.Lock()
-        self.published = False
-        self.clears = []
-        self.last_frame = None                # (wall time, stamp) of the last frame averaged
-        self.pending = collections.deque(maxlen=int(p["average_frames"]))   # (header, frame) awaiting tf
-        self.transforms = TransformsWhileNeeded()
-        self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
-        self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
-                                         subscriber_listener=_ReplayClears(self))
-        rospy.Service("~reset", Empty, self.on_reset)
-        topics = [("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)]
-        if p["use_depth"]:
-            topics.append(("camera/depth/image_raw", Image))
-        self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
-        self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
-        self.sync.registerCallback(self.on_frame)
-        threading.Thread(target=self.work, name="goal_detector_worker", daemon=True).start()
 
-    def on_frame(self, image, info, depth=None):
-        with self.lock:
-            if self.published:
-                return
-            try:
-                frame = self.read_frame(image, info, depth)
-            except ValueError as e:
-                warn_throttled("goals_bad_frame", "goal detector: frame dropped (%s)", e)
-                return
-            self.pending.append((image.header, frame))
-
-    def work(self):
-        """Averages the pending frames once their transform is known; decides after N frames or frame_timeout."""
-        timeout = float(self.params["frame_timeout"])
-        while not rospy.is_shutdown():
-            time.sleep(0.05)
-            with self.lock:
-                if self.published:
-                    continue
-                if self.pending:
-                    header, frame = self.pending[0]
-                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector")
-                    if transform is None:
-                        continue                   # keep the frame (the simulator's are latched, few)
-                    self.pending.popleft()
-                    self.averager.add_frame(self.cubes(*frame, *transform))
-                    self.last_frame = (time.monotonic(), header.stamp)
-                    if self.averager.done:
-                        self.finish(header.stamp)
-                elif self.last_frame is not None and time.monotonic() - self.last_frame[0] >= timeout:
-                    self.finish(self.last_frame[1])
+    def add_frame(self, frame, rotation, translation):
+        """A frame of read_frame() with the camera's pose in the map frame; True when enough are averaged."""
+        self.averager.add_frame(self.cubes(*frame, rotation, translation))
+        return self.averager.done
 
     def read_frame(self, image, info, depth):
         """(grey, K, depth or None) of a frame; ValueError on a malformed one."""
@@ -125,6 +82,8 @@ class GoalDetectorNode:
         return float(tag.get("cube_size", self.params["cube_size"]))
 
     def finish(self, stamp):
+        """(goals GoalArray, [ClearRegion] one per goal) from the frames averaged, or None when a configured tag
+        was not seen (logged; the averaging starts over)."""
         missing = self.averager.missing()
         if missing:
             err_throttled("goals_missing", "goal detector: no tag of %s in the first %d frames (ids %s); "
@@ -132,12 +91,11 @@ class GoalDetectorNode:
                           self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
                           self.averager.frames, period=5.0)
             self.averager.reset()
-            self.last_frame = None
-            return
+            return None
         p = self.params
         msg = GoalArray()
         msg.header.stamp, msg.header.frame_id = stamp, p["frame_id"]
-        self.clears = []
+        clears = []
         for name, tag_id, centre, yaw in self.averager.goals():
             size = self.cube_size(self.tags[tag_id])
             goal = Goal(id=name, pose=make_pose(centre, yaw_quaternion(yaw)), size=size)
@@ -146,9 +104,76 @@ class GoalDetectorNode:
             msg.goals.append(goal)
             clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p["clear_margin"])
             clear.header.stamp, clear.header.frame_id = stamp, p["frame_id"]
-            self.clears.append(clear)
+            clears.append(clear)
             rospy.loginfo("goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg", name, tag_id,
                           centre[0], centre[1], centre[2], np.degrees(yaw))
+        return msg, clears
+
+
+class GoalDetectorNode:
+    """camera/color/image_raw + camera/color/camera_info (+ camera/depth/image_raw) -> goals, ca/clear:
+    GoalDetectorStage and its topics."""
+
+    def __init__(self):
+        self.params = p = node_params("tags")
+        self.stage = GoalDetectorStage(p)
+        self.averager = self.stage.averager
+        self.lock = threading.Lock()
+        self.published = False
+        self.clears = []
+        self.last_frame = None                # (wall time, stamp) of the last frame averaged
+        self.pending = collections.deque(maxlen=int(p["average_frames"]))   # (header, frame) awaiting tf
+        self.transforms = TransformsWhileNeeded()
+        self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
+        self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
+                                         subscriber_listener=_ReplayClears(self))
+        rospy.Service("~reset", Empty, self.on_reset)
+        topics = [("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)]
+        if p["use_depth"]:
+            topics.append(("camera/depth/image_raw", Image))
+        self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
+        self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
+        self.sync.registerCallback(self.on_frame)
+        threading.Thread(target=self.work, name="goal_detector_worker", daemon=True).start()
+
+    def on_frame(self, image, info, depth=None):
+        with self.lock:
+            if self.published:
+                return
+            try:
+                frame = self.stage.read_frame(image, info, depth)
+            except ValueError as e:
+                warn_throttled("goals_bad_frame", "goal detector: frame dropped (%s)", e)
+                return
+            self.pending.append((image.header, frame))
+
+    def work(self):
+        """Averages the pending frames once their transform is known; decides after N frames or frame_timeout."""
+        timeout = float(self.params["frame_timeout"])
+        while not rospy.is_shutdown():
+            time.sleep(0.05)
+            with self.lock:
+                if self.published:
+                    continue
+                if self.pending:
+                    header, frame = self.pending[0]
+                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector")
+                    if transform is None:
+                        continue                   # keep the frame (the simulator's are latched, few)
+                    self.pending.popleft()
+                    done = self.stage.add_frame(frame, *transform)
+                    self.last_frame = (time.monotonic(), header.stamp)
+                    if done:
+                        self.finish(header.stamp)
+                elif self.last_frame is not None and time.monotonic() - self.last_frame[0] >= timeout:
+                    self.finish(self.last_frame[1])
+
+    def finish(self, stamp):
+        decided = self.stage.finish(stamp)
+        if decided is None:
+            self.last_frame = None
+            return
+        msg, self.clears = decided
         self.goals_pub.publish(msg)
         for clear in self.clears:
             self.clear_pub.publish(clear)

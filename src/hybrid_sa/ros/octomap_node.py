@@ -26,18 +26,85 @@ from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
 
 
-class OctomapNode:
-    """Subscribes camera/depth/points; publishes octomap/projected_map (latched) and occupied voxels."""
+class OctomapStage:
+    """The OctoMap node's logic without its transport: a cloud (in its sensor frame, with the sensor's pose
+    in the map frame) inserted and projected (process()); called by the node and by the in-process engine
+    (hybrid_sa.ros.inproc) alike. The caller serialises calls."""
 
-    def __init__(self):
-        self.params = p = node_params("octomap")
+    def __init__(self, params):
+        self.params = p = params
         model = p["sensor_model"]
         self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
                                 model["max_range"])
-        self.lock = threading.Lock()          # guards the tree (worker vs ~save / ~reset)
+        self.have_map = False
+
+    @property
+    def taking(self):
+        """Whether a new cloud is still inserted (with first_map_only, only until the first map)."""
+        return not (self.params["first_map_only"] and self.have_map)
+
+    def process(self, msg, rotation, origin):
+        """(octomap/projected_map OccupancyGrid, octomap/leaves PointCloud2 or None, occupied-cell markers or
+        None) of one cloud, or None when it is dropped (malformed, no valid point, or no longer taken)."""
+        p = self.params
+        try:
+            points = cloud_to_xyz(msg)
+        except ValueError as e:
+            warn_throttled("octomap_malformed", "octomap: malformed cloud dropped (%s)", e)
+            return None
+        points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
+        if len(points) == 0:
+            warn_throttled("octomap_empty", "octomap: cloud with no valid point in z [%.2f, %.2f] dropped "
+                           "(%d points, all NaN/inf or outside)", p["pointcloud_min_z"], p["pointcloud_max_z"],
+                           msg.width * msg.height)
+            return None
+        if not self.taking:
+            return None
+        start = time.monotonic()
+        self.map.insert(points, origin)
+        projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
+        voxels = self.map.occupied_voxels() if p["publish_markers"] else None
+        leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if p["publish_leaves"] else None
+        self.have_map = True
+        stamp = msg.header.stamp
+        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
+                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
+                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
+                      "; static map (first_map_only)" if p["first_map_only"] else "")
+        return (grid_to_occupancy_grid(projected, stamp, p["frame_id"]),
+                None if leaves is None else leaves_to_cloud(*leaves, stamp, p["frame_id"]),
+                None if voxels is None else self.markers(*voxels, stamp=stamp))
+
+    def markers(self, centres, sizes, stamp):
+        """One CUBE_LIST per voxel size (as octomap_server's occupied_cells_vis_array), coloured by height."""
+        out = MarkerArray()
+        clear = Marker(action=Marker.DELETEALL)
+        clear.header.frame_id = self.params["frame_id"]
+        out.markers.append(clear)
+        top = max(float(self.params["occupancy_max_z"]), 1e-3)
+        for i, size in enumerate(np.unique(sizes)):
+            which = sizes == size
+            m = Marker(type=Marker.CUBE_LIST, action=Marker.ADD, ns="occupied", id=i)
+            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
+            m.pose.orientation.w = 1.0
+            m.scale = Vector3(size, size, size)
+            m.points = [Point(*c) for c in centres[which].tolist()]
+            h = np.clip(centres[which, 2] / top, 0.0, 1.0)
+            m.colors = [ColorRGBA(float(a), 0.2, float(1.0 - a), 1.0) for a in h]
+            out.markers.append(m)
+        return out
+
+class OctomapNode:
+    """Subscribes camera/depth/points; publishes octomap/projected_map (latched) and occupied voxels: OctomapStage
+    and its topics."""
+
+    def __init__(self):
+        self.params = p = node_params("octomap")
+        self.stage = OctomapStage(p)
+        self.map = self.stage.map
+        self.lock = threading.Lock()          # guards the stage (worker vs ~save / ~reset)
         self.pending = None
         self.wake = threading.Condition()
-        self.have_map = False
         self.generation = 0                   # bumped by ~reset: clouds taken before it are dropped
         self.not_before = rospy.Time(0)       # ~reset: clouds stamped earlier belong to the old world
         self.transforms = TransformsWhileNeeded()
@@ -52,7 +119,7 @@ class OctomapNode:
         threading.Thread(target=self.work, name="octomap_worker", daemon=True).start()
 
     def on_cloud(self, msg):
-        if (self.params["first_map_only"] and self.have_map) or msg.header.stamp < self.not_before:
+        if not self.stage.taking or msg.header.stamp < self.not_before:
             return
         with self.wake:
             self.pending = msg
@@ -78,57 +145,20 @@ class OctomapNode:
                 warn_throttled("octomap_process", "octomap: cloud dropped (%s: %s)", type(e).__name__, e)
 
     def process(self, msg, generation, rotation, origin):
-        p = self.params
-        try:
-            points = cloud_to_xyz(msg)
-        except ValueError as e:
-            warn_throttled("octomap_malformed", "octomap: malformed cloud dropped (%s)", e)
-            return
-        points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
-        if len(points) == 0:
-            warn_throttled("octomap_empty", "octomap: cloud with no valid point in z [%.2f, %.2f] dropped "
-                           "(%d points, all NaN/inf or outside)", p["pointcloud_min_z"], p["pointcloud_max_z"],
-                           msg.width * msg.height)
-            return
-        start = time.monotonic()
         with self.lock:
-            if (p["first_map_only"] and self.have_map) or generation != self.generation:
+            if generation != self.generation:
                 return
-            self.map.insert(points, origin)
-            projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
-            voxels = self.map.occupied_voxels() if p["publish_markers"] else None
-            leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if self.leaves_pub else None
-            self.have_map = True
-            if p["first_map_only"]:
+            out = self.stage.process(msg, rotation, origin)
+            if out is not None and self.params["first_map_only"]:
                 self.transforms.stop()
+        if out is None:
+            return
+        projected, leaves, markers = out
         if leaves is not None:   # before the projected map: a CA waiting for both gets both at once
-            self.leaves_pub.publish(leaves_to_cloud(*leaves, msg.header.stamp, p["frame_id"]))
-        self.map_pub.publish(grid_to_occupancy_grid(projected, msg.header.stamp, p["frame_id"]))
-        if voxels is not None:
-            self.marker_pub.publish(self.markers(*voxels, stamp=msg.header.stamp))
-        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
-                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
-                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
-                      "; static map (first_map_only)" if p["first_map_only"] else "")
-
-    def markers(self, centres, sizes, stamp):
-        """One CUBE_LIST per voxel size (as octomap_server's occupied_cells_vis_array), coloured by height."""
-        out = MarkerArray()
-        clear = Marker(action=Marker.DELETEALL)
-        clear.header.frame_id = self.params["frame_id"]
-        out.markers.append(clear)
-        top = max(float(self.params["occupancy_max_z"]), 1e-3)
-        for i, size in enumerate(np.unique(sizes)):
-            which = sizes == size
-            m = Marker(type=Marker.CUBE_LIST, action=Marker.ADD, ns="occupied", id=i)
-            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
-            m.pose.orientation.w = 1.0
-            m.scale = Vector3(size, size, size)
-            m.points = [Point(*c) for c in centres[which].tolist()]
-            h = np.clip(centres[which, 2] / top, 0.0, 1.0)
-            m.colors = [ColorRGBA(float(a), 0.2, float(1.0 - a), 1.0) for a in h]
-            out.markers.append(m)
-        return out
+            self.leaves_pub.publish(leaves)
+        self.map_pub.publish(projected)
+        if markers is not None:
+            self.marker_pub.publish(markers)
 
     def on_save(self, _req):
         path = self.params["save_path"] or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
@@ -142,7 +172,7 @@ class OctomapNode:
     def on_reset(self, _req):
         with self.lock:
             self.map.clear()
-            self.have_map = False
+            self.stage.have_map = False
             self.generation += 1
             self.not_before = rospy.Time.now()
             self.transforms.listen()

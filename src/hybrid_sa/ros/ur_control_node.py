@@ -46,18 +46,119 @@ SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "myo": "myo_control", "
 TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
 
+class SimulatorStage:
+    """The simulator's logic without its transport: the world, sim time, what a tick publishes, the command's
+    checks and the physics step; called by the node and by the in-process engine (hybrid_sa.ros.inproc)
+    alike. Sim time is a rospy.Time (integer nanoseconds: the graph's stamps)."""
+
+    def __init__(self, params, gui=False):
+        self.params = params
+        self.dt = 1.0 / params["tick_rate"]
+        self.sim = Simulation(params["world"], params, gui=gui)
+        self.time = rospy.Time.from_sec(params["start_time"])
+        self.ticks = 0
+        self.zeroed = ZeroedCommands("ur_control")
+
+    def next_tick(self, t):
+        return t + rospy.Duration.from_sec(self.dt)
+
+    def pose(self, t):
+        position, quaternion = self.sim.gripper_pose()
+        return make_pose_stamped(position, quaternion, t, BASE_FRAME)
+
+    def joint_state(self, t):
+        names, positions, velocities = self.sim.robot.joint_states()
+        js = JointState(name=list(names), position=positions, velocity=velocities)
+        js.header.stamp = t
+        return js
+
+    def link_transforms(self, t):
+        robot = self.sim.robot
+        links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
+        return TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
+                          for link, (position, quaternion) in zip(links, robot.link_poses(links))])
+
+    def contacts(self, t):
+        out = []
+        for link, body, point in self.sim.contacts():
+            c = Contact(body_a=link, body_b=body, position=Point(*point))
+            c.header.stamp, c.header.frame_id = t, WORLD_FRAME
+            out.append(c)
+        return out
+
+    def velocity(self, msg):
+        """The gripper velocity of a ur/cmd_vel, zero (logged) when its frame or speed is wrong."""
+        v = twist_to_array(msg)
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
+        if problem:
+            self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
+            return np.zeros(3)
+        return v
+
+    def step(self, t, v):
+        """Physics of tick t with velocity v; (pick result (goal id, success, message) or None, whether a
+        camera frame is due). Sim time moves to the next tick."""
+        self.sim.tick(v)
+        result = self.sim.pick_result()
+        self.ticks += 1
+        rate = self.params["camera"]["rate"]
+        due = rate > 0 and self.ticks % max(1, int(round(self.params["tick_rate"] / rate))) == 0
+        self.time = self.next_tick(t)
+        return result, due
+
+    def static_transforms(self):
+        t = self.time
+        link_pos, link_quat = self.sim.camera.link_pose()
+        return [
+            _transform(t, WORLD_FRAME, BASE_FRAME, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])),
+            # The URDF's fixed "base" link (UR controller base), so rviz's RobotModel finds every link.
+            _transform(t, BASE_FRAME, "base", np.zeros(3), Rotation.from_euler("z", -np.pi).as_quat()),
+            _transform(t, WORLD_FRAME, CAMERA_LINK, link_pos, link_quat),
+            _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat())]
+
+    def camera(self, t):
+        """(colour Image, depth Image, CameraInfo, PointCloud2) of one rendered frame stamped t."""
+        rgb, depth, points = self.sim.render()
+        h, w = depth.shape
+        k = self.sim.camera.K
+        info = CameraInfo(height=h, width=w, distortion_model="plumb_bob", D=[0.0] * 5, K=k.ravel().tolist(),
+                          R=np.eye(3).ravel().tolist(), P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist())
+        info.header.stamp, info.header.frame_id = t, OPTICAL_FRAME
+        return (array_to_image(rgb, "rgb8", t, OPTICAL_FRAME), array_to_image(depth, "32FC1", t, OPTICAL_FRAME),
+                info, xyz_to_cloud(points, t, OPTICAL_FRAME))
+
+    def park(self):
+        """Trial start (thesis 2.3.1): the gripper above the costmap's z-range while the first frames are taken."""
+        self.sim.place(self.sim.world["robot"]["park"])
+
+    def begin(self, lockstep):
+        """Trial start, after the first frames: the gripper at its start."""
+        self.sim.place(self.sim.start_position())
+        rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
+                      self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
+                      "lockstep" if lockstep else "free-run", self.time.to_sec())
+
+    def reset(self, world, abandoned):
+        """The world reloaded (world: a name or path, empty: the same); abandoned: the tick published but not
+        stepped (None between ticks), after which ticks resume. Whether the world changed."""
+        if abandoned is not None:
+            self.time = self.next_tick(abandoned)
+        changed = bool(world) and world != self.sim.world["name"]
+        self.sim.load(world if changed else self.sim.world)
+        return changed
+
+
 class URControlNode:
     def __init__(self):
         self.params = node_params("sim")
         check_timeout_order("sim", self.params, {"sc": rospy.resolve_name("sc"), "blend": rospy.resolve_name("blend")})
         check_speed_order("sim", self.params, {schema: rospy.resolve_name(node) for schema, node in SPEED_NODES.items()})
         self.lockstep = lockstep_enabled()
-        self.dt = 1.0 / self.params["tick_rate"]
-        self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
-        rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
-        self.time = rospy.Time.from_sec(self.params["start_time"])
-        self.ticks = self.verdict_timeouts = 0
-        self.zeroed = ZeroedCommands("ur_control")
+        self.stage = SimulatorStage(self.params, gui=bool(self.params["gui"]))
+        self.sim = self.stage.sim
+        rospy.set_param("robot_description", robot_description())
+        self.verdict_timeouts = 0
+        self.zeroed = self.stage.zeroed
 
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
@@ -137,6 +238,14 @@ class URControlNode:
                 self.serve_requests()
                 self.tick()
 
+    @property
+    def time(self):
+        return self.stage.time
+
+    @time.setter
+    def time(self, value):
+        self.stage.time = value
+
     def tick(self):
         t = self.time
         self.gate.open(t)
@@ -147,16 +256,12 @@ class URControlNode:
         if self.trial_ended(t):
             self.pause(t)
             return
-        self.sim.tick(v)
-        result = self.sim.pick_result()
+        result, camera_due = self.stage.step(t, v)
         if result is not None:
             self.publish_pick_result(t, *result)
-        self.ticks += 1
         self.publish_timing()
-        rate = self.params["camera"]["rate"]
-        if rate > 0 and self.ticks % max(1, int(round(self.params["tick_rate"] / rate))) == 0:
-            self.publish_camera(t + rospy.Duration.from_sec(self.dt))
-        self.time = t + rospy.Duration.from_sec(self.dt)
+        if camera_due:
+            self.publish_camera(self.time)
 
     def wait_command(self, t):
         """The tick's gripper velocity, validated; zero when missing, stale or invalid; None when a reset
@@ -183,12 +288,7 @@ class URControlNode:
                 return np.zeros(3)
         if msg is None:
             return np.zeros(3)   # lockstep timeout, logged above
-        v = twist_to_array(msg)
-        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
-        if problem:
-            self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
-            return np.zeros(3)
-        return v
+        return self.stage.velocity(msg)
 
     def trial_ended(self, t):
         """The trial supervisor's verdict on tick t (wait_for_trial): True when t ends the trial.
@@ -204,7 +304,7 @@ class URControlNode:
 
     def pause(self, t):
         """The trial ended at tick t: nothing moves and sim time stands at t until a ~reset (next trial)."""
-        self.time = t + rospy.Duration.from_sec(self.dt)   # the next trial's first tick, not published yet
+        self.time = self.stage.next_tick(t)   # the next trial's first tick, not published yet
         self.paused = True
         rospy.loginfo("ur_control: the trial ended at tick %.4f; stopped until a reset", t.to_sec())
         while self.paused and not rospy.is_shutdown():
@@ -219,7 +319,7 @@ class URControlNode:
         The step comes after the wait, not right after the pose: it then uses the answer to this very
         pose (as lockstep does, when the graph keeps up), and the physics does not compete with the chain.
         """
-        self.next_wall += self.dt
+        self.next_wall += self.stage.dt
         delay = self.next_wall - time.monotonic()
         if delay > 0:
             time.sleep(delay)
@@ -246,12 +346,8 @@ class URControlNode:
         return True, "picking"
 
     def do_reset(self, world):
-        abandoned = self.gate.abandon()
-        if abandoned is not None:   # that tick was published: the world restarts at the next one
-            self.time = abandoned + rospy.Duration.from_sec(self.dt)
+        changed = self.stage.reset(world, self.gate.abandon())   # an abandoned tick: the world restarts at the next
         self.paused = False
-        changed = bool(world) and world != self.sim.world["name"]
-        self.sim.load(world if changed else self.sim.world)
         self.start_trial(wait=changed)
         return True, "world %s reset; ticks resume at %.4f" % (self.sim.world["name"], self.time.to_sec()), self.time
 
@@ -264,16 +360,13 @@ class URControlNode:
         self.publish_static_tf()
         with self.cond:
             counts = dict(self.wait_counts)
-        self.sim.place(self.sim.world["robot"]["park"])
+        self.stage.park()
         self.clock_pub.publish(Clock(clock=self.time))
         for _ in range(int(self.params["camera"]["start_frames"])):
             self.publish_camera(self.time)
         if wait and (self.params["wait_for"] or self.answering()):
             self.wait_for_topics(counts)
-        self.sim.place(self.sim.start_position())
-        rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
-                      self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
-                      "lockstep" if self.lockstep else "free-run", self.time.to_sec())
+        self.stage.begin(self.lockstep)
 
     def wait_for_topics(self, counts_before):
         topics = self.params["wait_for"]
@@ -312,8 +405,7 @@ class URControlNode:
 
     # -- publishing
     def publish_state(self, t):
-        position, quaternion = self.sim.gripper_pose()
-        pose = make_pose_stamped(position, quaternion, t, BASE_FRAME)
+        pose = self.stage.pose(t)
         if self.timing_pub.get_num_connections():
             with self.cond:
                 self.pose_wall[t] = time.perf_counter()
@@ -321,20 +413,12 @@ class URControlNode:
                     self.pose_wall.popitem(last=False)
         self.pose_pub.publish(pose)
         self.clock_pub.publish(Clock(clock=t))   # after the pose: every node wakes for it, the chain first
-        robot = self.sim.robot
         if self.joint_pub.get_num_connections():
-            names, positions, velocities = robot.joint_states()
-            js = JointState(name=list(names), position=positions, velocity=velocities)
-            js.header.stamp = t
-            self.joint_pub.publish(js)
+            self.joint_pub.publish(self.stage.joint_state(t))
         if self.tf_pub.get_num_connections():
-            links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
-            self.tf_pub.publish(TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
-                                           for link, (position, quaternion) in zip(links, robot.link_poses(links))]))
-        for link, body, point in self.sim.contacts():
-            c = Contact(body_a=link, body_b=body, position=Point(*point))
-            c.header.stamp, c.header.frame_id = t, WORLD_FRAME
-            self.contact_pub.publish(c)
+            self.tf_pub.publish(self.stage.link_transforms(t))
+        for contact in self.stage.contacts(t):
+            self.contact_pub.publish(contact)
 
     def publish_timing(self):
         """ur/tick_timing for the commands received since the last call (after the step: off the chain)."""
@@ -348,27 +432,14 @@ class URControlNode:
             self.timing_pub.publish(msg)
 
     def publish_static_tf(self):
-        t = self.time
-        cam = self.sim.camera
-        link_pos, link_quat = cam.link_pose()
-        self.tf_static.sendTransform([
-            _transform(t, WORLD_FRAME, BASE_FRAME, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])),
-            # The URDF's fixed "base" link (UR controller base), so rviz's RobotModel finds every link.
-            _transform(t, BASE_FRAME, "base", np.zeros(3), Rotation.from_euler("z", -np.pi).as_quat()),
-            _transform(t, WORLD_FRAME, CAMERA_LINK, link_pos, link_quat),
-            _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat())])
+        self.tf_static.sendTransform(self.stage.static_transforms())
 
     def publish_camera(self, t):
-        rgb, depth, points = self.sim.render()
-        self.image_pub.publish(array_to_image(rgb, "rgb8", t, OPTICAL_FRAME))
-        self.depth_pub.publish(array_to_image(depth, "32FC1", t, OPTICAL_FRAME))
-        h, w = depth.shape
-        k = self.sim.camera.K
-        info = CameraInfo(height=h, width=w, distortion_model="plumb_bob", D=[0.0] * 5, K=k.ravel().tolist(),
-                          R=np.eye(3).ravel().tolist(), P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist())
-        info.header.stamp, info.header.frame_id = t, OPTICAL_FRAME
+        image, depth, info, cloud = self.stage.camera(t)
+        self.image_pub.publish(image)
+        self.depth_pub.publish(depth)
         self.info_pub.publish(info)
-        self.cloud_pub.publish(xyz_to_cloud(points, t, OPTICAL_FRAME))
+        self.cloud_pub.publish(cloud)
 
     def publish_pick_result(self, t, goal_id, success, message):
         r = PickResult(goal_id=goal_id, success=bool(success), message=message)
@@ -378,7 +449,7 @@ class URControlNode:
 
     def _summary(self):
         rospy.loginfo("ur_control: %d ticks, %d wrong-stamp commands, %d trial verdict timeouts; zero commands "
-                      "by cause: %s", self.ticks, self.gate.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
+                      "by cause: %s", self.stage.ticks, self.gate.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
 
 
 def _transform(stamp, parent, child, position, quaternion):
@@ -389,3 +460,8 @@ def _transform(stamp, parent, child, position, quaternion):
      tf.transform.rotation.w) = (float(c) for c in quaternion)
     return tf
 
+
+def robot_description():
+    """The URDF the simulator loads, with its meshes' paths (robot_description for rviz and the volumetric CA)."""
+    with open(robot_urdf("file://" + cmeel_share() + "/")) as f:
+        return f.read()
