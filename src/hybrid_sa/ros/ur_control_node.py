@@ -95,6 +95,11 @@ class SimulatorStage:
             return np.zeros(3)
         return v
 
+    def pick(self, msg):
+        """Starts the pick of a sc/pick PickRequest; why it is refused, or None."""
+        return frame_problem(msg.header.frame_id, COMMAND_FRAMES) \
+            or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+
     def step(self, t, v):
         """Physics of tick t with velocity v; (pick result (goal id, success, message) or None, whether a
         camera frame is due). Sim time moves to the next tick."""
@@ -337,7 +342,7 @@ class URControlNode:
             request.done.set()
 
     def do_pick(self, msg):
-        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+        problem = self.stage.pick(msg)
         if problem:
             rospy.logwarn("ur_control: pick of %r refused: %s", msg.goal_id, problem)
             self.publish_pick_result(self.time, msg.goal_id, False, problem)

@@ -1,0 +1,315 @@
+"""The in-process engine: sim.launch's lockstep trials in one process, through the nodes' own stage classes.
+
+The graph is transport around stages (SimulatorStage, OctomapStage, GoalDetectorStage, SimInputStage,
+SharedControlStage, CollisionAvoidanceStage, BlendStage, SupervisorStage); here the same stages are called
+in the order in which a lockstep tick's messages flow, and each message is handed over as an object
+instead of over TCP. What a launch runs and with which parameters is read by roslaunch's own loader from
+sim.launch and its arguments (no process starts), so both engines see the same nodes, remaps and values.
+
+Where the wire changes a value, the message is serialised and read back as a subscriber would: the
+start-up messages (maps, goals, clear squares, camera frames and transforms; OccupancyGrid's resolution
+is float32 on the wire). Tick messages are float64, int and string only and pass as they are.
+The camera's pose comes from tf2's own BufferCore, as the perception nodes' tf2 buffers compute it.
+
+Only what runs in lockstep without a person can run here: sim.launch with a simulated input (sim_*),
+lockstep true. A trial whose perception gives no goals or no map does not run (an error, the reason named).
+"""
+import io
+import os
+import threading
+import time
+
+import rospy
+import tf2_ros
+
+from hybrid_sa.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.params import load_defaults, merge, package_dir
+from hybrid_sa.ros.blend_node import BlendStage
+from hybrid_sa.ros.ca_node import CollisionAvoidanceStage
+from hybrid_sa.ros.goal_detector_node import GoalDetectorStage
+from hybrid_sa.ros.octomap_node import OctomapStage
+from hybrid_sa.ros.sc_node import SharedControlStage
+from hybrid_sa.ros.sensors import transform_to_matrix
+from hybrid_sa.ros.sim_input_node import SimInputStage
+from hybrid_sa.ros.tick import keep_freed_heap
+from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
+from hybrid_sa.ros.ur_control_node import robot_description, SimulatorStage
+from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
+
+# node name in sim.launch -> its parameter schema (config/<schema>.yaml)
+SCHEMAS = {"ur_control": "sim", "octomap": "octomap", "goal_detector": "tags", "sim_input": "sim_input",
+           "sc": "sc", "ca": "ca", "blend": "blend", "trial_supervisor": "trial"}
+REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
+SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "sim_input": "sim_input", "myo": "myo_control",
+               "keyboard": "keyboard_teleop"}
+
+
+class EngineUnsupported(ValueError):
+    """What the in-process engine cannot run (free-run timing, a human's input, a launch of other nodes)."""
+
+
+def roundtrip(msg):
+    """msg as a subscriber receives it: serialised and read back."""
+    buff = io.BytesIO()
+    msg.serialize(buff)
+    return type(msg)().deserialize(buff.getvalue())
+
+
+class LaunchGraph:
+    """The nodes, remaps and parameters of a launch file for given arguments, as roslaunch would start them."""
+
+    def __init__(self, args, launch_file=None):
+        import roslaunch.config
+        import roslaunch.core
+        import roslaunch.xmlloader
+        path = launch_file or os.path.join(package_dir(), "launch", "sim.launch")
+        config = roslaunch.config.ROSLaunchConfig()
+        try:
+            roslaunch.xmlloader.XmlLoader().load(path, config, argv=[path] + list(args), verbose=False)
+        except roslaunch.core.RLException as e:
+            raise ValueError(str(e)) from None
+        self.nodes = {n.name: n for n in config.nodes}
+        self.values = {k: v.value for k, v in config.params.items()}
+
+    def private(self, node):
+        """The parameters under /node/ as a nested dict."""
+        out, prefix = {}, "/%s/" % node
+        for key, value in self.values.items():
+            if key.startswith(prefix):
+                parts = key[len(prefix):].split("/")
+                d = out
+                for part in parts[:-1]:
+                    d = d.setdefault(part, {})
+                d[parts[-1]] = value
+        return out
+
+    def params(self, node):
+        """The node's validated parameters (hybrid_sa.ros.params.node_params' rule)."""
+        schema = SCHEMAS[node]
+        return validate(schema, merge(load_defaults(schema), self.private(node)))
+
+    def topic(self, node, name):
+        """The absolute topic the node's relative `name` resolves to, with its remaps."""
+        for source, target in self.nodes[node].remap_args:
+            if source == name:
+                return target if target.startswith("/") else "/" + target
+        return "/" + name
+
+
+class Trials:
+    """One launch's trials (sim.launch arguments, including `trials` for a batch), run in this process."""
+
+    def __init__(self, args, echo=False):
+        self.graph = g = LaunchGraph(args)
+        self.echo = echo
+        others = sorted(set(g.nodes) - set(SCHEMAS))
+        if others:
+            raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
+                                    % ", ".join(others))
+        missing = [n for n in REQUIRED + ("sim_input",) if n not in g.nodes]
+        if missing:
+            raise EngineUnsupported("the in-process engine needs the nodes %s" % ", ".join(missing))
+        if not g.values.get("/lockstep", True):
+            raise EngineUnsupported("the in-process engine runs lockstep trials only (lockstep:=false is free-run "
+                                    "timing, for a person)")
+        try:
+            self.p = {node: g.params(node) for node in g.nodes}
+        except ParameterError as e:
+            raise ValueError("bad configuration: %s" % e) from None
+        self.check_orders()
+        keep_freed_heap()
+        never = lambda: False  # noqa: E731 (no wait here can be ended by a shutdown)
+        self.sim = SimulatorStage(self.p["ur_control"])
+        self.octomap = OctomapStage(self.p["octomap"])
+        self.detector = GoalDetectorStage(self.p["goal_detector"])
+        self.user = SimInputStage(self.p["sim_input"])
+        self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
+        self.costmaps = []
+        self.ca = (CollisionAvoidanceStage(self.p["ca"], True, self.costmaps.append,
+                                           robot_description=robot_description, stop=never)
+                   if "ca" in g.nodes else None)
+        self.blend = BlendStage(self.p["blend"], True) if "blend" in g.nodes else None
+        self.supervisor = SupervisorStage(self.p["trial_supervisor"])
+        self.command_topic = g.topic("ur_control", "ur/cmd_vel")
+        self.ca_input = g.topic("ca", "user/cmd_vel") if self.ca else None
+        self.recorded = {name: g.topic("trial_supervisor", topic) for name, topic in VELOCITIES.items()}
+        # the SC waits for blend/weights when it is told to and a blend publishes them (wait_for_weights auto)
+        mode = self.p["sc"]["wait_for_weights"] if self.sc else False
+        self.weights_expected = mode is True or (mode == "auto" and self.blend is not None)
+        self.lockstep_timeouts = 0
+
+    def check_orders(self):
+        """The cross-node timeout and speed orders the nodes check at start."""
+        values = {}
+        for key in TIMEOUT_ORDER + tuple(k for group in SPEED_ORDER for k in group):
+            schema, param = key.split("/")
+            node = {"sim": "ur_control", "trial": "trial_supervisor"}.get(schema, SPEED_NODES.get(schema, schema))
+            if node in self.p and param in self.p[node]:
+                values[key] = self.p[node][param]
+        problem = timeout_order_problem(values) or speed_order_problem(values)
+        if problem:
+            raise ValueError("bad configuration: %s" % problem)
+
+    # --- trial start (ur_control's start_trial with the perception nodes' first frame) ---------------
+    def perceive(self):
+        """The first frame with the gripper parked: the map, the goals and clear squares, the costmap and the
+        SC's goals. The reason when the trial cannot run (no goals, no map), else None."""
+        sim, t = self.sim, self.sim.time
+        sim.park()
+        tf = tf2_ros.BufferCore(rospy.Duration(10.0))
+        for transform in sim.static_transforms():
+            tf.set_transform_static(roundtrip(transform), "ur_control")
+        decided, projected = None, None
+        for _ in range(int(self.p["ur_control"]["camera"]["start_frames"])):
+            image, depth, info, cloud = (roundtrip(m) for m in sim.camera(t))
+            if projected is None:
+                camera = self.camera_pose(tf, self.p["octomap"]["frame_id"], cloud.header)
+                projected = self.octomap.process(cloud, *camera)
+            if decided is None:
+                frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"]["use_depth"] else None)
+                camera = self.camera_pose(tf, self.p["goal_detector"]["frame_id"], image.header)
+                if self.detector.add_frame(frame, *camera):
+                    decided = self.detector.finish(image.header.stamp)
+        if decided is None:   # frame_timeout: the detector decides over the frames it has
+            decided = self.detector.finish(image.header.stamp)
+        if decided is None:
+            return "perception: no goals (a configured tag was not detected in the camera's first frame)"
+        if projected is None:
+            return "perception: no map (the first cloud had no valid point)"
+        goals, clears = (roundtrip(decided[0]), [roundtrip(c) for c in decided[1]])
+        grid, leaves, _markers = projected
+        if self.ca is not None:
+            self.ca.on_goals(goals)
+            for clear in clears:
+                self.ca.on_clear(clear, "/goal_detector")
+            if leaves is not None and self.ca.volumetric is not None:
+                self.ca.volumetric.on_leaves(roundtrip(leaves))
+            self.ca.on_map(roundtrip(grid))
+            if self.ca.costmap is None:
+                return "perception: the CA has no costmap (waiting for %s)" % self.ca.waiting_for()
+        if self.sc is not None:
+            ready = self.sc.set_goals(goals)
+            if ready is None:
+                return "perception: the SC has no usable goals"
+            self.announce(ready)
+        return None
+
+    def camera_pose(self, tf, target, header):
+        return transform_to_matrix(tf.lookup_transform_core(target, header.frame_id, header.stamp))
+
+    def announce(self, belief):
+        """The SC's belief reaches its subscribers: the goal-aware CA and the supervisor."""
+        if self.ca is not None and self.ca.goal_aware is not None:
+            self.ca.goal_aware.on_belief(belief)
+        self.supervisor.belief(belief)
+
+    # --- one tick -----------------------------------------------------------------------------------
+    def tick(self):
+        """One lockstep tick; True when it ends the trial (the simulator then stands at it)."""
+        sim = self.sim
+        t = sim.time
+        pose = sim.pose(t)
+        msgs, picks = {"/ur/gripper_pose": pose}, []
+        joint_state = sim.joint_state(t) if self.ca and self.ca.volumetric and self.p["ca"]["volumetric"]["arm_check"] \
+            else None
+        contacts = sim.contacts(t)
+        if self.blend is not None:
+            self.blend.watchdog.on_pose_tick(t)
+        cmd = self.user.tick(t, pose)
+        if cmd is not None:
+            msgs["/user/cmd_vel"] = cmd
+            if self.sc is not None:
+                v_sc, belief, pick = self.sc.tick(t, pose, cmd, self.weights_expected)
+                msgs["/sc/cmd_vel"] = v_sc
+                self.announce(belief)
+                if pick is not None:   # ur_control serves it between ticks: after this tick's step
+                    picks.append(pick)
+            if self.ca is not None and self.ca_input in msgs:
+                msgs["/ca/cmd_vel"] = self.ca.tick(t, pose, msgs[self.ca_input], joint_state)
+            if self.blend is not None and "/sc/cmd_vel" in msgs and "/ca/cmd_vel" in msgs:
+                for topic in ("/sc/cmd_vel", "/ca/cmd_vel", "/user/cmd_vel"):
+                    self.blend.on_input(topic[1:], t)
+                out = self.blend.tick(t, msgs["/sc/cmd_vel"], msgs["/ca/cmd_vel"], cmd)
+                if out is not None:
+                    msgs["/blend/cmd_vel"], weights = out
+                    self.sc.weights.add(t, weights)
+                    self.supervisor.weights(weights)
+        supervisor = self.supervisor
+        for contact in contacts:
+            supervisor.contact(contact)
+        for name, topic in self.recorded.items():
+            if topic in msgs:
+                supervisor.velocity(msgs[topic], name)
+        if supervisor.pose(pose):
+            return True
+        command = msgs.get(self.command_topic)
+        if command is None:   # the graph would wait lockstep_timeout, then step with zero
+            self.lockstep_timeouts += 1
+            sim.zeroed.zero("no ur/cmd_vel for tick", "tick %.4f", t.to_sec())
+            v = [0.0, 0.0, 0.0]
+        else:
+            v = sim.velocity(command)
+        sim.step(t, v)
+        for pick in picks:
+            problem = sim.pick(pick)
+            if problem:
+                rospy.logwarn("ur_control: pick of %r refused: %s", pick.goal_id, problem)
+        return False
+
+    # --- the launch's trials ---------------------------------------------------------------------------
+    def run(self):
+        """Runs every trial of the launch; [(file stem, TrialResult)] of those that ran, and the reason
+        (None when all ran) why the rest did not."""
+        problem = self.perceive()
+        if problem:
+            return [], problem
+        sim, supervisor = self.sim, self.supervisor
+        sim.begin(True)
+        results = []
+        while True:
+            while not self.tick():
+                pass
+            msg, name, ticks, timing, last = supervisor.finish(None)
+            supervisor.ended(name, msg)
+            results.append((name, msg))
+            if self.echo:
+                print(outcome_line(name, msg, ticks, timing["ticking_wall_s"]), flush=True)
+            if last:
+                return results, None
+            self.next_trial()
+
+    def next_trial(self):
+        """As the supervisor's switch: the user held, the world reset (ur_control's reset: same world), the
+        belief reset, the next record and user from the tick after the last."""
+        _, goal, error = self.supervisor.specs[self.supervisor.index + 1]
+        self.user.hold(True)
+        sim = self.sim
+        sim.time = sim.next_tick(sim.time)   # ur_control's pause at the deciding tick
+        sim.reset("", None)
+        sim.park()   # the frames rendered now reach no one: the map and the goals are kept (first_map_only)
+        sim.begin(True)
+        if self.sc is not None:
+            self.sc.reset()
+        self.supervisor.next_trial(sim.time.to_sec())
+        pending, problem = self.user.start_trial(goal, error, sim.time.to_sec())
+        if problem:
+            raise ValueError("sim_input/start: %s" % problem)
+
+    def close(self):
+        self.sim.sim.close()
+
+
+_lock = threading.Lock()   # PyBullet's DIRECT client, the stages' logs: one launch at a time per process
+
+
+def run_launch(args, echo=False):
+    """Runs a launch's trials in this process: ([(file stem, TrialResult)], reason the rest did not run or None,
+    wall seconds). ValueError (EngineUnsupported) when the arguments or what they start cannot run here."""
+    start = time.monotonic()
+    with _lock:
+        trials = Trials(args, echo=echo)
+        try:
+            results, problem = trials.run()
+        finally:
+            trials.close()
+    return results, problem, time.monotonic() - start
