@@ -7,7 +7,7 @@ import time
 
 from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
-from hybrid_sa.experiments.runner import interruptible, run_suite
+from hybrid_sa.experiments.runner import DEFAULT_LAUNCH, engine_problem, ENGINES, interruptible, run_suite
 from hybrid_sa.experiments.suite import load_suite, parse_only, select
 
 
@@ -34,6 +34,9 @@ def main(argv=None):
                          "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
     ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true): <out>/bags/<trial_id>.bag")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
+    ap.add_argument("--engine", default="graph", metavar="|".join(ENGINES),
+                    help="graph: a roslaunch of the node graph per batch (default); inproc: the same stages in one "
+                         "process per job, the same rows (README \"Two engines\")")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
     ap.add_argument("--no-progress", action="store_true")
@@ -52,6 +55,11 @@ def main(argv=None):
         return 0
     timings = None
     if not args.analyse_only:
+        problem = engine_problem(args.engine, select(suite["trials"], only), args.launch or suite.get("launch")
+                                 or DEFAULT_LAUNCH, args.bags)
+        if problem:
+            print("run_experiments: --engine %s: %s" % (args.engine, problem), file=sys.stderr)
+            return 2
         if shutil.which("roslaunch") is None:
             print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
             return 2
@@ -60,7 +68,7 @@ def main(argv=None):
         try:
             rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
                                       progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
-                                      allow_mixed=args.allow_mixed)
+                                      allow_mixed=args.allow_mixed, engine=args.engine)
         except ProvenanceError as e:
             print("run_experiments: %s" % e, file=sys.stderr)
             return 2
@@ -73,9 +81,9 @@ def main(argv=None):
         errors = [r for r in rows if r.get("status") != "ok"]
         sim_s = sum(float(r["time_s"]) for r in rows if r.get("status") == "ok" and
                     r["trial_id"] in {t["trial_id"] for t in timings})
-        print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs; %.1fx real time), "
-              "%d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, sim_s / wall if wall else 0.0,
-                                    len(errors)))
+        print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs, engine %s; %.1fx real "
+              "time), %d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, args.engine,
+                                           sim_s / wall if wall else 0.0, len(errors)))
         if ran:
             print("run_experiments: " + timing_summary(timings))
     try:

@@ -2,6 +2,7 @@
 PortPool; workers in parallel; rows written to trials.csv after every launch (resumable)."""
 import csv
 import json
+import multiprocessing
 import os
 import re
 import signal
@@ -9,7 +10,7 @@ import subprocess
 import sys
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 
 from hybrid_sa import provenance as prov
 from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, read_results, result_row,
@@ -74,9 +75,23 @@ def batches(trials, size):
     return [group for _, group in out]
 
 
-def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
-    """Run trials of one batch in one launch with its own ROS master (the supervisor resets the world
-    between them); returns [(row, timing)] in order. Never raises for a failed trial."""
+ENGINES = ("graph", "inproc")   # roslaunch of the node graph; the same stages in one process (hybrid_sa.ros.inproc)
+
+
+def launch_arguments(trials, out_dir, record=False, extra_args=()):
+    """The sim.launch arguments of one batch: the first trial's, its naming (one trial, or `trials`), results."""
+    first = trials[0]
+    if len(trials) == 1:
+        naming = ["trial_name:=" + first.trial_id]
+    else:
+        naming = ["trial_name:=%s-%s-%s" % (first.sim, first.world, first.arch),
+                  "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
+    return (first.launch_args() + naming + ["results:=" + os.path.abspath(out_dir),
+                                            "record:=" + ("true" if record else "false")] + list(extra_args))
+
+
+def _prepare(trials, out_dir, record):
+    """The batch's folders, without a stale result of its trials; (series dir, log dir)."""
     series_dir, log_dir = os.path.join(out_dir, "series"), os.path.join(out_dir, "logs")
     os.makedirs(series_dir, exist_ok=True)
     os.makedirs(log_dir, exist_ok=True)
@@ -86,14 +101,75 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
         path = os.path.join(series_dir, t.trial_id + ".json")
         if os.path.exists(path):
             os.remove(path)  # a stale result must not pass for this run's
+    return series_dir, log_dir
+
+
+def _collect(trials, series_dir, why, timing_base):
+    """[(row, timing)] of a batch from its trials' series JSON; error rows (why) for trials without one."""
+    out = []
+    for t in trials:
+        timing = dict(timing_base, trial_id=t.trial_id)
+        path = os.path.join(series_dir, t.trial_id + ".json")
+        if os.path.exists(path):
+            with open(path) as f:
+                result = json.load(f)
+            timing.update(result.get("wall") or {})  # the supervisor's startup and ticking wall times
+            out.append((result_row(t, result), timing))
+        else:
+            out.append((result_row(t, error=why), timing))
+    return out
+
+
+def run_trials_inproc(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
+    """run_trials on the in-process engine (hybrid_sa.ros.inproc): the same arguments, rows and series;
+    the batch's log holds what the stages logged. Never raises for a failed trial."""
+    from hybrid_sa.ros import inproc
+    series_dir, log_dir = _prepare(trials, out_dir, record)
+    args = launch_arguments(trials, out_dir, record, extra_args)
+    log_path = os.path.join(log_dir, trials[0].trial_id + ".log")
+    start = time.monotonic()
+    with open(log_path, "w") as log:
+        log.write("$ inproc %s\n" % " ".join(args))
+        try:
+            _results, problem, _wall = inproc.run_launch(args, wall_timeout=wall_timeout, log=log)
+            code = 0 if problem is None else 1
+        except Exception as e:  # a bad launch or an engine bug must still leave rows
+            problem, code = "%s: %s" % (type(e).__name__, e), 1
+        if problem:
+            log.write("inproc: %s\n" % problem)
+    why = "in-process engine: %s; log: %s" % ((problem or "no trial result").replace(",", ";")[:300],
+                                             os.path.relpath(log_path, out_dir))
+    return _collect(trials, series_dir, why, {"launch_wall_s": round(time.monotonic() - start, 2),
+                                              "trials_in_launch": len(trials), "exit_code": code,
+                                              "port": "", "port_retries": 0})
+
+
+def engine_problem(engine, trials, launch=DEFAULT_LAUNCH, record=False):
+    """Why these trials cannot run on this engine, or None (checked before any trial runs)."""
+    if engine not in ENGINES:
+        return "unknown engine %r; engines: %s" % (engine, ", ".join(ENGINES))
+    if engine == "graph":
+        return None
+    if tuple(launch) != DEFAULT_LAUNCH:
+        return "the in-process engine runs hybrid_sa sim.launch only, not a custom launch (%s): use --engine graph" \
+            % " ".join(launch)
+    if record:
+        return "bags record the graph's topics: use --engine graph with --bags"
+    from hybrid_sa.ros import inproc
+    for group in batches(trials, 1):
+        try:
+            inproc.check_supported(launch_arguments(group, RESULTS_DIR))
+        except ValueError as e:
+            return "trial %s: %s" % (group[0].trial_id, e)
+    return None
+
+
+def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, record=False, extra_args=()):
+    """Run trials of one batch in one launch with its own ROS master (the supervisor resets the world
+    between them); returns [(row, timing)] in order. Never raises for a failed trial."""
+    series_dir, log_dir = _prepare(trials, out_dir, record)
     first = trials[0]
-    if len(trials) == 1:
-        naming = ["trial_name:=" + first.trial_id]
-    else:
-        naming = ["trial_name:=%s-%s-%s" % (first.sim, first.world, first.arch),
-                  "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
-    args = (list(launch) + first.launch_args() + naming
-            + ["results:=" + os.path.abspath(out_dir), "record:=" + ("true" if record else "false")] + list(extra_args))
+    args = list(launch) + launch_arguments(trials, out_dir, record, extra_args)
     log_path = os.path.join(log_dir, first.trial_id + ".log")
     start = time.monotonic()
     timeout = wall_timeout * len(trials)
@@ -115,19 +191,8 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
     else:
         why = "roslaunch exited with %s and no trial result: %s" % (code, last_problem(log_path))
     why += "; log: " + os.path.relpath(log_path, out_dir)
-    out = []
-    for t in trials:
-        timing = {"trial_id": t.trial_id, "launch_wall_s": round(wall, 2), "trials_in_launch": len(trials),
-                  "exit_code": code, "port": port, "port_retries": retries}
-        path = os.path.join(series_dir, t.trial_id + ".json")
-        if os.path.exists(path):
-            with open(path) as f:
-                result = json.load(f)
-            timing.update(result.get("wall") or {})  # the supervisor's startup and ticking wall times
-            out.append((result_row(t, result), timing))
-        else:
-            out.append((result_row(t, error=why), timing))
-    return out
+    return _collect(trials, series_dir, why, {"launch_wall_s": round(wall, 2), "trials_in_launch": len(trials),
+                                              "exit_code": code, "port": port, "port_retries": retries})
 
 
 def _master_state(log_path, offset):
@@ -216,14 +281,15 @@ def declared_args(launch):
 
 
 def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
-              record=False, progress=True, batch=10, fresh=False, allow_mixed=False):
+              record=False, progress=True, batch=10, fresh=False, allow_mixed=False, engine="graph"):
     """Run the suite's pending trials, up to `batch` per launch; returns (rows, timings of this run).
 
     Resumes only rows of this run's provenance (ProvenanceError before anything runs otherwise);
     fresh: the old results move to a dated directory first; allow_mixed: resume anyway, noted.
     Every row, series JSON and bag sidecar gets the run's provenance; if the code or configuration
     changes while trials run, the trials finishing from then on are error rows and the rest is not
-    started."""
+    started. engine: "graph" (a roslaunch per batch) or "inproc" (the batches in `jobs` worker processes,
+    hybrid_sa.ros.inproc; check with engine_problem first)."""
     out_dir = os.path.join(out_root, suite["name"])
     launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
     if fresh and os.path.exists(out_dir):
@@ -232,21 +298,24 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     csv_path = os.path.join(out_dir, "trials.csv")
     trials = select(suite["trials"], only or {})
     stored = read_results(out_dir)
-    current = run_provenance(suite, launch, bags=record)
+    current = run_provenance(suite, launch, bags=record, engine=engine)
     check_resume(out_dir, stored, current, allow_mixed)
     record_path = prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {r["trial_id"]: r for r in stored}
     todo = pending(trials, stored)
-    declared = declared_args(launch) if todo else set()
+    declared = (declared_args(launch) if engine == "graph" else {"trials", "provenance"}) if todo else set()
     if batch > 1 and todo and "trials" not in declared:
         print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
               file=sys.stderr)
         batch = 1
     extra = ["provenance:=" + os.path.abspath(record_path)] if "provenance" in declared else []
     timings, changed = [], None
+    # fork before the progress bar's thread exists; the workers import the engine themselves
+    pool = (ThreadPoolExecutor(max_workers=max(1, jobs)) if engine == "graph" else
+            ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=multiprocessing.get_context("fork")))
     bar = _progress(len(todo), progress)
-    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
-    futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record, extra): group
+    run = run_trials if engine == "graph" else run_trials_inproc
+    futures = {pool.submit(run, group, out_dir, launch, wall_timeout, record, extra): group
                for group in batches(todo, max(1, batch))}
     try:
         for fut in as_completed(futures):

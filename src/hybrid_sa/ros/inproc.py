@@ -15,6 +15,7 @@ Only what runs in lockstep without a person can run here: sim.launch with a simu
 lockstep true. A trial whose perception gives no goals or no map does not run (an error, the reason named).
 """
 import io
+import logging
 import os
 import threading
 import time
@@ -96,22 +97,33 @@ class LaunchGraph:
         return "/" + name
 
 
-class Trials:
-    """One launch's trials (sim.launch arguments, including `trials` for a batch), run in this process."""
+def supported(graph):
+    """EngineUnsupported unless the launch runs only nodes this engine has stages for, with a simulated user, in lockstep."""
+    others = sorted(set(graph.nodes) - set(SCHEMAS))
+    if others:
+        raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
+                                % ", ".join(others))
+    missing = [n for n in REQUIRED + ("sim_input",) if n not in graph.nodes]
+    if missing:
+        raise EngineUnsupported("the in-process engine needs the nodes %s" % ", ".join(missing))
+    if not graph.values.get("/lockstep", True):
+        raise EngineUnsupported("the in-process engine runs lockstep trials only (lockstep:=false is free-run "
+                                "timing, for a person)")
+    return graph
 
-    def __init__(self, args, echo=False):
-        self.graph = g = LaunchGraph(args)
-        self.echo = echo
-        others = sorted(set(g.nodes) - set(SCHEMAS))
-        if others:
-            raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
-                                    % ", ".join(others))
-        missing = [n for n in REQUIRED + ("sim_input",) if n not in g.nodes]
-        if missing:
-            raise EngineUnsupported("the in-process engine needs the nodes %s" % ", ".join(missing))
-        if not g.values.get("/lockstep", True):
-            raise EngineUnsupported("the in-process engine runs lockstep trials only (lockstep:=false is free-run "
-                                    "timing, for a person)")
+
+def check_supported(args):
+    """ValueError (a bad argument) or EngineUnsupported when these sim.launch arguments cannot run here."""
+    supported(LaunchGraph(args))
+
+
+class Trials:
+    """One launch's trials (sim.launch arguments, including `trials` for a batch), run in this process;
+    a trial running longer than wall_timeout [s] ends as an error ("wall time-out")."""
+
+    def __init__(self, args, echo=False, wall_timeout=None):
+        self.graph = g = supported(LaunchGraph(args))
+        self.echo, self.wall_timeout = echo, wall_timeout
         try:
             self.p = {node: g.params(node) for node in g.nodes}
         except ParameterError as e:
@@ -267,9 +279,7 @@ class Trials:
         sim.begin(True)
         results = []
         while True:
-            while not self.tick():
-                pass
-            msg, name, ticks, timing, last = supervisor.finish(None)
+            msg, name, ticks, timing, last = supervisor.finish(self.ticks())
             supervisor.ended(name, msg)
             results.append((name, msg))
             if self.echo:
@@ -277,6 +287,16 @@ class Trials:
             if last:
                 return results, None
             self.next_trial()
+
+    def ticks(self):
+        """Ticks until the trial ends: None, or why it could not end normally (the wall time-out)."""
+        deadline = time.monotonic() + self.wall_timeout if self.wall_timeout else None
+        n = 0
+        while not self.tick():
+            n += 1
+            if deadline is not None and n % 64 == 0 and time.monotonic() > deadline:
+                return "wall time-out after %.0f s" % self.wall_timeout
+        return None
 
     def next_trial(self):
         """As the supervisor's switch: the user held, the world reset (ur_control's reset: same world), the
@@ -299,17 +319,29 @@ class Trials:
         self.sim.sim.close()
 
 
+LOGGERS = ("rosout",)   # rospy.loginfo & co. without a node
 _lock = threading.Lock()   # PyBullet's DIRECT client, the stages' logs: one launch at a time per process
 
 
-def run_launch(args, echo=False):
+def run_launch(args, echo=False, wall_timeout=None, log=None):
     """Runs a launch's trials in this process: ([(file stem, TrialResult)], reason the rest did not run or None,
-    wall seconds). ValueError (EngineUnsupported) when the arguments or what they start cannot run here."""
+    wall seconds). ValueError (EngineUnsupported) when the arguments or what they start cannot run here.
+    log: a text file for what the stages log (rospy's loggers; without it they go where rospy sends them)."""
     start = time.monotonic()
+    handler = logging.StreamHandler(log) if log is not None else None
     with _lock:
-        trials = Trials(args, echo=echo)
+        if handler is not None:
+            handler.setFormatter(logging.Formatter("[%(levelname)s] %(message)s"))
+            for name in LOGGERS:
+                logging.getLogger(name).addHandler(handler)
         try:
-            results, problem = trials.run()
+            trials = Trials(args, echo=echo, wall_timeout=wall_timeout)
+            try:
+                results, problem = trials.run()
+            finally:
+                trials.close()
         finally:
-            trials.close()
+            if handler is not None:
+                for name in LOGGERS:
+                    logging.getLogger(name).removeHandler(handler)
     return results, problem, time.monotonic() - start
