@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments sweep-test screenshot reliability fresh-check clean
+.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check sweep-test screenshot reliability fresh-check clean
 setup: apt venv build
 
 apt:
@@ -93,6 +93,11 @@ reliability: setup
 
 experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
+
+# The engines' equality (README "Two engines"): the sample suite config/experiments/engine_sample.yaml on the
+# graph and in-process, rows and per-tick series compared; non-zero on any difference. CI runs it.
+engine-check: setup
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.engine_check $(ARGS)
 
 # Sweeps on Ray end to end (test/rostest/sweep_ray.test, about 1 min; part of `make test` too): local
 # pool and a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.

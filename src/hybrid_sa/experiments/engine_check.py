@@ -1,0 +1,109 @@
+"""Both engines give the same trials: a suite run on the graph and in-process, rows and series compared.
+
+`python3 -m hybrid_sa.experiments.engine_check [SUITE] [--only KEY=V,..] [--jobs N] [--out DIR]` (make
+engine-check; CI) runs the suite's selected trials once per engine into DIR/graph and DIR/inproc and
+compares, trial by trial: the trials.csv row (every column but provenance: its id is the same, the record
+names the engine), the per-tick series CSV byte for byte, and the series JSON but its wall-clock figures
+and provenance. Exit 0 when everything is equal, 1 with each difference named, 2 when a run failed.
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+
+ROW_EXEMPT = ("provenance",)               # the run's record id (the engine is in its context)
+JSON_EXEMPT = ("wall", "provenance")       # wall-clock figures; the record (with the engine)
+
+
+def read_rows(folder):
+    with open(os.path.join(folder, "trials.csv"), newline="") as f:
+        return {r["trial_id"]: r for r in csv.DictReader(f)}
+
+
+def _read(path, mode="rb"):
+    try:
+        with open(path, mode) as f:
+            return f.read()
+    except FileNotFoundError:
+        return None
+
+
+def differences(graph_dir, inproc_dir):
+    """[(trial id, what differs)] between two results folders of one suite (empty: equal)."""
+    out = []
+    rows_g, rows_i = read_rows(graph_dir), read_rows(inproc_dir)
+    for trial in sorted(set(rows_g) | set(rows_i)):
+        g, i = rows_g.get(trial), rows_i.get(trial)
+        if g is None or i is None:
+            out.append((trial, "row only on the %s engine" % ("graph" if i is None else "inproc")))
+            continue
+        for column in g:
+            if column not in ROW_EXEMPT and g[column] != i.get(column):
+                out.append((trial, "column %s: graph %r, inproc %r" % (column, g[column], i.get(column))))
+        if g.get("status") != "ok":
+            out.append((trial, "did not run on the graph: %s" % g.get("reason")))
+            continue
+        series_g = os.path.join(graph_dir, "series", trial)
+        series_i = os.path.join(inproc_dir, "series", trial)
+        csv_g, csv_i = _read(series_g + ".csv"), _read(series_i + ".csv")
+        if csv_g != csv_i:
+            out.append((trial, "series CSV %s" % _first_difference(csv_g, csv_i)))
+        json_g, json_i = (_json(_read(p + ".json", "r")) for p in (series_g, series_i))
+        for key in sorted(set(json_g) | set(json_i)):
+            if key not in JSON_EXEMPT and json_g.get(key) != json_i.get(key):
+                out.append((trial, "series JSON %s: graph %r, inproc %r" % (key, json_g.get(key), json_i.get(key))))
+    return out
+
+
+def _json(text):
+    return json.loads(text) if text is not None else {}
+
+
+def _first_difference(a, b):
+    """Where two series CSVs first differ: missing, or the line and both texts."""
+    if a is None or b is None:
+        return "missing on the %s engine" % ("graph" if a is None else "inproc")
+    lines_a, lines_b = a.decode().splitlines(), b.decode().splitlines()
+    header = lines_a[0].split(",") if lines_a else []
+    for n, (x, y) in enumerate(zip(lines_a, lines_b)):
+        if x != y:
+            cols = [header[k] for k, (u, v) in enumerate(zip(x.split(","), y.split(","))) if u != v and k < len(header)]
+            return "line %d differs (columns %s)" % (n + 1, ", ".join(cols[:6]))
+    return "lengths differ: %d vs %d lines" % (len(lines_a), len(lines_b))
+
+
+def main(argv=None):
+    from hybrid_sa.experiments.runner import interruptible, run_suite
+    from hybrid_sa.experiments.suite import load_suite, parse_only, select
+    ap = argparse.ArgumentParser(prog="engine_check", description=__doc__.splitlines()[0])
+    ap.add_argument("suite", nargs="?", default="engine_sample", help="name under config/experiments/ or a YAML path")
+    ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2")
+    ap.add_argument("--jobs", "-j", type=int, default=2)
+    ap.add_argument("--out", default=os.path.join("results", "engine_check"))
+    args = ap.parse_args(argv)
+    suite = load_suite(args.suite)
+    only = parse_only(args.only)
+    trials = select(suite["trials"], only)
+    if not trials:
+        print("engine_check: no trial of %s matches %s" % (suite["name"], args.only), file=sys.stderr)
+        return 2
+    interruptible()
+    walls = {}
+    for engine in ("graph", "inproc"):
+        start = time.monotonic()
+        rows, _ = run_suite(suite, os.path.join(args.out, engine), args.jobs, only, progress=False, fresh=True,
+                            engine=engine)
+        walls[engine] = time.monotonic() - start
+    found = differences(os.path.join(args.out, "graph", suite["name"]), os.path.join(args.out, "inproc", suite["name"]))
+    for trial, what in found:
+        print("engine_check: %s: %s" % (trial, what))
+    print("engine_check: %d trial(s) of %s, graph %.0f s, inproc %.0f s (%d jobs): %s"
+          % (len(trials), suite["name"], walls["graph"], walls["inproc"], args.jobs,
+             "rows, series and results equal" if not found else "%d difference(s)" % len(found)))
+    return 1 if found else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

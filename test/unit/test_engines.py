@@ -1,0 +1,114 @@
+"""The two engines: the equality check finds every kind of difference, the sample covers what it promises,
+and an engine that cannot run a suite is refused before any trial (ROS-free parts and roslaunch's loader)."""
+import csv
+import json
+import os
+import shutil
+
+import pytest
+
+from hybrid_sa import experiments as ex
+from hybrid_sa.experiments import engine_check, runner
+from hybrid_sa.experiments.results import COLUMNS
+
+TRIAL = "sim3-sim3-hybrid-box0-e+1"
+
+
+def _results(folder, time_s="4.5167", series="t,x\n0,0.1\n", json_extra=None, wall=1.0):
+    os.makedirs(os.path.join(folder, "series"))
+    row = {c: "" for c in COLUMNS}
+    row.update(trial_id=TRIAL, status="ok", reason="success", time_s=time_s, success="1", provenance=str(wall))
+    with open(os.path.join(folder, "trials.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerow(row)
+    with open(os.path.join(folder, "series", TRIAL + ".csv"), "w") as f:
+        f.write(series)
+    with open(os.path.join(folder, "series", TRIAL + ".json"), "w") as f:
+        json.dump(dict({"time_s": float(time_s), "wall": {"ticking_wall_s": wall}, "provenance": {"id": wall}},
+                       **(json_extra or {})), f)
+    return folder
+
+
+def test_equal_results_differ_only_in_wall_clock_and_provenance(tmp_path):
+    a = _results(str(tmp_path / "graph"), wall=5.5)
+    b = _results(str(tmp_path / "inproc"), wall=0.9)
+    assert engine_check.differences(a, b) == []
+
+
+@pytest.mark.parametrize("change, found", [
+    ({"time_s": "4.5333"}, "column time_s"),
+    ({"series": "t,x\n0,0.10000000000000002\n"}, "series CSV line 2 differs (columns x)"),
+    ({"json_extra": {"collisions_by": {"arm/prism0": 1}}}, "series JSON collisions_by"),
+])
+def test_a_difference_in_a_row_a_series_or_a_result_is_named(tmp_path, change, found):
+    a = _results(str(tmp_path / "graph"))
+    b = _results(str(tmp_path / "inproc"), **change)
+    out = engine_check.differences(a, b)
+    assert out and all(trial == TRIAL for trial, _ in out)
+    assert any(found in what for _, what in out), out
+
+
+def test_a_missing_series_or_row_is_a_difference(tmp_path):
+    a = _results(str(tmp_path / "graph"))
+    b = _results(str(tmp_path / "inproc"))
+    os.remove(os.path.join(b, "series", TRIAL + ".csv"))
+    assert engine_check.differences(a, b) == [(TRIAL, "series CSV missing on the inproc engine")]
+    shutil.rmtree(b)
+    _results(b)
+    with open(os.path.join(b, "trials.csv"), "w") as f:
+        f.write(",".join(COLUMNS) + "\n")
+    assert engine_check.differences(a, b) == [(TRIAL, "row only on the graph engine")]
+
+
+def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocols_passages_and_volumetric():
+    trials = ex.load_suite("engine_sample")["trials"]
+    assert len(trials) >= 12
+    assert {t.arch for t in trials} == set(ex.ARCH_ORDER)
+    extras = [dict(t.launch_extra) for t in trials]
+    thesis = [t for t, e in zip(trials, extras) if e.get("obstacles") == "ghost"]
+    physical = [t for t, e in zip(trials, extras) if not e]
+    for protocol in (thesis, physical):
+        assert {"sim1_central", "sim3", "sim4"} <= {t.world for t in protocol}
+    assert {t.input for t in thesis} == {"sim_once", "sim_tick", "sim_periodic"}
+    assert any(t.world.startswith("gen") for t in trials)
+    assert any(e.get("ca_mode") == "volumetric" for e in extras)
+    assert any(len(group) > 1 for group in runner.batches(trials, 10))   # a world reset between trials
+
+
+def test_an_unknown_engine_a_custom_launch_or_bags_are_refused_before_any_trial():
+    trials = ex.load_suite("smoke")["trials"][:1]
+    assert "unknown engine 'fast'; engines: graph, inproc" in runner.engine_problem("fast", trials)
+    assert runner.engine_problem("graph", trials, ("my_pkg", "my.launch"), record=True) is None
+    assert "custom launch (my_pkg my.launch)" in runner.engine_problem("inproc", trials, ("my_pkg", "my.launch"))
+    assert "use --engine graph with --bags" in runner.engine_problem("inproc", trials, record=True)
+
+
+@pytest.mark.parametrize("args, why", [
+    (["input:=keyboard"], "runs simulated users only; this launch also runs keyboard_teleop"),
+    (["input:=myo", "myo_replay:=steady_reach"], "also runs imu_replay, myo_control"),
+    (["input:=myo", "operator:=steady"], "also runs myo_control, sim_operator"),
+    (["lockstep:=false"], "lockstep trials only (lockstep:=false is free-run timing, for a person)"),
+])
+def test_what_the_in_process_engine_cannot_run_is_named(args, why):
+    from hybrid_sa.ros import inproc
+    with pytest.raises(inproc.EngineUnsupported, match=r".*" + why.replace("(", r"\(").replace(")", r"\)")):
+        inproc.check_supported(args)
+
+
+def test_a_bad_launch_argument_is_refused_by_roslaunchs_own_check():
+    from hybrid_sa.ros import inproc
+    with pytest.raises(ValueError, match="arch:=hybrd: valid none, sc, direct, hybrid, hybrid_goal"):
+        inproc.check_supported(["arch:=hybrd"])
+
+
+def test_the_launch_graph_is_what_sim_launch_starts():
+    from hybrid_sa.ros import inproc
+    graph = inproc.LaunchGraph(["arch:=direct", "world:=sim3", "ca_planar:=true", "obstacles:=ghost"])
+    assert set(graph.nodes) == {"ur_control", "octomap", "goal_detector", "sim_input", "sc", "ca", "trial_supervisor"}
+    assert graph.topic("ur_control", "ur/cmd_vel") == "/ca/cmd_vel"
+    assert graph.topic("ca", "user/cmd_vel") == "/sc/cmd_vel"     # direct: the CA is fed v_sc (Fig. 3.2)
+    assert graph.topic("sc", "user/cmd_vel") == "/user/cmd_vel"
+    ca, sim = graph.params("ca"), graph.params("ur_control")
+    assert ca["planar"] is True and sim["obstacles"] == "ghost" and sim["world"] == "sim3"
+    assert graph.params("sc")["wait_for_weights"] is False       # no blend in direct
