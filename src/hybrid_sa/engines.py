@@ -1,9 +1,11 @@
-"""Where a sweep's batches run: a local thread pool (each thread a roslaunch with its own master) or Ray.
+"""Where a sweep's batches run (--pool): a local pool (threads, each a roslaunch with its own master; worker
+processes for the in-process engine) or Ray.
 
 Both engines take the same function and arguments (hybrid_sa.sweep.run_batch) and hand back a
 concurrent.futures.Future of (node, result), so the runner does not know which one it has:
 
-- LocalEngine(jobs): today's pool of `jobs` threads (run_experiments --jobs).
+- LocalEngine(jobs, processes): the pool of `jobs` threads of run_experiments --jobs (processes: worker
+  processes instead, as run_experiments --engine inproc: in-process trials do not share one interpreter).
 - RayEngine(jobs): an embedded Ray started here with num_cpus=jobs and a small object store
   (nothing to start by hand), or RayEngine(address=...) joining a running cluster (`auto` or
   HOST:PORT), whose CPUs then decide how many batches run at once. Each batch is one Ray task of one
@@ -15,10 +17,11 @@ each task gets a KeyboardInterrupt and stops its own roslaunch (and master) befo
 is shut down. A forced cancel would kill the worker and leave its roslaunch, in its own session,
 running.
 """
+import multiprocessing
 import os
 import signal
 import socket
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
 STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner._stop: up to 20 s, roslaunch's own more)
@@ -65,12 +68,14 @@ class LocalEngine:
 
     name = "local"
 
-    def __init__(self, jobs=1):
+    def __init__(self, jobs=1, processes=False):
         self.jobs = max(1, jobs)
-        self.pool = ThreadPoolExecutor(max_workers=self.jobs)
+        self.processes = processes
+        self.pool = (ProcessPoolExecutor(max_workers=self.jobs, mp_context=multiprocessing.get_context("fork"))
+                     if processes else ThreadPoolExecutor(max_workers=self.jobs))
 
     def describe(self):
-        return "local pool, %d worker(s)" % self.jobs
+        return "local pool, %d %s" % (self.jobs, "worker process(es)" if self.processes else "worker(s)")
 
     def submit(self, fn, *args):
         return self.pool.submit(_call, fn, *args)
@@ -109,7 +114,7 @@ class RayEngine:
             import ray
         except ImportError:
             raise EngineError("the Ray engine needs the `ray` package: `make sweep-setup` installs "
-                              "requirements-sweep.txt into .venv (or use --engine local)")
+                              "requirements-sweep.txt into .venv (or use --pool local)")
         if address:
             check_address(address)
         self.ray, self.address, self.refs = ray, address, []
@@ -149,11 +154,11 @@ class RayEngine:
         self.ray.shutdown()
 
 
-def make_engine(name, jobs=1, address=None):
-    """The engine of --engine (ray unless local) and --address."""
+def make_engine(name, jobs=1, address=None, processes=False):
+    """The pool of --pool (ray unless local) and --address; processes: a local pool of worker processes."""
     if name == "local":
         if address:
-            raise EngineError("--address joins a Ray cluster: it needs --engine ray")
-        return LocalEngine(jobs)
+            raise EngineError("--address joins a Ray cluster: it needs --pool ray")
+        return LocalEngine(jobs, processes)
     return RayEngine(jobs, address)
 

@@ -340,7 +340,7 @@ def make_point(pid, values, spec, nodes, loaded):
 
 
 # --- running --------------------------------------------------------------------------------------
-def sweep_provenance(spec, engine=None):
+def sweep_provenance(spec, engine=None, trial_engine=None):
     """One record for the sweep: code, every node YAML, the worlds and suites of all its points, the spec
     and the launch files (a point's values are in the spec, its params.yaml made from them); the engine (and
     Ray's version) as context only: every engine gives the same rows (make sweep-test)."""
@@ -352,11 +352,13 @@ def sweep_provenance(spec, engine=None):
                             {"command": ["roslaunch"] + list(spec["launch"]),
                              "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>"},
                             by="run_experiments sweep", sweep=spec["name"],
-                            engine=engine.describe() if engine is not None else prov.UNKNOWN)
+                            engine=engine.describe() if engine is not None else prov.UNKNOWN,
+                            trial_engine=trial_engine or prov.UNKNOWN)
 
 
-def run_batch(trials, launch, wall_timeout, record, node_params, declared):
-    """One batch of one point in a scratch folder of the node it runs on (experiments.run_trials):
+def run_batch(trials, launch, wall_timeout, record, node_params, declared, trial_engine="graph"):
+    """One batch of one point in a scratch folder of the node it runs on (experiments.run_trials, or
+    run_trials_inproc for the in-process engine):
     ([(row, timing)], {relative path: bytes} of its series/ and logs/). Returns the files rather
     than writing them so that a task on another node of a cluster hands back all it made."""
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_sweep_") as tmp:
@@ -369,7 +371,8 @@ def run_batch(trials, launch, wall_timeout, record, node_params, declared):
                 yaml.safe_dump(node_params, f, default_flow_style=False)
             extra.append("params:=" + path)
         try:
-            outcome = runner.run_trials(trials, tmp, launch, wall_timeout, False, extra)
+            run = runner.run_trials if trial_engine == "graph" else runner.run_trials_inproc
+            outcome = run(trials, tmp, launch, wall_timeout, False, extra)
         finally:
             end_leftovers(tmp)
         files = {}
@@ -460,8 +463,9 @@ def check_resume(out_dir, rows, current):
 
 
 def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
-              limit=None):
-    """Run the pending trials of the sweep's points (the first `limit` points when given) on the engine;
+              limit=None, trial_engine="inproc"):
+    """Run the pending trials of the sweep's points (the first `limit` points when given) on the pool `engine`,
+    each batch on the trial engine (graph: a roslaunch; inproc: hybrid_sa.ros.inproc);
     returns (rows, timings of this run, [rows that failed twice, or finished after the code or configuration
     changed]). Rows are written after every batch."""
     out_dir = os.path.join(out_root, spec["name"])
@@ -470,7 +474,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "sweep.csv")
     stored = results.read_trials_csv(csv_path)
-    current = sweep_provenance(spec, engine)
+    current = sweep_provenance(spec, engine, trial_engine)
     check_resume(out_dir, stored, current)
     prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {(r["point"], r["trial_id"]): r for r in stored}
@@ -478,7 +482,8 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
     work = [(p, g) for p in points for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
                                                        max(1, batch))]
-    declared = runner.declared_args(spec["launch"]) if work else set()
+    declared = (runner.declared_args(spec["launch"]) if trial_engine == "graph" else {"trials", "provenance", "params"}) \
+        if work else set()
     if batch > 1 and work and "trials" not in declared:
         batch = 1
         work = [(p, [t]) for p, g in work for t in g]
@@ -495,7 +500,8 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     futures, timings, failed, changed = {}, [], [], None
 
     def submit(point, group, attempt):
-        fut = engine.submit(run_batch, group, spec["launch"], wall_timeout, current, point.node_params, declared)
+        fut = engine.submit(run_batch, group, spec["launch"], wall_timeout, current, point.node_params, declared,
+                            trial_engine)
         futures[fut] = (point, group, attempt)
 
     for point, group in work:
@@ -515,7 +521,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
                                 {"trial_id": t.trial_id}) for t in group]
                 _write_files(os.path.join(out_dir, "points", point.id), files, current)
                 if changed is None:
-                    now = sweep_provenance(spec, engine)
+                    now = sweep_provenance(spec, engine, trial_engine)
                     if now["id"] != current["id"]:
                         changed = "; ".join(prov.differences(current, now))
                         for f in futures:
@@ -556,8 +562,12 @@ def main(argv=None):
                                  "spec over node parameters, launch arguments, worlds and suites) through "
                                  "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
-    ap.add_argument("--engine", choices=("ray", "local"), default="ray",
-                    help="ray (default): an embedded Ray, or the cluster of --address; local: a thread pool")
+    ap.add_argument("--engine", default="inproc", metavar="|".join(runner.ENGINES),
+                    help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
+                         "node graph (README \"Two engines\")")
+    ap.add_argument("--pool", choices=("ray", "local"), default="ray",
+                    help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
+                         "a pool of --jobs workers")
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
     ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel batches on this machine (not with --address)")
     ap.add_argument("--limit", type=int, default=None, metavar="N", help="run only the first N points")
@@ -580,6 +590,11 @@ def main(argv=None):
     except (SweepError, EngineError) as e:
         print("sweep: %s" % e, file=sys.stderr)
         return 2
+    problem = None if args.list else runner.engine_problem(
+        args.engine, [t for p in spec["points"] for t in p.trials], spec["launch"])
+    if problem:
+        print("sweep: --engine %s: %s" % (args.engine, problem), file=sys.stderr)
+        return 2
     if args.list:
         for p in spec["points"][:args.limit] if args.limit else spec["points"]:
             print("%s  %d trials  %s" % (p.id, len(p.trials), point_label(p.values)))
@@ -589,15 +604,16 @@ def main(argv=None):
     failed = []
     if not args.analyse_only:
         try:
-            engine = make_engine(args.engine, args.jobs, args.address)
+            engine = make_engine(args.pool, args.jobs, args.address, processes=args.engine == "inproc")
         except EngineError as e:
             print("sweep: %s" % e, file=sys.stderr)
             return 2
-        print("sweep: %s: %d points, engine: %s" % (spec["name"], len(spec["points"]), engine.describe()))
+        print("sweep: %s: %d points, %s engine, pool: %s" % (spec["name"], len(spec["points"]), args.engine,
+                                                              engine.describe()))
         start = time.monotonic()
         try:
             rows, timings, failed = run_sweep(spec, engine, args.out, args.batch, args.timeout,
-                                              not args.no_progress, args.fresh, args.limit)
+                                              not args.no_progress, args.fresh, args.limit, args.engine)
         except SweepError as e:
             print("sweep: %s" % e, file=sys.stderr)
             return 2

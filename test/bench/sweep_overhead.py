@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The Ray engine's overhead against the local pool, and wall time against workers (docs/benchmarks.md).
 
-Runs config/experiments/sweep_bench.yaml (6 trials, a launch each) with --engine local and the
+Runs config/experiments/sweep_bench.yaml (6 trials, a launch each) with --pool local --engine graph and the
 embedded Ray at --jobs 1 and 2, then on a two-node Ray cluster on loopback (ray.cluster_utils, one
 CPU a node); prints a markdown table: the run loop's wall time (what the runner prints: from the
 first submitted batch to the last row) and per trial, the whole command's wall time (with Ray's
@@ -38,8 +38,8 @@ def run(out, *args):
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 1
     os.environ[LOOPBACK_ENV] = "0"
-    configs = [("local pool", 1, ["--engine", "local", "--jobs", "1"]), ("Ray, embedded", 1, ["--jobs", "1"]),
-               ("local pool", 2, ["--engine", "local", "--jobs", "2"]), ("Ray, embedded", 2, ["--jobs", "2"]),
+    configs = [("local pool", 1, ["--pool", "local", "--engine", "graph", "--jobs", "1"]), ("Ray, embedded", 1, ["--jobs", "1", "--engine", "graph"]),
+               ("local pool", 2, ["--pool", "local", "--engine", "graph", "--jobs", "2"]), ("Ray, embedded", 2, ["--jobs", "2", "--engine", "graph"]),
                ("Ray, 2-node loopback cluster", 2, None)]
     lines = ["| engine | workers | trials | load avg (1 min) before | run loop wall [s] | per trial [s] | "
              "whole command [s] |", "|---|---|---|---|---|---|---|"]

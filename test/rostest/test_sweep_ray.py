@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """run_experiments sweep on Ray, end to end with the real sim.launch (config/experiments/sweep_smoke.yaml:
-two points, one trial each, the user's speed swept). The local pool and a two-node Ray cluster on
-loopback (ray.cluster_utils.Cluster, one CPU a node, so both nodes run a point) give identical
-sweep.csv rows, each point's own speed reaching the nodes (the faster user is sooner); a rerun runs
-nothing; SIGINT (Ctrl-C) to a sweep on the embedded Ray ends it with 130 and leaves no roslaunch,
-master or raylet behind."""
+two points, one trial each, the user's speed swept). The local pool on the graph engine, the local pool
+in-process and a two-node Ray cluster on loopback (ray.cluster_utils.Cluster, one CPU a node, so both
+nodes run a point; in-process, the sweeps' default) give identical sweep.csv rows, each point's own
+speed reaching the nodes (the faster user is sooner); a rerun runs nothing; SIGINT (Ctrl-C) to a sweep
+of launches on the embedded Ray ends it with 130 and leaves no roslaunch, master or raylet behind."""
 import csv
 import os
 import signal
@@ -42,10 +42,15 @@ def processes(word):
 
 class SweepRayTest(unittest.TestCase):
     def test_cluster_rows_equal_the_local_pools_and_a_rerun_resumes(self):
-        with tempfile.TemporaryDirectory() as local, tempfile.TemporaryDirectory() as cluster_out:
-            run = sweep(local, "--engine", "local", "--jobs", "2")
+        with tempfile.TemporaryDirectory() as local, tempfile.TemporaryDirectory() as cluster_out, \
+                tempfile.TemporaryDirectory() as graph:
+            run = sweep(graph, "--engine", "graph", "--pool", "local", "--jobs", "2")
             self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
-            expected = read(os.path.join(local, "sweep_smoke", "sweep.csv"))
+            expected = read(os.path.join(graph, "sweep_smoke", "sweep.csv"))
+            run = sweep(local, "--pool", "local", "--jobs", "2")
+            self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+            self.assertIn("inproc engine, pool: local pool, 2 worker process(es)", run.stdout)
+            self.assertEqual(read(os.path.join(local, "sweep_smoke", "sweep.csv")), expected)
             self.assertEqual([(r["point"], r["status"], r["reason"]) for r in expected],
                              [("p000", "ok", "success"), ("p001", "ok", "success")])
             slow, fast = (float(r["time_s"]) for r in expected)
@@ -74,7 +79,7 @@ class SweepRayTest(unittest.TestCase):
     def test_ctrl_c_stops_the_workers_and_their_masters(self):
         with tempfile.TemporaryDirectory() as out:
             cmd = ["rosrun", "hybrid_sa", "run_experiments", "sweep", "sweep_smoke", "--out", out, "--no-progress",
-                   "--jobs", "2"]
+                   "--jobs", "2", "--engine", "graph"]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             deadline = time.monotonic() + 180
             while not processes("hybrid_sa_sweep_") and time.monotonic() < deadline and proc.poll() is None:

@@ -109,7 +109,7 @@ def test_launch_arguments_are_checked_by_the_launch_itself(tmp_path):
 def fake_batch(fail_always=(), fail_once=(), calls=None):
     """A run_batch stand-in: a trial's time grows with 1 / its point's sim_input/speed, Hybrid the fastest
     and SC Only the slowest (not the thesis's order)."""
-    def run(trials, launch, timeout, record, node_params, declared):
+    def run(trials, launch, timeout, record, node_params, declared, trial_engine):
         speed = node_params.get("sim_input", {}).get("speed", 0.1)
         out = []
         for t in trials:
@@ -212,7 +212,7 @@ def test_an_unreachable_address_is_named_before_anything_starts(tmp_path):
         check_address("127.0.0.1:1")
     with pytest.raises(EngineError, match="expected auto or HOST:PORT"):
         check_address("somewhere")
-    with pytest.raises(EngineError, match="needs --engine ray"):
+    with pytest.raises(EngineError, match="needs --pool ray"):
         make_engine("local", 1, "auto")
     run = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", "sweep", "sweep_smoke", "--address",
                           "127.0.0.1:1", "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)

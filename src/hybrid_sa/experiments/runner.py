@@ -156,9 +156,9 @@ def engine_problem(engine, trials, launch=DEFAULT_LAUNCH, record=False):
     if record:
         return "bags record the graph's topics: use --engine graph with --bags"
     from hybrid_sa.ros import inproc
-    for group in batches(trials, 1):
+    for group in batches(trials, len(trials)):   # one check per launch configuration (sim, world, arch, ...)
         try:
-            inproc.check_supported(launch_arguments(group, RESULTS_DIR))
+            inproc.check_supported(launch_arguments(group[:1], RESULTS_DIR))
         except ValueError as e:
             return "trial %s: %s" % (group[0].trial_id, e)
     return None
