@@ -2,7 +2,8 @@
 """make bench: runs every test/bench/bench_*.py and prints (and writes docs/benchmarks.md) a table.
 
 A benchmark module defines benchmarks(), yielding (name, target, fn, repeats): fn() is timed
-`repeats` times after one warm-up call; target is the speed goal as text (e.g. "< 16.7 ms, 60 Hz").
+`repeats` times after one warm-up call; target is the speed goal as text (e.g. "< 16.7 ms, 60 Hz"), or
+a function giving that text once every benchmark has run (a ratio to rows measured after it).
 repeats 0: fn() is called once and measures itself, returning its samples in seconds (e.g. the
 latencies of many ticks of a running graph); the row's statistics are over those samples.
 """
@@ -53,6 +54,7 @@ def main(only=()):
             stats = (statistics.median(samples), p99(samples), min(samples), max(samples))
             rows.append((name,) + tuple("%.3f" % (v * 1e3) for v in stats) + (str(len(samples)), target))
             print("%-48s median %9s ms, p99 %9s ms" % (name, rows[-1][1], rows[-1][2]), flush=True)
+    rows = [r[:-1] + (r[-1]() if callable(r[-1]) else r[-1],) for r in rows]
     header = ("benchmark", "median ms", "p99 ms", "min ms", "max ms", "runs", "target")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]

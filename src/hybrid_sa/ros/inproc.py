@@ -98,7 +98,8 @@ class LaunchGraph:
 
 
 def supported(graph):
-    """EngineUnsupported unless the launch runs only nodes this engine has stages for, with a simulated user, in lockstep."""
+    """The launch's validated parameters per node; EngineUnsupported unless it runs only nodes this engine has
+    stages for, with a simulated user, in lockstep, on a map built once; ValueError for a bad parameter."""
     others = sorted(set(graph.nodes) - set(SCHEMAS))
     if others:
         raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
@@ -109,7 +110,17 @@ def supported(graph):
     if not graph.values.get("/lockstep", True):
         raise EngineUnsupported("the in-process engine runs lockstep trials only (lockstep:=false is free-run "
                                 "timing, for a person)")
-    return graph
+    try:
+        params = {node: graph.params(node) for node in graph.nodes}
+    except ParameterError as e:
+        raise ValueError("bad configuration: %s" % e) from None
+    live = [k for k, v in (("octomap/first_map_only", not params["octomap"]["first_map_only"]),
+                           ("ca/first_map_only", "ca" in params and not params["ca"]["first_map_only"]),
+                           ("ur_control/camera/rate", params["ur_control"]["camera"]["rate"] > 0)) if v]
+    if live:
+        raise EngineUnsupported("the in-process engine builds the map once, from the first frame (the thesis's "
+                                "static map); %s ask for more" % ", ".join(live))
+    return params
 
 
 def check_supported(args):
@@ -122,12 +133,9 @@ class Trials:
     a trial running longer than wall_timeout [s] ends as an error ("wall time-out")."""
 
     def __init__(self, args, echo=False, wall_timeout=None):
-        self.graph = g = supported(LaunchGraph(args))
+        self.graph = g = LaunchGraph(args)
+        self.p = supported(g)
         self.echo, self.wall_timeout = echo, wall_timeout
-        try:
-            self.p = {node: g.params(node) for node in g.nodes}
-        except ParameterError as e:
-            raise ValueError("bad configuration: %s" % e) from None
         self.check_orders()
         keep_freed_heap()
         never = lambda: False  # noqa: E731 (no wait here can be ended by a shutdown)
@@ -305,8 +313,10 @@ class Trials:
         self.user.hold(True)
         sim = self.sim
         sim.time = sim.next_tick(sim.time)   # ur_control's pause at the deciding tick
-        sim.reset("", None)
-        sim.park()   # the frames rendered now reach no one: the map and the goals are kept (first_map_only)
+        # the frames the graph renders now reach no one but rviz and bags: the map and the goals are kept
+        # (first_map_only), and no frame is taken during a trial (camera rate 0: supported())
+        sim.reset("", None, rendered=False)
+        sim.park()
         sim.begin(True)
         if self.sc is not None:
             self.sc.reset()

@@ -54,13 +54,14 @@ class SimulatorStage:
     def __init__(self, params, gui=False):
         self.params = params
         self.dt = 1.0 / params["tick_rate"]
+        self.period = rospy.Duration.from_sec(self.dt)
         self.sim = Simulation(params["world"], params, gui=gui)
         self.time = rospy.Time.from_sec(params["start_time"])
         self.ticks = 0
         self.zeroed = ZeroedCommands("ur_control")
 
     def next_tick(self, t):
-        return t + rospy.Duration.from_sec(self.dt)
+        return t + self.period
 
     def pose(self, t):
         position, quaternion = self.sim.gripper_pose()
@@ -143,13 +144,14 @@ class SimulatorStage:
                       self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
                       "lockstep" if lockstep else "free-run", self.time.to_sec())
 
-    def reset(self, world, abandoned):
+    def reset(self, world, abandoned, rendered=True):
         """The world reloaded (world: a name or path, empty: the same); abandoned: the tick published but not
-        stepped (None between ticks), after which ticks resume. Whether the world changed."""
+        stepped (None between ticks), after which ticks resume; rendered=False: no camera frame will be taken
+        of this world (the robot is loaded without its visual meshes). Whether the world changed."""
         if abandoned is not None:
             self.time = self.next_tick(abandoned)
         changed = bool(world) and world != self.sim.world["name"]
-        self.sim.load(world if changed else self.sim.world)
+        self.sim.load(world if changed else self.sim.world, visuals=rendered or changed)
         return changed
 
 

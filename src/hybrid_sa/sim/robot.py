@@ -8,6 +8,7 @@ config/robot/three_finger_gripper.urdf, inserted after tool0.
 import functools
 import hashlib
 import os
+import re
 import site
 import sys
 import tempfile
@@ -39,11 +40,13 @@ def cmeel_share():
 
 
 @functools.lru_cache(maxsize=None)
-def robot_urdf(mesh_prefix=None):
+def robot_urdf(mesh_prefix=None, visuals=True):
     """Path of the UR10 + gripper URDF (generated once into the temp dir).
 
     Mesh references become mesh_prefix + <path under share/>: plain paths for PyBullet (default),
-    "file://" + share + "/" for rviz.
+    "file://" + share + "/" for rviz. visuals=False leaves the <visual> elements out: the same bodies,
+    joints and collision shapes for a world nobody renders (parsing the UR10's COLLADA visual meshes is
+    1.1 of the 1.2 s a load takes).
     """
     share = cmeel_share()
     prefix = share + "/" if mesh_prefix is None else mesh_prefix
@@ -54,6 +57,8 @@ def robot_urdf(mesh_prefix=None):
     body = gripper[gripper.index("<robot"):]
     body = body[body.index(">") + 1:body.rindex("</robot>")]
     urdf = arm[:arm.rindex("</robot>")] + body + "</robot>\n"
+    if not visuals:
+        urdf = re.sub(r"<visual>.*?</visual>", "", urdf, flags=re.S)
     digest = hashlib.sha1(urdf.encode()).hexdigest()[:12]
     path = os.path.join(tempfile.gettempdir(), "hybrid_sa_ur10_gripper_%s.urdf" % digest)
     if not os.path.exists(path):
@@ -94,10 +99,10 @@ def orientation_error(rotation, desired):
 class Robot:
     """The UR10 + gripper body: joint state, gripper pose, velocity tracking, fingers."""
 
-    def __init__(self, client, params):
+    def __init__(self, client, params, visuals=True):
         self.client = client
         self.params = params
-        self.id = p.loadURDF(robot_urdf(), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+        self.id = p.loadURDF(robot_urdf(visuals=visuals), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
                              physicsClientId=client)
         self.link_names = {-1: "world"}
         joints = {}

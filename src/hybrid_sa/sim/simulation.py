@@ -36,15 +36,16 @@ class Simulation:
         self.pick = None
         self.load(world)
 
-    def load(self, world):
-        """(Re)builds everything from a world name, path or dict; the gripper at robot.gripper_start."""
+    def load(self, world, visuals=True):
+        """(Re)builds everything from a world name, path or dict; the gripper at robot.gripper_start.
+        visuals=False: the robot without its visual meshes, for a world no camera frame is taken of."""
         self.world = load_world(world) if isinstance(world, str) else world
         c = self.client
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.params["substeps"], physicsClientId=c)
         self.scene = Scene(c, self.world, self.params["objects"])
-        self.robot = Robot(c, self.params["arm"])
+        self.robot = Robot(c, self.params["arm"], visuals)
         self.camera = Camera(self.world["camera"])
         table = self.scene.bodies["table"]
         for link in ("world", "base_link", "shoulder_link"):   # the base stands on the table
