@@ -23,7 +23,8 @@
   <arg name="record" default="false" doc="record one bag per trial into results/bags/"/>
   <arg name="status_file" default="" doc="the trial supervisor writes whether the trials ran here (scripts/run_sim)"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
-  <arg name="trial_name" default="$(arg arch)_$(arg world)_$(arg input)_$(arg goal)_$(arg error)"/>
+  <arg name="trial_name" default="$(eval '_'.join([arch, world.split('/')[-1][:-5] if world.endswith('.yaml') else world, input, goal, str(error)]))"
+       doc="the trial's file stem under results/series/ (a world given as a path: its file stem, hybrid_sa.world.world_stem)"/>
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>

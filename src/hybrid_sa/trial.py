@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hybrid_sa.world import world_stem
+
 FINISHED_REASONS = ("success", "timeout", "user_pick")   # a trial that ran to its end (else: could not run)
 
 
@@ -114,7 +116,8 @@ def trial_specs(p):
     if p.get("end_on_user_pick", False) and str(p["trials"]).strip():
         raise ValueError("trials %r: a human input (end_on_user_pick) runs one trial per launch" % p["trials"])
     if not str(p["trials"]).strip():
-        name = p["trial_name"] or "%s_%s_%s_%s_%s" % (p["world"], p["arch"], p["input"], p["goal"], p["error_index"])
+        name = p["trial_name"] or "%s_%s_%s_%s_%s" % (world_stem(p["world"]), p["arch"], p["input"], p["goal"],
+                                                      p["error_index"])
         return [(name, p["goal"], int(p["error_index"]))]
     specs = []
     for item in str(p["trials"]).replace(",", " ").split():

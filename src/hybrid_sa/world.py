@@ -19,6 +19,12 @@ def world_path(name):
     return name if name.endswith(".yaml") else config_path("worlds", name + ".yaml")
 
 
+def world_stem(name):
+    """The name of a world in trial names and file names: a path's file stem (results/series/ holds
+    files, not folders), a name under config/worlds/ as it is."""
+    return os.path.splitext(os.path.basename(name))[0] if name.endswith(".yaml") else name
+
+
 def available_worlds():
     """Names of the worlds under config/worlds/."""
     return sorted(f[:-5] for f in os.listdir(config_path("worlds")) if f.endswith(".yaml"))

@@ -97,11 +97,12 @@ def _vec(v):
     return "(%s)" % ", ".join("%.3f" % x for x in v)
 
 
-def inspect(world, client, robot, scene, camera, start, tags=None):
+def inspect(world, client, robot, scene, camera, start, name=None):
     """The WorldReport of a loaded world in a PyBullet client holding its scene and the robot (the
-    simulator's, or _standalone's); start: the gripper's start position. Moves the arm (place)."""
-    tags = tags or load_defaults("tags")
-    report = WorldReport(world.get("name", "world"))
+    simulator's, or _standalone's); start: the gripper's start position; name: as the user gave it (a
+    path, as world.py names it; default the world's name). Moves the arm (Robot.place)."""
+    tags = load_defaults("tags")
+    report = WorldReport(name or world["name"])
     view_ok = _check_camera(world["camera"], report)
     _check_positions(world, robot, start, tags["pick_offset"], report)
     _check_overlaps(world, client, robot, scene, start, report)
@@ -351,7 +352,7 @@ def inspect_file(name, start_z=0.0):
             start[2] = start_z
         with np.errstate(invalid="ignore", divide="ignore"):   # a degenerate pose: reported by inspect
             camera = Camera(world["camera"])
-        return inspect(world, client, robot, scene, camera, start)
+        return inspect(world, client, robot, scene, camera, start, name)
     finally:
         for body in scene.bodies.values():
             p.removeBody(body, physicsClientId=client)
@@ -363,6 +364,6 @@ def refuse_unfit(names, start_z=0.0):
         inspect_file(name, start_z).refuse()
 
 
-def inspect_simulation(sim):
-    """The WorldReport of a Simulation's world (ur_control, at its start)."""
-    return inspect(sim.world, sim.client, sim.robot, sim.scene, sim.camera, sim.start_position())
+def inspect_simulation(sim, name):
+    """The WorldReport of a Simulation's world given as name (ur_control, at its start)."""
+    return inspect(sim.world, sim.client, sim.robot, sim.scene, sim.camera, sim.start_position(), name)

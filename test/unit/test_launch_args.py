@@ -36,6 +36,12 @@ def test_valid_arguments_parse(args):
     assert "/ur_control" in run.stdout
 
 
+def test_a_world_path_names_the_trial_by_its_stem():
+    run = subprocess.run(["roslaunch", "--dump-params", LAUNCH, "world:=/tmp/my worlds/x.yaml", "error:=-1"],
+                         capture_output=True, text=True, timeout=60)
+    assert "/trial_supervisor/trial_name: hybrid_x_sim_tick_box0_-1" in run.stdout, run.stdout + run.stderr
+
+
 BAD = {   # argument -> what the message says about it
     "arch:=foo": "arch:=foo: valid none, sc, direct, hybrid, hybrid_goal",
     "switch_to:=box7": "switch_to:=box7: valid empty, box0, box1",

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 
 from hybrid_sa.findings import LABELS as ARCH_LABELS
 from hybrid_sa.params import config_path, load_yaml
+from hybrid_sa.world import world_stem
 
 ARCH_ORDER = ("none", "sc", "direct", "hybrid", "hybrid_goal")   # hybrid_goal: issue 18 (hybrid_sa.goal_aware)
 
@@ -22,8 +23,8 @@ class Trial:
 
     @property
     def trial_id(self):
-        """File-safe unique name, e.g. sim1-sim1_central-hybrid-box0-e+1."""
-        return "%s-%s-%s-%s-e%+d" % (self.sim, self.world, self.arch, self.goal, self.error_index)
+        """File-safe unique name, e.g. sim1-sim1_central-hybrid-box0-e+1 (a world given as a path: its stem)."""
+        return "%s-%s-%s-%s-e%+d" % (self.sim, world_stem(self.world), self.arch, self.goal, self.error_index)
 
     def launch_args(self):
         """sim.launch arguments of this trial."""
