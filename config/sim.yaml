@@ -21,7 +21,8 @@ wait_for: []               # latched topics that must publish once before the co
                            # node's readiness (sim.launch: /goals, /octomap/projected_map, and /ca/costmap,
                            # /sc/belief when CA, SC run). After a ~reset to another world they must publish
                            # again (same world: no wait)
-wait_timeout: 60.0         # [s wall] give up waiting for them (logged) and start anyway
+wait_timeout: 60.0         # [s wall] not all of them by then: the trial did not run (trial/not_run, this node
+                           # exits 1; hybrid_sa.readiness: sim time stands still meanwhile)
 camera:
   start_frames: 1          # frames rendered and published (latched) with the gripper parked
   rate: 0.0                # [Hz sim] frames during the trial (0: none; one costs ~0.15 s wall)

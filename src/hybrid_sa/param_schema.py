@@ -327,7 +327,7 @@ SCHEMAS = {
         "stale_command": Positive(5.0, "s", "free-run: an older command is replaced by zero"),
         "max_speed": SPEED,
         "wait_for": List(Text(), meaning="latched topics awaited before the first tick"),
-        "wait_timeout": Positive(3600.0, "s", "give up waiting for them"),
+        "wait_timeout": Positive(3600.0, "s", "wall time for them; then the trial did not run (hybrid_sa.readiness)"),
         "wait_for_trial": Flag("each tick also waits for the trial supervisor's verdict on trial/tick"),
         "obstacles": Text("blocking: obstacles stop the arm; ghost: it passes through, overlaps are contacts",
                           ("blocking", "ghost")),

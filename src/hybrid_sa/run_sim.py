@@ -2,7 +2,8 @@
 whether the trial ran (roslaunch exits 0 whatever its nodes do, a required one dying included).
 
 The trial supervisor writes its status to a file named by the launch argument status_file (a fresh
-temporary file here). Exit status: 0 when every trial of the launch ran to an outcome (success,
+temporary file here). Exit status: 2 when the world cannot give a valid trial (hybrid_sa.world_check,
+checked before roslaunch starts); 0 when every trial of the launch ran to an outcome (success,
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
 bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
 with the reason printed; 130 after a Ctrl-C; roslaunch's own status when that is not 0 (e.g. an
@@ -16,11 +17,17 @@ import subprocess
 import sys
 import tempfile
 
+from hybrid_sa.world_check import unfit_launch
+
 LAUNCH = ["hybrid_sa", "sim.launch"]
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    unfit = unfit_launch(argv)   # before roslaunch: nothing starts for a world that cannot give a trial
+    if unfit:
+        print("run_sim: %s" % unfit, file=sys.stderr)
+        return 2
     interrupted, status = False, None
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
         status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end

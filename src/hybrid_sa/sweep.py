@@ -57,6 +57,7 @@ import yaml
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
+from hybrid_sa import world_check
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -478,6 +479,10 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
     work = [(p, g) for p in points for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
                                                        max(1, batch))]
+    try:
+        world_check.refuse_unfit(t.launch_args() for _, g in work for t in g)   # before any batch starts
+    except world_check.WorldUnfit as e:
+        raise SweepError(str(e)) from None
     declared = runner.declared_args(spec["launch"]) if work else set()
     if batch > 1 and work and "trials" not in declared:
         batch = 1

@@ -358,12 +358,63 @@ def inspect_file(name, start_z=0.0):
             p.removeBody(body, physicsClientId=client)
 
 
-def refuse_unfit(names, start_z=0.0):
-    """Raises WorldUnfit (or world.py's ValueError) for the first of the worlds that cannot give a trial."""
-    for name in sorted(set(names)):
-        inspect_file(name, start_z).refuse()
-
-
 def inspect_simulation(sim, name):
     """The WorldReport of a Simulation's world given as name (ur_control, at its start)."""
     return inspect(sim.world, sim.client, sim.robot, sim.scene, sim.camera, sim.start_position(), name)
+
+
+def launch_world(args):
+    """(world, start_z) of sim.launch arguments ("name:=value", the last one of a name wins as in
+    roslaunch; defaults sim1_central and 0); a start_z that is not a number is sim.launch's to refuse."""
+    values = dict(a.split(":=", 1) for a in args if ":=" in a)
+    try:
+        start_z = float(values.get("start_z", 0.0))
+    except ValueError:
+        start_z = 0.0
+    return values.get("world", "sim1_central"), start_z
+
+
+def unfit_launch(args):
+    """Why the world of these sim.launch arguments cannot give a trial (run_sim), or None."""
+    try:
+        refuse_unfit([args])
+    except WorldUnfit as e:
+        return str(e)
+    return None
+
+
+def refuse_unfit(launches):
+    """Raises WorldUnfit for the first world of the launches (sim.launch argument lists: the runner's
+    and the sweeps' trials) that cannot give a trial, world.py's complaints included; each world once."""
+    for world, start_z in sorted({launch_world(args) for args in launches}):
+        try:
+            report = inspect_file(world, start_z)
+        except ValueError as e:
+            raise WorldUnfit(str(e)) from None
+        report.refuse()
+
+
+def main(argv=None):
+    """check_world FILE [--png PATH] [--start-z Z]: the checks and a short report; exit 2 when unfit."""
+    import argparse
+    import os
+    from hybrid_sa.sim.tags import write_png
+    from hybrid_sa.world import world_stem
+    ap = argparse.ArgumentParser(prog="check_world", description="Checks a world (a name under config/worlds/ "
+                                 "or a path to a .yaml) before any trial runs in it: %s" % __doc__.split("\n")[0])
+    ap.add_argument("world")
+    ap.add_argument("--png", default=None, help="the camera's view with the tags outlined (green: detected, red: "
+                                                "missed); default <world stem>_view.png here")
+    ap.add_argument("--start-z", type=float, default=0.0, help="sim.launch's start_z (0: the world's start)")
+    args = ap.parse_args(argv)
+    try:
+        report = inspect_file(args.world, args.start_z)
+    except ValueError as e:   # world.py: a malformed field
+        print("check_world: %s" % e)
+        return 2
+    print("\n".join(report.lines()))
+    if report.image is not None:
+        png = args.png or world_stem(args.world) + "_view.png"
+        write_png(png, report.image)
+        print("  camera view: %s" % os.path.abspath(png))
+    return 2 if report.errors else 0

@@ -31,7 +31,7 @@ SAYS = {"goal_far": "lies outside robot.workspace", "on_goal": "post overlaps go
 def test_an_unfit_world_is_refused_naming_its_field_and_why(name, tmp_path):
     path = variant(name, str(tmp_path))
     with pytest.raises(ValueError) as refused:
-        wc.refuse_unfit([path])
+        wc.refuse_unfit([["arch:=sc", "world:=" + path]])
     assert "world %s: %s: " % (path, REFUSED[name][2]) in str(refused.value)
     assert SAYS[name] in str(refused.value)
 

@@ -9,6 +9,7 @@ from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
 from hybrid_sa.experiments.runner import interruptible, run_suite
 from hybrid_sa.experiments.suite import load_suite, parse_only, select
+from hybrid_sa.world_check import WorldUnfit
 
 
 def main(argv=None):
@@ -61,7 +62,7 @@ def main(argv=None):
             rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
                                       progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
                                       allow_mixed=args.allow_mixed)
-        except ProvenanceError as e:
+        except (ProvenanceError, WorldUnfit) as e:
             print("run_experiments: %s" % e, file=sys.stderr)
             return 2
         except KeyboardInterrupt:

@@ -16,6 +16,7 @@ from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, r
                                            run_provenance, write_trials_csv)
 from hybrid_sa.experiments.suite import select
 from hybrid_sa.ports import ephemeral_ports, port_free
+from hybrid_sa.world_check import refuse_unfit
 
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
@@ -237,6 +238,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     record_path = prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {r["trial_id"]: r for r in stored}
     todo = pending(trials, stored)
+    refuse_unfit(t.launch_args() for t in todo)   # WorldUnfit before any launch (world_check)
     declared = declared_args(launch) if todo else set()
     if batch > 1 and todo and "trials" not in declared:
         print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),

@@ -20,7 +20,7 @@ import rosgraph
 import rosbag
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from std_msgs.msg import Empty
+from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult, TrialTick
@@ -78,6 +78,8 @@ class TrialSupervisor:
             rospy.Subscriber(topic, TwistStamped, self.on_velocity, callback_args=name, queue_size=None)
         rospy.Subscriber("blend/weights", BlendWeights, self.on_weights, queue_size=None)
         rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=None)
+        self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.readiness)
+        rospy.Subscriber("trial/not_run", String, self.on_not_run, queue_size=1)
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         # After the typed subscriptions: rospy gives every subscriber of a topic the first one's type.
@@ -177,6 +179,10 @@ class TrialSupervisor:
             for goal_id, prob in zip(msg.ids, msg.probabilities):
                 self._feed("sample", "p_" + goal_id, msg.header.stamp.to_sec(), [prob], ["p_" + goal_id])
 
+    def on_not_run(self, msg):
+        with self.lock:
+            self.not_run = msg.data
+
     # --- ending and switching trials -----------------------------------------------------------
     def wait_connected(self):
         """Advertises trial/tick (the simulator waits for it) once the poses, and the recorded topics'
@@ -215,9 +221,10 @@ class TrialSupervisor:
                 stalled = (self.state == "running" and self.last_tick_wall is not None
                            and now - self.last_tick_wall > self.p["stall_timeout"])
                 broken = self.state == "running" and self.bag is not None and self.bag.error
-            if decided or stalled or broken:
-                self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
-                               "recording failed: %s" % broken if broken else None)
+                not_run = self.not_run if self.state == "running" else None
+            if decided or stalled or broken or not_run:
+                self.end_trial(not_run or ("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
+                                           "recording failed: %s" % broken if broken else None))
         if self.bag is not None and self.bag.name is not None:   # interrupted (Ctrl-C): not a trial's bag
             write_bag_sidecar(self.bag.close(self.bag.name + ".interrupted"), self.provenance)
         ran = len(self.outcomes) == len(self.specs) and all(r in FINISHED_REASONS for _, r, _ in self.outcomes)
@@ -266,10 +273,13 @@ class TrialSupervisor:
         ticking = timing["ticking_wall_s"]
         verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
             msg.reason, "success" if msg.success else "failure")
-        print("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
-              "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
-              % (name, verdict, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
-                 result["ticks"], ticking, (result["ticks"] - 1) / ticking if ticking > 0 else 0.0), flush=True)
+        if not result["ticks"]:   # no tick: no metrics to print
+            print("trial %s: %s" % (name, msg.reason), flush=True)
+        else:
+            print("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
+                  "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
+                  % (name, verdict, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
+                     result["ticks"], ticking, (result["ticks"] - 1) / ticking if ticking > 0 else 0.0), flush=True)
         if bag is not None:
             print("bag: %s" % bag, flush=True)
         if not last:

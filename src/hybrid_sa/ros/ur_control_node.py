@@ -19,13 +19,15 @@ from scipy.spatial.transform import Rotation
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
+from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
+from hybrid_sa.readiness import not_run_reason
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
-from hybrid_sa.ros.params import check_speed_order, check_timeout_order, node_params
+from hybrid_sa.ros.params import check_speed_order, check_timeout_order, exit_on_bad_configuration, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
@@ -34,6 +36,7 @@ from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 from hybrid_sa.tick_protocol import LockstepGate, RequestQueue, seconds, Verdicts
 from hybrid_sa.validation import frame_problem, velocity_problem
+from hybrid_sa.world_check import inspect_simulation
 
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
@@ -43,6 +46,7 @@ COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
 # the nodes whose speed limits the graph's start checks (sim.launch's names; param_schema.SPEED_ORDER)
 SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "myo": "myo_control", "keyboard": "keyboard_teleop",
                "sim_input": "sim_input"}
+NOT_RUN_GRACE = 10.0   # [s wall] for the supervisor to end the launch after trial/not_run
 TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
 
@@ -54,6 +58,11 @@ class URControlNode:
         self.lockstep = lockstep_enabled()
         self.dt = 1.0 / self.params["tick_rate"]
         self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
+        fit = inspect_simulation(self.sim, self.params["world"])   # for roslaunch without run_sim: exit 2
+        if fit.errors:
+            exit_on_bad_configuration(fit.problem_text())
+        for warning in fit.warnings:
+            rospy.logwarn("ur_control: world %s: %s", self.params["world"], warning)
         rospy.set_param("robot_description", open(robot_urdf("file://" + cmeel_share() + "/")).read())
         self.time = rospy.Time.from_sec(self.params["start_time"])
         self.ticks = self.verdict_timeouts = 0
@@ -292,10 +301,19 @@ class URControlNode:
                 self.clock_pub.publish(Clock(clock=self.time))   # sim time stands still meanwhile
             still = missing()
         if still and not rospy.is_shutdown():
-            rospy.logwarn("ur_control: gave up waiting for %s after %.0f s; starting anyway",
-                          ", ".join(still), self.params["wait_timeout"])
+            self.not_run(not_run_reason(still, self.params["wait_timeout"]))
         elif not still:
             rospy.loginfo("ur_control: ready (%s)", ", ".join(waited))
+
+    def not_run(self, reason):
+        """No tick without perception: trial/not_run tells the supervisor (it records the outcome and
+        ends the launch); this node exits 1 if the launch is still up NOT_RUN_GRACE s later."""
+        rospy.logerr("ur_control: %s", reason)
+        rospy.Publisher("trial/not_run", String, queue_size=1, latch=True).publish(String(data=reason))
+        deadline = time.monotonic() + NOT_RUN_GRACE
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        raise SystemExit(1)
 
     def answering(self):
         """Subscriptions whose publishers must answer every tick: ur/cmd_vel in lockstep, trial/tick."""

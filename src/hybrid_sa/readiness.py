@@ -1,0 +1,30 @@
+"""Perception before the first tick (issue 30): a trial whose perception failed did not run.
+
+The simulator publishes the first camera frames with the arm parked and ticks only once every
+node's readiness topic has published (sim.yaml wait_for: the goal detector's goals, the OctoMap's
+projected map, the CA's costmap, the SC's belief) and the tick answerers are connected. Sim time
+stands still meanwhile, so the limit in sim time is zero: no tick, no sim time, no trial before
+perception is in. The limit in wall time is sim.yaml's wait_timeout (60 s: the first map of one
+640 x 480 cloud at 1 cm takes about 1 s and the goals about 0.5 s, ten times that with three
+launches on two loaded cores, leaving a wide margin). Past it, the trial did not run: its reason
+names what is missing, the supervisor writes it as the trial's outcome (never a time-out or a
+failure of an architecture: experiments.results counts only finished reasons), run_sim exits
+non-zero and the runner writes an error row and retries it once.
+"""
+
+DID_NOT_RUN = "did not run"   # the start of every such reason (trial outcome, trials.csv `reason`)
+
+# What a missing readiness topic means (sim.launch's wait_for); others are named as they are.
+MEANING = {
+    "/goals": "no goal detected (the goal detector's log names the tags it missed, or it never had the "
+              "camera's transform)",
+    "/octomap/projected_map": "the map was not built (no cloud, or no camera transform)",
+    "/ca/costmap": "the CA has no costmap (no map, or not every goal's clear square)",
+    "/sc/belief": "the SC has no belief (no goals)",
+}
+
+
+def not_run_reason(missing, wall_limit):
+    """The outcome of a trial that never got its perception: DID_NOT_RUN, the limits and what is missing."""
+    return "%s: perception not ready within %.0f s wall (0 s sim: no tick before it): %s" % (
+        DID_NOT_RUN, wall_limit, "; ".join("%s: %s" % (m, MEANING[m]) if m in MEANING else m for m in missing))
