@@ -77,6 +77,8 @@ def main(argv=None):
         print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs; %.1fx real time), "
               "%d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, sim_s / wall if wall else 0.0,
                                     len(errors)))
+        for r in errors:   # twice without an outcome (runner.run_trials_retried): in no table
+            print("run_experiments: did not run: %s: %s" % (r["trial_id"], r["reason"]), file=sys.stderr)
         if ran:
             print("run_experiments: " + timing_summary(timings))
     try:

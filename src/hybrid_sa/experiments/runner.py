@@ -131,6 +131,18 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
     return out
 
 
+def run_trials_retried(trials, out_dir, *args):
+    """run_trials, then once more for its trials that did not run (an error row: perception not ready, a
+    stalled graph, a wall time-out): a trial that fails to run twice keeps its error row (named at the end
+    of the run, never counted as an outcome)."""
+    out = run_trials(trials, out_dir, *args)
+    again = [t for t, (row, _) in zip(trials, out) if row["status"] != "ok"]
+    if not again:
+        return out
+    redone = dict(zip((t.trial_id for t in again), run_trials(again, out_dir, *args)))
+    return [redone.get(t.trial_id, first) for t, first in zip(trials, out)]
+
+
 def _master_state(log_path, offset):
     """From the log after offset: 'own' once it shows the launch started the master it uses, 'taken'
     when the port was bound by another process or a master already ran there (roslaunch -p then joins
@@ -248,7 +260,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     timings, changed = [], None
     bar = _progress(len(todo), progress)
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))
-    futures = {pool.submit(run_trials, group, out_dir, launch, wall_timeout, record, extra): group
+    futures = {pool.submit(run_trials_retried, group, out_dir, launch, wall_timeout, record, extra): group
                for group in batches(todo, max(1, batch))}
     try:
         for fut in as_completed(futures):
