@@ -4,7 +4,7 @@
      The nodes do not know the architecture: `arch` only decides which run and what is remapped. -->
 <launch>
   <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid | hybrid_goal (hybrid with a goal-aware CA, hybrid_sa.goal_aware)"/>
-  <arg name="world" default="sim1_central" doc="a world under config/worlds/"/>
+  <arg name="world" default="sim1_central" doc="a world under config/worlds/, or a path to a .yaml"/>
   <arg name="input" default="sim_tick" doc="sim_once | sim_tick | sim_periodic | myo | keyboard"/>
   <arg name="goal" default="box0" doc="the simulated user's goal: box0 | box1"/>
   <arg name="error" default="0" doc="i of eq. 3.4: the user's error is i * 7 degrees, -2..2"/>
@@ -40,7 +40,8 @@
 
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
-       (a unit test keeps it so); a world given as a path to a .yaml is checked by the nodes. Then
+       (a unit test keeps it so); a world given as a path to a .yaml is checked as a file by the nodes, and
+       every world as a scene by ur_control at its start (hybrid_sa.world_check: exit 2, the field named). Then
        the address (address_check.launch: no ROS_HOSTNAME or ROS_IP, no launch). -->
   <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23"/>
   <arg name="operators" value="erratic slow steady"/>
