@@ -5,11 +5,11 @@ The trial supervisor writes its status to a file named by the launch argument st
 temporary file here). Exit status: 2 when the world cannot give a valid trial (hybrid_sa.world_check,
 checked before roslaunch starts); 0 when every trial of the launch ran to an outcome (success,
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
-bad goal or results folder, no bag, perception that never came: hybrid_sa.readiness, a stalled graph) or the launch ended without a status,
-with the reason printed; 130 after a Ctrl-C; roslaunch's own status when that is not 0 (e.g. an
-unknown argument). ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README
-"Security": the master roslaunch starts and rosout then listen on loopback; sim.launch refuses to
-run without an address).
+bad goal or results folder, no bag, perception that never came: hybrid_sa.readiness, a stalled
+graph) or the launch ended without a status, with the reason printed; 130 after a Ctrl-C;
+roslaunch's own status when that is not 0 (e.g. an unknown argument). ROS_HOSTNAME defaults to
+localhost when neither it nor ROS_IP is set (README "Security": the master roslaunch starts and
+rosout then listen on loopback; sim.launch refuses to run without an address).
 """
 import json
 import os

@@ -69,8 +69,8 @@ def test_a_suite_with_an_unfit_world_is_refused_before_any_launch(tmp_path, monk
     count = _fake_roslaunch(tmp_path, monkeypatch, [NOT_RUN])
     world = variant("on_goal", str(tmp_path))
     suite_file = tmp_path / "mine.yaml"
-    suite_file.write_text("experiments:\n  - {sim: s, input: sim_tick, goals: [box0], errors: [0], worlds: {%s: [sc]}}\n"
-                          % world)
+    suite_file.write_text("experiments:\n  - {sim: s, input: sim_tick, goals: [box0], errors: [0], "
+                          "worlds: {%s: [sc]}}\n" % world)
     with pytest.raises(WorldUnfit, match=r"obstacles\[2\]: post overlaps goals\[0\]"):
         runner.run_suite(ex.load_suite(str(suite_file)), str(tmp_path / "out"), progress=False)
     assert not os.path.exists(count)

@@ -57,7 +57,10 @@ class URControlNode:
         check_speed_order("sim", self.params, {schema: rospy.resolve_name(node) for schema, node in SPEED_NODES.items()})
         self.lockstep = lockstep_enabled()
         self.dt = 1.0 / self.params["tick_rate"]
-        self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
+        try:   # a malformed world file, a start out of reach; then the world as a scene (world_check)
+            self.sim = Simulation(self.params["world"], self.params, gui=bool(self.params["gui"]))
+        except ValueError as e:
+            exit_on_bad_configuration(str(e))
         fit = inspect_simulation(self.sim, self.params["world"])   # for roslaunch without run_sim: exit 2
         if fit.errors:
             exit_on_bad_configuration(fit.problem_text())
