@@ -9,6 +9,7 @@ from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
 from hybrid_sa.experiments.runner import DEFAULT_LAUNCH, engine_problem, ENGINES, interruptible, run_suite
 from hybrid_sa.experiments.suite import load_suite, parse_only, select
+from hybrid_sa.world_check import WorldUnfit
 
 
 def main(argv=None):
@@ -69,7 +70,7 @@ def main(argv=None):
             rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
                                       progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
                                       allow_mixed=args.allow_mixed, engine=args.engine)
-        except ProvenanceError as e:
+        except (ProvenanceError, WorldUnfit) as e:
             print("run_experiments: %s" % e, file=sys.stderr)
             return 2
         except KeyboardInterrupt:
@@ -84,6 +85,8 @@ def main(argv=None):
         print("run_experiments: %d trials run in %.1f s wall (%.1f s per trial, %d jobs, engine %s; %.1fx real "
               "time), %d failed to run" % (ran, wall, wall / ran if ran else 0.0, args.jobs, args.engine,
                                            sim_s / wall if wall else 0.0, len(errors)))
+        for r in errors:   # twice without an outcome (runner.run_trials_retried): in no table
+            print("run_experiments: did not run: %s: %s" % (r["trial_id"], r["reason"]), file=sys.stderr)
         if ran:
             print("run_experiments: " + timing_summary(timings))
     try:

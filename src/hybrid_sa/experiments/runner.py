@@ -1,6 +1,7 @@
 """Running trials: one roslaunch per batch of trials, each with its own ROS master on a port of
 PortPool; workers in parallel; rows written to trials.csv after every launch (resumable)."""
 import csv
+import functools
 import json
 import multiprocessing
 import os
@@ -17,6 +18,7 @@ from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, r
                                            run_provenance, write_trials_csv)
 from hybrid_sa.experiments.suite import select
 from hybrid_sa.ports import ephemeral_ports, port_free
+from hybrid_sa.world_check import refuse_unfit
 
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
@@ -195,6 +197,18 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
                                               "exit_code": code, "port": port, "port_retries": retries})
 
 
+def run_trials_retried(trials, out_dir, *args, run=run_trials):
+    """run (run_trials, or run_trials_inproc), then once more for its trials that did not run (an error row:
+    perception not ready, a stalled graph, a wall time-out): a trial that fails to run twice keeps its error
+    row (named at the end of the run, never counted as an outcome)."""
+    out = run(trials, out_dir, *args)
+    again = [t for t, (row, _) in zip(trials, out) if row["status"] != "ok"]
+    if not again:
+        return out
+    redone = dict(zip((t.trial_id for t in again), run(again, out_dir, *args)))
+    return [redone.get(t.trial_id, first) for t, first in zip(trials, out)]
+
+
 def _master_state(log_path, offset):
     """From the log after offset: 'own' once it shows the launch started the master it uses, 'taken'
     when the port was bound by another process or a master already ran there (roslaunch -p then joins
@@ -303,6 +317,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     record_path = prov.save_record(os.path.join(out_dir, "provenance"), current)
     rows = {r["trial_id"]: r for r in stored}
     todo = pending(trials, stored)
+    refuse_unfit(t.launch_args() for t in todo)   # WorldUnfit before any launch (world_check)
     declared = (declared_args(launch) if engine == "graph" else {"trials", "provenance"}) if todo else set()
     if batch > 1 and todo and "trials" not in declared:
         print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
@@ -314,7 +329,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     pool = (ThreadPoolExecutor(max_workers=max(1, jobs)) if engine == "graph" else
             ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=multiprocessing.get_context("fork")))
     bar = _progress(len(todo), progress)
-    run = run_trials if engine == "graph" else run_trials_inproc
+    run = functools.partial(run_trials_retried, run=run_trials if engine == "graph" else run_trials_inproc)
     futures = {pool.submit(run, group, out_dir, launch, wall_timeout, record, extra): group
                for group in batches(todo, max(1, batch))}
     try:

@@ -20,7 +20,7 @@ import rosgraph
 import rosbag
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from std_msgs.msg import Empty
+from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult, TrialTick
@@ -214,7 +214,9 @@ class SupervisorStage:
 
 
 def outcome_line(name, msg, ticks, ticking):
-    """The line a trial's end prints."""
+    """The line a trial's end prints (no tick: no metrics, the reason alone)."""
+    if not ticks:
+        return "trial %s: %s" % (name, msg.reason)
     verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
         msg.reason, "success" if msg.success else "failure")
     return ("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
@@ -241,6 +243,8 @@ class TrialSupervisor:
             rospy.Subscriber(topic, TwistStamped, self.locked(self.stage.velocity), callback_args=name, queue_size=None)
         rospy.Subscriber("blend/weights", BlendWeights, self.locked(self.stage.weights), queue_size=None)
         rospy.Subscriber("sc/belief", GoalBelief, self.locked(self.stage.belief), queue_size=None)
+        self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.readiness)
+        rospy.Subscriber("trial/not_run", String, self.on_not_run, queue_size=1)
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         # After the typed subscriptions: rospy gives every subscriber of a topic the first one's type.
@@ -270,6 +274,10 @@ class TrialSupervisor:
     def on_pick(self, _msg):
         with self.lock:
             self.stage.pick(rospy.Time.now().to_sec())
+
+    def on_not_run(self, msg):
+        with self.lock:
+            self.not_run = msg.data
 
     def wait_connected(self):
         """Advertises trial/tick (the simulator waits for it) once the poses, and the recorded topics'
@@ -309,9 +317,10 @@ class TrialSupervisor:
                 stalled = (stage.state == "running" and stage.last_tick_wall is not None
                            and now - stage.last_tick_wall > self.p["stall_timeout"])
                 broken = stage.state == "running" and self.bag is not None and self.bag.error
-            if decided or stalled or broken:
-                self.end_trial("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
-                               "recording failed: %s" % broken if broken else None)
+                not_run = self.not_run if stage.state == "running" else None
+            if decided or stalled or broken or not_run:
+                self.end_trial(not_run or ("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
+                                           "recording failed: %s" % broken if broken else None))
         if self.bag is not None and self.bag.name is not None:   # interrupted (Ctrl-C): not a trial's bag
             write_bag_sidecar(self.bag.close(self.bag.name + ".interrupted"), stage.provenance)
         ran = stage.ran()
