@@ -112,3 +112,15 @@ def test_the_launch_graph_is_what_sim_launch_starts():
     ca, sim = graph.params("ca"), graph.params("ur_control")
     assert ca["planar"] is True and sim["obstacles"] == "ghost" and sim["world"] == "sim3"
     assert graph.params("sc")["wait_for_weights"] is False       # no blend in direct
+
+
+def test_the_published_verdict_and_its_page(tmp_path):
+    a = _results(str(tmp_path / "graph"))
+    b = _results(str(tmp_path / "inproc"), time_s="4.5333")
+    record = engine_check.verdict("thesis", a, b, {"graph": 500.0, "inproc": 90.0}, 2)
+    assert record["trials"] == record["ok"] == 1 and len(record["differences"]) == 2
+    os.makedirs(tmp_path / "docs")
+    engine_check.publish(record, str(tmp_path))
+    page = (tmp_path / "docs" / "engines.md").read_text()
+    assert "| thesis | 1 | 1 | 2 | 500 | 90 | 2 |" in page
+    assert "- %s: column time_s: graph '4.5167', inproc '4.5333'" % TRIAL in page
