@@ -1,6 +1,6 @@
 """geometry_msgs <-> numpy (SI units, (x, y, z) and quaternions (x, y, z, w))."""
 import numpy as np
-from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, TwistStamped, Vector3
+from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
 
 
 def vector_to_array(v):
@@ -24,7 +24,8 @@ def array_to_twist(v, stamp, frame_id="base_link"):
     msg = TwistStamped()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    msg.twist.linear = Vector3(*(float(c) for c in v))
+    linear = msg.twist.linear   # set in place: a new Vector3 costs more than the rest of the message
+    linear.x, linear.y, linear.z = np.asarray(v, dtype=float).tolist()
     return msg
 
 
@@ -36,13 +37,22 @@ def pose_to_position(msg):
 
 def make_pose(position, orientation=(0.0, 0.0, 0.0, 1.0)):
     """Position (3,) and quaternion (x, y, z, w) -> geometry_msgs Pose."""
-    return Pose(position=Point(*(float(c) for c in position)),
-                orientation=Quaternion(*(float(c) for c in orientation)))
+    pose = Pose()
+    _set_pose(pose, position, orientation)
+    return pose
 
 
 def make_pose_stamped(position, orientation, stamp, frame_id):
     """Position, quaternion, stamp and frame -> PoseStamped."""
-    msg = PoseStamped(pose=make_pose(position, orientation))
+    msg = PoseStamped()
+    _set_pose(msg.pose, position, orientation)
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     return msg
+
+
+def _set_pose(pose, position, orientation):
+    """Fields set in place (a message per field costs more than the rest of a tick's conversions)."""
+    p, q = pose.position, pose.orientation
+    p.x, p.y, p.z = np.asarray(position, dtype=float).tolist()
+    q.x, q.y, q.z, q.w = np.asarray(orientation, dtype=float).tolist()
