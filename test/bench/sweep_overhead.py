@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""The Ray engine's overhead against the local pool, and wall time against workers (docs/benchmarks.md).
+"""Ray's overhead against the local pool, and wall time against workers, on both trial engines (docs/benchmarks.md).
 
-Runs config/experiments/sweep_bench.yaml (6 trials, a launch each) with --pool local --engine graph and the
-embedded Ray at --jobs 1 and 2, then on a two-node Ray cluster on loopback (ray.cluster_utils, one
-CPU a node); prints a markdown table: the run loop's wall time (what the runner prints: from the
-first submitted batch to the last row) and per trial, the whole command's wall time (with Ray's
-start and the analysis), and the load average before each run. Every run's rows must be equal.
+Runs config/experiments/sweep_bench.yaml (6 trials, a batch each) on each engine (graph: a launch per
+batch; inproc) with --pool local and the embedded Ray at --jobs 1 and 2, then on a two-node Ray cluster
+on loopback (ray.cluster_utils, one CPU a node); prints a markdown table: the run loop's wall time (what
+the runner prints: from the first submitted batch to the last row) and per trial, the whole command's
+wall time (with Ray's start and the analysis), and the load average before each run. Every run's rows
+must be equal.
 Usage (ROS environment, as make sets it): nice -n 10 python3 test/bench/sweep_overhead.py [repeats]
 """
 import csv
@@ -38,15 +39,16 @@ def run(out, *args):
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 1
     os.environ[LOOPBACK_ENV] = "0"
-    configs = [("local pool", 1, ["--pool", "local", "--engine", "graph", "--jobs", "1"]), ("Ray, embedded", 1, ["--jobs", "1", "--engine", "graph"]),
-               ("local pool", 2, ["--pool", "local", "--engine", "graph", "--jobs", "2"]), ("Ray, embedded", 2, ["--jobs", "2", "--engine", "graph"]),
-               ("Ray, 2-node loopback cluster", 2, None)]
-    lines = ["| engine | workers | trials | load avg (1 min) before | run loop wall [s] | per trial [s] | "
-             "whole command [s] |", "|---|---|---|---|---|---|---|"]
+    configs = [(pool, engine, workers, (["--pool", "local"] if pool == "local pool" else []) + [
+        "--engine", engine, "--jobs", str(workers)]) for engine in ("graph", "inproc") for workers in (1, 2)
+        for pool in ("local pool", "Ray, embedded")]
+    configs += [("Ray, 2-node loopback cluster", engine, 2, None) for engine in ("graph", "inproc")]
+    lines = ["| pool | engine | workers | trials | load avg (1 min) before | run loop wall [s] | per trial [s] | "
+             "whole command [s] |", "|---|---|---|---|---|---|---|---|"]
     reference = None
     with tempfile.TemporaryDirectory() as out:
         for _ in range(repeats):
-            for name, workers, args in configs:
+            for name, engine, workers, args in configs:
                 load = os.getloadavg()[0]
                 if args is None:
                     import ray
@@ -55,7 +57,7 @@ def main():
                         "num_cpus": 1, "object_store_memory": STORE, "include_dashboard": False})
                     try:
                         cluster.add_node(num_cpus=1, object_store_memory=STORE)
-                        trials, loop, total, rows = run(out, "--address", cluster.address)
+                        trials, loop, total, rows = run(out, "--address", cluster.address, "--engine", engine)
                     finally:
                         ray.shutdown()
                         cluster.shutdown()
@@ -64,9 +66,9 @@ def main():
                 if reference is None:
                     reference = rows
                 elif rows != reference:
-                    sys.exit("%s, %d workers: rows differ from the first run's" % (name, workers))
-                lines.append("| %s | %d | %d | %.1f | %.1f | %.2f | %.1f |" % (
-                    name, workers, trials, load, loop, loop / trials, total))
+                    sys.exit("%s, %s, %d workers: rows differ from the first run's" % (name, engine, workers))
+                lines.append("| %s | %s | %d | %d | %.1f | %.1f | %.2f | %.1f |" % (
+                    name, engine, workers, trials, load, loop, loop / trials, total))
                 print(lines[-1], flush=True)
     print("\n".join(lines))
 
