@@ -124,3 +124,15 @@ def test_the_published_verdict_and_its_page(tmp_path):
     page = (tmp_path / "docs" / "engines.md").read_text()
     assert "| thesis | 1 | 1 | 2 | 500 | 90 | 2 |" in page
     assert "- %s: column time_s: graph '4.5167', inproc '4.5333'" % TRIAL in page
+
+
+def test_a_trial_whose_perception_failed_does_not_run_in_process(tmp_path):
+    """The hidden tag (issue 30's variant, refused by the world check before a suite runs) given to the
+    engine directly: no goal at the first frame, no trial, the reason named."""
+    from hybrid_sa.ros import inproc
+    from world_variants import variant
+    world = variant("hidden", str(tmp_path))
+    results, problem, _wall = inproc.run_launch(["arch:=hybrid", "world:=" + world, "results:=" + str(tmp_path)])
+    assert results == []
+    assert problem.startswith("did not run: perception failed at the first frame: /goals: no goal detected")
+    assert not os.path.exists(tmp_path / "series" / "hybrid_hidden_sim_tick_box0_0.json")

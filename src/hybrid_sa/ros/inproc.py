@@ -25,6 +25,7 @@ import tf2_ros
 
 from hybrid_sa.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
 from hybrid_sa.params import load_defaults, merge, package_dir
+from hybrid_sa.readiness import DID_NOT_RUN, MEANING
 from hybrid_sa.ros.blend_node import BlendStage
 from hybrid_sa.ros.ca_node import CollisionAvoidanceStage
 from hybrid_sa.ros.goal_detector_node import GoalDetectorStage
@@ -193,9 +194,9 @@ class Trials:
         if decided is None:   # frame_timeout: the detector decides over the frames it has
             decided = self.detector.finish(image.header.stamp)
         if decided is None:
-            return "perception: no goals (a configured tag was not detected in the camera's first frame)"
+            return self.not_run("/goals")
         if projected is None:
-            return "perception: no map (the first cloud had no valid point)"
+            return self.not_run("/octomap/projected_map")
         goals, clears = (roundtrip(decided[0]), [roundtrip(c) for c in decided[1]])
         grid, leaves, _markers = projected
         if self.ca is not None:
@@ -206,13 +207,18 @@ class Trials:
                 self.ca.volumetric.on_leaves(roundtrip(leaves))
             self.ca.on_map(roundtrip(grid))
             if self.ca.costmap is None:
-                return "perception: the CA has no costmap (waiting for %s)" % self.ca.waiting_for()
+                return self.not_run("/ca/costmap")
         if self.sc is not None:
             ready = self.sc.set_goals(goals)
             if ready is None:
-                return "perception: the SC has no usable goals"
+                return self.not_run("/sc/belief")
             self.announce(ready)
         return None
+
+    def not_run(self, missing):
+        """Why the trials did not run: perception is complete after the first frame here or never (the graph
+        waits for it up to wait_timeout), hence no wall-clock limit in the reason."""
+        return "%s: perception failed at the first frame: %s: %s" % (DID_NOT_RUN, missing, MEANING[missing])
 
     def camera_pose(self, tf, target, header):
         return transform_to_matrix(tf.lookup_transform_core(target, header.frame_id, header.stamp))
