@@ -5,8 +5,9 @@ The trial supervisor writes its status to a file named by the launch argument st
 temporary file here). Exit status: 0 when every trial of the launch ran to an outcome (success,
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
 bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
-with the reason printed; 130 after a Ctrl-C; roslaunch's own status when that is not 0 (e.g. an
-unknown argument). ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README
+with the reason printed; 2, before roslaunch starts, for an argument name sim.launch does not declare
+(roslaunch would ignore it and run the default: `wrld:=sim3` is not a sim3 trial); 130 after a Ctrl-C;
+roslaunch's own status when that is not 0 (e.g. a bad argument value, or an unknown option). ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README
 "Security": the master roslaunch starts and rosout then listen on loopback; sim.launch refuses to
 run without an address).
 """
@@ -16,11 +17,18 @@ import subprocess
 import sys
 import tempfile
 
-LAUNCH = ["hybrid_sa", "sim.launch"]
+from hybrid_sa.arguments import BAD_COMMAND_LINE, DEFAULT_LAUNCH, launch_arguments, launch_file, unknown_launch_arguments
+
+LAUNCH = list(DEFAULT_LAUNCH)
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    names = [a.split(":=")[0] for a in argv if ":=" in a and not a.startswith("-")]
+    problem = unknown_launch_arguments(names, launch_arguments(launch_file(LAUNCH)), "sim.launch")
+    if problem:
+        print("run_sim: %s" % problem, file=sys.stderr)
+        return BAD_COMMAND_LINE
     interrupted, status = False, None
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
         status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end

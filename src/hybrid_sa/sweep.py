@@ -35,7 +35,6 @@ gives the same points); a trial that failed to run is retried once in a batch of
 if it fails again its error row stays (named at the end, exit 1); a sweep resumes the finished rows
 of its own provenance (code, configs, worlds, suites, the spec), and refuses others unless --fresh.
 """
-import argparse
 import csv
 import dataclasses
 import functools
@@ -57,6 +56,7 @@ import yaml
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
+from hybrid_sa.arguments import Parser, launch_arguments, launch_file, positive
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -87,19 +87,12 @@ class Point:
 
 
 # --- what the launch file says -------------------------------------------------------------------
-def launch_path(launch):
-    """The launch file of ('hybrid_sa', FILE) or (PATH,); None for another package's."""
-    if len(launch) == 1:
-        return launch[0]
-    return os.path.join(prov.PACKAGE_ROOT, "launch", launch[1]) if launch[0] == "hybrid_sa" else None
-
-
 def launch_info(launch):
     """{config: node}, {node: params the launch sets}, {argument: default or None}, {arg: (config, key)}
     from the launch XML: which node loads config/<config>.yaml, which of its parameters the launch sets
     itself (from an argument: sweep that one), the arguments a user may give, and which node parameter
     an argument sets (its schema checks the argument's value)."""
-    path = launch_path(launch)
+    path = launch_file(launch)
     if path is None or not os.path.exists(path):
         return {}, {}, {}, {}
     root = ET.parse(path).getroot()
@@ -115,8 +108,7 @@ def launch_info(launch):
             value = p.get("value", "")
             if configs and value.startswith("$(arg ") and value.endswith(")"):
                 via[value[6:-1].strip()] = (configs[0], p.get("name"))
-    args = {a.get("name"): a.get("default") for a in root.findall("arg") if a.get("value") is None}
-    return nodes, owned, args, via
+    return nodes, owned, launch_arguments(path), via
 
 
 # --- the spec -------------------------------------------------------------------------------------
@@ -298,7 +290,7 @@ def load_sweep(name, launch=None, check_launch=True):
         except (ValueError, OSError) as e:
             problems.append("point p%03d (%s): %s" % (i, point_label(v), e))
     combos = sorted({t.launch_extra for p in points for t in p.trials})
-    if check_launch and not problems and launch_path(spec["launch"]):
+    if check_launch and not problems and launch_file(spec["launch"]):
         problems += check_launch_args(spec["launch"], combos)
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
@@ -552,19 +544,19 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
 
 # --- command line -----------------------------------------------------------------------------------
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
-                                 "spec over node parameters, launch arguments, worlds and suites) through "
-                                 "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
+    ap = Parser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
+                "spec over node parameters, launch arguments, worlds and suites) through "
+                "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
     ap.add_argument("--engine", choices=("ray", "local"), default="ray",
                     help="ray (default): an embedded Ray, or the cluster of --address; local: a thread pool")
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
-    ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel batches on this machine (not with --address)")
-    ap.add_argument("--limit", type=int, default=None, metavar="N", help="run only the first N points")
+    ap.add_argument("--jobs", "-j", type=positive(int), default=1, help="parallel batches on this machine (not with --address)")
+    ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N points")
     ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")
-    ap.add_argument("--batch", type=int, default=10, metavar="N", help="as run_experiments --batch")
-    ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds per trial before it is killed")
+    ap.add_argument("--batch", type=positive(int), default=10, metavar="N", help="as run_experiments --batch")
+    ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds per trial before it is killed")
     ap.add_argument("--fresh", action="store_true", help="start over: the old results/<sweep>/ is moved aside")
     ap.add_argument("--list", action="store_true", help="print the points and exit")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from sweep.csv")

@@ -1,14 +1,15 @@
 """run_experiments: the command line (scripts/run_experiments, make experiments)."""
-import argparse
 import os
 import shutil
 import sys
 import time
 
+from hybrid_sa.arguments import BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest, positive
 from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
-from hybrid_sa.experiments.runner import interruptible, run_suite
-from hybrid_sa.experiments.suite import load_suite, parse_only, select
+from hybrid_sa.experiments.runner import declared_args, interruptible, run_suite
+from hybrid_sa.experiments.suite import (SuiteError, launch_problem, load_suite, only_problems, parse_only,
+                                         select)
 
 
 def main(argv=None):
@@ -19,21 +20,21 @@ def main(argv=None):
     if argv[:1] == ["sweep"]:   # run_experiments sweep <spec>: hybrid_sa.sweep
         from hybrid_sa import sweep
         return sweep.main(argv[1:])
-    ap = argparse.ArgumentParser(prog="run_experiments", description="Runs an experiment suite through "
-                                 "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
-                                 "figures/, report.md.")
+    ap = Parser(prog="run_experiments", description="Runs an experiment suite through "
+                "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
+                "figures/, report.md.")
     ap.add_argument("suite", nargs="?", default="thesis", help="name under config/experiments/ or a YAML path")
-    ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel trials, each with its own ROS master")
+    ap.add_argument("--jobs", "-j", type=positive(int), default=1, help="parallel trials, each with its own ROS master")
     ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2",
                     help="run only matching trials (sim, world, arch, input, goal, error_index, trial_id)")
     ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG",
                     help="what roslaunch runs per trial: 'PKG FILE' or a path (default hybrid_sa sim.launch)")
-    ap.add_argument("--batch", type=int, default=10, metavar="N",
+    ap.add_argument("--batch", type=positive(int), default=10, metavar="N",
                     help="up to N trials of the same sim/world/arch per launch, the world reset between them "
                          "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
     ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true): <out>/bags/<trial_id>.bag")
-    ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds before a trial is killed")
+    ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
     ap.add_argument("--no-progress", action="store_true")
@@ -44,12 +45,20 @@ def main(argv=None):
                         help="resume although the results on disk have another provenance (code, config, "
                              "versions); recorded, and the report says so")
     args = ap.parse_args(argv)
-    suite = load_suite(args.suite)
-    only = parse_only(args.only)
+    try:
+        suite, only, selected = checked_selection(args)
+    except SuiteError as e:
+        print("run_experiments: %s" % e, file=sys.stderr)
+        return BAD_COMMAND_LINE
     if args.list:
-        for t in select(suite["trials"], only):
+        for t in selected:
             print(t.trial_id)
         return 0
+    if not selected:
+        print("run_experiments: %s selects no trial of suite %s (each value matches some trial, none all of "
+              "them; --list shows a selection)" % (" ".join("--only " + o for o in args.only), suite["name"]),
+              file=sys.stderr)
+        return BAD_COMMAND_LINE
     timings = None
     if not args.analyse_only:
         if shutil.which("roslaunch") is None:
@@ -87,3 +96,37 @@ def main(argv=None):
     print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
     all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
     return 1 if any(r.get("status") != "ok" for r in all_rows) else 0  # trials that failed to run
+
+
+def checked_selection(args):
+    """(suite, --only, the selected trials) once the suite, every --only key and value, and the launch's
+    arguments check; SuiteError naming the first problem otherwise."""
+    suite = load_suite(args.suite)
+    only = parse_only(args.only)
+    problems = only_problems(suite["trials"], only)
+    if problems:
+        raise SuiteError("--only " + "; ".join(problems))
+    selected = select(suite["trials"], only)
+    if args.launch and not args.analyse_only:
+        launch = tuple(args.launch)
+        problem = launch_problem(selected, launch_declared(launch), " ".join(launch))
+        if problem:
+            raise SuiteError("--launch: " + problem)
+    return suite, only, selected
+
+
+def launch_declared(launch):
+    """The arguments the launch declares: its XML when it is ours or a path, else roslaunch's listing."""
+    path = launch_file(launch)
+    if path is None:
+        declared = declared_args(launch)
+        if not declared:
+            raise SuiteError("--launch %s: roslaunch lists no arguments of it (no such package or file?)"
+                             % " ".join(launch))
+        return declared
+    if not os.path.isfile(path):
+        here = os.path.dirname(path) or "."
+        files = [f for f in os.listdir(here) if f.endswith(".launch")] if os.path.isdir(here) else []
+        raise SuiteError("--launch %s: no such file%s" % (" ".join(launch), " (%s)" % nearest(
+            os.path.basename(path), files) if files else ""))
+    return launch_arguments(path)

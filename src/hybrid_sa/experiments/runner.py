@@ -12,12 +12,12 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from hybrid_sa import provenance as prov
+from hybrid_sa.arguments import DEFAULT_LAUNCH
 from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, read_results, result_row,
                                            run_provenance, write_trials_csv)
 from hybrid_sa.experiments.suite import select
 from hybrid_sa.ports import ephemeral_ports, port_free
 
-DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
                   "exit_code", "port", "port_retries")
 

@@ -1,11 +1,19 @@
-"""Suites and their trials: config/experiments/<name>.yaml expanded into Trial records, and --only."""
+"""Suites and their trials: config/experiments/<name>.yaml expanded into Trial records, and --only.
+A suite that names no file, a trial argument its launch does not declare, an --only key or value that
+matches no trial: SuiteError, before anything runs."""
+import glob
 import os
 from dataclasses import dataclass
 
+from hybrid_sa.arguments import DEFAULT_LAUNCH, launch_arguments, launch_file, nearest, unknown_launch_arguments
 from hybrid_sa.findings import LABELS as ARCH_LABELS
 from hybrid_sa.params import config_path, load_yaml
 
 ARCH_ORDER = ("none", "sc", "direct", "hybrid", "hybrid_goal")   # hybrid_goal: issue 18 (hybrid_sa.goal_aware)
+
+
+class SuiteError(ValueError):
+    """A suite or a selection that must not run; the message names the problem and what is valid."""
 
 
 @dataclass(frozen=True)
@@ -37,14 +45,43 @@ def suite_path(name):
     return name if name.endswith((".yaml", ".yml")) else config_path("experiments", name + ".yaml")
 
 
+def suite_names(key="experiments"):
+    """Names under config/experiments/ of the YAML files with `key` (experiments: suites; parameters: sweeps)."""
+    paths = sorted(glob.glob(config_path("experiments", "*.yaml")))
+    return [os.path.splitext(os.path.basename(p))[0] for p in paths if key in (load_yaml(p) or {})]
+
+
 def load_suite(name):
-    """A suite as a dict with its `name` (the file stem unless set) and its expanded `trials`."""
+    """A suite as a dict with its `name` (the file stem unless set) and its expanded `trials`; SuiteError
+    for no such suite, a file that is no suite, or a launch argument the suite's launch does not declare."""
     path = suite_path(name)
+    if not os.path.exists(path):
+        if path != name:
+            raise SuiteError("no suite %r (%s); suites: %s, or a YAML path" % (
+                name, nearest(name, suite_names()), ", ".join(suite_names())))
+        raise SuiteError("no suite file %s" % path)
     suite = load_yaml(path)
+    if not isinstance(suite, dict) or "experiments" not in suite:
+        raise SuiteError("%s is not a suite (no `experiments`)%s" % (
+            path, "; it is a sweep spec: run_experiments sweep %s" % name
+            if isinstance(suite, dict) and "parameters" in suite else ""))
     suite.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     suite["path"] = os.path.abspath(path)
     suite["trials"] = expand_trials(suite)
+    launch = tuple(suite.get("launch") or DEFAULT_LAUNCH)
+    own = launch_file(launch)
+    if own and os.path.exists(own):   # another package's launch: checked by the runner's --launch check
+        problem = launch_problem(suite["trials"], launch_arguments(own), " ".join(launch))
+        if problem:
+            raise SuiteError("suite %s: %s" % (suite["name"], problem))
     return suite
+
+
+def launch_problem(trials, declared, launch):
+    """The arguments the trials are given (Trial.launch_args: the suite's launch_args too) that the launch
+    does not declare (roslaunch would ignore them: the trial would run the launch's default), or None."""
+    names = sorted({a.split(":=")[0] for t in trials for a in t.launch_args()})
+    return unknown_launch_arguments(names, declared, launch)
 
 
 def launch_extra(suite, exp):
@@ -68,7 +105,7 @@ def expand_trials(suite):
         for world, archs in exp["worlds"].items():
             for arch in archs:
                 if arch not in ARCH_ORDER:
-                    raise ValueError("suite %s, %s/%s: unknown architecture %r (one of %s)"
+                    raise SuiteError("suite %s, %s/%s: unknown architecture %r (one of %s)"
                                      % (suite.get("name"), exp["sim"], world, arch, ", ".join(ARCH_ORDER)))
                 for goal in goals:
                     for i in errors:
@@ -76,7 +113,7 @@ def expand_trials(suite):
                                             exp.get("sc_profile", "not_attracted"), extra))
     ids = [t.trial_id for t in trials]
     if len(set(ids)) != len(ids):
-        raise ValueError("suite %s lists a trial twice" % suite.get("name"))
+        raise SuiteError("suite %s lists a trial twice" % suite.get("name"))
     return trials
 
 
@@ -86,9 +123,26 @@ def parse_only(specs):
     out = {}
     for spec in specs or []:
         key, sep, values = spec.partition("=")
-        if not sep or key not in fields:
-            raise ValueError("--only %r: expected key=value[,value] with key one of %s" % (spec, ", ".join(sorted(fields))))
+        if not sep:
+            raise SuiteError("--only %r: expected key=value[,value] with key one of %s" % (spec, ", ".join(sorted(fields))))
+        if key not in fields:
+            raise SuiteError("--only %r: no key %r (%s)" % (spec, key, nearest(key, fields)))
         out.setdefault(key, set()).update(values.split(","))
+    return out
+
+
+def only_problems(trials, only):
+    """--only values that match no trial (a misspelling would select nothing, or less than meant), with
+    the nearest values the trials have."""
+    out = []
+    for key, values in sorted(only.items()):
+        have = {str(getattr(t, key)) for t in trials}
+        for v in sorted(values):
+            if key == "trial_id":
+                if not any(v in h for h in have):
+                    out.append("trial_id=%s: no trial id contains %r (--list shows them)" % (v, v))
+            elif v not in have:
+                out.append("%s=%s matches no trial (%s)" % (key, v, nearest(v, have)))
     return out
 
 
