@@ -1,7 +1,8 @@
 """Command lines checked before anything runs (issue 34): a wrong argument ends the script with one
 line naming it and what is valid (the nearest valid names for a misspelling), exit 2, no traceback.
 
-Parser is argparse with that one-line error; positive() the type of --jobs, --batch, --timeout;
+Parser is argparse with that one-line error; positive(), non_negative(), out_file(), existing_file()
+and directory() the types of its arguments (--jobs, --batch, --timeout, an output file, ...);
 launch_arguments() the arguments a launch file declares, which run_sim and the suites check names
 against (roslaunch itself ignores an argument its top-level file does not declare, and refuses one
 only for an included file).
@@ -30,19 +31,28 @@ def nearest(word, valid):
 
 class Parser(argparse.ArgumentParser):
     """argparse whose errors are one line (argparse's usage lines would push the problem off a narrow
-    terminal's last line); an unknown option gets its nearest options."""
+    terminal's last line); an unknown option gets its nearest options, if any are near."""
 
     def error(self, message):
         if message.startswith("unrecognized arguments: "):
             options = [s for action in self._actions for s in action.option_strings if s.startswith("--")]
-            hints = ["%s: %s" % (w, nearest(w.split("=")[0], options))
-                     for w in message.split(": ", 1)[1].split() if w.startswith("--")]
+            hints = ["%s: nearest: %s" % (w, ", ".join(close(w.split("=")[0], options)))
+                     for w in message.split(": ", 1)[1].split() if w.startswith("--") and close(w.split("=")[0], options)]
             message += " (%s)" % "; ".join(hints) if hints else ""
         self.exit(BAD_COMMAND_LINE, "%s: %s (see %s --help)\n" % (self.prog, message, self.prog))
 
 
 def positive(kind):
     """An argparse type: kind (int or float) of the text, which must be above 0."""
+    return _number(kind, "positive", lambda v: v > 0)
+
+
+def non_negative(kind):
+    """An argparse type: kind (int or float) of the text, 0 or above."""
+    return _number(kind, "non-negative", lambda v: v >= 0)
+
+
+def _number(kind, adjective, ok):
     word = "integer" if kind is int else "number"
 
     def parse(text):
@@ -50,10 +60,40 @@ def positive(kind):
             value = kind(text)
         except ValueError:
             value = None
-        if value is None or not value > 0:   # also refuses nan
-            raise argparse.ArgumentTypeError("%r: valid a positive %s" % (text, word))
+        if value is None or not ok(value):   # also refuses nan
+            raise argparse.ArgumentTypeError("%r: valid a %s %s" % (text, adjective, word))
         return value
     return parse
+
+
+def out_file(suffix, replace):
+    """An argparse type: a path ending in suffix, in an existing directory (what is written there at the
+    end of a session must not fail then); replace False: naming no file yet (nor replace an earlier one)."""
+    def parse(text):
+        if not text.endswith(suffix):
+            raise argparse.ArgumentTypeError("%r: valid a file name ending in %s" % (text, suffix))
+        if not os.path.isdir(os.path.dirname(text) or "."):
+            raise argparse.ArgumentTypeError("%r: no such directory %s" % (text, os.path.dirname(text)))
+        if os.path.exists(text) and not replace:
+            raise argparse.ArgumentTypeError("%r exists: give a new name, or move it away" % text)
+        return text
+    return parse
+
+
+def existing_file(suffix):
+    """An argparse type: the path of an existing file ending in suffix."""
+    def parse(text):
+        if not (text.endswith(suffix) and os.path.isfile(text)):
+            raise argparse.ArgumentTypeError("%r: valid an existing %s file" % (text, suffix))
+        return text
+    return parse
+
+
+def directory(text):
+    """An argparse type: the path of an existing directory (checked before anything is written there)."""
+    if not os.path.isdir(text):
+        raise argparse.ArgumentTypeError("%r: no such directory" % text)
+    return text
 
 
 def launch_file(launch):

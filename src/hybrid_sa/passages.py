@@ -169,11 +169,12 @@ MIRRORED = ("sim3", "sim4")
 
 def main(argv=None):
     """make_passage_worlds [--seed N] [--count N] [--out DIR]: writes the mirrors and the passage worlds."""
-    import argparse
-    ap = argparse.ArgumentParser(prog="make_passage_worlds", description=main.__doc__)
-    ap.add_argument("--seed", type=int, default=SEED)
-    ap.add_argument("--count", type=int, default=COUNT)
-    ap.add_argument("--out", default=None, help="directory (default config/worlds/; world:=<path> takes any)")
+    from hybrid_sa.arguments import Parser, directory, non_negative, positive
+    ap = Parser(prog="make_passage_worlds", description=main.__doc__)
+    ap.add_argument("--seed", type=non_negative(int), default=SEED)
+    ap.add_argument("--count", type=positive(int), default=COUNT)
+    ap.add_argument("--out", type=directory, default=None,
+                    help="an existing directory (default config/worlds/; world:=<path> takes any)")
     args = ap.parse_args(argv)
     for name in MIRRORED:
         print(write_world(mirror_world(load_world(name), name + "_mirror"),

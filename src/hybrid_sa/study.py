@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hybrid_sa import provenance as prov
+from hybrid_sa.arguments import Parser
 from hybrid_sa.experiments import runner as ex_runner
 from hybrid_sa.experiments.results import COLUMNS, RESULTS_DIR, launch_files
 from hybrid_sa.experiments.runner import DEFAULT_LAUNCH, run_trials
@@ -433,10 +434,9 @@ def run_replay(participant, recording, part, arch, goal, cfg=None, out_root=RESU
 
 # --- command line ------------------------------------------------------------------------------
 def main(argv=None):
-    import argparse
     from hybrid_sa import study_report
-    ap = argparse.ArgumentParser(prog="run_experiments study", description="The human study of thesis 3.6 for "
-                                 "one participant (config/study.yaml): results/study/<participant>/.")
+    ap = Parser(prog="run_experiments study", description="The human study of thesis 3.6 for "
+                "one participant (config/study.yaml): results/study/<participant>/.")
     ap.add_argument("participant", nargs="?", help="P01 (a person at the MYO) or sim-P01 (the simulated operator)")
     ap.add_argument("--part", type=int, action="append", help="run only this part (1, 2 or 3; repeatable)")
     ap.add_argument("--config", default=None, help="a study YAML instead of config/study.yaml")
@@ -458,6 +458,8 @@ def main(argv=None):
         if not args.participant:
             ap.error("a participant id is needed (or --all)")
         check_participant(args.participant, cfg)
+        if (args.arch or args.goal) and not args.replay:
+            raise StudyError("--arch and --goal choose the trial of a --replay; without one the part's plan does")
         if args.replay:
             if not (args.part and len(args.part) == 1 and args.arch and args.goal):
                 raise StudyError("--replay needs one --part, --arch and --goal")

@@ -56,7 +56,7 @@ import yaml
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
-from hybrid_sa.arguments import Parser, launch_arguments, launch_file, positive
+from hybrid_sa.arguments import Parser, launch_arguments, launch_file, nearest, positive
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -257,8 +257,13 @@ def load_sweep(name, launch=None, check_launch=True):
     """The spec as a dict with its `points`; SweepError naming every problem before anything runs."""
     path = spec_path(name)
     if not os.path.exists(path):
-        raise SweepError("no sweep spec %s" % path)
+        specs = suites.suite_names("parameters")
+        raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (name, nearest(name, specs), ", ".join(specs))
+                         if path != name else "no sweep spec file %s" % path)
     spec = load_yaml(path)
+    if not isinstance(spec, dict) or "experiments" in spec:
+        raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (
+            path, "; it is a suite: run_experiments %s" % name if isinstance(spec, dict) else ""))
     spec.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     spec["path"] = os.path.abspath(path)
     spec["launch"] = tuple(launch or spec.get("launch") or runner.DEFAULT_LAUNCH)
@@ -311,8 +316,12 @@ def make_point(pid, values, spec, nodes, loaded):
     loaded: {suite name: suite} of the points so far."""
     name = values.get("suite", spec.get("suite"))
     suite = loaded[name] = loaded.get(name) or suites.load_suite(name)
-    trials = suites.select(suite["trials"], suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
-                                                      for k, v in (spec.get("only") or {}).items()]))
+    only = suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
+                              for k, v in (spec.get("only") or {}).items()])
+    problems = suites.only_problems(suite["trials"], only)
+    if problems:
+        raise ValueError("only: " + "; ".join(problems))
+    trials = suites.select(suite["trials"], only)
     if "world" in values:
         trials = [t for t in trials if t.world == values["world"]]
     launch_args = {k[len(LAUNCH_PREFIX):]: str(v).lower() if isinstance(v, bool) else str(v)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Each node with one bad parameter (or the graph with its timeouts or speed limits out of order) exits non-zero at
+"""Each node with one bad parameter or a stray argument (or the graph with its timeouts or speed limits out of order) exits non-zero at
 start and its message names the key, the value and the allowed range. The nodes run against this
 test's master under names of their own, so their private parameters do not meet."""
 import subprocess
@@ -24,6 +24,8 @@ CASES = [
     ("ur_control_node", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most sim/max_speed (0.4 m/s)"),
     ("myo_control_node", ["_imu_frames:=[]"], "imu_frames = []; allowed: a list of at least 1 items"),
     ("sim_input_node", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
+    # a stray word (rospy ignores it): every node refuses it in node_params, before its parameters
+    ("sim_input_node", ["sim_once"], "unexpected arguments sim_once: a node takes only remappings"),
 ]
 
 

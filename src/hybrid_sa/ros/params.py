@@ -16,7 +16,12 @@ def exit_on_bad_configuration(message):
 
 
 def node_params(name):
-    """config/<name>.yaml merged with whatever the parameter server holds under ~ (launch, rosparam), validated."""
+    """config/<name>.yaml merged with whatever the parameter server holds under ~ (launch, rosparam), validated.
+    A node takes no other command-line argument than ROS's name:=value (rospy would ignore a stray word)."""
+    stray = rospy.myargv()[1:]
+    if stray:
+        exit_on_bad_configuration("unexpected arguments %s: a node takes only remappings (name:=new_name) and "
+                                  "private parameters (_key:=value, a key of config/%s.yaml)" % (" ".join(stray), name))
     try:
         return validate(name, merge(load_defaults(name), rospy.get_param("~", {})))
     except ParameterError as e:
