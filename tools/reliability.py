@@ -100,9 +100,9 @@ def main(faults_path, out_path):
            "roslaunch) before a master, a node or a trial starts. `{tmp}`: a scratch directory holding the cases'",
            "files (a suite and a sweep with a typo, an existing recording), and only them afterwards.",
            "",
-           table(["command line", "exit", "message"], [[r["case"], r["exit"] if r["exit"] == r["expected_exit"] else
-                                                        "**%s** (expected %s)" % (r["exit"], r["expected_exit"]),
-                                                        r["message"][:240]] for r in lines]),
+           table(["command line", "exit", "message"],
+                 [[r["case"], r["exit"] if r["exit"] == r["expected_exit"] else
+                   "**%s** (expected %s)" % (r["exit"], r["expected_exit"]), r["message"][:240]] for r in lines]),
            "",
            "## Bad messages on the running graph",
            "",

@@ -36,8 +36,8 @@ class Parser(argparse.ArgumentParser):
     def error(self, message):
         if message.startswith("unrecognized arguments: "):
             options = [s for action in self._actions for s in action.option_strings if s.startswith("--")]
-            hints = ["%s: nearest: %s" % (w, ", ".join(close(w.split("=")[0], options)))
-                     for w in message.split(": ", 1)[1].split() if w.startswith("--") and close(w.split("=")[0], options)]
+            unknown = [w.split("=")[0] for w in message.split(": ", 1)[1].split() if w.startswith("--")]
+            hints = ["%s: nearest: %s" % (w, ", ".join(close(w, options))) for w in unknown if close(w, options)]
             message += " (%s)" % "; ".join(hints) if hints else ""
         self.exit(BAD_COMMAND_LINE, "%s: %s (see %s --help)\n" % (self.prog, message, self.prog))
 

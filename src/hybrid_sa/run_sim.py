@@ -7,9 +7,9 @@ time-out or the user's pick: a failed trial is still a trial that ran); 1 when o
 bad world, goal or results folder, no bag, a stalled graph) or the launch ended without a status,
 with the reason printed; 2, before roslaunch starts, for an argument name sim.launch does not declare
 (roslaunch would ignore it and run the default: `wrld:=sim3` is not a sim3 trial); 130 after a Ctrl-C;
-roslaunch's own status when that is not 0 (e.g. a bad argument value, or an unknown option). ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README
-"Security": the master roslaunch starts and rosout then listen on loopback; sim.launch refuses to
-run without an address).
+roslaunch's own status when that is not 0 (e.g. a bad argument value, or an unknown option).
+ROS_HOSTNAME defaults to localhost when neither it nor ROS_IP is set (README "Security": the master
+roslaunch starts and rosout then listen on loopback; sim.launch refuses to run without an address).
 """
 import json
 import os
@@ -17,7 +17,8 @@ import subprocess
 import sys
 import tempfile
 
-from hybrid_sa.arguments import BAD_COMMAND_LINE, DEFAULT_LAUNCH, launch_arguments, launch_file, unknown_launch_arguments
+from hybrid_sa.arguments import (BAD_COMMAND_LINE, DEFAULT_LAUNCH, launch_arguments, launch_file,
+                                 unknown_launch_arguments)
 
 LAUNCH = list(DEFAULT_LAUNCH)
 

@@ -258,8 +258,8 @@ def load_sweep(name, launch=None, check_launch=True):
     path = spec_path(name)
     if not os.path.exists(path):
         specs = suites.suite_names("parameters")
-        raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (name, nearest(name, specs), ", ".join(specs))
-                         if path != name else "no sweep spec file %s" % path)
+        raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (
+            name, nearest(name, specs), ", ".join(specs)) if path != name else "no sweep spec file %s" % path)
     spec = load_yaml(path)
     if not isinstance(spec, dict) or "experiments" in spec:
         raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (
@@ -560,7 +560,8 @@ def main(argv=None):
     ap.add_argument("--engine", choices=("ray", "local"), default="ray",
                     help="ray (default): an embedded Ray, or the cluster of --address; local: a thread pool")
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
-    ap.add_argument("--jobs", "-j", type=positive(int), default=1, help="parallel batches on this machine (not with --address)")
+    ap.add_argument("--jobs", "-j", type=positive(int), default=1,
+                    help="parallel batches on this machine (not with --address)")
     ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N points")
     ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")

@@ -32,8 +32,10 @@ CASES = [
     ("run_experiments", ["sensitivity"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
     ("run_experiments", ["{tmp}/typo_suite.yaml"], 2,
      "suite typo_suite: hybrid_sa sim.launch has no argument 'obstacle' (nearest: obstacles)"),
-    ("run_experiments", ["thesis", "--only", "arch=hybrd"], 2, "--only arch=hybrd matches no trial (nearest: hybrid)"),
-    ("run_experiments", ["thesis", "--only", "archh=hybrid"], 2, "--only 'archh=hybrid': no key 'archh' (nearest: arch)"),
+    ("run_experiments", ["thesis", "--only", "arch=hybrd"], 2,
+     "--only arch=hybrd matches no trial (nearest: hybrid)"),
+    ("run_experiments", ["thesis", "--only", "archh=hybrid"], 2,
+     "--only 'archh=hybrid': no key 'archh' (nearest: arch)"),
     ("run_experiments", ["thesis", "--only", "arch"], 2, "--only 'arch': expected key=value[,value]"),
     ("run_experiments", ["thesis", "--only", "trial_id=sim9"], 2, "no trial id contains 'sim9'"),
     ("run_experiments", ["thesis", "--only", "arch=sc", "--only", "world=sim1_side"], 2,
@@ -47,18 +49,21 @@ CASES = [
     ("run_experiments", ["thesis", "--launch", "test/rostest/fake_trial.launch"], 2,
      "--launch: test/rostest/fake_trial.launch has no argument 'ca_input' (nearest: input), 'ca_planar'"),
     ("run_experiments", ["sweep", "sensitivty"], 2, "no sweep spec 'sensitivty' (nearest: sensitivity)"),
-    ("run_experiments", ["sweep", "thesis"], 2, "is not a sweep spec (a YAML mapping with `parameters`); it is a suite"),
+    ("run_experiments", ["sweep", "thesis"], 2,
+     "is not a sweep spec (a YAML mapping with `parameters`); it is a suite"),
     ("run_experiments", ["sweep", "{tmp}/typo_sweep.yaml", "--list"], 2, "only: arch=hybrd matches no trial"),
     ("run_experiments", ["sweep", "sweep_smoke", "--jobs", "0"], 2, "argument --jobs/-j: '0': valid a positive"),
     ("run_experiments", ["sweep", "sweep_smoke", "--engine", "rey"], 2, "argument --engine: invalid choice: 'rey'"),
     ("run_experiments", ["study", "p1"], 2, "participant id 'p1' does not match"),
     ("run_experiments", ["study", "P01", "--part", "4"], 2, "part 4 does not exist; the study has parts 1, 2, 3"),
-    ("run_experiments", ["study", "P01", "--prat", "1"], 2, "unrecognized arguments: --prat 1 (--prat: nearest: --part)"),
+    ("run_experiments", ["study", "P01", "--prat", "1"], 2,
+     "unrecognized arguments: --prat 1 (--prat: nearest: --part)"),
     ("run_experiments", ["study", "P01", "--arch", "hybrid"], 2, "--arch and --goal choose the trial of a --replay"),
     ("make_passage_worlds", ["--count", "0", "--out", "{tmp}"], 2, "argument --count: '0': valid a positive integer"),
     ("make_passage_worlds", ["--seed", "-1", "--out", "{tmp}"], 2, "argument --seed: '-1': valid a non-negative"),
     ("make_passage_worlds", ["--out", "{tmp}/nowhere"], 2, "argument --out: '{tmp}/nowhere': no such directory"),
-    ("make_passage_worlds", ["--cuont", "3", "--out", "{tmp}"], 2, "unrecognized arguments: --cuont 3 (--cuont: nearest: --count"),
+    ("make_passage_worlds", ["--cuont", "3", "--out", "{tmp}"], 2,
+     "unrecognized arguments: --cuont 3 (--cuont: nearest: --count"),
     ("imu_record", [], 2, "the following arguments are required: out"),
     ("imu_record", ["session.txt"], 2, "argument out: 'session.txt': valid a file name ending in .csv"),
     ("imu_record", ["{tmp}/nowhere/s.csv"], 2, "no such directory {tmp}/nowhere"),
@@ -79,7 +84,8 @@ def run(script, args, tmp):
     return done.returncode, done.stdout, done.stderr
 
 
-@pytest.mark.parametrize("script, args, status, message", CASES, ids=["%s %s" % (c[0], " ".join(c[1])) for c in CASES])
+@pytest.mark.parametrize("script, args, status, message", CASES,
+                         ids=["%s %s" % (c[0], " ".join(c[1])) for c in CASES])
 def test_a_bad_command_line_ends_with_one_line_before_anything_runs(script, args, status, message, tmp_path):
     code, out, err = run(script, args, str(tmp_path))
     assert code == status, out + err

@@ -4,7 +4,8 @@ import shutil
 import sys
 import time
 
-from hybrid_sa.arguments import BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest, positive
+from hybrid_sa.arguments import (BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest,
+                                 positive)
 from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
 from hybrid_sa.experiments.runner import declared_args, interruptible, run_suite

@@ -124,7 +124,8 @@ def parse_only(specs):
     for spec in specs or []:
         key, sep, values = spec.partition("=")
         if not sep:
-            raise SuiteError("--only %r: expected key=value[,value] with key one of %s" % (spec, ", ".join(sorted(fields))))
+            raise SuiteError("--only %r: expected key=value[,value] with key one of %s"
+                             % (spec, ", ".join(sorted(fields))))
         if key not in fields:
             raise SuiteError("--only %r: no key %r (%s)" % (spec, key, nearest(key, fields)))
         out.setdefault(key, set()).update(values.split(","))
