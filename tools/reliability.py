@@ -98,7 +98,7 @@ def main(faults_path, out_path):
            "",
            "Safe: the script exits with the status shown (2: the script's own check; 1: sim.launch's, through",
            "roslaunch) before a master, a node or a trial starts. `{tmp}`: a scratch directory holding the cases'",
-           "files (a suite and a sweep with a typo, an existing recording), and only them afterwards.",
+           "files (suites and a sweep with a typo, an existing recording), and only them afterwards.",
            "",
            table(["command line", "exit", "message"],
                  [[r["case"], r["exit"] if r["exit"] == r["expected_exit"] else

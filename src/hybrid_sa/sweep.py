@@ -257,7 +257,7 @@ def load_sweep(name, launch=None, check_launch=True):
     """The spec as a dict with its `points`; SweepError naming every problem before anything runs."""
     path = spec_path(name)
     if not os.path.exists(path):
-        specs = suites.suite_names("parameters")
+        specs = suites.config_names("parameters")
         raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (
             name, nearest(name, specs), ", ".join(specs)) if path != name else "no sweep spec file %s" % path)
     spec = load_yaml(path)

@@ -12,11 +12,12 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCRIPTS = os.path.join(ROOT, "scripts")
 
-# Files some cases read ({tmp}/NAME): a suite with a misspelled launch argument, a sweep whose `only`
-# matches nothing, a recording that is already there.
+# Files some cases read ({tmp}/NAME): suites with a misspelled launch argument or key, a sweep whose
+# `only` matches nothing, a recording that is already there.
 FIXTURES = {
     "typo_suite.yaml": "experiments:\n  - {sim: s, input: sim_periodic, launch_args: {obstacle: ghost}, "
                        "worlds: {sim1_central: [hybrid]}}\n",
+    "misshapen_suite.yaml": "experiments:\n  - {sim: s, input: sim_once, wolds: {sim3: [sc]}}\n",
     "typo_sweep.yaml": "suite: smoke\nonly: {arch: [hybrd]}\nparameters:\n  sim_input/speed: [0.1]\n",
     "taken.csv": "t,qx,qy,qz,qw,gesture\n",
 }
@@ -32,6 +33,7 @@ CASES = [
     ("run_experiments", ["sensitivity"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
     ("run_experiments", ["{tmp}/typo_suite.yaml"], 2,
      "suite typo_suite: hybrid_sa sim.launch has no argument 'obstacle' (nearest: obstacles)"),
+    ("run_experiments", ["{tmp}/misshapen_suite.yaml"], 2, "suite misshapen_suite: an experiment lacks or misshapes 'worlds'"),
     ("run_experiments", ["thesis", "--only", "arch=hybrd"], 2,
      "--only arch=hybrd matches no trial (nearest: hybrid)"),
     ("run_experiments", ["thesis", "--only", "archh=hybrid"], 2,

@@ -45,7 +45,7 @@ def suite_path(name):
     return name if name.endswith((".yaml", ".yml")) else config_path("experiments", name + ".yaml")
 
 
-def suite_names(key="experiments"):
+def config_names(key="experiments"):
     """Names under config/experiments/ of the YAML files with `key` (experiments: suites; parameters: sweeps)."""
     paths = sorted(glob.glob(config_path("experiments", "*.yaml")))
     return [os.path.splitext(os.path.basename(p))[0] for p in paths if key in (load_yaml(p) or {})]
@@ -58,7 +58,7 @@ def load_suite(name):
     if not os.path.exists(path):
         if path != name:
             raise SuiteError("no suite %r (%s); suites: %s, or a YAML path" % (
-                name, nearest(name, suite_names()), ", ".join(suite_names())))
+                name, nearest(name, config_names()), ", ".join(config_names())))
         raise SuiteError("no suite file %s" % path)
     suite = load_yaml(path)
     if not isinstance(suite, dict) or "experiments" not in suite:
@@ -67,7 +67,12 @@ def load_suite(name):
             if isinstance(suite, dict) and "parameters" in suite else ""))
     suite.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     suite["path"] = os.path.abspath(path)
-    suite["trials"] = expand_trials(suite)
+    try:
+        suite["trials"] = expand_trials(suite)
+    except (KeyError, TypeError, AttributeError) as e:   # a missing or misshapen entry: say which
+        raise SuiteError("suite %s: an experiment lacks or misshapes %s (each: sim, input, worlds {world: "
+                         "[architectures]}; optional goals, errors, sc_profile, launch_args)"
+                         % (suite["name"], e)) from None
     launch = tuple(suite.get("launch") or DEFAULT_LAUNCH)
     own = launch_file(launch)
     if own and os.path.exists(own):   # another package's launch: checked by the runner's --launch check
