@@ -5,6 +5,7 @@ cases of test/unit/test_launch_args.py and the command-line cases of test/unit/t
 run here. Usage: reliability.py FAULTS.jsonl OUT.md"""
 import json
 import os
+import re
 import sys
 import tempfile
 
@@ -57,9 +58,10 @@ def main(faults_path, out_path):
         with tempfile.TemporaryDirectory() as tmp:
             code, out, err = run_script(script, argv, tmp)
             expected = expected.format(tmp=tmp)
+            message = next((ln for ln in err.splitlines() if expected in ln), "")
             lines.append({"case": " ".join([script] + argv), "exit": code, "expected_exit": status,
-                          "message": next((ln.strip().replace(tmp, "{tmp}") for ln in err.splitlines()
-                                           if expected in ln), "")})
+                          "message": re.sub(r"\x1b\[[0-9;]*m", "", message).strip()   # roslaunch's colours
+                          .replace(tmp, "{tmp}").replace(ROOT + "/", "")})
     safe = ([r["safe"] for r in kills + messages] + [r["exit"] == 2 for r in params]
             + [r["exit"] != 0 for r in args] + [r["exit"] == r["expected_exit"] != 0 for r in lines])
     clear = [bool(r["message"]) for r in kills + messages + params + args + lines]
