@@ -6,10 +6,12 @@ temporary file here). Exit status: 2 when the world cannot give a valid trial (h
 checked before roslaunch starts); 0 when every trial of the launch ran to an outcome (success,
 time-out or the user's pick: a failed trial is still a trial that ran); 1 when one could not run (a
 bad goal or results folder, no bag, perception that never came: hybrid_sa.readiness, a stalled
-graph) or the launch ended without a status, with the reason printed; 130 after a Ctrl-C;
-roslaunch's own status when that is not 0 (e.g. an unknown argument). ROS_HOSTNAME defaults to
-localhost when neither it nor ROS_IP is set (README "Security": the master roslaunch starts and
-rosout then listen on loopback; sim.launch refuses to run without an address).
+graph) or the launch ended without a status, with the reason printed; 2, before roslaunch starts, for
+an argument name sim.launch does not declare (roslaunch would ignore it and run the default:
+`wrld:=sim3` is not a sim3 trial); 130 after a Ctrl-C; roslaunch's own status when that is not 0
+(e.g. a bad argument value, or an unknown option). ROS_HOSTNAME defaults to localhost when neither it
+nor ROS_IP is set (README "Security": the master roslaunch starts and rosout then listen on loopback;
+sim.launch refuses to run without an address).
 """
 import json
 import os
@@ -17,17 +19,24 @@ import subprocess
 import sys
 import tempfile
 
-from hybrid_sa.world_check import unfit_launch
+from hybrid_sa.arguments import (BAD_COMMAND_LINE, DEFAULT_LAUNCH, launch_arguments, launch_file,
+                                 unknown_launch_arguments)
 
-LAUNCH = ["hybrid_sa", "sim.launch"]
+LAUNCH = list(DEFAULT_LAUNCH)
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    names = [a.split(":=")[0] for a in argv if ":=" in a and not a.startswith("-")]
+    problem = unknown_launch_arguments(names, launch_arguments(launch_file(LAUNCH)), "sim.launch")
+    if problem:
+        print("run_sim: %s" % problem, file=sys.stderr)
+        return BAD_COMMAND_LINE
+    from hybrid_sa.world_check import unfit_launch   # PyBullet only once the arguments are known good
     unfit = unfit_launch(argv)   # before roslaunch: nothing starts for a world that cannot give a trial
     if unfit:
         print("run_sim: %s" % unfit, file=sys.stderr)
-        return 2
+        return BAD_COMMAND_LINE
     interrupted, status = False, None
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
         status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end

@@ -35,7 +35,6 @@ gives the same points); a trial that failed to run is retried once in a batch of
 if it fails again its error row stays (named at the end, exit 1); a sweep resumes the finished rows
 of its own provenance (code, configs, worlds, suites, the spec), and refuses others unless --fresh.
 """
-import argparse
 import csv
 import dataclasses
 import functools
@@ -57,7 +56,7 @@ import yaml
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
-from hybrid_sa import world_check
+from hybrid_sa.arguments import Parser, launch_arguments, launch_file, nearest, positive
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -88,19 +87,12 @@ class Point:
 
 
 # --- what the launch file says -------------------------------------------------------------------
-def launch_path(launch):
-    """The launch file of ('hybrid_sa', FILE) or (PATH,); None for another package's."""
-    if len(launch) == 1:
-        return launch[0]
-    return os.path.join(prov.PACKAGE_ROOT, "launch", launch[1]) if launch[0] == "hybrid_sa" else None
-
-
 def launch_info(launch):
     """{config: node}, {node: params the launch sets}, {argument: default or None}, {arg: (config, key)}
     from the launch XML: which node loads config/<config>.yaml, which of its parameters the launch sets
     itself (from an argument: sweep that one), the arguments a user may give, and which node parameter
     an argument sets (its schema checks the argument's value)."""
-    path = launch_path(launch)
+    path = launch_file(launch)
     if path is None or not os.path.exists(path):
         return {}, {}, {}, {}
     root = ET.parse(path).getroot()
@@ -116,8 +108,7 @@ def launch_info(launch):
             value = p.get("value", "")
             if configs and value.startswith("$(arg ") and value.endswith(")"):
                 via[value[6:-1].strip()] = (configs[0], p.get("name"))
-    args = {a.get("name"): a.get("default") for a in root.findall("arg") if a.get("value") is None}
-    return nodes, owned, args, via
+    return nodes, owned, launch_arguments(path), via
 
 
 # --- the spec -------------------------------------------------------------------------------------
@@ -266,8 +257,13 @@ def load_sweep(name, launch=None, check_launch=True):
     """The spec as a dict with its `points`; SweepError naming every problem before anything runs."""
     path = spec_path(name)
     if not os.path.exists(path):
-        raise SweepError("no sweep spec %s" % path)
+        specs = suites.config_names("parameters")
+        raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (
+            name, nearest(name, specs), ", ".join(specs)) if path != name else "no sweep spec file %s" % path)
     spec = load_yaml(path)
+    if not isinstance(spec, dict) or "experiments" in spec:
+        raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (
+            path, "; it is a suite: run_experiments %s" % name if isinstance(spec, dict) else ""))
     spec.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     spec["path"] = os.path.abspath(path)
     spec["launch"] = tuple(launch or spec.get("launch") or runner.DEFAULT_LAUNCH)
@@ -299,7 +295,7 @@ def load_sweep(name, launch=None, check_launch=True):
         except (ValueError, OSError) as e:
             problems.append("point p%03d (%s): %s" % (i, point_label(v), e))
     combos = sorted({t.launch_extra for p in points for t in p.trials})
-    if check_launch and not problems and launch_path(spec["launch"]):
+    if check_launch and not problems and launch_file(spec["launch"]):
         problems += check_launch_args(spec["launch"], combos)
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
@@ -320,8 +316,12 @@ def make_point(pid, values, spec, nodes, loaded):
     loaded: {suite name: suite} of the points so far."""
     name = values.get("suite", spec.get("suite"))
     suite = loaded[name] = loaded.get(name) or suites.load_suite(name)
-    trials = suites.select(suite["trials"], suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
-                                                      for k, v in (spec.get("only") or {}).items()]))
+    only = suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
+                              for k, v in (spec.get("only") or {}).items()])
+    problems = suites.only_problems(suite["trials"], only)
+    if problems:
+        raise ValueError("only: " + "; ".join(problems))
+    trials = suites.select(suite["trials"], only)
     if "world" in values:
         trials = [t for t in trials if t.world == values["world"]]
     launch_args = {k[len(LAUNCH_PREFIX):]: str(v).lower() if isinstance(v, bool) else str(v)
@@ -483,6 +483,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
     work = [(p, g) for p in points for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
                                                        max(1, batch))]
+    from hybrid_sa import world_check   # PyBullet only where a world is checked
     try:
         world_check.refuse_unfit(t.launch_args() for _, g in work for t in g)   # before any batch starts
     except world_check.WorldUnfit as e:
@@ -563,23 +564,24 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
 
 # --- command line -----------------------------------------------------------------------------------
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
-                                 "spec over node parameters, launch arguments, worlds and suites) through "
-                                 "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
+    ap = Parser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
+                "spec over node parameters, launch arguments, worlds and suites) through "
+                "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
-    ap.add_argument("--engine", default="inproc", metavar="|".join(runner.ENGINES),
+    ap.add_argument("--engine", default="inproc", choices=runner.ENGINES,
                     help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
                          "node graph (README \"Two engines\")")
     ap.add_argument("--pool", choices=("ray", "local"), default="ray",
                     help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
                          "a pool of --jobs workers")
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
-    ap.add_argument("--jobs", "-j", type=int, default=1, help="parallel batches on this machine (not with --address)")
-    ap.add_argument("--limit", type=int, default=None, metavar="N", help="run only the first N points")
+    ap.add_argument("--jobs", "-j", type=positive(int), default=1,
+                    help="parallel batches on this machine (not with --address)")
+    ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N points")
     ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")
-    ap.add_argument("--batch", type=int, default=10, metavar="N", help="as run_experiments --batch")
-    ap.add_argument("--timeout", type=float, default=120.0, help="wall seconds per trial before it is killed")
+    ap.add_argument("--batch", type=positive(int), default=10, metavar="N", help="as run_experiments --batch")
+    ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds per trial before it is killed")
     ap.add_argument("--fresh", action="store_true", help="start over: the old results/<sweep>/ is moved aside")
     ap.add_argument("--list", action="store_true", help="print the points and exit")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from sweep.csv")

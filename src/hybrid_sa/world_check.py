@@ -392,29 +392,3 @@ def refuse_unfit(launches):
         except ValueError as e:
             raise WorldUnfit(str(e)) from None
         report.refuse()
-
-
-def main(argv=None):
-    """check_world FILE [--png PATH] [--start-z Z]: the checks and a short report; exit 2 when unfit."""
-    import argparse
-    import os
-    from hybrid_sa.sim.tags import write_png
-    from hybrid_sa.world import world_stem
-    ap = argparse.ArgumentParser(prog="check_world", description="Checks a world (a name under config/worlds/ "
-                                 "or a path to a .yaml) before any trial runs in it: %s" % __doc__.split("\n")[0])
-    ap.add_argument("world")
-    ap.add_argument("--png", default=None, help="the camera's view with the tags outlined (green: detected, red: "
-                                                "missed); default <world stem>_view.png here")
-    ap.add_argument("--start-z", type=float, default=0.0, help="sim.launch's start_z (0: the world's start)")
-    args = ap.parse_args(argv)
-    try:
-        report = inspect_file(args.world, args.start_z)
-    except ValueError as e:   # world.py: a malformed field
-        print("check_world: %s" % e)
-        return 2
-    print("\n".join(report.lines()))
-    if report.image is not None:
-        png = args.png or world_stem(args.world) + "_view.png"
-        write_png(png, report.image)
-        print("  camera view: %s" % os.path.abspath(png))
-    return 2 if report.errors else 0
