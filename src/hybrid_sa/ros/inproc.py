@@ -41,9 +41,8 @@ from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 # node name in sim.launch -> its parameter schema (config/<schema>.yaml)
 SCHEMAS = {"ur_control": "sim", "octomap": "octomap", "goal_detector": "tags", "sim_input": "sim_input",
            "sc": "sc", "ca": "ca", "blend": "blend", "trial_supervisor": "trial"}
+NODES = {schema: node for node, schema in SCHEMAS.items()}
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
-SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "sim_input": "sim_input", "myo": "myo_control",
-               "keyboard": "keyboard_teleop"}
 
 
 class EngineUnsupported(ValueError):
@@ -157,14 +156,13 @@ class Trials:
         # the SC waits for blend/weights when it is told to and a blend publishes them (wait_for_weights auto)
         mode = self.p["sc"]["wait_for_weights"] if self.sc else False
         self.weights_expected = mode is True or (mode == "auto" and self.blend is not None)
-        self.lockstep_timeouts = 0
 
     def check_orders(self):
         """The cross-node timeout and speed orders the nodes check at start."""
         values = {}
         for key in TIMEOUT_ORDER + tuple(k for group in SPEED_ORDER for k in group):
             schema, param = key.split("/")
-            node = {"sim": "ur_control", "trial": "trial_supervisor"}.get(schema, SPEED_NODES.get(schema, schema))
+            node = NODES.get(schema)
             if node in self.p and param in self.p[node]:
                 values[key] = self.p[node][param]
         problem = timeout_order_problem(values) or speed_order_problem(values)
@@ -270,7 +268,6 @@ class Trials:
             return True
         command = msgs.get(self.command_topic)
         if command is None:   # the graph would wait lockstep_timeout, then step with zero
-            self.lockstep_timeouts += 1
             sim.zeroed.zero("no ur/cmd_vel for tick", "tick %.4f", t.to_sec())
             v = [0.0, 0.0, 0.0]
         else:
