@@ -46,12 +46,24 @@ def rpy_matrix(rpy):
                      [-sp, cp * sr, cp * cr]])
 
 
-def axis_angle_matrix(axis, angle):
-    """Rodrigues: rotation by angle about the unit axis."""
+def skew_terms(axis):
+    """(K, K·K) of the unit axis, K its cross-product matrix: Rodrigues' constant terms."""
     x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
     k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    return k, k @ k
+
+
+def rodrigues(k, kk, angle):
+    """Rodrigues: I + sin·K + (1 − cos)·K·K, the rotation by angle about the unit axis of K (skew_terms)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.eye(3) + s * k + (1.0 - c) * kk
+
+
+def cross_rows(a, b):
+    """a × b over the last axis (broadcast), the products and differences np.cross takes, without its overhead."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def _floats(text, n, what):
@@ -168,6 +180,10 @@ class ArmModel:
         self.sphere_radius = np.asarray(sphere_radius, dtype=float)
         self.sphere_link = list(sphere_link)
         self.tip_joint, self.tip_offset = int(tip_joint), np.asarray(tip_offset, dtype=float)
+        # per-tick kinematics without Python loops over the joints: constants of the chain, once
+        self._skew = {i: skew_terms(j[4]) for i, j in enumerate(joints) if j[1] in ("revolute", "continuous")}
+        self._actuated = np.array(self.actuated, dtype=int)
+        self._prismatic = np.array([joints[i][1] == "prismatic" for i in self.actuated], dtype=bool)
 
     @classmethod
     def from_urdf(cls, urdf_text, links, tip="gripper", resolve=resolve_file_uri):
@@ -248,7 +264,7 @@ class ArmModel:
             R = R @ Rj
             axes.append(R @ axis)
             if kind in ("revolute", "continuous"):
-                R = R @ axis_angle_matrix(axis, values[i])
+                R = R @ rodrigues(*self._skew[i], values[i])
             elif kind == "prismatic":
                 t = t + R @ axis * values[i]
             rotations.append(R)
@@ -264,25 +280,19 @@ class ArmModel:
 
     def _jacobians(self, rotations, translations, axes, joint, points):
         """Linear Jacobians (n, 3, n_actuated) of points attached after joint (index) of the chain."""
-        J = np.zeros((len(points), 3, len(self.actuated)))
-        for column, i in enumerate(self.actuated):
-            moves = joint >= i                  # points on links after joint i move with it
-            if self.joints[i][1] == "prismatic":
-                J[moves, :, column] = axes[i]
-            else:
-                J[moves, :, column] = np.cross(axes[i], points[moves] - translations[i])
-        return J
+        actuated = self._actuated
+        moves = joint[:, None] >= actuated[None, :]   # (n, A): points on links after joint i move with it
+        a = axes[actuated]
+        columns = np.where(self._prismatic[:, None], a, cross_rows(a, points[:, None, :] - translations[actuated]))
+        return np.ascontiguousarray(np.where(moves[..., None], columns, 0.0).transpose(0, 2, 1))
 
     def tip_jacobian(self, rotations, translations, axes):
         """6 x n_actuated geometric Jacobian of the tip frame (linear; angular) in world."""
         tip = np.array([self.tip_joint])
         point = self._points(rotations, translations, tip, self.tip_offset[None])
         linear = self._jacobians(rotations, translations, axes, tip, point)[0]
-        angular = np.zeros_like(linear)
-        for column, i in enumerate(self.actuated):
-            if self.joints[i][1] != "prismatic" and self.tip_joint >= i:
-                angular[:, column] = axes[i]
-        return np.vstack([linear, angular])
+        turns = ~self._prismatic & (self.tip_joint >= self._actuated)
+        return np.vstack([linear, np.where(turns, axes[self._actuated].T, 0.0)])
 
     def spheres(self, q):
         """Sphere centres (n, 3) in world at joint positions q, and the tip's position (3,)."""
