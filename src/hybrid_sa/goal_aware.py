@@ -200,17 +200,35 @@ class GoalAwareAvoidance:
         cell = self._cell(x_o)
         if cell is None or not np.isfinite(self.fields[(goal, *cell)]):
             return None
-        res, origin = self.costmap.resolution, self.costmap.origin
-        (r, c), steps = cell, self.steps[goal]
-        path, length, wanted = [np.asarray(x_o, float)], 0.0, speed * times[-1]
-        while length < wanted and steps[r, c].any():   # each step is to a neighbour of lower, finite D: on the map
-            r, c = r + steps[r, c, 1], c + steps[r, c, 0]
-            path.append(origin + (np.array([c, r]) + 0.5) * res)
-            length += np.hypot(*(path[-1] - path[-2]))
-        path = np.array(path)
-        arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
+        res, wanted = self.costmap.resolution, speed * times[-1]
+        # k steps are at least (k - 1/2) res long (x_o to a neighbour's centre, then centre to centre): count steps
+        # reach `wanted`, twice as many if rounding says otherwise; D falls at each step, so no cell comes twice
+        limit = self.fields[goal].size
+        count = int(min(wanted / res, limit)) + 2 if wanted > 0 else 0
+        while True:
+            cells = self.descent(goal, cell, count)
+            path = np.vstack([np.asarray(x_o, float), self.costmap.origin + (cells + 0.5) * res])
+            arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
+            if count == 0 or len(cells) < count or arc[-1] >= wanted:   # no walk, its end, or far enough
+                break
+            count *= 2
+        far = np.flatnonzero(arc >= wanted)        # the walk stops at the first point as far as wanted along it
+        if len(far):
+            path, arc = path[:far[0] + 1], arc[:far[0] + 1]
         s = np.minimum(speed * np.asarray(times), arc[-1])
         return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
+
+    def descent(self, goal, cell, count):
+        """Eq. G.4's walk: (K, 2) integer (col, row) of up to `count` cells after `cell` (row, col), each the 8-neighbour
+        of least D_goal of the one before (eq. G.2); fewer where D stops falling (the goal's cell, or unreachable)."""
+        steps, (r, c), cells = self.steps[goal], cell, []
+        while len(cells) < count:
+            dc, dr = steps.item(r, c, 0), steps.item(r, c, 1)
+            if not (dc or dr):
+                break
+            r, c = r + dr, c + dc                  # a neighbour of lower, finite D: on the map
+            cells.append((c, r))
+        return np.array(cells, dtype=int).reshape(-1, 2)
 
     def _cell(self, xy):
         """(row, col) of the cell holding xy; None off the map."""
@@ -223,23 +241,22 @@ class GoalAwareAvoidance:
         return CandidateSpace(self.sampler)
 
     def sent(self, evaluation, space):
-        """Eq. G.6: (commands, safe, sent trajectories (N, T, D), cell term c_scale * sum of costs (N,), user
-        distance [m] (N,) of eq. 2.28) with every candidate sent at its sampled speed capped at |v_in|; the
-        thesis's own (rescaled) candidates while escaping an inscribed cell. The cell costs are the Evaluation's
-        own: both trajectories were looked up there."""
-        points, executed = evaluation.points, evaluation.executed
+        """Eq. G.6: (commands, safe, sampled (N,): the candidates sent at their sampled speed, whose trajectory is
+        S itself, else the rescaled one; cell term c_scale * sum of costs (N,), user distance [m] (N,) of eq. 2.28)
+        with every candidate sent at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates
+        while escaping an inscribed cell. The cell costs are the Evaluation's own: both trajectories were looked
+        up there."""
         costs = evaluation.costs[:, 0]                        # (N, T) along the sampled S (eq. 2.27)
         v = evaluation.velocities
         v_in = v[-1]
         u_dist = norm(v - v_in) * space.sampler.times.sum()
         cells = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale
         if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
-            return evaluation.commands, evaluation.safe, executed, cells, u_dist
+            return evaluation.commands, evaluation.safe, np.zeros(len(v), dtype=bool), cells, u_dist
         slower = norm(v) <= norm(v_in)
         commands = np.where(slower[:, None], v, evaluation.commands)
-        trajectories = np.where(slower[:, None, None], points, executed)
         safe = np.where(slower[:, None], costs, evaluation.costs[:, 1]).max(axis=1) < INSCRIBED
-        return commands, safe, trajectories, cells, u_dist
+        return commands, safe, slower, cells, u_dist
 
     def choose(self, evaluation, belief, space=None):
         """Eq. G.5-G.6: the Evaluation re-chosen (the same object when the thesis's choice stands: v_in kept).
@@ -258,16 +275,18 @@ class GoalAwareAvoidance:
         if weight == 0.0:
             return evaluation                      # no goal term: the thesis's answer
         space = space or self.planar()
-        commands, safe, trajectories, cells, u_user = self.sent(evaluation, space)
+        commands, safe, sampled, cells, u_user = self.sent(evaluation, space)
         if not safe.any():
             return evaluation
         way = self.way(g, x_o, space.sampler.times, norm(evaluation.velocities[user]))
         if way is None:
             return evaluation                      # the goal unreachable on the map: no information
-        reference = evaluation.points[user].copy()   # the user's trajectory x^u_j (eq. 2.27); in 3D its z is kept
-        reference[:, :2] = way
-        u_goal = norm(trajectories - reference).sum(axis=1)
-        cost = np.where(safe, cells + space.sampler.u_scale * ((1 - weight) * u_user + weight * u_goal), np.inf)
+        reference = evaluation.xy[:, user, 0].copy()   # the user's trajectory x^u_j (eq. 2.27); in 3D its z is kept
+        reference[:2] = way.T
+        rows = np.flatnonzero(safe)                # only safe candidates compete: the distance of those alone
+        u_goal = goal_distance(evaluation.xy, sampled, rows, reference)
+        cost = np.full(len(safe), np.inf)
+        cost[rows] = cells[rows] + space.sampler.u_scale * ((1 - weight) * u_user[rows] + weight * u_goal)
         if space.pick is None:
             return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
         best, acceptable = space.pick(commands, cost)
@@ -277,6 +296,15 @@ class GoalAwareAvoidance:
                                    cost=np.where(acceptable, cost, np.inf), best=best)
 
 
-def norm(v):
-    """|v| of (..., D) vectors by nested hypot (for D = 2 exactly np.hypot, as the planar sampler computes it)."""
-    return functools.reduce(np.hypot, np.moveaxis(np.asarray(v, float), -1, 0))
+def goal_distance(xy, sampled, rows, reference):
+    """Eq. G.5's sum_j |x_j - x^g_j| (K,) for the candidates `rows` of an Evaluation's xy (D, N, 2, T): x_j on the
+    sampled trajectory where `sampled`, else on the rescaled one (eq. G.6); reference (D, T) the x^g_j."""
+    xy = xy.take(rows, axis=1)
+    trajectories = np.where(sampled[rows, None], xy[:, :, 0], xy[:, :, 1])     # (D, K, T)
+    return norm(trajectories - reference[:, None, :], axis=0).sum(axis=1)
+
+
+def norm(v, axis=-1):
+    """|v| of vectors along axis (the last: (..., D)) by nested hypot (for D = 2 exactly np.hypot, as the planar
+    sampler computes it)."""
+    return functools.reduce(np.hypot, np.moveaxis(np.asarray(v, float), axis, 0))

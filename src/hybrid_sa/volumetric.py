@@ -180,6 +180,7 @@ class VolumetricEvaluation(Evaluation):
     """Evaluation with the arm check: arm_safe[i] for the candidates checked (True where not checked)."""
     arm_safe: np.ndarray = None
     arm_checked: int = 0
+    arm_tested: np.ndarray = None   # (N,) bool: the candidates checked (there arm_safe is the check's verdict)
 
 
 @dataclass
@@ -224,33 +225,48 @@ class VolumetricSampler:
         safe = surviving(costs, self.escape_inscribed)
         u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
         cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
-        best, arm_safe, checked = -1, np.ones(len(velocities), dtype=bool), 0
+        best, arm_safe, tested = -1, np.ones(len(velocities), dtype=bool), np.zeros(len(velocities), dtype=bool)
         if safe.any():
             if arm is None:
                 best = int(np.argmin(cost))
             else:
-                best, arm_safe, checked = self.first_arm_clear(costmap, arm, commands, cost)
+                best, arm_safe, tested = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)
-        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe, checked)
+        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe,
+                                    int(tested.sum()), tested)
 
-    def first_arm_clear(self, costmap, arm, commands, cost):
+    def first_arm_clear(self, costmap, arm, commands, cost, known=None):
         """Eq. 2.27A over the finite-cost candidates in order of cost until one passes: (its index or -1,
-        arm_safe (N,) with True where not checked, how many were checked). The best first (free space: it
-        passes), then batches of arm_batch."""
+        arm_safe (N,) with True where not checked, which were checked (N,)). The best first (free space: it
+        passes), then batches of arm_batch. known (N,) int8: verdicts already had (1 clear, 0 not, -1 none),
+        taken instead of checking again (a verdict depends on the command alone: arm_verdicts)."""
         order = np.argsort(cost, kind="stable")[:int(np.isfinite(cost).sum())]
         arm_safe = np.ones(len(cost), dtype=bool)
+        tested = np.zeros(len(cost), dtype=bool)
+        known = np.full(len(cost), -1, dtype=np.int8) if known is None else known
+        now = self.arm_distances(costmap, arm)
         bounds = [0, 1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)) + [len(order)]
         for start, stop in zip(bounds[:-1], bounds[1:]):
             batch = order[start:stop]
-            ok = self.arm_clear(costmap, arm, commands[batch])
+            ok = known[batch] > 0
+            todo = known[batch] < 0
+            if todo.any():
+                ok[todo] = self.spheres_clear(costmap, arm, commands[batch[todo]], now)
             arm_safe[batch] = ok
+            tested[batch] = True
             if ok.any():
-                return int(batch[np.argmax(ok)]), arm_safe, stop
-        return -1, arm_safe, len(order)
+                return int(batch[np.argmax(ok)]), arm_safe, tested
+        return -1, arm_safe, tested
 
-    def candidate_space(self, costmap, arm=None):
-        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): this sampler, the arm check best-first."""
-        pick = None if arm is None else (lambda commands, cost: self.first_arm_clear(costmap, arm, commands, cost)[:2])
+    def candidate_space(self, costmap, arm=None, evaluation=None):
+        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): this sampler, the arm check best-first;
+        with `evaluation` (this sampler's, on this costmap and arm) its arm verdicts are reused (arm_verdicts)."""
+        if arm is None:
+            return CandidateSpace(self)
+
+        def pick(commands, cost):
+            known = None if evaluation is None else arm_verdicts(evaluation, commands)
+            return self.first_arm_clear(costmap, arm, commands, cost, known)[:2]
         return CandidateSpace(self, pick)
 
     def arm_clear(self, costmap, arm, commands):
@@ -259,15 +275,30 @@ class VolumetricSampler:
         With escape_inscribed, a sphere already within its radius + arm_padding of an obstacle (the bounding
         spheres are conservative: it need not touch) may go on as long as it gets no closer than it is now;
         without, every candidate fails and the arm freezes there for good."""
+        return self.spheres_clear(costmap, arm, commands, self.arm_distances(costmap, arm))
+
+    def arm_distances(self, costmap, arm):
+        """The spheres' distances (S,) to the nearest lethal voxel now, for escape_inscribed (None without it)."""
+        return costmap.distance_at_xyz(*arm.centres.T) if self.escape_inscribed else None
+
+    def spheres_clear(self, costmap, arm, commands, now):
+        """arm_clear with the spheres' distances now (arm_distances) given: each command's verdict alone."""
         rates = np.einsum("sij,kj->ksi", arm.M, commands)                    # (K, S, 3)
-        points = arm.centres[None, :, None, :] + rates[:, :, None, :] * self.arm_times[None, None, :, None]
-        d = costmap.distance_at_xyz(points[..., 0], points[..., 1], points[..., 2])   # (K, S, T)
+        # c_s + t·M_s·v per axis (K, S, T): contiguous arrays for the lookup
+        xyz = [arm.centres[None, :, None, a] + rates[:, :, None, a] * self.arm_times for a in range(3)]
+        d = costmap.distance_at_xyz(*xyz)
         blocked = d <= (arm.radii + self.arm_padding)[None, :, None]
-        if self.escape_inscribed:
-            now = costmap.distance_at_xyz(*arm.centres.T)[None, :, None]
-            blocked &= d < now
+        if now is not None:
+            blocked &= d < now[None, :, None]
         return ~np.any(blocked, axis=(1, 2))
 
     def safe_velocity(self, costmap, position, v_in, arm=None):
         """v_safe (3,) to send, zeros when none survives."""
         return self.evaluate(costmap, position, v_in, arm).velocity
+
+
+def arm_verdicts(evaluation, commands):
+    """(N,) int8: the VolumetricEvaluation's arm verdict (1 clear, 0 not) where commands[i] is the command it
+    checked, else -1 (unchecked, or another command, e.g. a re-choice's slower one, eq. G.6)."""
+    same = evaluation.arm_tested & np.all(commands == evaluation.commands, axis=1)
+    return np.where(same, evaluation.arm_safe.astype(np.int8), np.int8(-1))

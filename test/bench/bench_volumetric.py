@@ -94,7 +94,7 @@ def benchmarks():
             centres, M = arm.motion(q, law)
             motion = ArmMotion(centres, arm.sphere_radius, M)
             thesis = sampler.evaluate(cm3, pose, V_IN, motion)
-            return thesis, aware.choose(thesis, belief, sampler.candidate_space(cm3, motion))
+            return thesis, aware.choose(thesis, belief, sampler.candidate_space(cm3, motion, thesis))
         thesis, chosen = decide_goal_aware()
         yield ("ca3d: hybrid_goal's decision (the same, then eq. G.5-G.6 and the arm check again), %s (%s)" % (
             name, "re-chosen" if chosen is not thesis else "the volumetric CA's answer kept"),

@@ -164,7 +164,7 @@ class VolumetricCA:
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x, v_in, arm)
         if rechoose is not None:
-            evaluation = rechoose(evaluation, space=self.sampler.candidate_space(costmap, arm))
+            evaluation = rechoose(evaluation, space=self.sampler.candidate_space(costmap, arm, evaluation))
         if evaluation.best < 0 and np.any(v_in):
             warn_throttled("ca_no_trajectory_3d", "CA volumetric: no safe trajectory from (%.3f, %.3f, %.3f) "
                            "(gripper cost %d, %d candidate(s) failed the arm check); stopping", x[0], x[1], x[2],
