@@ -299,9 +299,11 @@ class GoalAwareAvoidance:
 def goal_distance(xy, sampled, rows, reference):
     """Eq. G.5's sum_j |x_j - x^g_j| (K,) for the candidates `rows` of an Evaluation's xy (D, N, 2, T): x_j on the
     sampled trajectory where `sampled`, else on the rescaled one (eq. G.6); reference (D, T) the x^g_j."""
-    xy = xy.take(rows, axis=1)
-    trajectories = np.where(sampled[rows, None], xy[:, :, 0], xy[:, :, 1])     # (D, K, T)
-    return norm(trajectories - reference[:, None, :], axis=0).sum(axis=1)
+    dims, n, _, times = xy.shape
+    which = 2 * rows + np.where(sampled[rows], 0, 1)     # rows of xy as (D, N * 2, T): [sampled, rescaled] per candidate
+    offsets = xy.reshape(dims, 2 * n, times).take(which, axis=1)   # (D, K, T), one gather
+    offsets -= reference[:, None, :]
+    return norm(offsets, axis=0).sum(axis=1)
 
 
 def norm(v, axis=-1):

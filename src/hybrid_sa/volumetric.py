@@ -150,27 +150,37 @@ class Costmap3D:
         costs[reach] = inflation_cost(to_cost[reach], resolution, inscribed_radius, cost_scaling_factor)
         return cls(costs, to_cost * resolution, resolution, origin)
 
-    def _index(self, xs, ys, zs):
-        f = [(np.asarray(v, dtype=float) - self.origin[a]) / self.resolution for a, v in enumerate((xs, ys, zs))]
+    def _index(self, points):
+        """(flat voxel index, in_xy, below, above) of points (3, ...) [m]; NaN counts as below: unsafe."""
+        points = np.asarray(points, dtype=float)
+        f = (points - self.origin.reshape((3,) + (1,) * (points.ndim - 1))) / self.resolution
         nz, ny, nx = self.costs.shape
         in_xy = (f[0] >= 0) & (f[0] < nx) & (f[1] >= 0) & (f[1] < ny)
-        below, above = ~(f[2] >= 0), f[2] >= nz   # NaN counts as below: unsafe
+        below, above = ~(f[2] >= 0), f[2] >= nz
         with np.errstate(invalid="ignore"):
-            flat = (f[2].astype(np.intp) * ny + f[1].astype(np.intp)) * nx + f[0].astype(np.intp)
-        return flat, in_xy, below, above
+            i = f.astype(np.intp)
+        return (i[2] * ny + i[1]) * nx + i[0], in_xy, below, above
 
     def cost_at_xyz(self, xs, ys, zs):
         """Costs at points given as three arrays of one shape; off the map 255, above its top free."""
-        flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = np.array(self.costs.ravel().take(flat, mode="clip"))   # an array also for scalar points
+        return self.cost_at(np.stack(np.broadcast_arrays(xs, ys, zs)))
+
+    def cost_at(self, points):
+        """cost_at_xyz of points (3, ...): one array, as the samplers hold them."""
+        flat, in_xy, below, above = self._index(points)
+        out = np.asarray(self.costs.ravel().take(flat, mode="clip"))   # an array also for a single point
         out[above | below] = FREE_SPACE
         out[~in_xy] = NO_INFORMATION
         return out
 
     def distance_at_xyz(self, xs, ys, zs):
         """Distance [m] to the nearest lethal voxel; inf outside the map (module docstring)."""
-        flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = np.array(self.distance.ravel().take(flat, mode="clip"))
+        return self.distance_at(np.stack(np.broadcast_arrays(xs, ys, zs)))
+
+    def distance_at(self, points):
+        """distance_at_xyz of points (3, ...)."""
+        flat, in_xy, below, above = self._index(points)
+        out = np.asarray(self.distance.ravel().take(flat, mode="clip"))
         out[~in_xy | below | above] = np.inf
         return out
 
@@ -221,7 +231,7 @@ class VolumetricSampler:
         v_in = np.asarray(v_in, float).reshape(3)
         v_norm = np.linalg.norm(v_in)
         velocities, commands, xyz = candidates(self, x_o, v_in, v_norm)
-        costs = costmap.cost_at_xyz(xyz[0], xyz[1], xyz[2])
+        costs = costmap.cost_at(xyz)
         safe = surviving(costs, self.escape_inscribed)
         u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
         cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
@@ -279,14 +289,16 @@ class VolumetricSampler:
 
     def arm_distances(self, costmap, arm):
         """The spheres' distances (S,) to the nearest lethal voxel now, for escape_inscribed (None without it)."""
-        return costmap.distance_at_xyz(*arm.centres.T) if self.escape_inscribed else None
+        return costmap.distance_at(arm.centres.T) if self.escape_inscribed else None
 
     def spheres_clear(self, costmap, arm, commands, now):
         """arm_clear with the spheres' distances now (arm_distances) given: each command's verdict alone."""
         rates = np.einsum("sij,kj->ksi", arm.M, commands)                    # (K, S, 3)
-        # c_s + t·M_s·v per axis (K, S, T): contiguous arrays for the lookup
-        xyz = [arm.centres[None, :, None, a] + rates[:, :, None, a] * self.arm_times for a in range(3)]
-        d = costmap.distance_at_xyz(*xyz)
+        # c_s + t·M_s·v as (3, K, S, T), written in place: one contiguous array for the lookup
+        xyz = np.multiply(np.moveaxis(rates, -1, 0)[..., None], self.arm_times,
+                          out=np.empty((3,) + rates.shape[:2] + self.arm_times.shape))
+        xyz += arm.centres.T[:, None, :, None]
+        d = costmap.distance_at(xyz)
         blocked = d <= (arm.radii + self.arm_padding)[None, :, None]
         if now is not None:
             blocked &= d < now[None, :, None]
