@@ -203,9 +203,11 @@ def closed_loop_3d(world, goal, error, belief, seconds=12.0, arm_offset=None):
         arm = None if arm_offset is None else ArmMotion((x + arm_offset)[None], np.array([0.05]), np.eye(3)[None])
         evaluation = VSAMPLER.evaluate(cm, x, v_in, arm)
         if belief is not None:
-            chosen = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm))
+            chosen = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm, evaluation))   # as the node
             if arm is not None:
                 assert chosen.best < 0 or VSAMPLER.arm_clear(cm, arm, chosen.velocity[None])[0], "arm swung in"
+                fresh = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm))   # every verdict anew
+                assert fresh.best == chosen.best and np.array_equal(fresh.cost, chosen.cost)
                 blind = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm))
                 overruled += bool(blind.best >= 0 and not VSAMPLER.arm_clear(cm, arm, blind.velocity[None])[0])
             evaluation = chosen
