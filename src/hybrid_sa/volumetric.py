@@ -47,7 +47,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from hybrid_sa.avoidance import STOP_EPS, Evaluation, candidates, surviving, trajectory_cost
-from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, cell_distance, inflation_cost
+from hybrid_sa.costmap import FREE_SPACE, NO_INFORMATION, cell_distance, inflation_cost
 from hybrid_sa.goal_aware import CandidateSpace
 
 UNKNOWN, FREE, OCCUPIED = 0, 1, 2
@@ -150,27 +150,37 @@ class Costmap3D:
         costs[reach] = inflation_cost(to_cost[reach], resolution, inscribed_radius, cost_scaling_factor)
         return cls(costs, to_cost * resolution, resolution, origin)
 
-    def _index(self, xs, ys, zs):
-        f = [(np.asarray(v, dtype=float) - self.origin[a]) / self.resolution for a, v in enumerate((xs, ys, zs))]
+    def _index(self, points):
+        """(flat voxel index, in_xy, below, above) of points (3, ...) [m]; NaN counts as below: unsafe."""
+        points = np.asarray(points, dtype=float)
+        f = (points - self.origin.reshape((3,) + (1,) * (points.ndim - 1))) / self.resolution
         nz, ny, nx = self.costs.shape
         in_xy = (f[0] >= 0) & (f[0] < nx) & (f[1] >= 0) & (f[1] < ny)
-        below, above = ~(f[2] >= 0), f[2] >= nz   # NaN counts as below: unsafe
+        below, above = ~(f[2] >= 0), f[2] >= nz
         with np.errstate(invalid="ignore"):
-            flat = (f[2].astype(np.intp) * ny + f[1].astype(np.intp)) * nx + f[0].astype(np.intp)
-        return flat, in_xy, below, above
+            i = f.astype(np.intp)
+        return (i[2] * ny + i[1]) * nx + i[0], in_xy, below, above
 
     def cost_at_xyz(self, xs, ys, zs):
         """Costs at points given as three arrays of one shape; off the map 255, above its top free."""
-        flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = np.array(self.costs.ravel().take(flat, mode="clip"))   # an array also for scalar points
+        return self.cost_at(np.stack(np.broadcast_arrays(xs, ys, zs)))
+
+    def cost_at(self, points):
+        """cost_at_xyz of points (3, ...): one array, as the samplers hold them."""
+        flat, in_xy, below, above = self._index(points)
+        out = np.asarray(self.costs.ravel().take(flat, mode="clip"))   # an array also for a single point
         out[above | below] = FREE_SPACE
         out[~in_xy] = NO_INFORMATION
         return out
 
     def distance_at_xyz(self, xs, ys, zs):
         """Distance [m] to the nearest lethal voxel; inf outside the map (module docstring)."""
-        flat, in_xy, below, above = self._index(xs, ys, zs)
-        out = np.array(self.distance.ravel().take(flat, mode="clip"))
+        return self.distance_at(np.stack(np.broadcast_arrays(xs, ys, zs)))
+
+    def distance_at(self, points):
+        """distance_at_xyz of points (3, ...)."""
+        flat, in_xy, below, above = self._index(points)
+        out = np.asarray(self.distance.ravel().take(flat, mode="clip"))
         out[~in_xy | below | above] = np.inf
         return out
 
@@ -180,6 +190,7 @@ class VolumetricEvaluation(Evaluation):
     """Evaluation with the arm check: arm_safe[i] for the candidates checked (True where not checked)."""
     arm_safe: np.ndarray = None
     arm_checked: int = 0
+    arm_tested: np.ndarray = None   # (N,) bool: the candidates checked (there arm_safe is the check's verdict)
 
 
 @dataclass
@@ -220,37 +231,52 @@ class VolumetricSampler:
         v_in = np.asarray(v_in, float).reshape(3)
         v_norm = np.linalg.norm(v_in)
         velocities, commands, xyz = candidates(self, x_o, v_in, v_norm)
-        costs = costmap.cost_at_xyz(xyz[0], xyz[1], xyz[2])
+        costs = costmap.cost_at(xyz)
         safe = surviving(costs, self.escape_inscribed)
         u_dist = np.linalg.norm(velocities - v_in, axis=1) * self.times.sum()
         cost = trajectory_cost(costs, safe, u_dist, self.c_scale, self.u_scale)
-        best, arm_safe, checked = -1, np.ones(len(velocities), dtype=bool), 0
+        best, arm_safe, tested = -1, np.ones(len(velocities), dtype=bool), np.zeros(len(velocities), dtype=bool)
         if safe.any():
             if arm is None:
                 best = int(np.argmin(cost))
             else:
-                best, arm_safe, checked = self.first_arm_clear(costmap, arm, commands, cost)
+                best, arm_safe, tested = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)
-        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe, checked)
+        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe,
+                                    int(tested.sum()), tested)
 
-    def first_arm_clear(self, costmap, arm, commands, cost):
+    def first_arm_clear(self, costmap, arm, commands, cost, known=None):
         """Eq. 2.27A over the finite-cost candidates in order of cost until one passes: (its index or -1,
-        arm_safe (N,) with True where not checked, how many were checked). The best first (free space: it
-        passes), then batches of arm_batch."""
+        arm_safe (N,) with True where not checked, which were checked (N,)). The best first (free space: it
+        passes), then batches of arm_batch. known (N,) int8: verdicts already had (1 clear, 0 not, -1 none),
+        taken instead of checking again (a verdict depends on the command alone: arm_verdicts)."""
         order = np.argsort(cost, kind="stable")[:int(np.isfinite(cost).sum())]
         arm_safe = np.ones(len(cost), dtype=bool)
+        tested = np.zeros(len(cost), dtype=bool)
+        known = np.full(len(cost), -1, dtype=np.int8) if known is None else known
+        now = self.arm_distances(costmap, arm)
         bounds = [0, 1] + list(range(1 + self.arm_batch, len(order), self.arm_batch)) + [len(order)]
         for start, stop in zip(bounds[:-1], bounds[1:]):
             batch = order[start:stop]
-            ok = self.arm_clear(costmap, arm, commands[batch])
+            ok = known[batch] > 0
+            todo = known[batch] < 0
+            if todo.any():
+                ok[todo] = self.spheres_clear(costmap, arm, commands[batch[todo]], now)
             arm_safe[batch] = ok
+            tested[batch] = True
             if ok.any():
-                return int(batch[np.argmax(ok)]), arm_safe, stop
-        return -1, arm_safe, len(order)
+                return int(batch[np.argmax(ok)]), arm_safe, tested
+        return -1, arm_safe, tested
 
-    def candidate_space(self, costmap, arm=None):
-        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): this sampler, the arm check best-first."""
-        pick = None if arm is None else (lambda commands, cost: self.first_arm_clear(costmap, arm, commands, cost)[:2])
+    def candidate_space(self, costmap, arm=None, evaluation=None):
+        """These candidates for the goal-aware choice (hybrid_sa.goal_aware): this sampler, the arm check best-first;
+        with `evaluation` (this sampler's, on this costmap and arm) its arm verdicts are reused (arm_verdicts)."""
+        if arm is None:
+            return CandidateSpace(self)
+
+        def pick(commands, cost):
+            known = None if evaluation is None else arm_verdicts(evaluation, commands)
+            return self.first_arm_clear(costmap, arm, commands, cost, known)[:2]
         return CandidateSpace(self, pick)
 
     def arm_clear(self, costmap, arm, commands):
@@ -259,15 +285,32 @@ class VolumetricSampler:
         With escape_inscribed, a sphere already within its radius + arm_padding of an obstacle (the bounding
         spheres are conservative: it need not touch) may go on as long as it gets no closer than it is now;
         without, every candidate fails and the arm freezes there for good."""
+        return self.spheres_clear(costmap, arm, commands, self.arm_distances(costmap, arm))
+
+    def arm_distances(self, costmap, arm):
+        """The spheres' distances (S,) to the nearest lethal voxel now, for escape_inscribed (None without it)."""
+        return costmap.distance_at(arm.centres.T) if self.escape_inscribed else None
+
+    def spheres_clear(self, costmap, arm, commands, now):
+        """arm_clear with the spheres' distances now (arm_distances) given: each command's verdict alone."""
         rates = np.einsum("sij,kj->ksi", arm.M, commands)                    # (K, S, 3)
-        points = arm.centres[None, :, None, :] + rates[:, :, None, :] * self.arm_times[None, None, :, None]
-        d = costmap.distance_at_xyz(points[..., 0], points[..., 1], points[..., 2])   # (K, S, T)
+        # c_s + t·M_s·v as (3, K, S, T), written in place: one contiguous array for the lookup
+        xyz = np.multiply(np.moveaxis(rates, -1, 0)[..., None], self.arm_times,
+                          out=np.empty((3,) + rates.shape[:2] + self.arm_times.shape))
+        xyz += arm.centres.T[:, None, :, None]
+        d = costmap.distance_at(xyz)
         blocked = d <= (arm.radii + self.arm_padding)[None, :, None]
-        if self.escape_inscribed:
-            now = costmap.distance_at_xyz(*arm.centres.T)[None, :, None]
-            blocked &= d < now
+        if now is not None:
+            blocked &= d < now[None, :, None]
         return ~np.any(blocked, axis=(1, 2))
 
     def safe_velocity(self, costmap, position, v_in, arm=None):
         """v_safe (3,) to send, zeros when none survives."""
         return self.evaluate(costmap, position, v_in, arm).velocity
+
+
+def arm_verdicts(evaluation, commands):
+    """(N,) int8: the VolumetricEvaluation's arm verdict (1 clear, 0 not) where commands[i] is the command it
+    checked, else -1 (unchecked, or another command, e.g. a re-choice's slower one, eq. G.6)."""
+    same = evaluation.arm_tested & np.all(commands == evaluation.commands, axis=1)
+    return np.where(same, evaluation.arm_safe.astype(np.int8), np.int8(-1))
