@@ -79,13 +79,14 @@ def _first_difference(a, b):
 PUBLISHED = os.path.join("docs", "results", "engines")
 
 
-def verdict(suite, graph_dir, inproc_dir, walls=None, jobs=None):
-    """The comparison of one suite's two runs as a record: trials, differences, provenance of each run."""
+def verdict(suite, graph_dir, inproc_dir, walls=None, jobs=None, notes=()):
+    """The comparison of one suite's two runs as a record: trials, differences, provenance of each run, and
+    notes on how the runs were made (e.g. trials rerun)."""
     rows = {"graph": read_rows(graph_dir), "inproc": read_rows(inproc_dir)}
     return {"suite": suite, "trials": len(rows["graph"]), "ok": sum(r.get("status") == "ok" for r in rows["graph"].values()),
             "differences": ["%s: %s" % d for d in differences(graph_dir, inproc_dir)],
             "provenance": {e: sorted({r.get("provenance", "") for r in rows[e].values()}) for e in rows},
-            "wall_s": walls, "jobs": jobs}
+            "wall_s": walls, "jobs": jobs, "notes": list(notes)}
 
 
 def publish(record, root="."):
@@ -120,6 +121,8 @@ def engines_page(records):
             "%.0f" % walls["graph"] if walls.get("graph") else "", "%.0f" % walls["inproc"] if walls.get("inproc") else "",
             r.get("jobs") or ""))
     for r in records:
+        if r.get("notes"):
+            lines += ["", "## %s: how it was run" % r["suite"], ""] + ["- " + n for n in r["notes"]]
         if r["differences"]:
             lines += ["", "## %s: differences" % r["suite"], ""] + ["- " + d for d in r["differences"]]
     return "\n".join(lines) + "\n"
@@ -136,6 +139,7 @@ def main(argv=None):
     ap.add_argument("--compare", nargs=2, metavar=("GRAPH_DIR", "INPROC_DIR"),
                     help="compare these results folders of the suite instead of running it")
     ap.add_argument("--publish", action="store_true", help="write docs/results/engines/<suite>.json, docs/engines.md")
+    ap.add_argument("--note", action="append", default=[], help="a line on how the runs were made (published)")
     args = ap.parse_args(argv)
     suite = load_suite(args.suite)
     walls = None
@@ -156,7 +160,7 @@ def main(argv=None):
             run_suite(suite, os.path.join(args.out, engine), args.jobs, only, progress=False, fresh=True, engine=engine)
             walls[engine] = round(time.monotonic() - start, 1)
         graph_dir, inproc_dir = (os.path.join(args.out, e, suite["name"]) for e in ("graph", "inproc"))
-    record = verdict(suite["name"], graph_dir, inproc_dir, walls, None if args.compare else args.jobs)
+    record = verdict(suite["name"], graph_dir, inproc_dir, walls, None if args.compare else args.jobs, args.note)
     for line in record["differences"]:
         print("engine_check: %s" % line)
     print("engine_check: %d trial(s) of %s%s: %s" % (
