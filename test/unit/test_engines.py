@@ -136,3 +136,22 @@ def test_a_trial_whose_perception_failed_does_not_run_in_process(tmp_path):
     assert results == []
     assert problem.startswith("did not run: perception failed at the first frame: /goals: no goal detected")
     assert not os.path.exists(tmp_path / "series" / "hybrid_hidden_sim_tick_box0_0.json")
+
+
+def test_the_deciding_ticks_late_contact_on_the_graph_is_named_not_failed(tmp_path):
+    a = _results(str(tmp_path / "graph"), series="t,x,in_contact\n0,0.1,0.0\n0.017,0.1,0.0\n")
+    b = _results(str(tmp_path / "inproc"), series="t,x,in_contact\n0,0.1,0.0\n0.017,0.1,1.0\n")
+    races = []
+    assert engine_check.differences(a, b, races) == [] and races == [TRIAL]
+    # the other way round, an earlier row, or another column as well: a difference
+    for g, i in (("0.017,0.1,1.0", "0.017,0.1,0.0"), ("0.017,0.2,0.0", "0.017,0.1,1.0")):
+        shutil.rmtree(a)
+        shutil.rmtree(b)
+        _results(a, series="t,x,in_contact\n0,0.1,0.0\n%s\n" % g)
+        _results(b, series="t,x,in_contact\n0,0.1,0.0\n%s\n" % i)
+        assert engine_check.differences(a, b, []) != []
+    shutil.rmtree(a)
+    shutil.rmtree(b)
+    _results(a, series="t,x,in_contact\n0,0.1,0.0\n0.017,0.1,0.0\n")
+    _results(b, series="t,x,in_contact\n0,0.1,1.0\n0.017,0.1,0.0\n")
+    assert engine_check.differences(a, b, []) != []

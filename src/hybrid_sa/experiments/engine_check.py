@@ -4,7 +4,11 @@
 engine-check; CI) runs the suite's selected trials once per engine into DIR/graph and DIR/inproc and
 compares, trial by trial: the trials.csv row (every column but provenance: its id is the same, the record
 names the engine), the per-tick series CSV byte for byte, and the series JSON but its wall-clock figures
-and provenance. `--compare GRAPH INPROC` compares two results folders of a suite already run instead.
+and provenance. One graph-side race is named, not failed: the supervisor ends a trial without a
+guarantee that ur/contacts of the deciding tick has arrived (contacts are events, not a per-tick
+channel), so the last row's in_contact can be lower on the graph than in-process, and nothing else differ
+(known_race; a contact that opens a collision episode at that tick would change the row: a difference).
+`--compare GRAPH INPROC` compares two results folders of a suite already run instead.
 `--publish` writes the verdict to docs/results/engines/<suite>.json and regenerates docs/engines.md from
 every such file. Exit 0 when everything is equal, 1 with each difference named, 2 when nothing to compare.
 """
@@ -32,8 +36,23 @@ def _read(path, mode="rb"):
         return None
 
 
-def differences(graph_dir, inproc_dir):
-    """[(trial id, what differs)] between two results folders of one suite (empty: equal)."""
+def known_race(csv_g, csv_i):
+    """Whether two series CSVs differ only in the last row's in_contact, lower on the graph (module docstring)."""
+    lines_g, lines_i = csv_g.decode().splitlines(), csv_i.decode().splitlines()
+    if len(lines_g) != len(lines_i) or len(lines_g) < 2 or lines_g[:-1] != lines_i[:-1]:
+        return False
+    header = lines_g[0].split(",")
+    last_g, last_i = lines_g[-1].split(","), lines_i[-1].split(",")
+    differ = [header[k] for k, (a, b) in enumerate(zip(last_g, last_i)) if a != b]
+    if differ != ["in_contact"]:
+        return False
+    k = header.index("in_contact")
+    return float(last_g[k]) < float(last_i[k])
+
+
+def differences(graph_dir, inproc_dir, races=None):
+    """[(trial id, what differs)] between two results folders of one suite (empty: equal); the trials whose
+    series differ only by the known race are appended to `races` instead."""
     out = []
     rows_g, rows_i = read_rows(graph_dir), read_rows(inproc_dir)
     for trial in sorted(set(rows_g) | set(rows_i)):
@@ -51,7 +70,11 @@ def differences(graph_dir, inproc_dir):
         series_i = os.path.join(inproc_dir, "series", trial)
         csv_g, csv_i = _read(series_g + ".csv"), _read(series_i + ".csv")
         if csv_g != csv_i:
-            out.append((trial, "series CSV %s" % _first_difference(csv_g, csv_i)))
+            if csv_g is not None and csv_i is not None and known_race(csv_g, csv_i):
+                if races is not None:
+                    races.append(trial)
+            else:
+                out.append((trial, "series CSV %s" % _first_difference(csv_g, csv_i)))
         json_g, json_i = (_json(_read(p + ".json", "r")) for p in (series_g, series_i))
         for key in sorted(set(json_g) | set(json_i)):
             if key not in JSON_EXEMPT and json_g.get(key) != json_i.get(key):
@@ -83,8 +106,10 @@ def verdict(suite, graph_dir, inproc_dir, walls=None, jobs=None, notes=()):
     """The comparison of one suite's two runs as a record: trials, differences, provenance of each run, and
     notes on how the runs were made (e.g. trials rerun)."""
     rows = {"graph": read_rows(graph_dir), "inproc": read_rows(inproc_dir)}
+    races = []
+    found = differences(graph_dir, inproc_dir, races)
     return {"suite": suite, "trials": len(rows["graph"]), "ok": sum(r.get("status") == "ok" for r in rows["graph"].values()),
-            "differences": ["%s: %s" % d for d in differences(graph_dir, inproc_dir)],
+            "differences": ["%s: %s" % d for d in found], "known_races": races,
             "provenance": {e: sorted({r.get("provenance", "") for r in rows[e].values()}) for e in rows},
             "wall_s": walls, "jobs": jobs, "notes": list(notes)}
 
@@ -121,6 +146,10 @@ def engines_page(records):
             "%.0f" % walls["graph"] if walls.get("graph") else "", "%.0f" % walls["inproc"] if walls.get("inproc") else "",
             r.get("jobs") or ""))
     for r in records:
+        if r.get("known_races"):
+            lines += ["", "## %s: the deciding tick's contact, late on the graph" % r["suite"], "",
+                      "Series equal but for the last row's in_contact, lower on the graph (the supervisor does not "
+                      "wait for that tick's ur/contacts): %s." % ", ".join(r["known_races"])]
         if r.get("notes"):
             lines += ["", "## %s: how it was run" % r["suite"], ""] + ["- " + n for n in r["notes"]]
         if r["differences"]:
@@ -163,6 +192,9 @@ def main(argv=None):
     record = verdict(suite["name"], graph_dir, inproc_dir, walls, None if args.compare else args.jobs, args.note)
     for line in record["differences"]:
         print("engine_check: %s" % line)
+    for trial in record["known_races"]:
+        print("engine_check: %s: the deciding tick's contact came late on the graph (its last in_contact only; "
+              "a graph-side race, not a difference)" % trial)
     print("engine_check: %d trial(s) of %s%s: %s" % (
         record["trials"], suite["name"], ", graph %.0f s, inproc %.0f s (%d jobs)" % (
             walls["graph"], walls["inproc"], args.jobs) if walls else "",
