@@ -58,10 +58,10 @@ def floor():
         for name, fn in saved.items():
             setattr(blend_node, name, _timed(blend_samples, fn))
         trials.ca.sampler.evaluate = _timed(stages["CA"], trials.ca.sampler.evaluate)
+        trials.sc.shared.step = _timed(stages["SC"], trials.sc.shared.step)   # one SharedControl per trial
         try:
             while not trials.tick():
-                trials.sc.shared.step = getattr(trials.sc.shared.step, "__wrapped__", trials.sc.shared.step)
-                trials.sc.shared.step = _timed(stages["SC"], trials.sc.shared.step)
+                pass
         finally:
             for name, fn in saved.items():
                 setattr(blend_node, name, fn)

@@ -144,8 +144,8 @@ class Trials:
         self.detector = GoalDetectorStage(self.p["goal_detector"])
         self.user = SimInputStage(self.p["sim_input"])
         self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
-        self.costmaps = []
-        self.ca = (CollisionAvoidanceStage(self.p["ca"], True, self.costmaps.append,
+        # ca/costmap is for rviz and the simulator's start wait; here the CA's own costmap is checked instead
+        self.ca = (CollisionAvoidanceStage(self.p["ca"], True, lambda _msg: None,
                                            robot_description=robot_description, stop=never)
                    if "ca" in g.nodes else None)
         self.blend = BlendStage(self.p["blend"], True) if "blend" in g.nodes else None
