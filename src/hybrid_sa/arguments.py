@@ -1,8 +1,8 @@
 """Command lines checked before anything runs (issue 34): a wrong argument ends the script with one
 line naming it and what is valid (the nearest valid names for a misspelling), exit 2, no traceback.
 
-Parser is argparse with that one-line error; positive(), non_negative(), out_file(), existing_file()
-and directory() the types of its arguments (--jobs, --batch, --timeout, an output file, ...);
+Parser is argparse with that one-line error; one_of(), positive(), non_negative(), out_file(),
+existing_file() and directory() the types of its arguments (--jobs, --batch, --timeout, an output file, ...);
 launch_arguments() the arguments a launch file declares, which run_sim and the suites check names
 against (roslaunch itself ignores an argument its top-level file does not declare, and refuses one
 only for an included file).
@@ -40,6 +40,16 @@ class Parser(argparse.ArgumentParser):
             hints = ["%s: nearest: %s" % (w, ", ".join(close(w, options))) for w in unknown if close(w, options)]
             message += " (%s)" % "; ".join(hints) if hints else ""
         self.exit(BAD_COMMAND_LINE, "%s: %s (see %s --help)\n" % (self.prog, message, self.prog))
+
+
+def one_of(valid):
+    """An argparse type: the text, which must be one of valid (argparse's own `choices` words its refusal
+    differently from one Python to the next; this one says the same everywhere, with the nearest names)."""
+    def parse(text):
+        if text not in valid:
+            raise argparse.ArgumentTypeError("%r: %s" % (text, nearest(text, valid)))
+        return text
+    return parse
 
 
 def positive(kind):

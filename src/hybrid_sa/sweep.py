@@ -56,7 +56,7 @@ import yaml
 from hybrid_sa import param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
-from hybrid_sa.arguments import Parser, launch_arguments, launch_file, nearest, positive
+from hybrid_sa.arguments import Parser, launch_arguments, launch_file, nearest, one_of, positive
 from hybrid_sa.engines import EngineError, check_address, make_engine
 from hybrid_sa.experiments import results, runner
 from hybrid_sa.experiments import suite as suites
@@ -568,10 +568,10 @@ def main(argv=None):
                 "spec over node parameters, launch arguments, worlds and suites) through "
                 "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
-    ap.add_argument("--engine", default="inproc", choices=runner.ENGINES,
+    ap.add_argument("--engine", default="inproc", type=one_of(runner.ENGINES), metavar="inproc|graph",
                     help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
                          "node graph (README \"Two engines\")")
-    ap.add_argument("--pool", choices=("ray", "local"), default="ray",
+    ap.add_argument("--pool", type=one_of(("ray", "local")), default="ray", metavar="ray|local",
                     help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
                          "a pool of --jobs workers")
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")

@@ -4,7 +4,7 @@ import shutil
 import sys
 import time
 
-from hybrid_sa.arguments import (BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest,
+from hybrid_sa.arguments import (BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest, one_of,
                                  positive)
 from hybrid_sa.experiments.report import analyse, timing_summary
 from hybrid_sa.experiments.results import RESULTS_DIR, ProvenanceError, read_trials_csv
@@ -36,7 +36,7 @@ def main(argv=None):
                          "(default 10; 1, or a launch without a `trials` argument: a fresh launch per trial)")
     ap.add_argument("--bags", action="store_true", help="record a bag per trial (record:=true): <out>/bags/<trial_id>.bag")
     ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds before a trial is killed")
-    ap.add_argument("--engine", default="graph", choices=ENGINES,
+    ap.add_argument("--engine", default="graph", type=one_of(ENGINES), metavar="graph|inproc",
                     help="graph: a roslaunch of the node graph per batch (default); inproc: the same stages in one "
                          "process per job, the same rows (README \"Two engines\")")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
