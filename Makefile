@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check sweep-test screenshot reliability fresh-check clean
+.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability fresh-check clean
 setup: apt venv build
 
 apt:
@@ -98,6 +98,24 @@ experiments: setup sweep-setup
 # graph and in-process, rows and per-tick series compared; non-zero on any difference. CI runs it.
 engine-check: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.engine_check $(ARGS)
+
+# Published results (docs/results/, README "Published results"): `make publish NAME=thesis` copies
+# results/thesis/ there (FROM=another results root); `make docs` regenerates every generated block of
+# README.md and docs/*.md from docs/results/; `make docs-check` (make test) fails on a stale block or a
+# result-shaped number outside one; `make drift-check` (CI) reruns config/experiments/drift.yaml's sample
+# and compares it with the published rows.
+FROM ?= $(ROOT)/results
+publish: setup
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish collect $(FROM)/$(NAME)
+
+docs: setup
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish docs
+
+docs-check: setup
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish docs --check
+
+drift-check: setup
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish drift $(ARGS)
 
 # Sweeps on Ray end to end (test/rostest/sweep_ray.test, about 1 min; part of `make test` too): local
 # pool and a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.

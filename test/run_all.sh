@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# make test: the pytest unit suite (no ROS master), every rostest, then the package from an install
-# space (install_check.sh). The rostests' count, failed cases and tests near their time-limit,
-# then pytest's summary line, are repeated last (a CI log shows its end); the exit status is
-# non-zero when anything failed.
+# make test: the pytest unit suite (no ROS master), every rostest, the package from an install
+# space (install_check.sh), then the docs' generated blocks against docs/results/ (make docs-check).
+# The rostests' count, failed cases and tests near their time-limit, then pytest's summary line, are
+# repeated last (a CI log shows its end); the exit status is non-zero when anything failed.
 set -u
 cd "$(dirname "$0")/.."
 unit_log=$(mktemp -t hybrid_sa_unit.XXXXXX)
@@ -14,6 +14,8 @@ bash test/run_rostests.sh 2>&1 | tee "$ros_log"
 ros=${PIPESTATUS[0]}
 bash test/install_check.sh
 install=$?
+python3 -m hybrid_sa.experiments.publish docs --check
+docs=$?
 grep -E '^(rostests: |rostest failure: |rostest near its time-limit: )' "$ros_log" || true
 echo "unit tests: $(tail -1 "$unit_log")"
-[ "$unit" -eq 0 ] && [ "$ros" -eq 0 ] && [ "$install" -eq 0 ]
+[ "$unit" -eq 0 ] && [ "$ros" -eq 0 ] && [ "$install" -eq 0 ] && [ "$docs" -eq 0 ]
