@@ -84,12 +84,12 @@ bench: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 test/bench/run.py
 
 # The fault matrix (issue 13): the fault rostests and those asserting the message faults, then
-# docs/reliability.md from what they measured. Non-zero if any test fails or any case was unsafe.
+# docs/results/reliability/cases.json and docs/reliability.md from what they measured. Non-zero if any test fails or any case was unsafe.
 reliability: setup
 	rm -f $(WS)/faults.jsonl
 	$(ROS_ENV); cd $(ROOT) && HYBRID_SA_FAULTS_OUT=$(WS)/faults.jsonl bash test/run_rostests.sh \
 	  faults_lockstep.test faults_freerun.test bad_config.test user_worlds.test ca_blend.test sc.test ur_control.test ur_control_freerun.test myo.test \
-	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/reliability.md
+	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/results/reliability/cases.json
 
 experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""make bench: runs every test/bench/bench_*.py and prints (and writes docs/benchmarks.md) a table.
+"""make bench: runs every test/bench/bench_*.py, prints a table, writes it to docs/results/benchmarks/
+bench.json and regenerates docs/benchmarks.md's block from it (hybrid_sa.experiments.pages.benchmarks).
 
 A benchmark module defines benchmarks(), yielding (name, target, fn, repeats): fn() is timed
 `repeats` times after one warm-up call; target is the speed goal as text (e.g. "< 16.7 ms, 60 Hz"), or
@@ -9,13 +10,13 @@ latencies of many ticks of a running graph); the row's statistics are over those
 """
 import glob
 import importlib.util
+import json
 import os
 import platform
 import statistics
 import sys
 import time
 
-KEPT_HEADING = "## Measured outside make bench"
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
@@ -61,17 +62,14 @@ def main(only=()):
     table = "\n".join(lines)
     print("\n" + table)
     if not only:
-        path = os.path.join(ROOT, "docs", "benchmarks.md")
-        kept = ""  # measurements made outside make bench (e.g. the experiment suite) survive a rerun
-        if os.path.exists(path):
-            with open(path) as f:
-                text = f.read()
-            if KEPT_HEADING in text:
-                kept = "\n" + text[text.index(KEPT_HEADING):]
+        from hybrid_sa.experiments.publish import write_docs
+        path = os.path.join(ROOT, "docs", "results", "benchmarks", "bench.json")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, "w") as f:
-            f.write("# Benchmarks\n\n`make bench` on %s, Python %s, %d CPUs, %s.\n\n%s\n%s"
-                    % (platform.machine(), platform.python_version(), os.cpu_count(),
-                       time.strftime("%Y-%m-%d"), table, kept))
+            json.dump({"machine": platform.machine(), "python": platform.python_version(), "cpus": os.cpu_count(),
+                       "date": time.strftime("%Y-%m-%d"), "rows": rows}, f, indent=1)
+            f.write("\n")
+        write_docs(ROOT, ("docs/benchmarks.md",))
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@ stderr naming it and what is valid, a non-zero exit, no traceback. The table CAS
 "Bad command lines" section of docs/reliability.md (tools/reliability.py runs it). The nodes take
 only ROS's name:=value arguments: their stray words and bad parameters are bad_config.test's.
 Needs the ROS environment (make unit sets it), no master: each case ends before roslaunch starts one."""
+import json
 import os
 import subprocess
 import sys
@@ -121,3 +122,14 @@ def test_every_script_that_takes_arguments_has_cases():
     tabled = {c[0] for c in CASES}
     assert tabled <= scripts
     assert scripts - nodes - tabled == set(), "scripts without cases"
+
+
+def test_the_published_fault_matrix_has_every_case_of_today():
+    """docs/reliability.md renders docs/results/reliability/cases.json: a case added or changed here without
+    `make reliability` leaves the published matrix stale."""
+    from test_launch_args import BAD
+    with open(os.path.join(ROOT, "docs", "results", "reliability", "cases.json")) as f:
+        cases = json.load(f)
+    assert [c["case"] for c in cases["command_lines"]] == [" ".join([s] + a) for s, a, _, _ in CASES]
+    assert [c["expected_exit"] for c in cases["command_lines"]] == [status for _, _, status, _ in CASES]
+    assert {c["case"] for c in cases["launch_arguments"]} >= set(BAD)

@@ -33,6 +33,7 @@ import shutil
 import sys
 import tempfile
 
+from hybrid_sa.experiments import pages
 from hybrid_sa.provenance import PACKAGE_ROOT
 
 PUBLISHED = os.path.join("docs", "results")
@@ -176,7 +177,23 @@ def published_index(root):
     return "\n".join(lines)
 
 
-GENERATORS = {"the published index": published_index}
+def _json(root, *path):
+    with open(os.path.join(root, PUBLISHED, *path)) as f:
+        return json.load(f)
+
+
+def _engines(root):
+    from hybrid_sa.experiments.engine_check import engines_page
+    folder = os.path.join(root, PUBLISHED, "engines")
+    return engines_page([_json(root, "engines", n) for n in sorted(os.listdir(folder)) if n.endswith(".json")])
+
+
+GENERATORS = {
+    "the published index": published_index,
+    "the fault matrix": lambda root: pages.fault_matrix(_json(root, "reliability", "cases.json")),
+    "the benchmarks": lambda root: pages.benchmarks(_json(root, "benchmarks", "bench.json")),
+    "the engines' comparisons": _engines,
+}
 
 
 def render_source(source, root):
