@@ -4,6 +4,9 @@ and SharedControl, one trial of the SC node without ROS.
 a follows the first-order approximation of argmax_a Q*(b, u, a) of [18]: per target −∇_x Q at x',
 per goal its best target, goals mixed by their probabilities; the gains m_far / m_close of the
 thesis scale it far from (d > δ) and close to (d ≤ δ) a target (a detail the thesis leaves open).
+The best target is k* = argmin_k V_k(x') of eq. 2.19, where [18]'s public code takes the one nearest the
+current position x: a deliberate difference, argued in hybrid_sa.prediction (the same target as the
+belief's Q_g; with one target per goal the two coincide).
 """
 import numpy as np
 

@@ -4,6 +4,15 @@ Translation only (the thesis ignores rotation). The belief and its cap follow th
 implementation of [18] (Javdani et al.), a decision the thesis leaves open: log-space update, logsumexp
 normalisation, then the top goal capped at max_prob with the excess spread evenly over the others.
 
+One deliberate difference from [18]'s public code (ada_assistance_policy, AssistancePolicyOneGoal): it
+takes each goal's target for Q_g and for the assistance as the one of least value at the current
+position x; here it is the one of least value at x' = x + u·apply_time, as eq. 2.18-2.19 write it. The
+thesis is the specification where it and [18]'s code differ, and x' names the target the command heads
+for, so a user who turns towards another target of the same goal is read (and assisted) towards it at
+once, not only once the gripper is nearer it. V_g of eq. 2.20 stays the minimum at x, so V_g and Q_g
+may refer to different targets. With one target per goal, as the goal detector publishes, the two
+choices coincide.
+
 Goals may have different numbers of targets: they are padded to one (G, K, 3) array whose unused
 entries lie at infinity, so their distance and value are +inf and they are never the best target.
 """
