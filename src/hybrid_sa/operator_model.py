@@ -37,7 +37,14 @@ The axis map (config/myo.yaml) is what the person learned when familiarising wit
 the model tilts the angle that drives the axis it wants. Angles are about the armband's neutral
 pose, q_in = q(roll, pitch, yaw) · q_neutral, so eq. 3.7 recovers them.
 Decision: the scene is the world YAML's ground truth (what a person at the table sees), not the
-AprilTag detector's estimate.
+AprilTag detector's estimate. What that implies: the operator knows every obstacle's true footprint
+(footprints(): the world's bodies, a cylinder or prism as its bounding square) and keeps `clearance_m`
+from it without error; only its view of the gripper is imperfect (`perception_error_m`,
+`reaction_delay_s`, `prediction`). Without assistance it therefore meets an obstacle only when that
+misjudgement or an overshoot exceeds its clearance, so a study finding that No Assist does not collide
+(and hence "SC Only is the only one that collides", 3.6.1) is partly built into this operator, not
+measured; a person misjudges obstacles too. A noisy footprint estimate would change every published
+study trial (the random draws' order included), so it is stated here instead of modelled.
 """
 import os
 
