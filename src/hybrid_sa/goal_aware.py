@@ -39,8 +39,9 @@ Argument.
   trajectory. Where that trajectory runs into a wall the user aims at a goal behind it, so the
   trajectory the command stands for is the way to that goal at the commanded speed; the belief says
   how sure that reading is (w), and eq. 2.28's distance becomes the w-weighted mix of the distances
-  to the two. Same units, the thesis's one scale u_scale for both, no new gain (none to tune); with
-  w = 0 it is eq. 2.28.
+  to the two. Same units, the thesis's one scale u_scale for both, no new gain; with w = 0 it is
+  eq. 2.28. No numeric value was tuned, but the equations themselves were revised after failures on
+  the worlds the suites score it on (below).
 - Why not progress against the literal command (the first version, session 5: u_scale * w * sum_j
   (D_gu(x_j) - D_gu(x_o)) added to eq. 2.28's objective): where the way turns away from v_in by more
   than ~120 deg (a gap on the other goal's side, the gripper at its mouth), a slide along the way
@@ -78,6 +79,32 @@ Argument.
   takes the robot towards the passage against the user's literal command counts as intervening (w_ca
   high, the SC's straight pull into the wall not mixed in) and freezes the belief as eq. 2.33 says
   (the motion is then not the user's).
+Design worlds and held-out worlds (from the git history). The equations were revised after trials
+on the very worlds suite `passages` scores them on, so those worlds measure the design that was fitted
+to them, not a held-out test:
+- dfead60, the first G.1-G.5 (progress against the literal command, weighted by the confidence in one
+  goal): argued from the hybrid's failures in sim3 (outward errors) and sim4 in suites thesis and
+  physical. The mirrors and gen00-gen23 (hybrid_sa.passages, seed 18) were written in the same commit.
+- b4ca7c5, G.6 (slower samples): sim4's passage mouth, in the simulator and a kinematic loop.
+- f0cf150, G.5 keeps the thesis's answer whenever v_in is among eq. 2.28's best; the commit names no
+  world. 85b99ae regenerated gen00-gen23 with a stricter goal separation (eq. 3.3's bound >= 3 epsilon),
+  a rule; whether any trial on the first gen worlds came before it, the history does not say.
+- bac1696, G.3' (every goal whose way starts on g_u's side): sim3's outward errors in the simulator.
+  A reduced `passages` run on this code (physical protocol; sim1-sim4 and the mirrors at errors -2, 0, 2,
+  gen00-gen19 at error 0) showed gen00 box0 stopping at its gap's mouth.
+- a538ea8, the goal term only where it informs (w > 0, D finite): the volumetric CA in front of the
+  gapless wall of test/rostest/ca_volumetric.test.
+- Run at 53893ef: hybrid_goal on every world of suite `passages` (sim1_central, sim1_side, sim3, sim4,
+  sim3_mirror, sim4_mirror, gen00-gen23; both protocols, every error, the switching users); suite
+  `volumetric` (sim1_central, sim3, wall_over, forearm_post, cube_top) ran hybrid_goal at baa24a6.
+- 274a7d1, G.4-G.5 as above (distance to the way instead of progress), after that run's gap-mouth
+  time-outs in gen00, gen05, gen11, gen12 and gen20. The last change of the equations: the later commits
+  (f5d4711, f78409d, 664c36e, 8b064f8) are refactors recorded as making bitwise the same choices.
+Held out: none. Every world of suites `passages` and `volumetric` had been run with hybrid_goal before
+274a7d1 froze the design; no world has met it only afterwards. A held-out test needs worlds made after
+the freeze, e.g. `make_passage_worlds --seed <other than 18> --out DIR` (the generator's rules have not
+changed since 85b99ae); hybrid_sa.passages_report reports worlds outside DESIGN_WORLDS apart.
+
 Known limit: the CA sees the belief of the previous tick (the SC publishes it after its v_sc); in a
 batch of trials the first tick after a reset may see the last belief of the trial before, which
 cannot matter at a start in free space, where (G.5) gives v_in.

@@ -10,6 +10,13 @@ obstacle (the rest: other links of the arm, or a cube), mean direction changes o
 and no time-out per protocol and family, and its mean time no worse than the best of direct and hybrid
 in every sim1-sim4 world; last, every failed hybrid_goal trial with its failure mechanism read from the
 series (hybrid_sa.mechanisms).
+
+The rows are split first into design worlds and held-out worlds (hybrid_sa.goal_aware's docstring has
+the history): hybrid_goal's equations were last revised (274a7d1) after trials on every shipped world
+of this suite, so those rows measure it on the worlds that shaped it. A world of any other name or
+given as a path (e.g. `make_passage_worlds --seed N --out DIR`, made after the freeze) is held out and
+gets tables of its own. Worlds are told apart by name, so new worlds must not be written over the
+shipped files.
 """
 import os
 import sys
@@ -21,9 +28,19 @@ from hybrid_sa.experiments.results import ok_rows, read_trials_csv
 from hybrid_sa.experiments.suite import ARCH_ORDER
 from hybrid_sa.mechanisms import mechanisms
 from hybrid_sa.params import load_defaults
+from hybrid_sa.world import world_stem
 
 FAMILIES = ("sim1-sim4", "mirrors", "generated", "switch")
 GHOST_SUFFIX = "_ghost"
+# the shipped worlds (by name) that hybrid_goal ran on before its design froze at 274a7d1
+DESIGN_WORLDS = frozenset(("sim1_central", "sim1_side", "sim3", "sim4", "sim3_mirror", "sim4_mirror")
+                          + tuple("gen%02d" % k for k in range(24)))
+DESIGN_NOTE = ("Design worlds: every world of this suite as shipped (sim1_central, sim1_side, sim3, sim4, "
+               "their mirrors, gen00-gen23 of seed 18). hybrid_goal's equations (G.3', G.4-G.6) were revised "
+               "after failures on some of them (sim3, sim4, gen00, gen05, gen11, gen12, gen20) and last changed "
+               "in 274a7d1, after a run on all of them, so their rows measure the design on the worlds that "
+               "shaped it, not on held-out worlds. Held-out worlds: any other world, such as passage worlds of "
+               "another seed made after that commit.")
 
 
 def protocol(row):
@@ -33,9 +50,15 @@ def protocol(row):
 def family(row):
     if row["sim"].startswith("switch"):
         return "switch"
-    if row["world"].startswith("gen"):
+    stem = world_stem(row["world"])        # a world given as a path: its file's name
+    if stem.startswith("gen"):
         return "generated"
-    return "mirrors" if "mirror" in row["world"] else "sim1-sim4"
+    return "mirrors" if "mirror" in stem else "sim1-sim4"
+
+
+def held_out(row):
+    """Whether the row's world is not one hybrid_goal's design was revised on (DESIGN_WORLDS, by name)."""
+    return row["world"] not in DESIGN_WORLDS
 
 
 def summary(rows):
@@ -79,7 +102,7 @@ def goal_check(rows):
         n, _, to, _, c, gc, _ = summary(g)
         lines.append("| %s | %s | %d | %d | %s | %d | %s |" % (proto, FAMILIES[fam], n, c, _gripper(gc), to,
                                                              "yes" if c == to == 0 else "no"))
-    lines += ["", "| protocol | world | hybrid_goal mean time [s] | direct | hybrid | met |", "|" + "---|" * 6]
+    times = []
     cells = _groups([r for r in rows if family(r) == "sim1-sim4"], lambda r: (protocol(r), r["world"]))
     for (proto, world), g in sorted(cells.items()):
         by_arch = _groups(g, lambda r: r["arch"])
@@ -90,10 +113,12 @@ def goal_check(rows):
         means = {a: float(np.mean([r["time_s"] for r in by_arch[a] if (r["goal"], r["error_index"]) in common]))
                  for a in ("hybrid_goal", "direct", "hybrid")}
         best = min(means["direct"], means["hybrid"])
-        lines.append("| %s | %s | %.2f | %.2f | %.2f | %s |" % (
+        times.append("| %s | %s | %.2f | %.2f | %.2f | %s |" % (
             proto, world, means["hybrid_goal"], means["direct"], means["hybrid"],
             "yes" if means["hybrid_goal"] <= best else "no (+%.2f s)" % (means["hybrid_goal"] - best)))
-    return lines
+    if times:    # none without sim1-sim4 rows of all three (a held-out group of generated worlds)
+        lines += ["", "| protocol | world | hybrid_goal mean time [s] | direct | hybrid | met |", "|" + "---|" * 6]
+    return lines + times
 
 
 def failures(rows, out_dir):
@@ -115,9 +140,15 @@ def failures(rows, out_dir):
 def report(out_dir):
     """The markdown report of the suite run in out_dir (trials.csv, series/)."""
     rows = with_collision_split(ok_rows(read_trials_csv(os.path.join(out_dir, "trials.csv"))), out_dir)
-    return "\n".join(["## Per protocol, world family and architecture", ""] + family_table(rows)
-                     + ["", "## Issue 18's goal for hybrid_goal", ""] + goal_check(rows)
-                     + ["", "## Failed hybrid_goal trials", ""] + failures(rows, out_dir)) + "\n"
+    lines = ["## Design worlds and held-out worlds", "", DESIGN_NOTE]
+    for title, group in (("design worlds", [r for r in rows if not held_out(r)]),
+                         ("held-out worlds", [r for r in rows if held_out(r)])):
+        if not group:
+            lines += ["", "No rows of %s in this run." % title]
+            continue
+        lines += ["", "## Per protocol, world family and architecture: %s" % title, ""] + family_table(group)
+        lines += ["", "## Issue 18's goal for hybrid_goal: %s" % title, ""] + goal_check(group)
+    return "\n".join(lines + ["", "## Failed hybrid_goal trials", ""] + failures(rows, out_dir)) + "\n"
 
 
 if __name__ == "__main__":
