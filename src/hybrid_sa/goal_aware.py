@@ -98,8 +98,9 @@ to them, not a held-out test:
   sim3_mirror, sim4_mirror, gen00-gen23; both protocols, every error, the switching users); suite
   `volumetric` (sim1_central, sim3, wall_over, forearm_post, cube_top) ran hybrid_goal at baa24a6.
 - 274a7d1, G.4-G.5 as above (distance to the way instead of progress), after that run's gap-mouth
-  time-outs in gen00, gen05, gen11, gen12 and gen20. The last change of the equations: the later commits
-  (f5d4711, f78409d, 664c36e, 8b064f8) are refactors recorded as making bitwise the same choices.
+  time-outs in gen00, gen05, gen11, gen12 and gen20. The last change of the equations: f5d4711, 664c36e
+  and 8b064f8 are speed-ups recorded as making bitwise the same choices, f78409d merges two lookups of
+  the same cell.
 Held out: none. Every world of suites `passages` and `volumetric` had been run with hybrid_goal before
 274a7d1 froze the design; no world has met it only afterwards. A held-out test needs worlds made after
 the freeze, e.g. `make_passage_worlds --seed <other than 18> --out DIR` (the generator's rules have not
