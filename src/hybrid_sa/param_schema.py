@@ -186,6 +186,10 @@ TICK_RATE = Real(1.0, 1000.0, "Hz", "free-run publishing rate")
 WORLD = Text("config/worlds/<world>.yaml or a path to a .yaml")
 
 ARCHS = ("none", "sc", "direct", "hybrid", "hybrid_goal")   # sim.launch's arch values
+STUDY_MEASURES = ("time_s", "direction_changes", "success", "collisions", "obstacle_collisions", "cube_collisions",
+                  "gripper_obstacle_collisions", "path_direction_changes")   # as hybrid_sa.study_report.MEASURES
+STUDY_RULES = ("lowest", "highest", "only_nonzero", "zero", "nonzero", "every", "most_zero", "lower_than", "close",
+               "goal_spread_below", "intercept_below")                       # as hybrid_sa.study_report.RULES
 
 SAMPLER = {
     "v_min": List(Real(-2.0, 0.0, "m/s"), 2, meaning="lower (v_x, v_y) of the sampled velocities"),
@@ -485,12 +489,17 @@ SCHEMAS = {
         "findings": List(Group({
             "part": Either(Int(1, None), Text(choices=("all",)), meaning="the part it is about, or all"),
             "claim": Text("the thesis's finding"), "figure": Text("its figure"),
-            "measure": Text("the trials.csv column compared", ("time_s", "direction_changes", "collisions")),
-            "rule": Text("how the architecture's mean must compare",
-                         ("lowest", "highest", "only_nonzero", "zero", "lower_than")),
-            "arch": Text("the architecture the finding is about", ARCHS),
-            "other": Text("lower_than: the architecture it is compared with", ARCHS),
-        }, optional=("other",)), meaning="the findings of 3.6 compared with the data"),
+            "measure": Text("the measure compared (hybrid_sa.study_report.MEASURES)", STUDY_MEASURES),
+            "rule": Text("how the architecture's mean must compare (hybrid_sa.study_report.RULES)", STUDY_RULES),
+            "arch": Text("the architecture it is about, or all", ARCHS + ("all",)),
+            "other": Text("the architecture it is compared with", ARCHS),
+            "goal": Text("only the trials of this goal"),
+            "tolerance": Real(0.0, 1.0, meaning="close: largest difference, a fraction of the larger mean"),
+            "by_construction": Group({"outcome": Text("what the protocol makes inevitable", ("holds", "fails")),
+                                      "why": Text("how")}, meaning="the outcome the protocol makes inevitable"),
+            "note": Text("why the trials lack the measure"),
+        }, optional=("other", "goal", "tolerance", "by_construction", "note")),
+            meaning="the findings of 3.6 compared with the data"),
     }),
     "visualization": Group({
         "rate": Positive(1000.0, "Hz", "markers at most this often"),

@@ -4,8 +4,10 @@ Per part: the gripper's paths per architecture (Fig. 3.19/3.22/3.25, collisions 
 mean times with the collisions (3.20/3.23/3.26), mean direction changes (3.21/3.24/3.27), and for the
 3D parts the height over normalised time (the "position over time" beside Fig. 3.22); over all parts
 the scatter of time against direction changes with a least-squares line per architecture (3.28).
-The thesis's findings (config/study.yaml `findings`) are checked against the data by rule, side by
-side. Significance (decided here): a participant's trials of two architectures are not paired (other
+Every finding of 3.6 (config/study.yaml `findings`, for and against Hybrid) is checked against the data by
+its rule (RULES, check_finding): reproduced, not reproduced, holds by construction of the protocol (the
+yaml says why), not run or not measured; collision findings both ways (every contact; obstacles only).
+Significance (decided here): a participant's trials of two architectures are not paired (other
 order, other repetitions), so the architectures of a part are compared with the Kruskal-Wallis test
 and pairwise with the two-sided Mann-Whitney U test (scipy.stats), each only when every group has at
 least min_trials_for_tests trials; nothing is corrected for multiple comparisons (the p-values are
@@ -15,6 +17,7 @@ import csv
 import math
 import os
 from itertools import combinations
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -23,15 +26,26 @@ from hybrid_sa.experiments.report import _md_table
 from hybrid_sa.experiments.results import ok_rows
 from hybrid_sa.experiments.suite import ARCH_LABELS
 
-MEASURES = {"time_s": "time [s]", "direction_changes": "direction changes", "collisions": "collisions"}
+MEASURES = {"time_s": "time [s]", "direction_changes": "direction changes", "success": "success (within 3 cm)",
+            "collisions": "collisions, every contact", "obstacle_collisions": "collisions, obstacles only",
+            "cube_collisions": "collisions with the goal cubes",
+            "gripper_obstacle_collisions": "the gripper's collisions with obstacles",
+            "path_direction_changes": "direction changes of the gripper's path"}
+COUNTINGS = ("collisions", "obstacle_collisions")   # every contact; obstacles only: a collision finding is judged both ways
+COLLISION_MEASURES = COUNTINGS + ("gripper_obstacle_collisions",)
 ARCH_COLOURS = {"none": "tab:gray", "sc": "tab:orange", "direct": "tab:green", "hybrid": "tab:purple"}
 FIGURES = {1: ("3.19", "3.20", "3.21"), 2: ("3.22", "3.23", "3.24"), 3: ("3.25", "3.26", "3.27")}
+REPRODUCED, NOT_REPRODUCED = "reproduced", "not reproduced"
+BY_CONSTRUCTION = "holds by construction of the protocol"
+NOT_RUN, NOT_MEASURED = "not run", "not measured"
 
 
 def study_rows(folder):
-    """The finished rows of a study folder, numbers converted, with part as an int."""
+    """The finished rows of a study folder, numbers converted, part as an int, collisions split by what was
+    touched (analysis.with_collision_split: None where a trial's JSON has no collisions_by)."""
     from hybrid_sa.study import read_rows
-    return [dict(r, part=int(r["part"]), repetition=int(r["repetition"])) for r in ok_rows(read_rows(folder))]
+    rows = [dict(r, part=int(r["part"]), repetition=int(r["repetition"])) for r in ok_rows(read_rows(folder))]
+    return analysis.with_collision_split(rows, folder)
 
 
 def _mean(values):
@@ -42,21 +56,104 @@ def arch_means(rows, measure):
     return {a: _mean([r[measure] for r in rows if r["arch"] == a]) for a in analysis._archs(rows)}
 
 
+def _values(rows, arch, measure):
+    """The measure of arch's rows (of every row for arch "all")."""
+    return [r[measure] for r in rows if arch in ("all", r["arch"])]
+
+
+def _below(a, b):
+    """a < b, None when either is nan (the rule cannot be computed)."""
+    return None if math.isnan(a) or math.isnan(b) else a < b
+
+
+def goal_spread(rows, arch, measure):
+    """Largest minus smallest of arch's per-goal means; nan with fewer than two goals."""
+    goals = sorted({r["goal"] for r in rows if r["arch"] == arch})
+    means = [_mean(_values([r for r in rows if r["goal"] == g], arch, measure)) for g in goals]
+    return max(means) - min(means) if len(means) >= 2 else math.nan
+
+
+def intercept(rows, arch, measure):
+    """Intercept of the least-squares line of measure against time_s over arch's trials (Fig. 3.28); nan without one."""
+    t, y = (np.array(_values(rows, arch, m), dtype=float) for m in ("time_s", measure))
+    return float(np.polyfit(t, y, 1)[1]) if len(t) >= 2 and np.ptp(t) > 0 else math.nan
+
+
+# rule: (what it needs besides arch: "others" the other architectures, "other" the named one; whether it holds,
+# True / False / None when it cannot be computed). c: the finding's case (_case); config/study.yaml says each one.
+RULES = {
+    "lowest": ("others", lambda c: c.mean < min(c.others)),
+    "highest": ("others", lambda c: c.mean > max(c.others)),
+    "only_nonzero": ("others", lambda c: c.mean > 0 and all(v == 0 for v in c.others)),
+    "zero": ("", lambda c: c.mean == 0),
+    "nonzero": ("", lambda c: c.mean > 0),
+    "every": ("", lambda c: min(c.values) > 0),
+    "most_zero": ("", lambda c: sum(v == 0 for v in c.values) > len(c.values) / 2),
+    "lower_than": ("other", lambda c: c.mean < c.other),
+    "close": ("other", lambda c: abs(c.mean - c.other) <= c.finding["tolerance"] * max(abs(c.mean), abs(c.other))),
+    "goal_spread_below": ("other", lambda c: _below(*(goal_spread(c.rows, a, c.measure) for a in c.pair))),
+    "intercept_below": ("other", lambda c: _below(*(intercept(c.rows, a, c.measure) for a in c.pair))),
+}
+DERIVED = {"goal_spread_below": ("spread between goals", goal_spread), "intercept_below": ("intercept", intercept)}
+
+
+def _case(finding, rows, means):
+    """What a rule reads: the finding, its rows, arch's values and mean, the other architectures' means."""
+    arch, other = finding["arch"], finding.get("other")
+    values = _values(rows, arch, finding["measure"])
+    return SimpleNamespace(finding=finding, rows=rows, measure=finding["measure"], pair=(arch, other), values=values,
+                           mean=_mean(values), others=[v for a, v in means.items() if a != arch], other=means.get(other))
+
+
+def select(finding, rows):
+    """The rows a finding is about: its part (or all) and, when it names one, its goal."""
+    return [r for r in rows if finding["part"] in ("all", r["part"]) and finding.get("goal", r["goal"]) == r["goal"]]
+
+
+def countings(finding):
+    """The finding as judged: one on collisions also on every contact and on obstacles only (the thesis does not
+    say which contacts it counts); the protocol's reason stays with the measure it was declared for."""
+    if finding["measure"] not in COLLISION_MEASURES:
+        return [finding]
+    plain = {k: v for k, v in finding.items() if k != "by_construction"}
+    return [finding] + [dict(plain, measure=m) for m in COUNTINGS if m != finding["measure"]]
+
+
 def check_finding(finding, rows):
-    """(measured text, verdict) of one finding: verdict yes / no / not run."""
-    sel = rows if finding["part"] == "all" else [r for r in rows if r["part"] == finding["part"]]
-    m, arch = finding["measure"], finding["arch"]
+    """(measured text, verdict, why) of one finding on study_rows: verdict reproduced, not reproduced, holds by
+    construction of the protocol, not run (no trials of the part, goal or an architecture) or not measured."""
+    sel, m = select(finding, rows), finding["measure"]
+    if not sel:
+        return "no trials", NOT_RUN, ""
+    lacking = sum(r.get(m) is None for r in sel)
+    if lacking:
+        return "no %s" % MEASURES[m], NOT_MEASURED, finding.get("note", "%d of %d trials lack it" % (lacking, len(sel)))
     means = arch_means(sel, m)
-    text = ", ".join("%s %.2f" % (ARCH_LABELS[a], v) for a, v in means.items()) or "no trials"
-    other = finding.get("other")
-    if arch not in means or (other and other not in means) or len(means) < 2:
-        return text, "not run"
-    others = [v for a, v in means.items() if a != arch]
-    rule = finding["rule"]
-    verdict = {"lowest": means[arch] < min(others), "highest": means[arch] > max(others),
-               "only_nonzero": means[arch] > 0 and all(v == 0 for v in others), "zero": means[arch] == 0,
-               "lower_than": other is not None and means[arch] < means[other]}[rule]
-    return text, "yes" if verdict else "no"
+    text = ", ".join("%s %.2f" % (ARCH_LABELS[a], v) for a, v in means.items())
+    needs, holds = RULES[finding["rule"]]
+    named = [finding["arch"]] + ([finding["other"]] if needs == "other" else [])
+    missing = [ARCH_LABELS[a] for a in named if a != "all" and a not in means]
+    if missing:
+        return text, NOT_RUN, "no trials of " + " or ".join(missing)
+    if needs == "others" and len(means) < 2:
+        return text, NOT_RUN, "no other architecture"
+    if finding["rule"] in DERIVED:
+        label, fn = DERIVED[finding["rule"]]
+        text += "; %s: %s" % (label, ", ".join("%s %.2f" % (ARCH_LABELS[a], fn(sel, a, m)) for a in named))
+    verdict = holds(_case(finding, sel, means))
+    if verdict is None:
+        return text, NOT_RUN, "too few trials or goals for the rule"
+    return (text,) + _verdict(verdict, finding.get("by_construction"))
+
+
+def _verdict(holds, declared):
+    """(verdict, why) from whether the rule holds and the protocol's declaration ({outcome, why} or None)."""
+    if declared is None:
+        return (REPRODUCED if holds else NOT_REPRODUCED), ""
+    if holds != (declared["outcome"] == "holds"):
+        return (REPRODUCED if holds else NOT_REPRODUCED), "against the protocol's construction, to be looked into: " \
+            + declared["why"]
+    return (BY_CONSTRUCTION if holds else NOT_REPRODUCED), "by construction of the protocol: " + declared["why"]
 
 
 def tests(rows, min_trials):
@@ -160,17 +257,30 @@ def make_figures(rows, series, folder):
 
 
 # --- report ------------------------------------------------------------------------------------
+FINDINGS_TEXT = ("Every finding of 3.6, for and against Hybrid, checked by its rule on the architectures' means "
+                 "(config/study.yaml says each rule). A finding on collisions is judged both ways: every contact "
+                 "(any link with an obstacle or a goal cube) and obstacles only. \"%s\": the rule holds and the "
+                 "protocol makes it inevitable (why; a finding the protocol makes impossible is not reproduced, why "
+                 "beside it); \"%s\": the part, goal or an architecture has no finished "
+                 "trial; \"%s\": the trials lack the measure (why).\n" % (BY_CONSTRUCTION, NOT_RUN, NOT_MEASURED))
+
+
+def findings_table(findings, rows):
+    """The table rows of the findings, each as judged (countings), with its verdict."""
+    return [(f["part"], f["figure"], f["claim"], f.get("goal", "all"), MEASURES[f["measure"]]) + check_finding(f, rows)
+            for finding in findings for f in countings(finding)]
+
+
 def render(title, rows, series, folder, cfg, intro):
     if not rows:
         text = "# %s\n\nNo finished trials yet.\n" % title
     else:
         figures = make_figures(rows, series, folder)
-        findings = [(f["part"], f["figure"], f["claim"]) + check_finding(f, rows) for f in cfg["findings"]]
         parts = ["# %s\n" % title, intro, "",
                  "## The thesis's findings of 3.6 and these trials\n",
-                 "Each finding checked by its rule on the architectures' means (config/study.yaml); \"not run\": "
-                 "the part or an architecture has no finished trial.\n",
-                 _md_table(("part", "figure", "thesis", "measured (mean per architecture)", "holds here"), findings),
+                 FINDINGS_TEXT,
+                 _md_table(("part", "figure", "thesis", "goal", "measure", "measured (mean per architecture)", "verdict",
+                            "why"), findings_table(cfg["findings"], rows)),
                  "", "## Per part, architecture and goal\n", summary_table(rows), "",
                  "## Significance\n",
                  "Kruskal-Wallis over the architectures of a part, then two-sided Mann-Whitney U per pair (unpaired "

@@ -63,6 +63,7 @@ class KinematicRunner:
             p, k = p + v / 60.0, k + 1
         target = op.target
         result = {"success": bool(np.linalg.norm(p - target) <= 0.03), "time_s": k / 60.0, "collisions": 0,
+                  "collisions_by": {},
                   "direction_changes": direction_changes(np.stack([cols["v_in_" + a] for a in "xyz"], axis=1),
                                                          np.radians(TRIAL["direction_change_deg"])),
                   "final_distance_m": float(np.linalg.norm(p - target)), "reason": "user_pick"}
@@ -225,8 +226,33 @@ def test_a_simulated_study_gives_the_report_of_3_6(tmp_path):
     for fig in ("part1_paths", "part1_times", "part1_direction_changes", "part2_z", "all_time_vs_direction_changes"):
         assert os.path.getsize(os.path.join(folder, "figures", fig + ".png")) > 5000, fig
     assert "part1_z" not in report                                   # planar: no height figure
-    assert "| 1 | 3.20 | No Assist is the slowest |" in report
-    assert "| 1 | 3.20 | SC Only is the fastest | No Assist" in report and "| not run |" in report
+    # verdicts known from the fixture: no obstacle physics (no contact ever), no SC Only, no Hybrid, no part 3
+    verdicts = {(f["claim"], f["measure"]): check[1] for f, check in
+                ((f, study_report.check_finding(f, study_report.study_rows(folder)))
+                 for finding in cfg["findings"] for f in study_report.countings(finding))}
+    assert verdicts[("No Assist: the user avoids the obstacle himself", "collisions")] == "reproduced"
+    assert verdicts[("No Assist: the user avoids the obstacle himself", "obstacle_collisions")] == "reproduced"
+    assert verdicts[("SC to CA: the obstacle is correctly avoided", "gripper_obstacle_collisions")] == \
+        "holds by construction of the protocol"
+    assert verdicts[("SC to CA has many collisions with the goal", "cube_collisions")] == "not reproduced"   # 0 = 0
+    assert verdicts[("SC to CA had two collisions with the obstacle", "gripper_obstacle_collisions")] == "not run"
+    assert verdicts[("SC Only is the fastest", "time_s")] == "not run"
+    assert verdicts[("Hybrid is the fastest", "time_s")] == "not run"
+    assert verdicts[("SC to CA's path jumps between directions; Hybrid's is smoother", "path_direction_changes")] == \
+        "not measured"
+    assert "| 1 | 3.20 | No Assist is the slowest | all | time [s] |" in report
+    assert "| 1 | 3.20 | SC Only is the fastest | all | time [s] | No Assist" in report and \
+        "| not run | no trials of SC Only |" in report
+    assert "| 2 | 3.22 | SC to CA has many collisions with the goal | all | collisions with the goal cubes | " \
+           "No Assist 0.00, SC to CA 0.00 | not reproduced |" in report
+    first = rows[0]["trial_id"]
+    with open(os.path.join(folder, "series", first + ".json")) as f:
+        old = json.load(f)
+    with open(os.path.join(folder, "series", first + ".json"), "w") as f:
+        json.dump({k: v for k, v in old.items() if k != "collisions_by"}, f)   # a trial written without the split
+    unsplit = study_report.study_rows(folder)
+    goal = next(f for f in cfg["findings"] if f["measure"] == "cube_collisions")
+    assert study_report.check_finding(dict(goal, part="all"), unsplit)[1:] == ("not measured", "1 of 8 trials lack it")
     assert "Kruskal-Wallis" in report and "Mann-Whitney U, No Assist vs SC to CA" in report
     summary = study_report.report_all(os.path.join(str(tmp_path), "study"), cfg)
     with open(os.path.join(os.path.dirname(summary), "trials.csv")) as f:
