@@ -271,6 +271,15 @@ def findings_table(findings, rows):
             for finding in findings for f in countings(finding)]
 
 
+# What a simulated participant's verdicts rest on (hybrid_sa.operator_model); printed wherever one's rows are.
+SIMULATED_OPERATOR = (
+    "The simulated operator knows every obstacle's true footprint (read from the world file) and keeps its "
+    "clearance from it without error; only its view of the gripper is imperfect. Without assistance it therefore "
+    "meets an obstacle only when that misjudgement or an overshoot exceeds its clearance, so a finding that No "
+    "Assist does not collide, and hence that SC Only is the only one that collides, is partly built into the "
+    "operator, not measured; only trials with people test it.")
+
+
 def render(title, rows, series, folder, cfg, intro):
     if not rows:
         text = "# %s\n\nNo finished trials yet.\n" % title
@@ -306,6 +315,8 @@ def write_report(folder, cfg):
              "from `trials.csv` and `series/`; the plan and its order are in `plan.csv`."
              % (meta["participant"], "simulated operator %s" % meta["operator"] if meta["operator"] else "a person",
                 meta["seed"], len(rows), ", ".join(sources) or "nothing yet"))
+    if meta["operator"]:
+        intro += "\n\n" + SIMULATED_OPERATOR
     return render("Human study (thesis 3.6): %s" % meta["participant"], rows, analysis.load_all_series(folder, rows),
                   folder, cfg, intro)
 
@@ -331,4 +342,6 @@ def report_all(study_root, cfg):
     people = sorted({r["participant"] for r in rows})
     intro = "%d participants (%s), %d finished trials; their rows together in `trials.csv`." % (
         len(people), ", ".join(people), len(rows))
+    if any(p.startswith(cfg["simulated_prefix"]) for p in people):
+        intro += "\n\n" + SIMULATED_OPERATOR
     return render("Human study (thesis 3.6): all participants", rows, series, study_root, cfg, intro)

@@ -226,6 +226,7 @@ def test_a_simulated_study_gives_the_report_of_3_6(tmp_path):
     for fig in ("part1_paths", "part1_times", "part1_direction_changes", "part2_z", "all_time_vs_direction_changes"):
         assert os.path.getsize(os.path.join(folder, "figures", fig + ".png")) > 5000, fig
     assert "part1_z" not in report                                   # planar: no height figure
+    assert study_report.SIMULATED_OPERATOR in report                 # what its verdicts rest on, said
     # verdicts known from the fixture: no obstacle physics (no contact ever), no SC Only, no Hybrid, no part 3
     verdicts = {(f["claim"], f["measure"]): check[1] for f, check in
                 ((f, study_report.check_finding(f, study_report.study_rows(folder)))
