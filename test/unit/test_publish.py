@@ -77,7 +77,7 @@ def test_a_block_whose_source_is_missing_or_outside_docs_results_is_a_problem(ro
 def test_result_shaped_numbers_outside_blocks_are_found_and_code_and_blocks_are_not():
     text = "\n".join([
         "Hybrid reached 8/10 on 2026-12-15 (commit 406ed67); 3 of 10 timed out.",   # four strays
-        "the tick at 60 Hz, 0.25 s timeouts, eq. 2.28, Fig. 3.5, 1/60 s",             # none: design values
+        "the tick at 60 Hz, 0.25 s timeouts, eq. 2.28, Fig. 3.19/3.22, 1/60 s, a/1/2",  # none: design values
         "`make experiments ARGS=\"thesis --only sim=sim1\"` gives 2/10",                # only outside the code span
         "```", "240/240", "```",
         block("the published index", "235/240"),

@@ -221,7 +221,7 @@ def render(text, root):
 
 
 # Result-shaped numbers, outside blocks and code: successes of trials, counts of trials, dated runs, commits.
-STRAY = re.compile(r"\b\d+/\d+\b(?! ?(?:Hz|s)\b)|\b\d+ of \d+\b|\b20\d\d-\d\d-\d\d\b|\bcommit [0-9a-f]{7,40}\b")
+STRAY = re.compile(r"(?<![\w./])\d+/\d+(?![\w./])(?! ?(?:Hz|s)\b)|\b\d+ of \d+\b|\b20\d\d-\d\d-\d\d\b|\bcommit [0-9a-f]{7,40}\b")
 
 
 def stray_numbers(text):
