@@ -3,8 +3,9 @@ robustness of chapter 3's findings over the swept space.
 
 Robustness: each complete point (every trial of it finished) is analysed as a suite run is
 (experiments.analyse: the ablations apart, Wilcoxon on normalised times, failure mechanisms) and
-hybrid_sa.findings.compare decides each finding there; a finding's share is the points where it
-holds among those where it was measured. A point with a trial missing or failed to run is left out
+hybrid_sa.findings.compare decides each finding there (the protocol: each trial's launch arguments);
+a finding's share is the points where it is reproduced among those where it was measured, a point where
+it holds by construction of the protocol counted apart. A point with a trial missing or failed to run is left out
 and counted as incomplete: a finding decided on part of a point's trials would not be the finding.
 
 Heatmaps: per pair of swept parameters, success rate and mean time per architecture over the trials
@@ -49,37 +50,43 @@ def point_findings(point, rows, point_dir, data):
     series = analysis.load_all_series(point_dir, every)
     trial = merge(load_defaults("trial"), point.node_params.get("trial_supervisor", {}))
     found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
-    return thesis_findings.compare(data, stats_rows, analysis.significance(stats_rows), series, found)
+    protocol = {t.sim: dict(t.launch_extra) for t in point.trials}
+    return thesis_findings.compare(data, stats_rows, analysis.significance(stats_rows), series, found, protocol)
 
 
 def robustness(spec, complete, out_dir, data=None):
-    """Per finding: (finding, thesis, holds, measured, share, [(point, label)] where it breaks)."""
+    """Per finding: (finding, thesis, reproduced, measured, share, [(point, label)] where it breaks, points
+    where it holds by construction)."""
     from hybrid_sa.sweep import point_label
     data = data or thesis_findings.load_findings()
     table = None
     for point, rows in complete:
         result = point_findings(point, rows, os.path.join(out_dir, "points", point.id), data)
         if table is None:
-            table = [[f, thesis, 0, 0, []] for f, thesis, *_ in result]
-        for entry, (_, _, _, reproduced, _) in zip(table, result):
-            if reproduced in ("yes", "**no**"):
+            table = [[f, thesis, 0, 0, [], 0] for f, thesis, *_ in result]
+        for entry, (_, _, _, verdict, _) in zip(table, result):
+            if verdict == thesis_findings.BY_CONSTRUCTION:
+                entry[5] += 1
+            elif verdict != thesis_findings.NOT_RUN:
                 entry[3] += 1
-                if reproduced == "yes":
+                if verdict == thesis_findings.REPRODUCED:
                     entry[2] += 1
                 else:
                     entry[4].append((point.id, point_label(point.values)))
-    return [(f, thesis, held, n, held / n if n else float("nan"), breaks) for f, thesis, held, n, breaks in table or []]
+    return [(f, thesis, held, n, held / n if n else float("nan"), breaks, built)
+            for f, thesis, held, n, breaks, built in table or []]
 
 
 def robustness_table(entries):
     body = []
-    for f, thesis, held, n, share, breaks in entries:
+    for f, thesis, held, n, share, breaks, built in entries:
         listed = "; ".join("%s (%s)" % b for b in breaks[:BREAKS_LISTED])
         if len(breaks) > BREAKS_LISTED:
             listed += "; ... and %d more" % (len(breaks) - BREAKS_LISTED)
         body.append((f, thesis, "%d of %d" % (held, n) if n else "not measured",
-                     "%.0f %%" % (100 * share) if n else "—", listed or "—"))
-    return report._md_table(("finding", "thesis (ch. 3)", "holds at", "share", "breaks at"), body)
+                     "%.0f %%" % (100 * share) if n else "—", listed or "—", built or "—"))
+    return report._md_table(("finding", "thesis (ch. 3)", "reproduced at", "share", "breaks at",
+                             "holds by construction at"), body)
 
 
 def _axis(values):
@@ -161,8 +168,9 @@ def analyse(spec, out_root=results.RESULTS_DIR):
                  spec.get("sampling", "grid"),
                  ", seed %s" % spec.get("seed", 0) if spec.get("sampling") == "random" else ""),
              "## Robustness of chapter 3's findings\n",
-             "Share of the complete points where each finding holds (hybrid_sa.findings' rules), and the "
-             "points where it breaks.\n", robustness_table(entries), "",
+             "Share of the complete points where each finding is reproduced (hybrid_sa.findings' rules) among "
+             "those where it was measured, the points where it breaks, and how many points hold it by "
+             "construction of their protocol (left out of the share).\n", robustness_table(entries), "",
              "## Points\n",
              report._md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
                           [(p.id,) + tuple(p.values[n] for n in spec["parameters"])

@@ -174,19 +174,20 @@ def test_summary_and_thesis_comparison():
     data = findings.load_findings()
     comparison = {f: (th, m, ok, why) for f, th, m, ok, why in
                   findings.compare(data, rows, ex.significance(rows), {}, {})}
-    assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "**no**")   # 4 away from 8
-    assert comparison["sim4 failures, Hybrid"][1:] == ("0 of 10", "**no**", "every trial succeeded")
-    assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"
+    assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "not reproduced")   # 4 away from 8
+    assert comparison["sim4 failures, Hybrid"][1:] == ("0 of 10", "not reproduced", "every trial succeeded")
+    assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"   # no protocol given
     sc = comparison["SC Only collides with the obstacle (sim1, sim2)"]
-    assert "SC Only: 16 collisions in 16 of 20 trials" in sc[1] and sc[2] == "yes"
-    assert comparison["Mean time over all simulated trials"][2] == "yes"          # sc < hybrid < direct
+    assert "every contact: SC Only 16 in 16 of 20 trials" in sc[1] and sc[2] == "reproduced"
+    assert comparison["Mean time over all simulated trials"][2] == "reproduced"   # sc < hybrid < direct, ~1 s apart
     assert comparison["sim3 and sim4 share SC Only's data"][2] == "not run"        # no series given
     # the findings table is data: every finding's measure exists, every unstated value is read from config/
     assert {f["measure"] for f in data["findings"]} <= set(findings.MEASURES)
     table = findings.unstated_table(data)
     assert len(table) == len(data["unstated"])
-    assert any("u_scale = 10000.0" in ours for _, ours, _ in table)
-    assert any("start_z = 0.04" in ours for _, ours, _ in table)
+    assert any("u_scale = 10000.0" in ours and tuned.startswith("yes: on sim1's") for _, ours, tuned, _ in table)
+    assert any("start_z = 0.04" in ours for _, ours, _, _ in table)
+    assert all(tuned.startswith(("yes: ", "no: ")) for _, _, tuned, _ in table)
 
 
 def _synthetic_series(trial_id, success, rng):
@@ -222,7 +223,11 @@ def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp
             assert "figures/%s_%s.png" % (sim, kind) in text
     assert (out_dir / "figures" / "normalised_times.png").stat().st_size > 5000
     assert "159 trials finished, 1 failed to run" in text
-    assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 | **no** | every trial succeeded |" in text
+    assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 | **not reproduced** | every trial succeeded |" in text
+    # the thesis suite's launch_args reach the findings: SC to CA cannot raise z, so the synthetic 4 of 10
+    # failures contradict the protocol, and the verdict says why
+    assert "| sim3 failures, SC to CA | 9 of 10 | 4 of 10 | **not reproduced** | by construction of the protocol: " in text
+    assert "| tuned |" in text and "None was tuned" not in text
     assert "- SC to CA (CA fed v_sc): 4 of 10 failed: 4 stopped in front" in text      # sim3's mechanism
     assert (out_dir / "figures" / "sim3_failures.png").stat().st_size > 5000
     assert "## Values the thesis does not give" in text and "## The thesis and both protocols side by side" in text

@@ -199,6 +199,24 @@ def test_the_report_has_the_robustness_table_and_heatmaps(tmp_path, monkeypatch)
     assert (tmp_path / "out" / "t" / "figures" / "heat_sim_input_speed__blend_k.png").exists()
 
 
+def test_a_points_protocol_reaches_the_findings_and_forced_verdicts_are_counted_apart(tmp_path, monkeypatch):
+    point = sweep.load_sweep("sensitivity", check_launch=False)["points"][0]
+    seen = []
+    monkeypatch.setattr(sweep_report.thesis_findings, "compare", lambda *a: seen.append(a[-1]) or [])
+    sweep_report.point_findings(point, [], str(tmp_path), {"findings": []})
+    thesis = {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
+    assert seen == [{sim: thesis for sim in ("sim1", "sim2", "sim3", "sim4")}]
+    verdicts = iter([("reproduced", "holds by construction of the protocol"),
+                     ("not reproduced", "holds by construction of the protocol"), ("not run", "not run")])
+    monkeypatch.setattr(sweep_report, "point_findings", lambda *a: [("a", "t", "m", v, "") for v in next(verdicts)])
+    points = [(type("P", (), {"id": "p%d" % i, "values": {"x": i}})(), []) for i in range(3)]
+    entries = sweep_report.robustness({}, points, str(tmp_path), data={"findings": []})
+    assert [e[2:4] + e[6:] for e in entries] == [(1, 2, 0), (0, 0, 2)]
+    assert entries[0][5] == [("p1", "x=1")]
+    table = sweep_report.robustness_table(entries)
+    assert "| a | t | 1 of 2 | 50 % | p1 (x=1) | — |" in table and "| a | t | not measured | — | — | 2 |" in table
+
+
 def test_axis_bins_many_numbers_and_keeps_few_values():
     labels, index = sweep_report._axis([0.1, 0.2, 0.1])
     assert labels == ["0.1", "0.2"] and index == [0, 1, 0]

@@ -9,7 +9,7 @@ from collections import OrderedDict, defaultdict
 import numpy as np
 
 from hybrid_sa import findings as thesis_findings
-from hybrid_sa.experiments.suite import ARCH_ORDER
+from hybrid_sa.experiments.suite import ARCH_ORDER, launch_extra
 from hybrid_sa.trial import read_series_csv
 
 
@@ -110,6 +110,12 @@ def with_collision_split(rows, out_dir):
         out.append(dict(r, obstacle_collisions=sum(by.values()) - cubes, gripper_obstacle_collisions=gripper,
                         cube_collisions=cubes))
     return out
+
+
+def protocols(suite):
+    """{sim: {sim.launch argument: value}}: each experiment's launch_args over the suite's, the protocol
+    hybrid_sa.findings.compare reads a finding's by_construction against."""
+    return {exp["sim"]: dict(launch_extra(suite, exp)) for exp in suite.get("experiments", [])}
 
 
 def load_all_series(out_dir, rows):

@@ -10,7 +10,8 @@ import numpy as np
 from hybrid_sa import findings as thesis_findings
 from hybrid_sa import provenance as prov
 from hybrid_sa.experiments.analysis import (_archs, _order_key, _provenance_cell, _provenances, _unique,
-                                            load_all_series, significance, summary, with_collision_split)
+                                            load_all_series, protocols, significance, summary,
+                                            with_collision_split)
 from hybrid_sa.experiments.figures import figure_failures, make_figures
 from hybrid_sa.experiments.results import RESULTS_DIR, ok_rows, read_results, read_trials_csv
 from hybrid_sa.experiments.suite import ARCH_LABELS, ARCH_ORDER, ablations, launch_extra, suite_path
@@ -137,6 +138,12 @@ def with_ca_input(rows, suite):
     return [dict(r, ca_input="v_sc" if r["arch"] == "direct" or fed.get(r["sim"]) == "v_sc" else "v_in") for r in rows]
 
 
+def findings_rows(data, rows, tests, series, found, protocol):
+    """hybrid_sa.findings.compare's rows with "not reproduced" in bold."""
+    return [row[:3] + ("**%s**" % row[3] if row[3] == thesis_findings.NOT_REPRODUCED else row[3],) + row[4:]
+            for row in thesis_findings.compare(data, rows, tests, series, found, protocol)]
+
+
 def mechanism_section(rows, found):
     """Per sim: each architecture's failures by mechanism, then one line per failed trial with its numbers."""
     def num(x, fmt="%.2f"):
@@ -210,11 +217,14 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
              "protocols\"); a suite not yet run shows \"not run\".\n",
              protocols_table(os.path.dirname(out_dir), data.get("headline", {})), "",
              "## The thesis's findings and this run\n", _mixed_note(rows, "the measured values"),
-             "Reproduced by each measure's rule (hybrid_sa.findings; a failure count within %d of the thesis's); "
-             "*why* is read from the data: the failures' mechanisms (next section) and the time-outs.\n"
-             % data.get("failure_tolerance", 2),
-             _md_table(("finding", "thesis (ch. 3)", "measured", "reproduced", "why (from the data)"),
-                       thesis_findings.compare(data, rows, tests, series, found)), "",
+             "Each verdict by its measure's rule (hybrid_sa.findings; a failure count within %d of the thesis's): "
+             "*reproduced*, *not reproduced*, or *holds by construction of the protocol* where this suite's "
+             "launch_args make the outcome inevitable whatever the trials do (thesis_findings.yaml "
+             "`by_construction`; the why gives the reason); collisions are judged by one stated rule, the why "
+             "gives what the others give. *Why* is read from the data: the failures' mechanisms (next section) "
+             "and the time-outs.\n" % data.get("failure_tolerance", 2),
+             _md_table(("finding", "thesis (ch. 3)", "measured", "verdict", "why (from the data and the protocol)"),
+                       findings_rows(data, rows, tests, series, found, protocols(suite))), "",
              "## Failure mechanisms, read from the series\n",
              "Each failed trial is classed by where it ended (hybrid_sa.mechanisms: `wrong goal`; `z short`: at the "
              "goal in the plane, not in 3D; `overshot`: it was there in the plane, or ended past the goals' row; `stopped in front` / `moving in front` of the obstacles; `between "
@@ -229,9 +239,9 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
                   "speed, |v_sc| faster where the SC assists).\n"]
         parts += tradeoff_section(every, found, suite, series)
     parts += ["## Values the thesis does not give\n",
-              "Ours as the configuration holds them now, and where each comes from (config/experiments/"
-              "thesis_findings.yaml). None was tuned towards the thesis's numbers.\n",
-              _md_table(("value", "ours", "source"), thesis_findings.unstated_table(data)), "",
+              "Ours as the configuration holds them now, whether each was tuned and on what, and where it comes "
+              "from (config/experiments/thesis_findings.yaml).\n",
+              _md_table(("value", "ours", "tuned", "source"), thesis_findings.unstated_table(data)), "",
              "## Per world, architecture and goal\n",
              _md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
                         "std [s]", "collisions", "colliding trials", "direction changes")
