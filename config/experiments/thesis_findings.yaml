@@ -118,6 +118,7 @@ findings:
     measure: p_value
     pair: [sc, direct]
     significant: true
+    slower: direct              # Fig. 3.18: "the direct configuration is the slowest"
     by_construction: {when: *planar_last, part: "SC to CA's normalised time of 1 in every group", reason: *z_never_raised}
   # Partly: as above, for Hybrid.
   - finding: Normalised times, SC to CA vs Hybrid
@@ -125,6 +126,7 @@ findings:
     measure: p_value
     pair: [direct, hybrid]
     significant: true
+    slower: direct              # Fig. 3.18: "the direct configuration is the slowest"
     by_construction: {when: *planar_last, part: "SC to CA's normalised time of 1 in every group", reason: *z_never_raised}
   # Not by construction: both architectures can reach the targets; measured.
   - finding: Normalised times, SC Only vs Hybrid

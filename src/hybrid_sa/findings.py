@@ -154,14 +154,18 @@ def same_paths(ctx, sims, arch):
             % (len(parted), min(parted), _label(arch)))
 
 
-def p_value(ctx, pair, significant):
-    """Reproduced when p < 0.05 is as `significant` says (Wilcoxon on normalised times)."""
+def p_value(ctx, pair, significant, slower=None):
+    """Reproduced when p < 0.05 is as `significant` says (Wilcoxon on normalised times) and, where given,
+    `slower` has the higher normalised mean (Fig. 3.18: SC to CA the slowest)."""
     t = ctx["tests"].get(tuple(pair))
     if not t or not t["n"]:
         return NOT_RUN, NOT_RUN, ""
-    ok = (t["p"] < 0.05) == bool(significant)
+    means = dict(zip(pair, (t["mean_a"], t["mean_b"])))
+    wrong_way = slower is not None and means[slower] <= min(means.values())
+    ok = (t["p"] < 0.05) == bool(significant) and not wrong_way
     return ("p = %.3g (n = %d; means %.2f vs %.2f)" % (t["p"], t["n"], t["mean_a"], t["mean_b"]), ok,
-            "" if ok else "normalised means %.2f vs %.2f" % (t["mean_a"], t["mean_b"]))
+            "" if ok else "normalised means %.2f vs %.2f%s" % (t["mean_a"], t["mean_b"], "; %s is the faster" % _label(
+                slower) if wrong_way else ""))
 
 
 MEASURES = {f.__name__: f for f in (only_sc_collides, time_order, timeouts, failures, same_paths, p_value)}

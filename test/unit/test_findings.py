@@ -174,6 +174,10 @@ def test_p_value_against_the_thesiss_significance():
     assert judge(finding, [], tests=[dict(test, p=0.3)])[1] == fd.NOT_REPRODUCED
     assert judge(finding, [], tests=[dict(test, n=0)])[1] == fd.NOT_RUN
     assert judge(dict(finding, significant=False), [], tests=[dict(test, p=0.3)])[1] == fd.REPRODUCED
+    slower = dict(finding, slower="direct")                            # significant, but which way
+    assert judge(slower, [], tests=[test])[1] == fd.REPRODUCED
+    measured, verdict, why = judge(slower, [], tests=[dict(test, mean_a=0.75, mean_b=0.2)])
+    assert verdict == fd.NOT_REPRODUCED and why == "normalised means 0.75 vs 0.20; SC to CA is the faster"
 
 
 # --- the data file against the two suites -------------------------------------------------------------------
