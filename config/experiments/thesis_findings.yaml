@@ -111,15 +111,16 @@ findings:
       reason: >-
         with ghost obstacles nothing in SC Only's loop (user, SC, physics) acts on the obstacles, and
         the camera sees the tags unobstructed in both worlds
-  # Partly: SC to CA's times are the 20 s limit, the slowest of each normalised group (Fig. 3.18),
-  # so its normalised time is 1 throughout; whether SC Only's differs consistently is measured.
+  # Partly: SC to CA's times are the 20 s limit, the slowest of each normalised group (Fig. 3.18):
+  # its normalised time is 1 wherever another architecture is faster (0 where all time out); whether
+  # the other's differs consistently is measured.
   - finding: Normalised times, SC Only vs SC to CA
     thesis: p < 0.05
     measure: p_value
     pair: [sc, direct]
     significant: true
     slower: direct              # Fig. 3.18: "the direct configuration is the slowest"
-    by_construction: {when: *planar_last, part: "SC to CA's normalised time of 1 in every group", reason: *z_never_raised}
+    by_construction: {when: *planar_last, part: "SC to CA at the time limit, the slowest of every group", reason: *z_never_raised}
   # Partly: as above, for Hybrid.
   - finding: Normalised times, SC to CA vs Hybrid
     thesis: p < 0.05
@@ -127,7 +128,7 @@ findings:
     pair: [direct, hybrid]
     significant: true
     slower: direct              # Fig. 3.18: "the direct configuration is the slowest"
-    by_construction: {when: *planar_last, part: "SC to CA's normalised time of 1 in every group", reason: *z_never_raised}
+    by_construction: {when: *planar_last, part: "SC to CA at the time limit, the slowest of every group", reason: *z_never_raised}
   # Not by construction: both architectures can reach the targets; measured.
   - finding: Normalised times, SC Only vs Hybrid
     thesis: similar averages
