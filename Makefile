@@ -12,7 +12,7 @@ APT_PACKAGES := ros-core ros-environment rosbash catkin ros-message-generation r
   $(foreach m,std geometry sensor nav visualization,python3-$(m)-msgs lib$(m)-msgs-dev ros-$(m)-msgs) \
   python3-std-srvs libstd-srvs-dev ros-std-srvs \
   python3-numpy python3-scipy python3-matplotlib python3-yaml python3-apriltag \
-  python3-venv python3-pip cmake g++ rviz xvfb libgl1-mesa-dri python3-pil
+  python3-venv python3-pip cmake g++ rviz xvfb libgl1-mesa-dri python3-pil python3-pandas
 
 # The environment every ROS command here runs in: the built workspace, the venv's python first,
 # src/ after devel on PYTHONPATH (docs/setup.md).
@@ -39,10 +39,14 @@ $(VENV)/.installed: requirements.txt
 	  touch $@; echo "venv: ready in $$((SECONDS - start)) s"
 
 # Ray for `run_experiments sweep` (requirements-sweep.txt): not part of `make setup`, so `make sim` does not wait for it.
+# SALib and Optuna (requirements-gsa.txt) with --no-deps: their declared numpy/pandas would replace Debian's.
 sweep-setup: setup $(VENV)/.installed-sweep
-$(VENV)/.installed-sweep: requirements-sweep.txt $(VENV)/.installed
-	@start=$$SECONDS; echo "sweep-setup: installing requirements-sweep.txt into $(VENV)"; \
+$(VENV)/.installed-sweep: requirements-sweep.txt requirements-gsa.txt $(VENV)/.installed
+	@start=$$SECONDS; echo "sweep-setup: installing requirements-sweep.txt and requirements-gsa.txt into $(VENV)"; \
 	  $(PY) -m pip install -q --disable-pip-version-check -r requirements-sweep.txt; \
+	  $(PY) -m pip install -q --disable-pip-version-check --no-deps -r requirements-gsa.txt; \
+	  $(PY) -c 'import numpy, SALib, optuna; assert numpy.__file__.startswith("/usr/lib/python3/"), numpy.__file__' \
+	    || { echo "sweep-setup: numpy is not Debian's any more" >&2; exit 1; }; \
 	  touch $@; echo "sweep-setup: ready in $$((SECONDS - start)) s"
 
 # .ws/src/hybrid_sa holds one symlink per top-level entry of the repo (not one link to the repo root:

@@ -119,13 +119,14 @@ def timeouts(ctx, sim, arch, at_least, world=None):
             "" if ok else "failures: %s" % mechanism_counts(g, ctx["mechanisms"]))
 
 
-def failures(ctx, sim, arch, count, world=None):
-    """Reproduced when the number of failed trials is within failure_tolerance of the thesis's count."""
+def failures(ctx, sim, arch, count, world=None, tolerance=None):
+    """Reproduced when the number of failed trials is within failure_tolerance (or the finding's own
+    `tolerance`: a study running part of the trials scales both, hybrid_sa.sensitivity) of the thesis's count."""
     g = _select(ctx["rows"], sim=sim, arch=arch, world=world)
     if not g:
         return NOT_RUN, NOT_RUN, ""
     n = sum(not r["success"] for r in g)
-    ok = abs(n - count) <= ctx["tolerance"]
+    ok = abs(n - count) <= (ctx["tolerance"] if tolerance is None else tolerance) + 1e-9
     return ("%d of %d" % (n, len(g)), ok,
             ("failures: %s" % mechanism_counts(g, ctx["mechanisms"])) if n else "every trial succeeded")
 

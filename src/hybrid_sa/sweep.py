@@ -53,7 +53,7 @@ from concurrent.futures import FIRST_COMPLETED, wait
 import numpy as np
 import yaml
 
-from hybrid_sa import param_schema
+from hybrid_sa import derived_worlds, param_schema
 from hybrid_sa import provenance as prov
 from hybrid_sa import tick_protocol
 from hybrid_sa.arguments import Parser, launch_arguments, launch_file, nearest, one_of, positive
@@ -66,6 +66,7 @@ from hybrid_sa.world import world_path
 SWEEP_DIR = config_path("experiments")
 SPECIAL = ("suite", "world")
 LAUNCH_PREFIX = "launch/"
+GEOMETRY_PREFIX = "geometry/"   # a world property: geometry/passage_width (hybrid_sa.derived_worlds)
 PER_TRIAL_ARGS = {"arch", "world", "input", "goal", "error", "sc_profile", "trials", "trial_name", "results",
                   "provenance", "record", "status_file", "params", "gui", "rviz"}   # the runner's, or interactive
 DISTRIBUTIONS = ("uniform", "log_uniform", "integers")
@@ -104,8 +105,11 @@ def launch_info(launch):
         for config in configs:
             nodes[config] = name
         for p in node.iter("param"):
-            owned.setdefault(name, set()).add(p.get("name"))
             value = p.get("value", "")
+            if (p.get("if") or p.get("unless")) and "$(arg" not in value:
+                continue   # a constant for some inputs only (trial_supervisor's human mode): the params file,
+                           # loaded last, wins there too; README "Sensitivity sweeps"
+            owned.setdefault(name, set()).add(p.get("name"))
             if configs and value.startswith("$(arg ") and value.endswith(")"):
                 via[value[6:-1].strip()] = (configs[0], p.get("name"))
     return nodes, owned, launch_arguments(path), via
@@ -189,6 +193,8 @@ def _value_problems(name, value, nodes, owned, args, via):
         if name == "suite" and not os.path.exists(suites.suite_path(value)):
             return ["suite: %r: no %s" % (value, suites.suite_path(value))]
         return []
+    if name.startswith(GEOMETRY_PREFIX):
+        return derived_worlds.problems(name, value, nodes.get(GEOMETRY_PREFIX, ()))
     if name.startswith(LAUNCH_PREFIX):
         arg = name[len(LAUNCH_PREFIX):]
         if arg in PER_TRIAL_ARGS or arg not in args:
@@ -253,8 +259,9 @@ def check_launch_args(launch, combos):
     return out
 
 
-def load_sweep(name, launch=None, check_launch=True):
-    """The spec as a dict with its `points`; SweepError naming every problem before anything runs."""
+def load_sweep(name, launch=None, check_launch=True, out_root=None):
+    """The spec as a dict with its `points`; SweepError naming every problem before anything runs.
+    out_root: the results root (derived worlds go to <out_root>/<name>/worlds/)."""
     path = spec_path(name)
     if not os.path.exists(path):
         specs = suites.config_names("parameters")
@@ -264,43 +271,82 @@ def load_sweep(name, launch=None, check_launch=True):
     if not isinstance(spec, dict) or "experiments" in spec:
         raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (
             path, "; it is a suite: run_experiments %s" % name if isinstance(spec, dict) else ""))
-    spec.setdefault("name", os.path.splitext(os.path.basename(path))[0])
-    spec["path"] = os.path.abspath(path)
-    spec["launch"] = tuple(launch or spec.get("launch") or runner.DEFAULT_LAUNCH)
+    prepare_spec(spec, path, launch, out_root)
     problems = _shape_problems(spec)
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(problems)))
-    info = launch_info(spec["launch"])
     params = spec["parameters"]
-    if "suite" not in params and not spec.get("suite"):
+    info = spec_info(spec, params)
+    problems = check_ends(spec, {n: _ends(d) for n, d in params.items()}, info)
+    values = sample_values(params, spec.get("sampling", "grid"), spec.get("samples", 1), spec.get("seed", 0))
+    spec["points"] = build_points(spec, values, info, check_launch)
+    return spec
+
+
+def prepare_spec(spec, path, launch=None, out_root=None):
+    """A spec's name (default: the file stem), path, launch and derived-world folder, set in place."""
+    spec.setdefault("name", os.path.splitext(os.path.basename(path))[0])
+    spec["path"] = os.path.abspath(path)
+    spec["launch"] = tuple(launch or spec.get("launch") or runner.DEFAULT_LAUNCH)
+    spec["derived_dir"] = os.path.join(os.path.abspath(out_root or results.RESULTS_DIR), spec["name"], "worlds")
+    return spec
+
+
+def spec_info(spec, names):
+    """launch_info of the spec's launch, plus (under GEOMETRY_PREFIX) the worlds with passages of its suite(s)
+    when a geometry parameter is swept (their derived worlds must exist at every value)."""
+    info = launch_info(spec["launch"])
+    if any(n.startswith(GEOMETRY_PREFIX) for n in names):
+        try:
+            suite = suites.load_suite(spec["suite"]) if spec.get("suite") else None
+        except suites.SuiteError as e:
+            raise SweepError("sweep %s: %s" % (spec["name"], e)) from None
+        world_map = spec.get("world_map") or {}
+        worlds = sorted({world_map.get(t.world, t.world) for t in suite["trials"]}) if suite else []
+        info[0][GEOMETRY_PREFIX] = [w for w in worlds if derived_worlds.has_passages(w)]
+    return info
+
+
+def check_ends(spec, ends, info):
+    """SweepError naming every value of {name: [values]} (a range's ends, a list) outside its schema."""
+    problems = []
+    if "suite" not in ends and not spec.get("suite"):
         problems.append("no suite: give `suite: NAME` or sweep a `suite` parameter")
-    for n, dist in params.items():
-        problems += [p for v in _ends(dist) for p in _value_problems(n, v, *info)]
+    for n, vs in ends.items():
+        problems += [p for v in vs for p in _value_problems(n, v, *info)]
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
-    values = sample_values(params, spec.get("sampling", "grid"), spec.get("samples", 1), spec.get("seed", 0))
+    return problems
+
+
+def build_points(spec, values, info=None, check_launch=True, ids=None):
+    """[Point] of the values [{name: value}] (ids: their point ids, default p000, p001, ...), each value and
+    each point's values together checked against the schemas and the timeouts' order, the launch
+    arguments by the launch; SweepError naming every problem."""
+    params = list(values[0]) if values else []
+    info = info or spec_info(spec, params)
+    ids = ids or ["p%03d" % i for i in range(len(values))]
     problems = [p for v in values for n in params for p in _value_problems(n, v[n], *info)]
     if not problems:   # the point's values together (two timeouts of one order, two keys of one node)
         for v in values:
             overrides = {}
             for n in params:
-                if n not in SPECIAL and not n.startswith(LAUNCH_PREFIX):
+                if n not in SPECIAL and not n.startswith((LAUNCH_PREFIX, GEOMETRY_PREFIX)):
                     config, _, key = n.partition("/")
                     overrides = merge(overrides, {config: _nested([k for k in key.split("/") if k], v[n])})
             problems += config_problems(overrides, point_label(v)) if overrides else []
     points, loaded = [], {}
-    for i, v in enumerate(values):
+    for pid, v in zip(ids, values):
         try:
-            points.append(make_point("p%03d" % i, v, spec, info[0], loaded))
+            points.append(make_point(pid, v, spec, info[0], loaded))
         except (ValueError, OSError) as e:
-            problems.append("point p%03d (%s): %s" % (i, point_label(v), e))
+            problems.append("point %s (%s): %s" % (pid, point_label(v), e))
     combos = sorted({t.launch_extra for p in points for t in p.trials})
     if check_launch and not problems and launch_file(spec["launch"]):
         problems += check_launch_args(spec["launch"], combos)
     if problems:
         raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
-    spec["points"] = points
-    return spec
+    return points
 
 
 def _unique(seq):
@@ -322,6 +368,9 @@ def make_point(pid, values, spec, nodes, loaded):
     if problems:
         raise ValueError("only: " + "; ".join(problems))
     trials = suites.select(suite["trials"], only)
+    world_map = spec.get("world_map") or {}   # {world: another}: e.g. a calibration's mirrored validation
+    if world_map:
+        trials = [dataclasses.replace(t, world=world_map.get(t.world, t.world)) for t in trials]
     if "world" in values:
         trials = [t for t in trials if t.world == values["world"]]
     launch_args = {k[len(LAUNCH_PREFIX):]: str(v).lower() if isinstance(v, bool) else str(v)
@@ -329,12 +378,17 @@ def make_point(pid, values, spec, nodes, loaded):
     if launch_args:
         trials = [dataclasses.replace(t, launch_extra=tuple(sorted(dict(t.launch_extra, **launch_args).items())))
                   for t in trials]
+    width = values.get(derived_worlds.PARAMETER)
+    if width is not None:   # the passage worlds at this width, written into the study's worlds/ folder
+        bases = set(nodes.get(GEOMETRY_PREFIX, ()))
+        trials = [dataclasses.replace(t, world=derived_worlds.write(t.world, float(width), spec["derived_dir"]))
+                  if t.world in bases else t for t in trials]
     if not trials:
         raise ValueError("no trials of suite %s%s" % (suite["name"], " in world " + values["world"]
                                                        if "world" in values else ""))
     node_params = {}
     for k, v in values.items():
-        if k not in SPECIAL and not k.startswith(LAUNCH_PREFIX):
+        if k not in SPECIAL and not k.startswith((LAUNCH_PREFIX, GEOMETRY_PREFIX)):
             config, _, key = k.partition("/")
             node_params = merge(node_params, {nodes[config]: _nested([p for p in key.split("/") if p], v)})
     return Point(pid, values, suite, trials, node_params)
@@ -345,10 +399,11 @@ def sweep_provenance(spec, engine=None, trial_engine=None):
     """One record for the sweep: code, every node YAML, the worlds and suites of all its points, the spec
     and the launch files (a point's values are in the spec, its params.yaml made from them); the engine (and
     Ray's version) as context only: every engine gives the same rows (make sweep-test)."""
-    worlds = sorted({t.world for p in spec["points"] for t in p.trials})
+    worlds = sorted({derived_worlds.source_world(t.world) for p in spec["points"] for t in p.trials}
+                    | set(spec.get("provenance_worlds", ())))   # a study adding points later names all it will use
     suites = sorted({p.suite["path"] for p in spec["points"]})
     files = (prov.node_config_files() + [world_path(w) for w in worlds] + suites + [spec["path"]]
-             + results.launch_files(spec["launch"]))
+             + list(spec.get("provenance_files", ())) + results.launch_files(spec["launch"]))
     return prov.make_record(prov.code_state(), prov.file_hashes(files),
                             {"command": ["roslaunch"] + list(spec["launch"]),
                              "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>"},
@@ -357,11 +412,13 @@ def sweep_provenance(spec, engine=None, trial_engine=None):
                             trial_engine=trial_engine or prov.UNKNOWN)
 
 
-def run_batch(trials, launch, wall_timeout, record, node_params, declared, trial_engine="graph"):
+def run_batch(trials, launch, wall_timeout, record, node_params, declared, trial_engine="graph", world_files=None):
     """One batch of one point in a scratch folder of the node it runs on (experiments.run_trials, or
     run_trials_inproc for the in-process engine):
     ([(row, timing)], {relative path: bytes} of its series/ and logs/). Returns the files rather
-    than writing them so that a task on another node of a cluster hands back all it made."""
+    than writing them so that a task on another node of a cluster hands back all it made. world_files:
+    {path: text} of derived worlds (hybrid_sa.derived_worlds), written where that node lacks them."""
+    derived_worlds.ensure(world_files)
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_sweep_") as tmp:
         extra = []
         if "provenance" in declared:
@@ -506,8 +563,9 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     futures, timings, failed, changed = {}, [], [], None
 
     def submit(point, group, attempt):
+        world_files = derived_worlds.files(group)
         fut = engine.submit(run_batch, group, spec["launch"], wall_timeout, current, point.node_params, declared,
-                            trial_engine)
+                            trial_engine, *([world_files] if world_files else []))
         futures[fut] = (point, group, attempt)
 
     for point, group in work:
@@ -563,11 +621,8 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
 
 
 # --- command line -----------------------------------------------------------------------------------
-def main(argv=None):
-    ap = Parser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
-                "spec over node parameters, launch arguments, worlds and suites) through "
-                "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
-    ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
+def add_run_arguments(ap, what="point"):
+    """The options every study of points shares (sweep, sensitivity, calibrate): engine, pool, jobs, ..."""
     ap.add_argument("--engine", default="inproc", type=one_of(runner.ENGINES), metavar="inproc|graph",
                     help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
                          "node graph (README \"Two engines\")")
@@ -577,31 +632,92 @@ def main(argv=None):
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
     ap.add_argument("--jobs", "-j", type=positive(int), default=1,
                     help="parallel batches on this machine (not with --address)")
-    ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N points")
+    ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N %ss" % what)
     ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")
     ap.add_argument("--batch", type=positive(int), default=10, metavar="N", help="as run_experiments --batch")
     ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds per trial before it is killed")
-    ap.add_argument("--fresh", action="store_true", help="start over: the old results/<sweep>/ is moved aside")
-    ap.add_argument("--list", action="store_true", help="print the points and exit")
-    ap.add_argument("--analyse-only", action="store_true", help="only figures and report from sweep.csv")
+    ap.add_argument("--fresh", action="store_true", help="start over: the old results/<name>/ is moved aside")
+    ap.add_argument("--list", action="store_true", help="print the %ss and the estimated cost, and exit" % what)
+    ap.add_argument("--analyse-only", action="store_true", help="only figures and report from the rows on disk")
     ap.add_argument("--no-progress", action="store_true")
-    args = ap.parse_args(argv)
+
+
+def check_start(args, prog):
+    """2 (printed) when the environment or the cluster address cannot run anything, else None."""
     if shutil.which("roslaunch") is None:
-        print("sweep: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
+        print("%s: roslaunch not on PATH (source the workspace: make experiments)" % prog, file=sys.stderr)
         return 2
-    try:
-        if args.address and not args.list:
+    if args.address and not args.list:
+        try:
             check_address(args.address)   # the quickest check first
-        spec = load_sweep(args.spec, args.launch, check_launch=not args.list)
-    except (SweepError, EngineError) as e:
+        except EngineError as e:
+            print("%s: %s" % (prog, e), file=sys.stderr)
+            return 2
+    return None
+
+
+def check_engine(spec, args, prog, points=None):
+    """2 (printed) when the trial engine cannot run the points' trials, else None."""
+    problem = None if args.list else runner.engine_problem(
+        args.engine, [t for p in (points if points is not None else spec["points"]) for t in p.trials], spec["launch"])
+    if problem:
+        print("%s: --engine %s: %s" % (prog, args.engine, problem), file=sys.stderr)
+        return 2
+    return None
+
+
+def open_engine(args, prog):
+    """(engine, None) or (None, 2) with the reason printed."""
+    try:
+        return make_engine(args.pool, args.jobs, args.address, processes=args.engine == "inproc"), None
+    except EngineError as e:
+        print("%s: %s" % (prog, e), file=sys.stderr)
+        return None, 2
+
+
+def run_points(spec, args, prog, engine, limit=None, fresh=None):
+    """run_sweep of the spec's points (the first `limit`) on an open engine, with the summary line;
+    (rows, timings, failed, status): status 2 (refused), 130 (interrupted) or None."""
+    start = time.monotonic()
+    try:
+        rows, timings, failed = run_sweep(spec, engine, args.out, args.batch, args.timeout, not args.no_progress,
+                                          args.fresh if fresh is None else fresh, limit, args.engine)
+    except SweepError as e:
+        print("%s: %s" % (prog, e), file=sys.stderr)
+        return None, None, None, 2
+    except KeyboardInterrupt:
+        print("%s: interrupted; the workers and their masters are stopped, the finished rows are in sweep.csv: "
+              "a rerun resumes" % prog, file=sys.stderr)
+        return None, None, None, 130
+    wall = time.monotonic() - start
+    ran = len({(t["point"], t["trial_id"]) for t in timings})
+    print("%s: %d trials run in %.1f s wall (%.2f s per trial, %s)" % (
+        prog, ran, wall, wall / ran if ran else 0.0, engine.describe() if engine.name == "local" else
+        "Ray, %d CPU(s)" % engine.jobs))
+    for r in failed:
+        print("%s: not finished: %s %s: %s" % (prog, r["point"], r["trial_id"], r["reason"]), file=sys.stderr)
+    return rows, timings, failed, None
+
+
+def main(argv=None):
+    ap = Parser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
+                "spec over node parameters, launch arguments, worlds and suites) through "
+                "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
+    ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
+    add_run_arguments(ap)
+    args = ap.parse_args(argv)
+    status = check_start(args, "sweep")
+    if status:
+        return status
+    try:
+        spec = load_sweep(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
+    except SweepError as e:
         print("sweep: %s" % e, file=sys.stderr)
         return 2
-    problem = None if args.list else runner.engine_problem(
-        args.engine, [t for p in spec["points"] for t in p.trials], spec["launch"])
-    if problem:
-        print("sweep: --engine %s: %s" % (args.engine, problem), file=sys.stderr)
-        return 2
+    status = check_engine(spec, args, "sweep")
+    if status:
+        return status
     if args.list:
         for p in spec["points"][:args.limit] if args.limit else spec["points"]:
             print("%s  %d trials  %s" % (p.id, len(p.trials), point_label(p.values)))
@@ -610,33 +726,17 @@ def main(argv=None):
     runner.interruptible()
     failed = []
     if not args.analyse_only:
-        try:
-            engine = make_engine(args.pool, args.jobs, args.address, processes=args.engine == "inproc")
-        except EngineError as e:
-            print("sweep: %s" % e, file=sys.stderr)
-            return 2
+        engine, status = open_engine(args, "sweep")
+        if status:
+            return status
         print("sweep: %s: %d points, %s engine, pool: %s" % (spec["name"], len(spec["points"]), args.engine,
                                                               engine.describe()))
-        start = time.monotonic()
         try:
-            rows, timings, failed = run_sweep(spec, engine, args.out, args.batch, args.timeout,
-                                              not args.no_progress, args.fresh, args.limit, args.engine)
-        except SweepError as e:
-            print("sweep: %s" % e, file=sys.stderr)
-            return 2
-        except KeyboardInterrupt:
-            print("sweep: interrupted; the workers and their masters are stopped, the finished rows are in "
-                  "sweep.csv: a rerun resumes", file=sys.stderr)
-            return 130
+            _, _, failed, status = run_points(spec, args, "sweep", engine, args.limit)
         finally:
             engine.close()
-        wall = time.monotonic() - start
-        ran = len({(t["point"], t["trial_id"]) for t in timings})
-        print("sweep: %d trials run in %.1f s wall (%.2f s per trial, %s)" % (
-            ran, wall, wall / ran if ran else 0.0, engine.describe() if engine.name == "local" else
-            "Ray, %d CPU(s)" % engine.jobs))
-        for r in failed:
-            print("sweep: not finished: %s %s: %s" % (r["point"], r["trial_id"], r["reason"]), file=sys.stderr)
+        if status:
+            return status
     report = sweep_report.analyse(spec, args.out)
     print("sweep: %s" % (report or "no finished trials"))
     return 1 if failed else 0

@@ -21,6 +21,12 @@ def main(argv=None):
     if argv[:1] == ["sweep"]:   # run_experiments sweep <spec>: hybrid_sa.sweep
         from hybrid_sa import sweep
         return sweep.main(argv[1:])
+    if argv[:1] == ["sensitivity"]:   # run_experiments sensitivity <spec>: SALib, hybrid_sa.sensitivity
+        from hybrid_sa import sensitivity
+        return sensitivity.main(argv[1:])
+    if argv[:1] == ["calibrate"]:   # run_experiments calibrate <spec>: Optuna, hybrid_sa.calibration
+        from hybrid_sa import calibration
+        return calibration.main(argv[1:])
     ap = Parser(prog="run_experiments", description="Runs an experiment suite through "
                 "sim.launch (resumable) and writes results/<suite>/: trials.csv, series/, "
                 "figures/, report.md.")
