@@ -213,10 +213,18 @@ def render_source(source, root):
     return section(text, heading) if heading else text.strip("\n")
 
 
-def render(text, root):
-    """text with every generated block rewritten from its source."""
+def render(text, root, problems=None):
+    """text with every generated block rewritten from its source; with a `problems` list, a block whose source
+    fails keeps its text and the failure is appended there (else PublishError)."""
     def fill(m):
-        return m.group(1) + render_source(m.group("source"), root) + "\n" + m.group(4)
+        try:
+            body = render_source(m.group("source"), root)
+        except PublishError as e:
+            if problems is None:
+                raise
+            problems.append(str(e))
+            body = m.group("body").rstrip("\n")
+        return m.group(1) + (body + "\n" if body else "") + m.group(4)
     return BLOCK.sub(fill, text)
 
 
@@ -262,14 +270,14 @@ def check_docs(root=PACKAGE_ROOT, docs=DOCS):
     return problems
 
 
-def write_docs(root=PACKAGE_ROOT, docs=DOCS):
-    """Rewrite every block of the docs; returns the files changed."""
+def write_docs(root=PACKAGE_ROOT, docs=DOCS, problems=None):
+    """Rewrite every block of the docs; returns the files changed (a block whose source fails: as render)."""
     changed = []
     for rel in docs:
         path = os.path.join(root, rel)
         with open(path) as f:
             text = f.read()
-        fresh = render(text, root)
+        fresh = render(text, root, problems)
         if fresh != text:
             with open(path, "w") as f:
                 f.write(fresh)
@@ -346,7 +354,11 @@ def main(argv=None):
                                       "publish`" % len(problems) if problems else "every generated block current"))
             return 1 if problems else 0
         elif args.command == "docs":
-            print("publish: regenerated %s" % (", ".join(write_docs()) or "nothing (all current)"))
+            problems = []
+            print("publish: regenerated %s" % (", ".join(write_docs(problems=problems)) or "nothing (all current)"))
+            for p in problems:
+                print("publish: left as it was: %s" % p, file=sys.stderr)
+            return 2 if problems else 0
         else:
             with tempfile.TemporaryDirectory(prefix="hybrid_sa_drift_") as tmp:
                 found = drift(args.spec, args.jobs, tmp)
