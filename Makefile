@@ -127,8 +127,9 @@ screenshot: setup
 	@$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
 
 # The two commands on brand-new minimal Debian roots (root and mmdebstrap needed; see docs/setup.md).
+# PUBLISH=1: a passing run writes docs/results/fresh_check/summary.json (docs/setup.md's table; make docs).
 fresh-check:
-	bash $(ROOT)/tools/fresh_check.sh $(RELEASES)
+	HYBRID_SA_FRESH_PUBLISH=$(PUBLISH) bash $(ROOT)/tools/fresh_check.sh $(RELEASES)
 
 clean:
 	rm -rf $(WS) $(VENV)

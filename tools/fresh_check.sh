@@ -155,5 +155,7 @@ main() {
   done
   [ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; return 1; }
   echo "fresh-check: passed on ${releases[*]} (commit $commit)"
+  [ -z "${HYBRID_SA_FRESH_PUBLISH:-}" ] \
+    || python3 "$repo/tools/fresh_summary.py" "$cache/logs" "$commit" "$repo/docs/results/fresh_check/summary.json" "${releases[@]}"
 }
 main; exit  # one line: bash has read all of it before a checkout changes this file

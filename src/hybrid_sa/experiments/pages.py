@@ -1,6 +1,7 @@
-"""Pages generated whole from published measurements (hybrid_sa.experiments.publish GENERATORS): the fault
-matrix (docs/reliability.md, from docs/results/reliability/cases.json) and the benchmarks
-(docs/benchmarks.md, from docs/results/benchmarks/bench.json)."""
+"""Pages generated from published measurements (hybrid_sa.experiments.publish GENERATORS): the fault matrix
+(docs/reliability.md, from docs/results/reliability/cases.json), the benchmarks (docs/benchmarks.md, from
+docs/results/benchmarks/bench.json) and the fresh-machine check (docs/setup.md, from
+docs/results/fresh_check/summary.json)."""
 # Message faults asserted by the other rostests of the same run (make reliability runs them too).
 ASSERTED = [
     ("NaN / inf / too fast v_in, v_sc at CA and blend", "zero that tick, warning", "ca_blend.test"),
@@ -113,4 +114,24 @@ def benchmarks(record):
                                                             record["date"]), "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in record["rows"]]
+    return "\n".join(lines)
+
+
+FRESH_PHASES = (("root from the cached tarball", "phases", "root"), ("apt", "steps", "apt"), ("venv", "steps", "venv"),
+                ("catkin build", "steps", "build"), ("**`make sim` from nothing**", "phases", "make sim"),
+                ("**`make test`**", "phases", "make test"), ("whole release, with unmount and clean-up", "phases", "total"))
+
+
+def fresh_check(record):
+    """docs/setup.md's table from what make fresh-check PUBLISH=1 measured (tools/fresh_summary.py)."""
+    releases = sorted(record["releases"])
+    lines = ["`make fresh-check` at commit `%s`, %s, %d CPUs, both passing:" % (
+        record["commit"][:10], record["date"], record["cpus"]), "",
+        "| phase | " + " | ".join("Debian %s" % r for r in releases) + " |", "|---|" + "---|" * len(releases)]
+    for label, kind, key in FRESH_PHASES:
+        cells = [record["releases"][r][kind].get(key) for r in releases]
+        lines.append("| %s | %s |" % (label, " | ".join("—" if c is None else "%d s" % c for c in cells)))
+    lines.append("| tests in `make test` | %s |" % " | ".join(
+        "%s; %s rostests" % (record["releases"][r]["unit_tests"], record["releases"][r]["rostests_passed"])
+        for r in releases))
     return "\n".join(lines)

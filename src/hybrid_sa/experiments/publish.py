@@ -178,8 +178,11 @@ def published_index(root):
 
 
 def _json(root, *path):
-    with open(os.path.join(root, PUBLISHED, *path)) as f:
-        return json.load(f)
+    try:
+        with open(os.path.join(root, PUBLISHED, *path)) as f:
+            return json.load(f)
+    except OSError:
+        raise PublishError("no %s (publish it first)" % os.path.join(PUBLISHED, *path))
 
 
 def _engines(root):
@@ -193,6 +196,7 @@ GENERATORS = {
     "the fault matrix": lambda root: pages.fault_matrix(_json(root, "reliability", "cases.json")),
     "the benchmarks": lambda root: pages.benchmarks(_json(root, "benchmarks", "bench.json")),
     "the engines' comparisons": _engines,
+    "the fresh-machine check": lambda root: pages.fresh_check(_json(root, "fresh_check", "summary.json")),
 }
 
 
