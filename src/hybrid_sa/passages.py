@@ -1,4 +1,5 @@
-"""Worlds that cannot be tuned to (issue 18): mirror images and seeded passage worlds.
+"""Worlds not written for any architecture (issue 18): mirror images and seeded passage worlds (which of
+them shaped hybrid_goal's design: hybrid_sa.goal_aware's docstring).
 
 - mirror_world: the world reflected in the x-z plane (y -> -y): goals keep their ids and tags, so
   box0 lies on the right; every body, the camera, the start and the workspace are reflected.
