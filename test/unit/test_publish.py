@@ -123,3 +123,19 @@ def test_drift_names_each_changed_column_but_not_the_provenance_id():
     assert publish.row_differences(published, now) == [
         ("t2", "success: published '0', now '1'"), ("t2", "time_s: published '20.0000', now '19.9833'"),
         ("t3", "not published")]
+
+
+def test_a_hand_edit_in_a_published_reports_main_table_is_found(tmp_path):
+    """The published thesis and physical reports' side-by-side table is rebuilt from their committed rows."""
+    import shutil
+    from hybrid_sa.provenance import PACKAGE_ROOT
+    for suite in ("thesis", "physical"):
+        shutil.copytree(os.path.join(PACKAGE_ROOT, "docs", "results", suite), tmp_path / "docs" / "results" / suite,
+                        ignore=shutil.ignore_patterns("figures"))
+    assert publish.report_problems(str(tmp_path)) == []
+    path = tmp_path / "docs" / "results" / "thesis" / "report.md"
+    text = path.read_text()
+    cell = next(line for line in text.splitlines() if line.startswith("| sim2 | SC Only |"))
+    path.write_text(text.replace(cell, cell.replace("10/10", "9/10", 1)))
+    problems = publish.report_problems(str(tmp_path))
+    assert len(problems) == 1 and "docs/results/thesis/report.md" in problems[0]

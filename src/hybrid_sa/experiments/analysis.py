@@ -91,12 +91,19 @@ def _order_key(r):
 def with_collision_split(rows, out_dir):
     """Rows with obstacle_collisions, gripper_obstacle_collisions (the gripper's own, what the thesis
     marks on the gripper's path, Fig. 3.5/3.7) and cube_collisions from each trial's JSON
-    (collisions_by: episodes per "link group/body"); None where the JSON has no such breakdown."""
+    (collisions_by: episodes per "link group/body"), or, for a published folder without series, from its
+    collisions_by.json (hybrid_sa.experiments.publish); None where neither has the breakdown."""
     from hybrid_sa.world import load_world
     goals, out = {}, []
+    published = os.path.join(out_dir, "collisions_by.json")
+    if os.path.exists(published):
+        with open(published) as f:
+            published = json.load(f)
+    else:
+        published = {}
     for r in rows:
         path = os.path.join(out_dir, "series", r["trial_id"] + ".json")
-        by = None
+        by = published.get(r["trial_id"])
         if os.path.exists(path):
             with open(path) as f:
                 by = json.load(f).get("collisions_by")

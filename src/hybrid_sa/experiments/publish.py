@@ -126,7 +126,7 @@ def collisions_by(folder):
                        + glob.glob(os.path.join(folder, "points", "*", "series", "*.json"))):
         with open(path) as f:
             by = json.load(f).get("collisions_by")
-        if by:
+        if by is not None:
             point = os.path.basename(os.path.dirname(os.path.dirname(path)))
             key = os.path.basename(path)[:-len(".json")]
             out[key if "points" not in path else "%s/%s" % (point, key)] = by
@@ -274,6 +274,35 @@ def check_docs(root=PACKAGE_ROOT, docs=DOCS):
     return problems
 
 
+# A published report's tables that its committed rows alone give, rebuilt and compared (a hand edit fails).
+ROW_TABLES = {"The thesis and both protocols side by side": "protocols"}
+
+
+def report_problems(root=PACKAGE_ROOT):
+    """Each published suite report whose row-derived tables differ from what its trials.csv and
+    collisions_by.json give today."""
+    from hybrid_sa.experiments import report
+    from hybrid_sa.findings import load_findings
+    problems, base = [], os.path.join(root, PUBLISHED)
+    stated = load_findings().get("headline", {})
+    for name in sorted(os.listdir(base)):
+        path = os.path.join(base, name, "report.md")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            text = f.read()
+        for heading in ROW_TABLES:
+            try:
+                written = section(text, heading)
+            except PublishError:
+                continue
+            table = "\n".join(ln for ln in written.splitlines() if ln.startswith("|"))
+            if table != report.protocols_table(base, stated):
+                problems.append("%s: its table %r differs from what docs/results' rows give (republish: make publish "
+                                "NAME=%s after --analyse-only)" % (os.path.relpath(path, root), heading, name))
+    return problems
+
+
 def write_docs(root=PACKAGE_ROOT, docs=DOCS, problems=None):
     """Rewrite every block of the docs; returns the files changed (a block whose source fails: as render)."""
     changed = []
@@ -351,7 +380,7 @@ def main(argv=None):
             print("publish: %d files into %s/%s (then: make docs)" % (
                 len(written), PUBLISHED, args.name or os.path.basename(os.path.normpath(args.folder))))
         elif args.command == "docs" and args.check:
-            problems = check_docs()
+            problems = check_docs() + report_problems()
             for p in problems:
                 print("docs-check: " + p, file=sys.stderr)
             print("docs-check: %s" % ("%d problem(s); regenerate with `make docs`, publish results with `make "
