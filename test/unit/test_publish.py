@@ -135,7 +135,9 @@ def test_a_hand_edit_in_a_published_reports_main_table_is_found(tmp_path):
     assert publish.report_problems(str(tmp_path)) == []
     path = tmp_path / "docs" / "results" / "thesis" / "report.md"
     text = path.read_text()
-    cell = next(line for line in text.splitlines() if line.startswith("| sim2 | SC Only |"))
-    path.write_text(text.replace(cell, cell.replace("10/10", "9/10", 1)))
+    table = publish.section(text, "The thesis and both protocols side by side")
+    cell = next(line for line in table.splitlines() if line.startswith("| sim2 | SC Only |"))
+    assert "| 10/10, " in cell
+    path.write_text(text.replace(table, table.replace(cell, cell.replace("| 10/10, ", "| 9/10, ", 1))))
     problems = publish.report_problems(str(tmp_path))
     assert len(problems) == 1 and "docs/results/thesis/report.md" in problems[0]
