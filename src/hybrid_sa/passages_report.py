@@ -30,7 +30,7 @@ from hybrid_sa.mechanisms import mechanisms
 from hybrid_sa.params import load_defaults
 from hybrid_sa.world import world_stem
 
-FAMILIES = ("sim1-sim4", "mirrors", "generated", "switch")
+FAMILIES = ("sim1-sim4", "mirrors", "generated", "held-out passages", "switch")
 GHOST_SUFFIX = "_ghost"
 # the shipped worlds (by name) that hybrid_goal ran on before its design froze at 274a7d1
 DESIGN_WORLDS = frozenset(("sim1_central", "sim1_side", "sim3", "sim4", "sim3_mirror", "sim4_mirror")
@@ -40,7 +40,7 @@ DESIGN_NOTE = ("Design worlds: every world of this suite as shipped (sim1_centra
                "after failures on some of them (sim3, sim4, gen00, gen05, gen11, gen12, gen20) and last changed "
                "in 274a7d1, after a run on all of them, so their rows measure the design on the worlds that "
                "shaped it, not on held-out worlds. Held-out worlds: any other world, such as passage worlds of "
-               "another seed made after that commit.")
+               "another seed made after that commit (suite held_out: held00-held11, seed 29).")
 
 
 def protocol(row):
@@ -53,6 +53,8 @@ def family(row):
     stem = world_stem(row["world"])        # a world given as a path: its file's name
     if stem.startswith("gen"):
         return "generated"
+    if stem.startswith("held"):
+        return "held-out passages"   # suite held_out: make_passage_worlds --seed 29 --prefix held
     return "mirrors" if "mirror" in stem else "sim1-sim4"
 
 

@@ -47,6 +47,7 @@ SECTION = re.compile(r'^(?P<path>\S+), section "(?P<heading>.+)"$')
 FIGURE = re.compile(r"!\[[^\]]*\]\(([^)\s]+\.png)\)")
 # Reports of their own, beside the suite's report.md: (module, function of the results folder, title).
 SUITE_REPORTS = {"passages": ("hybrid_sa.passages_report", "report", "Suite `passages`: the goal-aware hybrid"),
+                 "held_out": ("hybrid_sa.passages_report", "report", "Suite `held_out`: hybrid_goal on new worlds"),
                  "volumetric": ("hybrid_sa.volumetric_report", "table", "Suite `volumetric`: the volumetric CA")}
 
 
