@@ -117,9 +117,11 @@ def benchmarks(record):
     return "\n".join(lines)
 
 
-FRESH_PHASES = (("root from the cached tarball", "phases", "root"), ("apt", "steps", "apt"), ("venv", "steps", "venv"),
-                ("catkin build", "steps", "build"), ("**`make sim` from nothing**", "phases", "make sim"),
-                ("**`make test`**", "phases", "make test"), ("whole release, with unmount and clean-up", "phases", "total"))
+DEBIAN = {"bookworm": 12, "trixie": 13}
+FRESH_PHASES = (("root from the cached tarball", "phases", "root"), ("apt", "steps", "apt"),
+                ("venv", "steps", "venv"), ("catkin build", "steps", "build"),
+                ("**`make sim` from nothing**", "phases", "make sim"), ("**`make test`**", "phases", "make test"),
+                ("whole release, with unmount and clean-up", "phases", "total"))
 
 
 def fresh_check(record):
@@ -127,7 +129,7 @@ def fresh_check(record):
     releases = sorted(record["releases"])
     lines = ["`make fresh-check` at commit `%s`, %s, %d CPUs, both passing:" % (
         record["commit"][:10], record["date"], record["cpus"]), "",
-        "| phase | " + " | ".join("Debian %s" % r for r in releases) + " |", "|---|" + "---|" * len(releases)]
+        "| phase | " + " | ".join("Debian %s (%s)" % (DEBIAN.get(r, "?"), r) for r in releases) + " |", "|---|" + "---|" * len(releases)]
     for label, kind, key in FRESH_PHASES:
         cells = [record["releases"][r][kind].get(key) for r in releases]
         lines.append("| %s | %s |" % (label, " | ".join("—" if c is None else "%d s" % c for c in cells)))

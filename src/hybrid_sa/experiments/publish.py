@@ -21,7 +21,6 @@ A block is
 where SOURCE is `docs/results/PATH` (a file, whole), `docs/results/PATH, section "HEADING"` (one section of
 a Markdown report, without its heading) or a generator's name in GENERATORS (`the published index`).
 """
-import argparse
 import csv
 import difflib
 import glob
@@ -234,7 +233,8 @@ def render(text, root, problems=None):
 
 
 # Result-shaped numbers, outside blocks and code: successes of trials, counts of trials, dated runs, commits.
-STRAY = re.compile(r"(?<![\w./])\d+/\d+(?![\w./])(?! ?(?:Hz|s)\b)|\b\d+ of \d+\b|\b20\d\d-\d\d-\d\d\b|\bcommit [0-9a-f]{7,40}\b")
+STRAY = re.compile(r"(?<![\w./])\d+/\d+(?![\w./])(?! ?(?:Hz|s)\b)|\b\d+ of \d+\b|\b20\d\d-\d\d-\d\d\b"
+                   r"|\bcommit [0-9a-f]{7,40}\b")
 
 
 def stray_numbers(text):
@@ -400,7 +400,8 @@ def main(argv=None):
                 print("drift: %s %s: %s" % (suite, trial, what), file=sys.stderr)
             for suite in sorted({f[0] for f in found}):
                 print("drift: %s changed; %s" % (suite, HOW_TO_REPUBLISH % (suite, suite)), file=sys.stderr)
-            print("drift: %s" % ("%d difference(s)" % len(found) if found else "every rerun row equals its published row"))
+            print("drift: %s" % ("%d difference(s)" % len(found) if found else
+                                 "every rerun row equals its published row"))
             return 1 if found else 0
     except PublishError as e:
         print("publish: %s" % e, file=sys.stderr)
