@@ -52,7 +52,10 @@ def main(faults_path, out_path):
     with open(out_path, "w") as f:
         json.dump(cases, f, indent=1, sort_keys=True)
         f.write("\n")
-    print("publish: regenerated %s" % (", ".join(write_docs()) or "nothing (all current)"))
+    problems = []
+    print("publish: regenerated %s" % (", ".join(write_docs(problems=problems)) or "nothing (all current)"))
+    for p in problems:
+        print("publish: left as it was: %s" % p)
     safe, clear = verdicts(cases)
     print("%s: %d cases, %d safe, %d clear messages" % (out_path, len(safe), sum(safe), sum(clear)))
     return 0 if all(safe) else 1

@@ -69,7 +69,7 @@ def main(only=()):
             json.dump({"machine": platform.machine(), "python": platform.python_version(), "cpus": os.cpu_count(),
                        "date": time.strftime("%Y-%m-%d"), "rows": rows}, f, indent=1)
             f.write("\n")
-        write_docs(ROOT, ("docs/benchmarks.md",))
+        write_docs(ROOT, ("docs/benchmarks.md",))   # its block's only source is bench.json
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ CASES = [
     ("run_sim", ["wrld:=sim3"], 2, "sim.launch has no argument 'wrld' (nearest: world)"),
     ("run_sim", ["worlds:=sim3"], 2, "sim.launch has no argument 'worlds' (nearest: world)"),
     ("run_sim", ["arch:=hybrd"], 1, "arch:=hybrd: valid none, sc, direct, hybrid, hybrid_goal"),  # sim.launch's own
-    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, passages, physical"),
+    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, held_out, passages, physical"),
     ("run_experiments", ["sensitivity"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
     ("run_experiments", ["{tmp}/typo_suite.yaml"], 2,
      "suite typo_suite: hybrid_sa sim.launch has no argument 'obstacle' (nearest: obstacles)"),
