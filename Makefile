@@ -127,7 +127,7 @@ screenshot: setup
 	@$(ROS_ENV); cd $(ROOT) && rosrun hybrid_sa screenshot_rviz docs/rviz.png
 
 # The two commands on brand-new minimal Debian roots (root and mmdebstrap needed; see docs/setup.md).
-# PUBLISH=1: a passing run writes docs/results/fresh_check/summary.json (docs/setup.md's table; make docs).
+# PUBLISH=1: the run writes docs/results/fresh_check/summary.json, passed or not (docs/setup.md's table; make docs).
 fresh-check:
 	HYBRID_SA_FRESH_PUBLISH=$(PUBLISH) bash $(ROOT)/tools/fresh_check.sh $(RELEASES)
 

@@ -153,9 +153,9 @@ main() {
     [ $? -eq 0 ] || failed+=("$rel")
     set -e
   done
-  [ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; return 1; }
-  echo "fresh-check: passed on ${releases[*]} (commit $commit)"
   [ -z "${HYBRID_SA_FRESH_PUBLISH:-}" ] \
     || python3 "$repo/tools/fresh_summary.py" "$cache/logs" "$commit" "$repo/docs/results/fresh_check/summary.json" "${releases[@]}"
+  [ ${#failed[@]} -eq 0 ] || { echo "fresh-check: FAILED on ${failed[*]}"; return 1; }
+  echo "fresh-check: passed on ${releases[*]} (commit $commit)"
 }
 main; exit  # one line: bash has read all of it before a checkout changes this file

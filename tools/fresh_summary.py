@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The fresh-machine check's record (make fresh-check PUBLISH=1): per release, the phase times of
+"""The fresh-machine check's record (make fresh-check PUBLISH=1): per release, whether it passed, the phase times of
 logs/summary.txt, the set-up steps and the test counts of logs/<release>.log, into OUT.json
 (docs/results/fresh_check/summary.json); docs/setup.md's block is rendered from it (make docs).
 Usage: fresh_summary.py CACHE_LOGS COMMIT OUT.json RELEASE..."""
@@ -22,13 +22,15 @@ def release_record(logs, release):
     steps = dict(re.findall(r"\] (apt|venv|build): (?:done|ready) in (\d+) s", log))
     unit = re.findall(r"\] unit tests: (.+)", log)
     rostests = re.findall(r"\] rostests: (\d+) passed, (\d+) failed", log)
-    return {"phases": phases, "steps": {k: int(v) for k, v in steps.items()},
+    return {"passed": "make: *** " not in log and bool(unit), "phases": phases,
+            "steps": {k: int(v) for k, v in steps.items()},
             "unit_tests": unit[-1].strip() if unit else None,
             "rostests_passed": int(rostests[-1][0]) if rostests else None}
 
 
 def main(logs, commit, out, *releases):
-    record = {"commit": commit, "date": time.strftime("%Y-%m-%d"), "cpus": os.cpu_count(),
+    ended = os.path.getmtime(os.path.join(logs, "summary.txt"))   # the run's, not this script's
+    record = {"commit": commit, "date": time.strftime("%Y-%m-%d", time.gmtime(ended)), "cpus": os.cpu_count(),
               "releases": {r: release_record(logs, r) for r in releases}}
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as f:

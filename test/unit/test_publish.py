@@ -99,7 +99,8 @@ def test_collect_copies_rows_reports_their_figures_the_named_records_and_the_col
     (src / "figures").mkdir()
     (src / "provenance").mkdir()
     (src / "trials.csv").write_text("trial_id,provenance\nt1,abc\n")
-    (src / "report.md").write_text("![paths](figures/a.png)\n")
+    (src / "report.md").write_text("![paths](figures/a.png)\n![belief](figures/big.png)\n")
+    (src / "figures" / "big.png").write_bytes(b"p" * (publish.FIGURE_LIMIT + 1))
     (src / "figures" / "a.png").write_bytes(b"png")
     (src / "figures" / "unshown.png").write_bytes(b"png")
     (src / "provenance" / "abc.json").write_text("{}")
@@ -108,6 +109,8 @@ def test_collect_copies_rows_reports_their_figures_the_named_records_and_the_col
     (src / "series" / "t1.csv").write_text("t\n0\n")
     written = publish.collect(str(src), root=str(tmp_path))
     assert sorted(written) == ["collisions_by.json", "figures/a.png", "provenance/abc.json", "report.md", "trials.csv"]
+    report = (tmp_path / "docs" / "results" / "s" / "report.md").read_text()
+    assert "![paths](figures/a.png)" in report and "*(`figures/big.png` not published: over 400 KB" in report
     with open(tmp_path / "docs" / "results" / "s" / "collisions_by.json") as f:
         assert json.load(f) == {"t1": {"gripper/obstacle_0": 2}}
     with pytest.raises(publish.PublishError, match="nothing to publish"):

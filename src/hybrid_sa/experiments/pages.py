@@ -127,8 +127,9 @@ FRESH_PHASES = (("root from the cached tarball", "phases", "root"), ("apt", "ste
 def fresh_check(record):
     """docs/setup.md's table from what make fresh-check PUBLISH=1 measured (tools/fresh_summary.py)."""
     releases = sorted(record["releases"])
-    lines = ["`make fresh-check` at commit `%s`, %s, %d CPUs, both passing:" % (
-        record["commit"][:10], record["date"], record["cpus"]), "",
+    lines = ["`make fresh-check` at commit `%s`, %s, %d CPUs: %s." % (
+        record["commit"][:10], record["date"], record["cpus"], "; ".join(
+            "%s %s" % (r, "passed" if record["releases"][r]["passed"] else "**failed**") for r in releases)), "",
         "| phase | " + " | ".join("Debian %s (%s)" % (DEBIAN.get(r, "?"), r) for r in releases) + " |", "|---|" + "---|" * len(releases)]
     for label, kind, key in FRESH_PHASES:
         cells = [record["releases"][r][kind].get(key) for r in releases]
