@@ -15,7 +15,7 @@ ROWS = [  # sim, world, arch, goal, error, success, time, collisions
     ("thesis_worlds_ghost", "sim3", "hybrid", "box0", 0, 1, 3.5, 0),
     ("thesis_worlds_ghost", "sim3", "hybrid_goal", "box0", 0, 0, 20.0, 0),
     ("generated", "gen00", "hybrid_goal", "box1", 0, 1, 7.0, 2),
-    ("generated", "/tmp/seed7/gen03.yaml", "hybrid_goal", "box0", 0, 1, 8.0, 0),   # made after the freeze
+    ("generated", "/home/user/seed7/gen03.yaml", "hybrid_goal", "box0", 0, 1, 8.0, 0),   # made after the freeze
 ]
 
 
@@ -49,7 +49,7 @@ def test_families_protocols_the_goal_and_the_failures(tmp_path):
 
 def test_design_worlds_are_the_shipped_suite_worlds_by_name(tmp_path):
     assert not held_out({"world": "sim4_mirror"}) and not held_out({"world": "gen23"})
-    assert held_out({"world": "gen24"}) and held_out({"world": "/tmp/seed7/gen00.yaml"})
+    assert held_out({"world": "gen24"}) and held_out({"world": "/home/user/seed7/gen00.yaml"})
     (tmp_path / "series").mkdir()
     (tmp_path / "trials.csv").write_text(HEADER + "thesis_worlds,sim3,hybrid,sim_periodic,box0,0,1,6.0,0,0,0.1,"
                                          "not_attracted,ok,success,thesis_worlds-sim3-hybrid-box0-e+0\n")
