@@ -37,6 +37,12 @@ def _read(path, mode="rb"):
         return None
 
 
+def changed_columns(a, b):
+    """[(column, a's text, b's text)] of two trials.csv rows of one trial, every column but ROW_EXEMPT."""
+    columns = list(a) + [c for c in b if c not in a]   # a's order, as the CSV has them
+    return [(c, a.get(c), b.get(c)) for c in columns if c not in ROW_EXEMPT and a.get(c) != b.get(c)]
+
+
 def known_race(csv_g, csv_i):
     """Whether two series CSVs differ only in the last row's in_contact, lower on the graph (module docstring)."""
     lines_g, lines_i = csv_g.decode().splitlines(), csv_i.decode().splitlines()
@@ -61,9 +67,7 @@ def differences(graph_dir, inproc_dir, races=None):
         if g is None or i is None:
             out.append((trial, "row only on the %s engine" % ("graph" if i is None else "inproc")))
             continue
-        for column in g:
-            if column not in ROW_EXEMPT and g[column] != i.get(column):
-                out.append((trial, "column %s: graph %r, inproc %r" % (column, g[column], i.get(column))))
+        out += [(trial, "column %s: graph %r, inproc %r" % (c, a, b)) for c, a, b in changed_columns(g, i)]
         if g.get("status") != "ok":
             out.append((trial, "did not run on the graph: %s" % g.get("reason")))
             continue
