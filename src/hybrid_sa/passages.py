@@ -24,6 +24,7 @@ is sim3's.
 """
 import copy
 import os
+import re
 
 import numpy as np
 import yaml
@@ -168,6 +169,14 @@ COUNT = 24
 MIRRORED = ("sim3", "sim4")
 
 
+def world_prefix(text):
+    """An argparse type: a world-name prefix (lower-case letters, digits, _; no path)."""
+    import argparse
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", text):
+        raise argparse.ArgumentTypeError("%r: valid lower-case letters, digits and _, starting with a letter" % text)
+    return text
+
+
 def main(argv=None):
     """make_passage_worlds [--seed N] [--count N] [--prefix P] [--out DIR]: writes the mirrors and the passage worlds."""
     from hybrid_sa.arguments import Parser, directory, non_negative, positive
@@ -176,7 +185,7 @@ def main(argv=None):
     ap.add_argument("--count", type=positive(int), default=COUNT)
     ap.add_argument("--out", type=directory, default=None,
                     help="an existing directory (default config/worlds/; world:=<path> takes any)")
-    ap.add_argument("--prefix", default="gen", help="the passage worlds' names: <prefix>00, <prefix>01, ... "
+    ap.add_argument("--prefix", default="gen", type=world_prefix, help="the passage worlds' names: <prefix>00, <prefix>01, ... "
                     "(default gen; another prefix for new worlds, e.g. held-out ones)")
     args = ap.parse_args(argv)
     for name in MIRRORED:

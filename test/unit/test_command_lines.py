@@ -80,6 +80,7 @@ CASES = [
     ("make_passage_worlds", ["--out", "{tmp}/nowhere"], 2, "argument --out: '{tmp}/nowhere': no such directory"),
     ("make_passage_worlds", ["--cuont", "3", "--out", "{tmp}"], 2,
      "unrecognized arguments: --cuont 3 (--cuont: nearest: --count"),
+    ("make_passage_worlds", ["--prefix", "../gen"], 2, "argument --prefix: '../gen': valid lower-case letters"),
     ("imu_record", [], 2, "the following arguments are required: out"),
     ("imu_record", ["session.txt"], 2, "argument out: 'session.txt': valid a file name ending in .csv"),
     ("imu_record", ["{tmp}/nowhere/s.csv"], 2, "no such directory {tmp}/nowhere"),

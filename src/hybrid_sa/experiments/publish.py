@@ -383,7 +383,7 @@ def drift(spec_path, jobs, out_root, root=PACKAGE_ROOT):
 
 
 def main(argv=None):
-    from hybrid_sa.arguments import Parser, directory
+    from hybrid_sa.arguments import Parser, directory, positive
     ap = Parser(prog="publish", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
     c = sub.add_parser("collect", help="copy a results folder into docs/results/NAME")
@@ -393,7 +393,7 @@ def main(argv=None):
     d.add_argument("--check", action="store_true", help="only check: exit 1 naming what is stale or hand-written")
     r = sub.add_parser("drift", help="rerun the drift sample and compare with the published rows")
     r.add_argument("--spec", default=os.path.join(PACKAGE_ROOT, "config", "experiments", "drift.yaml"))
-    r.add_argument("--jobs", "-j", type=int, default=2)
+    r.add_argument("--jobs", "-j", type=positive(int), default=2)
     args = ap.parse_args(argv)
     try:
         if args.command == "collect":
