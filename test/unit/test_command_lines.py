@@ -42,7 +42,7 @@ CASES = [
     ("run_sim", ["wrld:=sim3"], 2, "sim.launch has no argument 'wrld' (nearest: world)"),
     ("run_sim", ["worlds:=sim3"], 2, "sim.launch has no argument 'worlds' (nearest: world)"),
     ("run_sim", ["arch:=hybrd"], 1, "arch:=hybrd: valid none, sc, direct, hybrid, hybrid_goal"),  # sim.launch's own
-    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, passages, physical"),
+    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, held_out, passages, physical"),
     ("run_experiments", ["sensitivity"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
     ("run_experiments", ["{tmp}/typo_suite.yaml"], 2,
      "suite typo_suite: hybrid_sa sim.launch has no argument 'obstacle' (nearest: obstacles)"),
@@ -80,6 +80,7 @@ CASES = [
     ("make_passage_worlds", ["--out", "{tmp}/nowhere"], 2, "argument --out: '{tmp}/nowhere': no such directory"),
     ("make_passage_worlds", ["--cuont", "3", "--out", "{tmp}"], 2,
      "unrecognized arguments: --cuont 3 (--cuont: nearest: --count"),
+    ("make_passage_worlds", ["--prefix", "../gen"], 2, "argument --prefix: '../gen': valid lower-case letters"),
     ("imu_record", [], 2, "the following arguments are required: out"),
     ("imu_record", ["session.txt"], 2, "argument out: 'session.txt': valid a file name ending in .csv"),
     ("imu_record", ["{tmp}/nowhere/s.csv"], 2, "no such directory {tmp}/nowhere"),

@@ -99,7 +99,8 @@ def test_collect_copies_rows_reports_their_figures_the_named_records_and_the_col
     (src / "figures").mkdir()
     (src / "provenance").mkdir()
     (src / "trials.csv").write_text("trial_id,provenance\nt1,abc\n")
-    (src / "report.md").write_text("![paths](figures/a.png)\n")
+    (src / "report.md").write_text("![paths](figures/a.png)\n![belief](figures/big.png)\n")
+    (src / "figures" / "big.png").write_bytes(b"p" * (publish.FIGURE_LIMIT + 1))
     (src / "figures" / "a.png").write_bytes(b"png")
     (src / "figures" / "unshown.png").write_bytes(b"png")
     (src / "provenance" / "abc.json").write_text("{}")
@@ -108,6 +109,8 @@ def test_collect_copies_rows_reports_their_figures_the_named_records_and_the_col
     (src / "series" / "t1.csv").write_text("t\n0\n")
     written = publish.collect(str(src), root=str(tmp_path))
     assert sorted(written) == ["collisions_by.json", "figures/a.png", "provenance/abc.json", "report.md", "trials.csv"]
+    report = (tmp_path / "docs" / "results" / "s" / "report.md").read_text()
+    assert "![paths](figures/a.png)" in report and "*(`figures/big.png` not published: over 400 KB" in report
     with open(tmp_path / "docs" / "results" / "s" / "collisions_by.json") as f:
         assert json.load(f) == {"t1": {"gripper/obstacle_0": 2}}
     with pytest.raises(publish.PublishError, match="nothing to publish"):
@@ -123,3 +126,21 @@ def test_drift_names_each_changed_column_but_not_the_provenance_id():
     assert publish.row_differences(published, now) == [
         ("t2", "success: published '0', now '1'"), ("t2", "time_s: published '20.0000', now '19.9833'"),
         ("t3", "not published")]
+
+
+def test_a_hand_edit_in_a_published_reports_main_table_is_found(tmp_path):
+    """The published thesis and physical reports' side-by-side table is rebuilt from their committed rows."""
+    import shutil
+    from hybrid_sa.provenance import PACKAGE_ROOT
+    for suite in ("thesis", "physical"):
+        shutil.copytree(os.path.join(PACKAGE_ROOT, "docs", "results", suite), tmp_path / "docs" / "results" / suite,
+                        ignore=shutil.ignore_patterns("figures"))
+    assert publish.report_problems(str(tmp_path)) == []
+    path = tmp_path / "docs" / "results" / "thesis" / "report.md"
+    text = path.read_text()
+    table = publish.section(text, "The thesis and both protocols side by side")
+    cell = next(line for line in table.splitlines() if line.startswith("| sim2 | SC Only |"))
+    assert "| 10/10, " in cell
+    path.write_text(text.replace(table, table.replace(cell, cell.replace("| 10/10, ", "| 9/10, ", 1))))
+    problems = publish.report_problems(str(tmp_path))
+    assert len(problems) == 1 and "docs/results/thesis/report.md" in problems[0]
