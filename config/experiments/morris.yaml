@@ -6,17 +6,22 @@
 # layout, not free values); the SC profile of sim3/sim4 (a per-experiment choice of the suite, not a
 # node value; suite `physical` and the ablations cover it); sim1's input rate (the held command gives the
 # same 60 Hz sequence at 10 Hz); the physical suite's start height (this study runs suite `thesis`).
-# Each point runs the thesis suite's sim1-sim4 trials at errors -2, 0, +2 (96 trials: the largest errors
-# decide the passages, 0 the straight line); failures/timeouts findings are judged on counts scaled to
-# that subset (hybrid_sa.sensitivity.subset_findings).
-# Cost: 32 factors, r = 10: 330 points x 96 trials; `run_experiments sensitivity morris --list` prints
-# the estimate (in-process engine, 2 jobs: ~8.8 h here; `--limit N` runs the first N points, i.e.
-# N / 33 trajectories, and the analysis uses the whole trajectories).
+# Each point runs one trial per (sim, architecture, world) of the thesis suite, 16 trials: box0 at error
+# +2 epsilon, the protocol's largest error, turned away from the other goal (box0 is at +y): in sim3/sim4
+# it aims the command at the wall beside the passage (the passages' findings), in sim1/sim2 past the
+# obstacle's side; its size varies with epsilon (3.5-10.5 deg: 7-21 deg). Chosen for cost (issue 31: a
+# screening of r >= 10 in 2 hours here): the thesis's 10 trials a cell (2 goals x 5 errors) would be 10 x
+# this. The error turned towards the other goal, and box1, are not screened. Failures/timeouts findings
+# are judged on counts scaled to that subset (hybrid_sa.sensitivity.subset_findings): one trial a cell
+# stands for the cell's ten.
+# Cost: 32 factors, r = 10: 330 points x 16 trials; `run_experiments sensitivity morris --list` prints
+# the estimate; `--limit N` runs the first N points, i.e. N / 33 trajectories, and the analysis uses the
+# whole trajectories.
 #   make experiments ARGS="sensitivity morris --jobs 2"
 name: morris
 method: morris
 suite: thesis
-only: {sim: [sim1, sim2, sim3, sim4], error_index: [-2, 0, 2]}
+only: {sim: [sim1, sim2, sim3, sim4], goal: [box0], error_index: [2]}
 trajectories: 10
 levels: 4
 seed: 31

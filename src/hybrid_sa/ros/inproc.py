@@ -14,6 +14,8 @@ The camera's pose comes from tf2's own BufferCore, as the perception nodes' tf2 
 Only what runs in lockstep without a person can run here: sim.launch with a simulated input (sim_*),
 lockstep true. A trial whose perception gives no goals or no map does not run (an error, the reason named).
 """
+import collections
+import hashlib
 import io
 import logging
 import os
@@ -140,7 +142,8 @@ class Trials:
         keep_freed_heap()
         never = lambda: False  # noqa: E731 (no wait here can be ended by a shutdown)
         self.sim = SimulatorStage(self.p["ur_control"])
-        self.octomap = OctomapStage(self.p["octomap"])
+        # markers reach no one here (no rviz): not drawn
+        self.octomap = OctomapStage(dict(self.p["octomap"], publish_markers=False))
         self.detector = GoalDetectorStage(self.p["goal_detector"])
         self.user = SimInputStage(self.p["sim_input"])
         self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
@@ -183,7 +186,7 @@ class Trials:
             image, depth, info, cloud = (roundtrip(m) for m in sim.camera(t))
             if projected is None:
                 camera = self.camera_pose(tf, self.p["octomap"]["frame_id"], cloud.header)
-                projected = self.octomap.process(cloud, *camera)
+                projected = perceived_map(self.octomap, cloud, camera)
             if decided is None:
                 frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"]["use_depth"] else None)
                 camera = self.camera_pose(tf, self.p["goal_detector"]["frame_id"], image.header)
@@ -330,6 +333,35 @@ class Trials:
 
     def close(self):
         self.sim.sim.close()
+
+
+_maps = collections.OrderedDict()   # perceived_map's memo: digest -> the stage's output
+MAPS_KEPT = 16                      # a sweep point's worlds x map settings, with room for the next point's
+
+
+def perceived_map(stage, cloud, camera):
+    """OctomapStage.process of the first cloud, memoised in this process on everything it reads (the cloud's
+    bytes and header, the camera pose, the stage's parameters): an insert is ~1 s at 1 cm, and a sweep runs
+    the same world's first cloud with the same map settings in many launches. OctoMap's insert is
+    deterministic, so a repeated input gives the same map; the stage is fresh per launch (one cloud each)."""
+    h = hashlib.sha1(bytes(cloud.data))
+    h.update(repr((cloud.header.frame_id, cloud.header.stamp.to_nsec(), cloud.height, cloud.width,
+                   cloud.point_step, cloud.row_step, cloud.is_bigendian,
+                   [(f.name, f.offset, f.datatype, f.count) for f in cloud.fields],
+                   sorted(stage.params.items(), key=str))).encode())
+    for a in camera:
+        h.update(repr(a.tolist()).encode())
+    key = h.hexdigest()
+    if key in _maps:
+        _maps.move_to_end(key)
+        stage.have_map = True
+        return _maps[key]
+    out = stage.process(cloud, *camera)
+    if out is not None:
+        _maps[key] = out
+        while len(_maps) > MAPS_KEPT:
+            _maps.popitem(last=False)
+    return out
 
 
 LOGGERS = ("rosout",)   # rospy.loginfo & co. without a node
