@@ -471,6 +471,37 @@ def influence(spec, indices, group=None):
     return sorted(((f, float(np.mean(v)) if v else 0.0) for f, v in scores.items()), key=lambda x: -x[1])
 
 
+ROBUST = 0.9   # a finding holding at >= this share of the points is robust over the box, <= 1 - it rarely holds
+
+
+def robustness(share):
+    """A finding's word for the share of points at which it holds."""
+    if share == 1.0:
+        return "holds at every point"
+    if share == 0.0:
+        return "never holds"
+    if share >= ROBUST:
+        return "robust"
+    return "rarely holds" if share <= 1.0 - ROBUST else "hinges"
+
+
+def finding_rows(spec, table, indices, top=TOP):
+    """[(finding, share of points where it holds, points judged, word, top factors)] of every finding output:
+    how often it holds over the points, and the factors that change it most (mu* or ST, with the interval)."""
+    key, conf = ("mu_star", "mu_star_conf") if spec["method"] == "morris" else ("ST", "ST_conf")
+    out = []
+    for o in sorted({o for t in table.values() for o in t if o.startswith("finding: ")}):
+        values = [t[o] for t in table.values() if o in t and np.isfinite(t[o])]
+        if not values:
+            continue
+        share = float(np.mean(values))
+        rs = sorted([r for r in indices if r["output"] == o and r[key] > 0], key=lambda r: -r[key])[:top]
+        word = robustness(share)
+        out.append((o[len("finding: "):], share, len(values), word,
+                    "; ".join("%s %.2f ± %.2f" % (r["factor"], r[key], r[conf]) for r in rs) or "none"))
+    return out
+
+
 def _safe(name):
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
@@ -602,6 +633,19 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
              "Overall (%s, each output scaled to its largest, averaged): %s\n" % (
                  "mu*" if spec["method"] == "morris" else "ST",
                  ", ".join("%s %.2f" % fs for fs in influence(spec, indices)[:5])),
+             "## Chapter 3's findings over the box\n",
+             "Each finding of config/experiments/thesis_findings.yaml: the share of the points at which it holds "
+             "(reproduced, or by construction of the protocol; %s), and the factors that change it most (%s, with "
+             "the 95 %% interval). %s\n" % (
+                 "robust: >= %.0f %%, rarely: <= %.0f %%, hinges: between" % (100 * ROBUST, 100 * (1 - ROBUST)),
+                 "mu*" if key == "mu_star" else "ST",
+                 "The points are Morris trajectories on a %d-level grid, not a uniform sample of the box; for a 0/1 "
+                 "output mu* x %.3g is the share of a factor's steps that flip it." % (
+                     spec.get("levels", 4), spec.get("levels", 4) / (2.0 * (spec.get("levels", 4) - 1)))
+                 if spec["method"] == "morris" else "The points are Sobol' / Saltelli samples of the box."),
+             _md_table(("finding", "holds at", "points", "over the box", "changed most by"),
+                       [(f, "%.0f %%" % (100 * share), n, word, tops)
+                        for f, share, n, word, tops in finding_rows(spec, table, indices)]), "",
              "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
              "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
              "success: rate; time: mean [s].\n",

@@ -157,3 +157,47 @@ def test_the_deciding_ticks_late_contact_on_the_graph_is_named_not_failed(tmp_pa
     _results(a, series="t,x,in_contact\n0,0.1,0.0\n0.017,0.1,0.0\n")
     _results(b, series="t,x,in_contact\n0,0.1,1.0\n0.017,0.1,0.0\n")
     assert engine_check.differences(a, b, []) != []
+
+
+def test_the_first_clouds_map_is_memoised_on_everything_it_reads():
+    """perceived_map: the same cloud, pose and parameters give the stage's first output again without an
+    insert; another cloud, pose or resolution is inserted."""
+    import numpy as np
+    import rospy
+    from hybrid_sa.ros import inproc
+    from hybrid_sa.ros.octomap_node import OctomapStage
+    from hybrid_sa.ros.sensors import xyz_to_cloud
+    params = dict(inproc.LaunchGraph(["arch:=hybrid"]).params("octomap"), publish_markers=False)
+    inserts = []
+
+    def stage(**changed):
+        s = OctomapStage(dict(params, **changed))
+        process = s.process
+        s.process = lambda *a: inserts.append(1) or process(*a)
+        return s
+    rng = np.random.default_rng(3)
+    points = np.column_stack([rng.uniform(-0.2, 0.2, (400, 2)), rng.uniform(0.8, 1.2, 400)])
+    cloud = xyz_to_cloud(points.astype(np.float32), rospy.Time(1), "camera")
+    pose = (np.array([[0.0, 0, 1], [-1, 0, 0], [0, -1, 0]]), np.array([1.4, 0.0, 0.9]))
+    inproc._maps.clear()
+    first = inproc.perceived_map(stage(), cloud, pose)
+    again = stage()
+    assert inproc.perceived_map(again, cloud, pose) is first and again.have_map and len(inserts) == 1
+    moved = (pose[0], pose[1] + [0.0, 0.01, 0.0])
+    inproc.perceived_map(stage(), cloud, moved)
+    inproc.perceived_map(stage(resolution=2 * params["resolution"]), cloud, pose)
+    other = xyz_to_cloud((points + 0.01).astype(np.float32), rospy.Time(1), "camera")
+    inproc.perceived_map(stage(), other, pose)
+    assert len(inserts) == 4
+
+
+def test_the_engine_check_runs_once_per_launch_configuration_however_the_trials_interleave(monkeypatch):
+    """A sweep's points interleave the same configurations (a point's trials, then the next point's): each is
+    checked once, not once per trial."""
+    from hybrid_sa.experiments.suite import Trial
+    from hybrid_sa.ros import inproc
+    checked = []
+    monkeypatch.setattr(inproc, "check_supported", lambda args: checked.append(tuple(args)))
+    cells = [Trial("sim3", "sim3", arch, "sim_periodic", "box0", 2, "not_attracted") for arch in ("sc", "hybrid")]
+    assert runner.engine_problem("inproc", cells * 50) is None
+    assert len(checked) == 2

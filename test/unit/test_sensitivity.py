@@ -229,3 +229,15 @@ def test_a_study_runs_through_the_sweep_resumes_and_reports(tmp_path, monkeypatc
     sweep.run_sweep(spec, engine, str(tmp_path / "o"), progress=False)   # resumes: only the other 6
     engine.close()
     assert len(calls) == 12
+
+
+def test_a_finding_is_robust_hinges_or_rarely_holds_by_its_share_of_points():
+    assert [sensitivity.robustness(s) for s in (1.0, 0.95, 0.5, 0.05, 0.0)] == [
+        "holds at every point", "robust", "hinges", "rarely holds", "never holds"]
+    spec, X = synthetic("morris", 20)
+    Y = np.column_stack([(X[:, 1] > 0.5).astype(float), np.ones(len(X))])
+    rows = sensitivity.analyse_outputs(spec, X, Y, ["finding: b high", "finding: always"])
+    table = {i: {"finding: b high": Y[i, 0], "finding: always": 1.0} for i in range(len(X))}
+    by = {f: (share, word, tops) for f, share, _, word, tops in sensitivity.finding_rows(spec, table, rows)}
+    assert by["always"][:3] == (1.0, "holds at every point", "none")
+    assert by["b high"][1] == "hinges" and by["b high"][2].startswith("b ")

@@ -64,11 +64,16 @@ MASTER_UP = "ROS_MASTER_URI="              # ... and once a master (its own or a
 RUNNING = set()  # roslaunch processes of this run: in their own sessions, so Ctrl-C must stop them here
 
 
+def batch_key(t):
+    """What trials sharing one launch have in common."""
+    return (t.sim, t.world, t.arch, t.input, t.sc_profile, t.launch_extra)
+
+
 def batches(trials, size):
     """Consecutive trials that can share one launch (same sim, world, arch, input, SC profile), <= size each."""
     out = []
     for t in trials:
-        key = (t.sim, t.world, t.arch, t.input, t.sc_profile, t.launch_extra)
+        key = batch_key(t)
         if out and len(out[-1][1]) < size and out[-1][0] == key:
             out[-1][1].append(t)
         else:
@@ -157,11 +162,14 @@ def engine_problem(engine, trials, launch=DEFAULT_LAUNCH, record=False):
     if record:
         return "bags record the graph's topics: use --engine graph with --bags"
     from hybrid_sa.ros import inproc
-    for group in batches(trials, len(trials)):   # one check per launch configuration (sim, world, arch, ...)
+    firsts = {}   # one check per launch configuration (sim, world, arch, ...), wherever its trials stand
+    for group in batches(trials, len(trials)):
+        firsts.setdefault(batch_key(group[0]), group[0])
+    for first in firsts.values():
         try:
-            inproc.check_supported(launch_arguments(group[:1], RESULTS_DIR))
+            inproc.check_supported(launch_arguments([first], RESULTS_DIR))
         except ValueError as e:
-            return "trial %s: %s" % (group[0].trial_id, e)
+            return "trial %s: %s" % (first.trial_id, e)
     return None
 
 
