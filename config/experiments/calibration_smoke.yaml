@@ -12,4 +12,4 @@ trials: 2
 parallel: 2
 top: 1
 seed: 31
-objective: {findings: [sim3 failures, Hybrid]}
+objective: {findings: ["sim3 failures, Hybrid"]}
