@@ -528,7 +528,9 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     changed]). Rows are written after every batch."""
     out_dir = os.path.join(out_root, spec["name"])
     if fresh and os.path.exists(out_dir):
+        derived = derived_worlds.files([t for p in spec["points"] for t in p.trials])   # written by the spec's load
         print("sweep: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
+        derived_worlds.ensure(derived)
     os.makedirs(out_dir, exist_ok=True)
     csv_path = os.path.join(out_dir, "sweep.csv")
     stored = results.read_trials_csv(csv_path)

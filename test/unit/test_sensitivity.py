@@ -241,3 +241,24 @@ def test_a_finding_is_robust_hinges_or_rarely_holds_by_its_share_of_points():
     by = {f: (share, word, tops) for f, share, _, word, tops in sensitivity.finding_rows(spec, table, rows)}
     assert by["always"][:3] == (1.0, "holds at every point", "none")
     assert by["b high"][1] == "hinges" and by["b high"][2].startswith("b ")
+
+
+def test_fresh_keeps_the_derived_worlds_the_specs_points_run_in(tmp_path, monkeypatch):
+    """--fresh moves the old results folder aside; the derived worlds the spec's load wrote there stay."""
+    factors = {"w": {"keys": ["geometry/passage_width"], "uniform": [0.16, 0.26], "why": "x"},
+               "k": {"keys": ["blend/k"], "uniform": [5.0, 20.0], "why": "x"}}
+    spec = load(tmp_path, factors, suite="thesis", only={"sim": ["sim3"], "arch": ["hybrid"], "goal": ["box0"],
+                                                          "error_index": [2]})
+    worlds = {t.world for p in spec["points"] for t in p.trials}
+    ran = []
+
+    def batch(trials, *args):
+        ran.extend(os.path.exists(t.world) for t in trials)
+        return [(sweep.results.result_row(t, error="stand-in"), {"trial_id": t.trial_id}) for t in trials], {}
+    monkeypatch.setattr(sweep, "run_batch", batch)
+    from hybrid_sa import world_check
+    monkeypatch.setattr(world_check, "refuse_unfit", lambda args: None)
+    engine = LocalEngine(1)
+    sweep.run_sweep(spec, engine, str(tmp_path / "o"), progress=False, fresh=True, limit=1)
+    engine.close()
+    assert ran and all(ran) and all(os.path.exists(w) for w in worlds)
