@@ -502,6 +502,58 @@ def finding_rows(spec, table, indices, top=TOP):
     return out
 
 
+def all_hold_line(table):
+    """How many points have every finding they judge holding, and the most findings any point has."""
+    judged = {i: [v for o, v in t.items() if o.startswith("finding: ") and np.isfinite(v)] for i, t in table.items()}
+    judged = {i: v for i, v in judged.items() if v}
+    if not judged:
+        return "no point judges a finding"
+    every = sorted(i for i, v in judged.items() if all(x == 1.0 for x in v))
+    best = max(judged, key=lambda i: (sum(judged[i]), -len(judged[i])))
+    return "%d of the %d points%s; the most at one point: %d of %d (%s)" % (
+        len(every), len(judged), " (%s)" % ", ".join(every[:10]) if every else "", int(sum(judged[best])),
+        len(judged[best]), best)
+
+
+GRAPH_ROWS = ("experiments: one smoke trial via sim.launch (wall)", "engines: graph tick, one worker")
+
+
+def graph_costs(root=None):
+    """(s a launch's start-up with a short trial, ms a tick) of the node graph from the published benchmarks
+    (docs/results/benchmarks/bench.json), or None."""
+    from hybrid_sa.provenance import PACKAGE_ROOT
+    try:
+        with open(os.path.join(root or PACKAGE_ROOT, "docs", "results", "benchmarks", "bench.json")) as f:
+            rows = json.load(f)["rows"]
+    except (OSError, ValueError, KeyError):
+        return None
+    found = [next((float(r[1]) for r in rows if r[0].startswith(name)), None) for name in GRAPH_ROWS]
+    return None if None in found else (found[0] / 1000.0, found[1])
+
+
+def cost_rows(out_dir, root=None):
+    """[(what, value)] of what the study's batches cost: from timing.csv (every batch this folder's runs
+    ran, retries included) and, for the graph, an estimate from the published benchmarks."""
+    timing = results.read_trials_csv(os.path.join(out_dir, "timing.csv"))
+    if not timing:
+        return []
+    share = [1.0 / max(1, int(r.get("trials_in_launch") or 1)) for r in timing]   # a row's part of its batch
+    worker_s = sum(float(r.get("launch_wall_s") or 0) * k for r, k in zip(timing, share))
+    batches = round(sum(share))
+    ticks = sum(int(r.get("ticks") or 0) for r in timing)
+    out = [("batches, trials", "%d, %d" % (batches, len(timing))),
+           ("in-process: worker-seconds (the batches' wall time summed)", "%.0f s (%.2f s a trial)"
+            % (worker_s, worker_s / len(timing))),
+           ("in-process: wall on 2 workers (this 2-core machine), at least", duration(worker_s / 2))]
+    graph = graph_costs(root)
+    if graph:
+        start, tick_ms = graph
+        est = batches * start + ticks * tick_ms / 1000.0
+        out.append(("graph, estimated: a launch per batch (%.1f s with a short trial) + %.3f ms a tick "
+                    "(docs/results/benchmarks/bench.json), on 2 workers" % (start, tick_ms), duration(est / 2)))
+    return out
+
+
 def _safe(name):
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
@@ -646,6 +698,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
              _md_table(("finding", "holds at", "points", "over the box", "changed most by"),
                        [(f, "%.0f %%" % (100 * share), n, word, tops)
                         for f, share, n, word, tops in finding_rows(spec, table, indices)]), "",
+             "Points at which every finding they judge holds at once: %s.\n" % all_hold_line(table),
              "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
              "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
              "success: rate; time: mean [s].\n",
@@ -653,6 +706,8 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
              "Not measured at every point used (the study's trials do not judge them): %s.\n" % (
                  "; ".join(unmeasured) or "none"),
              "Full indices: `indices.csv`, `indices.json`; every point's outputs: `outputs.csv`.\n",
+             "## Cost\n",
+             _md_table(("", ""), cost_rows(out_dir)) if cost_rows(out_dir) else "No timing.csv.", "",
              "## Figures\n"]
     parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn if f]
     path = os.path.join(out_dir, "report.md")

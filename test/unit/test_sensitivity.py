@@ -262,3 +262,11 @@ def test_fresh_keeps_the_derived_worlds_the_specs_points_run_in(tmp_path, monkey
     sweep.run_sweep(spec, engine, str(tmp_path / "o"), progress=False, fresh=True, limit=1)
     engine.close()
     assert ran and all(ran) and all(os.path.exists(w) for w in worlds)
+
+
+def test_the_points_where_every_judged_finding_holds_are_counted():
+    table = {"p0": {"finding: a": 1.0, "finding: b": 1.0, "success: x": 0.2},
+             "p1": {"finding: a": 1.0, "finding: b": 0.0},
+             "p2": {"finding: a": 1.0, "finding: b": float("nan")}}
+    assert sensitivity.all_hold_line(table) == "2 of the 3 points (p0, p2); the most at one point: 2 of 2 (p0)"
+    assert sensitivity.all_hold_line({"p0": {"success: x": 1.0}}) == "no point judges a finding"
