@@ -342,6 +342,7 @@ def report(spec, study, out_root, data=None):
                  spec.get("seed", 0), len(evaluated), spec["suite"], spec["search"], want,
                  "of thesis_findings.yaml" if (spec.get("objective") or {}).get("findings", "all") == "all"
                  else "named in the spec")]
+    parts.append("## Region\n")
     if region:
         parts.append("**A region where every objective finding holds at once (on the search trials)**: %d of %d "
                      "points; factor ranges over them:\n" % (len(region), len(evaluated)))
@@ -387,6 +388,9 @@ def report(spec, study, out_root, data=None):
     parts.append(_md_table(header, [(n,) + tuple("" if not c else mark.get(c.get(n), "not judged") for c in columns)
                                     for n in spec["objective_findings"]]) + "\n")
     parts.append("Every evaluated point: `calibration.csv`.\n")
+    costs = gsa.cost_rows(out_dir)
+    if costs:
+        parts += ["## Cost\n", _md_table(("", ""), costs) + "\n"]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(parts))
