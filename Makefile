@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability fresh-check clean
+.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability reliability-args fresh-check clean
 setup: apt venv build
 
 apt:
@@ -94,6 +94,10 @@ reliability: setup
 	$(ROS_ENV); cd $(ROOT) && HYBRID_SA_FAULTS_OUT=$(WS)/faults.jsonl bash test/run_rostests.sh \
 	  faults_lockstep.test faults_freerun.test bad_config.test user_worlds.test ca_blend.test sc.test ur_control.test ur_control_freerun.test myo.test \
 	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/results/reliability/cases.json
+
+# Only the launch-argument and command-line cases again (seconds); the fault rostests' rows as last measured.
+reliability-args: setup sweep-setup
+	$(ROS_ENV); cd $(ROOT) && python3 tools/reliability.py --keep-faults docs/results/reliability/cases.json
 
 experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)

@@ -3,7 +3,9 @@
 parameters, a rogue ca/clear, users' worlds; $HYBRID_SA_FAULTS_OUT) plus the launch-argument cases of
 test/unit/test_launch_args.py and the command-line cases of test/unit/test_command_lines.py, run here,
 into OUT.json (docs/results/reliability/cases.json); then docs/reliability.md is regenerated from it
-(hybrid_sa.experiments.pages.fault_matrix, make docs). Usage: reliability.py FAULTS.jsonl OUT.json"""
+(hybrid_sa.experiments.pages.fault_matrix, make docs). Usage: reliability.py FAULTS.jsonl OUT.json, or
+reliability.py --keep-faults OUT.json (make reliability-args): the fault rostests' rows kept from OUT.json as
+they were last measured, the launch-argument and command-line cases (seconds, no master) run again."""
 import json
 import os
 import re
@@ -21,12 +23,17 @@ from test_launch_args import BAD, NO_ADDRESS, parse  # noqa: E402
 
 
 def main(faults_path, out_path):
-    with open(faults_path) as f:
-        rows = [json.loads(line) for line in f if line.strip()]
-    kills = [r for r in rows if r["kind"] == "kill"]
-    params = [r for r in rows if r["kind"] == "parameter"]
-    messages = [r for r in rows if r["kind"] == "message"]
-    worlds = [r for r in rows if r["kind"] == "world"]
+    if faults_path == "--keep-faults":
+        with open(out_path) as f:
+            old = json.load(f)
+        kills, params, messages, worlds = (old.get(k, []) for k in ("kills", "parameters", "messages", "worlds"))
+    else:
+        with open(faults_path) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+        kills = [r for r in rows if r["kind"] == "kill"]
+        params = [r for r in rows if r["kind"] == "parameter"]
+        messages = [r for r in rows if r["kind"] == "message"]
+        worlds = [r for r in rows if r["kind"] == "world"]
     args = []
     for arg, expected in BAD.items():
         run = parse(arg)

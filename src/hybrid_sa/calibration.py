@@ -79,7 +79,7 @@ def load_calibration(name, launch=None, check_launch=True, out_root=None, data=N
     naming every problem before anything runs."""
     path = sweep.spec_path(name)
     if not os.path.exists(path):
-        raise CalibrationError("no calibration spec %s" % path)
+        raise CalibrationError(sweep.no_spec("calibration", name, "search"))
     spec = load_yaml(path)
     if not isinstance(spec, dict) or "search" not in spec:
         raise CalibrationError("%s is not a calibration spec (a YAML mapping with `search`)" % path)

@@ -273,7 +273,7 @@ def load_study(name, launch=None, check_launch=True, out_root=None):
     problem before anything runs."""
     path = sweep.spec_path(name)
     if not os.path.exists(path):
-        raise StudyError("no sensitivity spec %s" % path)
+        raise StudyError(sweep.no_spec("sensitivity", name, "method"))
     spec = load_yaml(path)
     if not isinstance(spec, dict) or "method" not in spec:
         raise StudyError("%s is not a sensitivity spec (a YAML mapping with `method` and `factors`)" % path)

@@ -121,6 +121,14 @@ def spec_path(name):
     return name if name.endswith((".yaml", ".yml")) else os.path.join(SWEEP_DIR, name + ".yaml")
 
 
+def no_spec(what, name, key):
+    """Why `name` names no `what` spec (config/experiments/<name>.yaml with `key`), with the nearest and the list."""
+    if name.endswith((".yaml", ".yml")):
+        return "no %s spec file %s" % (what, name)
+    specs = suites.config_names(key)
+    return "no %s spec %r (%s); specs: %s, or a YAML path" % (what, name, nearest(name, specs), ", ".join(specs))
+
+
 def _round(value):
     return float("%.*g" % (SIGNIFICANT, value))
 
@@ -264,9 +272,7 @@ def load_sweep(name, launch=None, check_launch=True, out_root=None):
     out_root: the results root (derived worlds go to <out_root>/<name>/worlds/)."""
     path = spec_path(name)
     if not os.path.exists(path):
-        specs = suites.config_names("parameters")
-        raise SweepError("no sweep spec %r (%s); specs: %s, or a YAML path" % (
-            name, nearest(name, specs), ", ".join(specs)) if path != name else "no sweep spec file %s" % path)
+        raise SweepError(no_spec("sweep", name, "parameters"))
     spec = load_yaml(path)
     if not isinstance(spec, dict) or "experiments" in spec:
         raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (

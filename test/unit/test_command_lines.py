@@ -43,7 +43,10 @@ CASES = [
     ("run_sim", ["worlds:=sim3"], 2, "sim.launch has no argument 'worlds' (nearest: world)"),
     ("run_sim", ["arch:=hybrd"], 1, "arch:=hybrd: valid none, sc, direct, hybrid, hybrid_goal"),  # sim.launch's own
     ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, held_out, passages, physical"),
-    ("run_experiments", ["sensitivity"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
+    ("run_experiments", ["sweep_smoke"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
+    ("run_experiments", ["sensitivity"], 2, "run_experiments sensitivity: the following arguments are required: spec"),
+    ("run_experiments", ["sensitivity", "morriss"], 2, "no sensitivity spec 'morriss' (nearest: morris); specs: morris,"),
+    ("run_experiments", ["calibrate", "calibratoin"], 2, "no calibration spec 'calibratoin' (nearest: calibration, calibration_smoke)"),
     ("run_experiments", ["{tmp}/typo_suite.yaml"], 2,
      "suite typo_suite: hybrid_sa sim.launch has no argument 'obstacle' (nearest: obstacles)"),
     ("run_experiments", ["{tmp}/misshapen_suite.yaml"], 2,
