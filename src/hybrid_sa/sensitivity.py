@@ -354,11 +354,14 @@ def _trial_rows(trials):
 
 def subset_findings(data, point):
     """findings data for a point running part of its suite's trials: a failures / timeouts finding's count
-    (and the failure tolerance) scaled by the share of the suite's trials of its group the point runs."""
+    (and the failure tolerance) scaled by the share of the suite's trials of its group the point runs. A
+    failures finding no whole number of the subset's trials can match (the thesis's 3 of 10 on one trial:
+    0.3 +- 0.2) is left out, named in `unjudgeable`: the subset cannot judge it, which is not a failure."""
     full = _trial_rows([t for t in point.suite["trials"] if t.sim not in suites.ablations(point.suite)])
     mine = _trial_rows(point.trials)
     out = copy.deepcopy(data)
     tolerance = data.get("failure_tolerance", 2)
+    out["unjudgeable"] = []
     for f in out["findings"]:
         if f["measure"] not in ("failures", "timeouts"):
             continue
@@ -370,8 +373,11 @@ def subset_findings(data, point):
             if f["measure"] == "failures":
                 f["count"] = f["count"] * share
                 f["tolerance"] = tolerance * share
+                if not any(abs(k - f["count"]) <= f["tolerance"] + 1e-9 for k in range(n_mine + 1)):
+                    out["unjudgeable"].append(f["finding"])   # e.g. 3 of 10 on one trial: no count fits
             else:
                 f["at_least"] = f["at_least"] * share
+    out["findings"] = [f for f in out["findings"] if f["finding"] not in out["unjudgeable"]]
     return out
 
 
@@ -500,6 +506,13 @@ def finding_rows(spec, table, indices, top=TOP):
         out.append((o[len("finding: "):], share, len(values), word,
                     "; ".join("%s %.2f ± %.2f" % (r["factor"], r[key], r[conf]) for r in rs) or "none"))
     return out
+
+
+def unjudgeable(spec, data=None):
+    """The findings a spec's points cannot judge on their subset of the suite's trials (subset_findings)."""
+    if not spec.get("points"):
+        return []
+    return subset_findings(data or thesis_findings.load_findings(), spec["points"][0])["unjudgeable"]
 
 
 def all_hold_line(table):
@@ -699,6 +712,8 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
                        [(f, "%.0f %%" % (100 * share), n, word, tops)
                         for f, share, n, word, tops in finding_rows(spec, table, indices)]), "",
              "Points at which every finding they judge holds at once: %s.\n" % all_hold_line(table),
+             "Findings these trials cannot judge (no whole number of their trials matches the thesis's count "
+             "scaled to them): %s.\n" % ("; ".join(unjudgeable(spec)) or "none"),
              "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
              "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
              "success: rate; time: mean [s].\n",

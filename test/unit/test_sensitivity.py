@@ -270,3 +270,17 @@ def test_the_points_where_every_judged_finding_holds_are_counted():
              "p2": {"finding: a": 1.0, "finding: b": float("nan")}}
     assert sensitivity.all_hold_line(table) == "2 of the 3 points (p0, p2); the most at one point: 2 of 2 (p0)"
     assert sensitivity.all_hold_line({"p0": {"success: x": 1.0}}) == "no point judges a finding"
+
+
+def test_a_count_no_whole_number_of_the_subsets_trials_can_match_is_not_judged():
+    spec = sweep.load_sweep(os.path.join(os.path.dirname(__file__), "..", "..", "config", "experiments",
+                                         "sensitivity.yaml"), check_launch=False)
+    point = spec["points"][0]
+    every = list(point.trials)
+    point.trials = [t for t in every if t.goal == "box0" and t.error_index == 2]    # one trial a cell
+    one = sensitivity.subset_findings(thesis_findings.load_findings(), point)
+    assert "sim4 failures, Hybrid" in one["unjudgeable"]                          # 3 of 10 -> 0.3 +- 0.2
+    assert "sim4 failures, Hybrid" not in {f["finding"] for f in one["findings"]}
+    assert "sim3 failures, SC to CA" not in one["unjudgeable"]                    # 9 of 10 -> 0.9 +- 0.2: 1 fits
+    point.trials = [t for t in every if t.error_index in (-2, 0, 2)]
+    assert sensitivity.subset_findings(thesis_findings.load_findings(), point)["unjudgeable"] == []
