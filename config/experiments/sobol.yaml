@@ -15,4 +15,4 @@ base_samples: 16
 second_order: false
 seed: 31
 factors_from: morris
-use: [v_o, inscribed_r, t_max, passage_w, start_z, success_r]
+use: [pick_offset, v_o, cost_mult, epsilon, success_r, passage_w]

@@ -41,7 +41,9 @@ import sys
 
 import numpy as np
 
+from hybrid_sa import derived_worlds
 from hybrid_sa import findings as thesis_findings
+from hybrid_sa import provenance as prov
 from hybrid_sa import sensitivity as gsa
 from hybrid_sa import sweep
 from hybrid_sa.arguments import Parser, nearest, positive
@@ -235,10 +237,14 @@ def search(spec, args, engine, prog="calibrate"):
     """The Optuna loop; returns (study, status): status 2 / 130 / None, failed rows named on the way."""
     from optuna.trial import TrialState
     out_dir = os.path.join(args.out, spec["name"])
+    if args.fresh and os.path.exists(out_dir):   # before the study opens its database in there
+        derived = derived_worlds.files([t for p in spec["_search_probe"] for t in p.trials])
+        print("%s: --fresh: the old results are kept in %s" % (prog, prov.archive(out_dir)), file=sys.stderr)
+        derived_worlds.ensure(derived)
     study = open_study(spec, out_dir)
     data = thesis_findings.load_findings()
     dists = distributions(spec["factor_list"])
-    asked_here, fresh, failed_any = 0, args.fresh, False
+    asked_here, fresh, failed_any = 0, False, False
     while True:
         running = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.RUNNING]
         done = [t for t in study.get_trials(deepcopy=False) if t.state in (TrialState.COMPLETE, TrialState.FAIL)]

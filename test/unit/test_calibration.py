@@ -102,3 +102,11 @@ def test_the_search_tells_resumes_and_validates_on_held_out_trials(tmp_path, mon
     study, status = calibration.search(spec, args, engine)
     engine.close()
     assert len(study.trials) == 4 and len(calls) == 6
+    # --fresh moves the old study aside before the new one opens its database (it wrote into a moved one)
+    engine = LocalEngine(1)
+    spec = load(tmp_path)
+    args.fresh = True
+    study, status = calibration.search(spec, args, engine)
+    engine.close()
+    assert status is None and len(study.trials) == 4 and len(calls) == 10
+    assert [p for p in os.listdir(tmp_path / "o") if p.startswith("cal.")]   # the old results kept
