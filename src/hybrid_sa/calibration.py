@@ -275,8 +275,8 @@ def search(spec, args, engine, prog="calibrate"):
                 continue
             value, reproduced, distance, _ = objective(spec, point, rows, os.path.join(out_dir, "points", point.id), data)
             study.tell(number, value)
-            print("%s: %s: %d of %d findings hold, count distance %.3f" % (
-                prog, point.id, reproduced, len(spec["objective_findings"]), distance))
+            print("%s: %s: %d of the %d findings searched for hold, count distance %.3f" % (
+                prog, point.id, reproduced, len(spec.get("search_findings", spec["objective_findings"])), distance))
 
 
 def best_trials(study, top):
