@@ -19,6 +19,7 @@ from hybrid_sa.experiments.results import (RESULTS_DIR, check_resume, pending, r
                                            run_provenance, write_trials_csv)
 from hybrid_sa.experiments.suite import select
 from hybrid_sa.ports import ephemeral_ports, port_free
+from hybrid_sa.world import world_stem
 
 TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
                   "exit_code", "port", "port_retries")
@@ -90,7 +91,7 @@ def launch_arguments(trials, out_dir, record=False, extra_args=()):
     if len(trials) == 1:
         naming = ["trial_name:=" + first.trial_id]
     else:
-        naming = ["trial_name:=%s-%s-%s" % (first.sim, first.world, first.arch),
+        naming = ["trial_name:=%s-%s-%s" % (first.sim, world_stem(first.world), first.arch),   # a path: its stem
                   "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
     return (first.launch_args() + naming + ["results:=" + os.path.abspath(out_dir),
                                             "record:=" + ("true" if record else "false")] + list(extra_args))
