@@ -364,9 +364,10 @@ def report(spec, study, out_root, data=None):
              ours(spec, k[0])) for n, k, *_ in spec["factor_list"]]) + "\n")
     else:
         blocking = {}
+        searched = set(spec.get("search_findings", spec["objective_findings"]))
         for e in top:
             for n, v in e[4].items():
-                if v != 1.0:
+                if n in searched and v != 1.0:
                     blocking[n] = blocking.get(n, 0) + 1
         parts.append("**No point of the search reproduces every objective finding.** The closest: %s (%d of %d); "
                      "the findings that block the best %d: %s.\n" % (
