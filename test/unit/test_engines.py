@@ -203,12 +203,12 @@ def test_the_engine_check_runs_once_per_launch_configuration_however_the_trials_
     assert len(checked) == 2
 
 
-def test_a_batch_in_a_world_given_by_path_is_named_by_the_worlds_stem():
+def test_a_batch_in_a_world_given_by_path_is_named_by_the_worlds_stem(tmp_path):
     """The supervisor names a batch's trials <trial_name>-<goal>-e<error>: with a derived world's path in the
     name its files were looked for under that path (every multi-trial batch of a derived world failed)."""
     from hybrid_sa.experiments.suite import Trial
     trials = [Trial("sim4", "/r/cal/worlds/sim4__w0.2162.yaml", "hybrid", "sim_periodic", g, e, "not_attracted")
               for g, e in (("box0", -1), ("box1", 1))]
-    args = runner.launch_arguments(trials, "/tmp/out")
+    args = runner.launch_arguments(trials, str(tmp_path))
     assert "trial_name:=sim4-sim4__w0.2162-hybrid" in args
     assert "%s-%s-e%+d" % ("sim4-sim4__w0.2162-hybrid", "box0", -1) == trials[0].trial_id
