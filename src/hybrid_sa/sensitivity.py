@@ -676,6 +676,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
     top = [f for f, _ in influence(spec, indices, "success")[:2]]
     drawn.append(figure_along(spec, table, top, os.path.join(out_dir, "figures", "success_along.png")))
     key, conf = ("mu_star", "mu_star_conf") if spec["method"] == "morris" else ("ST", "ST_conf")
+    costs = cost_rows(out_dir)
     body = []
     for o in names:
         rs = sorted([r for r in indices if r["output"] == o], key=lambda r: -r[key])
@@ -722,7 +723,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
                  "; ".join(unmeasured) or "none"),
              "Full indices: `indices.csv`, `indices.json`; every point's outputs: `outputs.csv`.\n",
              "## Cost\n",
-             _md_table(("", ""), cost_rows(out_dir)) if cost_rows(out_dir) else "No timing.csv.", "",
+             _md_table(("", ""), costs) if costs else "No timing.csv.", "",
              "## Figures\n"]
     parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn if f]
     path = os.path.join(out_dir, "report.md")
