@@ -24,7 +24,7 @@ import socket
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
-STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner._stop: up to 20 s, roslaunch's own more)
+STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner._stop: up to 20 s)
 ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
 # "0": Ray on Linux takes 127.0.0.1 as its node address, as on Windows and macOS, instead of the
 # machine's routable one; read when ray is imported. For the embedded Ray and a one-machine cluster.
@@ -33,12 +33,6 @@ LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 class EngineError(RuntimeError):
     """The engine cannot start (Ray missing, cluster unreachable); the message says what to do."""
-
-
-def _stop_launches():
-    from hybrid_sa.experiments.runner import RUNNING, _stop
-    for proc in list(RUNNING):
-        _stop(proc)
 
 
 def _call(fn, *args):
@@ -53,11 +47,14 @@ def _call(fn, *args):
     # A Ray worker blocks SIGINT, and a child inherits the mask: roslaunch and its nodes would never see
     # the supervisor's SIGINT at the trial's end and would shut down only by SIGTERM after roslaunch's
     # time-outs (a trial of 14 s took 100). Unblocked while this thread starts the launches.
+    from hybrid_sa.experiments.runner import allow_launches, stop_launches
+    if node != "local":
+        allow_launches()   # a Ray worker runs one task at a time, and may have run a cancelled one
     blocked = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:
         return node, fn(*args)
     except KeyboardInterrupt:   # ray.cancel: the task's launches must not outlive it
-        _stop_launches()
+        stop_launches()
         raise
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
@@ -82,7 +79,8 @@ class LocalEngine:
 
     def interrupt(self):
         self.pool.shutdown(wait=False, cancel_futures=True)
-        _stop_launches()
+        from hybrid_sa.experiments.runner import stop_launches
+        stop_launches()
 
     def close(self):
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -145,7 +143,7 @@ class RayEngine:
                 self.ray.cancel(ref, force=False)
             except Exception:  # already finished or gone: nothing to stop
                 pass
-        try:   # let the tasks stop their launches (experiments._stop: up to 20 s each)
+        try:   # let the tasks stop their launches (runner.stop_launches: up to 20 s)
             self.ray.wait(self.refs, num_returns=len(self.refs), timeout=STOP_WAIT)
         except Exception:
             pass

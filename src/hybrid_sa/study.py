@@ -367,14 +367,14 @@ def _answer(ask, prompt):
 def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=print, runner=run_trials):
     """Runs one trial and adds its row; returns all rows. The launch runs in a worker thread, so Ctrl-C
     here stops it (its own process group) before the interrupt goes on."""
+    ex_runner.allow_launches()
     pool = ThreadPoolExecutor(max_workers=1)
     job = pool.submit(runner, [trial], folder, launch, wall_timeout, False,
                       ["provenance:=" + os.path.abspath(record_path)])
     try:
         (row, _timing), = job.result()
     except KeyboardInterrupt:
-        for proc in list(ex_runner.RUNNING):
-            ex_runner._stop(proc)
+        ex_runner.stop_launches()
         raise
     finally:
         pool.shutdown(wait=True)

@@ -4,6 +4,7 @@ import json
 import os
 import shutil
 import stat
+import sys
 
 import numpy as np
 import pytest
@@ -326,3 +327,44 @@ def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path)
     assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (1, 0, 2)
     assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
     assert report._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and report._collisions_text(split) == "9 coll."
+
+
+SLOW_TO_STOP = ("import signal, sys, time\n"
+                "signal.signal(signal.SIGINT, lambda *a: (time.sleep(1.5), sys.exit(0)))\n"
+                "print('up', flush=True)\n"
+                "time.sleep(60)\n")
+
+
+def _launch_in_thread(tmp_path, name, results):
+    import threading
+    log_path = tmp_path / (name + ".log")
+
+    def go():
+        with open(log_path, "w") as log:
+            results[name] = runner._launch([sys.executable, "-c", SLOW_TO_STOP], log, str(log_path), 60.0, dict(os.environ))
+    thread = threading.Thread(target=go)
+    thread.start()
+    return thread, log_path
+
+
+def test_ctrl_c_stops_every_launch_together_and_none_starts_after_it(tmp_path):
+    import time
+    runner.allow_launches()
+    results = {}
+    threads = [_launch_in_thread(tmp_path, n, results) for n in ("a", "b")]
+    deadline = time.monotonic() + 20
+    while not all(log.exists() and "up" in log.read_text().splitlines() for _, log in threads) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(runner.RUNNING) == 2
+    started = time.monotonic()
+    runner.stop_launches()
+    assert time.monotonic() - started < 2.9   # each takes 1.5 s to stop: together, not one after the other
+    for thread, _ in threads:
+        thread.join(5)
+    assert results["a"] == (0, False, None) and results["b"] == (0, False, None) and not runner.RUNNING
+    late, _ = _launch_in_thread(tmp_path, "late", results)   # e.g. the retry of an interrupted trial
+    late.join(5)
+    assert results["late"] == (None, False, "interrupted")
+    assert "interrupted; not launched" in (tmp_path / "late.log").read_text()
+    runner.allow_launches()   # a new run in this process
+    assert not runner.STOPPING.is_set()

@@ -63,6 +63,10 @@ PORT_TROUBLE = ("is already in use", "could not contact master", "roscore cannot
 OWN_MASTER = "auto-starting new master"   # roslaunch's line when it starts the master itself
 MASTER_UP = "ROS_MASTER_URI="              # ... and once a master (its own or a running one) answers
 RUNNING = set()  # roslaunch processes of this run: in their own sessions, so Ctrl-C must stop them here
+LAUNCHING = threading.Lock()    # RUNNING and STOPPING change together
+STOPPING = threading.Event()    # set by stop_launches: no launch starts until allow_launches()
+NODE_SIGINT_S = 5.0   # [s] roslaunch SIGTERMs a node that sits out its SIGINT this long (its default: 15)
+STOP_WAIT_S = 15.0    # [s] for roslaunch to stop its nodes after our SIGINT, before SIGKILL
 
 
 def batch_key(t):
@@ -185,8 +189,9 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
     timeout = wall_timeout * len(trials)
     for retries in range(PORT_ATTEMPTS):
         port = PORTS.acquire()
+        cmd = ["roslaunch", "-p", str(port), "--sigint-timeout", str(NODE_SIGINT_S)] + args
         with open(log_path, "w" if retries == 0 else "a") as log:
-            code, timed_out, master = _launch(["roslaunch", "-p", str(port)] + args, log, log_path, timeout, env=dict(
+            code, timed_out, master = _launch(cmd, log, log_path, timeout, env=dict(
                 os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
                 ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id))))   # node logs with the trial
         PORTS.release(port)
@@ -236,8 +241,12 @@ def _launch(cmd, log, log_path, timeout, env):
     log.write("$ %s\n" % " ".join(cmd))
     log.flush()
     offset = log.tell()
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
-    RUNNING.add(proc)
+    with LAUNCHING:
+        if STOPPING.is_set():
+            log.write("run_experiments: interrupted; not launched\n")
+            return None, False, "interrupted"
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        RUNNING.add(proc)
     deadline, master = time.monotonic() + timeout, None
     try:
         while True:
@@ -256,18 +265,39 @@ def _launch(cmd, log, log_path, timeout, env):
         RUNNING.discard(proc)
 
 
-def _stop(proc):
-    """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGKILL."""
-    for sig, wait in ((signal.SIGINT, 15.0), (signal.SIGKILL, 5.0)):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
+def _stop(*procs):
+    """SIGINT each launch's process group (roslaunch shuts its nodes down), all at once, then SIGKILL what
+    is left; returns the first one's exit code."""
+    for sig, wait in ((signal.SIGINT, STOP_WAIT_S), (signal.SIGKILL, 5.0)):
+        for proc in procs:
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + wait
+        for proc in procs:
+            try:
+                proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+        if all(proc.poll() is not None for proc in procs):
             break
-        try:
-            return proc.wait(timeout=wait)
-        except subprocess.TimeoutExpired:
-            continue
-    return proc.poll()
+    return procs[0].poll()
+
+
+def stop_launches():
+    """Ctrl-C, a cancelled task: no launch starts from now on in this process (a retry of an interrupted
+    trial would run it whole), and the running ones stop together."""
+    with LAUNCHING:
+        STOPPING.set()
+        procs = list(RUNNING)
+    if procs:
+        _stop(*procs)
+
+
+def allow_launches():
+    """A new run in this process may launch again after an interrupt."""
+    STOPPING.clear()
 
 
 def _interrupt(signum, frame):
@@ -312,6 +342,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     changes while trials run, the trials finishing from then on are error rows and the rest is not
     started. engine: "graph" (a roslaunch per batch) or "inproc" (the batches in `jobs` worker processes,
     hybrid_sa.ros.inproc; check with engine_problem first)."""
+    allow_launches()
     out_dir = os.path.join(out_root, suite["name"])
     launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
     if fresh and os.path.exists(out_dir):
@@ -375,8 +406,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     except KeyboardInterrupt:
         for f in futures:
             f.cancel()
-        for proc in list(RUNNING):
-            _stop(proc)
+        stop_launches()
         raise
     finally:
         pool.shutdown(wait=True)
