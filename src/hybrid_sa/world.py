@@ -9,6 +9,7 @@ import os
 
 import numpy as np
 
+from hybrid_sa import obstacle_motion
 from hybrid_sa.params import config_path, load_yaml
 
 SHAPES = ("box", "cylinder", "hexagonal_prism")
@@ -75,6 +76,9 @@ def check_world(world, name="world"):
         else:
             check.positive(o, "radius", where)
             check.positive(o, "height", where)
+        problem = obstacle_motion.parse(o)[1]   # moving / appearing / removed (issue 33)
+        if problem:
+            check.fail(where + problem.split(":", 1)[0][len("obstacles[%s]" % o["name"]):], problem.split(": ", 1)[1])
     world["obstacles"] = world.get("obstacles") or []
     names = ids + [o["name"] for o in world["obstacles"]] + ["table", "floor"]
     if len(set(names)) != len(names):
