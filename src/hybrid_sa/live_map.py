@@ -1,0 +1,63 @@
+"""A live map (issue 33; `map: live`) beside the thesis's static one (2.3.1: built once, from the first cloud):
+what decides when a frame is taken, how a cloud is thinned before insertion, how old a map may be when the
+CA uses it, and how fast an obstacle the CA can still avoid given that age. ROS-free: the octomap node, the
+simulator and the CA call these.
+"""
+import numpy as np
+
+MAP_MODES = ("static", "live")
+
+
+def frame_ticks(rate_hz, tick_hz):
+    """Ticks between camera frames in lockstep: the frame rate rounded to a whole number of control ticks
+    (10 Hz at 60 Hz: every 6th tick), so that frames fall on the same ticks in every run."""
+    if not (rate_hz > 0 and tick_hz > 0):
+        raise ValueError("camera rate %r Hz and tick rate %r Hz must be positive" % (rate_hz, tick_hz))
+    return max(1, int(round(tick_hz / rate_hz)))
+
+
+def frame_due(tick, every):
+    """Whether lockstep tick number `tick` (0 at the trial's first) takes a frame."""
+    return tick % every == 0
+
+
+def voxel_downsample(points, resolution):
+    """One point per occupied voxel of the map's grid, the centroid of the voxel's points (as PCL's VoxelGrid):
+    an insertion of N points costs N rays; after this, one per surface voxel."""
+    points = np.asarray(points, float).reshape(-1, 3)
+    if len(points) == 0:
+        return points
+    keys = np.floor(points / resolution).astype(np.int64)
+    keys -= keys.min(axis=0)
+    span = keys.max(axis=0) + 1
+    flat = (keys[:, 0] * span[1] + keys[:, 1]) * span[2] + keys[:, 2]
+    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    out = np.empty((len(counts), 3))
+    for axis in range(3):
+        out[:, axis] = np.bincount(inverse, weights=points[:, axis]) / counts
+    return out
+
+
+def map_age_problem(now, captured, max_age):
+    """Why a map captured at `captured` [s] must not be used at `now` [s] (older than max_age, or from the
+    future: a clock that went back), or None."""
+    age = now - captured
+    if age < 0:
+        return "map stamped %.3f s after now: a clock that went back (a new trial?)" % -age
+    if age > max_age:
+        return "map %.3f s old (limit %.3f s)" % (age, max_age)
+    return None
+
+
+def avoidable_obstacle_speed(clearance, latency, frame_period, v_max):
+    """[m/s] the fastest obstacle the CA still keeps clear of, given the map's age.
+
+    The CA plans against the newest map, which shows an obstacle where it was when its frame was captured:
+    at most latency + frame_period [s] ago (the processing, and the wait for the next frame). Over that time
+    an obstacle at speed v moves v (latency + frame_period); the CA stays clear while that is within the
+    clearance its footprint keeps beyond the gripper's own shape (the inscribed radius minus the gripper's
+    radius), and only if the arm can move away at least as fast (v <= v_max, the CA's largest sampled speed)."""
+    lag = latency + frame_period
+    if not (clearance >= 0 and lag > 0 and v_max > 0):
+        raise ValueError("clearance %r m, latency + frame period %r s and v_max %r m/s" % (clearance, lag, v_max))
+    return min(v_max, clearance / lag)

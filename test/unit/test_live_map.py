@@ -1,0 +1,37 @@
+"""The live map's pure parts (hybrid_sa.live_map): frames on fixed ticks, a voxel grid's centroids, the map's
+age rule and the speed of obstacle its age allows."""
+import numpy as np
+import pytest
+
+from hybrid_sa import live_map as lm
+
+
+def test_frames_fall_on_every_kth_tick():
+    assert lm.frame_ticks(10.0, 60.0) == 6 and lm.frame_ticks(100.0, 60.0) == 1 and lm.frame_ticks(7.0, 60.0) == 9
+    assert [t for t in range(20) if lm.frame_due(t, 6)] == [0, 6, 12, 18]
+    with pytest.raises(ValueError, match="camera rate 0"):
+        lm.frame_ticks(0, 60.0)
+
+
+def test_a_voxel_keeps_the_centroid_of_its_points():
+    pts = np.array([[0.001, 0.001, 0.001], [0.009, 0.009, 0.009], [0.015, 0.0, 0.0], [-0.005, 0.0, 0.0]])
+    out = lm.voxel_downsample(pts, 0.01)
+    assert sorted(map(tuple, np.round(out, 4))) == [(-0.005, 0.0, 0.0), (0.005, 0.005, 0.005), (0.015, 0.0, 0.0)]
+    rng = np.random.default_rng(1)
+    dense = rng.uniform(0, 0.5, (20000, 3))
+    thin = lm.voxel_downsample(dense, 0.05)
+    assert len(thin) == 1000 and np.all(thin >= 0) and np.all(thin <= 0.5)
+    assert lm.voxel_downsample(np.zeros((0, 3)), 0.01).shape == (0, 3)
+
+
+def test_a_map_too_old_or_from_the_future_is_refused():
+    assert lm.map_age_problem(10.0, 9.8, 0.5) is None
+    assert lm.map_age_problem(10.0, 9.0, 0.5) == "map 1.000 s old (limit 0.500 s)"
+    assert "clock that went back" in lm.map_age_problem(1.0, 2.0, 0.5)
+
+
+def test_the_avoidable_speed_is_the_clearance_over_the_maps_lag_capped_by_the_arms_speed():
+    assert lm.avoidable_obstacle_speed(0.02, 0.1, 0.1, 0.2) == pytest.approx(0.1)
+    assert lm.avoidable_obstacle_speed(0.2, 0.1, 0.1, 0.2) == pytest.approx(0.2)
+    with pytest.raises(ValueError):
+        lm.avoidable_obstacle_speed(0.02, 0.0, 0.0, 0.2)
