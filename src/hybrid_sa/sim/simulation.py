@@ -12,6 +12,7 @@ cubes are what the gripper grasps, the table what the arm stands on.
 import numpy as np
 import pybullet as p
 
+from hybrid_sa import obstacle_motion
 from hybrid_sa.sim.camera import Camera
 from hybrid_sa.sim.grasp import GRIPPER_LINK_PREFIX, Pick
 from hybrid_sa.sim.robot import Robot
@@ -19,6 +20,7 @@ from hybrid_sa.sim.scene import Scene
 from hybrid_sa.world import load_world
 
 OBSTACLE_MODES = ("blocking", "ghost")
+ABSENT = (0.0, 0.0, -10.0)   # where an obstacle not (yet, or no longer) present waits: under the floor
 
 
 class Simulation:
@@ -60,6 +62,19 @@ class Simulation:
         self.held = set()
         self.robot.set_fingers(False, reset=True)
         self.place(self.start_position())
+        # obstacles whose place depends on the trial's time (obstacle_motion): kinematic, set every tick
+        self.schedules = {o["name"]: m for o in self.world["obstacles"]
+                          for m in [obstacle_motion.parse(o)[0]] if m is not None and m.changes}
+        self.elapsed = 0.0
+        self.move_obstacles()
+
+    def move_obstacles(self):
+        """Puts each scheduled obstacle where its schedule has it at the trial time `elapsed`."""
+        for name, m in self.schedules.items():
+            where = m.position(self.elapsed) if m.present(self.elapsed) else ABSENT
+            body = self.scene.bodies[name]
+            quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)[1]
+            p.resetBasePositionAndOrientation(body, list(where), quat, physicsClientId=self.client)
 
     def place(self, position):
         """Puts the gripper at position (kinematically, pointing down): parking and the trial start."""
@@ -82,6 +97,9 @@ class Simulation:
             applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace, self.params["max_speed"])
         for _ in range(self.params["substeps"]):
             self.tick_physics()
+        self.elapsed += self.dt
+        if self.schedules:
+            self.move_obstacles()
         return applied
 
     def tick_physics(self):
