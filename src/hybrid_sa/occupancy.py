@@ -91,6 +91,27 @@ class OccupancyMap:
         self.tree.insertPointCloud(points, np.asarray(origin, dtype=np.float64), maxrange=self.max_range,
                                    lazy_eval=False, discretize=True)
 
+    def clear_rays(self, ends, origin, stop_short):
+        """Free-space updates along each beam origin -> end, stopping `stop_short` [m] before the end, whose cell
+        is not marked: the rays of points the self-filter removed still clear what lies in front of the robot.
+        Cells are sampled a resolution apart along each beam (octomap's own traversal visits each crossed
+        cell; this may skip a corner it grazes) and each updated once per call."""
+        ends = np.asarray(ends, dtype=float).reshape(-1, 3)
+        origin = np.asarray(origin, dtype=float)
+        if len(ends) == 0:
+            return
+        rays = ends - origin
+        length = np.linalg.norm(rays, axis=1)
+        keep = np.maximum(length - stop_short, 0.0)
+        if self.max_range > 0:
+            keep = np.minimum(keep, self.max_range)
+        steps = np.arange(0.0, float(keep.max()) + 1e-9, self.resolution)
+        frac = steps[None, :] / np.maximum(length, 1e-12)[:, None]
+        along = (steps[None, :] <= keep[:, None])
+        samples = (origin + frac[..., None] * rays[:, None, :])[along]
+        cells = np.unique(np.floor(samples / self.resolution).astype(np.int64), axis=0)
+        self.tree.updateNodes((cells + 0.5) * self.resolution, False, lazy_eval=False)
+
     def leaves(self, min_z=None, max_z=None):
         """All leaves (or those whose keys meet [min_z, max_z]): centres (N, 3), sizes (N,), occupied (N,)."""
         if self.tree.size() == 0:

@@ -35,3 +35,17 @@ def test_the_avoidable_speed_is_the_clearance_over_the_maps_lag_capped_by_the_ar
     assert lm.avoidable_obstacle_speed(0.2, 0.1, 0.1, 0.2) == pytest.approx(0.2)
     with pytest.raises(ValueError):
         lm.avoidable_obstacle_speed(0.02, 0.0, 0.0, 0.2)
+
+
+def test_a_removed_points_ray_clears_the_cells_before_it_but_not_its_own():
+    from hybrid_sa.occupancy import OccupancyMap
+    m = OccupancyMap(0.02)
+    for _ in range(3):
+        m.insert(np.array([[0.5, 0.0, 0.0]]), np.zeros(3))   # something that was there
+    m.insert(np.array([[1.0, 0.0, 0.0]]), np.zeros(3))       # what the ray ends on
+    occupied = lambda x: m.tree.isNodeOccupied(m.tree.search(np.array([x, 0.0, 0.0])))  # noqa: E731
+    assert occupied(0.5) and occupied(1.0)
+    for _ in range(12):   # octomap's clamped log-odds: ~9 misses undo a saturated hit
+        m.clear_rays(np.array([[1.0, 0.0, 0.0]]), np.zeros(3), stop_short=0.05)
+    assert not occupied(0.5) and occupied(1.0)
+    m.clear_rays(np.zeros((0, 3)), np.zeros(3), 0.05)      # nothing removed: nothing to do
