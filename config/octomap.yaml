@@ -12,6 +12,11 @@ pointcloud_max_z: 1.5        #   sides, keeps the table top (its beams clear the
 occupancy_min_z: 0.02        # [m, world] projection z-range: above the table top (z = 0) ...
 occupancy_max_z: 0.5         #   ... and below the gripper parked for the first cloud (thesis 2.3.1)
 first_map_only: true         # static map (thesis): only the first valid cloud; false = every cloud
+self_filter:                 # live map: the robot's own points (its URDF's link shapes, grown) are not marked,
+  enabled: false             #   their beams still clear space (hybrid_sa.self_filter; robot_self_filter's
+  padding: 0.02              #   defaults: padding [m] 0.02, scale 1.0)
+  scale: 1.0
+downsample: false            # live map: one point per voxel (the centroid) before insertion
 save_path: ""                # ~save writes the tree here (.bt); "" = $ROS_HOME/octomap.bt
 publish_leaves: true         # the leaves in the occupancy z-range on octomap/leaves (x, y, z, size, occupied):
                              #   the volumetric CA's 3D map (ca.yaml ca_mode)

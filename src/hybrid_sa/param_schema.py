@@ -374,6 +374,11 @@ SCHEMAS = {
         "occupancy_min_z": Real(None, None, "m", "projection z-range, lower end"),
         "occupancy_max_z": Real(None, None, "m", "projection z-range, upper end"),
         "first_map_only": Flag("only the first valid cloud"),
+        "self_filter": Group({
+            "enabled": Flag("remove the robot's own points before insertion (their beams still clear)"),
+            "padding": Real(0.0, 0.2, "m", "link shapes grown by this"),
+            "scale": Real(1.0, 2.0, meaning="link shapes scaled by this")}),
+        "downsample": Flag("one point per voxel (the centroid) before insertion"),
         "save_path": Text("~save writes the tree here"),
         "publish_markers": Flag("occupied voxels as markers"),
         "publish_leaves": Flag("the leaves in the z-range on octomap/leaves (volumetric CA)"),

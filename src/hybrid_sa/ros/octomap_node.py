@@ -18,6 +18,8 @@ from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
+from hybrid_sa import self_filter
+from hybrid_sa.live_map import voxel_downsample
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
@@ -26,26 +28,42 @@ from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
 
 
+def read_mesh(filename):
+    """A collision mesh's bytes: robot_urdf() names them by path (or file:// URL)."""
+    with open(filename[len("file://"):] if filename.startswith("file://") else filename, "rb") as f:
+        return f.read()
+
+
 class OctomapStage:
     """The OctoMap node's logic without its transport: a cloud (in its sensor frame, with the sensor's pose
     in the map frame) inserted and projected (process()); called by the node and by the in-process engine
     (hybrid_sa.ros.inproc) alike. The caller serialises calls."""
 
-    def __init__(self, params):
+    def __init__(self, params, robot_description=lambda: ""):
         self.params = p = params
         model = p["sensor_model"]
         self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
                                 model["max_range"])
         self.have_map = False
+        sf = p["self_filter"]
+        self.self_filter = None
+        if sf["enabled"]:
+            urdf = robot_description()
+            if not urdf:
+                raise ValueError("octomap: self_filter/enabled needs the robot's URDF (robot_description)")
+            shapes = self_filter.collision_shapes(urdf, read_mesh)
+            self.self_filter = self_filter.SelfFilter(shapes, sf["padding"], sf["scale"])
+        self.timing = {}   # [s wall] of the last cloud's steps (make bench)
 
     @property
     def taking(self):
         """Whether a new cloud is still inserted (with first_map_only, only until the first map)."""
         return not (self.params["first_map_only"] and self.have_map)
 
-    def process(self, msg, rotation, origin):
+    def process(self, msg, rotation, origin, link_poses=None):
         """(octomap/projected_map OccupancyGrid, octomap/leaves PointCloud2 or None, occupied-cell markers or
-        None) of one cloud, or None when it is dropped (malformed, no valid point, or no longer taken)."""
+        None) of one cloud, or None when it is dropped (malformed, no valid point, no longer taken, or no pose
+        of a link the self-filter needs). link_poses: {link: 4x4 in frame_id} at the cloud's stamp."""
         p = self.params
         try:
             points = cloud_to_xyz(msg)
@@ -61,8 +79,31 @@ class OctomapStage:
         if not self.taking:
             return None
         start = time.monotonic()
+        removed = None
+        if self.self_filter is not None:
+            if link_poses is None:
+                warn_throttled("octomap_links", "octomap: cloud dropped: no pose of the robot's links at its stamp "
+                               "(unfiltered, it would mark the robot)")
+                return None
+            try:
+                mask = self.self_filter.inside(points, link_poses)
+            except KeyError as e:
+                warn_throttled("octomap_links", "octomap: cloud dropped: %s (unfiltered, it would mark the robot)",
+                               e.args[0])
+                return None
+            points, removed = points[~mask], points[mask]
+        filtered = time.monotonic()
+        if p["downsample"]:
+            points = voxel_downsample(points, p["resolution"])
+            removed = None if removed is None else voxel_downsample(removed, p["resolution"])
+        thinned = time.monotonic()
         self.map.insert(points, origin)
+        if removed is not None:   # the robot's own points: not marked, their beams still clear space
+            self.map.clear_rays(removed, origin, p["self_filter"]["padding"])
+        inserted = time.monotonic()
         projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
+        self.timing = {"self_filter": filtered - start, "downsample": thinned - filtered, "insert": inserted - thinned,
+                       "project": time.monotonic() - inserted}
         voxels = self.map.occupied_voxels() if p["publish_markers"] else None
         leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if p["publish_leaves"] else None
         self.have_map = True
@@ -100,7 +141,7 @@ class OctomapNode:
 
     def __init__(self):
         self.params = p = node_params("octomap")
-        self.stage = OctomapStage(p)
+        self.stage = OctomapStage(p, lambda: rospy.get_param("robot_description", ""))
         self.map = self.stage.map
         self.lock = threading.Lock()          # guards the stage (worker vs ~save / ~reset)
         self.pending = None
