@@ -29,6 +29,7 @@
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
   <arg name="user_z" default="false" doc="simulated input: the user also controls z, aiming at the grasp target in 3D (3.6.2)"/>
+  <arg name="map" default="static" doc="static: the thesis's map, built once from the first cloud (2.3.1); live: a frame every few ticks, self-filtered, inserted, the CA on the newest map (config/live_map.yaml)"/>
   <arg name="ca_mode" default="planar" doc="planar (the thesis's 2D CA) | volumetric (3D cost and arm check, config/ca.yaml)"/>
   <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
        doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
@@ -59,6 +60,7 @@
     ('obstacles:=%s: valid blocking, ghost' % obstacles, obstacles not in ('blocking', 'ghost')),
     ('ca_input:=%s: valid v_in, v_sc' % ca_input, ca_input not in ('v_in', 'v_sc')),
     ('ca_mode:=%s: valid planar, volumetric' % ca_mode, ca_mode not in ('planar', 'volumetric')),
+    ('map:=%s: valid static, live' % map, map not in ('static', 'live')),
     ('operator:=%s: valid %s, or a path to a .yaml; only with input:=myo and no myo_replay' % (operator, operators.replace(' ', ', ')),
      operator != '' and (input != 'myo' or myo_replay != '' or (operator not in operators.split() and not str(operator).endswith('.yaml')))),
     ('operator_seed:=%s: valid a non-negative integer' % operator_seed, not str(operator_seed).isdigit()),
@@ -198,6 +200,9 @@
     <!-- Bags (config/trial.yaml bag_topics): no /clock, rosbag play makes it (option clock), and two
          clocks make rviz drop its tf. -->
   </node>
+
+  <!-- map:=live: every node's live-map values over its config; before params:=, which a sweep point may set. -->
+  <rosparam if="$(eval map == 'live')" file="$(find hybrid_sa)/config/live_map.yaml" command="load"/>
 
   <!-- Last, so that its values win over every node's config (roslaunch: the last setting of a parameter). -->
   <rosparam if="$(eval params != '')" file="$(arg params)" command="load"/>

@@ -29,11 +29,21 @@ def test_the_launchs_world_list_is_config_worlds():
 @pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
                                   ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"],
                                   ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"], ["start_z:=0.04"],
-                                  ["arch:=hybrid_goal", "ca_mode:=volumetric", "user_z:=true"]])
+                                  ["arch:=hybrid_goal", "ca_mode:=volumetric", "user_z:=true"], ["map:=live"]])
 def test_valid_arguments_parse(args):
     run = parse(*args)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "/ur_control" in run.stdout
+
+
+def test_a_live_map_sets_every_nodes_live_values():
+    run = subprocess.run(["roslaunch", "--dump-params", LAUNCH, "map:=live"], capture_output=True, text=True, timeout=60)
+    out = run.stdout + run.stderr
+    for line in ("/ur_control/camera/rate: 10.0", "/octomap/first_map_only: false", "/octomap/self_filter/enabled: true",
+                 "/octomap/downsample: true", "/ca/first_map_only: false"):
+        assert line in out, out
+    static = subprocess.run(["roslaunch", "--dump-params", LAUNCH], capture_output=True, text=True, timeout=60).stdout
+    assert "/octomap/first_map_only: true" in static and "/ur_control/camera/rate: 0.0" in static
 
 
 def test_a_world_path_names_the_trial_by_its_stem():
@@ -54,6 +64,7 @@ BAD = {   # argument -> what the message says about it
     "gui:=maybe": "gui:=maybe: valid true, false",
     "start_z:=-0.1": "start_z:=-0.1: valid 0, or a height in [0.04, 0.8] m",
     "params:=point.txt": "params:=point.txt: valid a path to a .yaml file, or empty",
+    "map:=lve": "map:=lve: valid static, live",
 }
 
 

@@ -23,6 +23,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
+from hybrid_sa.live_map import frame_due, frame_ticks
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.readiness import not_run_reason
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
@@ -112,7 +113,7 @@ class SimulatorStage:
         result = self.sim.pick_result()
         self.ticks += 1
         rate = self.params["camera"]["rate"]
-        due = rate > 0 and self.ticks % max(1, int(round(self.params["tick_rate"] / rate))) == 0
+        due = rate > 0 and frame_due(self.ticks, frame_ticks(rate, self.params["tick_rate"]))
         self.time = self.next_tick(t)
         return result, due
 
