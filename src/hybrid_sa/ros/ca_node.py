@@ -27,6 +27,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D, FREE_SPACE, LETHAL
 from hybrid_sa.goal_clearing import GoalClearing
+from hybrid_sa.live_map import map_age_problem
 from hybrid_sa.msg import ClearRegion, GoalArray, GoalBelief
 from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
@@ -215,6 +216,11 @@ class CollisionAvoidanceStage:
             self.zeroed.zero("no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
                              missing)
             return np.zeros(3)
+        if not self.params["first_map_only"]:   # a live map (map:=live) is only as good as it is recent
+            problem = map_age_problem(stamp.to_sec(), self.static[1].stamp.to_sec(), self.params["max_map_age"])
+            if problem:
+                self.zeroed.zero("stale map", "%s", problem)
+                return np.zeros(3)
         if self.volumetric is not None:
             rechoose = None if self.goal_aware is None else functools.partial(self.goal_aware.choose, costmap,
                                                                              stamp=stamp)
