@@ -7,6 +7,8 @@
 first_map_only: true          # keep the first octomap/projected_map (the thesis's static map)
 max_map_age: 0.5              # [s sim] first_map_only false (map:=live): a costmap from a frame older than this
                               #   at the tick is stale: zero command (10 Hz frames: 5 missed)
+map_latency: 0.1              # [s sim] a live map captured at t is used from the first tick at or after t + this
+                              #   (both engines alike: the graph's lockstep simulator holds that tick for it)
 lethal_threshold: 100         # occupancy >= this -> lethal (254); lower values are scaled to 0..253
 track_unknown: true           # unknown (-1) -> 255, which the sampler treats as an obstacle;
                               # false: unknown counts as free space

@@ -61,3 +61,31 @@ def avoidable_obstacle_speed(clearance, latency, frame_period, v_max):
     if not (clearance >= 0 and lag > 0 and v_max > 0):
         raise ValueError("clearance %r m, latency + frame period %r s and v_max %r m/s" % (clearance, lag, v_max))
     return min(v_max, clearance / lag)
+
+
+class MapHandover:
+    """The live map's fixed latency, the same on both engines: a map captured at t_c is used from the first
+    tick at or after t_c + latency, never earlier even when it is ready earlier (a graph's map comes when its
+    process is done; lockstep's simulator holds that tick until it has come). offer(stamp, map) as maps come;
+    due(now) -> the newest map now due (older ones dropped), or None when none became due since the last."""
+
+    def __init__(self, latency, kept=32):
+        if not latency >= 0:
+            raise ValueError("map latency %r s must be >= 0" % latency)
+        self.latency, self.kept = float(latency), kept
+        self.pending = []   # [(stamp, map)] by stamp
+
+    def offer(self, stamp, item):
+        self.pending.append((float(stamp), item))
+        self.pending.sort(key=lambda e: e[0])
+        del self.pending[:-self.kept]
+
+    def due(self, now):
+        ready = [e for e in self.pending if e[0] + self.latency <= now + 1e-9]
+        if not ready:
+            return None
+        self.pending = [e for e in self.pending if e[0] > ready[-1][0]]
+        return ready[-1][1]
+
+    def clear(self):
+        self.pending = []

@@ -278,6 +278,7 @@ SCHEMAS = {
     "ca": Group({
         "first_map_only": Flag("keep the first projected map"),
         "max_map_age": Positive(10.0, "s", "a live map older than this at the tick: zero command"),
+        "map_latency": Real(0.0, 5.0, "s", "a live map is used from its capture plus this"),
         "lethal_threshold": Int(1, 100, meaning="occupancy >= this is lethal"),
         "track_unknown": Flag("unknown cells are obstacles"),
         "frames": FRAMES,

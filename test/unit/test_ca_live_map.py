@@ -37,10 +37,11 @@ def stage(**changes):
 
 
 def test_the_newest_map_is_used_and_a_stale_one_stops_the_arm():
-    ca = stage(first_map_only=False, max_map_age=0.5)
+    ca = stage(first_map_only=False, max_map_age=0.5, map_latency=0.1)
     ca.on_map(grid(1.0))
     assert tick(ca, 1.2)[0] > 0                       # free map, fresh: the user's way
-    ca.on_map(grid(1.3, blocked=True))                # a wall appears ahead
+    ca.on_map(grid(1.3, blocked=True))                # a wall appears ahead, captured at 1.3 s
+    assert tick(ca, 1.35, x=0.56)[0] > 0              # not yet: its latency has not passed
     assert tick(ca, 1.4, x=0.56)[0] <= 0              # the newest map: it no longer drives into the wall
     assert np.all(tick(ca, 1.9) == 0)                 # 0.6 s since the frame: stale
     assert ca.zeroed.counts["stale map"] == 1

@@ -49,3 +49,17 @@ def test_a_removed_points_ray_clears_the_cells_before_it_but_not_its_own():
         m.clear_rays(np.array([[1.0, 0.0, 0.0]]), np.zeros(3), stop_short=0.05)
     assert not occupied(0.5) and occupied(1.0)
     m.clear_rays(np.zeros((0, 3)), np.zeros(3), 0.05)      # nothing removed: nothing to do
+
+
+def test_a_map_is_handed_over_at_its_capture_plus_the_latency_never_earlier():
+    h = lm.MapHandover(0.1)
+    h.offer(1.0, "a")
+    assert h.due(1.05) is None and h.due(1.1) == "a" and h.due(1.2) is None   # once
+    h.offer(1.3, "c")
+    h.offer(1.2, "b")                                                         # out of order: sorted by capture
+    assert h.due(1.35) == "b" and h.due(1.5) == "c"
+    h.offer(2.0, "d")
+    h.offer(2.1, "e")
+    assert h.due(2.3) == "e" and h.pending == []                              # the newest due; older dropped
+    with pytest.raises(ValueError):
+        lm.MapHandover(-0.1)

@@ -27,7 +27,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.avoidance import SafeVelocitySampler
 from hybrid_sa.costmap import Costmap2D, FREE_SPACE, LETHAL
 from hybrid_sa.goal_clearing import GoalClearing
-from hybrid_sa.live_map import map_age_problem
+from hybrid_sa.live_map import map_age_problem, MapHandover
 from hybrid_sa.msg import ClearRegion, GoalArray, GoalBelief
 from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
@@ -68,7 +68,8 @@ class CollisionAvoidanceStage:
         self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
         self.frames = set(p["frames"])
         self.lock = threading.Lock()
-        self.static = None          # (Costmap2D, OccupancyGrid header + info) of the kept map
+        self.static = None          # (Costmap2D, OccupancyGrid header + info) of the map in use
+        self.handover = MapHandover(p["map_latency"])   # live maps after the first, by capture time
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.publish_costmap, self.publish_markers = publish_costmap, publish_markers
@@ -89,11 +90,23 @@ class CollisionAvoidanceStage:
         grid, resolution, origin = occupancy_grid_to_array(msg)
         static = Costmap2D.from_occupancy(grid, resolution, origin,
                                           self.params["lethal_threshold"], self.params["track_unknown"])
+        if self.static is not None and not self.params["first_map_only"]:   # live: used from capture + latency
+            with self.lock:
+                self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
+            return
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
                       " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
         with self.lock:
             self.static = (static, msg.header, info)
             self.rebuild()
+
+    def take_due_map(self, stamp):
+        """A live map: the newest one due at this tick (MapHandover) replaces the one in use."""
+        with self.lock:
+            due = self.handover.due(stamp.to_sec())
+            if due is not None:
+                self.static = due
+                self.rebuild()
 
     def on_goals(self, msg):
         problem = self.frame_problem(msg.header.frame_id)
@@ -134,6 +147,7 @@ class CollisionAvoidanceStage:
     def reset(self):
         with self.lock:
             self.clearing.reset()
+            self.handover.clear()
             self.costmap = None if self.params["wait_for_goals"] else self.costmap
             self.rebuild()
         if self.goal_aware is not None:
@@ -217,6 +231,8 @@ class CollisionAvoidanceStage:
                              missing)
             return np.zeros(3)
         if not self.params["first_map_only"]:   # a live map (map:=live) is only as good as it is recent
+            self.take_due_map(stamp)
+            costmap = self.costmap
             problem = map_age_problem(stamp.to_sec(), self.static[1].stamp.to_sec(), self.params["max_map_age"])
             if problem:
                 self.zeroed.zero("stale map", "%s", problem)
