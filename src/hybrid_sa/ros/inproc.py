@@ -33,11 +33,11 @@ from hybrid_sa.ros.ca_node import CollisionAvoidanceStage
 from hybrid_sa.ros.goal_detector_node import GoalDetectorStage
 from hybrid_sa.ros.octomap_node import OctomapStage
 from hybrid_sa.ros.sc_node import SharedControlStage
-from hybrid_sa.ros.sensors import transform_to_matrix
+from hybrid_sa.ros.sensors import link_poses, transform_to_matrix
 from hybrid_sa.ros.sim_input_node import SimInputStage
 from hybrid_sa.ros.tick import keep_freed_heap
 from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
-from hybrid_sa.ros.ur_control_node import robot_description, SimulatorStage
+from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description, SimulatorStage
 from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
 # node name in sim.launch -> its parameter schema (config/<schema>.yaml)
@@ -116,12 +116,15 @@ def supported(graph):
         params = {node: graph.params(node) for node in graph.nodes}
     except ParameterError as e:
         raise ValueError("bad configuration: %s" % e) from None
-    live = [k for k, v in (("octomap/first_map_only", not params["octomap"]["first_map_only"]),
-                           ("ca/first_map_only", "ca" in params and not params["ca"]["first_map_only"]),
-                           ("ur_control/camera/rate", params["ur_control"]["camera"]["rate"] > 0)) if v]
-    if live:
-        raise EngineUnsupported("the in-process engine builds the map once, from the first frame (the thesis's "
-                                "static map); %s ask for more" % ", ".join(live))
+    live = {k: v for k, v in (("octomap/first_map_only", not params["octomap"]["first_map_only"]),
+                              ("ca/first_map_only", "ca" in params and not params["ca"]["first_map_only"]),
+                              ("ur_control/camera/rate", params["ur_control"]["camera"]["rate"] > 0)) if "ca" in params
+            or not k.startswith("ca/")}
+    if any(live.values()) and not all(live.values()):
+        raise EngineUnsupported("the in-process engine runs the static map (the thesis's: first frame only) or a live "
+                                "one (map:=live: frames during the trial, every one inserted and used); %s" % ", ".join(
+                                    "%s %s" % (k, "asks for a live map" if v else "for a static one")
+                                    for k, v in sorted(live.items())))
     return params
 
 
@@ -143,7 +146,8 @@ class Trials:
         never = lambda: False  # noqa: E731 (no wait here can be ended by a shutdown)
         self.sim = SimulatorStage(self.p["ur_control"])
         # markers reach no one here (no rviz): not drawn
-        self.octomap = OctomapStage(dict(self.p["octomap"], publish_markers=False))
+        self.octomap = OctomapStage(dict(self.p["octomap"], publish_markers=False), robot_description)
+        self.live = not self.p["octomap"]["first_map_only"]   # map:=live: frames during the trial (supported())
         self.detector = GoalDetectorStage(self.p["goal_detector"])
         self.user = SimInputStage(self.p["sim_input"])
         self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
@@ -178,7 +182,7 @@ class Trials:
         SC's goals. The reason when the trial cannot run (no goals, no map), else None."""
         sim, t = self.sim, self.sim.time
         sim.park()
-        tf = tf2_ros.BufferCore(rospy.Duration(10.0))
+        self.tf = tf = tf2_ros.BufferCore(rospy.Duration(10.0))
         for transform in sim.static_transforms():
             tf.set_transform_static(roundtrip(transform), "ur_control")
         decided, projected = None, None
@@ -275,12 +279,28 @@ class Trials:
             v = [0.0, 0.0, 0.0]
         else:
             v = sim.velocity(command)
-        sim.step(t, v)
+        _result, frame_due = sim.step(t, v)
+        if frame_due and self.live:
+            self.live_frame()
         for pick in picks:
             problem = sim.pick(pick)
             if problem:
                 rospy.logwarn("ur_control: pick of %r refused: %s", pick.goal_id, problem)
         return False
+
+    def live_frame(self):
+        """map:=live: a frame at the new sim time inserted with the links' poses, its map offered to the CA (which
+        uses it from capture + map_latency), as the graph's octomap node publishes it."""
+        sim, t = self.sim, self.sim.time
+        _image, _depth, _info, cloud = (roundtrip(m) for m in sim.camera(t))
+        camera = self.camera_pose(self.tf, self.p["octomap"]["frame_id"], cloud.header)
+        poses = link_poses(roundtrip(sim.link_transforms(t)), NOT_TF_LINKS)
+        out = self.octomap.process(cloud, *camera, poses)
+        if out is not None and self.ca is not None:
+            grid, leaves, _markers = out
+            if leaves is not None and self.ca.volumetric is not None:
+                self.ca.volumetric.on_leaves(roundtrip(leaves))
+            self.ca.on_map(roundtrip(grid))
 
     # --- the launch's trials ---------------------------------------------------------------------------
     def run(self):

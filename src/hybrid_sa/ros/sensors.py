@@ -84,6 +84,17 @@ def transform_to_matrix(transform):
     return Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix(), np.array([t.x, t.y, t.z])
 
 
+def link_poses(transforms, roots=()):
+    """{child frame: 4x4} of a TFMessage's transforms (the simulator's links in base_link == world); each of
+    `roots` (frames coinciding with it) the identity."""
+    out = {name: np.eye(4) for name in roots}
+    for t in transforms.transforms:
+        m = np.eye(4)
+        m[:3, :3], m[:3, 3] = transform_to_matrix(t)
+        out[t.child_frame_id] = m
+    return out
+
+
 def grid_to_occupancy_grid(projected, stamp, frame_id):
     """hybrid_sa.occupancy.ProjectedMap -> nav_msgs OccupancyGrid (row-major, row = y)."""
     msg = OccupancyGrid()
