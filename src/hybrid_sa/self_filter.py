@@ -138,11 +138,18 @@ class SelfFilter:
         missing = [link for link in self.links if link not in link_poses]
         if missing:
             raise KeyError("self filter: no pose of link(s) %s" % ", ".join(missing))
-        for s, radius in zip(self.shapes, self._radius):
-            pose = np.asarray(link_poses[s.link], float) @ s.origin
-            rel = points - pose[:3, 3]
+        if not self.shapes or not len(points):
+            return out
+        poses = [np.asarray(link_poses[s.link], float) @ s.origin for s in self.shapes]
+        centres, radii = np.array([m[:3, 3] for m in poses]), np.array(self._radius)
+        # one pass over the cloud: the box around every shape's bounding sphere (the robot is a small part of it)
+        lo, hi = (centres - radii[:, None]).min(axis=0), (centres + radii[:, None]).max(axis=0)
+        candidates = np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+        near_robot = points[candidates]
+        for s, pose, radius in zip(self.shapes, poses, radii):
+            rel = near_robot - pose[:3, 3]
             near = np.flatnonzero(np.einsum("ij,ij->i", rel, rel) <= radius * radius)
             if len(near):
                 local = rel[near] @ pose[:3, :3]   # R^T (p - t), row-wise
-                out[near[self._inside_local(s, local)]] = True
+                out[candidates[near[self._inside_local(s, local)]]] = True
         return out
