@@ -26,6 +26,10 @@ wait_timeout: 60.0         # [s wall] not all of them by then: the trial did not
 camera:
   start_frames: 1          # frames rendered and published (latched) with the gripper parked
   rate: 0.0                # [Hz sim] frames during the trial (0: none; one costs ~0.15 s wall)
+  map_ack: ""              # lockstep, map:=live: the tick after a frame waits for its map's acknowledgement on
+                           # this topic (std_msgs/Header; sim.launch: /ca/map_taken when a CA runs), so the CA has
+                           # the map before any tick may use it however long the insertion takes (live_map.MapAcks)
+  map_timeout: 30.0        # [s wall] ... at most this; then the tick goes on (the map is late: max_map_age)
 arm:
   damping: 0.05            # lambda_max of the damped least squares near singularities
   singular_threshold: 0.05 # sigma_min below which damping sets in

@@ -203,6 +203,9 @@
 
   <!-- map:=live: every node's live-map values over its config; before params:=, which a sweep point may set. -->
   <rosparam if="$(eval map == 'live')" file="$(find hybrid_sa)/config/live_map.yaml" command="load"/>
+  <!-- ... and the tick after a frame waits for the CA's receipt of its map (no CA: nobody uses the map) -->
+  <param if="$(eval map == 'live' and arch in ('direct', 'hybrid', 'hybrid_goal'))" name="ur_control/camera/map_ack"
+         value="/ca/map_taken"/>
 
   <!-- Last, so that its values win over every node's config (roslaunch: the last setting of a parameter). -->
   <rosparam if="$(eval params != '')" file="$(arg params)" command="load"/>

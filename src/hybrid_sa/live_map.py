@@ -3,6 +3,8 @@ what decides when a frame is taken, how a cloud is thinned before insertion, how
 CA uses it, and how fast an obstacle the CA can still avoid given that age. ROS-free: the octomap node, the
 simulator and the CA call these.
 """
+import time
+
 import numpy as np
 
 MAP_MODES = ("static", "live")
@@ -89,3 +91,46 @@ class MapHandover:
 
     def clear(self):
         self.pending = []
+
+
+class MapAcks:
+    """Lockstep's wait for a live frame's map (map:=live, the graph): the simulator holds the tick after a frame
+    until the map's user says it has that frame's map (its stamp or a later one), so the map is in the user's
+    MapHandover before any tick it may be used on, whatever the processing takes in wall time. Wall `timeout`
+    without it: the tick goes on (the map is then late; the CA's max_map_age zeroes if it stays late).
+    `cond` guards every call; clock injected, as LockstepGate's."""
+
+    def __init__(self, timeout, cond, clock=time.monotonic, stop=lambda: False):
+        self.timeout, self.cond, self.clock, self.stop = timeout, cond, clock, stop
+        self.awaiting = None    # the stamp [s] of the frame whose map is awaited
+        self.acked = None       # the newest acknowledged stamp [s]
+        self.timeouts = 0
+
+    def sent(self, stamp):
+        """A frame stamped `stamp` [s] was published during the trial: its map is awaited."""
+        with self.cond:
+            self.awaiting = float(stamp)
+
+    def ack(self, stamp):
+        with self.cond:
+            self.acked = float(stamp) if self.acked is None else max(self.acked, float(stamp))
+            self.cond.notify_all()
+
+    def wait(self):
+        """Before the next tick: True when the awaited map came (or none is awaited), False after the timeout."""
+        with self.cond:
+            if self.awaiting is None:
+                return True
+            deadline = self.clock() + self.timeout
+            came = lambda: self.acked is not None and self.acked >= self.awaiting - 1e-9  # noqa: E731
+            while not came() and not self.stop() and self.clock() < deadline:
+                self.cond.wait(max(0.0, min(0.2, deadline - self.clock())))
+            ok = came() or self.stop()
+            self.awaiting = None
+            self.timeouts += not ok
+            return ok
+
+    def clear(self):
+        """A reset: no frame of the old world is awaited."""
+        with self.cond:
+            self.awaiting, self.acked = None, None

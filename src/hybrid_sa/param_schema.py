@@ -341,7 +341,10 @@ SCHEMAS = {
                           meaning="grasp-centre height at a trial's start (0: the world's gripper_start)"),
         "camera": Group({
             "start_frames": Int(0, 100, meaning="frames published with the gripper parked"),
-            "rate": Real(0.0, 100.0, "Hz", "frames during the trial (0: none)")}),
+            "rate": Real(0.0, 100.0, "Hz", "frames during the trial (0: none)"),
+            "map_ack": Text("lockstep, map:=live: a std_msgs/Header topic on which the live map's user acknowledges "
+                            "each frame's map; the tick after a frame waits for it (empty: no wait)"),
+            "map_timeout": Positive(3600.0, "s", "wall time the tick after a frame waits for its map_ack")}),
         "arm": Group({
             "damping": Real(0.0, 1.0, meaning="lambda_max of the damped least squares"),
             "singular_threshold": Real(0.0, 1.0, meaning="sigma_min below which damping sets in"),

@@ -63,3 +63,42 @@ def test_a_map_is_handed_over_at_its_capture_plus_the_latency_never_earlier():
     assert h.due(2.3) == "e" and h.pending == []                              # the newest due; older dropped
     with pytest.raises(ValueError):
         lm.MapHandover(-0.1)
+
+
+class Jumping:
+    """A clock that moves a second on every reading: a wait for anything times out at once."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        self.now += 1.0
+        return self.now
+
+
+def test_the_tick_after_a_frame_waits_for_that_frames_map_and_no_older():
+    import threading
+    cond = threading.Condition()
+    acks = lm.MapAcks(timeout=2.5, cond=cond, clock=Jumping())
+    assert acks.wait()   # no frame sent: nothing to wait for
+    acks.sent(1.0)
+    acks.ack(0.9)        # an older frame's map
+    assert not acks.wait() and acks.timeouts == 1 and acks.awaiting is None
+    acks.sent(1.1)
+    acks.ack(1.1)
+    assert acks.wait() and acks.timeouts == 1
+    acks.sent(1.2)
+    acks.ack(1.3)        # a later map: the awaited frame's (or a newer one) is in the handover
+    assert acks.wait()
+    acks.sent(1.4)
+    acks.clear()         # a reset: the old world's frame is not awaited
+    assert acks.awaiting is None and acks.acked is None and acks.wait()
+
+
+def test_a_map_acknowledged_from_another_thread_ends_the_wait():
+    import threading
+    cond = threading.Condition()
+    acks = lm.MapAcks(timeout=30.0, cond=cond)
+    acks.sent(2.0)
+    threading.Timer(0.05, acks.ack, (2.0,)).start()
+    assert acks.wait() and acks.timeouts == 0

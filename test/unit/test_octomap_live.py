@@ -71,5 +71,7 @@ def test_a_cloud_without_the_links_poses_is_dropped(frame):
     assert s.process(cloud, rotation, origin) is None and not s.have_map
     some = {k: v for k, v in poses.items() if k != "forearm_link"}
     assert s.process(cloud, rotation, origin, some) is None and not s.have_map
-    with pytest.raises(ValueError, match="needs the robot's URDF"):
-        OctomapStage(dict(load_defaults("octomap"), self_filter=on))
+    early = OctomapStage(dict(load_defaults("octomap"), self_filter=on))   # robot_description not set yet
+    assert early.process(cloud, rotation, origin, poses) is None and not early.have_map
+    with pytest.raises(ValueError, match="no robot_description yet"):
+        early.robot_filter()

@@ -75,11 +75,14 @@ def batch_key(t):
 
 
 def batches(trials, size):
-    """Consecutive trials that can share one launch (same sim, world, arch, input, SC profile), <= size each."""
+    """Consecutive trials that can share one launch (same sim, world, arch, input, SC profile), <= size each;
+    a live map's trial has a launch of its own (its map would start from where the last trial left the
+    world's moving obstacles; the thesis's static map is the first frame's, the same after every reset)."""
     out = []
     for t in trials:
         key = batch_key(t)
-        if out and len(out[-1][1]) < size and out[-1][0] == key:
+        shared = ("map", "live") not in t.launch_extra
+        if out and shared and len(out[-1][1]) < size and out[-1][0] == key:
             out[-1][1].append(t)
         else:
             out.append((key, [t]))

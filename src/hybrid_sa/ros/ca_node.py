@@ -20,7 +20,7 @@ import rospy
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import JointState, PointCloud2
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, Header
 from std_srvs.srv import Empty, EmptyResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -63,7 +63,7 @@ class CollisionAvoidanceStage:
     what the node publishes; robot_description() gives the URDF (volumetric arm check)."""
 
     def __init__(self, params, lockstep, publish_costmap, publish_markers=None, robot_description=lambda: "",
-                 stop=lambda: False):
+                 stop=lambda: False, map_taken=lambda header: None):
         self.params = p = params
         self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
         self.frames = set(p["frames"])
@@ -73,6 +73,7 @@ class CollisionAvoidanceStage:
         self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.publish_costmap, self.publish_markers = publish_costmap, publish_markers
+        self.map_taken = map_taken   # a live map is in the handover (the graph's lockstep waits for it: MapAcks)
         self.goal_aware = GoalAwareMode(p, self.sampler, lockstep, stop) if p["goal_aware"] else None   # eq. G.1-G.6
         self.zeroed = ZeroedCommands("CA")
         # ca_mode volumetric (hybrid_sa.ros.volumetric_ca): 3D cost and arm check, joint_states per tick
@@ -93,6 +94,7 @@ class CollisionAvoidanceStage:
         if self.static is not None and not self.params["first_map_only"]:   # live: used from capture + latency
             with self.lock:
                 self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
+            self.map_taken(msg.header)
             return
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
                       " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
@@ -282,9 +284,10 @@ class CollisionAvoidanceNode:
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
         marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
+        taken_pub = rospy.Publisher("ca/map_taken", Header, queue_size=10)
         self.stage = stage = CollisionAvoidanceStage(
             p, lockstep_enabled(), self.publish_costmap, marker_pub.publish if marker_pub else None,
-            lambda: rospy.get_param("robot_description", ""), rospy.is_shutdown)
+            lambda: rospy.get_param("robot_description", ""), rospy.is_shutdown, taken_pub.publish)
         self.senders = AllowedSenders("CA", p["goal_publishers"])
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, stage.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)

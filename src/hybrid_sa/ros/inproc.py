@@ -157,6 +157,9 @@ class Trials:
                    if "ca" in g.nodes else None)
         self.blend = BlendStage(self.p["blend"], True) if "blend" in g.nodes else None
         self.supervisor = SupervisorStage(self.p["trial_supervisor"])
+        if self.live and len(self.supervisor.specs) > 1:   # runner.batches gives each its own launch
+            raise EngineUnsupported("map:=live runs one trial per launch: a reset keeps a live map as the last "
+                                    "trial left it (its moving obstacles' cells)")
         self.command_topic = g.topic("ur_control", "ur/cmd_vel")
         self.ca_input = g.topic("ca", "user/cmd_vel") if self.ca else None
         self.recorded = {name: g.topic("trial_supervisor", topic) for name, topic in VELOCITIES.items()}
@@ -190,7 +193,8 @@ class Trials:
             image, depth, info, cloud = (roundtrip(m) for m in sim.camera(t))
             if projected is None:
                 camera = self.camera_pose(tf, self.p["octomap"]["frame_id"], cloud.header)
-                projected = perceived_map(self.octomap, cloud, camera)
+                projected = self.octomap.process(cloud, *camera, self.link_poses(t)) if self.live else \
+                    perceived_map(self.octomap, cloud, camera)
             if decided is None:
                 frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"]["use_depth"] else None)
                 camera = self.camera_pose(tf, self.p["goal_detector"]["frame_id"], image.header)
@@ -294,13 +298,16 @@ class Trials:
         sim, t = self.sim, self.sim.time
         _image, _depth, _info, cloud = (roundtrip(m) for m in sim.camera(t))
         camera = self.camera_pose(self.tf, self.p["octomap"]["frame_id"], cloud.header)
-        poses = link_poses(roundtrip(sim.link_transforms(t)), NOT_TF_LINKS)
-        out = self.octomap.process(cloud, *camera, poses)
+        out = self.octomap.process(cloud, *camera, self.link_poses(t))
         if out is not None and self.ca is not None:
             grid, leaves, _markers = out
             if leaves is not None and self.ca.volumetric is not None:
                 self.ca.volumetric.on_leaves(roundtrip(leaves))
             self.ca.on_map(roundtrip(grid))
+
+    def link_poses(self, t):
+        """{link: 4x4} at sim time t, as the octomap node reads them from tf (the self-filter's input)."""
+        return link_poses(roundtrip(self.sim.link_transforms(t)), NOT_TF_LINKS)
 
     # --- the launch's trials ---------------------------------------------------------------------------
     def run(self):

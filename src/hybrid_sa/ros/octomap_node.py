@@ -13,7 +13,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import Point, Vector3
 from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, Header
 from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
@@ -45,15 +45,21 @@ class OctomapStage:
         self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
                                 model["max_range"])
         self.have_map = False
-        sf = p["self_filter"]
-        self.self_filter = None
-        if sf["enabled"]:
-            urdf = robot_description()
+        self.robot_description = robot_description
+        self.self_filter = None   # built at the first cloud: the simulator sets robot_description before it
+        self.timing = {}   # [s wall] of the last cloud's steps (make bench)
+
+    def robot_filter(self):
+        """The SelfFilter of self_filter/enabled (None when disabled), from the robot's URDF; ValueError while
+        robot_description is not set."""
+        sf = self.params["self_filter"]
+        if sf["enabled"] and self.self_filter is None:
+            urdf = self.robot_description()
             if not urdf:
-                raise ValueError("octomap: self_filter/enabled needs the robot's URDF (robot_description)")
+                raise ValueError("no robot_description yet (the self-filter needs the robot's URDF)")
             shapes = self_filter.collision_shapes(urdf, read_mesh)
             self.self_filter = self_filter.SelfFilter(shapes, sf["padding"], sf["scale"])
-        self.timing = {}   # [s wall] of the last cloud's steps (make bench)
+        return self.self_filter
 
     @property
     def taking(self):
@@ -80,13 +86,18 @@ class OctomapStage:
             return None
         start = time.monotonic()
         removed = None
-        if self.self_filter is not None:
+        try:
+            robot = self.robot_filter()
+        except ValueError as e:
+            warn_throttled("octomap_links", "octomap: cloud dropped: %s", e)
+            return None
+        if robot is not None:
             if link_poses is None:
                 warn_throttled("octomap_links", "octomap: cloud dropped: no pose of the robot's links at its stamp "
                                "(unfiltered, it would mark the robot)")
                 return None
             try:
-                mask = self.self_filter.inside(points, link_poses)
+                mask = robot.inside(points, link_poses)
             except KeyError as e:
                 warn_throttled("octomap_links", "octomap: cloud dropped: %s (unfiltered, it would mark the robot)",
                                e.args[0])
@@ -148,6 +159,7 @@ class OctomapNode:
         self.wake = threading.Condition()
         self.generation = 0                   # bumped by ~reset: clouds taken before it are dropped
         self.not_before = rospy.Time(0)       # ~reset: clouds stamped earlier belong to the old world
+        self.inserted = None                  # the stamp of the last cloud inserted
         self.transforms = TransformsWhileNeeded()
         self.map_pub = rospy.Publisher("octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
@@ -160,7 +172,10 @@ class OctomapNode:
         threading.Thread(target=self.work, name="octomap_worker", daemon=True).start()
 
     def on_cloud(self, msg):
-        if not self.stage.taking or msg.header.stamp < self.not_before:
+        # a frame stamped as the last one inserted is the same view again (ur_control's parked start frames
+        # share the trial's first stamp): inserting it twice would harden the map, as the in-process engine,
+        # which inserts each stamp once, does not
+        if not self.stage.taking or msg.header.stamp < self.not_before or msg.header.stamp == self.inserted:
             return
         with self.wake:
             self.pending = msg
@@ -174,22 +189,43 @@ class OctomapNode:
             if msg is None:
                 continue
             transform = self.transforms.lookup(self.params["frame_id"], msg.header, "octomap")
-            if transform is None:
+            links = self.link_poses(msg.header) if transform is not None else None
+            if transform is None or links is False:
                 time.sleep(self.params["transform_timeout"])  # keep the cloud: retry (a newer one may replace it)
                 continue
             with self.wake:
                 if self.pending is msg:
                     self.pending = None
             try:
-                self.process(msg, generation, *transform)
+                self.process(msg, generation, transform, links)
             except Exception as e:           # a bad cloud must not kill the worker
                 warn_throttled("octomap_process", "octomap: cloud dropped (%s: %s)", type(e).__name__, e)
 
-    def process(self, msg, generation, rotation, origin):
+    def link_poses(self, header):
+        """{link: 4x4 in frame_id} of the self-filter's links at the cloud's stamp (ur_control's tf); None
+        without a self-filter; False while one is missing (the cloud is kept and retried, as for the camera's)."""
+        try:
+            robot = self.stage.robot_filter()
+        except ValueError:
+            return None   # the stage drops the cloud, named
+        if robot is None:
+            return None
+        out = {}
+        for link in robot.links:
+            pose = self.transforms.lookup(self.params["frame_id"], Header(stamp=header.stamp, frame_id=link), "octomap")
+            if pose is None:
+                return False
+            out[link] = np.eye(4)
+            out[link][:3, :3], out[link][:3, 3] = pose
+        return out
+
+    def process(self, msg, generation, transform, links):
         with self.lock:
             if generation != self.generation:
                 return
-            out = self.stage.process(msg, rotation, origin)
+            out = self.stage.process(msg, *transform, links)
+            if out is not None:
+                self.inserted = msg.header.stamp
             if out is not None and self.params["first_map_only"]:
                 self.transforms.stop()
         if out is None:
@@ -216,6 +252,7 @@ class OctomapNode:
             self.stage.have_map = False
             self.generation += 1
             self.not_before = rospy.Time.now()
+            self.inserted = None
             self.transforms.listen()
         with self.wake:
             self.pending = None

@@ -19,11 +19,11 @@ from scipy.spatial.transform import Rotation
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
-from hybrid_sa.live_map import frame_due, frame_ticks
+from hybrid_sa.live_map import frame_due, frame_ticks, MapAcks
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.readiness import not_run_reason
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
@@ -194,12 +194,18 @@ class URControlNode:
         self.info_pub = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher("camera/depth/points", PointCloud2, queue_size=2, latch=True)
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
+        self.links_stamp, self.links_listeners = None, 0   # the links' last tf: its stamp, and who listened
 
         self.cond = threading.Condition()
         timeout = self.params["lockstep_timeout"]
         self.gate = LockstepGate(self.lockstep, timeout, self.cond, stop=rospy.is_shutdown)
         self.requests = RequestQueue(self.cond)
         self.verdicts = Verdicts(timeout, self.cond, stop=rospy.is_shutdown)
+        ack = self.params["camera"]["map_ack"]
+        self.map_acks = MapAcks(self.params["camera"]["map_timeout"], self.cond, stop=rospy.is_shutdown) \
+            if ack and self.lockstep and self.params["camera"]["rate"] > 0 else None
+        if self.map_acks is not None:
+            rospy.Subscriber(ack, Header, lambda m: self.map_acks.ack(m.stamp.to_sec()), queue_size=10)
         self.wait_counts = {}
         self.paused = False           # the trial ended: no tick until ~reset
         self.trial_sub = (tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
@@ -268,6 +274,10 @@ class URControlNode:
 
     def tick(self):
         t = self.time
+        if self.map_acks is not None and not self.map_acks.wait():
+            warn_throttled("ur_map_ack", "ur_control: no %s for the frame before tick %.4f within %.1f s: going on "
+                           "(%d so far)", self.params["camera"]["map_ack"], t.to_sec(),
+                           self.params["camera"]["map_timeout"], self.map_acks.timeouts)
         self.gate.open(t)
         self.publish_state(t)
         v = self.wait_command(t)
@@ -282,6 +292,8 @@ class URControlNode:
         self.publish_timing()
         if camera_due:
             self.publish_camera(self.time)
+            if self.map_acks is not None:
+                self.map_acks.sent(self.time.to_sec())
 
     def wait_command(self, t):
         """The tick's gripper velocity, validated; zero when missing, stale or invalid; None when a reset
@@ -367,6 +379,8 @@ class URControlNode:
 
     def do_reset(self, world):
         changed = self.stage.reset(world, self.gate.abandon())   # an abandoned tick: the world restarts at the next
+        if self.map_acks is not None:
+            self.map_acks.clear()
         self.paused = False
         self.start_trial(wait=changed)
         return True, "world %s reset; ticks resume at %.4f" % (self.sim.world["name"], self.time.to_sec()), self.time
@@ -403,6 +417,7 @@ class URControlNode:
             while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
                 self.cond.wait(0.2)
                 self.clock_pub.publish(Clock(clock=self.time))   # sim time stands still meanwhile
+                self.publish_links(self.time)   # the start frames' links to a tf listener that came late
             still = missing()
         if still and not rospy.is_shutdown():
             self.not_run(not_run_reason(still, self.params["wait_timeout"]))
@@ -444,8 +459,7 @@ class URControlNode:
         self.clock_pub.publish(Clock(clock=t))   # after the pose: every node wakes for it, the chain first
         if self.joint_pub.get_num_connections():
             self.joint_pub.publish(self.stage.joint_state(t))
-        if self.tf_pub.get_num_connections():
-            self.tf_pub.publish(self.stage.link_transforms(t))
+        self.publish_links(t)
         for contact in self.stage.contacts(t):
             self.contact_pub.publish(contact)
 
@@ -463,7 +477,16 @@ class URControlNode:
     def publish_static_tf(self):
         self.tf_static.sendTransform(self.stage.static_transforms())
 
+    def publish_links(self, t):
+        """The links' tf at t, once per stamp: with a tick's state, and before a frame stamped t (a live map's
+        self-filter reads the links at the cloud's stamp; lockstep holds the tick's state until its map)."""
+        listeners = self.tf_pub.get_num_connections()
+        if listeners and (self.links_stamp != t or listeners > self.links_listeners):   # or for a late listener
+            self.tf_pub.publish(self.stage.link_transforms(t))
+            self.links_stamp, self.links_listeners = t, listeners
+
     def publish_camera(self, t):
+        self.publish_links(t)
         image, depth, info, cloud = self.stage.camera(t)
         self.image_pub.publish(image)
         self.depth_pub.publish(depth)
