@@ -29,7 +29,7 @@
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
   <arg name="user_z" default="false" doc="simulated input: the user also controls z, aiming at the grasp target in 3D (3.6.2)"/>
-  <arg name="map" default="static" doc="static: the thesis's map, built once from the first cloud (2.3.1); live: a frame every few ticks, self-filtered, inserted, the CA on the newest map (config/live_map.yaml)"/>
+  <arg name="map" default="static" doc="static: the thesis's map, built once from the first cloud (2.3.1); live: a frame every few ticks, self-filtered, inserted, the CA on the newest map (config/maps/live.yaml)"/>
   <arg name="ca_mode" default="planar" doc="planar (the thesis's 2D CA) | volumetric (3D cost and arm check, config/ca.yaml)"/>
   <arg name="ca_input" default="$(eval 'v_sc' if arch == 'direct' else 'v_in')"
        doc="what the CA is fed: v_sc (direct, Fig. 3.2) or v_in (hybrid, Fig. 2.3); v_sc in hybrid is an ablation"/>
@@ -202,7 +202,7 @@
   </node>
 
   <!-- map:=live: every node's live-map values over its config; before params:=, which a sweep point may set. -->
-  <rosparam if="$(eval map == 'live')" file="$(find hybrid_sa)/config/live_map.yaml" command="load"/>
+  <rosparam if="$(eval map == 'live')" file="$(find hybrid_sa)/config/maps/live.yaml" command="load"/>
   <!-- ... and the tick after a frame waits for the CA's receipt of its map (no CA: nobody uses the map) -->
   <param if="$(eval map == 'live' and arch in ('direct', 'hybrid', 'hybrid_goal'))" name="ur_control/camera/map_ack"
          value="/ca/map_taken"/>

@@ -254,6 +254,11 @@ OPERATOR_PROFILE = Group({
 })
 
 
+# node name in sim.launch -> its parameter schema (config/<schema>.yaml)
+NODE_SCHEMAS = {"ur_control": "sim", "octomap": "octomap", "goal_detector": "tags", "sim_input": "sim_input",
+                "sc": "sc", "ca": "ca", "blend": "blend", "trial_supervisor": "trial"}
+
+
 def validate_profile(profile, name="operator profile"):
     """An operator profile when it fits OPERATOR_PROFILE; ParameterError naming every problem otherwise."""
     found = OPERATOR_PROFILE.problems("", profile)

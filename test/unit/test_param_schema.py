@@ -3,8 +3,9 @@ import glob
 import os
 
 import pytest
+import yaml
 
-from hybrid_sa.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.param_schema import Group, List, MapOf, NODE_SCHEMAS, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER, validate
 from hybrid_sa.tick_protocol import timeout_order_problem
 from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
 
@@ -14,6 +15,15 @@ def test_every_node_config_has_a_schema_and_validates():
     assert sorted(SCHEMAS) == names
     for name in names:
         validate(name, load_defaults(name))
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(CONFIG_DIR, "maps", "*.yaml"))))
+def test_a_map_modes_values_are_node_parameters_that_validate_over_the_defaults(path):
+    with open(path) as f:
+        overlay = yaml.safe_load(f)
+    assert overlay and set(overlay) <= set(NODE_SCHEMAS)
+    for node, values in overlay.items():
+        validate(NODE_SCHEMAS[node], merge(load_defaults(NODE_SCHEMAS[node]), values))
 
 
 @pytest.mark.parametrize("name, override, key, allowed", [

@@ -25,7 +25,7 @@ import time
 import rospy
 import tf2_ros
 
-from hybrid_sa.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.param_schema import NODE_SCHEMAS, ParameterError, speed_order_problem, SPEED_ORDER, validate
 from hybrid_sa.params import load_defaults, merge, package_dir
 from hybrid_sa.readiness import DID_NOT_RUN, MEANING
 from hybrid_sa.ros.blend_node import BlendStage
@@ -40,10 +40,7 @@ from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCI
 from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description, SimulatorStage
 from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
-# node name in sim.launch -> its parameter schema (config/<schema>.yaml)
-SCHEMAS = {"ur_control": "sim", "octomap": "octomap", "goal_detector": "tags", "sim_input": "sim_input",
-           "sc": "sc", "ca": "ca", "blend": "blend", "trial_supervisor": "trial"}
-NODES = {schema: node for node, schema in SCHEMAS.items()}
+NODES = {schema: node for node, schema in NODE_SCHEMAS.items()}
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
 
 
@@ -88,7 +85,7 @@ class LaunchGraph:
 
     def params(self, node):
         """The node's validated parameters (hybrid_sa.ros.params.node_params' rule)."""
-        schema = SCHEMAS[node]
+        schema = NODE_SCHEMAS[node]
         return validate(schema, merge(load_defaults(schema), self.private(node)))
 
     def topic(self, node, name):
@@ -102,7 +99,7 @@ class LaunchGraph:
 def supported(graph):
     """The launch's validated parameters per node; EngineUnsupported unless it runs only nodes this engine has
     stages for, with a simulated user, in lockstep, on a map built once; ValueError for a bad parameter."""
-    others = sorted(set(graph.nodes) - set(SCHEMAS))
+    others = sorted(set(graph.nodes) - set(NODE_SCHEMAS))
     if others:
         raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
                                 % ", ".join(others))
