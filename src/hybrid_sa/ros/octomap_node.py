@@ -23,7 +23,7 @@ from hybrid_sa.live_map import voxel_downsample
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid
+from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid, xyz_to_cloud
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
 
@@ -48,6 +48,7 @@ class OctomapStage:
         self.robot_description = robot_description
         self.self_filter = None   # built at the first cloud: the simulator sets robot_description before it
         self.timing = {}   # [s wall] of the last cloud's steps (make bench)
+        self.last_points = None
 
     def robot_filter(self):
         """The SelfFilter of self_filter/enabled (None when disabled), from the robot's URDF; ValueError while
@@ -109,6 +110,7 @@ class OctomapStage:
             removed = None if removed is None else voxel_downsample(removed, p["resolution"])
         thinned = time.monotonic()
         self.map.insert(points, origin)
+        self.last_points = points   # what was inserted (rviz: octomap/filtered_cloud)
         if removed is not None:   # the robot's own points: not marked, their beams still clear space
             self.map.clear_rays(removed, origin, p["self_filter"]["padding"])
         inserted = time.monotonic()
@@ -166,6 +168,8 @@ class OctomapNode:
         # the leaves in the z-range for the volumetric CA (free, occupied; absent: unknown)
         self.leaves_pub = rospy.Publisher("octomap/leaves", PointCloud2, queue_size=1, latch=True) \
             if p["publish_leaves"] else None
+        # the points of each cloud as inserted (self-filtered, downsampled, in frame_id), for rviz
+        self.filtered_pub = rospy.Publisher("octomap/filtered_cloud", PointCloud2, queue_size=1, latch=True)
         rospy.Service("~save", Trigger, self.on_save)
         rospy.Service("~reset", Empty, self.on_reset)
         rospy.Subscriber("camera/depth/points", PointCloud2, self.on_cloud, queue_size=1, buff_size=1 << 25)
@@ -231,6 +235,8 @@ class OctomapNode:
         if out is None:
             return
         projected, leaves, markers = out
+        if self.filtered_pub.get_num_connections():
+            self.filtered_pub.publish(xyz_to_cloud(self.stage.last_points, msg.header.stamp, self.params["frame_id"]))
         if leaves is not None:   # before the projected map: a CA waiting for both gets both at once
             self.leaves_pub.publish(leaves)
         self.map_pub.publish(projected)
