@@ -44,7 +44,7 @@
        (a unit test keeps it so); a world given as a path to a .yaml is checked as a file by the nodes, and
        every world as a scene by ur_control at its start (hybrid_sa.world_check: exit 2, the field named). Then
        the address (address_check.launch: no ROS_HOSTNAME or ROS_IP, no launch). -->
-  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23 held00 held01 held02 held03 held04 held05 held06 held07 held08 held09 held10 held11"/>
+  <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23 held00 held01 held02 held03 held04 held05 held06 held07 held08 held09 held10 held11 dyn_slide05 dyn_slide10 dyn_slide20 dyn_appear dyn_removed"/>
   <arg name="operators" value="erratic slow steady"/>
   <arg name="arg_problems" value="$(eval '; '.join(m for m, bad in [
     ('arch:=%s: valid none, sc, direct, hybrid, hybrid_goal' % arch, arch not in ('none', 'sc', 'direct', 'hybrid', 'hybrid_goal')),
