@@ -16,6 +16,7 @@ import rostest
 from nav_msgs.msg import OccupancyGrid
 from std_srvs.srv import Empty
 
+from hybrid_sa import obstacle_motion
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.occupancy import ProjectedMap, cell_centres, inside_footprint
 from hybrid_sa.params import load_defaults
@@ -52,6 +53,8 @@ def evaluate_map(world, pm):
         cleared |= np.all(np.abs(xy - g["position"][:2]) < half, axis=-1)
     truth = np.zeros(pm.grid.shape, bool)
     for o in world.get("obstacles", []):
+        if not obstacle_motion.parse(o)[0].present(0.0):   # appears later (issue 33): not in the first cloud
+            continue
         z = o["position"][2]
         half_height = (o["size"][2] if o["shape"] == "box" else o["height"]) / 2.0
         if z + half_height > OCTOMAP["occupancy_min_z"] and z - half_height < OCTOMAP["occupancy_max_z"]:
