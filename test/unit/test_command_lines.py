@@ -42,7 +42,7 @@ CASES = [
     ("run_sim", ["wrld:=sim3"], 2, "sim.launch has no argument 'wrld' (nearest: world)"),
     ("run_sim", ["worlds:=sim3"], 2, "sim.launch has no argument 'worlds' (nearest: world)"),
     ("run_sim", ["arch:=hybrd"], 1, "arch:=hybrd: valid none, sc, direct, hybrid, hybrid_goal"),  # sim.launch's own
-    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: engine_sample, held_out, passages, physical"),
+    ("run_experiments", ["thesiss"], 2, "no suite 'thesiss' (nearest: thesis); suites: dynamic, engine_sample, held_out, passages, physical"),
     ("run_experiments", ["sweep_smoke"], 2, "is not a suite (no `experiments`); it is a sweep spec"),
     ("run_experiments", ["sensitivity"], 2, "run_experiments sensitivity: the following arguments are required: spec"),
     ("run_experiments", ["sensitivity", "morriss"], 2, "no sensitivity spec 'morriss' (nearest: morris); specs: morris,"),

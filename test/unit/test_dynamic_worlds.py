@@ -117,3 +117,16 @@ def test_the_prism_appears_or_goes_at_one_second(sim, name):
     assert all(there == before for t, there in present if t < 1.0 - sim.dt / 2)
     assert all(there != before for t, there in present if t > 1.0 + sim.dt / 2)
     assert seen == {0.5: before, 1.5: not before}
+
+
+def test_the_draft_suite_runs_each_architecture_in_each_world_on_both_maps():
+    from hybrid_sa import experiments as ex
+    trials = ex.load_suite("dynamic")["trials"]
+    assert len(trials) == 40 and len({t.trial_id for t in trials}) == 40
+    assert {t.world for t in trials} == set(SLIDERS) | set(EVENTS)
+    assert {(t.goal, t.error_index, t.input) for t in trials} == {("box0", 0, "sim_periodic")}
+    for sim, map_ in (("dyn_static", "static"), ("dyn_live", "live")):
+        mine = [t for t in trials if t.sim == sim]
+        assert {t.launch_extra for t in mine} == {(("map", map_),)}
+        assert sorted((t.world, t.arch) for t in mine) == sorted(
+            (w, a) for w in set(SLIDERS) | set(EVENTS) for a in ("sc", "direct", "hybrid", "hybrid_goal"))
