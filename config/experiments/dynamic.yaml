@@ -5,7 +5,9 @@
 # geometry and timing): a block bouncing across sim3's way out of the gap at 0.05, 0.10, 0.20 m/s, a prism
 # appearing on the straight path to box0 at 1.0 s, the same prism removed from it at 1.0 s.
 # The passages suite's user (re-aimed every 2 s, not attracted) and physical protocol (obstacles block, the
-# CA passes z through). Every SC architecture and the goal-aware hybrid; `none` has no map to compare.
+# CA passes z through). Every SC architecture and the goal-aware hybrid; `none` has no map to compare. sc has
+# no CA either: its static and live rows must be equal (the map is no input of it), a check that the live
+# machinery leaves a trial alone.
 # Goal box0 and error 0 only: the worlds were laid out on the straight path start -> (gap) -> box0 (the slider
 # crosses it at 3.0 s, the prism sits on it), which is the error-0 user's path; at other errors (7 and 14 deg)
 # the path, and when the gripper meets the obstacle, shift, and box1's path leaves the gap on the other side,
