@@ -1,6 +1,6 @@
 # Suite `dynamic` (issue 33, item 4; a DRAFT: not run yet, its design open to review): the static map of the
 # thesis (map:=static, 2.3.1: the costmap built once from the first cloud) against the live one (map:=live,
-# config/live_map.yaml: a frame every 6th tick, self-filtered, inserted with ray casting, the CA on the newest
+# config/maps/live.yaml: a frame every 6th tick, self-filtered, inserted with ray casting, the CA on the newest
 # map) in the worlds whose obstacles move, appear or go (config/worlds/dyn_*.yaml; their headers give the
 # geometry and timing): a block bouncing across sim3's way out of the gap at 0.05, 0.10, 0.20 m/s, a prism
 # appearing on the straight path to box0 at 1.0 s, the same prism removed from it at 1.0 s.

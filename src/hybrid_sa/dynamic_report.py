@@ -28,31 +28,44 @@ MAPS = ("static", "live")
 
 
 def moving_obstacles(world):
-    """[(name, Motion, half extents (3,))] of a world's boxes whose presence or place depends on time."""
+    """[(name, Motion, shape)] of a world's obstacles whose presence or place depends on time; shape: ("box",
+    half extents (3,)) or ("cylinder", radius, half height) (a hexagonal prism by its circumscribed cylinder)."""
     out = []
     for obstacle in world.get("obstacles", []):
         motion, problem = obstacle_motion.parse(dict(obstacle, position=np.asarray(obstacle["position"], float)))
-        if problem is None and motion.changes:
-            if obstacle.get("shape") != "box":
-                raise ValueError("dynamic_report: moving obstacle %r is a %s; only boxes are measured"
-                                 % (obstacle.get("name"), obstacle.get("shape")))
-            out.append((obstacle["name"], motion, np.asarray(obstacle["size"], float) / 2))
+        if problem is not None or not motion.changes:
+            continue
+        if obstacle.get("shape") == "box":
+            shape = ("box", np.asarray(obstacle["size"], float) / 2)
+        elif obstacle.get("shape") in ("hexagonal_prism", "cylinder"):
+            shape = ("cylinder", float(obstacle["radius"]), float(obstacle["height"]) / 2)
+        else:
+            raise ValueError("dynamic_report: moving obstacle %r is a %s: no distance to it here"
+                             % (obstacle.get("name"), obstacle.get("shape")))
+        out.append((obstacle["name"], motion, shape))
     return out
+
+
+def surface_distance(points, centres, shape):
+    """(n,) distances [m] from points (n, 3) to a shape placed at centres (n, 3) (0 inside)."""
+    d = points - centres
+    if shape[0] == "box":
+        return np.linalg.norm(np.maximum(np.abs(d) - shape[1], 0.0), axis=1)
+    _kind, radius, half_height = shape
+    return np.hypot(np.maximum(np.hypot(d[:, 0], d[:, 1]) - radius, 0.0), np.maximum(np.abs(d[:, 2]) - half_height, 0.0))
 
 
 def min_clearance(series, moving):
     """[m] the smallest distance from the grasp centre (x, y, z of the series) to the surface of a moving
-    box while it is present (0 inside), or NaN when none is present at any tick."""
+    obstacle while it is present, or NaN when none is present at any tick."""
     t = series["t"]
     grasp = np.stack([series["x"], series["y"], series["z"]], axis=1)
     best = np.inf
-    for _name, motion, half in moving:
+    for _name, motion, shape in moving:
         present = np.array([motion.present(s) for s in t])
-        if not present.any():
-            continue
-        centre = np.array([motion.position(s) for s in t[present]])
-        gap = np.maximum(np.abs(grasp[present] - centre) - half, 0.0)
-        best = min(best, float(np.linalg.norm(gap, axis=1).min()))
+        if present.any():
+            centres = np.array([motion.position(s) for s in t[present]])
+            best = min(best, float(surface_distance(grasp[present], centres, shape).min()))
     return best if np.isfinite(best) else np.nan
 
 
@@ -69,7 +82,7 @@ def trial_rows(out_dir, suite):
         moving = worlds[r["world"]]
         with open(os.path.join(out_dir, "series", r["trial_id"] + ".json")) as f:
             by = json.load(f).get("collisions_by", {})
-        names = {name for name, _m, _h in moving}
+        names = {name for name, _m, _s in moving}
         out.append({"world": r["world"], "map": maps.get(r["trial_id"], "static"), "arch": r["arch"],
                     "success": r["success"] in ("1", "True", True), "time_s": float(r["time_s"]),
                     "moving_contacts": sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in names),
