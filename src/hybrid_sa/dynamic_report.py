@@ -16,6 +16,7 @@ import os
 import sys
 
 import numpy as np
+import yaml
 
 from hybrid_sa import obstacle_motion
 from hybrid_sa.experiments.analysis import load_all_series
@@ -123,17 +124,16 @@ def cost_of_the_static_map(rows):
 def report(out_dir, suite_name="dynamic"):
     rows = trial_rows(out_dir, load_suite(suite_name))
     with open(os.path.join(CONFIG_DIR, "maps", "live.yaml")) as f:
-        import yaml
         rate = yaml.safe_load(f)["ur_control"]["camera"]["rate"]
     latency = load_defaults("ca")["map_latency"]
     return "\n".join([
-        "# The `dynamic` suite: moving obstacles, static and live map\n",
-        "Generated from trials.csv and the series by hybrid_sa.dynamic_report (its docstring says what each "
-        "column is).\n",
-        "Over everything: " + cost_of_the_static_map(rows) + "\n",
-        table(rows), "",
-        "Live map: a frame every %.3f s of sim time, used from %.3f s after its capture (the CA's map_latency, "
-        "by construction); its wall time per frame: docs/benchmarks.md.\n" % (1.0 / rate, latency)])
+        "What each column is: hybrid_sa.dynamic_report's docstring.\n",
+        "## Over everything\n",
+        cost_of_the_static_map(rows) + " Live map: a frame every %.3f s of sim time, used from %.3f s after its "
+        "capture (the CA's map_latency, by construction); its wall time per frame: docs/benchmarks.md.\n" % (
+            1.0 / rate, latency),
+        "## By world, map and architecture\n",
+        table(rows), ""])
 
 
 if __name__ == "__main__":

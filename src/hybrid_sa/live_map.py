@@ -76,11 +76,20 @@ class MapHandover:
             raise ValueError("map latency %r s must be >= 0" % latency)
         self.latency, self.kept = float(latency), kept
         self.pending = []   # [(stamp, map)] by stamp
+        self.newest = None  # the newest stamp offered or in use: an older map came out of order
 
     def offer(self, stamp, item):
+        """False (not taken) for a map no newer than one already offered or in use."""
+        if self.newest is not None and float(stamp) <= self.newest:
+            return False
+        self.newest = float(stamp)
         self.pending.append((float(stamp), item))
-        self.pending.sort(key=lambda e: e[0])
         del self.pending[:-self.kept]
+        return True
+
+    def in_use(self, stamp):
+        """A map stamped `stamp` is in use without the handover (the first map of a trial)."""
+        self.newest = float(stamp) if self.newest is None else max(self.newest, float(stamp))
 
     def due(self, now):
         ready = [e for e in self.pending if e[0] + self.latency <= now + 1e-9]
@@ -90,7 +99,7 @@ class MapHandover:
         return ready[-1][1]
 
     def clear(self):
-        self.pending = []
+        self.pending, self.newest = [], None
 
 
 class MapAcks:

@@ -55,8 +55,8 @@ def test_a_map_is_handed_over_at_its_capture_plus_the_latency_never_earlier():
     h = lm.MapHandover(0.1)
     h.offer(1.0, "a")
     assert h.due(1.05) is None and h.due(1.1) == "a" and h.due(1.2) is None   # once
+    h.offer(1.2, "b")
     h.offer(1.3, "c")
-    h.offer(1.2, "b")                                                         # out of order: sorted by capture
     assert h.due(1.35) == "b" and h.due(1.5) == "c"
     h.offer(2.0, "d")
     h.offer(2.1, "e")
@@ -102,3 +102,12 @@ def test_a_map_acknowledged_from_another_thread_ends_the_wait():
     acks.sent(2.0)
     threading.Timer(0.05, acks.ack, (2.0,)).start()
     assert acks.wait() and acks.timeouts == 0
+
+
+def test_a_map_older_than_one_offered_or_in_use_is_refused_out_of_order():
+    h = lm.MapHandover(0.1)
+    h.in_use(1.0)              # the trial's first map
+    assert not h.offer(0.9, "stale view") and not h.offer(1.0, "the same view")
+    assert h.offer(1.1, "b") and not h.offer(1.05, "late") and h.due(1.25) == "b"
+    h.clear()                  # a reset: the next world's maps start over
+    assert h.offer(0.5, "c")

@@ -52,7 +52,9 @@ FIGURE_LIMIT = 400 * 1024   # [bytes] a larger figure (thousands of trials' path
 # Reports of their own, beside the suite's report.md: (module, function of the results folder, title).
 SUITE_REPORTS = {"passages": ("hybrid_sa.passages_report", "report", "Suite `passages`: the goal-aware hybrid"),
                  "held_out": ("hybrid_sa.passages_report", "report", "Suite `held_out`: hybrid_goal on new worlds"),
-                 "volumetric": ("hybrid_sa.volumetric_report", "table", "Suite `volumetric`: the volumetric CA")}
+                 "volumetric": ("hybrid_sa.volumetric_report", "table", "Suite `volumetric`: the volumetric CA"),
+                 "dynamic": ("hybrid_sa.dynamic_report", "report", "Suite `dynamic`: moving obstacles, static and "
+                             "live map")}
 
 
 class PublishError(Exception):

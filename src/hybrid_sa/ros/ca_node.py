@@ -93,13 +93,18 @@ class CollisionAvoidanceStage:
                                           self.params["lethal_threshold"], self.params["track_unknown"])
         if self.static is not None and not self.params["first_map_only"]:   # live: used from capture + latency
             with self.lock:
-                self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
+                taken = self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
+            if not taken:
+                warn_throttled("ca_old_map", "CA: ignoring octomap/projected_map stamped %.3f: out of order (a newer "
+                               "map, %.3f, came first)", msg.header.stamp.to_sec(), self.handover.newest)
+                return
             self.map_taken(msg.header)
             return
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
                       " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
         with self.lock:
             self.static = (static, msg.header, info)
+            self.handover.in_use(msg.header.stamp.to_sec())
             self.rebuild()
 
     def take_due_map(self, stamp):

@@ -181,6 +181,10 @@ class OctomapNode:
         # which inserts each stamp once, does not
         if not self.stage.taking or msg.header.stamp < self.not_before or msg.header.stamp == self.inserted:
             return
+        if self.inserted is not None and msg.header.stamp < self.inserted:
+            warn_throttled("octomap_old_cloud", "octomap: cloud stamped %.3f dropped: out of order (the map has the "
+                           "view of %.3f)", msg.header.stamp.to_sec(), self.inserted.to_sec())
+            return
         with self.wake:
             self.pending = msg
             self.wake.notify()
