@@ -92,7 +92,7 @@ bench: setup
 reliability: setup
 	rm -f $(WS)/faults.jsonl
 	$(ROS_ENV); cd $(ROOT) && HYBRID_SA_FAULTS_OUT=$(WS)/faults.jsonl bash test/run_rostests.sh \
-	  faults_lockstep.test faults_freerun.test bad_config.test user_worlds.test ca_blend.test sc.test ur_control.test ur_control_freerun.test myo.test \
+	  faults_lockstep.test faults_freerun.test faults_live.test bad_config.test user_worlds.test ca_blend.test sc.test ur_control.test ur_control_freerun.test myo.test \
 	  && python3 tools/reliability.py $(WS)/faults.jsonl docs/results/reliability/cases.json
 
 # Only the launch-argument and command-line cases again (seconds); the fault rostests' rows as last measured.

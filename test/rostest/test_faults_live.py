@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Faults of the live map (issue 33, item 5) on the real graph (launch/sim.launch map:=live, arch:=hybrid,
+sim3, lockstep): clouds that are empty, all NaN, in a frame no transform reaches, or older than the map's
+view are dropped by the octomap node, each named, and the trial goes on with the map it has; when the
+maps stop (the octomap node killed: the camera's clouds reach no map) the CA's map grows older than
+max_map_age and the CA commands zero, "stale map" named, and the gripper stops.
+
+Each case's outcome is printed and, when $HYBRID_SA_FAULTS_OUT names a file, appended to it as one JSON
+line (make reliability turns them into docs/reliability.md)."""
+import json
+import os
+import signal
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import PointCloud2
+
+from hybrid_sa.ros.conversions import pose_to_position
+from hybrid_sa.ros.sensors import xyz_to_cloud
+from hybrid_sa.srv import ResetWorld
+from test_architectures import ArchitecturesTest, node_pid
+
+MOVING = 0.02     # m from the start before the maps stop: the gripper is moving
+OPTICAL = "camera_color_optical_frame"   # the frame of the simulated camera's clouds
+
+
+def record(row):
+    print(json.dumps(row), flush=True)
+    path = os.environ.get("HYBRID_SA_FAULTS_OUT")
+    if path:
+        with open(path, "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+
+class LiveMapFaultsTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.lock = threading.Lock()
+        cls.poses, cls.logs, cls.ca = [], [], []
+        rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
+        rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=500)
+        rospy.Subscriber("/ca/cmd_vel", TwistStamped, cls.ca.append, queue_size=2000)
+        cls.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=10)
+        cls.maps = []
+        rospy.Subscriber("/octomap/projected_map", OccupancyGrid, cls.maps.append, queue_size=10)
+
+    @classmethod
+    def on_pose(cls, msg):
+        with cls.lock:
+            cls.poses.append((msg.header.stamp.to_sec(), pose_to_position(msg)))
+
+    wait_for = ArchitecturesTest.wait_for
+
+    def said(self, node, words, since, timeout=20.0):
+        """The first /rosout line of `node` after index `since` that contains `words`, or ''."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            for m in self.logs[since:]:
+                if m.name == node and words in m.msg:
+                    return m.msg
+            time.sleep(0.1)
+        return ""
+
+    def ticking(self):
+        with self.lock:
+            n = len(self.poses)
+        self.wait_for(lambda: len(self.poses) > n + 12, 60.0, "ticks after the fault")   # two frames on
+        return True
+
+    def send(self, points, frame=OPTICAL, stamp=None):
+        """A cloud on camera/depth/points stamped with a tick after a map's frame (its links' tf is out): the
+        octomap node is idle then (the next frame is ticks away), so this cloud is the one it takes next, not one
+        a newer frame replaces."""
+        self.wait_for(lambda: self.cloud_pub.get_num_connections() > 0, 20.0, "the octomap node's subscription")
+        n = len(self.maps)
+        self.wait_for(lambda: len(self.maps) > n, 60.0, "the next live map")
+        captured = self.maps[n].header.stamp.to_sec()
+        self.wait_for(lambda: self.poses[-1][0] > captured + 1e-6, 60.0, "a tick after the map's frame")
+        with self.lock:
+            now = self.poses[-1][0]
+        msg = xyz_to_cloud(np.asarray(points, float).reshape(-1, 3), rospy.Time.from_sec(stamp if stamp is not None
+                                                                                           else now), frame)
+        self.cloud_pub.publish(msg)
+
+    def case(self, name, points, words, **kw):
+        self.wait_for(lambda: len(self.poses) > 30, 120.0, "the trial ticking")
+        since = len(self.logs)
+        self.send(points, **kw)
+        message = self.said("/octomap", words, since)
+        safe = bool(message) and self.ticking()
+        record({"kind": "message", "case": "map:=live, %s on camera/depth/points" % name, "safe": safe,
+                "message": message})
+        self.assertTrue(message, "no octomap line with %r after %s" % (words, name))
+
+    def test_a_an_empty_cloud_is_dropped_named(self):
+        self.case("an empty cloud", np.zeros((0, 3)), "no valid point")
+
+    def test_b_a_cloud_of_nan_is_dropped_named(self):
+        self.case("a cloud of 500 NaN points", np.full((500, 3), np.nan), "no valid point")
+
+    def test_c_a_cloud_no_transform_reaches_is_not_inserted_named(self):
+        self.case("a cloud in frame 'nowhere' (no transform)", np.array([[0.0, 0.0, 1.0]] * 100),
+                  "waiting for the transform", frame="nowhere")
+
+    def test_d_a_cloud_older_than_the_maps_view_is_dropped_named(self):
+        self.wait_for(lambda: len(self.poses) > 60, 120.0, "a live map after the first")
+        self.case("a cloud stamped 0.5 s before the map's view", np.array([[0.0, 0.0, 1.0]] * 100), "out of order",
+                  stamp=self.poses[-1][0] - 0.5)
+
+    def test_z_no_more_maps_stops_the_gripper_stale_map_named(self):
+        rospy.wait_for_service("/ur_control/reset", 30.0)   # the gripper back at its start, moving again
+        reply = rospy.ServiceProxy("/ur_control/reset", ResetWorld)(world="")
+        self.assertTrue(reply.success, reply.message)
+        with self.lock:
+            n = len(self.poses)
+        self.wait_for(lambda: len(self.poses) > n + 2, 60.0, "ticks after the reset")
+        start = self.poses[n + 1][1]
+        self.wait_for(lambda: np.linalg.norm(self.poses[-1][1] - start) > MOVING, 120.0, "the gripper moving")
+        since = len(self.logs)
+        os.kill(node_pid("/octomap"), signal.SIGKILL)
+        message = self.said("/ca", "stale map", since, timeout=60.0)
+        with self.lock:
+            n = len(self.poses)
+        self.wait_for(lambda: len(self.poses) > n + 5, 60.0, "ticks after the stale map")
+        with self.lock:
+            after = [p for _, p in self.poses[n:]]
+        moved = float(np.linalg.norm(after[-1] - after[0]))
+        record({"kind": "message", "case": "map:=live, the octomap node killed (no more maps)", "safe": bool(message)
+                and moved < 3e-3, "message": message})
+        self.assertTrue(message, "the CA did not say 'stale map'")
+        self.assertLess(moved, 3e-3, "the gripper moved %.4f m on a stale map" % moved)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_faults_live")
+    rostest.rosrun("hybrid_sa", "test_faults_live", LiveMapFaultsTest)
