@@ -175,3 +175,129 @@ def inside_footprint(obstacle, xy):
     # hexagon with circumradius r and a vertex on local x: the apothem r·cos 30° along its 6 normals
     normals = np.stack([np.cos(np.arange(6) * np.pi / 3 + np.pi / 6), np.sin(np.arange(6) * np.pi / 3 + np.pi / 6)], -1)
     return np.all(local @ normals.T <= obstacle["radius"] * np.cos(np.pi / 6), axis=-1)
+
+
+# --- live map, cropped insertion (issue 33, the 100 ms budget) --------------------------------------------------
+# The projected map reads only the voxels overlapping the occupancy z-band, and the CA only the cells its gripper
+# can reach plus the inflation radius. A live map may therefore limit each cloud's updates to that box: every beam
+# is clipped to it (the part of a beam inside the box clears there, wherever the beam ends), hits count inside it.
+
+
+def voxel_keys(points, resolution):
+    """Integer voxel keys (N, 3) of world points, floor(p / r) with p rounded to float32 as octomap's point3d is."""
+    p = np.asarray(points, float).reshape(-1, 3).astype(np.float32).astype(np.float64)
+    return np.floor(p * (1.0 / resolution)).astype(np.int64)
+
+
+def unique_keys(keys):
+    """The distinct rows of integer keys (N, 3), in no set order (a dense mark when their box is small, else a sort)."""
+    keys = np.asarray(keys, np.int64).reshape(-1, 3)
+    if len(keys) == 0:
+        return keys
+    lo = keys.min(axis=0)
+    span = keys.max(axis=0) - lo + 1
+    if int(np.prod(span)) > 1 << 25:
+        return np.unique(keys, axis=0)
+    rel = keys - lo
+    mark = np.zeros(int(np.prod(span)), bool)
+    mark[(rel[:, 0] * span[1] + rel[:, 1]) * span[2] + rel[:, 2]] = True
+    flat = np.flatnonzero(mark)
+    return np.column_stack([flat // (span[1] * span[2]), (flat // span[2]) % span[1], flat % span[2]]) + lo
+
+
+def band_layers(resolution, min_z, max_z):
+    """(k_lo, k_hi): the z keys of the finest voxels that count in the projection (leaf_counts), inclusive."""
+    k = np.arange(int(np.floor(min_z / resolution)) - 1, int(np.ceil(max_z / resolution)) + 1)
+    k = k[leaf_counts((k + 0.5) * resolution, resolution, min_z, max_z)]
+    return int(k[0]), int(k[-1])
+
+
+def _f32(x):
+    return np.asarray(x, np.float64).astype(np.float32).astype(np.float64)
+
+
+def _crossing(beams, axis, ray, entered):
+    """octomap's DDA parameter (distance along its float direction) at which each beam enters voxel `entered` along
+    `axis`: tMax starts at the origin voxel's border and grows by tDelta a voxel (computeRayKeys' arithmetic)."""
+    k0, tmax0, tdelta = beams
+    return tmax0[ray, axis] + (np.abs(entered - k0[axis]) - 1) * tdelta[ray, axis]
+
+
+def _voxel_at(beams, t, axis, other, ray, first, last, step, x):
+    """The beams' key along `other` at their crossings t along `axis`: from the position x there, then checked
+    against the crossings along `other` (on a tie the higher axis steps first, as octomap's DDA), so that the cells
+    follow one another as octomap's traversal visits them."""
+    s, f, g = step[ray, other], first[ray, other], last[ray, other]
+    k = np.clip(np.where(s < 0, np.ceil(x) - 1, np.floor(x)).astype(np.int64), np.minimum(f, g), np.maximum(f, g))
+    moving = s != 0
+    with np.errstate(invalid="ignore"):
+        t_in = _crossing(beams, other, ray, k)
+        late = moving & (k != f) & ((t_in > t) | ((t_in == t) & (other < axis)))
+        k = np.where(late, k - s, k)
+        t_next = _crossing(beams, other, ray, k + s)
+        early = moving & (k != g) & ((t_next < t) | ((t_next == t) & (other > axis)))
+    return np.where(early, k + s, k)
+
+
+def beam_keys(origin, ends, lo, hi, resolution):
+    """Keys (M, 3) of the voxels each beam origin -> end (N, 3) crosses inside the key box lo..hi (inclusive), as
+    octomap's computeRayKeys visits them (the end's voxel excluded); a voxel may repeat across beams.
+
+    Vectorised: each beam is clipped to the box (slabs), and each crossing of a voxel plane inside it enters one
+    voxel, ordered by octomap's own DDA parameters (float direction, tMax/tDelta). A beam whose voxels are all
+    outside the box costs nothing beyond its clipping."""
+    r = float(resolution)
+    o = _f32(np.asarray(origin, float).reshape(3))
+    e = _f32(np.asarray(ends, float).reshape(-1, 3))
+    if len(e) == 0:
+        return np.zeros((0, 3), np.int64)
+    lo, hi = np.asarray(lo, np.int64), np.asarray(hi, np.int64)
+    d = e - o
+    # clipped to the box grown by a voxel: a beam's entry voxel, found from its position on a face, may be off by one
+    # where a voxel plane meets that face; the grown layer takes that, and is dropped at the end
+    box_lo, box_hi = (lo - 1) * r, (hi + 2) * r
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (box_lo - o) / d, (box_hi - o) / d
+    parallel = d == 0
+    inside_slab = (o >= box_lo) & (o < box_hi)
+    t_in = np.where(parallel, np.where(inside_slab, -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)
+    t_out = np.where(parallel, np.where(inside_slab, np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
+    t_in, t_out = np.maximum(t_in, 0.0), np.minimum(t_out, 1.0)
+    k0 = np.floor(o * (1.0 / r)).astype(np.int64)
+    end_key = np.floor(e * (1.0 / r)).astype(np.int64)
+    keep = (t_in < t_out) & np.any(end_key != k0, axis=1)
+    d, t_in, t_out, end_key = d[keep], t_in[keep], t_out[keep], end_key[keep]
+    step = np.sign(d).astype(np.int64)
+    # octomap: direction = (end - origin) in float, normalised by its float length; tMax from the origin voxel's
+    # border (its centre plus a float half voxel), tDelta = r / |direction|
+    dv = d.astype(np.float32)
+    length = np.sqrt((dv * dv).sum(axis=1, dtype=np.float32).astype(np.float64)).astype(np.float32)
+    unit = _f32(dv.astype(np.float64) / length[:, None].astype(np.float64))
+    border = (k0 + 0.5) * r + _f32(step * r * 0.5)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        beams = (k0, (border - o) / unit, r / np.abs(unit))
+    x_in, x_out = (o + t_in[:, None] * d) / r, (o + t_out[:, None] * d) / r
+    # the voxel a coordinate lies in just after t_in / just before t_out, seen along the beam's direction
+    first = np.where(step < 0, np.ceil(x_in) - 1, np.floor(x_in)).astype(np.int64)
+    first = np.where((t_in == 0.0)[:, None], k0, first)
+    last = np.where(step > 0, np.ceil(x_out) - 1, np.floor(x_out)).astype(np.int64)
+    first, last = np.clip(first, lo - 1, hi + 1), np.clip(last, lo - 1, hi + 1)
+    out, owners = [first], [np.arange(len(d))]
+    for axis in range(3):
+        n = np.abs(last[:, axis] - first[:, axis])
+        if not n.any():
+            continue
+        ray = np.repeat(np.arange(len(d)), n)
+        j = np.arange(len(ray)) - np.repeat(np.cumsum(n) - n, n) + 1          # 1..n within each beam
+        entered = first[ray, axis] + step[ray, axis] * j
+        t = _crossing(beams, axis, ray, entered)
+        # the position there, from octomap's parameter t along its unit direction
+        x = (o + t[:, None] * unit[ray]) / r
+        keys = np.empty((len(ray), 3), np.int64)
+        keys[:, axis] = entered
+        for other in {0, 1, 2} - {axis}:
+            keys[:, other] = _voxel_at(beams, t, axis, other, ray, first, last, step, x[:, other])
+        out.append(keys)
+        owners.append(ray)
+    keys, owner = np.concatenate(out), np.concatenate(owners)
+    return keys[np.any(keys != end_key[owner], axis=1) & np.all((keys >= lo) & (keys <= hi), axis=1)]
