@@ -8,5 +8,7 @@ octomap:
   self_filter:
     enabled: true            # the arm and the gripper are not marked (their beams still clear)
   downsample: true           # one point per voxel before insertion
+  crop:
+    enabled: true            # only the costmap's box is updated: a cloud in 100 ms (issue 33)
 ca:
   first_map_only: false      # the newest map

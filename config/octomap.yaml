@@ -17,6 +17,11 @@ self_filter:                 # live map: the robot's own points (its URDF's link
   padding: 0.02              #   defaults: padding [m] 0.02, scale 1.0)
   scale: 1.0
 downsample: false            # live map: one point per voxel (the centroid) before insertion
+crop:                        # live map (issue 33, 100 ms a cloud): each cloud updates only the box the costmap reads,
+  enabled: false             #   its beams clipped to it (they clear inside it wherever they end); z: the voxel layers
+  xy_min: [0.10, -0.75]      #   the projection counts (occupancy_min_z/max_z). [m, world] x-y: every world's workspace
+  xy_max: [1.30, 0.75]       #   (0.25..1.15, -0.60..0.60) grown by ca.yaml's inflation_radius 0.15, the farthest a
+                             #   cell can be and still give the gripper a cost. Off: the whole tree (static map path)
 save_path: ""                # ~save writes the tree here (.bt); "" = $ROS_HOME/octomap.bt
 publish_leaves: true         # the leaves in the occupancy z-range on octomap/leaves (x, y, z, size, occupied):
                              #   the volumetric CA's 3D map (ca.yaml ca_mode)

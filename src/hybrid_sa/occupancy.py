@@ -82,6 +82,7 @@ class OccupancyMap:
         self.tree.setProbMiss(prob_miss)
         self.tree.setClampingThresMin(clamp_min)
         self.tree.setClampingThresMax(clamp_max)
+        self.cropped = None   # a live map's box (crop()); insert() and project() never read it
 
     def insert(self, points_world, origin):
         """Ray-casts each beam origin -> point (world frame); beams beyond max_range (> 0) stay free."""
@@ -151,6 +152,13 @@ class OccupancyMap:
     def clear(self):
         """Forgets every measurement."""
         self.tree.clear()
+        if self.cropped is not None:
+            self.cropped.clear()
+
+    def crop(self, xy_min, xy_max, min_z, max_z):
+        """From now on a live map: insert_cropped() / project_cropped() on that box only (CroppedVolume)."""
+        self.cropped = CroppedVolume(self, xy_min, xy_max, min_z, max_z)
+        return self.cropped
 
 
 def cell_centres(projected):
@@ -301,3 +309,95 @@ def beam_keys(origin, ends, lo, hi, resolution):
         owners.append(ray)
     keys, owner = np.concatenate(out), np.concatenate(owners)
     return keys[np.any(keys != end_key[owner], axis=1) & np.all((keys >= lo) & (keys <= hi), axis=1)]
+
+
+class CroppedVolume:
+    """A live map's box (the costmap's x-y bounds, the voxel layers the projection counts) and a dense copy of the
+    tree's log-odds there. insert() updates the octree through octomap's own updateNode (its hit/miss log-odds and
+    clamping: octomap's occupancy model) for every voxel of the box a beam crosses or ends in, once per cloud,
+    occupied before free (as insertPointCloud); the copy applies octomap's arithmetic (float32 add, clamp) beside it,
+    so a voxel already clamped, which octomap's updateNode would leave as it is, is skipped without a call, and the
+    projection reads the copy. Only the box is updated: the tree holds nothing outside it."""
+
+    MAX_VOXELS = 1 << 26   # 256 MB of float32: a box this large is a misconfiguration, not a costmap
+
+    def __init__(self, occupancy_map, xy_min, xy_max, min_z, max_z):
+        self.map = occupancy_map
+        r = occupancy_map.resolution
+        z_lo, z_hi = band_layers(r, min_z, max_z)
+        # key box: every voxel meeting [xy_min, xy_max] (the small slack keeps a bound on a voxel face exact)
+        self.lo = np.array([int(np.floor(v / r + 1e-6)) for v in xy_min] + [z_lo], np.int64)
+        self.hi = np.array([int(np.ceil(v / r - 1e-6)) - 1 for v in xy_max] + [z_hi], np.int64)
+        self.shape = tuple(int(v) for v in self.hi - self.lo + 1)
+        if min(self.shape) < 1 or np.prod(self.shape) > self.MAX_VOXELS:
+            raise ValueError("octomap crop: box %s..%s m at %.3f m is %s voxels (at least 1 and at most %d)"
+                             % (list(xy_min), list(xy_max), r, self.shape, self.MAX_VOXELS))
+        tree = occupancy_map.tree
+        self.hit, self.miss = np.float32(tree.getProbHitLog()), np.float32(tree.getProbMissLog())
+        self.clamp_min, self.clamp_max = np.float32(tree.getClampingThresMinLog()), np.float32(tree.getClampingThresMaxLog())
+        self.threshold = np.float32(tree.getOccupancyThresLog())
+        self.log_odds = np.full(int(np.prod(self.shape)), np.nan, np.float32)   # NaN: unknown (no node)
+
+    def clear(self):
+        """Forgets every measurement (with the tree's clear)."""
+        self.log_odds[:] = np.nan
+
+    def _flat(self, keys):
+        rel = keys - self.lo
+        return (rel[:, 0] * self.shape[1] + rel[:, 1]) * self.shape[2] + rel[:, 2]
+
+    def _inside(self, keys):
+        return np.all((keys >= self.lo) & (keys <= self.hi), axis=1)
+
+    def insert(self, hit_keys, origin, cleared_keys=None, stop_short=0.0):
+        """One cloud, as voxel keys (N, 3) (one per voxel, as insertPointCloud's discretize): beams origin -> each hit
+        voxel's centre (beyond max_range: cut there, free only), and origin -> each cleared voxel's centre stopping
+        `stop_short` [m] before it (free only: the self-filter's points). Returns the number of tree updates."""
+        r, max_range = self.map.resolution, self.map.max_range
+        origin = _f32(np.asarray(origin, float).reshape(3))
+        hits = np.asarray(hit_keys, np.int64).reshape(-1, 3)
+        ends = [(hits + 0.5) * r]
+        if max_range > 0:
+            ray = ends[0] - origin
+            length = np.linalg.norm(ray, axis=1)
+            far = length > max_range
+            ends[0][far] = origin + ray[far] * (max_range / length[far])[:, None]
+            hits = hits[~far]
+        if cleared_keys is not None and len(cleared_keys):
+            ray = (np.asarray(cleared_keys, np.int64).reshape(-1, 3) + 0.5) * r - origin
+            length = np.linalg.norm(ray, axis=1)
+            keep = np.maximum(length - stop_short, 0.0)
+            if max_range > 0:
+                keep = np.minimum(keep, max_range)
+            ends.append(origin + ray * (keep / np.maximum(length, 1e-12))[:, None])
+        free = np.zeros(len(self.log_odds), bool)
+        free[self._flat(beam_keys(origin, np.concatenate(ends), self.lo, self.hi, r))] = True
+        occupied = np.unique(self._flat(hits[self._inside(hits)]))
+        free[occupied] = False                     # a voxel a beam ends in is occupied, not free (insertPointCloud)
+        return self._update(np.flatnonzero(free), False) + self._update(occupied, True)
+
+    def _update(self, flat, occupied):
+        """octomap's updateNode on these voxels of the box, and the same log-odds arithmetic on the copy."""
+        value = self.log_odds[flat]
+        known = ~np.isnan(value)
+        at_clamp = known & ((value >= self.clamp_max) if occupied else (value <= self.clamp_min))
+        flat, value, known = flat[~at_clamp], value[~at_clamp], known[~at_clamp]
+        value = np.where(known, value, np.float32(0.0)) + (self.hit if occupied else self.miss)
+        value = np.where(value < self.clamp_min, self.clamp_min, np.where(value > self.clamp_max, self.clamp_max, value))
+        self.log_odds[flat] = value
+        if len(flat):
+            z = flat % self.shape[2]
+            y = (flat // self.shape[2]) % self.shape[1]
+            x = flat // (self.shape[1] * self.shape[2])
+            centres = (np.column_stack([x, y, z]) + self.lo + 0.5) * self.map.resolution
+            self.map.tree.updateNodes(centres, bool(occupied), lazy_eval=False)
+        return len(flat)
+
+    def project(self):
+        """The projected map of the box (ProjectedMap): from the copy, by the projection rule (every voxel of the box
+        counts: the box holds only the layers that do)."""
+        cube = self.log_odds.reshape(self.shape)
+        occupied = (cube >= self.threshold).any(axis=2)          # NaN compares false: unknown is not occupied
+        known = (~np.isnan(cube)).any(axis=2)
+        grid = np.where(occupied, OCCUPIED, np.where(known, FREE, UNKNOWN)).astype(np.int8).T
+        return ProjectedMap(np.ascontiguousarray(grid), self.map.resolution, self.lo[:2] * self.map.resolution)

@@ -381,6 +381,10 @@ SCHEMAS = {
             "padding": Real(0.0, 0.2, "m", "link shapes grown by this"),
             "scale": Real(1.0, 2.0, meaning="link shapes scaled by this")}),
         "downsample": Flag("one point per voxel (the centroid) before insertion"),
+        "crop": Group({
+            "enabled": Flag("live map: each cloud updates only the costmap's box (beams clipped to it)"),
+            "xy_min": List(Real(None, None, "m"), 2, meaning="the box's lower (x, y), world"),
+            "xy_max": List(Real(None, None, "m"), 2, meaning="the box's upper (x, y), world")}),
         "save_path": Text("~save writes the tree here"),
         "publish_markers": Flag("occupied voxels as markers"),
         "publish_leaves": Flag("the leaves in the z-range on octomap/leaves (volumetric CA)"),

@@ -20,7 +20,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa import self_filter
 from hybrid_sa.live_map import voxel_downsample
-from hybrid_sa.occupancy import OccupancyMap, filter_cloud
+from hybrid_sa.occupancy import OccupancyMap, filter_cloud, unique_keys, voxel_keys
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid
@@ -53,6 +53,8 @@ class OctomapStage:
                 raise ValueError("octomap: self_filter/enabled needs the robot's URDF (robot_description)")
             shapes = self_filter.collision_shapes(urdf, read_mesh)
             self.self_filter = self_filter.SelfFilter(shapes, sf["padding"], sf["scale"])
+        if p["crop"]["enabled"]:
+            self.map.crop(p["crop"]["xy_min"], p["crop"]["xy_max"], p["occupancy_min_z"], p["occupancy_max_z"])
         self.timing = {}   # [s wall] of the last cloud's steps (make bench)
 
     @property
@@ -79,17 +81,42 @@ class OctomapStage:
         if not self.taking:
             return None
         start = time.monotonic()
+        projected = (self.process_whole if self.map.cropped is None else self.process_cropped)(points, origin, link_poses)
+        if projected is None:
+            return None
+        voxels = self.map.occupied_voxels() if p["publish_markers"] else None
+        leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if p["publish_leaves"] else None
+        self.have_map = True
+        stamp = msg.header.stamp
+        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
+                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
+                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
+                      "; static map (first_map_only)" if p["first_map_only"] else "")
+        return (grid_to_occupancy_grid(projected, stamp, p["frame_id"]),
+                None if leaves is None else leaves_to_cloud(*leaves, stamp, p["frame_id"]),
+                None if voxels is None else self.markers(*voxels, stamp=stamp))
+
+    def filtered(self, points, link_poses):
+        """The self-filter's mask of points, or None (warned) when a link's pose is missing."""
+        if link_poses is None:
+            warn_throttled("octomap_links", "octomap: cloud dropped: no pose of the robot's links at its stamp "
+                           "(unfiltered, it would mark the robot)")
+            return None
+        try:
+            return self.self_filter.inside(points, link_poses)
+        except KeyError as e:
+            warn_throttled("octomap_links", "octomap: cloud dropped: %s (unfiltered, it would mark the robot)", e.args[0])
+            return None
+
+    def process_whole(self, points, origin, link_poses):
+        """Self-filter, downsample, insertion of every beam into the whole tree, projection (ProjectedMap; None:
+        dropped). The static map's path (no self-filter, no downsample) is insert() and project() alone."""
+        p = self.params
+        start = time.monotonic()
         removed = None
         if self.self_filter is not None:
-            if link_poses is None:
-                warn_throttled("octomap_links", "octomap: cloud dropped: no pose of the robot's links at its stamp "
-                               "(unfiltered, it would mark the robot)")
-                return None
-            try:
-                mask = self.self_filter.inside(points, link_poses)
-            except KeyError as e:
-                warn_throttled("octomap_links", "octomap: cloud dropped: %s (unfiltered, it would mark the robot)",
-                               e.args[0])
+            mask = self.filtered(points, link_poses)
+            if mask is None:
                 return None
             points, removed = points[~mask], points[mask]
         filtered = time.monotonic()
@@ -104,17 +131,43 @@ class OctomapStage:
         projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
         self.timing = {"self_filter": filtered - start, "downsample": thinned - filtered, "insert": inserted - thinned,
                        "project": time.monotonic() - inserted}
-        voxels = self.map.occupied_voxels() if p["publish_markers"] else None
-        leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if p["publish_leaves"] else None
-        self.have_map = True
-        stamp = msg.header.stamp
-        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
-                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
-                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
-                      "; static map (first_map_only)" if p["first_map_only"] else "")
-        return (grid_to_occupancy_grid(projected, stamp, p["frame_id"]),
-                None if leaves is None else leaves_to_cloud(*leaves, stamp, p["frame_id"]),
-                None if voxels is None else self.markers(*voxels, stamp=stamp))
+        return projected
+
+    def process_cropped(self, points, origin, link_poses):
+        """The live map in its box (crop): the cloud's voxels (insertPointCloud's discretize, so the downsample), the
+        self-filter on the voxels' centres, the box's updates (CroppedVolume.insert: the robot's voxels only clear),
+        its projection. ProjectedMap; None: dropped.
+
+        The self-filter tests a voxel's centre, not its points, when the padding holds a voxel's half diagonal: a
+        voxel with a point on a link's shape then has its centre inside the grown shape, so the robot is still never
+        marked (it is 10x fewer tests); with a thinner padding, the points as process_whole does."""
+        p, r = self.params, self.map.resolution
+        start = time.monotonic()
+        cleared = None
+        if self.self_filter is not None and p["self_filter"]["padding"] < 0.5 * np.sqrt(3.0) * r:
+            mask = self.filtered(points, link_poses)
+            if mask is None:
+                return None
+            filtered = time.monotonic()
+            keys, cleared = unique_keys(voxel_keys(points[~mask], r)), unique_keys(voxel_keys(points[mask], r))
+            thinned = time.monotonic()
+            timing = {"self_filter": filtered - start, "downsample": thinned - filtered}
+        else:
+            keys = unique_keys(voxel_keys(points, r))
+            thinned = time.monotonic()
+            if self.self_filter is not None:
+                mask = self.filtered((keys + 0.5) * r, link_poses)
+                if mask is None:
+                    return None
+                keys, cleared = keys[~mask], keys[mask]
+            filtered = time.monotonic()
+            timing = {"self_filter": filtered - thinned, "downsample": thinned - start}
+        before = time.monotonic()
+        self.map.cropped.insert(keys, origin, cleared, p["self_filter"]["padding"])
+        inserted = time.monotonic()
+        projected = self.map.cropped.project()
+        self.timing = dict(timing, insert=inserted - before, project=time.monotonic() - inserted)
+        return projected
 
     def markers(self, centres, sizes, stamp):
         """One CUBE_LIST per voxel size (as octomap_server's occupied_cells_vis_array), coloured by height."""
