@@ -73,3 +73,28 @@ def test_a_cloud_without_the_links_poses_is_dropped(frame):
     assert s.process(cloud, rotation, origin, some) is None and not s.have_map
     with pytest.raises(ValueError, match="needs the robot's URDF"):
         OctomapStage(dict(load_defaults("octomap"), self_filter=on))
+
+
+@pytest.mark.parametrize("resolution", [0.02, 0.01])
+def test_the_cropped_live_map_does_not_mark_the_gripper_and_matches_the_whole_tree_elsewhere(frame, resolution):
+    cloud, rotation, origin, poses = frame
+    on = dict(load_defaults("octomap")["self_filter"], enabled=True)
+    crop = dict(load_defaults("octomap")["crop"], enabled=True)
+    whole = stage(first_map_only=False, self_filter=on, downsample=True, resolution=resolution)
+    cropped = stage(first_map_only=False, self_filter=on, downsample=True, resolution=resolution, crop=crop)
+    assert whole.map.cropped is None and stage().map.cropped is None     # the static map's path: no box
+    a, b = whole.process(cloud, rotation, origin, poses)[0], cropped.process(cloud, rotation, origin, poses)[0]
+    assert occupied_near_gripper(b) == 0
+    assert set(cropped.timing) == {"self_filter", "downsample", "insert", "project"}
+    # inside the box, the same occupied cells as the whole tree's; free/unknown may differ only along the robot's own
+    # beams (the whole path clears them by sampling, in a second update; the box once with the cloud, by traversal)
+    grid = lambda g: np.array(g.data, np.int8).reshape(g.info.height, g.info.width)  # noqa: E731
+    ga, gb = grid(a), grid(b)
+    r = resolution
+    off = np.rint((np.array([b.info.origin.position.x, b.info.origin.position.y])
+                   - [a.info.origin.position.x, a.info.origin.position.y]) / r).astype(int)
+    h, w = gb.shape
+    window = ga[off[1]:off[1] + h, off[0]:off[0] + w]
+    assert window.shape == gb.shape
+    assert np.array_equal(window == 100, gb == 100)
+    assert np.count_nonzero(window != gb) <= 0.01 * gb.size     # measured: 6 cells of 4560 (2 cm), of 18000 (1 cm)
