@@ -247,9 +247,10 @@ def _voxel_at(beams, t, axis, other, ray, first, last, step, x):
     return np.where(early, k + s, k)
 
 
-def beam_keys(origin, ends, lo, hi, resolution):
-    """Keys (M, 3) of the voxels each beam origin -> end (N, 3) crosses inside the key box lo..hi (inclusive), as
-    octomap's computeRayKeys visits them (the end's voxel excluded); a voxel may repeat across beams.
+def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True):
+    """Flat indices (M,) into the key box lo..hi (x-major, z fastest) of the voxels each beam origin -> end (N, 3) crosses inside the key box lo..hi (inclusive), as
+    octomap's computeRayKeys visits them (the end's voxel excluded, unless drop_end is False: the caller marks it
+    occupied anyway); a voxel may repeat across beams.
 
     Vectorised: each beam is clipped to the box (slabs), and each crossing of a voxel plane inside it enters one
     voxel, ordered by octomap's own DDA parameters (float direction, tMax/tDelta). A beam whose voxels are all
@@ -258,7 +259,7 @@ def beam_keys(origin, ends, lo, hi, resolution):
     o = _f32(np.asarray(origin, float).reshape(3))
     e = _f32(np.asarray(ends, float).reshape(-1, 3))
     if len(e) == 0:
-        return np.zeros((0, 3), np.int64)
+        return np.zeros(0, np.int64)
     lo, hi = np.asarray(lo, np.int64), np.asarray(hi, np.int64)
     d = e - o
     # clipped to the box grown by a voxel: a beam's entry voxel, found from its position on a face, may be off by one
@@ -290,25 +291,58 @@ def beam_keys(origin, ends, lo, hi, resolution):
     first = np.where((t_in == 0.0)[:, None], k0, first)
     last = np.where(step > 0, np.ceil(x_out) - 1, np.floor(x_out)).astype(np.int64)
     first, last = np.clip(first, lo - 1, hi + 1), np.clip(last, lo - 1, hi + 1)
-    out, owners = [first], [np.arange(len(d))]
+    # flat indices into the box (x-major, z fastest) and whether each voxel lies in the box (not its grown layer)
+    shape = hi - lo + 1
+    stride = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
+
+    def place(flat, inside, k, axis):
+        rel = k - lo[axis]
+        flat += rel * stride[axis]
+        inside &= rel.view(np.uint64) < np.uint64(shape[axis])
+
+    flat0, inside0 = np.zeros(len(d), np.int64), np.ones(len(d), bool)
+    for axis in range(3):
+        place(flat0, inside0, first[:, axis], axis)
+    flats, insides, owners = [flat0], [inside0], [np.arange(len(d))]
     for axis in range(3):
         n = np.abs(last[:, axis] - first[:, axis])
         if not n.any():
             continue
         ray = np.repeat(np.arange(len(d)), n)
         j = np.arange(len(ray)) - np.repeat(np.cumsum(n) - n, n) + 1          # 1..n within each beam
-        entered = first[ray, axis] + step[ray, axis] * j
+        entered = first[:, axis][ray] + step[:, axis][ray] * j
         t = _crossing(beams, axis, ray, entered)
-        # the position there, from octomap's parameter t along its unit direction
-        x = (o + t[:, None] * unit[ray]) / r
-        keys = np.empty((len(ray), 3), np.int64)
-        keys[:, axis] = entered
+        flat, inside = np.zeros(len(ray), np.int64), np.ones(len(ray), bool)
+        place(flat, inside, entered, axis)
         for other in {0, 1, 2} - {axis}:
-            keys[:, other] = _voxel_at(beams, t, axis, other, ray, first, last, step, x[:, other])
-        out.append(keys)
+            # the position there, from octomap's parameter t along its unit direction; within 1e-6 voxel of a plane
+            # (octomap's planes sit 1e-8 voxel off the exact ones: its float half voxel) the crossings decide
+            x = (o[other] + t * unit[:, other][ray]) / r
+            k = np.floor(x)
+            frac = x - k
+            k = k.astype(np.int64)
+            near = np.flatnonzero((frac < 1e-6) | (frac > 1.0 - 1e-6))
+            if len(near):
+                k[near] = _voxel_at(beams, t[near], axis, other, ray[near], first, last, step, x[near])
+            place(flat, inside, k, other)
+        flats.append(flat)
+        insides.append(inside)
         owners.append(ray)
-    keys, owner = np.concatenate(out), np.concatenate(owners)
-    return keys[np.any(keys != end_key[owner], axis=1) & np.all((keys >= lo) & (keys <= hi), axis=1)]
+    flat, inside = np.concatenate(flats), np.concatenate(insides)
+    if drop_end:
+        end_flat, end_inside = np.zeros(len(d), np.int64), np.ones(len(d), bool)
+        for axis in range(3):
+            place(end_flat, end_inside, end_key[:, axis], axis)
+        inside &= flat != np.where(end_inside, end_flat, -1)[np.concatenate(owners)]
+    return flat[inside]
+
+
+def beam_keys(origin, ends, lo, hi, resolution, drop_end=True):
+    """Keys (M, 3) of beam_voxels(): the voxels each beam origin -> end crosses in the key box lo..hi."""
+    lo, hi = np.asarray(lo, np.int64), np.asarray(hi, np.int64)
+    shape = hi - lo + 1
+    flat = beam_voxels(origin, ends, lo, hi, resolution, drop_end)
+    return np.column_stack([flat // (shape[1] * shape[2]), (flat // shape[2]) % shape[1], flat % shape[2]]) + lo
 
 
 class CroppedVolume:
@@ -320,6 +354,7 @@ class CroppedVolume:
     projection reads the copy. Only the box is updated: the tree holds nothing outside it."""
 
     MAX_VOXELS = 1 << 26   # 256 MB of float32: a box this large is a misconfiguration, not a costmap
+    CHUNK = 2048           # beams traversed at once (measured: 2-3x faster at 1 cm than all at once)
 
     def __init__(self, occupancy_map, xy_min, xy_max, min_z, max_z):
         self.map = occupancy_map
@@ -371,10 +406,21 @@ class CroppedVolume:
                 keep = np.minimum(keep, max_range)
             ends.append(origin + ray * (keep / np.maximum(length, 1e-12))[:, None])
         free = np.zeros(len(self.log_odds), bool)
-        free[self._flat(beam_keys(origin, np.concatenate(ends), self.lo, self.hi, r))] = True
+        if max_range > 0:   # the beams cut at max_range end in a voxel they do not clear
+            ends = [ends[0][~far], ends[0][far]] + ends[1:]
+        # a hit's own voxel is marked occupied below, which takes it out of the free ones: no need to drop it here
+        self._mark(free, origin, ends[0], drop_end=False)
+        if len(ends) > 1:
+            self._mark(free, origin, np.concatenate(ends[1:]), drop_end=True)
         occupied = np.unique(self._flat(hits[self._inside(hits)]))
         free[occupied] = False                     # a voxel a beam ends in is occupied, not free (insertPointCloud)
         return self._update(np.flatnonzero(free), False) + self._update(occupied, True)
+
+    def _mark(self, free, origin, ends, drop_end):
+        """free[voxel] = True for every box voxel the beams cross, a chunk of beams at a time (its arrays stay in the
+        cache: at 1 cm a cloud's beams cross 2 M voxels)."""
+        for i in range(0, len(ends), self.CHUNK):
+            free[beam_voxels(origin, ends[i:i + self.CHUNK], self.lo, self.hi, self.map.resolution, drop_end)] = True
 
     def _update(self, flat, occupied):
         """octomap's updateNode on these voxels of the box, and the same log-odds arithmetic on the copy."""
