@@ -2,14 +2,27 @@
 
 Two inputs: the PyBullet camera's frame of sim1_central (gripper parked, as the nodes get it) and a
 synthetic ray-cast view of a similar scene (table, box, two tagged cubes; no simulator involved).
+
+The live map (issue 33, map:=live): the octomap stage's pipeline per cloud (self-filter, downsample, insert,
+project) on sim3's frame with the gripper held in view, at 1 and 2 cm, with config/live_map.yaml's octomap
+settings (crop on) and, for comparison, the whole tree (crop off). "steady": the same view's 6th cloud on (every
+voxel it sees clamped, as in a trial once the map has settled); "first cloud": into an empty map. Run it on one
+core: taskset -c 0 python3 test/bench/run.py live.
 """
+import functools
 import os
 import sys
 
 import numpy as np
+import pybullet
+import rospy
+import yaml
 
 from hybrid_sa.occupancy import OccupancyMap, filter_cloud
-from hybrid_sa.params import load_defaults
+from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
+from hybrid_sa.ros.octomap_node import OctomapStage
+from hybrid_sa.ros.sensors import xyz_to_cloud
+from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.sim.tags import render_tag36h11
@@ -88,6 +101,74 @@ def scene_benchmarks(label, grey, cloud, rotation, position, K):
            lambda: tag_pose(detections[0].corners, K, TAGS["standalone_tags"][0]["size"]), 50)
 
 
+@functools.lru_cache(maxsize=1)
+def live_frame():
+    """(PointCloud2, camera rotation, position, {link: 4x4}) of sim3 with the gripper in view at (0.6, 0, 0.25)
+    (test/unit/test_octomap_live.py's frame): the self-filter removes the gripper and the forearm."""
+    sim = Simulation("sim3", dict(load_defaults("sim"), obstacles="ghost", start_z=0.0))
+    try:
+        sim.place([0.60, 0.0, 0.25])
+        _rgb, _depth, points = sim.render()
+        robot = sim.robot
+        links = [i for i, name in robot.link_names.items() if name not in NOT_TF_LINKS]
+        poses = {name: np.eye(4) for name in NOT_TF_LINKS}        # base_link coincides with world
+        for i, (pos, quat) in zip(links, robot.link_poses(links)):
+            m = np.eye(4)
+            m[:3, :3], m[:3, 3] = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3), pos
+            poses[robot.link_names[i]] = m
+        position, quat = sim.camera.optical_pose()
+        rotation = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        cloud = xyz_to_cloud(points.reshape(-1, 3).astype(np.float32), rospy.Time(1), "camera_color_optical_frame")
+        return cloud, rotation, np.asarray(position), poses
+    finally:
+        sim.close()
+
+
+def live_params(resolution, crop):
+    """The octomap stage's parameters under map:=live (config/live_map.yaml), at this resolution, crop on/off."""
+    with open(os.path.join(CONFIG_DIR, "live_map.yaml")) as f:
+        p = merge(load_defaults("octomap"), yaml.safe_load(f)["octomap"])
+    p.update(resolution=resolution, publish_leaves=False, publish_markers=False)
+    p["crop"] = dict(p["crop"], enabled=crop)
+    return p
+
+
+STEPS = ("self_filter", "downsample", "insert", "project")
+
+
+@functools.lru_cache(maxsize=None)
+def live_samples(resolution, crop, settled, clouds):
+    """{step or "total": [s]} of `clouds` clouds, each into a fresh map (settled False) or, after 5 of the same
+    view, into the settled one."""
+    cloud, rotation, origin, poses = live_frame()
+    out = {k: [] for k in STEPS + ("total",)}
+    stage = None
+    for _ in range(clouds):
+        if stage is None or not settled:
+            stage = OctomapStage(live_params(resolution, crop), robot_description)
+            for _ in range(5 if settled else 0):
+                stage.process(cloud, rotation, origin, poses)
+        stage.process(cloud, rotation, origin, poses)
+        for k in STEPS:
+            out[k].append(stage.timing[k])
+        out["total"].append(sum(stage.timing[k] for k in STEPS))
+    return out
+
+
+def live_benchmarks():
+    target = "<= 100 ms (issue 33)"
+    for r in (0.02, 0.01):
+        cm = "%d cm" % round(r * 100)
+        for step in STEPS + ("total",):
+            yield ("[live sim3, %s] %s, steady" % (cm, step.replace("_", "-")), target,
+                   functools.partial(lambda r, step: live_samples(r, True, True, 10)[step], r, step), 0)
+        yield ("[live sim3, %s] total, first cloud" % cm, target,
+               functools.partial(lambda r: live_samples(r, True, False, 3)["total"], r), 0)
+        yield ("[live sim3, %s] total, whole tree (crop off)" % cm, "the path before the crop",
+               functools.partial(lambda r: live_samples(r, False, True, 3)["total"], r), 0)
+
+
 def benchmarks():
     yield from scene_benchmarks("pybullet sim1", *sim_frame())
     yield from scene_benchmarks("synthetic", *synthetic_frame())
+    yield from live_benchmarks()
