@@ -247,10 +247,10 @@ def _voxel_at(beams, t, axis, other, ray, first, last, step, x):
     return np.where(early, k + s, k)
 
 
-def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True):
+def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True, owners=False):
     """Flat indices (M,) into the key box lo..hi (x-major, z fastest) of the voxels each beam origin -> end (N, 3) crosses inside the key box lo..hi (inclusive), as
     octomap's computeRayKeys visits them (the end's voxel excluded, unless drop_end is False: the caller marks it
-    occupied anyway); a voxel may repeat across beams.
+    occupied anyway); a voxel may repeat across beams. owners: also each voxel's beam (index into ends).
 
     Vectorised: each beam is clipped to the box (slabs), and each crossing of a voxel plane inside it enters one
     voxel, ordered by octomap's own DDA parameters (float direction, tMax/tDelta). A beam whose voxels are all
@@ -259,7 +259,7 @@ def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True):
     o = _f32(np.asarray(origin, float).reshape(3))
     e = _f32(np.asarray(ends, float).reshape(-1, 3))
     if len(e) == 0:
-        return np.zeros(0, np.int64)
+        return (np.zeros(0, np.int64),) * 2 if owners else np.zeros(0, np.int64)
     lo, hi = np.asarray(lo, np.int64), np.asarray(hi, np.int64)
     d = e - o
     # clipped to the box grown by a voxel: a beam's entry voxel, found from its position on a face, may be off by one
@@ -303,7 +303,7 @@ def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True):
     flat0, inside0 = np.zeros(len(d), np.int64), np.ones(len(d), bool)
     for axis in range(3):
         place(flat0, inside0, first[:, axis], axis)
-    flats, insides, owners = [flat0], [inside0], [np.arange(len(d))]
+    flats, insides, owner_parts = [flat0], [inside0], [np.arange(len(d))]
     for axis in range(3):
         n = np.abs(last[:, axis] - first[:, axis])
         if not n.any():
@@ -327,14 +327,29 @@ def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True):
             place(flat, inside, k, other)
         flats.append(flat)
         insides.append(inside)
-        owners.append(ray)
-    flat, inside = np.concatenate(flats), np.concatenate(insides)
+        owner_parts.append(ray)
+    flat, inside, owner = np.concatenate(flats), np.concatenate(insides), np.concatenate(owner_parts)
     if drop_end:
         end_flat, end_inside = np.zeros(len(d), np.int64), np.ones(len(d), bool)
         for axis in range(3):
             place(end_flat, end_inside, end_key[:, axis], axis)
-        inside &= flat != np.where(end_inside, end_flat, -1)[np.concatenate(owners)]
-    return flat[inside]
+        inside &= flat != np.where(end_inside, end_flat, -1)[owner]
+    return (flat[inside], np.flatnonzero(keep)[owner[inside]]) if owners else flat[inside]
+
+
+def _encode(keys):
+    """One int64 per voxel key (each axis within +-2^20 voxels)."""
+    k = np.asarray(keys, np.int64) + (1 << 20)
+    return (k[:, 0] << 42) | (k[:, 1] << 21) | k[:, 2]
+
+
+def _ranges(starts, lengths):
+    """arange(s, s + n) for each (s, n), concatenated."""
+    lengths = np.asarray(lengths, np.int64)
+    total = int(lengths.sum())
+    if total == 0:
+        return np.zeros(0, np.int64)
+    return np.repeat(np.asarray(starts, np.int64) - (np.cumsum(lengths) - lengths), lengths) + np.arange(total)
 
 
 def beam_keys(origin, ends, lo, hi, resolution, drop_end=True):
@@ -372,10 +387,12 @@ class CroppedVolume:
         self.clamp_min, self.clamp_max = np.float32(tree.getClampingThresMinLog()), np.float32(tree.getClampingThresMaxLog())
         self.threshold = np.float32(tree.getOccupancyThresLog())
         self.log_odds = np.full(int(np.prod(self.shape)), np.nan, np.float32)   # NaN: unknown (no node)
+        self._beams = None   # the current hit beams: origin, end codes, their voxels' runs, counts (_mark_hits)
 
     def clear(self):
         """Forgets every measurement (with the tree's clear)."""
         self.log_odds[:] = np.nan
+        self._beams = None
 
     def _flat(self, keys):
         rel = keys - self.lo
@@ -409,7 +426,7 @@ class CroppedVolume:
         if max_range > 0:   # the beams cut at max_range end in a voxel they do not clear
             ends = [ends[0][~far], ends[0][far]] + ends[1:]
         # a hit's own voxel is marked occupied below, which takes it out of the free ones: no need to drop it here
-        self._mark(free, origin, ends[0], drop_end=False)
+        self._mark_hits(free, origin, hits, ends[0])
         if len(ends) > 1:
             self._mark(free, origin, np.concatenate(ends[1:]), drop_end=True)
         occupied = np.unique(self._flat(hits[self._inside(hits)]))
@@ -421,6 +438,58 @@ class CroppedVolume:
         cache: at 1 cm a cloud's beams cross 2 M voxels)."""
         for i in range(0, len(ends), self.CHUNK):
             free[beam_voxels(origin, ends[i:i + self.CHUNK], self.lo, self.hi, self.map.resolution, drop_end)] = True
+
+    def _mark_hits(self, free, origin, keys, ends):
+        """_mark() for the hit beams (to voxel centres `ends`, keys (N, 3)), traversing only the beams the last cloud
+        did not have: a beam's voxels depend only on the origin and its end voxel, so the box keeps each beam's voxels
+        and how many of the current beams cross each voxel; a cloud removes the beams it lost, adds its new ones, and
+        a voxel is crossed when its count is positive. The same voxels as traversing every beam; with the camera still
+        (a fixed camera; a scene changing where the arm moves) most beams are kept, not traversed."""
+        codes, first = np.unique(_encode(keys), return_index=True)
+        ends = ends[first]
+        c = self._beams
+        if c is None or c["origin"] != origin.tobytes():
+            c = self._beams = {"origin": origin.tobytes(), "codes": np.zeros(0, np.int64), "start": np.zeros(0, np.int64),
+                               "length": np.zeros(0, np.int64), "flat": np.zeros(0, np.int32),
+                               "count": np.zeros(len(self.log_odds), np.int32)}
+        if len(c["codes"]):
+            pos = np.minimum(np.searchsorted(c["codes"], codes), len(c["codes"]) - 1)
+            seen = c["codes"][pos] == codes
+        else:
+            pos, seen = np.zeros(len(codes), np.int64), np.zeros(len(codes), bool)
+        kept = np.zeros(len(c["codes"]), bool)
+        kept[pos[seen]] = True
+        lost = np.flatnonzero(~kept)
+        if len(lost):
+            gone = c["flat"][_ranges(c["start"][lost], c["length"][lost])]
+            c["count"] -= np.bincount(gone, minlength=len(c["count"])).astype(np.int32)
+        new = np.flatnonzero(~seen)
+        runs, lengths = [], []
+        for i in range(0, len(new), self.CHUNK):
+            part = new[i:i + self.CHUNK]
+            flat, owner = beam_voxels(origin, ends[part], self.lo, self.hi, self.map.resolution, False, owners=True)
+            order = np.argsort(owner.astype(np.int16), kind="stable")   # a radix sort: owner < CHUNK
+            runs.append(flat[order].astype(np.int32))
+            lengths.append(np.bincount(owner, minlength=len(part)))
+        if runs:
+            added = np.concatenate(runs)
+            c["count"] += np.bincount(added, minlength=len(c["count"])).astype(np.int32)
+            lengths = np.concatenate(lengths)
+            start_new = len(c["flat"]) + np.cumsum(lengths) - lengths
+            c["flat"] = np.concatenate([c["flat"], added])
+        else:
+            lengths, start_new = np.zeros(0, np.int64), np.zeros(0, np.int64)
+        # the beams now: the kept ones (their runs where they are) and the new ones, by code
+        old = np.flatnonzero(kept)
+        all_codes = np.concatenate([c["codes"][old], codes[new]])
+        order = np.argsort(all_codes, kind="stable")
+        c["codes"] = all_codes[order]
+        c["start"] = np.concatenate([c["start"][old], start_new])[order]
+        c["length"] = np.concatenate([c["length"][old], lengths])[order]
+        if len(c["flat"]) > 2 * int(c["length"].sum()) + (1 << 16):   # lost beams' runs: compact the store
+            c["flat"] = c["flat"][_ranges(c["start"], c["length"])]
+            c["start"] = np.cumsum(c["length"]) - c["length"]
+        np.logical_or(free, c["count"] > 0, out=free)
 
     def _update(self, flat, occupied):
         """octomap's updateNode on these voxels of the box, and the same log-odds arithmetic on the copy."""

@@ -91,7 +91,8 @@ def tree_equals_copy(om):
 def test_the_cropped_map_projects_as_the_whole_tree_inside_the_box_and_holds_nothing_outside(r):
     whole, cropped = OccupancyMap(r, max_range=3.5), OccupancyMap(r, max_range=3.5)
     box = cropped.crop(XY_MIN, XY_MAX, MIN_Z, MAX_Z)
-    scenes = [cloud([TABLE, POST, FAR_POST])] * 3 + [cloud([TABLE, FAR_POST])] * 2
+    # the post in, out, and in again: the box keeps each beam's voxels (the beams the post took away, then gave back)
+    scenes = [cloud([TABLE, POST, FAR_POST])] * 3 + [cloud([TABLE, FAR_POST])] * 2 + [cloud([TABLE, POST, FAR_POST])]
     for points, origin in scenes:
         whole.insert(points, origin)
         box.insert(unique_keys(voxel_keys(points, r)), origin)
