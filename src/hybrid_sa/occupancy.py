@@ -193,24 +193,26 @@ def inside_footprint(obstacle, xy):
 
 def voxel_keys(points, resolution):
     """Integer voxel keys (N, 3) of world points, floor(p / r) with p rounded to float32 as octomap's point3d is."""
-    p = np.asarray(points, float).reshape(-1, 3).astype(np.float32).astype(np.float64)
-    return np.floor(p * (1.0 / resolution)).astype(np.int64)
+    p = np.asarray(points, float).reshape(-1, 3).astype(np.float32)
+    return np.floor(np.multiply(p, 1.0 / resolution, dtype=np.float64)).astype(np.int64)
 
 
 def unique_keys(keys):
-    """The distinct rows of integer keys (N, 3), in no set order (a dense mark when their box is small, else a sort)."""
+    """The distinct rows of integer keys (N, 3), in no set order (a dense mark when their box is small, else a sort).
+    Column by column: numpy's reductions and broadcasts along axis 0 of an (N, 3) array are 10x slower."""
     keys = np.asarray(keys, np.int64).reshape(-1, 3)
     if len(keys) == 0:
         return keys
-    lo = keys.min(axis=0)
-    span = keys.max(axis=0) - lo + 1
-    if int(np.prod(span)) > 1 << 25:
+    cols = [keys[:, a] for a in range(3)]
+    lo = [int(c.min()) for c in cols]
+    span = [int(c.max()) - m + 1 for c, m in zip(cols, lo)]
+    if span[0] * span[1] * span[2] > 1 << 25:
         return np.unique(keys, axis=0)
-    rel = keys - lo
-    mark = np.zeros(int(np.prod(span)), bool)
-    mark[(rel[:, 0] * span[1] + rel[:, 1]) * span[2] + rel[:, 2]] = True
+    mark = np.zeros(span[0] * span[1] * span[2], bool)
+    mark[((cols[0] - lo[0]) * span[1] + (cols[1] - lo[1])) * span[2] + (cols[2] - lo[2])] = True
     flat = np.flatnonzero(mark)
-    return np.column_stack([flat // (span[1] * span[2]), (flat // span[2]) % span[1], flat % span[2]]) + lo
+    return np.column_stack([flat // (span[1] * span[2]) + lo[0], (flat // span[2]) % span[1] + lo[1],
+                            flat % span[2] + lo[2]])
 
 
 def band_layers(resolution, min_z, max_z):

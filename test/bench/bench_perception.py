@@ -4,10 +4,11 @@ Two inputs: the PyBullet camera's frame of sim1_central (gripper parked, as the 
 synthetic ray-cast view of a similar scene (table, box, two tagged cubes; no simulator involved).
 
 The live map (issue 33, map:=live): the octomap stage's pipeline per cloud (self-filter, downsample, insert,
-project) on sim3's frame with the gripper held in view, at 1 and 2 cm, with config/live_map.yaml's octomap
-settings (crop on) and, for comparison, the whole tree (crop off). "steady": the same view's 6th cloud on (every
-voxel it sees clamped, as in a trial once the map has settled); "first cloud": into an empty map. Run it on one
-core: taskset -c 0 python3 test/bench/run.py live.
+project) on sim3's frames with the gripper held in view, at 1 and 2 cm, with config/live_map.yaml's octomap
+settings (crop on) and, for comparison, the whole tree (crop off). "still": the same view's 6th cloud on (every
+voxel it sees settled); "moving": the map settled on one view, then the gripper 2 cm further each cloud (0.2 m/s
+at 10 Hz: the voxels it leaves and enters change, as in a trial); "first cloud": into an empty map. Run it on one
+core: taskset -c 0 python3 test/bench/run.py "[live".
 """
 import functools
 import os
@@ -101,25 +102,31 @@ def scene_benchmarks(label, grey, cloud, rotation, position, K):
            lambda: tag_pose(detections[0].corners, K, TAGS["standalone_tags"][0]["size"]), 50)
 
 
+MOVING = [0.50 + 0.02 * i for i in range(11)]   # gripper x [m]: 2 cm a frame, 0.2 m/s at the live 10 Hz
+
+
 @functools.lru_cache(maxsize=1)
-def live_frame():
-    """(PointCloud2, camera rotation, position, {link: 4x4}) of sim3 with the gripper in view at (0.6, 0, 0.25)
-    (test/unit/test_octomap_live.py's frame): the self-filter removes the gripper and the forearm."""
+def live_frames():
+    """[(PointCloud2, camera rotation, position, {link: 4x4})] of sim3 with the gripper in view at (x, 0, 0.25) for x
+    in MOVING (test/unit/test_octomap_live.py's frame at x 0.6): the self-filter removes the gripper and forearm."""
     sim = Simulation("sim3", dict(load_defaults("sim"), obstacles="ghost", start_z=0.0))
+    frames = []
     try:
-        sim.place([0.60, 0.0, 0.25])
-        _rgb, _depth, points = sim.render()
-        robot = sim.robot
-        links = [i for i, name in robot.link_names.items() if name not in NOT_TF_LINKS]
-        poses = {name: np.eye(4) for name in NOT_TF_LINKS}        # base_link coincides with world
-        for i, (pos, quat) in zip(links, robot.link_poses(links)):
-            m = np.eye(4)
-            m[:3, :3], m[:3, 3] = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3), pos
-            poses[robot.link_names[i]] = m
-        position, quat = sim.camera.optical_pose()
-        rotation = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        cloud = xyz_to_cloud(points.reshape(-1, 3).astype(np.float32), rospy.Time(1), "camera_color_optical_frame")
-        return cloud, rotation, np.asarray(position), poses
+        for x in MOVING:
+            sim.place([x, 0.0, 0.25])
+            _rgb, _depth, points = sim.render()
+            robot = sim.robot
+            links = [i for i, name in robot.link_names.items() if name not in NOT_TF_LINKS]
+            poses = {name: np.eye(4) for name in NOT_TF_LINKS}        # base_link coincides with world
+            for i, (pos, quat) in zip(links, robot.link_poses(links)):
+                m = np.eye(4)
+                m[:3, :3], m[:3, 3] = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3), pos
+                poses[robot.link_names[i]] = m
+            position, quat = sim.camera.optical_pose()
+            rotation = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3)
+            cloud = xyz_to_cloud(points.reshape(-1, 3).astype(np.float32), rospy.Time(1), "camera_color_optical_frame")
+            frames.append((cloud, rotation, np.asarray(position), poses))
+        return frames
     finally:
         sim.close()
 
@@ -137,18 +144,18 @@ STEPS = ("self_filter", "downsample", "insert", "project")
 
 
 @functools.lru_cache(maxsize=None)
-def live_samples(resolution, crop, settled, clouds):
-    """{step or "total": [s]} of `clouds` clouds, each into a fresh map (settled False) or, after 5 of the same
-    view, into the settled one."""
-    cloud, rotation, origin, poses = live_frame()
+def live_samples(resolution, crop, mode, clouds):
+    """{step or "total": [s]} of `clouds` clouds: "first", each into a fresh map; "still", the same view after 5 of
+    it (every voxel it sees settled); "moving", after 5 of the first view, the gripper 2 cm further each cloud."""
+    frames = live_frames()
     out = {k: [] for k in STEPS + ("total",)}
     stage = None
-    for _ in range(clouds):
-        if stage is None or not settled:
+    for i in range(clouds):
+        if stage is None or mode == "first":
             stage = OctomapStage(live_params(resolution, crop), robot_description)
-            for _ in range(5 if settled else 0):
-                stage.process(cloud, rotation, origin, poses)
-        stage.process(cloud, rotation, origin, poses)
+            for _ in range(0 if mode == "first" else 5):
+                stage.process(*frames[0])
+        stage.process(*frames[1 + i % (len(frames) - 1)] if mode == "moving" else frames[0])
         for k in STEPS:
             out[k].append(stage.timing[k])
         out["total"].append(sum(stage.timing[k] for k in STEPS))
@@ -159,13 +166,14 @@ def live_benchmarks():
     target = "<= 100 ms (issue 33)"
     for r in (0.02, 0.01):
         cm = "%d cm" % round(r * 100)
-        for step in STEPS + ("total",):
-            yield ("[live sim3, %s] %s, steady" % (cm, step.replace("_", "-")), target,
-                   functools.partial(lambda r, step: live_samples(r, True, True, 10)[step], r, step), 0)
+        for mode in ("still", "moving"):
+            for step in STEPS + ("total",):
+                yield ("[live sim3, %s] %s, %s" % (cm, step.replace("_", "-"), mode), target,
+                       functools.partial(lambda r, mode, step: live_samples(r, True, mode, 10)[step], r, mode, step), 0)
         yield ("[live sim3, %s] total, first cloud" % cm, target,
-               functools.partial(lambda r: live_samples(r, True, False, 3)["total"], r), 0)
-        yield ("[live sim3, %s] total, whole tree (crop off)" % cm, "the path before the crop",
-               functools.partial(lambda r: live_samples(r, False, True, 3)["total"], r), 0)
+               functools.partial(lambda r: live_samples(r, True, "first", 3)["total"], r), 0)
+        yield ("[live sim3, %s] total, whole tree (crop off), still" % cm, "the path before the crop",
+               functools.partial(lambda r: live_samples(r, False, "still", 3)["total"], r), 0)
 
 
 def benchmarks():
