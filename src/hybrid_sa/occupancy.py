@@ -223,6 +223,7 @@ def band_layers(resolution, min_z, max_z):
 
 
 def _f32(x):
+    """x rounded to float32 (as octomap's point3d holds it), as float64."""
     return np.asarray(x, np.float64).astype(np.float32).astype(np.float64)
 
 
@@ -298,6 +299,7 @@ def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True, owners=False):
     stride = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
 
     def place(flat, inside, k, axis):
+        """Adds key k's part of the flat index; clears `inside` where k leaves the box."""
         rel = k - lo[axis]
         flat += rel * stride[axis]
         inside &= rel.view(np.uint64) < np.uint64(shape[axis])
@@ -506,8 +508,11 @@ class CroppedVolume:
             z = flat % self.shape[2]
             y = (flat // self.shape[2]) % self.shape[1]
             x = flat // (self.shape[1] * self.shape[2])
-            centres = (np.column_stack([x, y, z]) + self.lo + 0.5) * self.map.resolution
-            self.map.tree.updateNodes(centres, bool(occupied), lazy_eval=False)
+            r = self.map.resolution
+            # as tuples of floats: the binding's loop indexes rows of an array 2x slower
+            centres = zip(((x + self.lo[0] + 0.5) * r).tolist(), ((y + self.lo[1] + 0.5) * r).tolist(),
+                          ((z + self.lo[2] + 0.5) * r).tolist())
+            self.map.tree.updateNodes(list(centres), bool(occupied), lazy_eval=False)
         return len(flat)
 
     def project(self):
