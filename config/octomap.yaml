@@ -21,7 +21,9 @@ crop:                        # live map (issue 33, 100 ms a cloud): each cloud u
   enabled: false             #   its beams clipped to it (they clear inside it wherever they end); z: the voxel layers
   xy_min: [0.10, -0.75]      #   the projection counts (occupancy_min_z/max_z). [m, world] x-y: every world's workspace
   xy_max: [1.30, 0.75]       #   (0.25..1.15, -0.60..0.60) grown by ca.yaml's inflation_radius 0.15, the farthest a
-                             #   cell can be and still give the gripper a cost. Off: the whole tree (static map path)
+                             #   cell can be and still give the gripper a cost. Lost: the tree (leaves, markers, .bt)
+                             #   holds only the box, the projected map is the box's extent, and the volumetric CA's arm
+                             #   check sees no voxel outside it. Off: the whole tree (the static map's path, unchanged)
 save_path: ""                # ~save writes the tree here (.bt); "" = $ROS_HOME/octomap.bt
 publish_leaves: true         # the leaves in the occupancy z-range on octomap/leaves (x, y, z, size, occupied):
                              #   the volumetric CA's 3D map (ca.yaml ca_mode)
