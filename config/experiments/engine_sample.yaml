@@ -1,6 +1,7 @@
 # The engines' equality sample (make engine-check, CI; hybrid_sa.experiments.engine_check): every
-# architecture, sims 1-4 under both protocols, a generated passage world and the volumetric CA, a few
-# goals and error indices each. The same trials as suites thesis, physical, passages and volumetric.
+# architecture, sims 1-4 under both protocols, a generated passage world, the volumetric CA and the live map
+# with a moving obstacle, a few goals and error indices each. The same trials as suites thesis, physical,
+# passages, volumetric and dynamic.
 name: engine_sample
 experiments:
   - sim: thesis_sim1                 # suite thesis: ghost obstacles, planar CA, the thesis's start height
@@ -58,3 +59,11 @@ experiments:
     errors: [0]
     worlds:
       sim1_central: [hybrid_goal]
+  - sim: dyn_live                    # suite dynamic: the live map, a block sliding across the way out of the gap
+    input: sim_periodic
+    sc_profile: not_attracted
+    launch_args: {map: live}
+    goals: [box0]
+    errors: [0]
+    worlds:
+      dyn_slide10: [hybrid]

@@ -61,7 +61,7 @@ def test_a_missing_series_or_row_is_a_difference(tmp_path):
     assert engine_check.differences(a, b) == [(TRIAL, "row only on the graph engine")]
 
 
-def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocols_passages_and_volumetric():
+def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocols_passages_volumetric_and_live():
     trials = ex.load_suite("engine_sample")["trials"]
     assert len(trials) >= 12
     assert {t.arch for t in trials} == set(ex.ARCH_ORDER)
@@ -73,6 +73,7 @@ def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocol
     assert {t.input for t in thesis} == {"sim_once", "sim_tick", "sim_periodic"}
     assert any(t.world.startswith("gen") for t in trials)
     assert any(e.get("ca_mode") == "volumetric" for e in extras)
+    assert any(e.get("map") == "live" and t.world.startswith("dyn_") for t, e in zip(trials, extras))
     assert any(len(group) > 1 for group in runner.batches(trials, 10))   # a world reset between trials
 
 
