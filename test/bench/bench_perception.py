@@ -4,7 +4,7 @@ Two inputs: the PyBullet camera's frame of sim1_central (gripper parked, as the 
 synthetic ray-cast view of a similar scene (table, box, two tagged cubes; no simulator involved).
 
 The live map (issue 33, map:=live): the octomap stage's pipeline per cloud (self-filter, downsample, insert,
-project) on sim3's frames with the gripper held in view, at 1 and 2 cm, with config/live_map.yaml's octomap
+project) on sim3's frames with the gripper held in view, at 1 and 2 cm, with config/maps/live.yaml's octomap
 settings (crop on) and, for comparison, the whole tree (crop off). "still": the same view's 6th cloud on (every
 voxel it sees settled); "moving": the map settled on one view, then the gripper 2 cm further each cloud (0.2 m/s
 at 10 Hz: the voxels it leaves and enters change, as in a trial); "first cloud": into an empty map. Run it on one
@@ -132,8 +132,8 @@ def live_frames():
 
 
 def live_params(resolution, crop):
-    """The octomap stage's parameters under map:=live (config/live_map.yaml), at this resolution, crop on/off."""
-    with open(os.path.join(CONFIG_DIR, "live_map.yaml")) as f:
+    """The octomap stage's parameters under map:=live (config/maps/live.yaml), at this resolution, crop on/off."""
+    with open(os.path.join(CONFIG_DIR, "maps", "live.yaml")) as f:
         p = merge(load_defaults("octomap"), yaml.safe_load(f)["octomap"])
     p.update(resolution=resolution, publish_leaves=False, publish_markers=False)
     p["crop"] = dict(p["crop"], enabled=crop)
