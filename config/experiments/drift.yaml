@@ -4,7 +4,8 @@
 # deterministic; the rows hold floats at a fixed precision). Chosen to cross sims, architectures,
 # protocols, inputs and CA modes: every architecture, sims 1-4 and both ablations of both protocols,
 # held and re-aimed and periodic users, a generated passage world with its known time-out (gen20 box0),
-# a mirror, a switching user, a held-out passage world, the volumetric CA with the arm check and the planar one beside it.
+# a mirror, a switching user, a held-out passage world, the volumetric CA with the arm check and the planar one beside it,
+# an obstacle appearing on the static map and a sliding one on the live map.
 suites:
   thesis:
     - sim1-sim1_central-sc-box0-e-2
@@ -34,3 +35,6 @@ suites:
     - switch_to_box1-sim1_central-hybrid_goal-box0-e+0
   held_out:
     - held_out-held07-hybrid_goal-box1-e-1
+  dynamic:
+    - dyn_static-dyn_appear-hybrid-box0-e+0
+    - dyn_live-dyn_slide10-hybrid_goal-box0-e+0
