@@ -28,6 +28,7 @@ from hybrid_sa.srv import ResetWorld
 from test_architectures import ArchitecturesTest, node_pid
 
 MOVING = 0.02     # m from the start before the maps stop: the gripper is moving
+LOG_PERIOD = 2.0  # s wall: hybrid_sa.ros.log's throttle per cause
 OPTICAL = "camera_color_optical_frame"   # the frame of the simulated camera's clouds
 
 
@@ -91,6 +92,7 @@ class LiveMapFaultsTest(unittest.TestCase):
 
     def case(self, name, points, words, **kw):
         self.wait_for(lambda: len(self.poses) > 30, 120.0, "the trial ticking")
+        time.sleep(LOG_PERIOD)   # the cases share a cause's throttled log line (an empty and a NaN cloud)
         since = len(self.logs)
         self.send(points, **kw)
         message = self.said("/octomap", words, since)

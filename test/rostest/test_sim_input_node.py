@@ -28,10 +28,12 @@ class SimInputNodeTest(unittest.TestCase):
         self.logs = []
         self.cond = threading.Condition()
         self.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=30)
-        rospy.Subscriber("/user/cmd_vel", TwistStamped, self.on_cmd)
+        cmd_sub = rospy.Subscriber("/user/cmd_vel", TwistStamped, self.on_cmd)
         log_sub = rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m))
         rospy.wait_for_service("/sim_input/hold", timeout=20.0)
-        while self.pose_pub.get_num_connections() < 1 or log_sub.get_num_connections() < 1:
+        # both ways connected: a tick's command published before this test's subscription is up is lost
+        while (self.pose_pub.get_num_connections() < 1 or log_sub.get_num_connections() < 1
+               or cmd_sub.get_num_connections() < 1):
             rospy.sleep(0.05)
 
     def on_cmd(self, msg):
