@@ -113,10 +113,10 @@ def supported(graph):
         params = {node: graph.params(node) for node in graph.nodes}
     except ParameterError as e:
         raise ValueError("bad configuration: %s" % e) from None
-    live = {k: v for k, v in (("octomap/first_map_only", not params["octomap"]["first_map_only"]),
-                              ("ca/first_map_only", "ca" in params and not params["ca"]["first_map_only"]),
-                              ("ur_control/camera/rate", params["ur_control"]["camera"]["rate"] > 0)) if "ca" in params
-            or not k.startswith("ca/")}
+    live = {"octomap/first_map_only": not params["octomap"]["first_map_only"],
+            "ur_control/camera/rate": params["ur_control"]["camera"]["rate"] > 0}
+    if "ca" in params:
+        live["ca/first_map_only"] = not params["ca"]["first_map_only"]
     if any(live.values()) and not all(live.values()):
         raise EngineUnsupported("the in-process engine runs the static map (the thesis's: first frame only) or a live "
                                 "one (map:=live: frames during the trial, every one inserted and used); %s" % ", ".join(
