@@ -105,7 +105,7 @@ experiments: setup sweep-setup
 # The engines' equality (README "Two engines"): the sample suite config/experiments/engine_sample.yaml on the
 # graph and in-process, rows and per-tick series compared; non-zero on any difference. CI runs it.
 engine-check: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.engine_check $(ARGS)
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.engine_check $(ARGS)
 
 # Published results (docs/results/, README "Published results"): `make publish NAME=thesis` copies
 # results/thesis/ there (FROM=another results root); `make docs` regenerates every generated block of
@@ -114,16 +114,16 @@ engine-check: setup
 # and compares it with the published rows.
 FROM ?= $(ROOT)/results
 publish: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish collect $(FROM)/$(NAME)
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.publish collect $(FROM)/$(NAME)
 
 docs: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish docs
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.publish docs
 
 docs-check: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish docs --check
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.publish docs --check
 
 drift-check: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.publish drift $(ARGS)
+	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.publish drift $(ARGS)
 
 # Sweeps on Ray end to end (test/rostest/sweep_ray.test, about 1 min; part of `make test` too): local
 # pool and a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.

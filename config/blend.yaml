@@ -1,4 +1,4 @@
-# Blend node (thesis 2.4, eq. 2.29-2.32; scripts/blend_node): v_out = w_sc v_sc + w_ca v_ca.
+# Blend node (thesis 2.4, eq. 2.29-2.32; scripts/blend): v_out = w_sc v_sc + w_ca v_ca.
 k: 10.0                       # slope of the sigmoid of eq. 2.30
 alpha_thresh: 0.7854          # rad (45 deg): above this angle w_ca is ~1 (0.993 at k 10, h 0.5)
 h: 0.5                        # w_ca = w_sc = 0.5 at alpha = h * alpha_thresh (22.5 deg)

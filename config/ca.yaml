@@ -1,9 +1,9 @@
-# Collision avoidance node (thesis 2.3; scripts/ca_node). Distances in metres, velocities in m/s,
+# Collision avoidance node (thesis 2.3; scripts/ca). Distances in metres, velocities in m/s,
 # positions in base_link (== world). Values the thesis does not give were tuned on sim1's obstacle
-# (tools: hybrid_sa.avoidance with the map below) so that a user heading straight at the obstacle
+# (tools: hybrid_sa.control.avoidance with the map below) so that a user heading straight at the obstacle
 # at 0.1-0.2 m/s is turned aside, a user passing clear of it is left alone, and no one stops.
 
-# Static layer (costmap_2d's static layer semantics, hybrid_sa.costmap).
+# Static layer (costmap_2d's static layer semantics, hybrid_sa.control.costmap).
 first_map_only: true          # keep the first octomap/projected_map (the thesis's static map)
 max_map_age: 0.5              # [s sim] first_map_only false (map:=live): a costmap from a frame older than this
                               #   at the tick is stale: zero command (10 Hz frames: 5 missed)
@@ -44,7 +44,7 @@ escape_inscribed: true        # on an inscribed cell, leave by the quickest safe
 
 ca_mode: planar               # planar: the thesis's CA on the 2D costmap (eq. 2.25-2.28); volumetric: 3D cost from
                               # the OctoMap's leaves, (v_x, v_y, v_z) sampled, the arm's links checked
-                              # (hybrid_sa.volumetric, eq. 2.25V-2.28V; `planar` below does not apply)
+                              # (hybrid_sa.control.volumetric, eq. 2.25V-2.28V; `planar` below does not apply)
 volumetric:
   resolution: 0.01            # m, 3D cost voxel (the OctoMap's resolution, octomap.yaml)
   min_z: 0.02                 # m, z-range of the 3D map: octomap.yaml's occupancy_min_z/max_z (the parked

@@ -1,4 +1,4 @@
-# OctoMap node (scripts/octomap_node): camera cloud -> OctoMap -> projected 2D map, as octomap_server.
+# OctoMap node (scripts/octomap): camera cloud -> OctoMap -> projected 2D map, as octomap_server.
 frame_id: world              # fixed frame of the tree and the map
 resolution: 0.01             # [m] voxel side (octomap_server: resolution)
 sensor_model:                # octomap_server's defaults
@@ -13,7 +13,7 @@ occupancy_min_z: 0.02        # [m, world] projection z-range: above the table to
 occupancy_max_z: 0.5         #   ... and below the gripper parked for the first cloud (thesis 2.3.1)
 first_map_only: true         # static map (thesis): only the first valid cloud; false = every cloud
 self_filter:                 # live map: the robot's own points (its URDF's link shapes, grown) are not marked,
-  enabled: false             #   their beams still clear space (hybrid_sa.self_filter; robot_self_filter's
+  enabled: false             #   their beams still clear space (hybrid_sa.perception.self_filter; robot_self_filter's
   padding: 0.02              #   defaults: padding [m] 0.02, scale 1.0)
   scale: 1.0
 downsample: false            # live map: one point per voxel (the centroid) before insertion

@@ -1,4 +1,4 @@
-# Simulated UR10 + gripper + RGB-D camera (scripts/ur_control_node; hybrid_sa.sim). Thesis 3.1.
+# Simulated UR10 + gripper + RGB-D camera (scripts/ur_control; hybrid_sa.sim). Thesis 3.1.
 world: sim1_central        # config/worlds/<world>.yaml (or a path to a .yaml)
 gui: false                 # PyBullet GUI window instead of DIRECT
 tick_rate: 60.0            # [Hz] control tick: one ur/gripper_pose, one ur/cmd_vel per tick (thesis: 60 Hz)
@@ -22,7 +22,7 @@ wait_for: []               # latched topics that must publish once before the co
                            # /sc/belief when CA, SC run). After a ~reset to another world they must publish
                            # again (same world: no wait)
 wait_timeout: 60.0         # [s wall] not all of them by then: the trial did not run (trial/not_run, this node
-                           # exits 1; hybrid_sa.readiness: sim time stands still meanwhile)
+                           # exits 1; hybrid_sa.protocol.readiness: sim time stands still meanwhile)
 camera:
   start_frames: 1          # frames rendered and published (latched) with the gripper parked
   rate: 0.0                # [Hz sim] frames during the trial (0: none; one costs ~0.15 s wall)

@@ -1,4 +1,4 @@
-# Simulated user (thesis 3.2, eq. 3.1-3.6; scripts/sim_input_node). The user aims from the gripper
+# Simulated user (thesis 3.2, eq. 3.1-3.6; scripts/sim_input). The user aims from the gripper
 # at the chosen goal's position in the table plane (ground truth from the world YAML, not the
 # detector), adds the error i*epsilon and commands the base speed along it, no z component.
 # One user/cmd_vel per ur/gripper_pose tick, stamped with the tick (lockstep).
@@ -13,7 +13,7 @@ period: 2.0            # sim_periodic: re-aim every period [s sim time] (sim3/si
 switch_to: ""          # a goal id: halfway to `goal` (half its planar distance at the first tick) the user
                        # re-aims at this goal and keeps to it (issue 18); "": no switch
 z_control: false       # true: the user also controls z, aiming at the grasp target in 3D (eq. 3.6Z,
-                       # thesis 3.6.2's users; hybrid_sa.sim_input); false: no z component (chapter 3's sims)
+                       # thesis 3.6.2's users; hybrid_sa.inputs.sim_input); false: no z component (chapter 3's sims)
 pick_offset: 0.05      # [m] z_control: target = top face centre raised by this (trial.yaml pick_offset)
 start_stamp: 0.0       # [s sim time] ticks before it are not answered (the launch's trial; the next
                        # trials of a launch come through ~start, hybrid_sa/StartTrial)

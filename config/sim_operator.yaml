@@ -1,4 +1,4 @@
-# Simulated operator node (scripts/sim_operator; hybrid_sa.operator_model): publishes myo/imu
+# Simulated operator node (scripts/sim_operator; hybrid_sa.inputs.sim_operator): publishes myo/imu
 # (sensor_msgs/Imu, orientation only) and myo/gesture (std_msgs/String) as a MYO driver would, from a
 # model of a person watching the gripper (ur/gripper_pose) and the goal. sim.launch operator:=<profile>.
 profile: steady            # config/operators/<profile>.yaml, or a path to a .yaml

@@ -1,4 +1,4 @@
-# The human study of thesis 3.6 (run_experiments study <participant>; hybrid_sa.study). Each part is
+# The human study of thesis 3.6 (run_experiments study <participant>; hybrid_sa.campaigns.study). Each part is
 # a block of trials in one world: every architecture, each goal trials_per_goal times. The order of
 # the architectures (a balanced Latin square row) and of the goals within each architecture (shuffled)
 # comes from the participant's seed and is written into the study folder before the first trial.
@@ -33,7 +33,7 @@ parts:
     planar: false
     end_at_radius: true
 # Every finding of thesis 3.6 (3.6.1, 3.6.2 and the text of Fig. 3.19-3.28), for and against Hybrid,
-# checked against the data by hybrid_sa.study_report.check_finding. A finding selects the trials of its
+# checked against the data by hybrid_sa.campaigns.study_report.check_finding. A finding selects the trials of its
 # `part` (or all parts) and, with `goal`, of that goal only; then its `rule` compares `arch`'s mean of
 # `measure` (arch "all": every trial of the selection):
 #   lowest / highest: below / above every other architecture's mean (a tie is neither);

@@ -1,4 +1,4 @@
-# Goal detector (scripts/goal_detector_node): AprilTags on the goal cubes -> /goals and /ca/clear.
+# Goal detector (scripts/goal_detector): AprilTags on the goal cubes -> /goals and /ca/clear.
 # Tags in apriltag_ros's standalone_tags format; size = side of the black square [m] (a cube's sticker
 # covers its top face: 0.07 m cube, tag image 10 cells of 7 mm, black square 8 cells = 0.056 m;
 # the worlds under config/worlds/ share these dimensions).

@@ -31,7 +31,7 @@ trials: ""
 user_node: /sim_input          # its ~hold (std_srvs/SetBool) and ~start (hybrid_sa/StartTrial: goal, error, T)
 sim_reset: /ur_control/reset   # hybrid_sa/ResetWorld; its reply's resume is the first tick after the reset, T
 sc_reset: /sc/reset            # std_srvs/Trigger, called when it exists (architectures with SC)
-# Provenance (hybrid_sa.provenance), written into every trial's JSON and beside the bag:
+# Provenance (hybrid_sa.protocol.provenance), written into every trial's JSON and beside the bag:
 provenance: ""   # a record file (run_experiments: results/<suite>/provenance/<id>.json); "" = collect one at start
 launch: ""       # the launch and its arguments, for a record collected here (sim.launch sets it)
 # Ending and recording (sim.launch sets them):

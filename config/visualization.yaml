@@ -1,4 +1,4 @@
-# Visualization node (scripts/visualization_node): markers and the gripper trail for rviz
+# Visualization node (scripts/visualization): markers and the gripper trail for rviz
 # (config/hybrid_sa.rviz). Inputs: goals, sc/belief, ur/gripper_pose, and the velocities below.
 rate: 20.0             # Hz (ROS time): markers and trail at most this often (driven by ur/gripper_pose)
 arrow_seconds: 2.0     # an arrow ends where 2 s of that velocity would take the gripper (0.1 m/s -> 20 cm)

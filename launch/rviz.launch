@@ -5,7 +5,7 @@
   <arg name="v_out" default="/blend/cmd_vel" doc="the final command of the architecture (sim.launch: its ur_input)"/>
   <arg name="config" default="$(find hybrid_sa)/config/hybrid_sa.rviz"/>
   <arg name="rviz_args" default="" doc="extra rviz arguments"/>
-  <node pkg="hybrid_sa" type="visualization_node" name="visualization">
+  <node pkg="hybrid_sa" type="visualization" name="visualization">
     <rosparam file="$(find hybrid_sa)/config/visualization.yaml" command="load"/>
     <remap from="ur/cmd_vel" to="$(arg v_out)"/>
   </node>

@@ -3,7 +3,7 @@
      default; a simulated trial ends by itself (the supervisor is required) and the launch exits.
      The nodes do not know the architecture: `arch` only decides which run and what is remapped. -->
 <launch>
-  <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid | hybrid_goal (hybrid with a goal-aware CA, hybrid_sa.goal_aware)"/>
+  <arg name="arch" default="hybrid" doc="none | sc | direct (SC to CA) | hybrid | hybrid_goal (hybrid with a goal-aware CA, hybrid_sa.control.goal_aware)"/>
   <arg name="world" default="sim1_central" doc="a world under config/worlds/, or a path to a .yaml"/>
   <arg name="input" default="sim_tick" doc="sim_once | sim_tick | sim_periodic | myo | keyboard"/>
   <arg name="goal" default="box0" doc="the simulated user's goal: box0 | box1"/>
@@ -24,7 +24,7 @@
   <arg name="status_file" default="" doc="the trial supervisor writes whether the trials ran here (scripts/run_sim)"/>
   <arg name="results" default="$(find hybrid_sa)/results" doc="where trial data and bags go"/>
   <arg name="trial_name" default="$(eval '_'.join([arch, world.split('/')[-1][:-5] if world.endswith('.yaml') else world, input, goal, str(error)]))"
-       doc="the trial's file stem under results/series/ (a world given as a path: its file stem, hybrid_sa.world.world_stem)"/>
+       doc="the trial's file stem under results/series/ (a world given as a path: its file stem, hybrid_sa.protocol.world.world_stem)"/>
   <arg name="trials" default="" doc="several trials in one launch, 'goal:error ...' (run_experiments --batch); empty: one trial of goal and error"/>
   <arg name="obstacles" default="blocking" doc="blocking (physics) | ghost (the robot passes through, overlaps counted; thesis 3.5)"/>
   <arg name="ca_planar" default="false" doc="true: v_ca's z is zero (the thesis's planar CA); false: the CA passes its input's z"/>
@@ -42,7 +42,7 @@
   <!-- The arguments are checked before anything starts: a bad one ends roslaunch (exit 1) with
        "Invalid <arg> tag: 'sim.launch: <arg>:=<value>: valid ...'". `worlds` lists config/worlds/
        (a unit test keeps it so); a world given as a path to a .yaml is checked as a file by the nodes, and
-       every world as a scene by ur_control at its start (hybrid_sa.world_check: exit 2, the field named). Then
+       every world as a scene by ur_control at its start (hybrid_sa.sim.world_check: exit 2, the field named). Then
        the address (address_check.launch: no ROS_HOSTNAME or ROS_IP, no launch). -->
   <arg name="worlds" value="sim1_central sim1_side sim3 sim4 myo1 myo2 myo3 wall_over forearm_post cube_top sim3_mirror sim4_mirror gen00 gen01 gen02 gen03 gen04 gen05 gen06 gen07 gen08 gen09 gen10 gen11 gen12 gen13 gen14 gen15 gen16 gen17 gen18 gen19 gen20 gen21 gen22 gen23 held00 held01 held02 held03 held04 held05 held06 held07 held08 held09 held10 held11 dyn_slide05 dyn_slide10 dyn_slide20 dyn_appear dyn_removed"/>
   <arg name="operators" value="erratic slow steady"/>
@@ -91,7 +91,7 @@
   <arg name="with_ca" value="$(eval arch in ('direct', 'hybrid', 'hybrid_goal'))"/>
 
   <!-- Simulator, RGB-D camera and time. It waits for the goals and the first map before the first tick. -->
-  <node pkg="hybrid_sa" type="ur_control_node" name="ur_control" required="true">
+  <node pkg="hybrid_sa" type="ur_control" name="ur_control" required="true">
     <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="gui" value="$(arg gui)"/>
@@ -103,15 +103,15 @@
   </node>
 
   <!-- Perception: camera cloud -> OctoMap -> projected map; camera image -> AprilTag goals. -->
-  <node pkg="hybrid_sa" type="octomap_node" name="octomap">
+  <node pkg="hybrid_sa" type="octomap" name="octomap">
     <rosparam file="$(find hybrid_sa)/config/octomap.yaml" command="load"/>
   </node>
-  <node pkg="hybrid_sa" type="goal_detector_node" name="goal_detector">
+  <node pkg="hybrid_sa" type="goal_detector" name="goal_detector">
     <rosparam file="$(find hybrid_sa)/config/tags.yaml" command="load"/>
   </node>
 
   <!-- User input. -->
-  <node if="$(eval input.startswith('sim_'))" pkg="hybrid_sa" type="sim_input_node" name="sim_input">
+  <node if="$(eval input.startswith('sim_'))" pkg="hybrid_sa" type="sim_input" name="sim_input">
     <rosparam file="$(find hybrid_sa)/config/sim_input.yaml" command="load"/>
     <param name="mode" value="$(arg input)"/>
     <param name="world" value="$(arg world)"/>
@@ -122,7 +122,7 @@
   </node>
 
   <group if="$(eval input == 'myo')">
-    <node pkg="hybrid_sa" type="myo_control_node" name="myo_control" output="screen">
+    <node pkg="hybrid_sa" type="myo_control" name="myo_control" output="screen">
       <rosparam file="$(find hybrid_sa)/config/myo.yaml" command="load"/>
       <param name="planar" value="$(arg planar)"/>
       <remap from="myo/imu" to="$(arg myo_imu)"/>
@@ -134,7 +134,7 @@
       <remap from="myo/imu" to="$(arg myo_imu)"/>
       <remap from="myo/gesture" to="$(arg myo_gesture)"/>
     </node>
-    <!-- operator: a simulated person (hybrid_sa.operator_model) watches the gripper and moves the "armband". -->
+    <!-- operator: a simulated person (hybrid_sa.inputs.sim_operator) watches the gripper and moves the "armband". -->
     <node if="$(eval operator != '')" pkg="hybrid_sa" type="sim_operator" name="sim_operator">
       <rosparam file="$(find hybrid_sa)/config/sim_operator.yaml" command="load"/>
       <param name="profile" value="$(arg operator)"/>
@@ -152,21 +152,21 @@
   </node>
 
   <!-- Shared control (SC): goal prediction and assistance; w_sc from the blend (eq. 2.33). -->
-  <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc_node" name="sc">
+  <node if="$(arg with_sc)" pkg="hybrid_sa" type="sc" name="sc">
     <rosparam file="$(find hybrid_sa)/config/sc.yaml" command="load"/>
     <param name="profile" value="$(arg sc_profile)"/>
     <param name="wait_for_weights" value="$(arg blended)"/>
   </node>
 
   <!-- Collision avoidance (CA): its input is v_in in hybrid, v_sc in direct ("SC to CA"): ca_input. -->
-  <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca_node" name="ca">
+  <node if="$(arg with_ca)" pkg="hybrid_sa" type="ca" name="ca">
     <rosparam file="$(find hybrid_sa)/config/ca.yaml" command="load"/>
     <param name="planar" value="$(arg ca_planar)"/>
     <param name="goal_aware" value="$(eval arch == 'hybrid_goal')"/>
     <param name="ca_mode" value="$(arg ca_mode)"/>
     <remap if="$(eval ca_input == 'v_sc')" from="user/cmd_vel" to="/sc/cmd_vel"/>
   </node>
-  <node if="$(arg blended)" pkg="hybrid_sa" type="blend_node" name="blend">
+  <node if="$(arg blended)" pkg="hybrid_sa" type="blend" name="blend">
     <rosparam file="$(find hybrid_sa)/config/blend.yaml" command="load"/>
   </node>
 

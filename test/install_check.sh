@@ -28,7 +28,7 @@ env -i HOME="$HOME" PATH=/usr/local/bin:/usr/bin:/bin TMP="$tmp" VENV_BIN="$(dir
   export PATH=$VENV_BIN:$PATH ROS_HOSTNAME=localhost ROS_HOME=$TMP/ros_home
   case "$ROS_PACKAGE_PATH$PYTHONPATH" in *"'"$ROOT"'"*) echo "install-check: the checkout is on a path"; exit 1;; esac
   python3 - <<EOF
-import hybrid_sa, hybrid_sa.params as params, rospkg
+import hybrid_sa, hybrid_sa.protocol.params as params, rospkg
 share = rospkg.RosPack().get_path("hybrid_sa")
 assert hybrid_sa.__file__.startswith("$TMP/install/"), hybrid_sa.__file__
 assert params.CONFIG_DIR == "$TMP/install/share/hybrid_sa/config", params.CONFIG_DIR

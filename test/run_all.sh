@@ -14,7 +14,7 @@ bash test/run_rostests.sh 2>&1 | tee "$ros_log"
 ros=${PIPESTATUS[0]}
 bash test/install_check.sh
 install=$?
-python3 -m hybrid_sa.experiments.publish docs --check
+python3 -m hybrid_sa.campaigns.publish docs --check
 docs=$?
 grep -E '^(rostests: |rostest failure: |rostest near its time-limit: )' "$ros_log" || true
 echo "unit tests: $(tail -1 "$unit_log")"

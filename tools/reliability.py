@@ -3,7 +3,7 @@
 parameters, a rogue ca/clear, users' worlds; $HYBRID_SA_FAULTS_OUT) plus the launch-argument cases of
 test/unit/test_launch_args.py and the command-line cases of test/unit/test_command_lines.py, run here,
 into OUT.json (docs/results/reliability/cases.json); then docs/reliability.md is regenerated from it
-(hybrid_sa.experiments.pages.fault_matrix, make docs). Usage: reliability.py FAULTS.jsonl OUT.json, or
+(hybrid_sa.campaigns.pages.fault_matrix, make docs). Usage: reliability.py FAULTS.jsonl OUT.json, or
 reliability.py --keep-faults OUT.json (make reliability-args): the fault rostests' rows kept from OUT.json as
 they were last measured, the launch-argument and command-line cases (seconds, no master) run again."""
 import json
@@ -12,8 +12,8 @@ import re
 import sys
 import tempfile
 
-from hybrid_sa.experiments.pages import verdicts
-from hybrid_sa.experiments.publish import write_docs
+from hybrid_sa.campaigns.pages import verdicts
+from hybrid_sa.campaigns.publish import write_docs
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "test", "unit"))

@@ -1,4 +1,4 @@
-# Calibration (Optuna TPE, seeded; hybrid_sa.calibration): is there a region of the plausible box
+# Calibration (Optuna TPE, seeded; hybrid_sa.campaigns.calibration): is there a region of the plausible box
 # (morris.yaml's factors and ranges) where every chapter-3 finding holds at once? Searched on the Morris
 # screening's trials (one a cell: box0 at error +2; counts scaled to that subset), the 3 best validated on
 # trials the search never ran: the other goal at the mirrored error (box1, -2), the same goal with the

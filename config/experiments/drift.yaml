@@ -1,4 +1,4 @@
-# The drift check (make drift-check, CI; hybrid_sa.experiments.publish drift): these published trials
+# The drift check (make drift-check, CI; hybrid_sa.campaigns.publish drift): these published trials
 # are rerun on the in-process engine and each trials.csv row is compared with its row in
 # docs/results/<suite>/trials.csv, every column but the provenance id, exactly (lockstep trials are
 # deterministic; the rows hold floats at a fixed precision). Chosen to cross sims, architectures,

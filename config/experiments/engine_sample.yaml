@@ -1,4 +1,4 @@
-# The engines' equality sample (make engine-check, CI; hybrid_sa.experiments.engine_check): every
+# The engines' equality sample (make engine-check, CI; hybrid_sa.campaigns.engine_check): every
 # architecture, sims 1-4 under both protocols, a generated passage world, the volumetric CA and the live map
 # with a moving obstacle, a few goals and error indices each. The same trials as suites thesis, physical,
 # passages, volumetric and dynamic.

@@ -12,7 +12,7 @@
 # obstacle's side; its size varies with epsilon (3.5-10.5 deg: 7-21 deg). Chosen for cost (issue 31: a
 # screening of r >= 10 in 2 hours here): the thesis's 10 trials a cell (2 goals x 5 errors) would be 10 x
 # this. The error turned towards the other goal, and box1, are not screened. Failures/timeouts findings
-# are judged on counts scaled to that subset (hybrid_sa.sensitivity.subset_findings): one trial a cell
+# are judged on counts scaled to that subset (hybrid_sa.campaigns.sensitivity.subset_findings): one trial a cell
 # stands for the cell's ten.
 # Cost: 32 factors, r = 10: 330 points x 16 trials; `run_experiments sensitivity morris --list` prints
 # the estimate; `--limit N` runs the first N points, i.e. N / 33 trajectories, and the analysis uses the

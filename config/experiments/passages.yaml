@@ -1,6 +1,6 @@
 # Suite `passages` (issue 18): every SC architecture and the goal-aware hybrid (hybrid_goal,
-# hybrid_sa.goal_aware) over the thesis's worlds, their mirror images (y -> -y: box0 on the right) and
-# 24 seeded passage worlds (hybrid_sa.passages, seed 18: scripts/make_passage_worlds), physical protocol
+# hybrid_sa.control.goal_aware) over the thesis's worlds, their mirror images (y -> -y: box0 on the right) and
+# 24 seeded passage worlds (hybrid_sa.campaigns.passages, seed 18: scripts/make_passage_worlds), physical protocol
 # (obstacles block, the CA passes z through) and the thesis's (the *_ghost sims). The user of sim3/sim4
 # (re-aimed every 2 s, not attracted) everywhere: the one schedule that is neither held past the goal
 # (sim1) nor re-aimed every tick (sim2), and the one under which the passage worlds of the thesis were run. `none` (No Assist) runs too: the
@@ -53,7 +53,7 @@ experiments:
       gen23: [none, sc, direct, hybrid, hybrid_goal]
   # The thesis's protocol (suite `thesis`): obstacles do not block, every overlap counts as a collision,
   # v_ca's z is zero, the gripper starts 8 cm below the targets. Same worlds and users;
-  # hybrid_sa.passages_report tells the two protocols apart by the _ghost suffix.
+  # hybrid_sa.campaigns.passages_report tells the two protocols apart by the _ghost suffix.
   - sim: thesis_worlds_ghost
     input: sim_periodic
     sc_profile: not_attracted

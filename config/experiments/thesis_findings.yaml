@@ -1,8 +1,8 @@
 # What chapter 3 of the thesis found (3.4-3.5) and the values it does not give; the report of
-# run_experiments (hybrid_sa.findings) compares every suite's trials with the first and tabulates
+# run_experiments (hybrid_sa.campaigns.findings) compares every suite's trials with the first and tabulates
 # the second with the values the configuration holds at report time.
 #
-# findings: one row each. `measure` names how the run is measured (hybrid_sa.findings.MEASURES),
+# findings: one row each. `measure` names how the run is measured (hybrid_sa.campaigns.findings.MEASURES),
 # the other keys are its arguments; the verdict (reproduced / not reproduced / holds by construction
 # of the protocol / not run) is decided by the rule each measure documents and by `by_construction`.
 #

@@ -1,4 +1,4 @@
-# An erratic operator (hybrid_sa.operator_model; units and ranges: param_schema.OPERATOR_PROFILE):
+# An erratic operator (hybrid_sa.inputs.sim_operator; units and ranges: param_schema.OPERATOR_PROFILE):
 # large aiming errors re-drawn often, under-damped quick arm, visible tremor, little anticipation.
 description: impatient and imprecise, overshoots, large tremor, misjudges depth
 reaction_delay_s: 0.3

@@ -1,4 +1,4 @@
-# A slow, cautious operator (hybrid_sa.operator_model; units and ranges: param_schema.OPERATOR_PROFILE).
+# A slow, cautious operator (hybrid_sa.inputs.sim_operator; units and ranges: param_schema.OPERATOR_PROFILE).
 description: cautious and slow to react, small arm movements, keeps far from obstacles
 reaction_delay_s: 0.45
 prediction: 0.6

@@ -1,4 +1,4 @@
-# A steady, practised operator (the MYO study's simulated participant; hybrid_sa.operator_model).
+# A steady, practised operator (the MYO study's simulated participant; hybrid_sa.inputs.sim_operator).
 # Units and ranges: param_schema.OPERATOR_PROFILE. None of these values comes from the thesis (it
 # reports no human model): they are ordinary human-motor figures, chosen once and not tuned.
 description: practised and calm, anticipates well, small aiming error

@@ -1,7 +1,7 @@
 # A post only the forearm would hit (issue 19): on the straight way to box1 the grasp centre passes it at
 # 0.09 m in the plane (outside the inscribed radius, inside the inflation: the planar CA only pays a graded
 # cost), while the forearm, trailing the wrist on the robot's right, sweeps through its top (0.32 m; forearm
-# spheres' bottom about 0.25-0.29 m there: hybrid_sa.arm_model FK along that line).
+# spheres' bottom about 0.25-0.29 m there: hybrid_sa.control.arm_model FK along that line).
 # Dimensions and frames: see sim1_central.yaml; made for the volumetric CA (issue 19, config/experiments/volumetric.yaml).
 name: forearm_post
 table: {center: [0.6, 0.0, -0.025], size: [1.6, 1.6, 0.05], height: 0.75}   # box; top face z = 0

@@ -1,5 +1,5 @@
 # sim1/sim2, central configuration (thesis Fig. 3.4 left): one hexagonal prism between the gripper's
-# start and the two cubes, near the table's centre line. Frames: hybrid_sa/world.py (origin on the
+# start and the two cubes, near the table's centre line. Frames: hybrid_sa/protocol/world.py (origin on the
 # table top under the UR10 base, x away from the robot, y left, z up; positions are body centres).
 # Dimensions (shared by every world): table 1.6 x 1.6 m, top at z = 0, 0.75 m above the floor, the
 # UR10 base at x = 0 on it (reach 1.3 m). Cubes 0.07 m with their tag36h11 on the whole top face

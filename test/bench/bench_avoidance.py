@@ -5,7 +5,7 @@ every comparison is between equal results: one Python iteration per trajectory w
 trajectory's 20 points (Costmap2D.cost_at per trajectory), and a pure-Python one with a scalar cost
 lookup per point (the fastest loop). The issue's targets: one CA
 decision median <= 1 ms on a 2 m x 2 m map at 1 cm and >= 20x faster than the loop; the blend
-<= 20 us; the 60 Hz tick budget is 16.7 ms. hybrid_goal's CA (hybrid_sa.goal_aware, issue 18): its decision
+<= 20 us; the 60 Hz tick budget is 16.7 ms. hybrid_goal's CA (hybrid_sa.control.goal_aware, issue 18): its decision
 where it re-chooses (the thesis's evaluation, then eq. G.3-G.6) at the mouth of gen00's gap, and its goal
 fields and descent steps (eq. G.1-G.2, once per costmap), on the world's own costmap.
 """
@@ -13,13 +13,13 @@ import math
 
 import numpy as np
 
-from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.blend import blend, ca_weight, intervention_angle
-from hybrid_sa.costmap import INSCRIBED, Costmap2D
-from hybrid_sa.goal_aware import GoalAwareAvoidance
-from hybrid_sa.params import load_defaults
-from hybrid_sa.passages import world_costmap
-from hybrid_sa.world import load_world
+from hybrid_sa.control.avoidance import SafeVelocitySampler
+from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
+from hybrid_sa.control.costmap import INSCRIBED, Costmap2D
+from hybrid_sa.control.goal_aware import GoalAwareAvoidance
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.campaigns.passages import world_costmap
+from hybrid_sa.protocol.world import load_world
 
 CA = load_defaults("ca")
 BLEND = load_defaults("blend")

@@ -15,8 +15,8 @@ import statistics
 import tempfile
 import time
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.experiments import runner
+from hybrid_sa.campaigns.suite import Trial, load_suite
+from hybrid_sa.campaigns import runner
 
 TRIAL = ["arch:=hybrid", "world:=sim3", "input:=sim_periodic", "goal:=box1", "error:=1", "obstacles:=ghost",
          "ca_planar:=true", "start_z:=0.04"]      # thesis sim3, Hybrid: every stage of the chain works
@@ -46,17 +46,17 @@ def _trials(out, extra=()):
 
 def floor():
     """The floor's stages of one trial, timed at each call: {stage: [s]}."""
-    from hybrid_sa.ros import blend_node
+    from hybrid_sa.ros import blend
     stages = {k: [] for k in ("simulator tick", "SC", "CA", "blend", "user")}
     with tempfile.TemporaryDirectory() as out:
         trials = _trials(out)
         sim = trials.sim.sim
         sim.tick = _timed(stages["simulator tick"], sim.tick)
         trials.user.user.step = _timed(stages["user"], trials.user.user.step)
-        saved = {n: getattr(blend_node, n) for n in ("intervention_angle", "ca_weight", "blend")}
+        saved = {n: getattr(blend, n) for n in ("intervention_angle", "ca_weight", "blend")}
         blend_samples = []
         for name, fn in saved.items():
-            setattr(blend_node, name, _timed(blend_samples, fn))
+            setattr(blend, name, _timed(blend_samples, fn))
         trials.ca.sampler.evaluate = _timed(stages["CA"], trials.ca.sampler.evaluate)
         trials.sc.shared.step = _timed(stages["SC"], trials.sc.shared.step)   # one SharedControl per trial
         try:
@@ -64,7 +64,7 @@ def floor():
                 pass
         finally:
             for name, fn in saved.items():
-                setattr(blend_node, name, fn)
+                setattr(blend, name, fn)
             trials.close()
         stages["blend"] = [sum(blend_samples[i:i + 3]) for i in range(0, len(blend_samples) - 2, 3)]
     measured["floor"] = {k: statistics.median(v) for k, v in stages.items() if v}
@@ -108,7 +108,7 @@ def resets():
 
 def graph_ticks():
     """The same trial through sim.launch: the supervisor's ticking wall time per tick (one sample)."""
-    trial = ex.Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 1, "not_attracted",
+    trial = Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 1, "not_attracted",
                      (("ca_planar", "true"), ("obstacles", "ghost"), ("start_z", "0.04")))
     with tempfile.TemporaryDirectory() as out:
         ((row, timing),) = runner.run_trials([trial], out, wall_timeout=120)
@@ -122,7 +122,7 @@ def suite_wall(engine):
     def run():
         with tempfile.TemporaryDirectory() as out:
             start = time.monotonic()
-            rows, _ = runner.run_suite(ex.load_suite("thesis"), out, jobs=2, progress=False, engine=engine)
+            rows, _ = runner.run_suite(load_suite("thesis"), out, jobs=2, progress=False, engine=engine)
             wall = time.monotonic() - start
         if any(r["status"] != "ok" for r in rows):
             raise RuntimeError("thesis on %s: %d trial(s) did not run" % (engine, sum(r["status"] != "ok" for r in rows)))

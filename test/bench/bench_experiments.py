@@ -9,8 +9,14 @@ import importlib.util
 import os
 import tempfile
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.trial import write_series_csv
+from hybrid_sa.campaigns.report import analyse
+
+from hybrid_sa.campaigns.results import write_trials_csv
+
+from hybrid_sa.campaigns.runner import run_trials
+
+from hybrid_sa.campaigns.suite import load_suite, select
+from hybrid_sa.protocol.trial import write_series_csv
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -26,11 +32,11 @@ def _unit_helpers():
 def _analysis_setup():
     helpers = _unit_helpers()
     root = tempfile.mkdtemp(prefix="bench_experiments_")
-    suite = ex.load_suite("thesis")
+    suite = load_suite("thesis")
     out_dir = os.path.join(root, "thesis")
     os.makedirs(os.path.join(out_dir, "series"))
     rows = helpers.synthetic_rows()
-    ex.write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
+    write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
     import numpy as np
     rng = np.random.default_rng(0)
     for r in rows:
@@ -42,8 +48,8 @@ def _analysis_setup():
 def benchmarks():
     root = _analysis_setup()
     yield ("experiments: analyse 160 trials (figures + report)", "< 30 s",
-           lambda: ex.analyse("thesis", root), 1)
-    trial = ex.select(ex.load_suite("smoke")["trials"], {"arch": {"hybrid"}})[0]
+           lambda: analyse("thesis", root), 1)
+    trial = select(load_suite("smoke")["trials"], {"arch": {"hybrid"}})[0]
     out = tempfile.mkdtemp(prefix="bench_trial_")
     yield ("experiments: one smoke trial via sim.launch (wall)", "reference: start-up + 1 trial (the suite runs 10 per launch)",
-           lambda: ex.run_trials([trial], out, wall_timeout=120), 2)
+           lambda: run_trials([trial], out, wall_timeout=120), 2)

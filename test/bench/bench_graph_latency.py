@@ -27,7 +27,7 @@ import tempfile
 import threading
 import time
 
-from hybrid_sa.ports import free_port
+from hybrid_sa.protocol.ports import free_port
 
 TICKS = 1200            # measured ticks (20 s of sim time at 60 Hz), after WARMUP
 WARMUP = 60             # first ticks left out (start-up: caches, the CA's first map)

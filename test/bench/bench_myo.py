@@ -3,9 +3,9 @@ import math
 
 import numpy as np
 
-from hybrid_sa.keyboard import KeyboardCommand
-from hybrid_sa.myo import MyoController, quaternion_from_euler
-from hybrid_sa.params import load_defaults
+from hybrid_sa.inputs.keyboard_teleop import KeyboardCommand
+from hybrid_sa.inputs.myo_control import MyoController, quaternion_from_euler
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.visualization import Trail
 
 

@@ -19,16 +19,16 @@ import pybullet
 import rospy
 import yaml
 
-from hybrid_sa.occupancy import OccupancyMap, filter_cloud
-from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
-from hybrid_sa.ros.octomap_node import OctomapStage
+from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud
+from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
+from hybrid_sa.ros.octomap import OctomapStage
 from hybrid_sa.ros.sensors import xyz_to_cloud
-from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description
+from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.pinhole import depth_to_points, intrinsics
-from hybrid_sa.tag_pose import TagDetector, rgb_to_grey, tag_pose
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
+from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey, tag_pose
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)

@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from hybrid_sa.assistance import AssistancePolicy
-from hybrid_sa.prediction import GoalPredictor, HuberCost, target_geometry
+from hybrid_sa.control.assistance import AssistancePolicy
+from hybrid_sa.control.prediction import GoalPredictor, HuberCost, target_geometry
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
 M_FAR, M_CLOSE, ROBOT_MULT, NEAR, MAX_PROB = 1.0, 1.0, 40.0, 0.02, 0.99

@@ -1,5 +1,5 @@
 """Simulation speed: one control tick of the PyBullet core, one camera frame + cloud, and lockstep
-ticks through ROS (ur_control_node answered by a trivial command source in this process).
+ticks through ROS (ur_control answered by a trivial command source in this process).
 
 The ROS benchmark starts its own master on a free port and the node, and stops both at exit.
 """
@@ -11,8 +11,8 @@ import time
 
 import numpy as np
 
-from hybrid_sa.params import load_defaults
-from hybrid_sa.ports import free_port
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.ports import free_port
 from hybrid_sa.sim.simulation import Simulation
 
 ROS_TICKS = 600
@@ -33,7 +33,7 @@ def core_benchmarks():
 
 
 class RosTicks:
-    """roscore + ur_control_node on a free port; fn() = ROS_TICKS lockstep ticks answered with zero."""
+    """roscore + ur_control on a free port; fn() = ROS_TICKS lockstep ticks answered with zero."""
 
     def __init__(self):
         port = free_port()
@@ -51,7 +51,7 @@ class RosTicks:
         import rospy
         rospy.set_param("/use_sim_time", True)
         rospy.set_param("/lockstep", True)
-        self.procs.append(subprocess.Popen(["rosrun", "hybrid_sa", "ur_control_node"], env=env,
+        self.procs.append(subprocess.Popen(["rosrun", "hybrid_sa", "ur_control"], env=env,
                                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                            start_new_session=True))
         from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -94,5 +94,5 @@ class RosTicks:
 def benchmarks():
     yield from core_benchmarks()
     ros = RosTicks()
-    yield ("ros: %d lockstep ticks, ur_control_node <-> command source" % ROS_TICKS,
+    yield ("ros: %d lockstep ticks, ur_control <-> command source" % ROS_TICKS,
            "< 1000 ms (>= 600 ticks/s)", ros.run, 3)

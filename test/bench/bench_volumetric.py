@@ -8,16 +8,16 @@ arm check has work to do (candidates that swing the forearm into the post fail),
 """
 import numpy as np
 
-from hybrid_sa.arm_model import ArmModel
-from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.costmap import Costmap2D
-from hybrid_sa.goal_aware import GoalAwareAvoidance
-from hybrid_sa.occupancy import OccupancyMap, filter_cloud
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.arm_model import ArmModel
+from hybrid_sa.control.avoidance import SafeVelocitySampler
+from hybrid_sa.control.costmap import Costmap2D
+from hybrid_sa.control.goal_aware import GoalAwareAvoidance
+from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, dls_joint_velocity, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
-from hybrid_sa.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler
+from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler
 
 CA = load_defaults("ca")
 OCTOMAP = load_defaults("octomap")

@@ -23,16 +23,16 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_volumetric as bv  # noqa: E402
-from hybrid_sa.arm_model import ArmModel  # noqa: E402
-from hybrid_sa.avoidance import SafeVelocitySampler  # noqa: E402
-from hybrid_sa.costmap import Costmap2D  # noqa: E402
-from hybrid_sa.goal_aware import GoalAwareAvoidance  # noqa: E402
-from hybrid_sa.occupancy import OccupancyMap, filter_cloud  # noqa: E402
-from hybrid_sa.params import load_defaults  # noqa: E402
+from hybrid_sa.control.arm_model import ArmModel  # noqa: E402
+from hybrid_sa.control.avoidance import SafeVelocitySampler  # noqa: E402
+from hybrid_sa.control.costmap import Costmap2D  # noqa: E402
+from hybrid_sa.control.goal_aware import GoalAwareAvoidance  # noqa: E402
+from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud  # noqa: E402
+from hybrid_sa.protocol.params import load_defaults  # noqa: E402
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL  # noqa: E402
 from hybrid_sa.sim.robot import cmeel_share, dls_joint_velocity, robot_urdf  # noqa: E402
 from hybrid_sa.sim.simulation import Simulation  # noqa: E402
-from hybrid_sa.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler  # noqa: E402
+from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler  # noqa: E402
 
 CA, VOL = bv.CA, bv.VOL
 WORLDS = ("forearm_post", "sim1_central")

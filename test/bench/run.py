@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """make bench: runs every test/bench/bench_*.py, prints a table, writes it to docs/results/benchmarks/
-bench.json and regenerates docs/benchmarks.md's block from it (hybrid_sa.experiments.pages.benchmarks).
+bench.json and regenerates docs/benchmarks.md's block from it (hybrid_sa.campaigns.pages.benchmarks).
 
 A benchmark module defines benchmarks(), yielding (name, target, fn, repeats): fn() is timed
 `repeats` times after one warm-up call; target is the speed goal as text (e.g. "< 16.7 ms, 60 Hz"), or
@@ -62,7 +62,7 @@ def main(only=()):
     table = "\n".join(lines)
     print("\n" + table)
     if not only:
-        from hybrid_sa.experiments.publish import write_docs
+        from hybrid_sa.campaigns.publish import write_docs
         path = os.path.join(ROOT, "docs", "results", "benchmarks", "bench.json")
         os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, "w") as f:

@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-from hybrid_sa.engines import LOOPBACK_ENV
+from hybrid_sa.campaigns.engines import LOOPBACK_ENV
 
 SPEC = "sweep_bench"
 STORE = 80 * 1024 ** 2

@@ -22,7 +22,7 @@
     <param name="world" value="$(arg world)"/>
     <remap from="ur/cmd_vel" to="/user/cmd_vel"/>
   </node>
-  <node pkg="hybrid_sa" type="sim_input_node" name="sim_input">
+  <node pkg="hybrid_sa" type="sim_input" name="sim_input">
     <rosparam file="$(find hybrid_sa)/config/sim_input.yaml" command="load"/>
     <param name="mode" value="$(arg input)"/>
     <param name="world" value="$(arg world)"/>

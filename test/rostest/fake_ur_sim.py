@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
-"""Plays ur_control_node's role in the trial tests: a kinematic gripper at 60 Hz in lockstep.
+"""Plays ur_control's role in the trial tests: a kinematic gripper at 60 Hz in lockstep.
 
 Per tick k: /clock = k/60 s, ur/contacts for every world cylinder/prism the gripper (a vertical
 cylinder of radius GRIPPER_RADIUS) overlaps, ur/gripper_pose stamped with the tick; then it waits
 for ur/cmd_vel stamped with that tick (CMD_TIMEOUT wall s, else zero) and integrates x += v/60.
 It starts at the world's gripper_start (the height of the cube targets, so a planar user can
 succeed without SC). No physics: it passes through obstacles, which is what lets a test predict every tick offline.
-As ur_control_node with wait_for_trial (~wait_for_trial, default true): each tick also waits for the
+As ur_control with wait_for_trial (~wait_for_trial, default true): each tick also waits for the
 trial supervisor's trial/tick verdict, and the tick that ends the trial is the last until a ~reset.
 ~reset (hybrid_sa/ResetWorld) puts the gripper back at the start between two ticks and replies, as
-ur_control_node does, with the first tick after it (resume).
+ur_control does, with the first tick after it (resume).
 """
 import threading
 import time
@@ -23,7 +23,7 @@ from hybrid_sa.msg import Contact, TrialTick
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.ros.tick import tick_publisher
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 
 RATE = 60.0
 GRIPPER_RADIUS = 0.04
@@ -60,7 +60,7 @@ class FakeUrSim:
         self.subscribers = int(rospy.get_param("~subscribers", 2))  # of ur/gripper_pose before tick 1
         self.cond = threading.Condition()
         self.cmds = {}
-        # synchronous, as ur_control_node's: a queued publisher drops ticks for a subscriber that lags
+        # synchronous, as ur_control's: a queued publisher drops ticks for a subscriber that lags
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
         self.contact_pub = tick_publisher("ur/contacts", Contact)

@@ -15,7 +15,7 @@ from rosgraph_msgs.msg import Clock
 from hybrid_sa.ros.conversions import array_to_twist, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.tick import TickInputs
-from hybrid_sa.validation import frame_problem, velocity_problem
+from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 
 
 def tick_source():

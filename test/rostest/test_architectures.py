@@ -30,7 +30,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 
 from hybrid_sa.msg import BlendWeights, Contact, TrialResult
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 
 CASE = None                # set from ~case in __main__
 RESULT_WAIT = 70.0         # wall s for the trial's result (start-up ~3 s, a trial a few s on 2 cores)

@@ -12,20 +12,20 @@ from test_faults import record
 
 # (script, private parameter assignments, what its message must contain)
 CASES = [
-    ("ca_node", ["_inscribed_radius:=-0.07"], "inscribed_radius = -0.07; allowed: a number in (0.0, 0.5] m"),
-    ("ca_node", ["_samples:=abc"], "samples = 'abc'; allowed: a list of 2 items"),
-    ("ca_node", ["_inscribed_raduis:=0.07"], "inscribed_raduis = 0.07; allowed: no such parameter"),
-    ("sc_node", ["_max_speed:=-0.5"], "max_speed = -0.5; allowed: a number in (0.0, 2.0] m/s"),
-    ("blend_node", ["_timeout:=-0.25"], "timeout = -0.25; allowed: a number in (0.0, 5.0] s"),
-    ("blend_node", ["_timeout:=0.9"], "blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)"),
-    ("octomap_node", ["_resolution:=-0.01"], "resolution = -0.01; allowed: a number in [0.001, 1.0] m"),
-    ("ur_control_node", ["_tick_rate:=0"], "tick_rate = 0; allowed: a number in [1.0, 1000.0] Hz"),
+    ("ca", ["_inscribed_radius:=-0.07"], "inscribed_radius = -0.07; allowed: a number in (0.0, 0.5] m"),
+    ("ca", ["_samples:=abc"], "samples = 'abc'; allowed: a list of 2 items"),
+    ("ca", ["_inscribed_raduis:=0.07"], "inscribed_raduis = 0.07; allowed: no such parameter"),
+    ("sc", ["_max_speed:=-0.5"], "max_speed = -0.5; allowed: a number in (0.0, 2.0] m/s"),
+    ("blend", ["_timeout:=-0.25"], "timeout = -0.25; allowed: a number in (0.0, 5.0] s"),
+    ("blend", ["_timeout:=0.9"], "blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)"),
+    ("octomap", ["_resolution:=-0.01"], "resolution = -0.01; allowed: a number in [0.001, 1.0] m"),
+    ("ur_control", ["_tick_rate:=0"], "tick_rate = 0; allowed: a number in [1.0, 1000.0] Hz"),
     # bad_config.test sets /blend/max_speed 0.5: the graph's speed limits out of order
-    ("ur_control_node", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most sim/max_speed (0.4 m/s)"),
-    ("myo_control_node", ["_imu_frames:=[]"], "imu_frames = []; allowed: a list of at least 1 items"),
-    ("sim_input_node", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
+    ("ur_control", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most sim/max_speed (0.4 m/s)"),
+    ("myo_control", ["_imu_frames:=[]"], "imu_frames = []; allowed: a list of at least 1 items"),
+    ("sim_input", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
     # a stray word (rospy ignores it): every node refuses it in node_params, before its parameters
-    ("sim_input_node", ["sim_once"], "unexpected arguments sim_once: a node takes only remappings"),
+    ("sim_input", ["sim_once"], "unexpected arguments sim_once: a node takes only remappings"),
 ]
 
 

@@ -24,9 +24,9 @@ from nav_msgs.msg import OccupancyGrid
 from rosgraph_msgs.msg import Clock, Log
 from visualization_msgs.msg import MarkerArray
 
-from hybrid_sa.blend import blend, ca_weight, intervention_angle
+from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 
 BLEND = load_defaults("blend")

@@ -19,9 +19,9 @@ from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState, PointCloud2
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray, GoalBelief
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
-from hybrid_sa.ros.volumetric_ca import leaves_to_cloud
+from hybrid_sa.ros.volumetric import leaves_to_cloud
 from hybrid_sa.sim.robot import Robot
 
 RES = 0.01

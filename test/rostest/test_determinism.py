@@ -17,7 +17,7 @@ import rostest
 from geometry_msgs.msg import PoseStamped
 
 from hybrid_sa.msg import BlendWeights, GoalBelief, TrialResult
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 
 RESULT_WAIT = 75.0   # wall s for both results (start-up ~3-5 s, a trial ~1-3 s on 2 loaded cores)
 START = load_defaults("sim")["start_time"]

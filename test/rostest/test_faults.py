@@ -35,20 +35,20 @@ from rosgraph_msgs.msg import Log
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 from test_architectures import ArchitecturesTest, node_pid
 
 SIM, BLEND, CA, SC = (load_defaults(n) for n in ("sim", "blend", "ca", "sc"))
 TICK = 1.0 / SIM["tick_rate"]
 # node -> (script, the free-run freshness limit that stops the gripper when it dies [s sim], its name)
 NODES = {
-    "/ca": ("ca_node", BLEND["timeout"], "blend timeout"),
-    "/sc": ("sc_node", BLEND["timeout"], "blend timeout"),
-    "/blend": ("blend_node", SIM["stale_command"], "sim stale_command"),
-    "/sim_input": ("sim_input_node", min(CA["input_timeout"], SC["input_timeout"]), "CA/SC input_timeout"),
+    "/ca": ("ca", BLEND["timeout"], "blend timeout"),
+    "/sc": ("sc", BLEND["timeout"], "blend timeout"),
+    "/blend": ("blend", SIM["stale_command"], "sim stale_command"),
+    "/sim_input": ("sim_input", min(CA["input_timeout"], SC["input_timeout"]), "CA/SC input_timeout"),
 }
 # node -> what the log says when it died: (lockstep, free-run)
 DEAD_LOG = {

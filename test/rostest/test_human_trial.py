@@ -20,9 +20,9 @@ from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, SetBoolResponse
 
 from hybrid_sa.msg import TrialResult
-from hybrid_sa.params import load_defaults
-from hybrid_sa.trial import direction_changes, read_series_csv, world_goal
-from hybrid_sa.world import goal_target, load_world
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.trial import direction_changes, read_series_csv, world_goal
+from hybrid_sa.protocol.world import goal_target, load_world
 
 TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
 

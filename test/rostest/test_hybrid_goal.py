@@ -13,7 +13,7 @@ import rospy
 import rostest
 import yaml
 
-from hybrid_sa.trial import read_series_csv
+from hybrid_sa.protocol.trial import read_series_csv
 
 SUITE = {"name": "hybrid_goal_test", "experiments": [
     {"sim": "aimed", "input": "sim_periodic", "sc_profile": "not_attracted", "goals": ["box1"], "errors": [-1],

@@ -18,7 +18,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
 V = load_defaults("keyboard")["speed"]

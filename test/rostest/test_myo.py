@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """MYO control through the real graph: the shipped recording (config/recordings/myo_demo.csv, see its
-header) replayed by imu_replay drives myo_control_node; user/cmd_vel follows the commanded
+header) replayed by imu_replay drives myo_control; user/cmd_vel follows the commanded
 directions (in lockstep one per tick, stamped with it), a fist gives one user/pick, a stale IMU
 stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
 tap restarts control with the orientation of that moment as the neutral pose; another IMU (a frame
@@ -17,8 +17,8 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Empty, String
 
-from hybrid_sa.myo import quaternion_from_euler
-from hybrid_sa.params import load_defaults
+from hybrid_sa.inputs.myo_control import quaternion_from_euler
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
 V = load_defaults("myo")["speed"]

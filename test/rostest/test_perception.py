@@ -27,11 +27,11 @@ from std_srvs.srv import Empty, Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.msg import ClearRegion, GoalArray
-from hybrid_sa.occupancy import ProjectedMap, cell_centres
-from hybrid_sa.params import load_defaults
+from hybrid_sa.perception.occupancy import ProjectedMap, cell_centres
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.pinhole import depth_to_points, intrinsics
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)

@@ -16,14 +16,14 @@ import rostest
 from nav_msgs.msg import OccupancyGrid
 from std_srvs.srv import Empty
 
-from hybrid_sa import obstacle_motion
+from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.msg import ClearRegion, GoalArray
-from hybrid_sa.occupancy import ProjectedMap, cell_centres, inside_footprint
-from hybrid_sa.params import load_defaults
+from hybrid_sa.perception.occupancy import ProjectedMap, cell_centres, inside_footprint
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.world import available_worlds, load_world
+from hybrid_sa.protocol.world import available_worlds, load_world
 
 FIRST = "sim1_central"                     # the world perception_sim.test starts the simulator in
 OCTOMAP = load_defaults("octomap")

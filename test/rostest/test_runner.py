@@ -17,7 +17,8 @@ import unittest
 import rospy
 import rostest
 
-from hybrid_sa.experiments import COLUMNS, load_suite
+from hybrid_sa.campaigns.results import COLUMNS
+from hybrid_sa.campaigns.suite import load_suite
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKE = os.path.join(HERE, "fake_trial.launch")

@@ -13,7 +13,8 @@ import unittest
 import rospy
 import rostest
 
-from hybrid_sa.experiments import COLUMNS, load_suite
+from hybrid_sa.campaigns.results import COLUMNS
+from hybrid_sa.campaigns.suite import load_suite
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from test_runner import run  # noqa: E402  (the smoke test's way to call run_experiments)

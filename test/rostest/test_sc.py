@@ -21,7 +21,7 @@ from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import BlendWeights, Goal, GoalArray, GoalBelief, PickRequest
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, pose_to_position, twist_to_array
 
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down

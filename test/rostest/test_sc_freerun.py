@@ -9,7 +9,7 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from test_sc import GOOD_GOALS, X0, Graph, LogRecorder
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""sim_input_node answers each ur/gripper_pose with exactly one user/cmd_vel stamped with that tick,
+"""sim_input answers each ur/gripper_pose with exactly one user/cmd_vel stamped with that tick,
 equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and a warning,
 and the node keeps going. Held, it answers nothing; started with a new goal and start stamp (~start), it
 answers the tick that came meanwhile (when not older than the start) with the new goal."""
@@ -14,9 +14,9 @@ from rosgraph_msgs.msg import Log
 from std_srvs.srv import SetBool
 
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
-from hybrid_sa.sim_input import simulated_command
+from hybrid_sa.inputs.sim_input import simulated_command
 from hybrid_sa.srv import StartTrial
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 
 GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}
 BOX1 = GOALS["box1"]

@@ -12,8 +12,8 @@ import numpy as np
 import rospy
 import rostest
 
-from hybrid_sa.experiments import load_suite
-from hybrid_sa.trial import read_series_csv
+from hybrid_sa.campaigns.suite import load_suite
+from hybrid_sa.protocol.trial import read_series_csv
 
 EXPECTED = {"sc": ("v_in_x", "v_sc_x", "p_box1"), "direct": ("v_in_x", "v_sc_x", "v_ca_x", "p_box1"),
             "hybrid": ("v_in_x", "v_sc_x", "v_ca_x", "v_blend_x", "w_sc", "p_box1")}

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """run_experiments study sim-P01 on the real graph (each trial a roslaunch of sim.launch with the
-simulated operator driving myo_control_node in its own ROS master): two trials of part 1, their rows
+simulated operator driving myo_control in its own ROS master): two trials of part 1, their rows
 in trials.csv with participant and part, the supervisor's series, the plan, the report of 3.6 with
 its figures; a second run resumes with nothing left and rewrites no data; bad input exits 2."""
 import csv
@@ -12,7 +12,7 @@ import unittest
 import rospy
 import rostest
 
-from hybrid_sa.study import STUDY_COLUMNS
+from hybrid_sa.campaigns.study import STUDY_COLUMNS
 
 CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "study_tiny.yaml")
 

@@ -15,7 +15,7 @@ import unittest
 
 import rostest
 
-from hybrid_sa.engines import LOOPBACK_ENV
+from hybrid_sa.campaigns.engines import LOOPBACK_ENV
 
 os.environ[LOOPBACK_ENV] = "0"   # before ray is imported: the cluster's nodes on 127.0.0.1
 import ray  # noqa: E402

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A trial through the real sim_input_node and trial_supervisor on the kinematic fake simulator
+"""A trial through the real sim_input and trial_supervisor on the kinematic fake simulator
 ends exactly as the same user, monitor and contact model predict offline, tick for tick, and its
 TrialResult, JSON and time-series CSV agree; the JSON and the bag's sidecar carry the supervisor's
 provenance (this checkout's commit, the world's and the node YAMLs' hashes, the launch arguments)."""
@@ -15,12 +15,12 @@ import rospy
 import rostest
 
 from hybrid_sa.msg import TrialResult
-from hybrid_sa.params import CONFIG_DIR, load_defaults
-from hybrid_sa.provenance import code_state, sha256_file
-from hybrid_sa.sim_input import SimulatedUser
-from hybrid_sa.trial import (TrialMonitor, contact_episodes, direction_changes, read_series_csv,
+from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults
+from hybrid_sa.protocol.provenance import code_state, sha256_file
+from hybrid_sa.inputs.sim_input import SimulatedUser
+from hybrid_sa.protocol.trial import (TrialMonitor, contact_episodes, direction_changes, read_series_csv,
                              world_goal)
-from hybrid_sa.world import goal_target, load_world
+from hybrid_sa.protocol.world import goal_target, load_world
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fake_ur_sim  # noqa: E402  (the fake's own model: tick stamps, kinematics, contacts)

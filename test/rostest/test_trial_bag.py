@@ -17,8 +17,8 @@ import rosbag
 import rospy
 import rostest
 
-from hybrid_sa.ports import free_port
-from hybrid_sa.trial import read_series_csv
+from hybrid_sa.protocol.ports import free_port
+from hybrid_sa.protocol.trial import read_series_csv
 
 TICK_TOPICS = ("/ur/gripper_pose", "/tf", "/joint_states", "/user/cmd_vel", "/sc/cmd_vel", "/ca/cmd_vel",
                "/blend/cmd_vel", "/blend/weights")

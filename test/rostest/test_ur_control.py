@@ -22,7 +22,7 @@ from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
 from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.world import goal_target, load_world
+from hybrid_sa.protocol.world import goal_target, load_world
 
 WORLD = load_world("sim1_central")
 TICK = 1.0 / 60.0

@@ -17,8 +17,8 @@ from std_msgs.msg import Empty
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
-from hybrid_sa.params import load_defaults
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.world import load_world
 
 WORLD = load_world("sim1_central")
 SIM = load_defaults("sim")

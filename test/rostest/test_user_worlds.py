@@ -19,7 +19,7 @@ import rospy
 import rostest
 import yaml
 
-from hybrid_sa.params import config_path
+from hybrid_sa.protocol.params import config_path
 from test_faults import record
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
@@ -86,7 +86,7 @@ class UserWorldsTest(unittest.TestCase):
 
     def test_2_ur_control_refuses_an_unfit_world_started_directly(self):
         path = variant("on_goal", self.tmp)
-        run = subprocess.run(["rosrun", "hybrid_sa", "ur_control_node", "__name:=unfit", "_world:=" + path],
+        run = subprocess.run(["rosrun", "hybrid_sa", "ur_control", "__name:=unfit", "_world:=" + path],
                              capture_output=True, text=True, timeout=60)
         output = run.stdout + run.stderr
         message = line_with(output, "obstacles[2]: post overlaps goals[0] (box0)")

@@ -2,7 +2,7 @@
 
 For tests and benchmarks of the perception that must run without the simulator (test-only code: the
 unit tests get test/support/ on sys.path from conftest.py, rostests and benchmarks add it themselves). The camera model
-(frames, K, back-projection) is hybrid_sa.pinhole's.
+(frames, K, back-projection) is hybrid_sa.perception.pinhole's.
 """
 import numpy as np
 

@@ -5,8 +5,8 @@ import os
 
 import yaml
 
-from hybrid_sa.params import load_yaml
-from hybrid_sa.world import world_path
+from hybrid_sa.protocol.params import load_yaml
+from hybrid_sa.protocol.world import world_path
 
 
 def _goal_far(w):

@@ -1,4 +1,4 @@
-"""The arm's spheres and kinematics from the URDF (hybrid_sa.arm_model) against PyBullet on the same URDF,
+"""The arm's spheres and kinematics from the URDF (hybrid_sa.control.arm_model) against PyBullet on the same URDF,
 and descriptions that cannot be approximated."""
 import os
 import xml.etree.ElementTree as ET
@@ -7,8 +7,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from hybrid_sa.arm_model import ArmModel, ArmModelError, bounding_spheres, geometry_points, read_stl, resolve_file_uri
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.arm_model import ArmModel, ArmModelError, bounding_spheres, geometry_points, read_stl, resolve_file_uri
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.robot import ARM_JOINTS, Robot, cmeel_share, dls_joint_velocity, robot_urdf
 
 CA = load_defaults("ca")["volumetric"]

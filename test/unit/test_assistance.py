@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from hybrid_sa.assistance import AssistancePolicy, SharedControl, select_profile, threshold_reached
-from hybrid_sa.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
-from hybrid_sa.params import load_defaults
-from hybrid_sa.prediction import GoalPredictor, HuberCost, target_geometry
+from hybrid_sa.control.assistance import AssistancePolicy, SharedControl, select_profile, threshold_reached
+from hybrid_sa.protocol.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.control.prediction import GoalPredictor, HuberCost, target_geometry
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
 BOX0 = np.array([0.95, 0.25, 0.09])

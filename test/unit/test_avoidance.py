@@ -2,9 +2,9 @@
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.costmap import Costmap2D
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.avoidance import SafeVelocitySampler
+from hybrid_sa.control.costmap import Costmap2D
+from hybrid_sa.protocol.params import load_defaults
 
 CA = load_defaults("ca")
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")

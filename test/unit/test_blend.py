@@ -4,8 +4,8 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from hybrid_sa.blend import blend, ca_weight, intervention_angle
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
+from hybrid_sa.protocol.params import load_defaults
 
 BLEND = load_defaults("blend")
 K, THRESH, H = BLEND["k"], BLEND["alpha_thresh"], BLEND["h"]

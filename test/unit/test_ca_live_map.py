@@ -5,8 +5,8 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
 
-from hybrid_sa.params import load_defaults
-from hybrid_sa.ros.ca_node import CollisionAvoidanceStage
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.ros.ca import CollisionAvoidanceStage
 
 
 def grid(stamp, blocked=False):

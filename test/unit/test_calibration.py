@@ -1,4 +1,4 @@
-"""Calibration (hybrid_sa.calibration, Optuna): the spec's checks before anything starts, Optuna's params
+"""Calibration (hybrid_sa.campaigns.calibration, Optuna): the spec's checks before anything starts, Optuna's params
 mapped to sweep points, and the search on the local pool with a stand-in batch: told objectives, the best
 validated on held-out trials (mirrored worlds), resume from the RDB storage, the report labelled calibration."""
 import os
@@ -6,8 +6,8 @@ import os
 import pytest
 import yaml
 
-from hybrid_sa import calibration, sweep
-from hybrid_sa.engines import LocalEngine
+from hybrid_sa.campaigns import calibration, sweep
+from hybrid_sa.campaigns.engines import LocalEngine
 
 pytest.importorskip("optuna")
 pytest.importorskip("SALib")

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from hybrid_sa.costmap import Costmap2D, cell_distance, occupancy_from_costs
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.costmap import Costmap2D, cell_distance, occupancy_from_costs
+from hybrid_sa.protocol.params import load_defaults
 
 # One lethal cell at the centre of a 9x9 map, resolution 0.25 m, inscribed 0.25 m, inflation 1.0 m
 # (4 cells), cost_scaling_factor 2: cost = 254 at d = 0, 253 for d·res <= 0.25, else

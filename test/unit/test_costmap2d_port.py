@@ -37,8 +37,8 @@ import numpy as np
 import pytest
 from scipy.ndimage import distance_transform_edt
 
-from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, Costmap2D, interpret_occupancy
-from hybrid_sa.params import load_defaults
+from hybrid_sa.control.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, Costmap2D, interpret_occupancy
+from hybrid_sa.protocol.params import load_defaults
 
 COST_SCALING_FACTOR = 1.0   # inflation_tests.launch: <param name="inflation/cost_scaling_factor" value="1" />
 
@@ -283,7 +283,7 @@ def test_ten_by_ten_master_map_is_the_one_drawn_in_obstacle_tests():
     assert static[4, :2].tolist() == [NO_INFORMATION] * 2   # the 179 pixels, unknown in the static layer
 
 
-# --- Where we differ from costmap_2d on purpose (hybrid_sa.costmap module docstring) ---
+# --- Where we differ from costmap_2d on purpose (hybrid_sa.control.costmap module docstring) ---
 
 CA = load_defaults("ca")
 # resolution, (inscribed_radius, inflation_radius, cost_scaling_factor)

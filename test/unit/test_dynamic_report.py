@@ -1,8 +1,8 @@
-"""The dynamic suite's report (hybrid_sa.dynamic_report): the clearance to a moving obstacle from a series."""
+"""The dynamic suite's report (hybrid_sa.campaigns.dynamic_report): the clearance to a moving obstacle from a series."""
 import numpy as np
 
-from hybrid_sa import dynamic_report as dr
-from hybrid_sa.world import load_world
+from hybrid_sa.campaigns import dynamic_report as dr
+from hybrid_sa.protocol.world import load_world
 
 
 def series_at(points, t):

@@ -8,10 +8,10 @@ import itertools
 import numpy as np
 import pytest
 
-from hybrid_sa import world_check as wc
-from hybrid_sa.params import load_defaults
+from hybrid_sa.sim import world_check as wc
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.simulation import ABSENT, Simulation
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 
 SLIDERS = {"dyn_slide05": 0.05, "dyn_slide10": 0.10, "dyn_slide20": 0.20}
 EVENTS = {"dyn_appear": "appear", "dyn_removed": "remove"}
@@ -120,8 +120,8 @@ def test_the_prism_appears_or_goes_at_one_second(sim, name):
 
 
 def test_the_draft_suite_runs_each_architecture_in_each_world_on_both_maps():
-    from hybrid_sa import experiments as ex
-    trials = ex.load_suite("dynamic")["trials"]
+    from hybrid_sa.campaigns.suite import load_suite
+    trials = load_suite("dynamic")["trials"]
     assert len(trials) == 40 and len({t.trial_id for t in trials}) == 40
     assert {t.world for t in trials} == set(SLIDERS) | set(EVENTS)
     assert {(t.goal, t.error_index, t.input) for t in trials} == {("box0", 0, "sim_periodic")}

@@ -7,9 +7,9 @@ import shutil
 
 import pytest
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.experiments import engine_check, runner
-from hybrid_sa.experiments.results import COLUMNS
+from hybrid_sa.campaigns.suite import ARCH_ORDER, load_suite
+from hybrid_sa.campaigns import engine_check, runner
+from hybrid_sa.campaigns.results import COLUMNS
 
 TRIAL = "sim3-sim3-hybrid-box0-e+1"
 
@@ -62,9 +62,9 @@ def test_a_missing_series_or_row_is_a_difference(tmp_path):
 
 
 def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocols_passages_volumetric_and_live():
-    trials = ex.load_suite("engine_sample")["trials"]
+    trials = load_suite("engine_sample")["trials"]
     assert len(trials) >= 12
-    assert {t.arch for t in trials} == set(ex.ARCH_ORDER)
+    assert {t.arch for t in trials} == set(ARCH_ORDER)
     extras = [dict(t.launch_extra) for t in trials]
     thesis = [t for t, e in zip(trials, extras) if e.get("obstacles") == "ghost"]
     physical = [t for t, e in zip(trials, extras) if not e]
@@ -78,7 +78,7 @@ def test_the_equality_sample_covers_every_architecture_sims_1_to_4_both_protocol
 
 
 def test_an_unknown_engine_a_custom_launch_or_bags_are_refused_before_any_trial():
-    trials = ex.load_suite("smoke")["trials"][:1]
+    trials = load_suite("smoke")["trials"][:1]
     assert "unknown engine 'fast'; engines: graph, inproc" in runner.engine_problem("fast", trials)
     assert runner.engine_problem("graph", trials, ("my_pkg", "my.launch"), record=True) is None
     assert "custom launch (my_pkg my.launch)" in runner.engine_problem("inproc", trials, ("my_pkg", "my.launch"))
@@ -166,7 +166,7 @@ def test_the_first_clouds_map_is_memoised_on_everything_it_reads():
     import numpy as np
     import rospy
     from hybrid_sa.ros import inproc
-    from hybrid_sa.ros.octomap_node import OctomapStage
+    from hybrid_sa.ros.octomap import OctomapStage
     from hybrid_sa.ros.sensors import xyz_to_cloud
     params = dict(inproc.LaunchGraph(["arch:=hybrid"]).params("octomap"), publish_markers=False)
     inserts = []
@@ -195,7 +195,7 @@ def test_the_first_clouds_map_is_memoised_on_everything_it_reads():
 def test_the_engine_check_runs_once_per_launch_configuration_however_the_trials_interleave(monkeypatch):
     """A sweep's points interleave the same configurations (a point's trials, then the next point's): each is
     checked once, not once per trial."""
-    from hybrid_sa.experiments.suite import Trial
+    from hybrid_sa.campaigns.suite import Trial
     from hybrid_sa.ros import inproc
     checked = []
     monkeypatch.setattr(inproc, "check_supported", lambda args: checked.append(tuple(args)))
@@ -207,7 +207,7 @@ def test_the_engine_check_runs_once_per_launch_configuration_however_the_trials_
 def test_a_batch_in_a_world_given_by_path_is_named_by_the_worlds_stem(tmp_path):
     """The supervisor names a batch's trials <trial_name>-<goal>-e<error>: with a derived world's path in the
     name its files were looked for under that path (every multi-trial batch of a derived world failed)."""
-    from hybrid_sa.experiments.suite import Trial
+    from hybrid_sa.campaigns.suite import Trial
     trials = [Trial("sim4", "/r/cal/worlds/sim4__w0.2162.yaml", "hybrid", "sim_periodic", g, e, "not_attracted")
               for g, e in (("box0", -1), ("box1", 1))]
     args = runner.launch_arguments(trials, str(tmp_path))

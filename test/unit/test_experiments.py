@@ -9,21 +9,29 @@ import sys
 import numpy as np
 import pytest
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.experiments import report, runner
-from hybrid_sa import findings
-from hybrid_sa.trial import write_series_csv
+from hybrid_sa.campaigns.analysis import normalised_times, significance, summary, with_collision_split
+
+from hybrid_sa.campaigns.report import analyse, headline_table, timing_summary
+
+from hybrid_sa.campaigns.results import COLUMNS, ok_rows, pending, read_trials_csv, result_row, write_trials_csv
+
+from hybrid_sa.campaigns.runner import PortPool, batches, declared_args, run_trials
+
+from hybrid_sa.campaigns.suite import Trial, ablations, launch_extra, load_suite, parse_only, select
+from hybrid_sa.campaigns import report, runner
+from hybrid_sa.campaigns import findings
+from hybrid_sa.protocol.trial import write_series_csv
 
 ABLATIONS = {"sim3_ca_vsc": "sim3", "sim4_ca_vsc": "sim4"}
 
 
 @pytest.mark.parametrize("name", ["thesis", "physical"])
 def test_both_protocol_suites_have_the_160_trials_of_chapter_3_and_the_ablation(name):
-    suite = ex.load_suite(name)
+    suite = load_suite(name)
     assert suite["name"] == name and len(suite["trials"]) == 180
-    assert ex.ablations(suite) == ABLATIONS
+    assert ablations(suite) == ABLATIONS
     assert {t.launch_extra for t in suite["trials"] if t.sim in ABLATIONS} == {
-        ex.launch_extra(suite, {"launch_args": {"ca_input": "v_sc"}})}
+        launch_extra(suite, {"launch_args": {"ca_input": "v_sc"}})}
     assert {t.arch for t in suite["trials"] if t.sim in ABLATIONS} == {"hybrid"}
     trials = [t for t in suite["trials"] if t.sim not in ABLATIONS]
     count = lambda **kw: sum(all(getattr(t, k) == v for k, v in kw.items()) for t in trials)
@@ -40,23 +48,23 @@ def test_both_protocol_suites_have_the_160_trials_of_chapter_3_and_the_ablation(
 
 
 def test_the_two_protocols_differ_only_in_their_launch_args():
-    thesis, physical = ex.load_suite("thesis"), ex.load_suite("physical")
+    thesis, physical = load_suite("thesis"), load_suite("physical")
     assert [t.trial_id for t in thesis["trials"]] == [t.trial_id for t in physical["trials"]]
-    assert dict(ex.launch_extra(thesis, {})) == {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
-    assert ex.launch_extra(physical, {}) == ()
+    assert dict(launch_extra(thesis, {})) == {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
+    assert launch_extra(physical, {}) == ()
     strip = lambda t: t.__class__(*(getattr(t, f) for f in t.__dataclass_fields__ if f != "launch_extra"))
     assert [strip(t) for t in thesis["trials"]] == [strip(t) for t in physical["trials"]]
 
 
 def test_trial_launch_arguments():
-    t = ex.Trial("sim1", "sim1_central", "hybrid", "sim_once", "box0", -2, "always_attracted")
+    t = Trial("sim1", "sim1_central", "hybrid", "sim_once", "box0", -2, "always_attracted")
     assert t.trial_id == "sim1-sim1_central-hybrid-box0-e-2"
     assert t.launch_args() == ["arch:=hybrid", "world:=sim1_central", "input:=sim_once", "goal:=box0",
                                "error:=-2", "sc_profile:=always_attracted"]
     suite = {"launch_args": {"obstacles": "ghost", "ca_planar": True}}
-    extra = ex.launch_extra(suite, {"launch_args": {"ca_input": "v_sc", "obstacles": "blocking"}})
+    extra = launch_extra(suite, {"launch_args": {"ca_input": "v_sc", "obstacles": "blocking"}})
     assert extra == (("ca_input", "v_sc"), ("ca_planar", "true"), ("obstacles", "blocking"))  # experiment wins
-    t = ex.Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 0, "not_attracted", extra)
+    t = Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 0, "not_attracted", extra)
     assert t.launch_args()[-3:] == ["ca_input:=v_sc", "ca_planar:=true", "obstacles:=blocking"]
 
 
@@ -64,23 +72,23 @@ def test_suite_errors_are_named(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("experiments:\n  - {sim: s, input: sim_once, worlds: {w: [sc, warp]}}\n")
     with pytest.raises(ValueError, match="warp"):
-        ex.load_suite(str(bad))
+        load_suite(str(bad))
     dup = tmp_path / "dup.yaml"
     dup.write_text("experiments:\n  - {sim: s, input: sim_once, errors: [0, 0], worlds: {w: [sc]}}\n")
     with pytest.raises(ValueError, match="twice"):
-        ex.load_suite(str(dup))
+        load_suite(str(dup))
 
 
 def test_only_filters():
-    trials = ex.load_suite("thesis")["trials"]
-    only = ex.parse_only(["sim=sim3,sim4", "arch=hybrid", "error_index=0"])
-    sel = ex.select(trials, only)
+    trials = load_suite("thesis")["trials"]
+    only = parse_only(["sim=sim3,sim4", "arch=hybrid", "error_index=0"])
+    sel = select(trials, only)
     assert len(sel) == 4 and {t.sim for t in sel} == {"sim3", "sim4"}
-    assert len(ex.select(trials, ex.parse_only(["trial_id=sim1_side"]))) == 40
+    assert len(select(trials, parse_only(["trial_id=sim1_side"]))) == 40
     with pytest.raises(ValueError, match="key=value"):
-        ex.parse_only(["arch"])
+        parse_only(["arch"])
     with pytest.raises(ValueError):
-        ex.parse_only(["colour=red"])
+        parse_only(["colour=red"])
 
 
 def _result(success, time_s, collisions=0, reason=None):
@@ -89,34 +97,34 @@ def _result(success, time_s, collisions=0, reason=None):
 
 
 def test_rows_are_written_in_suite_order_whatever_the_completion_order(tmp_path):
-    trials = ex.load_suite("smoke")["trials"]
-    rows = [ex.result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(trials)]
+    trials = load_suite("smoke")["trials"]
+    rows = [result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(trials)]
     a, b = str(tmp_path / "a.csv"), str(tmp_path / "b.csv")
-    ex.write_trials_csv(a, rows, trials)
-    ex.write_trials_csv(b, rows[::-1], trials)
+    write_trials_csv(a, rows, trials)
+    write_trials_csv(b, rows[::-1], trials)
     assert open(a).read() == open(b).read()
-    back = ex.read_trials_csv(a)
+    back = read_trials_csv(a)
     assert [r["trial_id"] for r in back] == [t.trial_id for t in trials]
-    assert list(back[0]) == list(ex.COLUMNS)
+    assert list(back[0]) == list(COLUMNS)
     assert back[1]["time_s"] == "6.0000" and back[1]["success"] == "1" and back[1]["status"] == "ok"
 
 
 def test_resume_skips_finished_trials_and_retries_the_ones_that_failed_to_run():
-    trials = ex.load_suite("smoke")["trials"]
-    rows = [ex.result_row(trials[0], _result(False, 20.0)),          # finished (a time-out is finished)
-            ex.result_row(trials[1], error="roslaunch exited with 1")]  # did not run
-    assert [t.trial_id for t in ex.pending(trials, rows)] == [trials[1].trial_id, trials[2].trial_id]
+    trials = load_suite("smoke")["trials"]
+    rows = [result_row(trials[0], _result(False, 20.0)),          # finished (a time-out is finished)
+            result_row(trials[1], error="roslaunch exited with 1")]  # did not run
+    assert [t.trial_id for t in pending(trials, rows)] == [trials[1].trial_id, trials[2].trial_id]
     assert rows[1]["status"] == "error" and rows[1]["success"] == ""
-    stalled = ex.result_row(trials[2], _result(False, 3.0, reason="stalled: no tick for 30 s"))
+    stalled = result_row(trials[2], _result(False, 3.0, reason="stalled: no tick for 30 s"))
     assert stalled["status"] == "error" and stalled["time_s"] == "3.0000"  # kept, but not finished
-    assert trials[2] in ex.pending(trials, rows + [stalled])
+    assert trials[2] in pending(trials, rows + [stalled])
 
 
 def test_failed_trial_process_is_reported_in_its_row(tmp_path):
     if shutil.which("roslaunch") is None:
         pytest.fail("roslaunch not on PATH")
-    trial = ex.load_suite("smoke")["trials"][0]
-    [(row, timing)] = ex.run_trials([trial], str(tmp_path), launch=("hybrid_sa", "no_such.launch"), wall_timeout=60)
+    trial = load_suite("smoke")["trials"][0]
+    [(row, timing)] = run_trials([trial], str(tmp_path), launch=("hybrid_sa", "no_such.launch"), wall_timeout=60)
     assert row["status"] == "error" and row["trial_id"] == trial.trial_id
     assert "roslaunch exited with" in row["reason"] and "no trial result" in row["reason"]
     assert timing["exit_code"] != 0
@@ -131,50 +139,50 @@ def synthetic_rows():
     """The thesis suite's rows with times sc < hybrid < direct, sc colliding in sim1/sim2."""
     rows = []
     rng = np.random.default_rng(0)
-    for t in ex.load_suite("thesis")["trials"]:
+    for t in load_suite("thesis")["trials"]:
         if t.sim in ABLATIONS:
             continue
         time_s = min(20.0, TIMES[t.arch] + rng.uniform(0, 1.5))
         success = time_s < 20.0 and not (t.arch == "direct" and t.error_index in (-2, 2))
         res = _result(success, time_s if success else 20.0,
                       collisions=1 if t.arch == "sc" and t.sim in ("sim1", "sim2") and t.error_index != 0 else 0)
-        rows.append(ex.result_row(t, res))
+        rows.append(result_row(t, res))
     return rows
 
 
 def test_normalised_times_are_min_max_per_sim_world_goal():
-    rows = ex.ok_rows(synthetic_rows())
-    norm = ex.normalised_times(rows)
+    rows = ok_rows(synthetic_rows())
+    norm = normalised_times(rows)
     groups = {}
     for r in norm:
         groups.setdefault((r["sim"], r["world"], r["goal"]), []).append(r["time_norm"])
     for vals in groups.values():
         assert min(vals) == 0.0 and max(vals) == pytest.approx(1.0)
-    flat = ex.normalised_times([dict(r, time_s=5.0) for r in rows[:4]])
+    flat = normalised_times([dict(r, time_s=5.0) for r in rows[:4]])
     assert all(r["time_norm"] == 0.0 for r in flat)  # all equal: no division by zero
 
 
 def test_significance_detects_a_consistent_difference_and_not_an_absent_one():
-    rows = ex.ok_rows(synthetic_rows())
-    tests = {(t["a"], t["b"]): t for t in ex.significance(rows)}
+    rows = ok_rows(synthetic_rows())
+    tests = {(t["a"], t["b"]): t for t in significance(rows)}
     assert tests[("sc", "direct")]["n"] == 40  # paired: sim1/sim2 central, sim3, sim4 x 10
     assert tests[("sc", "direct")]["p"] < 0.05 and tests[("direct", "hybrid")]["p"] < 0.05
     assert "Wilcoxon" in tests[("sc", "direct")]["test"]
     same = [dict(r, time_s=6.0) for r in rows]
-    assert all(t["p"] == 1.0 for t in ex.significance(same))
+    assert all(t["p"] == 1.0 for t in significance(same))
     only_hybrid = [r for r in rows if r["arch"] == "hybrid"]
-    assert all(np.isnan(t["p"]) and t["n"] == 0 for t in ex.significance(only_hybrid))
+    assert all(np.isnan(t["p"]) and t["n"] == 0 for t in significance(only_hybrid))
 
 
 def test_summary_and_thesis_comparison():
-    rows = ex.ok_rows(synthetic_rows())
-    s = {(g["sim"], g["world"], g["arch"], g["goal"]): g for g in ex.summary(rows)}
+    rows = ok_rows(synthetic_rows())
+    s = {(g["sim"], g["world"], g["arch"], g["goal"]): g for g in summary(rows)}
     g = s[("sim4", "sim4", "direct", "box0")]
     assert g["n"] == 5 and g["successes"] == 3 and g["timeouts"] == 2
     assert s[("sim1", "sim1_central", "sc", "box1")]["collisions"] == 4
     data = findings.load_findings()
     comparison = {f: (th, m, ok, why) for f, th, m, ok, why in
-                  findings.compare(data, rows, ex.significance(rows), {}, {})}
+                  findings.compare(data, rows, significance(rows), {}, {})}
     assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "not reproduced")   # 4 away from 8
     assert comparison["sim4 failures, Hybrid"][1:] == ("0 of 10", "not reproduced", "every trial succeeded")
     assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"   # no protocol given
@@ -204,18 +212,18 @@ def _synthetic_series(trial_id, success, rng):
 
 
 def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp_path):
-    suite = ex.load_suite("thesis")
+    suite = load_suite("thesis")
     out_dir = tmp_path / "thesis"
     (out_dir / "series").mkdir(parents=True)
     rows = synthetic_rows()
-    rows[7] = ex.result_row(suite["trials"][7], error="roslaunch exited with 1 and no trial result")
-    ex.write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
+    rows[7] = result_row(suite["trials"][7], error="roslaunch exited with 1 and no trial result")
+    write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
     rng = np.random.default_rng(1)
     for r in rows:
         if r["status"] == "ok":
             write_series_csv(str(out_dir / "series" / (r["trial_id"] + ".csv")),
                              _synthetic_series(r["trial_id"], r["success"], rng))
-    report = ex.analyse("thesis", str(tmp_path))
+    report = analyse("thesis", str(tmp_path))
     text = open(report).read()
     for sim in ("sim1", "sim2", "sim3", "sim4"):
         for kind in ("trajectories", "z", "belief", "times"):
@@ -235,22 +243,22 @@ def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp
     assert "| sim3 | SC to CA | 1/10 | 6/10, " in text and "| not run |" in text      # physical not run here
     assert "Wilcoxon signed-rank" in text
     assert rows[7]["trial_id"] in text  # the failed trial is listed, not dropped
-    assert "| sim1 | SC Only | 9 |" in ex.headline_table(ex.ok_rows(rows))  # row 7 failed to run
+    assert "| sim1 | SC Only | 9 |" in headline_table(ok_rows(rows))  # row 7 failed to run
 
 
 def test_analysis_without_series_still_reports(tmp_path):
-    suite = ex.load_suite("smoke")
+    suite = load_suite("smoke")
     out_dir = tmp_path / "smoke"
     out_dir.mkdir()
-    rows = [ex.result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(suite["trials"])]
-    ex.write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
-    report = ex.analyse("smoke", str(tmp_path))
+    rows = [result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(suite["trials"])]
+    write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
+    report = analyse("smoke", str(tmp_path))
     assert "| smoke | Hybrid | 1 | 1 | 7.00 | 0 |" in open(report).read()
-    assert ex.analyse("nothing_here", str(tmp_path)) is None
+    assert analyse("nothing_here", str(tmp_path)) is None
 
 
 def test_timing_summary():
-    line = ex.timing_summary([
+    line = timing_summary([
         {"launch_wall_s": 10.0, "trials_in_launch": 1, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
         {"launch_wall_s": 16.0, "trials_in_launch": 2, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
     assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
@@ -258,18 +266,18 @@ def test_timing_summary():
 
 
 def test_batches_share_a_launch_only_within_sim_world_arch():
-    trials = ex.load_suite("thesis")["trials"]
-    groups = ex.batches(trials, 10)
+    trials = load_suite("thesis")["trials"]
+    groups = batches(trials, 10)
     assert len(groups) == 18 and all(len(g) == 10 for g in groups)  # 2 goals x 5 errors each
     for g in groups:
         assert len({(t.sim, t.world, t.arch, t.input, t.sc_profile) for t in g}) == 1
     assert [t for g in groups for t in g] == trials  # order kept
-    assert [len(g) for g in ex.batches(trials, 4)][:3] == [4, 4, 2]
-    assert all(len(g) == 1 for g in ex.batches(trials, 1))
+    assert [len(g) for g in batches(trials, 4)][:3] == [4, 4, 2]
+    assert all(len(g) == 1 for g in batches(trials, 1))
 
 
 def test_port_pool_never_hands_out_a_held_port():
-    pool = ex.PortPool()
+    pool = PortPool()
     ports = [pool.acquire() for _ in range(50)]
     assert len(set(ports)) == 50  # the OS may offer a just-closed port again; the pool must not
     pool.release(ports[0])
@@ -280,9 +288,9 @@ def test_declared_args_of_a_launch_file():
     if shutil.which("roslaunch") is None:
         pytest.fail("roslaunch not on PATH")
     here = os.path.dirname(os.path.abspath(__file__))
-    args = ex.declared_args([os.path.join(here, "..", "rostest", "fake_trial.launch")])
+    args = declared_args([os.path.join(here, "..", "rostest", "fake_trial.launch")])
     assert {"arch", "world", "input", "goal", "error", "trials", "trial_name", "results"} <= args
-    assert ex.declared_args(["hybrid_sa", "no_such.launch"]) == set()
+    assert declared_args(["hybrid_sa", "no_such.launch"]) == set()
 
 
 def test_master_state_tells_an_own_master_from_a_taken_port(tmp_path):
@@ -309,8 +317,8 @@ printf '%s' '""" + json.dumps(dict(_result(True, 4.0), wall={})) + """' > "$out/
 """)
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     monkeypatch.setenv("PATH", "%s:%s" % (fake.parent, os.environ["PATH"]))
-    trial = ex.load_suite("smoke")["trials"][0]
-    [(row, timing)] = ex.run_trials([trial], str(tmp_path / "out"), wall_timeout=60)
+    trial = load_suite("smoke")["trials"][0]
+    [(row, timing)] = run_trials([trial], str(tmp_path / "out"), wall_timeout=60)
     assert row["status"] == "ok" and row["success"] == 1
     assert timing["port_retries"] == 1 and timing["launch_wall_s"] < 20   # the taken launch was stopped at once
     log = open(tmp_path / "out" / "logs" / (trial.trial_id + ".log")).read()
@@ -318,12 +326,12 @@ printf '%s' '""" + json.dumps(dict(_result(True, 4.0), wall={})) + """' > "$out/
 
 
 def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path):
-    trials = ex.load_suite("smoke")["trials"]
+    trials = load_suite("smoke")["trials"]
     (tmp_path / "series").mkdir()
-    rows = ex.ok_rows([ex.result_row(t, _result(False, 20.0, collisions=3)) for t in trials])
+    rows = ok_rows([result_row(t, _result(False, 20.0, collisions=3)) for t in trials])
     with open(tmp_path / "series" / (trials[0].trial_id + ".json"), "w") as f:
         json.dump({"collisions_by": {"arm/prism0": 1, "gripper/box1": 2}}, f)
-    split = ex.with_collision_split(rows, str(tmp_path))
+    split = with_collision_split(rows, str(tmp_path))
     assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (1, 0, 2)
     assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
     assert report._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and report._collisions_text(split) == "9 coll."

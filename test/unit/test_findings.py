@@ -1,11 +1,11 @@
-"""hybrid_sa.findings: each measure's verdict on small hand-made rows whose verdict is known (reproduced,
+"""hybrid_sa.campaigns.findings: each measure's verdict on small hand-made rows whose verdict is known (reproduced,
 not reproduced, holds by construction of the protocol, not run), the closeness of "Hybrid close to it",
 collisions counted by each rule, and the data file's by_construction against the two suites' protocols."""
 import numpy as np
 import pytest
 
-from hybrid_sa import findings as fd
-from hybrid_sa.experiments import analysis, suite as suites
+from hybrid_sa.campaigns import findings as fd
+from hybrid_sa.campaigns import analysis, suite as suites
 
 THESIS = {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}   # suite thesis's launch_args
 PLANAR_LAST = {"when": {"ca_planar": True, "start_z": 0.04}, "reason": "nothing raises z"}

@@ -1,15 +1,15 @@
-"""hybrid_goal's goal-aware CA (hybrid_sa.goal_aware, eq. G.1-G.6): the user stays in charge, the goal picks the side."""
+"""hybrid_goal's goal-aware CA (hybrid_sa.control.goal_aware, eq. G.1-G.6): the user stays in charge, the goal picks the side."""
 import numpy as np
 import pytest
 
-from hybrid_sa.avoidance import SafeVelocitySampler
-from hybrid_sa.costmap import Costmap2D, LETHAL
-from hybrid_sa.goal_aware import descent_steps, geodesic_distance, GoalAwareAvoidance, user_goal
-from hybrid_sa.params import load_defaults
-from hybrid_sa.passages import world_costmap
-from hybrid_sa.sim_input import simulated_command
-from hybrid_sa.volumetric import ArmMotion, Costmap3D, VolumetricSampler
-from hybrid_sa.world import load_world
+from hybrid_sa.control.avoidance import SafeVelocitySampler
+from hybrid_sa.control.costmap import Costmap2D, LETHAL
+from hybrid_sa.control.goal_aware import descent_steps, geodesic_distance, GoalAwareAvoidance, user_goal
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.campaigns.passages import world_costmap
+from hybrid_sa.inputs.sim_input import simulated_command
+from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, VolumetricSampler
+from hybrid_sa.protocol.world import load_world
 
 CA = load_defaults("ca")
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")

@@ -1,14 +1,14 @@
-"""Clear squares bound to the held goals (hybrid_sa.goal_clearing)."""
+"""Clear squares bound to the held goals (hybrid_sa.control.goal_clearing)."""
 import os
 
 import numpy as np
 import pytest
 import rosbag
 
-from hybrid_sa.costmap import Costmap2D, LETHAL
-from hybrid_sa.goal_clearing import GoalClearing
-from hybrid_sa.params import CONFIG_DIR
-from hybrid_sa.world import load_world
+from hybrid_sa.control.costmap import Costmap2D, LETHAL
+from hybrid_sa.control.goal_clearing import GoalClearing
+from hybrid_sa.protocol.params import CONFIG_DIR
+from hybrid_sa.protocol.world import load_world
 
 GOALS = {"box0": ((0.95, 0.25), 0.07), "box1": ((0.95, -0.25), 0.07)}
 

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from hybrid_sa.imu_recording import Sample, read_recording, synthetic_recording, write_recording
-from hybrid_sa.myo import MyoController
-from hybrid_sa.params import config_path, load_defaults
+from hybrid_sa.inputs.imu_recording import Sample, read_recording, synthetic_recording, write_recording
+from hybrid_sa.inputs.myo_control import MyoController
+from hybrid_sa.protocol.params import config_path, load_defaults
 
 
 def test_round_trip(tmp_path):

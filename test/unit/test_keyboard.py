@@ -1,9 +1,9 @@
-"""Keyboard teleop core: terminal bytes to keys, keys to a held velocity (hybrid_sa.keyboard)."""
+"""Keyboard teleop core: terminal bytes to keys, keys to a held velocity (hybrid_sa.inputs.keyboard_teleop)."""
 import numpy as np
 import pytest
 
-from hybrid_sa.keyboard import KeyboardCommand, decode_keys
-from hybrid_sa.params import load_defaults
+from hybrid_sa.inputs.keyboard_teleop import KeyboardCommand, decode_keys
+from hybrid_sa.protocol.params import load_defaults
 
 V = 0.15
 

@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from hybrid_sa.params import CONFIG_DIR
+from hybrid_sa.protocol.params import CONFIG_DIR
 
 LAUNCH = os.path.join(os.path.dirname(CONFIG_DIR), "launch", "sim.launch")
 

@@ -1,9 +1,9 @@
-"""The live map's pure parts (hybrid_sa.live_map): frames on fixed ticks, a voxel grid's centroids, the map's
+"""The live map's pure parts (hybrid_sa.perception.live_map): frames on fixed ticks, a voxel grid's centroids, the map's
 age rule and the speed of obstacle its age allows."""
 import numpy as np
 import pytest
 
-from hybrid_sa import live_map as lm
+from hybrid_sa.perception import live_map as lm
 
 
 def test_frames_fall_on_every_kth_tick():
@@ -38,7 +38,7 @@ def test_the_avoidable_speed_is_the_clearance_over_the_maps_lag_capped_by_the_ar
 
 
 def test_a_removed_points_ray_clears_the_cells_before_it_but_not_its_own():
-    from hybrid_sa.occupancy import OccupancyMap
+    from hybrid_sa.perception.occupancy import OccupancyMap
     m = OccupancyMap(0.02)
     for _ in range(3):
         m.insert(np.array([[0.5, 0.0, 0.0]]), np.zeros(3))   # something that was there

@@ -1,8 +1,8 @@
-"""Failure mechanisms from a trial's series: where it ended and what the nodes did (hybrid_sa.mechanisms)."""
+"""Failure mechanisms from a trial's series: where it ended and what the nodes did (hybrid_sa.campaigns.mechanisms)."""
 import numpy as np
 import pytest
 
-from hybrid_sa.mechanisms import failure_mechanism, mechanism_counts, mechanisms
+from hybrid_sa.campaigns.mechanisms import failure_mechanism, mechanism_counts, mechanisms
 
 TARGET_BOX1 = np.array([0.95, -0.25, 0.12])   # sim3's box1 with pick_offset 0.05
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from hybrid_sa.myo import (MyoController, arm_orientation, euler_from_quaternion,
+from hybrid_sa.inputs.myo_control import (MyoController, arm_orientation, euler_from_quaternion,
                            quaternion_from_euler, quaternion_multiply, velocity_from_orientation)
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 
 V = 0.15
 T = math.radians(15.0)

@@ -7,10 +7,12 @@ import stat
 
 import pytest
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.experiments import runner
-from hybrid_sa.readiness import DID_NOT_RUN, not_run_reason
-from hybrid_sa.world_check import WorldUnfit
+from hybrid_sa.campaigns.results import ok_rows, pending, result_row
+
+from hybrid_sa.campaigns.suite import load_suite
+from hybrid_sa.campaigns import runner
+from hybrid_sa.protocol.readiness import DID_NOT_RUN, not_run_reason
+from hybrid_sa.sim.world_check import WorldUnfit
 from world_variants import variant
 
 NOT_RUN = {"success": False, "time_s": 0.0, "collisions": 0, "direction_changes": 0, "final_distance_m": math.nan,
@@ -25,10 +27,10 @@ def test_the_reason_names_the_limits_and_what_is_missing():
 
 
 def test_a_trial_that_did_not_run_is_an_error_row_and_in_no_table():
-    trial = ex.load_suite("smoke")["trials"][0]
-    row = ex.result_row(trial, NOT_RUN)
+    trial = load_suite("smoke")["trials"][0]
+    row = result_row(trial, NOT_RUN)
     assert row["status"] == "error" and row["reason"].startswith(DID_NOT_RUN)
-    assert ex.ok_rows([row]) == [] and ex.pending([trial], [row]) == [trial]
+    assert ok_rows([row]) == [] and pending([trial], [row]) == [trial]
 
 
 def _fake_roslaunch(tmp_path, monkeypatch, results):
@@ -52,14 +54,14 @@ def _fake_roslaunch(tmp_path, monkeypatch, results):
 def test_the_runner_retries_a_trial_that_did_not_run_once(tmp_path, monkeypatch):
     done = dict(NOT_RUN, success=True, time_s=4.0, final_distance_m=0.01, reason="success")
     count = _fake_roslaunch(tmp_path, monkeypatch, [NOT_RUN, done])
-    trial = ex.load_suite("smoke")["trials"][0]
+    trial = load_suite("smoke")["trials"][0]
     [(row, _)] = runner.run_trials_retried([trial], str(tmp_path / "out"), runner.DEFAULT_LAUNCH, 60.0)
     assert (row["status"], row["reason"]) == ("ok", "success") and open(count).read().strip() == "2"
 
 
 def test_twice_without_perception_stays_an_error_row(tmp_path, monkeypatch):
     count = _fake_roslaunch(tmp_path, monkeypatch, [NOT_RUN])
-    trials = ex.load_suite("smoke")["trials"][:1]
+    trials = load_suite("smoke")["trials"][:1]
     [(row, _)] = runner.run_trials_retried(trials, str(tmp_path / "out"), runner.DEFAULT_LAUNCH, 60.0)
     assert row["status"] == "error" and row["reason"] == NOT_RUN["reason"]
     assert open(count).read().strip() == "2"      # one retry, no more
@@ -72,5 +74,5 @@ def test_a_suite_with_an_unfit_world_is_refused_before_any_launch(tmp_path, monk
     suite_file.write_text("experiments:\n  - {sim: s, input: sim_tick, goals: [box0], errors: [0], "
                           "worlds: {%s: [sc]}}\n" % world)
     with pytest.raises(WorldUnfit, match=r"obstacles\[2\]: post overlaps goals\[0\]"):
-        runner.run_suite(ex.load_suite(str(suite_file)), str(tmp_path / "out"), progress=False)
+        runner.run_suite(load_suite(str(suite_file)), str(tmp_path / "out"), progress=False)
     assert not os.path.exists(count)

@@ -1,4 +1,4 @@
-"""Moving, appearing and removed obstacles (hybrid_sa.obstacle_motion): positions along the declared path,
+"""Moving, appearing and removed obstacles (hybrid_sa.protocol.obstacle_motion): positions along the declared path,
 presence, and each malformed declaration named by the world check."""
 import copy
 import re
@@ -6,8 +6,8 @@ import re
 import numpy as np
 import pytest
 
-from hybrid_sa import obstacle_motion as om
-from hybrid_sa.world import check_world, load_world
+from hybrid_sa.protocol import obstacle_motion as om
+from hybrid_sa.protocol.world import check_world, load_world
 
 
 def slider(**motion):

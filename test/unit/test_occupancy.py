@@ -1,10 +1,10 @@
-"""OctoMap insertion and octomap_server's projection rule (hybrid_sa.occupancy)."""
+"""OctoMap insertion and octomap_server's projection rule (hybrid_sa.perception.occupancy)."""
 import numpy as np
 import octomap
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from hybrid_sa.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyMap, ProjectedMap, cell_centres,
+from hybrid_sa.perception.occupancy import (FREE, OCCUPIED, UNKNOWN, OccupancyMap, ProjectedMap, cell_centres,
                                  filter_cloud, inside_footprint, leaf_counts, project_leaves)
 
 R = 0.01

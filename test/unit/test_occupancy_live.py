@@ -1,4 +1,4 @@
-"""A live map's cropped insertion (hybrid_sa.occupancy beam_keys, CroppedVolume) against the real octomap library:
+"""A live map's cropped insertion (hybrid_sa.perception.occupancy beam_keys, CroppedVolume) against the real octomap library:
 the same voxels as octomap's own ray traversal, the same projected map as the whole tree inside the box (and nothing
 outside it), an obstacle taken away clears even where the beams end outside the box, the tree equals the copy."""
 import os
@@ -8,8 +8,8 @@ import numpy as np
 import octomap
 import pytest
 
-from hybrid_sa.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, band_layers, beam_keys, unique_keys, voxel_keys
-from hybrid_sa.pinhole import depth_to_points, intrinsics
+from hybrid_sa.perception.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, band_layers, beam_keys, unique_keys, voxel_keys
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import rospy
 
-from hybrid_sa.params import load_defaults
-from hybrid_sa.ros.octomap_node import OctomapStage
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.ros.octomap import OctomapStage
 from hybrid_sa.ros.sensors import xyz_to_cloud
-from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description
+from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description
 from hybrid_sa.sim.simulation import Simulation
 
 GRIP_XY = (0.60, 0.0)

@@ -4,7 +4,7 @@ import glob
 import os
 import xml.etree.ElementTree as ET
 
-from hybrid_sa.params import CONFIG_DIR
+from hybrid_sa.protocol.params import CONFIG_DIR
 from test_launch_args import LAUNCH, parse
 
 

@@ -1,16 +1,16 @@
-"""The simulated operator (hybrid_sa.operator_model) in closed loop with the real MYO core
-(hybrid_sa.myo.MyoController, config/myo.yaml) and a kinematic stand-in for the robot: the gripper
+"""The simulated operator (hybrid_sa.inputs.sim_operator) in closed loop with the real MYO core
+(hybrid_sa.inputs.myo_control.MyoController, config/myo.yaml) and a kinematic stand-in for the robot: the gripper
 moves by the MYO's v_in each 60 Hz tick, the operator sees it and puts out the IMU at 50 Hz."""
 import math
 
 import numpy as np
 import pytest
 
-from hybrid_sa.myo import MyoController, arm_orientation, euler_from_quaternion
-from hybrid_sa.operator_model import SimulatedOperator, footprints, segment_hits_box, via_point
-from hybrid_sa.param_schema import ParameterError
-from hybrid_sa.params import config_path, load_defaults, load_yaml
-from hybrid_sa.world import load_world
+from hybrid_sa.inputs.myo_control import MyoController, arm_orientation, euler_from_quaternion
+from hybrid_sa.inputs.sim_operator import SimulatedOperator, footprints, segment_hits_box, via_point
+from hybrid_sa.protocol.param_schema import ParameterError
+from hybrid_sa.protocol.params import config_path, load_defaults, load_yaml
+from hybrid_sa.protocol.world import load_world
 
 MYO = load_defaults("myo")
 START = np.array([0.40, 0.0, 0.12])
@@ -169,8 +169,8 @@ def test_a_bad_profile_is_named():
 
 
 def test_every_shipped_profile_validates_and_every_parameter_says_what_it_means():
-    from hybrid_sa.operator_model import available_profiles, load_profile
-    from hybrid_sa.param_schema import OPERATOR_PROFILE
+    from hybrid_sa.inputs.sim_operator import available_profiles, load_profile
+    from hybrid_sa.protocol.param_schema import OPERATOR_PROFILE
     assert available_profiles() == ["erratic", "slow", "steady"]
     for name in available_profiles():
         assert set(load_profile(name)) == set(OPERATOR_PROFILE.fields)

@@ -1,13 +1,13 @@
-"""Parameter schemas (hybrid_sa.param_schema): every shipped YAML validates; the faults of issue 13 are named."""
+"""Parameter schemas (hybrid_sa.protocol.param_schema): every shipped YAML validates; the faults of issue 13 are named."""
 import glob
 import os
 
 import pytest
 import yaml
 
-from hybrid_sa.param_schema import Group, List, MapOf, NODE_SCHEMAS, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER, validate
-from hybrid_sa.tick_protocol import timeout_order_problem
-from hybrid_sa.params import CONFIG_DIR, load_defaults, merge
+from hybrid_sa.protocol.param_schema import Group, List, MapOf, NODE_SCHEMAS, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.protocol.tick_protocol import timeout_order_problem
+from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
 
 
 def test_every_node_config_has_a_schema_and_validates():

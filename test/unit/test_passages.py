@@ -1,12 +1,12 @@
-"""Mirror and passage worlds (hybrid_sa.passages): seeded, within the passage rule, open to the CA, as shipped."""
+"""Mirror and passage worlds (hybrid_sa.campaigns.passages): seeded, within the passage rule, open to the CA, as shipped."""
 import numpy as np
 import pytest
 
-from hybrid_sa import passages
-from hybrid_sa.goal_aware import goal_distance_fields
-from hybrid_sa.params import config_path, load_defaults
-from hybrid_sa.sim_input import max_error
-from hybrid_sa.world import check_world, load_world
+from hybrid_sa.campaigns import passages
+from hybrid_sa.control.goal_aware import goal_distance_fields
+from hybrid_sa.protocol.params import config_path, load_defaults
+from hybrid_sa.inputs.sim_input import max_error
+from hybrid_sa.protocol.world import check_world, load_world
 
 CA = load_defaults("ca")
 SHIPPED = ["gen%02d" % k for k in range(passages.COUNT)]

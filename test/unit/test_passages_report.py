@@ -1,8 +1,8 @@
-"""The passages suite's report (hybrid_sa.passages_report) on a small hand-made results folder."""
+"""The passages suite's report (hybrid_sa.campaigns.passages_report) on a small hand-made results folder."""
 import json
 
-from hybrid_sa.passages_report import held_out, report
-from hybrid_sa.world import world_stem
+from hybrid_sa.campaigns.passages_report import held_out, report
+from hybrid_sa.protocol.world import world_stem
 
 HEADER = ("sim,world,arch,input,goal,error_index,success,time_s,collisions,direction_changes,final_distance_m,"
           "sc_profile,status,reason,trial_id\n")

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hybrid_sa.prediction import (GoalPredictor, HuberCost, cap_probabilities, goal_problems,
+from hybrid_sa.control.prediction import (GoalPredictor, HuberCost, cap_probabilities, goal_problems,
                                   pad_targets, target_distances)
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)

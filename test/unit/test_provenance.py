@@ -10,9 +10,17 @@ import time
 
 import pytest
 
-from hybrid_sa import experiments as ex
-from hybrid_sa.experiments import runner
-from hybrid_sa import provenance as prov
+from hybrid_sa.campaigns.cli import main
+
+from hybrid_sa.campaigns.report import analyse
+
+from hybrid_sa.campaigns.results import COLUMNS, ProvenanceError, read_results, result_row, run_provenance, write_trials_csv
+
+from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH, run_suite
+
+from hybrid_sa.campaigns.suite import load_suite, parse_only
+from hybrid_sa.campaigns import runner
+from hybrid_sa.protocol import provenance as prov
 
 GIT = ["git", "-c", "user.email=test@example.org", "-c", "user.name=test"]
 
@@ -101,52 +109,52 @@ def _suite(tmp_path, profile="not_attracted"):
     path = tmp_path / "mini.yaml"
     path.write_text("name: mini\nexperiments:\n  - {sim: s, input: sim_periodic, sc_profile: %s, goals: [box1],\n"
                     "     errors: [0, 1], worlds: {sim1_central: [sc, hybrid]}}\n" % profile)
-    return ex.load_suite(str(path))
+    return load_suite(str(path))
 
 
 def _finished(suite, record, out_root):
     """results/<suite>/ with a finished row of every trial, of the given provenance."""
     out_dir = os.path.join(out_root, suite["name"])
     os.makedirs(out_dir, exist_ok=True)
-    rows = [dict(ex.result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
+    rows = [dict(result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
                                    "final_distance_m": 0.01, "reason": "success"}), provenance=record["id"])
             for t in suite["trials"]]
-    ex.write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
+    write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
     prov.save_record(os.path.join(out_dir, "provenance"), record)
     return out_dir
 
 
 def test_same_code_and_config_resume_and_a_changed_config_value_refuses_before_running(tmp_path):
     suite = _suite(tmp_path)
-    out_dir = _finished(suite, ex.run_provenance(suite, ex.DEFAULT_LAUNCH), str(tmp_path))
+    out_dir = _finished(suite, run_provenance(suite, DEFAULT_LAUNCH), str(tmp_path))
     csv_path = os.path.join(out_dir, "trials.csv")
     before = open(csv_path).read()
-    rows, timings = ex.run_suite(suite, str(tmp_path), progress=False)  # nothing pending: runs nothing
+    rows, timings = run_suite(suite, str(tmp_path), progress=False)  # nothing pending: runs nothing
     assert timings == [] and len(rows) == 4 and open(csv_path).read() == before
 
     changed = _suite(tmp_path, profile="always_attracted")  # same trial ids, another configuration
-    with pytest.raises(ex.ProvenanceError) as err:
-        ex.run_suite(changed, str(tmp_path), progress=False)
+    with pytest.raises(ProvenanceError) as err:
+        run_suite(changed, str(tmp_path), progress=False)
     message = str(err.value)
     assert "4 row(s) of provenance %s" % rows[0]["provenance"] in message
     assert "%s: changed" % changed["path"] in message and "--fresh" in message and "--allow-mixed" in message
     assert "Nothing was run" in message and open(csv_path).read() == before
     assert not os.path.exists(os.path.join(out_dir, "logs"))
 
-    ex.run_suite(changed, str(tmp_path), progress=False, allow_mixed=True)  # explicit: recorded
+    run_suite(changed, str(tmp_path), progress=False, allow_mixed=True)  # explicit: recorded
     [note] = prov.mixed_notes(os.path.join(out_dir, "provenance"))
     assert note["next_to"] == {rows[0]["provenance"]: 4}
-    assert note["added"] == ex.run_provenance(changed, ex.DEFAULT_LAUNCH)["id"]
-    report = open(ex.analyse("mini", str(tmp_path))).read()  # no row of the new provenance yet: not mixed
+    assert note["added"] == run_provenance(changed, DEFAULT_LAUNCH)["id"]
+    report = open(analyse("mini", str(tmp_path))).read()  # no row of the new provenance yet: not mixed
     assert "All 4 finished rows have provenance `%s`" % rows[0]["provenance"] in report
 
 
 def test_fresh_moves_the_old_results_to_a_dated_directory(tmp_path):
     suite = _suite(tmp_path)
-    out_dir = _finished(suite, ex.run_provenance(suite, ex.DEFAULT_LAUNCH), str(tmp_path))
+    out_dir = _finished(suite, run_provenance(suite, DEFAULT_LAUNCH), str(tmp_path))
     before = open(os.path.join(out_dir, "trials.csv")).read()
-    nothing = ex.parse_only(["trial_id=no-such-trial"])  # so that nothing runs after the move
-    ex.run_suite(_suite(tmp_path, profile="always_attracted"), str(tmp_path), only=nothing, progress=False, fresh=True)
+    nothing = parse_only(["trial_id=no-such-trial"])  # so that nothing runs after the move
+    run_suite(_suite(tmp_path, profile="always_attracted"), str(tmp_path), only=nothing, progress=False, fresh=True)
     [kept] = [d for d in os.listdir(tmp_path) if d.startswith("mini.") and os.path.isdir(tmp_path / d)]
     assert len(kept) == len("mini.20261215-102335")
     assert open(tmp_path / kept / "trials.csv").read() == before
@@ -158,14 +166,14 @@ def test_a_trials_csv_without_provenance_is_refused_with_the_way_out(tmp_path):
     suite = _suite(tmp_path)
     out_dir = tmp_path / "mini"
     out_dir.mkdir()
-    old_columns = [c for c in ex.COLUMNS if c != "provenance"]
+    old_columns = [c for c in COLUMNS if c != "provenance"]
     lines = [",".join(old_columns)] + [",".join({"trial_id": t.trial_id, "status": "ok"}.get(c, "1")
                                                 for c in old_columns) for t in suite["trials"]]
     (out_dir / "trials.csv").write_text("\n".join(lines) + "\n")
-    for run in (lambda: ex.run_suite(suite, str(tmp_path), progress=False), lambda: ex.analyse("mini", str(tmp_path))):
-        with pytest.raises(ex.ProvenanceError, match="no provenance column.*--fresh"):
+    for run in (lambda: run_suite(suite, str(tmp_path), progress=False), lambda: analyse("mini", str(tmp_path))):
+        with pytest.raises(ProvenanceError, match="no provenance column.*--fresh"):
             run()
-    assert ex.main([str(tmp_path / "mini.yaml"), "--out", str(tmp_path), "--analyse-only"]) == 2
+    assert main([str(tmp_path / "mini.yaml"), "--out", str(tmp_path), "--analyse-only"]) == 2
 
 
 def test_a_change_during_the_run_makes_error_rows_and_stops(tmp_path, monkeypatch):
@@ -180,13 +188,13 @@ def test_a_change_during_the_run_makes_error_rows_and_stops(tmp_path, monkeypatc
             while not os.path.exists(os.path.join(out_dir, "trials.csv")) and time.monotonic() < deadline:
                 time.sleep(0.01)
         calls.append(trials)
-        return [(ex.result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
+        return [(result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
                                    "final_distance_m": 0.01, "reason": "success"}), {"trial_id": t.trial_id})
                 for t in trials]
 
     monkeypatch.setattr(runner, "run_trials", trials_that_edit_the_suite)
     monkeypatch.setattr(runner, "declared_args", lambda launch: {"trials", "provenance"})
-    rows, _ = ex.run_suite(suite, str(tmp_path), progress=False, batch=1)
+    rows, _ = run_suite(suite, str(tmp_path), progress=False, batch=1)
     assert rows and all(r["status"] == "error" and "changed during the run" in r["reason"]
                         and suite["path"] in r["reason"] for r in rows)
     assert len(calls) == 2  # the one running when the change was seen ends; the others never start
@@ -194,18 +202,18 @@ def test_a_change_during_the_run_makes_error_rows_and_stops(tmp_path, monkeypatc
 
 def test_the_report_states_the_provenance_and_marks_mixed_tables(tmp_path):
     suite = _suite(tmp_path)
-    first = ex.run_provenance(suite, ex.DEFAULT_LAUNCH)
+    first = run_provenance(suite, DEFAULT_LAUNCH)
     out_dir = _finished(suite, first, str(tmp_path))
-    text = open(ex.analyse("mini", str(tmp_path))).read()
+    text = open(analyse("mini", str(tmp_path))).read()
     assert "All 4 finished rows have provenance `%s`" % first["id"] in text and "Mixed" not in text
     assert first["code"]["commit"][:10] in text and "numpy %s" % first["versions"]["numpy"] in text
 
-    second = ex.run_provenance(_suite(tmp_path, profile="always_attracted"), ex.DEFAULT_LAUNCH)
+    second = run_provenance(_suite(tmp_path, profile="always_attracted"), DEFAULT_LAUNCH)
     prov.save_record(os.path.join(out_dir, "provenance"), second)
-    rows = ex.read_results(out_dir)
+    rows = read_results(out_dir)
     rows[-1]["provenance"] = second["id"]  # one row of the new configuration (hybrid, e+1)
-    ex.write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
-    text = open(ex.analyse("mini", str(tmp_path))).read()
+    write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
+    text = open(analyse("mini", str(tmp_path))).read()
     assert "**Mixed provenance**" in text and "mixed without `--allow-mixed`" in text
     assert "%s: changed" % suite["path"] in text  # what differs
     assert "| s | Hybrid | 2 | 2 | 4.00 | 0 | %s (1), %s (1) |" % (first["id"], second["id"]) in text
@@ -213,4 +221,4 @@ def test_the_report_states_the_provenance_and_marks_mixed_tables(tmp_path):
     assert "*Mixed provenance: the normalised and paired times come from" in text
     prov.note_mixed(os.path.join(out_dir, "provenance"), second["id"], {first["id"]: 3})
     [note] = prov.mixed_notes(os.path.join(out_dir, "provenance"))
-    assert "mixed explicitly with `--allow-mixed` (%s" % note["time"] in open(ex.analyse("mini", str(tmp_path))).read()
+    assert "mixed explicitly with `--allow-mixed` (%s" % note["time"] in open(analyse("mini", str(tmp_path))).read()

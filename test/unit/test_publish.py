@@ -1,11 +1,11 @@
-"""Published results and generated blocks (hybrid_sa.experiments.publish): a block is its source's text,
+"""Published results and generated blocks (hybrid_sa.campaigns.publish): a block is its source's text,
 a hand edit or a stale source is found, result-shaped numbers outside blocks are found, rows drift."""
 import json
 import os
 
 import pytest
 
-from hybrid_sa.experiments import publish
+from hybrid_sa.campaigns import publish
 
 REPORT = """# Suite `s`
 
@@ -131,7 +131,7 @@ def test_drift_names_each_changed_column_but_not_the_provenance_id():
 def test_a_hand_edit_in_a_published_reports_main_table_is_found(tmp_path):
     """The published thesis and physical reports' side-by-side table is rebuilt from their committed rows."""
     import shutil
-    from hybrid_sa.provenance import PACKAGE_ROOT
+    from hybrid_sa.protocol.provenance import PACKAGE_ROOT
     for suite in ("thesis", "physical"):
         shutil.copytree(os.path.join(PACKAGE_ROOT, "docs", "results", suite), tmp_path / "docs" / "results" / suite,
                         ignore=shutil.ignore_patterns("figures"))

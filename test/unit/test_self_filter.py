@@ -1,11 +1,11 @@
-"""The robot self-filter (hybrid_sa.self_filter): each shape kind tested at its grown surface, a mesh's 26-DOP,
+"""The robot self-filter (hybrid_sa.perception.self_filter): each shape kind tested at its grown surface, a mesh's 26-DOP,
 the URDF's shapes (the gripper's primitives, the UR10's meshes), a link without a pose."""
 import struct
 
 import numpy as np
 import pytest
 
-from hybrid_sa import self_filter as sf
+from hybrid_sa.perception import self_filter as sf
 
 
 def pose(R=np.eye(3), t=(0, 0, 0)):

@@ -1,4 +1,4 @@
-"""Global sensitivity (hybrid_sa.sensitivity, SALib) and derived passage worlds: the spec's checks before
+"""Global sensitivity (hybrid_sa.campaigns.sensitivity, SALib) and derived passage worlds: the spec's checks before
 anything starts (each must be able to fail), SALib's samples mapped to sweep points, the analysis on
 synthetic outputs with a known answer, subsets' scaled findings, and a run on the local pool with a
 stand-in batch (the real one: run_experiments sensitivity sensitivity_smoke)."""
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import yaml
 
-from hybrid_sa import derived_worlds, sensitivity, sweep
-from hybrid_sa import findings as thesis_findings
-from hybrid_sa.engines import LocalEngine
+from hybrid_sa.campaigns import derived_worlds, sensitivity, sweep
+from hybrid_sa.campaigns import findings as thesis_findings
+from hybrid_sa.campaigns.engines import LocalEngine
 
 pytest.importorskip("SALib")
 
@@ -119,7 +119,7 @@ def test_the_passage_width_makes_derived_worlds_of_the_passage_worlds_only(tmp_p
 
 @pytest.mark.parametrize("base, width", [("sim3", 0.16), ("sim3", 0.26), ("sim4", 0.20), ("sim4_mirror", 0.24)])
 def test_a_derived_world_has_its_gaps_at_the_width_on_the_same_centre_lines(base, width):
-    from hybrid_sa.world import load_world
+    from hybrid_sa.protocol.world import load_world
     for world in (derived_worlds.at_width(base, width), load_world(base)):
         pieces = sorted((o["position"][1] - o["size"][1] / 2, o["position"][1] + o["size"][1] / 2)
                         for o in world["obstacles"])
@@ -256,7 +256,7 @@ def test_fresh_keeps_the_derived_worlds_the_specs_points_run_in(tmp_path, monkey
         ran.extend(os.path.exists(t.world) for t in trials)
         return [(sweep.results.result_row(t, error="stand-in"), {"trial_id": t.trial_id}) for t in trials], {}
     monkeypatch.setattr(sweep, "run_batch", batch)
-    from hybrid_sa import world_check
+    from hybrid_sa.sim import world_check
     monkeypatch.setattr(world_check, "refuse_unfit", lambda args: None)
     engine = LocalEngine(1)
     sweep.run_sweep(spec, engine, str(tmp_path / "o"), progress=False, fresh=True, limit=1)

@@ -4,7 +4,7 @@ import pytest
 import rospy
 from sensor_msgs.msg import PointField
 
-from hybrid_sa.occupancy import ProjectedMap
+from hybrid_sa.perception.occupancy import ProjectedMap
 from hybrid_sa.ros.sensors import (array_to_image, cloud_to_xyz, grid_to_occupancy_grid, image_to_array,
                                    occupancy_grid_to_array, xyz_to_cloud)
 
@@ -83,8 +83,8 @@ def test_occupancy_grid_round_trip_rows_are_y():
 
 def test_octomap_leaves_round_trip_and_a_cloud_without_voxel_sizes():
     """octomap/leaves (the volumetric CA's 3D map): x, y, z, size, occupied; a plain xyz cloud is refused."""
-    from hybrid_sa.ros.volumetric_ca import cloud_to_leaves, leaves_to_cloud
-    from hybrid_sa.volumetric import MapError
+    from hybrid_sa.ros.volumetric import cloud_to_leaves, leaves_to_cloud
+    from hybrid_sa.control.volumetric import MapError
     centres = np.array([[0.5, 0.1, 0.105], [0.6, -0.1, 0.3]])
     msg = leaves_to_cloud(centres, [0.01, 0.04], [True, False], STAMP, "world")
     back, sizes, occupied = cloud_to_leaves(msg)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.params import load_defaults
-from hybrid_sa.pinhole import depth_to_points
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.perception.pinhole import depth_to_points
 from hybrid_sa.sim.camera import metric_depth
 from hybrid_sa.sim.simulation import Simulation
 

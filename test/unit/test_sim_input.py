@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from hybrid_sa.sim_input import (SimulatedUser, command_angle, goal_direction, max_error,
+from hybrid_sa.inputs.sim_input import (SimulatedUser, command_angle, goal_direction, max_error,
                                  simulated_command)
-from hybrid_sa.world import available_worlds, load_world
+from hybrid_sa.protocol.world import available_worlds, load_world
 
 EPS = np.radians(7.0)
 
@@ -159,7 +159,7 @@ def test_a_switching_user_re_aims_at_the_other_goal_halfway_and_keeps_to_it():
 
 def test_z_control_aims_at_the_target_in_3d():
     """Eq. 3.6Z: the planar heading of eq. 3.1-3.4 and the elevation towards the target, at the base speed."""
-    from hybrid_sa.sim_input import simulated_command_3d
+    from hybrid_sa.inputs.sim_input import simulated_command_3d
     grip, target = np.array([0.4, 0.0, 0.04]), np.array([0.95, 0.25, 0.12])
     v = simulated_command_3d(grip, target, 0, EPS, 0.1)
     assert np.isclose(np.linalg.norm(v), 0.1)

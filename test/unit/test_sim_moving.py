@@ -4,9 +4,9 @@ import copy
 
 import numpy as np
 
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.simulation import ABSENT, Simulation
-from hybrid_sa.world import check_world, load_world
+from hybrid_sa.protocol.world import check_world, load_world
 
 
 def world_with(*extra):

@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, strategies as st
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.robot import DOWN, clip_to_workspace, dls_joint_velocity, limit_joint_velocity
 from hybrid_sa.sim.simulation import Simulation
-from hybrid_sa.world import goal_target
+from hybrid_sa.protocol.world import goal_target
 
 from test_sim_world import CHAPTER3
 

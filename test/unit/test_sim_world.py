@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import yaml
 
-from hybrid_sa.params import load_yaml
-from hybrid_sa.world import available_worlds, check_world, goal_target, load_world, world_path
+from hybrid_sa.protocol.params import load_yaml
+from hybrid_sa.protocol.world import available_worlds, check_world, goal_target, load_world, world_path
 
 CHAPTER3 = ["sim1_central", "sim1_side", "sim3", "sim4", "myo1", "myo2", "myo3"]
 GRIPPER_RADIUS = 0.065

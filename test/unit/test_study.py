@@ -1,6 +1,6 @@
-"""The study runner's protocol (hybrid_sa.study) and report (hybrid_sa.study_report), ROS-free: the
+"""The study runner's protocol (hybrid_sa.campaigns.study) and report (hybrid_sa.campaigns.study_report), ROS-free: the
 trial launcher is injected. Here it is a kinematic stand-in for sim.launch: the simulated operator
-(hybrid_sa.operator_model) drives the real MYO core (MyoController) and the gripper moves by v_in,
+(hybrid_sa.inputs.sim_operator) drives the real MYO core (MyoController) and the gripper moves by v_in,
 written as the trial supervisor writes a trial (series CSV + JSON, the runner's row). The real graph:
 test/rostest/study.test."""
 import collections
@@ -11,14 +11,14 @@ import os
 import numpy as np
 import pytest
 
-from hybrid_sa import study
-from hybrid_sa.experiments.results import result_row
-from hybrid_sa.imu_recording import write_recording
-from hybrid_sa.myo import MyoController
-from hybrid_sa.operator_model import SimulatedOperator, load_profile
-from hybrid_sa.params import load_defaults
-from hybrid_sa.trial import direction_changes, write_series_csv
-from hybrid_sa.world import load_world
+from hybrid_sa.campaigns import study
+from hybrid_sa.campaigns.results import result_row
+from hybrid_sa.inputs.imu_recording import write_recording
+from hybrid_sa.inputs.myo_control import MyoController
+from hybrid_sa.inputs.sim_operator import SimulatedOperator, load_profile
+from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.trial import direction_changes, write_series_csv
+from hybrid_sa.protocol.world import load_world
 
 MYO, TRIAL = load_defaults("myo"), load_defaults("trial")
 
@@ -214,14 +214,14 @@ def test_a_replay_is_a_trial_of_the_participant(tmp_path):
 
 
 def test_a_simulated_study_gives_the_report_of_3_6(tmp_path):
-    from hybrid_sa import study_report
+    from hybrid_sa.campaigns import study_report
     cfg = tiny(trials_per_goal=2, parts=(1, 2), archs=("none", "direct"), goals=("box0",))
     cfg["min_trials_for_tests"] = 2
     folder, rows, _ = study.run_study("sim-P01", None, cfg, str(tmp_path), say=quiet, runner=KinematicRunner())
     assert len(rows) == 8 and all(r["status"] == "ok" for r in rows)
     assert {r["source"] for r in rows} == {"operator:steady seed %d" % t.operator_seed
                                            for t in study.open_study("sim-P01", cfg, str(tmp_path))[2]}
-    with open(study_report.write_report(folder, cfg)) as f:
+    with open(study_report.write_report(folder, cfg, study.read_meta(folder), study.study_rows(folder))) as f:
         report = f.read()
     for fig in ("part1_paths", "part1_times", "part1_direction_changes", "part2_z", "all_time_vs_direction_changes"):
         assert os.path.getsize(os.path.join(folder, "figures", fig + ".png")) > 5000, fig
@@ -229,7 +229,7 @@ def test_a_simulated_study_gives_the_report_of_3_6(tmp_path):
     assert study_report.SIMULATED_OPERATOR in report                 # what its verdicts rest on, said
     # verdicts known from the fixture: no obstacle physics (no contact ever), no SC Only, no Hybrid, no part 3
     verdicts = {(f["claim"], f["measure"]): check[1] for f, check in
-                ((f, study_report.check_finding(f, study_report.study_rows(folder)))
+                ((f, study_report.check_finding(f, study.study_rows(folder)))
                  for finding in cfg["findings"] for f in study_report.countings(finding))}
     assert verdicts[("No Assist: the user avoids the obstacle himself", "collisions")] == "reproduced"
     assert verdicts[("No Assist: the user avoids the obstacle himself", "obstacle_collisions")] == "reproduced"
@@ -251,10 +251,10 @@ def test_a_simulated_study_gives_the_report_of_3_6(tmp_path):
         old = json.load(f)
     with open(os.path.join(folder, "series", first + ".json"), "w") as f:
         json.dump({k: v for k, v in old.items() if k != "collisions_by"}, f)   # a trial written without the split
-    unsplit = study_report.study_rows(folder)
+    unsplit = study.study_rows(folder)
     goal = next(f for f in cfg["findings"] if f["measure"] == "cube_collisions")
     assert study_report.check_finding(dict(goal, part="all"), unsplit)[1:] == ("not measured", "1 of 8 trials lack it")
     assert "Kruskal-Wallis" in report and "Mann-Whitney U, No Assist vs SC to CA" in report
-    summary = study_report.report_all(os.path.join(str(tmp_path), "study"), cfg)
+    summary = study.report_all(os.path.join(str(tmp_path), "study"), cfg)
     with open(os.path.join(os.path.dirname(summary), "trials.csv")) as f:
         assert len(f.readlines()) == 9

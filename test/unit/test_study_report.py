@@ -1,8 +1,10 @@
-"""check_finding (hybrid_sa.study_report) rule by rule on small rows with known verdicts, and every finding of
+"""check_finding (hybrid_sa.campaigns.study_report) rule by rule on small rows with known verdicts, and every finding of
 config/study.yaml judged on a fixture study whose verdicts are worked out by hand (ROS-free)."""
 import pytest
 
-from hybrid_sa import param_schema, study, study_report as sr
+from hybrid_sa.protocol import param_schema
+
+from hybrid_sa.campaigns import study, study_report as sr
 
 REPRODUCED, NOT_REPRODUCED, BY_CONSTRUCTION = sr.REPRODUCED, sr.NOT_REPRODUCED, sr.BY_CONSTRUCTION
 NOT_RUN, NOT_MEASURED = sr.NOT_RUN, sr.NOT_MEASURED

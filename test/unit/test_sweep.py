@@ -9,11 +9,15 @@ import subprocess
 import pytest
 import yaml
 
-from hybrid_sa import experiments as ex
-from hybrid_sa import provenance as prov
-from hybrid_sa import sweep
-from hybrid_sa import sweep_report
-from hybrid_sa.engines import EngineError, LocalEngine, check_address, make_engine
+from hybrid_sa.campaigns.results import COLUMNS, result_row
+
+from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH
+
+from hybrid_sa.campaigns.suite import ablations
+from hybrid_sa.protocol import provenance as prov
+from hybrid_sa.campaigns import sweep
+from hybrid_sa.campaigns import sweep_report
+from hybrid_sa.campaigns.engines import EngineError, LocalEngine, check_address, make_engine
 
 
 def spec_file(tmp_path, parameters, **top):
@@ -31,7 +35,7 @@ def test_the_shipped_sensitivity_sweep_covers_the_unstated_values_on_the_thesis_
     spec = sweep.load_sweep("sensitivity", check_launch=False)
     assert len(spec["points"]) == spec["samples"]
     for p in spec["points"]:
-        assert len(p.trials) == 160 and not {t.sim for t in p.trials} & set(ex.ablations(p.suite))
+        assert len(p.trials) == 160 and not {t.sim for t in p.trials} & set(ablations(p.suite))
         assert dict(p.trials[0].launch_extra) == {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
         assert set(p.node_params) == {"sim_input", "sc", "ca", "blend"}   # node names of sim.launch
         far = p.node_params["sc"]["profiles"]["not_attracted"]
@@ -42,7 +46,7 @@ def test_the_shipped_sensitivity_sweep_covers_the_unstated_values_on_the_thesis_
 
 
 def test_launch_info_reads_which_node_loads_which_config_and_what_the_launch_sets():
-    nodes, owned, args, via = sweep.launch_info(ex.DEFAULT_LAUNCH)
+    nodes, owned, args, via = sweep.launch_info(DEFAULT_LAUNCH)
     assert nodes["sim"] == "ur_control" and nodes["tags"] == "goal_detector" and nodes["trial"] == "trial_supervisor"
     assert {"profile", "wait_for_weights"} <= owned["sc"]
     assert "params" in args and "obstacles" in args and "ur_input" not in args   # value args are not the user's
@@ -116,9 +120,9 @@ def fake_batch(fail_always=(), fail_once=(), calls=None):
             key = (speed, t.trial_id)
             calls.append(key)
             if key in fail_always or (key in fail_once and calls.count(key) == 1):
-                out.append((ex.result_row(t, error="roslaunch exited with 1"), {"trial_id": t.trial_id}))
+                out.append((result_row(t, error="roslaunch exited with 1"), {"trial_id": t.trial_id}))
             else:
-                out.append((ex.result_row(t, {"success": True, "time_s": 0.4 / speed + SLOWER[t.arch], "collisions": 0,
+                out.append((result_row(t, {"success": True, "time_s": 0.4 / speed + SLOWER[t.arch], "collisions": 0,
                                               "direction_changes": 0, "final_distance_m": 0.01,
                                               "reason": "success"}), {"trial_id": t.trial_id}))
         return out, {"series/%s.json" % t.trial_id: b"{}" for t in trials}
@@ -169,7 +173,7 @@ def test_rows_per_point_a_failed_trial_is_retried_once_then_named_and_a_rerun_re
     out = tmp_path / "out" / "t"
     with open(out / "sweep.csv") as f:
         table = list(csv.DictReader(f))
-    assert tuple(table[0]) == ("point", "sim_input/speed") + ex.COLUMNS
+    assert tuple(table[0]) == ("point", "sim_input/speed") + COLUMNS
     assert [(r["point"], r["trial_id"]) for r in table] == [(p.id, t.trial_id) for p in spec["points"] for t in p.trials]
     assert [r["status"] for r in table] == ["ok"] * 3 + ["error", "ok", "ok"]
     assert {r["sim_input/speed"] for r in table if r["point"] == "p001"} == {"0.2"}

@@ -5,13 +5,13 @@ from hypothesis import given, settings, strategies as st
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.sim.tags import render_tag36h11, tag_black_side
-from hybrid_sa.pinhole import intrinsics
-from hybrid_sa.tag_pose import (GoalAverager, TagDetector, centre_at_depth, circular_mean,
+from hybrid_sa.perception.pinhole import intrinsics
+from hybrid_sa.perception.tag_pose import (GoalAverager, TagDetector, centre_at_depth, circular_mean,
                                 cube_from_tag, depth_at, homography,
                                 pose_from_homography, project, rgb_to_grey, tag_object_points,
                                 tag_pose)
 from synthetic_views import look_at, render_tags   # test/support (conftest.py)
-from hybrid_sa.world import goal_target
+from hybrid_sa.protocol.world import goal_target
 
 K = intrinsics(640, 480, 58.0)
 CAMERA = np.array([1.75, 0.0, 1.0])          # sim1's camera: opposite the robot, above the table

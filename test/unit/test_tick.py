@@ -45,8 +45,8 @@ def test_other_errors_propagate_even_during_shutdown():
 FAULTS = textwrap.dedent("""
     import resource, threading
     import numpy as np
-    from hybrid_sa.avoidance import SafeVelocitySampler
-    from hybrid_sa.costmap import Costmap2D
+    from hybrid_sa.control.avoidance import SafeVelocitySampler
+    from hybrid_sa.control.costmap import Costmap2D
     from hybrid_sa.ros.tick import keep_freed_heap
     if {keep}:
         assert keep_freed_heap()

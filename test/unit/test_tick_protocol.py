@@ -1,11 +1,11 @@
-"""The per-tick protocol (hybrid_sa.tick_protocol) on a fake clock: every timing case without a sleep."""
+"""The per-tick protocol (hybrid_sa.protocol.tick_protocol) on a fake clock: every timing case without a sleep."""
 import heapq
 import itertools
 import math
 
 import pytest
 
-from hybrid_sa.tick_protocol import (BlendWatchdog, feedback_weight, fresh, LockstepGate, PreviousTickWeights,
+from hybrid_sa.protocol.tick_protocol import (BlendWatchdog, feedback_weight, fresh, LockstepGate, PreviousTickWeights,
                                      RequestQueue, timeout_order_problem, TIMEOUT_ORDER, Verdicts, Zero)
 
 SC, CA, USER = "sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel"

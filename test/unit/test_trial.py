@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from hybrid_sa.imu_recording import read_recording
-from hybrid_sa.myo import MyoController
-from hybrid_sa.params import config_path, load_defaults
-from hybrid_sa.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
+from hybrid_sa.inputs.imu_recording import read_recording
+from hybrid_sa.inputs.myo_control import MyoController
+from hybrid_sa.protocol.params import config_path, load_defaults
+from hybrid_sa.protocol.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
                              direction_changes, link_group, read_series_csv, trial_specs, unused_stem, world_goal,
                              write_series_csv)
-from hybrid_sa.world import goal_target, load_world
+from hybrid_sa.protocol.world import goal_target, load_world
 
 DT = 1.0 / 60.0
 

@@ -1,7 +1,7 @@
-"""Input checks shared by every node (hybrid_sa.validation)."""
+"""Input checks shared by every node (hybrid_sa.protocol.validation)."""
 import math
 
-from hybrid_sa.validation import frame_problem, sender_problem, velocity_problem
+from hybrid_sa.protocol.validation import frame_problem, sender_problem, velocity_problem
 
 
 def test_frame_problem_accepts_listed_frames_with_or_without_the_leading_slash():

@@ -1,10 +1,10 @@
-"""Volumetric CA core (hybrid_sa.volumetric): costmap_2d's cost law in 3D, the voxel rules, goal columns,
+"""Volumetric CA core (hybrid_sa.control.volumetric): costmap_2d's cost law in 3D, the voxel rules, goal columns,
 the 3D sampler (eq. 2.25V-2.28V) and its arm check (eq. 2.27A), bad maps."""
 import numpy as np
 import pytest
 
-from hybrid_sa.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, inflation_cost
-from hybrid_sa.volumetric import (FREE, OCCUPIED, UNKNOWN, ArmMotion, Costmap3D, GoalColumn, MapError,
+from hybrid_sa.control.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, inflation_cost
+from hybrid_sa.control.volumetric import (FREE, OCCUPIED, UNKNOWN, ArmMotion, Costmap3D, GoalColumn, MapError,
                                   VolumetricSampler, lethal_voxels, voxel_states)
 
 RES = 0.01

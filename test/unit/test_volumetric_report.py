@@ -1,7 +1,7 @@
-"""The planar vs volumetric table (hybrid_sa.volumetric_report) on a small hand-made results folder."""
+"""The planar vs volumetric table (hybrid_sa.campaigns.volumetric_report) on a small hand-made results folder."""
 import json
 
-from hybrid_sa.volumetric_report import table
+from hybrid_sa.campaigns.volumetric_report import table
 
 HEADER = "sim,world,arch,input,goal,error_index,success,time_s,collisions,direction_changes,final_distance_m,status,trial_id\n"
 

@@ -4,10 +4,10 @@ path's stem."""
 import numpy as np
 import pytest
 
-from hybrid_sa import world_check as wc
-from hybrid_sa.experiments.suite import Trial
-from hybrid_sa.trial import trial_specs
-from hybrid_sa.world import available_worlds, world_stem
+from hybrid_sa.sim import world_check as wc
+from hybrid_sa.campaigns.suite import Trial
+from hybrid_sa.protocol.trial import trial_specs
+from hybrid_sa.protocol.world import available_worlds, world_stem
 from world_variants import REFUSED, variant
 
 

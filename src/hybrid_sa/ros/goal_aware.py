@@ -1,4 +1,4 @@
-"""The CA node's goal-aware mode (arch:=hybrid_goal; hybrid_sa.goal_aware, eq. G.1-G.6): sc/belief in, a re-chosen
+"""The CA node's goal-aware mode (arch:=hybrid_goal; hybrid_sa.control.goal_aware, eq. G.1-G.6): sc/belief in, a re-chosen
 candidate out. The CA node calls `on_costmap` when it swaps its costmap and `choose` once per tick.
 
 Which belief (determinism, docs/architecture.md): the SC publishes its belief of tick t after v_sc(t), in parallel
@@ -12,7 +12,7 @@ import threading
 
 import rospy
 
-from hybrid_sa.goal_aware import GoalAwareAvoidance
+from hybrid_sa.control.goal_aware import GoalAwareAvoidance
 from hybrid_sa.ros.log import warn_throttled
 
 BELIEFS_KEPT = 120   # 2 s at 60 Hz
@@ -67,7 +67,7 @@ class GoalAwareMode:
 
     def choose(self, costmap, evaluation, stamp, space=None):
         """Eq. G.5 over this tick's Evaluation (the thesis's when the fields are not of this planar costmap);
-        space: the volumetric CA's candidates (hybrid_sa.goal_aware.CandidateSpace), else the planar ones."""
+        space: the volumetric CA's candidates (hybrid_sa.control.goal_aware.CandidateSpace), else the planar ones."""
         avoidance = self.avoidance
         belief = self.belief(stamp)
         if avoidance is None or avoidance.costmap is not costmap:

@@ -1,4 +1,4 @@
-"""Replay and record MYO sessions as CSV (format: hybrid_sa.imu_recording).
+"""Replay and record MYO sessions as CSV (format: hybrid_sa.inputs.imu_recording).
 
 ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covariances are marked
 -1, "not provided") and myo/gesture (std_msgs/String) at the recording's times in ROS time, so under
@@ -11,12 +11,12 @@ import rospy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from hybrid_sa.imu_recording import Sample, read_recording, recording_path, write_recording
-from hybrid_sa.params import load_defaults
+from hybrid_sa.inputs.imu_recording import Sample, read_recording, recording_path, write_recording
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import quaternion_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
-from hybrid_sa.validation import frame_problem
+from hybrid_sa.protocol.validation import frame_problem
 
 
 class ImuReplay:

@@ -25,20 +25,20 @@ import time
 import rospy
 import tf2_ros
 
-from hybrid_sa.param_schema import NODE_SCHEMAS, ParameterError, speed_order_problem, SPEED_ORDER, validate
-from hybrid_sa.params import load_defaults, merge, package_dir
-from hybrid_sa.readiness import DID_NOT_RUN, MEANING
-from hybrid_sa.ros.blend_node import BlendStage
-from hybrid_sa.ros.ca_node import CollisionAvoidanceStage
-from hybrid_sa.ros.goal_detector_node import GoalDetectorStage
-from hybrid_sa.ros.octomap_node import OctomapStage
-from hybrid_sa.ros.sc_node import SharedControlStage
+from hybrid_sa.protocol.param_schema import NODE_SCHEMAS, ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.protocol.params import load_defaults, merge, package_dir
+from hybrid_sa.protocol.readiness import DID_NOT_RUN, MEANING
+from hybrid_sa.ros.blend import BlendStage
+from hybrid_sa.ros.ca import CollisionAvoidanceStage
+from hybrid_sa.ros.goal_detector import GoalDetectorStage
+from hybrid_sa.ros.octomap import OctomapStage
+from hybrid_sa.ros.sc import SharedControlStage
 from hybrid_sa.ros.sensors import link_poses, transform_to_matrix
-from hybrid_sa.ros.sim_input_node import SimInputStage
+from hybrid_sa.ros.sim_input import SimInputStage
 from hybrid_sa.ros.tick import keep_freed_heap
 from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
-from hybrid_sa.ros.ur_control_node import NOT_TF_LINKS, robot_description, SimulatorStage
-from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
+from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description, SimulatorStage
+from hybrid_sa.protocol.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
 NODES = {schema: node for node, schema in NODE_SCHEMAS.items()}
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")

@@ -17,13 +17,13 @@ import rospy
 from geometry_msgs.msg import TwistStamped
 from std_msgs.msg import Empty
 
-from hybrid_sa.keyboard import KeyboardCommand, decode_keys
+from hybrid_sa.inputs.keyboard_teleop import KeyboardCommand, decode_keys
 from hybrid_sa.ros.conversions import array_to_twist
 from hybrid_sa.ros.input_tick import InputTicker
 from hybrid_sa.ros.log import err_throttled, warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
-from hybrid_sa.validation import velocity_problem
+from hybrid_sa.protocol.validation import velocity_problem
 
 HELP = ("keyboard teleop: {+x} / {-x} along x, {+y} / {-y} along y, {+z} / {-z} up / down, "
         "{pick} pick, {stop} stop, {quit} quit")

@@ -1,12 +1,12 @@
 """Node parameters: config/<name>.yaml defaults overridden by the node's private namespace, checked
-against the node's schema (hybrid_sa.param_schema): a bad value stops the node at start."""
+against the node's schema (hybrid_sa.protocol.param_schema): a bad value stops the node at start."""
 import itertools
 
 import rospy
 
-from hybrid_sa.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
-from hybrid_sa.params import load_defaults, merge
-from hybrid_sa.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
+from hybrid_sa.protocol.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.protocol.params import load_defaults, merge
+from hybrid_sa.protocol.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
 
 def exit_on_bad_configuration(message):

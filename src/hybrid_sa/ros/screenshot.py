@@ -12,8 +12,8 @@ import numpy as np
 import rosbag
 from PIL import ImageGrab
 
-from hybrid_sa.params import config_path
-from hybrid_sa.ports import free_port
+from hybrid_sa.protocol.params import config_path
+from hybrid_sa.protocol.ports import free_port
 from hybrid_sa.visualization import pixel_std, render_area
 
 DEFAULT_BAG = config_path("recordings", "hybrid_sim1_central_box0.bag")

@@ -1,11 +1,11 @@
 """Binds a topic to the nodes that have business sending it (issue 13): the publisher's caller id,
 from rospy's connection header, against configured node names; others are refused with a warning
-per sender and topic, at most every 2 s (hybrid_sa.validation.sender_problem says what remains open)."""
+per sender and topic, at most every 2 s (hybrid_sa.protocol.validation.sender_problem says what remains open)."""
 import rosgraph.names
 import rospy
 
 from hybrid_sa.ros.log import warn_throttled
-from hybrid_sa.validation import sender_problem
+from hybrid_sa.protocol.validation import sender_problem
 
 
 def caller_id(msg):

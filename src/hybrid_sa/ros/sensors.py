@@ -96,7 +96,7 @@ def link_poses(transforms, roots=()):
 
 
 def grid_to_occupancy_grid(projected, stamp, frame_id):
-    """hybrid_sa.occupancy.ProjectedMap -> nav_msgs OccupancyGrid (row-major, row = y)."""
+    """hybrid_sa.perception.occupancy.ProjectedMap -> nav_msgs OccupancyGrid (row-major, row = y)."""
     msg = OccupancyGrid()
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     msg.info.map_load_time = stamp

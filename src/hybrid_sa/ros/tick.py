@@ -12,7 +12,7 @@ import warnings
 import message_filters
 import rospy
 
-from hybrid_sa.tick_protocol import fresh
+from hybrid_sa.protocol.tick_protocol import fresh
 
 
 def tick_publisher(topic, msg_type, latch=False):
@@ -76,7 +76,7 @@ class TickInputs:
     """callback(stamp, msg_0, msg_1, ...) once per tick; topics[0] defines the tick in free-run.
 
     max_age [s]: free-run, the latest message of another topic stamped further than this from the
-    tick counts as absent (None, hybrid_sa.tick_protocol.fresh); each node passes its documented
+    tick counts as absent (None, hybrid_sa.protocol.tick_protocol.fresh); each node passes its documented
     timeout, so a dead upstream node stops the gripper within it plus one tick. Needed with more
     than one topic.
     """

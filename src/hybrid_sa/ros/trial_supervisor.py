@@ -24,17 +24,17 @@ from std_msgs.msg import Empty, String
 from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult, TrialTick
-from hybrid_sa.provenance import trial_provenance, write_bag_sidecar
+from hybrid_sa.protocol.provenance import trial_provenance, write_bag_sidecar
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.ros.trial_bag import TrialBag
 from hybrid_sa.srv import ResetWorld, StartTrial
-from hybrid_sa.validation import frame_problem
-from hybrid_sa.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
+from hybrid_sa.protocol.validation import frame_problem
+from hybrid_sa.protocol.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
                              world_goal, write_series_csv)
-from hybrid_sa.world import goal_target, load_world
+from hybrid_sa.protocol.world import goal_target, load_world
 
 VELOCITIES = {"v_in": "user/cmd_vel", "v_sc": "sc/cmd_vel", "v_ca": "ca/cmd_vel",
               "v_blend": "blend/cmd_vel", "v_out": "ur/cmd_vel"}
@@ -243,7 +243,7 @@ class TrialSupervisor:
             rospy.Subscriber(topic, TwistStamped, self.locked(self.stage.velocity), callback_args=name, queue_size=None)
         rospy.Subscriber("blend/weights", BlendWeights, self.locked(self.stage.weights), queue_size=None)
         rospy.Subscriber("sc/belief", GoalBelief, self.locked(self.stage.belief), queue_size=None)
-        self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.readiness)
+        self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.protocol.readiness)
         rospy.Subscriber("trial/not_run", String, self.on_not_run, queue_size=1)
         if p["end_on_user_pick"]:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)

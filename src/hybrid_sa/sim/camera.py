@@ -4,7 +4,7 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.pinhole import depth_to_points, intrinsics
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 # camera_link (x forward, y left, z up) -> camera_color_optical_frame (z forward, x right, y down)
 LINK_TO_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])

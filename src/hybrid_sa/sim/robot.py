@@ -17,8 +17,8 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.params import config_path
-from hybrid_sa.validation import clamp_speed
+from hybrid_sa.protocol.params import config_path
+from hybrid_sa.protocol.validation import clamp_speed
 
 ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
               "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")

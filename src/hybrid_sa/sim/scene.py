@@ -6,7 +6,7 @@ import tempfile
 import numpy as np
 import pybullet as p
 
-from hybrid_sa.params import config_path
+from hybrid_sa.protocol.params import config_path
 from hybrid_sa.sim.tags import render_tag36h11, write_png
 
 TABLE_RGBA = (0.82, 0.74, 0.6, 1.0)

@@ -12,12 +12,12 @@ cubes are what the gripper grasps, the table what the arm stands on.
 import numpy as np
 import pybullet as p
 
-from hybrid_sa import obstacle_motion
+from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.sim.camera import Camera
 from hybrid_sa.sim.grasp import GRIPPER_LINK_PREFIX, Pick
 from hybrid_sa.sim.robot import Robot
 from hybrid_sa.sim.scene import Scene
-from hybrid_sa.world import load_world
+from hybrid_sa.protocol.world import load_world
 
 OBSTACLE_MODES = ("blocking", "ghost")
 ABSENT = (0.0, 0.0, -10.0)   # where an obstacle not (yet, or no longer) present waits: under the floor
