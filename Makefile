@@ -102,12 +102,12 @@ reliability-args: setup sweep-setup
 experiments: setup sweep-setup
 	@$(ROS_ENV); rosrun hybrid_sa run_experiments $(ARGS)
 
-# The engines' equality (README "Two engines"): the sample suite config/experiments/engine_sample.yaml on the
+# The engines' equality (docs/experiments.md "Two engines"): the sample suite config/experiments/engine_sample.yaml on the
 # graph and in-process, rows and per-tick series compared; non-zero on any difference. CI runs it.
 engine-check: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.experiments.engine_check $(ARGS)
 
-# Published results (docs/results/, README "Published results"): `make publish NAME=thesis` copies
+# Published results (docs/results/, docs/experiments.md "Published results"): `make publish NAME=thesis` copies
 # results/thesis/ there (FROM=another results root); `make docs` regenerates every generated block of
 # README.md and docs/*.md from docs/results/; `make docs-check` (make test) fails on a stale block or a
 # result-shaped number outside one; `make drift-check` (CI) reruns config/experiments/drift.yaml's sample

@@ -4,7 +4,7 @@
 # Ranges: plausible values around ours, each kept inside what its role needs (m_far < m_close as
 # thesis 2.2 requires; the CA's gripper radius leaves sim3/sim4's 0.20 m passages passable).
 # Sized for about an hour on the 2-core machine with --jobs 2 (8 points x 160 trials at ~2.8 s a
-# trial; README "Sensitivity sweeps"):
+# trial; docs/sweeps.md):
 #   make experiments ARGS="sweep sensitivity --jobs 2"
 name: sensitivity
 suite: thesis

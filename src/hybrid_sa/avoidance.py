@@ -1,6 +1,6 @@
 """Safe velocity by trajectory sampling over the costmap (thesis 2.3.2, eq. 2.25-2.28).
 
-Decisions the thesis leaves open (also in the README, "Decisions the thesis leaves open"):
+Decisions the thesis leaves open (also in docs/decisions.md, "Collision avoidance and blend"):
 - samples v_min + i·(v_max − v_min)/(n − 1) (eq. 2.25-2.26 with the offset the thesis omits);
 - the points of eq. 2.27 are x_o + j·t_step·v, j = 0..t_samples − 1, t_step = t_max / t_samples;
 - a trajectory is discarded when one of its points is on a cell of cost >= 253 or off the map;

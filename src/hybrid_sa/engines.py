@@ -9,8 +9,8 @@ concurrent.futures.Future of (node, result), so the runner does not know which o
 - RayEngine(jobs): an embedded Ray started here with num_cpus=jobs and a small object store
   (nothing to start by hand), or RayEngine(address=...) joining a running cluster (`auto` or
   HOST:PORT), whose CPUs then decide how many batches run at once. Each batch is one Ray task of one
-  CPU; every node must have the README's setup on the same checkout path (the task imports
-  hybrid_sa and runs roslaunch there).
+  CPU; every node must have the setup of docs/sweeps.md ("Sweeps on a cluster") on the same checkout
+  path (the task imports hybrid_sa and runs roslaunch there).
 
 Ctrl-C: LocalEngine stops the launches of its threads; RayEngine cancels its tasks without force, so
 each task gets a KeyboardInterrupt and stops its own roslaunch (and master) before it ends; then Ray
@@ -97,7 +97,7 @@ def check_address(address):
         socket.create_connection((host or "127.0.0.1", int(port)), timeout=ADDRESS_TIMEOUT).close()
     except OSError as e:
         raise EngineError("--address %s: no Ray head answers there (%s); start one with `ray start --head "
-                          "--port %s` (README \"Sweeps on a cluster\")" % (address, e, port))
+                          "--port %s` (docs/sweeps.md \"Sweeps on a cluster\")" % (address, e, port))
 
 
 class RayEngine:
@@ -106,7 +106,7 @@ class RayEngine:
     name = "ray"
 
     def __init__(self, jobs=1, address=None):
-        if not address:   # Ray's single-machine mode: its node address is 127.0.0.1 (README "Security": loopback)
+        if not address:   # Ray's single-machine mode: its node address is 127.0.0.1 (docs/security.md: loopback)
             os.environ.setdefault(LOOPBACK_ENV, "0")
         try:
             import ray

@@ -552,7 +552,7 @@ def validate(name, params):
     return params
 
 
-# Cross-node speed limits [m/s] by stage, upstream first (README "Security"): what a stage sends
+# Cross-node speed limits [m/s] by stage, upstream first (docs/parameters.md, docs/security.md): what a stage sends
 # must pass the check of every stage after it (the input nodes feed SC and CA, SC feeds CA in "direct"
 # and the blend, CA the blend, any of them the simulator), so every limit is at most every later
 # stage's; otherwise commands near the limit become zeroed ticks and "too fast" warnings downstream.

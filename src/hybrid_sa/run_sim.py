@@ -10,7 +10,7 @@ graph) or the launch ended without a status, with the reason printed; 2, before 
 an argument name sim.launch does not declare (roslaunch would ignore it and run the default:
 `wrld:=sim3` is not a sim3 trial); 130 after a Ctrl-C; roslaunch's own status when that is not 0
 (e.g. a bad argument value, or an unknown option). ROS_HOSTNAME defaults to localhost when neither it
-nor ROS_IP is set (README "Security": the master roslaunch starts and rosout then listen on loopback;
+nor ROS_IP is set (docs/security.md: the master roslaunch starts and rosout then listen on loopback;
 sim.launch refuses to run without an address).
 """
 import json

@@ -67,7 +67,7 @@ MIN_SOBOL_N = 16            # Sobol': fewer base samples make the bootstrap inte
 # [s wall] per trial and job, measured here (2 cores): the in-process engine 1.8 s (morris.yaml's first 4
 # points, 64 single-trial batches in 57.6 s with --jobs 2: ~1.5 s ticking + ~0.8 s a batch's start-up with
 # the first cloud's map memoised, hybrid_sa.ros.inproc.perceived_map); the graph from the sensitivity
-# sweep of the README (2.49 s a trial with 2 jobs, i.e. ~5 s a trial per job).
+# sweep of docs/sweeps.md (2.49 s a trial with 2 jobs, i.e. ~5 s a trial per job).
 PER_TRIAL_S = {"inproc": 1.8, "graph": 5.0}
 OUTPUT_GROUPS = ("finding", "success", "time")
 TOP = 3

@@ -470,7 +470,8 @@ def main(argv=None):
             read_meta(folder)
         else:
             if shutil.which("roslaunch") is None:
-                raise StudyError("roslaunch not on PATH (source the workspace: see the README)")
+                raise StudyError("roslaunch not on PATH (source the workspace: see docs/usage.md, "
+                                 "\"Using ROS directly\")")
             folder, _, paused = run_study(args.participant, args.part, cfg, args.out, tuple(args.launch),
                                           allow_mixed=args.allow_mixed)
         print("run_experiments study: %s" % study_report.write_report(folder, cfg))

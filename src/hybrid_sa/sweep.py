@@ -108,7 +108,7 @@ def launch_info(launch):
             value = p.get("value", "")
             if (p.get("if") or p.get("unless")) and "$(arg" not in value:
                 continue   # a constant for some inputs only (trial_supervisor's human mode): the params file,
-                           # loaded last, wins there too; README "Sensitivity sweeps"
+                           # loaded last, wins there too; docs/sweeps.md
             owned.setdefault(name, set()).add(p.get("name"))
             if configs and value.startswith("$(arg ") and value.endswith(")"):
                 via[value[6:-1].strip()] = (configs[0], p.get("name"))
@@ -633,7 +633,7 @@ def add_run_arguments(ap, what="point"):
     """The options every study of points shares (sweep, sensitivity, calibrate): engine, pool, jobs, ..."""
     ap.add_argument("--engine", default="inproc", type=one_of(runner.ENGINES), metavar="inproc|graph",
                     help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
-                         "node graph (README \"Two engines\")")
+                         "node graph (docs/experiments.md \"Two engines\")")
     ap.add_argument("--pool", type=one_of(("ray", "local")), default="ray", metavar="ray|local",
                     help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
                          "a pool of --jobs workers")

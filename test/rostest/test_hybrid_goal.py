@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """arch:=hybrid_goal in sim4 (physical protocol) through run_experiments and the real sim.launch, 2 workers:
-the user aiming at box1 with error -1 (the hybrid stops in front of the central block there: README,
+the user aiming at box1 with error -1 (the hybrid stops in front of the central block there: docs/experiments.md,
 suite `physical`) reaches it without a collision, and a user who switches from box0 to box1 halfway
 (switch_to) reaches box1 with the belief on box1 at the end."""
 import csv

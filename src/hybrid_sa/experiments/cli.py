@@ -44,7 +44,7 @@ def main(argv=None):
     ap.add_argument("--timeout", type=positive(float), default=120.0, help="wall seconds before a trial is killed")
     ap.add_argument("--engine", default="graph", type=one_of(ENGINES), metavar="graph|inproc",
                     help="graph: a roslaunch of the node graph per batch (default); inproc: the same stages in one "
-                         "process per job, the same rows (README \"Two engines\")")
+                         "process per job, the same rows (docs/experiments.md \"Two engines\")")
     ap.add_argument("--analyse-only", action="store_true", help="only figures and report from trials.csv")
     ap.add_argument("--list", action="store_true", help="print the selected trials and exit")
     ap.add_argument("--no-progress", action="store_true")
