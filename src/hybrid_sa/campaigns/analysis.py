@@ -13,12 +13,12 @@ from hybrid_sa.campaigns.suite import ARCH_ORDER, launch_extra
 from hybrid_sa.protocol.trial import read_series_csv
 
 
-def _archs(rows):
+def present_archs(rows):
     present = {r["arch"] for r in rows}
     return [a for a in ARCH_ORDER if a in present]
 
 
-def _unique(seq):
+def unique_in_order(seq):
     return list(OrderedDict.fromkeys(seq))
 
 
@@ -69,21 +69,21 @@ def significance(rows, pairs=None):
 def summary(rows):
     """Per (sim, world, arch, goal): trials, successes, time-outs, mean and std time, collisions, direction changes."""
     groups = OrderedDict()
-    for r in sorted(rows, key=_order_key):
+    for r in sorted(rows, key=trial_order_key):
         groups.setdefault((r["sim"], r["world"], r["arch"], r["goal"]), []).append(r)
     out = []
     for (sim, world, arch, goal), g in groups.items():
         t = np.array([r["time_s"] for r in g])
         out.append({"sim": sim, "world": world, "arch": arch, "goal": goal, "n": len(g),
                     "successes": sum(r["success"] for r in g), "timeouts": sum(r["reason"] == "timeout" for r in g),
-                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)), "provenance": _provenance_cell(g),
+                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)), "provenance": provenance_cell(g),
                     "collisions": sum(r["collisions"] for r in g),
                     "colliding_trials": sum(r["collisions"] > 0 for r in g),
                     "direction_changes": float(np.mean([r["direction_changes"] for r in g]))})
     return out
 
 
-def _order_key(r):
+def trial_order_key(r):
     return (r["sim"], r["world"], ARCH_ORDER.index(r["arch"]) if r["arch"] in ARCH_ORDER else 9, r["goal"],
             r["error_index"])
 
@@ -135,7 +135,7 @@ def load_all_series(out_dir, rows):
     return out
 
 
-def _provenances(rows):
+def row_provenances(rows):
     """{provenance id: rows} in order of first appearance."""
     counts = OrderedDict()
     for r in rows:
@@ -143,5 +143,5 @@ def _provenances(rows):
     return counts
 
 
-def _provenance_cell(rows):
-    return ", ".join("%s (%d)" % kv for kv in _provenances(rows).items())
+def provenance_cell(rows):
+    return ", ".join("%s (%d)" % kv for kv in row_provenances(rows).items())

@@ -37,16 +37,15 @@ A spec:
 """
 import csv
 import os
-import sys
 
 import numpy as np
 
 from hybrid_sa.campaigns import derived_worlds
+from hybrid_sa.campaigns.campaign import ResultsFolder, refused
 from hybrid_sa.campaigns import findings as thesis_findings
-from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.campaigns import sensitivity as gsa
 from hybrid_sa.campaigns import sweep
-from hybrid_sa.protocol.arguments import Parser, nearest, positive
+from hybrid_sa.protocol.arguments import Parser, nearest
 from hybrid_sa.campaigns import results
 from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.protocol.params import load_defaults, load_yaml
@@ -91,7 +90,7 @@ def load_calibration(name, launch=None, check_launch=True, out_root=None, data=N
     factors, problems = gsa.load_box(spec, "calibration")
     for key, least in (("trials", 1), ("parallel", 1), ("top", 1)):
         v = spec.setdefault(key, {"trials": 40, "parallel": 2, "top": 3}[key])
-        if not (gsa._is_int(v) and v >= least):
+        if not (gsa.is_integer(v) and v >= least):
             problems.append("%s: %r; expected an integer >= %d" % (key, v, least))
     validate = spec.setdefault("validate", {})
     if not isinstance(validate, dict):
@@ -167,7 +166,7 @@ def values_of(factors, params):
     out = {}
     for name, keys, kind, args, _ in factors:
         p = params[name]
-        v = args[int(p)] if kind == "values" else (int(p) if kind == "integers" else sweep._round(float(p)))
+        v = args[int(p)] if kind == "values" else (int(p) if kind == "integers" else sweep.round_value(float(p)))
         for k in keys:
             out[k] = v[k] if isinstance(v, dict) else v
     return out
@@ -190,7 +189,7 @@ def count_distance(data, point, rows):
     for f in scaled["findings"]:
         if f["measure"] not in COUNT_MEASURES:
             continue
-        g = thesis_findings._select(ok, sim=f.get("sim"), arch=f.get("arch"), world=f.get("world"))
+        g = thesis_findings.select_rows(ok, sim=f.get("sim"), arch=f.get("arch"), world=f.get("world"))
         if not g:
             continue
         if f["measure"] == "failures":
@@ -239,7 +238,7 @@ def search(spec, args, engine, prog="calibrate"):
     out_dir = os.path.join(args.out, spec["name"])
     if args.fresh and os.path.exists(out_dir):   # before the study opens its database in there
         derived = derived_worlds.files([t for p in spec["_search_probe"] for t in p.trials])
-        print("%s: --fresh: the old results are kept in %s" % (prog, prov.archive(out_dir)), file=sys.stderr)
+        ResultsFolder(out_dir, "sweep.csv", prog, options=("fresh",)).move_aside()
         derived_worlds.ensure(derived)
     study = open_study(spec, out_dir)
     data = thesis_findings.load_findings()
@@ -320,7 +319,7 @@ def ours(spec, key):
 
 def report(spec, study, out_root, data=None):
     """results/<name>/report.md and calibration.csv; None before the first finished trial."""
-    from hybrid_sa.campaigns.report import _md_table
+    from hybrid_sa.campaigns.report import md_table
     out_dir = os.path.join(out_root, spec["name"])
     data = data or thesis_findings.load_findings()
     points = search_points(spec, study)
@@ -358,7 +357,7 @@ def report(spec, study, out_root, data=None):
     if region:
         parts.append("**A region where every objective finding holds at once (on the search trials)**: %d of %d "
                      "points; factor ranges over them:\n" % (len(region), len(evaluated)))
-        parts.append(_md_table(("factor", "min", "max", "ours"), [
+        parts.append(md_table(("factor", "min", "max", "ours"), [
             (n, "%.4g" % min(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
              "%.4g" % max(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
              ours(spec, k[0])) for n, k, *_ in spec["factor_list"]]) + "\n")
@@ -374,7 +373,7 @@ def report(spec, study, out_root, data=None):
                          evaluated[0][0].id, evaluated[0][2], want, len(top),
                          "; ".join("%s (%d)" % kv for kv in sorted(blocking.items(), key=lambda kv: -kv[1])) or "—"))
     parts.append("## Best points beside ours\n")
-    parts.append(_md_table(("factor", "sets", "ours") + tuple(e[0].id for e in top) + ("why (the range)",), [
+    parts.append(md_table(("factor", "sets", "ours") + tuple(e[0].id for e in top) + ("why (the range)",), [
         (n, ", ".join(k), ours(spec, k[0])) + tuple(gsa.factor_values(spec["factor_list"], e[0].values)[n] for e in top)
         + ("%s %s: %s" % (kind, a, why),) for n, k, kind, a, why in spec["factor_list"]]) + "\n")
     vpoints = {p.id: p for p in validation_points(spec, [t for t in best_trials(study, spec["top"])])}
@@ -398,12 +397,12 @@ def report(spec, study, out_root, data=None):
     parts.append("Held-out sets: %s. A blank: not run yet; 'not judged': the set's trials do not judge the finding "
                  "(the mirrored set runs sim3 and sim4 only).\n" % "; ".join(
                      "%s = %s" % (k, v) for k, v in spec["validate"].items()))
-    parts.append(_md_table(header, [(n,) + tuple("" if not c else mark.get(c.get(n), "not judged") for c in columns)
+    parts.append(md_table(header, [(n,) + tuple("" if not c else mark.get(c.get(n), "not judged") for c in columns)
                                     for n in spec["objective_findings"]]) + "\n")
     parts.append("Every evaluated point: `calibration.csv`.\n")
     costs = gsa.cost_rows(out_dir)
     if costs:
-        parts += ["## Cost\n", _md_table(("", ""), costs) + "\n"]
+        parts += ["## Cost\n", md_table(("", ""), costs) + "\n"]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(parts))
@@ -433,8 +432,7 @@ def main(argv=None):
     try:
         spec = load_calibration(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
     except sweep.SweepError as e:
-        print("%s: %s" % (prog, e), file=sys.stderr)
-        return 2
+        return refused(prog, e)
     probe = spec["_search_probe"][0]
     n_val = sum(len(p.trials) for p in validation_points_probe(spec))
     status = sweep.check_engine(spec, args, prog, spec["_search_probe"] + validation_points_probe(spec))

@@ -4,13 +4,16 @@ import shutil
 import sys
 import time
 
-from hybrid_sa.protocol.arguments import (BAD_COMMAND_LINE, Parser, launch_arguments, launch_file, nearest, one_of,
+from hybrid_sa.protocol.arguments import (Parser, launch_arguments, launch_file, nearest, one_of,
                                  positive)
+from hybrid_sa.campaigns.campaign import OK, TRIALS_FAILED, CampaignError, interrupted, refused
 from hybrid_sa.campaigns.report import analyse, timing_summary
-from hybrid_sa.campaigns.results import RESULTS_DIR, ProvenanceError, read_trials_csv
+from hybrid_sa.campaigns.results import RESULTS_DIR, read_trials_csv
 from hybrid_sa.campaigns.runner import declared_args, DEFAULT_LAUNCH, engine_problem, ENGINES, interruptible, run_suite
 from hybrid_sa.campaigns.suite import (SuiteError, launch_problem, load_suite, only_problems, parse_only,
                                          select)
+
+PROG = "run_experiments"
 
 
 def main(argv=None):
@@ -58,26 +61,21 @@ def main(argv=None):
     try:
         suite, only, selected = checked_selection(args)
     except SuiteError as e:
-        print("run_experiments: %s" % e, file=sys.stderr)
-        return BAD_COMMAND_LINE
+        return refused(PROG, e)
     if args.list:
         for t in selected:
             print(t.trial_id)
         return 0
     if not selected:
-        print("run_experiments: %s selects no trial of suite %s (each value matches some trial, none all of "
-              "them; --list shows a selection)" % (" ".join("--only " + o for o in args.only), suite["name"]),
-              file=sys.stderr)
-        return BAD_COMMAND_LINE
+        return refused(PROG, "%s selects no trial of suite %s (each value matches some trial, none all of them; "
+                       "--list shows a selection)" % (" ".join("--only " + o for o in args.only), suite["name"]))
     timings = None
     if not args.analyse_only:
         problem = engine_problem(args.engine, selected, args.launch or suite.get("launch") or DEFAULT_LAUNCH, args.bags)
         if problem:
-            print("run_experiments: --engine %s: %s" % (args.engine, problem), file=sys.stderr)
-            return BAD_COMMAND_LINE
+            return refused(PROG, "--engine %s: %s" % (args.engine, problem))
         if shutil.which("roslaunch") is None:
-            print("run_experiments: roslaunch not on PATH (source the workspace: make experiments)", file=sys.stderr)
-            return 2
+            return refused(PROG, "roslaunch not on PATH (source the workspace: make experiments)")
         from hybrid_sa.sim.world_check import WorldUnfit   # PyBullet only once the command line is known good
         start = time.monotonic()
         interruptible()
@@ -85,13 +83,10 @@ def main(argv=None):
             rows, timings = run_suite(suite, args.out, args.jobs, only, args.launch, args.timeout, args.bags,
                                       progress=not args.no_progress, batch=args.batch, fresh=args.fresh,
                                       allow_mixed=args.allow_mixed, engine=args.engine)
-        except (ProvenanceError, WorldUnfit) as e:
-            print("run_experiments: %s" % e, file=sys.stderr)
-            return 2
+        except (CampaignError, WorldUnfit) as e:
+            return refused(PROG, e)
         except KeyboardInterrupt:
-            print("run_experiments: interrupted; the launches are stopped, the finished rows are in trials.csv: "
-                  "a rerun resumes", file=sys.stderr)
-            return 130
+            return interrupted(PROG, "trials.csv")
         wall = time.monotonic() - start
         ran = len(timings)
         errors = [r for r in rows if r.get("status") != "ok"]
@@ -106,13 +101,12 @@ def main(argv=None):
             print("run_experiments: " + timing_summary(timings))
     try:
         report = analyse(suite["name"], args.out, timings, suite)
-    except ProvenanceError as e:
-        print("run_experiments: %s" % e, file=sys.stderr)
-        return 2
+    except CampaignError as e:
+        return refused(PROG, e)
     out_dir = os.path.join(args.out, suite["name"])
     print("run_experiments: %s" % (report or "no finished trials in %s" % os.path.join(out_dir, "trials.csv")))
     all_rows = read_trials_csv(os.path.join(out_dir, "trials.csv"))
-    return 1 if any(r.get("status") != "ok" for r in all_rows) else 0  # trials that failed to run
+    return TRIALS_FAILED if any(r.get("status") != "ok" for r in all_rows) else OK
 
 
 def checked_selection(args):

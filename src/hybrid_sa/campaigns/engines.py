@@ -24,7 +24,7 @@ import socket
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
-STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner._stop: up to 20 s)
+STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner.stop_processes: up to 20 s)
 ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
 # "0": Ray on Linux takes 127.0.0.1 as its node address, as on Windows and macOS, instead of the
 # machine's routable one; read when ray is imported. For the embedded Ray and a one-machine cluster.

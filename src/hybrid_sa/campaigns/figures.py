@@ -5,15 +5,15 @@ from collections import OrderedDict
 
 import numpy as np
 
-from hybrid_sa.campaigns.analysis import _archs, _order_key, _unique, normalised_times, significance
-from hybrid_sa.campaigns.suite import ARCH_LABELS
+from hybrid_sa.campaigns.analysis import present_archs, trial_order_key, unique_in_order, normalised_times, significance
+from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
 from hybrid_sa.campaigns.mechanisms import VELOCITIES, planar_speed
 
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
 FAILED_PANELS = 3                          # failed trials drawn per sim and architecture (mechanisms figure)
 
 
-def _figure(nrows, ncols, width=3.2, height=3.0):
+def new_figure(nrows, ncols, width=3.2, height=3.0):
     from matplotlib.figure import Figure
     fig = Figure(figsize=(width * ncols, height * nrows), constrained_layout=True)
     axes = np.array(fig.subplots(nrows, ncols, squeeze=False))
@@ -45,7 +45,7 @@ def _draw_world(ax, world_name):
 def _panels(rows, sim):
     """(world, arch) panels of one sim, in suite order."""
     g = [r for r in rows if r["sim"] == sim]
-    return [(w, a) for w in _unique(r["world"] for r in g) for a in _archs([r for r in g if r["world"] == w])]
+    return [(w, a) for w in unique_in_order(r["world"] for r in g) for a in present_archs([r for r in g if r["world"] == w])]
 
 
 def _collision_ticks(s):
@@ -56,7 +56,7 @@ def figure_trajectories(rows, series, sim, path):
     """Fig. 3.5/3.9/3.14/3.15: top-view paths per world and architecture, coloured by goal,
     a cross where a trial timed out, black squares at collisions."""
     panels = _panels(rows, sim)
-    fig, axes = _figure(1, max(1, len(panels)))
+    fig, axes = new_figure(1, max(1, len(panels)))
     for ax, (world, arch) in zip(axes[0], panels):
         _draw_world(ax, world)
         for r in rows:
@@ -80,7 +80,7 @@ def figure_trajectories(rows, series, sim, path):
 
 def _over_normalised_time(rows, series, sim, path, column, ylabel, title):
     panels = _panels(rows, sim)
-    fig, axes = _figure(1, max(1, len(panels)), height=2.6)
+    fig, axes = new_figure(1, max(1, len(panels)), height=2.6)
     for ax, (world, arch) in zip(axes[0], panels):
         for r in rows:
             s = series.get(r["trial_id"])
@@ -112,8 +112,8 @@ def figure_times(rows, sim, path):
     """Fig. 3.6/3.10/3.16: mean time (std bars) per world and architecture, one plot per goal,
     and the number of collisions on the right."""
     panels = _panels(rows, sim)
-    goals = _unique(r["goal"] for r in rows if r["sim"] == sim)
-    fig, axes = _figure(1, 2 * max(1, len(goals)), width=2.8)
+    goals = unique_in_order(r["goal"] for r in rows if r["sim"] == sim)
+    fig, axes = new_figure(1, 2 * max(1, len(goals)), width=2.8)
     labels = ["%s\n%s" % (w.split("_", 1)[-1], ARCH_LABELS.get(a, a)) for w, a in panels]  # sim1_side -> side
     for k, goal in enumerate(goals):
         sel = [[r for r in rows if r["sim"] == sim and r["world"] == w and r["arch"] == a and r["goal"] == goal]
@@ -137,8 +137,8 @@ def figure_times(rows, sim, path):
 def figure_normalised(rows, tests, path):
     """Fig. 3.18: mean min-max-normalised time per architecture with the tests' p-values."""
     norm = normalised_times(rows)
-    archs = _archs(norm)
-    fig, axes = _figure(1, 1, width=4.5, height=3.5)
+    archs = present_archs(norm)
+    fig, axes = new_figure(1, 1, width=4.5, height=3.5)
     ax = axes[0, 0]
     vals = [[r["time_norm"] for r in norm if r["arch"] == a] for a in archs]
     x = np.arange(len(archs))
@@ -162,11 +162,11 @@ def figure_normalised(rows, tests, path):
 def figure_failures(rows, series, found, sim, path):
     """A row per architecture, its first FAILED_PANELS failed trials: planar speeds of v_in, v_sc, v_ca,
     v_out and w_ca over time."""
-    failed = [r for r in sorted(rows, key=_order_key) if r["sim"] == sim and r["trial_id"] in found]
-    per_arch = [[r for r in failed if r["arch"] == a][:FAILED_PANELS] for a in _archs(failed)]
+    failed = [r for r in sorted(rows, key=trial_order_key) if r["sim"] == sim and r["trial_id"] in found]
+    per_arch = [[r for r in failed if r["arch"] == a][:FAILED_PANELS] for a in present_archs(failed)]
     if not failed:
         return False
-    fig, axes = _figure(len(per_arch), FAILED_PANELS, width=3.6, height=2.4)
+    fig, axes = new_figure(len(per_arch), FAILED_PANELS, width=3.6, height=2.4)
     for ax_row, group in zip(axes, per_arch):
         for ax in ax_row[len(group):]:
             ax.axis("off")
@@ -195,7 +195,7 @@ def make_figures(rows, series, out_dir, tests=None):
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
     made = OrderedDict()
-    for sim in _unique(r["sim"] for r in sorted(rows, key=_order_key)):
+    for sim in unique_in_order(r["sim"] for r in sorted(rows, key=trial_order_key)):
         for kind, fn, caption in (("trajectories", figure_trajectories, "paths"),
                                   ("z", figure_z, "gripper height over normalised time"),
                                   ("belief", figure_belief, "p(box0) over normalised time")):

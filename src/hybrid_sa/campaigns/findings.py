@@ -39,7 +39,7 @@ def compared_pairs(findings=None):
     return tuple(tuple(f["pair"]) for f in (findings or load_findings())["findings"] if f["measure"] == "p_value")
 
 
-def _select(rows, sims=None, arch=None, world=None, sim=None):
+def select_rows(rows, sims=None, arch=None, world=None, sim=None):
     sims = set(sims or ([sim] if sim else []))
     return [r for r in rows if (not sims or r["sim"] in sims) and (arch is None or r["arch"] == arch)
             and (world is None or r["world"] == world)]
@@ -52,7 +52,7 @@ def _label(arch):
 def _sc_alone(rows, key):
     """({arch: (collisions, colliding trials, trials)}, verdict) of only_sc_collides counted by row key `key`."""
     counts = {a: (sum(r[key] for r in g), sum(r[key] > 0 for r in g), len(g))
-              for a in ("sc", "direct", "hybrid") for g in [_select(rows, arch=a)] if g}
+              for a in ("sc", "direct", "hybrid") for g in [select_rows(rows, arch=a)] if g}
     if "sc" not in counts:
         return counts, NOT_RUN
     alone = counts["sc"][1] > 0 and not any(counts[a][1] for a in ("direct", "hybrid") if a in counts)
@@ -65,7 +65,7 @@ def only_sc_collides(ctx, sims):
     obstacle drawn "with the collision distance around it" (Fig. 3.5, 3.7). The why gives what the
     rule gives counting contacts of any link with obstacles, and every contact (arm links, gripper on
     a cube: "colliding with the object", 3.4); rows without the breakdown are judged by every contact."""
-    rows = _select(ctx["rows"], sims=sims)
+    rows = select_rows(ctx["rows"], sims=sims)
     (key, name), *others = [(k, n) for k, n in COLLISION_RULES if all(r.get(k) is not None for r in rows)]
     counts, judged = _sc_alone(rows, key)
     if judged == NOT_RUN:
@@ -90,8 +90,8 @@ def time_order(ctx, order, close=None, within_s=None):
     it, SC to CA slowest" (3.4-3.5: "similar times", "similar performance to SC Only"), Hybrid within
     3 s of SC Only, the time the simulated user takes to cross the CA's inflation zone around an
     obstacle in and out (2 x 0.15 m at 0.1 m/s; its basis in thesis_findings.yaml)."""
-    means = {a: np.mean([r["time_s"] for r in _select(ctx["rows"], arch=a)]) for a in order
-             if _select(ctx["rows"], arch=a)}
+    means = {a: np.mean([r["time_s"] for r in select_rows(ctx["rows"], arch=a)]) for a in order
+             if select_rows(ctx["rows"], arch=a)}
     text = ", ".join("%s %.2f s" % (_label(a), means[a]) for a in order if a in means)
     if len(means) < len(order):
         return text or NOT_RUN, NOT_RUN, ""
@@ -103,14 +103,14 @@ def time_order(ctx, order, close=None, within_s=None):
         why.append("%s is %.2f s slower than %s, not within %.1f s" % (_label(close[1]), gap, _label(close[0]), within_s))
     if why:
         why.append("time-outs (20 s each): %s" % ", ".join(
-            "%s %d of %d" % (_label(a), sum(r["reason"] == "timeout" for r in _select(ctx["rows"], arch=a)),
-                             len(_select(ctx["rows"], arch=a))) for a in order))
+            "%s %d of %d" % (_label(a), sum(r["reason"] == "timeout" for r in select_rows(ctx["rows"], arch=a)),
+                             len(select_rows(ctx["rows"], arch=a))) for a in order))
     return text, not why, "; ".join(why)
 
 
 def timeouts(ctx, sim, arch, at_least, world=None):
     """Reproduced when at least `at_least` of the trials ran into the time limit."""
-    g = _select(ctx["rows"], sim=sim, arch=arch, world=world)
+    g = select_rows(ctx["rows"], sim=sim, arch=arch, world=world)
     if not g:
         return NOT_RUN, NOT_RUN, ""
     n = sum(r["reason"] == "timeout" for r in g)
@@ -122,7 +122,7 @@ def timeouts(ctx, sim, arch, at_least, world=None):
 def failures(ctx, sim, arch, count, world=None, tolerance=None):
     """Reproduced when the number of failed trials is within failure_tolerance (or the finding's own
     `tolerance`: a study running part of the trials scales both, hybrid_sa.campaigns.sensitivity) of the thesis's count."""
-    g = _select(ctx["rows"], sim=sim, arch=arch, world=world)
+    g = select_rows(ctx["rows"], sim=sim, arch=arch, world=world)
     if not g:
         return NOT_RUN, NOT_RUN, ""
     n = sum(not r["success"] for r in g)
@@ -133,7 +133,7 @@ def failures(ctx, sim, arch, count, world=None, tolerance=None):
 
 def same_paths(ctx, sims, arch):
     """Reproduced when every trial of `arch` has the same path (within 1 mm) in each of the sims."""
-    groups = [{(r["goal"], r["error_index"]): r for r in _select(ctx["rows"], sim=s, arch=arch)} for s in sims]
+    groups = [{(r["goal"], r["error_index"]): r for r in select_rows(ctx["rows"], sim=s, arch=arch)} for s in sims]
     keys = sorted(set.intersection(*(set(g) for g in groups))) if groups else []
     gaps, parted = [], []
     for k in keys:
@@ -148,7 +148,7 @@ def same_paths(ctx, sims, arch):
             parted.append(float(paths[0]["t"][np.argmax(apart > SAME_PATH_TOLERANCE)]))
     if not gaps:
         return NOT_RUN, NOT_RUN, ""
-    cols = ", ".join("%s %d" % (s, sum(r["collisions"] for r in _select(ctx["rows"], sim=s, arch=arch))) for s in sims)
+    cols = ", ".join("%s %d" % (s, sum(r["collisions"] for r in select_rows(ctx["rows"], sim=s, arch=arch))) for s in sims)
     ok = not parted
     return ("%d pairs, paths at most %.1f mm apart (collisions %s)" % (len(gaps), 1e3 * max(gaps), cols), ok,
             "" if ok else "%d pairs part, the first at t = %.2f s: the obstacles acted on %s"

@@ -9,19 +9,20 @@ import numpy as np
 
 from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.protocol import provenance as prov
-from hybrid_sa.campaigns.analysis import (_archs, _order_key, _provenance_cell, _provenances, _unique,
+from hybrid_sa.campaigns.analysis import (present_archs, trial_order_key, provenance_cell, row_provenances, unique_in_order,
                                             load_all_series, protocols, significance, summary,
                                             with_collision_split)
 from hybrid_sa.campaigns.figures import figure_failures, make_figures
 from hybrid_sa.campaigns.results import RESULTS_DIR, ok_rows, read_results, read_trials_csv
-from hybrid_sa.campaigns.suite import ARCH_LABELS, ARCH_ORDER, ablations, launch_extra, suite_path
+from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
+from hybrid_sa.campaigns.suite import ARCH_ORDER, ablations, launch_extra, suite_path
 from hybrid_sa.campaigns.mechanisms import VELOCITIES, mean_finite, mechanism_counts, mechanisms, planar_speed
 from hybrid_sa.protocol.params import load_defaults, load_yaml
 
 PROTOCOL_SUITES = ("thesis", "physical")   # the two protocols, side by side in every report
 
 
-def _md_table(header, body):
+def md_table(header, body):
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in body]
     return "\n".join(lines)
@@ -30,30 +31,30 @@ def _md_table(header, body):
 def headline_table(rows):
     """Per sim and architecture: trials, successes, mean time, collisions (the README's table); rows of
     several provenances add a column naming each group's."""
-    mixed = len(_provenances(rows)) > 1
+    mixed = len(row_provenances(rows)) > 1
     body = []
     for sim in sorted({r["sim"] for r in rows}):
-        for arch in _archs([r for r in rows if r["sim"] == sim]):
+        for arch in present_archs([r for r in rows if r["sim"] == sim]):
             g = [r for r in rows if r["sim"] == sim and r["arch"] == arch]
             body.append((sim, ARCH_LABELS.get(arch, arch), len(g), sum(r["success"] for r in g),
                          "%.2f" % np.mean([r["time_s"] for r in g]), sum(r["collisions"] for r in g))
-                        + ((_provenance_cell(g),) if mixed else ()))
-    return _md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions")
+                        + ((provenance_cell(g),) if mixed else ()))
+    return md_table(("sim", "architecture", "trials", "successes", "mean time [s]", "collisions")
                      + (("provenance",) if mixed else ()), body)
 
 
 def _mixed_note(rows, what):
     """A line saying which provenances the rows of one table or figure mix (None for one)."""
-    if len(_provenances(rows)) < 2:
+    if len(row_provenances(rows)) < 2:
         return None
-    return "*Mixed provenance: %s come from %s.*\n" % (what, _provenance_cell(rows))
+    return "*Mixed provenance: %s come from %s.*\n" % (what, provenance_cell(rows))
 
 
 def provenance_section(rows, out_dir):
     """The report's header on provenance: the one record's summary, or a table of the mixed ones and why."""
     records_dir = os.path.join(out_dir, "provenance")
     records = prov.load_records(records_dir)
-    ids = _provenances(rows)
+    ids = row_provenances(rows)
 
     def described(pid):
         rec = records.get(pid)
@@ -75,7 +76,7 @@ def provenance_section(rows, out_dir):
     return ["## Provenance\n",
             "**Mixed provenance**: the %d finished rows come from %d states of code, configuration and software, "
             "%s. Every table and figure below says which it mixes.\n" % (len(rows), len(ids), why),
-            _md_table(("provenance", "rows", "code, configuration, versions", "differs from the first by"), body), ""]
+            md_table(("provenance", "rows", "code, configuration, versions", "differs from the first by"), body), ""]
 
 
 def timing_summary(timings):
@@ -122,7 +123,7 @@ def protocols_table(out_root, stated, suites=PROTOCOL_SUITES):
     body = [(sim, ARCH_LABELS.get(arch, arch), (stated.get(sim) or {}).get(arch, "—"))
             + tuple(_cell([r for r in rows if r["sim"] == sim and r["arch"] == arch]) for rows in found.values())
             for sim, arch in keys]
-    return _md_table(("sim", "architecture", "thesis (ch. 3)") + tuple("`%s`" % n for n in found), body)
+    return md_table(("sim", "architecture", "thesis (ch. 3)") + tuple("`%s`" % n for n in found), body)
 
 
 def _suite_or_empty(name):
@@ -149,17 +150,17 @@ def mechanism_section(rows, found):
     def num(x, fmt="%.2f"):
         return fmt % x if np.isfinite(x) else "—"
     parts = []
-    for sim in _unique(r["sim"] for r in sorted(rows, key=_order_key)):
+    for sim in unique_in_order(r["sim"] for r in sorted(rows, key=trial_order_key)):
         g = [r for r in rows if r["sim"] == sim]
         lines = ["- %s (CA fed %s): %d of %d failed: %s; %s" % (
             ARCH_LABELS.get(a, a), ", ".join(sorted({r["ca_input"] for r in g if r["arch"] == a})) if a in ("direct", "hybrid")
             else "—", sum(not r["success"] for r in g if r["arch"] == a), sum(r["arch"] == a for r in g),
             mechanism_counts([r for r in g if r["arch"] == a], found),
-            _collisions_text([r for r in g if r["arch"] == a]).replace("coll.", "collisions")) for a in _archs(g)]
-        failed = [r for r in sorted(g, key=_order_key) if r["trial_id"] in found]
+            _collisions_text([r for r in g if r["arch"] == a]).replace("coll.", "collisions")) for a in present_archs(g)]
+        failed = [r for r in sorted(g, key=trial_order_key) if r["trial_id"] in found]
         parts += ["### %s\n" % sim] + lines + [""]
         if failed:
-            parts += [_md_table(("trial", "mechanism", "end: xy error [m]", "end: z error [m]",
+            parts += [md_table(("trial", "mechanism", "end: xy error [m]", "end: z error [m]",
                                  "closest in xy [m] at t [s], z error then [m]", "mean w_ca", "w_ca > 0.9",
                                  "CA stops", "mean alpha [rad]") + tuple("|%s| [m/s]" % v for v in VELOCITIES),
                                 [(r["trial_id"], f["mechanism"], num(f["xy_error_m"], "%.3f"), num(f["z_error_m"], "%+.3f"),
@@ -186,7 +187,7 @@ def tradeoff_section(rows, found, suite, series):
                              "%.2f" % np.mean([r["time_s"] for r in g]), mechanism_counts(g, found),
                              "%.3f" % mean_finite(series_ca) if series_ca else "—"))
         parts += ["### %s: the CA fed v_in or v_sc\n" % base,
-                  _md_table(("sim", "architecture", "CA fed", "successes", "mean time [s]", "failures by mechanism",
+                  md_table(("sim", "architecture", "CA fed", "successes", "mean time [s]", "failures by mechanism",
                              "mean planar |v_ca| [m/s]"), body), ""]
     return parts
 
@@ -201,7 +202,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
     every = with_collision_split(with_ca_input(ok_rows(all_rows), suite), out_dir)
     rows = [r for r in every if r["sim"] not in abl]
     errors = [r for r in all_rows if r.get("status") != "ok"]
-    mixed = len(_provenances(rows)) > 1
+    mixed = len(row_provenances(rows)) > 1
     data = thesis_findings.load_findings()
     protocol = ", ".join("%s:=%s" % kv for kv in launch_extra(suite, {})) or "sim.launch's defaults"
     parts = ["# Suite `%s`: chapter 3 reproduced\n" % suite_name,
@@ -223,7 +224,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
              "`by_construction`; the why gives the reason); collisions are judged by one stated rule, the why "
              "gives what the others give. *Why* is read from the data: the failures' mechanisms (next section) "
              "and the time-outs.\n" % data.get("failure_tolerance", 2),
-             _md_table(("finding", "thesis (ch. 3)", "measured", "verdict", "why (from the data and the protocol)"),
+             md_table(("finding", "thesis (ch. 3)", "measured", "verdict", "why (from the data and the protocol)"),
                        findings_rows(data, rows, tests, series, found, protocols(suite))), "",
              "## Failure mechanisms, read from the series\n",
              "Each failed trial is classed by where it ended (hybrid_sa.campaigns.mechanisms: `wrong goal`; `z short`: at the "
@@ -241,9 +242,9 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
     parts += ["## Values the thesis does not give\n",
               "Ours as the configuration holds them now, whether each was tuned and on what, and where it comes "
               "from (config/experiments/thesis_findings.yaml).\n",
-              _md_table(("value", "ours", "tuned", "source"), thesis_findings.unstated_table(data)), "",
+              md_table(("value", "ours", "tuned", "source"), thesis_findings.unstated_table(data)), "",
              "## Per world, architecture and goal\n",
-             _md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
+             md_table(("sim", "world", "architecture", "goal", "n", "successes", "time-outs", "mean time [s]",
                         "std [s]", "collisions", "colliding trials", "direction changes")
                        + (("provenance",) if mixed else ()),
                        [(s["sim"], s["world"], ARCH_LABELS.get(s["arch"], s["arch"]), s["goal"], s["n"],
@@ -255,7 +256,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
              "Times min-max normalised per (sim, world, goal) over the architectures (Fig. 3.18); "
              "%s.\n" % (tests[0]["test"] if tests else "Wilcoxon signed-rank"),
              _mixed_note(rows, "the normalised and paired times"),
-             _md_table(("pair", "n", "mean a", "mean b", "W", "p"),
+             md_table(("pair", "n", "mean a", "mean b", "W", "p"),
                        [("%s vs %s" % (ARCH_LABELS.get(t["a"], t["a"]), ARCH_LABELS.get(t["b"], t["b"])), t["n"],
                          "%.3f" % t["mean_a"], "%.3f" % t["mean_b"], "%.1f" % t["statistic"], "%.3g" % t["p"])
                         for t in tests]), "",
@@ -267,7 +268,7 @@ def write_report(suite_name, all_rows, out_dir, figures, tests, timings=None, su
         parts.append("**%s**\n\n%s![%s](%s)\n" % (cap, _mixed_note(shown, "its rows") or "", cap, rel))
     if errors:
         parts += ["## Trials that failed to run\n",
-                  _md_table(("trial", "reason"), [(r["trial_id"], r["reason"]) for r in errors]), ""]
+                  md_table(("trial", "reason"), [(r["trial_id"], r["reason"]) for r in errors]), ""]
     if timings:
         parts += ["## Timing of this run\n", timing_summary(timings) + "\n"]
     with open(os.path.join(out_dir, "report.md"), "w") as f:
@@ -289,7 +290,7 @@ def analyse(suite_name, out_root=RESULTS_DIR, timings=None, suite=None):
     trial = load_defaults("trial")
     found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
     figures = make_figures(rows, series, out_dir, tests)
-    for sim in _unique(r["sim"] for r in sorted(every, key=_order_key)):
+    for sim in unique_in_order(r["sim"] for r in sorted(every, key=trial_order_key)):
         name = "%s_failures.png" % sim
         if figure_failures(every, series, found, sim, os.path.join(out_dir, "figures", name)):
             figures["%s: failed trials, speeds and w_ca over time" % sim] = os.path.join("figures", name)

@@ -2,8 +2,8 @@
 import csv
 import glob
 import os
-import sys
 
+from hybrid_sa.campaigns.campaign import ProvenanceError, write_rows
 from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol.params import CONFIG_DIR
 from hybrid_sa.protocol.world import world_path
@@ -33,14 +33,7 @@ def result_row(trial, result=None, error=None):
 def write_trials_csv(path, rows, trials):
     """Write rows in the suite's trial order (rows of trials not in the suite go last, by id)."""
     rank = {t.trial_id: k for k, t in enumerate(trials)}
-    ordered = sorted(rows, key=lambda r: (rank.get(r["trial_id"], len(rank)), r["trial_id"]))
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
-        w.writeheader()
-        for r in ordered:
-            w.writerow({c: r.get(c, "") for c in COLUMNS})
-    os.replace(tmp, path)  # a crash mid-write never leaves a truncated trials.csv
+    write_rows(path, COLUMNS, sorted(rows, key=lambda r: (rank.get(r["trial_id"], len(rank)), r["trial_id"])))
 
 
 def read_trials_csv(path):
@@ -72,10 +65,6 @@ def ok_rows(rows):
         r["final_distance_m"] = float(r["final_distance_m"])
         out.append(r)
     return out
-
-
-class ProvenanceError(RuntimeError):
-    """Results on disk this run must not resume or analyse as they are; the message says how to proceed."""
 
 
 def launch_files(launch):
@@ -114,26 +103,6 @@ def read_results(out_dir):
             "--fresh: the old results stay, moved to %s.<date of that trials.csv>/."
             % (os.path.join(out_dir, "trials.csv"), len(rows), out_dir))
     return rows
-
-
-def check_resume(out_dir, rows, current, allow_mixed=False):
-    """Nothing to say when every finished row has the current provenance; else ProvenanceError naming what
-    changed, or with allow_mixed a note in provenance/mixed.json (the report's header shows it)."""
-    counts = prov.foreign(rows, current["id"])
-    if not counts:
-        return
-    records_dir = os.path.join(out_dir, "provenance")
-    lines = prov.conflict_lines(counts, prov.load_records(records_dir), current)
-    if allow_mixed:
-        prov.note_mixed(records_dir, current["id"], counts)
-        print("run_experiments: --allow-mixed: this run (provenance %s) adds rows next to\n  %s"
-              % (current["id"], "\n  ".join(lines)), file=sys.stderr)
-        return
-    raise ProvenanceError(
-        "%s holds results of another provenance than this run's (%s):\n  %s\nNothing was run. Either\n"
-        "  --fresh        start over; the old results stay, moved to %s.<date>/\n"
-        "  --allow-mixed  add this run's rows next to them (the report's header and tables say so)"
-        % (os.path.join(out_dir, "trials.csv"), current["id"], "\n  ".join(lines), out_dir))
 
 
 ROW_EXEMPT = ("provenance",)   # the run's record id (the engine is in its context)

@@ -15,7 +15,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_compl
 
 from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol.arguments import DEFAULT_LAUNCH
-from hybrid_sa.campaigns.results import (RESULTS_DIR, check_resume, pending, read_results, result_row,
+from hybrid_sa.campaigns.campaign import ResultsFolder
+from hybrid_sa.campaigns.results import (RESULTS_DIR, pending, read_results, result_row,
                                            run_provenance, write_trials_csv)
 from hybrid_sa.campaigns.suite import select
 from hybrid_sa.protocol.ports import ephemeral_ports, port_free
@@ -261,14 +262,14 @@ def _launch(cmd, log, log_path, timeout, env):
             if master is None:
                 master = _master_state(log_path, offset)
                 if master == "taken":
-                    return _stop(proc), False, master
+                    return stop_processes(proc), False, master
             if time.monotonic() >= deadline:
-                return _stop(proc), True, master
+                return stop_processes(proc), True, master
     finally:
         RUNNING.discard(proc)
 
 
-def _stop(*procs):
+def stop_processes(*procs):
     """SIGINT each launch's process group (roslaunch shuts its nodes down), all at once, then SIGKILL what
     is left; returns the first one's exit code."""
     for sig, wait in ((signal.SIGINT, STOP_WAIT_S), (signal.SIGKILL, 5.0)):
@@ -295,7 +296,7 @@ def stop_launches():
         STOPPING.set()
         procs = list(RUNNING)
     if procs:
-        _stop(*procs)
+        stop_processes(*procs)
 
 
 def allow_launches():
@@ -348,15 +349,15 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     allow_launches()
     out_dir = os.path.join(out_root, suite["name"])
     launch = tuple(launch or suite.get("launch") or DEFAULT_LAUNCH)
-    if fresh and os.path.exists(out_dir):
-        print("run_experiments: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
+    folder = ResultsFolder(out_dir, "trials.csv", "run_experiments")
+    if fresh:
+        folder.move_aside()
     os.makedirs(out_dir, exist_ok=True)
-    csv_path = os.path.join(out_dir, "trials.csv")
+    csv_path = folder.rows_path
     trials = select(suite["trials"], only or {})
     stored = read_results(out_dir)
     current = run_provenance(suite, launch, bags=record, engine=engine)
-    check_resume(out_dir, stored, current, allow_mixed)
-    record_path = prov.save_record(os.path.join(out_dir, "provenance"), current)
+    record_path = folder.open(current, stored, allow_mixed)
     rows = {r["trial_id"]: r for r in stored}
     todo = pending(trials, stored)
     from hybrid_sa.sim.world_check import refuse_unfit   # PyBullet only where a world is checked

@@ -49,12 +49,12 @@ import json
 import math
 import os
 import pkgutil
-import sys
 
 import numpy as np
 
 from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import sweep
+from hybrid_sa.campaigns.campaign import OK, TRIALS_FAILED, refused
 from hybrid_sa.protocol.arguments import Parser, nearest, positive
 from hybrid_sa.campaigns import results
 from hybrid_sa.campaigns import suite as suites
@@ -95,7 +95,7 @@ def method_problems(spec):
         method, nearest(str(method), offered), ", ".join(offered), ", ".join(METHODS))]
 
 
-def _is_int(v):
+def is_integer(v):
     return isinstance(v, int) and not isinstance(v, bool)
 
 
@@ -104,14 +104,14 @@ def sample_problems(spec):
     out = []
     if spec.get("method") == "morris":
         r, p = spec.get("trajectories"), spec.get("levels", 4)
-        if not (_is_int(r) and r >= MIN_TRAJECTORIES):
+        if not (is_integer(r) and r >= MIN_TRAJECTORIES):
             out.append("trajectories: %r; Morris needs an integer r >= %d (sigma needs two elementary effects "
                        "per factor)" % (r, MIN_TRAJECTORIES))
-        if not (_is_int(p) and p >= 2 and p % 2 == 0):
+        if not (is_integer(p) and p >= 2 and p % 2 == 0):
             out.append("levels: %r; Morris needs an even integer >= 2" % p)
     elif spec.get("method") == "sobol":
         n = spec.get("base_samples")
-        if not (_is_int(n) and n >= MIN_SOBOL_N and n & (n - 1) == 0):
+        if not (is_integer(n) and n >= MIN_SOBOL_N and n & (n - 1) == 0):
             out.append("base_samples: %r; Sobol' needs N a power of 2 and >= %d (the Sobol' sequence's balance "
                        "holds at powers of 2)" % (n, MIN_SOBOL_N))
         if not isinstance(spec.get("second_order", False), bool):
@@ -154,7 +154,7 @@ def parse_factors(spec):
                                 % (name, ", ".join(keys), bad[0]))
                 continue
         else:
-            number = (lambda v: _is_int(v)) if kind == "integers" else (
+            number = (lambda v: is_integer(v)) if kind == "integers" else (
                 lambda v: isinstance(v, (int, float)) and not isinstance(v, bool))
             if not (isinstance(args, list) and len(args) == 2 and all(number(v) for v in args) and args[0] < args[1]):
                 problems.append("factors.%s: %s: %r; expected [lo, hi] with lo < hi%s" % (
@@ -189,9 +189,9 @@ def bounds(kind, args):
 def to_value(kind, args, u):
     """A SALib sample's coordinate u -> the factor's value."""
     if kind == "uniform":
-        return sweep._round(u)
+        return sweep.round_value(u)
     if kind == "log_uniform":
-        return sweep._round(math.exp(u))
+        return sweep.round_value(math.exp(u))
     if kind == "integers":
         return int(min(args[1], math.floor(u + 1e-9)))
     return args[int(min(len(args) - 1, math.floor(u + 1e-9)))]
@@ -366,8 +366,8 @@ def subset_findings(data, point):
         if f["measure"] not in ("failures", "timeouts"):
             continue
         sel = {k: f.get(k) for k in ("sim", "arch", "world")}
-        n_full = len(thesis_findings._select(full, **sel))
-        n_mine = len(thesis_findings._select(mine, **sel))
+        n_full = len(thesis_findings.select_rows(full, **sel))
+        n_mine = len(thesis_findings.select_rows(mine, **sel))
         if n_full and n_mine and n_mine != n_full:
             share = n_mine / n_full
             if f["measure"] == "failures":
@@ -579,7 +579,7 @@ def figure_indices(spec, indices, group, path):
         return None
     ncols = min(4, len(outputs))
     nrows = int(math.ceil(len(outputs) / ncols))
-    fig, axes = figures._figure(nrows, ncols, width=3.4, height=2.8)
+    fig, axes = figures.new_figure(nrows, ncols, width=3.4, height=2.8)
     for ax, out in zip(axes.flat, outputs):
         rs = [r for r in indices if r["output"] == out]
         if spec["method"] == "morris":
@@ -613,7 +613,7 @@ def figure_along(spec, table, factors, path, bins=5):
                    key=lambda a: suites.ARCH_ORDER.index(a) if a in suites.ARCH_ORDER else 99)
     points = {p.id: p for p in spec["points"]}
     first = dict(zip(spec["problem"].get("groups") or spec["problem"]["names"], spec["problem"]["names"]))
-    fig, axes = figures._figure(1, len(factors), width=3.8, height=2.8)
+    fig, axes = figures.new_figure(1, len(factors), width=3.8, height=2.8)
     for ax, f in zip(axes.flat, factors):
         try:
             x = np.array([float(np.asarray(factor_values(spec["factor_list"], points[i].values)[first.get(f, f)],
@@ -629,7 +629,7 @@ def figure_along(spec, table, factors, path, bins=5):
             idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
             centres = [(edges[k] + edges[k + 1]) / 2 for k in range(len(edges) - 1)]
             means = [np.nanmean(y[idx == k]) if np.any(idx == k) else np.nan for k in range(len(edges) - 1)]
-            ax.plot(centres, means, "o-", ms=3, label=suites.ARCH_LABELS.get(arch, arch))
+            ax.plot(centres, means, "o-", ms=3, label=thesis_findings.LABELS.get(arch, arch))
         ax.set_xlabel(f, fontsize=8)
         ax.set_ylabel("success rate", fontsize=8)
         ax.set_ylim(-0.05, 1.05)
@@ -642,7 +642,7 @@ def figure_along(spec, table, factors, path, bins=5):
 def analyse(spec, out_root=results.RESULTS_DIR, data=None):
     """outputs.csv, indices.csv/json, figures/ and report.md of results/<name>/; None without a usable
     trajectory or block."""
-    from hybrid_sa.campaigns.report import _md_table
+    from hybrid_sa.campaigns.report import md_table
     out_dir = os.path.join(out_root, spec["name"])
     table, incomplete = outputs_table(spec, out_dir, data)
     use = usable_rows(spec, table)
@@ -693,7 +693,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
                  ", incomplete: %s" % ", ".join(incomplete[:10]) if incomplete else "", spec["suite"],
                  ", only %s" % spec["only"] if spec.get("only") else ""),
              "## Factors\n",
-             _md_table(("factor", "sets", "range", "why"),
+             md_table(("factor", "sets", "range", "why"),
                        [(n, ", ".join(k), "%s %s" % (kind, args), why) for n, k, kind, args, why in spec["factor_list"]]),
              "", "## Most influential factors\n",
              "Overall (%s, each output scaled to its largest, averaged): %s\n" % (
@@ -709,7 +709,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
                  "output mu* x %.3g is the share of a factor's steps that flip it." % (
                      spec.get("levels", 4), spec.get("levels", 4) / (2.0 * (spec.get("levels", 4) - 1)))
                  if spec["method"] == "morris" else "The points are Sobol' / Saltelli samples of the box."),
-             _md_table(("finding", "holds at", "points", "over the box", "changed most by"),
+             md_table(("finding", "holds at", "points", "over the box", "changed most by"),
                        [(f, "%.0f %%" % (100 * share), n, word, tops)
                         for f, share, n, word, tops in finding_rows(spec, table, indices)]), "",
              "Points at which every finding they judge holds at once: %s.\n" % all_hold_line(table),
@@ -718,12 +718,12 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
              "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
              "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
              "success: rate; time: mean [s].\n",
-             _md_table(("output", "factors"), body), "",
+             md_table(("output", "factors"), body), "",
              "Not measured at every point used (the study's trials do not judge them): %s.\n" % (
                  "; ".join(unmeasured) or "none"),
              "Full indices: `indices.csv`, `indices.json`; every point's outputs: `outputs.csv`.\n",
              "## Cost\n",
-             _md_table(("", ""), costs) if costs else "No timing.csv.", "",
+             md_table(("", ""), costs) if costs else "No timing.csv.", "",
              "## Figures\n"]
     parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn if f]
     path = os.path.join(out_dir, "report.md")
@@ -760,8 +760,7 @@ def main(argv=None):
     try:
         spec = load_study(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
     except sweep.SweepError as e:
-        print("%s: %s" % (prog, e), file=sys.stderr)
-        return 2
+        return refused(prog, e)
     points = spec["points"][:args.limit] if args.limit else spec["points"]
     status = sweep.check_engine(spec, args, prog, points)
     if status:
@@ -790,4 +789,4 @@ def main(argv=None):
             return status
     report = analyse(spec, args.out)
     print("%s: %s" % (prog, report or "no whole %s yet" % ("trajectory" if spec["method"] == "morris" else "block")))
-    return 1 if failed else 0
+    return TRIALS_FAILED if failed else OK

@@ -30,7 +30,6 @@ import json
 import os
 import re
 import shutil
-import sys
 import zlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -40,6 +39,7 @@ import numpy as np
 from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol.arguments import Parser
 from hybrid_sa.campaigns import analysis
+from hybrid_sa.campaigns.campaign import OK, CampaignError, ResultsFolder, interrupted, refused, write_rows
 from hybrid_sa.campaigns import runner as ex_runner
 from hybrid_sa.campaigns.results import COLUMNS, RESULTS_DIR, launch_files, ok_rows
 from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH, run_trials
@@ -50,10 +50,11 @@ from hybrid_sa.protocol.world import world_path
 
 STUDY_COLUMNS = COLUMNS + ("participant", "part", "repetition", "order", "source")
 PLAN_COLUMNS = ("order", "part", "world", "arch", "goal", "repetition", "trial_id")
+PROG = "run_experiments study"
 SC_PROFILE = "not_attracted"   # sim.launch's profile for a human (input myo)
 
 
-class StudyError(ValueError):
+class StudyError(CampaignError, ValueError):
     """Input the study cannot take as it is; the message says what and how to proceed. Nothing was written."""
 
 
@@ -191,12 +192,8 @@ def make_plan(participant, cfg, seed, operator=""):
 
 
 def write_plan(path, plan):
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=PLAN_COLUMNS, lineterminator="\n")
-        w.writeheader()
-        for t in plan:
-            w.writerow({"order": t.order, "part": t.part, "world": t.world, "arch": t.arch, "goal": t.goal,
-                        "repetition": t.repetition, "trial_id": t.base_id})
+    write_rows(path, PLAN_COLUMNS, [{"order": t.order, "part": t.part, "world": t.world, "arch": t.arch, "goal": t.goal,
+                                     "repetition": t.repetition, "trial_id": t.base_id} for t in plan])
 
 
 # --- the folder --------------------------------------------------------------------------------
@@ -280,23 +277,13 @@ def report_all(study_root, cfg):
         read_meta(folder)
         every += read_rows(folder)
     os.makedirs(study_root, exist_ok=True)
-    with open(os.path.join(study_root, "trials.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=STUDY_COLUMNS, lineterminator="\n")
-        w.writeheader()
-        w.writerows({c: r.get(c, "") for c in STUDY_COLUMNS} for r in every)
+    write_rows(os.path.join(study_root, "trials.csv"), STUDY_COLUMNS, every)
     return study_report.report_all(study_root, cfg, [(f, study_rows(f)) for f in folders])
 
 
 def append_row(folder, row):
     """Adds one row to trials.csv (written whole to a temporary file, then moved: never truncated)."""
-    rows = read_rows(folder) + [row]
-    path = os.path.join(folder, "trials.csv")
-    with open(path + ".tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=STUDY_COLUMNS, lineterminator="\n")
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: r.get(c, "") for c in STUDY_COLUMNS})
-    os.replace(path + ".tmp", path)
+    write_rows(os.path.join(folder, "trials.csv"), STUDY_COLUMNS, read_rows(folder) + [row])
     return read_rows(folder)
 
 
@@ -326,17 +313,6 @@ def study_provenance(cfg, plan, launch):
                             by="run_experiments study")
 
 
-def check_provenance(folder, rows, current, allow_mixed):
-    counts = prov.foreign(rows, current["id"])
-    if not counts or allow_mixed:
-        if counts:
-            prov.note_mixed(os.path.join(folder, "provenance"), current["id"], counts)
-        return
-    lines = prov.conflict_lines(counts, prov.load_records(os.path.join(folder, "provenance")), current)
-    raise StudyError("%s holds trials of another provenance than this run's (%s):\n  %s\nNothing was run. "
-                     "--allow-mixed continues anyway (the report says so)" % (folder, current["id"], "\n  ".join(lines)))
-
-
 # --- running -----------------------------------------------------------------------------------
 def describe(trial, k, n, cfg):
     spec = cfg["parts"][trial.part]
@@ -363,8 +339,7 @@ def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DE
     rows = read_rows(folder)
     todo = pending(plan, rows, parts)
     current = study_provenance(cfg, plan, launch)
-    check_provenance(folder, rows, current, allow_mixed)
-    record = prov.save_record(os.path.join(folder, "provenance"), current)
+    record = ResultsFolder(folder, "trials.csv", PROG, options=("allow_mixed",)).open(current, rows, allow_mixed)
     say("study %s: %s, seed %d; %d of the %d trials of part(s) %s to run" % (
         participant, "simulated operator %s" % meta["operator"] if meta["operator"] else "a person at the MYO",
         meta["seed"], len(todo), len([t for t in plan if t.part in parts]), ", ".join(map(str, parts))))
@@ -500,11 +475,8 @@ def main(argv=None):
             folder, _, paused = run_study(args.participant, args.part, cfg, args.out, tuple(args.launch),
                                           allow_mixed=args.allow_mixed)
         print("run_experiments study: %s" % study_report.write_report(folder, cfg, read_meta(folder), study_rows(folder)))
-    except StudyError as e:
-        print("run_experiments study: %s" % e, file=sys.stderr)
-        return 2
+    except CampaignError as e:
+        return refused(PROG, e)
     except KeyboardInterrupt:
-        print("run_experiments study: interrupted; the finished trials are kept, the same command continues",
-              file=sys.stderr)
-        return 130
-    return 0
+        return interrupted(PROG, "trials.csv")
+    return OK

@@ -21,9 +21,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from hybrid_sa.campaigns import analysis, figures
-from hybrid_sa.campaigns.report import _md_table
-from hybrid_sa.campaigns.results import ok_rows
-from hybrid_sa.campaigns.suite import ARCH_LABELS
+from hybrid_sa.campaigns.report import md_table
+from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
 
 MEASURES = {"time_s": "time [s]", "direction_changes": "direction changes", "success": "success (within 3 cm)",
             "collisions": "collisions, every contact", "obstacle_collisions": "collisions, obstacles only",
@@ -44,7 +43,7 @@ def _mean(values):
 
 
 def arch_means(rows, measure):
-    return {a: _mean([r[measure] for r in rows if r["arch"] == a]) for a in analysis._archs(rows)}
+    return {a: _mean([r[measure] for r in rows if r["arch"] == a]) for a in analysis.present_archs(rows)}
 
 
 def _values(rows, arch, measure):
@@ -153,7 +152,7 @@ def tests(rows, min_trials):
     out = []
     for part in sorted({r["part"] for r in rows}):
         sel = [r for r in rows if r["part"] == part]
-        archs = analysis._archs(sel)
+        archs = analysis.present_archs(sel)
         for m in ("time_s", "direction_changes"):
             groups = {a: np.array([r[m] for r in sel if r["arch"] == a], dtype=float) for a in archs}
             sizes = ", ".join("%s %d" % (ARCH_LABELS[a], len(g)) for a, g in groups.items())
@@ -181,18 +180,18 @@ def summary_table(rows):
         body.append((s["sim"][4:], s["world"], ARCH_LABELS[s["arch"]], s["goal"], s["n"], s["successes"],
                      "%.2f" % s["time_mean"], "%.2f" % s["time_std"], s["collisions"], s["colliding_trials"],
                      "%.2f" % s["direction_changes"], "%.3f" % _mean([r["final_distance_m"] for r in sel])))
-    return _md_table(("part", "world", "architecture", "goal", "n", "successes", "mean time [s]", "std [s]",
+    return md_table(("part", "world", "architecture", "goal", "n", "successes", "mean time [s]", "std [s]",
                          "collisions", "colliding trials", "direction changes", "final distance [m]"), body)
 
 
 # --- figures (matplotlib's object API, as hybrid_sa.campaigns) -------------------------------
 def figure_direction_changes(rows, sim, path):
     """Fig. 3.21/3.24/3.27: mean direction changes (std bars) per architecture, one plot per goal."""
-    goals = analysis._unique(r["goal"] for r in rows if r["sim"] == sim)
-    fig, axes = figures._figure(1, max(1, len(goals)), width=3.0)
+    goals = analysis.unique_in_order(r["goal"] for r in rows if r["sim"] == sim)
+    fig, axes = figures.new_figure(1, max(1, len(goals)), width=3.0)
     for ax, goal in zip(axes[0], goals):
         sel = [r for r in rows if r["sim"] == sim and r["goal"] == goal]
-        archs = analysis._archs(sel)
+        archs = analysis.present_archs(sel)
         values = [[r["direction_changes"] for r in sel if r["arch"] == a] for a in archs]
         x = np.arange(len(archs))
         ax.bar(x, [np.mean(v) for v in values], yerr=[np.std(v) for v in values], capsize=3,
@@ -206,9 +205,9 @@ def figure_direction_changes(rows, sim, path):
 
 def figure_scatter(rows, path):
     """Fig. 3.28: every trial's time against its direction changes, a least-squares line per architecture."""
-    fig, axes = figures._figure(1, 1, width=5.0, height=3.8)
+    fig, axes = figures.new_figure(1, 1, width=5.0, height=3.8)
     ax = axes[0, 0]
-    for a in analysis._archs(rows):
+    for a in analysis.present_archs(rows):
         t = np.array([r["time_s"] for r in rows if r["arch"] == a])
         d = np.array([r["direction_changes"] for r in rows if r["arch"] == a], dtype=float)
         ax.plot(t, d, "o", color=ARCH_COLOURS[a], ms=4, label=ARCH_LABELS[a])
@@ -279,14 +278,14 @@ def render(title, rows, series, folder, cfg, intro):
         parts = ["# %s\n" % title, intro, "",
                  "## The thesis's findings of 3.6 and these trials\n",
                  FINDINGS_TEXT,
-                 _md_table(("part", "figure", "thesis", "goal", "measure", "measured (mean per architecture)", "verdict",
+                 md_table(("part", "figure", "thesis", "goal", "measure", "measured (mean per architecture)", "verdict",
                             "why"), findings_table(cfg["findings"], rows)),
                  "", "## Per part, architecture and goal\n", summary_table(rows), "",
                  "## Significance\n",
                  "Kruskal-Wallis over the architectures of a part, then two-sided Mann-Whitney U per pair (unpaired "
                  "trials), only with at least %d trials per architecture; uncorrected p-values.\n"
                  % cfg["min_trials_for_tests"],
-                 _md_table(("part", "measure", "test", "n", "statistic", "p"), tests(rows, cfg["min_trials_for_tests"])),
+                 md_table(("part", "measure", "test", "n", "statistic", "p"), tests(rows, cfg["min_trials_for_tests"])),
                  "", "## Figures\n"]
         parts += ["**%s**\n\n![%s](%s)\n" % (cap, cap, rel) for cap, rel in figures.items()]
         text = "\n".join(parts)

@@ -6,7 +6,6 @@ import os
 from dataclasses import dataclass
 
 from hybrid_sa.protocol.arguments import DEFAULT_LAUNCH, launch_arguments, launch_file, nearest, unknown_launch_arguments
-from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
 from hybrid_sa.protocol.params import config_path, load_yaml
 from hybrid_sa.protocol.world import world_stem
 

@@ -60,7 +60,9 @@ from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol import tick_protocol
 from hybrid_sa.protocol.arguments import Parser, launch_arguments, launch_file, nearest, one_of, positive
 from hybrid_sa.campaigns.engines import EngineError, check_address, make_engine
-from hybrid_sa.campaigns import results, runner
+from hybrid_sa.campaigns import analysis, results, runner
+from hybrid_sa.campaigns.campaign import (CampaignError, ResultsFolder, TRIALS_FAILED, OK, interrupted, refused,
+                                          write_rows)
 from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.protocol.params import config_path, load_defaults, load_yaml, merge
 from hybrid_sa.protocol.world import world_path
@@ -75,7 +77,7 @@ DISTRIBUTIONS = ("uniform", "log_uniform", "integers")
 SIGNIFICANT = 4
 
 
-class SweepError(ValueError):
+class SweepError(CampaignError, ValueError):
     """A spec that must not start; the message names every problem."""
 
 
@@ -131,7 +133,7 @@ def no_spec(what, name, key):
     return "no %s spec %r (%s); specs: %s, or a YAML path" % (what, name, nearest(name, specs), ", ".join(specs))
 
 
-def _round(value):
+def round_value(value):
     return float("%.*g" % (SIGNIFICANT, value))
 
 
@@ -151,9 +153,9 @@ def _draw(rng, dist):
         return dist[int(rng.integers(0, len(dist)))]
     kind, (lo, hi) = next(iter(dist.items()))
     if kind == "uniform":
-        return _round(rng.uniform(lo, hi))
+        return round_value(rng.uniform(lo, hi))
     if kind == "log_uniform":
-        return _round(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+        return round_value(math.exp(rng.uniform(math.log(lo), math.log(hi))))
     return int(rng.integers(lo, hi + 1))
 
 
@@ -323,7 +325,7 @@ def check_ends(spec, ends, info):
     for n, vs in ends.items():
         problems += [p for v in vs for p in _value_problems(n, v, *info)]
     if problems:
-        raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
+        raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(analysis.unique_in_order(problems))))
     return problems
 
 
@@ -353,12 +355,8 @@ def build_points(spec, values, info=None, check_launch=True, ids=None):
     if check_launch and not problems and launch_file(spec["launch"]):
         problems += check_launch_args(spec["launch"], combos)
     if problems:
-        raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(_unique(problems))))
+        raise SweepError("sweep %s: %s" % (spec["name"], "; ".join(analysis.unique_in_order(problems))))
     return points
-
-
-def _unique(seq):
-    return list(dict.fromkeys(seq))
 
 
 def make_point(pid, values, spec, nodes, loaded):
@@ -483,15 +481,8 @@ def columns(spec):
 def write_sweep_csv(path, spec, rows):
     """sweep.csv in point order, each point's rows in its suite's order."""
     rank = {(p.id, t.trial_id): (i, k) for i, p in enumerate(spec["points"]) for k, t in enumerate(p.trials)}
-    ordered = sorted(rows, key=lambda r: (rank.get((r["point"], r["trial_id"]), (len(rank), 0)), r["trial_id"]))
-    cols = columns(spec)
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n", extrasaction="ignore")
-        w.writeheader()
-        for r in ordered:
-            w.writerow({c: r.get(c, "") for c in cols})
-    os.replace(tmp, path)
+    write_rows(path, columns(spec), sorted(rows, key=lambda r: (rank.get((r["point"], r["trial_id"]), (len(rank), 0)),
+                                                                r["trial_id"])))
 
 
 def _write_files(point_dir, files, record):
@@ -514,16 +505,6 @@ def _append_timing(path, timing):
         w.writerow(timing)
 
 
-def check_resume(out_dir, rows, current):
-    """SweepError when finished rows on disk have another provenance than this run's."""
-    counts = prov.foreign(rows, current["id"])
-    if counts:
-        lines = prov.conflict_lines(counts, prov.load_records(os.path.join(out_dir, "provenance")), current)
-        raise SweepError("%s holds rows of another provenance than this run's (%s):\n  %s\nNothing was run. "
-                         "--fresh starts over (the old results are kept, moved to %s.<date>/)."
-                         % (os.path.join(out_dir, "sweep.csv"), current["id"], "\n  ".join(lines), out_dir))
-
-
 def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
               limit=None, trial_engine="inproc"):
     """Run the pending trials of the sweep's points (the first `limit` points when given) on the pool `engine`,
@@ -531,16 +512,16 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     returns (rows, timings of this run, [rows that failed twice, or finished after the code or configuration
     changed]). Rows are written after every batch."""
     out_dir = os.path.join(out_root, spec["name"])
+    folder = ResultsFolder(out_dir, "sweep.csv", "sweep", options=("fresh",))
     if fresh and os.path.exists(out_dir):
         derived = derived_worlds.files([t for p in spec["points"] for t in p.trials])   # written by the spec's load
-        print("sweep: --fresh: the old results are kept in %s" % prov.archive(out_dir), file=sys.stderr)
+        folder.move_aside()
         derived_worlds.ensure(derived)
     os.makedirs(out_dir, exist_ok=True)
-    csv_path = os.path.join(out_dir, "sweep.csv")
+    csv_path = folder.rows_path
     stored = results.read_trials_csv(csv_path)
     current = sweep_provenance(spec, engine, trial_engine)
-    check_resume(out_dir, stored, current)
-    prov.save_record(os.path.join(out_dir, "provenance"), current)
+    folder.open(current, stored)
     rows = {(r["point"], r["trial_id"]): r for r in stored}
     points = spec["points"][:limit] if limit else spec["points"]
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
@@ -652,14 +633,12 @@ def add_run_arguments(ap, what="point"):
 def check_start(args, prog):
     """2 (printed) when the environment or the cluster address cannot run anything, else None."""
     if shutil.which("roslaunch") is None:
-        print("%s: roslaunch not on PATH (source the workspace: make experiments)" % prog, file=sys.stderr)
-        return 2
+        return refused(prog, "roslaunch not on PATH (source the workspace: make experiments)")
     if args.address and not args.list:
         try:
             check_address(args.address)   # the quickest check first
         except EngineError as e:
-            print("%s: %s" % (prog, e), file=sys.stderr)
-            return 2
+            return refused(prog, e)
     return None
 
 
@@ -668,8 +647,7 @@ def check_engine(spec, args, prog, points=None):
     problem = None if args.list else runner.engine_problem(
         args.engine, [t for p in (points if points is not None else spec["points"]) for t in p.trials], spec["launch"])
     if problem:
-        print("%s: --engine %s: %s" % (prog, args.engine, problem), file=sys.stderr)
-        return 2
+        return refused(prog, "--engine %s: %s" % (args.engine, problem))
     return None
 
 
@@ -678,8 +656,7 @@ def open_engine(args, prog):
     try:
         return make_engine(args.pool, args.jobs, args.address, processes=args.engine == "inproc"), None
     except EngineError as e:
-        print("%s: %s" % (prog, e), file=sys.stderr)
-        return None, 2
+        return None, refused(prog, e)
 
 
 def run_points(spec, args, prog, engine, limit=None, fresh=None):
@@ -689,13 +666,10 @@ def run_points(spec, args, prog, engine, limit=None, fresh=None):
     try:
         rows, timings, failed = run_sweep(spec, engine, args.out, args.batch, args.timeout, not args.no_progress,
                                           args.fresh if fresh is None else fresh, limit, args.engine)
-    except SweepError as e:
-        print("%s: %s" % (prog, e), file=sys.stderr)
-        return None, None, None, 2
+    except CampaignError as e:
+        return None, None, None, refused(prog, e)
     except KeyboardInterrupt:
-        print("%s: interrupted; the workers and their masters are stopped, the finished rows are in sweep.csv: "
-              "a rerun resumes" % prog, file=sys.stderr)
-        return None, None, None, 130
+        return None, None, None, interrupted(prog, "sweep.csv")
     wall = time.monotonic() - start
     ran = len({(t["point"], t["trial_id"]) for t in timings})
     print("%s: %d trials run in %.1f s wall (%.2f s per trial, %s)" % (
@@ -719,8 +693,7 @@ def main(argv=None):
     try:
         spec = load_sweep(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
     except SweepError as e:
-        print("sweep: %s" % e, file=sys.stderr)
-        return 2
+        return refused("sweep", e)
     status = check_engine(spec, args, "sweep")
     if status:
         return status
@@ -745,4 +718,4 @@ def main(argv=None):
             return status
     report = sweep_report.analyse(spec, args.out)
     print("sweep: %s" % (report or "no finished trials"))
-    return 1 if failed else 0
+    return TRIALS_FAILED if failed else OK

@@ -84,7 +84,7 @@ def robustness_table(entries):
             listed += "; ... and %d more" % (len(breaks) - BREAKS_LISTED)
         body.append((f, thesis, "%d of %d" % (held, n) if n else "not measured",
                      "%.0f %%" % (100 * share) if n else "—", listed or "—", built or "—"))
-    return report._md_table(("finding", "thesis (ch. 3)", "reproduced at", "share", "breaks at",
+    return report.md_table(("finding", "thesis (ch. 3)", "reproduced at", "share", "breaks at",
                              "holds by construction at"), body)
 
 
@@ -111,10 +111,10 @@ def _value(row, name):
 def heatmap(rows, a, b, path):
     """Success rate and mean time per architecture over parameters a (x) and b (y, None: one row)."""
     ex_rows = results.ok_rows(rows)
-    archs = analysis._archs(ex_rows)
+    archs = analysis.present_archs(ex_rows)
     xlabels, xi = _axis([_value(r, a) for r in ex_rows])
     ylabels, yi = _axis([_value(r, b) for r in ex_rows]) if b else (["all"], [0] * len(ex_rows))
-    fig, axes = figures._figure(2, len(archs), width=3.0 + 0.3 * len(xlabels), height=2.2 + 0.3 * len(ylabels))
+    fig, axes = figures.new_figure(2, len(archs), width=3.0 + 0.3 * len(xlabels), height=2.2 + 0.3 * len(ylabels))
     for col, arch in enumerate(archs):
         for row, (metric, label, cmap) in enumerate((("success", "success rate", "viridis"),
                                                      ("time_s", "mean time [s]", "magma_r"))):
@@ -135,7 +135,7 @@ def heatmap(rows, a, b, path):
             ax.set_yticks(range(len(ylabels)), ylabels, fontsize=7)
             ax.set_xlabel(a, fontsize=8)
             ax.set_ylabel(b or "", fontsize=8)
-            ax.set_title("%s: %s" % (suites.ARCH_LABELS.get(arch, arch), label), fontsize=9)
+            ax.set_title("%s: %s" % (thesis_findings.LABELS.get(arch, arch), label), fontsize=9)
             fig.colorbar(image, ax=ax, shrink=0.8)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     fig.savefig(path, dpi=90)
@@ -171,7 +171,7 @@ def analyse(spec, out_root=results.RESULTS_DIR):
              "those where it was measured, the points where it breaks, and how many points hold it by "
              "construction of their protocol (left out of the share).\n", robustness_table(entries), "",
              "## Points\n",
-             report._md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
+             report.md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
                           [(p.id,) + tuple(p.values[n] for n in spec["parameters"])
                            + (len(g), sum(int(r["success"]) for r in g),
                               "%.2f" % np.mean([float(r["time_s"]) for r in g])) for p, g in complete]), "",
