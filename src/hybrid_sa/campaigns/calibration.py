@@ -41,7 +41,7 @@ import os
 import numpy as np
 
 from hybrid_sa.campaigns import derived_worlds
-from hybrid_sa.campaigns.campaign import ResultsFolder, refused
+from hybrid_sa.campaigns.campaign import ResultsFolder
 from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import sensitivity as gsa
 from hybrid_sa.campaigns import sweep
@@ -426,13 +426,9 @@ def main(argv=None):
     gsa.add_cost_argument(ap)
     args = ap.parse_args(argv)
     prog = "calibrate"
-    status = sweep.check_start(args, prog)
+    spec, status = sweep.start(args, prog, load_calibration)
     if status:
         return status
-    try:
-        spec = load_calibration(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
-    except sweep.SweepError as e:
-        return refused(prog, e)
     probe = spec["_search_probe"][0]
     n_val = sum(len(p.trials) for p in validation_points_probe(spec))
     status = sweep.check_engine(spec, args, prog, spec["_search_probe"] + validation_points_probe(spec))

@@ -54,7 +54,7 @@ import numpy as np
 
 from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import sweep
-from hybrid_sa.campaigns.campaign import OK, TRIALS_FAILED, refused
+from hybrid_sa.campaigns.campaign import OK, TRIALS_FAILED
 from hybrid_sa.protocol.arguments import Parser, nearest, positive
 from hybrid_sa.campaigns import results
 from hybrid_sa.campaigns import suite as suites
@@ -754,13 +754,9 @@ def main(argv=None):
     add_cost_argument(ap)
     args = ap.parse_args(argv)
     prog = "sensitivity"
-    status = sweep.check_start(args, prog)
+    spec, status = sweep.start(args, prog, load_study)
     if status:
         return status
-    try:
-        spec = load_study(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
-    except sweep.SweepError as e:
-        return refused(prog, e)
     points = spec["points"][:args.limit] if args.limit else spec["points"]
     status = sweep.check_engine(spec, args, prog, points)
     if status:

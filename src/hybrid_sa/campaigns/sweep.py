@@ -642,6 +642,18 @@ def check_start(args, prog):
     return None
 
 
+def start(args, prog, load):
+    """(spec, None) once the environment checks (check_start) and load(args.spec, ...) gives a spec; else
+    (None, the exit status), the refusal printed."""
+    status = check_start(args, prog)
+    if status:
+        return None, status
+    try:
+        return load(args.spec, args.launch, check_launch=not args.list, out_root=args.out), None
+    except SweepError as e:
+        return None, refused(prog, e)
+
+
 def check_engine(spec, args, prog, points=None):
     """2 (printed) when the trial engine cannot run the points' trials, else None."""
     problem = None if args.list else runner.engine_problem(
@@ -687,13 +699,9 @@ def main(argv=None):
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    status = check_start(args, "sweep")
+    spec, status = start(args, "sweep", load_sweep)
     if status:
         return status
-    try:
-        spec = load_sweep(args.spec, args.launch, check_launch=not args.list, out_root=args.out)
-    except SweepError as e:
-        return refused("sweep", e)
     status = check_engine(spec, args, "sweep")
     if status:
         return status
