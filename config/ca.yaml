@@ -17,7 +17,7 @@ goal_publishers: [goal_detector]  # the only nodes whose goals and ca/clear squa
                               # id; relative names in this node's namespace): in ROS 1 any process can publish
 clear_margin: 0.03            # m; a ca/clear square is applied only inside the square around a held goal of
                               # half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal
-                              # detector's squares (side = size + 2 of its clear_margin, tags.yaml) fit; a square
+                              # detector's squares (side = size + 2 of its clear_margin, goal_detector.yaml) fit; a square
                               # never frees an occupied region the goal's footprint does not explain
 max_goal_size: 0.10           # m; a goals message with a larger (or negative, non-finite) size is ignored: a goal
                               # as large as an obstacle would explain it (the cubes are 0.07, config/worlds)
@@ -62,7 +62,7 @@ volumetric:
   arm_padding: 0.02           # m, a sphere must keep this beyond its radius from every lethal voxel
   arm_time_stride: 2          # check the arm every n-th time point of the look-ahead
   arm_batch: 64               # candidates arm-checked at a time, in order of eq. 2.28's cost
-  damping: 0.05               # the simulator's damped least squares (sim.yaml arm.damping / singular_threshold)
+  damping: 0.05               # the simulator's damped least squares (ur_control.yaml arm.damping / singular_threshold)
   singular_threshold: 0.05
 planar: false                 # true: v_ca's z is zero, the thesis's planar CA (2.3, 3.4): in "direct" nothing
                               # then moves z, in "hybrid" only the SC's share w_sc*v_sc. false: the input's z

@@ -14,7 +14,7 @@ switch_to: ""          # a goal id: halfway to `goal` (half its planar distance 
                        # re-aims at this goal and keeps to it (issue 18); "": no switch
 z_control: false       # true: the user also controls z, aiming at the grasp target in 3D (eq. 3.6Z,
                        # thesis 3.6.2's users; hybrid_sa.inputs.sim_input); false: no z component (chapter 3's sims)
-pick_offset: 0.05      # [m] z_control: target = top face centre raised by this (trial.yaml pick_offset)
+pick_offset: 0.05      # [m] z_control: target = top face centre raised by this (trial_supervisor.yaml pick_offset)
 start_stamp: 0.0       # [s sim time] ticks before it are not answered (the launch's trial; the next
                        # trials of a launch come through ~start, hybrid_sa/StartTrial)
 # Input rates of the thesis, for the record: sim_once was published at 10 Hz (200 commands in 20 s)

@@ -8,5 +8,5 @@ frame_id: myo              # header.frame_id of the Imu messages
 world: myo1                # config/worlds/<world>.yaml: the scene it sees (goals, obstacles)
 goal: box0                 # the goal it reaches for
 planar: false              # true: it commands no z (3.6.1)
-start_double_tap: false    # true: it double-taps first (config/myo.yaml start_active false)
+start_double_tap: false    # true: it double-taps first (config/myo_control.yaml start_active false)
 neutral_rpy_deg: [0.0, 0.0, 30.0]   # the armband's orientation at rest in its own reference frame

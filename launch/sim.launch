@@ -92,7 +92,7 @@
 
   <!-- Simulator, RGB-D camera and time. It waits for the goals and the first map before the first tick. -->
   <node pkg="hybrid_sa" type="ur_control" name="ur_control" required="true">
-    <rosparam file="$(find hybrid_sa)/config/sim.yaml" command="load"/>
+    <rosparam file="$(find hybrid_sa)/config/ur_control.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="wait_for_trial" value="true"/>
@@ -107,7 +107,7 @@
     <rosparam file="$(find hybrid_sa)/config/octomap.yaml" command="load"/>
   </node>
   <node pkg="hybrid_sa" type="goal_detector" name="goal_detector">
-    <rosparam file="$(find hybrid_sa)/config/tags.yaml" command="load"/>
+    <rosparam file="$(find hybrid_sa)/config/goal_detector.yaml" command="load"/>
   </node>
 
   <!-- User input. -->
@@ -123,7 +123,7 @@
 
   <group if="$(eval input == 'myo')">
     <node pkg="hybrid_sa" type="myo_control" name="myo_control" output="screen">
-      <rosparam file="$(find hybrid_sa)/config/myo.yaml" command="load"/>
+      <rosparam file="$(find hybrid_sa)/config/myo_control.yaml" command="load"/>
       <param name="planar" value="$(arg planar)"/>
       <remap from="myo/imu" to="$(arg myo_imu)"/>
       <remap from="myo/gesture" to="$(arg myo_gesture)"/>
@@ -148,7 +148,7 @@
   </group>
   <!-- The teleop reads the launching terminal: start the launch in a terminal (output="screen"). -->
   <node if="$(eval input == 'keyboard')" pkg="hybrid_sa" type="keyboard_teleop" name="keyboard_teleop" output="screen">
-    <rosparam file="$(find hybrid_sa)/config/keyboard.yaml" command="load"/>
+    <rosparam file="$(find hybrid_sa)/config/keyboard_teleop.yaml" command="load"/>
   </node>
 
   <!-- Shared control (SC): goal prediction and assistance; w_sc from the blend (eq. 2.33). -->
@@ -174,7 +174,7 @@
        the outcome, records the bag (record:=true), then ends the launch (required: also when it dies). -->
   <arg name="supervisor_required" default="true" doc="false: the launch runs on after the trial, the simulator stopped at its last tick (tests)"/>
   <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg supervisor_required)" output="screen">
-    <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
+    <rosparam file="$(find hybrid_sa)/config/trial_supervisor.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="arch" value="$(arg arch)"/>
     <param name="input" value="$(arg input)"/>
@@ -197,7 +197,7 @@
     <remap from="ur/cmd_vel" to="$(arg ur_input)"/>
     <remap from="myo/imu" to="$(arg myo_imu)"/>
     <remap from="myo/gesture" to="$(arg myo_gesture)"/>
-    <!-- Bags (config/trial.yaml bag_topics): no /clock, rosbag play makes it (option clock), and two
+    <!-- Bags (config/trial_supervisor.yaml bag_topics): no /clock, rosbag play makes it (option clock), and two
          clocks make rviz drop its tf. -->
   </node>
 

@@ -36,11 +36,11 @@ factors:
     uniform: [3.5, 10.5]
     why: "eq. 3.4's epsilon, stated 7 deg: half to 1.5 x it; 2 epsilon stays under eq. 3.3's bound (half the angle between the goals, 3.5 x 7 deg)"
   success_r:
-    keys: [trial/success_radius]
+    keys: [trial_supervisor/success_radius]
     uniform: [0.01, 0.035]
     why: "'a certain threshold' (3.4): from 1 cm (a grasp the fingers close on) to half the 7 cm cube's side (the grasp centre still over the top face); the thesis's users got 3 cm (3.6.2)"
   pick_offset:
-    keys: [trial/pick_offset, tags/pick_offset, sim_input/pick_offset]
+    keys: [trial_supervisor/pick_offset, goal_detector/pick_offset, sim_input/pick_offset]
     uniform: [0.02, 0.08]
     why: "'pick pose on top of them' (3.1): the grasp centre from 2 cm above the top face (finger tips, 2 cm below it, touching) to 8 cm (the tips 6 cm above: still a pose to descend from)"
   start_z:

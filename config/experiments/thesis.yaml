@@ -2,7 +2,7 @@
 # "Two protocols"): obstacles do not stop the robot, every overlap counts as a collision ("results not
 # affected by obstacles", 3.5); the CA is planar, v_ca's z is zero (2.3, 3.4: "it cannot move on that
 # axis"); the gripper starts just above the table (3.1, Fig. 3.1) with the targets on top of the cubes
-# (z 0.12: the pick pose 5 cm above the top face, pick_offset of trial.yaml / tags.yaml), so the SC has
+# (z 0.12: the pick pose 5 cm above the top face, pick_offset of trial_supervisor.yaml / goal_detector.yaml), so the SC has
 # to raise it by 8 cm. 160 trials, plus 20 of the ablation below. Same worlds, users, SC, CA and blend
 # as suite `physical`: the two suites differ only in launch_args.
 # Each experiment: its input schedule (config/sim_input.yaml), the SC profile (config/sc.yaml) and,

@@ -157,11 +157,11 @@ unstated:
     tuned: "no: chosen from the 20 s limit and the layout"
     source: chosen to cover the ~0.56 m from the start to a cube in ~6 s of the 20 s limit
   - name: success radius ("a certain threshold", 3.4) [m]
-    config: trial.yaml success_radius
+    config: trial_supervisor.yaml success_radius
     tuned: "no: chosen from the cube's size"
     source: ours, 2 cm, a fraction of the 7 cm cube the fingers must close around
   - name: target height above the cube's top face ("pick pose on top of them", 3.1) [m]
-    config: trial.yaml pick_offset
+    config: trial_supervisor.yaml pick_offset
     tuned: "no: chosen from the autonomous pick"
     source: ours, the height the autonomous pick descends from (grasp centre at the cube's centre)
   - name: gripper start height, thesis suite ("just above the table", 3.1) [m]

@@ -10,7 +10,7 @@ from hybrid_sa.visualization import Trail
 
 
 def benchmarks():
-    cfg = load_defaults("myo")
+    cfg = load_defaults("myo_control")
     myo = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"])
     myo.on_orientation((0.0, 0.0, 0.0, 1.0), 0.0)
     q = quaternion_from_euler(0.3, -0.4, 0.5)
@@ -19,7 +19,7 @@ def benchmarks():
         myo.on_orientation(q, 0.01)
         return myo.command(0.01)
 
-    keys = KeyboardCommand(load_defaults("keyboard")["keys"], 0.15)
+    keys = KeyboardCommand(load_defaults("keyboard_teleop")["keys"], 0.15)
 
     def key_tick():
         keys.press("w", 0.0)

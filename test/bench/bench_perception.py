@@ -34,12 +34,12 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 
 OCTOMAP = load_defaults("octomap")
-TAGS = load_defaults("tags")
+TAGS = load_defaults("goal_detector")
 
 
 def sim_frame():
     """(grey, cloud (N, 3) optical, camera rotation, position, K) of sim1_central's first frame."""
-    sim = Simulation("sim1_central", load_defaults("sim"))
+    sim = Simulation("sim1_central", load_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         rgb, _, points = sim.render()
@@ -109,7 +109,7 @@ MOVING = [0.50 + 0.02 * i for i in range(11)]   # gripper x [m]: 2 cm a frame, 0
 def live_frames():
     """[(PointCloud2, camera rotation, position, {link: 4x4})] of sim3 with the gripper in view at (x, 0, 0.25) for x
     in MOVING (test/unit/test_octomap_live.py's frame at x 0.6): the self-filter removes the gripper and forearm."""
-    sim = Simulation("sim3", dict(load_defaults("sim"), obstacles="ghost", start_z=0.0))
+    sim = Simulation("sim3", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
     frames = []
     try:
         for x in MOVING:

@@ -19,7 +19,7 @@ ROS_TICKS = 600
 
 
 def core_benchmarks():
-    sim = Simulation("sim1_central", load_defaults("sim"))
+    sim = Simulation("sim1_central", load_defaults("ur_control"))
     state = {"k": 0}
 
     def tick():

@@ -29,7 +29,7 @@ V_IN = np.array([0.09, -0.045, 0.0])   # towards box1
 
 def scene():
     """(OccupancyMap, {pose name: arm joint positions}, goals) of WORLD."""
-    sim = Simulation(WORLD, load_defaults("sim"))
+    sim = Simulation(WORLD, load_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         _, _, points = sim.render()

@@ -54,7 +54,7 @@ def random_case(rng, goals, obstacle):
 
 def world_inputs(world, n, rng):
     """The scene of one world (leaves, projected map, goals) and n cases (position, joints, v_in, belief)."""
-    sim = Simulation(world, load_defaults("sim"))
+    sim = Simulation(world, load_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         _, _, points = sim.render()

@@ -30,7 +30,7 @@
     <param name="error_index" value="$(arg error)"/>
   </node>
   <node pkg="hybrid_sa" type="trial_supervisor" name="trial_supervisor" required="$(arg required)" output="screen">
-    <rosparam file="$(find hybrid_sa)/config/trial.yaml" command="load"/>
+    <rosparam file="$(find hybrid_sa)/config/trial_supervisor.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="arch" value="$(arg arch)"/>
     <param name="input" value="$(arg input)"/>

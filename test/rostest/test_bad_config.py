@@ -21,7 +21,7 @@ CASES = [
     ("octomap", ["_resolution:=-0.01"], "resolution = -0.01; allowed: a number in [0.001, 1.0] m"),
     ("ur_control", ["_tick_rate:=0"], "tick_rate = 0; allowed: a number in [1.0, 1000.0] Hz"),
     # bad_config.test sets /blend/max_speed 0.5: the graph's speed limits out of order
-    ("ur_control", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most sim/max_speed (0.4 m/s)"),
+    ("ur_control", ["_max_speed:=0.4"], "blend/max_speed (0.5 m/s) must be at most ur_control/max_speed (0.4 m/s)"),
     ("myo_control", ["_imu_frames:=[]"], "imu_frames = []; allowed: a list of at least 1 items"),
     ("sim_input", ["_error_index:=7"], "error_index = 7; allowed: an integer in [-2, 2]"),
     # a stray word (rospy ignores it): every node refuses it in node_params, before its parameters

@@ -81,7 +81,7 @@ class CaVolumetricTest(unittest.TestCase):
         cls.out = {ns: {} for ns in cls.CAS}
         cls.logs = []
         client = p.connect(p.DIRECT)
-        cls.robot = Robot(client, load_defaults("sim")["arm"])
+        cls.robot = Robot(client, load_defaults("ur_control")["arm"])
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
         cls.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)

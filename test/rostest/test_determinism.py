@@ -20,7 +20,7 @@ from hybrid_sa.msg import BlendWeights, GoalBelief, TrialResult
 from hybrid_sa.protocol.params import load_defaults
 
 RESULT_WAIT = 75.0   # wall s for both results (start-up ~3-5 s, a trial ~1-3 s on 2 loaded cores)
-START = load_defaults("sim")["start_time"]
+START = load_defaults("ur_control")["start_time"]
 
 
 class DeterminismTest(unittest.TestCase):

@@ -41,7 +41,7 @@ from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import load_world
 from test_architectures import ArchitecturesTest, node_pid
 
-SIM, BLEND, CA, SC = (load_defaults(n) for n in ("sim", "blend", "ca", "sc"))
+SIM, BLEND, CA, SC = (load_defaults(n) for n in ("ur_control", "blend", "ca", "sc"))
 TICK = 1.0 / SIM["tick_rate"]
 # node -> (script, the free-run freshness limit that stops the gripper when it dies [s sim], its name)
 NODES = {

@@ -100,9 +100,9 @@ class HumanTrialTest(unittest.TestCase):
         series = read_series_csv(path + ".csv")
         self.assertAlmostEqual(series["t"][-1], r.time_s, places=5)
         v_in = np.stack([series["v_in_" + a] for a in "xyz"], axis=1)
-        cfg = load_defaults("trial")
+        cfg = load_defaults("trial_supervisor")
         self.assertEqual(direction_changes(v_in, np.radians(cfg["direction_change_deg"])), case["changes"])
-        v = load_defaults("myo")["speed"]
+        v = load_defaults("myo_control")["speed"]
         moving = v_in[np.linalg.norm(np.nan_to_num(v_in), axis=1) > 0]
         self.assertTrue(np.allclose(np.abs(moving).max(axis=1), v), "v_in is not the MYO's per-axis v_o")
         if case["success"]:

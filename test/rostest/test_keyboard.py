@@ -21,7 +21,7 @@ from std_msgs.msg import Empty
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
-V = load_defaults("keyboard")["speed"]
+V = load_defaults("keyboard_teleop")["speed"]
 
 
 class KeyboardTeleopTest(unittest.TestCase):

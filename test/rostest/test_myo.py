@@ -21,7 +21,7 @@ from hybrid_sa.inputs.myo_control import quaternion_from_euler
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
-V = load_defaults("myo")["speed"]
+V = load_defaults("myo_control")["speed"]
 # (start, end) s after the recording's first sample -> v_in; margins of 0.15 s after each change
 # for delivery, the header of config/recordings/myo_demo.csv for the values.
 WINDOWS = [((0.15, 0.95), (0, 0, 0)), ((1.15, 1.95), (0, V, 0)), ((2.15, 2.95), (V, 0, 0)),

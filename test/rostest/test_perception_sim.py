@@ -27,7 +27,7 @@ from hybrid_sa.protocol.world import available_worlds, load_world
 
 FIRST = "sim1_central"                     # the world perception_sim.test starts the simulator in
 OCTOMAP = load_defaults("octomap")
-TAGS = load_defaults("tags")
+TAGS = load_defaults("goal_detector")
 
 
 def dilate(mask, cells):

@@ -30,7 +30,7 @@ TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets 
 
 def predict(world_name, goal_id, error_index, mode):
     """The trial computed offline: outcome, number of ticks, collision episodes, direction changes."""
-    user_cfg, trial_cfg = load_defaults("sim_input"), load_defaults("trial")
+    user_cfg, trial_cfg = load_defaults("sim_input"), load_defaults("trial_supervisor")
     world = load_world(world_name)
     goal = world_goal(world, goal_id)
     user = SimulatedUser(goal["position"], error_index, mode, np.radians(user_cfg["epsilon_deg"]),
@@ -77,7 +77,7 @@ class TrialTest(unittest.TestCase):
         self.assertEqual(record["code"], code_state())
         self.assertEqual(record["files"]["config/worlds/sim1_central.yaml"],
                          sha256_file(os.path.join(CONFIG_DIR, "worlds", "sim1_central.yaml")))
-        self.assertIn("config/trial.yaml", record["files"])
+        self.assertIn("config/trial_supervisor.yaml", record["files"])
         self.assertIn("error:=-1", record["launch"]["args"])
         with open(os.path.join(TEST_TMP, "hybrid_sa_rostest_trial", "bags", "trial_test.provenance.json")) as f:
             self.assertEqual(json.load(f), record)

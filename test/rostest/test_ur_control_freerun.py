@@ -21,7 +21,7 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.world import load_world
 
 WORLD = load_world("sim1_central")
-SIM = load_defaults("sim")
+SIM = load_defaults("ur_control")
 
 
 class FreeRunTest(unittest.TestCase):

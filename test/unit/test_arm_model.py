@@ -12,7 +12,7 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.sim.robot import ARM_JOINTS, Robot, cmeel_share, dls_joint_velocity, robot_urdf
 
 CA = load_defaults("ca")["volumetric"]
-SIM = load_defaults("sim")["arm"]
+SIM = load_defaults("ur_control")["arm"]
 
 
 @pytest.fixture(scope="module")

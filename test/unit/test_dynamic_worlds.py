@@ -39,7 +39,7 @@ def path_distance(polygon):
 @pytest.fixture(scope="module")
 def sim():
     # ghost obstacles: the arm stands still at its start, nothing may push it; visuals only where a test renders
-    s = Simulation("dyn_appear", dict(load_defaults("sim"), obstacles="ghost", start_z=0.0))
+    s = Simulation("dyn_appear", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
     yield s
     s.close()
 

@@ -63,7 +63,7 @@ def replay_offline(samples, cfg, until, dt=1.0 / 60.0):
 
 
 def test_shipped_recording_commands_what_its_header_says():
-    cfg = load_defaults("myo")
+    cfg = load_defaults("myo_control")
     times, v, picks = replay_offline(read_recording(config_path("recordings", "myo_demo.csv")), cfg, 9.0)
     s = cfg["speed"]
     expected = [((0.05, 0.95), (0, 0, 0)), ((1.05, 1.95), (0, s, 0)), ((2.05, 2.95), (s, 0, 0)),

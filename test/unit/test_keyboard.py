@@ -15,7 +15,7 @@ def test_decode_arrows_letters_and_specials():
 
 
 def shipped():
-    cfg = load_defaults("keyboard")
+    cfg = load_defaults("keyboard_teleop")
     return KeyboardCommand(cfg["keys"], V, cfg["hold_time"])
 
 

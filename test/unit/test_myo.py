@@ -78,7 +78,7 @@ def test_axis_map_signs_and_none():
 
 
 def test_config_axis_map_and_defaults_are_valid():
-    cfg = load_defaults("myo")
+    cfg = load_defaults("myo_control")
     c = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"],
                       cfg["planar"], cfg["stale_timeout"])
     assert cfg["threshold_deg"] == 15.0 and cfg["speed"] == 0.15 and cfg["stale_timeout"] == 0.5

@@ -16,7 +16,7 @@ GRIP_XY = (0.60, 0.0)
 
 @pytest.fixture(scope="module")
 def frame():
-    sim = Simulation("sim3", dict(load_defaults("sim"), obstacles="ghost", start_z=0.0))
+    sim = Simulation("sim3", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
     try:
         sim.place([GRIP_XY[0], GRIP_XY[1], 0.25])   # in view, above the table, clear of the walls
         _rgb, depth, points = sim.render()

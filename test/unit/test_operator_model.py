@@ -1,5 +1,5 @@
 """The simulated operator (hybrid_sa.inputs.sim_operator) in closed loop with the real MYO core
-(hybrid_sa.inputs.myo_control.MyoController, config/myo.yaml) and a kinematic stand-in for the robot: the gripper
+(hybrid_sa.inputs.myo_control.MyoController, config/myo_control.yaml) and a kinematic stand-in for the robot: the gripper
 moves by the MYO's v_in each 60 Hz tick, the operator sees it and puts out the IMU at 50 Hz."""
 import math
 
@@ -12,7 +12,7 @@ from hybrid_sa.protocol.param_schema import ParameterError
 from hybrid_sa.protocol.params import config_path, load_defaults, load_yaml
 from hybrid_sa.protocol.world import load_world
 
-MYO = load_defaults("myo")
+MYO = load_defaults("myo_control")
 START = np.array([0.40, 0.0, 0.12])
 TARGET = np.array([0.95, 0.25, 0.12])    # box0's pick target in the MYO worlds
 
@@ -118,7 +118,7 @@ def test_a_slow_operator_takes_longer_than_a_steady_one():
 
 def test_it_goes_around_an_obstacle_it_sees():
     world = load_world("myo1")
-    op = SimulatedOperator.from_world(profile("steady"), world, "box0", load_defaults("trial")["pick_offset"],
+    op = SimulatedOperator.from_world(profile("steady"), world, "box0", load_defaults("trial_supervisor")["pick_offset"],
                                       axis_map=MYO["axis_map"], seed=4)
     _, p, _, _, gestures = closed_loop(op)
     assert gestures[-1][1] == "FIST"

@@ -5,8 +5,8 @@ import os
 import pytest
 import yaml
 
-from hybrid_sa.protocol.param_schema import Group, List, MapOf, NODE_SCHEMAS, ParameterError, SCHEMAS, speed_order_problem, SPEED_ORDER, validate
-from hybrid_sa.protocol.tick_protocol import timeout_order_problem
+from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
+from hybrid_sa.protocol.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, validate
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
 
 
@@ -21,9 +21,9 @@ def test_every_node_config_has_a_schema_and_validates():
 def test_a_map_modes_values_are_node_parameters_that_validate_over_the_defaults(path):
     with open(path) as f:
         overlay = yaml.safe_load(f)
-    assert overlay and set(overlay) <= set(NODE_SCHEMAS)
+    assert overlay and set(overlay) <= set(SCHEMAS)
     for node, values in overlay.items():
-        validate(NODE_SCHEMAS[node], merge(load_defaults(NODE_SCHEMAS[node]), values))
+        validate(node, merge(load_defaults(node), values))
 
 
 @pytest.mark.parametrize("name, override, key, allowed", [
@@ -34,13 +34,13 @@ def test_a_map_modes_values_are_node_parameters_that_validate_over_the_defaults(
     ("octomap", {"resolution": -0.01}, "resolution", "[0.001, 1.0] m"),
     ("ca", {"samples": "abc"}, "samples", "a list of 2 items"),
     ("ca", {"samples": [21, "abc"]}, "samples[1]", "an integer"),
-    ("keyboard", {"tick_rate": 0}, "tick_rate", "[1.0, 1000.0] Hz"),
+    ("keyboard_teleop", {"tick_rate": 0}, "tick_rate", "[1.0, 1000.0] Hz"),
     ("ca", {"inscribed_raduis": 0.07}, "inscribed_raduis", "no such parameter"),
-    ("sim", {"arm": {"dampng": 0.1}}, "arm.dampng", "no such parameter"),
+    ("ur_control", {"arm": {"dampng": 0.1}}, "arm.dampng", "no such parameter"),
     ("sc", {"wait_for_weights": "yes"}, "wait_for_weights", "'auto'"),
     ("sim_input", {"error_index": 7}, "error_index", "[-2, 2]"),
     ("ca", {"debug_markers": 1}, "debug_markers", "true or false"),
-    ("sim", {"max_speed": float("nan")}, "max_speed", "a number"),
+    ("ur_control", {"max_speed": float("nan")}, "max_speed", "a number"),
 ])
 def test_a_bad_value_is_named_with_its_key_value_and_range(name, override, key, allowed):
     with pytest.raises(ParameterError) as e:
@@ -51,30 +51,30 @@ def test_a_bad_value_is_named_with_its_key_value_and_range(name, override, key, 
 
 
 def test_ints_pass_as_floats_but_bools_do_not():
-    validate("sim", merge(load_defaults("sim"), {"tick_rate": 30}))
+    validate("ur_control", merge(load_defaults("ur_control"), {"tick_rate": 30}))
     with pytest.raises(ParameterError):
-        validate("sim", merge(load_defaults("sim"), {"tick_rate": True}))
+        validate("ur_control", merge(load_defaults("ur_control"), {"tick_rate": True}))
 
 
 def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
-    shipped = {"sc/weights_wait": load_defaults("sc")["weights_wait"], "blend/timeout": load_defaults("blend")["timeout"],
-               "blend/user_timeout": load_defaults("blend")["user_timeout"],
-               "sim/lockstep_timeout": load_defaults("sim")["lockstep_timeout"]}
+    shipped = {key: load_defaults(key.split("/")[0])[key.split("/")[1]] for key in TIMEOUT_ORDER}
     assert timeout_order_problem(shipped) is None
-    assert timeout_order_problem({"sc/weights_wait": 0.2, "sim/lockstep_timeout": 1.0}) is None   # a graph without blend
+    assert timeout_order_problem({"sc/weights_wait": 0.2, "ur_control/lockstep_timeout": 1.0}) is None   # a graph without blend
     problem = timeout_order_problem(dict(shipped, **{"blend/timeout": 0.9}))
     assert problem.startswith("blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)")
+    problem = timeout_order_problem(dict(shipped, **{"sc/weights_wait": 0.3}))
+    assert problem.startswith("sc/weights_wait (0.3 s) must be below blend/timeout (0.25 s)")
 
 
 def test_the_shipped_speed_limits_are_ordered_and_a_downstream_limit_below_an_upstream_one_is_named():
     shipped = {key: load_defaults(key.split("/")[0])[key.split("/")[1]] for stage in SPEED_ORDER for key in stage}
     assert speed_order_problem(shipped) is None
-    assert speed_order_problem({"sc/max_speed": 0.5, "sim/max_speed": 0.6}) is None   # arch:=sc: no CA, no blend
+    assert speed_order_problem({"sc/max_speed": 0.5, "ur_control/max_speed": 0.6}) is None   # arch:=sc: no CA, no blend
     problem = speed_order_problem(dict(shipped, **{"blend/max_speed": 0.4}))
     assert problem.startswith("ca/max_speed (0.5 m/s) must be at most blend/max_speed (0.4 m/s)")
     # a stage skipped (no CA in this graph) still orders what is around it
-    problem = speed_order_problem({"myo/max_speed": 0.6, "sim/max_speed": 0.5})
-    assert problem.startswith("myo/max_speed (0.6 m/s) must be at most sim/max_speed (0.5 m/s)")
+    problem = speed_order_problem({"myo_control/max_speed": 0.6, "ur_control/max_speed": 0.5})
+    assert problem.startswith("myo_control/max_speed (0.6 m/s) must be at most ur_control/max_speed (0.5 m/s)")
 
 
 def leaves(spec, key=""):

@@ -77,7 +77,7 @@ def test_morris_points_are_trajectories_of_one_factor_step_mapped_to_the_keys(tm
         "vr": {"keys": ["ca/v_min", "ca/v_max"], "values": [{"ca/v_min": [-0.15, -0.15], "ca/v_max": [0.15, 0.15]},
                                                            {"ca/v_min": [-0.3, -0.3], "ca/v_max": [0.3, 0.3]}],
                "why": "x"},
-        "po": {"keys": ["trial/pick_offset", "tags/pick_offset"], "uniform": [0.02, 0.08], "why": "x"}}
+        "po": {"keys": ["trial_supervisor/pick_offset", "goal_detector/pick_offset"], "uniform": [0.02, 0.08], "why": "x"}}
     spec = load(tmp_path, factors, trajectories=3)
     points = spec["points"]
     assert len(points) == 3 * (5 + 1) and points[0].id == "p0000"
@@ -86,9 +86,9 @@ def test_morris_points_are_trajectories_of_one_factor_step_mapped_to_the_keys(tm
         assert 0.05 <= v["sim_input/speed"] <= 0.15 and 3000 <= v["ca/u_scale"] <= 30000
         assert isinstance(v["ca/t_samples"], int) and 10 <= v["ca/t_samples"] <= 30
         assert v["ca/v_min"] == [-x for x in v["ca/v_max"]]
-        assert v["trial/pick_offset"] == v["tags/pick_offset"]
-        assert p.node_params["trial_supervisor"]["pick_offset"] == v["trial/pick_offset"]
-        assert p.node_params["goal_detector"]["pick_offset"] == v["tags/pick_offset"]
+        assert v["trial_supervisor/pick_offset"] == v["goal_detector/pick_offset"]
+        assert p.node_params["trial_supervisor"]["pick_offset"] == v["trial_supervisor/pick_offset"]
+        assert p.node_params["goal_detector"]["pick_offset"] == v["goal_detector/pick_offset"]
     for k in range(3):   # within a trajectory, consecutive points differ in exactly one factor
         block = [sensitivity.factor_values(spec["factor_list"], p.values) for p in points[6 * k:6 * k + 6]]
         for a, b in zip(block, block[1:]):

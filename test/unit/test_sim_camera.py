@@ -15,7 +15,7 @@ from test_sim_world import CHAPTER3
 
 @pytest.fixture(scope="module")
 def sim():
-    s = Simulation("sim1_central", load_defaults("sim"))
+    s = Simulation("sim1_central", load_defaults("ur_control"))
     yield s
     s.close()
 

@@ -14,7 +14,7 @@ from hybrid_sa.protocol.world import goal_target
 
 from test_sim_world import CHAPTER3
 
-PARAMS = load_defaults("sim")
+PARAMS = load_defaults("ur_control")
 finite = st.floats(-10, 10, allow_nan=False)
 
 

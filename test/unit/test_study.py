@@ -20,7 +20,7 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.trial import direction_changes, write_series_csv
 from hybrid_sa.protocol.world import load_world
 
-MYO, TRIAL = load_defaults("myo"), load_defaults("trial")
+MYO, TRIAL = load_defaults("myo_control"), load_defaults("trial_supervisor")
 
 
 def tiny(trials_per_goal=1, parts=(1,), archs=("none", "hybrid"), goals=("box0", "box1")):

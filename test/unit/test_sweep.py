@@ -47,10 +47,11 @@ def test_the_shipped_sensitivity_sweep_covers_the_unstated_values_on_the_thesis_
 
 def test_launch_info_reads_which_node_loads_which_config_and_what_the_launch_sets():
     nodes, owned, args, via = sweep.launch_info(DEFAULT_LAUNCH)
-    assert nodes["sim"] == "ur_control" and nodes["tags"] == "goal_detector" and nodes["trial"] == "trial_supervisor"
+    assert nodes["ur_control"] == "ur_control" and nodes["trial_supervisor"] == "trial_supervisor"
+    assert all(config == node for config, node in nodes.items())   # one name per node: config/<node>.yaml
     assert {"profile", "wait_for_weights"} <= owned["sc"]
     assert "params" in args and "obstacles" in args and "ur_input" not in args   # value args are not the user's
-    assert via["start_z"] == ("sim", "start_z") and via["ca_planar"] == ("ca", "planar")
+    assert via["start_z"] == ("ur_control", "start_z") and via["ca_planar"] == ("ca", "planar")
 
 
 def test_grid_is_every_combination_and_random_draws_stay_in_their_ranges():

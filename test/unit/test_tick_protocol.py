@@ -6,7 +6,7 @@ import math
 import pytest
 
 from hybrid_sa.protocol.tick_protocol import (BlendWatchdog, feedback_weight, fresh, LockstepGate, PreviousTickWeights,
-                                     RequestQueue, timeout_order_problem, TIMEOUT_ORDER, Verdicts, Zero)
+                                              RequestQueue, Verdicts, Zero)
 
 SC, CA, USER = "sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel"
 TIMEOUT, GRACE, USER_TIMEOUT = 0.25, 0.03, 0.8
@@ -303,12 +303,6 @@ def test_the_feedback_weight(weights_stamp, w_sc, expected):
 def test_freshness_is_symmetric_and_inclusive():
     assert fresh(10.0, 9.75, 0.25) and fresh(10.0, 10.25, 0.25)
     assert not fresh(10.0, 9.7, 0.25) and not fresh(10.0, 10.3, 0.25)
-
-
-def test_the_timeout_order_is_checked():
-    assert timeout_order_problem(dict(zip(TIMEOUT_ORDER, (0.2, 0.25, 0.8, 1.0)))) is None
-    problem = timeout_order_problem(dict(zip(TIMEOUT_ORDER, (0.3, 0.25, 0.8, 1.0))))
-    assert problem.startswith("sc/weights_wait (0.3 s) must be below blend/timeout (0.25 s)")
 
 
 # --- simulator: lockstep gate, verdicts, requests -----------------------------------------------

@@ -153,7 +153,7 @@ def test_trial_specs_single_and_sequence():
 
 
 def _record(start=0.0):
-    params = load_defaults("trial")
+    params = load_defaults("trial_supervisor")
     return TrialRecord([1.0, 0.0, 0.1], {"prism0", "box0"}, params, start)
 
 
@@ -284,7 +284,7 @@ def test_the_deciding_tick_is_the_first_at_or_after_the_pick(pick_after):
 
 
 def test_human_trial_record_counts_direction_changes_up_to_the_pick():
-    params = dict(load_defaults("trial"), end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
+    params = dict(load_defaults("trial_supervisor"), end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
     rec = TrialRecord([1.0, 0.0, 0.1], {"box0"}, params, start=0.0)
     assert not rec.add_pick(0.0)                      # no tick yet
     v = {0: (0, 0.15, 0), 30: (0.15, 0, 0), 60: (0, 0, 0.15), 90: (0, 0, 0), 120: (0, -0.15, 0)}
@@ -315,14 +315,14 @@ def test_human_mode_is_one_trial_per_launch():
 
 
 def test_simulated_trials_keep_their_defaults():
-    p = load_defaults("trial")
+    p = load_defaults("trial_supervisor")
     assert (p["end_on_user_pick"], p["end_at_radius"], p["success_radius"], p["time_limit"]) == (False, True, 0.02, 20.0)
 
 
 def test_shipped_reach_recording_ends_a_planar_human_trial_on_box0_by_its_fist():
     # config/recordings/myo_reach_box0.csv (human_pick.test) through the MYO controller at 60 Hz,
     # the gripper integrating v_in (arch none): inside 3 cm of box0's target before the fist, which ends it.
-    cfg, trial = load_defaults("myo"), load_defaults("trial")
+    cfg, trial = load_defaults("myo_control"), load_defaults("trial_supervisor")
     myo = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"], True,
                         cfg["stale_timeout"], cfg["start_active"])
     world = load_world("sim1_central")

@@ -57,7 +57,7 @@ def test_camera_inside_an_obstacle_unknown_tag_and_overlapping_goals_are_refused
     found = {n: wc.inspect_file(variant(n, str(tmp_path), f)).errors
              for n, f in (("pillar", pillar), ("tag9", tag9), ("twins", twins), ("park", unreachable_park))}
     assert found["pillar"][0][0] == "obstacles[2]" and "within camera.near" in found["pillar"][0][1]
-    assert found["tag9"] == [("goals[1].tag_id", "tag 9 named box1 is not in config/tags.yaml standalone_tags "
+    assert found["tag9"] == [("goals[1].tag_id", "tag 9 named box1 is not in config/goal_detector.yaml standalone_tags "
                                                  "(the goal detector looks for: 0 box0, 1 box1)")]
     assert found["twins"][0][0] == "goals[1]" and "overlaps goals[0] (box0) by 40 mm" in found["twins"][0][1]
     assert [f for f, _ in found["park"]] == ["robot.park"]

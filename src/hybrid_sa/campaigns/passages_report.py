@@ -128,7 +128,7 @@ def failures(rows, out_dir):
     failed = [r for r in rows if r["arch"] == "hybrid_goal" and not r["success"]]
     if not failed:
         return ["No hybrid_goal trial failed."]
-    trial = load_defaults("trial")
+    trial = load_defaults("trial_supervisor")
     found = mechanisms(failed, load_all_series(out_dir, failed), trial["pick_offset"], trial["success_radius"])
     lines = ["| trial | reason | mechanism | end xy error [m] | mean w_ca | CA stop share |", "|" + "---|" * 6]
     for r in failed:

@@ -286,7 +286,7 @@ def analyse(suite_name, out_root=RESULTS_DIR, timings=None, suite=None):
     rows = [r for r in every if r["sim"] not in ablations(suite)]
     tests = significance(rows)
     series = load_all_series(out_dir, every)
-    trial = load_defaults("trial")
+    trial = load_defaults("trial_supervisor")
     found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
     figures = make_figures(rows, series, out_dir, tests)
     for sim in _unique(r["sim"] for r in sorted(every, key=_order_key)):

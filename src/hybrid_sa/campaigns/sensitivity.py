@@ -29,7 +29,7 @@ A spec (config/experiments/<name>.yaml or a path):
         uniform: [0.05, 0.15]    # uniform | log_uniform | integers: [lo, hi]; values: [a, b, ...] (ordered)
         why: ...                 # required: the range's basis in the thesis's text or in physics
 
-Keys are those of a sweep (`<config>/<key>`, `launch/<argument>`, `geometry/passage_width`). Points
+Keys are those of a sweep (`<node>/<key>`, `launch/<argument>`, `geometry/passage_width`). Points
 are p0000, p0001, ... in SALib's order (a Morris trajectory is factors + 1 consecutive points, a
 Sobol' block factors + 2); `--limit N` runs the first N points, and the analysis uses the complete
 trajectories (Morris) or the leading complete blocks (Sobol'). Values are rounded to 4 significant

@@ -10,7 +10,7 @@ A spec (config/experiments/<name>.yaml or a path):
     samples: 10
     seed: 16
     parameters:
-      sim_input/speed: {uniform: [0.07, 0.14]}  # <config>/<key>[/<sub key>...]: a node's parameter
+      sim_input/speed: {uniform: [0.07, 0.14]}  # <node>/<key>[/<sub key>...]: a node's parameter
       ca/u_scale: {log_uniform: [3000, 30000]}
       blend/h: [0.3, 0.5, 0.7]                   # a list: these values (random: one of them)
       launch/obstacles: [ghost, blocking]        # a sim.launch argument, as a suite's launch_args
@@ -55,9 +55,8 @@ import yaml
 
 from hybrid_sa.campaigns import derived_worlds
 
-from hybrid_sa.protocol import param_schema
+from hybrid_sa.protocol import orders, param_schema
 from hybrid_sa.protocol import provenance as prov
-from hybrid_sa.protocol import tick_protocol
 from hybrid_sa.protocol.arguments import Parser, launch_arguments, launch_file, nearest, one_of, positive
 from hybrid_sa.campaigns.engines import EngineError, check_address, make_engine
 from hybrid_sa.campaigns import results, runner
@@ -236,15 +235,15 @@ _defaults = functools.lru_cache(maxsize=None)(load_defaults)   # read only: merg
 
 def config_problems(overrides, name):
     """Schema problems of every node config with its overrides {config: nested}, and the timeouts' order
-    across the nodes (tick_protocol.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
+    across the nodes (orders.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
     merged = {c: merge(_defaults(c), o) for c, o in overrides.items()}
     found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for c, m in merged.items()
              for k, v, a in param_schema.problems(c, m)]
     values = {}
-    for k in tick_protocol.TIMEOUT_ORDER:
+    for k in orders.TIMEOUT_ORDER:
         config, key = k.split("/")
         values[k] = (merged.get(config) or _defaults(config)).get(key)
-    timeouts = tick_protocol.timeout_order_problem(values)
+    timeouts = orders.timeout_order_problem(values)
     return found + (["%s: %s" % (name, timeouts)] if timeouts else [])
 
 

@@ -48,7 +48,7 @@ def point_findings(point, rows, point_dir, data):
     every = analysis.with_collision_split(report.with_ca_input(results.ok_rows(rows), point.suite), point_dir)
     stats_rows = [r for r in every if r["sim"] not in suites.ablations(point.suite)]
     series = analysis.load_all_series(point_dir, every)
-    trial = merge(load_defaults("trial"), point.node_params.get("trial_supervisor", {}))
+    trial = merge(load_defaults("trial_supervisor"), point.node_params.get("trial_supervisor", {}))
     found = mechanisms(every, series, trial["pick_offset"], trial["success_radius"])
     protocol = {t.sim: dict(t.launch_extra) for t in point.trials}
     return thesis_findings.compare(data, stats_rows, analysis.significance(stats_rows), series, found, protocol)

@@ -2,7 +2,7 @@
 `python3 -m hybrid_sa.campaigns.volumetric_report <results>/volumetric` prints it as markdown.
 
 Per sim (z_planar / z_volumetric), world and architecture: trials, success as the trial counts it
-(trial.yaml success_radius), success within 3 cm of the target (thesis 3.6.2's threshold: the
+(trial_supervisor.yaml success_radius), success within 3 cm of the target (thesis 3.6.2's threshold: the
 trajectory's closest approach, from the series), mean time to 3 cm over the trials that got there,
 and contact episodes split by who touched what (collisions_by of each trial's JSON: link group
 "gripper" or "arm", body a goal cube or an obstacle).
@@ -43,7 +43,7 @@ def trial_metrics(row, series_dir, pick_offset):
 
 def table(out_dir):
     """Markdown table of the suite run in out_dir (trials.csv, series/)."""
-    pick_offset = load_defaults("trial")["pick_offset"]
+    pick_offset = load_defaults("trial_supervisor")["pick_offset"]
     with open(os.path.join(out_dir, "trials.csv")) as f:
         rows = [r for r in csv.DictReader(f) if r.get("status", "ok") == "ok"]
     groups = {}

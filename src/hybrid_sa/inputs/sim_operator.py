@@ -33,7 +33,7 @@ velocities. What the person does, and the profile parameter that says how much
   `satisfied_radius_m` of the goal and it has stayed there for `dwell_s` (the user's decision of
   3.6.1), or when it gives up after `give_up_s`. Each gesture is followed by REST 0.2 s later.
 
-The axis map (config/myo.yaml) is what the person learned when familiarising with the controller:
+The axis map (config/myo_control.yaml) is what the person learned when familiarising with the controller:
 the model tilts the angle that drives the axis it wants. Angles are about the armband's neutral
 pose, q_in = q(roll, pitch, yaw) · q_neutral, so eq. 3.7 recovers them.
 Decision: the scene is the world YAML's ground truth (what a person at the table sees), not the
@@ -138,7 +138,7 @@ class SimulatedOperator:
     """One operator in one trial: observe(t, gripper) when it sees the scene, step(t) for the IMU.
 
     target: the goal's pick target (3-vector, base_link); obstacles: footprints() boxes (already
-    grown by the profile's clearance when built with from_world); axis_map and myo_speed (v_o): config/myo.yaml's,
+    grown by the profile's clearance when built with from_world); axis_map and myo_speed (v_o): config/myo_control.yaml's,
     what the person learned; planar: the person commands no z (3.6.1); seed: the random draws (aim,
     perception, tremor).
     """

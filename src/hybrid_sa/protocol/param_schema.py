@@ -9,7 +9,6 @@ a number; a range is what keeps the system safe and meaningful, not what the the
 a researcher might try (a slower tick, a larger map) stay allowed.
 """
 import abc
-import itertools
 import math
 import numbers
 
@@ -217,7 +216,7 @@ VOLUMETRIC = Group({
     "arm_padding": Real(0.0, 0.2, "m", "clearance beyond each sphere's radius"),
     "arm_time_stride": Int(1, 1000, meaning="arm check on every n-th time point"),
     "arm_batch": Int(1, 100000, meaning="candidates arm-checked at a time"),
-    "damping": Real(0.0, 1.0, meaning="damped least squares lambda_max (as sim.yaml arm.damping)"),
+    "damping": Real(0.0, 1.0, meaning="damped least squares lambda_max (as ur_control.yaml arm.damping)"),
     "singular_threshold": Positive(1.0, "", "sigma_min below which damping sets in"),
 }, meaning="ca_mode volumetric")
 
@@ -252,11 +251,6 @@ OPERATOR_PROFILE = Group({
     "dwell_s": Real(0.0, 10.0, "s", "... and has been for this long"),
     "give_up_s": Positive(3600.0, "s", "it fists (gives up) after this long in a trial"),
 })
-
-
-# node name in sim.launch -> its parameter schema (config/<schema>.yaml)
-NODE_SCHEMAS = {"ur_control": "sim", "octomap": "octomap", "goal_detector": "tags", "sim_input": "sim_input",
-                "sc": "sc", "ca": "ca", "blend": "blend", "trial_supervisor": "trial"}
 
 
 def validate_profile(profile, name="operator profile"):
@@ -328,7 +322,7 @@ SCHEMAS = {
         "input_frames": FRAMES,
         "goal_publishers": GOAL_PUBLISHERS,
     }, optional=PROFILE),
-    "sim": Group({
+    "ur_control": Group({
         "world": WORLD,
         "gui": Flag("PyBullet GUI"),
         "tick_rate": TICK_RATE,
@@ -398,7 +392,7 @@ SCHEMAS = {
         "publish_leaves": Flag("the leaves in the z-range on octomap/leaves (volumetric CA)"),
         "transform_timeout": Positive(60.0, "s", "wait per try for the camera transform"),
     }),
-    "tags": Group({
+    "goal_detector": Group({
         "tag_family": Text("libapriltag family", ("tag36h11", "tag25h9", "tag16h5", "tagStandard41h12")),
         "standalone_tags": List(Group({"id": Int(0, None, meaning="tag id"),
                                        "size": Positive(1.0, "m", "side of the black square"),
@@ -420,7 +414,7 @@ SCHEMAS = {
                            "refine_edges": Flag("refine the quad edges"),
                            "max_hamming": Int(0, 3, meaning="bit errors corrected")}),
     }),
-    "trial": Group({
+    "trial_supervisor": Group({
         "world": WORLD, "goal": Text("the chosen goal"),
         "switch_to": Text("the user switches to this goal halfway; success is judged on it (empty: goal)"),
         "success_radius": Positive(1.0, "m", "success within this of the goal's target"),
@@ -459,13 +453,13 @@ SCHEMAS = {
         "start_stamp": Real(0.0, None, "s", "ticks before it are not answered"),
         "switch_to": Text("halfway to goal the user re-aims at this goal (empty: no switch)"),
     }),
-    "keyboard": Group({
+    "keyboard_teleop": Group({
         "speed": Real(0.0, 2.0, "m/s", "per axis"), "hold_time": Real(0.0, 10.0, "s", "a key counts as held this long"),
         "keys": Group({k: List(Text(), min_length=1, meaning="key names for " + k)
                        for k in ("+x", "-x", "+y", "-y", "+z", "-z", "pick", "stop", "quit")}),
         "tick_rate": TICK_RATE, "max_speed": SPEED,
     }),
-    "myo": Group({
+    "myo_control": Group({
         "threshold_deg": Real(0.0, 90.0, "deg", "gamma_t of eq. 3.10"), "speed": Real(0.0, 2.0, "m/s", "v_o of eq. 3.10"),
         "axis_map": List(Text(), 3, meaning="orientation angle per axis x, y, z"),
         "planar": Flag("no z"), "start_active": Flag("control on from the first orientation"),
@@ -551,23 +545,3 @@ def validate(name, params):
             "%s = %r; allowed: %s" % problem for problem in found)))
     return params
 
-
-# Cross-node speed limits [m/s] by stage, upstream first (docs/parameters.md, docs/security.md): what a stage sends
-# must pass the check of every stage after it (the input nodes feed SC and CA, SC feeds CA in "direct"
-# and the blend, CA the blend, any of them the simulator), so every limit is at most every later
-# stage's; otherwise commands near the limit become zeroed ticks and "too fast" warnings downstream.
-SPEED_ORDER = (("myo/max_speed", "keyboard/max_speed", "sim_input/speed"), ("sc/max_speed",), ("ca/max_speed",),
-               ("blend/max_speed",), ("sim/max_speed",))
-
-
-def speed_order_problem(values):
-    """Why the speed limits {name: m/s} (absent ones skipped) break SPEED_ORDER, or None; the pair of
-    nearest stages is named first (the one whose limit was most likely meant)."""
-    present = [[(k, values[k]) for k in stage if values.get(k) is not None] for stage in SPEED_ORDER]
-    for gap in range(1, len(present)):
-        for upstream, downstream in zip(present, present[gap:]):
-            for (a, va), (b, vb) in itertools.product(upstream, downstream):
-                if not va <= vb:
-                    return "%s (%r m/s) must be at most %s (%r m/s); order: %s" % (
-                        a, va, b, vb, " <= ".join(", ".join(stage) for stage in SPEED_ORDER))
-    return None

@@ -1,10 +1,10 @@
 """Perception before the first tick (issue 30): a trial whose perception failed did not run.
 
 The simulator publishes the first camera frames with the arm parked and ticks only once every
-node's readiness topic has published (sim.yaml wait_for: the goal detector's goals, the OctoMap's
+node's readiness topic has published (ur_control.yaml wait_for: the goal detector's goals, the OctoMap's
 projected map, the CA's costmap, the SC's belief) and the tick answerers are connected. Sim time
 stands still meanwhile, so the limit in sim time is zero: no tick, no sim time, no trial before
-perception is in. The limit in wall time is sim.yaml's wait_timeout (60 s: from the supervisor's
+perception is in. The limit in wall time is ur_control.yaml's wait_timeout (60 s: from the supervisor's
 start to the first tick, first frame, map and goals included, took 2.9 s wall measured, arch none in
 sim1_central on two shared cores; twenty times that leaves room for parallel launches on a loaded
 machine without waiting long for one that will never see its goals). Past it, the trial did not

@@ -11,19 +11,6 @@ import math
 import threading
 import time
 
-# Cross-node timeouts [s wall], shortest first: each stage gives up on its input before the stage
-# downstream gives up on it, so a zero command, not a fallback, ends a tick.
-TIMEOUT_ORDER = ("sc/weights_wait", "blend/timeout", "blend/user_timeout", "sim/lockstep_timeout")
-
-
-def timeout_order_problem(values):
-    """Why the timeouts {"node/param": seconds} (absent ones skipped) break TIMEOUT_ORDER, or None."""
-    present = [(k, values[k]) for k in TIMEOUT_ORDER if values.get(k) is not None]
-    for (a, va), (b, vb) in zip(present, present[1:]):
-        if not va < vb:
-            return "%s (%r s) must be below %s (%r s); order: %s" % (a, va, b, vb, " < ".join(TIMEOUT_ORDER))
-    return None
-
 
 def seconds(duration):
     """A difference of two stamps in seconds (rospy.Duration or a number)."""

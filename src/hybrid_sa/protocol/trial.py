@@ -216,7 +216,7 @@ class TrialRecord:
     """One trial from stamped inputs: its outcome, metrics and time series (the supervisor's ROS-free core).
 
     params: success_radius, time_limit, end_at_radius, contact_gap, direction_change_deg, gripper_links
-    (config/trial.yaml).
+    (config/trial_supervisor.yaml).
     Samples stamped before `start` (ticks of a previous trial in the same launch) are ignored.
     """
 

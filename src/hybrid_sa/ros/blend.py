@@ -107,7 +107,7 @@ class BlendNode:
 
     def __init__(self):
         p = node_params("blend")
-        check_timeout_order("blend", p, {"sc": rospy.resolve_name("sc")})
+        check_timeout_order("blend", p, ("sc",))
         lockstep = lockstep_enabled()
         self.stage = BlendStage(p, lockstep)
         self.lock = threading.Lock()   # serialises the stage's calls and the publishing of a tick

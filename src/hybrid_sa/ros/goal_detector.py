@@ -115,7 +115,7 @@ class GoalDetectorNode:
     GoalDetectorStage and its topics."""
 
     def __init__(self):
-        self.params = p = node_params("tags")
+        self.params = p = node_params("goal_detector")
         self.stage = GoalDetectorStage(p)
         self.averager = self.stage.averager
         self.lock = threading.Lock()

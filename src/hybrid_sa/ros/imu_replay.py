@@ -3,7 +3,7 @@
 ImuReplay publishes myo/imu (sensor_msgs/Imu, orientation only: the other covariances are marked
 -1, "not provided") and myo/gesture (std_msgs/String) at the recording's times in ROS time, so under
 use_sim_time it follows the simulator's clock (and lockstep). ImuRecorder writes what arrives on the
-same topics, timed on receipt in ROS time (an IMU outside myo.yaml's imu_frames is not recorded).
+same topics, timed on receipt in ROS time (an IMU outside myo_control.yaml's imu_frames is not recorded).
 """
 import threading
 
@@ -73,7 +73,7 @@ class ImuRecorder:
         self.path = path
         self.samples = []
         self._lock = threading.Lock()
-        self.imu_frames = load_defaults("myo")["imu_frames"]   # what the MYO control would accept
+        self.imu_frames = load_defaults("myo_control")["imu_frames"]   # what the MYO control would accept
         rospy.Subscriber("myo/imu", Imu, self.on_imu)
         rospy.Subscriber("myo/gesture", String, lambda m: self._add(None, m.data.strip().upper()))
 

@@ -25,7 +25,8 @@ import time
 import rospy
 import tf2_ros
 
-from hybrid_sa.protocol.param_schema import NODE_SCHEMAS, ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.protocol.orders import ORDERED_KEYS, speed_order_problem, timeout_order_problem
+from hybrid_sa.protocol.param_schema import ParameterError, validate
 from hybrid_sa.protocol.params import load_defaults, merge, package_dir
 from hybrid_sa.protocol.readiness import DID_NOT_RUN, MEANING
 from hybrid_sa.ros.blend import BlendStage
@@ -38,9 +39,8 @@ from hybrid_sa.ros.sim_input import SimInputStage
 from hybrid_sa.ros.tick import keep_freed_heap
 from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
 from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description, SimulatorStage
-from hybrid_sa.protocol.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
-NODES = {schema: node for node, schema in NODE_SCHEMAS.items()}
+NODES = ("ur_control", "octomap", "goal_detector", "sim_input", "sc", "ca", "blend", "trial_supervisor")   # with stages
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
 
 
@@ -85,8 +85,7 @@ class LaunchGraph:
 
     def params(self, node):
         """The node's validated parameters (hybrid_sa.ros.params.node_params' rule)."""
-        schema = NODE_SCHEMAS[node]
-        return validate(schema, merge(load_defaults(schema), self.private(node)))
+        return validate(node, merge(load_defaults(node), self.private(node)))
 
     def topic(self, node, name):
         """The absolute topic the node's relative `name` resolves to, with its remaps."""
@@ -99,7 +98,7 @@ class LaunchGraph:
 def supported(graph):
     """The launch's validated parameters per node; EngineUnsupported unless it runs only nodes this engine has
     stages for, with a simulated user, in lockstep, on a map built once; ValueError for a bad parameter."""
-    others = sorted(set(graph.nodes) - set(NODE_SCHEMAS))
+    others = sorted(set(graph.nodes) - set(NODES))
     if others:
         raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
                                 % ", ".join(others))
@@ -167,9 +166,8 @@ class Trials:
     def check_orders(self):
         """The cross-node timeout and speed orders the nodes check at start."""
         values = {}
-        for key in TIMEOUT_ORDER + tuple(k for group in SPEED_ORDER for k in group):
-            schema, param = key.split("/")
-            node = NODES.get(schema)
+        for key in ORDERED_KEYS:
+            node, param = key.split("/")
             if node in self.p and param in self.p[node]:
                 values[key] = self.p[node][param]
         problem = timeout_order_problem(values) or speed_order_problem(values)

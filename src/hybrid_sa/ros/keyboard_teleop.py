@@ -33,7 +33,7 @@ class KeyboardTeleop:
     """Terminal keys -> KeyboardCommand; publishes its velocity per tick."""
 
     def __init__(self, stream=None):
-        self.params = p = node_params("keyboard")
+        self.params = p = node_params("keyboard_teleop")
         self.command = KeyboardCommand(p["keys"], p["speed"], p["hold_time"])
         self._lock = threading.Lock()
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)

@@ -2,7 +2,7 @@
 
 Subscribes myo/imu (sensor_msgs/Imu: orientation only; orientation_covariance[0] == -1, the
 message's "no orientation" mark, and a frame_id outside imu_frames, another IMU, are rejected) and myo/gesture (std_msgs/String: the pose name as
-ros_myo's myo_gest_str, see config/myo.yaml). Publishes user/cmd_vel (TwistStamped, base_link) once
+ros_myo's myo_gest_str, see config/myo_control.yaml). Publishes user/cmd_vel (TwistStamped, base_link) once
 per tick (hybrid_sa.ros.input_tick) and user/pick (std_msgs/Empty) on a fist. Staleness is judged in
 ROS time: an IMU message counts from when it is received, so the driver's clock does not matter.
 """
@@ -28,7 +28,7 @@ class MyoControlNode:
     """Owns a MyoController; converts messages in, publishes v_in per tick."""
 
     def __init__(self):
-        self.params = p = node_params("myo")
+        self.params = p = node_params("myo_control")
         self.controller = MyoController(math.radians(p["threshold_deg"]), p["speed"], p["axis_map"],
                                         p["planar"], p["stale_timeout"], p["start_active"])
         self._lock = threading.Lock()

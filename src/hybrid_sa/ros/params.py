@@ -1,12 +1,10 @@
-"""Node parameters: config/<name>.yaml defaults overridden by the node's private namespace, checked
+"""Node parameters: config/<node>.yaml defaults overridden by the node's private namespace, checked
 against the node's schema (hybrid_sa.protocol.param_schema): a bad value stops the node at start."""
-import itertools
-
 import rospy
 
-from hybrid_sa.protocol.param_schema import ParameterError, speed_order_problem, SPEED_ORDER, validate
+from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
+from hybrid_sa.protocol.param_schema import ParameterError, validate
 from hybrid_sa.protocol.params import load_defaults, merge
-from hybrid_sa.protocol.tick_protocol import timeout_order_problem, TIMEOUT_ORDER
 
 
 def exit_on_bad_configuration(message):
@@ -29,28 +27,29 @@ def node_params(name):
 
 
 def check_timeout_order(own, params, others):
-    """The cross-node timeouts (TIMEOUT_ORDER) of this node (schema name `own`, its params) and of the
-    graph's other nodes, {schema name: resolved node name}, read from the parameter server; a node
+    """The cross-node timeouts (orders.TIMEOUT_ORDER) of this node (`own`, its params) and of the nodes
+    `others` (sim.launch's names, resolved in this namespace), read from the parameter server; a node
     whose parameters are not there (not in this graph) is skipped. Exits on a wrong order."""
     problem = timeout_order_problem(cross_node_values(TIMEOUT_ORDER, own, params, others))
     if problem:
         exit_on_bad_configuration(problem)
 
 
-def check_speed_order(own, params, others):
-    """The same for the cross-node speed limits (SPEED_ORDER)."""
-    problem = speed_order_problem(cross_node_values(itertools.chain(*SPEED_ORDER), own, params, others))
+def check_speed_order(own, params):
+    """The same for the cross-node speed limits (orders.SPEED_ORDER), of every node in that order."""
+    keys = [k for stage in SPEED_ORDER for k in stage]
+    problem = speed_order_problem(cross_node_values(keys, own, params, {k.split("/")[0] for k in keys}))
     if problem:
         exit_on_bad_configuration(problem)
 
 
 def cross_node_values(keys, own, params, others):
-    """{"schema/param": value} of the keys: this node's from params, the others' from the server when there."""
+    """{"node/key": value} of the keys: this node's from params, the others' from the server when there."""
     values = {}
     for key in keys:
-        schema, param = key.split("/")
-        if schema == own:
+        node, param = key.split("/")
+        if node == own:
             values[key] = params[param]
-        elif schema in others and rospy.has_param(others[schema] + "/" + param):
-            values[key] = rospy.get_param(others[schema] + "/" + param)
+        elif node in others and rospy.has_param(rospy.resolve_name(node) + "/" + param):
+            values[key] = rospy.get_param(rospy.resolve_name(node) + "/" + param)
     return values

@@ -26,11 +26,11 @@ from hybrid_sa.protocol.world import load_world
 class SimOperatorNode:
     def __init__(self):
         self.params = p = node_params("sim_operator")
-        myo = load_defaults("myo")
+        myo = load_defaults("myo_control")
         try:
             profile = load_profile(p["profile"])
             self.operator = SimulatedOperator.from_world(
-                profile, load_world(p["world"]), p["goal"], load_defaults("trial")["pick_offset"],
+                profile, load_world(p["world"]), p["goal"], load_defaults("trial_supervisor")["pick_offset"],
                 axis_map=myo["axis_map"], planar=p["planar"], seed=p["seed"],
                 start_double_tap=p["start_double_tap"], neutral_rpy_deg=p["neutral_rpy_deg"],
                 myo_speed=myo["speed"], myo_threshold_deg=myo["threshold_deg"])

@@ -229,7 +229,7 @@ class TrialSupervisor:
     """Runs the launch's trials one after the other: SupervisorStage fed from the topics."""
 
     def __init__(self):
-        self.p = p = node_params("trial")
+        self.p = p = node_params("trial_supervisor")
         self.stage = SupervisorStage(p)
         self.specs = self.stage.specs
         self.lock = threading.Lock()

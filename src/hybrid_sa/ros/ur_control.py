@@ -6,7 +6,7 @@ waits for it, hybrid_sa.protocol.tick_protocol.LockstepGate; free-run: the lates
 end). With wait_for_trial it also waits for the trial supervisor's verdict and stops at the tick that
 ends the trial until ~reset (hybrid_sa/ResetWorld, whose reply carries the first tick after it).
 No tick before every node has its inputs (wait_for). Protocol and timeouts: docs/architecture.md;
-parameters: config/sim.yaml.
+parameters: config/ur_control.yaml.
 """
 import collections
 import threading
@@ -44,9 +44,6 @@ CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
 NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
 SERVED_WHILE_WAITING = ("reset", "render")
 COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
-# the nodes whose speed limits the graph's start checks (sim.launch's names; param_schema.SPEED_ORDER)
-SPEED_NODES = {"sc": "sc", "ca": "ca", "blend": "blend", "myo": "myo_control", "keyboard": "keyboard_teleop",
-               "sim_input": "sim_input"}
 NOT_RUN_GRACE = 10.0   # [s wall] for the supervisor to end the launch after trial/not_run
 TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
@@ -162,9 +159,9 @@ class SimulatorStage:
 
 class URControlNode:
     def __init__(self):
-        self.params = node_params("sim")
-        check_timeout_order("sim", self.params, {"sc": rospy.resolve_name("sc"), "blend": rospy.resolve_name("blend")})
-        check_speed_order("sim", self.params, {schema: rospy.resolve_name(node) for schema, node in SPEED_NODES.items()})
+        self.params = node_params("ur_control")
+        check_timeout_order("ur_control", self.params, ("sc", "blend"))
+        check_speed_order("ur_control", self.params)
         self.lockstep = lockstep_enabled()
         try:   # a malformed world file, a start out of reach; then the world as a scene (world_check)
             self.stage = SimulatorStage(self.params, gui=bool(self.params["gui"]))

@@ -172,6 +172,6 @@ class VolumetricCA:
         return clamp_speed(evaluation.velocity, self.params["max_speed"])
 
     def joint_velocity(self, jacobian, twist):
-        """The simulator's tracking law (damped least squares, config/sim.yaml's arm values in ca.yaml)."""
+        """The simulator's tracking law (damped least squares, config/ur_control.yaml's arm values in ca.yaml)."""
         v = self.params["volumetric"]
         return dls_joint_velocity(jacobian, twist, v["damping"], v["singular_threshold"])

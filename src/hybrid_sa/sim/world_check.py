@@ -11,7 +11,7 @@ scene, in the simulator's own PyBullet bodies, with the robot of the URDF:
 - no overlap deeper than OVERLAP_DEPTH between an obstacle and another obstacle or a goal, between
   two goals, or between the robot at its start and an obstacle or a goal; no obstacle or goal
   within camera.near of the camera (the depth image is blind there: it would be missing from the map);
-- every goal's tag: listed in config/tags.yaml (the goal detector looks only for those, by id and
+- every goal's tag: listed in config/goal_detector.yaml (the goal detector looks only for those, by id and
   name), and seen: one frame is rendered as the trial's first frames are (the arm parked at
   robot.park, the tiny renderer, 640 x 480 ~0.12 s) and run through the goal detector's own
   libapriltag detector; a tag it misses is explained by its projected corners (behind the camera,
@@ -101,7 +101,7 @@ def inspect(world, client, robot, scene, camera, start, name=None):
     """The WorldReport of a loaded world in a PyBullet client holding its scene and the robot (the
     simulator's, or _standalone's); start: the gripper's start position; name: as the user gave it (a
     path, as world.py names it; default the world's name). Moves the arm (Robot.place)."""
-    tags = load_defaults("tags")
+    tags = load_defaults("goal_detector")
     report = WorldReport(name or world["name"])
     view_ok = _check_camera(world["camera"], report)
     _check_positions(world, robot, start, tags["pick_offset"], report)
@@ -210,7 +210,7 @@ def _check_tag_config(world, tags, report):
     listed = ", ".join("%d %s" % kv for kv in sorted(known.items()))
     for i, goal in enumerate(world["goals"]):
         if known.get(int(goal["tag_id"])) != goal["id"]:
-            report.error("goals[%d].tag_id" % i, "tag %d named %s is not in config/tags.yaml standalone_tags (the "
+            report.error("goals[%d].tag_id" % i, "tag %d named %s is not in config/goal_detector.yaml standalone_tags (the "
                          "goal detector looks for: %s)" % (goal["tag_id"], goal["id"], listed))
 
 
@@ -333,7 +333,7 @@ def passages(world):
 @functools.lru_cache(maxsize=1)
 def _standalone():
     from hybrid_sa.sim.robot import Robot
-    params = load_defaults("sim")
+    params = load_defaults("ur_control")
     client = p.connect(p.DIRECT)
     return client, Robot(client, params["arm"]), params
 
