@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv sweep-setup build link sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability reliability-args fresh-check clean
+.PHONY: setup apt venv sweep-setup build link params sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability reliability-args fresh-check clean
 setup: apt venv build
 
 apt:
@@ -106,6 +106,11 @@ experiments: setup sweep-setup
 # graph and in-process, rows and per-tick series compared; non-zero on any difference. CI runs it.
 engine-check: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.engine_check $(ARGS)
+
+# The nodes' config/<node>.yaml from their schemas (hybrid_sa.protocol.param_schema: each key's default, unit and
+# meaning are declared there once); test/unit/test_param_schema.py fails when a shipped file differs.
+params: venv
+	@cd $(ROOT) && PYTHONPATH=$(ROOT)/src $(PY) -m hybrid_sa.protocol.config_yaml
 
 # Published results (docs/results/, docs/experiments.md "Published results"): `make publish NAME=thesis` copies
 # results/thesis/ there (FROM=another results root); `make docs` regenerates every generated block of

@@ -1,4 +1,5 @@
-"""Parameter schemas (hybrid_sa.protocol.param_schema): every shipped YAML validates; the faults of issue 13 are named."""
+"""Parameter schemas (hybrid_sa.protocol.param_schema): every shipped YAML is generated from its schema and validates;
+the faults of issue 13 are named; a node reads its parameters frozen."""
 import glob
 import os
 
@@ -6,8 +7,41 @@ import pytest
 import yaml
 
 from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
-from hybrid_sa.protocol.param_schema import Group, List, MapOf, ParameterError, SCHEMAS, validate
+from hybrid_sa.protocol import config_yaml
+from hybrid_sa.protocol.param_schema import (defaults, Group, List, MapOf, NO_DEFAULT, NODES, ParameterError, Params,
+                                             read, SCHEMAS, validate)
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
+
+
+def test_every_shipped_node_config_is_the_one_its_schema_gives():
+    assert config_yaml.differing() == [], "config/<node>.yaml edited by hand: change the schema, then make params"
+    for name in NODES:
+        assert load_defaults(name) == defaults(name)
+
+
+def test_every_node_key_has_a_default_and_the_defaults_validate():
+    for name in NODES:
+        for key, spec in leaves(SCHEMAS[name]):
+            optional = "[]" in key or ".<name>" in key or key in SCHEMAS[name].optional
+            assert optional or spec.defaults() is not NO_DEFAULT, "%s: %s has no default" % (name, key)
+        validate(name, defaults(name))
+
+
+def test_a_node_reads_its_parameters_frozen_and_by_name():
+    p = read("ur_control", load_defaults("ur_control"))
+    assert isinstance(p, Params) and p.max_speed == 0.5 and p.arm.damping == 0.05 and p.wait_for == ()
+    with pytest.raises(AttributeError):
+        p.max_speed = 1.0
+    with pytest.raises(AttributeError, match="no parameter 'max_sped'"):
+        p.max_sped
+    assert p.replace(max_speed=0.4).max_speed == 0.4 and p.max_speed == 0.5
+    assert p.as_dict() == load_defaults("ur_control")
+    keys = read("keyboard_teleop", load_defaults("keyboard_teleop")).keys   # no names: a read-only mapping
+    assert keys["+x"] == ("w", "up")
+    with pytest.raises(TypeError):
+        keys["+x"] = ("q",)
+    sc = read("sc", load_defaults("sc"))
+    assert sc.profiles["not_attracted"].m_close == 8.0 and "linear" not in sc
 
 
 def test_every_node_config_has_a_schema_and_validates():

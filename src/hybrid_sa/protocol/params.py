@@ -21,7 +21,7 @@ def package_dir():
             return rospkg.RosPack().get_path(PACKAGE)
         except rospkg.ResourceNotFound:
             pass
-    checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+    checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
     if os.path.exists(os.path.join(checkout, "package.xml")):
         return checkout
     raise RuntimeError("%s: the package is on no ROS_PACKAGE_PATH (source the setup.bash of its devel or "
