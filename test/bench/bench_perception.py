@@ -20,7 +20,7 @@ import rospy
 import yaml
 
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud
-from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
+from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge, node_defaults
 from hybrid_sa.ros.octomap import OctomapStage
 from hybrid_sa.ros.sensors import xyz_to_cloud
 from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description
@@ -39,7 +39,7 @@ TAGS = load_defaults("goal_detector")
 
 def sim_frame():
     """(grey, cloud (N, 3) optical, camera rotation, position, K) of sim1_central's first frame."""
-    sim = Simulation("sim1_central", load_defaults("ur_control"))
+    sim = Simulation("sim1_central", node_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         rgb, _, points = sim.render()
@@ -109,7 +109,7 @@ MOVING = [0.50 + 0.02 * i for i in range(11)]   # gripper x [m]: 2 cm a frame, 0
 def live_frames():
     """[(PointCloud2, camera rotation, position, {link: 4x4})] of sim3 with the gripper in view at (x, 0, 0.25) for x
     in MOVING (test/unit/test_octomap_live.py's frame at x 0.6): the self-filter removes the gripper and forearm."""
-    sim = Simulation("sim3", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
+    sim = Simulation("sim3", node_defaults("ur_control", obstacles="ghost", start_z=0.0))
     frames = []
     try:
         for x in MOVING:
@@ -134,10 +134,9 @@ def live_frames():
 def live_params(resolution, crop):
     """The octomap stage's parameters under map:=live (config/maps/live.yaml), at this resolution, crop on/off."""
     with open(os.path.join(CONFIG_DIR, "maps", "live.yaml")) as f:
-        p = merge(load_defaults("octomap"), yaml.safe_load(f)["octomap"])
-    p.update(resolution=resolution, publish_leaves=False, publish_markers=False)
-    p["crop"] = dict(p["crop"], enabled=crop)
-    return p
+        live = yaml.safe_load(f)["octomap"]
+    return node_defaults("octomap", **merge(live, {"resolution": resolution, "publish_leaves": False,
+                                                   "publish_markers": False, "crop": {"enabled": crop}}))
 
 
 STEPS = ("self_filter", "downsample", "insert", "project")

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.protocol.ports import free_port
 from hybrid_sa.sim.simulation import Simulation
 
@@ -19,7 +19,7 @@ ROS_TICKS = 600
 
 
 def core_benchmarks():
-    sim = Simulation("sim1_central", load_defaults("ur_control"))
+    sim = Simulation("sim1_central", node_defaults("ur_control"))
     state = {"k": 0}
 
     def tick():

@@ -13,7 +13,7 @@ from hybrid_sa.control.avoidance import SafeVelocitySampler
 from hybrid_sa.control.costmap import Costmap2D
 from hybrid_sa.control.goal_aware import GoalAwareAvoidance
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults, node_defaults
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, dls_joint_velocity, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
@@ -29,7 +29,7 @@ V_IN = np.array([0.09, -0.045, 0.0])   # towards box1
 
 def scene():
     """(OccupancyMap, {pose name: arm joint positions}, goals) of WORLD."""
-    sim = Simulation(WORLD, load_defaults("ur_control"))
+    sim = Simulation(WORLD, node_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         _, _, points = sim.render()

@@ -28,7 +28,7 @@ from hybrid_sa.control.avoidance import SafeVelocitySampler  # noqa: E402
 from hybrid_sa.control.costmap import Costmap2D  # noqa: E402
 from hybrid_sa.control.goal_aware import GoalAwareAvoidance  # noqa: E402
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud  # noqa: E402
-from hybrid_sa.protocol.params import load_defaults  # noqa: E402
+from hybrid_sa.protocol.params import node_defaults  # noqa: E402
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL  # noqa: E402
 from hybrid_sa.sim.robot import cmeel_share, dls_joint_velocity, robot_urdf  # noqa: E402
 from hybrid_sa.sim.simulation import Simulation  # noqa: E402
@@ -54,7 +54,7 @@ def random_case(rng, goals, obstacle):
 
 def world_inputs(world, n, rng):
     """The scene of one world (leaves, projected map, goals) and n cases (position, joints, v_in, belief)."""
-    sim = Simulation(world, load_defaults("ur_control"))
+    sim = Simulation(world, node_defaults("ur_control"))
     try:
         sim.place(sim.world["robot"]["park"])
         _, _, points = sim.render()

@@ -19,7 +19,7 @@ from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState, PointCloud2
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray, GoalBelief
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.volumetric import leaves_to_cloud
 from hybrid_sa.sim.robot import Robot
@@ -81,7 +81,7 @@ class CaVolumetricTest(unittest.TestCase):
         cls.out = {ns: {} for ns in cls.CAS}
         cls.logs = []
         client = p.connect(p.DIRECT)
-        cls.robot = Robot(client, load_defaults("ur_control")["arm"])
+        cls.robot = Robot(client, node_defaults("ur_control").arm)
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
         cls.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)

@@ -8,16 +8,16 @@ import pybullet as p
 import pytest
 
 from hybrid_sa.control.arm_model import ArmModel, ArmModelError, bounding_spheres, geometry_points, read_stl, resolve_file_uri
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.sim.robot import ARM_JOINTS, Robot, cmeel_share, dls_joint_velocity, robot_urdf
 
-CA = load_defaults("ca")["volumetric"]
-SIM = load_defaults("ur_control")["arm"]
+CA = node_defaults("ca").volumetric
+SIM = node_defaults("ur_control").arm
 
 
 @pytest.fixture(scope="module")
 def setup():
-    model = ArmModel.from_urdf(open(robot_urdf("file://" + cmeel_share() + "/")).read(), CA["arm_links"], CA["tip_link"])
+    model = ArmModel.from_urdf(open(robot_urdf("file://" + cmeel_share() + "/")).read(), CA.arm_links, CA.tip_link)
     client = p.connect(p.DIRECT)
     robot = Robot(client, SIM)
     yield model, robot, client
@@ -25,7 +25,7 @@ def setup():
 
 
 def law(J, twist):
-    return dls_joint_velocity(J, twist, CA["damping"], CA["singular_threshold"])
+    return dls_joint_velocity(J, twist, CA.damping, CA.singular_threshold)
 
 
 def test_spheres_bound_the_collision_geometry():
@@ -59,7 +59,7 @@ def test_kinematics_match_pybullet(setup):
         centres, tip = model.spheres(q)
         assert np.allclose(tip, robot.gripper_pose()[0], atol=1e-6)
         R, t, axes = model.frames(q)
-        for name in CA["arm_links"]:
+        for name in CA.arm_links:
             i = [j[0] for j in model.joints].index(_joint_of(name, robot))
             assert np.allclose(t[i], robot.link_pose(links[name])[0], atol=1e-6)
         assert np.allclose(model.tip_jacobian(R, t, axes), robot._jacobian(), atol=1e-6)

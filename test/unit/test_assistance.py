@@ -4,7 +4,8 @@ import pytest
 
 from hybrid_sa.control.assistance import AssistancePolicy, SharedControl, select_profile, threshold_reached
 from hybrid_sa.protocol.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.param_schema import Params
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.control.prediction import GoalPredictor, HuberCost, target_geometry
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
@@ -128,27 +129,26 @@ def test_clamp_speed():
 
 
 def test_config_profiles_match_design():
-    params = load_defaults("sc")
-    attracted = select_profile(dict(params, profile="always_attracted"))
-    assert (attracted["linear"], attracted["delta"], attracted["constant"]) == (2.25, 0.07, 0.2)
-    assert attracted["attracted"] is True
-    not_attracted = select_profile(dict(params, profile="not_attracted"))
-    assert (not_attracted["linear"], not_attracted["delta"], not_attracted["constant"]) == (1.5, 0.10, 0.1)
-    assert (not_attracted["m_far"], not_attracted["m_close"], not_attracted["attracted"]) == (2.0, 8.0, False)
-    assert not_attracted["m_far"] < not_attracted["m_close"]
-    assert not_attracted["max_prob"] == 0.99 and not_attracted["robot_cost_multiplier"] == 40.0
+    attracted = select_profile(node_defaults("sc", profile="always_attracted"))
+    assert (attracted.linear, attracted.delta, attracted.constant) == (2.25, 0.07, 0.2)
+    assert attracted.attracted is True
+    not_attracted = select_profile(node_defaults("sc", profile="not_attracted"))
+    assert (not_attracted.linear, not_attracted.delta, not_attracted.constant) == (1.5, 0.10, 0.1)
+    assert (not_attracted.m_far, not_attracted.m_close, not_attracted.attracted) == (2.0, 8.0, False)
+    assert not_attracted.m_far < not_attracted.m_close
+    assert not_attracted.max_prob == 0.99 and not_attracted.robot_cost_multiplier == 40.0
     assert "profiles" not in not_attracted
 
 
 def test_unknown_or_incomplete_profile_rejected():
     with pytest.raises(ValueError, match="unknown"):
-        select_profile(dict(load_defaults("sc"), profile="sometimes"))
+        select_profile(node_defaults("sc").replace(profile="sometimes"))
     with pytest.raises(ValueError, match="lacks"):
-        select_profile({"profile": "p", "profiles": {"p": {"linear": 1.0}}})
+        select_profile(Params({"profile": "p", "profiles": {"p": Params({"linear": 1.0})}}))
 
 
 def shared(profile, **overrides):
-    params = select_profile(dict(load_defaults("sc"), profile=profile, **overrides))
+    params = select_profile(node_defaults("sc", profile=profile, **overrides))
     return SharedControl([[BOX0], [BOX1]], params)
 
 
@@ -201,7 +201,7 @@ def test_pick_once_per_trial_by_threshold_or_request():
 
 
 def test_pick_chooses_the_best_target_of_the_most_probable_goal():
-    params = select_profile(dict(load_defaults("sc"), profile="always_attracted"))
+    params = select_profile(node_defaults("sc", profile="always_attracted"))
     sc = SharedControl([[BOX0], [BOX1 + (0.1, 0, 0), BOX1]], params)
     x = X0.copy()
     for _ in range(200):

@@ -5,7 +5,7 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.ros.ca import CollisionAvoidanceStage
 
 
@@ -32,7 +32,7 @@ def tick(stage, t, x=0.5, v=(0.1, 0.0, 0.0)):
 
 
 def stage(**changes):
-    p = dict(load_defaults("ca"), wait_for_goals=False, **changes)
+    p = node_defaults("ca", wait_for_goals=False, **changes)
     return CollisionAvoidanceStage(p, True, lambda _msg: None)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from hybrid_sa.sim import world_check as wc
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults, node_defaults
 from hybrid_sa.sim.simulation import ABSENT, Simulation
 from hybrid_sa.protocol.world import load_world
 
@@ -39,7 +39,7 @@ def path_distance(polygon):
 @pytest.fixture(scope="module")
 def sim():
     # ghost obstacles: the arm stands still at its start, nothing may push it; visuals only where a test renders
-    s = Simulation("dyn_appear", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
+    s = Simulation("dyn_appear", node_defaults("ur_control", obstacles="ghost", start_z=0.0))
     yield s
     s.close()
 

@@ -111,8 +111,8 @@ def test_the_launch_graph_is_what_sim_launch_starts():
     assert graph.topic("ca", "user/cmd_vel") == "/sc/cmd_vel"     # direct: the CA is fed v_sc (Fig. 3.2)
     assert graph.topic("sc", "user/cmd_vel") == "/user/cmd_vel"
     ca, sim = graph.params("ca"), graph.params("ur_control")
-    assert ca["planar"] is True and sim["obstacles"] == "ghost" and sim["world"] == "sim3"
-    assert graph.params("sc")["wait_for_weights"] is False       # no blend in direct
+    assert ca.planar is True and sim.obstacles == "ghost" and sim.world == "sim3"
+    assert graph.params("sc").wait_for_weights is False       # no blend in direct
 
 
 def test_the_published_verdict_and_its_page(tmp_path):
@@ -168,11 +168,11 @@ def test_the_first_clouds_map_is_memoised_on_everything_it_reads():
     from hybrid_sa.ros import inproc
     from hybrid_sa.ros.octomap import OctomapStage
     from hybrid_sa.ros.sensors import xyz_to_cloud
-    params = dict(inproc.LaunchGraph(["arch:=hybrid"]).params("octomap"), publish_markers=False)
+    params = inproc.LaunchGraph(["arch:=hybrid"]).params("octomap").replace(publish_markers=False)
     inserts = []
 
     def stage(**changed):
-        s = OctomapStage(dict(params, **changed))
+        s = OctomapStage(params.replace(**changed))
         process = s.process
         s.process = lambda *a: inserts.append(1) or process(*a)
         return s
@@ -186,7 +186,7 @@ def test_the_first_clouds_map_is_memoised_on_everything_it_reads():
     assert inproc.perceived_map(again, cloud, pose) is first and again.have_map and len(inserts) == 1
     moved = (pose[0], pose[1] + [0.0, 0.01, 0.0])
     inproc.perceived_map(stage(), cloud, moved)
-    inproc.perceived_map(stage(resolution=2 * params["resolution"]), cloud, pose)
+    inproc.perceived_map(stage(resolution=2 * params.resolution), cloud, pose)
     other = xyz_to_cloud((points + 0.01).astype(np.float32), rospy.Time(1), "camera")
     inproc.perceived_map(stage(), other, pose)
     assert len(inserts) == 4

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import rospy
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.ros.octomap import OctomapStage
 from hybrid_sa.ros.sensors import xyz_to_cloud
 from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description
@@ -16,7 +16,7 @@ GRIP_XY = (0.60, 0.0)
 
 @pytest.fixture(scope="module")
 def frame():
-    sim = Simulation("sim3", dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0))
+    sim = Simulation("sim3", node_defaults("ur_control", obstacles="ghost", start_z=0.0))
     try:
         sim.place([GRIP_XY[0], GRIP_XY[1], 0.25])   # in view, above the table, clear of the walls
         _rgb, depth, points = sim.render()
@@ -47,15 +47,13 @@ def occupied_near_gripper(grid_msg, radius=0.03):
 
 
 def stage(**changes):
-    p = load_defaults("octomap")
-    p.update(changes)
-    return OctomapStage(p, robot_description)
+    return OctomapStage(node_defaults("octomap", **changes), robot_description)
 
 
 def test_the_gripper_in_view_is_marked_without_the_self_filter_and_not_with_it(frame):
     cloud, rotation, origin, poses = frame
     raw = stage(first_map_only=False).process(cloud, rotation, origin)[0]
-    on = dict(load_defaults("octomap")["self_filter"], enabled=True)
+    on = {"enabled": True}
     s = stage(first_map_only=False, self_filter=on, downsample=True)
     live = s.process(cloud, rotation, origin, poses)[0]
     assert occupied_near_gripper(raw) > 0 and occupied_near_gripper(live) == 0
@@ -66,12 +64,12 @@ def test_the_gripper_in_view_is_marked_without_the_self_filter_and_not_with_it(f
 
 def test_a_cloud_without_the_links_poses_is_dropped(frame):
     cloud, rotation, origin, poses = frame
-    on = dict(load_defaults("octomap")["self_filter"], enabled=True)
+    on = {"enabled": True}
     s = stage(self_filter=on)
     assert s.process(cloud, rotation, origin) is None and not s.have_map
     some = {k: v for k, v in poses.items() if k != "forearm_link"}
     assert s.process(cloud, rotation, origin, some) is None and not s.have_map
-    early = OctomapStage(dict(load_defaults("octomap"), self_filter=on))   # robot_description not set yet
+    early = OctomapStage(node_defaults("octomap", self_filter=on))   # robot_description not set yet
     assert early.process(cloud, rotation, origin, poses) is None and not early.have_map
     with pytest.raises(ValueError, match="no robot_description yet"):
         early.robot_filter()
@@ -80,8 +78,8 @@ def test_a_cloud_without_the_links_poses_is_dropped(frame):
 @pytest.mark.parametrize("resolution", [0.02, 0.01])
 def test_the_cropped_live_map_does_not_mark_the_gripper_and_matches_the_whole_tree_elsewhere(frame, resolution):
     cloud, rotation, origin, poses = frame
-    on = dict(load_defaults("octomap")["self_filter"], enabled=True)
-    crop = dict(load_defaults("octomap")["crop"], enabled=True)
+    on = {"enabled": True}
+    crop = {"enabled": True}
     whole = stage(first_map_only=False, self_filter=on, downsample=True, resolution=resolution)
     cropped = stage(first_map_only=False, self_filter=on, downsample=True, resolution=resolution, crop=crop)
     assert whole.map.cropped is None and stage().map.cropped is None     # the static map's path: no box

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.perception.pinhole import depth_to_points
 from hybrid_sa.sim.camera import metric_depth
 from hybrid_sa.sim.simulation import Simulation
@@ -15,7 +15,7 @@ from test_sim_world import CHAPTER3
 
 @pytest.fixture(scope="module")
 def sim():
-    s = Simulation("sim1_central", load_defaults("ur_control"))
+    s = Simulation("sim1_central", node_defaults("ur_control"))
     yield s
     s.close()
 

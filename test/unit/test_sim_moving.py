@@ -4,7 +4,7 @@ import copy
 
 import numpy as np
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.sim.simulation import ABSENT, Simulation
 from hybrid_sa.protocol.world import check_world, load_world
 
@@ -22,7 +22,7 @@ def test_a_slider_moves_on_schedule_and_a_late_block_appears_and_a_removed_one_g
          "motion": {"through": [[0.40, 0.30, 0.12]], "speed": 0.2, "start": 0.5}},
         {"name": "late", "shape": "box", "position": [0.9, 0.0, 0.05], "size": [0.05, 0.05, 0.1], "appear": 0.5},
         {"name": "gone", "shape": "box", "position": [0.9, 0.3, 0.05], "size": [0.05, 0.05, 0.1], "remove": 0.5})
-    params = dict(load_defaults("ur_control"), obstacles="ghost", start_z=0.0)
+    params = node_defaults("ur_control", obstacles="ghost", start_z=0.0)
     sim = Simulation(world, params)
     try:
         assert np.allclose(sim.scene.pose("late")[0], ABSENT) and np.allclose(sim.scene.pose("gone")[0], [0.9, 0.3, 0.05])

@@ -7,14 +7,14 @@ import pytest
 from hypothesis import given, strategies as st
 from scipy.spatial.transform import Rotation
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.sim.robot import DOWN, clip_to_workspace, dls_joint_velocity, limit_joint_velocity
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.protocol.world import goal_target
 
 from test_sim_world import CHAPTER3
 
-PARAMS = load_defaults("ur_control")
+PARAMS = node_defaults("ur_control")
 finite = st.floats(-10, 10, allow_nan=False)
 
 
@@ -103,7 +103,7 @@ def test_joint_speeds_stay_bounded_when_driven_past_the_reach(fresh):
     fresh.place((0.5, -0.45, 0.3))
     for _ in range(240):
         robot.track(np.array([0.45, 0.0, 0.0]), fresh.dt)
-        for _ in range(PARAMS["substeps"]):
+        for _ in range(PARAMS.substeps):
             fresh.tick_physics()
         _, q, qd = robot.joint_states()
         assert np.all(np.isfinite(q))
@@ -123,7 +123,7 @@ def test_driving_into_the_obstacle_reports_contacts(fresh):
 def test_ghost_obstacles_let_the_arm_through_and_report_every_overlap(fresh):
     """Thesis protocol: the same drive that the prism stops passes through it, overlapping it for many ticks."""
     blocked = run(fresh, (0.15, 0.0, 0.0), 150)[-1][0]
-    ghost = Simulation("sim1_central", dict(PARAMS, obstacles="ghost"))
+    ghost = Simulation("sim1_central", PARAMS.replace(obstacles="ghost"))
     try:
         overlapping = 0
         for _ in range(150):
@@ -141,11 +141,11 @@ def test_ghost_obstacles_let_the_arm_through_and_report_every_overlap(fresh):
 
 def test_unknown_obstacle_mode_is_refused():
     with pytest.raises(ValueError, match="obstacles"):
-        Simulation("sim1_central", dict(PARAMS, obstacles="soft"))
+        Simulation("sim1_central", PARAMS.replace(obstacles="soft"))
 
 
 def test_start_z_replaces_only_the_height_of_the_start(sim):
-    low = Simulation("sim1_central", dict(PARAMS, start_z=0.04))
+    low = Simulation("sim1_central", PARAMS.replace(start_z=0.04))
     try:
         start = low.gripper_pose()[0]
     finally:
@@ -193,7 +193,7 @@ def test_pick_lifts_the_cube_by_friction(fresh, goal_index):
 
 def test_a_cube_that_slips_is_a_failed_pick():
     """Fingers too weak to hold the cube: it stays on the table and the pick reports failure."""
-    weak = dict(PARAMS, arm=dict(PARAMS["arm"], finger_force=0.05))
+    weak = PARAMS.replace(arm=PARAMS.arm.replace(finger_force=0.05))
     sim = Simulation("sim1_central", weak)
     try:
         goal = sim.world["goals"][0]
@@ -237,4 +237,4 @@ def test_the_gripper_never_runs_faster_than_max_speed_plus_5_percent_at_0_49_m_s
     positions = np.array([x for x, _ in poses])
     speeds = np.linalg.norm(np.diff(positions, axis=0), axis=1) / fresh.dt
     assert speeds.max() > 0.4                                   # it did move at about the commanded speed
-    assert speeds.max() <= PARAMS["max_speed"] * 1.05
+    assert speeds.max() <= PARAMS.max_speed * 1.05

@@ -123,7 +123,7 @@ def test_cube_and_its_pick_target_from_a_face_up_tag():
 
 
 def test_averager_ignores_unknown_ids_averages_and_names_the_missing():
-    tags = [{"id": 0, "name": "box0", "size": 0.048}, {"id": 1, "name": "box1", "size": 0.048}]
+    tags = [(0, "box0"), (1, "box1")]
     avg = GoalAverager(tags, frames=3)
     avg.add_frame({0: (np.array([1.0, 0.0, 0.0]), np.pi - 0.1), 7: (np.zeros(3), 0.0)})
     avg.add_frame({})

@@ -7,7 +7,7 @@ from hypothesis import given, strategies as st
 
 from hybrid_sa.inputs.imu_recording import read_recording
 from hybrid_sa.inputs.myo_control import MyoController
-from hybrid_sa.protocol.params import config_path, load_defaults
+from hybrid_sa.protocol.params import config_path, load_defaults, node_defaults
 from hybrid_sa.protocol.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
                              direction_changes, link_group, read_series_csv, trial_specs, unused_stem, world_goal,
                              write_series_csv)
@@ -141,19 +141,19 @@ def test_world_goal_names_the_available_goals_when_unknown():
 
 
 def test_trial_specs_single_and_sequence():
-    p = {"trials": "", "trial_name": "", "world": "w", "arch": "hybrid", "input": "sim_tick", "goal": "box1",
-         "error_index": -1}
+    p = node_defaults("trial_supervisor", trials="", trial_name="", world="w", arch="hybrid", input="sim_tick",
+                      goal="box1", error_index=-1)
     assert trial_specs(p) == [("w_hybrid_sim_tick_box1_-1", "box1", -1)]
-    assert trial_specs(dict(p, trial_name="x")) == [("x", "box1", -1)]
-    seq = trial_specs(dict(p, trials="box0:-2 box0:0,box1:2", trial_name="sim1-w-hybrid"))
+    assert trial_specs(p.replace(trial_name="x")) == [("x", "box1", -1)]
+    seq = trial_specs(p.replace(trials="box0:-2 box0:0,box1:2", trial_name="sim1-w-hybrid"))
     assert seq == [("sim1-w-hybrid-box0-e-2", "box0", -2), ("sim1-w-hybrid-box0-e+0", "box0", 0),
                    ("sim1-w-hybrid-box1-e+2", "box1", 2)]
     with pytest.raises(ValueError, match="goal:error_index"):
-        trial_specs(dict(p, trials="box0"))
+        trial_specs(p.replace(trials="box0"))
 
 
 def _record(start=0.0):
-    params = load_defaults("trial_supervisor")
+    params = node_defaults("trial_supervisor")
     return TrialRecord([1.0, 0.0, 0.1], {"prism0", "box0"}, params, start)
 
 
@@ -284,7 +284,7 @@ def test_the_deciding_tick_is_the_first_at_or_after_the_pick(pick_after):
 
 
 def test_human_trial_record_counts_direction_changes_up_to_the_pick():
-    params = dict(load_defaults("trial_supervisor"), end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
+    params = node_defaults("trial_supervisor", end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
     rec = TrialRecord([1.0, 0.0, 0.1], {"box0"}, params, start=0.0)
     assert not rec.add_pick(0.0)                      # no tick yet
     v = {0: (0, 0.15, 0), 30: (0.15, 0, 0), 60: (0, 0, 0.15), 90: (0, 0, 0), 120: (0, -0.15, 0)}
@@ -307,11 +307,11 @@ def test_human_trial_record_counts_direction_changes_up_to_the_pick():
 
 
 def test_human_mode_is_one_trial_per_launch():
-    p = {"trials": "", "trial_name": "t", "world": "w", "arch": "hybrid", "input": "myo", "goal": "box0",
-         "error_index": 0, "end_on_user_pick": True}
+    p = node_defaults("trial_supervisor", trials="", trial_name="t", world="w", arch="hybrid", input="myo", goal="box0",
+                      error_index=0, end_on_user_pick=True)
     assert trial_specs(p) == [("t", "box0", 0)]
     with pytest.raises(ValueError, match="one trial per launch"):
-        trial_specs(dict(p, trials="box0:0 box1:0"))
+        trial_specs(p.replace(trials="box0:0 box1:0"))
 
 
 def test_simulated_trials_keep_their_defaults():

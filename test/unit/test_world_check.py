@@ -6,6 +6,7 @@ import pytest
 
 from hybrid_sa.sim import world_check as wc
 from hybrid_sa.campaigns.suite import Trial
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.protocol.trial import trial_specs
 from hybrid_sa.protocol.world import available_worlds, world_stem
 from world_variants import REFUSED, variant
@@ -93,6 +94,6 @@ def test_a_world_path_names_trials_by_its_stem():
     assert world_stem("/home/u/my worlds/x.yaml") == "x" and world_stem("sim3") == "sim3"
     trial = Trial("sim3", "/home/u/worlds/x.yaml", "hybrid", "sim_tick", "box0", 0, "not_attracted")
     assert trial.trial_id == "sim3-x-hybrid-box0-e+0"
-    p = {"trials": "", "trial_name": "", "world": "/home/u/worlds/x.yaml", "arch": "hybrid", "input": "sim_tick",
-         "goal": "box1", "error_index": -1}
+    p = node_defaults("trial_supervisor", trials="", trial_name="", world="/home/u/worlds/x.yaml", arch="hybrid",
+                      input="sim_tick", goal="box1", error_index=-1)
     assert trial_specs(p) == [("x_hybrid_sim_tick_box1_-1", "box1", -1)]

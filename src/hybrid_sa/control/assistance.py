@@ -10,7 +10,7 @@ belief's Q_g; with one target per goal the two coincide).
 """
 import numpy as np
 
-from hybrid_sa.protocol.params import merge
+from hybrid_sa.protocol.param_schema import Params
 from hybrid_sa.control.prediction import GoalPredictor, HuberCost, pad_targets, target_geometry
 from hybrid_sa.protocol.validation import clamp_speed
 
@@ -18,12 +18,12 @@ PROFILE_KEYS = ("linear", "delta", "constant", "m_far", "m_close", "attracted")
 
 
 def select_profile(params):
-    """The SC parameters with params["profiles"][params["profile"]] merged over the top level."""
-    profiles = params.get("profiles", {})
-    name = params.get("profile")
+    """The SC parameters (param_schema.Params) with the profile in use, params.profiles[params.profile], over the
+    top level."""
+    profiles, name = params.profiles, params.profile
     if name not in profiles:
         raise ValueError("unknown SC profile %r (one of %s)" % (name, sorted(profiles)))
-    selected = merge({k: v for k, v in params.items() if k != "profiles"}, profiles[name])
+    selected = Params(dict({k: v for k, v in params.items() if k != "profiles"}, **dict(profiles[name].items())))
     missing = [k for k in PROFILE_KEYS if k not in selected]
     if missing:
         raise ValueError("SC profile %r lacks %s" % (name, missing))
@@ -77,14 +77,14 @@ class SharedControl:
 
     def __init__(self, goals, params):
         p = params
-        self.cost = HuberCost(p["linear"], p["delta"], p["constant"], p["apply_time"])
-        self.predictor = GoalPredictor(goals, self.cost, p["max_prob"])
-        self.policy = AssistancePolicy(goals, self.cost, p["m_far"], p["m_close"], p["robot_cost_multiplier"],
-                                       p["near_distance"])
-        self.attracted = bool(p["attracted"])
-        self.max_speed = float(p["max_speed"])
-        self.threshold_enabled = bool(p["threshold_enabled"])
-        self.p_thresh = float(p["p_thresh"])
+        self.cost = HuberCost(p.linear, p.delta, p.constant, p.apply_time)
+        self.predictor = GoalPredictor(goals, self.cost, p.max_prob)
+        self.policy = AssistancePolicy(goals, self.cost, p.m_far, p.m_close, p.robot_cost_multiplier,
+                                       p.near_distance)
+        self.attracted = bool(p.attracted)
+        self.max_speed = float(p.max_speed)
+        self.threshold_enabled = bool(p.threshold_enabled)
+        self.p_thresh = float(p.p_thresh)
         self.reset()
 
     def reset(self):

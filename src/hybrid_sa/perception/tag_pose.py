@@ -134,11 +134,11 @@ def circular_mean(angles):
 class GoalAverager:
     """Averages each known tag's cube over the first `frames` images; then reports goals or the missing ids.
 
-    tags: [{"id": tag id, "name": goal id, ...}] (apriltag_ros standalone_tags order = goal order).
+    tags: [(tag id, goal id)] (apriltag_ros standalone_tags order = goal order).
     """
 
     def __init__(self, tags, frames):
-        self.names = collections.OrderedDict((int(t["id"]), t["name"]) for t in tags)
+        self.names = collections.OrderedDict((int(tag_id), name) for tag_id, name in tags)
         self.frames = int(frames)
         self.reset()
 

@@ -47,6 +47,10 @@ class Params:
     def __contains__(self, key):
         return key in self._values
 
+    def items(self):
+        """(key, value) of every parameter, in the schema's order."""
+        return self._values.items()
+
     def __eq__(self, other):
         return isinstance(other, Params) and self._values == other._values
 

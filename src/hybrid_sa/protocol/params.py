@@ -1,8 +1,11 @@
-"""Parameter defaults: the YAML files under config/ are the one documented place for them."""
+"""The package's files (config/, found the ROS way) and the nodes' parameter defaults (config/<node>.yaml,
+generated from hybrid_sa.protocol.param_schema)."""
 import copy
 import os
 
 import yaml
+
+from hybrid_sa.protocol.param_schema import read
 
 PACKAGE = "hybrid_sa"
 
@@ -46,6 +49,12 @@ def load_yaml(path):
 def load_defaults(name):
     """Defaults of config/<name>.yaml."""
     return load_yaml(config_path(name + ".yaml"))
+
+
+def node_defaults(name, **overrides):
+    """Node `name`'s defaults with these keys replaced, as the node reads them (param_schema.read): for the
+    parts of a node built without ROS (the in-process engine's, the tests')."""
+    return read(name, merge(load_defaults(name), overrides))
 
 
 def merge(defaults, overrides):

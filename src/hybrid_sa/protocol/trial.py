@@ -110,21 +110,20 @@ def world_goal(world, goal_id):
 
 
 def trial_specs(p):
-    """[(name, goal, error_index)] of one launch: p["trials"] ("goal:i goal:i ...", named
-    <trial_name>-<goal>-e<+i>), or the single trial of p["goal"] / p["error_index"] named trial_name.
-    Human mode (p["end_on_user_pick"]) is one trial per launch: a human cannot be held between trials."""
-    if p.get("end_on_user_pick", False) and str(p["trials"]).strip():
-        raise ValueError("trials %r: a human input (end_on_user_pick) runs one trial per launch" % p["trials"])
-    if not str(p["trials"]).strip():
-        name = p["trial_name"] or "%s_%s_%s_%s_%s" % (world_stem(p["world"]), p["arch"], p["input"], p["goal"],
-                                                      p["error_index"])
-        return [(name, p["goal"], int(p["error_index"]))]
+    """[(name, goal, error_index)] of one launch (p: the supervisor's Params): p.trials ("goal:i goal:i ...",
+    named <trial_name>-<goal>-e<+i>), or the single trial of p.goal / p.error_index named trial_name.
+    Human mode (p.end_on_user_pick) is one trial per launch: a human cannot be held between trials."""
+    if p.end_on_user_pick and str(p.trials).strip():
+        raise ValueError("trials %r: a human input (end_on_user_pick) runs one trial per launch" % p.trials)
+    if not str(p.trials).strip():
+        name = p.trial_name or "%s_%s_%s_%s_%s" % (world_stem(p.world), p.arch, p.input, p.goal, p.error_index)
+        return [(name, p.goal, int(p.error_index))]
     specs = []
-    for item in str(p["trials"]).replace(",", " ").split():
+    for item in str(p.trials).replace(",", " ").split():
         goal, sep, error = item.partition(":")
         if not sep:
             raise ValueError("trials: %r is not goal:error_index" % item)
-        specs.append(("%s-%s-e%+d" % (p["trial_name"], goal, int(error)), goal, int(error)))
+        specs.append(("%s-%s-e%+d" % (p.trial_name, goal, int(error)), goal, int(error)))
     return specs
 
 
@@ -215,8 +214,8 @@ def _fmt(x):
 class TrialRecord:
     """One trial from stamped inputs: its outcome, metrics and time series (the supervisor's ROS-free core).
 
-    params: success_radius, time_limit, end_at_radius, contact_gap, direction_change_deg, gripper_links
-    (config/trial_supervisor.yaml).
+    params: the supervisor's Params (success_radius, time_limit, end_at_radius, contact_gap, direction_change_deg,
+    gripper_links).
     Samples stamped before `start` (ticks of a previous trial in the same launch) are ignored.
     """
 
@@ -225,8 +224,7 @@ class TrialRecord:
         self.bodies = set(bodies)
         self.params = params
         self.start = float(start)
-        self.monitor = TrialMonitor(self.target, params["success_radius"], params["time_limit"],
-                                    params["end_at_radius"])
+        self.monitor = TrialMonitor(self.target, params.success_radius, params.time_limit, params.end_at_radius)
         self.recorder = SeriesRecorder()
         self.ticks = []
         self.missed_ticks = 0   # gaps in the pose stamps: ticks this record never saw (a lagging subscriber)
@@ -268,9 +266,9 @@ class TrialRecord:
     def add_contact(self, t, body_a, body_b):
         """A robot contact; returns its (link group, body) pair when it counts as a collision, else None."""
         if body_b in self.bodies:
-            pair = (link_group(body_a, self.params["gripper_links"]), body_b)
+            pair = (link_group(body_a, self.params.gripper_links), body_b)
         elif body_a in self.bodies:
-            pair = (link_group(body_b, self.params["gripper_links"]), body_a)
+            pair = (link_group(body_b, self.params.gripper_links), body_a)
         else:
             return None
         if self._in_trial(t):
@@ -288,7 +286,7 @@ class TrialRecord:
         t0 = ticks[0] if len(ticks) else self.start
         t_end = self.end if self.end is not None else (ticks[-1] if len(ticks) else t0)
         contacts = [c for c in self.contacts if t0 - 1e-6 <= c[0] <= t_end + 1e-6]
-        starts = contact_episodes([c[0] for c in contacts], [c[1] for c in contacts], self.params["contact_gap"])
+        starts = contact_episodes([c[0] for c in contacts], [c[1] for c in contacts], self.params.contact_gap)
         columns = self.recorder.table(ticks, max_age=0.5) if len(ticks) else {}
         v_in = np.stack([columns.get("v_in_" + a, np.full(len(ticks), np.nan)) for a in "xyz"], axis=1)
         if len(ticks):
@@ -298,7 +296,7 @@ class TrialRecord:
         outcome = self.monitor.outcome
         by_pair = Counter("%s/%s" % contacts[i][1] for i in starts)   # e.g. {"arm/prism0": 1, "gripper/box1": 2}
         result = {"collisions": len(starts), "collisions_by": dict(sorted(by_pair.items())),
-                  "direction_changes": direction_changes(v_in, np.radians(self.params["direction_change_deg"])),
+                  "direction_changes": direction_changes(v_in, np.radians(self.params.direction_change_deg)),
                   "stamp": t_end, "ticks": len(ticks)}
         if outcome is not None and failure is None:
             result.update(success=outcome.success, time_s=outcome.time_s, reason=outcome.reason,

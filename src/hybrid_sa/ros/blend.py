@@ -35,8 +35,8 @@ class BlendStage:
 
     def __init__(self, params, lockstep):
         self.params = p = params
-        self.input_frames = set(p["input_frames"])
-        self.watchdog = BlendWatchdog(INPUTS, USER, lockstep, p["timeout"], p["dead_grace"], p["user_timeout"])
+        self.input_frames = set(p.input_frames)
+        self.watchdog = BlendWatchdog(INPUTS, USER, lockstep, p.timeout, p.dead_grace, p.user_timeout)
         self.zeroed = ZeroedCommands("blend")
 
     def on_input(self, topic, stamp):
@@ -55,12 +55,12 @@ class BlendStage:
         names = ", ".join(zero.missing) or "synchronised inputs"
         if zero.cause == "paused":   # a paused user, not a dead SC or CA
             self.zeroed.zero("no " + names, "tick %.3f, none within %.2f s: user paused?", zero.stamp.to_sec(),
-                             self.params["user_timeout"])
+                             self.params.user_timeout)
         elif zero.cause == "dead":   # caused by the inputs, so a second dead node is not silenced by the first
             self.zeroed.zero(names + " not arriving", "every tick until it is back", error=True)
         else:
             self.zeroed.zero("no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
-                             zero.stamp.to_sec(), self.params["timeout"], error=True)
+                             zero.stamp.to_sec(), self.params.timeout, error=True)
 
     def tick(self, stamp, sc, ca, user):
         """The output of tick `stamp`, or None when the watchdog has answered it already."""
@@ -72,7 +72,7 @@ class BlendStage:
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
         if ca is None:
-            self.zeroed.zero("no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params["timeout"],
+            self.zeroed.zero("no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params.timeout,
                              error=True)
             return None
         v = {}
@@ -82,13 +82,13 @@ class BlendStage:
                 self.zeroed.zero("rejected the frame of " + topic, "%s", frame_problem(msg.header.frame_id,
                                                                                        self.input_frames))
                 return None
-            problem = velocity_problem(v[topic], self.params["max_speed"])
+            problem = velocity_problem(v[topic], self.params.max_speed)
             if problem:
                 self.zeroed.zero("rejected " + topic, "%s", problem)
                 return None
         p = self.params
-        alpha = intervention_angle(v["user/cmd_vel"], v["ca/cmd_vel"], p["stop_angle"])
-        w_ca = ca_weight(alpha, p["k"], p["alpha_thresh"], p["h"])
+        alpha = intervention_angle(v["user/cmd_vel"], v["ca/cmd_vel"], p.stop_angle)
+        w_ca = ca_weight(alpha, p.k, p.alpha_thresh, p.h)
         return blend(v["sc/cmd_vel"], v["ca/cmd_vel"], w_ca), 1.0 - w_ca, w_ca, alpha
 
     def zero_output(self, stamp):
@@ -98,8 +98,8 @@ class BlendStage:
     def output(self, stamp, v_out, w_sc, w_ca, alpha):
         weights = BlendWeights(w_sc=w_sc, w_ca=w_ca, alpha=alpha)
         weights.header.stamp = stamp
-        weights.header.frame_id = self.params["frame_id"]
-        return array_to_twist(v_out, stamp, self.params["frame_id"]), weights
+        weights.header.frame_id = self.params.frame_id
+        return array_to_twist(v_out, stamp, self.params.frame_id), weights
 
 
 class BlendNode:
@@ -116,7 +116,7 @@ class BlendNode:
         for topic in INPUTS:
             tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
         tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
-        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, p["timeout"],
+        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, p.timeout,
                                  lockstep=lockstep)
         threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
 

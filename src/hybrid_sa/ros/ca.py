@@ -65,23 +65,23 @@ class CollisionAvoidanceStage:
     def __init__(self, params, lockstep, publish_costmap, publish_markers=None, robot_description=lambda: "",
                  stop=lambda: False, map_taken=lambda header: None):
         self.params = p = params
-        self.sampler = SafeVelocitySampler(**{k: p[k] for k in SAMPLER_KEYS})
-        self.frames = set(p["frames"])
+        self.sampler = SafeVelocitySampler(**{k: getattr(p, k) for k in SAMPLER_KEYS})
+        self.frames = set(p.frames)
         self.lock = threading.Lock()
         self.static = None          # (Costmap2D, OccupancyGrid header + info) of the map in use
-        self.handover = MapHandover(p["map_latency"])   # live maps after the first, by capture time
-        self.clearing = GoalClearing(p["clear_margin"])   # held goals and the squares bound to them
+        self.handover = MapHandover(p.map_latency)   # live maps after the first, by capture time
+        self.clearing = GoalClearing(p.clear_margin)   # held goals and the squares bound to them
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.publish_costmap, self.publish_markers = publish_costmap, publish_markers
         self.map_taken = map_taken   # a live map is in the handover (the graph's lockstep waits for it: MapAcks)
-        self.goal_aware = GoalAwareMode(p, self.sampler, lockstep, stop) if p["goal_aware"] else None   # eq. G.1-G.6
+        self.goal_aware = GoalAwareMode(p, self.sampler, lockstep, stop) if p.goal_aware else None   # eq. G.1-G.6
         self.zeroed = ZeroedCommands("CA")
         # ca_mode volumetric (hybrid_sa.ros.volumetric): 3D cost and arm check, joint_states per tick
         self.volumetric = (VolumetricCA(p, self.on_volumetric_map, robot_description)
-                           if p["ca_mode"] == "volumetric" else None)
+                           if p.ca_mode == "volumetric" else None)
 
     def on_map(self, msg):
-        if self.static is not None and self.params["first_map_only"]:
+        if self.static is not None and self.params.first_map_only:
             return
         problem = grid_problem(msg) or self.frame_problem(msg.header.frame_id)
         if problem:
@@ -90,8 +90,8 @@ class CollisionAvoidanceStage:
         info = msg.info
         grid, resolution, origin = occupancy_grid_to_array(msg)
         static = Costmap2D.from_occupancy(grid, resolution, origin,
-                                          self.params["lethal_threshold"], self.params["track_unknown"])
-        if self.static is not None and not self.params["first_map_only"]:   # live: used from capture + latency
+                                          self.params.lethal_threshold, self.params.track_unknown)
+        if self.static is not None and not self.params.first_map_only:   # live: used from capture + latency
             with self.lock:
                 taken = self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
             if not taken:
@@ -101,7 +101,7 @@ class CollisionAvoidanceStage:
             self.map_taken(msg.header)
             return
         rospy.loginfo("CA: static map %dx%d at %.3f m%s", info.width, info.height, info.resolution,
-                      " (first map only: later maps are ignored)" if self.params["first_map_only"] else "")
+                      " (first map only: later maps are ignored)" if self.params.first_map_only else "")
         with self.lock:
             self.static = (static, msg.header, info)
             self.handover.in_use(msg.header.stamp.to_sec())
@@ -118,10 +118,10 @@ class CollisionAvoidanceStage:
     def on_goals(self, msg):
         problem = self.frame_problem(msg.header.frame_id)
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
-        if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
+        if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params.max_goal_size
                               for xy, size in goals.values()):
             warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position, or a size "
-                           "outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
+                           "outside [0, max_goal_size %.2f m]" % self.params.max_goal_size)
             return
         with self.lock:
             if self.volumetric is not None:
@@ -155,7 +155,7 @@ class CollisionAvoidanceStage:
         with self.lock:
             self.clearing.reset()
             self.handover.clear()
-            self.costmap = None if self.params["wait_for_goals"] else self.costmap
+            self.costmap = None if self.params.wait_for_goals else self.costmap
             self.rebuild()
         if self.goal_aware is not None:
             self.goal_aware.reset()
@@ -171,7 +171,7 @@ class CollisionAvoidanceStage:
             return "the map"
         if self.volumetric is not None and not self.volumetric.has_map:
             return "the 3D map (octomap/leaves)"
-        if not self.params["wait_for_goals"]:
+        if not self.params.wait_for_goals:
             return None
         goals = self.clearing.goals
         if goals is None:
@@ -195,7 +195,7 @@ class CollisionAvoidanceStage:
             rospy.logwarn("CA: %d lethal cell(s) inside the clear squares kept: an occupied region reaching beyond "
                           "its goal's footprint (an obstacle under or beside a goal) is never freed", kept)
         p = self.params
-        costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
+        costmap = cm.inflate(p.inscribed_radius, p.inflation_radius, p.cost_scaling_factor)
         if self.goal_aware is not None:
             self.goal_aware.on_costmap(costmap, self.clearing.goals)
         if self.volumetric is not None:
@@ -212,16 +212,16 @@ class CollisionAvoidanceStage:
 
     def tick(self, stamp, pose, cmd, joint_state=None):
         """v_ca TwistStamped of tick `stamp`."""
-        return array_to_twist(self.command(pose, cmd, stamp, joint_state), stamp, self.params["frame_id"])
+        return array_to_twist(self.command(pose, cmd, stamp, joint_state), stamp, self.params.frame_id)
 
     def command(self, pose, cmd, stamp, joint_state=None):
         """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
         if cmd is None:
-            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params.input_timeout)
             return np.zeros(3)
         v_in = twist_to_array(cmd)
         x = pose_to_position(pose)
-        problem = velocity_problem(v_in, self.params["max_speed"])
+        problem = velocity_problem(v_in, self.params.max_speed)
         if problem:
             self.zeroed.zero("rejected the input command", "%s", problem)
             return np.zeros(3)
@@ -237,10 +237,10 @@ class CollisionAvoidanceStage:
             self.zeroed.zero("no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
                              missing)
             return np.zeros(3)
-        if not self.params["first_map_only"]:   # a live map (map:=live) is only as good as it is recent
+        if not self.params.first_map_only:   # a live map (map:=live) is only as good as it is recent
             self.take_due_map(stamp)
             costmap = self.costmap
-            problem = map_age_problem(stamp.to_sec(), self.static[1].stamp.to_sec(), self.params["max_map_age"])
+            problem = map_age_problem(stamp.to_sec(), self.static[1].stamp.to_sec(), self.params.max_map_age)
             if problem:
                 self.zeroed.zero("stale map", "%s", problem)
                 return np.zeros(3)
@@ -257,12 +257,12 @@ class CollisionAvoidanceStage:
         if self.publish_markers is not None:
             self.publish_markers(self.markers(evaluation, x[2], pose.header.stamp))
         # a sampled (v_x, v_y) with v_in's z can be faster than v_in: kept below the limits downstream
-        v_z = 0.0 if self.params["planar"] else v_in[2]
-        return clamp_speed(np.array([*evaluation.velocity, v_z]), self.params["max_speed"])
+        v_z = 0.0 if self.params.planar else v_in[2]
+        return clamp_speed(np.array([*evaluation.velocity, v_z]), self.params.max_speed)
 
     def markers(self, evaluation, z, stamp):
         """Sampled trajectories (grey safe, red discarded, every n-th) and the chosen one (green)."""
-        stride = max(1, int(self.params["debug_marker_stride"]))
+        stride = max(1, int(self.params.debug_marker_stride))
         shown = [(i, ColorRGBA(0.6, 0.6, 0.6, 0.5) if evaluation.safe[i] else ColorRGBA(0.9, 0.1, 0.1, 0.4), 0.002)
                  for i in range(0, len(evaluation.safe), stride)]
         if evaluation.best >= 0:
@@ -270,7 +270,7 @@ class CollisionAvoidanceStage:
         out = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
         for n, (i, color, width) in enumerate(shown):
             m = Marker(ns="ca_trajectories", id=n, type=Marker.LINE_STRIP, action=Marker.ADD)
-            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
+            m.header.stamp, m.header.frame_id = stamp, self.params.frame_id
             m.pose.orientation.w = 1.0
             m.scale.x = width
             m.color = color
@@ -288,12 +288,12 @@ class CollisionAvoidanceNode:
         keep_freed_heap()           # the decision's numpy temporaries, every tick
         self.costmap_pub = rospy.Publisher("ca/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.cmd_pub = tick_publisher("ca/cmd_vel", TwistStamped)
-        marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p["debug_markers"] else None
+        marker_pub = rospy.Publisher("ca/trajectories", MarkerArray, queue_size=1) if p.debug_markers else None
         taken_pub = rospy.Publisher("ca/map_taken", Header, queue_size=10)
         self.stage = stage = CollisionAvoidanceStage(
             p, lockstep_enabled(), self.publish_costmap, marker_pub.publish if marker_pub else None,
             lambda: rospy.get_param("robot_description", ""), rospy.is_shutdown, taken_pub.publish)
-        self.senders = AllowedSenders("CA", p["goal_publishers"])
+        self.senders = AllowedSenders("CA", p.goal_publishers)
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, stage.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
@@ -303,9 +303,9 @@ class CollisionAvoidanceNode:
             rospy.Subscriber("octomap/leaves", PointCloud2, stage.volumetric.on_leaves, queue_size=1,
                              buff_size=1 << 26)
         rospy.Service("~reset", Empty, self.on_reset)
-        arm_input = [("joint_states", JointState)] if stage.volumetric and p["volumetric"]["arm_check"] else []
+        arm_input = [("joint_states", JointState)] if stage.volumetric and p.volumetric.arm_check else []
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)] + arm_input,
-                                 self.on_tick, p["input_timeout"])
+                                 self.on_tick, p.input_timeout)
 
     def publish_costmap(self, msg):
         with quiet_at_shutdown():

@@ -24,8 +24,8 @@ class GoalAwareMode:
 
     def __init__(self, params, sampler, lockstep, stop=lambda: False):
         self.sampler = sampler
-        self.wait = params["belief_wait"]
-        self.max_age = rospy.Duration.from_sec(params["belief_max_age"])
+        self.wait = params.belief_wait
+        self.max_age = rospy.Duration.from_sec(params.belief_max_age)
         self.lockstep, self.stop = lockstep, stop
         self.cond = threading.Condition()
         self.beliefs = collections.OrderedDict()   # stamp -> {id: p}

@@ -35,9 +35,9 @@ class GoalDetectorStage:
 
     def __init__(self, params):
         self.params = p = params
-        self.tags = {int(t["id"]): t for t in p["standalone_tags"]}
-        self.detector = TagDetector(p["tag_family"], **p["detector"])
-        self.averager = GoalAverager(p["standalone_tags"], p["average_frames"])
+        self.tags = {int(t.id): t for t in p.standalone_tags}
+        self.detector = TagDetector(p.tag_family, **dict(p.detector.items()))
+        self.averager = GoalAverager([(t.id, t.name) for t in p.standalone_tags], p.average_frames)
 
     def add_frame(self, frame, rotation, translation):
         """A frame of read_frame() with the camera's pose in the map frame; True when enough are averaged."""
@@ -69,17 +69,17 @@ class GoalDetectorStage:
             tag = self.tags.get(det.tag_id)
             if tag is None:
                 continue                                   # unknown ids are ignored
-            R, t = tag_pose(det.corners, K, float(tag["size"]))
+            R, t = tag_pose(det.corners, K, float(tag.size))
             if depth is not None:
                 d = depth_at(depth, det.corners)
                 if d is not None:
                     t = centre_at_depth(K, det.center, d)
             out[det.tag_id] = cube_from_tag(rotation @ R, rotation @ t + translation, self.cube_size(tag),
-                                            self.params["sticker_height"])
+                                            self.params.sticker_height)
         return out
 
     def cube_size(self, tag):
-        return float(tag.get("cube_size", self.params["cube_size"]))
+        return float(getattr(tag, "cube_size", self.params.cube_size))
 
     def finish(self, stamp):
         """(goals GoalArray, [ClearRegion] one per goal) from the frames averaged, or None when a configured tag
@@ -88,22 +88,22 @@ class GoalDetectorStage:
         if missing:
             err_throttled("goals_missing", "goal detector: no tag of %s in the first %d frames (ids %s); "
                           "no goals published, trying the next %d frames", ", ".join(missing),
-                          self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
+                          self.averager.frames, [i for i, t in self.tags.items() if t.name in missing],
                           self.averager.frames, period=5.0)
             self.averager.reset()
             return None
         p = self.params
         msg = GoalArray()
-        msg.header.stamp, msg.header.frame_id = stamp, p["frame_id"]
+        msg.header.stamp, msg.header.frame_id = stamp, p.frame_id
         clears = []
         for name, tag_id, centre, yaw in self.averager.goals():
             size = self.cube_size(self.tags[tag_id])
             goal = Goal(id=name, pose=make_pose(centre, yaw_quaternion(yaw)), size=size)
-            target = goal_target({"position": centre, "size": size}, p["pick_offset"])
-            goal.targets = [make_pose(target, p["gripper_orientation"])]
+            target = goal_target({"position": centre, "size": size}, p.pick_offset)
+            goal.targets = [make_pose(target, p.gripper_orientation)]
             msg.goals.append(goal)
-            clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p["clear_margin"])
-            clear.header.stamp, clear.header.frame_id = stamp, p["frame_id"]
+            clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p.clear_margin)
+            clear.header.stamp, clear.header.frame_id = stamp, p.frame_id
             clears.append(clear)
             rospy.loginfo("goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg", name, tag_id,
                           centre[0], centre[1], centre[2], np.degrees(yaw))
@@ -122,14 +122,14 @@ class GoalDetectorNode:
         self.published = False
         self.clears = []
         self.last_frame = None                # (wall time, stamp) of the last frame averaged
-        self.pending = collections.deque(maxlen=int(p["average_frames"]))   # (header, frame) awaiting tf
+        self.pending = collections.deque(maxlen=int(p.average_frames))   # (header, frame) awaiting tf
         self.transforms = TransformsWhileNeeded()
         self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
         self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
                                          subscriber_listener=_ReplayClears(self))
         rospy.Service("~reset", Empty, self.on_reset)
         topics = [("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)]
-        if p["use_depth"]:
+        if p.use_depth:
             topics.append(("camera/depth/image_raw", Image))
         self.subs = [message_filters.Subscriber(name, kind, queue_size=2, buff_size=1 << 24) for name, kind in topics]
         self.sync = message_filters.ApproximateTimeSynchronizer(self.subs, queue_size=5, slop=0.01)
@@ -149,7 +149,7 @@ class GoalDetectorNode:
 
     def work(self):
         """Averages the pending frames once their transform is known; decides after N frames or frame_timeout."""
-        timeout = float(self.params["frame_timeout"])
+        timeout = float(self.params.frame_timeout)
         while not rospy.is_shutdown():
             time.sleep(0.05)
             with self.lock:
@@ -157,7 +157,7 @@ class GoalDetectorNode:
                     continue
                 if self.pending:
                     header, frame = self.pending[0]
-                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector")
+                    transform = self.transforms.lookup(self.params.frame_id, header, "goal detector")
                     if transform is None:
                         continue                   # keep the frame (the simulator's are latched, few)
                     self.pending.popleft()

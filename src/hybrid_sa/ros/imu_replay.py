@@ -12,7 +12,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
 from hybrid_sa.inputs.imu_recording import Sample, read_recording, recording_path, write_recording
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.ros.conversions import quaternion_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
@@ -24,33 +24,33 @@ class ImuReplay:
 
     def __init__(self):
         self.params = node_params("imu_replay")
-        self.path = recording_path(self.params["file"])
+        self.path = recording_path(self.params.file)
         self.samples = read_recording(self.path)
         self.imu_pub = rospy.Publisher("myo/imu", Imu, queue_size=50)
         self.gesture_pub = rospy.Publisher("myo/gesture", String, queue_size=10)
 
     def spin(self):
-        rate = float(self.params["rate"])
+        rate = float(self.params.rate)
         while not rospy.is_shutdown() and rospy.Time.now().is_zero():
             rospy.sleep(0.01)  # sim time: wait for the first /clock
         try:
-            start = rospy.Time.now() + rospy.Duration(self.params["start_delay"])
+            start = rospy.Time.now() + rospy.Duration(self.params.start_delay)
             while True:
                 rospy.loginfo("imu replay: %s (%d samples, %.1f s)", self.path, len(self.samples),
                               self.samples[-1].t / rate if self.samples else 0.0)
                 for s in self.samples:
                     rospy.sleep(start + rospy.Duration(s.t / rate) - rospy.Time.now())
                     self.publish(s)
-                if not self.params["loop"]:
+                if not self.params.loop:
                     break
-                start = rospy.Time.now() + rospy.Duration(self.params["loop_pause"])
+                start = rospy.Time.now() + rospy.Duration(self.params.loop_pause)
             rospy.loginfo("imu replay: finished")
         except (rospy.ROSInterruptException, rospy.ROSTimeMovedBackwardsException):
             pass
 
     def publish(self, sample):
         if sample.q is not None:
-            self.imu_pub.publish(imu_message(sample.q, rospy.Time.now(), self.params["frame_id"]))
+            self.imu_pub.publish(imu_message(sample.q, rospy.Time.now(), self.params.frame_id))
         if sample.gesture:
             self.gesture_pub.publish(String(data=sample.gesture))
 
@@ -73,7 +73,7 @@ class ImuRecorder:
         self.path = path
         self.samples = []
         self._lock = threading.Lock()
-        self.imu_frames = load_defaults("myo_control")["imu_frames"]   # what the MYO control would accept
+        self.imu_frames = node_defaults("myo_control").imu_frames   # what the MYO control would accept
         rospy.Subscriber("myo/imu", Imu, self.on_imu)
         rospy.Subscriber("myo/gesture", String, lambda m: self._add(None, m.data.strip().upper()))
 

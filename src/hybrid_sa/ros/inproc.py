@@ -26,7 +26,7 @@ import rospy
 import tf2_ros
 
 from hybrid_sa.protocol.orders import ORDERED_KEYS, speed_order_problem, timeout_order_problem
-from hybrid_sa.protocol.param_schema import ParameterError, validate
+from hybrid_sa.protocol.param_schema import ParameterError, read
 from hybrid_sa.protocol.params import load_defaults, merge, package_dir
 from hybrid_sa.protocol.readiness import DID_NOT_RUN, MEANING
 from hybrid_sa.ros.blend import BlendStage
@@ -84,8 +84,8 @@ class LaunchGraph:
         return out
 
     def params(self, node):
-        """The node's validated parameters (hybrid_sa.ros.params.node_params' rule)."""
-        return validate(node, merge(load_defaults(node), self.private(node)))
+        """The node's validated parameters, its frozen Params (hybrid_sa.ros.params.node_params' rule)."""
+        return read(node, merge(load_defaults(node), self.private(node)))
 
     def topic(self, node, name):
         """The absolute topic the node's relative `name` resolves to, with its remaps."""
@@ -112,10 +112,10 @@ def supported(graph):
         params = {node: graph.params(node) for node in graph.nodes}
     except ParameterError as e:
         raise ValueError("bad configuration: %s" % e) from None
-    live = {"octomap/first_map_only": not params["octomap"]["first_map_only"],
-            "ur_control/camera/rate": params["ur_control"]["camera"]["rate"] > 0}
+    live = {"octomap/first_map_only": not params["octomap"].first_map_only,
+            "ur_control/camera/rate": params["ur_control"].camera.rate > 0}
     if "ca" in params:
-        live["ca/first_map_only"] = not params["ca"]["first_map_only"]
+        live["ca/first_map_only"] = not params["ca"].first_map_only
     if any(live.values()) and not all(live.values()):
         raise EngineUnsupported("the in-process engine runs the static map (the thesis's: first frame only) or a live "
                                 "one (map:=live: frames during the trial, every one inserted and used); %s" % ", ".join(
@@ -142,8 +142,8 @@ class Trials:
         never = lambda: False  # noqa: E731 (no wait here can be ended by a shutdown)
         self.sim = SimulatorStage(self.p["ur_control"])
         # markers reach no one here (no rviz): not drawn
-        self.octomap = OctomapStage(dict(self.p["octomap"], publish_markers=False), robot_description)
-        self.live = not self.p["octomap"]["first_map_only"]   # map:=live: frames during the trial (supported())
+        self.octomap = OctomapStage(self.p["octomap"].replace(publish_markers=False), robot_description)
+        self.live = not self.p["octomap"].first_map_only   # map:=live: frames during the trial (supported())
         self.detector = GoalDetectorStage(self.p["goal_detector"])
         self.user = SimInputStage(self.p["sim_input"])
         self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
@@ -160,7 +160,7 @@ class Trials:
         self.ca_input = g.topic("ca", "user/cmd_vel") if self.ca else None
         self.recorded = {name: g.topic("trial_supervisor", topic) for name, topic in VELOCITIES.items()}
         # the SC waits for blend/weights when it is told to and a blend publishes them (wait_for_weights auto)
-        mode = self.p["sc"]["wait_for_weights"] if self.sc else False
+        mode = self.p["sc"].wait_for_weights if self.sc else False
         self.weights_expected = mode is True or (mode == "auto" and self.blend is not None)
 
     def check_orders(self):
@@ -169,7 +169,7 @@ class Trials:
         for key in ORDERED_KEYS:
             node, param = key.split("/")
             if node in self.p and param in self.p[node]:
-                values[key] = self.p[node][param]
+                values[key] = getattr(self.p[node], param)
         problem = timeout_order_problem(values) or speed_order_problem(values)
         if problem:
             raise ValueError("bad configuration: %s" % problem)
@@ -184,15 +184,15 @@ class Trials:
         for transform in sim.static_transforms():
             tf.set_transform_static(roundtrip(transform), "ur_control")
         decided, projected = None, None
-        for _ in range(int(self.p["ur_control"]["camera"]["start_frames"])):
+        for _ in range(int(self.p["ur_control"].camera.start_frames)):
             image, depth, info, cloud = (roundtrip(m) for m in sim.camera(t))
             if projected is None:
-                camera = self.camera_pose(tf, self.p["octomap"]["frame_id"], cloud.header)
+                camera = self.camera_pose(tf, self.p["octomap"].frame_id, cloud.header)
                 projected = self.octomap.process(cloud, *camera, self.link_poses(t)) if self.live else \
                     perceived_map(self.octomap, cloud, camera)
             if decided is None:
-                frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"]["use_depth"] else None)
-                camera = self.camera_pose(tf, self.p["goal_detector"]["frame_id"], image.header)
+                frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"].use_depth else None)
+                camera = self.camera_pose(tf, self.p["goal_detector"].frame_id, image.header)
                 if self.detector.add_frame(frame, *camera):
                     decided = self.detector.finish(image.header.stamp)
         if decided is None:   # frame_timeout: the detector decides over the frames it has
@@ -240,7 +240,7 @@ class Trials:
         t = sim.time
         pose = sim.pose(t)
         msgs, picks = {"/ur/gripper_pose": pose}, []
-        joint_state = sim.joint_state(t) if self.ca and self.ca.volumetric and self.p["ca"]["volumetric"]["arm_check"] \
+        joint_state = sim.joint_state(t) if self.ca and self.ca.volumetric and self.p["ca"].volumetric.arm_check \
             else None
         contacts = sim.contacts(t)
         if self.blend is not None:
@@ -292,7 +292,7 @@ class Trials:
         uses it from capture + map_latency), as the graph's octomap node publishes it."""
         sim, t = self.sim, self.sim.time
         _image, _depth, _info, cloud = (roundtrip(m) for m in sim.camera(t))
-        camera = self.camera_pose(self.tf, self.p["octomap"]["frame_id"], cloud.header)
+        camera = self.camera_pose(self.tf, self.p["octomap"].frame_id, cloud.header)
         out = self.octomap.process(cloud, *camera, self.link_poses(t))
         if out is not None and self.ca is not None:
             grid, leaves, _markers = out
@@ -370,7 +370,7 @@ def perceived_map(stage, cloud, camera):
     h.update(repr((cloud.header.frame_id, cloud.header.stamp.to_nsec(), cloud.height, cloud.width,
                    cloud.point_step, cloud.row_step, cloud.is_bigendian,
                    [(f.name, f.offset, f.datatype, f.count) for f in cloud.fields],
-                   sorted(stage.params.items(), key=str))).encode())
+                   sorted(stage.params.as_dict().items(), key=str))).encode())
     for a in camera:
         h.update(repr(a.tolist()).encode())
     key = h.hexdigest()

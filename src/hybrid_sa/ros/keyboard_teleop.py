@@ -34,7 +34,7 @@ class KeyboardTeleop:
 
     def __init__(self, stream=None):
         self.params = p = node_params("keyboard_teleop")
-        self.command = KeyboardCommand(p["keys"], p["speed"], p["hold_time"])
+        self.command = KeyboardCommand(p.keys, p.speed, p.hold_time)
         self._lock = threading.Lock()
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
@@ -45,9 +45,9 @@ class KeyboardTeleop:
             self._saved = termios.tcgetattr(self._fd)
             tty.setcbreak(self._fd)
             rospy.on_shutdown(self._restore)
-            self._print(HELP.format(**{k: "/".join(v) for k, v in p["keys"].items()}) + "\n")
+            self._print(HELP.format(**{k: "/".join(v) for k, v in p.keys.items()}) + "\n")
             threading.Thread(target=self._read_keys, daemon=True).start()
-        self.ticker = InputTicker(self.on_tick, p["tick_rate"])
+        self.ticker = InputTicker(self.on_tick, p.tick_rate)
 
     def _restore(self):
         termios.tcsetattr(self._fd, termios.TCSADRAIN, self._saved)
@@ -89,7 +89,7 @@ class KeyboardTeleop:
         else:
             with self._lock:
                 v = self.command.velocity(time.monotonic())
-        problem = velocity_problem(v, self.params["max_speed"])
+        problem = velocity_problem(v, self.params.max_speed)
         if problem:
             warn_throttled("keyboard_bad_velocity", "keyboard teleop: %s (check speed); commanding zero", problem)
             v = np.zeros(3)

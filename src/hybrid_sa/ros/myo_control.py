@@ -29,20 +29,20 @@ class MyoControlNode:
 
     def __init__(self):
         self.params = p = node_params("myo_control")
-        self.controller = MyoController(math.radians(p["threshold_deg"]), p["speed"], p["axis_map"],
-                                        p["planar"], p["stale_timeout"], p["start_active"])
+        self.controller = MyoController(math.radians(p.threshold_deg), p.speed, p.axis_map,
+                                        p.planar, p.stale_timeout, p.start_active)
         self._lock = threading.Lock()
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         rospy.Subscriber("myo/imu", Imu, self.on_imu, queue_size=50)
         rospy.Subscriber("myo/gesture", String, self.on_gesture, queue_size=50)
-        self.ticker = InputTicker(self.on_tick, p["tick_rate"])
+        self.ticker = InputTicker(self.on_tick, p.tick_rate)
         rospy.loginfo("myo control: %s, axis map %s, threshold %.1f deg, v_o %.3f m/s%s",
-                      "active" if p["start_active"] else "waiting for a double tap",
-                      p["axis_map"], p["threshold_deg"], p["speed"], ", planar" if p["planar"] else "")
+                      "active" if p.start_active else "waiting for a double tap",
+                      p.axis_map, p.threshold_deg, p.speed, ", planar" if p.planar else "")
 
     def on_imu(self, msg):
-        problem = frame_problem(msg.header.frame_id, self.params["imu_frames"])
+        problem = frame_problem(msg.header.frame_id, self.params.imu_frames)
         if problem:
             warn_throttled("myo_imu_frame", "myo control: myo/imu ignored (%s): not the armband's orientation", problem)
             return
@@ -72,8 +72,8 @@ class MyoControlNode:
             stale = self.controller.stale(t)
         if stale:
             warn_throttled("myo_stale", "myo control: no myo/imu in the last %.2f s; commanding zero",
-                           self.params["stale_timeout"])
-        problem = velocity_problem(v, self.params["max_speed"])
+                           self.params.stale_timeout)
+        problem = velocity_problem(v, self.params.max_speed)
         if problem:
             warn_throttled("myo_bad_velocity", "myo control: %s (check speed); commanding zero", problem)
             v = np.zeros(3)

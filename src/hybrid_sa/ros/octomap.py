@@ -41,33 +41,33 @@ class OctomapStage:
 
     def __init__(self, params, robot_description=lambda: ""):
         self.params = p = params
-        model = p["sensor_model"]
-        self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
-                                model["max_range"])
+        model = p.sensor_model
+        self.map = OccupancyMap(p.resolution, model.hit, model.miss, model.min, model.max,
+                                model.max_range)
         self.have_map = False
         self.robot_description = robot_description
         self.self_filter = None   # built at the first cloud: the simulator sets robot_description before it
-        if p["crop"]["enabled"]:
-            self.map.crop(p["crop"]["xy_min"], p["crop"]["xy_max"], p["occupancy_min_z"], p["occupancy_max_z"])
+        if p.crop.enabled:
+            self.map.crop(p.crop.xy_min, p.crop.xy_max, p.occupancy_min_z, p.occupancy_max_z)
         self.timing = {}   # [s wall] of the last cloud's steps (make bench)
         self.last_points = None   # what the last cloud inserted (rviz: octomap/filtered_cloud)
 
     def robot_filter(self):
         """The SelfFilter of self_filter/enabled (None when disabled), from the robot's URDF; ValueError while
         robot_description is not set."""
-        sf = self.params["self_filter"]
-        if sf["enabled"] and self.self_filter is None:
+        sf = self.params.self_filter
+        if sf.enabled and self.self_filter is None:
             urdf = self.robot_description()
             if not urdf:
                 raise ValueError("no robot_description yet (the self-filter needs the robot's URDF)")
             shapes = self_filter.collision_shapes(urdf, read_mesh)
-            self.self_filter = self_filter.SelfFilter(shapes, sf["padding"], sf["scale"])
+            self.self_filter = self_filter.SelfFilter(shapes, sf.padding, sf.scale)
         return self.self_filter
 
     @property
     def taking(self):
         """Whether a new cloud is still inserted (with first_map_only, only until the first map)."""
-        return not (self.params["first_map_only"] and self.have_map)
+        return not (self.params.first_map_only and self.have_map)
 
     def process(self, msg, rotation, origin, link_poses=None):
         """(octomap/projected_map OccupancyGrid, octomap/leaves PointCloud2 or None, occupied-cell markers or
@@ -79,10 +79,10 @@ class OctomapStage:
         except ValueError as e:
             warn_throttled("octomap_malformed", "octomap: malformed cloud dropped (%s)", e)
             return None
-        points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
+        points = filter_cloud(points, rotation, origin, p.pointcloud_min_z, p.pointcloud_max_z)
         if len(points) == 0:
             warn_throttled("octomap_empty", "octomap: cloud with no valid point in z [%.2f, %.2f] dropped "
-                           "(%d points, all NaN/inf or outside)", p["pointcloud_min_z"], p["pointcloud_max_z"],
+                           "(%d points, all NaN/inf or outside)", p.pointcloud_min_z, p.pointcloud_max_z,
                            msg.width * msg.height)
             return None
         if not self.taking:
@@ -96,16 +96,16 @@ class OctomapStage:
         projected = (self.process_whole if self.map.cropped is None else self.process_cropped)(points, origin, link_poses)
         if projected is None:
             return None
-        voxels = self.map.occupied_voxels() if p["publish_markers"] else None
-        leaves = self.map.leaves(p["occupancy_min_z"], p["occupancy_max_z"]) if p["publish_leaves"] else None
+        voxels = self.map.occupied_voxels() if p.publish_markers else None
+        leaves = self.map.leaves(p.occupancy_min_z, p.occupancy_max_z) if p.publish_leaves else None
         self.have_map = True
         stamp = msg.header.stamp
         rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
                       len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
                       int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
-                      "; static map (first_map_only)" if p["first_map_only"] else "")
-        return (grid_to_occupancy_grid(projected, stamp, p["frame_id"]),
-                None if leaves is None else leaves_to_cloud(*leaves, stamp, p["frame_id"]),
+                      "; static map (first_map_only)" if p.first_map_only else "")
+        return (grid_to_occupancy_grid(projected, stamp, p.frame_id),
+                None if leaves is None else leaves_to_cloud(*leaves, stamp, p.frame_id),
                 None if voxels is None else self.markers(*voxels, stamp=stamp))
 
     def filtered(self, points, link_poses):
@@ -132,16 +132,16 @@ class OctomapStage:
                 return None
             points, removed = points[~mask], points[mask]
         filtered = time.monotonic()
-        if p["downsample"]:
-            points = voxel_downsample(points, p["resolution"])
-            removed = None if removed is None else voxel_downsample(removed, p["resolution"])
+        if p.downsample:
+            points = voxel_downsample(points, p.resolution)
+            removed = None if removed is None else voxel_downsample(removed, p.resolution)
         thinned = time.monotonic()
         self.map.insert(points, origin)
         self.last_points = points
         if removed is not None:   # the robot's own points: not marked, their beams still clear space
-            self.map.clear_rays(removed, origin, p["self_filter"]["padding"])
+            self.map.clear_rays(removed, origin, p.self_filter.padding)
         inserted = time.monotonic()
-        projected = self.map.project(p["occupancy_min_z"], p["occupancy_max_z"])
+        projected = self.map.project(p.occupancy_min_z, p.occupancy_max_z)
         self.timing = {"self_filter": filtered - start, "downsample": thinned - filtered, "insert": inserted - thinned,
                        "project": time.monotonic() - inserted}
         return projected
@@ -157,7 +157,7 @@ class OctomapStage:
         p, r = self.params, self.map.resolution
         start = time.monotonic()
         cleared = None
-        if self.self_filter is not None and p["self_filter"]["padding"] < 0.5 * np.sqrt(3.0) * r:
+        if self.self_filter is not None and p.self_filter.padding < 0.5 * np.sqrt(3.0) * r:
             mask = self.filtered(points, link_poses)
             if mask is None:
                 return None
@@ -177,7 +177,7 @@ class OctomapStage:
             timing = {"self_filter": filtered - thinned, "downsample": thinned - start}
         before = time.monotonic()
         self.last_points = (keys + 0.5) * r
-        self.map.cropped.insert(keys, origin, cleared, p["self_filter"]["padding"])
+        self.map.cropped.insert(keys, origin, cleared, p.self_filter.padding)
         inserted = time.monotonic()
         projected = self.map.cropped.project()
         self.timing = dict(timing, insert=inserted - before, project=time.monotonic() - inserted)
@@ -187,13 +187,13 @@ class OctomapStage:
         """One CUBE_LIST per voxel size (as octomap_server's occupied_cells_vis_array), coloured by height."""
         out = MarkerArray()
         clear = Marker(action=Marker.DELETEALL)
-        clear.header.frame_id = self.params["frame_id"]
+        clear.header.frame_id = self.params.frame_id
         out.markers.append(clear)
-        top = max(float(self.params["occupancy_max_z"]), 1e-3)
+        top = max(float(self.params.occupancy_max_z), 1e-3)
         for i, size in enumerate(np.unique(sizes)):
             which = sizes == size
             m = Marker(type=Marker.CUBE_LIST, action=Marker.ADD, ns="occupied", id=i)
-            m.header.stamp, m.header.frame_id = stamp, self.params["frame_id"]
+            m.header.stamp, m.header.frame_id = stamp, self.params.frame_id
             m.pose.orientation.w = 1.0
             m.scale = Vector3(size, size, size)
             m.points = [Point(*c) for c in centres[which].tolist()]
@@ -221,7 +221,7 @@ class OctomapNode:
         self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
         # the leaves in the z-range for the volumetric CA (free, occupied; absent: unknown)
         self.leaves_pub = rospy.Publisher("octomap/leaves", PointCloud2, queue_size=1, latch=True) \
-            if p["publish_leaves"] else None
+            if p.publish_leaves else None
         # the points of each cloud as inserted (self-filtered, downsampled, in frame_id), for rviz
         self.filtered_pub = rospy.Publisher("octomap/filtered_cloud", PointCloud2, queue_size=1, latch=True)
         rospy.Service("~save", Trigger, self.on_save)
@@ -250,10 +250,10 @@ class OctomapNode:
                 msg, generation = self.pending, self.generation
             if msg is None:
                 continue
-            transform = self.transforms.lookup(self.params["frame_id"], msg.header, "octomap")
+            transform = self.transforms.lookup(self.params.frame_id, msg.header, "octomap")
             links = self.link_poses(msg.header) if transform is not None else None
             if transform is None or links is False:
-                time.sleep(self.params["transform_timeout"])  # keep the cloud: retry (a newer one may replace it)
+                time.sleep(self.params.transform_timeout)  # keep the cloud: retry (a newer one may replace it)
                 continue
             with self.wake:
                 if self.pending is msg:
@@ -274,7 +274,7 @@ class OctomapNode:
             return None
         out = {}
         for link in robot.links:
-            pose = self.transforms.lookup(self.params["frame_id"], Header(stamp=header.stamp, frame_id=link), "octomap")
+            pose = self.transforms.lookup(self.params.frame_id, Header(stamp=header.stamp, frame_id=link), "octomap")
             if pose is None:
                 return False
             out[link] = np.eye(4)
@@ -288,13 +288,13 @@ class OctomapNode:
             out = self.stage.process(msg, *transform, links)
             if out is not None:
                 self.inserted = msg.header.stamp
-            if out is not None and self.params["first_map_only"]:
+            if out is not None and self.params.first_map_only:
                 self.transforms.stop()
         if out is None:
             return
         projected, leaves, markers = out
         if self.filtered_pub.get_num_connections():
-            self.filtered_pub.publish(xyz_to_cloud(self.stage.last_points, msg.header.stamp, self.params["frame_id"]))
+            self.filtered_pub.publish(xyz_to_cloud(self.stage.last_points, msg.header.stamp, self.params.frame_id))
         if leaves is not None:   # before the projected map: a CA waiting for both gets both at once
             self.leaves_pub.publish(leaves)
         self.map_pub.publish(projected)
@@ -302,7 +302,7 @@ class OctomapNode:
             self.marker_pub.publish(markers)
 
     def on_save(self, _req):
-        path = self.params["save_path"] or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
+        path = self.params.save_path or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
                                                         "octomap.bt")
         with self.lock:
             if self.map.tree.size() == 0:

@@ -1,9 +1,10 @@
 """Node parameters: config/<node>.yaml defaults overridden by the node's private namespace, checked
-against the node's schema (hybrid_sa.protocol.param_schema): a bad value stops the node at start."""
+against the node's schema (hybrid_sa.protocol.param_schema) and read as its frozen Params: a bad value stops
+the node at start."""
 import rospy
 
 from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
-from hybrid_sa.protocol.param_schema import ParameterError, validate
+from hybrid_sa.protocol.param_schema import ParameterError, read
 from hybrid_sa.protocol.params import load_defaults, merge
 
 
@@ -14,14 +15,15 @@ def exit_on_bad_configuration(message):
 
 
 def node_params(name):
-    """config/<name>.yaml merged with whatever the parameter server holds under ~ (launch, rosparam), validated.
-    A node takes no other command-line argument than ROS's name:=value (rospy would ignore a stray word)."""
+    """config/<name>.yaml merged with whatever the parameter server holds under ~ (launch, rosparam), validated,
+    as the node's frozen Params (p.max_speed)."""
+    # A node takes no other command-line argument than ROS's name:=value (rospy would ignore a stray word).
     stray = rospy.myargv()[1:]
     if stray:
         exit_on_bad_configuration("unexpected arguments %s: a node takes only remappings (name:=new_name) and "
                                   "private parameters (_key:=value, a key of config/%s.yaml)" % (" ".join(stray), name))
     try:
-        return validate(name, merge(load_defaults(name), rospy.get_param("~", {})))
+        return read(name, merge(load_defaults(name), rospy.get_param("~", {})))
     except ParameterError as e:
         exit_on_bad_configuration(str(e))
 
@@ -49,7 +51,7 @@ def cross_node_values(keys, own, params, others):
     for key in keys:
         node, param = key.split("/")
         if node == own:
-            values[key] = params[param]
+            values[key] = getattr(params, param)
         elif node in others and rospy.has_param(rospy.resolve_name(node) + "/" + param):
             values[key] = rospy.get_param(rospy.resolve_name(node) + "/" + param)
     return values

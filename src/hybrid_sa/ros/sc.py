@@ -43,16 +43,16 @@ class SharedControlStage:
     def __init__(self, params, lockstep, stop=lambda: False):
         self.params = p = select_profile(params)
         SharedControl([[np.zeros(3)]], p)  # bad parameters fail here, at start-up, not at the first goals
-        if p["wait_for_weights"] not in WAIT_MODES:
-            raise ValueError("sc: wait_for_weights must be true, false or auto, not %r" % p["wait_for_weights"])
+        if p.wait_for_weights not in WAIT_MODES:
+            raise ValueError("sc: wait_for_weights must be true, false or auto, not %r" % p.wait_for_weights)
         self.lockstep = lockstep
-        self.frame_id = p["frame_id"]
-        self.input_frames = set(p["input_frames"])
+        self.frame_id = p.frame_id
+        self.input_frames = set(p.input_frames)
         # The node's subscriber callbacks and service run on their own threads; a tick waiting for its
         # weights releases the lock (Condition.wait) so that the weights can be delivered.
         self.lock = threading.Condition()
         self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
-        self.weights = PreviousTickWeights(p["weights_wait"], self.lock, stop)
+        self.weights = PreviousTickWeights(p.weights_wait, self.lock, stop)
         self.zeroed = ZeroedCommands("sc")
         self.reset_trial()
 
@@ -91,7 +91,7 @@ class SharedControlStage:
     def request_pick(self):
         """user/pick: sent with the next tick's position and stamp, when allowed."""
         with self.lock:
-            if not self.params["user_pick_enabled"]:
+            if not self.params.user_pick_enabled:
                 warn_throttled("sc_pick_disabled", "sc: user/pick ignored (user_pick_enabled is false)")
             elif self.shared is None:
                 warn_throttled("sc_pick_no_goals", "sc: user/pick ignored: no goals")
@@ -114,7 +114,7 @@ class SharedControlStage:
             if late is not None:
                 warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; "
                                "using the latest (this trial is no longer reproducible)", late.to_sec(),
-                               self.params["weights_wait"], stamp.to_sec())
+                               self.params.weights_wait, stamp.to_sec())
             v_sc, pick = self.step(stamp, pose_msg, cmd_msg, weights)
             self.weights.ticked(stamp)
             belief = GoalBelief(ids=[g.id for g in self.goals],
@@ -133,7 +133,7 @@ class SharedControlStage:
             self.zeroed.zero("rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
-            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params.input_timeout)
             return zero, None
         u = twist_to_array(cmd_msg)
         problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)
@@ -142,7 +142,7 @@ class SharedControlStage:
             if self.shared is not None:
                 self.shared.drop_command()
             return zero, None
-        problem = velocity_problem(u, self.params["max_speed"])
+        problem = velocity_problem(u, self.params.max_speed)
         if problem:
             self.zeroed.zero("rejected user/cmd_vel", "%s", problem)
             if self.shared is not None:
@@ -158,7 +158,7 @@ class SharedControlStage:
         """Eq. 2.33's weight from the tick's BlendWeights, 1 without a usable one."""
         if msg is None:
             return 1.0
-        w_sc, rejected = feedback_weight(stamp, msg.header.stamp, msg.w_sc, self.params["weights_max_age"])
+        w_sc, rejected = feedback_weight(stamp, msg.header.stamp, msg.w_sc, self.params.weights_max_age)
         if rejected:
             warn_throttled("sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not in [0, 1]); using 1", msg.w_sc)
         return w_sc
@@ -185,7 +185,7 @@ class SharedControlNode:
         self.stage = stage = SharedControlStage(node_params("sc"), lockstep_enabled(), rospy.is_shutdown)
         p = self.params = stage.params
         self.lockstep = stage.lockstep
-        self.senders = AllowedSenders("sc", p["goal_publishers"])
+        self.senders = AllowedSenders("sc", p.goal_publishers)
         self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
         self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
         self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)
@@ -194,12 +194,12 @@ class SharedControlNode:
         rospy.Subscriber("user/pick", Empty, lambda _msg: stage.request_pick(), queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)
         self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick, p["input_timeout"])
+                                 self.on_tick, p.input_timeout)
         rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
-                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p["profile"], p["linear"],
-                      p["delta"], p["constant"], p["m_far"], p["m_close"], "on" if p["threshold_enabled"] else "off",
-                      p["p_thresh"], "on" if p["user_pick_enabled"] else "off",
-                      p["wait_for_weights"] if self.lockstep else "off (free-run)")
+                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p.profile, p.linear,
+                      p.delta, p.constant, p.m_far, p.m_close, "on" if p.threshold_enabled else "off",
+                      p.p_thresh, "on" if p.user_pick_enabled else "off",
+                      p.wait_for_weights if self.lockstep else "off (free-run)")
 
     def on_goals(self, msg):
         if self.senders.refused("goals", msg):
@@ -213,15 +213,15 @@ class SharedControlNode:
 
     def wait_for_blend(self):
         """When weights are expected, block (wall clock, weights_connect_timeout) until blend/weights is connected."""
-        mode = self.params["wait_for_weights"]
+        mode = self.params.wait_for_weights
         if not self.lockstep or mode is False or (mode == "auto" and not self.weights_published()):
             return
-        deadline = time.monotonic() + self.params["weights_connect_timeout"]
+        deadline = time.monotonic() + self.params.weights_connect_timeout
         while self.weights_sub.get_num_connections() == 0 and not rospy.is_shutdown() and time.monotonic() < deadline:
             time.sleep(0.02)
         if self.weights_sub.get_num_connections() == 0:
             rospy.logwarn("sc: blend/weights not connected after %.0f s; announcing the goals anyway",
-                          self.params["weights_connect_timeout"])
+                          self.params.weights_connect_timeout)
 
     def weights_published(self):
         """Whether the master lists a publisher of blend/weights (auto mode, before it is connected)."""
@@ -233,7 +233,7 @@ class SharedControlNode:
 
     def weights_expected(self):
         """Lockstep and wait_for_weights true, or auto with a connected blend/weights publisher."""
-        mode = self.params["wait_for_weights"]
+        mode = self.params.wait_for_weights
         return self.lockstep and (mode is True or (mode == "auto" and self.weights_sub.get_num_connections() > 0))
 
     def on_weights(self, msg):

@@ -34,26 +34,26 @@ class SimInputStage:
         self.lock = threading.Lock()
         self.held, self.pending = False, None
         self.params = p = params
-        self.world = load_world(p["world"])
-        self.configure(p["goal"], p["error_index"], float(p["start_stamp"]))
+        self.world = load_world(p.world)
+        self.configure(p.goal, p.error_index, float(p.start_stamp))
 
     def configure(self, goal_id, error_index, start):
         """A fresh user aiming at goal_id with error_index (then halfway at switch_to, if set), from start [s] on."""
         p = self.params
         goal = world_goal(self.world, goal_id)
-        self.user = SimulatedUser(self.aim(goal_id), error_index, p["mode"], epsilon=np.radians(p["epsilon_deg"]),
-                                  speed=p["speed"], period=p["period"], z_control=p["z_control"],
-                                  switch_goal=self.aim(p["switch_to"]) if p["switch_to"] else None)   # issue 18
+        self.user = SimulatedUser(self.aim(goal_id), error_index, p.mode, epsilon=np.radians(p.epsilon_deg),
+                                  speed=p.speed, period=p.period, z_control=p.z_control,
+                                  switch_goal=self.aim(p.switch_to) if p.switch_to else None)   # issue 18
         self.start = start
         rospy.loginfo("sim_input: %s towards %s at %s%s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
-                      p["mode"], goal_id, np.round(goal["position"][:2], 3),
-                      ", then halfway to %s" % p["switch_to"] if p["switch_to"] else "", error_index,
-                      p["epsilon_deg"], p["speed"], self.start)
+                      p.mode, goal_id, np.round(goal["position"][:2], 3),
+                      ", then halfway to %s" % p.switch_to if p.switch_to else "", error_index,
+                      p.epsilon_deg, p.speed, self.start)
 
     def aim(self, goal_id):
         """Where the user aims for goal_id: its position, or its grasp target with z_control (eq. 3.6Z)."""
         goal = world_goal(self.world, goal_id)
-        return goal_target(goal, self.params["pick_offset"]) if self.params["z_control"] else goal["position"]
+        return goal_target(goal, self.params.pick_offset) if self.params.z_control else goal["position"]
 
     def hold(self, held):
         """~hold: true stops answering ticks; false answers again. The tick that came while held, to be

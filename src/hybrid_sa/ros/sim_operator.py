@@ -15,7 +15,7 @@ from std_msgs.msg import String
 
 from hybrid_sa.inputs.sim_operator import SimulatedOperator, load_profile
 from hybrid_sa.protocol.param_schema import ParameterError
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.imu_replay import imu_message
 from hybrid_sa.ros.log import warn_throttled
@@ -26,24 +26,24 @@ from hybrid_sa.protocol.world import load_world
 class SimOperatorNode:
     def __init__(self):
         self.params = p = node_params("sim_operator")
-        myo = load_defaults("myo_control")
+        myo = node_defaults("myo_control")   # what the MYO control it drives reads
         try:
-            profile = load_profile(p["profile"])
+            profile = load_profile(p.profile)
             self.operator = SimulatedOperator.from_world(
-                profile, load_world(p["world"]), p["goal"], load_defaults("trial_supervisor")["pick_offset"],
-                axis_map=myo["axis_map"], planar=p["planar"], seed=p["seed"],
-                start_double_tap=p["start_double_tap"], neutral_rpy_deg=p["neutral_rpy_deg"],
-                myo_speed=myo["speed"], myo_threshold_deg=myo["threshold_deg"])
+                profile, load_world(p.world), p.goal, node_defaults("trial_supervisor").pick_offset,
+                axis_map=myo.axis_map, planar=p.planar, seed=p.seed,
+                start_double_tap=p.start_double_tap, neutral_rpy_deg=p.neutral_rpy_deg,
+                myo_speed=myo.speed, myo_threshold_deg=myo.threshold_deg)
         except (ParameterError, ValueError, KeyError, OSError) as e:
             exit_on_bad_configuration("%s" % e)
-        self.period = 1.0 / p["imu_rate"]
+        self.period = 1.0 / p.imu_rate
         self.next_sample = None
         self.lock = threading.Lock()
         self.imu_pub = rospy.Publisher("myo/imu", Imu, queue_size=50)
         self.gesture_pub = rospy.Publisher("myo/gesture", String, queue_size=10)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10)
-        rospy.loginfo("sim_operator: profile %s (%s), seed %d, towards %s in %s%s", p["profile"],
-                      profile["description"], p["seed"], p["goal"], p["world"], ", planar" if p["planar"] else "")
+        rospy.loginfo("sim_operator: profile %s (%s), seed %d, towards %s in %s%s", p.profile,
+                      profile["description"], p.seed, p.goal, p.world, ", planar" if p.planar else "")
 
     def on_pose(self, msg):
         t = msg.header.stamp.to_sec()
@@ -57,7 +57,7 @@ class SimOperatorNode:
                 self.next_sample = t
             while self.next_sample <= t + 1e-9:
                 q, gesture = self.operator.step(self.next_sample)
-                self.imu_pub.publish(imu_message(q, rospy.Time.from_sec(self.next_sample), self.params["frame_id"]))
+                self.imu_pub.publish(imu_message(q, rospy.Time.from_sec(self.next_sample), self.params.frame_id))
                 if gesture:
                     self.gesture_pub.publish(String(data=gesture))
                     rospy.loginfo("sim_operator: %s at t=%.2f", gesture, self.next_sample)

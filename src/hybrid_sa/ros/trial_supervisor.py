@@ -53,12 +53,12 @@ class SupervisorStage:
 
     def __init__(self, p):
         self.p = p
-        self.world = load_world(p["world"])
+        self.world = load_world(p.world)
         self.bodies = collision_bodies(self.world)
         self.specs = trial_specs(p)
         for _, goal, _ in self.specs:
             world_goal(self.world, goal)  # an unknown goal fails here, before any tick
-        self.provenance = trial_provenance(p["provenance"], p["world"], p["launch"])
+        self.provenance = trial_provenance(p.provenance, p.world, p.launch)
         self.index = 0
         self.record = self.new_record(0.0)
         self.state = "running"    # running -> deciding -> (switching -> running ...) -> done
@@ -67,13 +67,13 @@ class SupervisorStage:
         self.started_wall = time.monotonic()
         self.first_tick_wall = self.last_tick_wall = self.decided_wall = None
         self.outcomes = []        # (trial name, reason, success) of the trials ended so far
-        if p["results_dir"]:
-            os.makedirs(os.path.join(p["results_dir"], "series"), exist_ok=True)   # a bad folder fails here
+        if p.results_dir:
+            os.makedirs(os.path.join(p.results_dir, "series"), exist_ok=True)   # a bad folder fails here
 
     def new_record(self, start):
         _, goal, _ = self.specs[self.index]
-        goal = self.p["switch_to"] or goal   # a simulated user who switches goal halfway (sim_input.yaml)
-        target = goal_target(world_goal(self.world, goal), self.p["pick_offset"])
+        goal = self.p.switch_to or goal   # a simulated user who switches goal halfway (sim_input.yaml)
+        target = goal_target(world_goal(self.world, goal), self.p.pick_offset)
         return TrialRecord(target, self.bodies, self.p, start)
 
     # --- inputs --------------------------------------------------------------------------------
@@ -118,7 +118,7 @@ class SupervisorStage:
     def pose(self, msg):
         """A gripper pose: the tick's verdict (True: it ends the trial), None when the pose is rejected."""
         position = pose_to_position(msg)
-        problem = frame_problem(msg.header.frame_id, self.p["input_frames"]) \
+        problem = frame_problem(msg.header.frame_id, self.p.input_frames) \
             or (None if np.all(np.isfinite(position)) else "non-finite position")
         if problem:
             warn_throttled("trial_bad_pose", "trial_supervisor: gripper pose at t=%.3f ignored (%s)",
@@ -133,7 +133,7 @@ class SupervisorStage:
         self._feed("contact", msg.header.stamp.to_sec(), msg.body_a, msg.body_b)
 
     def velocity(self, msg, name):
-        problem = frame_problem(msg.header.frame_id, self.p["input_frames"])
+        problem = frame_problem(msg.header.frame_id, self.p.input_frames)
         if problem:
             warn_throttled("trial_bad_frame " + name, "trial_supervisor: %s not recorded (%s)", name, problem)
             return
@@ -165,7 +165,7 @@ class SupervisorStage:
         last = failure is not None or self.index + 1 == len(self.specs)
         self.state = "done" if last else "switching"
         self.backlog = []
-        msg = TrialResult(sim=self.p["sim"], world=self.p["world"], arch=self.p["arch"], input=self.p["input"],
+        msg = TrialResult(sim=self.p.sim, world=self.p.world, arch=self.p.arch, input=self.p.input,
                           goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
         msg.header.stamp = rospy.Time.from_sec(result["stamp"])
         name = self.write(name, columns, msg, timing, result["collisions_by"])
@@ -199,17 +199,17 @@ class SupervisorStage:
     def write(self, name, columns, msg, timing, collisions_by):
         """Series CSV and JSON of a trial (collisions_by: episodes per "link group/body"); returns the file
         stem (human mode: numbered, never overwriting)."""
-        if not self.p["results_dir"]:
+        if not self.p.results_dir:
             return name
-        out = os.path.join(self.p["results_dir"], "series")
+        out = os.path.join(self.p.results_dir, "series")
         os.makedirs(out, exist_ok=True)
-        if self.p["end_on_user_pick"]:
+        if self.p.end_on_user_pick:
             name = unused_stem(out, name)
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
             json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, collisions_by=collisions_by,
-                           launch=self.p["launch"], provenance=self.provenance), f, indent=1)
+                           launch=self.p.launch, provenance=self.provenance), f, indent=1)
         return name
 
 
@@ -245,16 +245,16 @@ class TrialSupervisor:
         rospy.Subscriber("sc/belief", GoalBelief, self.locked(self.stage.belief), queue_size=None)
         self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.protocol.readiness)
         rospy.Subscriber("trial/not_run", String, self.on_not_run, queue_size=1)
-        if p["end_on_user_pick"]:
+        if p.end_on_user_pick:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
         # After the typed subscriptions: rospy gives every subscriber of a topic the first one's type.
-        self.bag = TrialBag(p["bag_topics"], p["bag_dir"], events=["ur/contacts"]) if p["bag_dir"] else None
+        self.bag = TrialBag(p.bag_topics, p.bag_dir, events=["ur/contacts"]) if p.bag_dir else None
         if self.bag is not None:
             self.bag.open(self.specs[0][0])
         rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
-                      self.specs[0][0], p["success_radius"], "" if p["end_at_radius"] else " (at the user's pick)",
-                      "%.1f s" % p["time_limit"] if p["time_limit"] > 0 else "none",
-                      ", ends on user/pick" if p["end_on_user_pick"] else "")
+                      self.specs[0][0], p.success_radius, "" if p.end_at_radius else " (at the user's pick)",
+                      "%.1f s" % p.time_limit if p.time_limit > 0 else "none",
+                      ", ends on user/pick" if p.end_on_user_pick else "")
 
     def locked(self, method):
         """A subscriber callback calling the stage's method under the lock."""
@@ -315,18 +315,18 @@ class TrialSupervisor:
                 now = time.monotonic()
                 decided = stage.state == "deciding" and self.deciding_done(now)
                 stalled = (stage.state == "running" and stage.last_tick_wall is not None
-                           and now - stage.last_tick_wall > self.p["stall_timeout"])
+                           and now - stage.last_tick_wall > self.p.stall_timeout)
                 broken = stage.state == "running" and self.bag is not None and self.bag.error
                 not_run = self.not_run if stage.state == "running" else None
             if decided or stalled or broken or not_run:
-                self.end_trial(not_run or ("stalled: no tick for %.0f s" % self.p["stall_timeout"] if stalled else
+                self.end_trial(not_run or ("stalled: no tick for %.0f s" % self.p.stall_timeout if stalled else
                                            "recording failed: %s" % broken if broken else None))
         if self.bag is not None and self.bag.name is not None:   # interrupted (Ctrl-C): not a trial's bag
             write_bag_sidecar(self.bag.close(self.bag.name + ".interrupted"), stage.provenance)
         ran = stage.ran()
-        write_status(self.p["status_file"], ran, None if ran else stage.problem(), stage.outcomes)
+        write_status(self.p.status_file, ran, None if ran else stage.problem(), stage.outcomes)
         time.sleep(0.5)  # wall: let the latched result reach connected subscribers
-        end_launch(self.p["end_launch"], "trials finished")
+        end_launch(self.p.end_launch, "trials finished")
 
     def end_trial(self, failure):
         stage = self.stage
@@ -361,14 +361,14 @@ class TrialSupervisor:
 
     def switch(self):
         """Hold the user, reset the world and the belief, re-aim the user, start the next record at tick T."""
-        user = self.p["user_node"].rstrip("/")
+        user = self.p.user_node.rstrip("/")
         _, goal, error = self.specs[self.stage.index + 1]
         rospy.ServiceProxy(user + "/hold", SetBool)(True)  # the chain stops at the next tick
-        reply = rospy.ServiceProxy(self.p["sim_reset"], ResetWorld)(world="")
+        reply = rospy.ServiceProxy(self.p.sim_reset, ResetWorld)(world="")
         if not reply.success:
-            raise ValueError("%s: %s" % (self.p["sim_reset"], reply.message))
-        if _service_exists(self.p["sc_reset"]):
-            rospy.ServiceProxy(self.p["sc_reset"], Trigger)()
+            raise ValueError("%s: %s" % (self.p.sim_reset, reply.message))
+        if _service_exists(self.p.sc_reset):
+            rospy.ServiceProxy(self.p.sc_reset, Trigger)()
         with self.lock:
             self.stage.next_trial(reply.resume.to_sec())
         started = rospy.ServiceProxy(user + "/start", StartTrial)(goal=goal, error_index=error, start=reply.resume)

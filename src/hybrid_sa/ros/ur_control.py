@@ -55,10 +55,10 @@ class SimulatorStage:
 
     def __init__(self, params, gui=False):
         self.params = params
-        self.dt = 1.0 / params["tick_rate"]
+        self.dt = 1.0 / params.tick_rate
         self.period = rospy.Duration.from_sec(self.dt)
-        self.sim = Simulation(params["world"], params, gui=gui)
-        self.time = rospy.Time.from_sec(params["start_time"])
+        self.sim = Simulation(params.world, params, gui=gui)
+        self.time = rospy.Time.from_sec(params.start_time)
         self.ticks = 0
         self.zeroed = ZeroedCommands("ur_control")
 
@@ -92,7 +92,7 @@ class SimulatorStage:
     def velocity(self, msg):
         """The gripper velocity of a ur/cmd_vel, zero (logged) when its frame or speed is wrong."""
         v = twist_to_array(msg)
-        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
+        problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params.max_speed)
         if problem:
             self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
             return np.zeros(3)
@@ -109,8 +109,8 @@ class SimulatorStage:
         self.sim.tick(v)
         result = self.sim.pick_result()
         self.ticks += 1
-        rate = self.params["camera"]["rate"]
-        due = rate > 0 and frame_due(self.ticks, frame_ticks(rate, self.params["tick_rate"]))
+        rate = self.params.camera.rate
+        due = rate > 0 and frame_due(self.ticks, frame_ticks(rate, self.params.tick_rate))
         self.time = self.next_tick(t)
         return result, due
 
@@ -164,15 +164,15 @@ class URControlNode:
         check_speed_order("ur_control", self.params)
         self.lockstep = lockstep_enabled()
         try:   # a malformed world file, a start out of reach; then the world as a scene (world_check)
-            self.stage = SimulatorStage(self.params, gui=bool(self.params["gui"]))
+            self.stage = SimulatorStage(self.params, gui=bool(self.params.gui))
         except ValueError as e:
             exit_on_bad_configuration(str(e))
         self.sim = self.stage.sim
-        fit = inspect_simulation(self.sim, self.params["world"])   # for roslaunch without run_sim: exit 2
+        fit = inspect_simulation(self.sim, self.params.world)   # for roslaunch without run_sim: exit 2
         if fit.errors:
             exit_on_bad_configuration(fit.problem_text())
         for warning in fit.warnings:
-            rospy.logwarn("ur_control: world %s: %s", self.params["world"], warning)
+            rospy.logwarn("ur_control: world %s: %s", self.params.world, warning)
         rospy.set_param("robot_description", robot_description())
         self.verdict_timeouts = 0
         self.zeroed = self.stage.zeroed
@@ -194,22 +194,22 @@ class URControlNode:
         self.links_stamp, self.links_listeners = None, 0   # the links' last tf: its stamp, and who listened
 
         self.cond = threading.Condition()
-        timeout = self.params["lockstep_timeout"]
+        timeout = self.params.lockstep_timeout
         self.gate = LockstepGate(self.lockstep, timeout, self.cond, stop=rospy.is_shutdown)
         self.requests = RequestQueue(self.cond)
         self.verdicts = Verdicts(timeout, self.cond, stop=rospy.is_shutdown)
-        ack = self.params["camera"]["map_ack"]
-        self.map_acks = MapAcks(self.params["camera"]["map_timeout"], self.cond, stop=rospy.is_shutdown) \
-            if ack and self.lockstep and self.params["camera"]["rate"] > 0 else None
+        ack = self.params.camera.map_ack
+        self.map_acks = MapAcks(self.params.camera.map_timeout, self.cond, stop=rospy.is_shutdown) \
+            if ack and self.lockstep and self.params.camera.rate > 0 else None
         if self.map_acks is not None:
             rospy.Subscriber(ack, Header, lambda m: self.map_acks.ack(m.stamp.to_sec()), queue_size=10)
         self.wait_counts = {}
         self.paused = False           # the trial ended: no tick until ~reset
         self.trial_sub = (tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
-                          if self.params["wait_for_trial"] else None)
+                          if self.params.wait_for_trial else None)
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
-        self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params["wait_for"]]
+        self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params.wait_for]
         rospy.Service("~reset", ResetWorld, self.on_reset)
         rospy.Service("~render", Trigger, self.on_render)
         rospy.on_shutdown(self._summary)
@@ -273,8 +273,8 @@ class URControlNode:
         t = self.time
         if self.map_acks is not None and not self.map_acks.wait():
             warn_throttled("ur_map_ack", "ur_control: no %s for the frame before tick %.4f within %.1f s: going on "
-                           "(%d so far)", self.params["camera"]["map_ack"], t.to_sec(),
-                           self.params["camera"]["map_timeout"], self.map_acks.timeouts)
+                           "(%d so far)", self.params.camera.map_ack, t.to_sec(),
+                           self.params.camera.map_timeout, self.map_acks.timeouts)
         self.gate.open(t)
         self.publish_state(t)
         v = self.wait_command(t)
@@ -302,7 +302,7 @@ class URControlNode:
                 return None
             if timed_out:
                 self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout %.2f s",
-                                 t.to_sec(), self.params["lockstep_timeout"])
+                                 t.to_sec(), self.params.lockstep_timeout)
         else:
             self.wait_wall_tick()
             with self.cond:
@@ -311,9 +311,9 @@ class URControlNode:
                 self.zeroed.zero("no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
                 return np.zeros(3)
             age = seconds(t - msg.header.stamp)
-            if age > self.params["stale_command"]:
+            if age > self.params.stale_command:
                 self.zeroed.zero("stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
-                                 self.params["stale_command"])
+                                 self.params.stale_command)
                 return np.zeros(3)
         if msg is None:
             return np.zeros(3)   # lockstep timeout, logged above
@@ -328,7 +328,7 @@ class URControlNode:
         if not arrived:
             self.verdict_timeouts += 1
             warn_throttled("ur_verdict_timeout", "ur_control: no trial/tick verdict for tick %.4f within %.2f s: "
-                           "going on (%d so far)", t.to_sec(), self.params["lockstep_timeout"], self.verdict_timeouts)
+                           "going on (%d so far)", t.to_sec(), self.params.lockstep_timeout, self.verdict_timeouts)
         return ended
 
     def pause(self, t):
@@ -393,15 +393,15 @@ class URControlNode:
             counts = dict(self.wait_counts)
         self.stage.park()
         self.clock_pub.publish(Clock(clock=self.time))
-        for _ in range(int(self.params["camera"]["start_frames"])):
+        for _ in range(int(self.params.camera.start_frames)):
             self.publish_camera(self.time)
-        if wait and (self.params["wait_for"] or self.answering()):
+        if wait and (self.params.wait_for or self.answering()):
             self.wait_for_topics(counts)
         self.stage.begin(self.lockstep)
 
     def wait_for_topics(self, counts_before):
-        topics = self.params["wait_for"]
-        deadline = time.monotonic() + self.params["wait_timeout"]
+        topics = self.params.wait_for
+        deadline = time.monotonic() + self.params.wait_timeout
         waited = topics + [sub.resolved_name + "'s publishers" for sub in self.answering()]
         rospy.loginfo("ur_control: waiting for %s", ", ".join(waited))
 
@@ -417,7 +417,7 @@ class URControlNode:
                 self.publish_links(self.time)   # the start frames' links to a tf listener that came late
             still = missing()
         if still and not rospy.is_shutdown():
-            self.not_run(not_run_reason(still, self.params["wait_timeout"]))
+            self.not_run(not_run_reason(still, self.params.wait_timeout))
         elif not still:
             rospy.loginfo("ur_control: ready (%s)", ", ".join(waited))
 

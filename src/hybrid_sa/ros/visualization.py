@@ -27,24 +27,24 @@ from hybrid_sa.visualization import Trail, arrow_points, belief_color, belief_sc
 class VisualizationNode:
     def __init__(self):
         self.params = p = node_params("visualization")
-        self.senders = AllowedSenders("visualization", p["goal_publishers"])
+        self.senders = AllowedSenders("visualization", p.goal_publishers)
         self.lock = threading.Lock()
         self.goals = None
         self.belief = {}
         self.velocities = {}           # name -> (stamp s, v)
-        self.trail = Trail(**p["trail"])
+        self.trail = Trail(**dict(p.trail.items()))
         self.last_published = None
         self.trail_changed = False     # since the trail was last published
         self.marker_pub = rospy.Publisher("viz/markers", MarkerArray, queue_size=5)
         self.trail_pub = rospy.Publisher("viz/trail", Path, queue_size=5)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=1)
         rospy.Subscriber("sc/belief", GoalBelief, self.on_belief, queue_size=10)
-        for v in p["velocities"]:
-            rospy.Subscriber(v["topic"], TwistStamped, self.on_velocity, callback_args=v["name"], queue_size=10)
+        for v in p.velocities:
+            rospy.Subscriber(v.topic, TwistStamped, self.on_velocity, callback_args=v.name, queue_size=10)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10)
 
     def frame_refused(self, topic, msg):
-        problem = frame_problem(msg.header.frame_id, self.params["frames"])
+        problem = frame_problem(msg.header.frame_id, self.params.frames)
         if problem:
             warn_throttled("viz_frame " + topic, "visualization: %s not drawn (%s)", topic, problem)
         return problem is not None
@@ -79,7 +79,7 @@ class VisualizationNode:
             self.trail_changed |= self.trail.add(t, position)
             if self.last_published is not None and t < self.last_published:
                 self.last_published = None  # time went back: a bag looped or the world was reset
-            if self.last_published is not None and t - self.last_published < 1.0 / self.params["rate"]:
+            if self.last_published is not None and t - self.last_published < 1.0 / self.params.rate:
                 return
             self.last_published = t
             markers = self.goal_markers() + self.velocity_markers(msg, position, t)
@@ -97,7 +97,7 @@ class VisualizationNode:
         for i, goal in enumerate(self.goals.goals):
             prob = self.belief.get(goal.id, float("nan"))
             color = belief_color(prob)
-            edge = belief_scale(prob, goal.size or 0.05, self.params["belief_size_gain"])
+            edge = belief_scale(prob, goal.size or 0.05, self.params.belief_size_gain)
             cube = _marker(header, "goals", i, Marker.CUBE, color, 0.85)
             cube.pose = goal.pose
             cube.scale.x = cube.scale.y = cube.scale.z = edge
@@ -105,7 +105,7 @@ class VisualizationNode:
             label.pose.position.x, label.pose.position.y = goal.pose.position.x, goal.pose.position.y
             label.pose.position.z = goal.pose.position.z + edge / 2.0 + 0.06
             label.pose.orientation.w = 1.0
-            label.scale.z = self.params["label_height"]
+            label.scale.z = self.params.label_height
             label.text = "%s  p=%s" % (goal.id, "?" if np.isnan(prob) else "%.2f" % prob)
             targets = _marker(header, "targets", i, Marker.SPHERE_LIST, color, 1.0)
             targets.pose.orientation.w = 1.0
@@ -117,25 +117,25 @@ class VisualizationNode:
     def velocity_markers(self, pose_msg, position, t):
         p = self.params
         markers = []
-        for i, spec in enumerate(p["velocities"]):
-            stamp, v = self.velocities.get(spec["name"], (None, None))
-            arrow = _marker(pose_msg.header, "velocities", i, Marker.ARROW, spec["color"], 1.0)
-            if v is None or abs(t - stamp) > p["stale"] or np.linalg.norm(v) < 1e-6:
+        for i, spec in enumerate(p.velocities):
+            stamp, v = self.velocities.get(spec.name, (None, None))
+            arrow = _marker(pose_msg.header, "velocities", i, Marker.ARROW, spec.color, 1.0)
+            if v is None or abs(t - stamp) > p.stale or np.linalg.norm(v) < 1e-6:
                 arrow.action = Marker.DELETE
             else:
-                start, end = arrow_points(position, v, p["arrow_seconds"])
+                start, end = arrow_points(position, v, p.arrow_seconds)
                 arrow.points = [Point(*start), Point(*end)]
                 arrow.pose.orientation.w = 1.0
-                arrow.scale.x, arrow.scale.y, arrow.scale.z = p["arrow_shaft"], 2 * p["arrow_shaft"], 0.02
-            label = _marker(pose_msg.header, "velocity_labels", i, Marker.TEXT_VIEW_FACING, spec["color"], 1.0)
+                arrow.scale.x, arrow.scale.y, arrow.scale.z = p.arrow_shaft, 2 * p.arrow_shaft, 0.02
+            label = _marker(pose_msg.header, "velocity_labels", i, Marker.TEXT_VIEW_FACING, spec.color, 1.0)
             if arrow.action == Marker.DELETE:
                 label.action = Marker.DELETE
             else:
                 # stacked by index, so the names of arrows that coincide stay readable
-                label.pose.position = Point(*(end + np.array([0.0, 0.0, (0.5 + i) * p["label_height"]])))
+                label.pose.position = Point(*(end + np.array([0.0, 0.0, (0.5 + i) * p.label_height])))
                 label.pose.orientation.w = 1.0
-                label.scale.z = 0.75 * p["label_height"]
-                label.text = spec["name"]
+                label.scale.z = 0.75 * p.label_height
+                label.text = spec.name
             markers += [arrow, label]
         return markers
 

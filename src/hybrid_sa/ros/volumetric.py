@@ -64,15 +64,15 @@ class VolumetricCA:
 
     def __init__(self, params, on_map, robot_description):
         self.params = params
-        v = params["volumetric"]
-        self.sampler = VolumetricSampler(c_scale=params["c_scale"], u_scale=params["u_scale"],
-                                         escape_inscribed=params["escape_inscribed"], **{k: v[k] for k in SAMPLER_KEYS})
+        v = params.volumetric
+        self.sampler = VolumetricSampler(c_scale=params.c_scale, u_scale=params.u_scale,
+                                         escape_inscribed=params.escape_inscribed, **{k: getattr(v, k) for k in SAMPLER_KEYS})
         self.on_map = on_map        # the node's rebuild (with its lock), called when a new 3D map came
         self.leaves = None
         self.goals = {}             # id -> (centre xy, bottom z, targets (K, 3))
         self.costmap = None         # Costmap3D the ticks use (swapped whole)
         self.problem = None         # why no command can be given with this map and these goals
-        self.arm, self.arm_problem = None, ("robot_description not read yet" if v["arm_check"] else None)
+        self.arm, self.arm_problem = None, ("robot_description not read yet" if v.arm_check else None)
         self.robot_description = robot_description   # () -> the URDF (the simulator sets it before its first cloud)
 
     @property
@@ -80,7 +80,7 @@ class VolumetricCA:
         return self.leaves is not None
 
     def on_leaves(self, msg):
-        if self.leaves is not None and self.params["first_map_only"]:
+        if self.leaves is not None and self.params.first_map_only:
             return
         try:
             leaves = cloud_to_leaves(msg)
@@ -93,12 +93,12 @@ class VolumetricCA:
     def load_arm(self):
         """The arm model from robot_description (the simulator sets it before its first cloud, so it is read
         with the first 3D map); a description that cannot be approximated makes every command zero."""
-        v = self.params["volumetric"]
+        v = self.params.volumetric
         try:
-            self.arm = ArmModel.from_urdf(self.robot_description(), v["arm_links"], v["tip_link"])
+            self.arm = ArmModel.from_urdf(self.robot_description(), v.arm_links, v.tip_link)
             self.arm_problem = None
             rospy.loginfo("CA volumetric: arm as %d spheres from robot_description (%s)", len(self.arm.sphere_radius),
-                          ", ".join(v["arm_links"]))
+                          ", ".join(v.arm_links))
         except ArmModelError as e:
             self.arm_problem = "the arm cannot be approximated from robot_description: %s" % e
             rospy.logerr("CA volumetric: %s; every command is zero", self.arm_problem)
@@ -110,8 +110,8 @@ class VolumetricCA:
 
     def build(self, squares):
         """The 3D cost for these clear squares (called by the node's rebuild, its lock held)."""
-        p, v = self.params, self.params["volumetric"]
-        if v["arm_check"] and self.arm is None:
+        p, v = self.params, self.params.volumetric
+        if v.arm_check and self.arm is None:
             self.load_arm()
         columns = []
         for center, side in squares:   # each square is bound to a held goal: its nearest one's bottom
@@ -120,8 +120,8 @@ class VolumetricCA:
                 columns.append(GoalColumn(np.asarray(center, float), float(side), bottom))
         start = time.monotonic()
         try:
-            cm = Costmap3D.from_leaves(*self.leaves, v["resolution"], v["min_z"], v["max_z"], p["inscribed_radius"],
-                                       p["inflation_radius"], p["cost_scaling_factor"], columns)
+            cm = Costmap3D.from_leaves(*self.leaves, v.resolution, v.min_z, v.max_z, p.inscribed_radius,
+                                       p.inflation_radius, p.cost_scaling_factor, columns)
         except MapError as e:
             self.costmap, self.problem = None, "3D map unusable: %s" % e
             rospy.logerr("CA volumetric: %s", self.problem)
@@ -169,9 +169,9 @@ class VolumetricCA:
             warn_throttled("ca_no_trajectory_3d", "CA volumetric: no safe trajectory from (%.3f, %.3f, %.3f) "
                            "(gripper cost %d, %d candidate(s) failed the arm check); stopping", x[0], x[1], x[2],
                            costmap.cost_at_xyz(*x[:, None])[0], int(evaluation.arm_checked))
-        return clamp_speed(evaluation.velocity, self.params["max_speed"])
+        return clamp_speed(evaluation.velocity, self.params.max_speed)
 
     def joint_velocity(self, jacobian, twist):
         """The simulator's tracking law (damped least squares, config/ur_control.yaml's arm values in ca.yaml)."""
-        v = self.params["volumetric"]
-        return dls_joint_velocity(jacobian, twist, v["damping"], v["singular_threshold"])
+        v = self.params.volumetric
+        return dls_joint_velocity(jacobian, twist, v.damping, v.singular_threshold)

@@ -115,7 +115,7 @@ class Robot:
         self.fingers = [joints[n][0] for n in FINGER_JOINTS]
         self.lower = np.array([joints[n][8] for n in ARM_JOINTS])
         self.upper = np.array([joints[n][9] for n in ARM_JOINTS])
-        self.max_joint_speed = np.array([joints[n][11] for n in ARM_JOINTS]) * params["joint_speed_fraction"]
+        self.max_joint_speed = np.array([joints[n][11] for n in ARM_JOINTS]) * params.joint_speed_fraction
         self.max_force = [joints[n][10] for n in ARM_JOINTS]
         self.finger_travel = joints[FINGER_JOINTS[0]][9]
         # every non-fixed joint is a degree of freedom of calculateJacobian, in index order
@@ -124,7 +124,7 @@ class Robot:
         self.gripper_link = self.link_index["gripper"]
         self.tool_link = self.link_index["tool0"]
         for link in self.fingers:
-            p.changeDynamics(self.id, link, lateralFriction=params["finger_friction"], physicsClientId=client)
+            p.changeDynamics(self.id, link, lateralFriction=params.finger_friction, physicsClientId=client)
         self.reference = None
 
     # -- state
@@ -161,7 +161,7 @@ class Robot:
             error = np.concatenate([position - x, orientation_error(_matrix(quat), DOWN)])
             if np.linalg.norm(error) < tolerance:
                 break
-            q = q + dls_joint_velocity(self._jacobian(), error, self.params["damping"], self.params["singular_threshold"])
+            q = q + dls_joint_velocity(self._jacobian(), error, self.params.damping, self.params.singular_threshold)
         else:
             raise ValueError("gripper position %s is out of the arm's reach" % np.array2string(position, precision=3))
         self.reference = np.array(position, dtype=float)
@@ -185,7 +185,7 @@ class Robot:
         x, quat = self.gripper_pose()
         if workspace is not None:
             v = clip_to_workspace(v, self.reference, workspace[0], workspace[1], dt)
-        max_lag = self.params["max_reference_error"]
+        max_lag = self.params.max_reference_error
         ahead = self.reference + v * dt
         free = np.linalg.norm(ahead - x) <= max(max_lag, np.linalg.norm(self.reference - x))
         if free:
@@ -194,13 +194,13 @@ class Robot:
         if np.linalg.norm(lag) > max_lag:            # pushed away: return at the bounded pull's speed
             lag *= max_lag / np.linalg.norm(lag)
         feedforward = v if free else np.zeros(3)
-        linear = feedforward + self.params["position_gain"] * lag
+        linear = feedforward + self.params.position_gain * lag
         if max_speed is not None:
             linear = clamp_speed(linear, max_speed)
         twist = np.concatenate([linear,
-                                self.params["orientation_gain"] * orientation_error(_matrix(quat), DOWN)])
+                                self.params.orientation_gain * orientation_error(_matrix(quat), DOWN)])
         q = self.joint_positions()[self.arm_columns]
-        qdot = dls_joint_velocity(self._jacobian(), twist, self.params["damping"], self.params["singular_threshold"])
+        qdot = dls_joint_velocity(self._jacobian(), twist, self.params.damping, self.params.singular_threshold)
         qdot = limit_joint_velocity(qdot, q, self.lower, self.upper, self.max_joint_speed, dt)
         p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=qdot,
                                     forces=self.max_force, physicsClientId=self.client)
@@ -212,11 +212,11 @@ class Robot:
         if reset:
             for j in self.fingers:
                 p.resetJointState(self.id, j, target, 0.0, physicsClientId=self.client)
-        force = self.params["finger_force"]
+        force = self.params.finger_force
         # finger a faces b and c together: twice their force keeps the grasp centred
         for j, f in zip(self.fingers, (2.0 * force, force, force)):
             p.setJointMotorControl2(self.id, j, p.POSITION_CONTROL, targetPosition=target, force=f,
-                                    maxVelocity=self.params["finger_speed"], physicsClientId=self.client)
+                                    maxVelocity=self.params.finger_speed, physicsClientId=self.client)
 
     def _set_arm(self, q):
         for j, qi in zip(self.arm, q):

@@ -87,10 +87,10 @@ class Scene:
             rgbaColors=[GOAL_RGBA, [1, 1, 1, 1]], visualFramePositions=[[0, 0, 0], [0, 0, side / 2.0 + 5e-4]],
             physicsClientId=self.client)
         collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
-        body = self._add(goal["id"], collision, visual, goal["position"], mass=self.params["cube_mass"])
+        body = self._add(goal["id"], collision, visual, goal["position"], mass=self.params.cube_mass)
         texture = p.loadTexture(tag_texture(int(goal["tag_id"])), physicsClientId=self.client)
         p.changeVisualShape(body, -1, shapeIndex=1, textureUniqueId=texture, physicsClientId=self.client)
-        p.changeDynamics(body, -1, lateralFriction=self.params["cube_friction"], physicsClientId=self.client)
+        p.changeDynamics(body, -1, lateralFriction=self.params.cube_friction, physicsClientId=self.client)
         self.start_poses[goal["id"]] = (np.asarray(goal["position"], float), np.array([0.0, 0.0, 0.0, 1.0]))
 
     def _add_obstacle(self, o):

@@ -2,7 +2,7 @@
 gripper velocity per control tick, contacts, the camera and autonomous picks. Deterministic: the
 same world and the same command sequence give the same trajectory (a fresh physics client per load).
 
-Obstacle mode (params["obstacles"], docs/architecture.md "Two protocols"): `blocking` (real
+Obstacle mode (params.obstacles, docs/architecture.md "Two protocols"): `blocking` (real
 physics: an obstacle stops the arm) or `ghost` (the thesis's protocol, 3.5: "results not affected by obstacles"): collisions
 between the robot's links and the world's obstacles are filtered out of the physics, and every
 overlap is still found geometrically (getClosestPoints at distance 0) and reported as a contact, so
@@ -28,10 +28,10 @@ class Simulation:
 
     def __init__(self, world, params, gui=False):
         self.params = params
-        self.dt = 1.0 / params["tick_rate"]
-        if params["obstacles"] not in OBSTACLE_MODES:
-            raise ValueError("obstacles: %r, expected one of %s" % (params["obstacles"], ", ".join(OBSTACLE_MODES)))
-        self.ghost = params["obstacles"] == "ghost"
+        self.dt = 1.0 / params.tick_rate
+        if params.obstacles not in OBSTACLE_MODES:
+            raise ValueError("obstacles: %r, expected one of %s" % (params.obstacles, ", ".join(OBSTACLE_MODES)))
+        self.ghost = params.obstacles == "ghost"
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         if gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=self.client)
@@ -45,9 +45,9 @@ class Simulation:
         c = self.client
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.params["substeps"], physicsClientId=c)
-        self.scene = Scene(c, self.world, self.params["objects"])
-        self.robot = Robot(c, self.params["arm"], visuals)
+        p.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.params.substeps, physicsClientId=c)
+        self.scene = Scene(c, self.world, self.params.objects)
+        self.robot = Robot(c, self.params.arm, visuals)
         self.camera = Camera(self.world["camera"])
         table = self.scene.bodies["table"]
         for link in ("world", "base_link", "shoulder_link"):   # the base stands on the table
@@ -81,21 +81,21 @@ class Simulation:
         self.robot.place(np.asarray(position, dtype=float))
 
     def start_position(self):
-        """The gripper's start of a trial: the world's robot.gripper_start, its z replaced by params["start_z"]
+        """The gripper's start of a trial: the world's robot.gripper_start, its z replaced by params.start_z
         when that is positive (the thesis's protocol: the gripper just above the table, 3.1)."""
         start = np.array(self.world["robot"]["gripper_start"], dtype=float)
-        if self.params["start_z"] > 0:
-            start[2] = self.params["start_z"]
+        if self.params.start_z > 0:
+            start[2] = self.params.start_z
         return start
 
     def tick(self, v):
         """One control tick with gripper velocity v (ignored while a pick runs); returns the velocity applied."""
         if self.pick is not None and self.pick.phase != "done":
             v = self._pick_velocity()
-            applied = self.robot.track(v, self.dt, max_speed=self.params["max_speed"])
+            applied = self.robot.track(v, self.dt, max_speed=self.params.max_speed)
         else:
-            applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace, self.params["max_speed"])
-        for _ in range(self.params["substeps"]):
+            applied = self.robot.track(np.asarray(v, dtype=float), self.dt, self.workspace, self.params.max_speed)
+        for _ in range(self.params.substeps):
             self.tick_physics()
         self.elapsed += self.dt
         if self.schedules:
@@ -139,7 +139,7 @@ class Simulation:
             return "non-finite target %s" % np.array2string(np.asarray(target, float), precision=3)
         if self.pick is not None and self.pick.phase != "done":
             return "a pick of %s is running" % self.pick.goal_id
-        self.pick = Pick(goal_id, np.asarray(target, float), self.scene.pose(goal_id)[0], self.params["pick"])
+        self.pick = Pick(goal_id, np.asarray(target, float), self.scene.pose(goal_id)[0], self.params.pick)
         self.held.add(goal_id)
         return None
 

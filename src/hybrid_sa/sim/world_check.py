@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.params import load_defaults, node_defaults
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.tags import tag_black_side
 from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey
@@ -333,9 +333,9 @@ def passages(world):
 @functools.lru_cache(maxsize=1)
 def _standalone():
     from hybrid_sa.sim.robot import Robot
-    params = load_defaults("ur_control")
+    params = node_defaults("ur_control")
     client = p.connect(p.DIRECT)
-    return client, Robot(client, params["arm"]), params
+    return client, Robot(client, params.arm), params
 
 
 def inspect_file(name, start_z=0.0):
@@ -345,7 +345,7 @@ def inspect_file(name, start_z=0.0):
     from hybrid_sa.sim.scene import Scene
     world = load_world(name)
     client, robot, params = _standalone()
-    scene = Scene(client, world, params["objects"])
+    scene = Scene(client, world, params.objects)
     try:
         start = np.array(world["robot"]["gripper_start"], float)
         if start_z > 0:
