@@ -12,7 +12,7 @@ import textwrap
 
 import yaml
 
-from hybrid_sa.protocol.param_schema import Group, List, MapOf, NO_DEFAULT, NODES, SCHEMAS
+from hybrid_sa.protocol.param_schema import Group, List, MapOf, NODES, SCHEMAS
 from hybrid_sa.protocol.params import config_path
 
 WIDTH = 116          # characters a line
@@ -118,7 +118,7 @@ def text(name):
     """config/<name>.yaml as the schema gives it."""
     schema = SCHEMAS[name]
     values = schema.defaults()
-    missing = [k for k, s in schema.fields.items() if k not in schema.optional and values.get(k, NO_DEFAULT) is NO_DEFAULT]
+    missing = [k for k in schema.fields if k not in schema.optional and k not in values]
     if missing:
         raise ValueError("%s: no default for %s" % (name, ", ".join(missing)))
     lines = heading(schema.meaning, 0) + heading(NOTE % name, 0) + block(schema, values, 0)

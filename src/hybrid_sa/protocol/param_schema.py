@@ -384,15 +384,15 @@ SCHEMAS = {
                                                       "(world == base_link)"),
         "goal_publishers": GOAL_PUBLISHERS(["goal_detector"]),
         "clear_margin": Real(0.0, 0.1, "m", "a ca/clear square is applied only inside the square around a held goal "
-                             "of half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal detector's "
-                             "squares (side = size + 2 of its clear_margin) fit; a square never frees an occupied "
-                             "region the goal's footprint does not explain", default=0.03),
-        "max_goal_size": Positive(1.0, "m", "a goals message with a larger (or negative, non-finite) size is ignored: a "
-                                  "goal as large as an obstacle would explain it (the cubes are 0.07, config/worlds)",
+                             "of half side size/sqrt(2) (an upright cube at any yaw) + this margin; the goal "
+                             "detector's squares (side = size + 2 of its clear_margin) fit; a square never frees an "
+                             "occupied region the goal's footprint does not explain", default=0.03),
+        "max_goal_size": Positive(1.0, "m", "a goals message with a larger (or negative, non-finite) size is ignored: "
+                                  "a goal as large as an obstacle would explain it (the cubes are 0.07, config/worlds)",
                                   default=0.10),
         "wait_for_goals": Flag("no costmap (and zero commands) until the goals (topic goals) have come and each goal's "
-                               "(x, y) lies in a ca/clear square: the first costmap is complete. false: the map and the "
-                               "squares so far suffice (a square is still applied only around a goal held from "
+                               "(x, y) lies in a ca/clear square: the first costmap is complete. false: the map and "
+                               "the squares so far suffice (a square is still applied only around a goal held from "
                                "`goals`: clear_margin)", default=True),
         "inscribed_radius": Real(0.0, 0.5, "m", "gripper radius in the plane (0.055: palm + fingers, config/robot) "
                                  "plus 1.5 cm for the grid (a point is up to res/sqrt(2) from its cell centre)",
@@ -421,8 +421,8 @@ SCHEMAS = {
             "resolution": Real(0.002, 0.1, "m", "3D cost voxel (the OctoMap's resolution)", default=0.01),
             "min_z": Real(None, None, "m", "z-range of the 3D map, lower end: the octomap's occupancy_min_z (the table "
                           "top below it)", default=0.02),
-            "max_z": Real(None, None, "m", "z-range of the 3D map, upper end: the octomap's occupancy_max_z (the parked "
-                          "gripper above it)", default=0.5),
+            "max_z": Real(None, None, "m", "z-range of the 3D map, upper end: the octomap's occupancy_max_z (the "
+                          "parked gripper above it)", default=0.5),
             "v_min": List(Real(-2.0, 0.0, "m/s"), 3, meaning="lower (v_x, v_y, v_z) of the sampled velocities",
                           default=[-0.2, -0.2, -0.2]),
             "v_max": List(Real(0.0, 2.0, "m/s"), 3, meaning="upper (v_x, v_y, v_z) of the sampled velocities",
@@ -459,13 +459,14 @@ SCHEMAS = {
         "goal_aware": Flag("true (arch:=hybrid_goal): among the safe candidates the SC's belief chooses the side of an "
                            "obstacle by the geodesic distance to the goal the user aims at (hybrid_sa.control."
                            "goal_aware, eq. G.1-G.6); false: the thesis's eq. 2.28 alone", default=False),
-        "belief_wait": Positive(5.0, "s", "wall time; goal_aware, lockstep: a tick waits this long for the sc/belief of "
-                                "the previous tick (published with it, on another connection), then uses the latest",
+        "belief_wait": Positive(5.0, "s", "wall time; goal_aware, lockstep: a tick waits this long for the sc/belief "
+                                "of the previous tick (published with it, on another connection), then uses the latest",
                                 default=0.2),
         "belief_max_age": Positive(10.0, "s", "goal_aware, free-run: an sc/belief older than this counts as none (no "
                                    "goal term)", default=0.5),
         "debug_markers": Flag("publish ca/trajectories (MarkerArray: surviving, discarded and chosen)", default=False),
-        "debug_marker_stride": Int(1, None, meaning="draw every n-th sampled trajectory (all of them is heavy for rviz)",
+        "debug_marker_stride": Int(1, None, meaning="draw every n-th sampled trajectory (all of them is heavy for "
+                                   "rviz)",
                                    default=4),
     }, meaning="Collision avoidance node (thesis 2.3; scripts/ca). Distances in metres, velocities in m/s, positions "
                "in base_link (== world). Values the thesis does not give were tuned on sim1's obstacle (tools: "
@@ -537,20 +538,22 @@ SCHEMAS = {
         "stale_command": Positive(5.0, "s", "sim time; free-run: a command older than this is replaced by zero",
                                   default=0.25),
         "max_speed": SPEED(0.5, "commands faster than this (or NaN/inf) are replaced by zero"),
-        "obstacles": Text("blocking: the world's obstacles stop the arm (real physics); ghost: the robot passes through "
-                          "them and every overlap of a robot link with one is still published on ur/contacts (thesis "
-                          "3.5; docs/architecture.md \"Two protocols\"). Goal cubes and the table are physical in both "
-                          "modes", ("blocking", "ghost"), default="blocking"),
+        "obstacles": Text("blocking: the world's obstacles stop the arm (real physics); ghost: the robot passes "
+                          "through them and every overlap of a robot link with one is still published on ur/contacts "
+                          "(thesis 3.5; docs/architecture.md \"Two protocols\"). Goal cubes and the table are "
+                          "physical in both modes", ("blocking", "ghost"), default="blocking"),
         "start_z": Either(Real(0.0, 0.0), Real(0.04, 0.8, "m"), unit="m", meaning="0, or 0.04..0.80: grasp-centre "
                           "height at each trial's start, replacing the z of the world's robot.gripper_start (0: keep "
-                          "it). Thesis protocol: 0.04, finger tips 2 cm above the table (\"just above the table\", 3.1)",
+                          "it). Thesis protocol: 0.04, finger tips 2 cm above the table (\"just above the table\", "
+                          "3.1)",
                           default=0.0),
         "wait_for": List(Text(), meaning="latched topics that must publish once before the control ticks start: every "
                          "node's readiness (sim.launch: /goals, /octomap/projected_map, and /ca/costmap, /sc/belief "
                          "when CA, SC run). After a ~reset to another world they must publish again (same world: no "
                          "wait)", default=[]),
-        "wait_timeout": Positive(3600.0, "s", "wall time; not all of them by then: the trial did not run (trial/not_run, "
-                                 "this node exits 1; hybrid_sa.protocol.readiness: sim time stands still meanwhile)",
+        "wait_timeout": Positive(3600.0, "s", "wall time; not all of them by then: the trial did not run "
+                                 "(trial/not_run, this node exits 1; hybrid_sa.protocol.readiness: sim time stands "
+                                 "still meanwhile)",
                                  default=60.0),
         "camera": Group({
             "start_frames": Int(0, 100, meaning="frames rendered and published (latched) with the gripper parked",
@@ -697,8 +700,8 @@ SCHEMAS = {
         "end_at_radius": Flag("false: reaching success_radius ends nothing, only the user does (3.6.1)", default=True),
         "pick_offset": Real(0.0, 0.5, "m", "target = centre of the cube's top face raised by this (world.goal_target)",
                             default=0.05),
-        "direction_change_deg": Real(0.0, 180.0, "deg", "a direction change of v_in: consecutive non-zero commands more "
-                                     "than this apart (below the 45 deg between the MYO's eight directions)",
+        "direction_change_deg": Real(0.0, 180.0, "deg", "a direction change of v_in: consecutive non-zero commands "
+                                     "more than this apart (below the 45 deg between the MYO's eight directions)",
                                      default=30.0),
         "contact_gap": Real(0.0, 10.0, "s", "a pair's contacts closer than this in time are one collision episode",
                             default=0.1),
@@ -788,17 +791,17 @@ SCHEMAS = {
             "-y": List(Text(), min_length=1, meaning="to the robot's right", default=["d", "right"]),
             "+z": List(Text(), min_length=1, meaning="up", default=["r", "page_up"]),
             "-z": List(Text(), min_length=1, meaning="down", default=["f", "page_down"]),
-            "pick": List(Text(), min_length=1, meaning="user/pick (std_msgs/Empty): the user's \"pick\"/\"done\" (trial "
-                         "supervisor, SC)", default=["p", "enter"]),
+            "pick": List(Text(), min_length=1, meaning="user/pick (std_msgs/Empty): the user's \"pick\"/\"done\" "
+                         "(trial supervisor, SC)", default=["p", "enter"]),
             "stop": List(Text(), min_length=1, meaning="all axes to zero", default=["space", "x"]),
             "quit": List(Text(), min_length=1, meaning="shuts the node down (Ctrl-C works too)", default=["q"])},
             meaning="key names per action: letters, space, enter, up, down, left, right, page_up, page_down, ..."),
         "tick_rate": TICK_RATE(60.0),
         "max_speed": SPEED(0.5, "a command above it (a misconfigured speed) is replaced by zero"),
-    }, meaning="Keyboard teleop (scripts/keyboard_teleop): a terminal's keys -> user/cmd_vel (base_link) and user/pick. "
-               "Run it in a terminal of its own (rosrun hybrid_sa keyboard_teleop) or from sim.launch input:=keyboard "
-               "(output=\"screen\": it reads the launching terminal). Directions are those of a user standing behind "
-               "the robot: up/w away from the robot (+x), left/a to its left (+y)."),
+    }, meaning="Keyboard teleop (scripts/keyboard_teleop): a terminal's keys -> user/cmd_vel (base_link) and "
+               "user/pick. Run it in a terminal of its own (rosrun hybrid_sa keyboard_teleop) or from sim.launch "
+               "input:=keyboard (output=\"screen\": it reads the launching terminal). Directions are those of a "
+               "user standing behind the robot: up/w away from the robot (+x), left/a to its left (+y)."),
     "myo_control": Group({
         "threshold_deg": Real(0.0, 90.0, "deg", "gamma_t of eq. 3.10, per angle", default=15.0),
         "speed": Real(0.0, 2.0, "m/s", "v_o of eq. 3.10, per axis (a diagonal is v_o*sqrt(2) in the plane)",
@@ -818,8 +821,8 @@ SCHEMAS = {
                            "imu_replay sends \"myo\"): another frame is another IMU, whose orientation axis_map does "
                            "not describe", default=["myo", "myo_raw"]),
     }, meaning="MYO control node (thesis 3.3, eq. 3.7-3.11): orientation of the armband -> user/cmd_vel. Inputs: "
-               "myo/imu (sensor_msgs/Imu, only .orientation is used) and myo/gesture (std_msgs/String, the pose name as "
-               "ros_myo's myo_raw/myo_gest_str publishes it: REST, FIST, WAVE_IN, WAVE_OUT, FINGERS_SPREAD, "
+               "myo/imu (sensor_msgs/Imu, only .orientation is used) and myo/gesture (std_msgs/String, the pose name "
+               "as ros_myo's myo_raw/myo_gest_str publishes it: REST, FIST, WAVE_IN, WAVE_OUT, FINGERS_SPREAD, "
                "THUMB_TO_PINKY, UNKNOWN; DOUBLE_TAP is accepted too, THUMB_TO_PINKY is the same firmware pose, the "
                "SDK's double tap). With ros_myo: remap myo/imu:=/myo_raw/myo_imu and "
                "myo/gesture:=/myo_raw/myo_gest_str."),
@@ -846,7 +849,8 @@ SCHEMAS = {
                                 "in its own reference frame (roll, pitch, yaw)", default=[0.0, 0.0, 30.0]),
     }, meaning="Simulated operator node (scripts/sim_operator; hybrid_sa.inputs.sim_operator): publishes myo/imu "
                "(sensor_msgs/Imu, orientation only) and myo/gesture (std_msgs/String) as a MYO driver would, from a "
-               "model of a person watching the gripper (ur/gripper_pose) and the goal. sim.launch operator:=<profile>."),
+               "model of a person watching the gripper (ur/gripper_pose) and the goal. sim.launch "
+               "operator:=<profile>."),
     "study": Group({
         "version": Int(1, None, meaning="the study folder format this runner writes"),
         "participant_pattern": Text("a regular expression a participant id must match"),

@@ -402,7 +402,7 @@ class URControlNode:
     def wait_for_topics(self, counts_before):
         topics = self.params.wait_for
         deadline = time.monotonic() + self.params.wait_timeout
-        waited = topics + [sub.resolved_name + "'s publishers" for sub in self.answering()]
+        waited = list(topics) + [sub.resolved_name + "'s publishers" for sub in self.answering()]
         rospy.loginfo("ur_control: waiting for %s", ", ".join(waited))
 
         def missing():
