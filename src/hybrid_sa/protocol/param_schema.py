@@ -15,11 +15,11 @@ meaningful, not what the thesis used, so values a researcher might try (a slower
 allowed.
 """
 import abc
+import collections.abc
 import copy
 import keyword
 import math
 import numbers
-import types
 
 NO_DEFAULT = object()   # a spec without a default: an optional key, a data file's (study, operator profiles)
 
@@ -75,11 +75,37 @@ class Params:
         return thaw(self)
 
 
+class ReadOnlyMap(collections.abc.Mapping):
+    """A read-only map of names to values (the SC's profiles, the keyboard's bindings): m["+x"]."""
+    __slots__ = ("_items",)
+
+    def __init__(self, items):
+        object.__setattr__(self, "_items", dict(items))
+
+    def __getitem__(self, key):
+        return self._items[key]
+
+    def __iter__(self):
+        return iter(self._items)
+
+    def __len__(self):
+        return len(self._items)
+
+    def __setattr__(self, key, value):
+        raise AttributeError("parameters are read-only: %s" % key)
+
+    def __repr__(self):
+        return "ReadOnlyMap(%r)" % self._items
+
+    def __reduce__(self):
+        return ReadOnlyMap, (self._items,)
+
+
 def thaw(value):
-    """A frozen value (Params, read-only mapping, tuple) as plain dicts and lists."""
+    """A frozen value (Params, ReadOnlyMap, tuple) as plain dicts and lists."""
     if isinstance(value, Params):
         value = object.__getattribute__(value, "_values")
-    if isinstance(value, (dict, types.MappingProxyType)):
+    if isinstance(value, (dict, ReadOnlyMap)):
         return {k: thaw(v) for k, v in value.items()}
     if isinstance(value, tuple):
         return [thaw(v) for v in value]
@@ -227,7 +253,7 @@ def _names(keys):
 class Group(Spec):
     """A dict with these keys (all required but `optional`); unknown keys are problems. Its default is its
     fields' defaults; `sections`: {key: a heading the YAML shows above it}. A node reads a Params (a
-    read-only mapping when its keys are no names, as the keyboard's "+x")."""
+    ReadOnlyMap when its keys are no names, as the keyboard's "+x")."""
 
     def __init__(self, fields, optional=(), meaning="", sections=None):
         super().__init__(meaning)
@@ -239,7 +265,7 @@ class Group(Spec):
 
     def freeze(self, value):
         values = {k: self.fields[k].freeze(v) for k, v in value.items()}
-        return Params(values) if _names(values) else types.MappingProxyType(values)
+        return Params(values) if _names(values) else ReadOnlyMap(values)
 
     def problems(self, key, value):
         prefix = key + "." if key else ""
@@ -262,15 +288,14 @@ class Group(Spec):
 
 
 class MapOf(Spec):
-    """A dict of any string keys whose values follow one spec (e.g. sc's profiles); a node reads a
-    read-only mapping."""
+    """A dict of any string keys whose values follow one spec (e.g. sc's profiles); a node reads a ReadOnlyMap."""
 
     def __init__(self, value, meaning="", default=NO_DEFAULT):
         super().__init__(meaning, "", default)
         self.value = value
 
     def freeze(self, value):
-        return types.MappingProxyType({k: self.value.freeze(v) for k, v in value.items()})
+        return ReadOnlyMap({k: self.value.freeze(v) for k, v in value.items()})
 
     def problems(self, key, value):
         if not isinstance(value, dict):
