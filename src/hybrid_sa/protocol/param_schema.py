@@ -6,7 +6,7 @@ gives a node its validated parameters as a frozen Params (p.max_speed, p.arm.dam
 
 Decisions: the schema holds the default too, and the shipped config/<node>.yaml (what roslaunch loads, and
 the defaults of a node started by hand) is generated from it (hybrid_sa.protocol.config_yaml, `make
-config`; a unit test checks that the shipped files are what the schemas give): one place says what a key
+params`; a unit test checks that the shipped files are what the schemas give): one place says what a key
 is, its value and why, and the YAML still shows both to whoever opens it, rather than holding the values
 alone beside a schema that must be kept in step by hand. config/study.yaml is no node's: the study's
 definition, written by hand and checked by its schema here. An int is accepted where a float is expected
@@ -60,7 +60,7 @@ class Params:
     def __repr__(self):
         return "Params(%s)" % ", ".join("%s=%r" % kv for kv in self._values.items())
 
-    def __reduce__(self):   # pickling (the sweep's worker pools)
+    def __reduce__(self):   # copy and pickle (its __setattr__ refuses)
         return Params, (self._values,)
 
     def replace(self, **changes):

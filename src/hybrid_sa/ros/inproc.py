@@ -40,7 +40,7 @@ from hybrid_sa.ros.tick import keep_freed_heap
 from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
 from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description, SimulatorStage
 
-NODES = ("ur_control", "octomap", "goal_detector", "sim_input", "sc", "ca", "blend", "trial_supervisor")   # with stages
+STAGED = ("ur_control", "octomap", "goal_detector", "sim_input", "sc", "ca", "blend", "trial_supervisor")   # the nodes it has stages for
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
 
 
@@ -98,7 +98,7 @@ class LaunchGraph:
 def supported(graph):
     """The launch's validated parameters per node; EngineUnsupported unless it runs only nodes this engine has
     stages for, with a simulated user, in lockstep, on a map built once; ValueError for a bad parameter."""
-    others = sorted(set(graph.nodes) - set(NODES))
+    others = sorted(set(graph.nodes) - set(STAGED))
     if others:
         raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
                                 % ", ".join(others))
