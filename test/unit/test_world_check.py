@@ -6,6 +6,7 @@ import pytest
 
 from hybrid_sa.sim import world_check as wc
 from hybrid_sa.campaigns.suite import Trial
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.protocol.trial import trial_specs
 from hybrid_sa.protocol.world import available_worlds, world_stem
 from world_variants import REFUSED, variant
@@ -57,7 +58,7 @@ def test_camera_inside_an_obstacle_unknown_tag_and_overlapping_goals_are_refused
     found = {n: wc.inspect_file(variant(n, str(tmp_path), f)).errors
              for n, f in (("pillar", pillar), ("tag9", tag9), ("twins", twins), ("park", unreachable_park))}
     assert found["pillar"][0][0] == "obstacles[2]" and "within camera.near" in found["pillar"][0][1]
-    assert found["tag9"] == [("goals[1].tag_id", "tag 9 named box1 is not in config/tags.yaml standalone_tags "
+    assert found["tag9"] == [("goals[1].tag_id", "tag 9 named box1 is not in config/goal_detector.yaml standalone_tags "
                                                  "(the goal detector looks for: 0 box0, 1 box1)")]
     assert found["twins"][0][0] == "goals[1]" and "overlaps goals[0] (box0) by 40 mm" in found["twins"][0][1]
     assert [f for f, _ in found["park"]] == ["robot.park"]
@@ -93,6 +94,6 @@ def test_a_world_path_names_trials_by_its_stem():
     assert world_stem("/home/u/my worlds/x.yaml") == "x" and world_stem("sim3") == "sim3"
     trial = Trial("sim3", "/home/u/worlds/x.yaml", "hybrid", "sim_tick", "box0", 0, "not_attracted")
     assert trial.trial_id == "sim3-x-hybrid-box0-e+0"
-    p = {"trials": "", "trial_name": "", "world": "/home/u/worlds/x.yaml", "arch": "hybrid", "input": "sim_tick",
-         "goal": "box1", "error_index": -1}
+    p = node_defaults("trial_supervisor", trials="", trial_name="", world="/home/u/worlds/x.yaml", arch="hybrid",
+                      input="sim_tick", goal="box1", error_index=-1)
     assert trial_specs(p) == [("x_hybrid_sim_tick_box1_-1", "box1", -1)]

@@ -1,8 +1,11 @@
-"""Parameter defaults: the YAML files under config/ are the one documented place for them."""
+"""The package's files (config/, found the ROS way) and the nodes' parameter defaults (config/<node>.yaml,
+generated from hybrid_sa.protocol.param_schema)."""
 import copy
 import os
 
 import yaml
+
+from hybrid_sa.protocol.param_schema import read
 
 PACKAGE = "hybrid_sa"
 
@@ -21,7 +24,7 @@ def package_dir():
             return rospkg.RosPack().get_path(PACKAGE)
         except rospkg.ResourceNotFound:
             pass
-    checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+    checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
     if os.path.exists(os.path.join(checkout, "package.xml")):
         return checkout
     raise RuntimeError("%s: the package is on no ROS_PACKAGE_PATH (source the setup.bash of its devel or "
@@ -46,6 +49,12 @@ def load_yaml(path):
 def load_defaults(name):
     """Defaults of config/<name>.yaml."""
     return load_yaml(config_path(name + ".yaml"))
+
+
+def node_defaults(name, **overrides):
+    """Node `name`'s defaults with these keys replaced, as the node reads them (param_schema.read): for the
+    parts of a node built without ROS (the in-process engine's, the tests')."""
+    return read(name, merge(load_defaults(name), overrides))
 
 
 def merge(defaults, overrides):
