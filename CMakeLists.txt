@@ -8,7 +8,7 @@ catkin_python_setup()
 
 add_message_files(FILES
   Goal.msg GoalArray.msg GoalBelief.msg BlendWeights.msg ClearRegion.msg
-  PickRequest.msg PickResult.msg Contact.msg TrialResult.msg TrialTick.msg TickTiming.msg)
+  PickRequest.msg PickResult.msg Contact.msg TrialResult.msg TrialTick.msg TickTiming.msg NodeStatus.msg)
 add_service_files(FILES ResetWorld.srv StartTrial.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 

@@ -65,3 +65,43 @@ def render_area(image):
 def pixel_std(image):
     """Standard deviation of the pixel values: about 0 for a blank (uniform) image."""
     return float(np.asarray(image, dtype=float).std())
+
+
+# The nodes whose status codes (hybrid_sa/NodeStatus on <node>/status, relative names) rviz shows.
+STATUS_NODES = ("ur_control", "octomap", "goal_detector", "sc", "ca", "blend")
+
+
+class StatusBoard:
+    """The nodes' status codes for rviz: a line per node whose latest code is not OK, and for `hold` seconds
+    (of the statuses' stamps) one that was not OK and is again (a refused message, a single late tick: else
+    gone before anyone could read it). Time going back (a bag looped, a reset) forgets the ended ones."""
+
+    def __init__(self, hold=2.0):
+        self.hold = hold
+        self.current = {}   # node -> (code, name, detail, t)
+        self.ended = {}     # node -> (name, detail, t of the OK that ended it)
+
+    def update(self, node, code, name, detail, t):
+        previous = self.current.get(node)
+        if previous is not None and t < previous[3]:
+            self.ended.clear()
+        if code == 0 and previous is not None and previous[0] != 0:
+            self.ended[node] = (previous[1], previous[2], t)
+        elif code != 0:
+            self.ended.pop(node, None)
+        self.current[node] = (code, name, detail, t)
+
+    def lines(self, t):
+        """'node: NAME' per node not OK now, or not OK until less than hold ago ('node: NAME (ended)')."""
+        out = []
+        for node in sorted(set(self.current) | set(self.ended), key=_status_order):
+            code, name, _detail, _t = self.current.get(node, (0, "OK", "", t))
+            if code != 0:
+                out.append("%s: %s" % (node, name))
+            elif node in self.ended and 0 <= t - self.ended[node][2] < self.hold:
+                out.append("%s: %s (ended)" % (node, self.ended[node][0]))
+        return out
+
+
+def _status_order(node):
+    return (STATUS_NODES.index(node) if node in STATUS_NODES else len(STATUS_NODES), node)

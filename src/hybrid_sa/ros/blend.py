@@ -20,7 +20,9 @@ from hybrid_sa.msg import BlendWeights
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import ZeroedCommands
 from hybrid_sa.ros.params import check_timeout_order, node_params
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
+from hybrid_sa.protocol.status import BlendStatus as BS, Status
 from hybrid_sa.protocol.tick_protocol import BlendWatchdog
 from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 
@@ -31,13 +33,15 @@ USER = INPUTS[2]
 class BlendStage:
     """The blend's logic without its transport: the watchdog's bookkeeping (inputs, pose ticks, zeros) and
     one tick's output; called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike.
-    Each output is (blend/cmd_vel TwistStamped, blend/weights BlendWeights). The caller serialises calls."""
+    Each output is (blend/cmd_vel TwistStamped, blend/weights BlendWeights). The caller serialises calls.
+    `status` (BlendStatus) settles per output."""
 
     def __init__(self, params, lockstep):
         self.params = p = params
         self.input_frames = set(p["input_frames"])
         self.watchdog = BlendWatchdog(INPUTS, USER, lockstep, p["timeout"], p["dead_grace"], p["user_timeout"])
-        self.zeroed = ZeroedCommands("blend")
+        self.status = Status(BS)
+        self.zeroed = ZeroedCommands("blend", self.status)
 
     def on_input(self, topic, stamp):
         if self.watchdog.on_input(topic, stamp):
@@ -49,17 +53,18 @@ class BlendStage:
         for zero in self.watchdog.expire():
             out.append(self.zero_output(zero.stamp))
             self.log_zero(zero)
+            self.status.settle(zero.stamp)
         return out
 
     def log_zero(self, zero):
         names = ", ".join(zero.missing) or "synchronised inputs"
         if zero.cause == "paused":   # a paused user, not a dead SC or CA
-            self.zeroed.zero("no " + names, "tick %.3f, none within %.2f s: user paused?", zero.stamp.to_sec(),
+            self.zeroed.zero(BS.USER_PAUSED, "no " + names, "tick %.3f, none within %.2f s: user paused?", zero.stamp.to_sec(),
                              self.params["user_timeout"])
         elif zero.cause == "dead":   # caused by the inputs, so a second dead node is not silenced by the first
-            self.zeroed.zero(names + " not arriving", "every tick until it is back", error=True)
+            self.zeroed.zero(BS.INPUT_DEAD, names + " not arriving", "every tick until it is back", error=True)
         else:
-            self.zeroed.zero("no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
+            self.zeroed.zero(BS.INPUT_LATE, "no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
                              zero.stamp.to_sec(), self.params["timeout"], error=True)
 
     def tick(self, stamp, sc, ca, user):
@@ -67,24 +72,25 @@ class BlendStage:
         if not self.watchdog.answer(stamp):
             return None
         mixed = self.mix(sc, ca, user)
+        self.status.settle(stamp)
         return self.zero_output(stamp) if mixed is None else self.output(stamp, *mixed)
 
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
         if ca is None:
-            self.zeroed.zero("no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params["timeout"],
+            self.zeroed.zero(BS.NO_CA_COMMAND, "no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params["timeout"],
                              error=True)
             return None
         v = {}
         for topic, msg in zip(INPUTS, (sc, ca, user)):
             v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
             if msg is not None and frame_problem(msg.header.frame_id, self.input_frames):
-                self.zeroed.zero("rejected the frame of " + topic, "%s", frame_problem(msg.header.frame_id,
+                self.zeroed.zero(BS.INPUT_FRAME_REJECTED, "rejected the frame of " + topic, "%s", frame_problem(msg.header.frame_id,
                                                                                        self.input_frames))
                 return None
             problem = velocity_problem(v[topic], self.params["max_speed"])
             if problem:
-                self.zeroed.zero("rejected " + topic, "%s", problem)
+                self.zeroed.zero(BS.INPUT_REJECTED, "rejected " + topic, "%s", problem)
                 return None
         p = self.params
         alpha = intervention_angle(v["user/cmd_vel"], v["ca/cmd_vel"], p["stop_angle"])
@@ -110,6 +116,7 @@ class BlendNode:
         check_timeout_order("blend", p, {"sc": rospy.resolve_name("sc")})
         lockstep = lockstep_enabled()
         self.stage = BlendStage(p, lockstep)
+        self.status = StatusPublisher("blend", self.stage.status)
         self.lock = threading.Lock()   # serialises the stage's calls and the publishing of a tick
         self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
         self.weights_pub = tick_publisher("blend/weights", BlendWeights)

@@ -31,12 +31,14 @@ from hybrid_sa.perception.live_map import map_age_problem, MapHandover
 from hybrid_sa.msg import ClearRegion, GoalArray, GoalBelief
 from hybrid_sa.ros.goal_aware import GoalAwareMode
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, twist_to_array, vector_to_array
-from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
+from hybrid_sa.ros.log import warn_status, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders, caller_id
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.ros.tick import keep_freed_heap, lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
 from hybrid_sa.ros.volumetric import VolumetricCA
+from hybrid_sa.protocol.status import CAStatus as CA, Status
 from hybrid_sa.protocol.validation import clamp_speed, frame_problem, velocity_problem
 
 SAMPLER_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale", "escape_inscribed")
@@ -60,7 +62,8 @@ class CollisionAvoidanceStage:
     """The CA's logic without its transport: the costmap from map, goals and clear squares, and v_ca per
     tick (command()); called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike.
     publish_costmap(OccupancyGrid) and publish_markers(MarkerArray) (None: no debug markers) hand out
-    what the node publishes; robot_description() gives the URDF (volumetric arm check)."""
+    what the node publishes; robot_description() gives the URDF (volumetric arm check). `status`: its
+    hybrid_sa.protocol.status.CAStatus, settled per tick (command()), set by each refused message."""
 
     def __init__(self, params, lockstep, publish_costmap, publish_markers=None, robot_description=lambda: "",
                  stop=lambda: False, map_taken=lambda header: None):
@@ -74,10 +77,12 @@ class CollisionAvoidanceStage:
         self.costmap = None         # inflated map the ticks use (swapped whole, read without the lock)
         self.publish_costmap, self.publish_markers = publish_costmap, publish_markers
         self.map_taken = map_taken   # a live map is in the handover (the graph's lockstep waits for it: MapAcks)
-        self.goal_aware = GoalAwareMode(p, self.sampler, lockstep, stop) if p["goal_aware"] else None   # eq. G.1-G.6
-        self.zeroed = ZeroedCommands("CA")
+        self.status = Status(CA)
+        self.goal_aware = (GoalAwareMode(p, self.sampler, lockstep, stop, self.status) if p["goal_aware"]
+                           else None)   # eq. G.1-G.6
+        self.zeroed = ZeroedCommands("CA", self.status)
         # ca_mode volumetric (hybrid_sa.ros.volumetric): 3D cost and arm check, joint_states per tick
-        self.volumetric = (VolumetricCA(p, self.on_volumetric_map, robot_description)
+        self.volumetric = (VolumetricCA(p, self.on_volumetric_map, robot_description, self.status)
                            if p["ca_mode"] == "volumetric" else None)
 
     def on_map(self, msg):
@@ -85,7 +90,7 @@ class CollisionAvoidanceStage:
             return
         problem = grid_problem(msg) or self.frame_problem(msg.header.frame_id)
         if problem:
-            warn_throttled("ca_bad_map", "CA: ignoring octomap/projected_map (%s)", problem)
+            warn_status(self.status, CA.REFUSED_MAP, "ca_bad_map", "CA: ignoring octomap/projected_map (%s)", problem)
             return
         info = msg.info
         grid, resolution, origin = occupancy_grid_to_array(msg)
@@ -95,7 +100,7 @@ class CollisionAvoidanceStage:
             with self.lock:
                 taken = self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
             if not taken:
-                warn_throttled("ca_old_map", "CA: ignoring octomap/projected_map stamped %.3f: out of order (a newer "
+                warn_status(self.status, CA.MAP_OUT_OF_ORDER, "ca_old_map", "CA: ignoring octomap/projected_map stamped %.3f: out of order (a newer "
                                "map, %.3f, came first)", msg.header.stamp.to_sec(), self.handover.newest)
                 return
             self.map_taken(msg.header)
@@ -120,8 +125,8 @@ class CollisionAvoidanceStage:
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
         if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
                               for xy, size in goals.values()):
-            warn_throttled("ca_bad_goals", "CA: ignoring goals (%s)", problem or "non-finite position, or a size "
-                           "outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
+            warn_status(self.status, CA.REFUSED_GOALS, "ca_bad_goals", "CA: ignoring goals (%s)", problem
+                        or "non-finite position, or a size outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
             return
         with self.lock:
             if self.volumetric is not None:
@@ -138,7 +143,8 @@ class CollisionAvoidanceStage:
         if not np.all(np.isfinite(center)) or not (np.isfinite(msg.side) and msg.side > 0):
             problem = "centre %s, side %r" % (np.array2string(center, precision=3), msg.side)
         if problem:
-            warn_throttled("ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)", sender, problem)
+            warn_status(self.status, CA.REFUSED_CLEAR, "ca_bad_clear " + sender, "CA: ignoring ca/clear from %s (%s)",
+                        sender, problem)
             return
         with self.lock:
             applied, goal_id = self.clearing.offer(center, msg.side)
@@ -146,10 +152,10 @@ class CollisionAvoidanceStage:
             if applied:
                 self.rebuild()
         if goal_id is None:
-            warn_throttled("ca_unbound_clear " + sender, "CA: not applying ca/clear from %s: the %.3f m square at "
-                           "(%.3f, %.3f) lies around no held goal (%s; limit: footprint + clear_margin %.3f m)",
-                           sender, msg.side, center[0], center[1],
-                           "goals %s" % sorted(goals) if goals is not None else "no goals yet", self.clearing.margin)
+            warn_status(self.status, CA.REFUSED_CLEAR, "ca_unbound_clear " + sender, "CA: not applying ca/clear from "
+                        "%s: the %.3f m square at (%.3f, %.3f) lies around no held goal (%s; limit: footprint + "
+                        "clear_margin %.3f m)", sender, msg.side, center[0], center[1],
+                        "goals %s" % sorted(goals) if goals is not None else "no goals yet", self.clearing.margin)
 
     def reset(self):
         with self.lock:
@@ -192,8 +198,10 @@ class CollisionAvoidanceStage:
         free, kept = self.clearing.free_mask(cm.costs == LETHAL, cm.cell_centers(), cm.resolution)
         cm.costs[free] = FREE_SPACE
         if kept:
+            self.status.set(CA.LETHAL_KEPT, "CA: %d lethal cell(s) inside the clear squares kept", kept)
             rospy.logwarn("CA: %d lethal cell(s) inside the clear squares kept: an occupied region reaching beyond "
-                          "its goal's footprint (an obstacle under or beside a goal) is never freed", kept)
+                          "its goal's footprint (an obstacle under or beside a goal) is never freed [%s]", kept,
+                          CA.LETHAL_KEPT.name)
         p = self.params
         costmap = cm.inflate(p["inscribed_radius"], p["inflation_radius"], p["cost_scaling_factor"])
         if self.goal_aware is not None:
@@ -215,26 +223,33 @@ class CollisionAvoidanceStage:
         return array_to_twist(self.command(pose, cmd, stamp, joint_state), stamp, self.params["frame_id"])
 
     def command(self, pose, cmd, stamp, joint_state=None):
-        """v_ca (3,) for this tick's pose and input; zero where safety is in doubt."""
+        """v_ca (3,) for this tick's pose and input; zero where safety is in doubt. The tick's code settles in
+        `status` (what decide() noted, else OK)."""
+        v_ca = self.decide(pose, cmd, stamp, joint_state)
+        self.status.settle(stamp)
+        return v_ca
+
+    def decide(self, pose, cmd, stamp, joint_state=None):
+        """command()'s decision."""
         if cmd is None:
-            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero(CA.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
             return np.zeros(3)
         v_in = twist_to_array(cmd)
         x = pose_to_position(pose)
         problem = velocity_problem(v_in, self.params["max_speed"])
         if problem:
-            self.zeroed.zero("rejected the input command", "%s", problem)
+            self.zeroed.zero(CA.INPUT_REJECTED, "rejected the input command", "%s", problem)
             return np.zeros(3)
         problem = (None if np.all(np.isfinite(x)) else "non-finite gripper position") \
             or self.frame_problem(pose.header.frame_id) or self.frame_problem(cmd.header.frame_id)
         if problem:
-            self.zeroed.zero("rejected this tick's pose/command", "%s", problem)
+            self.zeroed.zero(CA.TICK_REJECTED, "rejected this tick's pose/command", "%s", problem)
             return np.zeros(3)
         costmap = self.costmap
         if costmap is None:
             with self.lock:
                 missing = self.waiting_for()
-            self.zeroed.zero("no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
+            self.zeroed.zero(CA.NO_MAP, "no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
                              missing)
             return np.zeros(3)
         if not self.params["first_map_only"]:   # a live map (map:=live) is only as good as it is recent
@@ -242,7 +257,7 @@ class CollisionAvoidanceStage:
             costmap = self.costmap
             problem = map_age_problem(stamp.to_sec(), self.static[1].stamp.to_sec(), self.params["max_map_age"])
             if problem:
-                self.zeroed.zero("stale map", "%s", problem)
+                self.zeroed.zero(CA.STALE_MAP, "stale map", "%s", problem)
                 return np.zeros(3)
         if self.volumetric is not None:
             rechoose = None if self.goal_aware is None else functools.partial(self.goal_aware.choose, costmap,
@@ -252,8 +267,9 @@ class CollisionAvoidanceStage:
         if self.goal_aware is not None:
             evaluation = self.goal_aware.choose(costmap, evaluation, stamp)
         if evaluation.best < 0 and np.any(v_in[:2]):
-            warn_throttled("ca_no_trajectory", "CA: no safe trajectory from (%.3f, %.3f) (cell cost %d); stopping "
-                           "in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0])
+            warn_status(self.status, CA.NO_SAFE_TRAJECTORY, "ca_no_trajectory", "CA: no safe trajectory from "
+                        "(%.3f, %.3f) (cell cost %d); stopping in the plane", x[0], x[1], costmap.cost_at([x[:2]])[0],
+                        how="note")
         if self.publish_markers is not None:
             self.publish_markers(self.markers(evaluation, x[2], pose.header.stamp))
         # a sampled (v_x, v_y) with v_in's z can be faster than v_in: kept below the limits downstream
@@ -293,7 +309,8 @@ class CollisionAvoidanceNode:
         self.stage = stage = CollisionAvoidanceStage(
             p, lockstep_enabled(), self.publish_costmap, marker_pub.publish if marker_pub else None,
             lambda: rospy.get_param("robot_description", ""), rospy.is_shutdown, taken_pub.publish)
-        self.senders = AllowedSenders("CA", p["goal_publishers"])
+        self.senders = AllowedSenders("CA", p["goal_publishers"], status=(stage.status, CA.REFUSED_SENDER))
+        self.status = StatusPublisher("ca", stage.status)
         rospy.Subscriber("octomap/projected_map", OccupancyGrid, stage.on_map, queue_size=1)
         rospy.Subscriber("ca/clear", ClearRegion, self.on_clear, queue_size=100)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)

@@ -13,17 +13,19 @@ import threading
 import rospy
 
 from hybrid_sa.control.goal_aware import GoalAwareAvoidance
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_status
+from hybrid_sa.protocol.status import CAStatus as CA, Status
 
 BELIEFS_KEPT = 120   # 2 s at 60 Hz
 
 
 class GoalAwareMode:
     """Belief by tick (on_belief: the node's sc/belief subscription) and the eq. G.1 fields of the current
-    costmap; `stop` ends a wait for a belief."""
+    costmap; `stop` ends a wait for a belief; `status` the CA's (CAStatus)."""
 
-    def __init__(self, params, sampler, lockstep, stop=lambda: False):
+    def __init__(self, params, sampler, lockstep, stop=lambda: False, status=None):
         self.sampler = sampler
+        self.status = Status(CA) if status is None else status
         self.wait = params["belief_wait"]
         self.max_age = rospy.Duration.from_sec(params["belief_max_age"])
         self.lockstep, self.stop = lockstep, stop
@@ -34,8 +36,8 @@ class GoalAwareMode:
 
     def on_belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
-            warn_throttled("ca_bad_belief", "CA: ignoring sc/belief (%d ids, %d probabilities)", len(msg.ids),
-                           len(msg.probabilities))
+            warn_status(self.status, CA.REFUSED_BELIEF, "ca_bad_belief", "CA: ignoring sc/belief (%d ids, %d "
+                        "probabilities)", len(msg.ids), len(msg.probabilities))
             return
         with self.cond:
             self.beliefs[msg.header.stamp] = dict(zip(msg.ids, msg.probabilities))
@@ -60,8 +62,9 @@ class GoalAwareMode:
             if self.lockstep and prev is not None and prev < stamp:
                 if self.cond.wait_for(lambda: prev in self.beliefs or self.stop(), self.wait):
                     return self.beliefs.get(prev)
-                warn_throttled("ca_belief_late", "CA: no sc/belief for tick %.4f within %.2f s; using the latest "
-                               "(this trial is no longer reproducible)", prev.to_sec(), self.wait)
+                warn_status(self.status, CA.BELIEF_LATE, "ca_belief_late", "CA: no sc/belief for tick %.4f within "
+                            "%.2f s; using the latest (this trial is no longer reproducible)", prev.to_sec(), self.wait,
+                            how="note")
             earlier = [s for s in self.beliefs if s < stamp and (self.lockstep or stamp - s <= self.max_age)]
             return self.beliefs[max(earlier)] if earlier else None
 

@@ -20,21 +20,25 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray
 from hybrid_sa.ros.conversions import make_pose
-from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import image_to_array
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.perception.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube_from_tag, depth_at,
                                 rgb_to_grey, tag_pose, yaw_quaternion)
+from hybrid_sa.protocol.status import GoalDetectorStatus as GD, Status
 from hybrid_sa.protocol.world import goal_target
 
 
 class GoalDetectorStage:
     """The goal detector's logic without its transport: frames read, their tags averaged (add_frame()) and the
-    goals decided (finish()); called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike."""
+    goals decided (finish()); called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike.
+    `status` (GoalDetectorStatus): OK with each frame averaged and the goals decided, else the cause."""
 
     def __init__(self, params):
         self.params = p = params
+        self.status = Status(GD)
         self.tags = {int(t["id"]): t for t in p["standalone_tags"]}
         self.detector = TagDetector(p["tag_family"], **p["detector"])
         self.averager = GoalAverager(p["standalone_tags"], p["average_frames"])
@@ -42,6 +46,7 @@ class GoalDetectorStage:
     def add_frame(self, frame, rotation, translation):
         """A frame of read_frame() with the camera's pose in the map frame; True when enough are averaged."""
         self.averager.add_frame(self.cubes(*frame, rotation, translation))
+        self.status.settle()
         return self.averager.done
 
     def read_frame(self, image, info, depth):
@@ -86,10 +91,10 @@ class GoalDetectorStage:
         was not seen (logged; the averaging starts over)."""
         missing = self.averager.missing()
         if missing:
-            err_throttled("goals_missing", "goal detector: no tag of %s in the first %d frames (ids %s); "
-                          "no goals published, trying the next %d frames", ", ".join(missing),
-                          self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
-                          self.averager.frames, period=5.0)
+            warn_status(self.status, GD.GOALS_MISSING, "goals_missing", "goal detector: no tag of %s in the first %d "
+                        "frames (ids %s); no goals published, trying the next %d frames", ", ".join(missing),
+                        self.averager.frames, [i for i, t in self.tags.items() if t["name"] in missing],
+                        self.averager.frames, period=5.0, error=True)
             self.averager.reset()
             return None
         p = self.params
@@ -107,6 +112,7 @@ class GoalDetectorStage:
             clears.append(clear)
             rospy.loginfo("goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg", name, tag_id,
                           centre[0], centre[1], centre[2], np.degrees(yaw))
+        self.status.set(GD.OK, stamp=stamp)
         return msg, clears
 
 
@@ -117,6 +123,7 @@ class GoalDetectorNode:
     def __init__(self):
         self.params = p = node_params("tags")
         self.stage = GoalDetectorStage(p)
+        self.status = StatusPublisher("goal_detector", self.stage.status)
         self.averager = self.stage.averager
         self.lock = threading.Lock()
         self.published = False
@@ -143,7 +150,7 @@ class GoalDetectorNode:
             try:
                 frame = self.stage.read_frame(image, info, depth)
             except ValueError as e:
-                warn_throttled("goals_bad_frame", "goal detector: frame dropped (%s)", e)
+                warn_status(self.stage.status, GD.BAD_FRAME, "goals_bad_frame", "goal detector: frame dropped (%s)", e)
                 return
             self.pending.append((image.header, frame))
 
@@ -157,7 +164,8 @@ class GoalDetectorNode:
                     continue
                 if self.pending:
                     header, frame = self.pending[0]
-                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector")
+                    transform = self.transforms.lookup(self.params["frame_id"], header, "goal detector",
+                                                       (self.stage.status, GD.WAITING_FOR_TRANSFORM))
                     if transform is None:
                         continue                   # keep the frame (the simulator's are latched, few)
                     self.pending.popleft()

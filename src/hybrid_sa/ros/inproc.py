@@ -28,6 +28,7 @@ import tf2_ros
 from hybrid_sa.protocol.param_schema import NODE_SCHEMAS, ParameterError, speed_order_problem, SPEED_ORDER, validate
 from hybrid_sa.protocol.params import load_defaults, merge, package_dir
 from hybrid_sa.protocol.readiness import DID_NOT_RUN, MEANING
+from hybrid_sa.protocol.status import URControlStatus
 from hybrid_sa.ros.blend import BlendStage
 from hybrid_sa.ros.ca import CollisionAvoidanceStage
 from hybrid_sa.ros.goal_detector import GoalDetectorStage
@@ -276,7 +277,7 @@ class Trials:
             return True
         command = msgs.get(self.command_topic)
         if command is None:   # the graph would wait lockstep_timeout, then step with zero
-            sim.zeroed.zero("no ur/cmd_vel for tick", "tick %.4f", t.to_sec())
+            sim.zeroed.zero(URControlStatus.COMMAND_TIMEOUT, "no ur/cmd_vel for tick", "tick %.4f", t.to_sec())
             v = [0.0, 0.0, 0.0]
         else:
             v = sim.velocity(command)

@@ -32,20 +32,33 @@ def err_throttled(key, msg, *args, period=2.0):
     return _throttled(rospy.logerr, key, period, msg, *args)
 
 
+def warn_status(status, code, key, msg, *args, period=2.0, error=False, how="set"):
+    """A rate-limited warning (error: an error) of `code`, its name last in the line, and the code in
+    `status`: how "set" (an event: a refused message), "note" (a warning of the decision under way) or
+    "outcome" (that decision's outcome: a drop). The status detail is the line (formatted on a change only), its
+    subject the throttle key (a cause: a new key of the same code is a change)."""
+    getattr(status, how)(code, msg, *args, subject=key)
+    return _throttled(rospy.logerr if error else rospy.logwarn, key, period, msg + " [%s]", *args, code.name)
+
+
 class ZeroedCommands:
     """Zero commands counted by cause, each cause logged under its own throttle key: one problem
-    (a dead node) cannot hide another (a bad frame) in the log (docs/architecture.md "Rules every node keeps")."""
+    (a dead node) cannot hide another (a bad frame) in the log (docs/architecture.md "Rules every node keeps").
+    Each zero is the outcome of the decision under way in `status` (hybrid_sa.protocol.status.Status), its
+    code given by the caller; the cause is its subject (a new cause of the same code is a change)."""
 
-    def __init__(self, node):
-        self.node = node
+    def __init__(self, node, status):
+        self.node, self.status = node, status
         self.counts = collections.Counter()
 
-    def zero(self, cause, detail, *args, error=False):
-        """Count one zero command of this cause and log it (at most every 2 s per cause)."""
+    def zero(self, code, cause, detail, *args, error=False):
+        """Count one zero command of this cause, make `code` the outcome of the decision under way and log it
+        (at most every 2 s per cause), the code's name last."""
         self.counts[cause] += 1
+        self.status.outcome(code, "%s (" + detail + ")", cause, *args, subject=cause)
         log = err_throttled if error else warn_throttled
-        log("%s zero %s" % (self.node, cause), "%s: %s (" + detail + "); commanding zero (%d so far)",
-            self.node, cause, *args, self.counts[cause])
+        log("%s zero %s" % (self.node, cause), "%s: %s (" + detail + "); commanding zero (%d so far) [%s]",
+            self.node, cause, *args, self.counts[cause], code.name)
 
     def summary(self):
         """'cause n, cause n' (or 'none')."""

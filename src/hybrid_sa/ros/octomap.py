@@ -21,11 +21,13 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.perception import self_filter
 from hybrid_sa.perception.live_map import voxel_downsample
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud, unique_keys, voxel_keys
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid, xyz_to_cloud
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.ros.volumetric import leaves_to_cloud
+from hybrid_sa.protocol.status import OctomapStatus as OM, Status
 
 
 def read_mesh(filename):
@@ -37,10 +39,11 @@ def read_mesh(filename):
 class OctomapStage:
     """The OctoMap node's logic without its transport: a cloud (in its sensor frame, with the sensor's pose
     in the map frame) inserted and projected (process()); called by the node and by the in-process engine
-    (hybrid_sa.ros.inproc) alike. The caller serialises calls."""
+    (hybrid_sa.ros.inproc) alike. The caller serialises calls. `status` (OctomapStatus) settles per cloud."""
 
     def __init__(self, params, robot_description=lambda: ""):
         self.params = p = params
+        self.status = Status(OM)
         model = p["sensor_model"]
         self.map = OccupancyMap(p["resolution"], model["hit"], model["miss"], model["min"], model["max"],
                                 model["max_range"])
@@ -72,25 +75,33 @@ class OctomapStage:
     def process(self, msg, rotation, origin, link_poses=None):
         """(octomap/projected_map OccupancyGrid, octomap/leaves PointCloud2 or None, occupied-cell markers or
         None) of one cloud, or None when it is dropped (malformed, no valid point, no longer taken, or no pose
-        of a link the self-filter needs). link_poses: {link: 4x4 in frame_id} at the cloud's stamp."""
+        of a link the self-filter needs). link_poses: {link: 4x4 in frame_id} at the cloud's stamp. The cloud's
+        code settles in `status`."""
+        out = self.insert(msg, rotation, origin, link_poses)
+        self.status.settle(msg.header.stamp)
+        return out
+
+    def insert(self, msg, rotation, origin, link_poses=None):
+        """process()'s work."""
         p = self.params
         try:
             points = cloud_to_xyz(msg)
         except ValueError as e:
-            warn_throttled("octomap_malformed", "octomap: malformed cloud dropped (%s)", e)
+            warn_status(self.status, OM.MALFORMED_CLOUD, "octomap_malformed", "octomap: malformed cloud dropped (%s)", e,
+                        how="outcome")
             return None
         points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
         if len(points) == 0:
-            warn_throttled("octomap_empty", "octomap: cloud with no valid point in z [%.2f, %.2f] dropped "
-                           "(%d points, all NaN/inf or outside)", p["pointcloud_min_z"], p["pointcloud_max_z"],
-                           msg.width * msg.height)
+            warn_status(self.status, OM.EMPTY_CLOUD, "octomap_empty", "octomap: cloud with no valid point in z "
+                        "[%.2f, %.2f] dropped (%d points, all NaN/inf or outside)", p["pointcloud_min_z"],
+                        p["pointcloud_max_z"], msg.width * msg.height, how="outcome")
             return None
         if not self.taking:
             return None
         try:
             self.robot_filter()
         except ValueError as e:
-            warn_throttled("octomap_links", "octomap: cloud dropped: %s", e)
+            warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: %s", e, how="outcome")
             return None
         start = time.monotonic()
         projected = (self.process_whole if self.map.cropped is None else self.process_cropped)(points, origin, link_poses)
@@ -111,13 +122,14 @@ class OctomapStage:
     def filtered(self, points, link_poses):
         """The self-filter's mask of points, or None (warned) when a link's pose is missing."""
         if link_poses is None:
-            warn_throttled("octomap_links", "octomap: cloud dropped: no pose of the robot's links at its stamp "
-                           "(unfiltered, it would mark the robot)")
+            warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: no pose of the "
+                        "robot's links at its stamp (unfiltered, it would mark the robot)", how="outcome")
             return None
         try:
             return self.self_filter.inside(points, link_poses)
         except KeyError as e:
-            warn_throttled("octomap_links", "octomap: cloud dropped: %s (unfiltered, it would mark the robot)", e.args[0])
+            warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: %s (unfiltered, it "
+                        "would mark the robot)", e.args[0], how="outcome")
             return None
 
     def process_whole(self, points, origin, link_poses):
@@ -209,6 +221,7 @@ class OctomapNode:
     def __init__(self):
         self.params = p = node_params("octomap")
         self.stage = OctomapStage(p, lambda: rospy.get_param("robot_description", ""))
+        self.status = StatusPublisher("octomap", self.stage.status)
         self.map = self.stage.map
         self.lock = threading.Lock()          # guards the stage (worker vs ~save / ~reset)
         self.pending = None
@@ -236,8 +249,9 @@ class OctomapNode:
         if not self.stage.taking or msg.header.stamp < self.not_before or msg.header.stamp == self.inserted:
             return
         if self.inserted is not None and msg.header.stamp < self.inserted:
-            warn_throttled("octomap_old_cloud", "octomap: cloud stamped %.3f dropped: out of order (the map has the "
-                           "view of %.3f)", msg.header.stamp.to_sec(), self.inserted.to_sec())
+            warn_status(self.stage.status, OM.OUT_OF_ORDER_CLOUD, "octomap_old_cloud", "octomap: cloud stamped %.3f "
+                        "dropped: out of order (the map has the view of %.3f)", msg.header.stamp.to_sec(),
+                        self.inserted.to_sec())
             return
         with self.wake:
             self.pending = msg
@@ -250,7 +264,8 @@ class OctomapNode:
                 msg, generation = self.pending, self.generation
             if msg is None:
                 continue
-            transform = self.transforms.lookup(self.params["frame_id"], msg.header, "octomap")
+            transform = self.transforms.lookup(self.params["frame_id"], msg.header, "octomap",
+                                               (self.stage.status, OM.WAITING_FOR_TRANSFORM))
             links = self.link_poses(msg.header) if transform is not None else None
             if transform is None or links is False:
                 time.sleep(self.params["transform_timeout"])  # keep the cloud: retry (a newer one may replace it)
@@ -261,7 +276,8 @@ class OctomapNode:
             try:
                 self.process(msg, generation, transform, links)
             except Exception as e:           # a bad cloud must not kill the worker
-                warn_throttled("octomap_process", "octomap: cloud dropped (%s: %s)", type(e).__name__, e)
+                warn_status(self.stage.status, OM.PROCESS_FAILED, "octomap_process", "octomap: cloud dropped (%s: %s)",
+                            type(e).__name__, e)
 
     def link_poses(self, header):
         """{link: 4x4 in frame_id} of the self-filter's links at the cloud's stamp (ur_control's tf); None

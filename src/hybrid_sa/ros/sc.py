@@ -21,10 +21,12 @@ from hybrid_sa.control.assistance import SharedControl, select_profile
 from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.control.prediction import goal_problems
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
-from hybrid_sa.ros.log import err_throttled, warn_throttled, ZeroedCommands
+from hybrid_sa.ros.log import warn_status, ZeroedCommands
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
+from hybrid_sa.protocol.status import SCStatus as SC, Status
 from hybrid_sa.protocol.tick_protocol import feedback_weight, PreviousTickWeights
 from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 
@@ -38,7 +40,8 @@ def pose_values(pose):
 
 class SharedControlStage:
     """The SC's logic without its transport: goals, resets, picks and one tick (tick()), called by the node
-    and by the in-process engine (hybrid_sa.ros.inproc) alike. `stop` ends a wait for the weights."""
+    and by the in-process engine (hybrid_sa.ros.inproc) alike. `stop` ends a wait for the weights. `status`
+    (SCStatus) settles per tick, and is set by refused goals and picks."""
 
     def __init__(self, params, lockstep, stop=lambda: False):
         self.params = p = select_profile(params)
@@ -53,7 +56,8 @@ class SharedControlStage:
         self.lock = threading.Condition()
         self.goals, self.shared = [], None  # shared: the SharedControl of the current goals
         self.weights = PreviousTickWeights(p["weights_wait"], self.lock, stop)
-        self.zeroed = ZeroedCommands("sc")
+        self.status = Status(SC)
+        self.zeroed = ZeroedCommands("sc", self.status)
         self.reset_trial()
 
     def reset_trial(self):
@@ -68,12 +72,12 @@ class SharedControlStage:
         (stamp 0), or None when none is usable."""
         problem = frame_problem(msg.header.frame_id, self.input_frames)
         if problem:
-            err_throttled("sc_goals_frame", "sc: rejected goals (%s)", problem)
+            warn_status(self.status, SC.REFUSED_GOALS, "sc_goals_frame", "sc: rejected goals (%s)", problem, error=True)
             return None
         problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
                                  [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
         for problem in filter(None, problems):
-            err_throttled("sc_goal " + problem, "sc: rejected goal: %s", problem)
+            warn_status(self.status, SC.REFUSED_GOALS, "sc_goal " + problem, "sc: rejected goal: %s", problem, error=True)
         goals = [g for g, problem in zip(msg.goals, problems) if problem is None]
         targets = [[pose_to_position(t) for t in g.targets] for g in goals]
         shared = SharedControl(targets, self.params) if goals else None
@@ -81,7 +85,9 @@ class SharedControlStage:
             self.goals, self.shared = goals, shared
             self.reset_trial()
         if not goals:
-            rospy.logwarn("sc: new goals message without usable goals: v_sc = v_in until goals arrive")
+            self.status.set(SC.REFUSED_GOALS, "sc: new goals message without usable goals")
+            rospy.logwarn("sc: new goals message without usable goals: v_sc = v_in until goals arrive [%s]",
+                          SC.REFUSED_GOALS.name)
             return None
         rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
         ready = GoalBelief(ids=[g.id for g in goals], probabilities=[1.0 / len(goals)] * len(goals))
@@ -92,11 +98,13 @@ class SharedControlStage:
         """user/pick: sent with the next tick's position and stamp, when allowed."""
         with self.lock:
             if not self.params["user_pick_enabled"]:
-                warn_throttled("sc_pick_disabled", "sc: user/pick ignored (user_pick_enabled is false)")
+                warn_status(self.status, SC.REFUSED_PICK, "sc_pick_disabled",
+                            "sc: user/pick ignored (user_pick_enabled is false)")
             elif self.shared is None:
-                warn_throttled("sc_pick_no_goals", "sc: user/pick ignored: no goals")
+                warn_status(self.status, SC.REFUSED_PICK, "sc_pick_no_goals", "sc: user/pick ignored: no goals")
             elif self.shared.picked:
-                warn_throttled("sc_pick_twice", "sc: user/pick ignored: already picked in this trial")
+                warn_status(self.status, SC.REFUSED_PICK, "sc_pick_twice",
+                            "sc: user/pick ignored: already picked in this trial")
             else:
                 self.pick_requested = True
 
@@ -112,10 +120,11 @@ class SharedControlStage:
         with self.lock:
             weights, late = self.weights.for_tick(stamp, weights_expected)
             if late is not None:
-                warn_throttled("sc_weights_late", "sc: no blend/weights for tick %.4f within %.2f s at tick %.4f; "
-                               "using the latest (this trial is no longer reproducible)", late.to_sec(),
-                               self.params["weights_wait"], stamp.to_sec())
+                warn_status(self.status, SC.WEIGHTS_LATE, "sc_weights_late", "sc: no blend/weights for tick %.4f "
+                            "within %.2f s at tick %.4f; using the latest (this trial is no longer reproducible)",
+                            late.to_sec(), self.params["weights_wait"], stamp.to_sec(), how="note")
             v_sc, pick = self.step(stamp, pose_msg, cmd_msg, weights)
+            self.status.settle(stamp)
             self.weights.ticked(stamp)
             belief = GoalBelief(ids=[g.id for g in self.goals],
                                 probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
@@ -130,26 +139,26 @@ class SharedControlStage:
         problem = frame_problem(pose_msg.header.frame_id, self.input_frames) \
             or (None if np.all(np.isfinite(x)) else "position %s" % x)
         if problem:
-            self.zeroed.zero("rejected ur/gripper_pose", "%s", problem)
+            self.zeroed.zero(SC.POSE_REJECTED, "rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
-            self.zeroed.zero("no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero(SC.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
             return zero, None
         u = twist_to_array(cmd_msg)
         problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)
         if problem:   # a tool0 command relabelled base_link drove 10.6 cm into the prism (issue 13)
-            self.zeroed.zero("rejected the frame of user/cmd_vel", "%s", problem)
+            self.zeroed.zero(SC.INPUT_FRAME_REJECTED, "rejected the frame of user/cmd_vel", "%s", problem)
             if self.shared is not None:
                 self.shared.drop_command()
             return zero, None
         problem = velocity_problem(u, self.params["max_speed"])
         if problem:
-            self.zeroed.zero("rejected user/cmd_vel", "%s", problem)
+            self.zeroed.zero(SC.INPUT_REJECTED, "rejected user/cmd_vel", "%s", problem)
             if self.shared is not None:
                 self.shared.drop_command()
             return zero, None
         if self.shared is None:
-            warn_throttled("sc_no_goals", "sc: no goals; v_sc = v_in")
+            warn_status(self.status, SC.NO_GOALS, "sc_no_goals", "sc: no goals; v_sc = v_in", how="note")
             return u, None
         v_sc = self.shared.step(x, u, self.w_sc(stamp, weights))
         return v_sc, self.pick_request(stamp, x)
@@ -160,7 +169,8 @@ class SharedControlStage:
             return 1.0
         w_sc, rejected = feedback_weight(stamp, msg.header.stamp, msg.w_sc, self.params["weights_max_age"])
         if rejected:
-            warn_throttled("sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not in [0, 1]); using 1", msg.w_sc)
+            warn_status(self.status, SC.REFUSED_WEIGHTS, "sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not "
+                        "in [0, 1]); using 1", msg.w_sc, how="note")
         return w_sc
 
     def pick_request(self, stamp, x):
@@ -185,7 +195,8 @@ class SharedControlNode:
         self.stage = stage = SharedControlStage(node_params("sc"), lockstep_enabled(), rospy.is_shutdown)
         p = self.params = stage.params
         self.lockstep = stage.lockstep
-        self.senders = AllowedSenders("sc", p["goal_publishers"])
+        self.senders = AllowedSenders("sc", p["goal_publishers"], status=(stage.status, SC.REFUSED_SENDER))
+        self.status = StatusPublisher("sc", stage.status)
         self.cmd_pub = tick_publisher("sc/cmd_vel", TwistStamped)
         self.belief_pub = tick_publisher("sc/belief", GoalBelief, latch=True)
         self.pick_pub = rospy.Publisher("sc/pick", PickRequest, queue_size=10)

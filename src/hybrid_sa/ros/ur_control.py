@@ -27,14 +27,16 @@ from hybrid_sa.perception.live_map import frame_due, frame_ticks, MapAcks
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
 from hybrid_sa.protocol.readiness import not_run_reason
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
-from hybrid_sa.ros.log import warn_throttled, ZeroedCommands
+from hybrid_sa.ros.log import warn_status, ZeroedCommands
 from hybrid_sa.ros.params import check_speed_order, check_timeout_order, exit_on_bad_configuration, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.srv import ResetWorld, ResetWorldResponse
+from hybrid_sa.protocol.status import Status, URControlStatus as UR
 from hybrid_sa.protocol.tick_protocol import LockstepGate, RequestQueue, seconds, Verdicts
 from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.sim.world_check import inspect_simulation
@@ -54,7 +56,8 @@ TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 class SimulatorStage:
     """The simulator's logic without its transport: the world, sim time, what a tick publishes, the command's
     checks and the physics step; called by the node and by the in-process engine (hybrid_sa.ros.inproc)
-    alike. Sim time is a rospy.Time (integer nanoseconds: the graph's stamps)."""
+    alike. Sim time is a rospy.Time (integer nanoseconds: the graph's stamps). `status` (URControlStatus): the
+    node settles it per tick."""
 
     def __init__(self, params, gui=False):
         self.params = params
@@ -63,7 +66,8 @@ class SimulatorStage:
         self.sim = Simulation(params["world"], params, gui=gui)
         self.time = rospy.Time.from_sec(params["start_time"])
         self.ticks = 0
-        self.zeroed = ZeroedCommands("ur_control")
+        self.status = Status(UR)
+        self.zeroed = ZeroedCommands("ur_control", self.status)
 
     def next_tick(self, t):
         return t + self.period
@@ -97,7 +101,7 @@ class SimulatorStage:
         v = twist_to_array(msg)
         problem = frame_problem(msg.header.frame_id, COMMAND_FRAMES) or velocity_problem(v, self.params["max_speed"])
         if problem:
-            self.zeroed.zero("rejected ur/cmd_vel", "%s", problem)
+            self.zeroed.zero(UR.COMMAND_REJECTED, "rejected ur/cmd_vel", "%s", problem)
             return np.zeros(3)
         return v
 
@@ -179,6 +183,7 @@ class URControlNode:
         rospy.set_param("robot_description", robot_description())
         self.verdict_timeouts = 0
         self.zeroed = self.stage.zeroed
+        self.status = StatusPublisher("ur_control", self.stage.status)
 
         self.clock_pub = tick_publisher("/clock", Clock)
         self.pose_pub = tick_publisher("ur/gripper_pose", PoseStamped)
@@ -226,9 +231,9 @@ class URControlNode:
                 self.latencies.append((msg.header.stamp, received - sent))
             if not self.gate.offer(msg.header.stamp, msg):
                 awaiting = self.gate.awaiting
-                warn_throttled("ur_wrong_stamp", "ur_control: ignored ur/cmd_vel stamped %.4f (waiting for %s; %d so far)",
-                               msg.header.stamp.to_sec(), "%.4f" % awaiting.to_sec() if awaiting else "none",
-                               self.gate.wrong_stamps)
+                warn_status(self.stage.status, UR.WRONG_STAMP, "ur_wrong_stamp", "ur_control: ignored ur/cmd_vel "
+                            "stamped %.4f (waiting for %s; %d so far)", msg.header.stamp.to_sec(),
+                            "%.4f" % awaiting.to_sec() if awaiting else "none", self.gate.wrong_stamps)
 
     def on_verdict(self, msg):
         self.verdicts.add(msg.header.stamp, msg.ended)
@@ -275,15 +280,17 @@ class URControlNode:
     def tick(self):
         t = self.time
         if self.map_acks is not None and not self.map_acks.wait():
-            warn_throttled("ur_map_ack", "ur_control: no %s for the frame before tick %.4f within %.1f s: going on "
-                           "(%d so far)", self.params["camera"]["map_ack"], t.to_sec(),
-                           self.params["camera"]["map_timeout"], self.map_acks.timeouts)
+            warn_status(self.stage.status, UR.MAP_ACK_TIMEOUT, "ur_map_ack", "ur_control: no %s for the frame before "
+                        "tick %.4f within %.1f s: going on (%d so far)", self.params["camera"]["map_ack"], t.to_sec(),
+                        self.params["camera"]["map_timeout"], self.map_acks.timeouts, how="note")
         self.gate.open(t)
         self.publish_state(t)
         v = self.wait_command(t)
         if v is None:
             return   # reset during the wait: the world restarts at self.time
-        if self.trial_ended(t):
+        ended = self.trial_ended(t)
+        self.stage.status.settle(t)
+        if ended:
             self.pause(t)
             return
         result, camera_due = self.stage.step(t, v)
@@ -304,18 +311,18 @@ class URControlNode:
             if self.gate.abandoned:
                 return None
             if timed_out:
-                self.zeroed.zero("no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout %.2f s",
+                self.zeroed.zero(UR.COMMAND_TIMEOUT, "no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout %.2f s",
                                  t.to_sec(), self.params["lockstep_timeout"])
         else:
             self.wait_wall_tick()
             with self.cond:
                 msg = self.gate.command
             if msg is None:
-                self.zeroed.zero("no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
+                self.zeroed.zero(UR.NO_COMMAND, "no ur/cmd_vel yet", "free-run, tick %.4f", t.to_sec())
                 return np.zeros(3)
             age = seconds(t - msg.header.stamp)
             if age > self.params["stale_command"]:
-                self.zeroed.zero("stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
+                self.zeroed.zero(UR.STALE_COMMAND, "stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
                                  self.params["stale_command"])
                 return np.zeros(3)
         if msg is None:
@@ -330,8 +337,9 @@ class URControlNode:
         ended, arrived = self.verdicts.ended(t)
         if not arrived:
             self.verdict_timeouts += 1
-            warn_throttled("ur_verdict_timeout", "ur_control: no trial/tick verdict for tick %.4f within %.2f s: "
-                           "going on (%d so far)", t.to_sec(), self.params["lockstep_timeout"], self.verdict_timeouts)
+            warn_status(self.stage.status, UR.VERDICT_TIMEOUT, "ur_verdict_timeout", "ur_control: no trial/tick "
+                        "verdict for tick %.4f within %.2f s: going on (%d so far)", t.to_sec(),
+                        self.params["lockstep_timeout"], self.verdict_timeouts, how="note")
         return ended
 
     def pause(self, t):
@@ -371,7 +379,8 @@ class URControlNode:
     def do_pick(self, msg):
         problem = self.stage.pick(msg)
         if problem:
-            rospy.logwarn("ur_control: pick of %r refused: %s", msg.goal_id, problem)
+            self.stage.status.set(UR.PICK_REFUSED, "ur_control: pick of %r refused: %s", msg.goal_id, problem)
+            rospy.logwarn("ur_control: pick of %r refused: %s [%s]", msg.goal_id, problem, UR.PICK_REFUSED.name)
             self.publish_pick_result(self.time, msg.goal_id, False, problem)
             return False, problem
         rospy.loginfo("ur_control: picking %s", msg.goal_id)
@@ -427,7 +436,8 @@ class URControlNode:
     def not_run(self, reason):
         """No tick without perception: trial/not_run tells the supervisor (it records the outcome and
         ends the launch); this node exits 1 if the launch is still up NOT_RUN_GRACE s later."""
-        rospy.logerr("ur_control: %s", reason)
+        self.stage.status.set(UR.NOT_RUN, "ur_control: %s", reason)
+        rospy.logerr("ur_control: %s [%s]", reason, UR.NOT_RUN.name)
         rospy.Publisher("trial/not_run", String, queue_size=1, latch=True).publish(String(data=reason))
         deadline = time.monotonic() + NOT_RUN_GRACE
         while not rospy.is_shutdown() and time.monotonic() < deadline:

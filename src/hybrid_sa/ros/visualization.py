@@ -1,5 +1,6 @@
 """rviz helpers (config/hybrid_sa.rviz): goals coloured and sized by p(g) with labels, velocity
-arrows v_in, v_sc, v_ca, v_out at the gripper, and the gripper's trail (nav_msgs/Path).
+arrows v_in, v_sc, v_ca, v_out at the gripper, the gripper's trail (nav_msgs/Path), and above the
+gripper the nodes' status codes that are not OK (<node>/status, hybrid_sa.visualization.StatusBoard).
 
 Publishes viz/markers (visualization_msgs/MarkerArray) and viz/trail (nav_msgs/Path) on
 ur/gripper_pose ticks, at most `rate` Hz of ROS time, so a replayed bag redraws as it plays.
@@ -15,13 +16,16 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from hybrid_sa.msg import GoalArray, GoalBelief
+from hybrid_sa.msg import GoalArray, GoalBelief, NodeStatus
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders
 from hybrid_sa.protocol.validation import frame_problem
-from hybrid_sa.visualization import Trail, arrow_points, belief_color, belief_scale
+from hybrid_sa.visualization import STATUS_NODES, StatusBoard, Trail, arrow_points, belief_color, belief_scale
+
+STATUS_COLOR = (1.0, 0.3, 0.1)
+STATUS_ABOVE = 0.15   # m above the gripper: the centre of the status text
 
 
 class VisualizationNode:
@@ -33,6 +37,7 @@ class VisualizationNode:
         self.belief = {}
         self.velocities = {}           # name -> (stamp s, v)
         self.trail = Trail(**p["trail"])
+        self.statuses = StatusBoard()
         self.last_published = None
         self.trail_changed = False     # since the trail was last published
         self.marker_pub = rospy.Publisher("viz/markers", MarkerArray, queue_size=5)
@@ -42,6 +47,12 @@ class VisualizationNode:
         for v in p["velocities"]:
             rospy.Subscriber(v["topic"], TwistStamped, self.on_velocity, callback_args=v["name"], queue_size=10)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10)
+        for node in STATUS_NODES:
+            rospy.Subscriber(node + "/status", NodeStatus, self.on_status, queue_size=20)
+
+    def on_status(self, msg):
+        with self.lock:
+            self.statuses.update(msg.node, msg.code, msg.name, msg.detail, msg.header.stamp.to_sec())
 
     def frame_refused(self, topic, msg):
         problem = frame_problem(msg.header.frame_id, self.params["frames"])
@@ -82,7 +93,7 @@ class VisualizationNode:
             if self.last_published is not None and t - self.last_published < 1.0 / self.params["rate"]:
                 return
             self.last_published = t
-            markers = self.goal_markers() + self.velocity_markers(msg, position, t)
+            markers = self.goal_markers() + self.velocity_markers(msg, position, t) + [self.status_marker(msg, position, t)]
             path = self.path(msg.header) if self.trail_changed else None
             self.trail_changed = False
         self.marker_pub.publish(MarkerArray(markers=markers))
@@ -138,6 +149,19 @@ class VisualizationNode:
                 label.text = spec["name"]
             markers += [arrow, label]
         return markers
+
+    def status_marker(self, pose_msg, position, t):
+        """The nodes' codes that are not OK, a line each, above the gripper (deleted when all are OK)."""
+        marker = _marker(pose_msg.header, "status", 0, Marker.TEXT_VIEW_FACING, STATUS_COLOR, 1.0)
+        lines = self.statuses.lines(t)
+        if not lines:
+            marker.action = Marker.DELETE
+            return marker
+        marker.pose.position = Point(*(np.asarray(position, float) + [0.0, 0.0, STATUS_ABOVE]))
+        marker.pose.orientation.w = 1.0
+        marker.scale.z = self.params["label_height"]
+        marker.text = "\n".join(lines)
+        return marker
 
     def path(self, header):
         path = Path()

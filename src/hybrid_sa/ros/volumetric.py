@@ -20,10 +20,11 @@ from sensor_msgs.msg import PointCloud2, PointField
 
 from hybrid_sa.control.arm_model import ArmModel, ArmModelError
 from hybrid_sa.control.costmap import INSCRIBED
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.sensors import cloud_to_xyz
 from hybrid_sa.ros.conversions import vector_to_array
 from hybrid_sa.sim.robot import dls_joint_velocity
+from hybrid_sa.protocol.status import CAStatus as CA, Status
 from hybrid_sa.protocol.validation import clamp_speed
 from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, GoalColumn, MapError, VolumetricSampler
 
@@ -60,9 +61,9 @@ def cloud_to_leaves(msg):
 
 class VolumetricCA:
     """3D cost, arm model and sampler of one CA node; command() is its decision per tick, on_leaves takes
-    octomap/leaves (the node subscribes)."""
+    octomap/leaves (the node subscribes); its codes go to the CA's `status` (CAStatus)."""
 
-    def __init__(self, params, on_map, robot_description):
+    def __init__(self, params, on_map, robot_description, status=None):
         self.params = params
         v = params["volumetric"]
         self.sampler = VolumetricSampler(c_scale=params["c_scale"], u_scale=params["u_scale"],
@@ -72,8 +73,10 @@ class VolumetricCA:
         self.goals = {}             # id -> (centre xy, bottom z, targets (K, 3))
         self.costmap = None         # Costmap3D the ticks use (swapped whole)
         self.problem = None         # why no command can be given with this map and these goals
+        self.problem_code = None    # its CAStatus
         self.arm, self.arm_problem = None, ("robot_description not read yet" if v["arm_check"] else None)
         self.robot_description = robot_description   # () -> the URDF (the simulator sets it before its first cloud)
+        self.status = Status(CA) if status is None else status
 
     @property
     def has_map(self):
@@ -85,7 +88,7 @@ class VolumetricCA:
         try:
             leaves = cloud_to_leaves(msg)
         except MapError as e:
-            warn_throttled("ca_bad_leaves", "CA volumetric: ignoring octomap/leaves (%s)", e)
+            warn_status(self.status, CA.REFUSED_MAP, "ca_bad_leaves", "CA volumetric: ignoring octomap/leaves (%s)", e)
             return
         self.leaves = leaves
         self.on_map()
@@ -101,7 +104,7 @@ class VolumetricCA:
                           ", ".join(v["arm_links"]))
         except ArmModelError as e:
             self.arm_problem = "the arm cannot be approximated from robot_description: %s" % e
-            rospy.logerr("CA volumetric: %s; every command is zero", self.arm_problem)
+            rospy.logerr("CA volumetric: %s; every command is zero [%s]", self.arm_problem, CA.ARM_MODEL_UNUSABLE.name)
 
     def set_goals(self, msg):
         self.goals = {g.id: (vector_to_array(g.pose.position)[:2], g.pose.position.z - g.size / 2.0,
@@ -123,15 +126,16 @@ class VolumetricCA:
             cm = Costmap3D.from_leaves(*self.leaves, v["resolution"], v["min_z"], v["max_z"], p["inscribed_radius"],
                                        p["inflation_radius"], p["cost_scaling_factor"], columns)
         except MapError as e:
-            self.costmap, self.problem = None, "3D map unusable: %s" % e
-            rospy.logerr("CA volumetric: %s", self.problem)
+            self.costmap, self.problem, self.problem_code = None, "3D map unusable: %s" % e, CA.NO_3D_MAP
+            rospy.logerr("CA volumetric: %s [%s]", self.problem, CA.NO_3D_MAP.name)
             return
         inside = [gid for gid, (_xy, _b, targets) in self.goals.items()
                   if len(targets) and np.any(cm.cost_at_xyz(*targets.T) >= INSCRIBED)]
         self.problem = ("goal(s) %s: grasp target inside the inflated volume (cost >= 253): the map and the goals "
                         "disagree" % ", ".join(sorted(inside))) if inside else None
+        self.problem_code = CA.GOAL_IN_VOLUME if inside else None
         if self.problem:
-            rospy.logerr("CA volumetric: %s; commands are zero", self.problem)
+            rospy.logerr("CA volumetric: %s; commands are zero [%s]", self.problem, CA.GOAL_IN_VOLUME.name)
         self.costmap = cm
         rospy.loginfo("CA volumetric: 3D cost %s voxels at %.3f m with %d goal column(s) (%.2f s)",
                       "x".join(map(str, cm.costs.shape[::-1])), cm.resolution, len(columns), time.monotonic() - start)
@@ -151,24 +155,27 @@ class VolumetricCA:
         goal-aware mode's choice (hybrid_goal), given this sampler's candidates and the arm check."""
         costmap = self.costmap
         problem = self.arm_problem or self.problem or (None if costmap is not None else "no 3D map yet")
+        code = (CA.ARM_MODEL_UNUSABLE if self.arm_problem else self.problem_code if self.problem else CA.NO_3D_MAP) \
+            if problem else None
         arm = None
         if problem is None and self.arm is not None:
             q = self.joint_positions(joint_state)
             if q is None:
                 problem = "no joint state with the arm's joints %s this tick" % ", ".join(self.arm.joint_names)
+                code = CA.NO_JOINT_STATE
             else:
                 centres, M = self.arm.motion(q, self.joint_velocity)
                 arm = ArmMotion(centres, self.arm.sphere_radius, M)
         if problem:
-            zeroed.zero("volumetric CA cannot decide", "%s", problem)
+            zeroed.zero(code, "volumetric CA cannot decide", "%s", problem)
             return np.zeros(3)
         evaluation = self.sampler.evaluate(costmap, x, v_in, arm)
         if rechoose is not None:
             evaluation = rechoose(evaluation, space=self.sampler.candidate_space(costmap, arm, evaluation))
         if evaluation.best < 0 and np.any(v_in):
-            warn_throttled("ca_no_trajectory_3d", "CA volumetric: no safe trajectory from (%.3f, %.3f, %.3f) "
-                           "(gripper cost %d, %d candidate(s) failed the arm check); stopping", x[0], x[1], x[2],
-                           costmap.cost_at_xyz(*x[:, None])[0], int(evaluation.arm_checked))
+            warn_status(self.status, CA.NO_SAFE_TRAJECTORY, "ca_no_trajectory_3d", "CA volumetric: no safe trajectory "
+                        "from (%.3f, %.3f, %.3f) (gripper cost %d, %d candidate(s) failed the arm check); stopping",
+                        x[0], x[1], x[2], costmap.cost_at_xyz(*x[:, None])[0], int(evaluation.arm_checked), how="note")
         return clamp_speed(evaluation.velocity, self.params["max_speed"])
 
     def joint_velocity(self, jacobian, twist):
