@@ -1,9 +1,9 @@
-"""rviz helpers without ROS: belief colours and sizes, arrows, the gripper trail."""
+"""rviz helpers without ROS: belief colours and sizes, arrows, the gripper trail, the status board."""
 import math
 
 import numpy as np
 
-from hybrid_sa.visualization import (HIGH_COLOR, LOW_COLOR, Trail, arrow_points, belief_color, belief_scale,
+from hybrid_sa.visualization import (HIGH_COLOR, LOW_COLOR, StatusBoard, Trail, arrow_points, belief_color, belief_scale,
                                      pixel_std, render_area)
 
 
@@ -43,3 +43,20 @@ def test_blank_images_have_no_pixel_variance():
     assert pixel_std(render_area(blank)) == 0.0
     blank[400:420, 700:720] = 255
     assert render_area(blank).shape == (600, 742, 3) and pixel_std(render_area(blank)) > 5.0
+
+
+def test_the_status_board_shows_the_codes_not_ok_and_an_ended_one_for_its_hold():
+    board = StatusBoard(hold=2.0)
+    board.update("ca", 0, "OK", "", 1.0)
+    board.update("blend", 2, "INPUT_LATE", "no sc/cmd_vel in time", 1.0)
+    board.update("ca", 10, "NO_SAFE_TRAJECTORY", "", 1.5)
+    assert board.lines(1.5) == ["ca: NO_SAFE_TRAJECTORY", "blend: INPUT_LATE"]   # in STATUS_NODES' order
+    board.update("ca", 0, "OK", "", 2.0)
+    assert board.lines(3.9) == ["ca: NO_SAFE_TRAJECTORY (ended)", "blend: INPUT_LATE"]
+    assert board.lines(4.0) == ["blend: INPUT_LATE"]
+    board.update("blend", 0, "OK", "", 4.0)
+    board.update("blend", 0, "OK", "", 1.0)    # time went back (a bag looped): the ended ones are forgotten
+    assert board.lines(1.0) == []
+    board.update("my_node", 1, "SOMETHING", "", 5.0)   # a node not in STATUS_NODES: last
+    board.update("sc", 5, "NO_GOALS", "", 5.0)
+    assert board.lines(5.0) == ["sc: NO_GOALS", "my_node: SOMETHING"]

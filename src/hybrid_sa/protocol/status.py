@@ -107,8 +107,34 @@ class GoalDetectorStatus(StatusCode):
     WAITING_FOR_TRANSFORM = 3, "no camera transform at the frame's stamp yet: kept, retried"
 
 
+class SimInputStatus(StatusCode):
+    """The simulated user (hybrid_sa.ros.sim_input)."""
+    OK = 0, "v_in is the simulated user's command"
+    BAD_POSE = 1, "a non-finite ur/gripper_pose: zero"
+    POSE_REJECTED = 2, "ur/gripper_pose in a frame other than base_link/world: zero"
+
+
+class MyoStatus(StatusCode):
+    """The MYO armband's input (hybrid_sa.ros.myo_control)."""
+    OK = 0, "v_in from the armband's orientation"
+    IMU_FRAME_REJECTED = 1, "myo/imu in a frame outside imu_frames: ignored"
+    NO_ORIENTATION = 2, "myo/imu without an orientation (orientation_covariance[0] == -1): ignored"
+    BAD_QUATERNION = 3, "myo/imu with an unusable (non-finite or zero) quaternion: ignored"
+    STALE_IMU = 4, "no myo/imu within stale_timeout: zero"
+    BAD_VELOCITY = 5, "the command is non-finite or above max_speed (check speed): zero"
+
+
+class KeyboardStatus(StatusCode):
+    """The keyboard's input (hybrid_sa.ros.keyboard_teleop)."""
+    OK = 0, "v_in from the keys held"
+    NO_TTY = 1, "stdin is not a terminal: zero"
+    BAD_VELOCITY = 2, "the command is non-finite or above max_speed (check speed): zero"
+    TERMINAL_CLOSED = 3, "the terminal closed: zero from then on (nobody can steer)"
+
+
 STATUS_CODES = {"ca": CAStatus, "blend": BlendStatus, "sc": SCStatus, "ur_control": URControlStatus,
-                "octomap": OctomapStatus, "goal_detector": GoalDetectorStatus}
+                "octomap": OctomapStatus, "goal_detector": GoalDetectorStatus, "sim_input": SimInputStatus,
+                "myo_control": MyoStatus, "keyboard_teleop": KeyboardStatus}
 """Node name (sim.launch's; its status topic `<name>/status`) -> its codes."""
 
 

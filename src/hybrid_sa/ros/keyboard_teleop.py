@@ -20,9 +20,11 @@ from std_msgs.msg import Empty
 from hybrid_sa.inputs.keyboard_teleop import KeyboardCommand, decode_keys
 from hybrid_sa.ros.conversions import array_to_twist
 from hybrid_sa.ros.input_tick import InputTicker
-from hybrid_sa.ros.log import err_throttled, warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import tick_publisher
+from hybrid_sa.protocol.status import KeyboardStatus as KB, Status
 from hybrid_sa.protocol.validation import velocity_problem
 
 HELP = ("keyboard teleop: {+x} / {-x} along x, {+y} / {-y} along y, {+z} / {-z} up / down, "
@@ -36,6 +38,9 @@ class KeyboardTeleop:
         self.params = p = node_params("keyboard")
         self.command = KeyboardCommand(p["keys"], p["speed"], p["hold_time"])
         self._lock = threading.Lock()
+        self.status = Status(KB)   # settled per tick
+        self.status_pub = StatusPublisher("keyboard_teleop", self.status)
+        self.closed = False        # the terminal closed
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         self._fd = (stream or sys.stdin).fileno()
@@ -65,7 +70,8 @@ class KeyboardTeleop:
             if not data:  # the terminal closed: nobody can steer any more
                 with self._lock:
                     self.command.stop()
-                rospy.logwarn("keyboard teleop: the terminal closed; commanding zero")
+                    self.closed = True
+                rospy.logwarn("keyboard teleop: the terminal closed; commanding zero [%s]", KB.TERMINAL_CLOSED.name)
                 return
             for key in decode_keys(data):
                 self.on_key(key)
@@ -83,17 +89,22 @@ class KeyboardTeleop:
 
     def on_tick(self, stamp):
         if not self._tty:
-            err_throttled("keyboard_no_tty", "keyboard teleop: stdin is not a terminal; commanding zero "
-                          "(run it in a terminal, or from roslaunch with output=\"screen\")", period=10.0)
+            warn_status(self.status, KB.NO_TTY, "keyboard_no_tty", "keyboard teleop: stdin is not a terminal; "
+                        "commanding zero (run it in a terminal, or from roslaunch with output=\"screen\")",
+                        period=10.0, error=True, how="outcome")
             v = np.zeros(3)
         else:
             with self._lock:
                 v = self.command.velocity(time.monotonic())
+                if self.closed:
+                    self.status.outcome(KB.TERMINAL_CLOSED, "keyboard teleop: the terminal closed")
         problem = velocity_problem(v, self.params["max_speed"])
         if problem:
-            warn_throttled("keyboard_bad_velocity", "keyboard teleop: %s (check speed); commanding zero", problem)
+            warn_status(self.status, KB.BAD_VELOCITY, "keyboard_bad_velocity", "keyboard teleop: %s (check speed); "
+                        "commanding zero", problem, how="outcome")
             v = np.zeros(3)
         self.cmd_pub.publish(array_to_twist(v, stamp))
+        self.status.settle(stamp)
         shown = tuple(np.round(v, 3))
         if self._tty and shown != self._shown:
             self._shown = shown

@@ -18,9 +18,11 @@ from geometry_msgs.msg import TwistStamped
 from hybrid_sa.inputs.myo_control import MyoController
 from hybrid_sa.ros.conversions import array_to_twist, quaternion_to_array
 from hybrid_sa.ros.input_tick import InputTicker
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import tick_publisher
+from hybrid_sa.protocol.status import MyoStatus as MY, Status
 from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 
 
@@ -32,6 +34,8 @@ class MyoControlNode:
         self.controller = MyoController(math.radians(p["threshold_deg"]), p["speed"], p["axis_map"],
                                         p["planar"], p["stale_timeout"], p["start_active"])
         self._lock = threading.Lock()
+        self.status = Status(MY)   # settled per tick, set by an IMU message ignored
+        self.status_pub = StatusPublisher("myo_control", self.status)
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         rospy.Subscriber("myo/imu", Imu, self.on_imu, queue_size=50)
@@ -44,18 +48,19 @@ class MyoControlNode:
     def on_imu(self, msg):
         problem = frame_problem(msg.header.frame_id, self.params["imu_frames"])
         if problem:
-            warn_throttled("myo_imu_frame", "myo control: myo/imu ignored (%s): not the armband's orientation", problem)
+            warn_status(self.status, MY.IMU_FRAME_REJECTED, "myo_imu_frame", "myo control: myo/imu ignored (%s): not "
+                        "the armband's orientation", problem)
             return
         if msg.orientation_covariance[0] == -1.0:
-            warn_throttled("myo_no_orientation", "myo control: myo/imu carries no orientation "
-                           "(orientation_covariance[0] == -1); ignored")
+            warn_status(self.status, MY.NO_ORIENTATION, "myo_no_orientation", "myo control: myo/imu carries no "
+                        "orientation (orientation_covariance[0] == -1); ignored")
             return
         q = quaternion_to_array(msg.orientation)
         with self._lock:
             usable = self.controller.on_orientation(q, rospy.Time.now().to_sec())
         if not usable:
-            warn_throttled("myo_bad_quaternion", "myo control: unusable orientation %s on myo/imu; "
-                           "ignored", np.array2string(q, precision=3))
+            warn_status(self.status, MY.BAD_QUATERNION, "myo_bad_quaternion", "myo control: unusable orientation %s "
+                        "on myo/imu; ignored", np.array2string(q, precision=3))
 
     def on_gesture(self, msg):
         with self._lock:
@@ -71,10 +76,12 @@ class MyoControlNode:
             v = self.controller.command(t)
             stale = self.controller.stale(t)
         if stale:
-            warn_throttled("myo_stale", "myo control: no myo/imu in the last %.2f s; commanding zero",
-                           self.params["stale_timeout"])
+            warn_status(self.status, MY.STALE_IMU, "myo_stale", "myo control: no myo/imu in the last %.2f s; "
+                        "commanding zero", self.params["stale_timeout"], how="outcome")
         problem = velocity_problem(v, self.params["max_speed"])
         if problem:
-            warn_throttled("myo_bad_velocity", "myo control: %s (check speed); commanding zero", problem)
+            warn_status(self.status, MY.BAD_VELOCITY, "myo_bad_velocity", "myo control: %s (check speed); commanding "
+                        "zero", problem, how="outcome")
             v = np.zeros(3)
         self.cmd_pub.publish(array_to_twist(v, stamp))
+        self.status.settle(stamp)

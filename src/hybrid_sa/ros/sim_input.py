@@ -13,11 +13,13 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_srvs.srv import SetBool, SetBoolResponse
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
-from hybrid_sa.ros.log import warn_throttled
+from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
+from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import TickInputs, tick_publisher
 from hybrid_sa.inputs.sim_input import SimulatedUser
 from hybrid_sa.srv import StartTrial, StartTrialResponse
+from hybrid_sa.protocol.status import SimInputStatus as SI, Status
 from hybrid_sa.protocol.trial import world_goal
 from hybrid_sa.protocol.validation import frame_problem
 from hybrid_sa.protocol.world import goal_target, load_world
@@ -28,9 +30,11 @@ POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.protocol.w
 class SimInputStage:
     """The simulated user without its transport: one command per tick (tick()), held between trials;
     called by the node and by the in-process engine (hybrid_sa.ros.inproc) alike. Aims at the
-    ground-truth goal of the world YAML (not the detector's estimate) per its schedule."""
+    ground-truth goal of the world YAML (not the detector's estimate) per its schedule. `status`
+    (SimInputStatus) settles per tick answered."""
 
     def __init__(self, params):
+        self.status = Status(SI)
         self.lock = threading.Lock()
         self.held, self.pending = False, None
         self.params = p = params
@@ -84,14 +88,16 @@ class SimInputStage:
             if stamp.to_sec() < self.start - 1e-6:
                 return None  # a tick of the previous trial, before the reset
             if not np.all(np.isfinite(position)):
-                warn_throttled("sim_input_bad_pose", "sim_input: non-finite gripper pose %s; commanding zero", position)
+                warn_status(self.status, SI.BAD_POSE, "sim_input_bad_pose", "sim_input: non-finite gripper pose %s; "
+                            "commanding zero", position, how="outcome")
                 v = np.zeros(3)
             elif frame_problem(pose.header.frame_id, POSE_FRAMES):
-                warn_throttled("sim_input_frame", "sim_input: rejected the gripper pose (%s); commanding zero",
-                               frame_problem(pose.header.frame_id, POSE_FRAMES))
+                warn_status(self.status, SI.POSE_REJECTED, "sim_input_frame", "sim_input: rejected the gripper pose "
+                            "(%s); commanding zero", frame_problem(pose.header.frame_id, POSE_FRAMES), how="outcome")
                 v = np.zeros(3)
             else:
                 v = self.user.step(stamp.to_sec(), position)
+            self.status.settle(stamp)
         return array_to_twist(v, stamp)
 
 
@@ -100,6 +106,7 @@ class SimInputNode:
 
     def __init__(self):
         self.stage = SimInputStage(node_params("sim_input"))
+        self.status = StatusPublisher("sim_input", self.stage.status)
         self.pub = tick_publisher("user/cmd_vel", TwistStamped)
         rospy.Service("~hold", SetBool, self.on_hold)
         rospy.Service("~start", StartTrial, self.on_start)
