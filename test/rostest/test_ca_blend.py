@@ -6,7 +6,8 @@ the nodes keep running throughout; closed loop (the test integrates the gripper)
 the obstacle with w_ca rising near it and falling after; a CA waiting for its goals (/ready) publishes
 no costmap and commands zero until each goal has its clear square; lockstep determinism of the blend:
 a late v_in (a paused user) is waited for and marks nothing dead, a newer pose tick ends an older
-unanswered one without an answer; a clear square around no goal is refused, naming its sender.
+unanswered one without an answer; a clear square around no goal is refused, naming its sender. Each
+zero and refusal is asserted by the status code the node publishes for it (<node>/status, statuses.py).
 
 One graph; each test sets up what it needs and they run in any order: the map, goals and squares of /ca
 and /direct/ca (and the map of /ready/ca) come once in setUpClass, /late's and /ready's goals in the
@@ -21,13 +22,15 @@ import rospy
 import rostest
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
-from rosgraph_msgs.msg import Clock, Log
+from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import MarkerArray
 
 from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import BlendStatus, CAStatus
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
+from statuses import StatusRecorder
 
 BLEND = load_defaults("blend")
 RES, ORIGIN, N = 0.01, (0.0, -1.0), 200        # 2 m x 2 m at 1 cm
@@ -94,7 +97,7 @@ class CaBlendTest(unittest.TestCase):
                    "/ready/ca/cmd_vel": {}, "/late/ca/cmd_vel": {}, "/late/blend/cmd_vel": {},
                    "/late/blend/weights": {}}
         cls.arrival, cls.counts = {}, {}
-        cls.costmaps, cls.logs = [], []
+        cls.costmaps = []
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
         cls.user_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
@@ -118,7 +121,8 @@ class CaBlendTest(unittest.TestCase):
                          queue_size=5)
         cls.ready_costmaps = []
         rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.ready_costmaps.append, queue_size=5)
-        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
+        cls.statuses = StatusRecorder(["/ca/status", "/blend/status", "/ready/ca/status", "/late/ca/status",
+                                       "/late/blend/status"])
         cls.markers = []
         rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.markers.append, queue_size=5)
         cls.t = 1.0
@@ -127,6 +131,7 @@ class CaBlendTest(unittest.TestCase):
                   (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)]
         while time.time() < deadline and any(p.get_num_connections() < n for p, n in wanted):
             time.sleep(0.1)
+        cls.statuses.wait_connected()
         time.sleep(0.5)
         # /ca's and /direct/ca's map, goals and both goal squares (/ready/ca takes the map alone)
         cls.goals_pub.publish(goal_array())
@@ -154,12 +159,6 @@ class CaBlendTest(unittest.TestCase):
             costmaps.append(msg)
             cls.cond.notify_all()
 
-    @classmethod
-    def on_log(cls, msg):
-        with cls.cond:
-            cls.logs.append(msg)
-            cls.cond.notify_all()
-
     def tick(self, position, v_user=V_USER, v_sc=V_USER, user=True, sc=True, sc_first=False, sc_frame="base_link"):
         """One control tick as the simulator, user and SC would publish it; returns (stamp, wall time)."""
         CaBlendTest.t += 1.0 / 60.0
@@ -183,22 +182,7 @@ class CaBlendTest(unittest.TestCase):
         return self.out[topic][stamp]
 
     def setUp(self):
-        with self.cond:
-            del self.logs[:]   # a test sees only the warnings of what it did
-
-    def wait_log(self, node, text, timeout=5.0, repeat=None):
-        """Waits for a warning of node containing text; repeat(), if given, is called every 0.25 s
-        meanwhile (a warning logged every tick is rate-limited: one from before this test may hold it back)."""
-        def found():
-            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
-        deadline = time.time() + timeout
-        while not found() and time.time() < deadline:
-            with self.cond:
-                self.cond.wait_for(found, timeout=max(0.0, min(0.25 if repeat else timeout, deadline - time.time())))
-            if repeat and not found():
-                repeat()
-        self.assertTrue(found(), "no warning from %s containing %r; got %s"
-                        % (node, text, [(m.name, m.level, m.msg[:40]) for m in self.logs]))
+        self.statuses.clear()   # a test sees only the statuses of what it did
 
     def expect_normal_blend(self, stamp, v_sc, v_user):
         """blend/cmd_vel and weights of this tick equal eq. 2.29-2.32 on what CA answered."""
@@ -218,7 +202,7 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_array_equal(self.wait("/late/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])   # z too
         np.testing.assert_allclose(self.wait("/late/blend/cmd_vel", stamp), [0.0, 0.0, 0.0], atol=1e-12)
         self.assertGreater(self.wait("/late/blend/weights", stamp).w_ca, 0.999)   # the CA stopping a moving user
-        self.wait_log("/late/ca", "no map", repeat=lambda: self.tick(NEAR))
+        self.statuses.wait_for("/late/ca/status", CAStatus.NO_MAP, stamp=stamp, detail="waiting for the map")
 
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.late_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
@@ -249,12 +233,13 @@ class CaBlendTest(unittest.TestCase):
         self.assertEqual(cell(grid, (0.02, 0.5)), -1)                                # unknown -> -1
         stamp, _ = self.tick(FREE)   # with its map: free space is left alone
         np.testing.assert_allclose(self.wait("/late/ca/cmd_vel", stamp), V_USER, atol=1e-12)
+        self.statuses.wait_for("/late/ca/status", CAStatus.OK, stamp=stamp)
 
     def test_2_refuses_a_square_around_no_goal_naming_the_sender(self):
         before = len(self.costmaps)
         self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))   # over the prism
         self.clear_pub.publish(ClearRegion(center=Point(GOALS["box0"][0], GOALS["box0"][1], 0.03), side=0.30))
-        self.wait_log("/ca", "not applying ca/clear from %s" % rospy.get_name())
+        self.statuses.wait_for("/ca/status", CAStatus.REFUSED_CLEAR, detail="from %s" % rospy.get_name())
         time.sleep(0.3)   # an absence: a rebuilt costmap would have come by now
         self.assertEqual(len(self.costmaps), before, "a refused square rebuilt the costmap")
         grid = grid_of(self.costmaps[-1])
@@ -282,17 +267,20 @@ class CaBlendTest(unittest.TestCase):
         stamp, _ = self.tick(NEAR, v_user=np.array([math.nan, 0.0, 0.0]))
         np.testing.assert_array_equal(self.wait("/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
-        self.wait_log("/ca", "rejected")
-        self.wait_log("/blend", "rejected user/cmd_vel")
+        self.statuses.wait_for("/ca/status", CAStatus.INPUT_REJECTED, stamp=stamp)
+        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_REJECTED, stamp=stamp, detail="user/cmd_vel")
         stamp, _ = self.tick(NEAR, v_sc=np.array([0.1, math.inf, 0.0]))
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertEqual(self.wait("/blend/weights", stamp).w_sc, 0.0)
-        self.wait_log("/blend", "rejected sc/cmd_vel")
+        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_REJECTED, stamp=stamp, detail="sc/cmd_vel")
+        self.statuses.wait_for("/ca/status", CAStatus.OK, stamp=stamp)   # its input is fine again
         stamp, _ = self.tick(NEAR, sc_frame="tool0")
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
-        self.wait_log("/blend", "rejected the frame of sc/cmd_vel (frame 'tool0'")
+        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_FRAME_REJECTED, stamp=stamp,
+                               detail="sc/cmd_vel (frame 'tool0'")
         stamp, _ = self.tick(NEAR)
         self.expect_normal_blend(stamp, V_USER, V_USER)
+        self.statuses.wait_for("/blend/status", BlendStatus.OK, stamp=stamp)
 
     def test_6_missing_v_sc_or_v_ca_gives_zero_not_the_other(self):
         timeout = BLEND["timeout"]
@@ -301,15 +289,16 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertGreaterEqual(self.arrival[("/blend/cmd_vel", stamp)] - sent, timeout * 0.9)
         self.assertEqual(self.wait("/blend/weights", stamp).w_ca, 1.0)
-        self.wait_log("/blend", "sc/cmd_vel")
+        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_LATE, stamp=stamp, detail="sc/cmd_vel")
         stamp, _ = self.tick(FREE, sc=False)      # still dead: answered at once, so the simulator steps on
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
-        self.wait_log("/blend", "not arriving")
+        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_DEAD, stamp=stamp, detail="sc/cmd_vel")
         stamp, _ = self.tick(FREE, sc_first=True)   # SC back
         self.expect_normal_blend(stamp, V_USER, V_USER)
+        self.statuses.wait_for("/blend/status", BlendStatus.OK, stamp=stamp)
         stamp, _ = self.tick(FREE, user=False)   # no v_in: the CA has no input, v_ca never comes
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
-        self.wait_log("/blend", "ca/cmd_vel")
+        self.statuses.wait_for("/blend/status", BlendStatus.USER_PAUSED, stamp=stamp, detail="ca/cmd_vel")
         late = array_to_twist(V_USER, stamp)     # a late input for an answered tick changes nothing
         self.user_pub.publish(late)
         self.wait("/ca/cmd_vel", stamp)           # the late v_in did reach the CA, so its v_ca goes to the blend
@@ -347,7 +336,7 @@ class CaBlendTest(unittest.TestCase):
             return self.wait("/ready/ca/cmd_vel", stamp)
         # the map is in (setUpClass) but no goals: no costmap, zero (z too)
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
-        self.wait_log("/ready/ca", "waiting for the goals", repeat=ready_cmd)
+        self.statuses.wait_for("/ready/ca/status", CAStatus.NO_MAP, detail="waiting for the goals", current=True)
         self.ready_goals_pub.publish(goal_array())
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
@@ -361,6 +350,7 @@ class CaBlendTest(unittest.TestCase):
         grid = np.array(self.ready_costmaps[0].data, np.int8).reshape(N, N)
         self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))   # the first costmap has both squares free
         np.testing.assert_allclose(ready_cmd(), v_user, atol=1e-12)      # free space: v_in passes
+        self.statuses.wait_for("/ready/ca/status", CAStatus.OK)
 
     def test_9_a_paused_user_is_waited_for_and_marks_nothing_dead(self):
         def late_user(stamp, delay, then_sc=None):
@@ -381,7 +371,7 @@ class CaBlendTest(unittest.TestCase):
         stamp, sent = self.tick(FREE, user=False, sc=False)
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertGreater(self.arrival[("/blend/cmd_vel", stamp)] - sent, BLEND["user_timeout"] * 0.9)
-        self.wait_log("/blend", "user paused")
+        self.statuses.wait_for("/blend/status", BlendStatus.USER_PAUSED, stamp=stamp)
         stamp, _ = self.tick(FREE, user=False, sc=False)   # v_in 0.1 s late, v_sc 0.1 s after it: no dead_grace
         late_user(stamp, 0.1, then_sc=0.1).join()
         self.expect_normal_blend(stamp, V_USER, V_USER)
