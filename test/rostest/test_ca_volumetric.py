@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """ca_mode volumetric on a real master (ca_volumetric.test): before the 3D map zero; a wall across the way
 is passed over at the user's speed; a description whose arm cannot be approximated, a map without height
-information and a goal inside the inflated volume each give zero commands and a warning naming the cause;
+information and a goal inside the inflated volume each give zero commands and the status code of the cause;
 the goal-aware CA (hybrid_goal) in volumetric mode, with no way round the wall on the map, answers exactly
 what the volumetric CA does, with the belief of every tick on time; every CA keeps running."""
 import threading
@@ -15,14 +15,16 @@ import rospy
 import rostest
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
-from rosgraph_msgs.msg import Clock, Log
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, PointCloud2
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray, GoalBelief
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import CAStatus
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.volumetric import leaves_to_cloud
 from hybrid_sa.sim.robot import Robot
+from statuses import StatusRecorder
 
 RES = 0.01
 LO, HI = np.array([0.2, -0.4, 0.0]), np.array([1.2, 0.4, 0.5])
@@ -79,7 +81,6 @@ class CaVolumetricTest(unittest.TestCase):
         rospy.init_node("test_ca_volumetric")
         cls.cond = threading.Condition()
         cls.out = {ns: {} for ns in cls.CAS}
-        cls.logs = []
         client = p.connect(p.DIRECT)
         cls.robot = Robot(client, load_defaults("sim")["arm"])
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -96,24 +97,19 @@ class CaVolumetricTest(unittest.TestCase):
                          for ns in cls.CAS}
         for ns in cls.CAS:
             rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
-        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=500)
+        cls.statuses = StatusRecorder([ns + "/status" for ns in cls.CAS])
         cls.t = 1.0
         deadline = time.time() + 60.0
         while time.time() < deadline and any(pub.get_num_connections() < 5 for pub in
                                              (cls.pose_pub, cls.user_pub, cls.joint_pub)):
             time.sleep(0.1)
+        cls.statuses.wait_connected()
         time.sleep(0.5)
 
     @classmethod
     def on_output(cls, msg, ns):
         with cls.cond:
             cls.out[ns].setdefault(msg.header.stamp, twist_to_array(msg))
-            cls.cond.notify_all()
-
-    @classmethod
-    def on_log(cls, msg):
-        with cls.cond:
-            cls.logs.append(msg)
             cls.cond.notify_all()
 
     def tick(self, position, v_user=V_USER):
@@ -139,21 +135,14 @@ class CaVolumetricTest(unittest.TestCase):
         self.assertFalse(missing, "no answer stamped %.3f from %s" % (stamp.to_sec(), missing))
         return {ns: self.out[ns][stamp] for ns in self.CAS}
 
-    def wait_log(self, node, text, timeout=10.0):
-        def found():
-            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
-        with self.cond:
-            self.cond.wait_for(found, timeout=timeout)
-        self.assertTrue(found(), "no warning from %s containing %r; got %s"
-                        % (node, text, sorted({(m.name, m.msg[:60]) for m in self.logs if m.level >= Log.WARN})))
-
     def test_1_zero_before_the_3d_map(self):
         self.map_pub.publish(projected_map())    # the planar map alone does not do: it has no height
         time.sleep(0.5)
         out = self.answers(self.tick(START))
         for ns in self.CAS:
             np.testing.assert_array_equal(out[ns], np.zeros(3))
-        self.wait_log("/ca", "waiting for the 3D map")
+        for ns in self.CAS:
+            self.statuses.wait_for(ns + "/status", CAStatus.NO_MAP, detail="waiting for the 3D map", current=True)
 
     def test_2_over_the_wall_and_the_bad_inputs(self):
         for ns, pub in self.goal_pubs.items():
@@ -181,11 +170,13 @@ class CaVolumetricTest(unittest.TestCase):
             np.testing.assert_array_equal(out[ns], np.zeros(3), err_msg=ns)
         # the wall has no gap: no way round to the goals on the map, no goal term, the volumetric CA's answer
         np.testing.assert_array_equal(out["/goal/ca"], v, err_msg="goal-aware CA without goal information")
-        self.assertFalse([m.msg for m in self.logs if m.name == "/goal/ca" and m.level >= Log.WARN
-                          and "sc/belief" in m.msg], "the goal-aware CA waited for a belief")
-        self.wait_log("/badarm/ca", "cannot be approximated")
-        self.wait_log("/flat/ca", "no height information")
-        self.wait_log("/goalin/ca", "inside the inflated volume")
+        self.assertNotIn("BELIEF_LATE", self.statuses.names("/goal/ca/status"), "the goal-aware CA waited for a belief")
+        self.statuses.wait_for("/ca/status", CAStatus.OK, current=True)
+        self.statuses.wait_for("/badarm/ca/status", CAStatus.ARM_MODEL_UNUSABLE, detail="cannot be approximated",
+                               current=True)
+        self.statuses.wait_for("/flat/ca/status", CAStatus.NO_3D_MAP, detail="no height information", current=True)
+        self.statuses.wait_for("/goalin/ca/status", CAStatus.GOAL_IN_VOLUME, detail="inside the inflated volume",
+                               current=True)
 
     def test_3_all_still_running(self):
         out = self.answers(self.tick(START + [0.0, 0.0, 0.1]))
