@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """SC node with a real master: this node plays the simulator (pose ticks, integrating v_sc), the user
 (commands towards a goal) and the goal node; it checks belief convergence, one output per tick stamped
-with it, bad-input rejection with a log line while the node keeps running, belief resets, and picks.
+with it, bad-input rejection with its status code while the node keeps running, belief resets, and picks.
 
 Two SC nodes run: / (always attracted, threshold off, user pick on) and /threshold (threshold on),
 both with the latest blend weights; /waiting (wait_for_weights auto, default config) waits in
@@ -16,13 +16,14 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import BlendWeights, Goal, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import SCStatus
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, pose_to_position, twist_to_array
+from statuses import StatusRecorder
 
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
 X0 = np.array([0.45, 0.0, 0.2])
@@ -146,46 +147,20 @@ class Graph:
         return x, history
 
 
-class LogRecorder:
-    def __init__(self):
-        self.logs = []
-        self.lock = threading.Lock()
-        rospy.Subscriber("/rosout_agg", Log, self.on_log)
-
-    def on_log(self, msg):
-        with self.lock:
-            self.logs.append(msg)
-
-    def clear(self):
-        with self.lock:
-            del self.logs[:]
-
-    def wait_for(self, text, level, node, timeout=5.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            with self.lock:
-                if any(text in m.msg and m.level == level and m.name == node for m in self.logs):
-                    return
-            time.sleep(0.05)
-        with self.lock:
-            seen = [(m.name, m.msg) for m in self.logs][-10:]
-        raise AssertionError("no log %r (level %d) from %s; last: %s" % (text, level, node, seen))
-
-
 class ScNodeTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.log = LogRecorder()
+        cls.status = StatusRecorder(["/sc/status", "/threshold/sc/status", "/waiting/sc/status"])
         cls.sc = Graph("")
         cls.threshold = Graph("/threshold")
         cls.waiting = Graph("/waiting")
         cls.sc.wait_connected()
         cls.threshold.wait_connected()
         cls.waiting.wait_connected()
-        time.sleep(0.5)  # /rosout_agg connects
+        cls.status.wait_connected()
 
     def setUp(self):
-        self.log.clear()   # a test sees only the log lines of what it did
+        self.status.clear()   # a test sees only the statuses of what it did
 
     def p_of(self, ids, p, goal_id):
         return p[ids.index(goal_id)]
@@ -218,25 +193,27 @@ class ScNodeTest(unittest.TestCase):
         _, v, _, p_before, _ = g.tick(X0, u)
         self.assertGreater(np.linalg.norm(v), 0.0)
 
-        _, v, _, p, _ = g.tick(X0, (math.nan, 0.0, 0.0))
+        stamp, v, _, p, _ = g.tick(X0, (math.nan, 0.0, 0.0))
         np.testing.assert_array_equal(v, np.zeros(3))
         np.testing.assert_array_equal(p, p_before)  # no belief update on a rejected command
-        self.log.wait_for("rejected user/cmd_vel (non-finite", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.INPUT_REJECTED, stamp=stamp, detail="non-finite")
 
-        time.sleep(2.1)  # the warning is rate-limited per kind (2 s)
-        _, v, _, _, _ = g.tick(X0, (1.0, 0.0, 0.0))
+        stamp, _, _, _, _ = g.tick(X0, u)   # a good tick between: the same code again is a change
+        self.status.wait_for("/sc/status", SCStatus.OK, stamp=stamp)
+        stamp, v, _, _, _ = g.tick(X0, (1.0, 0.0, 0.0))
         np.testing.assert_array_equal(v, np.zeros(3))
-        self.log.wait_for("above the limit", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.INPUT_REJECTED, stamp=stamp, detail="above the limit")
 
-        _, v, _, _, _ = g.tick((math.inf, 0.0, 0.2), u)
+        stamp, v, _, _, _ = g.tick((math.inf, 0.0, 0.2), u)
         np.testing.assert_array_equal(v, np.zeros(3))
-        self.log.wait_for("rejected ur/gripper_pose", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.POSE_REJECTED, stamp=stamp)
 
-        _, v, _, p, _ = g.tick(X0, u, cmd_frame="tool0")   # a command in the tool frame is not base_link's
+        stamp, v, _, p, _ = g.tick(X0, u, cmd_frame="tool0")   # a command in the tool frame is not base_link's
         np.testing.assert_array_equal(v, np.zeros(3))
-        self.log.wait_for("rejected the frame of user/cmd_vel (frame 'tool0'", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.INPUT_FRAME_REJECTED, stamp=stamp, detail="(frame 'tool0'")
 
-        _, v, _, p, _ = g.tick(X0, u)  # still running, still assisting
+        stamp, v, _, p, _ = g.tick(X0, u)  # still running, still assisting
+        self.status.wait_for("/sc/status", SCStatus.OK, stamp=stamp)
         self.assertGreater(np.linalg.norm(v - u), 0.0)
         self.assertGreater(self.p_of(["box0", "box1"], p, "box1"), self.p_of(["box0", "box1"], p_before, "box1"))
 
@@ -247,17 +224,16 @@ class ScNodeTest(unittest.TestCase):
                          goal_msg("nan_target", [nan_target], pose=TARGETS["box1"]),
                          goal_msg("box1", [TARGETS["box1"]])])
         g.set_goals(bad, ["box0", "box1"])
-        self.log.wait_for("duplicate id 'box0'", Log.ERROR, "/sc")
-        self.log.wait_for("'empty' has no targets", Log.ERROR, "/sc")
-        self.log.wait_for("'nan_target' has a non-finite target", Log.ERROR, "/sc")
+        for rejected in ("duplicate id 'box0'", "'empty' has no targets", "'nan_target' has a non-finite target"):
+            self.status.wait_for("/sc/status", SCStatus.REFUSED_GOALS, detail=rejected)
 
-        stamp = Stamps.n
+        before = Stamps.n
         g.weights_pub.publish(BlendWeights(w_sc=math.nan, w_ca=0.0, alpha=0.0))
         time.sleep(0.2)
-        _, _, _, p, _ = g.tick(X0, u)  # a NaN weight counts as 1: the belief still moves
+        stamp, _, _, p, _ = g.tick(X0, u)  # a NaN weight counts as 1: the belief still moves
         self.assertGreater(p[1], 0.5)
-        self.log.wait_for("rejected blend/weights", Log.WARN, "/sc")
-        self.assertGreater(Stamps.n, stamp)
+        self.status.wait_for("/sc/status", SCStatus.REFUSED_WEIGHTS, stamp=stamp)
+        self.assertGreater(Stamps.n, before)
 
         g.goals_pub.publish(goals_msg([]))
         for _ in range(100):
@@ -267,7 +243,8 @@ class ScNodeTest(unittest.TestCase):
             time.sleep(0.01)
         self.assertEqual(ids, [])
         np.testing.assert_allclose(v, u)  # no goals: v_sc = v_in
-        self.log.wait_for("no goals", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.REFUSED_GOALS, detail="without usable goals")
+        self.status.wait_for("/sc/status", SCStatus.NO_GOALS)
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
 
     def test_3_new_goals_reset_service_and_w_sc(self):
@@ -275,9 +252,7 @@ class ScNodeTest(unittest.TestCase):
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
         x, history = g.drive("box1", X0.copy(), 60)
         self.assertGreater(history[-1][2][1], 0.6)
-        self.log.clear()   # the first set_goals logged a reset too
-        g.set_goals(GOOD_GOALS, ["box0", "box1"])  # same goals again: still a reset
-        self.log.wait_for("belief reset to uniform", Log.INFO, "/sc")
+        g.set_goals(GOOD_GOALS, ["box0", "box1"])  # same goals again: still a reset (p(box1) 0.6 -> uniform)
 
         x, history = g.drive("box1", X0.copy(), 60)
         self.assertGreater(history[-1][2][1], 0.6)
@@ -332,7 +307,7 @@ class ScNodeTest(unittest.TestCase):
         g.drive("box0", x, 3)
         rospy.sleep(0.2)
         self.assertEqual(len(g.picks), picks + 1, "two picks in one trial")
-        self.log.wait_for("already picked", Log.WARN, "/sc")
+        self.status.wait_for("/sc/status", SCStatus.REFUSED_PICK, detail="already picked")
         g.reset()
         g.user_pick_pub.publish(Empty())
         time.sleep(0.3)
@@ -388,10 +363,10 @@ class ScNodeTest(unittest.TestCase):
         self.assertGreater(latency, 0.09, "tick C did not wait for the weights of tick B")
         np.testing.assert_allclose(p_c, p_b, atol=1e-12)
         # the weights of tick C never come: after weights_wait the latest (B's, w_sc 0), logged
-        _, _, _, p_d, latency = g.tick(X0, u)
+        stamp_d, _, _, p_d, latency = g.tick(X0, u)
         self.assertGreater(latency, 0.9 * WEIGHTS_WAIT)
         np.testing.assert_allclose(p_d, p_c, atol=1e-12)
-        self.log.wait_for("no blend/weights for tick", Log.WARN, "/waiting/sc")
+        self.status.wait_for("/waiting/sc/status", SCStatus.WEIGHTS_LATE, stamp=stamp_d)
         # after a reset there is no previous tick again: w_sc = 1 without waiting
         self.assertTrue(g.reset().success)
         _, _, _, p_e, latency = g.tick(X0, u)

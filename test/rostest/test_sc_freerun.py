@@ -1,24 +1,25 @@
 #!/usr/bin/env python3
 """SC node in free-run with the "not attracted" profile: one output per pose tick with the latest
-command, v_sc = 0 while the user does not command, zero and a warning once the command is older than input_timeout."""
+command, v_sc = 0 while the user does not command, zero and NO_INPUT once the command is older than input_timeout."""
 import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
-from rosgraph_msgs.msg import Log
 
 from hybrid_sa.protocol.params import load_defaults
-from test_sc import GOOD_GOALS, X0, Graph, LogRecorder
+from hybrid_sa.protocol.status import SCStatus
+from statuses import StatusRecorder
+from test_sc import GOOD_GOALS, X0, Graph
 
 
 class ScFreeRunTest(unittest.TestCase):
     def test_latest_command_per_tick_zero_without_command_and_when_stale(self):
-        log = LogRecorder()
+        status = StatusRecorder(["/sc/status"])
         g = Graph("", free_run=True)
         g.wait_connected()
-        time.sleep(0.5)
+        status.wait_connected()
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
 
         u = np.array([0.1, -0.05, 0.0])
@@ -38,13 +39,16 @@ class ScFreeRunTest(unittest.TestCase):
 
         g.tick(X0, u)
         limit = load_defaults("sc")["input_timeout"]
+        fresh_until = None
         for k in range(1, 31):  # ticks of 1/60 s: the command lives input_timeout (0.25 s), not longer
-            _, v, _, _, _ = g.tick(X0, None)
+            stamp, v, _, _, _ = g.tick(X0, None)
             if k / 60.0 < limit - 1e-3:
                 self.assertGreater(np.linalg.norm(v), 0.0, "tick %d after the command" % k)
+                fresh_until = stamp
             elif k / 60.0 > limit + 1e-3:
                 np.testing.assert_array_equal(v, np.zeros(3), "tick %d after the command" % k)
-        log.wait_for("no fresh user/cmd_vel", Log.WARN, "/sc")
+        stale = status.wait_for("/sc/status", SCStatus.NO_INPUT)
+        self.assertGreater(stale.header.stamp, fresh_until, "NO_INPUT while the command was fresh")
 
 
 if __name__ == "__main__":
