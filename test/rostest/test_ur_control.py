@@ -2,7 +2,7 @@
 """The simulated UR10 node with this test as its lockstep command source: ticks, lockstep waiting,
 velocity tracking with the gripper pointing down, workspace clipping, NaN rejection, the camera,
 contacts, reset (also while a tick waits for its command), determinism, a pick that really lifts the cube
-and ur/tick_timing."""
+and ur/tick_timing; each zero and refusal by its status code on /ur_control/status."""
 import math
 import threading
 import time
@@ -13,16 +13,17 @@ import rospy
 import rostest
 import tf2_ros
 from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
+from hybrid_sa.protocol.status import URControlStatus
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
 from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import goal_target, load_world
+from statuses import StatusRecorder
 
 WORLD = load_world("sim1_central")
 TICK = 1.0 / 60.0
@@ -111,30 +112,26 @@ def tilt_deg(quaternion):
 class URControlTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.logs = []
         cls.contacts = []
         cls.picks = []
-        rospy.Subscriber("/rosout", Log, cls.logs.append)
+        cls.statuses = StatusRecorder(["/ur_control/status"])
         rospy.Subscriber("/ur/contacts", Contact, cls.contacts.append)
         rospy.Subscriber("/ur/pick_result", PickResult, cls.picks.append)
         cls.driver = Driver()
         cls.pick_pub = rospy.Publisher("/sc/pick", PickRequest, queue_size=1)
         rospy.wait_for_service("/ur_control/reset", timeout=60.0)
         cls.reset = rospy.ServiceProxy("/ur_control/reset", ResetWorld)
+        cls.statuses.wait_connected()
         cls.driver.run(np.zeros(3), 5, timeout=60.0)
 
     def setUp(self):
         self.driver.paused = False
         self.assertTrue(self.reset("sim1_central").success)
-        del self.logs[:], self.contacts[:], self.picks[:]   # each test checks only what it caused
+        del self.contacts[:], self.picks[:]   # each test checks only what it caused
+        self.statuses.clear()
 
-    def wait_log(self, text, timeout=5.0):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if any(text in m.msg for m in self.logs):
-                return True
-            time.sleep(0.05)
-        return False
+    def wait_status(self, code, **kw):
+        return self.statuses.wait_for("/ur_control/status", code, **kw)
 
     def test_1_ticks_are_stamped_and_lockstep_waits(self):
         joints = rospy.wait_for_message("/joint_states", JointState, timeout=10.0)
@@ -149,7 +146,7 @@ class URControlTest(unittest.TestCase):
         time.sleep(0.5)                                   # within lockstep_timeout (1.0 s)
         self.assertEqual(len(self.driver.poses), n, "the node ticked without the command")
         self.driver.wait_ticks_after(held)                # past lockstep_timeout: zero command, next tick
-        self.assertTrue(self.wait_log("no ur/cmd_vel for tick"))
+        self.wait_status(URControlStatus.COMMAND_TIMEOUT, stamp=held)
         self.driver.paused = False
         self.driver.run(np.zeros(3), 5)
 
@@ -174,15 +171,21 @@ class URControlTest(unittest.TestCase):
     def test_4_nan_command_is_rejected_and_the_node_keeps_running(self):
         poses = self.driver.run((math.nan, 0.0, 0.0), 30)
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
-        self.assertTrue(self.wait_log("rejected ur/cmd_vel"))
+        self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="non-finite")
+        ok = self.driver.run(np.zeros(3), 2)                 # a good tick between: the same code again is a change
+        self.wait_status(URControlStatus.OK, stamp=ok[0][0])
         poses = self.driver.run((0.0, 5.0, 0.0), 10)       # absurd speed: zero as well
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
+        self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="above the limit")
+        self.driver.run(np.zeros(3), 2)
         self.driver.frame = "tool0"                          # a command in another frame: zero too
         poses = self.driver.run((0.0, 0.1, 0.0), 10)
         self.driver.frame = "base_link"
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
+        self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="frame 'tool0'")
         poses = self.driver.run((0.0, 0.1, 0.0), 30)
         self.assertGreater(poses[-1][1][1] - poses[0][1][1], 0.04)
+        self.wait_status(URControlStatus.OK, stamp=poses[0][0])
 
     def test_5_camera_sees_the_table_and_the_cube_tops(self):
         image = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=10.0)
@@ -290,6 +293,7 @@ class URControlTest(unittest.TestCase):
         self.driver.run(np.zeros(3), 10)
         time.sleep(0.2)
         self.assertTrue(self.picks and not self.picks[0].success and "unknown goal" in self.picks[0].message)
+        self.wait_status(URControlStatus.PICK_REFUSED, detail="'box9'")
 
     def test_10_reset_is_served_while_a_tick_waits_for_its_command(self):
         start = time.monotonic()
@@ -309,8 +313,8 @@ class URControlTest(unittest.TestCase):
         poses = self.driver.follow(resume, [np.zeros(3)] * 3)
         self.assertEqual(poses[0][0], resume)
         np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-6)
-        self.assertFalse(any("tick %.4f" % waiting.to_sec() in m.msg for m in self.logs),
-                         "the abandoned tick timed out")
+        self.assertIsNone(self.statuses.matching("/ur_control/status", URControlStatus.COMMAND_TIMEOUT, stamp=waiting),
+                          "the abandoned tick timed out")
 
     def test_11_tick_timing_reports_each_answered_tick(self):
         timings = {}
