@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Perception nodes on synthetic camera data (ray-cast clouds and tag images of a sim1-like scene).
 
-OctoMap: a cloud waits for the missing transform; NaN-only and malformed clouds are dropped with a
-warning; the static map keeps the first cloud, the continuous one follows; obstacle footprint
+OctoMap: a cloud waits for the missing transform; NaN-only and malformed clouds are dropped, each with
+its status code; the static map keeps the first cloud, the continuous one follows; obstacle footprint
 occupied (IoU), table free; ~save writes a .bt octomap reads; ~reset takes the next cloud.
 Goals: positions from the tags within 3 mm, targets above the cubes, stray id ignored, clear squares
-also for a late subscriber; a configured id never shown -> an error naming it and no goals.
+also for a late subscriber; a configured id never shown -> GOALS_MISSING naming it and no goals.
 """
 import os
 import sys
@@ -20,7 +20,6 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
-from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
 from std_srvs.srv import Empty, Trigger
@@ -29,12 +28,14 @@ from visualization_msgs.msg import Marker, MarkerArray
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.perception.occupancy import ProjectedMap, cell_centres
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import GoalDetectorStatus, OctomapStatus
 from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
 from hybrid_sa.sim.tags import render_tag36h11
 from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
+from statuses import StatusRecorder  # noqa: E402  (beside this test)
 
 TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
 
@@ -86,12 +87,11 @@ class PerceptionTest(unittest.TestCase):
 
     def setUp(self):
         self.cond = threading.Condition()
-        self.logs = []
         self.maps = {"/octomap/projected_map": [], "/continuous/octomap/projected_map": []}
         self.goals = {"/goals": [], "/missing/goals": []}
         self.markers = []
         rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, lambda m: self.markers.append(m))
-        rospy.Subscriber("/rosout_agg", Log, self.on_log)
+        self.statuses = StatusRecorder(["/octomap/status", "/goal_detector/status", "/missing/goal_detector/status"])
         for topic in self.maps:
             rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic))
         for topic in self.goals:
@@ -105,12 +105,8 @@ class PerceptionTest(unittest.TestCase):
         pubs = (self.cloud_pub, self.image_pub, self.info_pub, self.depth_pub)
         while any(p.get_num_connections() < 2 for p in pubs) and time.monotonic() < deadline:
             rospy.sleep(0.1)
+        self.statuses.wait_connected()
         rospy.sleep(0.5)
-
-    def on_log(self, msg):
-        with self.cond:
-            self.logs.append(msg)
-            self.cond.notify_all()
 
     def on_message(self, msg, args):
         store, topic = args
@@ -122,9 +118,6 @@ class PerceptionTest(unittest.TestCase):
         with self.cond:
             ok = self.cond.wait_for(predicate, timeout=timeout)
         self.assertTrue(ok, "timed out (%.0f s) waiting for %s" % (timeout, what))
-
-    def logged(self, text, level):
-        return lambda: any(text in m.msg and m.level == level for m in self.logs)
 
     def publish_tf(self):
         t = TransformStamped()
@@ -143,18 +136,22 @@ class PerceptionTest(unittest.TestCase):
     def test_1_octomap_node(self):
         nan_cloud = xyz_to_cloud(np.full((48, 64, 3), np.nan), rospy.Time.now(), FRAME)
         self.cloud_pub.publish(nan_cloud)
-        self.wait_for(self.logged("waiting for the transform", Log.WARN), 10.0, "the missing-transform warning")
+        self.statuses.wait_for("/octomap/status", OctomapStatus.WAITING_FOR_TRANSFORM, timeout=10.0,
+                               detail=repr(FRAME))
         self.assertEqual(self.maps["/octomap/projected_map"], [])
         self.publish_tf()
-        self.wait_for(self.logged("no valid point", Log.WARN), 10.0, "the NaN-cloud warning")
+        self.statuses.wait_for("/octomap/status", OctomapStatus.EMPTY_CLOUD, timeout=10.0, stamp=nan_cloud.header.stamp)
         malformed = xyz_to_cloud(np.zeros((10, 3)), rospy.Time.now(), FRAME)
         malformed.fields = [PointField(name="x", offset=0, datatype=PointField.FLOAT32, count=1)]
         self.cloud_pub.publish(malformed)
-        self.wait_for(self.logged("malformed cloud", Log.WARN), 10.0, "the malformed-cloud warning")
+        self.statuses.wait_for("/octomap/status", OctomapStatus.MALFORMED_CLOUD, timeout=10.0,
+                               stamp=malformed.header.stamp)
         self.assertEqual(self.maps["/octomap/projected_map"], [])
 
-        self.cloud_pub.publish(cloud(OBSTACLE_A, rospy.Time.now()))
+        good = cloud(OBSTACLE_A, rospy.Time.now())
+        self.cloud_pub.publish(good)
         self.wait_for(lambda: all(self.maps.values()), 30.0, "both projected maps")
+        self.statuses.wait_for("/octomap/status", OctomapStatus.OK, stamp=good.header.stamp)
         for topic in self.maps:
             pm = self.latest_map(topic)
             msg = self.maps[topic][-1]
@@ -213,12 +210,14 @@ class PerceptionTest(unittest.TestCase):
     def test_2_goal_detector(self):
         self.publish_tf()
         self.publish_frame(encoding="yuv422")
-        self.wait_for(self.logged("frame dropped", Log.WARN), 10.0, "the bad-encoding warning")
+        self.statuses.wait_for("/goal_detector/status", GoalDetectorStatus.BAD_FRAME, timeout=10.0)
+        self.statuses.clear()
         deadline = time.monotonic() + 30.0
         while not self.goals["/goals"] and time.monotonic() < deadline:
             self.publish_frame()
             rospy.sleep(0.2)
         self.wait_for(lambda: self.goals["/goals"], 1.0, "/goals")
+        self.statuses.wait_for("/goal_detector/status", GoalDetectorStatus.OK)   # frames taken again
         msg = self.goals["/goals"][0]
         self.assertEqual(msg.header.frame_id, "world")
         self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])        # stray tag 5 ignored
@@ -243,7 +242,8 @@ class PerceptionTest(unittest.TestCase):
             self.assertAlmostEqual(clear.center.y, goal.pose.position.y)
             self.assertAlmostEqual(clear.side, SIDE + 2 * TAGS["clear_margin"])
         # the detector that also expects tag 2 names it and publishes nothing
-        self.wait_for(self.logged("no tag of box2", Log.ERROR), 10.0, "the missing-tag error")
+        self.statuses.wait_for("/missing/goal_detector/status", GoalDetectorStatus.GOALS_MISSING, timeout=10.0,
+                               detail="no tag of box2")
         self.assertEqual(self.goals["/missing/goals"], [])
 
 
