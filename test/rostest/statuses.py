@@ -1,4 +1,4 @@
-"""The nodes' status codes as the rostests read them (hybrid_sa/NodeStatus on <node>/status, latched, one
+"""The nodes' status codes as the rostests read them (hybrid_sa/NodeStatus on each node's ~status, latched, one
 message per change; docs/architecture.md "Status codes"): a test asserts the code a node published for a
 tick or a message, not the wording of its log line."""
 import threading

@@ -7,7 +7,7 @@ the obstacle with w_ca rising near it and falling after; a CA waiting for its go
 no costmap and commands zero until each goal has its clear square; lockstep determinism of the blend:
 a late v_in (a paused user) is waited for and marks nothing dead, a newer pose tick ends an older
 unanswered one without an answer; a clear square around no goal is refused, naming its sender. Each
-zero and refusal is asserted by the status code the node publishes for it (<node>/status, statuses.py).
+zero and refusal is asserted by the status code the node publishes for it (~status, statuses.py).
 
 One graph; each test sets up what it needs and they run in any order: the map, goals and squares of /ca
 and /direct/ca (and the map of /ready/ca) come once in setUpClass, /late's and /ready's goals in the

@@ -2,7 +2,7 @@
 """Keyboard teleop driven through a pseudo-terminal, as a user (or tmux send-keys) would: keys give
 the bound user/cmd_vel tick by tick, the pick key a user/pick, the stop key zero, the quit key ends
 the node and restores the terminal; with ~simulator the gripper moves the way the keys say.
-Without a terminal the teleop commands zero."""
+Without a terminal the teleop commands zero, its status NO_TTY."""
 import os
 import pty
 import subprocess
@@ -15,11 +15,12 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import KeyboardStatus
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
+from statuses import StatusRecorder
 
 V = load_defaults("keyboard")["speed"]
 
@@ -27,11 +28,11 @@ V = load_defaults("keyboard")["speed"]
 class KeyboardTeleopTest(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.cmds, self.poses, self.picks, self.logs = [], [], [], []
+        self.cmds, self.poses, self.picks = [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
         rospy.Subscriber("/user/pick", Empty, self.add, callback_args=self.picks)
-        rospy.Subscriber("/rosout", Log, self.add, callback_args=self.logs, queue_size=100)
+        self.statuses = StatusRecorder(["/no_tty/status", "/keys/status"])
         self.procs = []
 
     def tearDown(self):
@@ -126,13 +127,7 @@ class KeyboardTeleopTest(unittest.TestCase):
     def test_without_a_terminal_it_commands_zero(self):
         self.start_teleop("no_tty", subprocess.DEVNULL)
         self.wait_command("/no_tty", (0, 0, 0), timeout=30.0)
-        deadline = time.monotonic() + 10.0
-        while time.monotonic() < deadline:
-            with self.lock:
-                if any("not a terminal" in m.msg for m in self.logs if m.name == "/no_tty"):
-                    return
-            time.sleep(0.05)
-        self.fail("no error logged for a teleop without a terminal")
+        self.statuses.wait_for("/no_tty/status", KeyboardStatus.NO_TTY, timeout=10.0, current=True)
 
 
 def _drain(fd, screen):

@@ -4,7 +4,7 @@ header) replayed by imu_replay drives myo_control; user/cmd_vel follows the comm
 directions (in lockstep one per tick, stamped with it), a fist gives one user/pick, a stale IMU
 stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
 tap restarts control with the orientation of that moment as the neutral pose; another IMU (a frame
-outside imu_frames) is ignored."""
+outside imu_frames) is ignored. Each refusal and the stale IMU by myo_control's status code."""
 import threading
 import time
 import unittest
@@ -13,13 +13,14 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Empty, String
 
 from hybrid_sa.inputs.myo_control import quaternion_from_euler
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import MyoStatus
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
+from statuses import StatusRecorder
 
 V = load_defaults("myo")["speed"]
 # (start, end) s after the recording's first sample -> v_in; margins of 0.15 s after each change
@@ -32,13 +33,12 @@ WINDOWS = [((0.15, 0.95), (0, 0, 0)), ((1.15, 1.95), (0, V, 0)), ((2.15, 2.95), 
 class MyoReplayTest(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.cmds, self.poses, self.picks, self.imu_stamps, self.logs = [], [], [], [], []
+        self.cmds, self.poses, self.picks, self.imu_stamps = [], [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
         rospy.Subscriber("/user/pick", Empty, lambda m: self.picks.append(rospy.Time.now().to_sec()))
         rospy.Subscriber("/myo/imu", Imu, lambda m: self.imu_stamps.append(m.header.stamp.to_sec()), queue_size=500)
-        # /rosout itself: under Debian's rostest no rosout node runs, so /rosout_agg stays silent.
-        rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m), queue_size=100)
+        self.statuses = StatusRecorder(["/myo_control/status"])
         self.imu_pub = rospy.Publisher("/myo/imu", Imu, queue_size=10)
         self.gesture_pub = rospy.Publisher("/myo/gesture", String, queue_size=10)
 
@@ -102,11 +102,10 @@ class MyoReplayTest(unittest.TestCase):
             self.assertTrue(seen <= tick_stamps, "user/cmd_vel stamped off the ticks")
         self.assertEqual(len(self.picks), 1, self.picks)
         self.assertAlmostEqual(self.picks[0] - t0, 4.0, delta=0.3)
-        self.assertTrue(any("no myo/imu" in m.msg and m.level == Log.WARN for m in self.logs),
-                        "no stale-IMU warning logged: %s" % [(m.name, m.level, m.msg) for m in self.logs])
+        self.statuses.wait_for("/myo_control/status", MyoStatus.STALE_IMU)
 
         # Control is off (double tap at 8 s): orientations do nothing. A bad quaternion and a
-        # "no orientation" message are refused with a warning.
+        # "no orientation" message are refused, each with its code.
         now = rospy.get_time()
         self.imu((0.0, 0.0, 0.0, 0.0))
         self.imu((0.0, 0.0, 0.0, 1.0), covariance=-1.0)
@@ -115,10 +114,8 @@ class MyoReplayTest(unittest.TestCase):
             rospy.sleep(0.05)
         for v in self.commands(0.0, now, rospy.get_time()):
             np.testing.assert_allclose(v, 0.0)
-        rospy.sleep(0.3)
-        texts = [m.msg for m in self.logs if m.level == Log.WARN]
-        self.assertTrue(any("unusable orientation" in t for t in texts), texts)
-        self.assertTrue(any("no orientation" in t for t in texts), texts)
+        self.statuses.wait_for("/myo_control/status", MyoStatus.BAD_QUATERNION)
+        self.statuses.wait_for("/myo_control/status", MyoStatus.NO_ORIENTATION)
 
         # Double tap with the arm raised: that is the new neutral pose; lowering it from there is -x.
         self.gesture_pub.publish(String(data="REST"))
@@ -141,7 +138,7 @@ class MyoReplayTest(unittest.TestCase):
             np.testing.assert_allclose(v, (-V, 0.0, 0.0))
 
         # Another IMU: an orientation in frame imu_link that would command +x is ignored: v_in stays that
-        # of the armband's last orientation (-x), then zero once that is stale; a warning names the frame.
+        # of the armband's last orientation (-x), then zero once that is stale; its status names the frame.
         foreign = rospy.get_time()
         for _ in range(12):
             self.imu(quaternion_from_euler(0.0, -0.6 - 0.5, 0.0), frame_id="imu_link")
@@ -150,8 +147,7 @@ class MyoReplayTest(unittest.TestCase):
         self.assertGreater(len(seen), 5)
         for v in seen:
             self.assertTrue(np.allclose(v, (-V, 0.0, 0.0)) or np.allclose(v, 0.0), "v_in %s from another IMU" % v)
-        rospy.sleep(0.3)
-        self.assertTrue(any("myo/imu ignored (frame 'imu_link'" in m.msg for m in self.logs if m.level == Log.WARN))
+        self.statuses.wait_for("/myo_control/status", MyoStatus.IMU_FRAME_REJECTED, detail="frame 'imu_link'")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """sim_input answers each ur/gripper_pose with exactly one user/cmd_vel stamped with that tick,
-equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and a warning,
+equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and its status code,
 and the node keeps going. Held, it answers nothing; started with a new goal and start stamp (~start), it
 answers the tick that came meanwhile (when not older than the start) with the new goal."""
 import threading
@@ -10,13 +10,14 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from std_srvs.srv import SetBool
 
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.inputs.sim_input import simulated_command
 from hybrid_sa.srv import StartTrial
+from hybrid_sa.protocol.status import SimInputStatus
 from hybrid_sa.protocol.world import load_world
+from statuses import StatusRecorder
 
 GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}
 BOX1 = GOALS["box1"]
@@ -25,14 +26,13 @@ BOX1 = GOALS["box1"]
 class SimInputNodeTest(unittest.TestCase):
     def setUp(self):
         self.cmds = {}
-        self.logs = []
         self.cond = threading.Condition()
         self.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=30)
         cmd_sub = rospy.Subscriber("/user/cmd_vel", TwistStamped, self.on_cmd)
-        log_sub = rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m))
+        self.statuses = StatusRecorder(["/sim_input/status"])
         rospy.wait_for_service("/sim_input/hold", timeout=20.0)
         # both ways connected: a tick's command published before this test's subscription is up is lost
-        while (self.pose_pub.get_num_connections() < 1 or log_sub.get_num_connections() < 1
+        while (self.pose_pub.get_num_connections() < 1 or self.statuses.subs[0].get_num_connections() < 1
                or cmd_sub.get_num_connections() < 1):
             rospy.sleep(0.05)
 
@@ -62,10 +62,8 @@ class SimInputNodeTest(unittest.TestCase):
         np.testing.assert_array_equal(self.cmds[bad][0], np.zeros(3))
         foreign = self.tick(21, [0.5, 0.0, 0.2], frame="camera_link")
         np.testing.assert_array_equal(self.cmds[foreign][0], np.zeros(3))
-        rospy.sleep(0.5)
-        warnings = [m.msg for m in self.logs if m.level == Log.WARN and m.name == "/sim_input"]
-        self.assertTrue(any("non-finite" in w for w in warnings), warnings)
-        self.assertTrue(any("camera_link" in w for w in warnings), warnings)
+        self.statuses.wait_for("/sim_input/status", SimInputStatus.BAD_POSE, stamp=bad)
+        self.statuses.wait_for("/sim_input/status", SimInputStatus.POSE_REJECTED, stamp=foreign, detail="camera_link")
 
         hold = rospy.ServiceProxy("/sim_input/hold", SetBool)
         self.assertTrue(hold(True).success)

@@ -3,7 +3,7 @@
 One IntEnum per node that zeroes or refuses things, modelled on moveit_servo's StatusCode: 0 is OK (no
 warning), every other value a cause. A node's stage keeps a Status: per decision (a tick's command, a
 cloud, a frame) the cause it noted, else OK; a refused message sets its code at once. The node publishes
-each change on `<node>/status` (hybrid_sa/NodeStatus, latched; hybrid_sa.ros.status); the in-process
+each change on its `~status` (`/ca/status`, ...: hybrid_sa/NodeStatus, latched; hybrid_sa.ros.status); the in-process
 engine reads none of it. The log lines stay and end with the code's name in brackets.
 
 A change is a new (code, subject): the code, or what it is about (the rejected input's topic, the call
@@ -135,7 +135,7 @@ class KeyboardStatus(StatusCode):
 STATUS_CODES = {"ca": CAStatus, "blend": BlendStatus, "sc": SCStatus, "ur_control": URControlStatus,
                 "octomap": OctomapStatus, "goal_detector": GoalDetectorStatus, "sim_input": SimInputStatus,
                 "myo_control": MyoStatus, "keyboard_teleop": KeyboardStatus}
-"""Node name (sim.launch's; its status topic `<name>/status`) -> its codes."""
+"""Node name (sim.launch's; its status topic `/<name>/status`) -> its codes."""
 
 
 Change = collections.namedtuple("Change", "code detail stamp")

@@ -1,4 +1,5 @@
-"""A node's status codes on `<node>/status` (hybrid_sa/NodeStatus; the codes: hybrid_sa.protocol.status).
+"""A node's status codes on `~status` (hybrid_sa/NodeStatus; the codes: hybrid_sa.protocol.status): the
+node's private topic, `/ca/status`, `/blend/status`, ... under sim.launch's names.
 
 Published latched, one message per change of the stage's Status (a new code, or a new subject of it), so
 a cause that holds costs nothing per tick and a late subscriber (rviz, a test) still reads the current
@@ -21,12 +22,13 @@ def status_message(node, change):
 
 
 class StatusPublisher:
-    """Publishes `status`'s changes on `<node>/status` (relative: in the node's namespace, as its other
-    topics); the current code first, so the topic has a value from the start."""
+    """Publishes `status`'s changes on `~status` (private: `<namespace>/<node name>/status`, so two nodes of
+    one kind never share it); the current code first, so the topic has a value from the start. `node`: the
+    kind of node (a key of hybrid_sa.protocol.status.STATUS_CODES), the message's `node`."""
 
     def __init__(self, node, status, topic=None):
         self.node, self.status = node, status
-        self.pub = rospy.Publisher(topic or node + "/status", NodeStatus, queue_size=100, latch=True)
+        self.pub = rospy.Publisher(topic or "~status", NodeStatus, queue_size=100, latch=True)
         self.wake = threading.Event()
         status.clock = rospy.Time.now
         with status.lock:

@@ -1,6 +1,7 @@
 """rviz helpers (config/hybrid_sa.rviz): goals coloured and sized by p(g) with labels, velocity
 arrows v_in, v_sc, v_ca, v_out at the gripper, the gripper's trail (nav_msgs/Path), and above the
-gripper the nodes' status codes that are not OK (<node>/status, hybrid_sa.visualization.StatusBoard).
+gripper the nodes' status codes that are not OK (<node>/status, relative: sim.launch's names in this
+namespace; hybrid_sa.visualization.StatusBoard).
 
 Publishes viz/markers (visualization_msgs/MarkerArray) and viz/trail (nav_msgs/Path) on
 ur/gripper_pose ticks, at most `rate` Hz of ROS time, so a replayed bag redraws as it plays.
