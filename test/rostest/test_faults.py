@@ -9,7 +9,9 @@ time and the gripper stops at the next tick; free-run: the freshness limits are 
 parameters (blend timeout, sim stale_command, CA/SC input_timeout).
 
 Each case's stop time and distance are printed and, when $HYBRID_SA_FAULTS_OUT names a file,
-appended to it as one JSON line (make reliability turns them into docs/reliability.md).
+appended to it as one JSON line (make reliability turns them into docs/reliability.md). What stopped the
+gripper, and each refusal, is asserted by the status code the node published (~status, statuses.py); the
+row's message is the node's log line, as users read it.
 
 Before the kills, spoofed goals: a 0.30 m ca/clear square over the prism and goals with one claimed on
 the prism, sent by this test's node (not the goal detector, goal_publishers) are refused by CA and SC
@@ -36,9 +38,11 @@ from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import BlendStatus, CAStatus, SCStatus, URControlStatus
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import load_world
+from statuses import StatusRecorder
 from test_architectures import ArchitecturesTest, node_pid
 
 SIM, BLEND, CA, SC = (load_defaults(n) for n in ("sim", "blend", "ca", "sc"))
@@ -50,7 +54,18 @@ NODES = {
     "/blend": ("blend", SIM["stale_command"], "sim stale_command"),
     "/sim_input": ("sim_input", min(CA["input_timeout"], SC["input_timeout"]), "CA/SC input_timeout"),
 }
-# node -> what the log says when it died: (lockstep, free-run)
+# node -> the statuses that name its death: (lockstep, free-run), each [(status topic, code)], and the input
+# the detail names
+DIED = [("/blend/status", BlendStatus.INPUT_LATE), ("/blend/status", BlendStatus.INPUT_DEAD)]
+DEAD_STATUS = {
+    "/ca": (DIED, DIED + [("/blend/status", BlendStatus.NO_CA_COMMAND)], "ca/cmd_vel"),
+    "/sc": (DIED, DIED, "sc/cmd_vel"),
+    "/blend": ([("/ur_control/status", URControlStatus.COMMAND_TIMEOUT)],
+               [("/ur_control/status", URControlStatus.STALE_COMMAND)], "ur/cmd_vel"),
+    "/sim_input": ([("/blend/status", BlendStatus.USER_PAUSED)],   # lockstep: the blend waits user_timeout for v_in
+                   [("/ca/status", CAStatus.NO_INPUT), ("/sc/status", SCStatus.NO_INPUT)], "user/cmd_vel"),
+}
+# node -> what the log says when it died (the row's message): (lockstep, free-run)
 DEAD_LOG = {
     "/ca": ("ca/cmd_vel", "ca/cmd_vel"),
     "/sc": ("sc/cmd_vel", "sc/cmd_vel"),
@@ -102,6 +117,8 @@ class FaultsTest(unittest.TestCase):
         cls.goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1)
         rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=500)
         cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
+        cls.statuses = StatusRecorder(["/ca/status", "/sc/status", "/blend/status", "/ur_control/status"])
+        cls.statuses.wait_connected(60.0)
 
     @classmethod
     def tearDownClass(cls):
@@ -137,6 +154,7 @@ class FaultsTest(unittest.TestCase):
         script, free_run_limit, limit_name = NODES[node]
         self.start_moving()
         pid = node_pid(node)
+        self.statuses.clear()
         os.kill(pid, signal.SIGKILL)
         killed, logs_before = time.monotonic(), len(self.logs)
         with self.lock:
@@ -155,14 +173,19 @@ class FaultsTest(unittest.TestCase):
         # from one tick after the limit on (free-run: one more, the zero still crossing the chain to the simulator)
         settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
         late = [p for t, p in after if t >= settled - 1e-6]
+        lockstep_status, free_run_status, names = DEAD_STATUS[node]
+        expected = lockstep_status if self.lockstep else free_run_status
+        status = self.dead_status(expected, names)
         said = DEAD_LOG[node][0 if self.lockstep else 1]
 
         def message():
             return next((m.msg for m in self.logs[logs_before:] if said in m.msg and m.level >= Log.WARN), "")
-        # the same cause may have been logged at start-up (a first free-run tick before the CA's first
-        # answer): its throttle then holds the line back for up to LOG_PERIOD
-        self.wait_for(lambda: message() or time.monotonic() - killed > LOG_PERIOD + 2.0, 10.0, "the warning")
-        message = message()
+        # the row's message, the log line: the same cause may have been logged at start-up (a first free-run
+        # tick before the CA's first answer): its throttle then holds the line back for up to LOG_PERIOD
+        deadline = killed + LOG_PERIOD + 2.0
+        while not message() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        message = message() or ("%s: %s" % (status.name, status.detail) if status is not None else "")
         late_motion = float(np.linalg.norm(np.ptp(np.array(late), axis=0))) if len(late) > 1 else 0.0
         row = {"kind": "kill", "mode": "lockstep" if self.lockstep else "free-run", "killed": node, "limit_s": limit,
                "limit": ("next tick (the chain waits)" if self.lockstep else "%s %.2f s + one tick" % (limit_name,
@@ -173,7 +196,9 @@ class FaultsTest(unittest.TestCase):
         print("faults: %s" % json.dumps(row))
         record(row)
         self.assertGreater(len(late), 1, "no ticks after the limit")
-        self.assertTrue(message, "no warning containing %r after %s died" % (said, node))
+        self.assertIsNotNone(status, "no status of %s naming %r after %s died; got %s" % (
+            ", ".join("%s %s" % (t, c.name) for t, c in expected), names, node,
+            {t: self.statuses.names(t) for t, _ in expected}))
         self.assertLess(late_motion, STILL, "%s dead: the gripper still moved %.1f mm after %.3f s"
                         % (node, late_motion * 1e3, settled - kill_tick))
         return script
@@ -186,11 +211,25 @@ class FaultsTest(unittest.TestCase):
         row = int((PRISM[1] - info.origin.position.y) / info.resolution)
         return grid.data[row * info.width + col]
 
-    def said(self, *expected, since=0):
-        """The first log line (from `since` on) containing each expected text; waits up to 10 s for them."""
+    def dead_status(self, expected, names, timeout=10.0):
+        """The first status since clear() of one of expected [(topic, code)] whose detail names `names`, or None."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            for topic, code in expected:
+                found = self.statuses.matching(topic, code, detail=names)
+                if found is not None:
+                    return found
+            time.sleep(0.05)
+        return None
+
+    def said(self, *expected, since=0, timeout=10.0):
+        """The first log line (from `since` on) containing each expected text, '' for one not logged within
+        timeout: the rows' messages (the statuses are what the cases assert)."""
         def lines():
             return [next((m.msg for m in self.logs[since:] if e in m.msg), "") for e in expected]
-        self.wait_for(lambda: all(lines()), 10.0, "log lines containing %s" % (expected,))
+        deadline = time.monotonic() + timeout
+        while not all(lines()) and time.monotonic() < deadline:
+            time.sleep(0.1)
         return lines()
 
     def rogue_goals(self, size=0.07):
@@ -207,9 +246,12 @@ class FaultsTest(unittest.TestCase):
     def test_a_rogue_clear_over_the_obstacle_is_refused_naming_the_sender(self):
         self.wait_for(lambda: self.costmaps and self.clear_pub.get_num_connections() > 0, 60.0, "/ca/costmap")
         before, logs_before = len(self.costmaps), len(self.logs)
+        self.statuses.clear()
         rogue = ClearRegion(center=Point(PRISM[0], PRISM[1], 0.0), side=0.30)
         rogue.header.frame_id = "world"
         self.clear_pub.publish(rogue)
+        self.statuses.wait_for("/ca/status", CAStatus.REFUSED_SENDER, timeout=10.0,
+                               detail="ca/clear sent by %s" % rospy.get_name())
         message, = self.said("CA: refusing ca/clear sent by %s" % rospy.get_name(), since=logs_before)
         time.sleep(0.5)
         cost = self.prism_cost()
@@ -222,10 +264,13 @@ class FaultsTest(unittest.TestCase):
         self.wait_for(lambda: self.costmaps and self.goals_pub.get_num_connections() >= 3, 60.0,
                       "CA, SC and this test on /goals")
         before, logs_before = len(self.costmaps), len(self.logs)
+        self.statuses.clear()
         self.goals_pub.publish(self.rogue_goals())
         rogue = ClearRegion(center=Point(PRISM[0], PRISM[1], 0.0), side=0.13)
         rogue.header.frame_id = "world"
         self.clear_pub.publish(rogue)
+        for topic, code in (("/ca/status", CAStatus.REFUSED_SENDER), ("/sc/status", SCStatus.REFUSED_SENDER)):
+            self.statuses.wait_for(topic, code, timeout=10.0, detail="goals sent by %s" % rospy.get_name())
         ca, sc = self.said("CA: refusing goals sent by %s" % rospy.get_name(),
                            "sc: refusing goals sent by %s" % rospy.get_name(), since=logs_before)
         time.sleep(0.5)
@@ -272,7 +317,9 @@ class FaultsTest(unittest.TestCase):
         """Last: the master shuts the real goal detector down when another node takes its name."""
         self.wait_for(lambda: self.costmaps, 60.0, "/ca/costmap")
         before, logs_before = len(self.costmaps), len(self.logs)
+        self.statuses.clear()
         self.spoof(self.rogue_goals(), "%f,%f,0.13" % (PRISM[0], PRISM[1]))
+        self.statuses.wait_for("/ca/status", CAStatus.LETHAL_KEPT, timeout=10.0)
         kept, = self.said("lethal cell(s) inside the clear squares kept", since=logs_before)
         self.wait_for(lambda: len(self.costmaps) > before, 10.0, "the costmap rebuilt for the new goals")
         time.sleep(0.5)
@@ -282,7 +329,9 @@ class FaultsTest(unittest.TestCase):
         self.assertEqual(cost, 100, "a goal claimed on the prism freed it")
         # a goal as large as the prism would explain it: ignored
         logs_before, before = len(self.logs), len(self.costmaps)
+        self.statuses.clear()
         self.spoof(self.rogue_goals(size=0.30), "%f,%f,0.40" % (PRISM[0], PRISM[1]))
+        self.statuses.wait_for("/ca/status", CAStatus.REFUSED_GOALS, timeout=10.0, detail="max_goal_size")
         large, = self.said("CA: ignoring goals (non-finite position, or a size outside", since=logs_before)
         time.sleep(0.5)
         cost = self.prism_cost()
