@@ -67,7 +67,8 @@ def pixel_std(image):
     return float(np.asarray(image, dtype=float).std())
 
 
-# The nodes whose status codes rviz shows (hybrid_sa/NodeStatus on <node>/status: each node's ~status, sim.launch's names).
+# The nodes whose status codes rviz shows (hybrid_sa/NodeStatus on <node>/status: each node's ~status under
+# sim.launch's names).
 STATUS_NODES = ("ur_control", "octomap", "goal_detector", "sc", "ca", "blend")
 
 

@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 
-from hybrid_sa.visualization import (HIGH_COLOR, LOW_COLOR, StatusBoard, Trail, arrow_points, belief_color, belief_scale,
-                                     pixel_std, render_area)
+from hybrid_sa.visualization import (HIGH_COLOR, LOW_COLOR, StatusBoard, Trail, arrow_points, belief_color,
+                                     belief_scale, pixel_std, render_area)
 
 
 def test_belief_colour_and_size_grow_with_probability():

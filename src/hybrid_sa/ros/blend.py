@@ -59,8 +59,8 @@ class BlendStage:
     def log_zero(self, zero):
         names = ", ".join(zero.missing) or "synchronised inputs"
         if zero.cause == "paused":   # a paused user, not a dead SC or CA
-            self.zeroed.zero(BS.USER_PAUSED, "no " + names, "tick %.3f, none within %.2f s: user paused?", zero.stamp.to_sec(),
-                             self.params["user_timeout"])
+            self.zeroed.zero(BS.USER_PAUSED, "no " + names, "tick %.3f, none within %.2f s: user paused?",
+                             zero.stamp.to_sec(), self.params["user_timeout"])
         elif zero.cause == "dead":   # caused by the inputs, so a second dead node is not silenced by the first
             self.zeroed.zero(BS.INPUT_DEAD, names + " not arriving", "every tick until it is back", error=True)
         else:
@@ -78,15 +78,15 @@ class BlendStage:
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
         if ca is None:
-            self.zeroed.zero(BS.NO_CA_COMMAND, "no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?", self.params["timeout"],
-                             error=True)
+            self.zeroed.zero(BS.NO_CA_COMMAND, "no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?",
+                             self.params["timeout"], error=True)
             return None
         v = {}
         for topic, msg in zip(INPUTS, (sc, ca, user)):
             v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
             if msg is not None and frame_problem(msg.header.frame_id, self.input_frames):
-                self.zeroed.zero(BS.INPUT_FRAME_REJECTED, "rejected the frame of " + topic, "%s", frame_problem(msg.header.frame_id,
-                                                                                       self.input_frames))
+                self.zeroed.zero(BS.INPUT_FRAME_REJECTED, "rejected the frame of " + topic, "%s",
+                                 frame_problem(msg.header.frame_id, self.input_frames))
                 return None
             problem = velocity_problem(v[topic], self.params["max_speed"])
             if problem:

@@ -100,8 +100,9 @@ class CollisionAvoidanceStage:
             with self.lock:
                 taken = self.handover.offer(msg.header.stamp.to_sec(), (static, msg.header, info))
             if not taken:
-                warn_status(self.status, CA.MAP_OUT_OF_ORDER, "ca_old_map", "CA: ignoring octomap/projected_map stamped %.3f: out of order (a newer "
-                               "map, %.3f, came first)", msg.header.stamp.to_sec(), self.handover.newest)
+                warn_status(self.status, CA.MAP_OUT_OF_ORDER, "ca_old_map", "CA: ignoring octomap/projected_map stamped "
+                            "%.3f: out of order (a newer map, %.3f, came first)", msg.header.stamp.to_sec(),
+                            self.handover.newest)
                 return
             self.map_taken(msg.header)
             return
@@ -125,8 +126,8 @@ class CollisionAvoidanceStage:
         goals = {g.id: (vector_to_array(g.pose.position)[:2], g.size) for g in msg.goals}
         if problem or not all(np.all(np.isfinite(xy)) and 0 <= size <= self.params["max_goal_size"]
                               for xy, size in goals.values()):
-            warn_status(self.status, CA.REFUSED_GOALS, "ca_bad_goals", "CA: ignoring goals (%s)", problem
-                        or "non-finite position, or a size outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
+            warn_status(self.status, CA.REFUSED_GOALS, "ca_bad_goals", "CA: ignoring goals (%s)", problem or
+                        "non-finite position, or a size outside [0, max_goal_size %.2f m]" % self.params["max_goal_size"])
             return
         with self.lock:
             if self.volumetric is not None:
@@ -232,7 +233,8 @@ class CollisionAvoidanceStage:
     def decide(self, pose, cmd, stamp, joint_state=None):
         """command()'s decision."""
         if cmd is None:
-            self.zeroed.zero(CA.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero(CA.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick",
+                             self.params["input_timeout"])
             return np.zeros(3)
         v_in = twist_to_array(cmd)
         x = pose_to_position(pose)
@@ -249,8 +251,8 @@ class CollisionAvoidanceStage:
         if costmap is None:
             with self.lock:
                 missing = self.waiting_for()
-            self.zeroed.zero(CA.NO_MAP, "no map yet", "waiting for %s; z too: the gripper stays parked until the map is taken",
-                             missing)
+            self.zeroed.zero(CA.NO_MAP, "no map yet",
+                             "waiting for %s; z too: the gripper stays parked until the map is taken", missing)
             return np.zeros(3)
         if not self.params["first_map_only"]:   # a live map (map:=live) is only as good as it is recent
             self.take_due_map(stamp)

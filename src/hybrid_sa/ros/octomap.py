@@ -87,8 +87,8 @@ class OctomapStage:
         try:
             points = cloud_to_xyz(msg)
         except ValueError as e:
-            warn_status(self.status, OM.MALFORMED_CLOUD, "octomap_malformed", "octomap: malformed cloud dropped (%s)", e,
-                        how="outcome")
+            warn_status(self.status, OM.MALFORMED_CLOUD, "octomap_malformed", "octomap: malformed cloud dropped (%s)",
+                        e, how="outcome")
             return None
         points = filter_cloud(points, rotation, origin, p["pointcloud_min_z"], p["pointcloud_max_z"])
         if len(points) == 0:

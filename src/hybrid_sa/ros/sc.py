@@ -77,7 +77,8 @@ class SharedControlStage:
         problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
                                  [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
         for problem in filter(None, problems):
-            warn_status(self.status, SC.REFUSED_GOALS, "sc_goal " + problem, "sc: rejected goal: %s", problem, error=True)
+            warn_status(self.status, SC.REFUSED_GOALS, "sc_goal " + problem, "sc: rejected goal: %s", problem,
+                        error=True)
         goals = [g for g, problem in zip(msg.goals, problems) if problem is None]
         targets = [[pose_to_position(t) for t in g.targets] for g in goals]
         shared = SharedControl(targets, self.params) if goals else None
@@ -142,7 +143,8 @@ class SharedControlStage:
             self.zeroed.zero(SC.POSE_REJECTED, "rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
-            self.zeroed.zero(SC.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick", self.params["input_timeout"])
+            self.zeroed.zero(SC.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick",
+                             self.params["input_timeout"])
             return zero, None
         u = twist_to_array(cmd_msg)
         problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)

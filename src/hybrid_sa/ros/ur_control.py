@@ -311,8 +311,9 @@ class URControlNode:
             if self.gate.abandoned:
                 return None
             if timed_out:
-                self.zeroed.zero(UR.COMMAND_TIMEOUT, "no ur/cmd_vel for tick in time", "tick %.4f, none within lockstep_timeout %.2f s",
-                                 t.to_sec(), self.params["lockstep_timeout"])
+                self.zeroed.zero(UR.COMMAND_TIMEOUT, "no ur/cmd_vel for tick in time",
+                                 "tick %.4f, none within lockstep_timeout %.2f s", t.to_sec(),
+                                 self.params["lockstep_timeout"])
         else:
             self.wait_wall_tick()
             with self.cond:
@@ -322,8 +323,8 @@ class URControlNode:
                 return np.zeros(3)
             age = seconds(t - msg.header.stamp)
             if age > self.params["stale_command"]:
-                self.zeroed.zero(UR.STALE_COMMAND, "stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command %.3f s", age,
-                                 self.params["stale_command"])
+                self.zeroed.zero(UR.STALE_COMMAND, "stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command "
+                                 "%.3f s", age, self.params["stale_command"])
                 return np.zeros(3)
         if msg is None:
             return np.zeros(3)   # lockstep timeout, logged above

@@ -94,7 +94,8 @@ class VisualizationNode:
             if self.last_published is not None and t - self.last_published < 1.0 / self.params["rate"]:
                 return
             self.last_published = t
-            markers = self.goal_markers() + self.velocity_markers(msg, position, t) + [self.status_marker(msg, position, t)]
+            markers = (self.goal_markers() + self.velocity_markers(msg, position, t)
+                       + [self.status_marker(msg, position, t)])
             path = self.path(msg.header) if self.trail_changed else None
             self.trail_changed = False
         self.marker_pub.publish(MarkerArray(markers=markers))
