@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Free-run UR10 node: no tick before the wait_for topics, first frames with the gripper parked,
-ticks at wall-clock rate with the latest command, a stale command stops the gripper, the camera
-publishes during the trial at its configured rate."""
+ticks at wall-clock rate with the latest command, a stale command stops the gripper (STALE_COMMAND), the
+camera publishes during the trial at its configured rate."""
 import threading
 import time
 import unittest
@@ -12,13 +12,14 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import Image, PointCloud2
-from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.status import URControlStatus
 from hybrid_sa.protocol.world import load_world
+from statuses import StatusRecorder
 
 WORLD = load_world("sim1_central")
 SIM = load_defaults("sim")
@@ -29,8 +30,7 @@ class FreeRunTest(unittest.TestCase):
         self.poses, self.images = [], []
         self.lock = threading.Lock()
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose)
-        self.logs = []
-        rospy.Subscriber("/rosout", Log, self.logs.append, queue_size=100)
+        self.statuses = StatusRecorder(["/ur_control/status"])
         rospy.Subscriber("/camera/color/image_raw", Image, lambda m: self.images.append(m.header.stamp))
         self.cmd_pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=1)
         self.ready_pub = rospy.Publisher("/test_ready", Empty, queue_size=1, latch=True)
@@ -98,7 +98,8 @@ class FreeRunTest(unittest.TestCase):
         print("free-run stop distance after the last command: %.1f mm (limit %.1f mm + 5 mm)"
               % (stop_distance * 1e3, limit * 1e3))
         self.assertLess(stop_distance, limit + 0.005)
-        self.assertTrue(any("stale ur/cmd_vel" in m.msg and m.name == "/ur_control" for m in self.logs))
+        stale = self.statuses.wait_for("/ur_control/status", URControlStatus.STALE_COMMAND)
+        self.assertGreater(stale.header.stamp, last_stamp, "STALE_COMMAND before the last command")
         # the camera renders during the trial (2 Hz sim time), besides the start frame
         first_tick = self.poses[0][1]
         self.assertGreaterEqual(sum(s.to_sec() > first_tick for s in self.images), 2)
