@@ -10,7 +10,7 @@ import rospy
 import rostest
 from PIL import Image
 
-from hybrid_sa.ros.screenshot import DEFAULT_AT, DEFAULT_BAG, SIZE, take
+from hybrid_sa.ros.screenshot_rviz import DEFAULT_AT, DEFAULT_BAG, SIZE, take
 from hybrid_sa.visualization import belief_color, pixel_std, render_area
 
 

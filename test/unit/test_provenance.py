@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from hybrid_sa.campaigns.cli import main
+from hybrid_sa.campaigns.run_experiments import main
 
 from hybrid_sa.campaigns.report import analyse
 

@@ -21,8 +21,11 @@ Fig. 3.18); two architectures are compared on the trials both ran (same sim, wor
 with the Wilcoxon signed-rank test (scipy.stats.wilcoxon, two-sided): the trials are paired, and
 times cut at the 20 s limit are far from normal.
 
-Modules: suite (suites, Trial, --only), results (trials.csv, its provenance), runner (roslaunch per
-batch, ports, run_suite), analysis (statistics), figures, report (report.md, analyse), cli (main).
+Modules: campaign (the base of every campaign: results folder, --fresh/--allow-mixed, provenance check, rows
+CSV, exit codes), suite (suites, Trial, --only), results (trials.csv, its provenance), runner (roslaunch per
+batch, ports, run_suite), analysis (statistics), figures, report (report.md, analyse), run_experiments (the
+command line); built on them: sweep, sensitivity, calibration, study, engine_check, publish and the suites'
+own reports (passages_report, volumetric_report, dynamic_report).
 The thesis's findings and the values it does not give are data: config/experiments/
 thesis_findings.yaml (hybrid_sa.campaigns.findings).
 """
