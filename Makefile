@@ -25,7 +25,7 @@ ROS_ENV := set +u; source $(WS)/devel/setup.bash; \
   export ROS_MASTER_URI=$${USER_MASTER_URI:-http://localhost:$$($(PY) -c 'import socket; s = socket.socket(); \
     s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}; echo "ROS master: $$ROS_MASTER_URI"
 
-.PHONY: setup apt venv sweep-setup build link params sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability reliability-args fresh-check clean
+.PHONY: lint format setup apt venv sweep-setup build link params sim test unit rostest install-check bench experiments engine-check publish docs docs-check drift-check sweep-test screenshot reliability reliability-args fresh-check clean
 setup: apt venv build
 
 apt:
@@ -78,6 +78,15 @@ rostest: setup sweep-setup
 # catkin_make install into a temporary workspace and one trial from that install space alone.
 install-check: setup
 	@bash $(ROOT)/test/install_check.sh
+
+# ruff's lint and format checks (ruff.toml) and the layer contract (.importlinter); make test runs them first.
+lint: venv
+	@cd $(ROOT) && $(VENV)/bin/ruff check . && $(VENV)/bin/ruff format --check . && \
+	  PYTHONPATH=$(ROOT)/src $(VENV)/bin/lint-imports --config .importlinter --no-cache | tail -1
+
+# Rewrites the tree as ruff formats it, then applies the fixable lint rules (imports sorted).
+format: venv
+	@cd $(ROOT) && $(VENV)/bin/ruff format . && $(VENV)/bin/ruff check --fix .
 
 # Unit tests, every rostest, then the install check; pytest's summary line is printed last. Non-zero
 # if anything failed.

@@ -97,7 +97,7 @@ def check_address(address):
         socket.create_connection((host or "127.0.0.1", int(port)), timeout=ADDRESS_TIMEOUT).close()
     except OSError as e:
         raise EngineError("--address %s: no Ray head answers there (%s); start one with `ray start --head "
-                          "--port %s` (docs/sweeps.md \"Sweeps on a cluster\")" % (address, e, port))
+                          "--port %s` (docs/sweeps.md \"Sweeps on a cluster\")" % (address, e, port)) from None
 
 
 class RayEngine:
@@ -112,7 +112,7 @@ class RayEngine:
             import ray
         except ImportError:
             raise EngineError("the Ray engine needs the `ray` package: `make sweep-setup` installs "
-                              "requirements-sweep.txt into .venv (or use --pool local)")
+                              "requirements-sweep.txt into .venv (or use --pool local)") from None
         if address:
             check_address(address)
         self.ray, self.address, self.refs = ray, address, []
@@ -123,7 +123,7 @@ class RayEngine:
             else:
                 ray.init(address="local", num_cpus=max(1, jobs), object_store_memory=OBJECT_STORE_BYTES, **kwargs)
         except (ConnectionError, RuntimeError, ValueError) as e:
-            raise EngineError("Ray did not start%s: %s" % (" at " + address if address else "", e))
+            raise EngineError("Ray did not start%s: %s" % (" at " + address if address else "", e)) from None
         self.jobs = int(ray.cluster_resources().get("CPU", jobs))
         self.remote = ray.remote(num_cpus=1, max_retries=0)(_call)
 

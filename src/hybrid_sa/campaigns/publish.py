@@ -210,7 +210,7 @@ def _json(root, *path):
         with open(os.path.join(root, PUBLISHED, *path)) as f:
             return json.load(f)
     except OSError:
-        raise PublishError("no %s (publish it first)" % os.path.join(PUBLISHED, *path))
+        raise PublishError("no %s (publish it first)" % os.path.join(PUBLISHED, *path)) from None
 
 
 def _engines(root):
@@ -240,7 +240,7 @@ def render_source(source, root):
         with open(os.path.join(root, path)) as f:
             text = f.read()
     except OSError:
-        raise PublishError("block source %s: no such file (publish it first: make publish)" % path)
+        raise PublishError("block source %s: no such file (publish it first: make publish)" % path) from None
     return section(text, heading) if heading else text.strip("\n")
 
 

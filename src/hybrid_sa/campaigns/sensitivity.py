@@ -233,7 +233,7 @@ def salib_sample(spec, factors):
 def values_of(factors, row):
     """{sweep key: value} of one sample row."""
     out = {}
-    for (name, keys, kind, args, _), u in zip(factors, row):
+    for (_name, keys, kind, args, _), u in zip(factors, row):
         v = to_value(kind, args, float(u))
         for k in keys:
             out[k] = v[k] if isinstance(v, dict) else v

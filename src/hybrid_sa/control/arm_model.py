@@ -192,7 +192,7 @@ class ArmModel:
             root = ET.fromstring(urdf_text)
         except ET.ParseError as e:
             raise ArmModelError("robot description is not XML: %s" % e) from None
-        link_elements = {l.get("name"): l for l in root.findall("link")}
+        link_elements = {link.get("name"): link for link in root.findall("link")}
         parent_joint = {}
         for j in root.findall("joint"):
             parent, child = j.find("parent"), j.find("child")

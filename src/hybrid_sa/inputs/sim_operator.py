@@ -126,7 +126,7 @@ def via_point(p, goal, boxes):
         for cx in (lo[0] - margin, hi[0] + margin):
             for cy in (lo[1] - margin, hi[1] + margin):
                 c = np.array([cx, cy])
-                if any(segment_hits_box(p, c, l, h) for l, h in boxes):
+                if any(segment_hits_box(p, c, lo_, hi_) for lo_, hi_ in boxes):
                     continue
                 length = np.linalg.norm(c - p) + np.linalg.norm(goal - c)
                 if length < best_len:

@@ -186,7 +186,7 @@ def trial_provenance(record_path="", world=None, launch=""):
         try:
             return load_record(record_path)
         except (OSError, ValueError, KeyError) as e:
-            raise ValueError("provenance: cannot read the record %r: %s" % (record_path, e))
+            raise ValueError("provenance: cannot read the record %r: %s" % (record_path, e)) from None
     from hybrid_sa.protocol.world import world_path
     files = node_config_files() + ([world_path(world)] if world else [])
     return make_record(code_state(), file_hashes(files), {"args": launch}, by="trial_supervisor")
