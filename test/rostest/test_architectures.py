@@ -17,13 +17,11 @@ The launch runs with supervisor_required:=false, so the graph outlives the trial
 """
 import os
 import signal
-import threading
+import sys
 import time
 import unittest
-import xmlrpc.client
 
 import numpy as np
-import rosgraph
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -31,6 +29,10 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from hybrid_sa.msg import BlendWeights, Contact, TrialResult
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.protocol.world import load_world
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+from harness import node_pid  # noqa: E402,F401  (also for test_faults)
 
 CASE = None                # set from ~case in __main__
 RESULT_WAIT = 70.0         # wall s for the trial's result (start-up ~3 s, a trial a few s on 2 cores)
@@ -51,7 +53,7 @@ class ArchitecturesTest(unittest.TestCase):
         world = load_world(rospy.get_param("~world"))
         cls.obstacle = world["obstacles"][0]
         cls.start = np.array(world["robot"]["gripper_start"])
-        cls.lock = threading.Lock()
+        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
         cls.poses, cls.contacts, cls.weights, cls.blend_cmd, cls.ca_cmd = [], [], {}, {}, {}
         cls.result = None
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
@@ -65,31 +67,35 @@ class ArchitecturesTest(unittest.TestCase):
     def on_pose(cls, msg):
         with cls.lock:
             cls.poses.append((msg.header.stamp.to_sec(), time.monotonic(), pose_to_position(msg)))
+            cls.lock.notify_all()
 
     @classmethod
     def on_contact(cls, msg):
         with cls.lock:
             cls.contacts.append((msg.header.stamp.to_sec(), msg.body_a, msg.body_b))
+            cls.lock.notify_all()
 
     @classmethod
     def on_weights(cls, msg):
         with cls.lock:
             cls.weights[msg.header.stamp.to_sec()] = msg.w_ca
+            cls.lock.notify_all()
 
     @classmethod
     def on_velocity(cls, msg, store):
         with cls.lock:
             store[msg.header.stamp.to_sec()] = twist_to_array(msg)
+            cls.lock.notify_all()
 
     @classmethod
     def on_result(cls, msg):
-        cls.result = msg
+        with cls.lock:
+            cls.result = msg
+            cls.lock.notify_all()
 
     def wait_for(self, condition, timeout, what):
-        deadline = time.monotonic() + timeout
-        while not condition():
-            self.assertLess(time.monotonic(), deadline, "timed out waiting for " + what)
-            time.sleep(0.01)
+        """Waits on the recorded messages until condition() holds; fails naming what after timeout s wall."""
+        return self.lock.wait_until(condition, timeout, what)
 
     def trial(self):
         """Waits for the trial's result; returns it, the poses and the obstacle contacts up to its end."""
@@ -186,15 +192,6 @@ class ArchitecturesTest(unittest.TestCase):
         self.assertGreater(len(zeros), 0.9 * len(after))
         self.assertTrue(all(np.all(v == 0.0) for v in zeros), "the blend did not command zero")
         self.assertEqual(hits, [], "the gripper touched the obstacle")
-
-
-def node_pid(name):
-    """The pid of a running node, from its XML-RPC API (as rosnode info does)."""
-    uri = rosgraph.Master(rospy.get_name()).lookupNode(name)
-    code, message, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-    if code != 1:
-        raise RuntimeError("%s getPid: %s" % (name, message))
-    return pid
 
 
 if __name__ == "__main__":

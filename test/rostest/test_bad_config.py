@@ -2,13 +2,16 @@
 """Each node with one bad parameter or a stray argument (or the graph with its timeouts or speed limits out of order) exits non-zero at
 start and its message names the key, the value and the allowed range. The nodes run against this
 test's master under names of their own, so their private parameters do not meet."""
+import os
 import subprocess
+import sys
 import unittest
 
 import rospy
 import rostest
 
-from test_faults import record
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from harness import record  # noqa: E402  (test/support: the rostests' shared harness)
 
 # (script, private parameter assignments, what its message must contain)
 CASES = [

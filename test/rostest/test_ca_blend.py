@@ -12,6 +12,8 @@ One graph; each test sets up what it needs and they run in any order: the map, g
 and /direct/ca (and the map of /ready/ca) come once in setUpClass, /late's and /ready's goals in the
 test that checks what happens before them."""
 import math
+import os
+import sys
 import threading
 import time
 import unittest
@@ -28,6 +30,9 @@ from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 BLEND = load_defaults("blend")
 RES, ORIGIN, N = 0.01, (0.0, -1.0), 200        # 2 m x 2 m at 1 cm
@@ -89,12 +94,12 @@ def angle_deg(a, b):
 class CaBlendTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.cond = threading.Condition()
+        cls.cond = harness.Events()
         cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {},
                    "/ready/ca/cmd_vel": {}, "/late/ca/cmd_vel": {}, "/late/blend/cmd_vel": {},
                    "/late/blend/weights": {}}
         cls.arrival, cls.counts = {}, {}
-        cls.costmaps, cls.logs = [], []
+        cls.costmaps = []
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         cls.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=10)
         cls.user_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
@@ -117,16 +122,15 @@ class CaBlendTest(unittest.TestCase):
         rospy.Subscriber("/late/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.late_costmaps,
                          queue_size=5)
         cls.ready_costmaps = []
-        rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.ready_costmaps.append, queue_size=5)
-        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=200)
+        rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.cond.recorder(cls.ready_costmaps), queue_size=5)
+        cls.rosout = harness.Rosout(cls.cond)
+        cls.logs = cls.rosout.lines
         cls.markers = []
-        rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.markers.append, queue_size=5)
+        rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.cond.recorder(cls.markers), queue_size=5)
         cls.t = 1.0
-        deadline = time.time() + 40.0
-        wanted = [(cls.pose_pub, 6), (cls.user_pub, 5), (cls.sc_pub, 3), (cls.clear_pub, 2),
-                  (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)]
-        while time.time() < deadline and any(p.get_num_connections() < n for p, n in wanted):
-            time.sleep(0.1)
+        harness.wait_connected([(cls.pose_pub, 6), (cls.user_pub, 5), (cls.sc_pub, 3), (cls.clear_pub, 2),
+                                (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)], 40.0,
+                               "the CAs and blends subscribed")
         time.sleep(0.5)
         # /ca's and /direct/ca's map, goals and both goal squares (/ready/ca takes the map alone)
         cls.goals_pub.publish(goal_array())
@@ -135,9 +139,7 @@ class CaBlendTest(unittest.TestCase):
             region = ClearRegion(center=Point(box[0], box[1], 0.03), side=CLEAR_SIDE)
             region.header.frame_id = "world"
             cls.clear_pub.publish(region)
-        with cls.cond:
-            assert cls.cond.wait_for(lambda: goal_squares_free(cls.costmaps), timeout=20.0), \
-                "no /ca/costmap with both goal squares free"
+        cls.cond.wait_until(lambda: goal_squares_free(cls.costmaps), 20.0, "a /ca/costmap with both goal squares free")
 
     @classmethod
     def on_output(cls, msg, topic):
@@ -152,12 +154,6 @@ class CaBlendTest(unittest.TestCase):
     def on_costmap(cls, msg, costmaps):
         with cls.cond:
             costmaps.append(msg)
-            cls.cond.notify_all()
-
-    @classmethod
-    def on_log(cls, msg):
-        with cls.cond:
-            cls.logs.append(msg)
             cls.cond.notify_all()
 
     def tick(self, position, v_user=V_USER, v_sc=V_USER, user=True, sc=True, sc_first=False, sc_frame="base_link"):
@@ -177,28 +173,16 @@ class CaBlendTest(unittest.TestCase):
         return stamp, sent
 
     def wait(self, topic, stamp, timeout=5.0):
-        with self.cond:
-            self.cond.wait_for(lambda: stamp in self.out[topic], timeout=timeout)
-        self.assertIn(stamp, self.out[topic], "no %s stamped %.3f within %.0f s" % (topic, stamp.to_sec(), timeout))
+        self.cond.wait_until(lambda: stamp in self.out[topic], timeout, "%s stamped %.3f" % (topic, stamp.to_sec()))
         return self.out[topic][stamp]
 
     def setUp(self):
-        with self.cond:
-            del self.logs[:]   # a test sees only the warnings of what it did
+        self.rosout.clear()   # a test sees only the warnings of what it did
 
     def wait_log(self, node, text, timeout=5.0, repeat=None):
         """Waits for a warning of node containing text; repeat(), if given, is called every 0.25 s
         meanwhile (a warning logged every tick is rate-limited: one from before this test may hold it back)."""
-        def found():
-            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
-        deadline = time.time() + timeout
-        while not found() and time.time() < deadline:
-            with self.cond:
-                self.cond.wait_for(found, timeout=max(0.0, min(0.25 if repeat else timeout, deadline - time.time())))
-            if repeat and not found():
-                repeat()
-        self.assertTrue(found(), "no warning from %s containing %r; got %s"
-                        % (node, text, [(m.name, m.level, m.msg[:40]) for m in self.logs]))
+        self.rosout.wait(text, node=node, min_level=Log.WARN, timeout=timeout, repeat=repeat, every=0.25)
 
     def expect_normal_blend(self, stamp, v_sc, v_user):
         """blend/cmd_vel and weights of this tick equal eq. 2.29-2.32 on what CA answered."""
@@ -230,9 +214,8 @@ class CaBlendTest(unittest.TestCase):
         region.header.frame_id = "world"
         self.late_clear_pub.publish(region)                                                    # after it
         self.late_clear_pub.publish(region)                                                    # repeated: harmless
-        with self.cond:
-            self.cond.wait_for(lambda: goal_squares_free(self.late_costmaps), timeout=10.0)
-        self.assertTrue(goal_squares_free(self.late_costmaps), "no /late/ca/costmap with both goal squares free")
+        self.cond.wait_until(lambda: goal_squares_free(self.late_costmaps), 10.0,
+                             "a /late/ca/costmap with both goal squares free")
         msg = self.late_costmaps[-1]
         grid = grid_of(msg)
         self.assertEqual((msg.info.width, msg.info.height), (N, N))
@@ -355,8 +338,7 @@ class CaBlendTest(unittest.TestCase):
         self.assertEqual(self.ready_costmaps, [], "a costmap before the square of box1")
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.ready_clear_pub.publish(ClearRegion(center=Point(box1[0] + 0.01, box1[1], 0.03), side=CLEAR_SIDE))
-        with self.cond:
-            self.cond.wait_for(lambda: self.ready_costmaps, timeout=10.0)
+        self.cond.wait_until(lambda: self.ready_costmaps, 10.0, "a /ready/ca/costmap once every square came")
         self.assertEqual(len(self.ready_costmaps), 1, "not one costmap once every square came")
         grid = np.array(self.ready_costmaps[0].data, np.int8).reshape(N, N)
         self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))   # the first costmap has both squares free

@@ -4,7 +4,8 @@ is passed over at the user's speed; a description whose arm cannot be approximat
 information and a goal inside the inflated volume each give zero commands and a warning naming the cause;
 the goal-aware CA (hybrid_goal) in volumetric mode, with no way round the wall on the map, answers exactly
 what the volumetric CA does, with the belief of every tick on time; every CA keeps running."""
-import threading
+import os
+import sys
 import time
 import unittest
 
@@ -23,6 +24,9 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.volumetric import leaves_to_cloud
 from hybrid_sa.sim.robot import Robot
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 RES = 0.01
 LO, HI = np.array([0.2, -0.4, 0.0]), np.array([1.2, 0.4, 0.5])
@@ -77,9 +81,8 @@ class CaVolumetricTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_ca_volumetric")
-        cls.cond = threading.Condition()
+        cls.cond = harness.Events()
         cls.out = {ns: {} for ns in cls.CAS}
-        cls.logs = []
         client = p.connect(p.DIRECT)
         cls.robot = Robot(client, load_defaults("sim")["arm"])
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -96,24 +99,17 @@ class CaVolumetricTest(unittest.TestCase):
                          for ns in cls.CAS}
         for ns in cls.CAS:
             rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
-        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=500)
+        cls.rosout = harness.Rosout(cls.cond)
+        cls.logs = cls.rosout.lines
         cls.t = 1.0
-        deadline = time.time() + 60.0
-        while time.time() < deadline and any(pub.get_num_connections() < 5 for pub in
-                                             (cls.pose_pub, cls.user_pub, cls.joint_pub)):
-            time.sleep(0.1)
+        harness.wait_connected([(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub)], 60.0,
+                               "the five CAs subscribed")
         time.sleep(0.5)
 
     @classmethod
     def on_output(cls, msg, ns):
         with cls.cond:
             cls.out[ns].setdefault(msg.header.stamp, twist_to_array(msg))
-            cls.cond.notify_all()
-
-    @classmethod
-    def on_log(cls, msg):
-        with cls.cond:
-            cls.logs.append(msg)
             cls.cond.notify_all()
 
     def tick(self, position, v_user=V_USER):
@@ -133,19 +129,14 @@ class CaVolumetricTest(unittest.TestCase):
         return stamp
 
     def answers(self, stamp, timeout=10.0):
-        with self.cond:
-            self.cond.wait_for(lambda: all(stamp in self.out[ns] for ns in self.CAS), timeout=timeout)
-        missing = [ns for ns in self.CAS if stamp not in self.out[ns]]
-        self.assertFalse(missing, "no answer stamped %.3f from %s" % (stamp.to_sec(), missing))
+        def missing():
+            return [ns for ns in self.CAS if stamp not in self.out[ns]]
+        self.cond.wait_until(lambda: not missing(), timeout,
+                             lambda: "an answer stamped %.3f from %s" % (stamp.to_sec(), missing()))
         return {ns: self.out[ns][stamp] for ns in self.CAS}
 
     def wait_log(self, node, text, timeout=10.0):
-        def found():
-            return any(m.name == node and text in m.msg and m.level >= Log.WARN for m in self.logs)
-        with self.cond:
-            self.cond.wait_for(found, timeout=timeout)
-        self.assertTrue(found(), "no warning from %s containing %r; got %s"
-                        % (node, text, sorted({(m.name, m.msg[:60]) for m in self.logs if m.level >= Log.WARN})))
+        self.rosout.wait(text, node=node, min_level=Log.WARN, timeout=timeout)
 
     def test_1_zero_before_the_3d_map(self):
         self.map_pub.publish(projected_map())    # the planar map alone does not do: it has no height

@@ -7,7 +7,8 @@ trajectory). The second trial starts after a reset, the first after a fresh star
 eq. 2.33 feedback (weights of the previous tick) and every node's readiness before the first tick
 are exercised. ~arch: hybrid | direct. supervisor_required:=false: the graph outlives the trials.
 """
-import threading
+import os
+import sys
 import time
 import unittest
 
@@ -19,6 +20,9 @@ from geometry_msgs.msg import PoseStamped
 from hybrid_sa.msg import BlendWeights, GoalBelief, TrialResult
 from hybrid_sa.protocol.params import load_defaults
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+
 RESULT_WAIT = 75.0   # wall s for both results (start-up ~3-5 s, a trial ~1-3 s on 2 loaded cores)
 START = load_defaults("sim")["start_time"]
 
@@ -27,7 +31,7 @@ class DeterminismTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.arch = rospy.get_param("~arch")
-        cls.cond = threading.Condition()
+        cls.cond = harness.Events()
         cls.poses, cls.beliefs, cls.weights, cls.results = {}, {}, {}, []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=5000)
         rospy.Subscriber("/sc/belief", GoalBelief, cls.on_belief, queue_size=5000)
@@ -63,8 +67,8 @@ class DeterminismTest(unittest.TestCase):
                 [self.weights.get(t) for t in ticks])
 
     def test_two_identical_trials(self):
+        self.cond.wait_until(lambda: len(self.results) >= 2, RESULT_WAIT, "two /trial/result")
         with self.cond:
-            self.cond.wait_for(lambda: len(self.results) >= 2, RESULT_WAIT)
             results = list(self.results)
         self.assertEqual(len(results), 2, "not two trial results within %.0f s" % RESULT_WAIT)
         time.sleep(0.5)   # the deciding ticks' beliefs and weights

@@ -22,7 +22,6 @@ import os
 import signal
 import sys
 import subprocess
-import threading
 import time
 import unittest
 
@@ -39,7 +38,10 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import load_world
-from test_architectures import ArchitecturesTest, node_pid
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+from harness import node_pid, record  # noqa: E402,F401  (record: also for bad_config and user_worlds)
 
 SIM, BLEND, CA, SC = (load_defaults(n) for n in ("sim", "blend", "ca", "sc"))
 TICK = 1.0 / SIM["tick_rate"]
@@ -92,15 +94,16 @@ class FaultsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.lockstep = bool(rospy.get_param("/lockstep"))
-        cls.lock = threading.Lock()
+        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
         cls.poses = []
         cls.restarted = []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
-        cls.costmaps, cls.logs, cls.goals = [], [], []
-        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.costmaps.append, queue_size=10)
-        rospy.Subscriber("/goals", GoalArray, cls.goals.append, queue_size=10)
+        cls.costmaps, cls.goals = [], []
+        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.lock.recorder(cls.costmaps), queue_size=10)
+        rospy.Subscriber("/goals", GoalArray, cls.lock.recorder(cls.goals), queue_size=10)
         cls.goals_pub = rospy.Publisher("/goals", GoalArray, queue_size=1)
-        rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=500)
+        cls.rosout = harness.Rosout(cls.lock)
+        cls.logs = cls.rosout.lines
         cls.clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
 
     @classmethod
@@ -117,8 +120,11 @@ class FaultsTest(unittest.TestCase):
     def on_pose(cls, msg):
         with cls.lock:
             cls.poses.append((msg.header.stamp.to_sec(), pose_to_position(msg)))
+            cls.lock.notify_all()
 
-    wait_for = ArchitecturesTest.wait_for
+    def wait_for(self, condition, timeout, what):
+        """Waits on the recorded messages until condition() holds; fails naming what after timeout s wall."""
+        return self.lock.wait_until(condition, timeout, what)
 
     def start_moving(self):
         """Reset the world (and the belief); wait until the gripper is MOVING from its start; its position."""
@@ -241,7 +247,7 @@ class FaultsTest(unittest.TestCase):
             process = subprocess.Popen(["rosrun", "hybrid_sa", script, "__name:=" + node.lstrip("/")],
                                        stdout=out, stderr=subprocess.STDOUT)
         self.restarted.append(process)
-        self.wait_for(lambda: _alive(node), 30.0, "%s restarted" % node)
+        self.wait_for(lambda: harness.node_alive(node), 30.0, "%s restarted" % node)
 
     def test_each_dead_node_stops_the_gripper_within_its_timeout(self):
         for node in NODES:
@@ -289,21 +295,6 @@ class FaultsTest(unittest.TestCase):
         record({"kind": "message", "case": "goal of 0.30 m claimed on the prism + its 0.40 m ca/clear, from a "
                 "node named /goal_detector", "safe": cost == 100 and len(self.costmaps) == before, "message": large})
         self.assertEqual(cost, 100, "a 0.30 m goal on the prism freed it")
-
-
-def record(row):
-    """One JSON line into $HYBRID_SA_FAULTS_OUT (make reliability), when set."""
-    if os.environ.get("HYBRID_SA_FAULTS_OUT"):
-        with open(os.environ["HYBRID_SA_FAULTS_OUT"], "a") as f:
-            f.write(json.dumps(row) + "\n")
-
-
-def _alive(node):
-    try:
-        node_pid(node)
-        return True
-    except Exception:   # not registered yet, or still the dead one's URI (connection refused)
-        return False
 
 
 if __name__ == "__main__":

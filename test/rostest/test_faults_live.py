@@ -7,10 +7,9 @@ max_map_age and the CA commands zero, "stale map" named, and the gripper stops.
 
 Each case's outcome is printed and, when $HYBRID_SA_FAULTS_OUT names a file, appended to it as one JSON
 line (make reliability turns them into docs/reliability.md)."""
-import json
 import os
 import signal
-import threading
+import sys
 import time
 import unittest
 
@@ -19,13 +18,15 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid
-from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import PointCloud2
 
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.sensors import xyz_to_cloud
 from hybrid_sa.srv import ResetWorld
-from test_architectures import ArchitecturesTest, node_pid
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+from harness import node_pid  # noqa: E402
 
 MOVING = 0.02     # m from the start before the maps stop: the gripper is moving
 LOG_PERIOD = 2.0  # s wall: hybrid_sa.ros.log's throttle per cause
@@ -33,41 +34,38 @@ OPTICAL = "camera_color_optical_frame"   # the frame of the simulated camera's c
 
 
 def record(row):
-    print(json.dumps(row), flush=True)
-    path = os.environ.get("HYBRID_SA_FAULTS_OUT")
-    if path:
-        with open(path, "a") as f:
-            f.write(json.dumps(row) + "\n")
+    harness.record(row, echo=True)
 
 
 class LiveMapFaultsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.lock = threading.Lock()
-        cls.poses, cls.logs, cls.ca = [], [], []
+        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        cls.poses, cls.ca = [], []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
-        rospy.Subscriber("/rosout", Log, cls.logs.append, queue_size=500)
-        rospy.Subscriber("/ca/cmd_vel", TwistStamped, cls.ca.append, queue_size=2000)
+        cls.rosout = harness.Rosout(cls.lock)
+        cls.logs = cls.rosout.lines
+        rospy.Subscriber("/ca/cmd_vel", TwistStamped, cls.lock.recorder(cls.ca), queue_size=2000)
         cls.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=10)
         cls.maps = []
-        rospy.Subscriber("/octomap/projected_map", OccupancyGrid, cls.maps.append, queue_size=10)
+        rospy.Subscriber("/octomap/projected_map", OccupancyGrid, cls.lock.recorder(cls.maps), queue_size=10)
 
     @classmethod
     def on_pose(cls, msg):
         with cls.lock:
             cls.poses.append((msg.header.stamp.to_sec(), pose_to_position(msg)))
+            cls.lock.notify_all()
 
-    wait_for = ArchitecturesTest.wait_for
+    def wait_for(self, condition, timeout, what):
+        """Waits on the recorded messages until condition() holds; fails naming what after timeout s wall."""
+        return self.lock.wait_until(condition, timeout, what)
 
     def said(self, node, words, since, timeout=20.0):
         """The first /rosout line of `node` after index `since` that contains `words`, or ''."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            for m in self.logs[since:]:
-                if m.name == node and words in m.msg:
-                    return m.msg
-            time.sleep(0.1)
-        return ""
+        try:
+            return self.rosout.wait(words, node=node, since=since, timeout=timeout).msg
+        except AssertionError:
+            return ""
 
     def ticking(self):
         with self.lock:

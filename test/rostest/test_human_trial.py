@@ -8,7 +8,7 @@ then a fist far from box0, a failure) and pick_on_target (human_pick.test, myo_r
 import json
 import os
 import shutil
-import threading
+import sys
 import time
 import unittest
 
@@ -24,7 +24,10 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.trial import direction_changes, read_series_csv, world_goal
 from hybrid_sa.protocol.world import goal_target, load_world
 
-TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+
+TEST_TMP = harness.scratch_dir()
 
 # fist_at: s after the recording's first sample (see the recordings' headers).
 CASES = {
@@ -38,7 +41,7 @@ RADIUS = 0.03  # sim.launch's success_radius for a human (3.6.2)
 
 class HumanTrialTest(unittest.TestCase):
     def setUp(self):
-        self.lock = threading.Lock()
+        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
         self.results, self.picks, self.fists, self.imu, self.holds = [], [], [], [], []
         rospy.Subscriber("/trial/result", TrialResult, self.add, callback_args=self.results)
         rospy.Subscriber("/user/pick", Empty, lambda m: self.add(rospy.get_time(), self.picks))
@@ -51,6 +54,7 @@ class HumanTrialTest(unittest.TestCase):
     def add(self, item, store):
         with self.lock:
             store.append(item)
+            self.lock.notify_all()
 
     def test_fist_ends_the_trial(self):
         case = CASES[rospy.get_param("~case")]
@@ -64,10 +68,7 @@ class HumanTrialTest(unittest.TestCase):
             f.write("{}")
         rospy.sleep(0.5)
         self.assertFalse(self.results, "the trial ended before the test started")
-        deadline = time.monotonic() + 70.0
-        while not self.results and time.monotonic() < deadline and not rospy.is_shutdown():
-            time.sleep(0.1)
-        self.assertTrue(self.results, "no /trial/result within 70 s (sim time %.2f)" % rospy.get_time())
+        self.lock.wait_until(lambda: self.results, 70.0, lambda: "/trial/result (sim time %.2f)" % rospy.get_time())
         r = self.results[0]
         self.assertEqual((r.arch, r.world, r.input, r.goal), (case["arch"], "sim1_central", "myo", "box0"))
         self.assertEqual((r.reason, r.success), ("user_pick", case["success"]))

@@ -6,32 +6,35 @@ Without a terminal the teleop commands zero."""
 import os
 import pty
 import subprocess
+import sys
 import termios
 import threading
-import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 V = load_defaults("keyboard")["speed"]
 
 
 class KeyboardTeleopTest(unittest.TestCase):
     def setUp(self):
-        self.lock = threading.Lock()
-        self.cmds, self.poses, self.picks, self.logs = [], [], [], []
+        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        self.cmds, self.poses, self.picks = [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
         rospy.Subscriber("/user/pick", Empty, self.add, callback_args=self.picks)
-        rospy.Subscriber("/rosout", Log, self.add, callback_args=self.logs, queue_size=100)
+        self.rosout = harness.Rosout(self.lock)
+        self.logs = self.rosout.lines
         self.procs = []
 
     def tearDown(self):
@@ -43,6 +46,7 @@ class KeyboardTeleopTest(unittest.TestCase):
     def add(self, msg, store):
         with self.lock:
             store.append(msg)
+            self.lock.notify_all()
 
     def start_teleop(self, name, stdin):
         proc = subprocess.Popen(["rosrun", "hybrid_sa", "keyboard_teleop", "__name:=" + name],
@@ -57,14 +61,13 @@ class KeyboardTeleopTest(unittest.TestCase):
         return (mine[-1].header.stamp.to_sec(), twist_to_array(mine[-1])) if mine else (None, None)
 
     def wait_command(self, publisher, expected, timeout=10.0):
-        deadline = time.monotonic() + timeout
-        v = None
-        while time.monotonic() < deadline:
+        """Waits for the publisher's latest user/cmd_vel to be expected; the sim time then."""
+        def matches():
             _, v = self.latest_command(publisher)
-            if v is not None and np.allclose(v, expected, atol=1e-9):
-                return rospy.get_time()
-            time.sleep(0.02)
-        self.fail("%s: user/cmd_vel is %s, expected %s" % (publisher, v, expected))
+            return v is not None and np.allclose(v, expected, atol=1e-9)
+        self.lock.wait_until(matches, timeout, lambda: "%s: user/cmd_vel %s (it is %s)"
+                             % (publisher, expected, self.latest_command(publisher)[1]))
+        return rospy.get_time()
 
     def position_at(self, t):
         with self.lock:
@@ -78,9 +81,8 @@ class KeyboardTeleopTest(unittest.TestCase):
         screen = []
         threading.Thread(target=_drain, args=(master, screen), daemon=True).start()
         self.wait_command("/keys", (0, 0, 0), timeout=30.0)  # up and publishing zero
-        deadline = time.monotonic() + 10.0
-        while b"keyboard teleop" not in b"".join(screen) and time.monotonic() < deadline:
-            time.sleep(0.05)  # the help line: cbreak mode is set by now
+        # the help line: cbreak mode is set by now
+        harness.wait_until(lambda: b"keyboard teleop" in b"".join(screen), 10.0, "the teleop's help line")
         self.assertIn(b"keyboard teleop", b"".join(screen))
 
         steps = [(b"w", (V, 0, 0)), (b"a", (V, V, 0)), (b"s", (0, V, 0)), (b" ", (0, 0, 0)),
@@ -112,9 +114,7 @@ class KeyboardTeleopTest(unittest.TestCase):
                                    % (key, moved, self.position_at(start)))
 
         os.write(master, b"p")
-        deadline = time.monotonic() + 5.0
-        while not self.picks and time.monotonic() < deadline:
-            time.sleep(0.02)
+        self.lock.wait_until(lambda: self.picks, 5.0, "a /user/pick")
         self.assertEqual(len(self.picks), 1)
         self.wait_command("/keys", (0, 0, 0))  # a pick does not move
 
@@ -126,13 +126,7 @@ class KeyboardTeleopTest(unittest.TestCase):
     def test_without_a_terminal_it_commands_zero(self):
         self.start_teleop("no_tty", subprocess.DEVNULL)
         self.wait_command("/no_tty", (0, 0, 0), timeout=30.0)
-        deadline = time.monotonic() + 10.0
-        while time.monotonic() < deadline:
-            with self.lock:
-                if any("not a terminal" in m.msg for m in self.logs if m.name == "/no_tty"):
-                    return
-            time.sleep(0.05)
-        self.fail("no error logged for a teleop without a terminal")
+        self.rosout.wait("not a terminal", node="/no_tty", timeout=10.0)   # the error of a teleop without one
 
 
 def _drain(fd, screen):

@@ -5,8 +5,8 @@ directions (in lockstep one per tick, stamped with it), a fist gives one user/pi
 stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
 tap restarts control with the orientation of that moment as the neutral pose; another IMU (a frame
 outside imu_frames) is ignored."""
-import threading
-import time
+import os
+import sys
 import unittest
 
 import numpy as np
@@ -21,6 +21,9 @@ from hybrid_sa.inputs.myo_control import quaternion_from_euler
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+
 V = load_defaults("myo")["speed"]
 # (start, end) s after the recording's first sample -> v_in; margins of 0.15 s after each change
 # for delivery, the header of config/recordings/myo_demo.csv for the values.
@@ -31,26 +34,24 @@ WINDOWS = [((0.15, 0.95), (0, 0, 0)), ((1.15, 1.95), (0, V, 0)), ((2.15, 2.95), 
 
 class MyoReplayTest(unittest.TestCase):
     def setUp(self):
-        self.lock = threading.Lock()
-        self.cmds, self.poses, self.picks, self.imu_stamps, self.logs = [], [], [], [], []
+        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        self.cmds, self.poses, self.picks, self.imu_stamps = [], [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
-        rospy.Subscriber("/user/pick", Empty, lambda m: self.picks.append(rospy.Time.now().to_sec()))
-        rospy.Subscriber("/myo/imu", Imu, lambda m: self.imu_stamps.append(m.header.stamp.to_sec()), queue_size=500)
-        # /rosout itself: under Debian's rostest no rosout node runs, so /rosout_agg stays silent.
-        rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m), queue_size=100)
+        rospy.Subscriber("/user/pick", Empty, lambda m: self.add(rospy.Time.now().to_sec(), self.picks))
+        rospy.Subscriber("/myo/imu", Imu, lambda m: self.add(m.header.stamp.to_sec(), self.imu_stamps), queue_size=500)
+        self.rosout = harness.Rosout(self.lock)
+        self.logs = self.rosout.lines
         self.imu_pub = rospy.Publisher("/myo/imu", Imu, queue_size=10)
         self.gesture_pub = rospy.Publisher("/myo/gesture", String, queue_size=10)
 
     def add(self, msg, store):
         with self.lock:
             store.append(msg)
+            self.lock.notify_all()
 
     def wait_sim_until(self, t, wall_timeout):
-        deadline = time.monotonic() + wall_timeout
-        while rospy.get_time() < t and time.monotonic() < deadline and not rospy.is_shutdown():
-            time.sleep(0.05)
-        self.assertGreaterEqual(rospy.get_time(), t, "sim time stuck at %.2f, wanted %.2f" % (rospy.get_time(), t))
+        harness.wait_sim_time(t, wall_timeout)
 
     def commands(self, t0, start, end):
         with self.lock:

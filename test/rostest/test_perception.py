@@ -9,8 +9,6 @@ also for a late subscriber; a configured id never shown -> an error naming it an
 """
 import os
 import sys
-import threading
-import time
 import unittest
 
 import numpy as np
@@ -35,6 +33,7 @@ from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
 
@@ -85,13 +84,13 @@ class PerceptionTest(unittest.TestCase):
         cls.rgb = np.repeat(grey[:, :, None], 3, axis=2)
 
     def setUp(self):
-        self.cond = threading.Condition()
-        self.logs = []
+        self.cond = harness.Events()
         self.maps = {"/octomap/projected_map": [], "/continuous/octomap/projected_map": []}
         self.goals = {"/goals": [], "/missing/goals": []}
         self.markers = []
-        rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, lambda m: self.markers.append(m))
-        rospy.Subscriber("/rosout_agg", Log, self.on_log)
+        rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, self.cond.recorder(self.markers))
+        self.rosout = harness.Rosout(self.cond)
+        self.logs = self.rosout.lines
         for topic in self.maps:
             rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic))
         for topic in self.goals:
@@ -101,16 +100,9 @@ class PerceptionTest(unittest.TestCase):
         self.info_pub = rospy.Publisher("/camera/color/camera_info", CameraInfo, queue_size=2)
         self.depth_pub = rospy.Publisher("/camera/depth/image_raw", Image, queue_size=2)
         self.tf = tf2_ros.StaticTransformBroadcaster()
-        deadline = time.monotonic() + 30.0        # both octomap nodes and both detectors subscribed
         pubs = (self.cloud_pub, self.image_pub, self.info_pub, self.depth_pub)
-        while any(p.get_num_connections() < 2 for p in pubs) and time.monotonic() < deadline:
-            rospy.sleep(0.1)
+        harness.wait_connected([(p, 2) for p in pubs], 30.0, "both octomap nodes and both detectors subscribed")
         rospy.sleep(0.5)
-
-    def on_log(self, msg):
-        with self.cond:
-            self.logs.append(msg)
-            self.cond.notify_all()
 
     def on_message(self, msg, args):
         store, topic = args
@@ -119,9 +111,7 @@ class PerceptionTest(unittest.TestCase):
             self.cond.notify_all()
 
     def wait_for(self, predicate, timeout, what):
-        with self.cond:
-            ok = self.cond.wait_for(predicate, timeout=timeout)
-        self.assertTrue(ok, "timed out (%.0f s) waiting for %s" % (timeout, what))
+        self.cond.wait_until(predicate, timeout, what)
 
     def logged(self, text, level):
         return lambda: any(text in m.msg and m.level == level for m in self.logs)
@@ -214,11 +204,8 @@ class PerceptionTest(unittest.TestCase):
         self.publish_tf()
         self.publish_frame(encoding="yuv422")
         self.wait_for(self.logged("frame dropped", Log.WARN), 10.0, "the bad-encoding warning")
-        deadline = time.monotonic() + 30.0
-        while not self.goals["/goals"] and time.monotonic() < deadline:
-            self.publish_frame()
-            rospy.sleep(0.2)
-        self.wait_for(lambda: self.goals["/goals"], 1.0, "/goals")
+        self.publish_frame()   # a frame every 0.2 s until the detector has its goals
+        self.cond.wait_until(lambda: self.goals["/goals"], 30.0, "/goals", repeat=self.publish_frame, every=0.2)
         msg = self.goals["/goals"][0]
         self.assertEqual(msg.header.frame_id, "world")
         self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])        # stray tag 5 ignored
@@ -233,10 +220,8 @@ class PerceptionTest(unittest.TestCase):
             np.testing.assert_allclose(Rotation.from_quat(q).as_matrix()[:, 2], [0, 0, -1], atol=1e-6)
         # a late subscriber still gets one clear square per goal
         clears = []
-        rospy.Subscriber("/ca/clear", ClearRegion, lambda m: clears.append(m))
-        deadline = time.monotonic() + 5.0
-        while len(clears) < 2 and time.monotonic() < deadline:
-            rospy.sleep(0.1)
+        rospy.Subscriber("/ca/clear", ClearRegion, self.cond.recorder(clears))
+        self.cond.wait_until(lambda: len(clears) >= 2, 5.0, "two ca/clear squares for a late subscriber")
         self.assertEqual(len(clears), 2)
         for clear, goal in zip(clears, msg.goals):
             self.assertAlmostEqual(clear.center.x, goal.pose.position.x)

@@ -6,8 +6,8 @@
   footprints (IoU >= 0.8); the table away from the obstacles (> 2 cells), the goals after
   clearing and the parked gripper's column are not occupied; the workspace is mostly seen free.
 """
-import threading
-import time
+import os
+import sys
 import unittest
 
 import numpy as np
@@ -24,6 +24,9 @@ from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import available_worlds, load_world
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 FIRST = "sim1_central"                     # the world perception_sim.test starts the simulator in
 OCTOMAP = load_defaults("octomap")
@@ -74,7 +77,7 @@ def evaluate_map(world, pm):
 
 class PerceptionSimTest(unittest.TestCase):
     def setUp(self):
-        self.cond = threading.Condition()
+        self.cond = harness.Events()
         self.maps, self.goals = [], []
         rospy.Subscriber("/octomap/projected_map", OccupancyGrid, self.on_message, self.maps)
         rospy.Subscriber("/goals", GoalArray, self.on_message, self.goals)
@@ -85,19 +88,19 @@ class PerceptionSimTest(unittest.TestCase):
             self.cond.notify_all()
 
     def wait_outputs(self, maps, goals, timeout, world):
-        with self.cond:
-            ok = self.cond.wait_for(lambda: len(self.maps) > maps and len(self.goals) > goals, timeout)
-        self.assertTrue(ok, "%s: no new projected map and goals within %.0f s (maps %d, goals %d)"
-                        % (world, timeout, len(self.maps) - maps, len(self.goals) - goals))
+        self.cond.wait_until(lambda: len(self.maps) > maps and len(self.goals) > goals, timeout,
+                             lambda: "%s: a new projected map and goals (new maps %d, goals %d)"
+                             % (world, len(self.maps) - maps, len(self.goals) - goals))
         return self.maps[-1], self.goals[-1]
 
-    def clears(self):
+    def clears(self, n):
+        """The clear squares a new subscriber gets (latched), once n came."""
         got = []
-        sub = rospy.Subscriber("/ca/clear", ClearRegion, lambda m: got.append(m))
-        deadline = time.monotonic() + 5.0
-        while len(got) < 2 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        sub.unregister()
+        sub = rospy.Subscriber("/ca/clear", ClearRegion, self.cond.recorder(got))
+        try:
+            self.cond.wait_until(lambda: len(got) >= n, 5.0, lambda: "%d ca/clear squares (got %d)" % (n, len(got)))
+        finally:
+            sub.unregister()
         return got
 
     def check_world(self, name, grid_msg, goals_msg, report):
@@ -108,7 +111,7 @@ class PerceptionSimTest(unittest.TestCase):
             error = np.linalg.norm(found[g["id"]] - g["position"])
             report.append("%s %s: %.1f mm" % (name, g["id"], error * 1e3))
             self.assertLess(error, 0.01, "%s: %s detected %.1f mm from the world file" % (name, g["id"], error * 1e3))
-        clears = self.clears()
+        clears = self.clears(len(world["goals"]))
         self.assertEqual(len(clears), len(world["goals"]), "%s: clear squares" % name)
         grid, resolution, origin = occupancy_grid_to_array(grid_msg)
         iou, stray, parked, free = evaluate_map(world, ProjectedMap(grid, resolution, origin))

@@ -10,6 +10,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -19,6 +20,9 @@ import rostest
 
 from hybrid_sa.campaigns.results import COLUMNS
 from hybrid_sa.campaigns.suite import load_suite
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FAKE = os.path.join(HERE, "fake_trial.launch")
@@ -82,10 +86,8 @@ class RunnerTest(unittest.TestCase):
                    "--no-progress", "--batch", "1"]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                     preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
-            deadline = time.monotonic() + 40
-            while not [p for p in processes(out) if "fake_ur_sim" in p] and time.monotonic() < deadline:
-                time.sleep(0.2)
-            self.assertTrue(processes(out), "no trial started")
+            harness.wait_until(lambda: [p for p in processes(out) if "fake_ur_sim" in p], 40.0,
+                               "a trial's fake_ur_sim running (no trial started)")
             time.sleep(2.0)   # the nodes are up (a node still in init_node may sit out SIGINT)
             started = time.monotonic()
             proc.send_signal(signal.SIGINT)
@@ -98,9 +100,8 @@ class RunnerTest(unittest.TestCase):
 
 
 def processes(word):
-    """Command lines of the running processes that contain word."""
-    lines = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout.splitlines()
-    return [ln for ln in lines if word in ln and "ps -eo" not in ln and "run_experiments" not in ln]
+    """Command lines of the running processes that contain word (run_experiments' own left out)."""
+    return harness.processes(word, exclude=("run_experiments",))
 
 
 if __name__ == "__main__":

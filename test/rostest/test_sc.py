@@ -8,6 +8,8 @@ both with the latest blend weights; /waiting (wait_for_weights auto, default con
 lockstep for the weights of its previous tick (eq. 2.33, docs/architecture.md) and announces its goals.
 """
 import math
+import os
+import sys
 import threading
 import time
 import unittest
@@ -23,6 +25,9 @@ from std_srvs.srv import Trigger
 from hybrid_sa.msg import BlendWeights, Goal, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, pose_to_position, twist_to_array
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 DOWN = (1.0, 0.0, 0.0, 0.0)  # gripper pointing down
 X0 = np.array([0.45, 0.0, 0.2])
@@ -62,7 +67,7 @@ class Graph:
     def __init__(self, ns, free_run=False):
         self.ns = ns
         self.free_run = free_run  # free-run: the command goes first, the pose tick then uses the latest
-        self.cond = threading.Condition()
+        self.cond = harness.Events()
         self.outputs, self.beliefs, self.picks, self.received_at = {}, {}, [], {}
         self.goals_pub = rospy.Publisher(ns + "/goals", GoalArray, queue_size=1, latch=True)
         self.pose_pub = rospy.Publisher(ns + "/ur/gripper_pose", PoseStamped, queue_size=10)
@@ -76,13 +81,9 @@ class Graph:
 
     def wait_connected(self, timeout=20.0):
         deadline = time.monotonic() + timeout
-        pubs = [self.goals_pub, self.pose_pub, self.cmd_pub, self.weights_pub, self.user_pick_pub]
-        while time.monotonic() < deadline:
-            if all(p.get_num_connections() > 0 for p in pubs) and all(s.get_num_connections() > 0 for s in self.subs):
-                rospy.wait_for_service(self.ns + "/sc/reset", timeout=deadline - time.monotonic())
-                return
-            time.sleep(0.05)
-        raise AssertionError("SC node in %r did not connect" % self.ns)
+        harness.wait_connected([self.goals_pub, self.pose_pub, self.cmd_pub, self.weights_pub, self.user_pick_pub]
+                               + self.subs, timeout, "the SC node in %r" % self.ns)
+        rospy.wait_for_service(self.ns + "/sc/reset", timeout=max(1.0, deadline - time.monotonic()))
 
     def on_cmd(self, msg):
         with self.cond:
@@ -110,9 +111,8 @@ class Graph:
         self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
         if not self.free_run:
             self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
-        with self.cond:
-            ok = self.cond.wait_for(lambda: stamp in self.outputs and stamp in self.beliefs, timeout=timeout)
-        assert ok, "no sc/cmd_vel + sc/belief stamped %s from %r within %.0f s" % (stamp, self.ns, timeout)
+        self.cond.wait_until(lambda: stamp in self.outputs and stamp in self.beliefs, timeout,
+                             "sc/cmd_vel + sc/belief stamped %s from %r" % (stamp, self.ns))
         (v, frame_id), = self.outputs[stamp][:1]
         assert frame_id == "base_link", frame_id
         ids, p = self.beliefs[stamp][0]
@@ -146,30 +146,11 @@ class Graph:
         return x, history
 
 
-class LogRecorder:
-    def __init__(self):
-        self.logs = []
-        self.lock = threading.Lock()
-        rospy.Subscriber("/rosout_agg", Log, self.on_log)
-
-    def on_log(self, msg):
-        with self.lock:
-            self.logs.append(msg)
-
-    def clear(self):
-        with self.lock:
-            del self.logs[:]
+class LogRecorder(harness.Rosout):
+    """The SC nodes' /rosout lines (harness.Rosout); wait_for: a line of exactly that level."""
 
     def wait_for(self, text, level, node, timeout=5.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            with self.lock:
-                if any(text in m.msg and m.level == level and m.name == node for m in self.logs):
-                    return
-            time.sleep(0.05)
-        with self.lock:
-            seen = [(m.name, m.msg) for m in self.logs][-10:]
-        raise AssertionError("no log %r (level %d) from %s; last: %s" % (text, level, node, seen))
+        self.wait(text, node=node, level=level, timeout=timeout)
 
 
 class ScNodeTest(unittest.TestCase):
@@ -182,7 +163,7 @@ class ScNodeTest(unittest.TestCase):
         cls.sc.wait_connected()
         cls.threshold.wait_connected()
         cls.waiting.wait_connected()
-        time.sleep(0.5)  # /rosout_agg connects
+        cls.log.wait_connected(["/sc", "/threshold/sc", "/waiting/sc"])
 
     def setUp(self):
         self.log.clear()   # a test sees only the log lines of what it did

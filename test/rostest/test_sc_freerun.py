@@ -1,7 +1,6 @@
 #!/usr/bin/env python3
 """SC node in free-run with the "not attracted" profile: one output per pose tick with the latest
 command, v_sc = 0 while the user does not command, zero and a warning once the command is older than input_timeout."""
-import time
 import unittest
 
 import numpy as np
@@ -18,7 +17,7 @@ class ScFreeRunTest(unittest.TestCase):
         log = LogRecorder()
         g = Graph("", free_run=True)
         g.wait_connected()
-        time.sleep(0.5)
+        log.wait_connected(["/sc"])
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
 
         u = np.array([0.1, -0.05, 0.0])

@@ -3,7 +3,8 @@
 equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and a warning,
 and the node keeps going. Held, it answers nothing; started with a new goal and start stamp (~start), it
 answers the tick that came meanwhile (when not older than the start) with the new goal."""
-import threading
+import os
+import sys
 import unittest
 
 import numpy as np
@@ -18,6 +19,9 @@ from hybrid_sa.inputs.sim_input import simulated_command
 from hybrid_sa.srv import StartTrial
 from hybrid_sa.protocol.world import load_world
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
+
 GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}
 BOX1 = GOALS["box1"]
 
@@ -25,16 +29,15 @@ BOX1 = GOALS["box1"]
 class SimInputNodeTest(unittest.TestCase):
     def setUp(self):
         self.cmds = {}
-        self.logs = []
-        self.cond = threading.Condition()
+        self.cond = harness.Events()
         self.pose_pub = rospy.Publisher("/ur/gripper_pose", PoseStamped, queue_size=30)
         cmd_sub = rospy.Subscriber("/user/cmd_vel", TwistStamped, self.on_cmd)
-        log_sub = rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m))
+        self.rosout = harness.Rosout(self.cond)
+        self.logs = self.rosout.lines
         rospy.wait_for_service("/sim_input/hold", timeout=20.0)
         # both ways connected: a tick's command published before this test's subscription is up is lost
-        while (self.pose_pub.get_num_connections() < 1 or log_sub.get_num_connections() < 1
-               or cmd_sub.get_num_connections() < 1):
-            rospy.sleep(0.05)
+        harness.wait_connected([self.pose_pub, cmd_sub], 30.0, "sim_input")
+        self.rosout.wait_connected(["/sim_input"])
 
     def on_cmd(self, msg):
         with self.cond:
@@ -44,11 +47,11 @@ class SimInputNodeTest(unittest.TestCase):
     def tick(self, k, position, frame="base_link", answered=True):
         stamp = rospy.Time(100 + k)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, frame))
-        with self.cond:
-            self.cond.wait_for(lambda: stamp in self.cmds, timeout=5.0 if answered else 0.5)
         if answered:
-            self.assertIn(stamp, self.cmds, "no user/cmd_vel for tick %d" % k)
+            self.cond.wait_until(lambda: stamp in self.cmds, 5.0, "the user/cmd_vel of tick %d" % k)
         else:
+            with self.cond:
+                self.cond.wait_for(lambda: stamp in self.cmds, timeout=0.5)
             self.assertNotIn(stamp, self.cmds, "tick %d answered while held or before the start" % k)
         return stamp
 
@@ -75,8 +78,7 @@ class SimInputNodeTest(unittest.TestCase):
         start = rospy.ServiceProxy("/sim_input/start", StartTrial)
         self.assertFalse(start(goal="box9", error_index=-1, start=waiting).success)   # not a goal of the world
         self.assertTrue(start(goal="box0", error_index=-1, start=waiting).success)
-        with self.cond:
-            self.cond.wait_for(lambda: waiting in self.cmds, timeout=5.0)
+        self.cond.wait_until(lambda: waiting in self.cmds, 5.0, "the answer of the waiting tick")
         np.testing.assert_allclose(self.cmds[waiting][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
         self.tick(29, p, answered=False)  # older than the start: a tick of the previous trial
         later = self.tick(32, p)  # still alive, new goal

@@ -9,6 +9,7 @@ import csv
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -20,6 +21,9 @@ from hybrid_sa.campaigns.engines import LOOPBACK_ENV
 os.environ[LOOPBACK_ENV] = "0"   # before ray is imported: the cluster's nodes on 127.0.0.1
 import ray  # noqa: E402
 from ray.cluster_utils import Cluster  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 STORE = 80 * 1024 ** 2
 
@@ -34,10 +38,7 @@ def read(path):
         return list(csv.DictReader(f))
 
 
-def processes(word):
-    """Command lines of the running processes that contain word."""
-    out = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout.splitlines()
-    return [ln for ln in out if word in ln and "ps -eo" not in ln]
+processes = harness.processes
 
 
 class SweepRayTest(unittest.TestCase):
@@ -81,9 +82,8 @@ class SweepRayTest(unittest.TestCase):
             cmd = ["rosrun", "hybrid_sa", "run_experiments", "sweep", "sweep_smoke", "--out", out, "--no-progress",
                    "--jobs", "2", "--engine", "graph"]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            deadline = time.monotonic() + 180
-            while not processes("hybrid_sa_sweep_") and time.monotonic() < deadline and proc.poll() is None:
-                time.sleep(0.5)
+            harness.wait_until(lambda: processes("hybrid_sa_sweep_") or proc.poll() is not None, 180.0,
+                               "a trial of the sweep running", poll=0.5)
             self.assertTrue(processes("hybrid_sa_sweep_"), "no trial started")
             time.sleep(3.0)   # the nodes are up
             proc.send_signal(signal.SIGINT)

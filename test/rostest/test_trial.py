@@ -24,8 +24,10 @@ from hybrid_sa.protocol.world import goal_target, load_world
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fake_ur_sim  # noqa: E402  (the fake's own model: tick stamps, kinematics, contacts)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
-TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
+TEST_TMP = harness.scratch_dir()
 
 
 def predict(world_name, goal_id, error_index, mode):

@@ -4,7 +4,8 @@ velocity tracking with the gripper pointing down, workspace clipping, NaN reject
 contacts, reset (also while a tick waits for its command), determinism, a pick that really lifts the cube
 and ur/tick_timing."""
 import math
-import threading
+import os
+import sys
 import time
 import unittest
 
@@ -13,7 +14,6 @@ import rospy
 import rostest
 import tf2_ros
 from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
-from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger
@@ -23,6 +23,9 @@ from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaterni
 from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import goal_target, load_world
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 WORLD = load_world("sim1_central")
 TICK = 1.0 / 60.0
@@ -38,7 +41,7 @@ class Driver:
         self.plan = None                   # (first stamp, velocities by tick index from it)
         self.frame = "base_link"
         self.poses = []                    # (stamp, position, quaternion)
-        self.cond = threading.Condition()
+        self.cond = harness.Events()
         self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10, tcp_nodelay=True)
 
@@ -67,10 +70,12 @@ class Driver:
             waiting = [s for s, _, _ in self.poses if s >= first]
             for stamp in waiting:
                 self.pub.publish(array_to_twist(self.planned(stamp), stamp))
-            ok = self.cond.wait_for(lambda: sum(s >= first for s, _, _ in self.poses) > len(plan), timeout)
-            self.plan = None
+            try:
+                self.cond.wait_until(lambda: sum(s >= first for s, _, _ in self.poses) > len(plan), timeout,
+                                     "the %d planned ticks" % len(plan))
+            finally:
+                self.plan = None
             poses = [pose for pose in self.poses if pose[0] >= first][:len(plan) + 1]
-        assert ok, "the planned ticks did not arrive within %.0f s" % timeout
         return poses
 
     def run(self, v, ticks, timeout=30.0):
@@ -78,25 +83,24 @@ class Driver:
         with self.cond:
             self.v = np.asarray(v, dtype=float)
             start = len(self.poses)
-            ok = self.cond.wait_for(lambda: len(self.poses) >= start + ticks + 1, timeout)
-            self.v = np.zeros(3)
-        assert ok, "only %d of %d ticks within %.0f s" % (len(self.poses) - start, ticks, timeout)
-        return self.poses[start:start + ticks + 1]
+            try:
+                self.cond.wait_until(lambda: len(self.poses) >= start + ticks + 1, timeout,
+                                     lambda: "%d ticks (%d came)" % (ticks, len(self.poses) - start))
+            finally:
+                self.v = np.zeros(3)
+            return self.poses[start:start + ticks + 1]
 
     def hold(self, timeout=10.0):
         """Stops answering; returns the stamp of the first tick left unanswered, once its pose has come
         (the node then waits for its command)."""
         with self.cond:
             self.paused, self.held = True, None
-            ok = self.cond.wait_for(lambda: self.held is not None, timeout)
-            assert ok, "no tick within %.0f s" % timeout
+            self.cond.wait_until(lambda: self.held is not None, timeout, "a tick to leave unanswered")
             return self.held
 
     def wait_ticks_after(self, stamp, timeout=10.0):
         """Waits for the pose of a tick after stamp."""
-        with self.cond:
-            ok = self.cond.wait_for(lambda: self.poses[-1][0] > stamp, timeout)
-        assert ok, "no tick after %.4f within %.0f s" % (stamp.to_sec(), timeout)
+        self.cond.wait_until(lambda: self.poses[-1][0] > stamp, timeout, "a tick after %.4f" % stamp.to_sec())
 
     def last(self):
         with self.cond:
@@ -111,13 +115,13 @@ def tilt_deg(quaternion):
 class URControlTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.logs = []
         cls.contacts = []
         cls.picks = []
-        rospy.Subscriber("/rosout", Log, cls.logs.append)
-        rospy.Subscriber("/ur/contacts", Contact, cls.contacts.append)
-        rospy.Subscriber("/ur/pick_result", PickResult, cls.picks.append)
         cls.driver = Driver()
+        cls.rosout = harness.Rosout(cls.driver.cond)
+        cls.logs = cls.rosout.lines
+        rospy.Subscriber("/ur/contacts", Contact, cls.driver.cond.recorder(cls.contacts))
+        rospy.Subscriber("/ur/pick_result", PickResult, cls.driver.cond.recorder(cls.picks))
         cls.pick_pub = rospy.Publisher("/sc/pick", PickRequest, queue_size=1)
         rospy.wait_for_service("/ur_control/reset", timeout=60.0)
         cls.reset = rospy.ServiceProxy("/ur_control/reset", ResetWorld)
@@ -129,12 +133,12 @@ class URControlTest(unittest.TestCase):
         del self.logs[:], self.contacts[:], self.picks[:]   # each test checks only what it caused
 
     def wait_log(self, text, timeout=5.0):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if any(text in m.msg for m in self.logs):
-                return True
-            time.sleep(0.05)
-        return False
+        """Whether a /rosout line containing text came (within timeout s wall)."""
+        try:
+            self.rosout.wait(text, timeout=timeout)
+            return True
+        except AssertionError:
+            return False
 
     def test_1_ticks_are_stamped_and_lockstep_waits(self):
         joints = rospy.wait_for_message("/joint_states", JointState, timeout=10.0)
@@ -316,9 +320,7 @@ class URControlTest(unittest.TestCase):
         timings = {}
         sub = rospy.Subscriber("/ur/tick_timing", TickTiming, lambda m: timings.setdefault(m.header.stamp, m))
         try:
-            deadline = time.monotonic() + 5.0
-            while sub.get_num_connections() == 0 and time.monotonic() < deadline:
-                time.sleep(0.05)
+            harness.wait_connected([sub], 30.0, "ur/tick_timing")
             poses = self.driver.run(np.zeros(3), 30)
             unanswered = self.driver.hold()        # one tick without a command: it times out (1 s)
             self.driver.wait_ticks_after(unanswered)

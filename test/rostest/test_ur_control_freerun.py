@@ -2,7 +2,8 @@
 """Free-run UR10 node: no tick before the wait_for topics, first frames with the gripper parked,
 ticks at wall-clock rate with the latest command, a stale command stops the gripper, the camera
 publishes during the trial at its configured rate."""
-import threading
+import os
+import sys
 import time
 import unittest
 
@@ -12,13 +13,15 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import Image, PointCloud2
-from rosgraph_msgs.msg import Log
 from std_msgs.msg import Empty
 from scipy.spatial.transform import Rotation
 
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.world import load_world
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 WORLD = load_world("sim1_central")
 SIM = load_defaults("sim")
@@ -27,11 +30,11 @@ SIM = load_defaults("sim")
 class FreeRunTest(unittest.TestCase):
     def setUp(self):
         self.poses, self.images = [], []
-        self.lock = threading.Lock()
+        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose)
-        self.logs = []
-        rospy.Subscriber("/rosout", Log, self.logs.append, queue_size=100)
-        rospy.Subscriber("/camera/color/image_raw", Image, lambda m: self.images.append(m.header.stamp))
+        self.rosout = harness.Rosout(self.lock)
+        self.logs = self.rosout.lines
+        rospy.Subscriber("/camera/color/image_raw", Image, self.lock.recorder(self.images, lambda m: m.header.stamp))
         self.cmd_pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=1)
         self.ready_pub = rospy.Publisher("/test_ready", Empty, queue_size=1, latch=True)
         self.tf_buffer = tf2_ros.Buffer()
@@ -40,23 +43,19 @@ class FreeRunTest(unittest.TestCase):
     def on_pose(self, msg):
         with self.lock:
             self.poses.append((time.time(), msg.header.stamp.to_sec(), pose_to_position(msg)))
+            self.lock.notify_all()
 
     def cloud_in_world(self, cloud, points):
         # poll in wall time: sim time stands still until the first tick, so a sim-time timeout would hang
-        deadline = time.time() + 10.0
-        while not self.tf_buffer.can_transform("world", cloud.header.frame_id, rospy.Time(0)):
-            self.assertLess(time.time(), deadline, "no transform world <- %s" % cloud.header.frame_id)
-            time.sleep(0.05)
+        harness.wait_until(lambda: self.tf_buffer.can_transform("world", cloud.header.frame_id, rospy.Time(0)), 10.0,
+                           "the transform world <- %s" % cloud.header.frame_id)
         tf = self.tf_buffer.lookup_transform("world", cloud.header.frame_id, rospy.Time(0)).transform
         r = Rotation.from_quat([tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w]).as_matrix()
         points = points[np.all(np.isfinite(points), axis=1)]
         return points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
 
     def wait_poses(self, n, timeout=20.0):
-        deadline = time.time() + timeout
-        while len(self.poses) < n and time.time() < deadline:
-            time.sleep(0.02)
-        self.assertGreaterEqual(len(self.poses), n)
+        self.lock.wait_until(lambda: len(self.poses) >= n, timeout, lambda: "%d ticks (%d came)" % (n, len(self.poses)))
 
     def test_start_gate_then_wall_clock_ticks_with_the_latest_command(self):
         cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=30.0)

@@ -20,9 +20,9 @@ import rostest
 import yaml
 
 from hybrid_sa.protocol.params import config_path
-from test_faults import record
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from harness import record  # noqa: E402  (test/support: the rostests' shared harness)
 from world_variants import REFUSED, variant  # noqa: E402
 
 # goals never detected: the detector looks for tags the world does not have; the wait is cut to 8 s
