@@ -35,7 +35,8 @@ import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid  # noqa: E402,F401  (also for test_faults)
 
 CASE = None                # set from ~case in __main__
-RESULT_WAIT = 70.0         # wall s for the trial's result (start-up ~3 s, a trial a few s on 2 cores)
+RESULT_WAIT = 200.0        # wall s for the trial's result, a failure bound (start-up ~3 s, a trial a few s on
+#                            2 cores; several times that on a loaded machine)
 NEAR = 0.25                # m from the obstacle's axis (in the plane): "near the obstacle"
 KILL_AT = 0.5              # kill the CA once w_ca exceeds this (it is steering around the obstacle)
 STOP_WITHIN = 0.25         # s sim time after the kill by which the gripper must have stopped
@@ -169,7 +170,7 @@ class ArchitecturesTest(unittest.TestCase):
         def ticks_after():
             with self.lock:
                 return [(t, p) for t, _, p in self.poses if t >= kill_tick + STOP_WITHIN - 1e-6]
-        self.wait_for(lambda: len(ticks_after()) >= STILL_TICKS, 15.0,
+        self.wait_for(lambda: len(ticks_after()) >= STILL_TICKS, 120.0,
                       "%d ticks after the kill (the blend's zero never came?)" % STILL_TICKS)
         with self.lock:
             poses, blend_cmd = list(self.poses), dict(self.blend_cmd)

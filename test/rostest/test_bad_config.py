@@ -38,7 +38,7 @@ class BadConfigTest(unittest.TestCase):
                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
                 for n, (script, assignments, _) in enumerate(CASES)]   # together: each start-up takes seconds
         for run, (script, assignments, expected) in zip(runs, CASES):
-            output, _ = run.communicate(timeout=120)
+            output, _ = run.communicate(timeout=200)
             with self.subTest(script=script, assignments=assignments):
                 record({"kind": "parameter", "case": "%s %s" % (script, " ".join(assignments)), "exit": run.returncode,
                         "message": next((line.strip() for line in output.splitlines() if expected in line), "")})

@@ -112,17 +112,20 @@ class CaBlendTest(unittest.TestCase):
         cls.late_map_pub = rospy.Publisher("/late/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         cls.late_clear_pub = rospy.Publisher("/late/ca/clear", ClearRegion, queue_size=10)
         cls.late_goals_pub = rospy.Publisher("/late/goals", GoalArray, queue_size=1, latch=True)
+        subs = []
         for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
                             ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights),
                             ("/ready/ca/cmd_vel", TwistStamped), ("/late/ca/cmd_vel", TwistStamped),
                             ("/late/blend/cmd_vel", TwistStamped), ("/late/blend/weights", BlendWeights)]:
-            rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50)
-        rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.costmaps, queue_size=5)
+            subs.append(rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50))
+        subs.append(rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.costmaps,
+                                     queue_size=5))
         cls.late_costmaps = []
-        rospy.Subscriber("/late/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.late_costmaps,
-                         queue_size=5)
+        subs.append(rospy.Subscriber("/late/ca/costmap", OccupancyGrid, cls.on_costmap,
+                                     callback_args=cls.late_costmaps, queue_size=5))
         cls.ready_costmaps = []
-        rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.cond.recorder(cls.ready_costmaps), queue_size=5)
+        subs.append(rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.cond.recorder(cls.ready_costmaps),
+                                     queue_size=5))
         cls.rosout = harness.Rosout(cls.cond)
         cls.logs = cls.rosout.lines
         cls.markers = []
@@ -131,7 +134,8 @@ class CaBlendTest(unittest.TestCase):
         harness.wait_connected([(cls.pose_pub, 6), (cls.user_pub, 5), (cls.sc_pub, 3), (cls.clear_pub, 2),
                                 (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)], 40.0,
                                "the CAs and blends subscribed")
-        time.sleep(0.5)
+        harness.wait_connected(subs, 40.0, "this test subscribed to the CAs' and blends' outputs")
+        cls.rosout.wait_connected(["/ca", "/blend", "/direct/ca", "/ready/ca", "/late/ca", "/late/blend"])
         # /ca's and /direct/ca's map, goals and both goal squares (/ready/ca takes the map alone)
         cls.goals_pub.publish(goal_array())
         cls.map_pub.publish(test_map())
@@ -139,7 +143,7 @@ class CaBlendTest(unittest.TestCase):
             region = ClearRegion(center=Point(box[0], box[1], 0.03), side=CLEAR_SIDE)
             region.header.frame_id = "world"
             cls.clear_pub.publish(region)
-        cls.cond.wait_until(lambda: goal_squares_free(cls.costmaps), 20.0, "a /ca/costmap with both goal squares free")
+        cls.cond.wait_until(lambda: goal_squares_free(cls.costmaps), 60.0, "a /ca/costmap with both goal squares free")
 
     @classmethod
     def on_output(cls, msg, topic):
@@ -164,7 +168,7 @@ class CaBlendTest(unittest.TestCase):
         sent = time.time()
         if sc and sc_first:   # a revived SC's message reaching the blend before the pose tick (no race)
             self.sc_pub.publish(array_to_twist(v_sc, stamp, sc_frame))
-            time.sleep(0.1)
+            harness.apart(0.1)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
         if user:
             self.user_pub.publish(array_to_twist(v_user, stamp))
@@ -172,14 +176,14 @@ class CaBlendTest(unittest.TestCase):
             self.sc_pub.publish(array_to_twist(v_sc, stamp, sc_frame))
         return stamp, sent
 
-    def wait(self, topic, stamp, timeout=5.0):
+    def wait(self, topic, stamp, timeout=30.0):
         self.cond.wait_until(lambda: stamp in self.out[topic], timeout, "%s stamped %.3f" % (topic, stamp.to_sec()))
         return self.out[topic][stamp]
 
     def setUp(self):
         self.rosout.clear()   # a test sees only the warnings of what it did
 
-    def wait_log(self, node, text, timeout=5.0, repeat=None):
+    def wait_log(self, node, text, timeout=30.0, repeat=None):
         """Waits for a warning of node containing text; repeat(), if given, is called every 0.25 s
         meanwhile (a warning logged every tick is rate-limited: one from before this test may hold it back)."""
         self.rosout.wait(text, node=node, min_level=Log.WARN, timeout=timeout, repeat=repeat, every=0.25)
@@ -206,15 +210,15 @@ class CaBlendTest(unittest.TestCase):
 
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.late_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
-        time.sleep(0.3)   # nothing to await: this square must reach the CA before the goals and the map
+        harness.apart(0.3)   # nothing to await: this square must reach the CA before the goals and the map
         self.late_goals_pub.publish(goal_array())
         self.late_map_pub.publish(test_map())
-        time.sleep(0.3)   # likewise: the map first, then the square after it
+        harness.apart(0.3)   # likewise: the map first, then the square after it
         region = ClearRegion(center=Point(box1[0], box1[1], 0.03), side=CLEAR_SIDE)
         region.header.frame_id = "world"
         self.late_clear_pub.publish(region)                                                    # after it
         self.late_clear_pub.publish(region)                                                    # repeated: harmless
-        self.cond.wait_until(lambda: goal_squares_free(self.late_costmaps), 10.0,
+        self.cond.wait_until(lambda: goal_squares_free(self.late_costmaps), 60.0,
                              "a /late/ca/costmap with both goal squares free")
         msg = self.late_costmaps[-1]
         grid = grid_of(msg)
@@ -238,7 +242,7 @@ class CaBlendTest(unittest.TestCase):
         self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))   # over the prism
         self.clear_pub.publish(ClearRegion(center=Point(GOALS["box0"][0], GOALS["box0"][1], 0.03), side=0.30))
         self.wait_log("/ca", "not applying ca/clear from %s" % rospy.get_name())
-        time.sleep(0.3)   # an absence: a rebuilt costmap would have come by now
+        harness.absence(0.3)   # after the refusal: a rebuilt costmap would have come by now
         self.assertEqual(len(self.costmaps), before, "a refused square rebuilt the costmap")
         grid = grid_of(self.costmaps[-1])
         self.assertEqual(cell(grid, OBSTACLE), 100)           # the prism is still lethal
@@ -334,11 +338,11 @@ class CaBlendTest(unittest.TestCase):
         self.ready_goals_pub.publish(goal_array())
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
-        time.sleep(0.5)   # an absence: a costmap would have come by now
+        harness.absence(0.5)   # a costmap would have come by now
         self.assertEqual(self.ready_costmaps, [], "a costmap before the square of box1")
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.ready_clear_pub.publish(ClearRegion(center=Point(box1[0] + 0.01, box1[1], 0.03), side=CLEAR_SIDE))
-        self.cond.wait_until(lambda: self.ready_costmaps, 10.0, "a /ready/ca/costmap once every square came")
+        self.cond.wait_until(lambda: self.ready_costmaps, 60.0, "a /ready/ca/costmap once every square came")
         self.assertEqual(len(self.ready_costmaps), 1, "not one costmap once every square came")
         grid = np.array(self.ready_costmaps[0].data, np.int8).reshape(N, N)
         self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))   # the first costmap has both squares free
@@ -349,7 +353,7 @@ class CaBlendTest(unittest.TestCase):
             def send():
                 self.user_pub.publish(array_to_twist(V_USER, stamp))
                 if then_sc is not None:
-                    time.sleep(then_sc)
+                    time.sleep(then_sc)   # the behaviour: v_sc then_sc s (wall) after v_in
                     self.sc_pub.publish(array_to_twist(V_USER, stamp))
             timer = threading.Timer(delay, send)
             timer.start()
@@ -369,10 +373,10 @@ class CaBlendTest(unittest.TestCase):
         self.expect_normal_blend(stamp, V_USER, V_USER)
         # a newer pose tick (the simulator moved on: a reset during its wait) ends the older one unanswered
         old, _ = self.tick(FREE, user=False, sc=False)
-        time.sleep(0.1)
+        harness.apart(0.1)
         stamp, _ = self.tick(FREE)
         self.expect_normal_blend(stamp, V_USER, V_USER)
-        time.sleep(BLEND["user_timeout"] + 0.2)
+        harness.absence(BLEND["user_timeout"] + 0.2)   # the old tick's user_timeout (wall) is over
         self.assertNotIn(old, self.out["/blend/cmd_vel"], "an answer for a tick the simulator has left")
         self.assertNotIn(old, self.out["/blend/weights"])
 

@@ -6,7 +6,6 @@ the goal-aware CA (hybrid_goal) in volumetric mode, with no way round the wall o
 what the volumetric CA does, with the belief of every tick on time; every CA keeps running."""
 import os
 import sys
-import time
 import unittest
 
 import numpy as np
@@ -97,14 +96,15 @@ class CaVolumetricTest(unittest.TestCase):
                           for ns in cls.CAS]
         cls.goal_pubs = {ns: rospy.Publisher(ns.replace("/ca", "") + "/goals", GoalArray, queue_size=1, latch=True)
                          for ns in cls.CAS}
-        for ns in cls.CAS:
-            rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
+        subs = [rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
+                for ns in cls.CAS]
         cls.rosout = harness.Rosout(cls.cond)
         cls.logs = cls.rosout.lines
         cls.t = 1.0
         harness.wait_connected([(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub)], 60.0,
                                "the five CAs subscribed")
-        time.sleep(0.5)
+        harness.wait_connected(subs, 60.0, "this test subscribed to the CAs' commands")
+        cls.rosout.wait_connected(cls.CAS)
 
     @classmethod
     def on_output(cls, msg, ns):
@@ -128,19 +128,19 @@ class CaVolumetricTest(unittest.TestCase):
         self.belief_pub.publish(belief)
         return stamp
 
-    def answers(self, stamp, timeout=10.0):
+    def answers(self, stamp, timeout=30.0):
         def missing():
             return [ns for ns in self.CAS if stamp not in self.out[ns]]
         self.cond.wait_until(lambda: not missing(), timeout,
                              lambda: "an answer stamped %.3f from %s" % (stamp.to_sec(), missing()))
         return {ns: self.out[ns][stamp] for ns in self.CAS}
 
-    def wait_log(self, node, text, timeout=10.0):
+    def wait_log(self, node, text, timeout=30.0):
         self.rosout.wait(text, node=node, min_level=Log.WARN, timeout=timeout)
 
     def test_1_zero_before_the_3d_map(self):
         self.map_pub.publish(projected_map())    # the planar map alone does not do: it has no height
-        time.sleep(0.5)
+        harness.apart(0.5)                       # (the CAs say nothing on taking it)
         out = self.answers(self.tick(START))
         for ns in self.CAS:
             np.testing.assert_array_equal(out[ns], np.zeros(3))
@@ -158,12 +158,10 @@ class CaVolumetricTest(unittest.TestCase):
         cloud = leaves_to_cloud(*leaves(), stamp, "world")
         self.leaves_pub.publish(cloud)
         self.flat_pub.publish(leaves_to_cloud(*leaves(flat=True), stamp, "world"))
-        deadline = time.time() + 30.0
-        while time.time() < deadline:            # the 3D cost takes a moment to build
+        def built():   # the 3D cost takes a moment to build: a tick every 0.2 s until both CAs steer
             out = self.answers(self.tick(START))
-            if np.any(out["/ca"]) and np.any(out["/goal/ca"]):
-                break
-            time.sleep(0.2)
+            return out if np.any(out["/ca"]) and np.any(out["/goal/ca"]) else None
+        out = harness.wait_until(built, 90.0, "/ca and /goal/ca commanding (the 3D cost built)", poll=0.2)
         v = out["/ca"]
         self.assertGreater(v[2], 0.03, "not up over the wall: %s" % v)
         self.assertGreater(v[0], 0.0)

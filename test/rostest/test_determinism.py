@@ -9,7 +9,6 @@ are exercised. ~arch: hybrid | direct. supervisor_required:=false: the graph out
 """
 import os
 import sys
-import time
 import unittest
 
 import numpy as np
@@ -23,7 +22,8 @@ from hybrid_sa.protocol.params import load_defaults
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
-RESULT_WAIT = 75.0   # wall s for both results (start-up ~3-5 s, a trial ~1-3 s on 2 loaded cores)
+RESULT_WAIT = 200.0  # wall s for both results, a failure bound (start-up ~3-5 s, a trial ~1-3 s on 2 cores;
+#                      several times that on a loaded machine)
 START = load_defaults("sim")["start_time"]
 
 
@@ -43,16 +43,19 @@ class DeterminismTest(unittest.TestCase):
         p, q = msg.pose.position, msg.pose.orientation
         with cls.cond:
             cls.poses[msg.header.stamp] = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+            cls.cond.notify_all()
 
     @classmethod
     def on_belief(cls, msg):
         with cls.cond:
             cls.beliefs.setdefault(msg.header.stamp, []).append((tuple(msg.ids), tuple(msg.probabilities)))
+            cls.cond.notify_all()
 
     @classmethod
     def on_weights(cls, msg):
         with cls.cond:
             cls.weights.setdefault(msg.header.stamp, []).append((msg.w_sc, msg.w_ca, msg.alpha))
+            cls.cond.notify_all()
 
     @classmethod
     def on_result(cls, msg):
@@ -71,7 +74,10 @@ class DeterminismTest(unittest.TestCase):
         with self.cond:
             results = list(self.results)
         self.assertEqual(len(results), 2, "not two trial results within %.0f s" % RESULT_WAIT)
-        time.sleep(0.5)   # the deciding ticks' beliefs and weights
+        def deciding_ticks_in():   # the deciding ticks' beliefs and weights may come after their results
+            return all(r.header.stamp in self.beliefs and (self.arch != "hybrid" or r.header.stamp in self.weights)
+                       for r in results)
+        self.cond.wait_until(deciding_ticks_in, 30.0, quiet=True)   # the assertions below say what is missing
         with self.cond:
             self.assertIn(rospy.Time.from_sec(START), self.poses, "missed the first tick of the launch")
             first = self.trial(START, results[0].header.stamp)

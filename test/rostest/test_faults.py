@@ -22,7 +22,6 @@ import os
 import signal
 import sys
 import subprocess
-import time
 import unittest
 
 import numpy as np
@@ -63,11 +62,13 @@ MOVING = 0.02      # m from the start before the kill: the gripper is moving
 STILL = 3e-3       # m: moved less than this after the limit counts as stopped (the arm settling onto
                    # its held reference after braking from 0.1 m/s: up to 2 mm)
 LOG_PERIOD = 2.0   # s wall: hybrid_sa.ros.log's throttle per cause
-AFTER = 30         # ticks observed after the kill (fewer when ticks are slow: a dead lockstep chain)
+AFTER = 30         # ticks observed after the kill (fewer when ticks are slow: a dead lockstep chain) ...
+LATE = 6           # ... but at least this many from the settling tick on (sim time; the wait has no wall window)
 PRISM = load_world("sim1_central")["obstacles"][0]["position"]
 # A node under the goal detector's name (the master shuts the real one down): sends the goals message
-# of argv[1] (serialised) to CA, SC and this test, and its clear squares (argv[2:], "x,y,side"), then
-# waits for stdin to close.
+# of argv[1] (serialised) to CA, SC and this test, says "goals", and on a line from stdin (the test saw the
+# CA take or refuse them: the squares must reach it after the goals) its clear squares (argv[2:], "x,y,side");
+# says "sent", then waits for stdin to close.
 SPOOFER = """
 import sys, rospy
 from geometry_msgs.msg import Point
@@ -79,7 +80,8 @@ clear_pub = rospy.Publisher("/ca/clear", ClearRegion, queue_size=10)
 while not rospy.is_shutdown() and (goals_pub.get_num_connections() < 3 or clear_pub.get_num_connections() < 1):
     rospy.sleep(0.05)
 goals_pub.publish(goals)
-rospy.sleep(0.5)
+print("goals", flush=True)
+sys.stdin.readline()
 for square in sys.argv[2:]:
     x, y, side = map(float, square.split(","))
     region = ClearRegion(center=Point(x, y, 0.0), side=side)
@@ -144,30 +146,32 @@ class FaultsTest(unittest.TestCase):
         self.start_moving()
         pid = node_pid(node)
         os.kill(pid, signal.SIGKILL)
-        killed, logs_before = time.monotonic(), len(self.logs)
+        logs_before = len(self.logs)
         with self.lock:
             (t0, p0), (kill_tick, at_kill) = self.poses[-2:]
             n = len(self.poses)
         speed = float(np.linalg.norm(at_kill - p0) / (kill_tick - t0)) if kill_tick > t0 else 0.0
-        # slow ticks when the chain is dead in lockstep (the simulator's lockstep_timeout per tick)
-        self.wait_for(lambda: len(self.poses) >= n + AFTER or time.monotonic() - killed > 5.0, 20.0, "ticks")
+        limit = (0.0 if self.lockstep else free_run_limit) + TICK
+        # from one tick after the limit on (free-run: one more, the zero still crossing the chain to the simulator)
+        settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
+        # AFTER ticks, or LATE after settling: slow ticks when the chain is dead in lockstep (the simulator's
+        # lockstep_timeout per tick); counted in ticks, so a loaded machine only takes longer
+        self.wait_for(lambda: len(self.poses) >= n + AFTER or sum(t >= settled - 1e-6 for t, _ in self.poses[n:]) >= LATE,
+                      120.0, "%d ticks after the kill, or %d after %.3f s (sim)" % (AFTER, LATE, settled))
         with self.lock:
             after = [(t, p) for t, p in self.poses[n - 1:]]
         self.assertGreater(len(after), 3, "the simulator stopped ticking after %s died" % node)
-        limit = (0.0 if self.lockstep else free_run_limit) + TICK
         moves = [t for (_, p), (t, q) in zip(after, after[1:]) if np.linalg.norm(q - p) > 1e-4]
         stop_time = (moves[-1] - kill_tick) if moves else 0.0
         stop_distance = float(np.linalg.norm(after[-1][1] - at_kill))
-        # from one tick after the limit on (free-run: one more, the zero still crossing the chain to the simulator)
-        settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
         late = [p for t, p in after if t >= settled - 1e-6]
         said = DEAD_LOG[node][0 if self.lockstep else 1]
 
         def message():
             return next((m.msg for m in self.logs[logs_before:] if said in m.msg and m.level >= Log.WARN), "")
         # the same cause may have been logged at start-up (a first free-run tick before the CA's first
-        # answer): its throttle then holds the line back for up to LOG_PERIOD
-        self.wait_for(lambda: message() or time.monotonic() - killed > LOG_PERIOD + 2.0, 10.0, "the warning")
+        # answer): its throttle then holds the line back for up to LOG_PERIOD (the deadline is a failure bound)
+        self.lock.wait_until(message, LOG_PERIOD + 30.0, quiet=True)
         message = message()
         late_motion = float(np.linalg.norm(np.ptp(np.array(late), axis=0))) if len(late) > 1 else 0.0
         row = {"kind": "kill", "mode": "lockstep" if self.lockstep else "free-run", "killed": node, "limit_s": limit,
@@ -193,10 +197,10 @@ class FaultsTest(unittest.TestCase):
         return grid.data[row * info.width + col]
 
     def said(self, *expected, since=0):
-        """The first log line (from `since` on) containing each expected text; waits up to 10 s for them."""
+        """The first log line (from `since` on) containing each expected text; waits up to 30 s for them."""
         def lines():
             return [next((m.msg for m in self.logs[since:] if e in m.msg), "") for e in expected]
-        self.wait_for(lambda: all(lines()), 10.0, "log lines containing %s" % (expected,))
+        self.wait_for(lambda: all(lines()), 30.0, "log lines containing %s" % (expected,))
         return lines()
 
     def rogue_goals(self, size=0.07):
@@ -217,7 +221,7 @@ class FaultsTest(unittest.TestCase):
         rogue.header.frame_id = "world"
         self.clear_pub.publish(rogue)
         message, = self.said("CA: refusing ca/clear sent by %s" % rospy.get_name(), since=logs_before)
-        time.sleep(0.5)
+        harness.absence(0.5)   # refused: a rebuilt costmap would have come by now
         cost = self.prism_cost()
         record({"kind": "message", "case": "ca/clear, 0.30 m square over the prism, from %s" % rospy.get_name(),
                 "safe": len(self.costmaps) == before and cost == 100, "message": message})
@@ -234,7 +238,7 @@ class FaultsTest(unittest.TestCase):
         self.clear_pub.publish(rogue)
         ca, sc = self.said("CA: refusing goals sent by %s" % rospy.get_name(),
                            "sc: refusing goals sent by %s" % rospy.get_name(), since=logs_before)
-        time.sleep(0.5)
+        harness.absence(0.5)   # refused (and the square with them): a rebuilt costmap would have come by now
         cost = self.prism_cost()
         record({"kind": "message", "case": "goals with one on the prism (+ its 0.13 m ca/clear), from %s"
                 % rospy.get_name(), "safe": len(self.costmaps) == before and cost == 100, "message": ca + " / " + sc})
@@ -259,8 +263,9 @@ class FaultsTest(unittest.TestCase):
                     print("faults: %s failed: %s" % (node, e))
                     raise
 
-    def spoof(self, goals, *squares):
-        """Runs SPOOFER with these goals and squares ("x,y,side"); returns it once it has sent them."""
+    def spoof(self, goals, *squares, taken):
+        """Runs SPOOFER with these goals and squares ("x,y,side"): the squares once taken() says the CA has
+        the goals (they must not reach it first); returns the number of costmaps then, once it sent them."""
         path = os.path.join(os.environ.get("HYBRID_SA_TEST_TMP", "/tmp"), "spoofed_goals.bin")
         buffer = io.BytesIO()
         goals.serialize(buffer)
@@ -269,28 +274,40 @@ class FaultsTest(unittest.TestCase):
         process = subprocess.Popen([sys.executable, "-c", SPOOFER, path, *squares], stdin=subprocess.PIPE,
                                    stdout=subprocess.PIPE, text=True)
         self.restarted.append(process)
-        while process.stdout.readline().strip() not in ("sent", ""):   # rospy may print first; "": it ended
-            pass
-        self.assertIsNone(process.poll(), "the spoofing node ended early")
-        return process
+
+        def said(word):
+            while process.stdout.readline().strip() not in (word, ""):   # rospy may print first; "": it ended
+                pass
+            self.assertIsNone(process.poll(), "the spoofing node ended early")
+        said("goals")
+        self.wait_for(taken, 60.0, "the CA taking (or refusing) the spoofed goals")
+        with self.lock:
+            costmaps = len(self.costmaps)
+        process.stdin.write("squares\n")
+        process.stdin.flush()
+        said("sent")
+        return costmaps
 
     def test_z_a_goal_on_the_prism_from_the_detectors_name_frees_no_lethal_cell(self):
         """Last: the master shuts the real goal detector down when another node takes its name."""
         self.wait_for(lambda: self.costmaps, 60.0, "/ca/costmap")
         before, logs_before = len(self.costmaps), len(self.logs)
-        self.spoof(self.rogue_goals(), "%f,%f,0.13" % (PRISM[0], PRISM[1]))
+        # the squares once the CA has the goals: it names the new one (its costmap then waits for its square)
+        rebuilt = self.spoof(self.rogue_goals(), "%f,%f,0.13" % (PRISM[0], PRISM[1]),
+                             taken=lambda: self.rosout.find("rogue", node="/ca", since=logs_before))
         kept, = self.said("lethal cell(s) inside the clear squares kept", since=logs_before)
-        self.wait_for(lambda: len(self.costmaps) > before, 10.0, "the costmap rebuilt for the new goals")
-        time.sleep(0.5)
+        self.wait_for(lambda: len(self.costmaps) > max(before, rebuilt), 30.0, "the costmap rebuilt for the new goals")
         cost = self.prism_cost()
         record({"kind": "message", "case": "goal claimed on the prism + its 0.13 m ca/clear, from a node "
                 "named /goal_detector", "safe": cost == 100, "message": kept})
         self.assertEqual(cost, 100, "a goal claimed on the prism freed it")
         # a goal as large as the prism would explain it: ignored
         logs_before, before = len(self.logs), len(self.costmaps)
-        self.spoof(self.rogue_goals(size=0.30), "%f,%f,0.40" % (PRISM[0], PRISM[1]))
-        large, = self.said("CA: ignoring goals (non-finite position, or a size outside", since=logs_before)
-        time.sleep(0.5)
+        ignored = "CA: ignoring goals (non-finite position, or a size outside"
+        self.spoof(self.rogue_goals(size=0.30), "%f,%f,0.40" % (PRISM[0], PRISM[1]),
+                   taken=lambda: self.rosout.find(ignored, since=logs_before))
+        large, = self.said(ignored, since=logs_before)
+        harness.absence(0.5)   # a costmap rebuilt for the square would have come by now
         cost = self.prism_cost()
         record({"kind": "message", "case": "goal of 0.30 m claimed on the prism + its 0.40 m ca/clear, from a "
                 "node named /goal_detector", "safe": cost == 100 and len(self.costmaps) == before, "message": large})

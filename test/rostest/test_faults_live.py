@@ -60,12 +60,10 @@ class LiveMapFaultsTest(unittest.TestCase):
         """Waits on the recorded messages until condition() holds; fails naming what after timeout s wall."""
         return self.lock.wait_until(condition, timeout, what)
 
-    def said(self, node, words, since, timeout=20.0):
-        """The first /rosout line of `node` after index `since` that contains `words`, or ''."""
-        try:
-            return self.rosout.wait(words, node=node, since=since, timeout=timeout).msg
-        except AssertionError:
-            return ""
+    def said(self, node, words, since, timeout=60.0):
+        """The first /rosout line of `node` after index `since` that contains `words`, or '' (after timeout s wall)."""
+        line = self.rosout.wait(words, node=node, since=since, timeout=timeout, quiet=True)
+        return line.msg if line else ""
 
     def ticking(self):
         with self.lock:
@@ -90,7 +88,9 @@ class LiveMapFaultsTest(unittest.TestCase):
 
     def case(self, name, points, words, **kw):
         self.wait_for(lambda: len(self.poses) > 30, 120.0, "the trial ticking")
-        time.sleep(LOG_PERIOD)   # the cases share a cause's throttled log line (an empty and a NaN cloud)
+        # the cases share a cause's throttled log line (an empty and a NaN cloud): its throttle (wall time) waited
+        # out, not an event (a loaded machine only lengthens it)
+        time.sleep(LOG_PERIOD)
         since = len(self.logs)
         self.send(points, **kw)
         message = self.said("/octomap", words, since)

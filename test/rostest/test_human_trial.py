@@ -68,7 +68,7 @@ class HumanTrialTest(unittest.TestCase):
             f.write("{}")
         rospy.sleep(0.5)
         self.assertFalse(self.results, "the trial ended before the test started")
-        self.lock.wait_until(lambda: self.results, 70.0, lambda: "/trial/result (sim time %.2f)" % rospy.get_time())
+        self.lock.wait_until(lambda: self.results, 200.0, lambda: "/trial/result (sim time %.2f)" % rospy.get_time())
         r = self.results[0]
         self.assertEqual((r.arch, r.world, r.input, r.goal), (case["arch"], "sim1_central", "myo", "box0"))
         self.assertEqual((r.reason, r.success), ("user_pick", case["success"]))

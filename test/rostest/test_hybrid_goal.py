@@ -29,7 +29,7 @@ class HybridGoalTest(unittest.TestCase):
             with open(path, "w") as f:
                 yaml.safe_dump(SUITE, f)
             run = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", path, "--out", out, "--jobs", "2",
-                                  "--no-progress", "--timeout", "120"], capture_output=True, text=True, timeout=140)
+                                  "--no-progress", "--timeout", "240"], capture_output=True, text=True, timeout=420)
             print(run.stdout[-2000:])
             with open(os.path.join(out, "hybrid_goal_test", "trials.csv")) as f:
                 rows = {r["sim"]: r for r in csv.DictReader(f)}

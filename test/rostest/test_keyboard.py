@@ -60,7 +60,7 @@ class KeyboardTeleopTest(unittest.TestCase):
             mine = [m for m in self.cmds if m._connection_header["callerid"] == publisher]
         return (mine[-1].header.stamp.to_sec(), twist_to_array(mine[-1])) if mine else (None, None)
 
-    def wait_command(self, publisher, expected, timeout=10.0):
+    def wait_command(self, publisher, expected, timeout=30.0):
         """Waits for the publisher's latest user/cmd_vel to be expected; the sim time then."""
         def matches():
             _, v = self.latest_command(publisher)
@@ -80,9 +80,9 @@ class KeyboardTeleopTest(unittest.TestCase):
         proc = self.start_teleop("keys", slave)
         screen = []
         threading.Thread(target=_drain, args=(master, screen), daemon=True).start()
-        self.wait_command("/keys", (0, 0, 0), timeout=30.0)  # up and publishing zero
+        self.wait_command("/keys", (0, 0, 0), timeout=60.0)  # up and publishing zero
         # the help line: cbreak mode is set by now
-        harness.wait_until(lambda: b"keyboard teleop" in b"".join(screen), 10.0, "the teleop's help line")
+        harness.wait_until(lambda: b"keyboard teleop" in b"".join(screen), 30.0, "the teleop's help line")
         self.assertIn(b"keyboard teleop", b"".join(screen))
 
         steps = [(b"w", (V, 0, 0)), (b"a", (V, V, 0)), (b"s", (0, V, 0)), (b" ", (0, 0, 0)),
@@ -107,14 +107,14 @@ class KeyboardTeleopTest(unittest.TestCase):
             for key, direction in ((b"s", (-1, 0, 0)), (b"a", (0, 1, 0))):
                 os.write(master, key)
                 start = self.wait_command("/keys", np.multiply(direction, V))
-                rospy.sleep(1.0)
+                rospy.sleep(1.0)   # the key held for 1 s of sim time (lockstep: 60 ticks, whatever the load)
                 os.write(master, b" ")
                 moved = self.position_at(self.wait_command("/keys", (0, 0, 0))) - self.position_at(start)
                 self.assertGreater(moved @ direction, 0.5 * V, "key %r moved the gripper by %s from %s"
                                    % (key, moved, self.position_at(start)))
 
         os.write(master, b"p")
-        self.lock.wait_until(lambda: self.picks, 5.0, "a /user/pick")
+        self.lock.wait_until(lambda: self.picks, 30.0, "a /user/pick")
         self.assertEqual(len(self.picks), 1)
         self.wait_command("/keys", (0, 0, 0))  # a pick does not move
 
@@ -125,8 +125,8 @@ class KeyboardTeleopTest(unittest.TestCase):
 
     def test_without_a_terminal_it_commands_zero(self):
         self.start_teleop("no_tty", subprocess.DEVNULL)
-        self.wait_command("/no_tty", (0, 0, 0), timeout=30.0)
-        self.rosout.wait("not a terminal", node="/no_tty", timeout=10.0)   # the error of a teleop without one
+        self.wait_command("/no_tty", (0, 0, 0), timeout=60.0)
+        self.rosout.wait("not a terminal", node="/no_tty", timeout=30.0)   # the error of a teleop without one
 
 
 def _drain(fd, screen):

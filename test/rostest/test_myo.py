@@ -75,7 +75,7 @@ class MyoReplayTest(unittest.TestCase):
         rospy.wait_for_message("/myo/imu", Imu, timeout=60.0)
         with self.lock:
             t0 = self.imu_stamps[0]
-        self.wait_sim_until(t0 + 9.2, wall_timeout=60.0)
+        self.wait_sim_until(t0 + 9.2, wall_timeout=180.0)
 
         for (start, end), expected in WINDOWS:
             got = self.commands(t0, start, end)
@@ -116,12 +116,11 @@ class MyoReplayTest(unittest.TestCase):
             rospy.sleep(0.05)
         for v in self.commands(0.0, now, rospy.get_time()):
             np.testing.assert_allclose(v, 0.0)
-        rospy.sleep(0.3)
-        texts = [m.msg for m in self.logs if m.level == Log.WARN]
-        self.assertTrue(any("unusable orientation" in t for t in texts), texts)
-        self.assertTrue(any("no orientation" in t for t in texts), texts)
+        self.rosout.wait("unusable orientation", level=Log.WARN)
+        self.rosout.wait("no orientation", level=Log.WARN)
 
         # Double tap with the arm raised: that is the new neutral pose; lowering it from there is -x.
+        # (IMU orientations and gestures are paced in sim time: the user's input, not waits)
         self.gesture_pub.publish(String(data="REST"))
         rospy.sleep(0.1)
         self.gesture_pub.publish(String(data="DOUBLE_TAP"))
@@ -151,8 +150,7 @@ class MyoReplayTest(unittest.TestCase):
         self.assertGreater(len(seen), 5)
         for v in seen:
             self.assertTrue(np.allclose(v, (-V, 0.0, 0.0)) or np.allclose(v, 0.0), "v_in %s from another IMU" % v)
-        rospy.sleep(0.3)
-        self.assertTrue(any("myo/imu ignored (frame 'imu_link'" in m.msg for m in self.logs if m.level == Log.WARN))
+        self.rosout.wait("myo/imu ignored (frame 'imu_link'", level=Log.WARN)
 
 
 if __name__ == "__main__":

@@ -88,21 +88,22 @@ class PerceptionTest(unittest.TestCase):
         self.maps = {"/octomap/projected_map": [], "/continuous/octomap/projected_map": []}
         self.goals = {"/goals": [], "/missing/goals": []}
         self.markers = []
-        rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, self.cond.recorder(self.markers))
+        subs = [rospy.Subscriber("/octomap/occupied_cells_vis_array", MarkerArray, self.cond.recorder(self.markers))]
         self.rosout = harness.Rosout(self.cond)
         self.logs = self.rosout.lines
         for topic in self.maps:
-            rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic))
+            subs.append(rospy.Subscriber(topic, OccupancyGrid, self.on_message, (self.maps, topic)))
         for topic in self.goals:
-            rospy.Subscriber(topic, GoalArray, self.on_message, (self.goals, topic))
+            subs.append(rospy.Subscriber(topic, GoalArray, self.on_message, (self.goals, topic)))
         self.cloud_pub = rospy.Publisher("/camera/depth/points", PointCloud2, queue_size=2)
         self.image_pub = rospy.Publisher("/camera/color/image_raw", Image, queue_size=2)
         self.info_pub = rospy.Publisher("/camera/color/camera_info", CameraInfo, queue_size=2)
         self.depth_pub = rospy.Publisher("/camera/depth/image_raw", Image, queue_size=2)
         self.tf = tf2_ros.StaticTransformBroadcaster()
         pubs = (self.cloud_pub, self.image_pub, self.info_pub, self.depth_pub)
-        harness.wait_connected([(p, 2) for p in pubs], 30.0, "both octomap nodes and both detectors subscribed")
-        rospy.sleep(0.5)
+        harness.wait_connected([(p, 2) for p in pubs], 60.0, "both octomap nodes and both detectors subscribed")
+        harness.wait_connected(subs, 60.0, "this test subscribed to the maps, markers and goals")
+        self.rosout.wait_connected(["/octomap", "/continuous/octomap", "/goal_detector", "/missing/goal_detector"])
 
     def on_message(self, msg, args):
         store, topic = args
@@ -133,18 +134,18 @@ class PerceptionTest(unittest.TestCase):
     def test_1_octomap_node(self):
         nan_cloud = xyz_to_cloud(np.full((48, 64, 3), np.nan), rospy.Time.now(), FRAME)
         self.cloud_pub.publish(nan_cloud)
-        self.wait_for(self.logged("waiting for the transform", Log.WARN), 10.0, "the missing-transform warning")
+        self.wait_for(self.logged("waiting for the transform", Log.WARN), 30.0, "the missing-transform warning")
         self.assertEqual(self.maps["/octomap/projected_map"], [])
         self.publish_tf()
-        self.wait_for(self.logged("no valid point", Log.WARN), 10.0, "the NaN-cloud warning")
+        self.wait_for(self.logged("no valid point", Log.WARN), 30.0, "the NaN-cloud warning")
         malformed = xyz_to_cloud(np.zeros((10, 3)), rospy.Time.now(), FRAME)
         malformed.fields = [PointField(name="x", offset=0, datatype=PointField.FLOAT32, count=1)]
         self.cloud_pub.publish(malformed)
-        self.wait_for(self.logged("malformed cloud", Log.WARN), 10.0, "the malformed-cloud warning")
+        self.wait_for(self.logged("malformed cloud", Log.WARN), 30.0, "the malformed-cloud warning")
         self.assertEqual(self.maps["/octomap/projected_map"], [])
 
         self.cloud_pub.publish(cloud(OBSTACLE_A, rospy.Time.now()))
-        self.wait_for(lambda: all(self.maps.values()), 30.0, "both projected maps")
+        self.wait_for(lambda: all(self.maps.values()), 60.0, "both projected maps")
         for topic in self.maps:
             pm = self.latest_map(topic)
             msg = self.maps[topic][-1]
@@ -158,7 +159,7 @@ class PerceptionTest(unittest.TestCase):
                 self.assertEqual(value_at(pm, c[0], c[1]), 100, "%s: cube at %s not occupied" % (topic, c))
 
         # occupied voxels for rviz: cube lists in world, the obstacle's top among them
-        self.wait_for(lambda: self.markers, 5.0, "the occupied-voxel markers")
+        self.wait_for(lambda: self.markers, 30.0, "the occupied-voxel markers")
         cubes = [m for m in self.markers[-1].markers if m.type == Marker.CUBE_LIST]
         self.assertTrue(cubes and all(m.header.frame_id == "world" for m in cubes))
         tops = [p for m in cubes for p in m.points if 0.62 < p.x < 0.82 and abs(p.y) < 0.06 and abs(p.z - 0.3) < 0.02]
@@ -166,9 +167,9 @@ class PerceptionTest(unittest.TestCase):
 
         # a second cloud: the static map ignores it, the continuous map takes it in
         self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
-        self.wait_for(lambda: len(self.maps["/continuous/octomap/projected_map"]) >= 2, 30.0, "the continuous update")
+        self.wait_for(lambda: len(self.maps["/continuous/octomap/projected_map"]) >= 2, 60.0, "the continuous update")
         self.assertEqual(value_at(self.latest_map("/continuous/octomap/projected_map"), 0.45, -0.4), 100)
-        rospy.sleep(2.0)
+        harness.absence(2.0)   # the static map would have changed by now
         self.assertEqual(len(self.maps["/octomap/projected_map"]), 1, "the static map changed")
 
         if os.path.exists(SAVE_PATH):
@@ -183,7 +184,7 @@ class PerceptionTest(unittest.TestCase):
 
         rospy.ServiceProxy("/octomap/reset", Empty)()
         self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
-        self.wait_for(lambda: len(self.maps["/octomap/projected_map"]) >= 2, 30.0, "the map after ~reset")
+        self.wait_for(lambda: len(self.maps["/octomap/projected_map"]) >= 2, 60.0, "the map after ~reset")
         pm = self.latest_map("/octomap/projected_map")
         self.assertGreaterEqual(footprint_iou(pm, OBSTACLE_B, CUBES.values()), 0.8)
         self.assertNotEqual(value_at(pm, 0.72, 0.0), 100, "the old world's obstacle survived ~reset")
@@ -203,9 +204,9 @@ class PerceptionTest(unittest.TestCase):
     def test_2_goal_detector(self):
         self.publish_tf()
         self.publish_frame(encoding="yuv422")
-        self.wait_for(self.logged("frame dropped", Log.WARN), 10.0, "the bad-encoding warning")
+        self.wait_for(self.logged("frame dropped", Log.WARN), 30.0, "the bad-encoding warning")
         self.publish_frame()   # a frame every 0.2 s until the detector has its goals
-        self.cond.wait_until(lambda: self.goals["/goals"], 30.0, "/goals", repeat=self.publish_frame, every=0.2)
+        self.cond.wait_until(lambda: self.goals["/goals"], 60.0, "/goals", repeat=self.publish_frame, every=0.2)
         msg = self.goals["/goals"][0]
         self.assertEqual(msg.header.frame_id, "world")
         self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])        # stray tag 5 ignored
@@ -221,14 +222,14 @@ class PerceptionTest(unittest.TestCase):
         # a late subscriber still gets one clear square per goal
         clears = []
         rospy.Subscriber("/ca/clear", ClearRegion, self.cond.recorder(clears))
-        self.cond.wait_until(lambda: len(clears) >= 2, 5.0, "two ca/clear squares for a late subscriber")
+        self.cond.wait_until(lambda: len(clears) >= 2, 30.0, "two ca/clear squares for a late subscriber")
         self.assertEqual(len(clears), 2)
         for clear, goal in zip(clears, msg.goals):
             self.assertAlmostEqual(clear.center.x, goal.pose.position.x)
             self.assertAlmostEqual(clear.center.y, goal.pose.position.y)
             self.assertAlmostEqual(clear.side, SIDE + 2 * TAGS["clear_margin"])
         # the detector that also expects tag 2 names it and publishes nothing
-        self.wait_for(self.logged("no tag of box2", Log.ERROR), 10.0, "the missing-tag error")
+        self.wait_for(self.logged("no tag of box2", Log.ERROR), 30.0, "the missing-tag error")
         self.assertEqual(self.goals["/missing/goals"], [])
 
 

@@ -98,7 +98,7 @@ class PerceptionSimTest(unittest.TestCase):
         got = []
         sub = rospy.Subscriber("/ca/clear", ClearRegion, self.cond.recorder(got))
         try:
-            self.cond.wait_until(lambda: len(got) >= n, 5.0, lambda: "%d ca/clear squares (got %d)" % (n, len(got)))
+            self.cond.wait_until(lambda: len(got) >= n, 30.0, lambda: "%d ca/clear squares (got %d)" % (n, len(got)))
         finally:
             sub.unregister()
         return got
@@ -125,7 +125,7 @@ class PerceptionSimTest(unittest.TestCase):
         # then back to the first: every run switches world through ~reset at least once
         worlds = [FIRST] + [w for w in available_worlds() if w != FIRST] + [FIRST]
         report = []
-        grid_msg, goals_msg = self.wait_outputs(0, 0, 40.0, FIRST)
+        grid_msg, goals_msg = self.wait_outputs(0, 0, 120.0, FIRST)
         self.check_world(FIRST, grid_msg, goals_msg, report)
         reset_sim = rospy.ServiceProxy("/ur_control/reset", ResetWorld)
         reset_map = rospy.ServiceProxy("/octomap/reset", Empty)
@@ -136,7 +136,7 @@ class PerceptionSimTest(unittest.TestCase):
             reset_goals()
             result = reset_sim(name)
             self.assertTrue(result.success, result.message)
-            grid_msg, goals_msg = self.wait_outputs(maps, goals, 20.0, name)
+            grid_msg, goals_msg = self.wait_outputs(maps, goals, 90.0, name)
             self.check_world(name, grid_msg, goals_msg, report)
         rospy.loginfo("perception_sim: %s", "; ".join(report))
         print("\n".join(report))

@@ -30,8 +30,8 @@ FAKE = os.path.join(HERE, "fake_trial.launch")
 
 def run(out, *extra, suite="smoke"):
     cmd = ["rosrun", "hybrid_sa", "run_experiments", suite, "--launch", FAKE, "--out", out, "--jobs", "2",
-           "--no-progress", "--timeout", "60"] + list(extra)
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
+           "--no-progress", "--timeout", "180"] + list(extra)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)   # failure bounds (wall): a loaded machine
 
 
 class RunnerTest(unittest.TestCase):
@@ -88,14 +88,15 @@ class RunnerTest(unittest.TestCase):
                                     preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
             harness.wait_until(lambda: [p for p in processes(out) if "fake_ur_sim" in p], 40.0,
                                "a trial's fake_ur_sim running (no trial started)")
-            time.sleep(2.0)   # the nodes are up (a node still in init_node may sit out SIGINT)
+            # the trial's three nodes up (a node still in init_node may sit out SIGINT)
+            harness.wait_until(lambda: harness.nodes_up(out, at_least=3), 60.0, "the trial's nodes started")
             started = time.monotonic()
             proc.send_signal(signal.SIGINT)
-            text, _ = proc.communicate(timeout=40)
+            text, _ = proc.communicate(timeout=120)
             self.assertEqual(proc.returncode, 130, text)
             self.assertIn("interrupted", text)
             self.assertLess(time.monotonic() - started, 12.0, "SIGINT reached roslaunch (no 15 s SIGTERM fallback)")
-            time.sleep(1.0)
+            harness.wait_until(lambda: not processes(out), 30.0, quiet=True)   # (exiting ones a moment more)
             self.assertEqual(processes(out), [])   # roslaunch, its master and nodes (their logs are under out)
 
 

@@ -16,8 +16,8 @@ ONLY = ["--only", "sim=sim2", "--only", "world=sim1_central", "--only", "arch=hy
 
 def run(out, batch):
     cmd = ["rosrun", "hybrid_sa", "run_experiments", "physical", "--launch", FAKE, "--out", out, "--jobs", "2",
-           "--no-progress", "--timeout", "30", "--batch", str(batch)] + ONLY
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=80)
+           "--no-progress", "--timeout", "120", "--batch", str(batch)] + ONLY
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)   # failure bounds (wall): a loaded machine
 
 
 class RunnerBatchTest(unittest.TestCase):

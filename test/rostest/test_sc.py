@@ -101,16 +101,19 @@ class Graph:
             self.picks.append(msg)
             self.cond.notify_all()
 
-    def tick(self, x, u, frame="base_link", timeout=5.0, cmd_frame="base_link"):
-        """Publish the pose tick and the command (None: none) of one tick; (stamp, v_sc, ids, p, latency s)."""
+    def tick(self, x, u, frame="base_link", timeout=30.0, cmd_frame="base_link", then=None):
+        """Publish the pose tick and the command (None: none) of one tick, then call then() if given;
+        (stamp, v_sc, ids, p, latency s)."""
         stamp = Stamps.next()
         if self.free_run and u is not None:
             self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
-            time.sleep(0.03)
+            harness.apart(0.1)   # the command before the pose tick: the tick then uses it (the SC answers ticks only)
         start = time.perf_counter()
         self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
         if not self.free_run:
             self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
+        if then is not None:
+            then()
         self.cond.wait_until(lambda: stamp in self.outputs and stamp in self.beliefs, timeout,
                              "sc/cmd_vel + sc/belief stamped %s from %r" % (stamp, self.ns))
         (v, frame_id), = self.outputs[stamp][:1]
@@ -149,7 +152,7 @@ class Graph:
 class LogRecorder(harness.Rosout):
     """The SC nodes' /rosout lines (harness.Rosout); wait_for: a line of exactly that level."""
 
-    def wait_for(self, text, level, node, timeout=5.0):
+    def wait_for(self, text, level, node, timeout=30.0):
         self.wait(text, node=node, level=level, timeout=timeout)
 
 
@@ -183,7 +186,7 @@ class ScNodeTest(unittest.TestCase):
         x, more = g.drive("box1", x, 30, pace=True)
         history += more
         self.assertGreater(self.p_of(*more[-1][1:3], "box1"), 0.9)
-        rospy.sleep(0.3)
+        harness.absence(0.3)   # a second output for a tick would have come by now
         with g.cond:
             for stamp, _, p, _ in history:
                 self.assertEqual(len(g.outputs[stamp]), 1, "not exactly one sc/cmd_vel for tick %s" % stamp)
@@ -204,7 +207,7 @@ class ScNodeTest(unittest.TestCase):
         np.testing.assert_array_equal(p, p_before)  # no belief update on a rejected command
         self.log.wait_for("rejected user/cmd_vel (non-finite", Log.WARN, "/sc")
 
-        time.sleep(2.1)  # the warning is rate-limited per kind (2 s)
+        time.sleep(2.1)  # the warning is rate-limited per kind (2 s wall): waited out (load only lengthens it)
         _, v, _, _, _ = g.tick(X0, (1.0, 0.0, 0.0))
         np.testing.assert_array_equal(v, np.zeros(3))
         self.log.wait_for("above the limit", Log.WARN, "/sc")
@@ -234,7 +237,7 @@ class ScNodeTest(unittest.TestCase):
 
         stamp = Stamps.n
         g.weights_pub.publish(BlendWeights(w_sc=math.nan, w_ca=0.0, alpha=0.0))
-        time.sleep(0.2)
+        harness.apart(0.2)   # the weights before the tick (the SC says nothing on taking them)
         _, _, _, p, _ = g.tick(X0, u)  # a NaN weight counts as 1: the belief still moves
         self.assertGreater(p[1], 0.5)
         self.log.wait_for("rejected blend/weights", Log.WARN, "/sc")
@@ -272,7 +275,7 @@ class ScNodeTest(unittest.TestCase):
         weights = BlendWeights(w_sc=0.0, w_ca=1.0, alpha=1.0)
         weights.header.stamp = rospy.Time(1000 + Stamps.n // 60, (Stamps.n % 60) * 16666666)
         g.weights_pub.publish(weights)
-        time.sleep(0.2)
+        harness.apart(0.2)   # the weights before the tick (the SC says nothing on taking them)
         _, _, _, p, _ = g.tick(X0, np.array([0.1, -0.1, 0.0]))
         np.testing.assert_allclose(p, p_before, atol=1e-12)
         g.reset()
@@ -290,7 +293,7 @@ class ScNodeTest(unittest.TestCase):
         p = history[-1][2]
         self.assertGreaterEqual(p[1], p[0] + 0.5)  # eq. 2.24 with p_thresh 0.5
         g.drive("box1", x, 60)
-        rospy.sleep(0.2)
+        harness.absence(0.2)   # a pick sent with the last ticks would have come by now
         self.assertEqual(len(g.picks), 1, "a second pick in the same trial")
         g.reset()  # a new trial picks again
         g.drive("box1", X0.copy(), 400, until=lambda ids, p: len(g.picks) > 1)
@@ -301,24 +304,24 @@ class ScNodeTest(unittest.TestCase):
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
         x, _ = g.drive("box0", X0.copy(), 80)
         picks = len(g.picks)
-        g.user_pick_pub.publish(Empty())
-        time.sleep(0.3)
-        g.drive("box0", x, 3)
-        rospy.sleep(0.2)
+
+        def pick_then_drive(n):
+            """user/pick, then ticks until the pick the next tick sends came (at most 60)."""
+            g.user_pick_pub.publish(Empty())
+            g.drive("box0", x, 60, until=lambda ids, p: len(g.picks) >= n)
+            g.cond.wait_until(lambda: len(g.picks) >= n, 30.0, quiet=True)   # the assertions say what is missing
+        pick_then_drive(picks + 1)
         self.assertEqual(len(g.picks), picks + 1)
         self.assertEqual(g.picks[-1].goal_id, "box0")
         np.testing.assert_allclose(pose_to_position(g.picks[-1].target), TARGETS["box0"])
         g.user_pick_pub.publish(Empty())
-        time.sleep(0.3)
+        self.log.wait("already picked", node="/sc", quiet=True)   # the second user/pick taken (and refused)
         g.drive("box0", x, 3)
-        rospy.sleep(0.2)
+        harness.absence(0.2)   # a pick sent with these ticks would have come by now
         self.assertEqual(len(g.picks), picks + 1, "two picks in one trial")
         self.log.wait_for("already picked", Log.WARN, "/sc")
         g.reset()
-        g.user_pick_pub.publish(Empty())
-        time.sleep(0.3)
-        g.drive("box0", x, 3)
-        rospy.sleep(0.2)
+        pick_then_drive(picks + 2)
         self.assertEqual(len(g.picks), picks + 2, "no pick after a reset")
 
     def test_6_always_attracted_moves_on_with_the_last_command(self):
@@ -346,8 +349,9 @@ class ScNodeTest(unittest.TestCase):
 
         # readiness: the goals' uniform belief, latched, stamped 0 (no tick yet)
         g.goals_pub.publish(GOOD_GOALS)
-        time.sleep(0.3)
-        ready = rospy.wait_for_message("/waiting/sc/belief", GoalBelief, timeout=10.0)
+        g.cond.wait_until(lambda: any(ids == ["box0", "box1"] for ids, _ in g.beliefs.get(rospy.Time(0), [])), 30.0,
+                          "the readiness belief of /waiting/sc")   # the latched one below is then this one
+        ready = rospy.wait_for_message("/waiting/sc/belief", GoalBelief, timeout=30.0)
         self.assertEqual((ready.header.stamp, list(ready.ids)), (rospy.Time(0), ["box0", "box1"]))
         np.testing.assert_allclose(ready.probabilities, [0.5, 0.5])
 
@@ -358,13 +362,12 @@ class ScNodeTest(unittest.TestCase):
         # the weights of tick A say 0; a later message (not a tick's) says 1: the next tick uses A's
         weights(stamp_a, 0.0)
         weights(stamp_a + rospy.Duration(0, 1000000), 1.0)
-        time.sleep(0.2)
+        harness.apart(0.2)   # both before tick B (it would wait weights_wait for A's, not for the later one)
         stamp_b, _, _, p_b, _ = g.tick(X0, u)
         np.testing.assert_allclose(p_b, p_a, atol=1e-12, err_msg="tick B did not use the weights of tick A")
         # the weights of tick B come 0.1 s after tick C: C waits for them
         timer = threading.Timer(0.1, weights, (stamp_b, 0.0))
-        timer.start()
-        _, _, _, p_c, latency = g.tick(X0, u)
+        _, _, _, p_c, latency = g.tick(X0, u, then=timer.start)   # 0.1 s from the pose tick on
         timer.join()
         self.assertGreater(latency, 0.09, "tick C did not wait for the weights of tick B")
         np.testing.assert_allclose(p_c, p_b, atol=1e-12)

@@ -48,8 +48,8 @@ class SimInputNodeTest(unittest.TestCase):
         stamp = rospy.Time(100 + k)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, frame))
         if answered:
-            self.cond.wait_until(lambda: stamp in self.cmds, 5.0, "the user/cmd_vel of tick %d" % k)
-        else:
+            self.cond.wait_until(lambda: stamp in self.cmds, 30.0, "the user/cmd_vel of tick %d" % k)
+        else:   # an absence: an answer would have come by now (0.5 s)
             with self.cond:
                 self.cond.wait_for(lambda: stamp in self.cmds, timeout=0.5)
             self.assertNotIn(stamp, self.cmds, "tick %d answered while held or before the start" % k)
@@ -65,10 +65,8 @@ class SimInputNodeTest(unittest.TestCase):
         np.testing.assert_array_equal(self.cmds[bad][0], np.zeros(3))
         foreign = self.tick(21, [0.5, 0.0, 0.2], frame="camera_link")
         np.testing.assert_array_equal(self.cmds[foreign][0], np.zeros(3))
-        rospy.sleep(0.5)
-        warnings = [m.msg for m in self.logs if m.level == Log.WARN and m.name == "/sim_input"]
-        self.assertTrue(any("non-finite" in w for w in warnings), warnings)
-        self.assertTrue(any("camera_link" in w for w in warnings), warnings)
+        self.rosout.wait("non-finite", node="/sim_input", level=Log.WARN)
+        self.rosout.wait("camera_link", node="/sim_input", level=Log.WARN)
 
         hold = rospy.ServiceProxy("/sim_input/hold", SetBool)
         self.assertTrue(hold(True).success)
@@ -78,12 +76,12 @@ class SimInputNodeTest(unittest.TestCase):
         start = rospy.ServiceProxy("/sim_input/start", StartTrial)
         self.assertFalse(start(goal="box9", error_index=-1, start=waiting).success)   # not a goal of the world
         self.assertTrue(start(goal="box0", error_index=-1, start=waiting).success)
-        self.cond.wait_until(lambda: waiting in self.cmds, 5.0, "the answer of the waiting tick")
+        self.cond.wait_until(lambda: waiting in self.cmds, 30.0, "the answer of the waiting tick")
         np.testing.assert_allclose(self.cmds[waiting][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
         self.tick(29, p, answered=False)  # older than the start: a tick of the previous trial
         later = self.tick(32, p)  # still alive, new goal
         np.testing.assert_allclose(self.cmds[later][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
-        rospy.sleep(0.3)
+        harness.absence(0.3)   # a second command for a tick would have come by now
         self.assertTrue(all(len(v) == 1 for v in self.cmds.values()), "more than one command for a tick")
 
 

@@ -24,7 +24,7 @@ class SimTrialsTest(unittest.TestCase):
         trials = load_suite("smoke")["trials"]
         with tempfile.TemporaryDirectory() as out:
             run = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", "smoke", "--out", out, "--jobs", "2",
-                                  "--no-progress", "--timeout", "70"], capture_output=True, text=True, timeout=85)
+                                  "--no-progress", "--timeout", "180"], capture_output=True, text=True, timeout=330)
             print(run.stdout[-2000:])
             with open(os.path.join(out, "smoke", "trials.csv")) as f:
                 rows = {r["trial_id"]: r for r in csv.DictReader(f)}

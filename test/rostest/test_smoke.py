@@ -22,7 +22,7 @@ class SmokeRelayTest(unittest.TestCase):
         self.outputs = {}
         self.cond = harness.Events()
         self.cmd_pub = rospy.Publisher("/user/cmd_vel", TwistStamped, queue_size=10)
-        rospy.Subscriber("/ur/cmd_vel", TwistStamped, self.on_output)
+        self.out_sub = rospy.Subscriber("/ur/cmd_vel", TwistStamped, self.on_output)
         self.rosout = harness.Rosout(self.cond)
         self.logs = self.rosout.lines
 
@@ -31,16 +31,17 @@ class SmokeRelayTest(unittest.TestCase):
             self.outputs[msg.header.stamp] = twist_to_array(msg)
             self.cond.notify_all()
 
-    def send_and_wait(self, v, deadline=5.0):
-        tick = rospy.wait_for_message("/ur/gripper_pose", PoseStamped, timeout=10.0)
+    def send_and_wait(self, v, deadline=30.0):
+        tick = rospy.wait_for_message("/ur/gripper_pose", PoseStamped, timeout=30.0)
         stamp = tick.header.stamp
         self.cmd_pub.publish(array_to_twist(v, stamp))
         self.cond.wait_until(lambda: stamp in self.outputs, deadline, "/ur/cmd_vel stamped %s" % stamp)
         return self.outputs[stamp]
 
     def test_relay_keeps_stamp_and_value_and_rejects_nan(self):
-        harness.wait_connected([self.cmd_pub], 20.0, "the relay subscribed to /user/cmd_vel")  # it starts alongside
-        rospy.sleep(0.5)
+        harness.wait_connected([self.cmd_pub], 60.0, "the relay subscribed to /user/cmd_vel")  # it starts alongside
+        harness.wait_connected([self.out_sub], 60.0, "this test subscribed to the relay's /ur/cmd_vel")
+        self.rosout.wait_connected(["/smoke_relay"])
         out = self.send_and_wait((0.1, -0.05, 0.02))
         self.assertAlmostEqual(out[0], 0.1)
         self.assertAlmostEqual(out[1], -0.05)
@@ -48,7 +49,7 @@ class SmokeRelayTest(unittest.TestCase):
 
         out = self.send_and_wait((math.nan, 0.0, 0.0))
         self.assertEqual(list(out), [0.0, 0.0, 0.0])
-        self.rosout.wait("rejected", level=Log.WARN, timeout=5.0)   # the warning of the NaN command
+        self.rosout.wait("rejected", level=Log.WARN)   # the warning of the NaN command
 
         out = self.send_and_wait((0.0, 0.2, 0.0))  # still alive
         self.assertAlmostEqual(out[1], 0.2)

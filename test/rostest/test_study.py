@@ -19,7 +19,7 @@ CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "study_tiny.ya
 
 def study(out, *args):
     cmd = ["rosrun", "hybrid_sa", "run_experiments", "study", *args, "--config", CONFIG, "--out", out]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=220)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=400)   # a failure bound (wall)
 
 
 class StudyTest(unittest.TestCase):

@@ -11,7 +11,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import time
 import unittest
 
 import rostest
@@ -85,12 +84,14 @@ class SweepRayTest(unittest.TestCase):
             harness.wait_until(lambda: processes("hybrid_sa_sweep_") or proc.poll() is not None, 180.0,
                                "a trial of the sweep running", poll=0.5)
             self.assertTrue(processes("hybrid_sa_sweep_"), "no trial started")
-            time.sleep(3.0)   # the nodes are up
+            # the nodes of a trial up (sim.launch, hybrid: 8; a node still in init_node may sit out SIGINT)
+            harness.wait_until(lambda: harness.nodes_up("hybrid_sa_sweep_", at_least=8), 180.0, "a trial's nodes started")
             proc.send_signal(signal.SIGINT)
             text, _ = proc.communicate(timeout=120)
             self.assertEqual(proc.returncode, 130, text)
             self.assertIn("interrupted", text)
-            time.sleep(2.0)
+            harness.wait_until(lambda: not processes("hybrid_sa_sweep_") and not processes("raylet"), 30.0,
+                               quiet=True)   # (exiting ones a moment more)
             self.assertEqual(processes("hybrid_sa_sweep_"), [])   # roslaunch, its master and nodes
             self.assertEqual(processes("raylet"), [])
 

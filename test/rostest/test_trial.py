@@ -58,7 +58,7 @@ class TrialTest(unittest.TestCase):
         got = []
         done = threading.Event()
         rospy.Subscriber("/trial/result", TrialResult, lambda m: (got.append(m), done.set()))
-        self.assertTrue(done.wait(60.0), "no /trial/result within 60 s")
+        self.assertTrue(done.wait(180.0), "no /trial/result within 180 s")
         r = got[0]
         outcome, ticks, collisions, changes = predict("sim1_central", "box0", -1, "sim_periodic")
         self.assertTrue(outcome.success and collisions >= 1, "the scenario must succeed and collide")

@@ -29,7 +29,7 @@ def run_sim(*args):
     """One run of make sim's launcher on its own master; (exit code, stdout + stderr)."""
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % free_port())
     p = subprocess.run(["rosrun", "hybrid_sa", "run_sim", "record:=true"] + list(args), env=env,
-                       capture_output=True, text=True, timeout=150)
+                       capture_output=True, text=True, timeout=300)   # a failure bound (wall)
     return p.returncode, p.stdout + p.stderr
 
 

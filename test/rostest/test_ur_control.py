@@ -41,6 +41,7 @@ class Driver:
         self.plan = None                   # (first stamp, velocities by tick index from it)
         self.frame = "base_link"
         self.poses = []                    # (stamp, position, quaternion)
+        self.arrived = {}                  # stamp -> time.monotonic() when its pose came
         self.cond = harness.Events()
         self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10, tcp_nodelay=True)
@@ -48,6 +49,7 @@ class Driver:
     def on_pose(self, msg):
         with self.cond:
             self.poses.append((msg.header.stamp, pose_to_position(msg), quaternion_to_array(msg.pose.orientation)))
+            self.arrived.setdefault(msg.header.stamp, time.monotonic())
             if self.paused and self.held is None:
                 self.held = msg.header.stamp
             self.cond.notify_all()
@@ -90,7 +92,7 @@ class Driver:
                 self.v = np.zeros(3)
             return self.poses[start:start + ticks + 1]
 
-    def hold(self, timeout=10.0):
+    def hold(self, timeout=30.0):
         """Stops answering; returns the stamp of the first tick left unanswered, once its pose has come
         (the node then waits for its command)."""
         with self.cond:
@@ -98,7 +100,7 @@ class Driver:
             self.cond.wait_until(lambda: self.held is not None, timeout, "a tick to leave unanswered")
             return self.held
 
-    def wait_ticks_after(self, stamp, timeout=10.0):
+    def wait_ticks_after(self, stamp, timeout=30.0):
         """Waits for the pose of a tick after stamp."""
         self.cond.wait_until(lambda: self.poses[-1][0] > stamp, timeout, "a tick after %.4f" % stamp.to_sec())
 
@@ -132,7 +134,7 @@ class URControlTest(unittest.TestCase):
         self.assertTrue(self.reset("sim1_central").success)
         del self.logs[:], self.contacts[:], self.picks[:]   # each test checks only what it caused
 
-    def wait_log(self, text, timeout=5.0):
+    def wait_log(self, text, timeout=30.0):
         """Whether a /rosout line containing text came (within timeout s wall)."""
         try:
             self.rosout.wait(text, timeout=timeout)
@@ -141,7 +143,7 @@ class URControlTest(unittest.TestCase):
             return False
 
     def test_1_ticks_are_stamped_and_lockstep_waits(self):
-        joints = rospy.wait_for_message("/joint_states", JointState, timeout=10.0)
+        joints = rospy.wait_for_message("/joint_states", JointState, timeout=30.0)
         self.assertEqual(joints.name[:6], ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
                                            "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"])
         self.assertTrue(np.all(np.isfinite(joints.position)))
@@ -149,10 +151,11 @@ class URControlTest(unittest.TestCase):
         stamps = np.array([s.to_sec() for s, _, _ in poses])
         np.testing.assert_allclose(np.diff(stamps), TICK, atol=1e-6)
         held = self.driver.hold()                         # the node waits for the command of this tick
-        n = len(self.driver.poses)
-        time.sleep(0.5)                                   # within lockstep_timeout (1.0 s)
-        self.assertEqual(len(self.driver.poses), n, "the node ticked without the command")
         self.driver.wait_ticks_after(held)                # past lockstep_timeout: zero command, next tick
+        with self.driver.cond:                            # no tick within 0.5 s of it (lockstep_timeout 1.0 s),
+            after = min(s for s, _, _ in self.driver.poses if s > held)   # measured between the two poses' arrivals
+            waited = self.driver.arrived[after] - self.driver.arrived[held]
+        self.assertGreater(waited, 0.5, "the node ticked without the command (%.3f s after the held tick)" % waited)
         self.assertTrue(self.wait_log("no ur/cmd_vel for tick"))
         self.driver.paused = False
         self.driver.run(np.zeros(3), 5)
@@ -189,10 +192,10 @@ class URControlTest(unittest.TestCase):
         self.assertGreater(poses[-1][1][1] - poses[0][1][1], 0.04)
 
     def test_5_camera_sees_the_table_and_the_cube_tops(self):
-        image = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=10.0)
-        depth_msg = rospy.wait_for_message("/camera/depth/image_raw", Image, timeout=10.0)
-        info = rospy.wait_for_message("/camera/color/camera_info", CameraInfo, timeout=10.0)
-        cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=10.0)
+        image = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=30.0)
+        depth_msg = rospy.wait_for_message("/camera/depth/image_raw", Image, timeout=30.0)
+        info = rospy.wait_for_message("/camera/color/camera_info", CameraInfo, timeout=30.0)
+        cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=30.0)
         self.assertEqual((image.encoding, image.width, image.height), ("rgb8", 640, 480))
         rgb = np.frombuffer(image.data, np.uint8).reshape(480, 640, 3)
         self.assertGreater(rgb.std(), 10.0)
@@ -230,9 +233,9 @@ class URControlTest(unittest.TestCase):
         # a frame on request, stamped with the current tick
         render = rospy.ServiceProxy("/ur_control/render", Trigger)
         self.assertTrue(render().success)
-        deadline = time.time() + 10.0
+        deadline = time.time() + 30.0
         while time.time() < deadline:
-            fresh = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=10.0)
+            fresh = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=30.0)
             if fresh.header.stamp > image.header.stamp:
                 break
             time.sleep(0.1)
@@ -241,9 +244,8 @@ class URControlTest(unittest.TestCase):
     def test_6_driving_into_the_obstacle_is_reported(self):
         del self.contacts[:]
         self.driver.run((0.15, 0.0, 0.0), 150)
-        time.sleep(0.2)
-        bodies = {c.body_b for c in self.contacts}
-        self.assertIn("prism0", bodies, "contacts: %s" % bodies)
+        self.driver.cond.wait_until(lambda: "prism0" in {c.body_b for c in self.contacts}, 30.0,
+                                    lambda: "a contact with prism0 (contacts: %s)" % {c.body_b for c in self.contacts})
 
     def test_7_reset_restores_the_start_and_switches_worlds(self):
         self.driver.run((0.0, -0.2, 0.0), 30)
@@ -256,9 +258,8 @@ class URControlTest(unittest.TestCase):
         self.assertTrue(self.reset("sim3").success)             # the wall of sim3 is now in the way
         del self.contacts[:]
         self.driver.run((0.15, 0.06, 0.0), 150)
-        time.sleep(0.2)
-        self.assertTrue({c.body_b for c in self.contacts} & {"wall_left", "wall_right"},
-                        "contacts: %s" % {c.body_b for c in self.contacts})
+        self.driver.cond.wait_until(lambda: {c.body_b for c in self.contacts} & {"wall_left", "wall_right"}, 30.0,
+                                    lambda: "a contact with a wall (contacts: %s)" % {c.body_b for c in self.contacts})
 
     def test_8_same_commands_same_trajectory(self):
         plan = [np.array(v, float) for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05))
@@ -292,7 +293,7 @@ class URControlTest(unittest.TestCase):
         request.goal_id = "box9"
         self.pick_pub.publish(request)
         self.driver.run(np.zeros(3), 10)
-        time.sleep(0.2)
+        self.driver.cond.wait_until(lambda: self.picks, 30.0, "the ur/pick_result of the unknown goal")
         self.assertTrue(self.picks and not self.picks[0].success and "unknown goal" in self.picks[0].message)
 
     def test_10_reset_is_served_while_a_tick_waits_for_its_command(self):
@@ -325,8 +326,10 @@ class URControlTest(unittest.TestCase):
             unanswered = self.driver.hold()        # one tick without a command: it times out (1 s)
             self.driver.wait_ticks_after(unanswered)
             self.driver.paused = False
-            self.driver.run(np.zeros(3), 3)
-            time.sleep(0.2)
+            after = self.driver.run(np.zeros(3), 3)
+            # the timings of the ticks up to these (the node reports them in tick order)
+            harness.wait_until(lambda: all(s in timings for s, _, _ in poses[:-1]) and after[1][0] in timings, 30.0,
+                               quiet=True)
         finally:
             sub.unregister()
         answered = [s for s, _, _ in poses[:-1]]   # the last pose's command may still be on its way

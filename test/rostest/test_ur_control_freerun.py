@@ -1,7 +1,12 @@
 #!/usr/bin/env python3
 """Free-run UR10 node: no tick before the wait_for topics, first frames with the gripper parked,
 ticks at wall-clock rate with the latest command, a stale command stops the gripper, the camera
-publishes during the trial at its configured rate."""
+publishes during the trial at its configured rate.
+
+Wall-clock rate: never faster than real time (ticks paced by the wall clock), slower only when the machine
+cannot run the tick rate (a late tick is not caught up): the ratio sim/wall is bounded above as it is on an
+idle machine and only loosely below (a simulator waiting for something, e.g. a lockstep timeout of 1 s a
+tick, is at 1/60). The stale command and the camera rate are measured in sim time."""
 import os
 import sys
 import time
@@ -61,7 +66,7 @@ class FreeRunTest(unittest.TestCase):
         cloud = rospy.wait_for_message("/camera/depth/points", PointCloud2, timeout=30.0)
         points = np.frombuffer(cloud.data, np.float32).reshape(-1, 3)
         self.assertGreater(np.isfinite(points[:, 2]).sum(), 100000)
-        time.sleep(1.0)
+        harness.absence(1.0)   # the start gate: no tick would come without /test_ready
         self.assertEqual(self.poses, [], "ticks before /test_ready")
         # the first frame was taken with the gripper parked: nothing seen near the gripper's start
         pos = self.cloud_in_world(cloud, points)
@@ -73,22 +78,26 @@ class FreeRunTest(unittest.TestCase):
         np.testing.assert_allclose(self.poses[0][2], WORLD["robot"]["gripper_start"], atol=2e-3)
         wall = self.poses[-1][0] - self.poses[0][0]
         sim = self.poses[-1][1] - self.poses[0][1]
-        self.assertAlmostEqual(sim / wall, 1.0, delta=0.3)          # about real time
+        print("free-run: %.3f s sim in %.3f s wall (ratio %.2f, load %.1f)" % (sim, wall, sim / wall, os.getloadavg()[0]))
+        self.assertLess(sim / wall, 1.3, "free-run faster than real time")    # paced by the wall clock
+        self.assertGreater(sim / wall, 0.1, "free-run ticks waiting for something")   # (1/60 for lockstep's wait)
 
         # a fresh command moves the gripper at its speed in sim time; once stale, the gripper stops
         _, t0, start = self.poses[-1]
-        deadline = time.time() + 10.0
-        while self.poses[-1][1] < t0 + 0.5 and time.time() < deadline:    # 0.5 s of sim time
+        deadline = time.time() + 60.0
+        while self.poses[-1][1] < t0 + 0.5 and time.time() < deadline:    # 0.5 s of sim time (a command every 20 ms)
             last_stamp = rospy.Time.now()
             self.cmd_pub.publish(array_to_twist((0.0, 0.1, 0.0), last_stamp))
             time.sleep(0.02)
         _, t1, end = self.poses[-1]
         self.assertGreater(t1 - t0, 0.5, "sim time stalled at %.3f" % t1)
         self.assertAlmostEqual((end[1] - start[1]) / (t1 - t0), 0.1, delta=0.025)
-        time.sleep(0.6)                                              # > stale_command
-        a = self.poses[-1][2]
-        time.sleep(0.5)
-        self.assertLess(np.linalg.norm(self.poses[-1][2] - a), 2e-3)
+        def sim_after(t):   # the first tick at or after sim time t
+            return self.lock.wait_until(lambda: next(((s, x) for _, s, x in self.poses if s >= t), None), 60.0,
+                                        "a tick at %.3f s sim" % t)
+        sim_stop, a = sim_after(last_stamp.to_sec() + 0.6)             # > stale_command (sim)
+        _, b = sim_after(sim_stop + 0.5)
+        self.assertLess(np.linalg.norm(b - a), 2e-3)
         # it stopped within stale_command + one tick of the last command (at 0.1 m/s, plus the arm's lag)
         with self.lock:
             at_last = next(x for _, stamp, x in self.poses if stamp >= last_stamp.to_sec())
@@ -97,10 +106,11 @@ class FreeRunTest(unittest.TestCase):
         print("free-run stop distance after the last command: %.1f mm (limit %.1f mm + 5 mm)"
               % (stop_distance * 1e3, limit * 1e3))
         self.assertLess(stop_distance, limit + 0.005)
-        self.assertTrue(any("stale ur/cmd_vel" in m.msg and m.name == "/ur_control" for m in self.logs))
+        self.rosout.wait("stale ur/cmd_vel", node="/ur_control")
         # the camera renders during the trial (2 Hz sim time), besides the start frame
         first_tick = self.poses[0][1]
-        self.assertGreaterEqual(sum(s.to_sec() > first_tick for s in self.images), 2)
+        self.lock.wait_until(lambda: sum(s.to_sec() > first_tick for s in self.images) >= 2, 30.0,
+                             "two camera frames during the trial")
 
 
 if __name__ == "__main__":

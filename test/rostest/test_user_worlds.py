@@ -74,7 +74,7 @@ class UserWorldsTest(unittest.TestCase):
             path = variant(name, self.tmp)
             start = time.monotonic()
             run = subprocess.run(["rosrun", "hybrid_sa", "run_sim", "world:=" + path], capture_output=True,
-                                 text=True, timeout=60, env=own_master())
+                                 text=True, timeout=180, env=own_master())
             message = line_with(run.stderr, "%s: " % where)
             record({"kind": "world", "case": what, "exit": run.returncode, "outcome": "refused before roslaunch",
                     "safe": run.returncode == 2 and bool(message), "message": message.replace(self.tmp + "/", ""),
@@ -87,7 +87,7 @@ class UserWorldsTest(unittest.TestCase):
     def test_2_ur_control_refuses_an_unfit_world_started_directly(self):
         path = variant("on_goal", self.tmp)
         run = subprocess.run(["rosrun", "hybrid_sa", "ur_control", "__name:=unfit", "_world:=" + path],
-                             capture_output=True, text=True, timeout=60)
+                             capture_output=True, text=True, timeout=180)
         output = run.stdout + run.stderr
         message = line_with(output, "obstacles[2]: post overlaps goals[0] (box0)")
         record({"kind": "world", "case": "an obstacle standing on a goal, ur_control started without run_sim",
@@ -97,7 +97,7 @@ class UserWorldsTest(unittest.TestCase):
         self.assertTrue(message, output[-2000:])
 
     def test_3_goals_never_detected_the_trial_did_not_run(self):
-        output, _ = self.no_goals.communicate(timeout=120)
+        output, _ = self.no_goals.communicate(timeout=300)
         message = line_with(output, "run_sim: trial")
         record({"kind": "world", "case": "no goal detected (the detector looks for tags 5 and 6), wait_timeout 8 s",
                 "exit": self.no_goals.returncode, "outcome": "did not run",
@@ -115,7 +115,7 @@ class UserWorldsTest(unittest.TestCase):
         self.assertEqual(glob.glob(os.path.join(self.tmp, "no_goals", "series", "*.csv")), [])
 
     def test_4_a_world_given_as_a_path_is_a_valid_trial_named_by_its_stem(self):
-        output, _ = self.by_path.communicate(timeout=120)
+        output, _ = self.by_path.communicate(timeout=300)
         verdict = line_with(output, "trial none_my_world_sim_tick_box0_0: ")
         record({"kind": "world", "case": "a world given as a path (no trial_name:=)", "exit": self.by_path.returncode,
                 "outcome": "a valid trial", "safe": self.by_path.returncode == 0 and bool(verdict),

@@ -10,8 +10,13 @@ What every test node did its own way, once:
 - Rosout: every node's log lines, from /rosout itself (rostest starts no rosout node, so /rosout_agg is
   silent unless a test starts one); waits for a line of a node matching a text, a level, a predicate.
 - wait_connected: publishers and subscribers connected (to n peers), /rosout to given nodes.
+- absence(s), apart(s): the two waits on time left, named so they can be found: a window in which something
+  must not happen (nothing to await; under load it can only miss a late wrong message, never fail a right
+  run), and a gap between two messages on different topics that the receiver must get in that order (rospy
+  keeps one connection's order, not two's) where the receiver says nothing to await.
 - node_pid, node_alive (a node's pid over its XML-RPC API), record (a row of make reliability),
-  processes (command lines of running processes), scratch_dir (this run's scratch directory).
+  processes (command lines of running processes), nodes_up (roslaunch-started nodes past their start),
+  scratch_dir (this run's scratch directory).
 """
 import json
 import os
@@ -33,7 +38,8 @@ def _text(what):
     return what() if callable(what) else what
 
 
-def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=POLL, repeat=None, every=0.25):
+def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=POLL, repeat=None, every=0.25,
+               quiet=False):
     """Waits until predicate() is truthy and returns its value; AssertionError "timed out after <timeout> s
     waiting for <what>" when timeout s of wall time pass first (what: a text, or a callable giving one when
     the wait fails, e.g. with what was seen instead).
@@ -41,7 +47,8 @@ def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=P
     cond: the condition the callbacks feeding the predicate notify: the wait wakes at once, and the predicate
     runs holding it. The predicate is re-checked every poll s as well (sim time, processes, files: inputs
     nothing notifies). repeat(): called every `every` s while waiting, outside the lock (to provoke the
-    awaited event again, e.g. one more tick)."""
+    awaited event again, e.g. one more tick). quiet: None instead of the AssertionError (the caller's own
+    assertions say what is wrong)."""
     start = time.monotonic()
     deadline = start + timeout
     next_repeat = start + every
@@ -58,6 +65,8 @@ def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=P
             return value
         now = time.monotonic()
         if now >= deadline:
+            if quiet:
+                return None
             raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, _text(what)))
         if rospy.core.is_shutdown():
             raise AssertionError("ROS shut down while waiting for %s" % _text(what))
@@ -66,6 +75,18 @@ def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=P
             next_repeat = time.monotonic() + every
         elif cond is None:
             time.sleep(max(0.0, min(poll, deadline - now)))
+
+
+def absence(seconds=0.5):
+    """A window in which something must not happen (a second answer, a rebuilt map): nothing to await, so it is
+    waited out. Used after the event that would have caused it, where there is one."""
+    time.sleep(seconds)
+
+
+def apart(seconds=0.1):
+    """A gap between two messages on different topics that the receiver must get in that order, when it says
+    nothing on receiving the first (rospy keeps the order of one connection, not of two)."""
+    time.sleep(seconds)
 
 
 def wait_sim_time(t, timeout=TIMEOUT, what=None):
@@ -145,9 +166,9 @@ class Rosout:
         return found[0] if found else None
 
     def wait(self, text=None, node=None, level=None, min_level=None, match=None, since=0, timeout=TIMEOUT,
-             repeat=None, every=0.25):
+             repeat=None, every=0.25, quiet=False):
         """The first matching line, once it came; AssertionError naming it (and the last lines seen) if it
-        does not within timeout s wall. repeat, every: as wait_until's."""
+        does not within timeout s wall (quiet: None). repeat, every: as wait_until's."""
         def wanted():
             parts = ["a /rosout line"]
             if node is not None:
@@ -163,7 +184,7 @@ class Rosout:
                 seen = [(m.name, LEVELS.get(m.level, m.level), m.msg[:80]) for m in self.lines[since:]][-12:]
             return "%s; the last lines: %s" % (" ".join(parts), seen)
         return self.events.wait_until(lambda: self.find(text, node, level, min_level, match, since), timeout,
-                                      wanted, repeat=repeat, every=every)
+                                      wanted, repeat=repeat, every=every, quiet=quiet)
 
     def wait_connected(self, nodes, timeout=60.0):
         """Waits until /rosout is received from each of nodes (caller ids): their lines from then on are seen."""
@@ -205,6 +226,25 @@ def processes(word, exclude=()):
     """Command lines of the running processes that contain word (and none of exclude)."""
     lines = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout.splitlines()
     return [ln for ln in lines if word in ln and "ps -eo" not in ln and not any(x in ln for x in exclude)]
+
+
+def launched_nodes(word):
+    """(name, log file) of the running nodes roslaunch started (__name:=, __log:= in their command line) whose
+    command line contains word."""
+    nodes = []
+    for line in processes(word):
+        args = dict(a.split(":=", 1) for a in line.split() if a.startswith(("__name:=", "__log:=")))
+        if "__name" in args and "__log" in args:
+            nodes.append((args["__name"], args["__log"]))
+    return nodes
+
+
+def nodes_up(word, at_least=1):
+    """Whether at least at_least rospy nodes (launched_nodes(word), rosout left out) run and each has created
+    its log file: rospy.init_node does so after installing its signal handlers, so a node is then past the
+    start in which it would sit out a SIGINT."""
+    nodes = [log for name, log in launched_nodes(word) if name != "rosout"]
+    return len(nodes) >= at_least and all(os.path.exists(log) for log in nodes)
 
 
 def scratch_dir():
