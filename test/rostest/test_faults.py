@@ -22,6 +22,7 @@ import os
 import signal
 import sys
 import subprocess
+import time
 import unittest
 
 import numpy as np
@@ -62,8 +63,9 @@ MOVING = 0.02      # m from the start before the kill: the gripper is moving
 STILL = 3e-3       # m: moved less than this after the limit counts as stopped (the arm settling onto
                    # its held reference after braking from 0.1 m/s: up to 2 mm)
 LOG_PERIOD = 2.0   # s wall: hybrid_sa.ros.log's throttle per cause
-AFTER = 30         # ticks observed after the kill (fewer when ticks are slow: a dead lockstep chain) ...
-LATE = 6           # ... but at least this many from the settling tick on (sim time; the wait has no wall window)
+AFTER = 30         # ticks observed after the kill, or (slow ticks: a dead lockstep chain) those of WATCH s wall,
+WATCH = 5.0        # at least, as long as LATE of them come after the settling tick: a loaded machine only watches
+LATE = 6           # longer (the wait's deadline is a failure bound)
 PRISM = load_world("sim1_central")["obstacles"][0]["position"]
 # A node under the goal detector's name (the master shuts the real one down): sends the goals message
 # of argv[1] (serialised) to CA, SC and this test, says "goals", and on a line from stdin (the test saw the
@@ -146,7 +148,7 @@ class FaultsTest(unittest.TestCase):
         self.start_moving()
         pid = node_pid(node)
         os.kill(pid, signal.SIGKILL)
-        logs_before = len(self.logs)
+        killed, logs_before = time.monotonic(), len(self.logs)
         with self.lock:
             (t0, p0), (kill_tick, at_kill) = self.poses[-2:]
             n = len(self.poses)
@@ -154,10 +156,11 @@ class FaultsTest(unittest.TestCase):
         limit = (0.0 if self.lockstep else free_run_limit) + TICK
         # from one tick after the limit on (free-run: one more, the zero still crossing the chain to the simulator)
         settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
-        # AFTER ticks, or LATE after settling: slow ticks when the chain is dead in lockstep (the simulator's
-        # lockstep_timeout per tick); counted in ticks, so a loaded machine only takes longer
-        self.wait_for(lambda: len(self.poses) >= n + AFTER or sum(t >= settled - 1e-6 for t, _ in self.poses[n:]) >= LATE,
-                      120.0, "%d ticks after the kill, or %d after %.3f s (sim)" % (AFTER, LATE, settled))
+        # AFTER ticks, or WATCH s and LATE ticks after settling: slow ticks when the chain is dead in lockstep (the
+        # simulator's lockstep_timeout per tick)
+        self.wait_for(lambda: len(self.poses) >= n + AFTER or (time.monotonic() - killed > WATCH and sum(
+            t >= settled - 1e-6 for t, _ in self.poses[n:]) >= LATE), 120.0,
+            "%d ticks after the kill, or %d after %.3f s (sim)" % (AFTER, LATE, settled))
         with self.lock:
             after = [(t, p) for t, p in self.poses[n - 1:]]
         self.assertGreater(len(after), 3, "the simulator stopped ticking after %s died" % node)
