@@ -28,4 +28,15 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${HYBRID_SA_ROSTESTS})
     add_rostest(${t})
   endforeach()
+  # The pytest unit suite (test/unit) as a catkin test as well: `catkin_make run_tests` runs it (target
+  # run_tests_hybrid_sa_pytest_unit) and catkin_test_results reads its XML. It runs in the checkout itself
+  # (the workspace's package is a folder of symlinks without the dotfiles, .importlinter among them) in the
+  # environment of `make unit`: the interpreter catkin was configured with (make build: the venv's) first
+  # on PATH, src/ on PYTHONPATH. One shell command (catkin's run_tests.py runs each COMMAND item in a shell).
+  get_filename_component(HYBRID_SA_ROOT ${PROJECT_SOURCE_DIR}/CMakeLists.txt REALPATH)
+  get_filename_component(HYBRID_SA_ROOT ${HYBRID_SA_ROOT} DIRECTORY)
+  get_filename_component(HYBRID_SA_PYTHON_BIN ${PYTHON_EXECUTABLE} DIRECTORY)
+  catkin_run_tests_target("pytest" "unit" "pytest-unit.xml"
+    COMMAND "PATH=${HYBRID_SA_PYTHON_BIN}:$PATH PYTHONPATH=$PYTHONPATH:${HYBRID_SA_ROOT}/src ${PYTHON_EXECUTABLE} -m pytest ${HYBRID_SA_ROOT}/test/unit -q -p no:cacheprovider --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml"
+    WORKING_DIRECTORY ${HYBRID_SA_ROOT})
 endif()
