@@ -24,7 +24,9 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  file(GLOB HYBRID_SA_ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
+  # test/rostest/<node or feature>/*.test (re-run cmake after adding one: make build does)
+  file(GLOB_RECURSE HYBRID_SA_ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} FOLLOW_SYMLINKS
+    ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
   foreach(t ${HYBRID_SA_ROSTESTS})
     add_rostest(${t})
   endforeach()

@@ -58,7 +58,7 @@ link:
 	@mkdir -p $(WS)/src/hybrid_sa
 	@for f in $(ROOT)/*; do ln -sfn "$$f" $(WS)/src/hybrid_sa/; done
 	@find $(WS)/src/hybrid_sa -maxdepth 1 -xtype l -delete
-$(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*.test)
+$(WS)/.built: $(VENV)/.installed CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg srv/*.srv scripts/* test/rostest/*/*.test)
 	@start=$$SECONDS; echo "build: catkin_make in $(WS) (log: $(WS)/build.log)"; \
 	  cd $(WS) && flock $(WS)/.lock catkin_make -DPYTHON_EXECUTABLE=$(PY) -DPython_EXECUTABLE=$(PY) \
 	    -DCATKIN_ENABLE_TESTING=ON > $(WS)/build.log 2>&1 || { tail -40 $(WS)/build.log; exit 1; }; \
@@ -125,7 +125,7 @@ docs-check: setup
 drift-check: setup
 	@$(ROS_ENV); cd $(ROOT) && python3 -m hybrid_sa.campaigns.publish drift $(ARGS)
 
-# Sweeps on Ray end to end (test/rostest/sweep_ray.test, about 1 min; part of `make test` too): local
+# Sweeps on Ray end to end (test/rostest/campaigns/sweep_ray.test, about 1 min; part of `make test` too): local
 # pool and a two-node loopback cluster give the same rows, a rerun resumes, Ctrl-C leaves nothing running.
 sweep-test: sweep-setup
 	@$(ROS_ENV); cd $(ROOT) && bash test/run_rostests.sh sweep_ray.test

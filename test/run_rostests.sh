@@ -1,8 +1,21 @@
 #!/usr/bin/env bash
 # Runs every rostest of the package in turn (rostest starts its own master); non-zero if any fails.
-# Usage: run_rostests.sh [name.test ...]   (default: all of test/rostest/)
+# Usage: run_rostests.sh [name.test ...]   (default: all of test/rostest/, folder by folder)
+# A rostest is named by its file name (faults_live.test) wherever it is in test/rostest/'s folders by node or
+# feature (faults/faults_live.test, as a path, does as well): every .test file has a name of its own, by which
+# rostest finds it in the package.
 set -u
 cd "$(dirname "$0")/rostest"
+names=("$@")
+[ ${#names[@]} -gt 0 ] || mapfile -t names < <(find . -name '*.test' -type f | sed 's|^\./||' | sort)
+tests=()
+for t in "${names[@]}"; do
+  name=$(basename "$t"); [[ $name == *.test ]] || name=$name.test
+  found=$(find . -name "$name" -type f | sed 's|^\./||')
+  [ -n "$found" ] && [ "$(wc -l <<< "$found")" -eq 1 ] \
+    || { echo "run_rostests.sh: no rostest (or more than one) named $name under test/rostest/" >&2; exit 2; }
+  tests+=("$found")
+done
 # Logs and the tests' result folders go to a directory of this run alone, so two runs on one
 # machine never share a file; it is kept only when something failed.
 own_tmp=
@@ -12,8 +25,6 @@ fi
 export HYBRID_SA_TEST_TMP
 # rostest writes its result files under ROS_HOME (~/.ros/test_results): one per run as well.
 export ROS_HOME=$HYBRID_SA_TEST_TMP/ros_home
-tests=("$@")
-[ ${#tests[@]} -gt 0 ] || tests=(*.test)
 failed=()
 summary=()
 # "rostest failure: <file> <case>: <message> | <failing line>" for each failed case of a log: rosunit
@@ -33,14 +44,15 @@ $(grep -m1 -E '^(ERROR|FAILURE): ' "$2" || echo "its log ends: $(tail -1 "$2")")
 near_limit=()
 # (the sum of its test nodes' time-limits, which rostest runs one after another)
 time_limit() { grep -o 'time-limit="[0-9.]*"' "$1" | tr -dc '0-9.\n' | awk '{ s += $1 } END { if (NR) printf "%d", s }'; }
-for t in "${tests[@]}"; do
+for path in "${tests[@]}"; do
+  t=$(basename "$path")
   start=$(date +%s)
   log="$HYBRID_SA_TEST_TMP/rostest_${t%.test}.log"
   # rostest's exit status alone is not trusted: its summary must say SUCCESS with at least one test
   # (a test node named like a launched node replaces it and runs nothing).
   if rostest hybrid_sa "$t" > "$log" 2>&1 && grep -q 'RESULT: SUCCESS' "$log" \
      && ! grep -qE '^ \* TESTS: 0$' "$log"; then
-    took=$(( $(date +%s) - start )); limit=$(time_limit "$t")
+    took=$(( $(date +%s) - start )); limit=$(time_limit "$path")
     echo "rostest $t: passed ($took s)"
     [ -z "$limit" ] || [ $(( took * 10 )) -lt $(( limit * 7 )) ] \
       || near_limit+=("rostest near its time-limit: $t took $took s of its ${limit} s")

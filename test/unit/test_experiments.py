@@ -288,7 +288,7 @@ def test_declared_args_of_a_launch_file():
     if shutil.which("roslaunch") is None:
         pytest.fail("roslaunch not on PATH")
     here = os.path.dirname(os.path.abspath(__file__))
-    args = declared_args([os.path.join(here, "..", "rostest", "fake_trial.launch")])
+    args = declared_args([os.path.join(here, "..", "rostest", "trial", "fake_trial.launch")])
     assert {"arch", "world", "input", "goal", "error", "trials", "trial_name", "results"} <= args
     assert declared_args(["hybrid_sa", "no_such.launch"]) == set()
 

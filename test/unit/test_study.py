@@ -2,7 +2,7 @@
 trial launcher is injected. Here it is a kinematic stand-in for sim.launch: the simulated operator
 (hybrid_sa.inputs.sim_operator) drives the real MYO core (MyoController) and the gripper moves by v_in,
 written as the trial supervisor writes a trial (series CSV + JSON, the runner's row). The real graph:
-test/rostest/study.test."""
+test/rostest/campaigns/study.test."""
 import collections
 import json
 import math

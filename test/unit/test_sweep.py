@@ -1,6 +1,6 @@
 """Sweeps, ROS-free parts and the command line's checks: specs checked against the nodes' schemas and
 the launch before anything starts, sampling, points, the scheduler's retry / resume / reporting on the
-local pool (with a stand-in for the batch: the real one is sim.launch, test/rostest/sweep_ray.test), and the
+local pool (with a stand-in for the batch: the real one is sim.launch, test/rostest/campaigns/sweep_ray.test), and the
 report's robustness table and heatmaps. The launch checks need the ROS environment (make unit)."""
 import csv
 import os

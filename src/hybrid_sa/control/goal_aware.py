@@ -93,7 +93,7 @@ to them, not a held-out test:
   A reduced `passages` run on this code (physical protocol; sim1-sim4 and the mirrors at errors -2, 0, 2,
   gen00-gen19 at error 0) showed gen00 box0 stopping at its gap's mouth.
 - a538ea8, the goal term only where it informs (w > 0, D finite): the volumetric CA in front of the
-  gapless wall of test/rostest/ca_volumetric.test.
+  gapless wall of test/rostest/ca/ca_volumetric.test.
 - Run at 53893ef: hybrid_goal on every world of suite `passages` (sim1_central, sim1_side, sim3, sim4,
   sim3_mirror, sim4_mirror, gen00-gen23; both protocols, every error, the switching users); suite
   `volumetric` (sim1_central, sim3, wall_over, forearm_post, cube_top) ran hybrid_goal at baa24a6.

@@ -24,7 +24,7 @@ from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamp
 from hybrid_sa.ros.volumetric import leaves_to_cloud
 from hybrid_sa.sim.robot import Robot
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 RES = 0.01

@@ -13,7 +13,7 @@ from rosgraph_msgs.msg import Log
 
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 

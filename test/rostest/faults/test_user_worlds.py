@@ -21,7 +21,7 @@ import yaml
 
 from hybrid_sa.protocol.params import config_path
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 from harness import record  # noqa: E402  (test/support: the rostests' shared harness)
 from world_variants import REFUSED, variant  # noqa: E402
 

@@ -21,7 +21,7 @@ from hybrid_sa.inputs.myo_control import quaternion_from_euler
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 V = load_defaults("myo")["speed"]

@@ -25,7 +25,7 @@ from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.world import load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 WORLD = load_world("sim1_central")

@@ -1,4 +1,4 @@
-<!-- One simulated trial on the kinematic fake simulator (test/rostest/fake_ur_sim.py) instead of
+<!-- One simulated trial on the kinematic fake simulator (test/rostest/trial/fake_ur_sim.py) instead of
      PyBullet: the simulated user drives the fake directly (the `none` chain), the supervisor ends
      the trial. Same arguments as sim.launch where the runner passes them, so run_experiments can be
      tested end to end without the real simulator (arch and sc_profile are accepted and ignored). -->

@@ -25,7 +25,7 @@ from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import available_worlds, load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 FIRST = "sim1_central"                     # the world perception_sim.test starts the simulator in

@@ -21,11 +21,11 @@ import rostest
 from hybrid_sa.campaigns.results import COLUMNS
 from hybrid_sa.campaigns.suite import load_suite
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-FAKE = os.path.join(HERE, "fake_trial.launch")
+FAKE = os.path.normpath(os.path.join(HERE, "..", "trial", "fake_trial.launch"))   # the trial tests' fake simulator
 
 
 def run(out, *extra, suite="smoke"):

@@ -39,7 +39,7 @@ from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid, record  # noqa: E402,F401  (record: also for bad_config and user_worlds)
 

@@ -19,7 +19,7 @@ from hybrid_sa.inputs.sim_input import simulated_command
 from hybrid_sa.srv import StartTrial
 from hybrid_sa.protocol.world import load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 GOALS = {g["id"]: g["position"] for g in load_world("sim1_central")["goals"]}

@@ -21,7 +21,7 @@ os.environ[LOOPBACK_ENV] = "0"   # before ray is imported: the cluster's nodes o
 import ray  # noqa: E402
 from ray.cluster_utils import Cluster  # noqa: E402
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 STORE = 80 * 1024 ** 2

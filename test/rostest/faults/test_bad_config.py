@@ -10,7 +10,7 @@ import unittest
 import rospy
 import rostest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 from harness import record  # noqa: E402  (test/support: the rostests' shared harness)
 
 # (script, private parameter assignments, what its message must contain)

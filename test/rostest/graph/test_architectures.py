@@ -30,7 +30,7 @@ from hybrid_sa.msg import BlendWeights, Contact, TrialResult
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.protocol.world import load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid  # noqa: E402,F401  (also for test_faults)
 

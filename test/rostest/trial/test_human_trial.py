@@ -24,7 +24,7 @@ from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.trial import direction_changes, read_series_csv, world_goal
 from hybrid_sa.protocol.world import goal_target, load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 TEST_TMP = harness.scratch_dir()

@@ -24,7 +24,7 @@ from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.sensors import xyz_to_cloud
 from hybrid_sa.srv import ResetWorld
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid  # noqa: E402
 

@@ -31,7 +31,7 @@ from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.ros.conversions import array_to_twist, make_pose, make_pose_stamped, twist_to_array
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 BLEND = load_defaults("blend")

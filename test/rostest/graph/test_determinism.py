@@ -19,7 +19,7 @@ from geometry_msgs.msg import PoseStamped
 from hybrid_sa.msg import BlendWeights, GoalBelief, TrialResult
 from hybrid_sa.protocol.params import load_defaults
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 RESULT_WAIT = 200.0  # wall s for both results, a failure bound (start-up ~3-5 s, a trial ~1-3 s on 2 cores;

@@ -10,7 +10,7 @@ import unittest
 import rospy
 import rostest
 
-FAKE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fake_trial.launch")
+FAKE = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "trial", "fake_trial.launch"))
 ONLY = ["--only", "sim=sim2", "--only", "world=sim1_central", "--only", "arch=hybrid", "--only", "goal=box0"]
 
 

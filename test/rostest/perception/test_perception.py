@@ -31,7 +31,7 @@ from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_t
 from hybrid_sa.sim.tags import render_tag36h11
 from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 

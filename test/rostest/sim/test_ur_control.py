@@ -24,7 +24,7 @@ from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
 from hybrid_sa.protocol.world import goal_target, load_world
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 WORLD = load_world("sim1_central")
