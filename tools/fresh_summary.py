@@ -3,6 +3,7 @@
 logs/summary.txt, the set-up steps and the test counts of logs/<release>.log, into OUT.json
 (docs/results/fresh_check/summary.json); docs/setup.md's block is rendered from it (make docs).
 Usage: fresh_summary.py CACHE_LOGS COMMIT OUT.json RELEASE..."""
+
 import json
 import os
 import re
@@ -22,16 +23,23 @@ def release_record(logs, release):
     steps = dict(re.findall(r"\] (apt|venv|build): (?:done|ready) in (\d+) s", log))
     unit = re.findall(r"\] unit tests: (.+)", log)
     rostests = re.findall(r"\] rostests: (\d+) passed, (\d+) failed", log)
-    return {"passed": "make: *** " not in log and bool(unit), "phases": phases,
-            "steps": {k: int(v) for k, v in steps.items()},
-            "unit_tests": unit[-1].strip() if unit else None,
-            "rostests_passed": int(rostests[-1][0]) if rostests else None}
+    return {
+        "passed": "make: *** " not in log and bool(unit),
+        "phases": phases,
+        "steps": {k: int(v) for k, v in steps.items()},
+        "unit_tests": unit[-1].strip() if unit else None,
+        "rostests_passed": int(rostests[-1][0]) if rostests else None,
+    }
 
 
 def main(logs, commit, out, *releases):
-    ended = os.path.getmtime(os.path.join(logs, "summary.txt"))   # the run's, not this script's
-    record = {"commit": commit, "date": time.strftime("%Y-%m-%d", time.gmtime(ended)), "cpus": os.cpu_count(),
-              "releases": {r: release_record(logs, r) for r in releases}}
+    ended = os.path.getmtime(os.path.join(logs, "summary.txt"))  # the run's, not this script's
+    record = {
+        "commit": commit,
+        "date": time.strftime("%Y-%m-%d", time.gmtime(ended)),
+        "cpus": os.cpu_count(),
+        "releases": {r: release_record(logs, r) for r in releases},
+    }
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as f:
         json.dump(record, f, indent=1, sort_keys=True)

@@ -6,6 +6,7 @@ into OUT.json (docs/results/reliability/cases.json); then docs/reliability.md is
 (hybrid_sa.campaigns.pages.fault_matrix, make docs). Usage: reliability.py FAULTS.jsonl OUT.json, or
 reliability.py --keep-faults OUT.json (make reliability-args): the fault rostests' rows kept from OUT.json as
 they were last measured, the launch-argument and command-line cases (seconds, no master) run again."""
+
 import json
 import os
 import re
@@ -18,7 +19,8 @@ from hybrid_sa.campaigns.publish import write_docs
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "test", "unit"))
 # the cases live with their unit tests
-from test_command_lines import CASES as COMMAND_LINES, run as run_script  # noqa: E402
+from test_command_lines import CASES as COMMAND_LINES  # noqa: E402
+from test_command_lines import run as run_script  # noqa: E402
 from test_launch_args import BAD, NO_ADDRESS, parse  # noqa: E402
 
 
@@ -38,23 +40,48 @@ def main(faults_path, out_path):
     for arg, expected in BAD.items():
         run = parse(arg)
         text = run.stdout + run.stderr
-        args.append({"case": arg, "exit": run.returncode,
-                     "message": next((line.strip() for line in text.splitlines() if expected in line), "")})
+        args.append(
+            {
+                "case": arg,
+                "exit": run.returncode,
+                "message": next((line.strip() for line in text.splitlines() if expected in line), ""),
+            }
+        )
     run = parse(ROS_HOSTNAME=None, ROS_IP=None)
-    args.append({"case": "(no argument; neither ROS_HOSTNAME nor ROS_IP set)", "exit": run.returncode,
-                 "message": next((line.strip() for line in (run.stdout + run.stderr).splitlines() if NO_ADDRESS in line),
-                                 "")})
+    args.append(
+        {
+            "case": "(no argument; neither ROS_HOSTNAME nor ROS_IP set)",
+            "exit": run.returncode,
+            "message": next(
+                (line.strip() for line in (run.stdout + run.stderr).splitlines() if NO_ADDRESS in line), ""
+            ),
+        }
+    )
     lines = []
     for script, argv, status, expected in COMMAND_LINES:
         with tempfile.TemporaryDirectory() as tmp:
             code, out, err = run_script(script, argv, tmp)
             expected = expected.format(tmp=tmp)
             message = next((ln for ln in err.splitlines() if expected in ln), "")
-            lines.append({"case": " ".join([script] + argv), "exit": code, "expected_exit": status,
-                          "message": re.sub(r"\x1b\[[0-9;]*m", "", message).strip()   # roslaunch's colours
-                          .replace(tmp, "{tmp}").replace(ROOT + "/", "")})
-    cases = {"kills": kills, "parameters": params, "messages": messages, "worlds": worlds, "launch_arguments": args,
-             "command_lines": lines}
+            lines.append(
+                {
+                    "case": " ".join([script] + argv),
+                    "exit": code,
+                    "expected_exit": status,
+                    "message": re.sub(r"\x1b\[[0-9;]*m", "", message)
+                    .strip()  # roslaunch's colours
+                    .replace(tmp, "{tmp}")
+                    .replace(ROOT + "/", ""),
+                }
+            )
+    cases = {
+        "kills": kills,
+        "parameters": params,
+        "messages": messages,
+        "worlds": worlds,
+        "launch_arguments": args,
+        "command_lines": lines,
+    }
     os.makedirs(os.path.dirname(out_path), exist_ok=True)
     with open(out_path, "w") as f:
         json.dump(cases, f, indent=1, sort_keys=True)

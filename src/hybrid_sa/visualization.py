@@ -1,4 +1,5 @@
 """What rviz shows, without ROS: goal colours from the belief p(g), the gripper's trail, velocity arrows."""
+
 import numpy as np
 
 # p(g) = 0 -> blue-grey, p(g) = 1 -> orange-red: the likely goal stands out on a grey table.
@@ -59,7 +60,7 @@ def render_area(image):
     """The 3D view of config/hybrid_sa.rviz's layout in a full-window screenshot (H, W, 3): right of
     the left dock (470 of 1280 px), between the toolbar and the time panel."""
     h, w = image.shape[:2]
-    return image[int(0.1 * h):int(0.85 * h), int(0.4 * w):int(0.98 * w)]
+    return image[int(0.1 * h) : int(0.85 * h), int(0.4 * w) : int(0.98 * w)]
 
 
 def pixel_std(image):
@@ -79,8 +80,8 @@ class StatusBoard:
 
     def __init__(self, hold=2.0):
         self.hold = hold
-        self.current = {}   # node -> (code, name, detail, t)
-        self.ended = {}     # node -> (name, detail, t of the OK that ended it)
+        self.current = {}  # node -> (code, name, detail, t)
+        self.ended = {}  # node -> (name, detail, t of the OK that ended it)
 
     def update(self, node, code, name, detail, t):
         previous = self.current.get(node)

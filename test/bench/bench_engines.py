@@ -9,17 +9,26 @@ wall time over its ticks). Targets are ratios (machines differ), the figures are
 target column says what was reached. HYBRID_SA_BENCH_SUITE=0 leaves the suite rows out (they take
 about 10 minutes).
 """
+
 import functools
 import os
 import statistics
 import tempfile
 import time
 
-from hybrid_sa.campaigns.suite import Trial, load_suite
 from hybrid_sa.campaigns import runner
+from hybrid_sa.campaigns.suite import Trial, load_suite
 
-TRIAL = ["arch:=hybrid", "world:=sim3", "input:=sim_periodic", "goal:=box1", "error:=1", "obstacles:=ghost",
-         "ca_planar:=true", "start_z:=0.04"]      # thesis sim3, Hybrid: every stage of the chain works
+TRIAL = [
+    "arch:=hybrid",
+    "world:=sim3",
+    "input:=sim_periodic",
+    "goal:=box1",
+    "error:=1",
+    "obstacles:=ghost",
+    "ca_planar:=true",
+    "start_z:=0.04",
+]  # thesis sim3, Hybrid: every stage of the chain works
 RESET_TRIALS = "box0:-1 box1:0 box0:1 box1:2"
 measured = {}
 
@@ -32,11 +41,13 @@ def _timed(samples, fn):
             return fn(*args, **kwargs)
         finally:
             samples.append(time.perf_counter() - start)
+
     return timed
 
 
 def _trials(out, extra=()):
     from hybrid_sa.ros import inproc
+
     trials = inproc.Trials(TRIAL + ["results:=" + out] + list(extra))
     if trials.perceive():
         raise RuntimeError("perception failed in the benchmark's world")
@@ -47,6 +58,7 @@ def _trials(out, extra=()):
 def floor():
     """The floor's stages of one trial, timed at each call: {stage: [s]}."""
     from hybrid_sa.ros import blend
+
     stages = {k: [] for k in ("simulator tick", "SC", "CA", "blend", "user")}
     with tempfile.TemporaryDirectory() as out:
         trials = _trials(out)
@@ -58,7 +70,7 @@ def floor():
         for name, fn in saved.items():
             setattr(blend, name, _timed(blend_samples, fn))
         trials.ca.sampler.evaluate = _timed(stages["CA"], trials.ca.sampler.evaluate)
-        trials.sc.shared.step = _timed(stages["SC"], trials.sc.shared.step)   # one SharedControl per trial
+        trials.sc.shared.step = _timed(stages["SC"], trials.sc.shared.step)  # one SharedControl per trial
         try:
             while not trials.tick():
                 pass
@@ -66,7 +78,7 @@ def floor():
             for name, fn in saved.items():
                 setattr(blend, name, fn)
             trials.close()
-        stages["blend"] = [sum(blend_samples[i:i + 3]) for i in range(0, len(blend_samples) - 2, 3)]
+        stages["blend"] = [sum(blend_samples[i : i + 3]) for i in range(0, len(blend_samples) - 2, 3)]
     measured["floor"] = {k: statistics.median(v) for k, v in stages.items() if v}
     return [sum(measured["floor"].values())]
 
@@ -108,8 +120,16 @@ def resets():
 
 def graph_ticks():
     """The same trial through sim.launch: the supervisor's ticking wall time per tick (one sample)."""
-    trial = Trial("sim3", "sim3", "hybrid", "sim_periodic", "box1", 1, "not_attracted",
-                     (("ca_planar", "true"), ("obstacles", "ghost"), ("start_z", "0.04")))
+    trial = Trial(
+        "sim3",
+        "sim3",
+        "hybrid",
+        "sim_periodic",
+        "box1",
+        1,
+        "not_attracted",
+        (("ca_planar", "true"), ("obstacles", "ghost"), ("start_z", "0.04")),
+    )
     with tempfile.TemporaryDirectory() as out:
         ((row, timing),) = runner.run_trials([trial], out, wall_timeout=120)
     if row["status"] != "ok":
@@ -125,9 +145,12 @@ def suite_wall(engine):
             rows, _ = runner.run_suite(load_suite("thesis"), out, jobs=2, progress=False, engine=engine)
             wall = time.monotonic() - start
         if any(r["status"] != "ok" for r in rows):
-            raise RuntimeError("thesis on %s: %d trial(s) did not run" % (engine, sum(r["status"] != "ok" for r in rows)))
+            raise RuntimeError(
+                "thesis on %s: %d trial(s) did not run" % (engine, sum(r["status"] != "ok" for r in rows))
+            )
         measured["suite " + engine] = wall
         return [wall]
+
     return run
 
 
@@ -144,7 +167,10 @@ def _inproc_target():
     if rate is None or floor_rate is None:
         return ">= 80 % of the floor's ticks/s, >= 4x the graph's"
     text = ">= 80 %% of the floor's ticks/s, >= 4x the graph's: %.0f ticks/s = %.0f %% of the floor's %.0f" % (
-        rate, 100 * rate / floor_rate, floor_rate)
+        rate,
+        100 * rate / floor_rate,
+        floor_rate,
+    )
     return text + (", %.1fx the graph's %.0f" % (rate / graph, graph) if graph else "")
 
 
@@ -157,9 +183,12 @@ def _suite_target():
 def benchmarks():
     yield ("engines: compute floor per tick (thesis sim3 Hybrid)", _floor_target, floor, 0)
     yield ("engines: in-process tick, one worker (same trial)", _inproc_target, inproc_ticks, 0)
-    yield ("engines: graph tick, one worker (same trial, ticking wall / ticks)",
-           lambda: "reference: %.0f ticks/s" % measured["graph"] if "graph" in measured else "reference",
-           graph_ticks, 0)
+    yield (
+        "engines: graph tick, one worker (same trial, ticking wall / ticks)",
+        lambda: "reference: %.0f ticks/s" % measured["graph"] if "graph" in measured else "reference",
+        graph_ticks,
+        0,
+    )
     yield ("engines: in-process reset between trials (world reload)", "<= 100 ms", resets, 0)
     if os.environ.get("HYBRID_SA_BENCH_SUITE", "1") != "0":
         yield ("engines: thesis suite (180 trials), --jobs 2, graph", "reference", suite_wall("graph"), 0)

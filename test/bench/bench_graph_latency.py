@@ -18,6 +18,7 @@ rospy joins one master per process and bench_sim joins another, so each measurem
 process (`python3 bench_graph_latency.py lockstep|freerun [ticks]`, printing its samples as JSON) and
 reports its samples (repeats 0, test/bench/run.py).
 """
+
 import json
 import os
 import signal
@@ -29,9 +30,9 @@ import time
 
 from hybrid_sa.protocol.ports import free_port
 
-TICKS = 1200            # measured ticks (20 s of sim time at 60 Hz), after WARMUP
-WARMUP = 60             # first ticks left out (start-up: caches, the CA's first map)
-START_TIMEOUT = 90.0    # wall s for the graph's first tick
+TICKS = 1200  # measured ticks (20 s of sim time at 60 Hz), after WARMUP
+WARMUP = 60  # first ticks left out (start-up: caches, the CA's first map)
+START_TIMEOUT = 90.0  # wall s for the graph's first tick
 LAUNCH = """<launch>
   <include file="$(find hybrid_sa)/launch/sim.launch">
     <arg name="arch" value="hybrid"/>
@@ -54,7 +55,9 @@ class Latency:
 
     def __init__(self, ticks):
         import rospy
+
         from hybrid_sa.msg import TickTiming
+
         self.ticks = ticks
         self.cond = threading.Condition()
         self.latencies, self.seen = [], 0
@@ -89,11 +92,16 @@ def measure(mode, ticks=TICKS):
     os.environ.update(ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost")
     with tempfile.NamedTemporaryFile("w", suffix=".launch", delete=False) as f:
         f.write(LAUNCH % ("true" if mode == "lockstep" else "false"))
-    launch = subprocess.Popen(["roslaunch", "-p", str(port), f.name], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, start_new_session=True)
+    launch = subprocess.Popen(
+        ["roslaunch", "-p", str(port), f.name],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         import rosgraph
         import rospy
+
         deadline = time.time() + START_TIMEOUT
         while not rosgraph.is_master_online(uri):
             if time.time() > deadline or launch.poll() is not None:
@@ -112,14 +120,20 @@ def measure(mode, ticks=TICKS):
 
 def in_child(mode, ticks=TICKS):
     """fn of a benchmark: the measurement in a child process; returns its samples [s], prints the rate."""
+
     def fn():
-        out = subprocess.run([sys.executable, os.path.abspath(__file__), mode, str(ticks)], capture_output=True,
-                             text=True, timeout=START_TIMEOUT + ticks / 60.0 * 2 + 60)
+        out = subprocess.run(
+            [sys.executable, os.path.abspath(__file__), mode, str(ticks)],
+            capture_output=True,
+            text=True,
+            timeout=START_TIMEOUT + ticks / 60.0 * 2 + 60,
+        )
         if out.returncode != 0:
             raise RuntimeError("bench_graph_latency %s failed:\n%s" % (mode, out.stderr[-3000:]))
         samples, rate = json.loads(out.stdout.strip().splitlines()[-1])
         print("  (%s: %d ticks at %.0f ticks/s, load average %.1f)" % (mode, len(samples), rate, os.getloadavg()[0]))
         return samples
+
     return fn
 
 

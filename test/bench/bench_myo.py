@@ -1,4 +1,5 @@
 """Per-tick cost of the human inputs and the rviz trail: far below the 16.7 ms of a 60 Hz tick."""
+
 import math
 
 import numpy as np

@@ -10,6 +10,7 @@ voxel it sees settled); "moving": the map settled on one view, then the gripper 
 at 10 Hz: the voxels it leaves and enters change, as in a trial); "first cloud": into an empty map. Run it on one
 core: taskset -c 0 python3 test/bench/run.py "[live".
 """
+
 import functools
 import os
 import sys
@@ -20,6 +21,8 @@ import rospy
 import yaml
 
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
+from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey, tag_pose
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge, node_defaults
 from hybrid_sa.ros.octomap import OctomapStage
 from hybrid_sa.ros.sensors import xyz_to_cloud
@@ -27,8 +30,6 @@ from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.simulation import Simulation
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
-from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey, tag_pose
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
@@ -59,8 +60,10 @@ def synthetic_frame():
     boxes = [((0.1, -0.7, -0.05), (1.4, 0.7, 0.0)), ((0.62, -0.06, 0.0), (0.74, 0.06, 0.25))]
     boxes += [(tuple(c - side / 2), tuple(c + side / 2)) for c in cubes]
     cloud = depth_to_points(render_depth(K, 640, 480, position, rotation, boxes), K).reshape(-1, 3)
-    stickers = [(render_tag36h11(i), c + [0, 0, side / 2], np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]), side)
-                for i, c in enumerate(cubes)]
+    stickers = [
+        (render_tag36h11(i), c + [0, 0, side / 2], np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]), side)
+        for i, c in enumerate(cubes)
+    ]
     grey, _ = render_tags(K, 640, 480, position, rotation, stickers)
     return grey, cloud, rotation, position, K
 
@@ -72,8 +75,9 @@ def scene_benchmarks(label, grey, cloud, rotation, position, K):
     points = filter_cloud(cloud, rotation, position, *z_pass)
 
     def fresh():
-        return OccupancyMap(OCTOMAP["resolution"], model["hit"], model["miss"], model["min"], model["max"],
-                            model["max_range"])
+        return OccupancyMap(
+            OCTOMAP["resolution"], model["hit"], model["miss"], model["min"], model["max"], model["max_range"]
+        )
 
     def insert():
         fresh().insert(points, position)
@@ -93,16 +97,19 @@ def scene_benchmarks(label, grey, cloud, rotation, position, K):
     detections = detector.detect(grey)
     assert sorted(d.tag_id for d in detections) == [0, 1], "%s: tags not detected" % label
 
-    yield ("[%s] octomap insert, %dk points @1 cm" % (label, len(points) // 1000), "< 1 s with projection",
-           insert, 3)
+    yield ("[%s] octomap insert, %dk points @1 cm" % (label, len(points) // 1000), "< 1 s with projection", insert, 3)
     yield "[%s] octomap projected_map of that tree" % label, "< 1 s with insert", project, 5
     yield "[%s] filter + insert + project, one cloud" % label, "<= 1 s (issue 5)", filter_insert_project, 3
     yield "[%s] apriltag tag36h11 detect, 640x480" % label, "<= 30 ms (issue 5)", lambda: detector.detect(grey), 20
-    yield ("[%s] tag pose from 4 corners (homography + LM)" % label, "< 5 ms",
-           lambda: tag_pose(detections[0].corners, K, TAGS["standalone_tags"][0]["size"]), 50)
+    yield (
+        "[%s] tag pose from 4 corners (homography + LM)" % label,
+        "< 5 ms",
+        lambda: tag_pose(detections[0].corners, K, TAGS["standalone_tags"][0]["size"]),
+        50,
+    )
 
 
-MOVING = [0.50 + 0.02 * i for i in range(11)]   # gripper x [m]: 2 cm a frame, 0.2 m/s at the live 10 Hz
+MOVING = [0.50 + 0.02 * i for i in range(11)]  # gripper x [m]: 2 cm a frame, 0.2 m/s at the live 10 Hz
 
 
 @functools.lru_cache(maxsize=1)
@@ -117,7 +124,7 @@ def live_frames():
             _rgb, _depth, points = sim.render()
             robot = sim.robot
             links = [i for i, name in robot.link_names.items() if name not in NOT_TF_LINKS]
-            poses = {name: np.eye(4) for name in NOT_TF_LINKS}        # base_link coincides with world
+            poses = {name: np.eye(4) for name in NOT_TF_LINKS}  # base_link coincides with world
             for i, (pos, quat) in zip(links, robot.link_poses(links)):
                 m = np.eye(4)
                 m[:3, :3], m[:3, 3] = np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3), pos
@@ -135,8 +142,13 @@ def live_params(resolution, crop):
     """The octomap stage's parameters under map:=live (config/maps/live.yaml), at this resolution, crop on/off."""
     with open(os.path.join(CONFIG_DIR, "maps", "live.yaml")) as f:
         live = yaml.safe_load(f)["octomap"]
-    return node_defaults("octomap", **merge(live, {"resolution": resolution, "publish_leaves": False,
-                                                   "publish_markers": False, "crop": {"enabled": crop}}))
+    return node_defaults(
+        "octomap",
+        **merge(
+            live,
+            {"resolution": resolution, "publish_leaves": False, "publish_markers": False, "crop": {"enabled": crop}},
+        ),
+    )
 
 
 STEPS = ("self_filter", "downsample", "insert", "project")
@@ -167,12 +179,24 @@ def live_benchmarks():
         cm = "%d cm" % round(r * 100)
         for mode in ("still", "moving"):
             for step in STEPS + ("total",):
-                yield ("[live sim3, %s] %s, %s" % (cm, step.replace("_", "-"), mode), target,
-                       functools.partial(lambda r, mode, step: live_samples(r, True, mode, 10)[step], r, mode, step), 0)
-        yield ("[live sim3, %s] total, first cloud" % cm, target,
-               functools.partial(lambda r: live_samples(r, True, "first", 3)["total"], r), 0)
-        yield ("[live sim3, %s] total, whole tree (crop off), still" % cm, "the path before the crop",
-               functools.partial(lambda r: live_samples(r, False, "still", 3)["total"], r), 0)
+                yield (
+                    "[live sim3, %s] %s, %s" % (cm, step.replace("_", "-"), mode),
+                    target,
+                    functools.partial(lambda r, mode, step: live_samples(r, True, mode, 10)[step], r, mode, step),
+                    0,
+                )
+        yield (
+            "[live sim3, %s] total, first cloud" % cm,
+            target,
+            functools.partial(lambda r: live_samples(r, True, "first", 3)["total"], r),
+            0,
+        )
+        yield (
+            "[live sim3, %s] total, whole tree (crop off), still" % cm,
+            "the path before the crop",
+            functools.partial(lambda r: live_samples(r, False, "still", 3)["total"], r),
+            0,
+        )
 
 
 def benchmarks():

@@ -6,6 +6,7 @@ implementation of [18] does, one policy object per target) and by math.dist on t
 pure-Python loop). Both are checked against the vectorised version before timing, so every
 comparison is between equal results.
 """
+
 import math
 
 import numpy as np
@@ -81,8 +82,7 @@ class VectorisedSharedControl:
 
 def make_goals(n_goals, n_targets, seed=0):
     rng = np.random.default_rng(seed)
-    centres = np.column_stack([rng.uniform(0.6, 1.1, n_goals), rng.uniform(-0.5, 0.5, n_goals),
-                               np.full(n_goals, 0.09)])
+    centres = np.column_stack([rng.uniform(0.6, 1.1, n_goals), rng.uniform(-0.5, 0.5, n_goals), np.full(n_goals, 0.09)])
     return [c + rng.uniform(-0.04, 0.04, (n_targets, 3)) for c in centres]
 
 
@@ -107,15 +107,26 @@ def check_equal(goals, dist, ticks=20):
 
 
 def benchmarks():
-    for n_goals, n_targets, target in ((2, 1, "<= 0.050 ms"), (10, 4, "< 16.7 ms (60 Hz tick)"),
-                                       (100, 4, "<= 0.5 ms; >= 10x faster than a loop")):
+    for n_goals, n_targets, target in (
+        (2, 1, "<= 0.050 ms"),
+        (10, 4, "< 16.7 ms (60 Hz tick)"),
+        (100, 4, "<= 0.5 ms; >= 10x faster than a loop"),
+    ):
         goals = make_goals(n_goals, n_targets)
         vec = VectorisedSharedControl(goals)
         x, xt, ut = X.copy(), tuple(X), tuple(U)
-        yield ("SC update+action %d goals x %d targets" % (n_goals, n_targets), target,
-               lambda vec=vec, x=x: vec.tick(x, U), 2000)
+        yield (
+            "SC update+action %d goals x %d targets" % (n_goals, n_targets),
+            target,
+            lambda vec=vec, x=x: vec.tick(x, U),
+            2000,
+        )
         for flavour, dist in (("numpy", numpy_dist), ("math", math.dist)):
             check_equal(goals, dist)
             loop = LoopSharedControl(goals, dist)
-            yield ("SC %s loop %d goals x %d targets" % (flavour, n_goals, n_targets), "reference",
-                   lambda loop=loop, xt=xt: loop.tick(xt, ut), 100 if n_goals == 100 else 1000)
+            yield (
+                "SC %s loop %d goals x %d targets" % (flavour, n_goals, n_targets),
+                "reference",
+                lambda loop=loop, xt=xt, ut=ut: loop.tick(xt, ut),
+                100 if n_goals == 100 else 1000,
+            )

@@ -13,6 +13,7 @@ and without the arm and the planar one; hybrid_goal's choice over each (the volu
 verdicts, as the node does, and checking every verdict anew). Every field of every Evaluation is compared by its
 bytes (dtype and shape too); fields the baseline lacks (added since) are not.
 """
+
 import dataclasses
 import inspect
 import os
@@ -23,16 +24,17 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_volumetric as bv  # noqa: E402
+
 from hybrid_sa.control.arm_model import ArmModel  # noqa: E402
 from hybrid_sa.control.avoidance import SafeVelocitySampler  # noqa: E402
 from hybrid_sa.control.costmap import Costmap2D  # noqa: E402
 from hybrid_sa.control.goal_aware import GoalAwareAvoidance  # noqa: E402
+from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler  # noqa: E402
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud  # noqa: E402
 from hybrid_sa.protocol.params import node_defaults  # noqa: E402
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL  # noqa: E402
 from hybrid_sa.sim.robot import cmeel_share, dls_joint_velocity, robot_urdf  # noqa: E402
 from hybrid_sa.sim.simulation import Simulation  # noqa: E402
-from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, GoalColumn, VolumetricSampler  # noqa: E402
 
 CA, VOL = bv.CA, bv.VOL
 WORLDS = ("forearm_post", "sim1_central")
@@ -60,8 +62,16 @@ def world_inputs(world, n, rng):
         _, _, points = sim.render()
         cam = sim.camera
         tree = OccupancyMap(bv.OCTOMAP["resolution"])
-        tree.insert(filter_cloud(points.reshape(-1, 3), cam.link_rotation @ LINK_TO_OPTICAL, cam.position,
-                                 bv.OCTOMAP["pointcloud_min_z"], bv.OCTOMAP["pointcloud_max_z"]), cam.position)
+        tree.insert(
+            filter_cloud(
+                points.reshape(-1, 3),
+                cam.link_rotation @ LINK_TO_OPTICAL,
+                cam.position,
+                bv.OCTOMAP["pointcloud_min_z"],
+                bv.OCTOMAP["pointcloud_max_z"],
+            ),
+            cam.position,
+        )
         projected = tree.project(bv.OCTOMAP["occupancy_min_z"], bv.OCTOMAP["occupancy_max_z"])
         goals, obstacle = sim.world["goals"], np.asarray(sim.world["obstacles"][0]["position"][:2], float)
         cases = [(np.array(p), bv.V_IN.copy(), {"box1": 0.9, "box0": 0.1}) for p in bv.POSES.values()]
@@ -70,13 +80,17 @@ def world_inputs(world, n, rng):
             pose, v, belief = cases.pop(0) if cases else random_case(rng, goals, obstacle)
             try:
                 sim.place(pose)
-            except ValueError:       # out of the arm's reach
+            except ValueError:  # out of the arm's reach
                 continue
             placed.append((pose, sim.robot.joint_positions()[sim.robot.arm_columns], v, belief))
     finally:
         sim.close()
-    return dict(leaves=tree.leaves(VOL["min_z"], VOL["max_z"]), goals=goals,
-                projected=(projected.grid, projected.resolution, projected.origin), cases=placed)
+    return dict(
+        leaves=tree.leaves(VOL["min_z"], VOL["max_z"]),
+        goals=goals,
+        projected=(projected.grid, projected.resolution, projected.origin),
+        cases=placed,
+    )
 
 
 def fields(evaluation):
@@ -89,10 +103,19 @@ def fields(evaluation):
 def costmaps(scene):
     """(3D cost, inflated 2D costmap with the goals' clear squares) of a scene, as bench_volumetric.py builds them."""
     goals = scene["goals"]
-    columns = [GoalColumn(np.asarray(g["position"][:2]), g["size"] + 0.06, g["position"][2] - g["size"] / 2)
-               for g in goals]
-    cm3 = Costmap3D.from_leaves(*scene["leaves"], VOL["resolution"], VOL["min_z"], VOL["max_z"], CA["inscribed_radius"],
-                                CA["inflation_radius"], CA["cost_scaling_factor"], columns)
+    columns = [
+        GoalColumn(np.asarray(g["position"][:2]), g["size"] + 0.06, g["position"][2] - g["size"] / 2) for g in goals
+    ]
+    cm3 = Costmap3D.from_leaves(
+        *scene["leaves"],
+        VOL["resolution"],
+        VOL["min_z"],
+        VOL["max_z"],
+        CA["inscribed_radius"],
+        CA["inflation_radius"],
+        CA["cost_scaling_factor"],
+        columns,
+    )
     cm2 = Costmap2D.from_occupancy(*scene["projected"])
     for g in goals:
         cm2.clear_square(np.asarray(g["position"][:2]), g["size"] + 0.06)
@@ -101,22 +124,43 @@ def costmaps(scene):
 
 def decisions(inputs):
     """Per case and escape_inscribed setting: the outputs of every decision (module docstring)."""
-    arm = ArmModel.from_urdf(open(robot_urdf("file://" + cmeel_share() + "/")).read(), VOL["arm_links"], VOL["tip_link"])
-    reuse = "evaluation" in inspect.signature(VolumetricSampler.candidate_space).parameters   # a baseline may lack it
+    arm = ArmModel.from_urdf(
+        open(robot_urdf("file://" + cmeel_share() + "/")).read(), VOL["arm_links"], VOL["tip_link"]
+    )
+    reuse = "evaluation" in inspect.signature(VolumetricSampler.candidate_space).parameters  # a baseline may lack it
 
     def law(J, twist):
         return dls_joint_velocity(J, twist, VOL["damping"], VOL["singular_threshold"])
+
     out = []
     for escape in (True, False):
-        planar = SafeVelocitySampler(escape_inscribed=escape, **{k: CA[k] for k in (
-            "v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale")})
-        sampler = VolumetricSampler(c_scale=CA["c_scale"], u_scale=CA["u_scale"], escape_inscribed=escape, **{
-            k: VOL[k] for k in ("v_min", "v_max", "samples", "t_max", "t_samples", "arm_padding", "arm_time_stride",
-                                "arm_batch")})
+        planar = SafeVelocitySampler(
+            escape_inscribed=escape,
+            **{k: CA[k] for k in ("v_min", "v_max", "samples", "t_max", "t_samples", "c_scale", "u_scale")},
+        )
+        sampler = VolumetricSampler(
+            c_scale=CA["c_scale"],
+            u_scale=CA["u_scale"],
+            escape_inscribed=escape,
+            **{
+                k: VOL[k]
+                for k in (
+                    "v_min",
+                    "v_max",
+                    "samples",
+                    "t_max",
+                    "t_samples",
+                    "arm_padding",
+                    "arm_time_stride",
+                    "arm_batch",
+                )
+            },
+        )
         for world, scene in inputs.items():
             cm3, cm2 = costmaps(scene)
-            aware = GoalAwareAvoidance(cm2, [g["id"] for g in scene["goals"]],
-                                       [g["position"][:2] for g in scene["goals"]], planar)
+            aware = GoalAwareAvoidance(
+                cm2, [g["id"] for g in scene["goals"]], [g["position"][:2] for g in scene["goals"]], planar
+            )
             for pose, q, v, belief in scene["cases"]:
                 centres, M = arm.motion(q, law)
                 motion = ArmMotion(centres, arm.sphere_radius, M)
@@ -125,12 +169,22 @@ def decisions(inputs):
                 chosen = aware.choose(thesis, belief, space)
                 blind = sampler.evaluate(cm3, pose, v)
                 flat = planar.evaluate(cm2, pose[:2], v[:2])
-                out.append(dict(world=world, escape=escape, centres=centres, M=M, thesis=fields(thesis),
-                                chosen=fields(chosen), rechosen=chosen is not thesis,
-                                fresh=fields(aware.choose(thesis, belief, sampler.candidate_space(cm3, motion))),
-                                blind=fields(blind), blind_chosen=fields(aware.choose(blind, belief,
-                                                                                      sampler.candidate_space(cm3))),
-                                flat=fields(flat), flat_chosen=fields(aware.choose(flat, belief))))
+                out.append(
+                    dict(
+                        world=world,
+                        escape=escape,
+                        centres=centres,
+                        M=M,
+                        thesis=fields(thesis),
+                        chosen=fields(chosen),
+                        rechosen=chosen is not thesis,
+                        fresh=fields(aware.choose(thesis, belief, sampler.candidate_space(cm3, motion))),
+                        blind=fields(blind),
+                        blind_chosen=fields(aware.choose(blind, belief, sampler.candidate_space(cm3))),
+                        flat=fields(flat),
+                        flat_chosen=fields(aware.choose(flat, belief)),
+                    )
+                )
     return out
 
 
@@ -155,18 +209,31 @@ def main(argv):
         records = decisions(pickle.load(f))
     with open(argv[2], "wb") as f:
         pickle.dump(records, f)
-    print("%d cases: %d re-chosen with the arm check, %d stops, %d with more than one candidate arm-checked" % (
-        len(records), sum(r["rechosen"] for r in records), sum(r["thesis"]["best"] < 0 for r in records),
-        sum(r["thesis"]["arm_checked"] > 1 for r in records)))
+    print(
+        "%d cases: %d re-chosen with the arm check, %d stops, %d with more than one candidate arm-checked"
+        % (
+            len(records),
+            sum(r["rechosen"] for r in records),
+            sum(r["thesis"]["best"] < 0 for r in records),
+            sum(r["thesis"]["arm_checked"] > 1 for r in records),
+        )
+    )
     if argv[0] != "check":
         return 0
     with open(argv[3], "rb") as f:
         baseline = pickle.load(f)
     differ = [(i, k) for i, (r, b) in enumerate(zip(records, baseline)) for k in b if not equal(r[k], b[k])]
     differ += [(i, "fresh != chosen") for i, r in enumerate(records) if not equal(r["fresh"], r["chosen"])]
-    print("%d cases (%d evaluations, %d choices) against %s: %s" % (
-        len(records), 3 * len(records), 4 * len(records), argv[3],
-        "bitwise equal" if not differ and len(records) == len(baseline) else "DIFFER: %s" % differ[:20]))
+    print(
+        "%d cases (%d evaluations, %d choices) against %s: %s"
+        % (
+            len(records),
+            3 * len(records),
+            4 * len(records),
+            argv[3],
+            "bitwise equal" if not differ and len(records) == len(baseline) else "DIFFER: %s" % differ[:20],
+        )
+    )
     return 1 if differ or len(records) != len(baseline) else 0
 
 

@@ -8,6 +8,7 @@ a function giving that text once every benchmark has run (a ratio to rows measur
 repeats 0: fn() is called once and measures itself, returning its samples in seconds (e.g. the
 latencies of many ticks of a running graph); the row's statistics are over those samples.
 """
+
 import glob
 import importlib.util
 import json
@@ -63,13 +64,23 @@ def main(only=()):
     print("\n" + table)
     if not only:
         from hybrid_sa.campaigns.publish import write_docs
+
         path = os.path.join(ROOT, "docs", "results", "benchmarks", "bench.json")
         os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, "w") as f:
-            json.dump({"machine": platform.machine(), "python": platform.python_version(), "cpus": os.cpu_count(),
-                       "date": time.strftime("%Y-%m-%d"), "rows": rows}, f, indent=1)
+            json.dump(
+                {
+                    "machine": platform.machine(),
+                    "python": platform.python_version(),
+                    "cpus": os.cpu_count(),
+                    "date": time.strftime("%Y-%m-%d"),
+                    "rows": rows,
+                },
+                f,
+                indent=1,
+            )
             f.write("\n")
-        write_docs(ROOT, ("docs/benchmarks.md",))   # its block's only source is bench.json
+        write_docs(ROOT, ("docs/benchmarks.md",))  # its block's only source is bench.json
 
 
 if __name__ == "__main__":

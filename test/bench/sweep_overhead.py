@@ -9,6 +9,7 @@ wall time (with Ray's start and the analysis), and the load average before each 
 must be equal.
 Usage (ROS environment, as make sets it): nice -n 10 python3 test/bench/sweep_overhead.py [repeats]
 """
+
 import csv
 import os
 import re
@@ -20,13 +21,18 @@ import time
 from hybrid_sa.campaigns.engines import LOOPBACK_ENV
 
 SPEC = "sweep_bench"
-STORE = 80 * 1024 ** 2
+STORE = 80 * 1024**2
 
 
 def run(out, *args):
     start = time.monotonic()
-    res = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", "sweep", SPEC, "--out", out, "--no-progress",
-                          "--fresh"] + list(args), capture_output=True, text=True, timeout=1800)
+    res = subprocess.run(
+        ["rosrun", "hybrid_sa", "run_experiments", "sweep", SPEC, "--out", out, "--no-progress", "--fresh"]
+        + list(args),
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
     total = time.monotonic() - start
     if res.returncode != 0:
         sys.exit("sweep %s failed:\n%s%s" % (" ".join(args), res.stdout, res.stderr))
@@ -39,12 +45,23 @@ def run(out, *args):
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 1
     os.environ[LOOPBACK_ENV] = "0"
-    configs = [(pool, engine, workers, (["--pool", "local"] if pool == "local pool" else []) + [
-        "--engine", engine, "--jobs", str(workers)]) for engine in ("graph", "inproc") for workers in (1, 2)
-        for pool in ("local pool", "Ray, embedded")]
+    configs = [
+        (
+            pool,
+            engine,
+            workers,
+            (["--pool", "local"] if pool == "local pool" else []) + ["--engine", engine, "--jobs", str(workers)],
+        )
+        for engine in ("graph", "inproc")
+        for workers in (1, 2)
+        for pool in ("local pool", "Ray, embedded")
+    ]
     configs += [("Ray, 2-node loopback cluster", engine, 2, None) for engine in ("graph", "inproc")]
-    lines = ["| pool | engine | workers | trials | load avg (1 min) before | run loop wall [s] | per trial [s] | "
-             "whole command [s] |", "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| pool | engine | workers | trials | load avg (1 min) before | run loop wall [s] | per trial [s] | "
+        "whole command [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     reference = None
     with tempfile.TemporaryDirectory() as out:
         for _ in range(repeats):
@@ -53,8 +70,11 @@ def main():
                 if args is None:
                     import ray
                     from ray.cluster_utils import Cluster
-                    cluster = Cluster(initialize_head=True, head_node_args={
-                        "num_cpus": 1, "object_store_memory": STORE, "include_dashboard": False})
+
+                    cluster = Cluster(
+                        initialize_head=True,
+                        head_node_args={"num_cpus": 1, "object_store_memory": STORE, "include_dashboard": False},
+                    )
                     try:
                         cluster.add_node(num_cpus=1, object_store_memory=STORE)
                         trials, loop, total, rows = run(out, "--address", cluster.address, "--engine", engine)
@@ -67,8 +87,10 @@ def main():
                     reference = rows
                 elif rows != reference:
                     sys.exit("%s, %s, %d workers: rows differ from the first run's" % (name, engine, workers))
-                lines.append("| %s | %s | %d | %d | %.1f | %.1f | %.2f | %.1f |" % (
-                    name, engine, workers, trials, load, loop, loop / trials, total))
+                lines.append(
+                    "| %s | %s | %d | %d | %.1f | %.1f | %.2f | %.1f |"
+                    % (name, engine, workers, trials, load, loop, loop / trials, total)
+                )
                 print(lines[-1], flush=True)
     print("\n".join(lines))
 

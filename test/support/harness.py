@@ -18,6 +18,7 @@ What every test node did its own way, once:
   processes (command lines of running processes), nodes_up (roslaunch-started nodes past their start),
   scratch_dir (this run's scratch directory).
 """
+
 import json
 import os
 import subprocess
@@ -29,8 +30,8 @@ import rosgraph
 import rospy
 from rosgraph_msgs.msg import Log
 
-POLL = 0.05       # s wall: a wait re-checks its predicate at least this often (inputs nothing notifies)
-TIMEOUT = 30.0    # s wall: the default failure bound of a wait
+POLL = 0.05  # s wall: a wait re-checks its predicate at least this often (inputs nothing notifies)
+TIMEOUT = 30.0  # s wall: the default failure bound of a wait
 LEVELS = {Log.DEBUG: "DEBUG", Log.INFO: "INFO", Log.WARN: "WARN", Log.ERROR: "ERROR", Log.FATAL: "FATAL"}
 
 
@@ -38,8 +39,9 @@ def _text(what):
     return what() if callable(what) else what
 
 
-def wait_until(predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=POLL, repeat=None, every=0.25,
-               quiet=False):
+def wait_until(
+    predicate, timeout=TIMEOUT, what="a condition", cond=None, poll=POLL, repeat=None, every=0.25, quiet=False
+):
     """Waits until predicate() is truthy and returns its value; AssertionError "timed out after <timeout> s
     waiting for <what>" when timeout s of wall time pass first (what: a text, or a callable giving one when
     the wait fails, e.g. with what was seen instead).
@@ -91,8 +93,9 @@ def apart(seconds=0.1):
 
 def wait_sim_time(t, timeout=TIMEOUT, what=None):
     """Waits until sim time (rospy.get_time()) reaches t; fails after timeout s of wall time."""
-    wait_until(lambda: rospy.get_time() >= t, timeout,
-               what or (lambda: "sim time %.3f (it is %.3f)" % (t, rospy.get_time())))
+    wait_until(
+        lambda: rospy.get_time() >= t, timeout, what or (lambda: "sim time %.3f (it is %.3f)" % (t, rospy.get_time()))
+    )
 
 
 class Events(threading.Condition):
@@ -104,10 +107,12 @@ class Events(threading.Condition):
 
     def notifying(self, callback):
         """callback(*args) run holding the condition, then notify_all: a subscriber callback."""
+
         def wrapped(*args):
             with self:
                 callback(*args)
                 self.notify_all()
+
         return wrapped
 
     def recorder(self, store, convert=None):
@@ -126,10 +131,17 @@ def wait_connected(endpoints, timeout=60.0, what=None):
     pairs = [e if isinstance(e, tuple) else (e, 1) for e in endpoints]
 
     def missing():
-        return ["%s %d of %d" % (e.resolved_name, e.get_num_connections(), n)
-                for e, n in pairs if e.get_num_connections() < n]
-    wait_until(lambda: not missing(), timeout,
-               lambda: "%sconnections (still missing: %s)" % (what + ": " if what else "", ", ".join(missing())))
+        return [
+            "%s %d of %d" % (e.resolved_name, e.get_num_connections(), n)
+            for e, n in pairs
+            if e.get_num_connections() < n
+        ]
+
+    wait_until(
+        lambda: not missing(),
+        timeout,
+        lambda: "%sconnections (still missing: %s)" % (what + ": " if what else "", ", ".join(missing())),
+    )
 
 
 class Rosout:
@@ -156,26 +168,51 @@ class Rosout:
     def matching(self, text=None, node=None, level=None, min_level=None, match=None, since=0):
         with self.events:
             lines = self.lines[since:]
-        return [m for m in lines if (text is None or text in m.msg) and (node is None or m.name == node)
-                and (level is None or m.level == level) and (min_level is None or m.level >= min_level)
-                and (match is None or match(m))]
+        return [
+            m
+            for m in lines
+            if (text is None or text in m.msg)
+            and (node is None or m.name == node)
+            and (level is None or m.level == level)
+            and (min_level is None or m.level >= min_level)
+            and (match is None or match(m))
+        ]
 
     def find(self, *args, **kw):
         """The first matching line, or None."""
         found = self.matching(*args, **kw)
         return found[0] if found else None
 
-    def wait(self, text=None, node=None, level=None, min_level=None, match=None, since=0, timeout=TIMEOUT,
-             repeat=None, every=0.25, quiet=False):
+    def wait(
+        self,
+        text=None,
+        node=None,
+        level=None,
+        min_level=None,
+        match=None,
+        since=0,
+        timeout=TIMEOUT,
+        repeat=None,
+        every=0.25,
+        quiet=False,
+    ):
         """The first matching line, once it came; AssertionError naming it (and the last lines seen) if it
         does not within timeout s wall (quiet: None). repeat, every: as wait_until's."""
+
         def wanted():
             parts = ["a /rosout line"]
             if node is not None:
                 parts.append("from %s" % node)
             if level is not None or min_level is not None:
-                parts.append("of level %s%s" % ("" if level is not None else ">= ", LEVELS.get(
-                    level if level is not None else min_level, level if level is not None else min_level)))
+                parts.append(
+                    "of level %s%s"
+                    % (
+                        "" if level is not None else ">= ",
+                        LEVELS.get(
+                            level if level is not None else min_level, level if level is not None else min_level
+                        ),
+                    )
+                )
             if text is not None:
                 parts.append("containing %r" % text)
             if match is not None:
@@ -183,14 +220,24 @@ class Rosout:
             with self.events:
                 seen = [(m.name, LEVELS.get(m.level, m.level), m.msg[:80]) for m in self.lines[since:]][-12:]
             return "%s; the last lines: %s" % (" ".join(parts), seen)
-        return self.events.wait_until(lambda: self.find(text, node, level, min_level, match, since), timeout,
-                                      wanted, repeat=repeat, every=every, quiet=quiet)
+
+        return self.events.wait_until(
+            lambda: self.find(text, node, level, min_level, match, since),
+            timeout,
+            wanted,
+            repeat=repeat,
+            every=every,
+            quiet=quiet,
+        )
 
     def wait_connected(self, nodes, timeout=60.0):
         """Waits until /rosout is received from each of nodes (caller ids): their lines from then on are seen."""
         nodes = set(nodes)
-        wait_until(lambda: nodes <= connected_peers(self.sub), timeout,
-                   lambda: "/rosout from %s" % sorted(nodes - connected_peers(self.sub)))
+        wait_until(
+            lambda: nodes <= connected_peers(self.sub),
+            timeout,
+            lambda: "/rosout from %s" % sorted(nodes - connected_peers(self.sub)),
+        )
 
 
 def node_pid(name):
@@ -207,7 +254,7 @@ def node_alive(name):
     try:
         node_pid(name)
         return True
-    except Exception:   # not registered yet, or still the dead one's URI (connection refused)
+    except Exception:  # not registered yet, or still the dead one's URI (connection refused)
         return False
 
 

@@ -1,6 +1,7 @@
 """The nodes' status codes as the rostests read them (hybrid_sa/NodeStatus on each node's ~status, latched, one
 message per change; docs/architecture.md "Status codes"): a test asserts the code a node published for a
 tick or a message, not the wording of its log line. Waits are harness waits: generous failure bounds."""
+
 import threading
 
 import harness
@@ -14,8 +15,8 @@ class StatusRecorder:
 
     def __init__(self, topics):
         self.cond = threading.Condition()
-        self.seen = []        # (topic, NodeStatus), since clear()
-        self.latest = {}      # topic -> the latest NodeStatus
+        self.seen = []  # (topic, NodeStatus), since clear()
+        self.latest = {}  # topic -> the latest NodeStatus
         self.subs = [rospy.Subscriber(t, NodeStatus, self.on_status, callback_args=t, queue_size=200) for t in topics]
 
     def on_status(self, msg, topic):
@@ -38,23 +39,33 @@ class StatusRecorder:
         if current and topic in self.latest:
             candidates.append(self.latest[topic])
         for m in candidates:
-            if m.code == int(code) and (stamp is None or m.header.stamp == stamp) \
-                    and (detail is None or detail in m.detail):
+            if (
+                m.code == int(code)
+                and (stamp is None or m.header.stamp == stamp)
+                and (detail is None or detail in m.detail)
+            ):
                 return m
         return None
 
     def wait_for(self, topic, code, timeout=harness.TIMEOUT, stamp=None, detail=None, current=False):
         """The status of matching(), waited for up to timeout; AssertionError naming what came instead."""
         with self.cond:
-            self.cond.wait_for(lambda: self.matching(topic, code, stamp, detail, current) is not None,
-                               timeout=timeout)
+            self.cond.wait_for(lambda: self.matching(topic, code, stamp, detail, current) is not None, timeout=timeout)
             found = self.matching(topic, code, stamp, detail, current)
             if found is None:
                 got = [(m.name, m.header.stamp.to_sec(), m.detail[:70]) for t, m in self.seen if t == topic]
-                raise AssertionError("no %s %s%s%s within %.0f s; got %s (latest %s)" % (
-                    topic, code.name, "" if stamp is None else " stamped %.4f" % stamp.to_sec(),
-                    "" if detail is None else " naming %r" % detail, timeout, got,
-                    self.latest[topic].name if topic in self.latest else "none"))
+                raise AssertionError(
+                    "no %s %s%s%s within %.0f s; got %s (latest %s)"
+                    % (
+                        topic,
+                        code.name,
+                        "" if stamp is None else " stamped %.4f" % stamp.to_sec(),
+                        "" if detail is None else " naming %r" % detail,
+                        timeout,
+                        got,
+                        self.latest[topic].name if topic in self.latest else "none",
+                    )
+                )
             return found
 
     def names(self, topic):

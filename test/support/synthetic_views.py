@@ -4,6 +4,7 @@ For tests and benchmarks of the perception that must run without the simulator (
 unit tests get test/support/ on sys.path from conftest.py, rostests and benchmarks add it themselves). The camera model
 (frames, K, back-projection) is hybrid_sa.perception.pinhole's.
 """
+
 import numpy as np
 
 
@@ -58,7 +59,7 @@ def render_tags(K, width, height, position, rotation, tags, background=170, supe
     rays = pixel_rays(K, width, height, rotation, supersample)
     grey = np.full(rays.shape[:-1], float(background))
     with np.errstate(divide="ignore", invalid="ignore"):
-        depth = np.where(rays[..., 2] < 0, -origin[2] / rays[..., 2], np.inf)     # the table z = 0
+        depth = np.where(rays[..., 2] < 0, -origin[2] / rays[..., 2], np.inf)  # the table z = 0
         for bitmap, centre, axes, side in tags:
             axes = np.asarray(axes, float)
             normal = axes[:, 2]
@@ -73,4 +74,4 @@ def render_tags(K, width, height, position, rotation, tags, background=170, supe
             depth = np.where(inside, t, depth)
     s = supersample
     image = grey.reshape(height, s, width, s).mean(axis=(1, 3))
-    return np.rint(image).astype(np.uint8), depth[s // 2::s, s // 2::s].astype(np.float32)
+    return np.rint(image).astype(np.uint8), depth[s // 2 :: s, s // 2 :: s].astype(np.float32)

@@ -1,5 +1,6 @@
 """Hand-made variants of sim3 that cannot give a valid trial (issue 30), as a new user writes them:
 each with the field its refusal must name. Used by test_world_check.py and tools/reliability.py."""
+
 import copy
 import os
 
@@ -10,7 +11,7 @@ from hybrid_sa.protocol.world import world_path
 
 
 def _goal_far(w):
-    w["goals"][0]["position"] = [2.95, 0.25, 0.035]          # 2 m beyond the workspace
+    w["goals"][0]["position"] = [2.95, 0.25, 0.035]  # 2 m beyond the workspace
 
 
 def _on_goal(w):
@@ -18,16 +19,19 @@ def _on_goal(w):
 
 
 def _at_start(w):
-    w["obstacles"].append({"name": "ring", "shape": "cylinder", "position": [0.40, 0.0, 0.10], "radius": 0.10,
-                           "height": 0.20})
+    w["obstacles"].append(
+        {"name": "ring", "shape": "cylinder", "position": [0.40, 0.0, 0.10], "radius": 0.10, "height": 0.20}
+    )
 
 
 def _camera_down(w):
-    w["camera"].update(position=[0.70, 0.0, 1.50], target=[0.70, 0.0, 0.0])   # straight down: no roll
+    w["camera"].update(position=[0.70, 0.0, 1.50], target=[0.70, 0.0, 0.0])  # straight down: no roll
 
 
 def _hidden(w):
-    w["obstacles"].append({"name": "screen", "shape": "box", "position": [1.12, 0.20, 0.25], "size": [0.04, 0.30, 0.50]})
+    w["obstacles"].append(
+        {"name": "screen", "shape": "box", "position": [1.12, 0.20, 0.25], "size": [0.04, 0.30, 0.50]}
+    )
 
 
 def _nan(w):

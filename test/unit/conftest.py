@@ -1,4 +1,5 @@
 """pytest configuration of the unit suite; test/support/ (test-only helpers) on sys.path."""
+
 import os
 import sys
 

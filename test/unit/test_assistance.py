@@ -1,12 +1,13 @@
 """Assistance (thesis 2.2): −∇Q per target, best target, probability mix, gains, profiles, eq. 2.24."""
+
 import numpy as np
 import pytest
 
 from hybrid_sa.control.assistance import AssistancePolicy, SharedControl, select_profile, threshold_reached
-from hybrid_sa.protocol.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
+from hybrid_sa.control.prediction import GoalPredictor, HuberCost, target_geometry
 from hybrid_sa.protocol.param_schema import Params
 from hybrid_sa.protocol.params import node_defaults
-from hybrid_sa.control.prediction import GoalPredictor, HuberCost, target_geometry
+from hybrid_sa.protocol.validation import CLAMP_MARGIN, clamp_speed, velocity_problem
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
 BOX0 = np.array([0.95, 0.25, 0.09])
@@ -68,8 +69,9 @@ def test_mix_is_the_probability_weighted_mean_of_the_goals():
     both = AssistancePolicy([[BOX0], [BOX1]], COST)
     only0, only1 = AssistancePolicy([[BOX0]], COST), AssistancePolicy([[BOX1]], COST)
     u = np.array([0.05, 0.01, 0.0])
-    np.testing.assert_allclose(both.action(X0, u, [0.3, 0.7]),
-                               0.3 * only0.action(X0, u, [1.0]) + 0.7 * only1.action(X0, u, [1.0]))
+    np.testing.assert_allclose(
+        both.action(X0, u, [0.3, 0.7]), 0.3 * only0.action(X0, u, [1.0]) + 0.7 * only1.action(X0, u, [1.0])
+    )
 
 
 def test_best_target_of_a_goal_is_the_nearest_at_the_next_position():
@@ -121,8 +123,8 @@ def test_threshold_eq_2_24():
 def test_clamp_speed():
     clamped = clamp_speed(np.array([3.0, 4.0, 0.0]), 0.5)
     np.testing.assert_allclose(clamped, np.array([0.3, 0.4, 0.0]) * (1 - CLAMP_MARGIN))
-    assert velocity_problem(clamped, 0.5) is None                       # below the check it serves
-    for v in np.random.default_rng(3).normal(size=(1000, 3)):          # never at the edge (issue 13: 1.8 %)
+    assert velocity_problem(clamped, 0.5) is None  # below the check it serves
+    for v in np.random.default_rng(3).normal(size=(1000, 3)):  # never at the edge (issue 13: 1.8 %)
         assert velocity_problem(clamp_speed(v, 0.5), 0.5) is None
     v = np.array([0.1, 0.0, 0.0])
     np.testing.assert_array_equal(clamp_speed(v, 0.5), v)
@@ -178,7 +180,7 @@ def test_not_attracted_gives_zero_without_a_command():
 def test_shared_control_clamps_to_max_speed():
     sc = shared("not_attracted", max_speed=0.12)
     v = sc.step(BOX1 + (-0.09, 0, 0), np.array([0.1, 0.0, 0.0]))  # within δ: m_close = 8
-    assert np.linalg.norm(v) == pytest.approx(0.12 * (1 - CLAMP_MARGIN))   # just below the limit
+    assert np.linalg.norm(v) == pytest.approx(0.12 * (1 - CLAMP_MARGIN))  # just below the limit
 
 
 def test_pick_once_per_trial_by_threshold_or_request():

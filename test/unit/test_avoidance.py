@@ -1,6 +1,8 @@
 """SafeVelocitySampler (eq. 2.25-2.28): sampling, safety of the chosen trajectory, rescaling, stop."""
+
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hybrid_sa.control.avoidance import SafeVelocitySampler
 from hybrid_sa.control.costmap import Costmap2D
@@ -31,7 +33,7 @@ def test_samples_follow_eq_2_25_with_offset_and_times_eq_2_27():
     np.testing.assert_allclose(np.unique(s.grid[:, 0]), [-0.2, -0.1, 0.0, 0.1, 0.2], atol=1e-12)
     np.testing.assert_allclose(np.unique(s.grid[:, 1]), [-0.1, 0.1, 0.3], atol=1e-12)
     assert len(s.grid) == 15
-    np.testing.assert_allclose(s.times, [0.0, 0.25, 0.5, 0.75])   # j·t_step, t_step = t_max / t_samples
+    np.testing.assert_allclose(s.times, [0.0, 0.25, 0.5, 0.75])  # j·t_step, t_step = t_max / t_samples
 
 
 def test_free_space_returns_the_input():
@@ -55,7 +57,7 @@ def test_command_straight_at_the_obstacle_is_turned_aside_with_the_same_norm():
 def test_closed_loop_goes_around_and_never_into_the_inscribed_zone():
     cm, s = sim1_map(), configured_sampler()
     x, v_in = np.array([0.45, 0.0]), np.array([0.1, 0.0])
-    for _ in range(480):   # 8 s at 60 Hz
+    for _ in range(480):  # 8 s at 60 Hz
         x = x + s.safe_velocity(cm, x, v_in) / 60.0
         assert np.linalg.norm(x - (0.72, 0.0)) - 0.06 > 0.06, "gripper (radius 0.055) near the obstacle"
     assert x[0] > 1.0, "got past the obstacle"
@@ -71,7 +73,7 @@ def test_nothing_survivable_gives_zero():
     ring = np.abs(np.linalg.norm(cm.cell_centers() - (0.5, 0.5), axis=-1) - 0.05) < 0.01
     cm.costs[ring] = 254
     s = configured_sampler()
-    np.testing.assert_array_equal(s.safe_velocity(cm, (0.5, 0.5), (0.1, 0.0)), [0.0, 0.0])   # walled in
+    np.testing.assert_array_equal(s.safe_velocity(cm, (0.5, 0.5), (0.1, 0.0)), [0.0, 0.0])  # walled in
     np.testing.assert_array_equal(s.safe_velocity(cm, (0.55, 0.5), (0.1, 0.0)), [0.0, 0.0])  # on lethal
     np.testing.assert_array_equal(s.safe_velocity(cm, (-0.5, 0.5), (0.1, 0.0)), [0.0, 0.0])  # off the map
     unknown = Costmap2D(np.full((100, 100), 255, np.uint8), 0.01, (0.0, 0.0))
@@ -105,7 +107,7 @@ def test_a_slow_sample_is_not_sped_up_into_an_obstacle():
 
 def test_escape_from_an_inscribed_cell():
     cm = sim1_map()
-    x = (0.72 - 0.06 - 0.03, 0.0)   # 3 cm from the obstacle: inside the 7 cm inscribed zone
+    x = (0.72 - 0.06 - 0.03, 0.0)  # 3 cm from the obstacle: inside the 7 cm inscribed zone
     assert cm.cost_at([x])[0] == 253
     np.testing.assert_array_equal(configured_sampler(escape_inscribed=False).safe_velocity(cm, x, (0.1, 0.0)), [0, 0])
     evaluation = configured_sampler(escape_inscribed=True).evaluate(cm, x, (0.1, 0.0))
@@ -121,7 +123,7 @@ def scenes(draw):
     """A random map (1-2 cm cells, lethal discs and boxes, unknown patches, inflated), position and v_in."""
     resolution = draw(st.sampled_from([0.01, 0.015, 0.02]))
     rows, cols = draw(st.integers(10, 100)), draw(st.integers(10, 100))
-    rng = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     cm = Costmap2D(np.zeros((rows, cols), np.uint8), resolution, rng.uniform(-1, 1, 2))
     centers = cm.cell_centers()
     for _ in range(draw(st.integers(0, 8))):
@@ -151,11 +153,11 @@ def test_property_the_chosen_trajectory_never_touches_a_cell_of_cost_253_or_more
         np.testing.assert_array_equal(v, [0.0, 0.0])
         return
     np.testing.assert_allclose(np.linalg.norm(v), np.linalg.norm(v_in), rtol=1e-9)
-    executed = position + s.times[:, None] * v   # what the robot does with the command
+    executed = position + s.times[:, None] * v  # what the robot does with the command
     np.testing.assert_allclose(executed, evaluation.executed[evaluation.best], atol=1e-12)
     for trajectory in (executed, evaluation.points[evaluation.best]):
         costs = cm.cost_at(trajectory)
         if start < 253:
             assert costs.max() < 253
-        else:   # only an escape from an inscribed cell: never lethal/unknown/off-map, out by the end
+        else:  # only an escape from an inscribed cell: never lethal/unknown/off-map, out by the end
             assert escape and start == 253 and costs.max() == 253 and costs[-1] < 253

@@ -1,11 +1,19 @@
 """The campaign base (hybrid_sa.campaigns.campaign): the results folder's provenance check, --fresh, rows, exit codes."""
+
 import json
 import os
 
 import pytest
 
-from hybrid_sa.campaigns.campaign import (INTERRUPTED, REFUSED, ProvenanceError, ResultsFolder, interrupted, refused,
-                                          write_rows)
+from hybrid_sa.campaigns.campaign import (
+    INTERRUPTED,
+    REFUSED,
+    ProvenanceError,
+    ResultsFolder,
+    interrupted,
+    refused,
+    write_rows,
+)
 from hybrid_sa.protocol import provenance as prov
 
 

@@ -31,6 +31,7 @@ The static layer has no tests of its own upstream (costmap_2d/test/static_tests.
 as a whole); obstacle_tests.cpp draws the TenByTen master map, which `test_ten_by_ten_...` checks, and
 the last tests compare our static layer with StaticLayer::interpretValue value by value.
 """
+
 import math
 
 import numpy as np
@@ -40,21 +41,24 @@ from scipy.ndimage import distance_transform_edt
 from hybrid_sa.control.costmap import FREE_SPACE, INSCRIBED, LETHAL, NO_INFORMATION, Costmap2D, interpret_occupancy
 from hybrid_sa.protocol.params import load_defaults
 
-COST_SCALING_FACTOR = 1.0   # inflation_tests.launch: <param name="inflation/cost_scaling_factor" value="1" />
+COST_SCALING_FACTOR = 1.0  # inflation_tests.launch: <param name="inflation/cost_scaling_factor" value="1" />
 
 # costmap_2d/test/TenByTen.pgm, 10 x 10 grey pixels, top image row first.
-TEN_BY_TEN_PGM = np.array([
-    [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
-    [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
-    [255, 255, 255, 255, 255, 255, 255, 26, 26, 26],
-    [255, 255, 255, 255, 51, 255, 255, 26, 26, 26],
-    [255, 255, 255, 255, 51, 255, 255, 26, 26, 26],
-    [179, 179, 255, 255, 255, 255, 255, 255, 255, 255],
-    [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
-    [255, 255, 255, 26, 26, 26, 255, 255, 255, 255],
-    [255, 255, 255, 255, 255, 255, 255, 0, 0, 0],
-    [255, 255, 255, 255, 255, 255, 255, 0, 0, 0],
-], dtype=np.uint8)
+TEN_BY_TEN_PGM = np.array(
+    [
+        [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
+        [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
+        [255, 255, 255, 255, 255, 255, 255, 26, 26, 26],
+        [255, 255, 255, 255, 51, 255, 255, 26, 26, 26],
+        [255, 255, 255, 255, 51, 255, 255, 26, 26, 26],
+        [179, 179, 255, 255, 255, 255, 255, 255, 255, 255],
+        [255, 255, 255, 255, 255, 255, 255, 255, 255, 255],
+        [255, 255, 255, 26, 26, 26, 255, 255, 255, 255],
+        [255, 255, 255, 255, 255, 255, 255, 0, 0, 0],
+        [255, 255, 255, 255, 255, 255, 255, 0, 0, 0],
+    ],
+    dtype=np.uint8,
+)
 
 
 def map_server_trinary(pixels, occupied_thresh=0.65, free_thresh=0.196):
@@ -74,7 +78,7 @@ def layered_costmap(observations, static=None, size=(10, 10)):
         costs = Costmap2D.from_occupancy(map_server_trinary(static), 1.0, (0.0, 0.0)).costs
     costs[costs == NO_INFORMATION] = FREE_SPACE
     for x, y in observations:
-        costs[int(math.floor(y)), int(math.floor(x))] = LETHAL   # worldToMap at 1 m from (0, 0)
+        costs[int(math.floor(y)), int(math.floor(x))] = LETHAL  # worldToMap at 1 m from (0, 0)
     return Costmap2D(costs, 1.0, (0.0, 0.0))
 
 
@@ -117,11 +121,11 @@ def costmap2d_wavefront(costmap, inscribed_radius, inflation_radius, cost_scalin
     """Test-only: costmap_2d's InflationLayer::updateCosts over the whole map (inflate_unknown false).
     Returns (costs, source distance per cell in cells, inf where the wavefront never came)."""
     res, shape = costmap.resolution, costmap.shape
-    radius = max(0, math.ceil(inflation_radius / res))   # Costmap2D::cellDistance as written
-    costs = costmap.costs.tolist()   # plain lists: this loop runs cell by cell
-    reached = {}                     # (x, y) -> distance to its source; seen_ is "in reached"
+    radius = max(0, math.ceil(inflation_radius / res))  # Costmap2D::cellDistance as written
+    costs = costmap.costs.tolist()  # plain lists: this loop runs cell by cell
+    reached = {}  # (x, y) -> distance to its source; seen_ is "in reached"
     lethal = [(x, y, x, y) for y, row in enumerate(costs) for x, c in enumerate(row) if c == LETHAL]
-    bins = {0.0: lethal if radius > 0 else []}   # row-major, as its loop over j, i
+    bins = {0.0: lethal if radius > 0 else []}  # row-major, as its loop over j, i
     for _, (x, y, sx, sy) in binned(bins):
         if (x, y) in reached:
             continue
@@ -129,7 +133,7 @@ def costmap2d_wavefront(costmap, inscribed_radius, inflation_radius, cost_scalin
         cost = compute_cost(reached[x, y], inscribed_radius, cost_scaling_factor, res)
         old = costs[y][x]
         costs[y][x] = cost if old == NO_INFORMATION and cost >= INSCRIBED else max(old, cost)
-        for nx, ny in neighbours(x, y, shape):   # enqueue
+        for nx, ny in neighbours(x, y, shape):  # enqueue
             distance = cell_hypot(nx - sx, ny - sy)
             if (nx, ny) not in reached and distance <= radius:
                 bins.setdefault(distance, []).append((nx, ny, sx, sy))
@@ -152,8 +156,9 @@ INFLATERS = pytest.mark.parametrize("inflate", [ours, theirs], ids=["Costmap2D",
 
 def inflated(inflate, length, width, inflation_radius, observations, static=None, size=(10, 10)):
     """setRadii(layers, length, width, inflation_radius), the layers, updateMap: the master's costs."""
-    return inflate(layered_costmap(observations, static, size), min(length, width), inflation_radius,
-                   COST_SCALING_FACTOR)
+    return inflate(
+        layered_costmap(observations, static, size), min(length, width), inflation_radius, COST_SCALING_FACTOR
+    )
 
 
 def count(costs, value):
@@ -175,7 +180,7 @@ def validate_point_inflation(costs, mx, my, inflation_radius, inscribed_radius):
         if dist > inflation_radius:
             continue
         if dist == key:
-            dist += 0.001   # as the C++: a cell's neighbours go to the next bin
+            dist += 0.001  # as the C++: a cell's neighbours go to the next bin
         bins.setdefault(dist, []).extend(neighbours(x, y, costs.shape))
 
 
@@ -203,12 +208,12 @@ def test_cost_function_correctness(inflate):
     """inflation_tests.cpp, TEST(costmap, testCostFunctionCorrectness): 100 x 100, inscribed 5, inflation 10.5."""
     costs = inflated(inflate, 5.0, 6.25, 10.5, [(50, 50)], size=(100, 100))
     for i in range(0, math.ceil(5.0) + 1):
-        for _ in range(2):   # the C++ asserts each cell twice
-            assert costs[50, 50 + i] >= INSCRIBED   # to the right
-            assert costs[50, 50 - i] >= INSCRIBED   # to the left
-            assert costs[50 + i, 50] >= INSCRIBED   # down
-            assert costs[50 - i, 50] >= INSCRIBED   # up
-    for i in range(math.ceil(5.0) + 1, math.ceil(10.5) + 1):   # the normalised cost attenuates
+        for _ in range(2):  # the C++ asserts each cell twice
+            assert costs[50, 50 + i] >= INSCRIBED  # to the right
+            assert costs[50, 50 - i] >= INSCRIBED  # to the left
+            assert costs[50 + i, 50] >= INSCRIBED  # down
+            assert costs[50 - i, 50] >= INSCRIBED  # up
+    for i in range(math.ceil(5.0) + 1, math.ceil(10.5) + 1):  # the normalised cost attenuates
         assert costs[50, 50 + i] == compute_cost(i / 1.0, 5.0)
 
 
@@ -233,7 +238,7 @@ def test_inflation(inflate):
     costs = update()
     assert count(costs, LETHAL) == 20
     assert count(costs, INSCRIBED) == 28
-    costs = update((0, 0))   # z 0.4
+    costs = update((0, 0))  # z 0.4
     assert count(costs, LETHAL) + count(costs, INSCRIBED) == 51
     costs = update((2, 0))
     assert count(costs, LETHAL) + count(costs, INSCRIBED) == 54
@@ -241,7 +246,7 @@ def test_inflation(inflate):
     assert costs[9, 1] == LETHAL
     assert costs[9, 0] == INSCRIBED
     assert costs[9, 2] == INSCRIBED
-    costs = update((0, 9))   # over-writes its inflated status
+    costs = update((0, 9))  # over-writes its inflated status
     assert costs[9, 0] == LETHAL
 
 
@@ -256,7 +261,7 @@ def test_inflation2(inflate):
 @INFLATERS
 def test_inflation3(inflate):
     """inflation_tests.cpp, TEST(costmap, testInflation3): empty 10 x 10, inscribed 1, inflation 3, obstacle at (5, 5)."""
-    empty = layered_costmap([]).costs   # before any updateMap
+    empty = layered_costmap([]).costs  # before any updateMap
     assert count(empty, LETHAL) == 0
     assert count(empty, INSCRIBED) == 0
     costs = inflated(inflate, 1, 1.75, 3, [(5, 5)])
@@ -280,25 +285,30 @@ def test_ten_by_ten_master_map_is_the_one_drawn_in_obstacle_tests():
         drawn[y, xs] = LETHAL
     np.testing.assert_array_equal(layered_costmap([], static=TEN_BY_TEN_PGM).costs, drawn)
     static = Costmap2D.from_occupancy(map_server_trinary(TEN_BY_TEN_PGM), 1.0, (0.0, 0.0)).costs
-    assert static[4, :2].tolist() == [NO_INFORMATION] * 2   # the 179 pixels, unknown in the static layer
+    assert static[4, :2].tolist() == [NO_INFORMATION] * 2  # the 179 pixels, unknown in the static layer
 
 
 # --- Where we differ from costmap_2d on purpose (hybrid_sa.control.costmap module docstring) ---
 
 CA = load_defaults("ca")
 # resolution, (inscribed_radius, inflation_radius, cost_scaling_factor)
-SETTINGS = pytest.mark.parametrize("resolution, params", [
-    (1.0, (2.1, 4.1, COST_SCALING_FACTOR)),   # the ported tests' (testInflationOrderCorrectness)
-    (0.01, (CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])),   # config/ca.yaml
-], ids=["inflation_tests", "config_ca"])
+SETTINGS = pytest.mark.parametrize(
+    "resolution, params",
+    [
+        (1.0, (2.1, 4.1, COST_SCALING_FACTOR)),  # the ported tests' (testInflationOrderCorrectness)
+        (0.01, (CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"])),  # config/ca.yaml
+    ],
+    ids=["inflation_tests", "config_ca"],
+)
 
 
 def random_maps(count, resolution, shape=(30, 30), seed=22):
     """Random static maps: mostly free, a few lethal, unknown and graded cells."""
     rng = np.random.default_rng(seed)
     for _ in range(count):
-        costs = rng.choice([FREE_SPACE, LETHAL, NO_INFORMATION, 40, 120], size=shape,
-                           p=[0.9, 0.04, 0.02, 0.02, 0.02]).astype(np.uint8)
+        costs = rng.choice(
+            [FREE_SPACE, LETHAL, NO_INFORMATION, 40, 120], size=shape, p=[0.9, 0.04, 0.02, 0.02, 0.02]
+        ).astype(np.uint8)
         yield Costmap2D(costs, resolution, (0.0, 0.0))
 
 
@@ -321,7 +331,7 @@ def test_nearest_lethal_cell_is_never_cheaper_than_costmap2d_wavefront(resolutio
         for costs in (mine, wave):
             assert np.all((costs[~known] == NO_INFORMATION) | (costs[~known] >= INSCRIBED))
         assert np.all(mine[~known & (wave != NO_INFORMATION)] >= INSCRIBED)
-    assert differing > 0   # the maps do hold the case
+    assert differing > 0  # the maps do hold the case
 
 
 def interpret_value(value, lethal_threshold, track_unknown_space, trinary_costmap, unknown_cost_value=-1):
@@ -355,7 +365,8 @@ def test_static_layer_equals_costmap2d_default_trinary_on_octomap_values(track_u
     strictly between 0 and the threshold differ."""
     octomap_values = np.array([-1, 0, 100], np.int8)
     assert interpret_occupancy(octomap_values, 100, track_unknown).tolist() == [
-        interpret_value(int(v), 100, track_unknown, True) for v in octomap_values]
+        interpret_value(int(v), 100, track_unknown, True) for v in octomap_values
+    ]
     trinary = np.array([interpret_value(int(v), 100, track_unknown, True) for v in ALL_INT8])
     differ = interpret_occupancy(ALL_INT8, 100, track_unknown) != trinary
     np.testing.assert_array_equal(differ, (ALL_INT8 > 0) & (ALL_INT8 < 100))

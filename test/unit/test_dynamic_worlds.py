@@ -3,21 +3,22 @@ the simulator's own PyBullet: each passes the world check; the slider is off the
 the first cloud is taken and on it within the arrival window of a gripper at 0.1-0.2 m/s, inside the workspace
 and clear of walls and cubes throughout; the appearing prism is absent before 1.0 s and present (in the
 camera's view too) after, the removed one the other way round."""
+
 import itertools
 
 import numpy as np
 import pytest
 
-from hybrid_sa.sim import world_check as wc
 from hybrid_sa.protocol.params import load_defaults, node_defaults
-from hybrid_sa.sim.simulation import ABSENT, Simulation
 from hybrid_sa.protocol.world import load_world
+from hybrid_sa.sim import world_check as wc
+from hybrid_sa.sim.simulation import ABSENT, Simulation
 
 SLIDERS = {"dyn_slide05": 0.05, "dyn_slide10": 0.10, "dyn_slide20": 0.20}
 EVENTS = {"dyn_appear": "appear", "dyn_removed": "remove"}
 # the straight path of the headers: start -> sim3's gap -> box0
 PATH = np.array([[0.40, 0.0], [0.68, 0.0], [0.95, 0.25]])
-WINDOW = (2.2, 4.4)      # [s] when a gripper at 0.2 / 0.1 m/s reaches the slider's line x 0.80 on PATH
+WINDOW = (2.2, 4.4)  # [s] when a gripper at 0.2 / 0.1 m/s reaches the slider's line x 0.80 on PATH
 CROSSING = (0.111, 3.0)  # PATH's y at x 0.80, and when the 0.10 and 0.20 m/s sliders' centres are there
 CA_RADIUS = float(load_defaults("ca")["inscribed_radius"])
 
@@ -64,13 +65,14 @@ def test_the_slider_crosses_the_path_in_the_arrival_window_and_stays_on_the_tabl
     sim.load(world, visuals=False)
     ws = world["robot"]["workspace"]
     others = [wc.footprint(o) for o in world["obstacles"] if o["name"] != "slider"] + [
-        wc.footprint(dict(g, shape="box", size=[g["size"]] * 3)) for g in world["goals"]]
+        wc.footprint(dict(g, shape="box", size=[g["size"]] * 3)) for g in world["goals"]
+    ]
     times, ys, on_path = [], [], []
     for _ in range(round(9.0 / sim.dt) + 1):
         t, position = sim.elapsed, sim.scene.pose("slider")[0]
         polygon = footprint_at(world, "slider", position)
         assert np.all(polygon >= ws["min"][:2]) and np.all(polygon <= ws["max"][:2]), (t, position)
-        assert min(wc.clearance(polygon, other) for other in others) > 0.03, (t, position)   # walls 4 cm away
+        assert min(wc.clearance(polygon, other) for other in others) > 0.03, (t, position)  # walls 4 cm away
         assert position[0] == pytest.approx(0.80) and position[2] == pytest.approx(0.125)
         times.append(t)
         ys.append(position[1])
@@ -82,9 +84,9 @@ def test_the_slider_crosses_the_path_in_the_arrival_window_and_stays_on_the_tabl
     assert path_distance(footprint_at(world, "slider", [0.80, ys[0], 0.125])) >= 2 * CA_RADIUS - 0.005
     assert on_path[(times >= WINDOW[0]) & (times <= WINDOW[1])].any()
     first = times[np.argmax(ys >= CROSSING[0])]
-    if SLIDERS[name] >= 0.10:   # fast enough to be at the crossing at 3.0 s from where it waits
+    if SLIDERS[name] >= 0.10:  # fast enough to be at the crossing at 3.0 s from where it waits
         assert first == pytest.approx(CROSSING[1], abs=2 * sim.dt)
-    else:                       # 0.05 m/s sets off at once; it blocks the path's CA band from 1.9 s
+    else:  # 0.05 m/s sets off at once; it blocks the path's CA band from 1.9 s
         assert first == pytest.approx(5.42, abs=2 * sim.dt)
         band = [path_distance(footprint_at(world, "slider", [0.80, y, 0.125])) < CA_RADIUS for y in ys]
         assert np.all(np.array(band)[(times >= WINDOW[0]) & (times <= WINDOW[1])])
@@ -99,11 +101,12 @@ def prism_seen(sim):
 @pytest.mark.parametrize("name", sorted(EVENTS))
 def test_the_prism_appears_or_goes_at_one_second(sim, name):
     world = load_world(name)
-    sim.load(world)   # with visuals: the camera's frames are rendered here
+    sim.load(world)  # with visuals: the camera's frames are rendered here
     at = next(o for o in world["obstacles"] if o["name"] == "prism0")
-    assert at[EVENTS[name]] == 1.0 and path_distance(wc.footprint(at)) == 0.0   # on the straight path to box0
-    assert np.allclose(at["position"][:2], PATH[0] + 0.40 * (np.r_[0.95, 0.25] - PATH[0]) / np.hypot(0.55, 0.25),
-                       atol=1e-3)
+    assert at[EVENTS[name]] == 1.0 and path_distance(wc.footprint(at)) == 0.0  # on the straight path to box0
+    assert np.allclose(
+        at["position"][:2], PATH[0] + 0.40 * (np.r_[0.95, 0.25] - PATH[0]) / np.hypot(0.55, 0.25), atol=1e-3
+    )
     seen, present = {}, []
     for _ in range(round(1.5 / sim.dt) + 1):
         t, position = sim.elapsed, sim.scene.pose("prism0")[0]
@@ -121,6 +124,7 @@ def test_the_prism_appears_or_goes_at_one_second(sim, name):
 
 def test_the_draft_suite_runs_each_architecture_in_each_world_on_both_maps():
     from hybrid_sa.campaigns.suite import load_suite
+
     trials = load_suite("dynamic")["trials"]
     assert len(trials) == 40 and len({t.trial_id for t in trials}) == 40
     assert {t.world for t in trials} == set(SLIDERS) | set(EVENTS)
@@ -129,4 +133,5 @@ def test_the_draft_suite_runs_each_architecture_in_each_world_on_both_maps():
         mine = [t for t in trials if t.sim == sim]
         assert {t.launch_extra for t in mine} == {(("map", map_),)}
         assert sorted((t.world, t.arch) for t in mine) == sorted(
-            (w, a) for w in set(SLIDERS) | set(EVENTS) for a in ("sc", "direct", "hybrid", "hybrid_goal"))
+            (w, a) for w in set(SLIDERS) | set(EVENTS) for a in ("sc", "direct", "hybrid", "hybrid_goal")
+        )

@@ -1,5 +1,6 @@
 """Experiment runner, ROS-free parts: suites, trial lists, trials.csv, resumability, analysis,
 figures and report on a synthetic trials.csv; a failing trial process gives an error row."""
+
 import json
 import os
 import shutil
@@ -9,17 +10,12 @@ import sys
 import numpy as np
 import pytest
 
+from hybrid_sa.campaigns import findings, report, runner
 from hybrid_sa.campaigns.analysis import normalised_times, significance, summary, with_collision_split
-
 from hybrid_sa.campaigns.report import analyse, headline_table, timing_summary
-
 from hybrid_sa.campaigns.results import COLUMNS, ok_rows, pending, read_trials_csv, result_row, write_trials_csv
-
 from hybrid_sa.campaigns.runner import PortPool, batches, declared_args, run_trials
-
 from hybrid_sa.campaigns.suite import Trial, ablations, launch_extra, load_suite, parse_only, select
-from hybrid_sa.campaigns import report, runner
-from hybrid_sa.campaigns import findings
 from hybrid_sa.protocol.trial import write_series_csv
 
 ABLATIONS = {"sim3_ca_vsc": "sim3", "sim4_ca_vsc": "sim4"}
@@ -31,10 +27,14 @@ def test_both_protocol_suites_have_the_160_trials_of_chapter_3_and_the_ablation(
     assert suite["name"] == name and len(suite["trials"]) == 180
     assert ablations(suite) == ABLATIONS
     assert {t.launch_extra for t in suite["trials"] if t.sim in ABLATIONS} == {
-        launch_extra(suite, {"launch_args": {"ca_input": "v_sc"}})}
+        launch_extra(suite, {"launch_args": {"ca_input": "v_sc"}})
+    }
     assert {t.arch for t in suite["trials"] if t.sim in ABLATIONS} == {"hybrid"}
     trials = [t for t in suite["trials"] if t.sim not in ABLATIONS]
-    count = lambda **kw: sum(all(getattr(t, k) == v for k, v in kw.items()) for t in trials)
+
+    def count(**kw):
+        return sum(all(getattr(t, k) == v for k, v in kw.items()) for t in trials)
+
     assert count(sim="sim1") == count(sim="sim2") == 50
     assert count(sim="sim3") == count(sim="sim4") == 30
     assert count(sim="sim1", world="sim1_side", arch="sc") == 0
@@ -52,15 +52,24 @@ def test_the_two_protocols_differ_only_in_their_launch_args():
     assert [t.trial_id for t in thesis["trials"]] == [t.trial_id for t in physical["trials"]]
     assert dict(launch_extra(thesis, {})) == {"obstacles": "ghost", "ca_planar": "true", "start_z": "0.04"}
     assert launch_extra(physical, {}) == ()
-    strip = lambda t: t.__class__(*(getattr(t, f) for f in t.__dataclass_fields__ if f != "launch_extra"))
+
+    def strip(t):
+        return t.__class__(*(getattr(t, f) for f in t.__dataclass_fields__ if f != "launch_extra"))
+
     assert [strip(t) for t in thesis["trials"]] == [strip(t) for t in physical["trials"]]
 
 
 def test_trial_launch_arguments():
     t = Trial("sim1", "sim1_central", "hybrid", "sim_once", "box0", -2, "always_attracted")
     assert t.trial_id == "sim1-sim1_central-hybrid-box0-e-2"
-    assert t.launch_args() == ["arch:=hybrid", "world:=sim1_central", "input:=sim_once", "goal:=box0",
-                               "error:=-2", "sc_profile:=always_attracted"]
+    assert t.launch_args() == [
+        "arch:=hybrid",
+        "world:=sim1_central",
+        "input:=sim_once",
+        "goal:=box0",
+        "error:=-2",
+        "sc_profile:=always_attracted",
+    ]
     suite = {"launch_args": {"obstacles": "ghost", "ca_planar": True}}
     extra = launch_extra(suite, {"launch_args": {"ca_input": "v_sc", "obstacles": "blocking"}})
     assert extra == (("ca_input", "v_sc"), ("ca_planar", "true"), ("obstacles", "blocking"))  # experiment wins
@@ -92,8 +101,14 @@ def test_only_filters():
 
 
 def _result(success, time_s, collisions=0, reason=None):
-    return {"success": success, "time_s": time_s, "collisions": collisions, "direction_changes": 1,
-            "final_distance_m": 0.015 if success else 0.2, "reason": reason or ("success" if success else "timeout")}
+    return {
+        "success": success,
+        "time_s": time_s,
+        "collisions": collisions,
+        "direction_changes": 1,
+        "final_distance_m": 0.015 if success else 0.2,
+        "reason": reason or ("success" if success else "timeout"),
+    }
 
 
 def test_rows_are_written_in_suite_order_whatever_the_completion_order(tmp_path):
@@ -111,8 +126,10 @@ def test_rows_are_written_in_suite_order_whatever_the_completion_order(tmp_path)
 
 def test_resume_skips_finished_trials_and_retries_the_ones_that_failed_to_run():
     trials = load_suite("smoke")["trials"]
-    rows = [result_row(trials[0], _result(False, 20.0)),          # finished (a time-out is finished)
-            result_row(trials[1], error="roslaunch exited with 1")]  # did not run
+    rows = [
+        result_row(trials[0], _result(False, 20.0)),  # finished (a time-out is finished)
+        result_row(trials[1], error="roslaunch exited with 1"),
+    ]  # did not run
     assert [t.trial_id for t in pending(trials, rows)] == [trials[1].trial_id, trials[2].trial_id]
     assert rows[1]["status"] == "error" and rows[1]["success"] == ""
     stalled = result_row(trials[2], _result(False, 3.0, reason="stalled: no tick for 30 s"))
@@ -144,8 +161,11 @@ def synthetic_rows():
             continue
         time_s = min(20.0, TIMES[t.arch] + rng.uniform(0, 1.5))
         success = time_s < 20.0 and not (t.arch == "direct" and t.error_index in (-2, 2))
-        res = _result(success, time_s if success else 20.0,
-                      collisions=1 if t.arch == "sc" and t.sim in ("sim1", "sim2") and t.error_index != 0 else 0)
+        res = _result(
+            success,
+            time_s if success else 20.0,
+            collisions=1 if t.arch == "sc" and t.sim in ("sim1", "sim2") and t.error_index != 0 else 0,
+        )
         rows.append(result_row(t, res))
     return rows
 
@@ -181,15 +201,14 @@ def test_summary_and_thesis_comparison():
     assert g["n"] == 5 and g["successes"] == 3 and g["timeouts"] == 2
     assert s[("sim1", "sim1_central", "sc", "box1")]["collisions"] == 4
     data = findings.load_findings()
-    comparison = {f: (th, m, ok, why) for f, th, m, ok, why in
-                  findings.compare(data, rows, significance(rows), {}, {})}
-    assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "not reproduced")   # 4 away from 8
+    comparison = {f: (th, m, ok, why) for f, th, m, ok, why in findings.compare(data, rows, significance(rows), {}, {})}
+    assert comparison["sim4 failures, SC to CA"][:3] == ("8 of 10", "4 of 10", "not reproduced")  # 4 away from 8
     assert comparison["sim4 failures, Hybrid"][1:] == ("0 of 10", "not reproduced", "every trial succeeded")
-    assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"   # no protocol given
+    assert comparison["sim3 failures, SC to CA"][3] == "failures: 4 without series"  # no protocol given
     sc = comparison["SC Only collides with the obstacle (sim1, sim2)"]
     assert "every contact: SC Only 16 in 16 of 20 trials" in sc[1] and sc[2] == "reproduced"
-    assert comparison["Mean time over all simulated trials"][2] == "reproduced"   # sc < hybrid < direct, ~1 s apart
-    assert comparison["sim3 and sim4 share SC Only's data"][2] == "not run"        # no series given
+    assert comparison["Mean time over all simulated trials"][2] == "reproduced"  # sc < hybrid < direct, ~1 s apart
+    assert comparison["sim3 and sim4 share SC Only's data"][2] == "not run"  # no series given
     # the findings table is data: every finding's measure exists, every unstated value is read from config/
     assert {f["measure"] for f in data["findings"]} <= set(findings.MEASURES)
     table = findings.unstated_table(data)
@@ -207,8 +226,14 @@ def _synthetic_series(trial_id, success, rng):
     ramp = tau if success else np.minimum(2 * tau, 1.0)
     x = 0.40 + (end[0] - 0.40) * ramp
     y = end[1] * ramp + rng.normal(0, 0.005, n) * (1 if success else 0)
-    return {"t": tau * 6.0, "x": x, "y": y, "z": 0.12 - 0.0 * tau, "p_box0": 0.5 + (0.4 if "box0" in trial_id else -0.4) * tau,
-            "collision": (np.arange(n) == 50).astype(float) if "-sc-" in trial_id else np.zeros(n)}
+    return {
+        "t": tau * 6.0,
+        "x": x,
+        "y": y,
+        "z": 0.12 - 0.0 * tau,
+        "p_box0": 0.5 + (0.4 if "box0" in trial_id else -0.4) * tau,
+        "collision": (np.arange(n) == 50).astype(float) if "-sc-" in trial_id else np.zeros(n),
+    }
 
 
 def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp_path):
@@ -221,8 +246,9 @@ def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp
     rng = np.random.default_rng(1)
     for r in rows:
         if r["status"] == "ok":
-            write_series_csv(str(out_dir / "series" / (r["trial_id"] + ".csv")),
-                             _synthetic_series(r["trial_id"], r["success"], rng))
+            write_series_csv(
+                str(out_dir / "series" / (r["trial_id"] + ".csv")), _synthetic_series(r["trial_id"], r["success"], rng)
+            )
     report = analyse("thesis", str(tmp_path))
     text = open(report).read()
     for sim in ("sim1", "sim2", "sim3", "sim4"):
@@ -235,12 +261,14 @@ def test_analysis_writes_report_and_every_figure_from_a_synthetic_trials_csv(tmp
     assert "| sim4 failures, Hybrid | 3 of 10 | 0 of 10 | **not reproduced** | every trial succeeded |" in text
     # the thesis suite's launch_args reach the findings: SC to CA cannot raise z, so the synthetic 4 of 10
     # failures contradict the protocol, and the verdict says why
-    assert "| sim3 failures, SC to CA | 9 of 10 | 4 of 10 | **not reproduced** | by construction of the protocol: " in text
+    assert (
+        "| sim3 failures, SC to CA | 9 of 10 | 4 of 10 | **not reproduced** | by construction of the protocol: " in text
+    )
     assert "| tuned |" in text and "None was tuned" not in text
-    assert "- SC to CA (CA fed v_sc): 4 of 10 failed: 4 stopped in front" in text      # sim3's mechanism
+    assert "- SC to CA (CA fed v_sc): 4 of 10 failed: 4 stopped in front" in text  # sim3's mechanism
     assert (out_dir / "figures" / "sim3_failures.png").stat().st_size > 5000
     assert "## Values the thesis does not give" in text and "## The thesis and both protocols side by side" in text
-    assert "| sim3 | SC to CA | 1/10 | 6/10, " in text and "| not run |" in text      # physical not run here
+    assert "| sim3 | SC to CA | 1/10 | 6/10, " in text and "| not run |" in text  # physical not run here
     assert "Wilcoxon signed-rank" in text
     assert rows[7]["trial_id"] in text  # the failed trial is listed, not dropped
     assert "| sim1 | SC Only | 9 |" in headline_table(ok_rows(rows))  # row 7 failed to run
@@ -258,9 +286,12 @@ def test_analysis_without_series_still_reports(tmp_path):
 
 
 def test_timing_summary():
-    line = timing_summary([
-        {"launch_wall_s": 10.0, "trials_in_launch": 1, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
-        {"launch_wall_s": 16.0, "trials_in_launch": 2, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600}])
+    line = timing_summary(
+        [
+            {"launch_wall_s": 10.0, "trials_in_launch": 1, "startup_wall_s": 4.0, "ticking_wall_s": 5.0, "ticks": 1200},
+            {"launch_wall_s": 16.0, "trials_in_launch": 2, "startup_wall_s": 4.0, "ticking_wall_s": 3.0, "ticks": 600},
+        ]
+    )
     assert line.startswith("2 trials: 9.0 s wall per trial on average, of which 4.0 s")
     assert "225 ticks/s, 3.8x real time" in line and "0 launch retries" in line
 
@@ -295,10 +326,13 @@ def test_declared_args_of_a_launch_file():
 
 def test_master_state_tells_an_own_master_from_a_taken_port(tmp_path):
     log = tmp_path / "log"
-    cases = [("", None), ("auto-starting new master\n", None),
-             ("auto-starting new master\nROS_MASTER_URI=http://localhost:1\n", "own"),
-             ("ROS_MASTER_URI=http://localhost:1\n", "taken"),                # joined a master already there
-             ("auto-starting new master\nERROR: Unable to start XML-RPC server, port 1 is already in use\n", "taken")]
+    cases = [
+        ("", None),
+        ("auto-starting new master\n", None),
+        ("auto-starting new master\nROS_MASTER_URI=http://localhost:1\n", "own"),
+        ("ROS_MASTER_URI=http://localhost:1\n", "taken"),  # joined a master already there
+        ("auto-starting new master\nERROR: Unable to start XML-RPC server, port 1 is already in use\n", "taken"),
+    ]
     for text, state in cases:
         log.write_text("old attempt: is already in use\n" + text)
         assert runner._master_state(str(log), len("old attempt: is already in use\n")) == state, text
@@ -308,19 +342,23 @@ def test_a_launch_that_lost_its_port_is_retried_on_another_and_counted(tmp_path,
     """A stand-in roslaunch: the first launch finds its port taken, the second runs the trial."""
     fake = tmp_path / "bin" / "roslaunch"
     fake.parent.mkdir()
-    fake.write_text("""#!/bin/sh
+    fake.write_text(
+        """#!/bin/sh
 if [ ! -e "$0.once" ]; then touch "$0.once"; echo "auto-starting new master"
   echo "ERROR: Unable to start XML-RPC server, port $2 is already in use"; sleep 30; exit 1; fi
 echo "auto-starting new master"; echo "ROS_MASTER_URI=http://localhost:$2"
 for a in "$@"; do case "$a" in results:=*) out="${a#results:=}";; trial_name:=*) name="${a#trial_name:=}";; esac; done
-printf '%s' '""" + json.dumps(dict(_result(True, 4.0), wall={})) + """' > "$out/series/$name.json"
-""")
+printf '%s' '"""
+        + json.dumps(dict(_result(True, 4.0), wall={}))
+        + """' > "$out/series/$name.json"
+"""
+    )
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     monkeypatch.setenv("PATH", "%s:%s" % (fake.parent, os.environ["PATH"]))
     trial = load_suite("smoke")["trials"][0]
     [(row, timing)] = run_trials([trial], str(tmp_path / "out"), wall_timeout=60)
     assert row["status"] == "ok" and row["success"] == 1
-    assert timing["port_retries"] == 1 and timing["launch_wall_s"] < 20   # the taken launch was stopped at once
+    assert timing["port_retries"] == 1 and timing["launch_wall_s"] < 20  # the taken launch was stopped at once
     log = open(tmp_path / "out" / "logs" / (trial.trial_id + ".log")).read()
     assert log.count("$ roslaunch -p") == 2 and "retrying on another" in log
 
@@ -332,24 +370,37 @@ def test_collisions_split_into_obstacles_and_cubes_from_the_trial_json(tmp_path)
     with open(tmp_path / "series" / (trials[0].trial_id + ".json"), "w") as f:
         json.dump({"collisions_by": {"arm/prism0": 1, "gripper/box1": 2}}, f)
     split = with_collision_split(rows, str(tmp_path))
-    assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (1, 0, 2)
-    assert split[1]["obstacle_collisions"] is None                      # no JSON: no breakdown
-    assert report._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)" and report._collisions_text(split) == "9 coll."
+    assert (split[0]["obstacle_collisions"], split[0]["gripper_obstacle_collisions"], split[0]["cube_collisions"]) == (
+        1,
+        0,
+        2,
+    )
+    assert split[1]["obstacle_collisions"] is None  # no JSON: no breakdown
+    assert (
+        report._collisions_text(split[:1]) == "3 coll. (obst. 1, gripper 0)"
+        and report._collisions_text(split) == "9 coll."
+    )
 
 
-SLOW_TO_STOP = ("import signal, sys, time\n"
-                "signal.signal(signal.SIGINT, lambda *a: (time.sleep(1.5), sys.exit(0)))\n"
-                "print('up', flush=True)\n"
-                "time.sleep(60)\n")
+SLOW_TO_STOP = (
+    "import signal, sys, time\n"
+    "signal.signal(signal.SIGINT, lambda *a: (time.sleep(1.5), sys.exit(0)))\n"
+    "print('up', flush=True)\n"
+    "time.sleep(60)\n"
+)
 
 
 def _launch_in_thread(tmp_path, name, results):
     import threading
+
     log_path = tmp_path / (name + ".log")
 
     def go():
         with open(log_path, "w") as log:
-            results[name] = runner._launch([sys.executable, "-c", SLOW_TO_STOP], log, str(log_path), 60.0, dict(os.environ))
+            results[name] = runner._launch(
+                [sys.executable, "-c", SLOW_TO_STOP], log, str(log_path), 60.0, dict(os.environ)
+            )
+
     thread = threading.Thread(target=go)
     thread.start()
     return thread, log_path
@@ -357,22 +408,26 @@ def _launch_in_thread(tmp_path, name, results):
 
 def test_ctrl_c_stops_every_launch_together_and_none_starts_after_it(tmp_path):
     import time
+
     runner.allow_launches()
     results = {}
     threads = [_launch_in_thread(tmp_path, n, results) for n in ("a", "b")]
     deadline = time.monotonic() + 20
-    while not all(log.exists() and "up" in log.read_text().splitlines() for _, log in threads) and time.monotonic() < deadline:
+    while (
+        not all(log.exists() and "up" in log.read_text().splitlines() for _, log in threads)
+        and time.monotonic() < deadline
+    ):
         time.sleep(0.05)
     assert len(runner.RUNNING) == 2
     started = time.monotonic()
     runner.stop_launches()
-    assert time.monotonic() - started < 2.9   # each takes 1.5 s to stop: together, not one after the other
+    assert time.monotonic() - started < 2.9  # each takes 1.5 s to stop: together, not one after the other
     for thread, _ in threads:
         thread.join(5)
     assert results["a"] == (0, False, None) and results["b"] == (0, False, None) and not runner.RUNNING
-    late, _ = _launch_in_thread(tmp_path, "late", results)   # e.g. the retry of an interrupted trial
+    late, _ = _launch_in_thread(tmp_path, "late", results)  # e.g. the retry of an interrupted trial
     late.join(5)
     assert results["late"] == (None, False, "interrupted")
     assert "interrupted; not launched" in (tmp_path / "late.log").read_text()
-    runner.allow_launches()   # a new run in this process
+    runner.allow_launches()  # a new run in this process
     assert not runner.STOPPING.is_set()

@@ -1,14 +1,15 @@
 """hybrid_goal's goal-aware CA (hybrid_sa.control.goal_aware, eq. G.1-G.6): the user stays in charge, the goal picks the side."""
+
 import numpy as np
 import pytest
 
-from hybrid_sa.control.avoidance import SafeVelocitySampler
-from hybrid_sa.control.costmap import Costmap2D, LETHAL
-from hybrid_sa.control.goal_aware import descent_steps, geodesic_distance, GoalAwareAvoidance, user_goal
-from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.campaigns.passages import world_costmap
-from hybrid_sa.inputs.sim_input import simulated_command
+from hybrid_sa.control.avoidance import SafeVelocitySampler
+from hybrid_sa.control.costmap import LETHAL, Costmap2D
+from hybrid_sa.control.goal_aware import GoalAwareAvoidance, descent_steps, geodesic_distance, user_goal
 from hybrid_sa.control.volumetric import ArmMotion, Costmap3D, VolumetricSampler
+from hybrid_sa.inputs.sim_input import simulated_command
+from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.world import load_world
 
 CA = load_defaults("ca")
@@ -28,29 +29,29 @@ def test_geodesic_distance_goes_around_a_wall_through_its_gap():
     d = geodesic_distance(free, 0.01, (0, 0))
     assert d[0, 29] == pytest.approx(0.29)
     assert d[29, 29] == pytest.approx(0.29 * np.sqrt(2))
-    free[15, :25] = False                      # a wall across, its gap at columns 25-29
+    free[15, :25] = False  # a wall across, its gap at columns 25-29
     d = geodesic_distance(free, 0.01, (0, 0))
     # round the wall's end at (15, 25): octile 10 + 15 sqrt2 there, 11 + 14 sqrt2 back (cells of 1 cm)
     assert d[29, 0] == pytest.approx(0.01 * (21 + 29 * np.sqrt(2)))
     assert np.isinf(d[15, 0])
-    free[15, :] = False                        # closed: the far side cannot be reached
+    free[15, :] = False  # closed: the far side cannot be reached
     assert np.isinf(geodesic_distance(free, 0.01, (0, 0))[29, 0])
-    assert np.isinf(geodesic_distance(free, 0.01, (15, 3))).all()   # source on an obstacle
+    assert np.isinf(geodesic_distance(free, 0.01, (15, 3))).all()  # source on an obstacle
 
 
 def test_the_way_to_a_goal_starts_down_its_distance_field():
     free = np.ones((30, 30), bool)
     free[15, :25] = False
     fields = np.array([geodesic_distance(free, 0.01, (29, 0)), geodesic_distance(free, 0.01, (0, 29))])
-    steps = descent_steps(fields)[:, 10, 5]          # below the wall: both ways start towards its gap (+x)
+    steps = descent_steps(fields)[:, 10, 5]  # below the wall: both ways start towards its gap (+x)
     assert steps[0][0] == 1 and steps[1][0] == 1
-    np.testing.assert_array_equal(descent_steps(fields)[0, 29, 0], (0.0, 0.0))   # at the goal
+    np.testing.assert_array_equal(descent_steps(fields)[0, 29, 0], (0.0, 0.0))  # at the goal
 
 
 def test_the_belief_weighs_every_goal_whose_way_starts_on_the_user_goals_side():
     for world, shared in (("sim3", True), ("sim4", False)):
         _, cm, aware = world_avoidance(world)
-        x_o = (0.54, 0.1)                            # in front of the wall, left of the centre line
+        x_o = (0.54, 0.1)  # in front of the wall, left of the centre line
         assert aware.weight({"box0": 0.5, "box1": 0.5}, x_o, 0) == pytest.approx(1.0 if shared else 0.5)
         assert aware.weight({"box0": 0.2, "box1": 0.8}, x_o, 0) == pytest.approx(1.0 if shared else 0.2)
         assert aware.weight(None, x_o, 0) == 0.0
@@ -66,13 +67,13 @@ def test_the_way_runs_along_the_wall_to_its_gap_at_the_users_speed():
     np.testing.assert_allclose(way[0], x_o)
     assert np.all(np.diff(way[:, 1]) < 0), "along the wall to the right, to the gap"
     steps = np.hypot(*np.diff(way, axis=0).T)
-    assert steps.sum() == pytest.approx(speed * SAMPLER.times[-1], abs=0.011)   # cell centres: within a cell
+    assert steps.sum() == pytest.approx(speed * SAMPLER.times[-1], abs=0.011)  # cell centres: within a cell
     assert np.all(steps <= speed * np.diff(SAMPLER.times) + 1e-9)
     assert np.all(cm.cost_at(way[1:]) < 253)
     box0 = np.array(next(g["position"][:2] for g in w["goals"] if g["id"] == "box0"))
     near = box0 + (0.01, 0.0)
     np.testing.assert_allclose(aware.way(0, near, SAMPLER.times, speed)[-1], box0, atol=0.011)
-    closed = GoalAwareAvoidance(cm, ["box0"], [(0.66, 0.17)], SAMPLER)   # a goal inside the wall: no way
+    closed = GoalAwareAvoidance(cm, ["box0"], [(0.66, 0.17)], SAMPLER)  # a goal inside the wall: no way
     assert closed.way(0, x_o, SAMPLER.times, speed) is None
 
 
@@ -169,14 +170,18 @@ def test_a_gap_on_the_other_goals_side_is_reached_where_the_way_turns_back(world
 
 # --- the volumetric CA's candidates (ca_mode volumetric): 3D cost, arm check; the goal term stays planar ---
 VOLUMETRIC_KEYS = ("v_min", "v_max", "samples", "t_max", "t_samples", "arm_padding", "arm_time_stride", "arm_batch")
-VSAMPLER = VolumetricSampler(c_scale=CA["c_scale"], u_scale=CA["u_scale"], escape_inscribed=CA["escape_inscribed"],
-                             **{k: CA["volumetric"][k] for k in VOLUMETRIC_KEYS})
+VSAMPLER = VolumetricSampler(
+    c_scale=CA["c_scale"],
+    u_scale=CA["u_scale"],
+    escape_inscribed=CA["escape_inscribed"],
+    **{k: CA["volumetric"][k] for k in VOLUMETRIC_KEYS},
+)
 
 
 def world_costmap_3d(world, resolution=0.01):
     """The world's box obstacles as lethal voxels over the map's whole height (z 0.02-0.50: nothing to pass over)."""
     origin = np.array([0.2, -0.65, 0.02])
-    shape = (48, 130, 100)                                   # z, y, x
+    shape = (48, 130, 100)  # z, y, x
     ys = origin[1] + (np.arange(shape[1]) + 0.5) * resolution
     xs = origin[0] + (np.arange(shape[2]) + 0.5) * resolution
     lethal = np.zeros(shape, bool)
@@ -184,8 +189,9 @@ def world_costmap_3d(world, resolution=0.01):
         assert o["shape"] == "box"
         (px, py, _), (sx, sy, _) = o["position"], o["size"]
         lethal |= ((np.abs(ys - py) <= sy / 2)[:, None] & (np.abs(xs - px) <= sx / 2)[None, :])[None]
-    return Costmap3D.inflated(lethal, resolution, origin, CA["inscribed_radius"], CA["inflation_radius"],
-                              CA["cost_scaling_factor"])
+    return Costmap3D.inflated(
+        lethal, resolution, origin, CA["inscribed_radius"], CA["inflation_radius"], CA["cost_scaling_factor"]
+    )
 
 
 def closed_loop_3d(world, goal, error, belief, seconds=12.0, arm_offset=None):
@@ -203,10 +209,10 @@ def closed_loop_3d(world, goal, error, belief, seconds=12.0, arm_offset=None):
         arm = None if arm_offset is None else ArmMotion((x + arm_offset)[None], np.array([0.05]), np.eye(3)[None])
         evaluation = VSAMPLER.evaluate(cm, x, v_in, arm)
         if belief is not None:
-            chosen = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm, evaluation))   # as the node
+            chosen = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm, evaluation))  # as the node
             if arm is not None:
                 assert chosen.best < 0 or VSAMPLER.arm_clear(cm, arm, chosen.velocity[None])[0], "arm swung in"
-                fresh = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm))   # every verdict anew
+                fresh = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm, arm))  # every verdict anew
                 assert fresh.best == chosen.best and np.array_equal(fresh.cost, chosen.cost)
                 blind = aware.choose(evaluation, belief, VSAMPLER.candidate_space(cm))
                 overruled += bool(blind.best >= 0 and not VSAMPLER.arm_clear(cm, arm, blind.velocity[None])[0])
@@ -220,8 +226,14 @@ def closed_loop_3d(world, goal, error, belief, seconds=12.0, arm_offset=None):
 
 def test_volumetric_free_space_gives_exactly_the_volumetric_hybrids_command():
     free = Costmap2D(np.zeros((200, 200), np.uint8), 0.01, (0.0, -1.0))
-    free_3d = Costmap3D.inflated(np.zeros((48, 200, 200), bool), 0.01, (0.0, -1.0, 0.02), CA["inscribed_radius"],
-                                 CA["inflation_radius"], CA["cost_scaling_factor"])
+    free_3d = Costmap3D.inflated(
+        np.zeros((48, 200, 200), bool),
+        0.01,
+        (0.0, -1.0, 0.02),
+        CA["inscribed_radius"],
+        CA["inflation_radius"],
+        CA["cost_scaling_factor"],
+    )
     aware = GoalAwareAvoidance(free, ["box0", "box1"], [(0.95, 0.25), (0.95, -0.25)], SAMPLER)
     for v_in in [(0.1, 0.0, 0.0), (0.07, 0.03, -0.02), (-0.013, 0.151, 0.05), (0.0, -0.2, 0.0)]:
         thesis = VSAMPLER.evaluate(free_3d, (0.4, 0.0, 0.15), v_in)
@@ -231,10 +243,12 @@ def test_volumetric_free_space_gives_exactly_the_volumetric_hybrids_command():
             np.testing.assert_allclose(chosen.velocity, v_in, atol=1e-12)
 
 
-@pytest.mark.parametrize("world, goal, error, belief, alone", [("sim3", "box0", 2, {"box0": 0.9, "box1": 0.1}, False),
-                                                               ("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9}, True)])
+@pytest.mark.parametrize(
+    "world, goal, error, belief, alone",
+    [("sim3", "box0", 2, {"box0": 0.9, "box1": 0.1}, False), ("sim4", "box1", -1, {"box0": 0.1, "box1": 0.9}, True)],
+)
 def test_volumetric_goes_by_the_goals_passage_with_the_arm_checked(world, goal, error, belief, alone):
-    assert closed_loop_3d(world, goal, error, None)[0] == alone   # sim3: the volumetric CA alone slides away too
+    assert closed_loop_3d(world, goal, error, None)[0] == alone  # sim3: the volumetric CA alone slides away too
     assert closed_loop_3d(world, goal, error, belief)[0]
     # a sphere 12 cm ahead of the gripper and 25 cm above it (the walls rise through the map's height) reaches
     # each wall first: the re-chosen commands are arm-checked (asserted at every tick), and the check changes them

@@ -1,13 +1,13 @@
 """The rostests' shared harness (test/support/harness.py) without a master: an event wait returns the
 predicate's value as soon as it holds and fails naming what it waited for; a notified condition wakes it;
 repeat() is called while waiting; /rosout lines are filtered by text, node, level and index."""
+
 import threading
 import time
 
+import harness
 import pytest
 from rosgraph_msgs.msg import Log
-
-import harness
 
 
 def test_wait_until_returns_the_value_at_once():
@@ -40,11 +40,13 @@ def test_repeat_is_called_until_the_event():
 
 
 def test_rosout_filters():
-    rosout = harness.Rosout.__new__(harness.Rosout)   # no subscriber: lines filled by hand
+    rosout = harness.Rosout.__new__(harness.Rosout)  # no subscriber: lines filled by hand
     rosout.events, rosout.lines = harness.Events(), []
-    rosout.lines += [Log(name="/a", level=Log.INFO, msg="reset to uniform"),
-                     Log(name="/b", level=Log.WARN, msg="rejected user/cmd_vel"),
-                     Log(name="/a", level=Log.ERROR, msg="rejected goals")]
+    rosout.lines += [
+        Log(name="/a", level=Log.INFO, msg="reset to uniform"),
+        Log(name="/b", level=Log.WARN, msg="rejected user/cmd_vel"),
+        Log(name="/a", level=Log.ERROR, msg="rejected goals"),
+    ]
     assert [m.name for m in rosout.matching("rejected")] == ["/b", "/a"]
     assert rosout.find("rejected", node="/a").level == Log.ERROR
     assert rosout.find("rejected", level=Log.WARN).name == "/b"

@@ -1,4 +1,5 @@
 """Keyboard teleop core: terminal bytes to keys, keys to a held velocity (hybrid_sa.inputs.keyboard_teleop)."""
+
 import numpy as np
 import pytest
 
@@ -19,9 +20,20 @@ def shipped():
     return KeyboardCommand(cfg["keys"], V, cfg["hold_time"])
 
 
-@pytest.mark.parametrize("key,expected", [("w", (V, 0, 0)), ("up", (V, 0, 0)), ("s", (-V, 0, 0)),
-                                          ("a", (0, V, 0)), ("left", (0, V, 0)), ("d", (0, -V, 0)),
-                                          ("right", (0, -V, 0)), ("r", (0, 0, V)), ("f", (0, 0, -V))])
+@pytest.mark.parametrize(
+    "key,expected",
+    [
+        ("w", (V, 0, 0)),
+        ("up", (V, 0, 0)),
+        ("s", (-V, 0, 0)),
+        ("a", (0, V, 0)),
+        ("left", (0, V, 0)),
+        ("d", (0, -V, 0)),
+        ("right", (0, -V, 0)),
+        ("r", (0, 0, V)),
+        ("f", (0, 0, -V)),
+    ],
+)
 def test_each_key_of_the_shipped_bindings(key, expected):
     k = shipped()
     k.press(key, 0.0)

@@ -1,6 +1,7 @@
 """sim.launch checks its arguments before anything starts (roslaunch --nodes parses the launch, as
 roslaunch does before it starts any node): a bad one exits non-zero naming the argument and its
 valid values. Needs the ROS environment (make unit sets it), no master."""
+
 import glob
 import os
 import subprocess
@@ -16,20 +17,32 @@ LAUNCH = os.path.join(os.path.dirname(CONFIG_DIR), "launch", "sim.launch")
 def parse(*args, launch=LAUNCH, **env):
     """roslaunch --nodes; env: variables to set, None to remove."""
     environ = {k: v for k, v in dict(os.environ, **env).items() if v is not None}
-    return subprocess.run(["roslaunch", "--nodes", launch, *args], capture_output=True, text=True, timeout=60,
-                          env=environ)
+    return subprocess.run(
+        ["roslaunch", "--nodes", launch, *args], capture_output=True, text=True, timeout=60, env=environ
+    )
 
 
 def test_the_launchs_world_list_is_config_worlds():
     worlds = next(a.get("value") for a in ET.parse(LAUNCH).getroot().iter("arg") if a.get("name") == "worlds")
-    shipped = {os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(CONFIG_DIR, "worlds", "*.yaml"))}
+    shipped = {
+        os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(CONFIG_DIR, "worlds", "*.yaml"))
+    }
     assert set(worlds.split()) == shipped
 
 
-@pytest.mark.parametrize("args", [[], ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
-                                  ["trials:=box0:-2 box1:2", "error:=-1"], ["world:=/tmp/a_world.yaml"],
-                                  ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"], ["start_z:=0.04"],
-                                  ["arch:=hybrid_goal", "ca_mode:=volumetric", "user_z:=true"], ["map:=live"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        [],
+        ["arch:=none", "input:=keyboard", "world:=myo1", "planar:=true"],
+        ["trials:=box0:-2 box1:2", "error:=-1"],
+        ["world:=/tmp/a_world.yaml"],
+        ["arch:=hybrid_goal", "world:=gen07", "switch_to:=box1"],
+        ["start_z:=0.04"],
+        ["arch:=hybrid_goal", "ca_mode:=volumetric", "user_z:=true"],
+        ["map:=live"],
+    ],
+)
 def test_valid_arguments_parse(args):
     run = parse(*args)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -37,22 +50,33 @@ def test_valid_arguments_parse(args):
 
 
 def test_a_live_map_sets_every_nodes_live_values():
-    run = subprocess.run(["roslaunch", "--dump-params", LAUNCH, "map:=live"], capture_output=True, text=True, timeout=60)
+    run = subprocess.run(
+        ["roslaunch", "--dump-params", LAUNCH, "map:=live"], capture_output=True, text=True, timeout=60
+    )
     out = run.stdout + run.stderr
-    for line in ("/ur_control/camera/rate: 10.0", "/octomap/first_map_only: false", "/octomap/self_filter/enabled: true",
-                 "/octomap/downsample: true", "/ca/first_map_only: false"):
+    for line in (
+        "/ur_control/camera/rate: 10.0",
+        "/octomap/first_map_only: false",
+        "/octomap/self_filter/enabled: true",
+        "/octomap/downsample: true",
+        "/ca/first_map_only: false",
+    ):
         assert line in out, out
     static = subprocess.run(["roslaunch", "--dump-params", LAUNCH], capture_output=True, text=True, timeout=60).stdout
     assert "/octomap/first_map_only: true" in static and "/ur_control/camera/rate: 0.0" in static
 
 
 def test_a_world_path_names_the_trial_by_its_stem():
-    run = subprocess.run(["roslaunch", "--dump-params", LAUNCH, "world:=/tmp/my worlds/x.yaml", "error:=-1"],
-                         capture_output=True, text=True, timeout=60)
+    run = subprocess.run(
+        ["roslaunch", "--dump-params", LAUNCH, "world:=/tmp/my worlds/x.yaml", "error:=-1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert "/trial_supervisor/trial_name: hybrid_x_sim_tick_box0_-1" in run.stdout, run.stdout + run.stderr
 
 
-BAD = {   # argument -> what the message says about it
+BAD = {  # argument -> what the message says about it
     "arch:=foo": "arch:=foo: valid none, sc, direct, hybrid, hybrid_goal",
     "switch_to:=box7": "switch_to:=box7: valid empty, box0, box1",
     "world:=nowhere": "world:=nowhere: valid sim1_central, sim1_side",

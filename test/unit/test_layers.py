@@ -1,5 +1,6 @@
 """The package's layer contract (.importlinter, issue 32): campaigns > ros > sim > control | perception |
 inputs | visualization > protocol, rospy only in hybrid_sa.ros, no import cycle; checked by import-linter."""
+
 import os
 import subprocess
 import sys
@@ -10,8 +11,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 def test_every_layer_contract_is_kept():
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
     lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
-    out = subprocess.run([lint, "--config", os.path.join(ROOT, ".importlinter"), "--no-cache"], cwd=ROOT, env=env,
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [lint, "--config", os.path.join(ROOT, ".importlinter"), "--no-cache"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert "3 kept, 0 broken" in out.stdout
 

@@ -1,12 +1,20 @@
 """MYO control, eq. 3.7-3.11, at hand-computed orientations; gesture state machine (thesis 3.3)."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
-from hybrid_sa.inputs.myo_control import (MyoController, arm_orientation, euler_from_quaternion,
-                           quaternion_from_euler, quaternion_multiply, velocity_from_orientation)
+from hybrid_sa.inputs.myo_control import (
+    MyoController,
+    arm_orientation,
+    euler_from_quaternion,
+    quaternion_from_euler,
+    quaternion_multiply,
+    velocity_from_orientation,
+)
 from hybrid_sa.protocol.params import load_defaults
 
 V = 0.15
@@ -79,8 +87,9 @@ def test_axis_map_signs_and_none():
 
 def test_config_axis_map_and_defaults_are_valid():
     cfg = load_defaults("myo_control")
-    c = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"],
-                      cfg["planar"], cfg["stale_timeout"])
+    c = MyoController(
+        math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"], cfg["planar"], cfg["stale_timeout"]
+    )
     assert cfg["threshold_deg"] == 15.0 and cfg["speed"] == 0.15 and cfg["stale_timeout"] == 0.5
     c.on_orientation(IDENTITY, 0.0)
     c.on_orientation(about("z", 1), 0.1)  # yaw to the left
@@ -99,8 +108,9 @@ def test_arm_orientation_undoes_the_neutral_pose(angles):
 
 @given(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1))
 def test_euler_round_trip(roll, pitch, yaw):
-    np.testing.assert_allclose(euler_from_quaternion(quaternion_from_euler(roll, pitch, yaw)),
-                               (roll, pitch, yaw), atol=1e-9)
+    np.testing.assert_allclose(
+        euler_from_quaternion(quaternion_from_euler(roll, pitch, yaw)), (roll, pitch, yaw), atol=1e-9
+    )
 
 
 def controller(**kw):

@@ -1,15 +1,27 @@
 """Parameter schemas (hybrid_sa.protocol.param_schema): every shipped YAML is generated from its schema and validates;
 the faults of issue 13 are named; a node reads its parameters frozen."""
+
 import glob
 import os
 
 import pytest
 import yaml
 
-from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
 from hybrid_sa.protocol import config_yaml
-from hybrid_sa.protocol.param_schema import (defaults, Group, List, MapOf, NO_DEFAULT, NODES, ParameterError, Params,
-                                             read, SCHEMAS, validate)
+from hybrid_sa.protocol.orders import SPEED_ORDER, TIMEOUT_ORDER, speed_order_problem, timeout_order_problem
+from hybrid_sa.protocol.param_schema import (
+    NO_DEFAULT,
+    NODES,
+    SCHEMAS,
+    Group,
+    List,
+    MapOf,
+    ParameterError,
+    Params,
+    defaults,
+    read,
+    validate,
+)
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults, merge
 
 
@@ -33,10 +45,10 @@ def test_a_node_reads_its_parameters_frozen_and_by_name():
     with pytest.raises(AttributeError):
         p.max_speed = 1.0
     with pytest.raises(AttributeError, match="no parameter 'max_sped'"):
-        p.max_sped
+        _ = p.max_sped
     assert p.replace(max_speed=0.4).max_speed == 0.4 and p.max_speed == 0.5
     assert p.as_dict() == load_defaults("ur_control")
-    keys = read("keyboard_teleop", load_defaults("keyboard_teleop")).keys   # no names: a read-only mapping
+    keys = read("keyboard_teleop", load_defaults("keyboard_teleop")).keys  # no names: a read-only mapping
     assert keys["+x"] == ("w", "up")
     with pytest.raises(TypeError):
         keys["+x"] = ("q",)
@@ -60,22 +72,25 @@ def test_a_map_modes_values_are_node_parameters_that_validate_over_the_defaults(
         validate(node, merge(load_defaults(node), values))
 
 
-@pytest.mark.parametrize("name, override, key, allowed", [
-    ("ca", {"inscribed_radius": -0.07}, "inscribed_radius", "(0.0, 0.5] m"),
-    ("sc", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
-    ("blend", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
-    ("blend", {"timeout": -0.25}, "timeout", "(0.0, 5.0] s"),
-    ("octomap", {"resolution": -0.01}, "resolution", "[0.001, 1.0] m"),
-    ("ca", {"samples": "abc"}, "samples", "a list of 2 items"),
-    ("ca", {"samples": [21, "abc"]}, "samples[1]", "an integer"),
-    ("keyboard_teleop", {"tick_rate": 0}, "tick_rate", "[1.0, 1000.0] Hz"),
-    ("ca", {"inscribed_raduis": 0.07}, "inscribed_raduis", "no such parameter"),
-    ("ur_control", {"arm": {"dampng": 0.1}}, "arm.dampng", "no such parameter"),
-    ("sc", {"wait_for_weights": "yes"}, "wait_for_weights", "'auto'"),
-    ("sim_input", {"error_index": 7}, "error_index", "[-2, 2]"),
-    ("ca", {"debug_markers": 1}, "debug_markers", "true or false"),
-    ("ur_control", {"max_speed": float("nan")}, "max_speed", "a number"),
-])
+@pytest.mark.parametrize(
+    "name, override, key, allowed",
+    [
+        ("ca", {"inscribed_radius": -0.07}, "inscribed_radius", "(0.0, 0.5] m"),
+        ("sc", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
+        ("blend", {"max_speed": -0.5}, "max_speed", "(0.0, 2.0] m/s"),
+        ("blend", {"timeout": -0.25}, "timeout", "(0.0, 5.0] s"),
+        ("octomap", {"resolution": -0.01}, "resolution", "[0.001, 1.0] m"),
+        ("ca", {"samples": "abc"}, "samples", "a list of 2 items"),
+        ("ca", {"samples": [21, "abc"]}, "samples[1]", "an integer"),
+        ("keyboard_teleop", {"tick_rate": 0}, "tick_rate", "[1.0, 1000.0] Hz"),
+        ("ca", {"inscribed_raduis": 0.07}, "inscribed_raduis", "no such parameter"),
+        ("ur_control", {"arm": {"dampng": 0.1}}, "arm.dampng", "no such parameter"),
+        ("sc", {"wait_for_weights": "yes"}, "wait_for_weights", "'auto'"),
+        ("sim_input", {"error_index": 7}, "error_index", "[-2, 2]"),
+        ("ca", {"debug_markers": 1}, "debug_markers", "true or false"),
+        ("ur_control", {"max_speed": float("nan")}, "max_speed", "a number"),
+    ],
+)
 def test_a_bad_value_is_named_with_its_key_value_and_range(name, override, key, allowed):
     with pytest.raises(ParameterError) as e:
         validate(name, merge(load_defaults(name), override))
@@ -93,7 +108,9 @@ def test_ints_pass_as_floats_but_bools_do_not():
 def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
     shipped = {key: load_defaults(key.split("/")[0])[key.split("/")[1]] for key in TIMEOUT_ORDER}
     assert timeout_order_problem(shipped) is None
-    assert timeout_order_problem({"sc/weights_wait": 0.2, "ur_control/lockstep_timeout": 1.0}) is None   # a graph without blend
+    assert (
+        timeout_order_problem({"sc/weights_wait": 0.2, "ur_control/lockstep_timeout": 1.0}) is None
+    )  # a graph without blend
     problem = timeout_order_problem(dict(shipped, **{"blend/timeout": 0.9}))
     assert problem.startswith("blend/timeout (0.9 s) must be below blend/user_timeout (0.8 s)")
     problem = timeout_order_problem(dict(shipped, **{"sc/weights_wait": 0.3}))
@@ -103,7 +120,7 @@ def test_the_shipped_timeouts_are_in_order_and_a_wrong_order_is_named():
 def test_the_shipped_speed_limits_are_ordered_and_a_downstream_limit_below_an_upstream_one_is_named():
     shipped = {key: load_defaults(key.split("/")[0])[key.split("/")[1]] for stage in SPEED_ORDER for key in stage}
     assert speed_order_problem(shipped) is None
-    assert speed_order_problem({"sc/max_speed": 0.5, "ur_control/max_speed": 0.6}) is None   # arch:=sc: no CA, no blend
+    assert speed_order_problem({"sc/max_speed": 0.5, "ur_control/max_speed": 0.6}) is None  # arch:=sc: no CA, no blend
     problem = speed_order_problem(dict(shipped, **{"blend/max_speed": 0.4}))
     assert problem.startswith("ca/max_speed (0.5 m/s) must be at most blend/max_speed (0.4 m/s)")
     # a stage skipped (no CA in this graph) still orders what is around it

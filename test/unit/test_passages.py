@@ -1,11 +1,12 @@
 """Mirror and passage worlds (hybrid_sa.campaigns.passages): seeded, within the passage rule, open to the CA, as shipped."""
+
 import numpy as np
 import pytest
 
 from hybrid_sa.campaigns import passages
 from hybrid_sa.control.goal_aware import goal_distance_fields
-from hybrid_sa.protocol.params import config_path, load_defaults
 from hybrid_sa.inputs.sim_input import max_error
+from hybrid_sa.protocol.params import config_path, load_defaults
 from hybrid_sa.protocol.world import check_world, load_world
 
 CA = load_defaults("ca")
@@ -38,10 +39,10 @@ def test_a_passage_world_keeps_the_passage_rule(name):
     gaps = world["gaps"]
     assert 1 <= len(gaps) <= 2
     assert all(passages.MIN_GAP - 1e-9 <= hi - lo <= passages.MAX_GAP + 1e-9 for lo, hi in gaps)
-    assert passages.MIN_GAP == pytest.approx(0.20)   # gripper 0.11 + margin 0.09 = CA footprint + 3 cm a side
+    assert passages.MIN_GAP == pytest.approx(0.20)  # gripper 0.11 + margin 0.09 = CA footprint + 3 cm a side
     walls = world["obstacles"]
     covered = sum(o["size"][1] for o in walls) + sum(hi - lo for lo, hi in gaps)
-    assert covered == pytest.approx(2 * passages.Y_LIMIT, abs=2e-3)   # wall + gaps span the workspace
+    assert covered == pytest.approx(2 * passages.Y_LIMIT, abs=2e-3)  # wall + gaps span the workspace
     assert all(o["size"][1] >= passages.MIN_PIECE - 1e-3 for o in walls)
     back = max(o["position"][0] + o["size"][0] / 2 for o in walls)
     start = world["robot"]["gripper_start"]

@@ -1,4 +1,5 @@
 """Goal prediction (eq. 2.15-2.23, 2.33): Huber cost, belief update, target selection, cap, properties."""
+
 import math
 
 import numpy as np
@@ -6,8 +7,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hybrid_sa.control.prediction import (GoalPredictor, HuberCost, cap_probabilities, goal_problems,
-                                  pad_targets, target_distances)
+from hybrid_sa.control.prediction import (
+    GoalPredictor,
+    HuberCost,
+    cap_probabilities,
+    goal_problems,
+    pad_targets,
+    target_distances,
+)
 
 COST = HuberCost(linear=2.25, delta=0.07, constant=0.2, apply_time=0.1)
 # sim1's cubes (top-face targets) and the gripper start
@@ -42,7 +49,7 @@ def test_cost_branches_by_hand():
 
 def test_qvalue_by_hand_far_and_near():
     assert COST.qvalue(0.5, 0.49) == pytest.approx(0.1 * 2.45 + 2.45 * 0.49 - 0.07875)
-    near = 0.1 * (2.25 * 0.05 / 0.07 + 0.2) + (0.04 ** 2 * 2.25 / 0.14 + 0.2 * 0.04)
+    near = 0.1 * (2.25 * 0.05 / 0.07 + 0.2) + (0.04**2 * 2.25 / 0.14 + 0.2 * 0.04)
     assert COST.qvalue(0.05, 0.04) == pytest.approx(near)
 
 
@@ -93,7 +100,10 @@ def test_w_sc_zero_leaves_belief_unchanged_and_w_sc_scales_the_update():
     full, half = GoalPredictor([[BOX0], [BOX1]], COST), GoalPredictor([[BOX0], [BOX1]], COST)
     full.update(x, u, 1.0)
     half.update(x, u, 0.5)
-    odds = lambda pr: pr.log_probabilities[1] - pr.log_probabilities[0]
+
+    def odds(pr):
+        return pr.log_probabilities[1] - pr.log_probabilities[0]
+
     assert odds(half) == pytest.approx(0.5 * odds(full))
     assert odds(full) > 0  # u heads right, to box1
 
@@ -160,9 +170,11 @@ def test_goal_problems_name_the_goal():
     pose = np.array([0, 0, 0, 0, 0, 0, 1.0])
     nan_pose = pose.copy()
     nan_pose[0] = np.nan
-    problems = goal_problems(["a", "b", "a", "c", "d", ""],
-                             [pose, pose, pose, nan_pose, pose, pose],
-                             [[pose], [], [pose], [pose], [nan_pose], [pose]])
+    problems = goal_problems(
+        ["a", "b", "a", "c", "d", ""],
+        [pose, pose, pose, nan_pose, pose, pose],
+        [[pose], [], [pose], [pose], [nan_pose], [pose]],
+    )
     assert problems[0] is None
     assert "'b'" in problems[1] and "no targets" in problems[1]
     assert "duplicate" in problems[2] and "'a'" in problems[2]
@@ -176,9 +188,11 @@ vec3 = st.tuples(finite, finite, finite)
 
 
 @settings(max_examples=150, deadline=None)
-@given(goals=st.lists(st.lists(vec3, min_size=1, max_size=4), min_size=1, max_size=6),
-       steps=st.lists(st.tuples(vec3, vec3, st.floats(0.0, 1.0)), min_size=1, max_size=30),
-       max_prob=st.floats(0.5, 0.999))
+@given(
+    goals=st.lists(st.lists(vec3, min_size=1, max_size=4), min_size=1, max_size=6),
+    steps=st.lists(st.tuples(vec3, vec3, st.floats(0.0, 1.0)), min_size=1, max_size=30),
+    max_prob=st.floats(0.5, 0.999),
+)
 def test_probabilities_sum_to_one_and_stay_below_cap(goals, steps, max_prob):
     pred = GoalPredictor(goals, COST, max_prob=max_prob)
     for x, u, w in steps:

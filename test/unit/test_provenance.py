@@ -2,6 +2,7 @@
 (a config change refuses a rerun before anything runs, the same state resumes, --fresh keeps the old
 results, --allow-mixed is recorded and shown, an old trials.csv is refused, a change during a run
 turns the trials finishing after it into error rows)."""
+
 import json
 import os
 import shutil
@@ -10,16 +11,19 @@ import time
 
 import pytest
 
-from hybrid_sa.campaigns.run_experiments import main
-
-from hybrid_sa.campaigns.report import analyse
-
-from hybrid_sa.campaigns.results import COLUMNS, ProvenanceError, read_results, result_row, run_provenance, write_trials_csv
-
-from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH, run_suite
-
-from hybrid_sa.campaigns.suite import load_suite, parse_only
 from hybrid_sa.campaigns import runner
+from hybrid_sa.campaigns.report import analyse
+from hybrid_sa.campaigns.results import (
+    COLUMNS,
+    ProvenanceError,
+    read_results,
+    result_row,
+    run_provenance,
+    write_trials_csv,
+)
+from hybrid_sa.campaigns.run_experiments import main
+from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH, run_suite
+from hybrid_sa.campaigns.suite import load_suite, parse_only
 from hybrid_sa.protocol import provenance as prov
 
 GIT = ["git", "-c", "user.email=test@example.org", "-c", "user.name=test"]
@@ -67,7 +71,8 @@ def test_without_git_the_source_is_hashed_and_nothing_crashes(tmp_path, monkeypa
     assert list(tarball["source"]) == ["src/hybrid_sa/x.py"]
     _tree(tmp_path, {"src/hybrid_sa/x.py": "X = 2\n"})
     assert prov.differences({"code": tarball}, {"code": prov.code_state(str(tmp_path))}) == [
-        "source file src/hybrid_sa/x.py: changed"]
+        "source file src/hybrid_sa/x.py: changed"
+    ]
     if shutil.which("git"):  # unpacked inside another repository: that repository's commit is not ours
         _git_tree(tmp_path / "outer")
         _tree(tmp_path / "outer", {"pkg/src/a.py": "A = 1\n"})
@@ -93,9 +98,12 @@ def test_differences_name_files_commit_and_versions_and_the_id_ignores_the_conte
     more = prov.file_hashes(files + [str(tmp_path / "w.yaml")], str(tmp_path))
     new = prov.make_record(dict(code, commit="b" * 40), more, {"command": ["roslaunch", "x"]})
     new["versions"] = dict(new["versions"], numpy="9.9")
-    assert prov.differences(old, new) == ["config/ca.yaml: changed", "w.yaml: added",
-                                          "commit: aaaaaaaaaa -> bbbbbbbbbb",
-                                          "numpy: %s -> 9.9" % old["versions"]["numpy"]]
+    assert prov.differences(old, new) == [
+        "config/ca.yaml: changed",
+        "w.yaml: added",
+        "commit: aaaaaaaaaa -> bbbbbbbbbb",
+        "numpy: %s -> 9.9" % old["versions"]["numpy"],
+    ]
     path = prov.save_record(str(tmp_path / "records"), old)
     assert prov.load_record(path) == old and prov.load_records(str(tmp_path / "records")) == {old["id"]: old}
     with open(path, "w") as f:
@@ -107,8 +115,10 @@ def test_differences_name_files_commit_and_versions_and_the_id_ignores_the_conte
 # --- the runner's resume rules ---------------------------------------------------------------------
 def _suite(tmp_path, profile="not_attracted"):
     path = tmp_path / "mini.yaml"
-    path.write_text("name: mini\nexperiments:\n  - {sim: s, input: sim_periodic, sc_profile: %s, goals: [box1],\n"
-                    "     errors: [0, 1], worlds: {sim1_central: [sc, hybrid]}}\n" % profile)
+    path.write_text(
+        "name: mini\nexperiments:\n  - {sim: s, input: sim_periodic, sc_profile: %s, goals: [box1],\n"
+        "     errors: [0, 1], worlds: {sim1_central: [sc, hybrid]}}\n" % profile
+    )
     return load_suite(str(path))
 
 
@@ -116,9 +126,23 @@ def _finished(suite, record, out_root):
     """results/<suite>/ with a finished row of every trial, of the given provenance."""
     out_dir = os.path.join(out_root, suite["name"])
     os.makedirs(out_dir, exist_ok=True)
-    rows = [dict(result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
-                                   "final_distance_m": 0.01, "reason": "success"}), provenance=record["id"])
-            for t in suite["trials"]]
+    rows = [
+        dict(
+            result_row(
+                t,
+                {
+                    "success": True,
+                    "time_s": 4.0,
+                    "collisions": 0,
+                    "direction_changes": 0,
+                    "final_distance_m": 0.01,
+                    "reason": "success",
+                },
+            ),
+            provenance=record["id"],
+        )
+        for t in suite["trials"]
+    ]
     write_trials_csv(os.path.join(out_dir, "trials.csv"), rows, suite["trials"])
     prov.save_record(os.path.join(out_dir, "provenance"), record)
     return out_dir
@@ -167,8 +191,9 @@ def test_a_trials_csv_without_provenance_is_refused_with_the_way_out(tmp_path):
     out_dir = tmp_path / "mini"
     out_dir.mkdir()
     old_columns = [c for c in COLUMNS if c != "provenance"]
-    lines = [",".join(old_columns)] + [",".join({"trial_id": t.trial_id, "status": "ok"}.get(c, "1")
-                                                for c in old_columns) for t in suite["trials"]]
+    lines = [",".join(old_columns)] + [
+        ",".join({"trial_id": t.trial_id, "status": "ok"}.get(c, "1") for c in old_columns) for t in suite["trials"]
+    ]
     (out_dir / "trials.csv").write_text("\n".join(lines) + "\n")
     for run in (lambda: run_suite(suite, str(tmp_path), progress=False), lambda: analyse("mini", str(tmp_path))):
         with pytest.raises(ProvenanceError, match="no provenance column.*--fresh"):
@@ -188,15 +213,31 @@ def test_a_change_during_the_run_makes_error_rows_and_stops(tmp_path, monkeypatc
             while not os.path.exists(os.path.join(out_dir, "trials.csv")) and time.monotonic() < deadline:
                 time.sleep(0.01)
         calls.append(trials)
-        return [(result_row(t, {"success": True, "time_s": 4.0, "collisions": 0, "direction_changes": 0,
-                                   "final_distance_m": 0.01, "reason": "success"}), {"trial_id": t.trial_id})
-                for t in trials]
+        return [
+            (
+                result_row(
+                    t,
+                    {
+                        "success": True,
+                        "time_s": 4.0,
+                        "collisions": 0,
+                        "direction_changes": 0,
+                        "final_distance_m": 0.01,
+                        "reason": "success",
+                    },
+                ),
+                {"trial_id": t.trial_id},
+            )
+            for t in trials
+        ]
 
     monkeypatch.setattr(runner, "run_trials", trials_that_edit_the_suite)
     monkeypatch.setattr(runner, "declared_args", lambda launch: {"trials", "provenance"})
     rows, _ = run_suite(suite, str(tmp_path), progress=False, batch=1)
-    assert rows and all(r["status"] == "error" and "changed during the run" in r["reason"]
-                        and suite["path"] in r["reason"] for r in rows)
+    assert rows and all(
+        r["status"] == "error" and "changed during the run" in r["reason"] and suite["path"] in r["reason"]
+        for r in rows
+    )
     assert len(calls) == 2  # the one running when the change was seen ends; the others never start
 
 

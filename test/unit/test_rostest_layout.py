@@ -2,6 +2,7 @@
 roslaunch and rostest find a file by its name anywhere in the package, so every .test file and every test
 node has a name of its own; a .test file's test nodes sit in its folder, and the files it names by path
 exist."""
+
 import collections
 import glob
 import os
@@ -15,8 +16,9 @@ TESTS = sorted(glob.glob(os.path.join(ROSTEST, "**", "*.test"), recursive=True))
 def test_every_rostest_is_in_a_folder_and_every_name_is_unique():
     assert TESTS
     assert not glob.glob(os.path.join(ROSTEST, "*.test")), "a .test file outside the folders by node or feature"
-    names = collections.Counter(os.path.basename(p) for p in glob.glob(os.path.join(ROSTEST, "**", "*"), recursive=True)
-                                if os.path.isfile(p))
+    names = collections.Counter(
+        os.path.basename(p) for p in glob.glob(os.path.join(ROSTEST, "**", "*"), recursive=True) if os.path.isfile(p)
+    )
     names.update(os.listdir(os.path.join(ROOT, "scripts")))
     assert [n for n, k in names.items() if k > 1] == []
 

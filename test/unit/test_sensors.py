@@ -1,12 +1,19 @@
 """Message <-> numpy conversions of the perception nodes (no master needed)."""
+
 import numpy as np
 import pytest
 import rospy
 from sensor_msgs.msg import PointField
 
 from hybrid_sa.perception.occupancy import ProjectedMap
-from hybrid_sa.ros.sensors import (array_to_image, cloud_to_xyz, grid_to_occupancy_grid, image_to_array,
-                                   occupancy_grid_to_array, xyz_to_cloud)
+from hybrid_sa.ros.sensors import (
+    array_to_image,
+    cloud_to_xyz,
+    grid_to_occupancy_grid,
+    image_to_array,
+    occupancy_grid_to_array,
+    xyz_to_cloud,
+)
 
 STAMP = rospy.Time(3, 0)
 
@@ -23,15 +30,22 @@ def test_organized_cloud_round_trip_keeps_nan_rows():
 
 def test_cloud_with_extra_fields_padding_and_big_endian():
     # x, y, z float64 big-endian after an rgb field, 32-byte points, rows padded by 8 bytes
-    dtype = np.dtype({"names": ["rgb", "x", "y", "z"], "formats": [">u4", ">f8", ">f8", ">f8"],
-                      "offsets": [0, 4, 12, 20], "itemsize": 32})
+    dtype = np.dtype(
+        {
+            "names": ["rgb", "x", "y", "z"],
+            "formats": [">u4", ">f8", ">f8", ">f8"],
+            "offsets": [0, 4, 12, 20],
+            "itemsize": 32,
+        }
+    )
     rows = np.zeros((2, 2), dtype)
     rows["x"], rows["y"], rows["z"] = [[1, 2], [3, 4]], 5.0, [[6, 7], [8, 9]]
     data = b"".join(r.tobytes() + b"\0" * 8 for r in rows)
     msg = xyz_to_cloud(np.zeros((1, 3)), STAMP, "cam")
     msg.height, msg.width, msg.point_step, msg.row_step, msg.is_bigendian = 2, 2, 32, 72, True
     msg.fields = [PointField(name="rgb", offset=0, datatype=PointField.UINT32, count=1)] + [
-        PointField(name=n, offset=4 + 8 * i, datatype=PointField.FLOAT64, count=1) for i, n in enumerate("xyz")]
+        PointField(name=n, offset=4 + 8 * i, datatype=PointField.FLOAT64, count=1) for i, n in enumerate("xyz")
+    ]
     msg.data = data
     np.testing.assert_array_equal(cloud_to_xyz(msg), [[1, 5, 6], [2, 5, 7], [3, 5, 8], [4, 5, 9]])
 
@@ -83,11 +97,14 @@ def test_occupancy_grid_round_trip_rows_are_y():
 
 def test_octomap_leaves_round_trip_and_a_cloud_without_voxel_sizes():
     """octomap/leaves (the volumetric CA's 3D map): x, y, z, size, occupied; a plain xyz cloud is refused."""
-    from hybrid_sa.ros.volumetric import cloud_to_leaves, leaves_to_cloud
     from hybrid_sa.control.volumetric import MapError
+    from hybrid_sa.ros.volumetric import cloud_to_leaves, leaves_to_cloud
+
     centres = np.array([[0.5, 0.1, 0.105], [0.6, -0.1, 0.3]])
     msg = leaves_to_cloud(centres, [0.01, 0.04], [True, False], STAMP, "world")
     back, sizes, occupied = cloud_to_leaves(msg)
-    assert np.allclose(back, centres, atol=1e-7) and np.allclose(sizes, [0.01, 0.04]) and list(occupied) == [True, False]
+    assert (
+        np.allclose(back, centres, atol=1e-7) and np.allclose(sizes, [0.01, 0.04]) and list(occupied) == [True, False]
+    )
     with pytest.raises(MapError, match="size, occupied"):
         cloud_to_leaves(xyz_to_cloud(centres, STAMP, "world"))

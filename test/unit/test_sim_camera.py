@@ -1,16 +1,16 @@
 """The simulated RGB-D camera in real PyBullet: metric depth, the cloud in world coordinates, and
 tag36h11 stickers that Debian's apriltag detector reads where the cubes are."""
+
 import apriltag
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from test_sim_world import CHAPTER3
 
-from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.perception.pinhole import depth_to_points
+from hybrid_sa.protocol.params import node_defaults
 from hybrid_sa.sim.camera import metric_depth
 from hybrid_sa.sim.simulation import Simulation
-
-from test_sim_world import CHAPTER3
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def frame(sim, name):
 def test_metric_depth_inverts_the_opengl_buffer():
     near, far = 0.3, 4.0
     z = np.array([0.3, 0.5, 1.0, 2.5, 4.0])
-    buffer = (far - far * near / z) / (far - near)        # OpenGL's perspective depth in [0, 1]
+    buffer = (far - far * near / z) / (far - near)  # OpenGL's perspective depth in [0, 1]
     np.testing.assert_allclose(metric_depth(buffer, near, far), z, rtol=1e-12)
 
 
@@ -47,7 +47,7 @@ def test_optical_frame_looks_at_the_target(sim):
     z_axis = Rotation.from_quat(quat).apply([0.0, 0.0, 1.0])
     to_target = (cam.target - pos) / np.linalg.norm(cam.target - pos)
     np.testing.assert_allclose(z_axis, to_target, atol=1e-9)
-    assert Rotation.from_quat(quat).apply([0.0, 1.0, 0.0])[2] < 0          # image y points down
+    assert Rotation.from_quat(quat).apply([0.0, 1.0, 0.0])[2] < 0  # image y points down
 
 
 @pytest.mark.parametrize("name", ["sim1_central", "sim4"])
@@ -63,6 +63,7 @@ def test_cloud_puts_table_and_cube_tops_at_their_heights(sim, name):
         inside = np.all(np.abs(pts[:, :2] - center) < half, axis=1)
         assert inside.sum() > 20
         return np.median(pts[inside, 2])
+
     assert median_z((1.10, 0.0), 0.04) == pytest.approx(0.0, abs=0.01)
     for goal in sim.world["goals"]:
         top = goal["position"][2] + goal["size"] / 2.0

@@ -1,10 +1,11 @@
 """Simulated users (thesis 3.2, eq. 3.1-3.6) and their schedules."""
+
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
-from hybrid_sa.inputs.sim_input import (SimulatedUser, command_angle, goal_direction, max_error,
-                                 simulated_command)
+from hybrid_sa.inputs.sim_input import SimulatedUser, command_angle, goal_direction, max_error, simulated_command
 from hybrid_sa.protocol.world import available_worlds, load_world
 
 EPS = np.radians(7.0)
@@ -34,8 +35,14 @@ def test_error_index_rotates_the_command_by_i_epsilon_counter_clockwise(i):
     assert command_angle(0.3, i) == pytest.approx(0.3 + i * EPS)
 
 
-@given(gx=st.floats(-2, 2), gy=st.floats(-2, 2), px=st.floats(-2, 2), py=st.floats(-2, 2),
-       i=st.integers(-2, 2), speed=st.floats(0.01, 0.5))
+@given(
+    gx=st.floats(-2, 2),
+    gy=st.floats(-2, 2),
+    px=st.floats(-2, 2),
+    py=st.floats(-2, 2),
+    i=st.integers(-2, 2),
+    speed=st.floats(0.01, 0.5),
+)
 def test_command_norm_is_the_base_speed_and_angle_to_goal_is_i_epsilon(gx, gy, px, py, i, speed):
     goal, grip = np.array([gx, gy, 0.0]), np.array([px, py, 0.3])
     v = simulated_command(grip, goal, i, speed=speed)
@@ -69,7 +76,10 @@ def test_eq_3_3_bound_holds_for_every_world_with_both_cubes():
         if {"box0", "box1"} <= set(goals):
             bound = max_error(world["robot"]["gripper_start"], goals["box0"], goals["box1"])
             assert 2 * EPS < bound, "%s: 2*eps=%.1f deg >= eq. 3.3 bound %.1f deg" % (
-                world["name"], np.degrees(2 * EPS), np.degrees(bound))
+                world["name"],
+                np.degrees(2 * EPS),
+                np.degrees(bound),
+            )
             checked += 1
     assert checked >= 1
     # sim1_central by hand: symmetric cubes at +-atan2(dy, dx) from the start, bound atan2(dy, dx)
@@ -148,28 +158,29 @@ def test_a_switching_user_re_aims_at_the_other_goal_halfway_and_keeps_to_it():
         v = user.step(k / 60.0, x)
         if switched_at is None and user.p_goal is user.switch_goal:
             switched_at = x.copy()
-            np.testing.assert_allclose(v, simulated_command(x, box1, 0))   # at once, not at the next period
+            np.testing.assert_allclose(v, simulated_command(x, box1, 0))  # at once, not at the next period
         x = x + v / 60.0
         closest = min(closest, np.hypot(*(box1 - x)[:2]))
     assert np.hypot(*(box0 - switched_at)[:2]) == pytest.approx(half, abs=0.002)
     assert closest < 0.01, "followed the new goal to it"
     user.reset()
-    np.testing.assert_allclose(user.step(0.0, start), simulated_command(start, box0, 0))   # a new trial: box0 first
+    np.testing.assert_allclose(user.step(0.0, start), simulated_command(start, box0, 0))  # a new trial: box0 first
 
 
 def test_z_control_aims_at_the_target_in_3d():
     """Eq. 3.6Z: the planar heading of eq. 3.1-3.4 and the elevation towards the target, at the base speed."""
     from hybrid_sa.inputs.sim_input import simulated_command_3d
+
     grip, target = np.array([0.4, 0.0, 0.04]), np.array([0.95, 0.25, 0.12])
     v = simulated_command_3d(grip, target, 0, EPS, 0.1)
     assert np.isclose(np.linalg.norm(v), 0.1)
     assert np.allclose(v / 0.1, (target - grip) / np.linalg.norm(target - grip))
     v1 = simulated_command_3d(grip, target, 1, EPS, 0.1)
-    assert np.isclose(v1[2], v[2])                                       # the error turns the plane only
+    assert np.isclose(v1[2], v[2])  # the error turns the plane only
     assert np.isclose(np.arctan2(v1[1], v1[0]) - np.arctan2(v[1], v[0]), EPS)
     assert np.array_equal(simulated_command_3d(target, target, 0, EPS, 0.1), np.zeros(3))
     above = simulated_command_3d(target + [0, 0, 0.1], target, 2, EPS, 0.1)
-    assert np.allclose(above, [0, 0, -0.1])                              # straight down onto it
+    assert np.allclose(above, [0, 0, -0.1])  # straight down onto it
     user = SimulatedUser(target, 0, "sim_tick", EPS, 0.1, z_control=True)
     assert np.allclose(user.step(0.0, grip), v)
-    assert SimulatedUser(target, 0, "sim_tick", EPS, 0.1).step(0.0, grip)[2] == 0.0   # default: no z
+    assert SimulatedUser(target, 0, "sim_tick", EPS, 0.1).step(0.0, grip)[2] == 0.0  # default: no z

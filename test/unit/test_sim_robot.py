@@ -1,18 +1,19 @@
 """The simulated UR10 + gripper in real PyBullet (DIRECT): Jacobian tracking pointing down, limits,
 workspace clipping, contacts, determinism and a friction grasp that lifts the cube."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from test_sim_world import CHAPTER3
 
 from hybrid_sa.protocol.params import node_defaults
+from hybrid_sa.protocol.world import goal_target
 from hybrid_sa.sim.robot import DOWN, clip_to_workspace, dls_joint_velocity, limit_joint_velocity
 from hybrid_sa.sim.simulation import Simulation
-from hybrid_sa.protocol.world import goal_target
-
-from test_sim_world import CHAPTER3
 
 PARAMS = node_defaults("ur_control")
 finite = st.floats(-10, 10, allow_nan=False)
@@ -108,7 +109,7 @@ def test_joint_speeds_stay_bounded_when_driven_past_the_reach(fresh):
         _, q, qd = robot.joint_states()
         assert np.all(np.isfinite(q))
         assert np.all(np.abs(qd[:6]) <= robot.max_joint_speed * 1.05)
-    assert np.linalg.norm(fresh.gripper_pose()[0][:2]) > 1.2                # it did get out there
+    assert np.linalg.norm(fresh.gripper_pose()[0][:2]) > 1.2  # it did get out there
 
 
 def test_driving_into_the_obstacle_reports_contacts(fresh):
@@ -134,9 +135,9 @@ def test_ghost_obstacles_let_the_arm_through_and_report_every_overlap(fresh):
         passed = ghost.gripper_pose()[0]
     finally:
         ghost.close()
-    assert blocked[0] < 0.68 - 0.07                       # stopped in front of the prism (centre 0.68, r 0.07)
-    assert passed[0] == pytest.approx(0.40 + 0.15 * 2.5, abs=0.01)   # went on as if it were not there
-    assert overlapping > 30                               # 0.25 m of prism and gripper at 0.15 m/s: ~100 ticks
+    assert blocked[0] < 0.68 - 0.07  # stopped in front of the prism (centre 0.68, r 0.07)
+    assert passed[0] == pytest.approx(0.40 + 0.15 * 2.5, abs=0.01)  # went on as if it were not there
+    assert overlapping > 30  # 0.25 m of prism and gripper at 0.15 m/s: ~100 ticks
 
 
 def test_unknown_obstacle_mode_is_refused():
@@ -154,7 +155,7 @@ def test_start_z_replaces_only_the_height_of_the_start(sim):
 
 
 def test_contact_with_a_cube_is_named(fresh):
-    fresh.place((0.95, -0.20, 0.17))             # a finger right above the cube
+    fresh.place((0.95, -0.20, 0.17))  # a finger right above the cube
     links, bodies = set(), set()
     for _ in range(90):
         fresh.tick((0.0, 0.0, -0.1))
@@ -168,8 +169,8 @@ def test_contact_with_a_cube_is_named(fresh):
 def test_same_commands_same_trajectory(sim):
     def trajectory():
         sim.load("sim1_central")
-        return np.array([p for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.2, 0.0, 0.0))
-                         for p, _ in run(sim, v, 60)])
+        return np.array([p for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.2, 0.0, 0.0)) for p, _ in run(sim, v, 60)])
+
     np.testing.assert_array_equal(trajectory(), trajectory())
 
 
@@ -177,7 +178,7 @@ def test_same_commands_same_trajectory(sim):
 def test_pick_lifts_the_cube_by_friction(fresh, goal_index):
     goal = fresh.world["goals"][goal_index]
     assert fresh.start_pick(goal["id"], goal_target(goal, 0.05)) is None
-    assert fresh.start_pick(goal["id"], goal_target(goal, 0.05)) is not None    # one at a time
+    assert fresh.start_pick(goal["id"], goal_target(goal, 0.05)) is not None  # one at a time
     result = None
     for _ in range(1500):
         fresh.tick(np.zeros(3))
@@ -219,8 +220,8 @@ def test_every_world_builds_and_its_poses_are_reachable(sim, name):
     sim.load(name)
     assert np.allclose(sim.gripper_pose()[0], sim.world["robot"]["gripper_start"], atol=1e-5)
     run(sim, np.zeros(3), 30)
-    assert sim.contacts() == []                            # nothing touches the robot at the start
-    for goal in sim.world["goals"]:                        # the grasp poses are within reach
+    assert sim.contacts() == []  # nothing touches the robot at the start
+    for goal in sim.world["goals"]:  # the grasp poses are within reach
         sim.place(goal["position"])
         assert tilt_deg(sim.gripper_pose()[1]) < 0.1
     sim.place(sim.world["robot"]["park"])
@@ -229,12 +230,15 @@ def test_every_world_builds_and_its_poses_are_reachable(sim, name):
 @pytest.mark.parametrize("pattern", ["straight", "reversal", "square"])
 def test_the_gripper_never_runs_faster_than_max_speed_plus_5_percent_at_0_49_m_s_commands(fresh, pattern):
     """Issue 13: the pull onto the reference made the gripper reach 0.6 m/s under a 0.5 m/s limit."""
-    directions = {"straight": [(1, 0, 0)] * 4, "reversal": [(1, 0, 0), (-1, 0, 0)] * 2,
-                  "square": [(1, 0, 0), (0, 1, 0), (-1, 0, 0), (0, -1, 0)]}[pattern]
+    directions = {
+        "straight": [(1, 0, 0)] * 4,
+        "reversal": [(1, 0, 0), (-1, 0, 0)] * 2,
+        "square": [(1, 0, 0), (0, 1, 0), (-1, 0, 0), (0, -1, 0)],
+    }[pattern]
     poses = []
     for d in directions:
         poses += run(fresh, 0.49 * np.array(d, dtype=float), 20)
     positions = np.array([x for x, _ in poses])
     speeds = np.linalg.norm(np.diff(positions, axis=0), axis=1) / fresh.dt
-    assert speeds.max() > 0.4                                   # it did move at about the commanded speed
+    assert speeds.max() > 0.4  # it did move at about the commanded speed
     assert speeds.max() <= PARAMS.max_speed * 1.05

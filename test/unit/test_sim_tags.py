@@ -1,4 +1,5 @@
 """tag36h11 bitmaps from libapriltag: the right layout, and Debian's detector reads back their ids."""
+
 import os
 
 import apriltag
@@ -39,6 +40,7 @@ def test_bad_id_is_rejected():
 
 def test_png_round_trip_through_pybullet(tmp_path):
     import pybullet as p
+
     path = os.path.join(tmp_path, "tag.png")
     write_png(path, render_tag36h11(2, 8))
     client = p.connect(p.DIRECT)

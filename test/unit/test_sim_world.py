@@ -1,4 +1,5 @@
 """World YAML loading: every shipped world is valid and consistent; malformed ones name their field."""
+
 import copy
 
 import numpy as np
@@ -19,7 +20,7 @@ def test_every_chapter3_world_is_there_and_loads():
         assert world["name"] == name
         assert [g["id"] for g in world["goals"]] == ["box0", "box1"]
         box0, box1 = world["goals"]
-        assert box0["position"][1] > 0 > box1["position"][1]      # box0 left, box1 right
+        assert box0["position"][1] > 0 > box1["position"][1]  # box0 left, box1 right
 
 
 @pytest.mark.parametrize("name", CHAPTER3)
@@ -31,12 +32,12 @@ def test_world_geometry_is_consistent(name):
     table_top = world["table"]["center"][2] + world["table"]["size"][2] / 2.0
     assert table_top == pytest.approx(0.0)
     for goal in world["goals"]:
-        assert goal["position"][2] == pytest.approx(goal["size"] / 2.0)            # resting on the table
+        assert goal["position"][2] == pytest.approx(goal["size"] / 2.0)  # resting on the table
         assert np.all(lo[:2] <= goal["position"][:2]) and np.all(goal["position"][:2] <= hi[:2])
     for o in world["obstacles"]:
         height = o["size"][2] if o["shape"] == "box" else o["height"]
         assert o["position"][2] == pytest.approx(height / 2.0)
-        assert height > start[2] + 0.12     # taller than the gripper (palm top 0.12 above its centre)
+        assert height > start[2] + 0.12  # taller than the gripper (palm top 0.12 above its centre)
         # no obstacle touches the gripper's start or a cube
         for point, clearance in [(start, GRIPPER_RADIUS)] + [(g["position"], g["size"] / 2) for g in world["goals"]]:
             assert _planar_distance(o, point[:2]) > clearance
@@ -58,8 +59,10 @@ def _free_intervals(name):
     return [(round(ys[a] - 0.005, 2), round(ys[b - 1] + 0.005, 2)) for a, b in zip(edges[::2], edges[1::2])]
 
 
-@pytest.mark.parametrize("name, gaps", [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.15, 0.35), (-0.35, -0.15)]),
-                                        ("myo3", [(0.13, 0.37), (-0.37, -0.13)])])
+@pytest.mark.parametrize(
+    "name, gaps",
+    [("sim3", [(-0.10, 0.10)]), ("sim4", [(0.15, 0.35), (-0.35, -0.15)]), ("myo3", [(0.13, 0.37), (-0.37, -0.13)])],
+)
 def test_passages_are_just_wider_than_the_gripper(name, gaps):
     """Along x = the wall, the free y intervals are exactly the documented passages (diameter + 7..11 cm)."""
     world = load_world(name)
@@ -82,23 +85,26 @@ def _raw():
     return load_yaml(world_path("sim1_central"))
 
 
-@pytest.mark.parametrize("edit, field", [
-    (lambda w: w["goals"][1].pop("size"), "goals[1].size: missing"),
-    (lambda w: w["goals"][0].update(position=[1, 2]), "goals[0].position"),
-    (lambda w: w["goals"][1].update(id="box0"), "duplicate goal ids"),
-    (lambda w: w["goals"][0].update(tag_id="zero"), "goals[0].tag_id"),
-    (lambda w: w["obstacles"][0].update(shape="sphere"), "obstacles[0].shape"),
-    (lambda w: w["obstacles"][0].update(radius=-0.1), "obstacles[0].radius"),
-    (lambda w: w["obstacles"][0].update(name="box1"), "body names must be unique"),
-    (lambda w: w["robot"].pop("park"), "robot.park: missing"),
-    (lambda w: w["robot"]["workspace"].update(min=[2, 0, 0]), "robot.workspace"),
-    (lambda w: w["robot"].update(gripper_start=[0.4, float("nan"), 0.1]), "robot.gripper_start"),
-    (lambda w: w["table"].update(size=[1, 0, 1]), "table.size"),
-    (lambda w: w.pop("camera"), "camera: missing"),
-    (lambda w: w["camera"].update(near=5.0), "camera.near"),
-    (lambda w: w["camera"].update(width=0), "camera.width"),
-    (lambda w: w.update(goals=[]), "goals"),
-])
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (lambda w: w["goals"][1].pop("size"), "goals[1].size: missing"),
+        (lambda w: w["goals"][0].update(position=[1, 2]), "goals[0].position"),
+        (lambda w: w["goals"][1].update(id="box0"), "duplicate goal ids"),
+        (lambda w: w["goals"][0].update(tag_id="zero"), "goals[0].tag_id"),
+        (lambda w: w["obstacles"][0].update(shape="sphere"), "obstacles[0].shape"),
+        (lambda w: w["obstacles"][0].update(radius=-0.1), "obstacles[0].radius"),
+        (lambda w: w["obstacles"][0].update(name="box1"), "body names must be unique"),
+        (lambda w: w["robot"].pop("park"), "robot.park: missing"),
+        (lambda w: w["robot"]["workspace"].update(min=[2, 0, 0]), "robot.workspace"),
+        (lambda w: w["robot"].update(gripper_start=[0.4, float("nan"), 0.1]), "robot.gripper_start"),
+        (lambda w: w["table"].update(size=[1, 0, 1]), "table.size"),
+        (lambda w: w.pop("camera"), "camera: missing"),
+        (lambda w: w["camera"].update(near=5.0), "camera.near"),
+        (lambda w: w["camera"].update(width=0), "camera.width"),
+        (lambda w: w.update(goals=[]), "goals"),
+    ],
+)
 def test_malformed_world_names_the_field(edit, field):
     world = copy.deepcopy(_raw())
     edit(world)

@@ -2,6 +2,7 @@
 meaning and listed in docs/architecture.md; a Status settles a decision on its outcome, else its last note,
 else OK, and records a change only for a new code or subject; the stages set the codes of their zeroes and
 refusals without ROS (no master, no publisher); the log lines end with the code's name."""
+
 import math
 import os
 import re
@@ -16,8 +17,17 @@ from sensor_msgs.msg import CameraInfo, Image, PointField
 
 from hybrid_sa.msg import BlendWeights, ClearRegion, Goal, GoalArray, NodeStatus
 from hybrid_sa.protocol.params import node_defaults, package_dir
-from hybrid_sa.protocol.status import (BlendStatus, CAStatus, GoalDetectorStatus, OctomapStatus, SCStatus,
-                                       STATUS_CODES, SimInputStatus, Status, URControlStatus)
+from hybrid_sa.protocol.status import (
+    STATUS_CODES,
+    BlendStatus,
+    CAStatus,
+    GoalDetectorStatus,
+    OctomapStatus,
+    SCStatus,
+    SimInputStatus,
+    Status,
+    URControlStatus,
+)
 from hybrid_sa.ros import log
 from hybrid_sa.ros.blend import BlendStage
 from hybrid_sa.ros.ca import CollisionAvoidanceStage
@@ -35,11 +45,12 @@ T = rospy.Time.from_sec
 
 # --- the enums ------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("node", sorted(STATUS_CODES))
 def test_each_nodes_codes_are_small_ints_from_ok_0_each_with_a_meaning(node):
     codes = STATUS_CODES[node]
     assert codes.OK == 0 and list(codes)[0] is codes.OK
-    assert [int(c) for c in codes] == list(range(len(codes)))   # 0, 1, 2, ...: int8 with room to spare
+    assert [int(c) for c in codes] == list(range(len(codes)))  # 0, 1, 2, ...: int8 with room to spare
     for code in codes:
         assert code.meaning and "\n" not in code.meaning, code
         assert re.fullmatch(r"[A-Z][A-Z0-9_]*", code.name)
@@ -48,11 +59,12 @@ def test_each_nodes_codes_are_small_ints_from_ok_0_each_with_a_meaning(node):
 def test_the_docs_table_lists_every_code_with_its_value_name_meaning_and_node():
     with open(os.path.join(package_dir(), "docs", "architecture.md")) as f:
         doc = f.read()
-    section = doc[doc.index("## Status codes"):]
-    section = section[:section.index("\n## ", 1)] if "\n## " in section[1:] else section
+    section = doc[doc.index("## Status codes") :]
+    section = section[: section.index("\n## ", 1)] if "\n## " in section[1:] else section
     rows = set(re.findall(r"^\| *`?([a-z_]+)`? *\| *(\d+) *\| *`([A-Z0-9_]+)` *\| *(.+?) *\|$", section, re.M))
-    expected = {(node, str(int(code)), code.name, code.meaning) for node, codes in STATUS_CODES.items()
-                for code in codes}
+    expected = {
+        (node, str(int(code)), code.name, code.meaning) for node, codes in STATUS_CODES.items() for code in codes
+    }
     assert expected - rows == set(), "codes missing from docs/architecture.md's table (or a meaning differs)"
     assert rows - expected == set(), "rows of docs/architecture.md's table that are no code"
 
@@ -62,10 +74,17 @@ def test_a_status_message_names_its_code():
     status.set(CAStatus.STALE_MAP, "map %.1f s old", 0.6, stamp=T(2.0))
     msg = status_message("ca", status.take()[0])
     assert isinstance(msg, NodeStatus)
-    assert (msg.node, msg.code, msg.name, msg.detail, msg.header.stamp) == ("ca", 5, "STALE_MAP", "map 0.6 s old", T(2.0))
+    assert (msg.node, msg.code, msg.name, msg.detail, msg.header.stamp) == (
+        "ca",
+        5,
+        "STALE_MAP",
+        "map 0.6 s old",
+        T(2.0),
+    )
 
 
 # --- Status ----------------------------------------------------------------------------------------
+
 
 def test_a_decision_settles_on_its_first_outcome_else_its_last_note_else_ok():
     status = Status(CAStatus)
@@ -78,10 +97,13 @@ def test_a_decision_settles_on_its_first_outcome_else_its_last_note_else_ok():
     status.outcome(CAStatus.STALE_MAP, "stale")
     status.settle(T(2))
     assert status.code is CAStatus.NO_MAP
-    status.settle(T(3))                        # nothing noted: OK
+    status.settle(T(3))  # nothing noted: OK
     assert (status.code, status.detail) == (CAStatus.OK, "")
-    assert [(c.code, c.stamp) for c in status.take()] == [(CAStatus.NO_SAFE_TRAJECTORY, T(1)), (CAStatus.NO_MAP, T(2)),
-                                                          (CAStatus.OK, T(3))]
+    assert [(c.code, c.stamp) for c in status.take()] == [
+        (CAStatus.NO_SAFE_TRAJECTORY, T(1)),
+        (CAStatus.NO_MAP, T(2)),
+        (CAStatus.OK, T(3)),
+    ]
     assert status.take() == []
 
 
@@ -89,20 +111,23 @@ def test_a_change_is_a_new_code_or_subject_not_new_values_and_is_formatted_then_
     status = Status(BlendStatus)
     calls = []
     status.on_change = lambda: calls.append(status.code)
-    for k in range(5):                         # the same cause every tick, with its tick's values
+    for k in range(5):  # the same cause every tick, with its tick's values
         status.outcome(BlendStatus.INPUT_REJECTED, "rejected %s (%d)", "sc/cmd_vel", k, subject="sc")
         status.settle(T(k))
     status.outcome(BlendStatus.INPUT_REJECTED, "rejected %s (%d)", "user/cmd_vel", 9, subject="user")
     status.settle(T(9))
     changes = status.take()
-    assert [(c.detail, c.stamp) for c in changes] == [("rejected sc/cmd_vel (0)", T(0)), ("rejected user/cmd_vel (9)", T(9))]
+    assert [(c.detail, c.stamp) for c in changes] == [
+        ("rejected sc/cmd_vel (0)", T(0)),
+        ("rejected user/cmd_vel (9)", T(9)),
+    ]
     assert calls == [BlendStatus.INPUT_REJECTED] * 2
     status.settle(T(10))
     status.settle(T(11))
     assert [c.code for c in status.take()] == [BlendStatus.OK]
     lazy = Status(SCStatus)
     lazy.set(SCStatus.NO_GOALS, "%d%s", 1, "x")
-    lazy.set(SCStatus.NO_GOALS, "%d%s", object(), "x")   # same code and subject: not formatted (it would fail)
+    lazy.set(SCStatus.NO_GOALS, "%d%s", object(), "x")  # same code and subject: not formatted (it would fail)
     assert lazy.detail == "1x"
 
 
@@ -111,7 +136,7 @@ def test_an_event_takes_its_code_at_once_and_a_clock_stamps_it():
     status.clock = lambda: T(7)
     status.set(SCStatus.REFUSED_PICK, "sc: user/pick ignored")
     assert (status.code, status.stamp) == (SCStatus.REFUSED_PICK, T(7))
-    status.set(SCStatus.REFUSED_PICK, "sc: user/pick ignored", stamp=T(8))   # holds: no change
+    status.set(SCStatus.REFUSED_PICK, "sc: user/pick ignored", stamp=T(8))  # holds: no change
     assert len(status.take()) == 1
 
 
@@ -125,6 +150,7 @@ def test_only_the_newest_changes_are_kept_when_nobody_takes_them():
 
 
 # --- the stages ------------------------------------------------------------------------------------
+
 
 def occupancy(stamp=1.0, frame="world"):
     msg = OccupancyGrid()
@@ -142,8 +168,11 @@ def ca_tick(stage, t, x=(0.5, 0.5, 0.2), v=(0.1, 0.0, 0.0), frame="world"):
 
 
 def test_the_ca_stage_sets_the_code_of_each_tick_and_refusal():
-    ca = CollisionAvoidanceStage(node_defaults("ca", wait_for_goals=False, first_map_only=False,
-                                      max_map_age=0.5, map_latency=0.0), True, lambda _msg: None)
+    ca = CollisionAvoidanceStage(
+        node_defaults("ca", wait_for_goals=False, first_map_only=False, max_map_age=0.5, map_latency=0.0),
+        True,
+        lambda _msg: None,
+    )
     ca_tick(ca, 0.9)
     assert ca.status.code is CAStatus.NO_MAP and "waiting for the map" in ca.status.detail
     ca.on_map(occupancy(1.0))
@@ -160,24 +189,33 @@ def test_the_ca_stage_sets_the_code_of_each_tick_and_refusal():
     ca.on_map(occupancy(1.6, frame="map"))
     assert ca.status.code is CAStatus.REFUSED_MAP
     ca.on_map(occupancy(1.8))
-    ca.on_map(occupancy(1.75))                 # captured before the newest one
+    ca.on_map(occupancy(1.75))  # captured before the newest one
     assert ca.status.code is CAStatus.MAP_OUT_OF_ORDER
     goals = GoalArray(goals=[Goal(id="box0", pose=make_pose((0.9, 0.3, 0.03), (0, 0, 0, 1)), size=5.0)])
     goals.header.frame_id = "world"
-    ca.on_goals(goals)                         # larger than max_goal_size
+    ca.on_goals(goals)  # larger than max_goal_size
     assert ca.status.code is CAStatus.REFUSED_GOALS
-    ca.on_clear(ClearRegion(center=Point(0.2, 0.2, 0.0), side=0.1), "/rogue")   # around no goal
+    ca.on_clear(ClearRegion(center=Point(0.2, 0.2, 0.0), side=0.1), "/rogue")  # around no goal
     assert ca.status.code is CAStatus.REFUSED_CLEAR and "/rogue" in ca.status.detail
-    assert [c.code.name for c in ca.status.take()] == ["NO_MAP", "OK", "INPUT_REJECTED", "NO_INPUT", "TICK_REJECTED",
-                                                       "STALE_MAP", "REFUSED_MAP", "MAP_OUT_OF_ORDER", "REFUSED_GOALS",
-                                                       "REFUSED_CLEAR"]
+    assert [c.code.name for c in ca.status.take()] == [
+        "NO_MAP",
+        "OK",
+        "INPUT_REJECTED",
+        "NO_INPUT",
+        "TICK_REJECTED",
+        "STALE_MAP",
+        "REFUSED_MAP",
+        "MAP_OUT_OF_ORDER",
+        "REFUSED_GOALS",
+        "REFUSED_CLEAR",
+    ]
 
 
 def test_the_ca_stage_notes_no_safe_trajectory_without_zeroing_z():
     ca = CollisionAvoidanceStage(node_defaults("ca", wait_for_goals=False), True, lambda _msg: None)
     grid = occupancy()
     data = np.zeros((100, 100), np.int8)
-    data[40:60, 40:60] = 100                   # the gripper inside an obstacle: no safe trajectory
+    data[40:60, 40:60] = 100  # the gripper inside an obstacle: no safe trajectory
     grid.data = data.ravel().tolist()
     ca.on_map(grid)
     v = ca_tick(ca, 2.0, x=(0.5, 0.5, 0.2), v=(0.1, 0.0, 0.02))
@@ -186,8 +224,11 @@ def test_the_ca_stage_notes_no_safe_trajectory_without_zeroing_z():
 
 
 def blend_inputs(stamp, sc=(0.1, 0, 0), ca=(0.1, 0, 0), user=(0.1, 0, 0), sc_frame="base_link"):
-    return [array_to_twist(np.array(sc, float), stamp, sc_frame), array_to_twist(np.array(ca, float), stamp),
-            array_to_twist(np.array(user, float), stamp)]
+    return [
+        array_to_twist(np.array(sc, float), stamp, sc_frame),
+        array_to_twist(np.array(ca, float), stamp),
+        array_to_twist(np.array(user, float), stamp),
+    ]
 
 
 def test_the_blend_stage_sets_the_code_of_each_tick_and_names_the_input():
@@ -201,14 +242,20 @@ def test_the_blend_stage_sets_the_code_of_each_tick_and_names_the_input():
             blend.on_input(topic, msg.header.stamp)
         blend.tick(stamp, *blend_inputs(stamp, **inputs))
         codes.append((blend.status.code.name, blend.status.detail.split(" (")[0]))
+
     tick(1.0)
     tick(1.1, user=(math.nan, 0, 0))
     tick(1.2, sc=(0, math.inf, 0))
     tick(1.3, sc_frame="tool0")
     tick(1.4)
-    assert codes == [("OK", ""), ("INPUT_REJECTED", "rejected user/cmd_vel"), ("INPUT_REJECTED", "rejected sc/cmd_vel"),
-                     ("INPUT_FRAME_REJECTED", "rejected the frame of sc/cmd_vel"), ("OK", "")]
-    blend.tick(T(1.5), None, None, None)       # TickInputs without a fresh v_ca
+    assert codes == [
+        ("OK", ""),
+        ("INPUT_REJECTED", "rejected user/cmd_vel"),
+        ("INPUT_REJECTED", "rejected sc/cmd_vel"),
+        ("INPUT_FRAME_REJECTED", "rejected the frame of sc/cmd_vel"),
+        ("OK", ""),
+    ]
+    blend.tick(T(1.5), None, None, None)  # TickInputs without a fresh v_ca
     assert blend.status.code is BlendStatus.NO_CA_COMMAND
 
 
@@ -216,11 +263,11 @@ def test_the_blend_watchdogs_zeros_are_paused_late_then_dead():
     blend = BlendStage(node_defaults("blend"), True)
     now = [0.0]
     blend.watchdog.clock = lambda: now[0]
-    blend.watchdog.on_pose_tick(T(1.0))        # no v_in: the user paused
+    blend.watchdog.on_pose_tick(T(1.0))  # no v_in: the user paused
     now[0] = 1.0
     blend.expired()
     assert (blend.status.code, blend.status.stamp) == (BlendStatus.USER_PAUSED, T(1.0))
-    blend.watchdog.on_pose_tick(T(2.0))        # v_in, no v_sc: late, then dead
+    blend.watchdog.on_pose_tick(T(2.0))  # v_in, no v_sc: late, then dead
     blend.on_input("user/cmd_vel", T(2.0))
     blend.on_input("ca/cmd_vel", T(2.0))
     now[0] = 2.0
@@ -242,9 +289,17 @@ def sc_tick(stage, t, x=(0.5, 0.0, 0.2), u=(0.05, -0.05, 0.0), pose_frame="base_
 
 
 def sc_goals(*goals):
-    msg = GoalArray(goals=[Goal(id=gid, pose=make_pose(xyz, (0, 0, 0, 1)), size=0.06,
-                                targets=[make_pose(np.add(xyz, (0, 0, 0.08)), (1, 0, 0, 0))] if targets else [])
-                           for gid, xyz, targets in goals])
+    msg = GoalArray(
+        goals=[
+            Goal(
+                id=gid,
+                pose=make_pose(xyz, (0, 0, 0, 1)),
+                size=0.06,
+                targets=[make_pose(np.add(xyz, (0, 0, 0.08)), (1, 0, 0, 0))] if targets else [],
+            )
+            for gid, xyz, targets in goals
+        ]
+    )
     msg.header.frame_id = "world"
     return msg
 
@@ -294,7 +349,7 @@ def test_the_goal_detector_stage_names_missing_goals_and_ok_once_decided():
     detector = GoalDetectorStage(params)
     image = Image(width=4, height=4, encoding="mono8", step=4, data=bytes(16))
     info = CameraInfo(width=4, height=4, K=[100.0, 0, 2, 0, 100.0, 2, 0, 0, 1])
-    detector.add_frame(detector.read_frame(image, info, None), np.eye(3), np.zeros(3))   # no tag in it
+    detector.add_frame(detector.read_frame(image, info, None), np.eye(3), np.zeros(3))  # no tag in it
     assert detector.finish(T(1)) is None
     assert detector.status.code is GoalDetectorStatus.GOALS_MISSING and "box0" in detector.status.detail
     detector.add_frame(detector.read_frame(image, info, None), np.eye(3), np.zeros(3))
@@ -313,6 +368,7 @@ def test_the_simulated_user_zeroes_a_bad_pose_with_its_code():
 
 # --- the log lines ---------------------------------------------------------------------------------
 
+
 def test_the_log_lines_end_with_the_codes_name(monkeypatch):
     lines = []
     monkeypatch.setattr(log, "_last_logged", {})
@@ -323,7 +379,9 @@ def test_the_log_lines_end_with_the_codes_name(monkeypatch):
     zeroed.zero(CAStatus.STALE_MAP, "stale map", "map %.1f s old", 0.6)
     status.settle(T(1))
     log.warn_status(status, CAStatus.REFUSED_GOALS, "test_key", "CA: ignoring goals (%s)", "frame 'map'")
-    assert lines == ["CA: stale map (map 0.6 s old); commanding zero (1 so far) [STALE_MAP]",
-                     "CA: ignoring goals (frame 'map') [REFUSED_GOALS]"]
+    assert lines == [
+        "CA: stale map (map 0.6 s old); commanding zero (1 so far) [STALE_MAP]",
+        "CA: ignoring goals (frame 'map') [REFUSED_GOALS]",
+    ]
     assert (status.code, status.detail) == (CAStatus.REFUSED_GOALS, "CA: ignoring goals (frame 'map')")
     assert zeroed.counts == {"stale map": 1}

@@ -1,20 +1,32 @@
 """Tag pose from corners, tag -> cube -> pick target, and the averaging over the first frames."""
+
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from synthetic_views import look_at, render_tags  # test/support (conftest.py)
 
-from hybrid_sa.sim.tags import render_tag36h11, tag_black_side
 from hybrid_sa.perception.pinhole import intrinsics
-from hybrid_sa.perception.tag_pose import (GoalAverager, TagDetector, centre_at_depth, circular_mean,
-                                cube_from_tag, depth_at, homography,
-                                pose_from_homography, project, rgb_to_grey, tag_object_points,
-                                tag_pose)
-from synthetic_views import look_at, render_tags   # test/support (conftest.py)
+from hybrid_sa.perception.tag_pose import (
+    GoalAverager,
+    TagDetector,
+    centre_at_depth,
+    circular_mean,
+    cube_from_tag,
+    depth_at,
+    homography,
+    pose_from_homography,
+    project,
+    rgb_to_grey,
+    tag_object_points,
+    tag_pose,
+)
 from hybrid_sa.protocol.world import goal_target
+from hybrid_sa.sim.tags import render_tag36h11, tag_black_side
 
 K = intrinsics(640, 480, 58.0)
-CAMERA = np.array([1.75, 0.0, 1.0])          # sim1's camera: opposite the robot, above the table
+CAMERA = np.array([1.75, 0.0, 1.0])  # sim1's camera: opposite the robot, above the table
 CAMERA_R = look_at(CAMERA, [0.75, 0.0, 0.0])
 CUBE = 0.06
 
@@ -28,8 +40,11 @@ def tag_axes(yaw):
 @pytest.fixture(scope="module")
 def scene():
     """Two tagged cubes (ids 0 and 1) as sim1's camera sees them, plus a stray id 5."""
-    cubes = {0: (np.array([0.95, 0.25, 0.03]), 0.3), 1: (np.array([0.95, -0.25, 0.03]), -2.0),
-             5: (np.array([0.55, 0.1, 0.03]), 0.0)}
+    cubes = {
+        0: (np.array([0.95, 0.25, 0.03]), 0.3),
+        1: (np.array([0.95, -0.25, 0.03]), -2.0),
+        5: (np.array([0.55, 0.1, 0.03]), 0.0),
+    }
     tags = [(render_tag36h11(i), c + [0, 0, CUBE / 2], tag_axes(yaw), CUBE) for i, (c, yaw) in cubes.items()]
     grey, depth = render_tags(K, 640, 480, CAMERA, CAMERA_R, tags)
     return cubes, grey, depth
@@ -37,14 +52,15 @@ def scene():
 
 def test_corner_order_and_tag_frame_match_the_detector():
     """A tag upright in front of the camera: pose ≈ identity rotation, so lb, rb, rt, lt line up with the frame."""
-    grey, _ = render_tags(K, 640, 480, [0, 0, 0], np.eye(3),
-                          [(render_tag36h11(0), [0.02, -0.01, 0.5], np.eye(3), 0.1)], background=255)
+    grey, _ = render_tags(
+        K, 640, 480, [0, 0, 0], np.eye(3), [(render_tag36h11(0), [0.02, -0.01, 0.5], np.eye(3), 0.1)], background=255
+    )
     (det,) = TagDetector().detect(grey)
     assert det.tag_id == 0
     lb, rb, rt, lt = det.corners
     assert lb[0] < rb[0] and lb[1] > lt[1] and rt[0] > lt[0] and rt[1] < rb[1]
     R, t = tag_pose(det.corners, K, tag_black_side(0.1))
-    assert Rotation.from_matrix(R).magnitude() < np.radians(3.0)   # not a flipped frame
+    assert Rotation.from_matrix(R).magnitude() < np.radians(3.0)  # not a flipped frame
     np.testing.assert_allclose(t, [0.02, -0.01, 0.5], atol=2e-3)
     # and the reported corners sit on the true ones (pixel convention): within 0.35 px
     truth = project(K, tag_object_points(tag_black_side(0.1)) + [0.02, -0.01, 0.5])
@@ -52,8 +68,14 @@ def test_corner_order_and_tag_frame_match_the_detector():
 
 
 @settings(max_examples=100, deadline=None)
-@given(st.floats(-0.8, 0.8), st.floats(-0.8, 0.8), st.floats(-np.pi, np.pi),
-       st.floats(-0.2, 0.2), st.floats(-0.15, 0.15), st.floats(0.4, 2.0))
+@given(
+    st.floats(-0.8, 0.8),
+    st.floats(-0.8, 0.8),
+    st.floats(-np.pi, np.pi),
+    st.floats(-0.2, 0.2),
+    st.floats(-0.15, 0.15),
+    st.floats(0.4, 2.0),
+)
 def test_pose_from_exact_corners_is_recovered(roll, pitch, yaw, x, y, z):
     R_true = Rotation.from_euler("xyz", [roll, pitch, yaw]).as_matrix()
     t_true = np.array([x, y, z])
@@ -95,7 +117,7 @@ def test_cubes_seen_by_sim1s_camera_are_located(scene):
     assert sorted(with_depth) == [0, 1, 5]
     for tag_id, (centre, yaw) in cubes.items():
         found, found_yaw = with_depth[tag_id]
-        assert np.linalg.norm(found - centre) < 0.003, tag_id              # depth fixes the range
+        assert np.linalg.norm(found - centre) < 0.003, tag_id  # depth fixes the range
         assert np.linalg.norm(corners_only[tag_id][0] - centre) < 0.015, tag_id
         assert abs(np.angle(np.exp(1j * (found_yaw - yaw)))) < np.radians(5.0), tag_id
 
@@ -107,7 +129,7 @@ def test_depth_at_reads_the_tag_surface_and_none_without_data():
     corners = np.array([[5, 14], [14, 14], [14, 5], [5, 5]], float)
     assert depth_at(depth, corners) == pytest.approx(1.0)
     assert depth_at(np.full((20, 20), np.nan), corners) is None
-    assert depth_at(depth, corners + 100) is None                       # off the image
+    assert depth_at(depth, corners + 100) is None  # off the image
     np.testing.assert_allclose(centre_at_depth(K, K[:2, 2] + [K[0, 0], 0], 2.0), [2.0, 0.0, 2.0])
 
 
@@ -117,7 +139,9 @@ def test_cube_and_its_pick_target_from_a_face_up_tag():
     centre, found_yaw = cube_from_tag(tag_axes(yaw), top, CUBE)
     np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
     assert found_yaw == pytest.approx(yaw)
-    np.testing.assert_allclose(goal_target({"position": centre, "size": CUBE}, 0.05), [0.9, 0.2, 0.03 + CUBE / 2 + 0.05])
+    np.testing.assert_allclose(
+        goal_target({"position": centre, "size": CUBE}, 0.05), [0.9, 0.2, 0.03 + CUBE / 2 + 0.05]
+    )
     centre, _ = cube_from_tag(tag_axes(yaw), top + [0, 0, 5e-4], CUBE, sticker_height=5e-4)
     np.testing.assert_allclose(centre, [0.9, 0.2, 0.03])
 
@@ -130,16 +154,16 @@ def test_averager_ignores_unknown_ids_averages_and_names_the_missing():
     assert not avg.done and avg.missing() == ["box1"]
     avg.add_frame({0: (np.array([1.2, 0.0, 0.0]), -np.pi + 0.1)})
     assert avg.done
-    avg.add_frame({1: (np.zeros(3), 0.0)})                               # after N frames: ignored
+    avg.add_frame({1: (np.zeros(3), 0.0)})  # after N frames: ignored
     assert avg.missing() == ["box1"]
     ((name, tag_id, centre, yaw),) = avg.goals()
     assert (name, tag_id) == ("box0", 0)
     np.testing.assert_allclose(centre, [1.1, 0.0, 0.0])
-    assert abs(abs(yaw) - np.pi) < 1e-9                                  # mean across ±π
+    assert abs(abs(yaw) - np.pi) < 1e-9  # mean across ±π
     avg.reset()
     assert avg.missing() == ["box0", "box1"] and not avg.done
     avg.add_frame({1: (np.ones(3), 0.0), 0: (np.zeros(3), 0.0)})
-    assert [g[0] for g in avg.goals()] == ["box0", "box1"]               # tags order
+    assert [g[0] for g in avg.goals()] == ["box0", "box1"]  # tags order
 
 
 def test_circular_mean_and_grey():

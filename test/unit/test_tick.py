@@ -3,6 +3,7 @@ keep_freed_heap (no page faults per CA decision).
 
 Each case runs in its own interpreter: rospy's shutdown state is process-wide and cannot be undone.
 """
+
 import subprocess
 import sys
 import textwrap
@@ -19,8 +20,9 @@ CASE = textwrap.dedent("""
 
 
 def run(shutdown):
-    return subprocess.run([sys.executable, "-c", CASE.format(shutdown=shutdown)], capture_output=True, text=True,
-                          timeout=60)
+    return subprocess.run(
+        [sys.executable, "-c", CASE.format(shutdown=shutdown)], capture_output=True, text=True, timeout=60
+    )
 
 
 def test_swallowed_during_shutdown():
@@ -64,8 +66,9 @@ FAULTS = textwrap.dedent("""
 
 
 def minor_faults(keep):
-    result = subprocess.run([sys.executable, "-c", FAULTS.format(keep=keep)], capture_output=True, text=True,
-                            timeout=60)
+    result = subprocess.run(
+        [sys.executable, "-c", FAULTS.format(keep=keep)], capture_output=True, text=True, timeout=60
+    )
     assert result.returncode == 0, result.stderr
     return int(result.stdout.split()[-1])
 

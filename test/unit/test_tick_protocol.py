@@ -1,12 +1,21 @@
 """The per-tick protocol (hybrid_sa.protocol.tick_protocol) on a fake clock: every timing case without a sleep."""
+
 import heapq
 import itertools
 import math
 
 import pytest
 
-from hybrid_sa.protocol.tick_protocol import (BlendWatchdog, feedback_weight, fresh, LockstepGate, PreviousTickWeights,
-                                              RequestQueue, Verdicts, Zero)
+from hybrid_sa.protocol.tick_protocol import (
+    BlendWatchdog,
+    LockstepGate,
+    PreviousTickWeights,
+    RequestQueue,
+    Verdicts,
+    Zero,
+    feedback_weight,
+    fresh,
+)
 
 SC, CA, USER = "sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel"
 TIMEOUT, GRACE, USER_TIMEOUT = 0.25, 0.03, 0.8
@@ -69,6 +78,7 @@ def inputs_of(w, stamp, topics):
 
 # --- blend watchdog --------------------------------------------------------------------------------
 
+
 def test_a_tick_whose_inputs_all_come_is_answered_once_and_never_zeroed():
     clock = FakeClock()
     w = watchdog(clock)
@@ -77,7 +87,7 @@ def test_a_tick_whose_inputs_all_come_is_answered_once_and_never_zeroed():
     assert w.answer(1)
     clock.advance(10.0)
     assert w.expire() == []
-    assert not w.answer(1)   # one output per tick
+    assert not w.answer(1)  # one output per tick
 
 
 def test_a_late_input_gets_timeout_from_v_in_then_counts_dead_and_gets_dead_grace():
@@ -85,23 +95,23 @@ def test_a_late_input_gets_timeout_from_v_in_then_counts_dead_and_gets_dead_grac
     w = watchdog(clock)
     w.on_pose_tick(1)
     clock.advance(0.1)
-    inputs_of(w, 1, (USER, CA))                  # v_in at 0.1: SC and CA get timeout from then
+    inputs_of(w, 1, (USER, CA))  # v_in at 0.1: SC and CA get timeout from then
     clock.advance(TIMEOUT - 1e-6)
     assert w.expire() == []
     clock.advance(2e-6)
     assert w.expire() == [Zero(1, "late", (SC,))]
     assert w.dead == {SC}
-    assert not w.answer(1)                       # its command, arriving now, is dropped
+    assert not w.answer(1)  # its command, arriving now, is dropped
     w.on_pose_tick(2)
     inputs_of(w, 2, (USER, CA))
-    clock.advance(GRACE + 1e-6)                  # known dead: only dead_grace
+    clock.advance(GRACE + 1e-6)  # known dead: only dead_grace
     assert w.expire() == [Zero(2, "dead", (SC,))]
-    assert w.on_input(SC, 2)                     # arriving again
+    assert w.on_input(SC, 2)  # arriving again
     assert not w.on_input(SC, 2)
     w.on_pose_tick(3)
     inputs_of(w, 3, (USER, CA))
     clock.advance(GRACE + 1e-6)
-    assert w.expire() == []                      # the full timeout again
+    assert w.expire() == []  # the full timeout again
     clock.advance(TIMEOUT)
     assert w.expire() == [Zero(3, "late", (SC,))]
 
@@ -133,8 +143,8 @@ def test_a_resumed_user_gives_sc_and_ca_the_full_timeout_from_its_v_in():
     w = watchdog(clock)
     w.on_pose_tick(1)
     clock.advance(0.7)
-    inputs_of(w, 1, (USER,))                     # v_in 0.7 s after the pose: now SC and CA get 0.25 s
-    clock.advance(0.2)                           # past user_timeout from the pose
+    inputs_of(w, 1, (USER,))  # v_in 0.7 s after the pose: now SC and CA get 0.25 s
+    clock.advance(0.2)  # past user_timeout from the pose
     assert w.expire() == []
     inputs_of(w, 1, (SC, CA))
     assert w.answer(1)
@@ -142,19 +152,19 @@ def test_a_resumed_user_gives_sc_and_ca_the_full_timeout_from_its_v_in():
 
 def test_an_input_of_a_newer_tick_counts_for_an_older_one():
     clock = FakeClock()
-    w = watchdog(clock, lockstep=False)          # free-run: older ticks stay pending
+    w = watchdog(clock, lockstep=False)  # free-run: older ticks stay pending
     w.on_pose_tick(1)
     w.on_pose_tick(2)
     inputs_of(w, 2, (SC, CA))
     clock.advance(TIMEOUT + 1e-6)
-    assert w.expire() == [Zero(1, "late", ()), Zero(2, "late", ())]   # nothing missing: the sync did not fire
+    assert w.expire() == [Zero(1, "late", ()), Zero(2, "late", ())]  # nothing missing: the sync did not fire
 
 
 def test_lockstep_a_newer_pose_tick_ends_older_ticks_unanswered():
     clock = FakeClock()
     w = watchdog(clock)
     w.on_pose_tick(1)
-    w.on_pose_tick(2)                            # the simulator moved on (timed out, or reset meanwhile)
+    w.on_pose_tick(2)  # the simulator moved on (timed out, or reset meanwhile)
     assert list(w.pending) == [2]
     assert not w.answer(1)
     clock.advance(10.0)
@@ -167,10 +177,10 @@ def test_out_of_order_pose_tick_restarts_the_protocol():
     w.on_pose_tick(5)
     inputs_of(w, 5, (USER, SC, CA))
     assert w.answer(5)
-    w.on_pose_tick(1)                            # sim time restarted: every tick forgotten
+    w.on_pose_tick(1)  # sim time restarted: every tick forgotten
     assert list(w.pending) == [1] and list(w.answered) == []
     w.on_pose_tick(5)
-    assert w.answer(5)                           # answered again in the new timeline
+    assert w.answer(5)  # answered again in the new timeline
 
 
 def test_free_run_does_not_wait_for_v_in():
@@ -216,6 +226,7 @@ def test_any_number_of_inputs():
 
 # --- SC: the previous tick's weights ------------------------------------------------------------
 
+
 def feedback(clock, wait=0.2, **kwargs):
     return PreviousTickWeights(wait, FakeCondition(clock), **kwargs)
 
@@ -223,13 +234,13 @@ def feedback(clock, wait=0.2, **kwargs):
 def test_the_first_tick_of_a_trial_has_no_weights_and_the_next_uses_the_previous_ticks():
     clock = FakeClock()
     f = feedback(clock)
-    f.add(0, "ready")                            # before any tick: not this trial's
+    f.add(0, "ready")  # before any tick: not this trial's
     assert f.for_tick(1, expected=True) == (None, None)
     f.ticked(1)
     f.add(1, "w1")
-    f.add(2, "w2")                               # a newer one does not replace tick 1's
+    f.add(2, "w2")  # a newer one does not replace tick 1's
     assert f.for_tick(2, expected=True) == ("w1", None)
-    assert f.cond.timeouts == [0.2] and clock.now == 0.0   # there already: no wait
+    assert f.cond.timeouts == [0.2] and clock.now == 0.0  # there already: no wait
 
 
 def test_weights_that_arrive_during_the_wait_are_used():
@@ -259,6 +270,7 @@ def test_a_reset_during_the_wait_makes_the_tick_a_first_tick():
     def new_trial():
         f.reset()
         f.add(0.5, "the new trial's")
+
     clock.at(0.1, new_trial)
     assert f.for_tick(2, expected=True) == (None, None)
     assert clock.now == pytest.approx(0.1)
@@ -289,13 +301,16 @@ def test_weights_are_remembered_up_to_a_bound():
     assert list(f.recent) == [2, 3]
 
 
-@pytest.mark.parametrize("weights_stamp, w_sc, expected", [
-    (2.0, 0.3, (1.0, False)),       # stamped with the tick itself, not before it
-    (1.9, 0.3, (0.3, False)),
-    (1.9, math.nan, (1.0, True)),
-    (1.9, 1.5, (1.0, True)),
-    (1.4, 0.3, (1.0, False)),       # older than max_age
-])
+@pytest.mark.parametrize(
+    "weights_stamp, w_sc, expected",
+    [
+        (2.0, 0.3, (1.0, False)),  # stamped with the tick itself, not before it
+        (1.9, 0.3, (0.3, False)),
+        (1.9, math.nan, (1.0, True)),
+        (1.9, 1.5, (1.0, True)),
+        (1.4, 0.3, (1.0, False)),  # older than max_age
+    ],
+)
 def test_the_feedback_weight(weights_stamp, w_sc, expected):
     assert feedback_weight(2.0, weights_stamp, w_sc, 0.5) == expected
 
@@ -306,6 +321,7 @@ def test_freshness_is_symmetric_and_inclusive():
 
 
 # --- simulator: lockstep gate, verdicts, requests -----------------------------------------------
+
 
 def gate(clock, lockstep=True, timeout=1.0):
     return LockstepGate(lockstep, timeout, FakeCondition(clock), clock=clock)
@@ -325,7 +341,7 @@ def test_the_gate_takes_the_awaited_command_once():
     assert g.wrong_stamps == 2
     assert g.wait(never, never) == ("cmd", False)
     assert g.awaiting is None
-    assert not g.offer(7, "after the tick")     # the gate is closed between ticks
+    assert not g.offer(7, "after the tick")  # the gate is closed between ticks
 
 
 def test_a_command_during_the_wait_ends_it():
@@ -355,11 +371,12 @@ def test_a_reset_served_during_the_wait_abandons_the_tick():
     def serve():
         for _ in queue.take(("reset",)):
             abandoned.append(g.abandon())
+
     assert g.wait(lambda: queue.queued(("reset",)), serve) == (None, False)
     assert g.abandoned and abandoned == [7]
     assert clock.now == pytest.approx(0.3)
     assert not g.offer(7, "the abandoned tick's command")
-    g.open(8)                                          # the next tick waits afresh
+    g.open(8)  # the next tick waits afresh
     clock.at(0.5, lambda: g.offer(8, "cmd"))
     assert g.wait(lambda: queue.queued(("reset",)), serve) == ("cmd", False)
     assert not g.abandoned
@@ -371,7 +388,7 @@ def test_a_render_served_during_the_wait_keeps_the_deadline():
     queue = RequestQueue(g.cond)
     g.open(7)
     clock.at(0.3, lambda: queue.put("render", None))
-    clock.at(0.6, lambda: queue.put("pick", None))     # not served during the wait
+    clock.at(0.6, lambda: queue.put("pick", None))  # not served during the wait
     assert g.wait(lambda: queue.queued(("render",)), lambda: served.extend(queue.take(("render",)))) == (None, True)
     assert [r.kind for r in served] == ["render"]
     assert clock.now == pytest.approx(1.0)

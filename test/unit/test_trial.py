@@ -1,16 +1,29 @@
 """Trial metrics (ROS-free): success / time-out / user's pick, direction changes, collision episodes, series join."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hybrid_sa.inputs.imu_recording import read_recording
 from hybrid_sa.inputs.myo_control import MyoController
 from hybrid_sa.protocol.params import config_path, load_defaults, node_defaults
-from hybrid_sa.protocol.trial import (SeriesRecorder, TrialMonitor, TrialRecord, collision_bodies, contact_episodes,
-                             direction_changes, link_group, read_series_csv, trial_specs, unused_stem, world_goal,
-                             write_series_csv)
+from hybrid_sa.protocol.trial import (
+    SeriesRecorder,
+    TrialMonitor,
+    TrialRecord,
+    collision_bodies,
+    contact_episodes,
+    direction_changes,
+    link_group,
+    read_series_csv,
+    trial_specs,
+    unused_stem,
+    world_goal,
+    write_series_csv,
+)
 from hybrid_sa.protocol.world import goal_target, load_world
 
 DT = 1.0 / 60.0
@@ -60,13 +73,13 @@ def test_direction_changes_on_hand_made_series():
     zero = np.zeros(3)
     assert direction_changes([x] * 10) == 0
     assert direction_changes([x, x, y, y, x]) == 2
-    assert direction_changes([x, zero, zero, x, zero, x]) == 0     # stop-and-go, same direction
-    assert direction_changes([x, zero, y]) == 1                    # a change across a stop
-    assert direction_changes([x, diag, y]) == 2                    # MYO: 45 deg steps count
+    assert direction_changes([x, zero, zero, x, zero, x]) == 0  # stop-and-go, same direction
+    assert direction_changes([x, zero, y]) == 1  # a change across a stop
+    assert direction_changes([x, diag, y]) == 2  # MYO: 45 deg steps count
     assert direction_changes([x, -x, x]) == 2
-    assert direction_changes([x, z]) == 1                          # z counts too (MYO)
+    assert direction_changes([x, z]) == 1  # z counts too (MYO)
     assert direction_changes([]) == 0 and direction_changes([zero, zero]) == 0
-    assert direction_changes([x, [np.nan, 0, 0], x]) == 0          # NaN samples are skipped
+    assert direction_changes([x, [np.nan, 0, 0], x]) == 0  # NaN samples are skipped
 
 
 def test_gradual_reaim_is_not_a_direction_change_but_a_jump_is():
@@ -78,10 +91,17 @@ def test_gradual_reaim_is_not_a_direction_change_but_a_jump_is():
 
 
 def test_contact_episodes_per_pair_with_gap():
-    t = [0.00, 0.02, 0.03, 0.05,  # gripper/prism0: one episode (continuous)
-         0.50, 0.52,              # again after a gap: a second episode
-         0.02, 0.04,              # arm/prism0 at the same time: a distinct pair
-         0.60]                    # gripper/box0
+    t = [
+        0.00,
+        0.02,
+        0.03,
+        0.05,  # gripper/prism0: one episode (continuous)
+        0.50,
+        0.52,  # again after a gap: a second episode
+        0.02,
+        0.04,  # arm/prism0 at the same time: a distinct pair
+        0.60,
+    ]  # gripper/box0
     pairs = [("gripper", "prism0")] * 6 + [("arm", "prism0")] * 2 + [("gripper", "box0")]
     starts = contact_episodes(t, pairs, gap=0.1)
     assert list(starts) == [0, 4, 6, 8]
@@ -141,13 +161,24 @@ def test_world_goal_names_the_available_goals_when_unknown():
 
 
 def test_trial_specs_single_and_sequence():
-    p = node_defaults("trial_supervisor", trials="", trial_name="", world="w", arch="hybrid", input="sim_tick",
-                      goal="box1", error_index=-1)
+    p = node_defaults(
+        "trial_supervisor",
+        trials="",
+        trial_name="",
+        world="w",
+        arch="hybrid",
+        input="sim_tick",
+        goal="box1",
+        error_index=-1,
+    )
     assert trial_specs(p) == [("w_hybrid_sim_tick_box1_-1", "box1", -1)]
     assert trial_specs(p.replace(trial_name="x")) == [("x", "box1", -1)]
     seq = trial_specs(p.replace(trials="box0:-2 box0:0,box1:2", trial_name="sim1-w-hybrid"))
-    assert seq == [("sim1-w-hybrid-box0-e-2", "box0", -2), ("sim1-w-hybrid-box0-e+0", "box0", 0),
-                   ("sim1-w-hybrid-box1-e+2", "box1", 2)]
+    assert seq == [
+        ("sim1-w-hybrid-box0-e-2", "box0", -2),
+        ("sim1-w-hybrid-box0-e+0", "box0", 0),
+        ("sim1-w-hybrid-box1-e+2", "box1", 2),
+    ]
     with pytest.raises(ValueError, match="goal:error_index"):
         trial_specs(p.replace(trials="box0"))
 
@@ -159,7 +190,7 @@ def _record(start=0.0):
 
 def test_trial_record_from_stamped_inputs():
     rec = _record(start=10.0)
-    assert not rec.add_pose(9.0, [0.5, 0.0, 0.1])          # a tick of the previous trial
+    assert not rec.add_pose(9.0, [0.5, 0.0, 0.1])  # a tick of the previous trial
     assert rec.add_contact(9.0, "gripper_palm", "prism0") == ("gripper", "prism0")  # counted pair, too early
     rec.add_sample("v_in", 9.0, [9, 9, 9], ("v_in_x", "v_in_y", "v_in_z"))
     decided = False
@@ -177,7 +208,7 @@ def test_trial_record_from_stamped_inputs():
     result, columns = rec.finish()
     assert result["success"] and result["time_s"] == pytest.approx(24 * DT)
     assert result["collisions"] == 1 and result["ticks"] == len(columns["t"]) == 25
-    assert result["collisions_by"] == {"arm/prism0": 1}   # forearm_link is the arm's
+    assert result["collisions_by"] == {"arm/prism0": 1}  # forearm_link is the arm's
     assert columns["t"][0] == 0.0 and columns["v_in_x"][0] == 0.6  # the sample before start is not used
     assert columns["collision"].sum() == 1 and columns["in_contact"].sum() == 4
     stalled, _ = rec.finish("stalled: no tick for 30 s")
@@ -189,13 +220,13 @@ def test_the_end_waits_for_the_deciding_ticks_samples_of_every_channel_live_at_t
     for k in range(3):
         t = k * DT
         rec.add_sample("v_in", t, [0.1, 0.0, 0.0], ("v_in_x", "v_in_y", "v_in_z"))
-        if k == 0:   # a channel that stopped publishing (v_sc of "not attracted" with u = 0) is not waited for
+        if k == 0:  # a channel that stopped publishing (v_sc of "not attracted" with u = 0) is not waited for
             rec.add_sample("v_sc", t, [0.1, 0.0, 0.0], ("v_sc_x", "v_sc_y", "v_sc_z"))
-        if k < 2:    # the deciding tick's weights and v_in are late
+        if k < 2:  # the deciding tick's weights and v_in are late
             rec.add_sample("weights", t, [1.0, 0.0, 0.0], ("w_sc", "w_ca", "alpha"))
-    assert rec.missing_at_end() == []   # not decided yet
+    assert rec.missing_at_end() == []  # not decided yet
     assert rec.add_pose(0.0, [0.0, 0.0, 0.5]) is False and rec.add_pose(DT, [0.0, 0.0, 0.5]) is False
-    assert rec.add_pose(2 * DT, [1.0, 0.0, 0.1])   # success
+    assert rec.add_pose(2 * DT, [1.0, 0.0, 0.1])  # success
     assert rec.missing_at_end() == ["weights"]
     rec.add_sample("weights", 2 * DT, [1.0, 0.0, 0.0], ("w_sc", "w_ca", "alpha"))
     assert rec.missing_at_end() == []
@@ -203,7 +234,7 @@ def test_the_end_waits_for_the_deciding_ticks_samples_of_every_channel_live_at_t
 
 def test_trial_record_counts_the_pose_ticks_it_missed():
     rec = _record()
-    for k in [0, 1, 2, 5, 6, 10]:   # 3, 4 and 7, 8, 9 never arrived (a subscriber that fell behind)
+    for k in [0, 1, 2, 5, 6, 10]:  # 3, 4 and 7, 8, 9 never arrived (a subscriber that fell behind)
         rec.add_pose(k * DT, [0.0, 0.0, 0.5])
     assert rec.missed_ticks == 5
     assert _record().missed_ticks == 0
@@ -216,6 +247,7 @@ def test_trial_record_without_ticks():
 
 # --- human mode (thesis 3.6): the user ends the trial; 3 cm (3.6.2); no time limit -----------------------
 
+
 def _human(**kw):
     return TrialMonitor(target=[1.0, 0.0, 0.1], **dict(dict(success_radius=0.03, time_limit=0.0), **kw))
 
@@ -225,7 +257,7 @@ def test_user_pick_ends_at_the_first_tick_at_or_after_it_success_only_within_the
     for x, success, end_at_radius in ((0.95, False, True), (0.975, True, False)):
         mon = _human(end_at_radius=end_at_radius)
         assert mon.update(2.0, [0.5, 0.0, 0.1]) is None
-        assert mon.user_pick(2.0 + 2.5 * DT)        # between ticks 2 and 3
+        assert mon.user_pick(2.0 + 2.5 * DT)  # between ticks 2 and 3
         assert mon.update(2.0 + DT, [x, 0.0, 0.1]) is None
         assert mon.update(2.0 + 2 * DT, [x, 0.0, 0.1]) is None
         out = mon.update(2.0 + 3 * DT, [x, 0.0, 0.1])
@@ -243,9 +275,9 @@ def test_user_pick_at_a_tick_stamp_decides_that_tick():
 
 def test_picks_before_the_first_tick_or_twice_are_ignored():
     mon = _human()
-    assert not mon.user_pick(1.0)                     # the trial has not started
+    assert not mon.user_pick(1.0)  # the trial has not started
     mon.update(1.5, [0.5, 0.0, 0.1])
-    assert not mon.user_pick(1.2)                     # stamped before its first tick
+    assert not mon.user_pick(1.2)  # stamped before its first tick
     assert mon.update(1.5 + DT, [0.5, 0.0, 0.1]) is None
     assert mon.user_pick(1.6) and not mon.user_pick(1.7)
     assert mon.update(1.6, [0.5, 0.0, 0.1]).time_s == pytest.approx(0.1)
@@ -255,7 +287,7 @@ def test_reaching_3_cm_ends_a_human_trial_as_success_before_a_pending_pick():
     mon = _human()
     mon.update(0.0, [0.9, 0.0, 0.1])
     mon.user_pick(0.5 * DT)
-    out = mon.update(DT, [0.98, 0.0, 0.1])            # 2 cm: the radius decides, not the pick
+    out = mon.update(DT, [0.98, 0.0, 0.1])  # 2 cm: the radius decides, not the pick
     assert (out.reason, out.success) == ("success", True)
 
 
@@ -286,7 +318,7 @@ def test_the_deciding_tick_is_the_first_at_or_after_the_pick(pick_after):
 def test_human_trial_record_counts_direction_changes_up_to_the_pick():
     params = node_defaults("trial_supervisor", end_on_user_pick=True, success_radius=0.03, time_limit=0.0)
     rec = TrialRecord([1.0, 0.0, 0.1], {"box0"}, params, start=0.0)
-    assert not rec.add_pick(0.0)                      # no tick yet
+    assert not rec.add_pick(0.0)  # no tick yet
     v = {0: (0, 0.15, 0), 30: (0.15, 0, 0), 60: (0, 0, 0.15), 90: (0, 0, 0), 120: (0, -0.15, 0)}
     cmd, decided = (0, 0, 0), False
     for k in range(150):
@@ -294,7 +326,7 @@ def test_human_trial_record_counts_direction_changes_up_to_the_pick():
         cmd = v.get(k, cmd)
         rec.add_sample("v_in", t, cmd, ("v_in_x", "v_in_y", "v_in_z"))
         if k == 100:
-            assert rec.add_pick(t + 0.5 * DT)         # the fist, between ticks 100 and 101
+            assert rec.add_pick(t + 0.5 * DT)  # the fist, between ticks 100 and 101
         decided = rec.add_pose(t, [0.5, 0.0, 0.1])
         if decided:
             break
@@ -303,12 +335,21 @@ def test_human_trial_record_counts_direction_changes_up_to_the_pick():
     result, columns = rec.finish()
     assert (result["reason"], result["success"]) == ("user_pick", False)
     assert result["time_s"] == pytest.approx(101 * DT) and result["ticks"] == 102
-    assert result["direction_changes"] == 2           # +y -> +x -> +z; the stop and -y come later or are no change
+    assert result["direction_changes"] == 2  # +y -> +x -> +z; the stop and -y come later or are no change
 
 
 def test_human_mode_is_one_trial_per_launch():
-    p = node_defaults("trial_supervisor", trials="", trial_name="t", world="w", arch="hybrid", input="myo", goal="box0",
-                      error_index=0, end_on_user_pick=True)
+    p = node_defaults(
+        "trial_supervisor",
+        trials="",
+        trial_name="t",
+        world="w",
+        arch="hybrid",
+        input="myo",
+        goal="box0",
+        error_index=0,
+        end_on_user_pick=True,
+    )
     assert trial_specs(p) == [("t", "box0", 0)]
     with pytest.raises(ValueError, match="one trial per launch"):
         trial_specs(p.replace(trials="box0:0 box1:0"))
@@ -316,15 +357,26 @@ def test_human_mode_is_one_trial_per_launch():
 
 def test_simulated_trials_keep_their_defaults():
     p = load_defaults("trial_supervisor")
-    assert (p["end_on_user_pick"], p["end_at_radius"], p["success_radius"], p["time_limit"]) == (False, True, 0.02, 20.0)
+    assert (p["end_on_user_pick"], p["end_at_radius"], p["success_radius"], p["time_limit"]) == (
+        False,
+        True,
+        0.02,
+        20.0,
+    )
 
 
 def test_shipped_reach_recording_ends_a_planar_human_trial_on_box0_by_its_fist():
     # config/recordings/myo_reach_box0.csv (human_pick.test) through the MYO controller at 60 Hz,
     # the gripper integrating v_in (arch none): inside 3 cm of box0's target before the fist, which ends it.
     cfg, trial = load_defaults("myo_control"), load_defaults("trial_supervisor")
-    myo = MyoController(math.radians(cfg["threshold_deg"]), cfg["speed"], cfg["axis_map"], True,
-                        cfg["stale_timeout"], cfg["start_active"])
+    myo = MyoController(
+        math.radians(cfg["threshold_deg"]),
+        cfg["speed"],
+        cfg["axis_map"],
+        True,
+        cfg["stale_timeout"],
+        cfg["start_active"],
+    )
     world = load_world("sim1_central")
     mon = TrialMonitor(goal_target(world_goal(world, "box0"), trial["pick_offset"]), 0.03, 0.0, end_at_radius=False)
     samples, i, inside, cmds = read_recording(config_path("recordings", "myo_reach_box0.csv")), 0, [], []

@@ -1,4 +1,5 @@
 """Input checks shared by every node (hybrid_sa.protocol.validation)."""
+
 import math
 
 from hybrid_sa.protocol.validation import frame_problem, sender_problem, velocity_problem
@@ -10,7 +11,7 @@ def test_frame_problem_accepts_listed_frames_with_or_without_the_leading_slash()
     assert frame_problem("/world", accepted) is None
     assert frame_problem("", accepted) is None
     assert frame_problem("tool0", accepted) == "frame 'tool0' not in ['', 'base_link', 'world']"
-    assert frame_problem("", {"base_link"}) is not None        # no frame only where listed
+    assert frame_problem("", {"base_link"}) is not None  # no frame only where listed
 
 
 def test_velocity_problem_names_non_finite_and_too_fast_commands():

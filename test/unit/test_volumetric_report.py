@@ -1,4 +1,5 @@
 """The planar vs volumetric table (hybrid_sa.campaigns.volumetric_report) on a small hand-made results folder."""
+
 import json
 
 from hybrid_sa.campaigns.volumetric_report import table
@@ -24,5 +25,5 @@ def test_success_within_3cm_and_contacts_by_kind(tmp_path):
     write_trial(tmp_path, "a", [0.5, 0.9, 0.925], {"arm/prism0": 2, "gripper/box1": 1})
     write_trial(tmp_path, "b", [0.5, 0.6], {})
     lines = table(str(tmp_path)).splitlines()
-    assert len(lines) == 3                       # the error row is left out
+    assert len(lines) == 3  # the error row is left out
     assert lines[2] == "| sim1_central | direct | volumetric | 2 | 0 | 1 | 0.03 | 0 | 2 | 1 |"

@@ -1,5 +1,6 @@
 """Statistics of a suite's finished rows: normalised times, paired tests, per-group summary, and the
 per-trial data (series, collision split) the figures and the report read."""
+
 import json
 import math
 import os
@@ -44,6 +45,7 @@ def significance(rows, pairs=None):
     """
     pairs = thesis_findings.compared_pairs() if pairs is None else pairs
     from scipy import stats
+
     norm = normalised_times(rows)
     by_key = {(r["arch"], r["sim"], r["world"], r["goal"], r["error_index"]): r["time_norm"] for r in norm}
     out = []
@@ -60,9 +62,18 @@ def significance(rows, pairs=None):
                 warnings.simplefilter("ignore", UserWarning)
                 res = stats.wilcoxon(x, y, alternative="two-sided")
             stat, p = float(res.statistic), float(res.pvalue)
-        out.append({"a": a, "b": b, "n": len(keys), "mean_a": float(np.mean(x)) if len(x) else math.nan,
-                    "mean_b": float(np.mean(y)) if len(y) else math.nan, "statistic": stat, "p": p,
-                    "test": "Wilcoxon signed-rank (two-sided), paired on sim/world/goal/error"})
+        out.append(
+            {
+                "a": a,
+                "b": b,
+                "n": len(keys),
+                "mean_a": float(np.mean(x)) if len(x) else math.nan,
+                "mean_b": float(np.mean(y)) if len(y) else math.nan,
+                "statistic": stat,
+                "p": p,
+                "test": "Wilcoxon signed-rank (two-sided), paired on sim/world/goal/error",
+            }
+        )
     return out
 
 
@@ -74,18 +85,34 @@ def summary(rows):
     out = []
     for (sim, world, arch, goal), g in groups.items():
         t = np.array([r["time_s"] for r in g])
-        out.append({"sim": sim, "world": world, "arch": arch, "goal": goal, "n": len(g),
-                    "successes": sum(r["success"] for r in g), "timeouts": sum(r["reason"] == "timeout" for r in g),
-                    "time_mean": float(t.mean()), "time_std": float(t.std(ddof=0)), "provenance": provenance_cell(g),
-                    "collisions": sum(r["collisions"] for r in g),
-                    "colliding_trials": sum(r["collisions"] > 0 for r in g),
-                    "direction_changes": float(np.mean([r["direction_changes"] for r in g]))})
+        out.append(
+            {
+                "sim": sim,
+                "world": world,
+                "arch": arch,
+                "goal": goal,
+                "n": len(g),
+                "successes": sum(r["success"] for r in g),
+                "timeouts": sum(r["reason"] == "timeout" for r in g),
+                "time_mean": float(t.mean()),
+                "time_std": float(t.std(ddof=0)),
+                "provenance": provenance_cell(g),
+                "collisions": sum(r["collisions"] for r in g),
+                "colliding_trials": sum(r["collisions"] > 0 for r in g),
+                "direction_changes": float(np.mean([r["direction_changes"] for r in g])),
+            }
+        )
     return out
 
 
 def trial_order_key(r):
-    return (r["sim"], r["world"], ARCH_ORDER.index(r["arch"]) if r["arch"] in ARCH_ORDER else 9, r["goal"],
-            r["error_index"])
+    return (
+        r["sim"],
+        r["world"],
+        ARCH_ORDER.index(r["arch"]) if r["arch"] in ARCH_ORDER else 9,
+        r["goal"],
+        r["error_index"],
+    )
 
 
 def with_collision_split(rows, out_dir):
@@ -94,6 +121,7 @@ def with_collision_split(rows, out_dir):
     (collisions_by: episodes per "link group/body"), or, for a published folder without series, from its
     collisions_by.json (hybrid_sa.campaigns.publish); None where neither has the breakdown."""
     from hybrid_sa.protocol.world import load_world
+
     goals, out = {}, []
     published = os.path.join(out_dir, "collisions_by.json")
     if os.path.exists(published):
@@ -114,8 +142,14 @@ def with_collision_split(rows, out_dir):
             goals[r["world"]] = {g["id"] for g in load_world(r["world"])["goals"]}
         cubes = sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in goals[r["world"]])
         gripper = sum(n for pair, n in by.items() if pair.startswith("gripper/") and pair[8:] not in goals[r["world"]])
-        out.append(dict(r, obstacle_collisions=sum(by.values()) - cubes, gripper_obstacle_collisions=gripper,
-                        cube_collisions=cubes))
+        out.append(
+            dict(
+                r,
+                obstacle_collisions=sum(by.values()) - cubes,
+                gripper_obstacle_collisions=gripper,
+                cube_collisions=cubes,
+            )
+        )
     return out
 
 

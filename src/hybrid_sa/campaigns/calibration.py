@@ -35,19 +35,18 @@ A spec:
     seed: 31
     objective: {findings: all}        # or a list of finding names of thesis_findings.yaml
 """
+
 import csv
 import os
 
 import numpy as np
 
-from hybrid_sa.campaigns import derived_worlds
-from hybrid_sa.campaigns.campaign import ResultsFolder
+from hybrid_sa.campaigns import derived_worlds, results, sweep
 from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import sensitivity as gsa
-from hybrid_sa.campaigns import sweep
-from hybrid_sa.protocol.arguments import Parser, nearest
-from hybrid_sa.campaigns import results
 from hybrid_sa.campaigns import suite as suites
+from hybrid_sa.campaigns.campaign import ResultsFolder
+from hybrid_sa.protocol.arguments import Parser, nearest
 from hybrid_sa.protocol.params import load_defaults, load_yaml
 from hybrid_sa.protocol.world import world_path
 
@@ -69,9 +68,11 @@ def objective_findings(spec, data):
         raise CalibrationError("calibration %s: objective.findings: `all` or a list of finding names" % spec["name"])
     unknown = [w for w in wanted if w not in names]
     if unknown:
-        raise CalibrationError("calibration %s: objective names an unknown finding: %s (%s; the findings of "
-                               "thesis_findings.yaml: %s)" % (spec["name"], "; ".join(map(repr, unknown)),
-                                                              nearest(str(unknown[0]), names), "; ".join(names)))
+        raise CalibrationError(
+            "calibration %s: objective names an unknown finding: %s (%s; the findings of "
+            "thesis_findings.yaml: %s)"
+            % (spec["name"], "; ".join(map(repr, unknown)), nearest(str(unknown[0]), names), "; ".join(names))
+        )
     return wanted
 
 
@@ -107,8 +108,11 @@ def load_calibration(name, launch=None, check_launch=True, out_root=None, data=N
         raise CalibrationError("calibration %s: %s" % (spec["name"], "; ".join(problems)))
     spec["factor_list"] = factors
     spec["problem"] = gsa.problem_of(factors)
-    spec["parameters"] = {k: [v[k] if isinstance(v, dict) else v for v in gsa.ends(kind, args)]
-                          for _, keys, kind, args, _ in factors for k in keys}
+    spec["parameters"] = {
+        k: [v[k] if isinstance(v, dict) else v for v in gsa.ends(kind, args)]
+        for _, keys, kind, args, _ in factors
+        for k in keys
+    }
     suite = suites.load_suite(spec["suite"])
     mapped = {w for v in validate.values() for w in (v.get("worlds") or {}).values()}
     spec["provenance_worlds"] = sorted({t.world for t in suite["trials"]} | mapped)
@@ -122,8 +126,9 @@ def load_calibration(name, launch=None, check_launch=True, out_root=None, data=N
         for vname in validate:
             sweep.build_points(validation_spec(spec, vname), [mid], None, False, ["probe"])
     except sweep.SweepError as e:
-        raise CalibrationError(str(e).replace("sweep %s:" % spec["name"], "calibration %s:" % spec["name"], 1)) \
-            from None
+        raise CalibrationError(
+            str(e).replace("sweep %s:" % spec["name"], "calibration %s:" % spec["name"], 1)
+        ) from None
     spec["info"] = info
     # what the search trials can judge: a finding no whole number of them can match is not searched for
     unjudged = gsa.subset_findings(data, spec["_search_probe"][0])["unjudgeable"]
@@ -148,6 +153,7 @@ def validation_spec(spec, vname):
 def distributions(factors):
     """{factor: optuna distribution}: uniform / log_uniform floats, integers, listed values by index."""
     from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
+
     out = {}
     for name, _, kind, args, _ in factors:
         if kind == "uniform":
@@ -220,23 +226,31 @@ def point_rows(out_dir, point):
 # --- running ---------------------------------------------------------------------------------------
 def open_study(spec, out_dir):
     import optuna
+
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     os.makedirs(out_dir, exist_ok=True)
-    return optuna.create_study(study_name=spec["name"], storage="sqlite:///" + os.path.join(out_dir, "optuna.db"),
-                               direction="maximize", load_if_exists=True)
+    return optuna.create_study(
+        study_name=spec["name"],
+        storage="sqlite:///" + os.path.join(out_dir, "optuna.db"),
+        direction="maximize",
+        load_if_exists=True,
+    )
 
 
 def reseed(study, spec):
     import optuna
-    study.sampler = optuna.samplers.TPESampler(seed=int(spec.get("seed", 0)) + len(study.trials),
-                                               n_startup_trials=max(4, 2 * spec["parallel"]))
+
+    study.sampler = optuna.samplers.TPESampler(
+        seed=int(spec.get("seed", 0)) + len(study.trials), n_startup_trials=max(4, 2 * spec["parallel"])
+    )
 
 
 def search(spec, args, engine, prog="calibrate"):
     """The Optuna loop; returns (study, status): status 2 / 130 / None, failed rows named on the way."""
     from optuna.trial import TrialState
+
     out_dir = os.path.join(args.out, spec["name"])
-    if args.fresh and os.path.exists(out_dir):   # before the study opens its database in there
+    if args.fresh and os.path.exists(out_dir):  # before the study opens its database in there
         derived = derived_worlds.files([t for p in spec["_search_probe"] for t in p.trials])
         ResultsFolder(out_dir, "sweep.csv", prog, options=("fresh",)).move_aside()
         derived_worlds.ensure(derived)
@@ -250,7 +264,7 @@ def search(spec, args, engine, prog="calibrate"):
         room = spec["trials"] - len(done) - len(running)
         if args.limit is not None:
             room = min(room, args.limit - asked_here)
-        batch = [(t.number, t.params) for t in running[:spec["parallel"]]]
+        batch = [(t.number, t.params) for t in running[: spec["parallel"]]]
         while len(batch) < spec["parallel"] and room > 0:
             reseed(study, spec)
             t = study.ask(dists)
@@ -272,25 +286,36 @@ def search(spec, args, engine, prog="calibrate"):
             if rows is None:
                 study.tell(number, state=TrialState.FAIL)
                 continue
-            value, reproduced, distance, _ = objective(spec, point, rows, os.path.join(out_dir, "points", point.id), data)
+            value, reproduced, distance, _ = objective(
+                spec, point, rows, os.path.join(out_dir, "points", point.id), data
+            )
             study.tell(number, value)
-            print("%s: %s: %d of the %d findings searched for hold, count distance %.3f" % (
-                prog, point.id, reproduced, len(spec.get("search_findings", spec["objective_findings"])), distance))
+            print(
+                "%s: %s: %d of the %d findings searched for hold, count distance %.3f"
+                % (prog, point.id, reproduced, len(spec.get("search_findings", spec["objective_findings"])), distance)
+            )
 
 
 def best_trials(study, top):
     from optuna.trial import TrialState
+
     done = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.COMPLETE]
     return sorted(done, key=lambda t: (-t.value, t.number))[:top]
 
 
 def search_points(spec, study):
     from optuna.trial import TrialState
+
     done = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.COMPLETE]
     if not done:
         return []
-    return sweep.build_points(spec, [values_of(spec["factor_list"], t.params) for t in done], spec["info"], False,
-                              [search_id(t.number) for t in done])
+    return sweep.build_points(
+        spec,
+        [values_of(spec["factor_list"], t.params) for t in done],
+        spec["info"],
+        False,
+        [search_id(t.number) for t in done],
+    )
 
 
 def validation_points(spec, trials):
@@ -298,8 +323,13 @@ def validation_points(spec, trials):
     for vname in spec["validate"]:
         vspec = validation_spec(spec, vname)
         if trials:
-            out += sweep.build_points(vspec, [values_of(spec["factor_list"], t.params) for t in trials], None, False,
-                                      [validation_id(t.number, vname) for t in trials])
+            out += sweep.build_points(
+                vspec,
+                [values_of(spec["factor_list"], t.params) for t in trials],
+                None,
+                False,
+                [validation_id(t.number, vname) for t in trials],
+            )
     return out
 
 
@@ -309,7 +339,11 @@ def ours(spec, key):
     if key == "geometry/passage_width":
         return 0.20
     if key.startswith(sweep.LAUNCH_PREFIX):
-        return suites.load_suite(spec["suite"]).get("launch_args", {}).get(key[len(sweep.LAUNCH_PREFIX):], "launch default")
+        return (
+            suites.load_suite(spec["suite"])
+            .get("launch_args", {})
+            .get(key[len(sweep.LAUNCH_PREFIX) :], "launch default")
+        )
     config, _, path = key.partition("/")
     value = load_defaults(config)
     for part in path.split("/"):
@@ -320,6 +354,7 @@ def ours(spec, key):
 def report(spec, study, out_root, data=None):
     """results/<name>/report.md and calibration.csv; None before the first finished trial."""
     from hybrid_sa.campaigns.report import md_table
+
     out_dir = os.path.join(out_root, spec["name"])
     data = data or thesis_findings.load_findings()
     points = search_points(spec, study)
@@ -334,33 +369,63 @@ def report(spec, study, out_root, data=None):
     names = [f[0] for f in spec["factor_list"]]
     with open(os.path.join(out_dir, "calibration.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(["point", "objective", "findings_holding", "count_distance"] + names
-                   + ["finding: %s" % n for n in spec["objective_findings"]])
+        w.writerow(
+            ["point", "objective", "findings_holding", "count_distance"]
+            + names
+            + ["finding: %s" % n for n in spec["objective_findings"]]
+        )
         for p, value, rep, dist, verdicts in evaluated:
             fv = gsa.factor_values(spec["factor_list"], p.values)
-            w.writerow([p.id, "%.4f" % value, rep, "%.4f" % dist] + [fv[n] for n in names]
-                       + [verdicts[n] for n in spec["objective_findings"]])
+            w.writerow(
+                [p.id, "%.4f" % value, rep, "%.4f" % dist]
+                + [fv[n] for n in names]
+                + [verdicts[n] for n in spec["objective_findings"]]
+            )
     want = len(spec.get("search_findings", spec["objective_findings"]))
     region = [e for e in evaluated if e[2] == want]
-    top = evaluated[:spec["top"]]
-    parts = ["# Calibration `%s`\n" % spec["name"],
-             "**Calibration**: values searched (Optuna TPE, seed %s) so that chapter 3's findings hold; the shipped "
-             "defaults stay chosen by the thesis's text and physics. %d Optuna trials evaluated on the search trials "
-             "(suite %s, only %s); objective: the %d findings %s, ties broken by the distance to the thesis's counts%s. "
-             "Generated by hybrid_sa.campaigns.calibration from `sweep.csv` and `optuna.db`.\n" % (
-                 spec.get("seed", 0), len(evaluated), spec["suite"], spec["search"], want,
-                 "of thesis_findings.yaml" if (spec.get("objective") or {}).get("findings", "all") == "all"
-                 else "named in the spec",
-                 "; not searched for, as the search trials cannot judge them (no whole number of them matches the "
-                 "thesis's count scaled to them): %s" % "; ".join(spec["unjudged"]) if spec.get("unjudged") else "")]
+    top = evaluated[: spec["top"]]
+    parts = [
+        "# Calibration `%s`\n" % spec["name"],
+        "**Calibration**: values searched (Optuna TPE, seed %s) so that chapter 3's findings hold; the shipped "
+        "defaults stay chosen by the thesis's text and physics. %d Optuna trials evaluated on the search trials "
+        "(suite %s, only %s); objective: the %d findings %s, ties broken by the distance to the thesis's counts%s. "
+        "Generated by hybrid_sa.campaigns.calibration from `sweep.csv` and `optuna.db`.\n"
+        % (
+            spec.get("seed", 0),
+            len(evaluated),
+            spec["suite"],
+            spec["search"],
+            want,
+            "of thesis_findings.yaml"
+            if (spec.get("objective") or {}).get("findings", "all") == "all"
+            else "named in the spec",
+            "; not searched for, as the search trials cannot judge them (no whole number of them matches the "
+            "thesis's count scaled to them): %s" % "; ".join(spec["unjudged"])
+            if spec.get("unjudged")
+            else "",
+        ),
+    ]
     parts.append("## Region\n")
     if region:
-        parts.append("**A region where every objective finding holds at once (on the search trials)**: %d of %d "
-                     "points; factor ranges over them:\n" % (len(region), len(evaluated)))
-        parts.append(md_table(("factor", "min", "max", "ours"), [
-            (n, "%.4g" % min(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
-             "%.4g" % max(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
-             ours(spec, k[0])) for n, k, *_ in spec["factor_list"]]) + "\n")
+        parts.append(
+            "**A region where every objective finding holds at once (on the search trials)**: %d of %d "
+            "points; factor ranges over them:\n" % (len(region), len(evaluated))
+        )
+        parts.append(
+            md_table(
+                ("factor", "min", "max", "ours"),
+                [
+                    (
+                        n,
+                        "%.4g" % min(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
+                        "%.4g" % max(_num(gsa.factor_values(spec["factor_list"], e[0].values)[n]) for e in region),
+                        ours(spec, k[0]),
+                    )
+                    for n, k, *_ in spec["factor_list"]
+                ],
+            )
+            + "\n"
+        )
     else:
         blocking = {}
         searched = set(spec.get("search_findings", spec["objective_findings"]))
@@ -368,14 +433,30 @@ def report(spec, study, out_root, data=None):
             for n, v in e[4].items():
                 if n in searched and v != 1.0:
                     blocking[n] = blocking.get(n, 0) + 1
-        parts.append("**No point of the search reproduces every objective finding.** The closest: %s (%d of %d); "
-                     "the findings that block the best %d: %s.\n" % (
-                         evaluated[0][0].id, evaluated[0][2], want, len(top),
-                         "; ".join("%s (%d)" % kv for kv in sorted(blocking.items(), key=lambda kv: -kv[1])) or "—"))
+        parts.append(
+            "**No point of the search reproduces every objective finding.** The closest: %s (%d of %d); "
+            "the findings that block the best %d: %s.\n"
+            % (
+                evaluated[0][0].id,
+                evaluated[0][2],
+                want,
+                len(top),
+                "; ".join("%s (%d)" % kv for kv in sorted(blocking.items(), key=lambda kv: -kv[1])) or "—",
+            )
+        )
     parts.append("## Best points beside ours\n")
-    parts.append(md_table(("factor", "sets", "ours") + tuple(e[0].id for e in top) + ("why (the range)",), [
-        (n, ", ".join(k), ours(spec, k[0])) + tuple(gsa.factor_values(spec["factor_list"], e[0].values)[n] for e in top)
-        + ("%s %s: %s" % (kind, a, why),) for n, k, kind, a, why in spec["factor_list"]]) + "\n")
+    parts.append(
+        md_table(
+            ("factor", "sets", "ours") + tuple(e[0].id for e in top) + ("why (the range)",),
+            [
+                (n, ", ".join(k), ours(spec, k[0]))
+                + tuple(gsa.factor_values(spec["factor_list"], e[0].values)[n] for e in top)
+                + ("%s %s: %s" % (kind, a, why),)
+                for n, k, kind, a, why in spec["factor_list"]
+            ],
+        )
+        + "\n"
+    )
     vpoints = {p.id: p for p in validation_points(spec, [t for t in best_trials(study, spec["top"])])}
     header = ["finding"]
     columns = []
@@ -394,11 +475,21 @@ def report(spec, study, out_root, data=None):
                 columns.append({n: outs.get("finding: " + n, float("nan")) for n in spec["objective_findings"]})
     mark = {1.0: "holds", 0.0: "**no**"}
     parts.append("## Findings at the best points: search and held-out validation\n")
-    parts.append("Held-out sets: %s. A blank: not run yet; 'not judged': the set's trials do not judge the finding "
-                 "(the mirrored set runs sim3 and sim4 only).\n" % "; ".join(
-                     "%s = %s" % (k, v) for k, v in spec["validate"].items()))
-    parts.append(md_table(header, [(n,) + tuple("" if not c else mark.get(c.get(n), "not judged") for c in columns)
-                                    for n in spec["objective_findings"]]) + "\n")
+    parts.append(
+        "Held-out sets: %s. A blank: not run yet; 'not judged': the set's trials do not judge the finding "
+        "(the mirrored set runs sim3 and sim4 only).\n"
+        % "; ".join("%s = %s" % (k, v) for k, v in spec["validate"].items())
+    )
+    parts.append(
+        md_table(
+            header,
+            [
+                (n,) + tuple("" if not c else mark.get(c.get(n), "not judged") for c in columns)
+                for n in spec["objective_findings"]
+            ],
+        )
+        + "\n"
+    )
     parts.append("Every evaluated point: `calibration.csv`.\n")
     costs = gsa.cost_rows(out_dir)
     if costs:
@@ -418,9 +509,12 @@ def _num(v):
 
 # --- command line -----------------------------------------------------------------------------------
 def main(argv=None):
-    ap = Parser(prog="run_experiments calibrate", description="Calibration (Optuna TPE on Ray): searches the box "
-                "of a sensitivity spec for values where chapter 3's findings hold, then validates the best on "
-                "held-out trials; resumable (results/<name>/optuna.db); writes results/<name>/report.md.")
+    ap = Parser(
+        prog="run_experiments calibrate",
+        description="Calibration (Optuna TPE on Ray): searches the box "
+        "of a sensitivity spec for values where chapter 3's findings hold, then validates the best on "
+        "held-out trials; resumable (results/<name>/optuna.db); writes results/<name>/report.md.",
+    )
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
     sweep.add_run_arguments(ap, what="Optuna trial")
     gsa.add_cost_argument(ap)
@@ -437,14 +531,18 @@ def main(argv=None):
     per = args.per_trial or gsa.PER_TRIAL_S[args.engine]
     n = min(spec["trials"], args.limit or spec["trials"])
     seconds = (n * len(probe.trials) + spec["top"] * n_val) * per / max(1, args.jobs)
-    print("%s: %d Optuna trials x %d search trials + %d best x %d validation trials; estimated %s at %.2f s a "
-          "trial per job (%s engine), %d job(s)" % (prog, n, len(probe.trials), spec["top"], n_val,
-                                                     gsa.duration(seconds), per, args.engine, args.jobs))
+    print(
+        "%s: %d Optuna trials x %d search trials + %d best x %d validation trials; estimated %s at %.2f s a "
+        "trial per job (%s engine), %d job(s)"
+        % (prog, n, len(probe.trials), spec["top"], n_val, gsa.duration(seconds), per, args.engine, args.jobs)
+    )
     if args.list:
         for name, keys, kind, a, _ in spec["factor_list"]:
             print("factor %s: %s %s -> %s" % (name, kind, a, ", ".join(keys)))
-        print("search: only %s (%d trials a point); objective: %d findings" % (
-            spec["search"], len(probe.trials), len(spec["objective_findings"])))
+        print(
+            "search: only %s (%d trials a point); objective: %d findings"
+            % (spec["search"], len(probe.trials), len(spec["objective_findings"]))
+        )
         for vname, v in spec["validate"].items():
             print("validate %s: %s" % (vname, v))
         return 0
@@ -463,8 +561,10 @@ def main(argv=None):
             best = best_trials(study, spec["top"])
             spec["points"] = validation_points(spec, best)
             if spec["points"]:
-                print("%s: validating %s on %s" % (prog, ", ".join(search_id(t.number) for t in best),
-                                                   ", ".join(spec["validate"])))
+                print(
+                    "%s: validating %s on %s"
+                    % (prog, ", ".join(search_id(t.number) for t in best), ", ".join(spec["validate"]))
+                )
                 _, _, failed, vstatus = sweep.run_points(spec, args, prog, engine, None, False)
                 if vstatus:
                     return vstatus
@@ -480,6 +580,8 @@ def main(argv=None):
 def validation_points_probe(spec):
     """The validation sets' trials at the box's first ends (for the engine check and the cost estimate)."""
     mid = {k: v[0] for k, v in spec["parameters"].items()}
-    return [p for vname in spec["validate"] for p in
-            sweep.build_points(validation_spec(spec, vname), [mid], None, False, ["probe_%s" % vname])]
-
+    return [
+        p
+        for vname in spec["validate"]
+        for p in sweep.build_points(validation_spec(spec, vname), [mid], None, False, ["probe_%s" % vname])
+    ]

@@ -7,6 +7,7 @@ provenance record) and provenance/ (the records). A run resumes only on rows of 
 another are refused before anything runs (naming what changed), unless the campaign offers --allow-mixed and it
 is given (noted in provenance/mixed.json, which the reports show); --fresh moves the old folder aside first.
 """
+
 import csv
 import os
 import sys
@@ -35,8 +36,10 @@ def refused(prog, error):
 
 def interrupted(prog, rows_file):
     """The command's line after Ctrl-C (stderr); INTERRUPTED."""
-    print("%s: interrupted; the launches are stopped, the finished rows are in %s: a rerun resumes"
-          % (prog, rows_file), file=sys.stderr)
+    print(
+        "%s: interrupted; the launches are stopped, the finished rows are in %s: a rerun resumes" % (prog, rows_file),
+        file=sys.stderr,
+    )
     return INTERRUPTED
 
 
@@ -72,15 +75,20 @@ class ResultsFolder:
         lines = prov.conflict_lines(counts, prov.load_records(self.records), current)
         if allow_mixed:
             prov.note_mixed(self.records, current["id"], counts)
-            print("%s: --allow-mixed: this run (provenance %s) adds rows next to\n  %s"
-                  % (self.prog, current["id"], "\n  ".join(lines)), file=sys.stderr)
+            print(
+                "%s: --allow-mixed: this run (provenance %s) adds rows next to\n  %s"
+                % (self.prog, current["id"], "\n  ".join(lines)),
+                file=sys.stderr,
+            )
             return
-        ways = {"fresh": "  --fresh        start over; the old results stay, moved to %s.<date>/" % self.path,
-                "allow_mixed": "  --allow-mixed  add this run's rows next to them (the report's header and tables "
-                               "say so)"}
-        raise ProvenanceError("%s holds results of another provenance than this run's (%s):\n  %s\nNothing was run. "
-                              "Either\n%s" % (self.rows_path, current["id"], "\n  ".join(lines),
-                                              "\n".join(ways[o] for o in self.options)))
+        ways = {
+            "fresh": "  --fresh        start over; the old results stay, moved to %s.<date>/" % self.path,
+            "allow_mixed": "  --allow-mixed  add this run's rows next to them (the report's header and tables say so)",
+        }
+        raise ProvenanceError(
+            "%s holds results of another provenance than this run's (%s):\n  %s\nNothing was run. "
+            "Either\n%s" % (self.rows_path, current["id"], "\n  ".join(lines), "\n".join(ways[o] for o in self.options))
+        )
 
     def open(self, current, rows, allow_mixed=False):
         """The run's start once its rows are read: the provenance checked, its record saved; returns the record's path."""

@@ -15,6 +15,7 @@ written when a study's points are made (the same base and width give the same by
 world is that path, so their trial ids carry the stem (sim3-sim3__w0.18-hybrid-box0-e+0); provenance
 hashes the base world (source_world): the derived bytes are a function of it and of this code.
 """
+
 import os
 
 from hybrid_sa.campaigns.passages import MIN_PIECE, _plain, world_yaml
@@ -22,7 +23,7 @@ from hybrid_sa.protocol.world import check_world, load_world, world_stem
 
 PARAMETER = "geometry/passage_width"
 SEPARATOR = "__w"
-WIDTH_RANGE = (0.11, 0.40)   # [m] the gripper's diameter (passages.GRIPPER_DIAMETER) .. wider than any shipped gap x 1.3
+WIDTH_RANGE = (0.11, 0.40)  # [m] the gripper's diameter (passages.GRIPPER_DIAMETER) .. wider than any shipped gap x 1.3
 
 
 def walls(world):
@@ -32,8 +33,9 @@ def walls(world):
         if o["shape"] == "box":
             key = (round(float(o["position"][0]), 4), round(float(o["size"][0]), 4))
             groups.setdefault(key, []).append(i)
-    return [sorted(g, key=lambda i: float(world["obstacles"][i]["position"][1]))
-            for g in groups.values() if len(g) >= 2]
+    return [
+        sorted(g, key=lambda i: float(world["obstacles"][i]["position"][1])) for g in groups.values() if len(g) >= 2
+    ]
 
 
 def has_passages(name):
@@ -52,7 +54,7 @@ def at_width(base, width):
         raise ValueError("world %s has no passages (no wall of box obstacles)" % base)
     obstacles = world["obstacles"]
     for group in groups:
-        edges = []   # [lo, hi] in y of each piece, in order
+        edges = []  # [lo, hi] in y of each piece, in order
         for i in group:
             y, sy = float(obstacles[i]["position"][1]), float(obstacles[i]["size"][1])
             edges.append([y - sy / 2, y + sy / 2])
@@ -61,8 +63,10 @@ def at_width(base, width):
             edges[k][1], edges[k + 1][0] = centre - width / 2, centre + width / 2
         for i, (lo, hi) in zip(group, edges):
             if hi - lo < MIN_PIECE - 1e-9:
-                raise ValueError("world %s at passage width %g m: wall piece %s would be %.3f m wide (at least %g)"
-                                 % (base, width, obstacles[i]["name"], hi - lo, MIN_PIECE))
+                raise ValueError(
+                    "world %s at passage width %g m: wall piece %s would be %.3f m wide (at least %g)"
+                    % (base, width, obstacles[i]["name"], hi - lo, MIN_PIECE)
+                )
             obstacles[i]["position"][1] = round((lo + hi) / 2, 6)
             obstacles[i]["size"][1] = round(hi - lo, 6)
     world["name"] = derived_name(base, width)
@@ -77,8 +81,9 @@ def derived_name(base, width):
 def write(base, width, directory):
     """The derived world's file (absolute path), written unless it already holds these bytes."""
     world = at_width(base, width)
-    text = world_yaml(world, "%s at passage width %g m (hybrid_sa.campaigns.derived_worlds; generated, do not edit)"
-                      % (base, width))
+    text = world_yaml(
+        world, "%s at passage width %g m (hybrid_sa.campaigns.derived_worlds; generated, do not edit)" % (base, width)
+    )
     os.makedirs(directory, exist_ok=True)
     path = os.path.abspath(os.path.join(directory, world["name"] + ".yaml"))
     if not os.path.exists(path) or open(path).read() != text:
@@ -133,4 +138,3 @@ def ensure(world_files):
             os.makedirs(os.path.dirname(path), exist_ok=True)
             with open(path, "w") as f:
                 f.write(text)
-

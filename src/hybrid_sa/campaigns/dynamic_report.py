@@ -11,6 +11,7 @@ time). The live map's latency, capture to first use, is the CA's map_latency in 
 (lockstep holds the tick after a frame until the CA has its map: live_map.MapAcks); what a frame costs in
 wall time is the benchmark's.
 """
+
 import json
 import os
 import sys
@@ -18,10 +19,10 @@ import sys
 import numpy as np
 import yaml
 
-from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.campaigns.analysis import load_all_series
 from hybrid_sa.campaigns.results import ok_rows, read_trials_csv
 from hybrid_sa.campaigns.suite import ARCH_ORDER, load_suite
+from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults
 from hybrid_sa.protocol.world import load_world
 
@@ -41,8 +42,10 @@ def moving_obstacles(world):
         elif obstacle.get("shape") in ("hexagonal_prism", "cylinder"):
             shape = ("cylinder", float(obstacle["radius"]), float(obstacle["height"]) / 2)
         else:
-            raise ValueError("dynamic_report: moving obstacle %r is a %s: no distance to it here"
-                             % (obstacle.get("name"), obstacle.get("shape")))
+            raise ValueError(
+                "dynamic_report: moving obstacle %r is a %s: no distance to it here"
+                % (obstacle.get("name"), obstacle.get("shape"))
+            )
         out.append((obstacle["name"], motion, shape))
     return out
 
@@ -53,7 +56,9 @@ def surface_distance(points, centres, shape):
     if shape[0] == "box":
         return np.linalg.norm(np.maximum(np.abs(d) - shape[1], 0.0), axis=1)
     _kind, radius, half_height = shape
-    return np.hypot(np.maximum(np.hypot(d[:, 0], d[:, 1]) - radius, 0.0), np.maximum(np.abs(d[:, 2]) - half_height, 0.0))
+    return np.hypot(
+        np.maximum(np.hypot(d[:, 0], d[:, 1]) - radius, 0.0), np.maximum(np.abs(d[:, 2]) - half_height, 0.0)
+    )
 
 
 def min_clearance(series, moving):
@@ -84,29 +89,53 @@ def trial_rows(out_dir, suite):
         with open(os.path.join(out_dir, "series", r["trial_id"] + ".json")) as f:
             by = json.load(f).get("collisions_by", {})
         names = {name for name, _m, _s in moving}
-        out.append({"world": r["world"], "map": maps.get(r["trial_id"], "static"), "arch": r["arch"],
-                    "success": r["success"] in ("1", "True", True), "time_s": float(r["time_s"]),
-                    "moving_contacts": sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in names),
-                    "contacts": int(r["collisions"]),
-                    "min_clearance_m": min_clearance(series[r["trial_id"]], moving) if r["trial_id"] in series
-                    else np.nan})
+        out.append(
+            {
+                "world": r["world"],
+                "map": maps.get(r["trial_id"], "static"),
+                "arch": r["arch"],
+                "success": r["success"] in ("1", "True", True),
+                "time_s": float(r["time_s"]),
+                "moving_contacts": sum(n for pair, n in by.items() if pair.split("/", 1)[-1] in names),
+                "contacts": int(r["collisions"]),
+                "min_clearance_m": min_clearance(series[r["trial_id"]], moving) if r["trial_id"] in series else np.nan,
+            }
+        )
     return out
 
 
 def table(rows):
     """Markdown rows grouped by world, map, architecture."""
-    keys = sorted({(r["world"], r["map"], r["arch"]) for r in rows},
-                  key=lambda k: (k[0], MAPS.index(k[1]) if k[1] in MAPS else 9,
-                                 ARCH_ORDER.index(k[2]) if k[2] in ARCH_ORDER else 99))
-    lines = ["| world | map | architecture | trials | successes | contacts with a moving obstacle | contacts (all) "
-             "| least clearance to it [m] | mean time [s] |", "|---|---|---|---|---|---|---|---|---|"]
+    keys = sorted(
+        {(r["world"], r["map"], r["arch"]) for r in rows},
+        key=lambda k: (
+            k[0],
+            MAPS.index(k[1]) if k[1] in MAPS else 9,
+            ARCH_ORDER.index(k[2]) if k[2] in ARCH_ORDER else 99,
+        ),
+    )
+    lines = [
+        "| world | map | architecture | trials | successes | contacts with a moving obstacle | contacts (all) "
+        "| least clearance to it [m] | mean time [s] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for world, map_, arch in keys:
         group = [r for r in rows if (r["world"], r["map"], r["arch"]) == (world, map_, arch)]
         clear = [r["min_clearance_m"] for r in group if np.isfinite(r["min_clearance_m"])]
-        lines.append("| %s | %s | %s | %d | %d | %d | %d | %s | %.2f |" % (
-            world, map_, arch, len(group), sum(r["success"] for r in group), sum(r["moving_contacts"] for r in group),
-            sum(r["contacts"] for r in group), "%.3f" % min(clear) if clear else "-",
-            np.mean([r["time_s"] for r in group])))
+        lines.append(
+            "| %s | %s | %s | %d | %d | %d | %d | %s | %.2f |"
+            % (
+                world,
+                map_,
+                arch,
+                len(group),
+                sum(r["success"] for r in group),
+                sum(r["moving_contacts"] for r in group),
+                sum(r["contacts"] for r in group),
+                "%.3f" % min(clear) if clear else "-",
+                np.mean([r["time_s"] for r in group]),
+            )
+        )
     return "\n".join(lines)
 
 
@@ -116,8 +145,10 @@ def cost_of_the_static_map(rows):
     for map_ in MAPS:
         group = [r for r in rows if r["map"] == map_]
         if group:
-            parts.append("%s map %d of %d successes, %d contact episode(s) with a moving obstacle" % (
-                map_, sum(r["success"] for r in group), len(group), sum(r["moving_contacts"] for r in group)))
+            parts.append(
+                "%s map %d of %d successes, %d contact episode(s) with a moving obstacle"
+                % (map_, sum(r["success"] for r in group), len(group), sum(r["moving_contacts"] for r in group))
+            )
     return "; ".join(parts) + "."
 
 
@@ -126,14 +157,18 @@ def report(out_dir, suite_name="dynamic"):
     with open(os.path.join(CONFIG_DIR, "maps", "live.yaml")) as f:
         rate = yaml.safe_load(f)["ur_control"]["camera"]["rate"]
     latency = load_defaults("ca")["map_latency"]
-    return "\n".join([
-        "What each column is: hybrid_sa.campaigns.dynamic_report's docstring.\n",
-        "## Over everything\n",
-        cost_of_the_static_map(rows) + " Live map: a frame every %.3f s of sim time, used from %.3f s after its "
-        "capture (the CA's map_latency, by construction); its wall time per frame: docs/benchmarks.md.\n" % (
-            1.0 / rate, latency),
-        "## By world, map and architecture\n",
-        table(rows), ""])
+    return "\n".join(
+        [
+            "What each column is: hybrid_sa.campaigns.dynamic_report's docstring.\n",
+            "## Over everything\n",
+            cost_of_the_static_map(rows) + " Live map: a frame every %.3f s of sim time, used from %.3f s after its "
+            "capture (the CA's map_latency, by construction); its wall time per frame: docs/benchmarks.md.\n"
+            % (1.0 / rate, latency),
+            "## By world, map and architecture\n",
+            table(rows),
+            "",
+        ]
+    )
 
 
 if __name__ == "__main__":

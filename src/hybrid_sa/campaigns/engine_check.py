@@ -13,6 +13,7 @@ channel), so the last row's in_contact can be lower on the graph than in-process
 from every such file (hybrid_sa.campaigns.publish). Exit 0 when everything is equal, 1 with each difference
 named, 2 when nothing to compare.
 """
+
 import argparse
 import csv
 import json
@@ -23,7 +24,7 @@ import time
 from hybrid_sa.campaigns.pages import ENGINES_PUBLISHED
 from hybrid_sa.campaigns.results import changed_columns
 
-JSON_EXEMPT = ("wall", "provenance")       # wall-clock figures; the record (with the engine)
+JSON_EXEMPT = ("wall", "provenance")  # wall-clock figures; the record (with the engine)
 
 
 def read_rows(folder):
@@ -100,23 +101,29 @@ def _first_difference(a, b):
     return "lengths differ: %d vs %d lines" % (len(lines_a), len(lines_b))
 
 
-
-
 def verdict(suite, graph_dir, inproc_dir, walls=None, jobs=None, notes=()):
     """The comparison of one suite's two runs as a record: trials, differences, provenance of each run, and
     notes on how the runs were made (e.g. trials rerun)."""
     rows = {"graph": read_rows(graph_dir), "inproc": read_rows(inproc_dir)}
     races = []
     found = differences(graph_dir, inproc_dir, races)
-    return {"suite": suite, "trials": len(rows["graph"]), "ok": sum(r.get("status") == "ok" for r in rows["graph"].values()),
-            "differences": ["%s: %s" % d for d in found], "known_races": races,
-            "provenance": {e: sorted({r.get("provenance", "") for r in rows[e].values()}) for e in rows},
-            "wall_s": walls, "jobs": jobs, "notes": list(notes)}
+    return {
+        "suite": suite,
+        "trials": len(rows["graph"]),
+        "ok": sum(r.get("status") == "ok" for r in rows["graph"].values()),
+        "differences": ["%s: %s" % d for d in found],
+        "known_races": races,
+        "provenance": {e: sorted({r.get("provenance", "") for r in rows[e].values()}) for e in rows},
+        "wall_s": walls,
+        "jobs": jobs,
+        "notes": list(notes),
+    }
 
 
 def publish(record, root="."):
     """docs/results/engines/<suite>.json, then docs/engines.md's generated block from every such record."""
     from hybrid_sa.campaigns.publish import write_docs
+
     folder = os.path.join(root, ENGINES_PUBLISHED)
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, record["suite"] + ".json"), "w") as f:
@@ -128,13 +135,18 @@ def publish(record, root="."):
 def main(argv=None):
     from hybrid_sa.campaigns.runner import interruptible, run_suite
     from hybrid_sa.campaigns.suite import load_suite, parse_only, select
+
     ap = argparse.ArgumentParser(prog="engine_check", description=__doc__.splitlines()[0])
     ap.add_argument("suite", nargs="?", default="engine_sample", help="name under config/experiments/ or a YAML path")
     ap.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2")
     ap.add_argument("--jobs", "-j", type=int, default=2)
     ap.add_argument("--out", default=os.path.join("results", "engine_check"))
-    ap.add_argument("--compare", nargs=2, metavar=("GRAPH_DIR", "INPROC_DIR"),
-                    help="compare these results folders of the suite instead of running it")
+    ap.add_argument(
+        "--compare",
+        nargs=2,
+        metavar=("GRAPH_DIR", "INPROC_DIR"),
+        help="compare these results folders of the suite instead of running it",
+    )
     ap.add_argument("--publish", action="store_true", help="write docs/results/engines/<suite>.json, docs/engines.md")
     ap.add_argument("--note", action="append", default=[], help="a line on how the runs were made (published)")
     args = ap.parse_args(argv)
@@ -161,13 +173,21 @@ def main(argv=None):
     for line in record["differences"]:
         print("engine_check: %s" % line)
     for trial in record["known_races"]:
-        print("engine_check: %s: the deciding tick's contact came late on the graph (its last in_contact only; "
-              "a graph-side race, not a difference)" % trial)
-    print("engine_check: %d trial(s) of %s%s: %s" % (
-        record["trials"], suite["name"], ", graph %.0f s, inproc %.0f s (%d jobs)" % (
-            walls["graph"], walls["inproc"], args.jobs) if walls else "",
-        "rows, series and results equal" if not record["differences"] else
-        "%d difference(s)" % len(record["differences"])))
+        print(
+            "engine_check: %s: the deciding tick's contact came late on the graph (its last in_contact only; "
+            "a graph-side race, not a difference)" % trial
+        )
+    print(
+        "engine_check: %d trial(s) of %s%s: %s"
+        % (
+            record["trials"],
+            suite["name"],
+            ", graph %.0f s, inproc %.0f s (%d jobs)" % (walls["graph"], walls["inproc"], args.jobs) if walls else "",
+            "rows, series and results equal"
+            if not record["differences"]
+            else "%d difference(s)" % len(record["differences"]),
+        )
+    )
     if args.publish:
         publish(record)
     return 1 if record["differences"] else 0

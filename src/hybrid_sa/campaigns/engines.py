@@ -17,15 +17,16 @@ each task gets a KeyboardInterrupt and stops its own roslaunch (and master) befo
 is shut down. A forced cancel would kill the worker and leave its roslaunch, in its own session,
 running.
 """
+
 import multiprocessing
 import os
 import signal
 import socket
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
-OBJECT_STORE_BYTES = 100 * 1024 ** 2   # a batch's result (its series and logs) is a few MB: keep /dev/shm small
-STOP_WAIT = 45.0                       # [s] for cancelled tasks to stop their launches (runner.stop_processes: up to 20 s)
-ADDRESS_TIMEOUT = 3.0                  # [s] to reach a cluster's head before giving up
+OBJECT_STORE_BYTES = 100 * 1024**2  # a batch's result (its series and logs) is a few MB: keep /dev/shm small
+STOP_WAIT = 45.0  # [s] for cancelled tasks to stop their launches (runner.stop_processes: up to 20 s)
+ADDRESS_TIMEOUT = 3.0  # [s] to reach a cluster's head before giving up
 # "0": Ray on Linux takes 127.0.0.1 as its node address, as on Windows and macOS, instead of the
 # machine's routable one; read when ray is imported. For the embedded Ray and a one-machine cluster.
 LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
@@ -40,6 +41,7 @@ def _call(fn, *args):
     node = "local"
     try:
         import ray
+
         if ray.is_initialized():
             node = ray.get_runtime_context().get_node_id()[:8]
     except ImportError:
@@ -48,12 +50,13 @@ def _call(fn, *args):
     # the supervisor's SIGINT at the trial's end and would shut down only by SIGTERM after roslaunch's
     # time-outs (a trial of 14 s took 100). Unblocked while this thread starts the launches.
     from hybrid_sa.campaigns.runner import allow_launches, stop_launches
+
     if node != "local":
-        allow_launches()   # a Ray worker runs one task at a time, and may have run a cancelled one
+        allow_launches()  # a Ray worker runs one task at a time, and may have run a cancelled one
     blocked = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:
         return node, fn(*args)
-    except KeyboardInterrupt:   # ray.cancel: the task's launches must not outlive it
+    except KeyboardInterrupt:  # ray.cancel: the task's launches must not outlive it
         stop_launches()
         raise
     finally:
@@ -68,8 +71,11 @@ class LocalEngine:
     def __init__(self, jobs=1, processes=False):
         self.jobs = max(1, jobs)
         self.processes = processes
-        self.pool = (ProcessPoolExecutor(max_workers=self.jobs, mp_context=multiprocessing.get_context("fork"))
-                     if processes else ThreadPoolExecutor(max_workers=self.jobs))
+        self.pool = (
+            ProcessPoolExecutor(max_workers=self.jobs, mp_context=multiprocessing.get_context("fork"))
+            if processes
+            else ThreadPoolExecutor(max_workers=self.jobs)
+        )
 
     def describe(self):
         return "local pool, %d %s" % (self.jobs, "worker process(es)" if self.processes else "worker(s)")
@@ -80,6 +86,7 @@ class LocalEngine:
     def interrupt(self):
         self.pool.shutdown(wait=False, cancel_futures=True)
         from hybrid_sa.campaigns.runner import stop_launches
+
         stop_launches()
 
     def close(self):
@@ -96,8 +103,10 @@ def check_address(address):
     try:
         socket.create_connection((host or "127.0.0.1", int(port)), timeout=ADDRESS_TIMEOUT).close()
     except OSError as e:
-        raise EngineError("--address %s: no Ray head answers there (%s); start one with `ray start --head "
-                          "--port %s` (docs/sweeps.md \"Sweeps on a cluster\")" % (address, e, port)) from None
+        raise EngineError(
+            "--address %s: no Ray head answers there (%s); start one with `ray start --head "
+            '--port %s` (docs/sweeps.md "Sweeps on a cluster")' % (address, e, port)
+        ) from None
 
 
 class RayEngine:
@@ -106,13 +115,15 @@ class RayEngine:
     name = "ray"
 
     def __init__(self, jobs=1, address=None):
-        if not address:   # Ray's single-machine mode: its node address is 127.0.0.1 (docs/security.md: loopback)
+        if not address:  # Ray's single-machine mode: its node address is 127.0.0.1 (docs/security.md: loopback)
             os.environ.setdefault(LOOPBACK_ENV, "0")
         try:
             import ray
         except ImportError:
-            raise EngineError("the Ray engine needs the `ray` package: `make sweep-setup` installs "
-                              "requirements-sweep.txt into .venv (or use --pool local)") from None
+            raise EngineError(
+                "the Ray engine needs the `ray` package: `make sweep-setup` installs "
+                "requirements-sweep.txt into .venv (or use --pool local)"
+            ) from None
         if address:
             check_address(address)
         self.ray, self.address, self.refs = ray, address, []
@@ -129,8 +140,12 @@ class RayEngine:
 
     def describe(self):
         nodes = [n for n in self.ray.nodes() if n.get("Alive")]
-        return "Ray %s (%s), %d node(s), %d CPU(s)" % (self.ray.__version__, self.address or "embedded",
-                                                       len(nodes), self.jobs)
+        return "Ray %s (%s), %d node(s), %d CPU(s)" % (
+            self.ray.__version__,
+            self.address or "embedded",
+            len(nodes),
+            self.jobs,
+        )
 
     def submit(self, fn, *args):
         ref = self.remote.remote(fn, *args)
@@ -143,7 +158,7 @@ class RayEngine:
                 self.ray.cancel(ref, force=False)
             except Exception:  # already finished or gone: nothing to stop
                 pass
-        try:   # let the tasks stop their launches (runner.stop_launches: up to 20 s)
+        try:  # let the tasks stop their launches (runner.stop_launches: up to 20 s)
             self.ray.wait(self.refs, num_returns=len(self.refs), timeout=STOP_WAIT)
         except Exception:
             pass
@@ -159,4 +174,3 @@ def make_engine(name, jobs=1, address=None, processes=False):
             raise EngineError("--address joins a Ray cluster: it needs --pool ray")
         return LocalEngine(jobs, processes)
     return RayEngine(jobs, address)
-

@@ -1,20 +1,22 @@
 """The suite's figures (thesis Fig. 3.5-3.18), with matplotlib's object API and the Agg canvas: no
 display, no global backend."""
+
 import os
 from collections import OrderedDict
 
 import numpy as np
 
-from hybrid_sa.campaigns.analysis import present_archs, trial_order_key, unique_in_order, normalised_times, significance
+from hybrid_sa.campaigns.analysis import normalised_times, present_archs, significance, trial_order_key, unique_in_order
 from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
 from hybrid_sa.campaigns.mechanisms import VELOCITIES, planar_speed
 
 GOAL_COLOURS = {"box0": "tab:red", "box1": "tab:blue"}
-FAILED_PANELS = 3                          # failed trials drawn per sim and architecture (mechanisms figure)
+FAILED_PANELS = 3  # failed trials drawn per sim and architecture (mechanisms figure)
 
 
 def new_figure(nrows, ncols, width=3.2, height=3.0):
     from matplotlib.figure import Figure
+
     fig = Figure(figsize=(width * ncols, height * nrows), constrained_layout=True)
     axes = np.array(fig.subplots(nrows, ncols, squeeze=False))
     return fig, axes
@@ -23,7 +25,9 @@ def new_figure(nrows, ncols, width=3.2, height=3.0):
 def _draw_world(ax, world_name):
     """Obstacles (grey) and cubes (goal colours) seen from above: horizontal y (left = +y), vertical x."""
     from matplotlib.patches import Circle, Rectangle
+
     from hybrid_sa.protocol.world import load_world
+
     try:
         world = load_world(world_name)
     except (OSError, ValueError, KeyError):
@@ -38,14 +42,17 @@ def _draw_world(ax, world_name):
     for g in world["goals"]:
         x, y = g["position"][:2]
         s = g["size"]
-        ax.add_patch(Rectangle((y - s / 2, x - s / 2), s, s, fill=False, lw=1.5,
-                               ec=GOAL_COLOURS.get(g["id"], "k"), zorder=2))
+        ax.add_patch(
+            Rectangle((y - s / 2, x - s / 2), s, s, fill=False, lw=1.5, ec=GOAL_COLOURS.get(g["id"], "k"), zorder=2)
+        )
 
 
 def _panels(rows, sim):
     """(world, arch) panels of one sim, in suite order."""
     g = [r for r in rows if r["sim"] == sim]
-    return [(w, a) for w in unique_in_order(r["world"] for r in g) for a in present_archs([r for r in g if r["world"] == w])]
+    return [
+        (w, a) for w in unique_in_order(r["world"] for r in g) for a in present_archs([r for r in g if r["world"] == w])
+    ]
 
 
 def _collision_ticks(s):
@@ -116,8 +123,10 @@ def figure_times(rows, sim, path):
     fig, axes = new_figure(1, 2 * max(1, len(goals)), width=2.8)
     labels = ["%s\n%s" % (w.split("_", 1)[-1], ARCH_LABELS.get(a, a)) for w, a in panels]  # sim1_side -> side
     for k, goal in enumerate(goals):
-        sel = [[r for r in rows if r["sim"] == sim and r["world"] == w and r["arch"] == a and r["goal"] == goal]
-               for w, a in panels]
+        sel = [
+            [r for r in rows if r["sim"] == sim and r["world"] == w and r["arch"] == a and r["goal"] == goal]
+            for w, a in panels
+        ]
         means = [np.mean([r["time_s"] for r in g]) if g else np.nan for g in sel]
         stds = [np.std([r["time_s"] for r in g]) if g else np.nan for g in sel]
         cols = [sum(r["collisions"] for r in g) for g in sel]
@@ -151,8 +160,9 @@ def figure_normalised(rows, tests, path):
         if t["a"] in archs and t["b"] in archs and t["n"]:
             i, j = archs.index(t["a"]), archs.index(t["b"])
             ax.plot([i, i, j, j], [top, top + 0.03, top + 0.03, top], color="k", lw=1)
-            ax.text((i + j) / 2, top + 0.04, "p=%.2g%s" % (t["p"], " *" if t["p"] < 0.05 else ""),
-                    ha="center", fontsize=8)
+            ax.text(
+                (i + j) / 2, top + 0.04, "p=%.2g%s" % (t["p"], " *" if t["p"] < 0.05 else ""), ha="center", fontsize=8
+            )
             top += 0.15
     ax.set_ylim(0, top + 0.1)
     ax.set_title("Normalised times (Wilcoxon signed-rank, paired)", fontsize=9)
@@ -168,7 +178,7 @@ def figure_failures(rows, series, found, sim, path):
         return False
     fig, axes = new_figure(len(per_arch), FAILED_PANELS, width=3.6, height=2.4)
     for ax_row, group in zip(axes, per_arch):
-        for ax in ax_row[len(group):]:
+        for ax in ax_row[len(group) :]:
             ax.axis("off")
     for ax, r in ((ax, r) for ax_row, group in zip(axes, per_arch) for ax, r in zip(ax_row, group)):
         s = series[r["trial_id"]]
@@ -182,8 +192,11 @@ def figure_failures(rows, series, found, sim, path):
             ax2.plot(s["t"], s["w_ca"], "k:", lw=1)
             ax2.set_ylim(-0.05, 1.05)
             ax2.set_ylabel("w_ca (dotted)", fontsize=7)
-        ax.set_title("%s %s e%+d: %s" % (ARCH_LABELS.get(r["arch"], r["arch"]), r["goal"], r["error_index"],
-                                         found[r["trial_id"]]["mechanism"]), fontsize=8)
+        ax.set_title(
+            "%s %s e%+d: %s"
+            % (ARCH_LABELS.get(r["arch"], r["arch"]), r["goal"], r["error_index"], found[r["trial_id"]]["mechanism"]),
+            fontsize=8,
+        )
     axes[0, 0].legend(fontsize=6, loc="upper right")
     fig.suptitle("%s: failed trials, what each node commanded" % sim, fontsize=10)
     fig.savefig(path, dpi=100)
@@ -196,15 +209,19 @@ def make_figures(rows, series, out_dir, tests=None):
     os.makedirs(fig_dir, exist_ok=True)
     made = OrderedDict()
     for sim in unique_in_order(r["sim"] for r in sorted(rows, key=trial_order_key)):
-        for kind, fn, caption in (("trajectories", figure_trajectories, "paths"),
-                                  ("z", figure_z, "gripper height over normalised time"),
-                                  ("belief", figure_belief, "p(box0) over normalised time")):
+        for kind, fn, caption in (
+            ("trajectories", figure_trajectories, "paths"),
+            ("z", figure_z, "gripper height over normalised time"),
+            ("belief", figure_belief, "p(box0) over normalised time"),
+        ):
             name = "%s_%s.png" % (sim, kind)
             fn(rows, series, sim, os.path.join(fig_dir, name))
             made["%s: %s" % (sim, caption)] = os.path.join("figures", name)
         name = "%s_times.png" % sim
         figure_times(rows, sim, os.path.join(fig_dir, name))
         made["%s: mean times and collisions" % sim] = os.path.join("figures", name)
-    figure_normalised(rows, significance(rows) if tests is None else tests, os.path.join(fig_dir, "normalised_times.png"))
+    figure_normalised(
+        rows, significance(rows) if tests is None else tests, os.path.join(fig_dir, "normalised_times.png")
+    )
     made["normalised times with significance tests"] = os.path.join("figures", "normalised_times.png")
     return made

@@ -14,20 +14,33 @@ reproduced" with the reason, when the protocol forces the opposite of the thesis
 that part of the finding is forced: the verdict stays the measure's, the why names the part.
 Node parameters a sweep sets directly are not seen: there the measured verdict stands.
 """
+
 import numpy as np
 
 from hybrid_sa.campaigns.mechanisms import mechanism_counts
 from hybrid_sa.protocol.params import config_path, load_yaml
 
-LABELS = {"none": "No Assist", "sc": "SC Only", "direct": "SC to CA", "hybrid": "Hybrid", "hybrid_goal": "Hybrid goal-aware"}
-SAME_PATH_TOLERANCE = 1e-3   # [m] two trials' paths are "the same" when no tick is farther apart
+LABELS = {
+    "none": "No Assist",
+    "sc": "SC Only",
+    "direct": "SC to CA",
+    "hybrid": "Hybrid",
+    "hybrid_goal": "Hybrid goal-aware",
+}
+SAME_PATH_TOLERANCE = 1e-3  # [m] two trials' paths are "the same" when no tick is farther apart
 REPRODUCED, NOT_REPRODUCED, BY_CONSTRUCTION, NOT_RUN = (
-    "reproduced", "not reproduced", "holds by construction of the protocol", "not run")
+    "reproduced",
+    "not reproduced",
+    "holds by construction of the protocol",
+    "not run",
+)
 VERDICTS = (REPRODUCED, NOT_REPRODUCED, BY_CONSTRUCTION, NOT_RUN)
 # Collision counts of a row (experiments.analysis.with_collision_split), the thesis's marking first
-COLLISION_RULES = (("gripper_obstacle_collisions", "gripper-obstacle contacts"),
-                   ("obstacle_collisions", "contacts with obstacles (any link)"),
-                   ("collisions", "every contact"))
+COLLISION_RULES = (
+    ("gripper_obstacle_collisions", "gripper-obstacle contacts"),
+    ("obstacle_collisions", "contacts with obstacles (any link)"),
+    ("collisions", "every contact"),
+)
 
 
 def load_findings(path=None):
@@ -41,8 +54,13 @@ def compared_pairs(findings=None):
 
 def select_rows(rows, sims=None, arch=None, world=None, sim=None):
     sims = set(sims or ([sim] if sim else []))
-    return [r for r in rows if (not sims or r["sim"] in sims) and (arch is None or r["arch"] == arch)
-            and (world is None or r["world"] == world)]
+    return [
+        r
+        for r in rows
+        if (not sims or r["sim"] in sims)
+        and (arch is None or r["arch"] == arch)
+        and (world is None or r["world"] == world)
+    ]
 
 
 def _label(arch):
@@ -51,8 +69,12 @@ def _label(arch):
 
 def _sc_alone(rows, key):
     """({arch: (collisions, colliding trials, trials)}, verdict) of only_sc_collides counted by row key `key`."""
-    counts = {a: (sum(r[key] for r in g), sum(r[key] > 0 for r in g), len(g))
-              for a in ("sc", "direct", "hybrid") for g in [select_rows(rows, arch=a)] if g}
+    counts = {
+        a: (sum(r[key] for r in g), sum(r[key] > 0 for r in g), len(g))
+        for a in ("sc", "direct", "hybrid")
+        for g in [select_rows(rows, arch=a)]
+        if g
+    }
     if "sc" not in counts:
         return counts, NOT_RUN
     alone = counts["sc"][1] > 0 and not any(counts[a][1] for a in ("direct", "hybrid") if a in counts)
@@ -70,8 +92,10 @@ def only_sc_collides(ctx, sims):
     counts, judged = _sc_alone(rows, key)
     if judged == NOT_RUN:
         return NOT_RUN, NOT_RUN, ""
-    measured = "%s: %s" % (name, "; ".join("%s %d in %d of %d trials" % (_label(a), n, c, t)
-                                            for a, (n, c, t) in counts.items()))
+    measured = "%s: %s" % (
+        name,
+        "; ".join("%s %d in %d of %d trials" % (_label(a), n, c, t) for a, (n, c, t) in counts.items()),
+    )
     why = ["by %s: %s%s" % (name, judged, "" if judged == REPRODUCED else " (%s)" % _colliders(counts))]
     for k, other in others:
         c, v = _sc_alone(rows, k)
@@ -90,8 +114,11 @@ def time_order(ctx, order, close=None, within_s=None):
     it, SC to CA slowest" (3.4-3.5: "similar times", "similar performance to SC Only"), Hybrid within
     3 s of SC Only, the time the simulated user takes to cross the CA's inflation zone around an
     obstacle in and out (2 x 0.15 m at 0.1 m/s; its basis in thesis_findings.yaml)."""
-    means = {a: np.mean([r["time_s"] for r in select_rows(ctx["rows"], arch=a)]) for a in order
-             if select_rows(ctx["rows"], arch=a)}
+    means = {
+        a: np.mean([r["time_s"] for r in select_rows(ctx["rows"], arch=a)])
+        for a in order
+        if select_rows(ctx["rows"], arch=a)
+    }
     text = ", ".join("%s %.2f s" % (_label(a), means[a]) for a in order if a in means)
     if len(means) < len(order):
         return text or NOT_RUN, NOT_RUN, ""
@@ -100,11 +127,22 @@ def time_order(ctx, order, close=None, within_s=None):
     near = not close or gap <= within_s
     why = [] if ranked == list(order) else ["measured order %s" % " < ".join(_label(a) for a in ranked)]
     if not near:
-        why.append("%s is %.2f s slower than %s, not within %.1f s" % (_label(close[1]), gap, _label(close[0]), within_s))
+        why.append(
+            "%s is %.2f s slower than %s, not within %.1f s" % (_label(close[1]), gap, _label(close[0]), within_s)
+        )
     if why:
-        why.append("time-outs (20 s each): %s" % ", ".join(
-            "%s %d of %d" % (_label(a), sum(r["reason"] == "timeout" for r in select_rows(ctx["rows"], arch=a)),
-                             len(select_rows(ctx["rows"], arch=a))) for a in order))
+        why.append(
+            "time-outs (20 s each): %s"
+            % ", ".join(
+                "%s %d of %d"
+                % (
+                    _label(a),
+                    sum(r["reason"] == "timeout" for r in select_rows(ctx["rows"], arch=a)),
+                    len(select_rows(ctx["rows"], arch=a)),
+                )
+                for a in order
+            )
+        )
     return text, not why, "; ".join(why)
 
 
@@ -115,8 +153,11 @@ def timeouts(ctx, sim, arch, at_least, world=None):
         return NOT_RUN, NOT_RUN, ""
     n = sum(r["reason"] == "timeout" for r in g)
     ok = n >= at_least
-    return ("time-outs: %d of %d" % (n, len(g)), ok,
-            "" if ok else "failures: %s" % mechanism_counts(g, ctx["mechanisms"]))
+    return (
+        "time-outs: %d of %d" % (n, len(g)),
+        ok,
+        "" if ok else "failures: %s" % mechanism_counts(g, ctx["mechanisms"]),
+    )
 
 
 def failures(ctx, sim, arch, count, world=None, tolerance=None):
@@ -127,8 +168,11 @@ def failures(ctx, sim, arch, count, world=None, tolerance=None):
         return NOT_RUN, NOT_RUN, ""
     n = sum(not r["success"] for r in g)
     ok = abs(n - count) <= (ctx["tolerance"] if tolerance is None else tolerance) + 1e-9
-    return ("%d of %d" % (n, len(g)), ok,
-            ("failures: %s" % mechanism_counts(g, ctx["mechanisms"])) if n else "every trial succeeded")
+    return (
+        "%d of %d" % (n, len(g)),
+        ok,
+        ("failures: %s" % mechanism_counts(g, ctx["mechanisms"])) if n else "every trial succeeded",
+    )
 
 
 def same_paths(ctx, sims, arch):
@@ -148,11 +192,18 @@ def same_paths(ctx, sims, arch):
             parted.append(float(paths[0]["t"][np.argmax(apart > SAME_PATH_TOLERANCE)]))
     if not gaps:
         return NOT_RUN, NOT_RUN, ""
-    cols = ", ".join("%s %d" % (s, sum(r["collisions"] for r in select_rows(ctx["rows"], sim=s, arch=arch))) for s in sims)
+    cols = ", ".join(
+        "%s %d" % (s, sum(r["collisions"] for r in select_rows(ctx["rows"], sim=s, arch=arch))) for s in sims
+    )
     ok = not parted
-    return ("%d pairs, paths at most %.1f mm apart (collisions %s)" % (len(gaps), 1e3 * max(gaps), cols), ok,
-            "" if ok else "%d pairs part, the first at t = %.2f s: the obstacles acted on %s"
-            % (len(parted), min(parted), _label(arch)))
+    return (
+        "%d pairs, paths at most %.1f mm apart (collisions %s)" % (len(gaps), 1e3 * max(gaps), cols),
+        ok,
+        ""
+        if ok
+        else "%d pairs part, the first at t = %.2f s: the obstacles acted on %s"
+        % (len(parted), min(parted), _label(arch)),
+    )
 
 
 def p_value(ctx, pair, significant, slower=None):
@@ -164,9 +215,14 @@ def p_value(ctx, pair, significant, slower=None):
     means = dict(zip(pair, (t["mean_a"], t["mean_b"])))
     wrong_way = slower is not None and means[slower] <= min(means.values())
     ok = (t["p"] < 0.05) == bool(significant) and not wrong_way
-    return ("p = %.3g (n = %d; means %.2f vs %.2f)" % (t["p"], t["n"], t["mean_a"], t["mean_b"]), ok,
-            "" if ok else "normalised means %.2f vs %.2f%s" % (t["mean_a"], t["mean_b"], "; %s is the faster" % _label(
-                slower) if wrong_way else ""))
+    return (
+        "p = %.3g (n = %d; means %.2f vs %.2f)" % (t["p"], t["n"], t["mean_a"], t["mean_b"]),
+        ok,
+        ""
+        if ok
+        else "normalised means %.2f vs %.2f%s"
+        % (t["mean_a"], t["mean_b"], "; %s is the faster" % _label(slower) if wrong_way else ""),
+    )
 
 
 MEASURES = {f.__name__: f for f in (only_sc_collides, time_order, timeouts, failures, same_paths, p_value)}
@@ -185,7 +241,8 @@ def forced(built, sims, protocol):
     """True when every judged sim runs with each sim.launch argument of built["when"] as given."""
     return bool(sims) and all(
         sim in protocol and all(protocol[sim].get(k) == _launch_value(v) for k, v in built["when"].items())
-        for sim in sims)
+        for sim in sims
+    )
 
 
 def verdict(ok, why, built=None):
@@ -194,8 +251,11 @@ def verdict(ok, why, built=None):
         return NOT_RUN, why
     if built is None:
         return (REPRODUCED if ok else NOT_REPRODUCED), why
-    said = "%s holds by construction of the protocol: %s" % (built["part"], built["reason"]) if "part" in built \
+    said = (
+        "%s holds by construction of the protocol: %s" % (built["part"], built["reason"])
+        if "part" in built
         else "by construction of the protocol: %s" % built["reason"]
+    )
     why = "; ".join(w for w in (said, why) if w)
     if "part" in built:
         return (REPRODUCED if ok else NOT_REPRODUCED), why
@@ -205,8 +265,13 @@ def verdict(ok, why, built=None):
 def compare(findings, rows, tests, series, mechanisms, protocol=None):
     """(finding, thesis, measured, verdict, why) per finding of the data file; protocol: {sim: {sim.launch
     argument: value}} of the run, which decides where a finding's by_construction applies (none: nowhere)."""
-    ctx = {"rows": rows, "tests": {(t["a"], t["b"]): t for t in tests}, "series": series,
-           "mechanisms": mechanisms, "tolerance": findings.get("failure_tolerance", 2)}
+    ctx = {
+        "rows": rows,
+        "tests": {(t["a"], t["b"]): t for t in tests},
+        "series": series,
+        "mechanisms": mechanisms,
+        "tolerance": findings.get("failure_tolerance", 2),
+    }
     out = []
     for f in findings["findings"]:
         args = {k: v for k, v in f.items() if k not in ("finding", "thesis", "measure", "by_construction")}
@@ -233,5 +298,12 @@ def config_value(spec):
 def unstated_table(findings):
     """(value, ours, tuned, source) rows: every value the thesis does not give, ours read from config/ now,
     whether it was tuned and on what."""
-    return [(u["name"], ("`%s`: " % u["config"].split(" ")[0] + config_value(u["config"])) if "config" in u
-             else str(u["value"]), u["tuned"], u["source"]) for u in findings["unstated"]]
+    return [
+        (
+            u["name"],
+            ("`%s`: " % u["config"].split(" ")[0] + config_value(u["config"])) if "config" in u else str(u["value"]),
+            u["tuned"],
+            u["source"],
+        )
+        for u in findings["unstated"]
+    ]

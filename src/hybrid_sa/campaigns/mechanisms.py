@@ -16,6 +16,7 @@ Beside the class, the series give what the nodes did: w_ca (hybrid), the share o
 stopped a moving input (v_ca = 0 in the plane while its input was not), the planar speeds of v_in,
 v_sc, v_ca and v_out, and the intervention angle alpha.
 """
+
 from collections import Counter
 
 import numpy as np
@@ -23,9 +24,9 @@ import numpy as np
 from hybrid_sa.protocol.trial import world_goal
 from hybrid_sa.protocol.world import goal_target, load_world
 
-STILL_WINDOW = 2.0    # [s] end of the trial over which "stopped" is judged
-STILL_SPEED = 0.01    # [m/s] planar gripper speed below which it counts as stopped
-MOVING_EPS = 1e-6     # [m/s] a planar command faster than this is "moving"
+STILL_WINDOW = 2.0  # [s] end of the trial over which "stopped" is judged
+STILL_SPEED = 0.01  # [m/s] planar gripper speed below which it counts as stopped
+MOVING_EPS = 1e-6  # [m/s] a planar command faster than this is "moving"
 VELOCITIES = ("v_in", "v_sc", "v_ca", "v_out")
 
 
@@ -80,14 +81,20 @@ def failure_mechanism(row, series, pick_offset, success_radius, world=None):
     ca_input = planar_speed(series, "v_sc" if row.get("ca_input") == "v_sc" else "v_in")
     v_ca = planar_speed(series, "v_ca")
     moving = np.isfinite(v_ca) & (ca_input > MOVING_EPS)
-    out = {"mechanism": mechanism, "xy_error_m": xy_error, "z_error_m": float(end[2] - target[2]),
-           "closest_xy_m": float(planar_to_target[closest]), "closest_t_s": float(t[closest]),
-           "closest_z_error_m": float(series["z"][closest] - target[2]),
-           "w_ca_mean": mean_finite(series.get("w_ca", [np.nan])),
-           "w_ca_high": mean_finite(np.asarray(series.get("w_ca", [np.nan])) > 0.9)
-           if np.any(np.isfinite(series.get("w_ca", [np.nan]))) else float("nan"),
-           "ca_stop_share": float(np.mean(v_ca[moving] < MOVING_EPS)) if moving.any() else float("nan"),
-           "alpha_mean": mean_finite(series.get("alpha", [np.nan]))}
+    out = {
+        "mechanism": mechanism,
+        "xy_error_m": xy_error,
+        "z_error_m": float(end[2] - target[2]),
+        "closest_xy_m": float(planar_to_target[closest]),
+        "closest_t_s": float(t[closest]),
+        "closest_z_error_m": float(series["z"][closest] - target[2]),
+        "w_ca_mean": mean_finite(series.get("w_ca", [np.nan])),
+        "w_ca_high": mean_finite(np.asarray(series.get("w_ca", [np.nan])) > 0.9)
+        if np.any(np.isfinite(series.get("w_ca", [np.nan])))
+        else float("nan"),
+        "ca_stop_share": float(np.mean(v_ca[moving] < MOVING_EPS)) if moving.any() else float("nan"),
+        "alpha_mean": mean_finite(series.get("alpha", [np.nan])),
+    }
     for name in VELOCITIES:
         out[name + "_speed"] = mean_finite(planar_speed(series, name))
     return out

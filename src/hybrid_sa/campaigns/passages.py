@@ -22,6 +22,7 @@ the bisector by one error step (eq. 3.3 itself only asks for more than 2 epsilon
 have 3.5 epsilon), box0 the one on the left (+y) as in every other world. Everything else (table, robot start, camera)
 is sim3's.
 """
+
 import copy
 import os
 import re
@@ -29,26 +30,26 @@ import re
 import numpy as np
 import yaml
 
-from hybrid_sa.control.costmap import Costmap2D, LETHAL
-from hybrid_sa.protocol.params import config_path, load_defaults
+from hybrid_sa.control.costmap import LETHAL, Costmap2D
 from hybrid_sa.inputs.sim_input import max_error
+from hybrid_sa.protocol.params import config_path, load_defaults
 from hybrid_sa.protocol.world import check_world, load_world
 
-GRIPPER_DIAMETER = 0.11     # [m] palm + fingers in the plane (config/ca.yaml inscribed_radius comment)
-GAP_MARGIN = 0.09           # [m] CA footprint 0.14 - 0.11, plus 3 cm a side (module docstring)
+GRIPPER_DIAMETER = 0.11  # [m] palm + fingers in the plane (config/ca.yaml inscribed_radius comment)
+GAP_MARGIN = 0.09  # [m] CA footprint 0.14 - 0.11, plus 3 cm a side (module docstring)
 MIN_GAP = GRIPPER_DIAMETER + GAP_MARGIN
 MAX_GAP = 0.30
 WALL_THICKNESS = 0.10
 WALL_HEIGHT = 0.25
-WALL_X = (0.62, 0.72)       # wall centre x
-Y_LIMIT = 0.60              # the workspace's y limits: the wall reaches them
-MIN_PIECE = 0.05            # [m] narrowest wall piece
+WALL_X = (0.62, 0.72)  # wall centre x
+Y_LIMIT = 0.60  # the workspace's y limits: the wall reaches them
+MIN_PIECE = 0.05  # [m] narrowest wall piece
 GOAL_X = (0.88, 1.00)
 GOAL_Y = 0.40
-EPSILON = np.radians(load_defaults("sim_input")["epsilon_deg"])   # epsilon of eq. 3.4
-MIN_BOUND = 3 * EPSILON     # eq. 3.3's bound |phi_0 - phi_1| / 2 seen from the start (module docstring)
+EPSILON = np.radians(load_defaults("sim_input")["epsilon_deg"])  # epsilon of eq. 3.4
+MIN_BOUND = 3 * EPSILON  # eq. 3.3's bound |phi_0 - phi_1| / 2 seen from the start (module docstring)
 CUBE = 0.07
-TEMPLATE = "sim3"           # table, robot and camera of the generated worlds
+TEMPLATE = "sim3"  # table, robot and camera of the generated worlds
 
 
 def mirror_world(world, name):
@@ -57,7 +58,7 @@ def mirror_world(world, name):
     out["name"] = name
 
     def flip(v):
-        return [float(v[0]), 0.0 - float(v[1]), float(v[2])]   # 0.0 - : no -0.0
+        return [float(v[0]), 0.0 - float(v[1]), float(v[2])]  # 0.0 - : no -0.0
 
     out["table"]["center"] = flip(out["table"]["center"])
     for key in ("gripper_start", "park"):
@@ -74,6 +75,7 @@ def mirror_world(world, name):
 
 def _plain(world):
     """Deep copy with numpy vectors as lists (YAML-safe)."""
+
     def conv(v):
         if isinstance(v, np.ndarray):
             return [float(x) for x in v]
@@ -84,6 +86,7 @@ def _plain(world):
         if isinstance(v, np.generic):
             return v.item()
         return v
+
     return conv(copy.deepcopy(world))
 
 
@@ -107,19 +110,30 @@ def passage_world(rng, name):
     gaps = _gaps(rng)
     edges = [-Y_LIMIT] + [e for g in gaps for e in g] + [Y_LIMIT]
     world["obstacles"] = [
-        {"name": "wall%d" % i, "shape": "box", "position": [wall_x, round((a + b) / 2, 4), WALL_HEIGHT / 2],
-         "size": [WALL_THICKNESS, round(b - a, 4), WALL_HEIGHT]}
-        for i, (a, b) in enumerate(zip(edges[::2], edges[1::2]))]
+        {
+            "name": "wall%d" % i,
+            "shape": "box",
+            "position": [wall_x, round((a + b) / 2, 4), WALL_HEIGHT / 2],
+            "size": [WALL_THICKNESS, round(b - a, 4), WALL_HEIGHT],
+        }
+        for i, (a, b) in enumerate(zip(edges[::2], edges[1::2]))
+    ]
     start = np.asarray(world["robot"]["gripper_start"], float)
     while True:
         ys, xs = rng.uniform(-GOAL_Y, GOAL_Y, 2), rng.uniform(*GOAL_X, 2)
         if max_error(start, (xs[0], ys[0]), (xs[1], ys[1])) >= MIN_BOUND:
             break
     left, right = (0, 1) if ys[0] > ys[1] else (1, 0)
-    world["goals"] = [{"id": "box%d" % k, "tag_id": k, "position": [round(float(xs[i]), 3), round(float(ys[i]), 3),
-                                                                      CUBE / 2], "size": CUBE}
-                      for k, i in enumerate((left, right))]
-    world["gaps"] = [list(g) for g in gaps]   # for the record; the nodes read only the bodies
+    world["goals"] = [
+        {
+            "id": "box%d" % k,
+            "tag_id": k,
+            "position": [round(float(xs[i]), 3), round(float(ys[i]), 3), CUBE / 2],
+            "size": CUBE,
+        }
+        for k, i in enumerate((left, right))
+    ]
+    world["gaps"] = [list(g) for g in gaps]  # for the record; the nodes read only the bodies
     check_world(copy.deepcopy(world), name)
     return world
 
@@ -164,7 +178,7 @@ def write_world(world, header, directory=None):
     return path
 
 
-SEED = 18          # the seed of the shipped gen00..gen23 (issue 18), chosen before any trial ran
+SEED = 18  # the seed of the shipped gen00..gen23 (issue 18), chosen before any trial ran
 COUNT = 24
 MIRRORED = ("sim3", "sim4")
 
@@ -172,6 +186,7 @@ MIRRORED = ("sim3", "sim4")
 def world_prefix(text):
     """An argparse type: a world-name prefix (lower-case letters, digits, _; no path)."""
     import argparse
+
     if not re.fullmatch(r"[a-z][a-z0-9_]*", text):
         raise argparse.ArgumentTypeError("%r: valid lower-case letters, digits and _, starting with a letter" % text)
     return text
@@ -180,20 +195,41 @@ def world_prefix(text):
 def main(argv=None):
     """make_passage_worlds [--seed N] [--count N] [--prefix P] [--out DIR]: writes the mirrors and the passage worlds."""
     from hybrid_sa.protocol.arguments import Parser, directory, non_negative, positive
+
     ap = Parser(prog="make_passage_worlds", description=main.__doc__)
     ap.add_argument("--seed", type=non_negative(int), default=SEED)
     ap.add_argument("--count", type=positive(int), default=COUNT)
-    ap.add_argument("--out", type=directory, default=None,
-                    help="an existing directory (default config/worlds/; world:=<path> takes any)")
-    ap.add_argument("--prefix", default="gen", type=world_prefix, help="the passage worlds' names: <prefix>00, <prefix>01, ... "
-                    "(default gen; another prefix for new worlds, e.g. held-out ones)")
+    ap.add_argument(
+        "--out",
+        type=directory,
+        default=None,
+        help="an existing directory (default config/worlds/; world:=<path> takes any)",
+    )
+    ap.add_argument(
+        "--prefix",
+        default="gen",
+        type=world_prefix,
+        help="the passage worlds' names: <prefix>00, <prefix>01, ... "
+        "(default gen; another prefix for new worlds, e.g. held-out ones)",
+    )
     args = ap.parse_args(argv)
     for name in MIRRORED:
-        print(write_world(mirror_world(load_world(name), name + "_mirror"),
-                          "%s_mirror: %s reflected y -> -y (hybrid_sa.campaigns.passages.mirror_world; box0 now on the right).\n"
-                          "Generated by scripts/make_passage_worlds: do not edit." % (name, name), args.out))
+        print(
+            write_world(
+                mirror_world(load_world(name), name + "_mirror"),
+                "%s_mirror: %s reflected y -> -y (hybrid_sa.campaigns.passages.mirror_world; box0 now on the right).\n"
+                "Generated by scripts/make_passage_worlds: do not edit." % (name, name),
+                args.out,
+            )
+        )
     for world in passage_worlds(args.seed, args.count, args.prefix):
-        print(write_world(world, "%s: passage world, seed %d (hybrid_sa.campaigns.passages: the passage rule and ranges).\n"
-                          "Generated by scripts/make_passage_worlds --seed %d --prefix %s: do not edit."
-                          % (world["name"], args.seed, args.seed, args.prefix), args.out))
+        print(
+            write_world(
+                world,
+                "%s: passage world, seed %d (hybrid_sa.campaigns.passages: the passage rule and ranges).\n"
+                "Generated by scripts/make_passage_worlds --seed %d --prefix %s: do not edit."
+                % (world["name"], args.seed, args.seed, args.prefix),
+                args.out,
+            )
+        )
     return 0

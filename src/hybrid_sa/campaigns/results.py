@@ -1,4 +1,5 @@
 """trials.csv (one row a trial, in suite order) and the provenance of the rows it holds."""
+
 import csv
 import glob
 import os
@@ -9,24 +10,60 @@ from hybrid_sa.protocol.params import CONFIG_DIR
 from hybrid_sa.protocol.world import world_path
 
 RESULTS_DIR = os.path.join(os.path.dirname(CONFIG_DIR), "results")
-COLUMNS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
-           "direction_changes", "final_distance_m", "sc_profile", "status", "reason", "trial_id", "provenance")
+COLUMNS = (
+    "sim",
+    "world",
+    "arch",
+    "input",
+    "goal",
+    "error_index",
+    "success",
+    "time_s",
+    "collisions",
+    "direction_changes",
+    "final_distance_m",
+    "sc_profile",
+    "status",
+    "reason",
+    "trial_id",
+    "provenance",
+)
 FINISHED = ("success", "timeout")  # the supervisor's reasons for a trial that ran to its end
 
 
 def result_row(trial, result=None, error=None):
     """The trials.csv row of a trial from its supervisor's result dict, or an error row."""
-    row = {"sim": trial.sim, "world": trial.world, "arch": trial.arch, "input": trial.input, "goal": trial.goal,
-           "error_index": trial.error_index, "sc_profile": trial.sc_profile, "trial_id": trial.trial_id}
+    row = {
+        "sim": trial.sim,
+        "world": trial.world,
+        "arch": trial.arch,
+        "input": trial.input,
+        "goal": trial.goal,
+        "error_index": trial.error_index,
+        "sc_profile": trial.sc_profile,
+        "trial_id": trial.trial_id,
+    }
     if result is None:
-        row.update(success="", time_s="", collisions="", direction_changes="", final_distance_m="",
-                   status="error", reason=error or "no result")
+        row.update(
+            success="",
+            time_s="",
+            collisions="",
+            direction_changes="",
+            final_distance_m="",
+            status="error",
+            reason=error or "no result",
+        )
     else:
         finished = result["reason"] in FINISHED  # else the graph stalled: the trial did not really run
-        row.update(success=int(bool(result["success"])), time_s="%.4f" % result["time_s"],
-                   collisions=int(result["collisions"]), direction_changes=int(result["direction_changes"]),
-                   final_distance_m="%.4f" % result["final_distance_m"], status="ok" if finished else "error",
-                   reason=result["reason"])
+        row.update(
+            success=int(bool(result["success"])),
+            time_s="%.4f" % result["time_s"],
+            collisions=int(result["collisions"]),
+            direction_changes=int(result["direction_changes"]),
+            final_distance_m="%.4f" % result["final_distance_m"],
+            status="ok" if finished else "error",
+            reason=result["reason"],
+        )
     return row
 
 
@@ -87,10 +124,17 @@ def run_provenance(suite, launch, **context):
     record's context notes --bags."""
     worlds = sorted({t.world for t in suite["trials"]})
     files = prov.node_config_files() + [world_path(w) for w in worlds] + [suite["path"]] + launch_files(launch)
-    return prov.make_record(prov.code_state(), prov.file_hashes(files),
-                            {"command": ["roslaunch"] + list(launch),
-                             "per_trial": "arch world input goal error sc_profile (Trial.launch_args)"},
-                            by="run_experiments", suite=suite["name"], **context)
+    return prov.make_record(
+        prov.code_state(),
+        prov.file_hashes(files),
+        {
+            "command": ["roslaunch"] + list(launch),
+            "per_trial": "arch world input goal error sc_profile (Trial.launch_args)",
+        },
+        by="run_experiments",
+        suite=suite["name"],
+        **context,
+    )
 
 
 def read_results(out_dir):
@@ -101,16 +145,17 @@ def read_results(out_dir):
             "%s has no provenance column: an older run_experiments wrote it, and nothing says which code and "
             "configuration produced its %d rows, so they are neither resumed nor analysed. Start over with "
             "--fresh: the old results stay, moved to %s.<date of that trials.csv>/."
-            % (os.path.join(out_dir, "trials.csv"), len(rows), out_dir))
+            % (os.path.join(out_dir, "trials.csv"), len(rows), out_dir)
+        )
     return rows
 
 
-ROW_EXEMPT = ("provenance",)   # the run's record id (the engine is in its context)
+ROW_EXEMPT = ("provenance",)  # the run's record id (the engine is in its context)
 
 
 def changed_columns(a, b):
     """[(column, a's text, b's text)] of two trials.csv rows of one trial, every column but ROW_EXEMPT."""
-    columns = list(a) + [c for c in b if c not in a]   # a's order, as the CSV has them
+    columns = list(a) + [c for c in b if c not in a]  # a's order, as the CSV has them
     return [(c, a.get(c), b.get(c)) for c in columns if c not in ROW_EXEMPT and a.get(c) != b.get(c)]
 
 

@@ -1,5 +1,6 @@
 """Running trials: one roslaunch per batch of trials, each with its own ROS master on a port of
 PortPool; workers in parallel; rows written to trials.csv after every launch (resumable)."""
+
 import csv
 import functools
 import json
@@ -13,17 +14,25 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 
+from hybrid_sa.campaigns.campaign import ResultsFolder
+from hybrid_sa.campaigns.results import RESULTS_DIR, pending, read_results, result_row, run_provenance, write_trials_csv
+from hybrid_sa.campaigns.suite import select
 from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol.arguments import DEFAULT_LAUNCH
-from hybrid_sa.campaigns.campaign import ResultsFolder
-from hybrid_sa.campaigns.results import (RESULTS_DIR, pending, read_results, result_row,
-                                           run_provenance, write_trials_csv)
-from hybrid_sa.campaigns.suite import select
 from hybrid_sa.protocol.ports import ephemeral_ports, port_free
 from hybrid_sa.protocol.world import world_stem
 
-TIMING_COLUMNS = ("trial_id", "launch_wall_s", "trials_in_launch", "startup_wall_s", "ticking_wall_s", "ticks",
-                  "exit_code", "port", "port_retries")
+TIMING_COLUMNS = (
+    "trial_id",
+    "launch_wall_s",
+    "trials_in_launch",
+    "startup_wall_s",
+    "ticking_wall_s",
+    "ticks",
+    "exit_code",
+    "port",
+    "port_retries",
+)
 
 
 class PortPool:
@@ -59,15 +68,15 @@ class PortPool:
 
 
 PORTS = PortPool()
-PORT_ATTEMPTS = 4   # launches of one batch before its trials are given up for a port problem
+PORT_ATTEMPTS = 4  # launches of one batch before its trials are given up for a port problem
 PORT_TROUBLE = ("is already in use", "could not contact master", "roscore cannot run")
-OWN_MASTER = "auto-starting new master"   # roslaunch's line when it starts the master itself
-MASTER_UP = "ROS_MASTER_URI="              # ... and once a master (its own or a running one) answers
+OWN_MASTER = "auto-starting new master"  # roslaunch's line when it starts the master itself
+MASTER_UP = "ROS_MASTER_URI="  # ... and once a master (its own or a running one) answers
 RUNNING = set()  # roslaunch processes of this run: in their own sessions, so Ctrl-C must stop them here
-LAUNCHING = threading.Lock()    # RUNNING and STOPPING change together
-STOPPING = threading.Event()    # set by stop_launches: no launch starts until allow_launches()
-NODE_SIGINT_S = 5.0   # [s] roslaunch SIGTERMs a node that sits out its SIGINT this long (its default: 15)
-STOP_WAIT_S = 15.0    # [s] for roslaunch to stop its nodes after our SIGINT, before SIGKILL
+LAUNCHING = threading.Lock()  # RUNNING and STOPPING change together
+STOPPING = threading.Event()  # set by stop_launches: no launch starts until allow_launches()
+NODE_SIGINT_S = 5.0  # [s] roslaunch SIGTERMs a node that sits out its SIGINT this long (its default: 15)
+STOP_WAIT_S = 15.0  # [s] for roslaunch to stop its nodes after our SIGINT, before SIGKILL
 
 
 def batch_key(t):
@@ -90,7 +99,7 @@ def batches(trials, size):
     return [group for _, group in out]
 
 
-ENGINES = ("graph", "inproc")   # roslaunch of the node graph; the same stages in one process (hybrid_sa.ros.inproc)
+ENGINES = ("graph", "inproc")  # roslaunch of the node graph; the same stages in one process (hybrid_sa.ros.inproc)
 
 
 def launch_arguments(trials, out_dir, record=False, extra_args=()):
@@ -99,10 +108,16 @@ def launch_arguments(trials, out_dir, record=False, extra_args=()):
     if len(trials) == 1:
         naming = ["trial_name:=" + first.trial_id]
     else:
-        naming = ["trial_name:=%s-%s-%s" % (first.sim, world_stem(first.world), first.arch),   # a path: its stem
-                  "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials)]
-    return (first.launch_args() + naming + ["results:=" + os.path.abspath(out_dir),
-                                            "record:=" + ("true" if record else "false")] + list(extra_args))
+        naming = [
+            "trial_name:=%s-%s-%s" % (first.sim, world_stem(first.world), first.arch),  # a path: its stem
+            "trials:=" + " ".join("%s:%d" % (t.goal, t.error_index) for t in trials),
+        ]
+    return (
+        first.launch_args()
+        + naming
+        + ["results:=" + os.path.abspath(out_dir), "record:=" + ("true" if record else "false")]
+        + list(extra_args)
+    )
 
 
 def _prepare(trials, out_dir, record):
@@ -139,6 +154,7 @@ def run_trials_inproc(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0
     """run_trials on the in-process engine (hybrid_sa.ros.inproc): the same arguments, rows and series;
     the batch's log holds what the stages logged. Never raises for a failed trial."""
     from hybrid_sa.ros import inproc
+
     series_dir, log_dir = _prepare(trials, out_dir, record)
     args = launch_arguments(trials, out_dir, record, extra_args)
     log_path = os.path.join(log_dir, trials[0].trial_id + ".log")
@@ -152,11 +168,22 @@ def run_trials_inproc(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0
             problem, code = "%s: %s" % (type(e).__name__, e), 1
         if problem:
             log.write("inproc: %s\n" % problem)
-    why = "in-process engine: %s; log: %s" % ((problem or "no trial result").replace(",", ";")[:300],
-                                             os.path.relpath(log_path, out_dir))
-    return _collect(trials, series_dir, why, {"launch_wall_s": round(time.monotonic() - start, 2),
-                                              "trials_in_launch": len(trials), "exit_code": code,
-                                              "port": "", "port_retries": 0})
+    why = "in-process engine: %s; log: %s" % (
+        (problem or "no trial result").replace(",", ";")[:300],
+        os.path.relpath(log_path, out_dir),
+    )
+    return _collect(
+        trials,
+        series_dir,
+        why,
+        {
+            "launch_wall_s": round(time.monotonic() - start, 2),
+            "trials_in_launch": len(trials),
+            "exit_code": code,
+            "port": "",
+            "port_retries": 0,
+        },
+    )
 
 
 def engine_problem(engine, trials, launch=DEFAULT_LAUNCH, record=False):
@@ -166,12 +193,15 @@ def engine_problem(engine, trials, launch=DEFAULT_LAUNCH, record=False):
     if engine == "graph":
         return None
     if tuple(launch) != DEFAULT_LAUNCH:
-        return "the in-process engine runs hybrid_sa sim.launch only, not a custom launch (%s): use --engine graph" \
+        return (
+            "the in-process engine runs hybrid_sa sim.launch only, not a custom launch (%s): use --engine graph"
             % " ".join(launch)
+        )
     if record:
         return "bags record the graph's topics: use --engine graph with --bags"
     from hybrid_sa.ros import inproc
-    firsts = {}   # one check per launch configuration (sim, world, arch, ...), wherever its trials stand
+
+    firsts = {}  # one check per launch configuration (sim, world, arch, ...), wherever its trials stand
     for group in batches(trials, len(trials)):
         firsts.setdefault(batch_key(group[0]), group[0])
     for first in firsts.values():
@@ -195,23 +225,44 @@ def run_trials(trials, out_dir, launch=DEFAULT_LAUNCH, wall_timeout=120.0, recor
         port = PORTS.acquire()
         cmd = ["roslaunch", "-p", str(port), "--sigint-timeout", str(NODE_SIGINT_S)] + args
         with open(log_path, "w" if retries == 0 else "a") as log:
-            code, timed_out, master = _launch(cmd, log, log_path, timeout, env=dict(
-                os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOSTNAME="localhost",
-                ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id))))   # node logs with the trial
+            code, timed_out, master = _launch(
+                cmd,
+                log,
+                log_path,
+                timeout,
+                env=dict(
+                    os.environ,
+                    ROS_MASTER_URI="http://localhost:%d" % port,
+                    ROS_HOSTNAME="localhost",
+                    ROS_LOG_DIR=os.path.abspath(os.path.join(log_dir, first.trial_id)),
+                ),
+            )  # node logs with the trial
         PORTS.release(port)
         if master != "taken":
             break
         with open(log_path, "a") as log:
-            log.write("run_experiments: port %d was not ours (another process bound it, or a master already "
-                      "ran there); %s\n" % (port, "retrying on another" if retries + 1 < PORT_ATTEMPTS else "giving up"))
+            log.write(
+                "run_experiments: port %d was not ours (another process bound it, or a master already "
+                "ran there); %s\n" % (port, "retrying on another" if retries + 1 < PORT_ATTEMPTS else "giving up")
+            )
     wall = time.monotonic() - start
     if timed_out:
         why = "wall time-out after %.0f s (roslaunch killed)" % timeout
     else:
         why = "roslaunch exited with %s and no trial result: %s" % (code, last_problem(log_path))
     why += "; log: " + os.path.relpath(log_path, out_dir)
-    return _collect(trials, series_dir, why, {"launch_wall_s": round(wall, 2), "trials_in_launch": len(trials),
-                                              "exit_code": code, "port": port, "port_retries": retries})
+    return _collect(
+        trials,
+        series_dir,
+        why,
+        {
+            "launch_wall_s": round(wall, 2),
+            "trials_in_launch": len(trials),
+            "exit_code": code,
+            "port": port,
+            "port_retries": retries,
+        },
+    )
 
 
 def run_trials_retried(trials, out_dir, *args, run=run_trials):
@@ -329,15 +380,28 @@ def last_problem(log_path, limit=200):
 def declared_args(launch):
     """Names of the arguments a launch file declares (roslaunch --ros-args); empty if it cannot be read."""
     try:
-        out = subprocess.run(["roslaunch", "--ros-args"] + list(launch), capture_output=True, text=True,
-                             timeout=30).stdout
+        out = subprocess.run(
+            ["roslaunch", "--ros-args"] + list(launch), capture_output=True, text=True, timeout=30
+        ).stdout
     except (OSError, subprocess.TimeoutExpired):
         return set()
     return set(re.findall(r"^\s+(\w+)(?: \(default|:)", out, flags=re.M))
 
 
-def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_timeout=120.0,
-              record=False, progress=True, batch=10, fresh=False, allow_mixed=False, engine="graph"):
+def run_suite(
+    suite,
+    out_root=RESULTS_DIR,
+    jobs=1,
+    only=None,
+    launch=None,
+    wall_timeout=120.0,
+    record=False,
+    progress=True,
+    batch=10,
+    fresh=False,
+    allow_mixed=False,
+    engine="graph",
+):
     """Run the suite's pending trials, up to `batch` per launch; returns (rows, timings of this run).
 
     Resumes only rows of this run's provenance (ProvenanceError before anything runs otherwise);
@@ -360,22 +424,30 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
     record_path = folder.open(current, stored, allow_mixed)
     rows = {r["trial_id"]: r for r in stored}
     todo = pending(trials, stored)
-    from hybrid_sa.sim.world_check import refuse_unfit   # PyBullet only where a world is checked
-    refuse_unfit(t.launch_args() for t in todo)   # WorldUnfit before any launch (world_check)
+    from hybrid_sa.sim.world_check import refuse_unfit  # PyBullet only where a world is checked
+
+    refuse_unfit(t.launch_args() for t in todo)  # WorldUnfit before any launch (world_check)
     declared = (declared_args(launch) if engine == "graph" else {"trials", "provenance"}) if todo else set()
     if batch > 1 and todo and "trials" not in declared:
-        print("run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
-              file=sys.stderr)
+        print(
+            "run_experiments: %s declares no `trials` argument: one launch per trial" % " ".join(launch),
+            file=sys.stderr,
+        )
         batch = 1
     extra = ["provenance:=" + os.path.abspath(record_path)] if "provenance" in declared else []
     timings, changed = [], None
     # fork before the progress bar's thread exists; the workers import the engine themselves
-    pool = (ThreadPoolExecutor(max_workers=max(1, jobs)) if engine == "graph" else
-            ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=multiprocessing.get_context("fork")))
+    pool = (
+        ThreadPoolExecutor(max_workers=max(1, jobs))
+        if engine == "graph"
+        else ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=multiprocessing.get_context("fork"))
+    )
     bar = _progress(len(todo), progress)
     run = functools.partial(run_trials_retried, run=run_trials if engine == "graph" else run_trials_inproc)
-    futures = {pool.submit(run, group, out_dir, launch, wall_timeout, record, extra): group
-               for group in batches(todo, max(1, batch))}
+    futures = {
+        pool.submit(run, group, out_dir, launch, wall_timeout, record, extra): group
+        for group in batches(todo, max(1, batch))
+    }
     try:
         for fut in as_completed(futures):
             if fut.cancelled():
@@ -384,23 +456,30 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
             try:
                 results = fut.result()
             except Exception as e:  # a runner bug must still leave rows
-                results = [(result_row(t, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": t.trial_id})
-                           for t in group]
+                results = [
+                    (result_row(t, error="runner: %s: %s" % (type(e).__name__, e)), {"trial_id": t.trial_id})
+                    for t in group
+                ]
             now = run_provenance(suite, launch) if changed is None else current
             if now["id"] != current["id"]:
                 changed = prov.differences(current, now)
                 for f in futures:
                     f.cancel()
-                print("run_experiments: the code or configuration changed during the run (%s): trials finishing "
-                      "from now on are error rows, the others are not started" % "; ".join(changed), file=sys.stderr)
+                print(
+                    "run_experiments: the code or configuration changed during the run (%s): trials finishing "
+                    "from now on are error rows, the others are not started" % "; ".join(changed),
+                    file=sys.stderr,
+                )
             for row, timing in results:
                 row["provenance"] = current["id"]
                 series = os.path.join(out_dir, "series", row["trial_id"] + ".json")
                 if os.path.exists(series):
                     prov.stamp_json(series, current)  # also when the launch did not take the record
                 if changed:
-                    row.update(status="error", reason="code or configuration changed during the run: "
-                               + "; ".join(changed)[:300])
+                    row.update(
+                        status="error",
+                        reason="code or configuration changed during the run: " + "; ".join(changed)[:300],
+                    )
                 rows[row["trial_id"]] = row  # written after every launch: an interrupted run resumes from here
                 timings.append(timing)
                 _append_timing(os.path.join(out_dir, "timing.csv"), timing)
@@ -421,8 +500,7 @@ def run_suite(suite, out_root=RESULTS_DIR, jobs=1, only=None, launch=None, wall_
 def _append_timing(path, timing):
     new = not os.path.exists(path)
     with open(path, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=TIMING_COLUMNS, extrasaction="ignore",
-                           lineterminator="\n")
+        w = csv.DictWriter(f, fieldnames=TIMING_COLUMNS, extrasaction="ignore", lineterminator="\n")
         if new:
             w.writeheader()
         w.writerow(timing)
@@ -430,4 +508,5 @@ def _append_timing(path, timing):
 
 def _progress(total, enabled):
     from tqdm import tqdm
+
     return tqdm(total=total, unit="trial", disable=not enabled, dynamic_ncols=True, smoothing=0.1)

@@ -43,6 +43,7 @@ rate along the one or two most influential factors) and report.md.
 Cost: points x trials per point x PER_TRIAL_S[engine] / jobs, printed before anything runs and by
 --list (PER_TRIAL_S measured on this 2-core machine; --per-trial gives another).
 """
+
 import copy
 import csv
 import json
@@ -53,17 +54,16 @@ import pkgutil
 import numpy as np
 
 from hybrid_sa.campaigns import findings as thesis_findings
-from hybrid_sa.campaigns import sweep
+from hybrid_sa.campaigns import results, sweep
+from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.campaigns.campaign import OK, TRIALS_FAILED
 from hybrid_sa.protocol.arguments import Parser, nearest, positive
-from hybrid_sa.campaigns import results
-from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.protocol.params import load_yaml
 
 METHODS = ("morris", "sobol")
 DISTRIBUTIONS = ("uniform", "log_uniform", "integers", "values")
-MIN_TRAJECTORIES = 2        # Morris: sigma needs two elementary effects per factor
-MIN_SOBOL_N = 16            # Sobol': fewer base samples make the bootstrap intervals meaningless
+MIN_TRAJECTORIES = 2  # Morris: sigma needs two elementary effects per factor
+MIN_SOBOL_N = 16  # Sobol': fewer base samples make the bootstrap intervals meaningless
 # [s wall] per trial and job, measured here (2 cores): the in-process engine 1.8 s (morris.yaml's first 4
 # points, 64 single-trial batches in 57.6 s with --jobs 2: ~1.5 s ticking + ~0.8 s a batch's start-up with
 # the first cloud's map memoised, hybrid_sa.ros.inproc.perceived_map); the graph from the sensitivity
@@ -81,6 +81,7 @@ class StudyError(sweep.SweepError):
 def salib_methods():
     """The analysis methods SALib offers (its SALib.analyze modules)."""
     import SALib.analyze
+
     return sorted(m.name for m in pkgutil.iter_modules(SALib.analyze.__path__) if not m.name.startswith("_"))
 
 
@@ -91,8 +92,10 @@ def method_problems(spec):
     offered = salib_methods()
     if method in offered:
         return ["method: %r: offered by SALib, but this tool runs %s" % (method, " and ".join(METHODS))]
-    return ["method: %r: SALib offers no such method (%s; its methods: %s; here: %s)" % (
-        method, nearest(str(method), offered), ", ".join(offered), ", ".join(METHODS))]
+    return [
+        "method: %r: SALib offers no such method (%s; its methods: %s; here: %s)"
+        % (method, nearest(str(method), offered), ", ".join(offered), ", ".join(METHODS))
+    ]
 
 
 def is_integer(v):
@@ -105,15 +108,19 @@ def sample_problems(spec):
     if spec.get("method") == "morris":
         r, p = spec.get("trajectories"), spec.get("levels", 4)
         if not (is_integer(r) and r >= MIN_TRAJECTORIES):
-            out.append("trajectories: %r; Morris needs an integer r >= %d (sigma needs two elementary effects "
-                       "per factor)" % (r, MIN_TRAJECTORIES))
+            out.append(
+                "trajectories: %r; Morris needs an integer r >= %d (sigma needs two elementary effects "
+                "per factor)" % (r, MIN_TRAJECTORIES)
+            )
         if not (is_integer(p) and p >= 2 and p % 2 == 0):
             out.append("levels: %r; Morris needs an even integer >= 2" % p)
     elif spec.get("method") == "sobol":
         n = spec.get("base_samples")
         if not (is_integer(n) and n >= MIN_SOBOL_N and n & (n - 1) == 0):
-            out.append("base_samples: %r; Sobol' needs N a power of 2 and >= %d (the Sobol' sequence's balance "
-                       "holds at powers of 2)" % (n, MIN_SOBOL_N))
+            out.append(
+                "base_samples: %r; Sobol' needs N a power of 2 and >= %d (the Sobol' sequence's balance "
+                "holds at powers of 2)" % (n, MIN_SOBOL_N)
+            )
         if not isinstance(spec.get("second_order", False), bool):
             out.append("second_order: %r; expected true or false" % spec.get("second_order"))
     return out
@@ -127,8 +134,9 @@ def parse_factors(spec):
         return [], ["factors: a mapping of at least two factors (name: {keys, a distribution, why})"]
     for name, f in raw.items():
         if not isinstance(f, dict):
-            problems.append("factors.%s: expected {keys: [...], uniform|log_uniform|integers|values: ..., why: ...}"
-                            % name)
+            problems.append(
+                "factors.%s: expected {keys: [...], uniform|log_uniform|integers|values: ..., why: ...}" % name
+            )
             continue
         keys = f.get("keys", [f["key"]] if "key" in f else None)
         kinds = [k for k in DISTRIBUTIONS if k in f]
@@ -150,15 +158,22 @@ def parse_factors(spec):
                 continue
             bad = [v for v in args if isinstance(v, dict) and set(v) != set(keys)]
             if bad:
-                problems.append("factors.%s: values: a mapping value must give each of its keys (%s): %r"
-                                % (name, ", ".join(keys), bad[0]))
+                problems.append(
+                    "factors.%s: values: a mapping value must give each of its keys (%s): %r"
+                    % (name, ", ".join(keys), bad[0])
+                )
                 continue
         else:
-            number = (lambda v: is_integer(v)) if kind == "integers" else (
-                lambda v: isinstance(v, (int, float)) and not isinstance(v, bool))
+            number = (
+                (lambda v: is_integer(v))
+                if kind == "integers"
+                else (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool))
+            )
             if not (isinstance(args, list) and len(args) == 2 and all(number(v) for v in args) and args[0] < args[1]):
-                problems.append("factors.%s: %s: %r; expected [lo, hi] with lo < hi%s" % (
-                    name, kind, args, " (integers)" if kind == "integers" else ""))
+                problems.append(
+                    "factors.%s: %s: %r; expected [lo, hi] with lo < hi%s"
+                    % (name, kind, args, " (integers)" if kind == "integers" else "")
+                )
                 continue
             if kind == "log_uniform" and args[0] <= 0:
                 problems.append("factors.%s: log_uniform needs lo > 0, got %r" % (name, args[0]))
@@ -200,14 +215,18 @@ def to_value(kind, args, u):
 def ends(kind, args):
     """The values whose schema check covers the factor's range."""
     if kind == "values" and isinstance(args[0], dict):
-        return args   # mappings {key: value}: checked key by key (load_study)
+        return args  # mappings {key: value}: checked key by key (load_study)
     return list(args)
 
 
 def problem_of(factors, groups=None):
     """SALib's problem dict; groups {factor: group} (Morris and Sobol' then move and judge each group as one,
     a factor without a group being its own)."""
-    problem = {"num_vars": len(factors), "names": [f[0] for f in factors], "bounds": [bounds(f[2], f[3]) for f in factors]}
+    problem = {
+        "num_vars": len(factors),
+        "names": [f[0] for f in factors],
+        "bounds": [bounds(f[2], f[3]) for f in factors],
+    }
     if groups:
         problem["groups"] = [groups.get(f[0], f[0]) for f in factors]
     return problem
@@ -224,10 +243,13 @@ def salib_sample(spec, factors):
     seed = spec.get("seed", 0)
     if spec["method"] == "morris":
         from SALib.sample import morris
+
         return morris.sample(problem, spec["trajectories"], num_levels=spec.get("levels", 4), seed=seed)
     from SALib.sample import sobol
-    return sobol.sample(problem, spec["base_samples"], calc_second_order=spec.get("second_order", False),
-                        scramble=True, seed=seed)
+
+    return sobol.sample(
+        problem, spec["base_samples"], calc_second_order=spec.get("second_order", False), scramble=True, seed=seed
+    )
 
 
 def values_of(factors, row):
@@ -242,8 +264,12 @@ def values_of(factors, row):
 
 def factor_values(factors, values):
     """{factor name: value} from a point's {sweep key: value}."""
-    return {name: values[keys[0]] if len(keys) == 1 or kind != "values" or not isinstance(args[0], dict)
-            else "/".join(str(values[k]) for k in keys) for name, keys, kind, args, _ in factors}
+    return {
+        name: values[keys[0]]
+        if len(keys) == 1 or kind != "values" or not isinstance(args[0], dict)
+        else "/".join(str(values[k]) for k in keys)
+        for name, keys, kind, args, _ in factors
+    }
 
 
 def load_box(spec, kind):
@@ -255,7 +281,7 @@ def load_box(spec, kind):
             raise StudyError("%s %s: factors_from: no spec %s" % (kind, spec["name"], other))
         spec["factors"] = (load_yaml(other) or {}).get("factors")
         spec["provenance_files"] = [os.path.abspath(other)]
-    if "use" in spec:   # a subset of the factors (e.g. Sobol' on those Morris found to matter)
+    if "use" in spec:  # a subset of the factors (e.g. Sobol' on those Morris found to matter)
         given = spec.get("factors") or {}
         unknown = [u for u in spec["use"] if u not in given]
         if unknown:
@@ -284,8 +310,11 @@ def load_study(name, launch=None, check_launch=True, out_root=None):
     if problems:
         raise StudyError("sensitivity %s: %s" % (spec["name"], "; ".join(problems)))
     spec["factor_list"] = factors
-    spec["parameters"] = {k: [v[k] if isinstance(v, dict) else v for v in ends(kind, args)]
-                          for _, keys, kind, args, _ in factors for k in keys}
+    spec["parameters"] = {
+        k: [v[k] if isinstance(v, dict) else v for v in ends(kind, args)]
+        for _, keys, kind, args, _ in factors
+        for k in keys
+    }
     info = sweep.spec_info(spec, spec["parameters"])
     try:
         sweep.check_ends(spec, spec["parameters"], info)
@@ -305,6 +334,7 @@ def check_launch_ends(spec, factors):
     the first point has them: a range's ends bound what the launch's checks see, without a roslaunch per point
     (every point has its own values)."""
     from hybrid_sa.protocol.arguments import launch_file
+
     if not launch_file(spec["launch"]) or not spec["points"]:
         return
     base = dict(spec["points"][0].trials[0].launch_extra)
@@ -315,7 +345,7 @@ def check_launch_ends(spec, factors):
                 for v in ends(kind, args):
                     v = v[k] if isinstance(v, dict) else v
                     value = str(v).lower() if isinstance(v, bool) else str(v)
-                    combos.add(tuple(sorted(dict(base, **{k[len(sweep.LAUNCH_PREFIX):]: value}).items())))
+                    combos.add(tuple(sorted(dict(base, **{k[len(sweep.LAUNCH_PREFIX) :]: value}).items())))
     problems = sweep.check_launch_args(spec["launch"], sorted(combos or {tuple(sorted(base.items()))}))
     if problems:
         raise StudyError("%s %s: %s" % ("sensitivity", spec["name"], "; ".join(problems)))
@@ -339,7 +369,14 @@ def cost_line(prog, points, args, done=0):
     per = args.per_trial or PER_TRIAL_S[args.engine]
     trials, seconds = estimate(points, per, args.jobs, done)
     return "%s: %d points, %d trials to run; estimated %s at %.2f s a trial per job (%s engine), %d job(s)" % (
-        prog, len(points), trials, duration(seconds), per, args.engine, args.jobs)
+        prog,
+        len(points),
+        trials,
+        duration(seconds),
+        per,
+        args.engine,
+        args.jobs,
+    )
 
 
 def duration(seconds):
@@ -349,6 +386,7 @@ def duration(seconds):
 # --- outputs of a point ----------------------------------------------------------------------------
 def _trial_rows(trials):
     from hybrid_sa.campaigns.derived_worlds import source_world
+
     return [{"sim": t.sim, "arch": t.arch, "world": source_world(t.world)} for t in trials]
 
 
@@ -374,7 +412,7 @@ def subset_findings(data, point):
                 f["count"] = f["count"] * share
                 f["tolerance"] = tolerance * share
                 if not any(abs(k - f["count"]) <= f["tolerance"] + 1e-9 for k in range(n_mine + 1)):
-                    out["unjudgeable"].append(f["finding"])   # e.g. 3 of 10 on one trial: no count fits
+                    out["unjudgeable"].append(f["finding"])  # e.g. 3 of 10 on one trial: no count fits
             else:
                 f["at_least"] = f["at_least"] * share
     out["findings"] = [f for f in out["findings"] if f["finding"] not in out["unjudgeable"]]
@@ -392,6 +430,7 @@ def point_outputs(point, rows, point_dir, data):
     """{output: value} of one complete point: 'finding: <finding>' 0/1 (nan: not measured), 'success: <arch>
     <sim>' (rate) and 'time: <arch> <sim>' (mean, s) per architecture and sim of the point's trials."""
     from hybrid_sa.campaigns import sweep_report
+
     out = {}
     for finding, _, _, verdict, _ in sweep_report.point_findings(point, rows, point_dir, subset_findings(data, point)):
         out["finding: " + finding] = holds(verdict)
@@ -409,6 +448,7 @@ def point_outputs(point, rows, point_dir, data):
 def outputs_table(spec, out_dir, data=None):
     """({point id: {output: value}} of the complete points, [incomplete point ids])."""
     from hybrid_sa.campaigns import sweep_report
+
     data = data or thesis_findings.load_findings()
     rows = results.read_trials_csv(os.path.join(out_dir, "sweep.csv"))
     complete, incomplete = sweep_report.complete_points(spec, rows)
@@ -421,7 +461,7 @@ def usable_rows(spec, outputs):
     size, ids = block_size(spec), [p.id for p in spec["points"]]
     blocks = [list(range(i, i + size)) for i in range(0, len(ids) - size + 1, size)]
     whole = [b for b in blocks if all(ids[i] in outputs for i in b)]
-    if spec["method"] == "sobol":   # Saltelli's estimator pairs rows within a block; keep the leading run
+    if spec["method"] == "sobol":  # Saltelli's estimator pairs rows within a block; keep the leading run
         lead = []
         for b in blocks:
             if b not in whole:
@@ -442,22 +482,41 @@ def analyse_outputs(spec, X, Y, names):
             continue
         if spec["method"] == "morris":
             from SALib.analyze import morris
+
             res = morris.analyze(problem, X, y, num_levels=spec.get("levels", 4), seed=seed, print_to_console=False)
             for i, f in enumerate(effect_names(problem)):
-                rows.append({"output": name, "factor": f, "method": "morris", "mu": float(res["mu"][i]),
-                             "mu_star": float(res["mu_star"][i]), "mu_star_conf": float(res["mu_star_conf"][i]),
-                             "sigma": float(res["sigma"][i])})
+                rows.append(
+                    {
+                        "output": name,
+                        "factor": f,
+                        "method": "morris",
+                        "mu": float(res["mu"][i]),
+                        "mu_star": float(res["mu_star"][i]),
+                        "mu_star_conf": float(res["mu_star_conf"][i]),
+                        "sigma": float(res["sigma"][i]),
+                    }
+                )
         else:
             from SALib.analyze import sobol
-            if np.ptp(y) == 0:   # a constant output: no variance to share out
+
+            if np.ptp(y) == 0:  # a constant output: no variance to share out
                 res = {k: np.zeros(len(effect_names(problem))) for k in ("S1", "S1_conf", "ST", "ST_conf")}
             else:
-                res = sobol.analyze(problem, y, calc_second_order=spec.get("second_order", False), seed=seed,
-                                    print_to_console=False)
+                res = sobol.analyze(
+                    problem, y, calc_second_order=spec.get("second_order", False), seed=seed, print_to_console=False
+                )
             for i, f in enumerate(effect_names(problem)):
-                rows.append({"output": name, "factor": f, "method": "sobol", "S1": float(res["S1"][i]),
-                             "S1_conf": float(res["S1_conf"][i]), "ST": float(res["ST"][i]),
-                             "ST_conf": float(res["ST_conf"][i])})
+                rows.append(
+                    {
+                        "output": name,
+                        "factor": f,
+                        "method": "sobol",
+                        "S1": float(res["S1"][i]),
+                        "S1_conf": float(res["S1_conf"][i]),
+                        "ST": float(res["ST"][i]),
+                        "ST_conf": float(res["ST_conf"][i]),
+                    }
+                )
     return rows
 
 
@@ -477,7 +536,7 @@ def influence(spec, indices, group=None):
     return sorted(((f, float(np.mean(v)) if v else 0.0) for f, v in scores.items()), key=lambda x: -x[1])
 
 
-ROBUST = 0.9   # a finding holding at >= this share of the points is robust over the box, <= 1 - it rarely holds
+ROBUST = 0.9  # a finding holding at >= this share of the points is robust over the box, <= 1 - it rarely holds
 
 
 def robustness(share):
@@ -503,8 +562,15 @@ def finding_rows(spec, table, indices, top=TOP):
         share = float(np.mean(values))
         rs = sorted([r for r in indices if r["output"] == o and r[key] > 0], key=lambda r: -r[key])[:top]
         word = robustness(share)
-        out.append((o[len("finding: "):], share, len(values), word,
-                    "; ".join("%s %.2f ± %.2f" % (r["factor"], r[key], r[conf]) for r in rs) or "none"))
+        out.append(
+            (
+                o[len("finding: ") :],
+                share,
+                len(values),
+                word,
+                "; ".join("%s %.2f ± %.2f" % (r["factor"], r[key], r[conf]) for r in rs) or "none",
+            )
+        )
     return out
 
 
@@ -524,8 +590,13 @@ def all_hold_line(table):
     every = sorted(i for i, v in judged.items() if all(x == 1.0 for x in v))
     best = max(judged, key=lambda i: (sum(judged[i]), -len(judged[i])))
     return "%d of the %d points%s; the most at one point: %d of %d (%s)" % (
-        len(every), len(judged), " (%s)" % ", ".join(every[:10]) if every else "", int(sum(judged[best])),
-        len(judged[best]), best)
+        len(every),
+        len(judged),
+        " (%s)" % ", ".join(every[:10]) if every else "",
+        int(sum(judged[best])),
+        len(judged[best]),
+        best,
+    )
 
 
 GRAPH_ROWS = ("experiments: one smoke trial via sim.launch (wall)", "engines: graph tick, one worker")
@@ -535,6 +606,7 @@ def graph_costs(root=None):
     """(s a launch's start-up with a short trial, ms a tick) of the node graph from the published benchmarks
     (docs/results/benchmarks/bench.json), or None."""
     from hybrid_sa.protocol.provenance import PACKAGE_ROOT
+
     try:
         with open(os.path.join(root or PACKAGE_ROOT, "docs", "results", "benchmarks", "bench.json")) as f:
             rows = json.load(f)["rows"]
@@ -550,20 +622,29 @@ def cost_rows(out_dir, root=None):
     timing = results.read_trials_csv(os.path.join(out_dir, "timing.csv"))
     if not timing:
         return []
-    share = [1.0 / max(1, int(r.get("trials_in_launch") or 1)) for r in timing]   # a row's part of its batch
+    share = [1.0 / max(1, int(r.get("trials_in_launch") or 1)) for r in timing]  # a row's part of its batch
     worker_s = sum(float(r.get("launch_wall_s") or 0) * k for r, k in zip(timing, share))
     batches = round(sum(share))
     ticks = sum(int(r.get("ticks") or 0) for r in timing)
-    out = [("batches, trials", "%d, %d" % (batches, len(timing))),
-           ("in-process: worker-seconds (the batches' wall time summed)", "%.0f s (%.2f s a trial)"
-            % (worker_s, worker_s / len(timing))),
-           ("in-process: wall on 2 workers (this 2-core machine), at least", duration(worker_s / 2))]
+    out = [
+        ("batches, trials", "%d, %d" % (batches, len(timing))),
+        (
+            "in-process: worker-seconds (the batches' wall time summed)",
+            "%.0f s (%.2f s a trial)" % (worker_s, worker_s / len(timing)),
+        ),
+        ("in-process: wall on 2 workers (this 2-core machine), at least", duration(worker_s / 2)),
+    ]
     graph = graph_costs(root)
     if graph:
         start, tick_ms = graph
         est = batches * start + ticks * tick_ms / 1000.0
-        out.append(("graph, estimated: a launch per batch (%.1f s with a short trial) + %.3f ms a tick "
-                    "(docs/results/benchmarks/bench.json), on 2 workers" % (start, tick_ms), duration(est / 2)))
+        out.append(
+            (
+                "graph, estimated: a launch per batch (%.1f s with a short trial) + %.3f ms a tick "
+                "(docs/results/benchmarks/bench.json), on 2 workers" % (start, tick_ms),
+                duration(est / 2),
+            )
+        )
     return out
 
 
@@ -574,6 +655,7 @@ def _safe(name):
 def figure_indices(spec, indices, group, path):
     """Morris: mu*-sigma scatter per output of the group; Sobol': S1 and ST bars with their intervals."""
     from hybrid_sa.campaigns import figures
+
     outputs = sorted({r["output"] for r in indices if r["output"].startswith(group + ":")})
     if not outputs:
         return None
@@ -583,8 +665,14 @@ def figure_indices(spec, indices, group, path):
     for ax, out in zip(axes.flat, outputs):
         rs = [r for r in indices if r["output"] == out]
         if spec["method"] == "morris":
-            ax.errorbar([r["mu_star"] for r in rs], [r["sigma"] for r in rs], xerr=[r["mu_star_conf"] for r in rs],
-                        fmt="o", ms=3, lw=0.6)
+            ax.errorbar(
+                [r["mu_star"] for r in rs],
+                [r["sigma"] for r in rs],
+                xerr=[r["mu_star_conf"] for r in rs],
+                fmt="o",
+                ms=3,
+                lw=0.6,
+            )
             for r in rs:
                 ax.annotate(r["factor"], (r["mu_star"], r["sigma"]), fontsize=6)
             ax.set_xlabel("mu*", fontsize=7)
@@ -596,7 +684,7 @@ def figure_indices(spec, indices, group, path):
             ax.set_xticks(x, [r["factor"] for r in rs], rotation=70, fontsize=6)
             ax.legend(fontsize=6)
         ax.set_title(out[:48], fontsize=7)
-    for ax in list(axes.flat)[len(outputs):]:
+    for ax in list(axes.flat)[len(outputs) :]:
         ax.set_visible(False)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     fig.savefig(path, dpi=90)
@@ -606,23 +694,36 @@ def figure_indices(spec, indices, group, path):
 def figure_along(spec, table, factors, path, bins=5):
     """Success rate per architecture (over every sim) along each of the given factors."""
     from hybrid_sa.campaigns import figures
+
     ids = sorted(table)
     if not ids or not factors:
         return None
-    archs = sorted({o.split()[1] for t in table.values() for o in t if o.startswith("success:")},
-                   key=lambda a: suites.ARCH_ORDER.index(a) if a in suites.ARCH_ORDER else 99)
+    archs = sorted(
+        {o.split()[1] for t in table.values() for o in t if o.startswith("success:")},
+        key=lambda a: suites.ARCH_ORDER.index(a) if a in suites.ARCH_ORDER else 99,
+    )
     points = {p.id: p for p in spec["points"]}
     first = dict(zip(spec["problem"].get("groups") or spec["problem"]["names"], spec["problem"]["names"]))
     fig, axes = figures.new_figure(1, len(factors), width=3.8, height=2.8)
     for ax, f in zip(axes.flat, factors):
         try:
-            x = np.array([float(np.asarray(factor_values(spec["factor_list"], points[i].values)[first.get(f, f)],
-                                           float).mean()) for i in ids])
-        except (TypeError, ValueError):   # listed values that are no numbers: their order
+            x = np.array(
+                [
+                    float(
+                        np.asarray(factor_values(spec["factor_list"], points[i].values)[first.get(f, f)], float).mean()
+                    )
+                    for i in ids
+                ]
+            )
+        except (TypeError, ValueError):  # listed values that are no numbers: their order
             continue
         for arch in archs:
-            y = np.array([np.mean([v for o, v in table[i].items() if o.startswith("success: %s " % arch)] or [np.nan])
-                          for i in ids])
+            y = np.array(
+                [
+                    np.mean([v for o, v in table[i].items() if o.startswith("success: %s " % arch)] or [np.nan])
+                    for i in ids
+                ]
+            )
             edges = np.unique(np.quantile(x, np.linspace(0, 1, bins + 1)))
             if len(edges) < 2:
                 continue
@@ -643,6 +744,7 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
     """outputs.csv, indices.csv/json, figures/ and report.md of results/<name>/; None without a usable
     trajectory or block."""
     from hybrid_sa.campaigns.report import md_table
+
     out_dir = os.path.join(out_root, spec["name"])
     table, incomplete = outputs_table(spec, out_dir, data)
     use = usable_rows(spec, table)
@@ -661,18 +763,30 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
         for i in sorted(table):
             fv = factor_values(spec["factor_list"], points[i].values)
             w.writerow([i] + [fv[n] for n in fnames] + [table[i].get(o, "") for o in names])
-    cols = ["output", "factor", "method"] + (["mu", "mu_star", "mu_star_conf", "sigma"] if spec["method"] == "morris"
-                                             else ["S1", "S1_conf", "ST", "ST_conf"])
+    cols = ["output", "factor", "method"] + (
+        ["mu", "mu_star", "mu_star_conf", "sigma"] if spec["method"] == "morris" else ["S1", "S1_conf", "ST", "ST_conf"]
+    )
     with open(os.path.join(out_dir, "indices.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols, lineterminator="\n")
         w.writeheader()
         w.writerows(indices)
     unmeasured = [o for j, o in enumerate(names) if not np.all(np.isfinite(Y[:, j]))]
     with open(os.path.join(out_dir, "indices.json"), "w") as f:
-        json.dump({"method": spec["method"], "factors": fnames, "points_used": ids, "indices": indices,
-                   "not_measured": unmeasured}, f, indent=1)
-    drawn = [figure_indices(spec, indices, g, os.path.join(out_dir, "figures", "%s_%s.png" % (spec["method"], g)))
-             for g in OUTPUT_GROUPS]
+        json.dump(
+            {
+                "method": spec["method"],
+                "factors": fnames,
+                "points_used": ids,
+                "indices": indices,
+                "not_measured": unmeasured,
+            },
+            f,
+            indent=1,
+        )
+    drawn = [
+        figure_indices(spec, indices, g, os.path.join(out_dir, "figures", "%s_%s.png" % (spec["method"], g)))
+        for g in OUTPUT_GROUPS
+    ]
     top = [f for f, _ in influence(spec, indices, "success")[:2]]
     drawn.append(figure_along(spec, table, top, os.path.join(out_dir, "figures", "success_along.png")))
     key, conf = ("mu_star", "mu_star_conf") if spec["method"] == "morris" else ("ST", "ST_conf")
@@ -682,49 +796,73 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
         rs = sorted([r for r in indices if r["output"] == o], key=lambda r: -r[key])
         if rs:
             body.append((o, "; ".join("%s %.3g ± %.2g" % (r["factor"], r[key], r[conf]) for r in rs[:TOP])))
-    method = "Morris elementary effects (r = %d, %d levels)" % (spec["trajectories"], spec.get("levels", 4)) \
-        if spec["method"] == "morris" else "Sobol' indices (N = %d%s)" % (
-            spec["base_samples"], ", second order" if spec.get("second_order") else "")
-    parts = ["# Sensitivity `%s`: %s\n" % (spec["name"], method),
-             "%d of %d points complete, %d used (%s)%s; suite %s%s. Generated from `sweep.csv` by "
-             "hybrid_sa.campaigns.sensitivity (SALib).\n" % (
-                 len(table), len(spec["points"]), len(ids),
-                 "whole trajectories" if spec["method"] == "morris" else "leading whole blocks",
-                 ", incomplete: %s" % ", ".join(incomplete[:10]) if incomplete else "", spec["suite"],
-                 ", only %s" % spec["only"] if spec.get("only") else ""),
-             "## Factors\n",
-             md_table(("factor", "sets", "range", "why"),
-                       [(n, ", ".join(k), "%s %s" % (kind, args), why) for n, k, kind, args, why in spec["factor_list"]]),
-             "", "## Most influential factors\n",
-             "Overall (%s, each output scaled to its largest, averaged): %s\n" % (
-                 "mu*" if spec["method"] == "morris" else "ST",
-                 ", ".join("%s %.2f" % fs for fs in influence(spec, indices)[:5])),
-             "## Chapter 3's findings over the box\n",
-             "Each finding of config/experiments/thesis_findings.yaml: the share of the points at which it holds "
-             "(reproduced, or by construction of the protocol; %s), and the factors that change it most (%s, with "
-             "the 95 %% interval). %s\n" % (
-                 "robust: >= %.0f %%, rarely: <= %.0f %%, hinges: between" % (100 * ROBUST, 100 * (1 - ROBUST)),
-                 "mu*" if key == "mu_star" else "ST",
-                 "The points are Morris trajectories on a %d-level grid, not a uniform sample of the box; for a 0/1 "
-                 "output mu* x %.3g is the share of a factor's steps that flip it." % (
-                     spec.get("levels", 4), spec.get("levels", 4) / (2.0 * (spec.get("levels", 4) - 1)))
-                 if spec["method"] == "morris" else "The points are Sobol' / Saltelli samples of the box."),
-             md_table(("finding", "holds at", "points", "over the box", "changed most by"),
-                       [(f, "%.0f %%" % (100 * share), n, word, tops)
-                        for f, share, n, word, tops in finding_rows(spec, table, indices)]), "",
-             "Points at which every finding they judge holds at once: %s.\n" % all_hold_line(table),
-             "Findings these trials cannot judge (no whole number of their trials matches the thesis's count "
-             "scaled to them): %s.\n" % ("; ".join(unjudgeable(spec)) or "none"),
-             "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
-             "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
-             "success: rate; time: mean [s].\n",
-             md_table(("output", "factors"), body), "",
-             "Not measured at every point used (the study's trials do not judge them): %s.\n" % (
-                 "; ".join(unmeasured) or "none"),
-             "Full indices: `indices.csv`, `indices.json`; every point's outputs: `outputs.csv`.\n",
-             "## Cost\n",
-             md_table(("", ""), costs) if costs else "No timing.csv.", "",
-             "## Figures\n"]
+    method = (
+        "Morris elementary effects (r = %d, %d levels)" % (spec["trajectories"], spec.get("levels", 4))
+        if spec["method"] == "morris"
+        else "Sobol' indices (N = %d%s)" % (spec["base_samples"], ", second order" if spec.get("second_order") else "")
+    )
+    parts = [
+        "# Sensitivity `%s`: %s\n" % (spec["name"], method),
+        "%d of %d points complete, %d used (%s)%s; suite %s%s. Generated from `sweep.csv` by "
+        "hybrid_sa.campaigns.sensitivity (SALib).\n"
+        % (
+            len(table),
+            len(spec["points"]),
+            len(ids),
+            "whole trajectories" if spec["method"] == "morris" else "leading whole blocks",
+            ", incomplete: %s" % ", ".join(incomplete[:10]) if incomplete else "",
+            spec["suite"],
+            ", only %s" % spec["only"] if spec.get("only") else "",
+        ),
+        "## Factors\n",
+        md_table(
+            ("factor", "sets", "range", "why"),
+            [(n, ", ".join(k), "%s %s" % (kind, args), why) for n, k, kind, args, why in spec["factor_list"]],
+        ),
+        "",
+        "## Most influential factors\n",
+        "Overall (%s, each output scaled to its largest, averaged): %s\n"
+        % (
+            "mu*" if spec["method"] == "morris" else "ST",
+            ", ".join("%s %.2f" % fs for fs in influence(spec, indices)[:5]),
+        ),
+        "## Chapter 3's findings over the box\n",
+        "Each finding of config/experiments/thesis_findings.yaml: the share of the points at which it holds "
+        "(reproduced, or by construction of the protocol; %s), and the factors that change it most (%s, with "
+        "the 95 %% interval). %s\n"
+        % (
+            "robust: >= %.0f %%, rarely: <= %.0f %%, hinges: between" % (100 * ROBUST, 100 * (1 - ROBUST)),
+            "mu*" if key == "mu_star" else "ST",
+            "The points are Morris trajectories on a %d-level grid, not a uniform sample of the box; for a 0/1 "
+            "output mu* x %.3g is the share of a factor's steps that flip it."
+            % (spec.get("levels", 4), spec.get("levels", 4) / (2.0 * (spec.get("levels", 4) - 1)))
+            if spec["method"] == "morris"
+            else "The points are Sobol' / Saltelli samples of the box.",
+        ),
+        md_table(
+            ("finding", "holds at", "points", "over the box", "changed most by"),
+            [
+                (f, "%.0f %%" % (100 * share), n, word, tops)
+                for f, share, n, word, tops in finding_rows(spec, table, indices)
+            ],
+        ),
+        "",
+        "Points at which every finding they judge holds at once: %s.\n" % all_hold_line(table),
+        "Findings these trials cannot judge (no whole number of their trials matches the thesis's count "
+        "scaled to them): %s.\n" % ("; ".join(unjudgeable(spec)) or "none"),
+        "## Per output (top %d by %s, with the 95 %% interval)\n" % (TOP, "mu*" if key == "mu_star" else "ST"),
+        "Findings: 1 where the finding holds (reproduced, or by construction of the protocol), 0 where not; "
+        "success: rate; time: mean [s].\n",
+        md_table(("output", "factors"), body),
+        "",
+        "Not measured at every point used (the study's trials do not judge them): %s.\n"
+        % ("; ".join(unmeasured) or "none"),
+        "Full indices: `indices.csv`, `indices.json`; every point's outputs: `outputs.csv`.\n",
+        "## Cost\n",
+        md_table(("", ""), costs) if costs else "No timing.csv.",
+        "",
+        "## Figures\n",
+    ]
     parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn if f]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
@@ -734,9 +872,14 @@ def analyse(spec, out_root=results.RESULTS_DIR, data=None):
 
 # --- command line -----------------------------------------------------------------------------------
 def add_cost_argument(ap):
-    ap.add_argument("--per-trial", type=positive(float), default=None, metavar="S",
-                    help="seconds a trial per job for the cost estimate (default: measured here, %s)" % ", ".join(
-                        "%s %.1f" % kv for kv in PER_TRIAL_S.items()))
+    ap.add_argument(
+        "--per-trial",
+        type=positive(float),
+        default=None,
+        metavar="S",
+        help="seconds a trial per job for the cost estimate (default: measured here, %s)"
+        % ", ".join("%s %.1f" % kv for kv in PER_TRIAL_S.items()),
+    )
 
 
 def done_trials(spec, out_root):
@@ -746,9 +889,12 @@ def done_trials(spec, out_root):
 
 
 def main(argv=None):
-    ap = Parser(prog="run_experiments sensitivity", description="Global sensitivity (SALib: Morris or Sobol') of "
-                "chapter 3's findings and metrics over the factors of a spec; every point a sweep point "
-                "(resumable, Ray); writes results/<name>/: sweep.csv, outputs.csv, indices.csv, figures/, report.md.")
+    ap = Parser(
+        prog="run_experiments sensitivity",
+        description="Global sensitivity (SALib: Morris or Sobol') of "
+        "chapter 3's findings and metrics over the factors of a spec; every point a sweep point "
+        "(resumable, Ray); writes results/<name>/: sweep.csv, outputs.csv, indices.csv, figures/, report.md.",
+    )
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
     sweep.add_run_arguments(ap)
     add_cost_argument(ap)
@@ -757,7 +903,7 @@ def main(argv=None):
     spec, status = sweep.start(args, prog, load_study)
     if status:
         return status
-    points = spec["points"][:args.limit] if args.limit else spec["points"]
+    points = spec["points"][: args.limit] if args.limit else spec["points"]
     status = sweep.check_engine(spec, args, prog, points)
     if status:
         return status
@@ -766,8 +912,10 @@ def main(argv=None):
         for name, keys, kind, a, _ in spec["factor_list"]:
             print("factor %s: %s %s -> %s" % (name, kind, a, ", ".join(keys)))
         for p in points:
-            print("%s  %d trials  %s" % (p.id, len(p.trials), results.point_label(
-                factor_values(spec["factor_list"], p.values))))
+            print(
+                "%s  %d trials  %s"
+                % (p.id, len(p.trials), results.point_label(factor_values(spec["factor_list"], p.values)))
+            )
         return 0
     sweep.runner.interruptible()
     failed = []
@@ -775,8 +923,10 @@ def main(argv=None):
         engine, status = sweep.open_engine(args, prog)
         if status:
             return status
-        print("%s: %s (%s): %d points, %s engine, pool: %s" % (prog, spec["name"], spec["method"], len(points),
-                                                             args.engine, engine.describe()))
+        print(
+            "%s: %s (%s): %d points, %s engine, pool: %s"
+            % (prog, spec["name"], spec["method"], len(points), args.engine, engine.describe())
+        )
         try:
             _, _, failed, status = sweep.run_points(spec, args, prog, engine, args.limit)
         finally:

@@ -25,6 +25,7 @@ report.md (regenerated from the data).
 Pause and resume: the study continues with the first planned trial without a finished row, at the
 next launch of the same command; answering p at the prompt pauses cleanly.
 """
+
 import csv
 import json
 import os
@@ -36,14 +37,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybrid_sa.protocol import provenance as prov
-from hybrid_sa.protocol.arguments import Parser
 from hybrid_sa.campaigns import analysis
-from hybrid_sa.campaigns.campaign import OK, CampaignError, ResultsFolder, interrupted, refused, write_rows
 from hybrid_sa.campaigns import runner as ex_runner
+from hybrid_sa.campaigns.campaign import OK, CampaignError, ResultsFolder, interrupted, refused, write_rows
 from hybrid_sa.campaigns.results import COLUMNS, RESULTS_DIR, launch_files, ok_rows
 from hybrid_sa.campaigns.runner import DEFAULT_LAUNCH, run_trials
 from hybrid_sa.inputs.imu_recording import read_recording, recording_path
+from hybrid_sa.protocol import provenance as prov
+from hybrid_sa.protocol.arguments import Parser
 from hybrid_sa.protocol.param_schema import ParameterError, validate
 from hybrid_sa.protocol.params import config_path, load_yaml
 from hybrid_sa.protocol.world import world_path
@@ -51,7 +52,7 @@ from hybrid_sa.protocol.world import world_path
 STUDY_COLUMNS = COLUMNS + ("participant", "part", "repetition", "order", "source")
 PLAN_COLUMNS = ("order", "part", "world", "arch", "goal", "repetition", "trial_id")
 PROG = "run_experiments study"
-SC_PROFILE = "not_attracted"   # sim.launch's profile for a human (input myo)
+SC_PROFILE = "not_attracted"  # sim.launch's profile for a human (input myo)
 
 
 class StudyError(CampaignError, ValueError):
@@ -61,6 +62,7 @@ class StudyError(CampaignError, ValueError):
 @dataclass(frozen=True)
 class StudyTrial:
     """One planned trial of a participant (what sim.launch is given, and the labels of its row)."""
+
     participant: str
     part: int
     world: str
@@ -70,9 +72,9 @@ class StudyTrial:
     order: int
     planar: bool
     end_at_radius: bool
-    operator: str = ""        # a profile: the simulated operator; "" a person (or a replay)
+    operator: str = ""  # a profile: the simulated operator; "" a person (or a replay)
     operator_seed: int = 0
-    replay: str = ""          # a recording replayed as the participant's input
+    replay: str = ""  # a recording replayed as the participant's input
     attempt: int = 1
     input: str = "myo"
     error_index: int = 0
@@ -84,7 +86,14 @@ class StudyTrial:
 
     @property
     def base_id(self):
-        return "%s-p%d-%02d-%s-%s-r%d" % (self.participant, self.part, self.order, self.arch, self.goal, self.repetition)
+        return "%s-p%d-%02d-%s-%s-r%d" % (
+            self.participant,
+            self.part,
+            self.order,
+            self.arch,
+            self.goal,
+            self.repetition,
+        )
 
     @property
     def trial_id(self):
@@ -97,9 +106,15 @@ class StudyTrial:
         return "operator:%s seed %d" % (self.operator, self.operator_seed) if self.operator else "human"
 
     def launch_args(self):
-        args = ["arch:=" + self.arch, "world:=" + self.world, "input:=myo", "goal:=" + self.goal,
-                "sc_profile:=" + self.sc_profile, "planar:=%s" % str(self.planar).lower(),
-                "end_at_radius:=%s" % str(self.end_at_radius).lower()]
+        args = [
+            "arch:=" + self.arch,
+            "world:=" + self.world,
+            "input:=myo",
+            "goal:=" + self.goal,
+            "sc_profile:=" + self.sc_profile,
+            "planar:=%s" % str(self.planar).lower(),
+            "end_at_radius:=%s" % str(self.end_at_radius).lower(),
+        ]
         if self.replay:
             return args + ["myo_replay:=" + self.replay]
         if self.operator:
@@ -123,8 +138,10 @@ def load_study_config(path=None):
 def check_participant(participant, cfg):
     """The id when it matches the study's pattern (it names a folder: nothing else gets in)."""
     if not re.fullmatch(cfg["participant_pattern"], participant or ""):
-        raise StudyError("participant id %r does not match %s (e.g. P01, or %sP01 for a simulated participant)"
-                         % (participant, cfg["participant_pattern"], cfg["simulated_prefix"]))
+        raise StudyError(
+            "participant id %r does not match %s (e.g. P01, or %sP01 for a simulated participant)"
+            % (participant, cfg["participant_pattern"], cfg["simulated_prefix"])
+        )
     return participant
 
 
@@ -133,9 +150,14 @@ def check_parts(parts, cfg):
     known = sorted(cfg["parts"])
     for p in parts or []:
         if p not in cfg["parts"]:
-            raise StudyError("part %r does not exist; the study has parts %s (%s)" % (
-                p, ", ".join(map(str, known)), ", ".join("%d: %s %s" % (k, cfg["parts"][k]["section"],
-                                                                       cfg["parts"][k]["world"]) for k in known)))
+            raise StudyError(
+                "part %r does not exist; the study has parts %s (%s)"
+                % (
+                    p,
+                    ", ".join(map(str, known)),
+                    ", ".join("%d: %s %s" % (k, cfg["parts"][k]["section"], cfg["parts"][k]["world"]) for k in known),
+                )
+            )
     return sorted(set(parts)) if parts else known
 
 
@@ -185,15 +207,41 @@ def make_plan(participant, cfg, seed, operator=""):
             for k in rng.permutation(len(block)):
                 goal, rep = block[k]
                 order += 1
-                plan.append(StudyTrial(participant, part, spec["world"], arch, goal, rep, order, spec["planar"],
-                                       spec["end_at_radius"], operator,
-                                       participant_seed(seed, "%d" % order) if operator else 0))
+                plan.append(
+                    StudyTrial(
+                        participant,
+                        part,
+                        spec["world"],
+                        arch,
+                        goal,
+                        rep,
+                        order,
+                        spec["planar"],
+                        spec["end_at_radius"],
+                        operator,
+                        participant_seed(seed, "%d" % order) if operator else 0,
+                    )
+                )
     return plan
 
 
 def write_plan(path, plan):
-    write_rows(path, PLAN_COLUMNS, [{"order": t.order, "part": t.part, "world": t.world, "arch": t.arch, "goal": t.goal,
-                                     "repetition": t.repetition, "trial_id": t.base_id} for t in plan])
+    write_rows(
+        path,
+        PLAN_COLUMNS,
+        [
+            {
+                "order": t.order,
+                "part": t.part,
+                "world": t.world,
+                "arch": t.arch,
+                "goal": t.goal,
+                "repetition": t.repetition,
+                "trial_id": t.base_id,
+            }
+            for t in plan
+        ],
+    )
 
 
 # --- the folder --------------------------------------------------------------------------------
@@ -211,8 +259,10 @@ def read_meta(folder):
         if missing:
             raise ValueError("study.json lacks %s" % ", ".join(missing))
     except (OSError, ValueError, TypeError) as e:
-        raise StudyError("%s is not a study folder this runner can read (%s): nothing was changed; move it "
-                         "away or use another participant id" % (folder, e)) from None
+        raise StudyError(
+            "%s is not a study folder this runner can read (%s): nothing was changed; move it "
+            "away or use another participant id" % (folder, e)
+        ) from None
     return meta
 
 
@@ -223,21 +273,30 @@ def open_study(participant, cfg, out_root=RESULTS_DIR):
     if os.path.exists(os.path.join(folder, "study.json")):
         meta = read_meta(folder)
         if meta["version"] != cfg["version"]:
-            raise StudyError("%s was written by study format version %r; this runner writes version %d. Nothing "
-                             "was changed: analyse it with the version that wrote it, or move it away to start "
-                             "over" % (folder, meta["version"], cfg["version"]))
+            raise StudyError(
+                "%s was written by study format version %r; this runner writes version %d. Nothing "
+                "was changed: analyse it with the version that wrote it, or move it away to start "
+                "over" % (folder, meta["version"], cfg["version"])
+            )
         if meta["participant"] != participant:
-            raise StudyError("%s belongs to participant %r, not %r: nothing was changed"
-                             % (folder, meta["participant"], participant))
+            raise StudyError(
+                "%s belongs to participant %r, not %r: nothing was changed" % (folder, meta["participant"], participant)
+            )
         meta["config"]["parts"] = {int(k): v for k, v in meta["config"]["parts"].items()}
         return folder, meta, make_plan(participant, meta["config"], meta["seed"], meta["operator"])
     if os.path.exists(folder) and os.listdir(folder):
         raise StudyError("%s exists without a study.json (not a study folder): nothing was changed" % folder)
     seed = participant_seed(cfg["seed"], participant)
     operator = operator_profile(participant, cfg) if simulated(participant, cfg) else ""
-    config = {k: v for k, v in cfg.items() if k != "path"}   # the plan and prompts follow it from now on
-    meta = {"version": cfg["version"], "participant": participant, "seed": seed, "operator": operator,
-            "config": config, "config_file": cfg["path"]}
+    config = {k: v for k, v in cfg.items() if k != "path"}  # the plan and prompts follow it from now on
+    meta = {
+        "version": cfg["version"],
+        "participant": participant,
+        "seed": seed,
+        "operator": operator,
+        "config": config,
+        "config_file": cfg["path"],
+    }
     os.makedirs(folder, exist_ok=True)
     plan = make_plan(participant, cfg, seed, operator)
     write_plan(os.path.join(folder, "plan.csv"), plan)
@@ -255,8 +314,10 @@ def read_rows(folder):
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
         if reader.fieldnames and tuple(reader.fieldnames) != STUDY_COLUMNS:
-            raise StudyError("%s has the columns %s, not this version's %s: nothing was changed"
-                             % (path, ",".join(reader.fieldnames), ",".join(STUDY_COLUMNS)))
+            raise StudyError(
+                "%s has the columns %s, not this version's %s: nothing was changed"
+                % (path, ",".join(reader.fieldnames), ",".join(STUDY_COLUMNS))
+            )
         return list(reader)
 
 
@@ -270,8 +331,12 @@ def study_rows(folder):
 def report_all(study_root, cfg):
     """results/study/trials.csv (every participant's rows) and report.md over all of them."""
     from hybrid_sa.campaigns import study_report
-    folders = [os.path.join(study_root, name) for name in (sorted(os.listdir(study_root)) if os.path.isdir(study_root) else [])
-               if os.path.isfile(os.path.join(study_root, name, "study.json"))]
+
+    folders = [
+        os.path.join(study_root, name)
+        for name in (sorted(os.listdir(study_root)) if os.path.isdir(study_root) else [])
+        if os.path.isfile(os.path.join(study_root, name, "study.json"))
+    ]
     every = []
     for folder in folders:
         read_meta(folder)
@@ -306,30 +371,62 @@ def pending(plan, rows, parts):
 
 def study_provenance(cfg, plan, launch):
     worlds = sorted({t.world for t in plan})
-    files = (prov.node_config_files() + [world_path(w) for w in worlds] + [cfg["path"]] + launch_files(launch)
-             + sorted(config_path("operators", f) for f in os.listdir(config_path("operators"))))
-    return prov.make_record(prov.code_state(), prov.file_hashes(files),
-                            {"command": ["roslaunch"] + list(launch), "per_trial": "StudyTrial.launch_args"},
-                            by="run_experiments study")
+    files = (
+        prov.node_config_files()
+        + [world_path(w) for w in worlds]
+        + [cfg["path"]]
+        + launch_files(launch)
+        + sorted(config_path("operators", f) for f in os.listdir(config_path("operators")))
+    )
+    return prov.make_record(
+        prov.code_state(),
+        prov.file_hashes(files),
+        {"command": ["roslaunch"] + list(launch), "per_trial": "StudyTrial.launch_args"},
+        by="run_experiments study",
+    )
 
 
 # --- running -----------------------------------------------------------------------------------
 def describe(trial, k, n, cfg):
     spec = cfg["parts"][trial.part]
-    return ("trial %d of %d: part %d (thesis %s, world %s%s), architecture %s, goal %s (%s), repetition %d"
-            % (k, n, trial.part, spec["section"], trial.world, ", planar" if trial.planar else "", trial.arch,
-               trial.goal, {"box0": "the left cube", "box1": "the right cube"}.get(trial.goal, trial.goal),
-               trial.repetition))
+    return "trial %d of %d: part %d (thesis %s, world %s%s), architecture %s, goal %s (%s), repetition %d" % (
+        k,
+        n,
+        trial.part,
+        spec["section"],
+        trial.world,
+        ", planar" if trial.planar else "",
+        trial.arch,
+        trial.goal,
+        {"box0": "the left cube", "box1": "the right cube"}.get(trial.goal, trial.goal),
+        trial.repetition,
+    )
 
 
 def row_of(trial, row, record_id):
     """The runner's row of a trial with the study's columns."""
-    return dict(row, participant=trial.participant, part=trial.part, repetition=trial.repetition,
-                order=trial.order, source=trial.source, provenance=record_id)
+    return dict(
+        row,
+        participant=trial.participant,
+        part=trial.part,
+        repetition=trial.repetition,
+        order=trial.order,
+        source=trial.source,
+        provenance=record_id,
+    )
 
 
-def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DEFAULT_LAUNCH, ask=input,
-              allow_mixed=False, say=print, runner=run_trials):
+def run_study(
+    participant,
+    parts=None,
+    cfg=None,
+    out_root=RESULTS_DIR,
+    launch=DEFAULT_LAUNCH,
+    ask=input,
+    allow_mixed=False,
+    say=print,
+    runner=run_trials,
+):
     """Runs the participant's pending trials of `parts`, a prompt before each (ask(text) -> answer: "p"
     pauses; a simulated participant is not asked). Returns (folder, rows, paused)."""
     cfg = cfg or load_study_config()
@@ -340,15 +437,25 @@ def run_study(participant, parts=None, cfg=None, out_root=RESULTS_DIR, launch=DE
     todo = pending(plan, rows, parts)
     current = study_provenance(cfg, plan, launch)
     record = ResultsFolder(folder, "trials.csv", PROG, options=("allow_mixed",)).open(current, rows, allow_mixed)
-    say("study %s: %s, seed %d; %d of the %d trials of part(s) %s to run" % (
-        participant, "simulated operator %s" % meta["operator"] if meta["operator"] else "a person at the MYO",
-        meta["seed"], len(todo), len([t for t in plan if t.part in parts]), ", ".join(map(str, parts))))
+    say(
+        "study %s: %s, seed %d; %d of the %d trials of part(s) %s to run"
+        % (
+            participant,
+            "simulated operator %s" % meta["operator"] if meta["operator"] else "a person at the MYO",
+            meta["seed"],
+            len(todo),
+            len([t for t in plan if t.part in parts]),
+            ", ".join(map(str, parts)),
+        )
+    )
     done_before = len([t for t in plan if t.part in parts]) - len(todo)
     for k, trial in enumerate(todo, done_before + 1):
         text = "study %s: next %s." % (participant, describe(trial, k, done_before + len(todo), meta["config"]))
         if meta["operator"]:
             say(text + " (simulated operator: starting)")
-        elif _answer(ask, text + "\n  Enter: start (then double-tap on the MYO if it waits for one); p: pause > ") == "p":
+        elif (
+            _answer(ask, text + "\n  Enter: start (then double-tap on the MYO if it waits for one); p: pause > ") == "p"
+        ):
             say("study %s: paused before trial %d; the same command continues here" % (participant, k))
             return folder, rows, True
         trial = fresh_attempt(trial, folder, rows)
@@ -369,10 +476,11 @@ def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=pri
     here stops it (its own process group) before the interrupt goes on."""
     ex_runner.allow_launches()
     pool = ThreadPoolExecutor(max_workers=1)
-    job = pool.submit(runner, [trial], folder, launch, wall_timeout, False,
-                      ["provenance:=" + os.path.abspath(record_path)])
+    job = pool.submit(
+        runner, [trial], folder, launch, wall_timeout, False, ["provenance:=" + os.path.abspath(record_path)]
+    )
     try:
-        (row, _timing), = job.result()
+        ((row, _timing),) = job.result()
     except KeyboardInterrupt:
         ex_runner.stop_launches()
         raise
@@ -380,13 +488,20 @@ def run_one(trial, folder, record_path, record_id, launch, wall_timeout, say=pri
         pool.shutdown(wait=True)
     row = row_of(trial, row, record_id)
     if row["status"] != "ok" and row["reason"] == "user_pick":
-        row["status"] = "ok"   # a human trial ends with the user's pick: that is a finished trial
+        row["status"] = "ok"  # a human trial ends with the user's pick: that is a finished trial
     series = os.path.join(folder, "series", trial.trial_id + ".json")
     if os.path.exists(series):
         prov.stamp_json(series, prov.load_record(record_path))
-    say("study %s: %s %s: %s%s" % (trial.participant, trial.trial_id, row["status"], row["reason"],
-                                   ", %s s, %s direction changes" % (row["time_s"], row["direction_changes"])
-                                   if row["status"] == "ok" else ""))
+    say(
+        "study %s: %s %s: %s%s"
+        % (
+            trial.participant,
+            trial.trial_id,
+            row["status"],
+            row["reason"],
+            ", %s s, %s direction changes" % (row["time_s"], row["direction_changes"]) if row["status"] == "ok" else "",
+        )
+    )
     return append_row(folder, row)
 
 
@@ -403,23 +518,48 @@ def check_recording(path):
     return resolved
 
 
-def run_replay(participant, recording, part, arch, goal, cfg=None, out_root=RESULTS_DIR, launch=DEFAULT_LAUNCH,
-               say=print, runner=run_trials):
+def run_replay(
+    participant,
+    recording,
+    part,
+    arch,
+    goal,
+    cfg=None,
+    out_root=RESULTS_DIR,
+    launch=DEFAULT_LAUNCH,
+    say=print,
+    runner=run_trials,
+):
     """Replays a recorded MYO session as one trial of the participant's part (same row, same analysis)."""
     cfg = cfg or load_study_config()
     check_participant(participant, cfg)
     (part,) = check_parts([part], cfg)
     spec = cfg["parts"][part]
     if arch not in spec["archs"] or goal not in spec["goals"]:
-        raise StudyError("part %d runs architectures %s and goals %s, not %r / %r" % (
-            part, ", ".join(spec["archs"]), ", ".join(spec["goals"]), arch, goal))
+        raise StudyError(
+            "part %d runs architectures %s and goals %s, not %r / %r"
+            % (part, ", ".join(spec["archs"]), ", ".join(spec["goals"]), arch, goal)
+        )
     resolved = check_recording(recording)
     folder, meta, plan = open_study(participant, cfg, out_root)
     rows = read_rows(folder)
-    reps = [int(r["repetition"]) for r in rows if r["source"].startswith("replay:") and r["part"] == str(part)
-            and r["arch"] == arch and r["goal"] == goal]
-    trial = StudyTrial(participant, part, spec["world"], arch, goal, max(reps, default=0) + 1, 0, spec["planar"],
-                       spec["end_at_radius"], replay=os.path.abspath(resolved))
+    reps = [
+        int(r["repetition"])
+        for r in rows
+        if r["source"].startswith("replay:") and r["part"] == str(part) and r["arch"] == arch and r["goal"] == goal
+    ]
+    trial = StudyTrial(
+        participant,
+        part,
+        spec["world"],
+        arch,
+        goal,
+        max(reps, default=0) + 1,
+        0,
+        spec["planar"],
+        spec["end_at_radius"],
+        replay=os.path.abspath(resolved),
+    )
     trial = fresh_attempt(trial, folder, rows)
     # The participant's folder keeps the session it replayed, under the trial's name.
     kept = os.path.join(folder, "recordings", trial.trial_id + ".csv")
@@ -435,15 +575,26 @@ def run_replay(participant, recording, part, arch, goal, cfg=None, out_root=RESU
 # --- command line ------------------------------------------------------------------------------
 def main(argv=None):
     from hybrid_sa.campaigns import study_report
-    ap = Parser(prog="run_experiments study", description="The human study of thesis 3.6 for "
-                "one participant (config/study.yaml): results/study/<participant>/.")
+
+    ap = Parser(
+        prog="run_experiments study",
+        description="The human study of thesis 3.6 for "
+        "one participant (config/study.yaml): results/study/<participant>/.",
+    )
     ap.add_argument("participant", nargs="?", help="P01 (a person at the MYO) or sim-P01 (the simulated operator)")
     ap.add_argument("--part", type=int, action="append", help="run only this part (1, 2 or 3; repeatable)")
     ap.add_argument("--config", default=None, help="a study YAML instead of config/study.yaml")
     ap.add_argument("--out", default=RESULTS_DIR, help="results root (default: the package's results/)")
-    ap.add_argument("--launch", nargs="+", default=list(DEFAULT_LAUNCH), metavar="ARG",
-                    help="what roslaunch runs per trial (e.g. a lab launch that includes sim.launch and the MYO driver)")
-    ap.add_argument("--replay", metavar="CSV", help="replay this IMU recording as one trial (with --part, --arch, --goal)")
+    ap.add_argument(
+        "--launch",
+        nargs="+",
+        default=list(DEFAULT_LAUNCH),
+        metavar="ARG",
+        help="what roslaunch runs per trial (e.g. a lab launch that includes sim.launch and the MYO driver)",
+    )
+    ap.add_argument(
+        "--replay", metavar="CSV", help="replay this IMU recording as one trial (with --part, --arch, --goal)"
+    )
     ap.add_argument("--arch", help="--replay: the architecture")
     ap.add_argument("--goal", help="--replay: the goal")
     ap.add_argument("--report-only", action="store_true", help="only the figures and report.md from the data")
@@ -463,18 +614,23 @@ def main(argv=None):
         if args.replay:
             if not (args.part and len(args.part) == 1 and args.arch and args.goal):
                 raise StudyError("--replay needs one --part, --arch and --goal")
-            folder = run_replay(args.participant, args.replay, args.part[0], args.arch, args.goal, cfg, args.out,
-                                tuple(args.launch))
+            folder = run_replay(
+                args.participant, args.replay, args.part[0], args.arch, args.goal, cfg, args.out, tuple(args.launch)
+            )
         elif args.report_only:
             folder = study_dir(args.participant, args.out)
             read_meta(folder)
         else:
             if shutil.which("roslaunch") is None:
-                raise StudyError("roslaunch not on PATH (source the workspace: see docs/usage.md, "
-                                 "\"Using ROS directly\")")
-            folder, _, paused = run_study(args.participant, args.part, cfg, args.out, tuple(args.launch),
-                                          allow_mixed=args.allow_mixed)
-        print("run_experiments study: %s" % study_report.write_report(folder, cfg, read_meta(folder), study_rows(folder)))
+                raise StudyError(
+                    'roslaunch not on PATH (source the workspace: see docs/usage.md, "Using ROS directly")'
+                )
+            folder, _, paused = run_study(
+                args.participant, args.part, cfg, args.out, tuple(args.launch), allow_mixed=args.allow_mixed
+            )
+        print(
+            "run_experiments study: %s" % study_report.write_report(folder, cfg, read_meta(folder), study_rows(folder))
+        )
     except CampaignError as e:
         return refused(PROG, e)
     except KeyboardInterrupt:

@@ -13,6 +13,7 @@ and pairwise with the two-sided Mann-Whitney U test (scipy.stats), each only whe
 least min_trials_for_tests trials; nothing is corrected for multiple comparisons (the p-values are
 shown as they are).
 """
+
 import math
 import os
 from itertools import combinations
@@ -21,15 +22,23 @@ from types import SimpleNamespace
 import numpy as np
 
 from hybrid_sa.campaigns import analysis, figures
-from hybrid_sa.campaigns.report import md_table
 from hybrid_sa.campaigns.findings import LABELS as ARCH_LABELS
+from hybrid_sa.campaigns.report import md_table
 
-MEASURES = {"time_s": "time [s]", "direction_changes": "direction changes", "success": "success (within 3 cm)",
-            "collisions": "collisions, every contact", "obstacle_collisions": "collisions, obstacles only",
-            "cube_collisions": "collisions with the goal cubes",
-            "gripper_obstacle_collisions": "the gripper's collisions with obstacles",
-            "path_direction_changes": "direction changes of the gripper's path"}
-COUNTINGS = ("collisions", "obstacle_collisions")   # every contact; obstacles only: a collision finding is judged both ways
+MEASURES = {
+    "time_s": "time [s]",
+    "direction_changes": "direction changes",
+    "success": "success (within 3 cm)",
+    "collisions": "collisions, every contact",
+    "obstacle_collisions": "collisions, obstacles only",
+    "cube_collisions": "collisions with the goal cubes",
+    "gripper_obstacle_collisions": "the gripper's collisions with obstacles",
+    "path_direction_changes": "direction changes of the gripper's path",
+}
+COUNTINGS = (
+    "collisions",
+    "obstacle_collisions",
+)  # every contact; obstacles only: a collision finding is judged both ways
 COLLISION_MEASURES = COUNTINGS + ("gripper_obstacle_collisions",)
 ARCH_COLOURS = {"none": "tab:gray", "sc": "tab:orange", "direct": "tab:green", "hybrid": "tab:purple"}
 FIGURES = {1: ("3.19", "3.20", "3.21"), 2: ("3.22", "3.23", "3.24"), 3: ("3.25", "3.26", "3.27")}
@@ -91,8 +100,16 @@ def _case(finding, rows, means):
     """What a rule reads: the finding, its rows, arch's values and mean, the other architectures' means."""
     arch, other = finding["arch"], finding.get("other")
     values = _values(rows, arch, finding["measure"])
-    return SimpleNamespace(finding=finding, rows=rows, measure=finding["measure"], pair=(arch, other), values=values,
-                           mean=_mean(values), others=[v for a, v in means.items() if a != arch], other=means.get(other))
+    return SimpleNamespace(
+        finding=finding,
+        rows=rows,
+        measure=finding["measure"],
+        pair=(arch, other),
+        values=values,
+        mean=_mean(values),
+        others=[v for a, v in means.items() if a != arch],
+        other=means.get(other),
+    )
 
 
 def select(finding, rows):
@@ -141,14 +158,16 @@ def _verdict(holds, declared):
     if declared is None:
         return (REPRODUCED if holds else NOT_REPRODUCED), ""
     if holds != (declared["outcome"] == "holds"):
-        return (REPRODUCED if holds else NOT_REPRODUCED), "against the protocol's construction, to be looked into: " \
-            + declared["why"]
+        return (
+            REPRODUCED if holds else NOT_REPRODUCED
+        ), "against the protocol's construction, to be looked into: " + declared["why"]
     return (BY_CONSTRUCTION if holds else NOT_REPRODUCED), "by construction of the protocol: " + declared["why"]
 
 
 def tests(rows, min_trials):
     """Kruskal-Wallis over the architectures and Mann-Whitney U per pair, per part and measure."""
     from scipy import stats
+
     out = []
     for part in sorted({r["part"] for r in rows}):
         sel = [r for r in rows if r["part"] == part]
@@ -168,8 +187,16 @@ def tests(rows, min_trials):
             out.append((part, MEASURES[m], "Kruskal-Wallis", sizes, "H=%.2f" % res.statistic, "%.3g" % res.pvalue))
             for a, b in combinations(archs, 2):
                 res = stats.mannwhitneyu(groups[a], groups[b], alternative="two-sided")
-                out.append((part, MEASURES[m], "Mann-Whitney U, %s vs %s" % (ARCH_LABELS[a], ARCH_LABELS[b]),
-                            "%d, %d" % (len(groups[a]), len(groups[b])), "U=%.1f" % res.statistic, "%.3g" % res.pvalue))
+                out.append(
+                    (
+                        part,
+                        MEASURES[m],
+                        "Mann-Whitney U, %s vs %s" % (ARCH_LABELS[a], ARCH_LABELS[b]),
+                        "%d, %d" % (len(groups[a]), len(groups[b])),
+                        "U=%.1f" % res.statistic,
+                        "%.3g" % res.pvalue,
+                    )
+                )
     return out
 
 
@@ -177,11 +204,39 @@ def summary_table(rows):
     body = []
     for s in analysis.summary(rows):
         sel = [r for r in rows if (r["sim"], r["arch"], r["goal"]) == (s["sim"], s["arch"], s["goal"])]
-        body.append((s["sim"][4:], s["world"], ARCH_LABELS[s["arch"]], s["goal"], s["n"], s["successes"],
-                     "%.2f" % s["time_mean"], "%.2f" % s["time_std"], s["collisions"], s["colliding_trials"],
-                     "%.2f" % s["direction_changes"], "%.3f" % _mean([r["final_distance_m"] for r in sel])))
-    return md_table(("part", "world", "architecture", "goal", "n", "successes", "mean time [s]", "std [s]",
-                         "collisions", "colliding trials", "direction changes", "final distance [m]"), body)
+        body.append(
+            (
+                s["sim"][4:],
+                s["world"],
+                ARCH_LABELS[s["arch"]],
+                s["goal"],
+                s["n"],
+                s["successes"],
+                "%.2f" % s["time_mean"],
+                "%.2f" % s["time_std"],
+                s["collisions"],
+                s["colliding_trials"],
+                "%.2f" % s["direction_changes"],
+                "%.3f" % _mean([r["final_distance_m"] for r in sel]),
+            )
+        )
+    return md_table(
+        (
+            "part",
+            "world",
+            "architecture",
+            "goal",
+            "n",
+            "successes",
+            "mean time [s]",
+            "std [s]",
+            "collisions",
+            "colliding trials",
+            "direction changes",
+            "final distance [m]",
+        ),
+        body,
+    )
 
 
 # --- figures (matplotlib's object API, as hybrid_sa.campaigns) -------------------------------
@@ -194,8 +249,13 @@ def figure_direction_changes(rows, sim, path):
         archs = analysis.present_archs(sel)
         values = [[r["direction_changes"] for r in sel if r["arch"] == a] for a in archs]
         x = np.arange(len(archs))
-        ax.bar(x, [np.mean(v) for v in values], yerr=[np.std(v) for v in values], capsize=3,
-               color=[ARCH_COLOURS[a] for a in archs])
+        ax.bar(
+            x,
+            [np.mean(v) for v in values],
+            yerr=[np.std(v) for v in values],
+            capsize=3,
+            color=[ARCH_COLOURS[a] for a in archs],
+        )
         ax.set_xticks(x)
         ax.set_xticklabels([ARCH_LABELS[a] for a in archs], fontsize=7)
         ax.set_title("%s %s: direction changes" % (sim, goal), fontsize=9)
@@ -230,35 +290,49 @@ def make_figures(rows, series, folder):
     for part in sorted({r["part"] for r in rows}):
         sim = "part%d" % part
         paths, times, changes = FIGURES.get(part, ("", "", ""))
-        planar = all(np.allclose(np.nan_to_num(series[r["trial_id"]].get("v_in_z", np.zeros(1))), 0)
-                     for r in rows if r["part"] == part and r["trial_id"] in series)
-        jobs = [("paths", figures.figure_trajectories, (rows, series, sim), "Fig. %s: gripper paths" % paths),
-                ("times", figures.figure_times, (rows, sim), "Fig. %s: mean times and collisions" % times),
-                ("direction_changes", figure_direction_changes, (rows, sim), "Fig. %s: direction changes" % changes)]
+        planar = all(
+            np.allclose(np.nan_to_num(series[r["trial_id"]].get("v_in_z", np.zeros(1))), 0)
+            for r in rows
+            if r["part"] == part and r["trial_id"] in series
+        )
+        jobs = [
+            ("paths", figures.figure_trajectories, (rows, series, sim), "Fig. %s: gripper paths" % paths),
+            ("times", figures.figure_times, (rows, sim), "Fig. %s: mean times and collisions" % times),
+            ("direction_changes", figure_direction_changes, (rows, sim), "Fig. %s: direction changes" % changes),
+        ]
         if not planar:
-            jobs.append(("z", figures.figure_z, (rows, series, sim), "beside Fig. %s: gripper height over time" % paths))
+            jobs.append(
+                ("z", figures.figure_z, (rows, series, sim), "beside Fig. %s: gripper height over time" % paths)
+            )
         for kind, fn, args, caption in jobs:
             name = "%s_%s.png" % (sim, kind)
             fn(*args, os.path.join(fig_dir, name))
             made["part %d, %s" % (part, caption)] = os.path.join("figures", name)
     figure_scatter(rows, os.path.join(fig_dir, "all_time_vs_direction_changes.png"))
-    made["all parts, Fig. 3.28: time against direction changes"] = os.path.join("figures", "all_time_vs_direction_changes.png")
+    made["all parts, Fig. 3.28: time against direction changes"] = os.path.join(
+        "figures", "all_time_vs_direction_changes.png"
+    )
     return made
 
 
 # --- report ------------------------------------------------------------------------------------
-FINDINGS_TEXT = ("Every finding of 3.6, for and against Hybrid, checked by its rule on the architectures' means "
-                 "(config/study.yaml says each rule). A finding on collisions is judged both ways: every contact "
-                 "(any link with an obstacle or a goal cube) and obstacles only. \"%s\": the rule holds and the "
-                 "protocol makes it inevitable (why; a finding the protocol makes impossible is not reproduced, why "
-                 "beside it); \"%s\": the part, goal or an architecture has no finished "
-                 "trial; \"%s\": the trials lack the measure (why).\n" % (BY_CONSTRUCTION, NOT_RUN, NOT_MEASURED))
+FINDINGS_TEXT = (
+    "Every finding of 3.6, for and against Hybrid, checked by its rule on the architectures' means "
+    "(config/study.yaml says each rule). A finding on collisions is judged both ways: every contact "
+    '(any link with an obstacle or a goal cube) and obstacles only. "%s": the rule holds and the '
+    "protocol makes it inevitable (why; a finding the protocol makes impossible is not reproduced, why "
+    'beside it); "%s": the part, goal or an architecture has no finished '
+    'trial; "%s": the trials lack the measure (why).\n' % (BY_CONSTRUCTION, NOT_RUN, NOT_MEASURED)
+)
 
 
 def findings_table(findings, rows):
     """The table rows of the findings, each as judged (countings), with its verdict."""
-    return [(f["part"], f["figure"], f["claim"], f.get("goal", "all"), MEASURES[f["measure"]]) + check_finding(f, rows)
-            for finding in findings for f in countings(finding)]
+    return [
+        (f["part"], f["figure"], f["claim"], f.get("goal", "all"), MEASURES[f["measure"]]) + check_finding(f, rows)
+        for finding in findings
+        for f in countings(finding)
+    ]
 
 
 # What a simulated participant's verdicts rest on (hybrid_sa.inputs.sim_operator); printed wherever one's rows are.
@@ -267,7 +341,8 @@ SIMULATED_OPERATOR = (
     "clearance from it without error; only its view of the gripper is imperfect. Without assistance it therefore "
     "meets an obstacle only when that misjudgement or an overshoot exceeds its clearance, so a finding that No "
     "Assist does not collide, and hence that SC Only is the only one that collides, is partly built into the "
-    "operator, not measured; only trials with people test it.")
+    "operator, not measured; only trials with people test it."
+)
 
 
 def render(title, rows, series, folder, cfg, intro):
@@ -275,18 +350,28 @@ def render(title, rows, series, folder, cfg, intro):
         text = "# %s\n\nNo finished trials yet.\n" % title
     else:
         figures = make_figures(rows, series, folder)
-        parts = ["# %s\n" % title, intro, "",
-                 "## The thesis's findings of 3.6 and these trials\n",
-                 FINDINGS_TEXT,
-                 md_table(("part", "figure", "thesis", "goal", "measure", "measured (mean per architecture)", "verdict",
-                            "why"), findings_table(cfg["findings"], rows)),
-                 "", "## Per part, architecture and goal\n", summary_table(rows), "",
-                 "## Significance\n",
-                 "Kruskal-Wallis over the architectures of a part, then two-sided Mann-Whitney U per pair (unpaired "
-                 "trials), only with at least %d trials per architecture; uncorrected p-values.\n"
-                 % cfg["min_trials_for_tests"],
-                 md_table(("part", "measure", "test", "n", "statistic", "p"), tests(rows, cfg["min_trials_for_tests"])),
-                 "", "## Figures\n"]
+        parts = [
+            "# %s\n" % title,
+            intro,
+            "",
+            "## The thesis's findings of 3.6 and these trials\n",
+            FINDINGS_TEXT,
+            md_table(
+                ("part", "figure", "thesis", "goal", "measure", "measured (mean per architecture)", "verdict", "why"),
+                findings_table(cfg["findings"], rows),
+            ),
+            "",
+            "## Per part, architecture and goal\n",
+            summary_table(rows),
+            "",
+            "## Significance\n",
+            "Kruskal-Wallis over the architectures of a part, then two-sided Mann-Whitney U per pair (unpaired "
+            "trials), only with at least %d trials per architecture; uncorrected p-values.\n"
+            % cfg["min_trials_for_tests"],
+            md_table(("part", "measure", "test", "n", "statistic", "p"), tests(rows, cfg["min_trials_for_tests"])),
+            "",
+            "## Figures\n",
+        ]
         parts += ["**%s**\n\n![%s](%s)\n" % (cap, cap, rel) for cap, rel in figures.items()]
         text = "\n".join(parts)
     path = os.path.join(folder, "report.md")
@@ -298,14 +383,27 @@ def render(title, rows, series, folder, cfg, intro):
 def write_report(folder, cfg, meta, rows):
     """report.md (and figures/) of one participant's study folder (meta: its study.json, rows: study.study_rows)."""
     sources = sorted({r["source"].split(" seed")[0] for r in rows})
-    intro = ("Participant %s (%s), study seed %d; %d finished trials from %s. Generated by `run_experiments study` "
-             "from `trials.csv` and `series/`; the plan and its order are in `plan.csv`."
-             % (meta["participant"], "simulated operator %s" % meta["operator"] if meta["operator"] else "a person",
-                meta["seed"], len(rows), ", ".join(sources) or "nothing yet"))
+    intro = (
+        "Participant %s (%s), study seed %d; %d finished trials from %s. Generated by `run_experiments study` "
+        "from `trials.csv` and `series/`; the plan and its order are in `plan.csv`."
+        % (
+            meta["participant"],
+            "simulated operator %s" % meta["operator"] if meta["operator"] else "a person",
+            meta["seed"],
+            len(rows),
+            ", ".join(sources) or "nothing yet",
+        )
+    )
     if meta["operator"]:
         intro += "\n\n" + SIMULATED_OPERATOR
-    return render("Human study (thesis 3.6): %s" % meta["participant"], rows, analysis.load_all_series(folder, rows),
-                  folder, cfg, intro)
+    return render(
+        "Human study (thesis 3.6): %s" % meta["participant"],
+        rows,
+        analysis.load_all_series(folder, rows),
+        folder,
+        cfg,
+        intro,
+    )
 
 
 def report_all(study_root, cfg, folders):
@@ -316,7 +414,10 @@ def report_all(study_root, cfg, folders):
         series.update(analysis.load_all_series(folder, mine))
     people = sorted({r["participant"] for r in rows})
     intro = "%d participants (%s), %d finished trials; their rows together in `trials.csv`." % (
-        len(people), ", ".join(people), len(rows))
+        len(people),
+        ", ".join(people),
+        len(rows),
+    )
     if any(p.startswith(cfg["simulated_prefix"]) for p in people):
         intro += "\n\n" + SIMULATED_OPERATOR
     return render("Human study (thesis 3.6): all participants", rows, series, study_root, cfg, intro)

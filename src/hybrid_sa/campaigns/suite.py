@@ -1,15 +1,22 @@
 """Suites and their trials: config/experiments/<name>.yaml expanded into Trial records, and --only.
 A suite that names no file, a trial argument its launch does not declare, an --only key or value that
 matches no trial: SuiteError, before anything runs."""
+
 import glob
 import os
 from dataclasses import dataclass
 
-from hybrid_sa.protocol.arguments import DEFAULT_LAUNCH, launch_arguments, launch_file, nearest, unknown_launch_arguments
+from hybrid_sa.protocol.arguments import (
+    DEFAULT_LAUNCH,
+    launch_arguments,
+    launch_file,
+    nearest,
+    unknown_launch_arguments,
+)
 from hybrid_sa.protocol.params import config_path, load_yaml
 from hybrid_sa.protocol.world import world_stem
 
-ARCH_ORDER = ("none", "sc", "direct", "hybrid", "hybrid_goal")   # hybrid_goal: issue 18 (hybrid_sa.control.goal_aware)
+ARCH_ORDER = ("none", "sc", "direct", "hybrid", "hybrid_goal")  # hybrid_goal: issue 18 (hybrid_sa.control.goal_aware)
 
 
 class SuiteError(ValueError):
@@ -19,6 +26,7 @@ class SuiteError(ValueError):
 @dataclass(frozen=True)
 class Trial:
     """One trial of a suite: what sim.launch is given."""
+
     sim: str
     world: str
     arch: str
@@ -26,7 +34,7 @@ class Trial:
     goal: str
     error_index: int
     sc_profile: str
-    launch_extra: tuple = ()   # ((name, value), ...): the suite's / experiment's launch_args
+    launch_extra: tuple = ()  # ((name, value), ...): the suite's / experiment's launch_args
 
     @property
     def trial_id(self):
@@ -35,9 +43,14 @@ class Trial:
 
     def launch_args(self):
         """sim.launch arguments of this trial."""
-        return ["arch:=" + self.arch, "world:=" + self.world, "input:=" + self.input, "goal:=" + self.goal,
-                "error:=%d" % self.error_index, "sc_profile:=" + self.sc_profile] + [
-                    "%s:=%s" % kv for kv in self.launch_extra]
+        return [
+            "arch:=" + self.arch,
+            "world:=" + self.world,
+            "input:=" + self.input,
+            "goal:=" + self.goal,
+            "error:=%d" % self.error_index,
+            "sc_profile:=" + self.sc_profile,
+        ] + ["%s:=%s" % kv for kv in self.launch_extra]
 
 
 def suite_path(name):
@@ -57,25 +70,34 @@ def load_suite(name):
     path = suite_path(name)
     if not os.path.exists(path):
         if path != name:
-            raise SuiteError("no suite %r (%s); suites: %s, or a YAML path" % (
-                name, nearest(name, config_names()), ", ".join(config_names())))
+            raise SuiteError(
+                "no suite %r (%s); suites: %s, or a YAML path"
+                % (name, nearest(name, config_names()), ", ".join(config_names()))
+            )
         raise SuiteError("no suite file %s" % path)
     suite = load_yaml(path)
     if not isinstance(suite, dict) or "experiments" not in suite:
-        raise SuiteError("%s is not a suite (no `experiments`)%s" % (
-            path, "; it is a sweep spec: run_experiments sweep %s" % name
-            if isinstance(suite, dict) and "parameters" in suite else ""))
+        raise SuiteError(
+            "%s is not a suite (no `experiments`)%s"
+            % (
+                path,
+                "; it is a sweep spec: run_experiments sweep %s" % name
+                if isinstance(suite, dict) and "parameters" in suite
+                else "",
+            )
+        )
     suite.setdefault("name", os.path.splitext(os.path.basename(path))[0])
     suite["path"] = os.path.abspath(path)
     try:
         suite["trials"] = expand_trials(suite)
-    except (KeyError, TypeError, AttributeError) as e:   # a missing or misshapen entry: say which
-        raise SuiteError("suite %s: an experiment lacks or misshapes %s (each: sim, input, worlds {world: "
-                         "[architectures]}; optional goals, errors, sc_profile, launch_args)"
-                         % (suite["name"], e)) from None
+    except (KeyError, TypeError, AttributeError) as e:  # a missing or misshapen entry: say which
+        raise SuiteError(
+            "suite %s: an experiment lacks or misshapes %s (each: sim, input, worlds {world: "
+            "[architectures]}; optional goals, errors, sc_profile, launch_args)" % (suite["name"], e)
+        ) from None
     launch = tuple(suite.get("launch") or DEFAULT_LAUNCH)
     own = launch_file(launch)
-    if own and os.path.exists(own):   # another package's launch: checked by the runner's --launch check
+    if own and os.path.exists(own):  # another package's launch: checked by the runner's --launch check
         problem = launch_problem(suite["trials"], launch_arguments(own), " ".join(launch))
         if problem:
             raise SuiteError("suite %s: %s" % (suite["name"], problem))
@@ -110,12 +132,24 @@ def expand_trials(suite):
         for world, archs in exp["worlds"].items():
             for arch in archs:
                 if arch not in ARCH_ORDER:
-                    raise SuiteError("suite %s, %s/%s: unknown architecture %r (one of %s)"
-                                     % (suite.get("name"), exp["sim"], world, arch, ", ".join(ARCH_ORDER)))
+                    raise SuiteError(
+                        "suite %s, %s/%s: unknown architecture %r (one of %s)"
+                        % (suite.get("name"), exp["sim"], world, arch, ", ".join(ARCH_ORDER))
+                    )
                 for goal in goals:
                     for i in errors:
-                        trials.append(Trial(exp["sim"], world, arch, exp["input"], goal, int(i),
-                                            exp.get("sc_profile", "not_attracted"), extra))
+                        trials.append(
+                            Trial(
+                                exp["sim"],
+                                world,
+                                arch,
+                                exp["input"],
+                                goal,
+                                int(i),
+                                exp.get("sc_profile", "not_attracted"),
+                                extra,
+                            )
+                        )
     ids = [t.trial_id for t in trials]
     if len(set(ids)) != len(ids):
         raise SuiteError("suite %s lists a trial twice" % suite.get("name"))
@@ -129,8 +163,9 @@ def parse_only(specs):
     for spec in specs or []:
         key, sep, values = spec.partition("=")
         if not sep:
-            raise SuiteError("--only %r: expected key=value[,value] with key one of %s"
-                             % (spec, ", ".join(sorted(fields))))
+            raise SuiteError(
+                "--only %r: expected key=value[,value] with key one of %s" % (spec, ", ".join(sorted(fields)))
+            )
         if key not in fields:
             raise SuiteError("--only %r: no key %r (%s)" % (spec, key, nearest(key, fields)))
         out.setdefault(key, set()).update(values.split(","))
@@ -154,6 +189,7 @@ def only_problems(trials, only):
 
 def select(trials, only):
     """Trials matching every --only key (any of its values; trial_id matches by substring)."""
+
     def keep(t):
         for key, values in only.items():
             if key == "trial_id":
@@ -162,4 +198,5 @@ def select(trials, only):
             elif str(getattr(t, key)) not in values:
                 return False
         return True
+
     return [t for t in trials if keep(t)]

@@ -35,6 +35,7 @@ gives the same points); a trial that failed to run is retried once in a batch of
 if it fails again its error row stays (named at the end, exit 1); a sweep resumes the finished rows
 of its own provenance (code, configs, worlds, suites, the spec), and refuses others unless --fresh.
 """
+
 import csv
 import dataclasses
 import functools
@@ -53,25 +54,45 @@ from concurrent.futures import FIRST_COMPLETED, wait
 import numpy as np
 import yaml
 
-from hybrid_sa.campaigns import derived_worlds
-
+from hybrid_sa.campaigns import analysis, derived_worlds, results, runner
+from hybrid_sa.campaigns import suite as suites
+from hybrid_sa.campaigns.campaign import (
+    OK,
+    TRIALS_FAILED,
+    CampaignError,
+    ResultsFolder,
+    interrupted,
+    refused,
+    write_rows,
+)
+from hybrid_sa.campaigns.engines import EngineError, check_address, make_engine
 from hybrid_sa.protocol import orders, param_schema
 from hybrid_sa.protocol import provenance as prov
 from hybrid_sa.protocol.arguments import Parser, launch_arguments, launch_file, nearest, one_of, positive
-from hybrid_sa.campaigns.engines import EngineError, check_address, make_engine
-from hybrid_sa.campaigns import analysis, results, runner
-from hybrid_sa.campaigns.campaign import (CampaignError, ResultsFolder, TRIALS_FAILED, OK, interrupted, refused,
-                                          write_rows)
-from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.protocol.params import config_path, load_defaults, load_yaml, merge
 from hybrid_sa.protocol.world import world_path
 
 SWEEP_DIR = config_path("experiments")
 SPECIAL = ("suite", "world")
 LAUNCH_PREFIX = "launch/"
-GEOMETRY_PREFIX = "geometry/"   # a world property: geometry/passage_width (hybrid_sa.campaigns.derived_worlds)
-PER_TRIAL_ARGS = {"arch", "world", "input", "goal", "error", "sc_profile", "trials", "trial_name", "results",
-                  "provenance", "record", "status_file", "params", "gui", "rviz"}   # the runner's, or interactive
+GEOMETRY_PREFIX = "geometry/"  # a world property: geometry/passage_width (hybrid_sa.campaigns.derived_worlds)
+PER_TRIAL_ARGS = {
+    "arch",
+    "world",
+    "input",
+    "goal",
+    "error",
+    "sc_profile",
+    "trials",
+    "trial_name",
+    "results",
+    "provenance",
+    "record",
+    "status_file",
+    "params",
+    "gui",
+    "rviz",
+}  # the runner's, or interactive
 DISTRIBUTIONS = ("uniform", "log_uniform", "integers")
 SIGNIFICANT = 4
 
@@ -83,11 +104,12 @@ class SweepError(CampaignError, ValueError):
 @dataclasses.dataclass
 class Point:
     """One point of the sweep: its values, the suite it runs and the trials it runs."""
+
     id: str
     values: dict
     suite: dict
     trials: list
-    node_params: dict   # {launch node name: nested overrides}, the launch's `params` file
+    node_params: dict  # {launch node name: nested overrides}, the launch's `params` file
 
 
 # --- what the launch file says -------------------------------------------------------------------
@@ -103,15 +125,18 @@ def launch_info(launch):
     nodes, owned, via = {}, {}, {}
     for node in root.iter("node"):
         name = node.get("name")
-        configs = [os.path.splitext(os.path.basename(r.get("file", "")))[0] for r in node.iter("rosparam")
-                   if "/config/" in r.get("file", "")]
+        configs = [
+            os.path.splitext(os.path.basename(r.get("file", "")))[0]
+            for r in node.iter("rosparam")
+            if "/config/" in r.get("file", "")
+        ]
         for config in configs:
             nodes[config] = name
         for p in node.iter("param"):
             value = p.get("value", "")
             if (p.get("if") or p.get("unless")) and "$(arg" not in value:
-                continue   # a constant for some inputs only (trial_supervisor's human mode): the params file,
-                           # loaded last, wins there too; docs/sweeps.md
+                continue  # a constant for some inputs only (trial_supervisor's human mode): the params file,
+                # loaded last, wins there too; docs/sweeps.md
             owned.setdefault(name, set()).add(p.get("name"))
             if configs and value.startswith("$(arg ") and value.endswith(")"):
                 via[value[6:-1].strip()] = (configs[0], p.get("name"))
@@ -181,16 +206,26 @@ def _shape_problems(spec):
                 out.append("%s: an empty list" % name)
         elif sampling == "random" and isinstance(dist, dict) and len(dist) == 1 and next(iter(dist)) in DISTRIBUTIONS:
             kind, ends = next(iter(dist.items()))
-            if not (isinstance(ends, list) and len(ends) == 2 and all(isinstance(v, (int, float)) and
-                                                                       not isinstance(v, bool) for v in ends)
-                    and ends[0] <= ends[1]):
+            if not (
+                isinstance(ends, list)
+                and len(ends) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in ends)
+                and ends[0] <= ends[1]
+            ):
                 out.append("%s: %s: %r; expected [lo, hi] with lo <= hi" % (name, kind, ends))
             elif kind == "log_uniform" and ends[0] <= 0:
                 out.append("%s: log_uniform needs lo > 0, got %r" % (name, ends[0]))
         else:
-            out.append("%s: %r; expected a list of values%s" % (
-                name, dist, " or {%s: [lo, hi]}" % " | ".join(DISTRIBUTIONS) if sampling == "random" else
-                " (ranges need sampling: random)"))
+            out.append(
+                "%s: %r; expected a list of values%s"
+                % (
+                    name,
+                    dist,
+                    " or {%s: [lo, hi]}" % " | ".join(DISTRIBUTIONS)
+                    if sampling == "random"
+                    else " (ranges need sampling: random)",
+                )
+            )
     return out
 
 
@@ -207,40 +242,51 @@ def _value_problems(name, value, nodes, owned, args, via):
     if name.startswith(GEOMETRY_PREFIX):
         return derived_worlds.problems(name, value, nodes.get(GEOMETRY_PREFIX, ()))
     if name.startswith(LAUNCH_PREFIX):
-        arg = name[len(LAUNCH_PREFIX):]
+        arg = name[len(LAUNCH_PREFIX) :]
         if arg in PER_TRIAL_ARGS or arg not in args:
-            return ["%s: the launch has no argument %r a sweep may set (it may: %s)" % (
-                name, arg, ", ".join(sorted(set(args) - PER_TRIAL_ARGS)))]
+            return [
+                "%s: the launch has no argument %r a sweep may set (it may: %s)"
+                % (name, arg, ", ".join(sorted(set(args) - PER_TRIAL_ARGS)))
+            ]
         if arg in via:
             config, key = via[arg]
             typed = yaml.safe_load(str(value).lower() if isinstance(value, bool) else str(value))
-            return ["%s: %r: %s" % (name, value, allowed) for _, _, allowed in
-                    param_schema.SCHEMAS[config].fields[key].problems(key, typed)]
+            return [
+                "%s: %r: %s" % (name, value, allowed)
+                for _, _, allowed in param_schema.SCHEMAS[config].fields[key].problems(key, typed)
+            ]
         return []
     config, _, key = name.partition("/")
     if config not in param_schema.SCHEMAS:
-        return ["%s: no node config %r (one of %s, or launch/<argument>, suite, world)"
-                % (name, config, ", ".join(sorted(param_schema.SCHEMAS)))]
+        return [
+            "%s: no node config %r (one of %s, or launch/<argument>, suite, world)"
+            % (name, config, ", ".join(sorted(param_schema.SCHEMAS)))
+        ]
     if config not in nodes:
         return ["%s: no node of the launch loads config/%s.yaml" % (name, config)]
     path = [p for p in key.split("/") if p]
     if not path:
         return ["%s: no key after %s/" % (name, config)]
     if path[0] in owned.get(nodes[config], ()):
-        return ["%s: the launch sets %s's %r itself (from its arguments): sweep that argument instead "
-                "(launch/<argument>)" % (name, nodes[config], path[0])]
+        return [
+            "%s: the launch sets %s's %r itself (from its arguments): sweep that argument instead "
+            "(launch/<argument>)" % (name, nodes[config], path[0])
+        ]
     return config_problems({config: _nested(path, value)}, name)
 
 
-_defaults = functools.lru_cache(maxsize=None)(load_defaults)   # read only: merge() copies
+_defaults = functools.lru_cache(maxsize=None)(load_defaults)  # read only: merge() copies
 
 
 def config_problems(overrides, name):
     """Schema problems of every node config with its overrides {config: nested}, and the timeouts' order
     across the nodes (orders.TIMEOUT_ORDER); `name` says which parameter(s) the message is about."""
     merged = {c: merge(_defaults(c), o) for c, o in overrides.items()}
-    found = ["%s: %s = %r; allowed: %s" % (name, k, v, a) for c, m in merged.items()
-             for k, v, a in param_schema.problems(c, m)]
+    found = [
+        "%s: %s = %r; allowed: %s" % (name, k, v, a)
+        for c, m in merged.items()
+        for k, v, a in param_schema.problems(c, m)
+    ]
     values = {}
     for k in orders.TIMEOUT_ORDER:
         config, key = k.split("/")
@@ -278,8 +324,10 @@ def load_sweep(name, launch=None, check_launch=True, out_root=None):
         raise SweepError(no_spec("sweep", name, "parameters"))
     spec = load_yaml(path)
     if not isinstance(spec, dict) or "experiments" in spec:
-        raise SweepError("%s is not a sweep spec (a YAML mapping with `parameters`)%s" % (
-            path, "; it is a suite: run_experiments %s" % name if isinstance(spec, dict) else ""))
+        raise SweepError(
+            "%s is not a sweep spec (a YAML mapping with `parameters`)%s"
+            % (path, "; it is a suite: run_experiments %s" % name if isinstance(spec, dict) else "")
+        )
     prepare_spec(spec, path, launch, out_root)
     problems = _shape_problems(spec)
     if problems:
@@ -336,7 +384,7 @@ def build_points(spec, values, info=None, check_launch=True, ids=None):
     info = info or spec_info(spec, params)
     ids = ids or ["p%03d" % i for i in range(len(values))]
     problems = [p for v in values for n in params for p in _value_problems(n, v[n], *info)]
-    if not problems:   # the point's values together (two timeouts of one order, two keys of one node)
+    if not problems:  # the point's values together (two timeouts of one order, two keys of one node)
         for v in values:
             overrides = {}
             for n in params:
@@ -363,30 +411,44 @@ def make_point(pid, values, spec, nodes, loaded):
     loaded: {suite name: suite} of the points so far."""
     name = values.get("suite", spec.get("suite"))
     suite = loaded[name] = loaded.get(name) or suites.load_suite(name)
-    only = suites.parse_only(["%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
-                              for k, v in (spec.get("only") or {}).items()])
+    only = suites.parse_only(
+        [
+            "%s=%s" % (k, ",".join(map(str, v if isinstance(v, list) else [v])))
+            for k, v in (spec.get("only") or {}).items()
+        ]
+    )
     problems = suites.only_problems(suite["trials"], only)
     if problems:
         raise ValueError("only: " + "; ".join(problems))
     trials = suites.select(suite["trials"], only)
-    world_map = spec.get("world_map") or {}   # {world: another}: e.g. a calibration's mirrored validation
+    world_map = spec.get("world_map") or {}  # {world: another}: e.g. a calibration's mirrored validation
     if world_map:
         trials = [dataclasses.replace(t, world=world_map.get(t.world, t.world)) for t in trials]
     if "world" in values:
         trials = [t for t in trials if t.world == values["world"]]
-    launch_args = {k[len(LAUNCH_PREFIX):]: str(v).lower() if isinstance(v, bool) else str(v)
-                   for k, v in values.items() if k.startswith(LAUNCH_PREFIX)}
+    launch_args = {
+        k[len(LAUNCH_PREFIX) :]: str(v).lower() if isinstance(v, bool) else str(v)
+        for k, v in values.items()
+        if k.startswith(LAUNCH_PREFIX)
+    }
     if launch_args:
-        trials = [dataclasses.replace(t, launch_extra=tuple(sorted(dict(t.launch_extra, **launch_args).items())))
-                  for t in trials]
+        trials = [
+            dataclasses.replace(t, launch_extra=tuple(sorted(dict(t.launch_extra, **launch_args).items())))
+            for t in trials
+        ]
     width = values.get(derived_worlds.PARAMETER)
-    if width is not None:   # the passage worlds at this width, written into the study's worlds/ folder
+    if width is not None:  # the passage worlds at this width, written into the study's worlds/ folder
         bases = set(nodes.get(GEOMETRY_PREFIX, ()))
-        trials = [dataclasses.replace(t, world=derived_worlds.write(t.world, float(width), spec["derived_dir"]))
-                  if t.world in bases else t for t in trials]
+        trials = [
+            dataclasses.replace(t, world=derived_worlds.write(t.world, float(width), spec["derived_dir"]))
+            if t.world in bases
+            else t
+            for t in trials
+        ]
     if not trials:
-        raise ValueError("no trials of suite %s%s" % (suite["name"], " in world " + values["world"]
-                                                       if "world" in values else ""))
+        raise ValueError(
+            "no trials of suite %s%s" % (suite["name"], " in world " + values["world"] if "world" in values else "")
+        )
     node_params = {}
     for k, v in values.items():
         if k not in SPECIAL and not k.startswith((LAUNCH_PREFIX, GEOMETRY_PREFIX)):
@@ -400,17 +462,31 @@ def sweep_provenance(spec, engine=None, trial_engine=None):
     """One record for the sweep: code, every node YAML, the worlds and suites of all its points, the spec
     and the launch files (a point's values are in the spec, its params.yaml made from them); the engine (and
     Ray's version) as context only: every engine gives the same rows (make sweep-test)."""
-    worlds = sorted({derived_worlds.source_world(t.world) for p in spec["points"] for t in p.trials}
-                    | set(spec.get("provenance_worlds", ())))   # a study adding points later names all it will use
+    worlds = sorted(
+        {derived_worlds.source_world(t.world) for p in spec["points"] for t in p.trials}
+        | set(spec.get("provenance_worlds", ()))
+    )  # a study adding points later names all it will use
     suites = sorted({p.suite["path"] for p in spec["points"]})
-    files = (prov.node_config_files() + [world_path(w) for w in worlds] + suites + [spec["path"]]
-             + list(spec.get("provenance_files", ())) + results.launch_files(spec["launch"]))
-    return prov.make_record(prov.code_state(), prov.file_hashes(files),
-                            {"command": ["roslaunch"] + list(spec["launch"]),
-                             "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>"},
-                            by="run_experiments sweep", sweep=spec["name"],
-                            engine=engine.describe() if engine is not None else prov.UNKNOWN,
-                            trial_engine=trial_engine or prov.UNKNOWN)
+    files = (
+        prov.node_config_files()
+        + [world_path(w) for w in worlds]
+        + suites
+        + [spec["path"]]
+        + list(spec.get("provenance_files", ()))
+        + results.launch_files(spec["launch"])
+    )
+    return prov.make_record(
+        prov.code_state(),
+        prov.file_hashes(files),
+        {
+            "command": ["roslaunch"] + list(spec["launch"]),
+            "per_trial": "Trial.launch_args() and params:=<the point's params.yaml>",
+        },
+        by="run_experiments sweep",
+        sweep=spec["name"],
+        engine=engine.describe() if engine is not None else prov.UNKNOWN,
+        trial_engine=trial_engine or prov.UNKNOWN,
+    )
 
 
 def run_batch(trials, launch, wall_timeout, record, node_params, declared, trial_engine="graph", world_files=None):
@@ -480,8 +556,11 @@ def columns(spec):
 def write_sweep_csv(path, spec, rows):
     """sweep.csv in point order, each point's rows in its suite's order."""
     rank = {(p.id, t.trial_id): (i, k) for i, p in enumerate(spec["points"]) for k, t in enumerate(p.trials)}
-    write_rows(path, columns(spec), sorted(rows, key=lambda r: (rank.get((r["point"], r["trial_id"]), (len(rank), 0)),
-                                                                r["trial_id"])))
+    write_rows(
+        path,
+        columns(spec),
+        sorted(rows, key=lambda r: (rank.get((r["point"], r["trial_id"]), (len(rank), 0)), r["trial_id"])),
+    )
 
 
 def _write_files(point_dir, files, record):
@@ -497,15 +576,28 @@ def _write_files(point_dir, files, record):
 def _append_timing(path, timing):
     new = not os.path.exists(path)
     with open(path, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=("point", "node", "attempt") + runner.TIMING_COLUMNS, extrasaction="ignore",
-                           lineterminator="\n")
+        w = csv.DictWriter(
+            f,
+            fieldnames=("point", "node", "attempt") + runner.TIMING_COLUMNS,
+            extrasaction="ignore",
+            lineterminator="\n",
+        )
         if new:
             w.writeheader()
         w.writerow(timing)
 
 
-def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout=120.0, progress=True, fresh=False,
-              limit=None, trial_engine="inproc"):
+def run_sweep(
+    spec,
+    engine,
+    out_root=results.RESULTS_DIR,
+    batch=10,
+    wall_timeout=120.0,
+    progress=True,
+    fresh=False,
+    limit=None,
+    trial_engine="inproc",
+):
     """Run the pending trials of the sweep's points (the first `limit` points when given) on the pool `engine`,
     each batch on the trial engine (graph: a roslaunch; inproc: hybrid_sa.ros.inproc);
     returns (rows, timings of this run, [rows that failed twice, or finished after the code or configuration
@@ -513,7 +605,7 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     out_dir = os.path.join(out_root, spec["name"])
     folder = ResultsFolder(out_dir, "sweep.csv", "sweep", options=("fresh",))
     if fresh and os.path.exists(out_dir):
-        derived = derived_worlds.files([t for p in spec["points"] for t in p.trials])   # written by the spec's load
+        derived = derived_worlds.files([t for p in spec["points"] for t in p.trials])  # written by the spec's load
         folder.move_aside()
         derived_worlds.ensure(derived)
     os.makedirs(out_dir, exist_ok=True)
@@ -524,34 +616,53 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
     rows = {(r["point"], r["trial_id"]): r for r in stored}
     points = spec["points"][:limit] if limit else spec["points"]
     done = {k for k, r in rows.items() if r.get("status") == "ok"}
-    work = [(p, g) for p in points for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done],
-                                                       max(1, batch))]
-    from hybrid_sa.sim import world_check   # PyBullet only where a world is checked
+    work = [
+        (p, g)
+        for p in points
+        for g in runner.batches([t for t in p.trials if (p.id, t.trial_id) not in done], max(1, batch))
+    ]
+    from hybrid_sa.sim import world_check  # PyBullet only where a world is checked
+
     try:
-        world_check.refuse_unfit(t.launch_args() for _, g in work for t in g)   # before any batch starts
+        world_check.refuse_unfit(t.launch_args() for _, g in work for t in g)  # before any batch starts
     except world_check.WorldUnfit as e:
         raise SweepError(str(e)) from None
-    declared = (runner.declared_args(spec["launch"]) if trial_engine == "graph" else {"trials", "provenance", "params"}) \
-        if work else set()
+    declared = (
+        (runner.declared_args(spec["launch"]) if trial_engine == "graph" else {"trials", "provenance", "params"})
+        if work
+        else set()
+    )
     if batch > 1 and work and "trials" not in declared:
         batch = 1
         work = [(p, [t]) for p, g in work for t in g]
     if any(p.node_params for p, _ in work) and "params" not in declared:
-        raise SweepError("%s declares no `params` argument: node parameters cannot reach its nodes"
-                         % " ".join(spec["launch"]))
+        raise SweepError(
+            "%s declares no `params` argument: node parameters cannot reach its nodes" % " ".join(spec["launch"])
+        )
     for p in points:
         os.makedirs(os.path.join(out_dir, "points", p.id), exist_ok=True)
         with open(os.path.join(out_dir, "points", p.id, "params.yaml"), "w") as f:
             yaml.safe_dump({"values": p.values, "params": p.node_params}, f, default_flow_style=False)
     from tqdm import tqdm
-    bar = tqdm(total=sum(len(g) for _, g in work), unit="trial", disable=not progress, dynamic_ncols=True,
-               smoothing=0.1)
+
+    bar = tqdm(
+        total=sum(len(g) for _, g in work), unit="trial", disable=not progress, dynamic_ncols=True, smoothing=0.1
+    )
     futures, timings, failed, changed = {}, [], [], None
 
     def submit(point, group, attempt):
         world_files = derived_worlds.files(group)
-        fut = engine.submit(run_batch, group, spec["launch"], wall_timeout, current, point.node_params, declared,
-                            trial_engine, *([world_files] if world_files else []))
+        fut = engine.submit(
+            run_batch,
+            group,
+            spec["launch"],
+            wall_timeout,
+            current,
+            point.node_params,
+            declared,
+            trial_engine,
+            *([world_files] if world_files else []),
+        )
         futures[fut] = (point, group, attempt)
 
     for point, group in work:
@@ -567,8 +678,13 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
                     node, (outcome, files) = fut.result()
                 except Exception as e:  # a task that died (worker lost, import error) still leaves rows
                     node, files = "?", {}
-                    outcome = [(results.result_row(t, error="runner: %s: %s" % (type(e).__name__, str(e)[:200])),
-                                {"trial_id": t.trial_id}) for t in group]
+                    outcome = [
+                        (
+                            results.result_row(t, error="runner: %s: %s" % (type(e).__name__, str(e)[:200])),
+                            {"trial_id": t.trial_id},
+                        )
+                        for t in group
+                    ]
                 _write_files(os.path.join(out_dir, "points", point.id), files, current)
                 if changed is None:
                     now = sweep_provenance(spec, engine, trial_engine)
@@ -576,12 +692,16 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
                         changed = "; ".join(prov.differences(current, now))
                         for f in futures:
                             f.cancel()
-                        print("sweep: the code or configuration changed during the run (%s): trials finishing from "
-                              "now on are error rows, the others are not started" % changed, file=sys.stderr)
+                        print(
+                            "sweep: the code or configuration changed during the run (%s): trials finishing from "
+                            "now on are error rows, the others are not started" % changed,
+                            file=sys.stderr,
+                        )
                 if changed:
                     for row, _ in outcome:
-                        row.update(status="error", reason="code or configuration changed during the run: "
-                                   + changed[:300])
+                        row.update(
+                            status="error", reason="code or configuration changed during the run: " + changed[:300]
+                        )
                 retry = [t for t, (row, _) in zip(group, outcome) if row["status"] != "ok" and not changed]
                 for row, timing in outcome:
                     row.update(point.values, point=point.id, provenance=current["id"])
@@ -609,15 +729,26 @@ def run_sweep(spec, engine, out_root=results.RESULTS_DIR, batch=10, wall_timeout
 # --- command line -----------------------------------------------------------------------------------
 def add_run_arguments(ap, what="point"):
     """The options every study of points shares (sweep, sensitivity, calibrate): engine, pool, jobs, ..."""
-    ap.add_argument("--engine", default="inproc", type=one_of(runner.ENGINES), metavar="inproc|graph",
-                    help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
-                         "node graph (docs/experiments.md \"Two engines\")")
-    ap.add_argument("--pool", type=one_of(("ray", "local")), default="ray", metavar="ray|local",
-                    help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
-                         "a pool of --jobs workers")
+    ap.add_argument(
+        "--engine",
+        default="inproc",
+        type=one_of(runner.ENGINES),
+        metavar="inproc|graph",
+        help="what runs a batch: inproc (default): the in-process engine; graph: a roslaunch of the "
+        'node graph (docs/experiments.md "Two engines")',
+    )
+    ap.add_argument(
+        "--pool",
+        type=one_of(("ray", "local")),
+        default="ray",
+        metavar="ray|local",
+        help="where batches run: ray (default): an embedded Ray, or the cluster of --address; local: "
+        "a pool of --jobs workers",
+    )
     ap.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster")
-    ap.add_argument("--jobs", "-j", type=positive(int), default=1,
-                    help="parallel batches on this machine (not with --address)")
+    ap.add_argument(
+        "--jobs", "-j", type=positive(int), default=1, help="parallel batches on this machine (not with --address)"
+    )
     ap.add_argument("--limit", type=positive(int), default=None, metavar="N", help="run only the first N %ss" % what)
     ap.add_argument("--out", default=results.RESULTS_DIR, help="results root (default: the package's results/)")
     ap.add_argument("--launch", nargs="+", default=None, metavar="ARG", help="as run_experiments --launch")
@@ -635,7 +766,7 @@ def check_start(args, prog):
         return refused(prog, "roslaunch not on PATH (source the workspace: make experiments)")
     if args.address and not args.list:
         try:
-            check_address(args.address)   # the quickest check first
+            check_address(args.address)  # the quickest check first
         except EngineError as e:
             return refused(prog, e)
     return None
@@ -655,8 +786,15 @@ def start(args, prog, load):
 
 def check_engine(spec, args, prog, points=None):
     """2 (printed) when the trial engine cannot run the points' trials, else None."""
-    problem = None if args.list else runner.engine_problem(
-        args.engine, [t for p in (points if points is not None else spec["points"]) for t in p.trials], spec["launch"])
+    problem = (
+        None
+        if args.list
+        else runner.engine_problem(
+            args.engine,
+            [t for p in (points if points is not None else spec["points"]) for t in p.trials],
+            spec["launch"],
+        )
+    )
     if problem:
         return refused(prog, "--engine %s: %s" % (args.engine, problem))
     return None
@@ -675,26 +813,45 @@ def run_points(spec, args, prog, engine, limit=None, fresh=None):
     (rows, timings, failed, status): status 2 (refused), 130 (interrupted) or None."""
     start = time.monotonic()
     try:
-        rows, timings, failed = run_sweep(spec, engine, args.out, args.batch, args.timeout, not args.no_progress,
-                                          args.fresh if fresh is None else fresh, limit, args.engine)
+        rows, timings, failed = run_sweep(
+            spec,
+            engine,
+            args.out,
+            args.batch,
+            args.timeout,
+            not args.no_progress,
+            args.fresh if fresh is None else fresh,
+            limit,
+            args.engine,
+        )
     except CampaignError as e:
         return None, None, None, refused(prog, e)
     except KeyboardInterrupt:
         return None, None, None, interrupted(prog, "sweep.csv")
     wall = time.monotonic() - start
     ran = len({(t["point"], t["trial_id"]) for t in timings})
-    print("%s: %d trials run in %.1f s wall (%.2f s per trial, %s)" % (
-        prog, ran, wall, wall / ran if ran else 0.0, engine.describe() if engine.name == "local" else
-        "Ray, %d CPU(s)" % engine.jobs))
+    print(
+        "%s: %d trials run in %.1f s wall (%.2f s per trial, %s)"
+        % (
+            prog,
+            ran,
+            wall,
+            wall / ran if ran else 0.0,
+            engine.describe() if engine.name == "local" else "Ray, %d CPU(s)" % engine.jobs,
+        )
+    )
     for r in failed:
         print("%s: not finished: %s %s: %s" % (prog, r["point"], r["trial_id"], r["reason"]), file=sys.stderr)
     return rows, timings, failed, None
 
 
 def main(argv=None):
-    ap = Parser(prog="run_experiments sweep", description="Runs a sensitivity sweep (a YAML "
-                "spec over node parameters, launch arguments, worlds and suites) through "
-                "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.")
+    ap = Parser(
+        prog="run_experiments sweep",
+        description="Runs a sensitivity sweep (a YAML "
+        "spec over node parameters, launch arguments, worlds and suites) through "
+        "sim.launch, resumable; writes results/<sweep>/: sweep.csv, figures/, report.md.",
+    )
     ap.add_argument("spec", help="name under config/experiments/ or a YAML path")
     add_run_arguments(ap)
     args = ap.parse_args(argv)
@@ -705,18 +862,21 @@ def main(argv=None):
     if status:
         return status
     if args.list:
-        for p in spec["points"][:args.limit] if args.limit else spec["points"]:
+        for p in spec["points"][: args.limit] if args.limit else spec["points"]:
             print("%s  %d trials  %s" % (p.id, len(p.trials), results.point_label(p.values)))
         return 0
     from hybrid_sa.campaigns import sweep_report
+
     runner.interruptible()
     failed = []
     if not args.analyse_only:
         engine, status = open_engine(args, "sweep")
         if status:
             return status
-        print("sweep: %s: %d points, %s engine, pool: %s" % (spec["name"], len(spec["points"]), args.engine,
-                                                              engine.describe()))
+        print(
+            "sweep: %s: %d points, %s engine, pool: %s"
+            % (spec["name"], len(spec["points"]), args.engine, engine.describe())
+        )
         try:
             _, _, failed, status = run_points(spec, args, "sweep", engine, args.limit)
         finally:

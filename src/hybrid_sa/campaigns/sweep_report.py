@@ -12,14 +12,15 @@ Heatmaps: per pair of swept parameters, success rate and mean time per architect
 of the complete points, each axis a parameter's values (numbers with more than BINS values: BINS
 quantile bins, labelled by their range).
 """
+
 import itertools
 import os
 import re
 
 import numpy as np
 
-from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import analysis, figures, report, results
+from hybrid_sa.campaigns import findings as thesis_findings
 from hybrid_sa.campaigns import suite as suites
 from hybrid_sa.campaigns.mechanisms import mechanisms
 from hybrid_sa.protocol.params import load_defaults, merge
@@ -72,8 +73,10 @@ def robustness(spec, complete, out_dir, data=None):
                     entry[2] += 1
                 else:
                     entry[4].append((point.id, results.point_label(point.values)))
-    return [(f, thesis, held, n, held / n if n else float("nan"), breaks, built)
-            for f, thesis, held, n, breaks, built in table or []]
+    return [
+        (f, thesis, held, n, held / n if n else float("nan"), breaks, built)
+        for f, thesis, held, n, breaks, built in table or []
+    ]
 
 
 def robustness_table(entries):
@@ -82,10 +85,19 @@ def robustness_table(entries):
         listed = "; ".join("%s (%s)" % b for b in breaks[:BREAKS_LISTED])
         if len(breaks) > BREAKS_LISTED:
             listed += "; ... and %d more" % (len(breaks) - BREAKS_LISTED)
-        body.append((f, thesis, "%d of %d" % (held, n) if n else "not measured",
-                     "%.0f %%" % (100 * share) if n else "—", listed or "—", built or "—"))
-    return report.md_table(("finding", "thesis (ch. 3)", "reproduced at", "share", "breaks at",
-                             "holds by construction at"), body)
+        body.append(
+            (
+                f,
+                thesis,
+                "%d of %d" % (held, n) if n else "not measured",
+                "%.0f %%" % (100 * share) if n else "—",
+                listed or "—",
+                built or "—",
+            )
+        )
+    return report.md_table(
+        ("finding", "thesis (ch. 3)", "reproduced at", "share", "breaks at", "holds by construction at"), body
+    )
 
 
 def _axis(values):
@@ -116,8 +128,9 @@ def heatmap(rows, a, b, path):
     ylabels, yi = _axis([_value(r, b) for r in ex_rows]) if b else (["all"], [0] * len(ex_rows))
     fig, axes = figures.new_figure(2, len(archs), width=3.0 + 0.3 * len(xlabels), height=2.2 + 0.3 * len(ylabels))
     for col, arch in enumerate(archs):
-        for row, (metric, label, cmap) in enumerate((("success", "success rate", "viridis"),
-                                                     ("time_s", "mean time [s]", "magma_r"))):
+        for row, (metric, label, cmap) in enumerate(
+            (("success", "success rate", "viridis"), ("time_s", "mean time [s]", "magma_r"))
+        ):
             grid = np.full((len(ylabels), len(xlabels)), np.nan)
             for y in range(len(ylabels)):
                 for x in range(len(xlabels)):
@@ -125,12 +138,24 @@ def heatmap(rows, a, b, path):
                     if cell:
                         grid[y, x] = np.mean(cell)
             ax = axes[row, col]
-            image = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap,
-                              **({"vmin": 0.0, "vmax": 1.0} if metric == "success" else {}))
+            image = ax.imshow(
+                grid,
+                origin="lower",
+                aspect="auto",
+                cmap=cmap,
+                **({"vmin": 0.0, "vmax": 1.0} if metric == "success" else {}),
+            )
             for (y, x), v in np.ndenumerate(grid):
                 if np.isfinite(v):
-                    ax.text(x, y, "%.2f" % v if metric == "success" else "%.1f" % v, ha="center", va="center",
-                            fontsize=7, color="white" if metric == "success" and v < 0.5 else "black")
+                    ax.text(
+                        x,
+                        y,
+                        "%.2f" % v if metric == "success" else "%.1f" % v,
+                        ha="center",
+                        va="center",
+                        fontsize=7,
+                        color="white" if metric == "success" and v < 0.5 else "black",
+                    )
             ax.set_xticks(range(len(xlabels)), xlabels, rotation=45, fontsize=7, ha="right")
             ax.set_yticks(range(len(ylabels)), ylabels, fontsize=7)
             ax.set_xlabel(a, fontsize=8)
@@ -159,23 +184,37 @@ def analyse(spec, out_root=results.RESULTS_DIR):
     drawn = [heatmap(done, a, b, os.path.join(out_dir, "figures", _file_name(a, b))) for a, b in pairs]
     entries = robustness(spec, complete, out_dir)
     total = len(spec["points"])
-    parts = ["# Sweep `%s`\n" % spec["name"],
-             "%d of %d points complete (%d trials)%s; sampling: %s%s. Each point runs suite trials through "
-             "the real node graph (hybrid_sa.campaigns.sweep); generated from `sweep.csv`.\n" % (
-                 len(complete), total, len(done),
-                 ", incomplete: %s" % ", ".join(incomplete) if incomplete else "",
-                 spec.get("sampling", "grid"),
-                 ", seed %s" % spec.get("seed", 0) if spec.get("sampling") == "random" else ""),
-             "## Robustness of chapter 3's findings\n",
-             "Share of the complete points where each finding is reproduced (hybrid_sa.campaigns.findings' rules) among "
-             "those where it was measured, the points where it breaks, and how many points hold it by "
-             "construction of their protocol (left out of the share).\n", robustness_table(entries), "",
-             "## Points\n",
-             report.md_table(("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
-                          [(p.id,) + tuple(p.values[n] for n in spec["parameters"])
-                           + (len(g), sum(int(r["success"]) for r in g),
-                              "%.2f" % np.mean([float(r["time_s"]) for r in g])) for p, g in complete]), "",
-             "## Heatmaps\n"]
+    parts = [
+        "# Sweep `%s`\n" % spec["name"],
+        "%d of %d points complete (%d trials)%s; sampling: %s%s. Each point runs suite trials through "
+        "the real node graph (hybrid_sa.campaigns.sweep); generated from `sweep.csv`.\n"
+        % (
+            len(complete),
+            total,
+            len(done),
+            ", incomplete: %s" % ", ".join(incomplete) if incomplete else "",
+            spec.get("sampling", "grid"),
+            ", seed %s" % spec.get("seed", 0) if spec.get("sampling") == "random" else "",
+        ),
+        "## Robustness of chapter 3's findings\n",
+        "Share of the complete points where each finding is reproduced (hybrid_sa.campaigns.findings' rules) among "
+        "those where it was measured, the points where it breaks, and how many points hold it by "
+        "construction of their protocol (left out of the share).\n",
+        robustness_table(entries),
+        "",
+        "## Points\n",
+        report.md_table(
+            ("point",) + tuple(spec["parameters"]) + ("trials", "successes", "mean time [s]"),
+            [
+                (p.id,)
+                + tuple(p.values[n] for n in spec["parameters"])
+                + (len(g), sum(int(r["success"]) for r in g), "%.2f" % np.mean([float(r["time_s"]) for r in g]))
+                for p, g in complete
+            ],
+        ),
+        "",
+        "## Heatmaps\n",
+    ]
     parts += ["![%s](%s)\n" % (os.path.basename(f), os.path.relpath(f, out_dir)) for f in drawn]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:

@@ -7,6 +7,7 @@ trajectory's closest approach, from the series), mean time to 3 cm over the tria
 and contact episodes split by who touched what (collisions_by of each trial's JSON: link group
 "gripper" or "arm", body a goal cube or an obstacle).
 """
+
 import csv
 import json
 import os
@@ -49,15 +50,30 @@ def table(out_dir):
     groups = {}
     for r in rows:
         groups.setdefault((r["world"], r["arch"], r["sim"]), []).append(r)
-    lines = ["| world | arch | CA | trials | success (2 cm) | within 3 cm | mean time to 3 cm [s] | "
-             "gripper-obstacle | arm-obstacle | goal contacts |", "|" + "---|" * 10]
+    lines = [
+        "| world | arch | CA | trials | success (2 cm) | within 3 cm | mean time to 3 cm [s] | "
+        "gripper-obstacle | arm-obstacle | goal contacts |",
+        "|" + "---|" * 10,
+    ]
     for (world, arch, sim), g in sorted(groups.items()):
         metrics = [trial_metrics(r, os.path.join(out_dir, "series"), pick_offset) for r in g]
         times = [m[1] for m in metrics if m[1] is not None]
         sums = {k: sum(m[2][k] for m in metrics) for k in metrics[0][2]}
-        lines.append("| %s | %s | %s | %d | %d | %d | %s | %d | %d | %d |" % (
-            world, arch, sim.replace("z_", ""), len(g), sum(int(r["success"]) for r in g), sum(m[0] for m in metrics),
-            "%.2f" % np.mean(times) if times else "–", sums["gripper-obstacle"], sums["arm-obstacle"], sums["goal"]))
+        lines.append(
+            "| %s | %s | %s | %d | %d | %d | %s | %d | %d | %d |"
+            % (
+                world,
+                arch,
+                sim.replace("z_", ""),
+                len(g),
+                sum(int(r["success"]) for r in g),
+                sum(m[0] for m in metrics),
+                "%.2f" % np.mean(times) if times else "–",
+                sums["gripper-obstacle"],
+                sums["arm-obstacle"],
+                sums["goal"],
+            )
+        )
     return "\n".join(lines)
 
 

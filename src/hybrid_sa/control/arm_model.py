@@ -23,6 +23,7 @@ state of the tick), and its predicted position along a candidate v is c_s + t_j�
 eq. 2.27V). Over the default 1 s look-ahead at 0.2 m/s the joints move about 0.3 rad at most in the
 worlds here; the error of the first-order prediction is measured in test_arm_model against PyBullet.
 """
+
 import math
 import os
 import struct
@@ -41,9 +42,13 @@ def rpy_matrix(rpy):
     """URDF rpy (fixed axes x, y, z) -> rotation matrix R = Rz(y)·Ry(p)·Rx(r)."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def skew_terms(axis):
@@ -93,11 +98,12 @@ def read_stl(path):
     if len(data) >= 84:
         count = struct.unpack_from("<I", data, 80)[0]
         if 84 + 50 * count == len(data):
-            triangles = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
-                                      count=count, offset=84)
+            triangles = np.frombuffer(
+                data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]), count=count, offset=84
+            )
             return triangles["v"].reshape(-1, 3).astype(float)
     text = data.decode("ascii", errors="replace").split()
-    vertices = [text[i + 1:i + 4] for i, word in enumerate(text) if word == "vertex"]
+    vertices = [text[i + 1 : i + 4] for i, word in enumerate(text) if word == "vertex"]
     if not vertices:
         raise ArmModelError("%s: neither a binary nor an ASCII STL with vertices" % path)
     return np.array(vertices, dtype=float)
@@ -115,7 +121,7 @@ def geometry_points(geometry, resolve, what):
         radius = _floats(shape.get("radius"), 1, what + " cylinder radius")[0]
         length = _floats(shape.get("length"), 1, what + " cylinder length")[0]
         angles = np.arange(CYLINDER_SIDES) * 2 * np.pi / CYLINDER_SIDES
-        rim = radius / math.cos(math.pi / CYLINDER_SIDES)   # the circumscribed polygon contains the circle
+        rim = radius / math.cos(math.pi / CYLINDER_SIDES)  # the circumscribed polygon contains the circle
         ring = np.stack([rim * np.cos(angles), rim * np.sin(angles)], axis=1)
         return np.vstack([np.column_stack([ring, np.full(len(ring), z)]) for z in (-length / 2, length / 2)])
     if shape.tag == "sphere":
@@ -136,7 +142,7 @@ def geometry_points(geometry, resolve, what):
 def resolve_file_uri(filename):
     """file:// and plain paths as they are; package:// cannot be resolved without ROS: None."""
     if filename.startswith("file://"):
-        return filename[len("file://"):]
+        return filename[len("file://") :]
     return None if "://" in filename else filename
 
 
@@ -219,11 +225,13 @@ class ArmModel:
             what = "joint %s" % j.get("name")
             kind = j.get("type")
             if kind not in ("fixed", "revolute", "continuous", "prismatic"):
-                raise ArmModelError("%s: type %r cannot be approximated (fixed, revolute, continuous, prismatic)"
-                                    % (what, kind))
+                raise ArmModelError(
+                    "%s: type %r cannot be approximated (fixed, revolute, continuous, prismatic)" % (what, kind)
+                )
             R, t = _origin(j, what)
-            axis = np.array(_floats(j.find("axis").get("xyz") if j.find("axis") is not None else "1 0 0", 3,
-                                    what + " axis"))
+            axis = np.array(
+                _floats(j.find("axis").get("xyz") if j.find("axis") is not None else "1 0 0", 3, what + " axis")
+            )
             if kind != "fixed":
                 if np.linalg.norm(axis) < 1e-9:
                     raise ArmModelError("%s: zero axis" % what)
@@ -248,8 +256,15 @@ class ArmModel:
             offsets.append(centres)
             radii.append(r)
             names += [name] * len(r)
-        return cls(joints, sphere_joint, np.vstack(offsets) if offsets else np.zeros((0, 3)),
-                   np.concatenate(radii) if radii else np.zeros(0), names, child_index.get(tip, -1), np.zeros(3))
+        return cls(
+            joints,
+            sphere_joint,
+            np.vstack(offsets) if offsets else np.zeros((0, 3)),
+            np.concatenate(radii) if radii else np.zeros(0),
+            names,
+            child_index.get(tip, -1),
+            np.zeros(3),
+        )
 
     def frames(self, q):
         """World (R, t) of each joint's child frame, and (axis in world, joint origin in world) per joint.
@@ -269,7 +284,11 @@ class ArmModel:
                 t = t + R @ axis * values[i]
             rotations.append(R)
             translations.append(t)
-        return np.array(rotations).reshape(-1, 3, 3), np.array(translations).reshape(-1, 3), np.array(axes).reshape(-1, 3)
+        return (
+            np.array(rotations).reshape(-1, 3, 3),
+            np.array(translations).reshape(-1, 3),
+            np.array(axes).reshape(-1, 3),
+        )
 
     def _points(self, rotations, translations, joint, offset):
         if len(self.joints) == 0:
@@ -281,7 +300,7 @@ class ArmModel:
     def _jacobians(self, rotations, translations, axes, joint, points):
         """Linear Jacobians (n, 3, n_actuated) of points attached after joint (index) of the chain."""
         actuated = self._actuated
-        moves = joint[:, None] >= actuated[None, :]   # (n, A): points on links after joint i move with it
+        moves = joint[:, None] >= actuated[None, :]  # (n, A): points on links after joint i move with it
         a = axes[actuated]
         columns = np.where(self._prismatic[:, None], a, cross_rows(a, points[:, None, :] - translations[actuated]))
         return np.ascontiguousarray(np.where(moves[..., None], columns, 0.0).transpose(0, 2, 1))

@@ -8,10 +8,11 @@ The best target is k* = argmin_k V_k(x') of eq. 2.19, where [18]'s public code t
 current position x: a deliberate difference, argued in hybrid_sa.control.prediction (the same target as the
 belief's Q_g; with one target per goal the two coincide).
 """
+
 import numpy as np
 
-from hybrid_sa.protocol.param_schema import Params
 from hybrid_sa.control.prediction import GoalPredictor, HuberCost, pad_targets, target_geometry
+from hybrid_sa.protocol.param_schema import Params
 from hybrid_sa.protocol.validation import clamp_speed
 
 PROFILE_KEYS = ("linear", "delta", "constant", "m_far", "m_close", "attracted")
@@ -53,8 +54,12 @@ class AssistancePolicy:
         if geometry is None:
             geometry = target_geometry(self.targets, x, u, self.cost.apply_time)
         d = geometry.d_next_best
-        magnitude = (self.cost.cost(d) * np.where(d > self.cost.delta, self.m_far, self.m_close)
-                     * np.minimum(d / self.near_distance, 1.0) / self.robot_cost_multiplier)
+        magnitude = (
+            self.cost.cost(d)
+            * np.where(d > self.cost.delta, self.m_far, self.m_close)
+            * np.minimum(d / self.near_distance, 1.0)
+            / self.robot_cost_multiplier
+        )
         p = np.asarray(probabilities, dtype=float)
         return (p * magnitude / np.where(d > 0.0, d, 1.0)) @ geometry.to_best / p.sum()
 
@@ -79,8 +84,7 @@ class SharedControl:
         p = params
         self.cost = HuberCost(p.linear, p.delta, p.constant, p.apply_time)
         self.predictor = GoalPredictor(goals, self.cost, p.max_prob)
-        self.policy = AssistancePolicy(goals, self.cost, p.m_far, p.m_close, p.robot_cost_multiplier,
-                                       p.near_distance)
+        self.policy = AssistancePolicy(goals, self.cost, p.m_far, p.m_close, p.robot_cost_multiplier, p.near_distance)
         self.attracted = bool(p.attracted)
         self.max_speed = float(p.max_speed)
         self.threshold_enabled = bool(p.threshold_enabled)

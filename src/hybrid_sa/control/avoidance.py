@@ -20,6 +20,7 @@ trajectory may run over 253 cells while it is still leaving that initial region,
 lethal, unknown or off-map cell, never re-entering 253 cells once out, out by its last point, and
 among those only the ones that get out soonest compete by eq. 2.28 (leave first, then follow the user).
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,13 +33,16 @@ STOP_EPS = 1e-9
 @dataclass
 class Evaluation:
     """Every candidate of one CA decision (for the choice and for debug markers)."""
-    velocities: np.ndarray   # (N, 2) sampled (v_x, v_y), the last one v_in
-    commands: np.ndarray     # (N, 2) the same rescaled to |v_in| (what would be sent)
-    xy: np.ndarray           # (2, N, 2, T): axis, candidate, [sampled S (eq. 2.27), rescaled], time point
-    safe: np.ndarray         # (N,) bool: both trajectories free of cells >= 253 and on the map
-    cost: np.ndarray         # (N,) eq. 2.28 objective, inf where not safe
-    best: int                # index of S*, -1 when none is safe
-    costs: np.ndarray = None  # (N, 2, T) cell costs along both trajectories (for a re-choice: hybrid_sa.control.goal_aware)
+
+    velocities: np.ndarray  # (N, 2) sampled (v_x, v_y), the last one v_in
+    commands: np.ndarray  # (N, 2) the same rescaled to |v_in| (what would be sent)
+    xy: np.ndarray  # (2, N, 2, T): axis, candidate, [sampled S (eq. 2.27), rescaled], time point
+    safe: np.ndarray  # (N,) bool: both trajectories free of cells >= 253 and on the map
+    cost: np.ndarray  # (N,) eq. 2.28 objective, inf where not safe
+    best: int  # index of S*, -1 when none is safe
+    costs: np.ndarray = (
+        None  # (N, 2, T) cell costs along both trajectories (for a re-choice: hybrid_sa.control.goal_aware)
+    )
 
     @property
     def points(self):
@@ -70,12 +74,12 @@ def candidates(sampler, x_o, v_in, v_norm):
 
 def surviving(costs, escape_inscribed):
     """Which candidates survive (module docstring): costs (N, 2, T) of the sampled and the rescaled trajectory."""
-    if escape_inscribed and costs[0, 0, 0] == INSCRIBED:   # j = 0 is x_o for every candidate
-        inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)   # the run of 253 cells from j = 0
+    if escape_inscribed and costs[0, 0, 0] == INSCRIBED:  # j = 0 is x_o for every candidate
+        inside = np.logical_and.accumulate(costs == INSCRIBED, axis=2)  # the run of 253 cells from j = 0
         blocked = (costs >= INSCRIBED) & ~inside
-        blocked[..., -1] = costs[..., -1] >= INSCRIBED   # out by the last point
+        blocked[..., -1] = costs[..., -1] >= INSCRIBED  # out by the last point
         safe = ~np.any(blocked, axis=(1, 2))
-        if safe.any():   # leave as fast as possible: the shortest run only
+        if safe.any():  # leave as fast as possible: the shortest run only
             run = inside.sum(axis=2).max(axis=1)
             safe &= run == run[safe].min()
         return safe
@@ -91,16 +95,25 @@ def trajectory_cost(costs, safe, u_dist, c_scale, u_scale):
 class SafeVelocitySampler:
     """Chooses the safe planar velocity closest to the user's among sampled trajectories (eq. 2.25-2.28)."""
 
-    def __init__(self, v_min=(-0.2, -0.2), v_max=(0.2, 0.2), samples=(21, 21), t_max=1.0, t_samples=20,
-                 c_scale=1.0, u_scale=1.0, escape_inscribed=False):
+    def __init__(
+        self,
+        v_min=(-0.2, -0.2),
+        v_max=(0.2, 0.2),
+        samples=(21, 21),
+        t_max=1.0,
+        t_samples=20,
+        c_scale=1.0,
+        u_scale=1.0,
+        escape_inscribed=False,
+    ):
         v_min, v_max = np.asarray(v_min, float).reshape(2), np.asarray(v_max, float).reshape(2)
         nx, ny = (int(n) for n in samples)
         if nx < 1 or ny < 1 or int(t_samples) < 1 or not t_max > 0:
             raise ValueError("need samples >= 1, t_samples >= 1 and t_max > 0")
-        vx = np.linspace(v_min[0], v_max[0], nx)   # eq. 2.25
-        vy = np.linspace(v_min[1], v_max[1], ny)   # eq. 2.26
+        vx = np.linspace(v_min[0], v_max[0], nx)  # eq. 2.25
+        vy = np.linspace(v_min[1], v_max[1], ny)  # eq. 2.26
         self.grid = np.stack(np.meshgrid(vx, vy, indexing="ij"), axis=-1).reshape(-1, 2)
-        self.times = np.arange(int(t_samples)) * (t_max / int(t_samples))   # j·t_step of eq. 2.27
+        self.times = np.arange(int(t_samples)) * (t_max / int(t_samples))  # j·t_step of eq. 2.27
         speed = np.hypot(self.grid[:, 0], self.grid[:, 1])[:, None]
         self.directions = np.divide(self.grid, speed, out=np.zeros_like(self.grid), where=speed >= STOP_EPS)
         # (axis, sample, T): v·t_j and v̂·t_j of the grid, so a decision only shifts and scales them
@@ -116,7 +129,7 @@ class SafeVelocitySampler:
         v_in = np.asarray(v_in_xy, float).reshape(2)
         v_norm = np.hypot(*v_in)
         velocities, commands, xy = candidates(self, x_o, v_in, v_norm)
-        costs = costmap.cost_at_xy(xy[0], xy[1])   # one lookup for every candidate and time point
+        costs = costmap.cost_at_xy(xy[0], xy[1])  # one lookup for every candidate and time point
         safe = surviving(costs, self.escape_inscribed)
         # u_dist of point j to the user's point j (x_o + t_j·v_in) is t_j·|v − v_in|
         u_dist = np.hypot(velocities[:, 0] - v_in[0], velocities[:, 1] - v_in[1]) * self.times.sum()

@@ -1,4 +1,5 @@
 """Hybrid arbitration of shared control and collision avoidance (thesis 2.4, eq. 2.29-2.32)."""
+
 import math
 
 import numpy as np
@@ -16,7 +17,7 @@ def intervention_angle(v_in, v_ca, stop_angle=0.0):
     """
     v_in = np.asarray(v_in, dtype=float)
     v_ca = np.asarray(v_ca, dtype=float)
-    n_in, n_ca = math.sqrt(v_in @ v_in), math.sqrt(v_ca @ v_ca)   # math on the scalars: once per tick
+    n_in, n_ca = math.sqrt(v_in @ v_in), math.sqrt(v_ca @ v_ca)  # math on the scalars: once per tick
     if n_in < ZERO_EPS:
         return 0.0
     if n_ca < ZERO_EPS:
@@ -27,7 +28,7 @@ def intervention_angle(v_in, v_ca, stop_angle=0.0):
 def ca_weight(alpha, k, alpha_thresh, h):
     """Eq. 2.30: w_ca = 1 / (1 + exp(−k·(α/α_thresh − h))); w_sc = 1 − w_ca (eq. 2.32)."""
     z = -k * (alpha / alpha_thresh - h)
-    return 0.5 * (1.0 - math.tanh(z / 2.0))   # the same sigmoid, without overflow for large |z|
+    return 0.5 * (1.0 - math.tanh(z / 2.0))  # the same sigmoid, without overflow for large |z|
 
 
 def blend(v_sc, v_ca, w_ca):

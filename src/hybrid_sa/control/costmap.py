@@ -27,6 +27,7 @@ on purpose, each checked there:
   costmap_2d's default -1, and a lethal_threshold outside costmap_2d's clamp range 0..100 is refused
   rather than clamped. inflate_unknown is costmap_2d's default false.
 """
+
 import math
 
 import numpy as np
@@ -143,9 +144,9 @@ class Costmap2D:
         fx = (np.asarray(xs, dtype=float) - self.origin[0]) / self.resolution
         fy = (np.asarray(ys, dtype=float) - self.origin[1]) / self.resolution
         rows, cols = self.shape
-        inside = (fx >= 0) & (fx < cols) & (fy >= 0) & (fy < rows)   # NaN compares False: outside
-        with np.errstate(invalid="ignore"):   # off-map and NaN cells are replaced below
-            flat = fy.astype(np.intp) * cols + fx.astype(np.intp)   # truncation == floor when inside
+        inside = (fx >= 0) & (fx < cols) & (fy >= 0) & (fy < rows)  # NaN compares False: outside
+        with np.errstate(invalid="ignore"):  # off-map and NaN cells are replaced below
+            flat = fy.astype(np.intp) * cols + fx.astype(np.intp)  # truncation == floor when inside
         out = self.costs.ravel().take(flat, mode="clip")
         out[~inside] = NO_INFORMATION
         return out

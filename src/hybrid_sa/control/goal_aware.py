@@ -110,6 +110,7 @@ Known limit: the CA sees the belief of the previous tick (the SC publishes it af
 batch of trials the first tick after a reset may see the last belief of the trial before, which
 cannot matter at a start in free space, where (G.5) gives v_in.
 """
+
 import dataclasses
 import functools
 
@@ -142,8 +143,9 @@ def geodesic_distance(traversable, resolution, source_rc):
         heads.append(index[a][ok])
         tails.append(index[b][ok])
         lengths.append(np.full(int(ok.sum()), resolution * np.hypot(dr, dc)))
-    graph = coo_matrix((np.concatenate(lengths), (np.concatenate(heads), np.concatenate(tails))),
-                       shape=(rows * cols, rows * cols)).tocsr()
+    graph = coo_matrix(
+        (np.concatenate(lengths), (np.concatenate(heads), np.concatenate(tails))), shape=(rows * cols, rows * cols)
+    ).tocsr()
     return dijkstra(graph, directed=False, indices=r * cols + c).reshape(rows, cols)
 
 
@@ -170,7 +172,7 @@ def descent_steps(fields):
     _, rows, cols = fields.shape
     steps = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc])
     padded = np.pad(fields, ((0, 0), (1, 1), (1, 1)), constant_values=np.inf)
-    around = np.stack([padded[:, 1 + dr:1 + dr + rows, 1 + dc:1 + dc + cols] for dr, dc in steps], axis=-1)
+    around = np.stack([padded[:, 1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols] for dr, dc in steps], axis=-1)
     best = np.argmin(around, axis=-1)
     descends = np.take_along_axis(around, best[..., None], axis=-1)[..., 0] < fields
     return np.where(descends[..., None], steps[best][..., ::-1], 0)
@@ -196,6 +198,7 @@ class CandidateSpace:
     """Where GoalAwareAvoidance re-chooses: the sampler of the Evaluation (times, c_scale, u_scale) and
     pick(commands, cost) -> (index or -1, acceptable (N,)): the first candidate in order of cost that a further
     check accepts (the volumetric arm check), or None (the lowest cost wins)."""
+
     sampler: object
     pick: object = None
 
@@ -208,7 +211,7 @@ class GoalAwareAvoidance:
         self.goal_ids = list(goal_ids)
         self.goals_xy = np.reshape(np.asarray(goals_xy, float), (-1, 2))
         self.fields = goal_distance_fields(costmap, self.goals_xy)
-        self.steps = descent_steps(self.fields)     # eq. G.2 at every cell, for G.3' and the descent of G.4
+        self.steps = descent_steps(self.fields)  # eq. G.2 at every cell, for G.3' and the descent of G.4
         self.sampler = sampler
 
     def weight(self, belief, x_o, goal):
@@ -237,12 +240,12 @@ class GoalAwareAvoidance:
             cells = self.descent(goal, cell, count)
             path = np.vstack([np.asarray(x_o, float), self.costmap.origin + (cells + 0.5) * res])
             arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
-            if count == 0 or len(cells) < count or arc[-1] >= wanted:   # no walk, its end, or far enough
+            if count == 0 or len(cells) < count or arc[-1] >= wanted:  # no walk, its end, or far enough
                 break
             count *= 2
-        far = np.flatnonzero(arc >= wanted)        # the walk stops at the first point as far as wanted along it
+        far = np.flatnonzero(arc >= wanted)  # the walk stops at the first point as far as wanted along it
         if len(far):
-            path, arc = path[:far[0] + 1], arc[:far[0] + 1]
+            path, arc = path[: far[0] + 1], arc[: far[0] + 1]
         s = np.minimum(speed * np.asarray(times), arc[-1])
         return np.stack([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])], axis=-1)
 
@@ -254,7 +257,7 @@ class GoalAwareAvoidance:
             dc, dr = steps.item(r, c, 0), steps.item(r, c, 1)
             if not (dc or dr):
                 break
-            r, c = r + dr, c + dc                  # a neighbour of lower, finite D: on the map
+            r, c = r + dr, c + dc  # a neighbour of lower, finite D: on the map
             cells.append((c, r))
         return np.array(cells, dtype=int).reshape(-1, 2)
 
@@ -274,12 +277,12 @@ class GoalAwareAvoidance:
         with every candidate sent at its sampled speed capped at |v_in|; the thesis's own (rescaled) candidates
         while escaping an inscribed cell. The cell costs are the Evaluation's own: both trajectories were looked
         up there."""
-        costs = evaluation.costs[:, 0]                        # (N, T) along the sampled S (eq. 2.27)
+        costs = evaluation.costs[:, 0]  # (N, T) along the sampled S (eq. 2.27)
         v = evaluation.velocities
         v_in = v[-1]
         u_dist = norm(v - v_in) * space.sampler.times.sum()
         cells = costs.sum(axis=1, dtype=np.int64) * space.sampler.c_scale
-        if costs[0, 0] >= INSCRIBED:                          # on an inscribed cell: escape_inscribed's rule
+        if costs[0, 0] >= INSCRIBED:  # on an inscribed cell: escape_inscribed's rule
             return evaluation.commands, evaluation.safe, np.zeros(len(v), dtype=bool), cells, u_dist
         slower = norm(v) <= norm(v_in)
         commands = np.where(slower[:, None], v, evaluation.commands)
@@ -293,25 +296,26 @@ class GoalAwareAvoidance:
         arm check best-first over the re-chosen order). The way stays planar (G.1-G.4 on the CA's 2D costmap;
         z of x^g is the user's): the 2D projection blocks what any height blocks, so a wall the 3D CA may pass
         over leaves D infinite behind it and the thesis's choice stands."""
-        user = len(evaluation.velocities) - 1      # the last candidate is v_in itself
+        user = len(evaluation.velocities) - 1  # the last candidate is v_in itself
         if not np.any(evaluation.velocities[user]) or (
-                evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]):
-            return evaluation                      # v_in is (one of) eq. 2.28's best: the thesis's answer
+            evaluation.safe[user] and evaluation.cost[user] <= evaluation.cost[evaluation.best]
+        ):
+            return evaluation  # v_in is (one of) eq. 2.28's best: the thesis's answer
         x_o = evaluation.points[user, 0, :2]
         g = user_goal(x_o, evaluation.velocities[user][:2], self.goals_xy)
         weight = self.weight(belief, x_o, g) if g >= 0 else 0.0
         if weight == 0.0:
-            return evaluation                      # no goal term: the thesis's answer
+            return evaluation  # no goal term: the thesis's answer
         space = space or self.planar()
         commands, safe, sampled, cells, u_user = self.sent(evaluation, space)
         if not safe.any():
             return evaluation
         way = self.way(g, x_o, space.sampler.times, norm(evaluation.velocities[user]))
         if way is None:
-            return evaluation                      # the goal unreachable on the map: no information
-        reference = evaluation.xy[:, user, 0].copy()   # the user's trajectory x^u_j (eq. 2.27); in 3D its z is kept
+            return evaluation  # the goal unreachable on the map: no information
+        reference = evaluation.xy[:, user, 0].copy()  # the user's trajectory x^u_j (eq. 2.27); in 3D its z is kept
         reference[:2] = way.T
-        rows = np.flatnonzero(safe)                # only safe candidates compete: the distance of those alone
+        rows = np.flatnonzero(safe)  # only safe candidates compete: the distance of those alone
         u_goal = goal_distance(evaluation.xy, sampled, rows, reference)
         cost = np.full(len(safe), np.inf)
         cost[rows] = cells[rows] + space.sampler.u_scale * ((1 - weight) * u_user[rows] + weight * u_goal)
@@ -319,17 +323,18 @@ class GoalAwareAvoidance:
             return dataclasses.replace(evaluation, commands=commands, safe=safe, cost=cost, best=int(np.argmin(cost)))
         best, acceptable = space.pick(commands, cost)
         if best < 0:
-            return evaluation                      # nothing re-chosen passes (the arm): the thesis's answer
-        return dataclasses.replace(evaluation, commands=commands, safe=safe & acceptable,
-                                   cost=np.where(acceptable, cost, np.inf), best=best)
+            return evaluation  # nothing re-chosen passes (the arm): the thesis's answer
+        return dataclasses.replace(
+            evaluation, commands=commands, safe=safe & acceptable, cost=np.where(acceptable, cost, np.inf), best=best
+        )
 
 
 def goal_distance(xy, sampled, rows, reference):
     """Eq. G.5's sum_j |x_j - x^g_j| (K,) for the candidates `rows` of an Evaluation's xy (D, N, 2, T): x_j on the
     sampled trajectory where `sampled`, else on the rescaled one (eq. G.6); reference (D, T) the x^g_j."""
     dims, n, _, times = xy.shape
-    which = 2 * rows + np.where(sampled[rows], 0, 1)     # rows of xy as (D, N * 2, T): [sampled, rescaled] per candidate
-    offsets = xy.reshape(dims, 2 * n, times).take(which, axis=1)   # (D, K, T), one gather
+    which = 2 * rows + np.where(sampled[rows], 0, 1)  # rows of xy as (D, N * 2, T): [sampled, rescaled] per candidate
+    offsets = xy.reshape(dims, 2 * n, times).take(which, axis=1)  # (D, K, T), one gather
     offsets -= reference[:, None, :]
     return norm(offsets, axis=0).sum(axis=1)
 

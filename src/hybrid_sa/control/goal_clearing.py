@@ -20,10 +20,11 @@ shipped sim1_central map (0.01 m): each 0.07 m cube is 64 cells within 0.050 m o
 cells, 0.059 m), the prism 149 cells out to 0.065 m from its centre. An obstacle no larger than a goal,
 wholly under it, is indistinguishable from the goal and is freed.
 """
+
 import numpy as np
 from scipy.ndimage import label
 
-TOLERANCE = 1e-6   # [m] float rounding of a square computed as size + 2 margin
+TOLERANCE = 1e-6  # [m] float rounding of a square computed as size + 2 margin
 
 
 class GoalClearing:
@@ -38,9 +39,9 @@ class GoalClearing:
 
     def reset(self):
         """Forget the goals and every square."""
-        self.goals = None      # {id: ((x, y), size)}, None before any goals
-        self._applied = {}     # key -> (center, side)
-        self._pending = {}     # key -> (center, side), insertion order = age
+        self.goals = None  # {id: ((x, y), size)}, None before any goals
+        self._applied = {}  # key -> (center, side)
+        self._pending = {}  # key -> (center, side), insertion order = age
 
     @property
     def applied(self):

@@ -16,6 +16,7 @@ choices coincide.
 Goals may have different numbers of targets: they are padded to one (G, K, 3) array whose unused
 entries lie at infinity, so their distance and value are +inf and they are never the best target.
 """
+
 import math
 from typing import NamedTuple
 
@@ -27,8 +28,10 @@ class HuberCost:
 
     def __init__(self, linear=2.25, delta=0.07, constant=0.2, apply_time=0.1):
         if not (linear >= 0.0 and delta > 0.0 and constant >= 0.0 and apply_time > 0.0):
-            raise ValueError("HuberCost needs linear >= 0, delta > 0, constant >= 0, apply_time > 0; got "
-                             "%r, %r, %r, %r" % (linear, delta, constant, apply_time))
+            raise ValueError(
+                "HuberCost needs linear >= 0, delta > 0, constant >= 0, apply_time > 0; got "
+                "%r, %r, %r, %r" % (linear, delta, constant, apply_time)
+            )
         self.linear = float(linear)
         self.delta = float(delta)
         self.constant = float(constant)
@@ -59,7 +62,7 @@ def pad_targets(goals):
         raise ValueError("every goal needs at least one target")
     targets = np.full((len(goals), max((len(t) for t in goals), default=1), 3), np.inf)
     for g, t in enumerate(goals):
-        targets[g, :len(t)] = t
+        targets[g, : len(t)] = t
     return targets
 
 
@@ -71,11 +74,12 @@ def target_distances(targets, positions):
 
 class TargetGeometry(NamedTuple):
     """Where the targets are from x and x' for one command; shared by prediction and assistance."""
-    d_now: np.ndarray        # (G, K) distances from x to every target (padding: +inf)
-    best: np.ndarray         # (G,) k* = argmin_k V_k(x') (eq. 2.19); V is increasing in d
-    d_now_best: np.ndarray   # (G,) distance from x to target k*
+
+    d_now: np.ndarray  # (G, K) distances from x to every target (padding: +inf)
+    best: np.ndarray  # (G,) k* = argmin_k V_k(x') (eq. 2.19); V is increasing in d
+    d_now_best: np.ndarray  # (G,) distance from x to target k*
     d_next_best: np.ndarray  # (G,) distance from x' to target k*
-    to_best: np.ndarray      # (G, 3) target k* − x'
+    to_best: np.ndarray  # (G, 3) target k* − x'
 
 
 def target_geometry(targets, x, u, apply_time):
@@ -134,8 +138,10 @@ class GoalPredictor:
         """
         if geometry is None:
             geometry = target_geometry(self.targets, x, u, self.cost.apply_time)
-        return (self.cost.value(geometry.d_now.min(axis=1)),
-                self.cost.qvalue(geometry.d_now_best, geometry.d_next_best))
+        return (
+            self.cost.value(geometry.d_now.min(axis=1)),
+            self.cost.qvalue(geometry.d_now_best, geometry.d_next_best),
+        )
 
     def update(self, x, u, w_sc=1.0, geometry=None):
         """One command: log p_g += w_sc·(V_g(x) − Q_g(x, u)) (eq. 2.17, 2.33), normalise, cap; the new p."""

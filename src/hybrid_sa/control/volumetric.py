@@ -41,6 +41,7 @@ arm: a sphere already too close may move on while it gets no closer (VolumetricS
   whose 1 s look-ahead dips onto the cube while the gripper descends onto its target (the user stops
   there) must not refuse the descent; the cube's sides still count outside the column.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,13 +81,14 @@ def voxel_states(centres, sizes, occupied, resolution, lo, hi):
 def lethal_voxels(states):
     """Occupied voxels and the unknown ones beneath an occupied voxel of their column (module docstring)."""
     occupied = states == OCCUPIED
-    above = np.logical_or.accumulate(occupied[::-1], axis=0)[::-1]   # an occupied voxel at or above
+    above = np.logical_or.accumulate(occupied[::-1], axis=0)[::-1]  # an occupied voxel at or above
     return occupied | ((states == UNKNOWN) & above)
 
 
 @dataclass
 class GoalColumn:
     """A goal's grasp approach: the square (centre (x, y), side) from z_bottom up (module docstring)."""
+
     center: np.ndarray
     side: float
     z_bottom: float
@@ -102,8 +104,19 @@ class Costmap3D:
         self.origin = np.asarray(origin, dtype=float).reshape(3)
 
     @classmethod
-    def from_leaves(cls, centres, sizes, occupied, resolution, min_z, max_z, inscribed_radius, inflation_radius,
-                    cost_scaling_factor, columns=()):
+    def from_leaves(
+        cls,
+        centres,
+        sizes,
+        occupied,
+        resolution,
+        min_z,
+        max_z,
+        inscribed_radius,
+        inflation_radius,
+        cost_scaling_factor,
+        columns=(),
+    ):
         """The inflated 3D cost of an OctoMap's leaves between min_z and max_z; MapError when it has no height."""
         centres = np.asarray(centres, dtype=float).reshape(-1, 3)
         sizes = np.asarray(sizes, dtype=float).reshape(-1)
@@ -116,20 +129,22 @@ class Costmap3D:
         lo[2] = max(lo[2], np.floor(min_z / r + 1e-6) * r)
         hi[2] = min(hi[2], np.ceil(max_z / r - 1e-6) * r)
         if hi[2] - lo[2] < 2 * r - 1e-9:
-            raise MapError("the map has no height information: its leaves span %.3f m in z within [%.2f, %.2f]"
-                           % (max(hi[2] - lo[2], 0.0), min_z, max_z))
+            raise MapError(
+                "the map has no height information: its leaves span %.3f m in z within [%.2f, %.2f]"
+                % (max(hi[2] - lo[2], 0.0), min_z, max_z)
+            )
         states = voxel_states(centres, sizes, occupied, r, lo, hi)
-        return cls.inflated(lethal_voxels(states), r, lo, inscribed_radius, inflation_radius, cost_scaling_factor,
-                            columns)
+        return cls.inflated(
+            lethal_voxels(states), r, lo, inscribed_radius, inflation_radius, cost_scaling_factor, columns
+        )
 
     @classmethod
-    def inflated(cls, lethal, resolution, origin, inscribed_radius, inflation_radius, cost_scaling_factor,
-                 columns=()):
+    def inflated(cls, lethal, resolution, origin, inscribed_radius, inflation_radius, cost_scaling_factor, columns=()):
         """costmap_2d's inflation in 3D around the lethal voxels [z, y, x], goal columns costed by the rest."""
         lethal = np.asarray(lethal, dtype=bool)
         distance = distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
         radius = cell_distance(inflation_radius, resolution)
-        to_cost = distance   # the distance the cost law (and the arm check) is applied to
+        to_cost = distance  # the distance the cost law (and the arm check) is applied to
         xs, ys, zs = (origin[a] + (np.arange(lethal.shape[2 - a]) + 0.5) * resolution for a in range(3))
         for column in columns:
             in_x = np.abs(xs - column.center[0]) <= column.side / 2.0
@@ -138,8 +153,10 @@ class Costmap3D:
             if not (in_x.any() and in_y.any() and in_z.any()):
                 continue
             # the other obstacles within the inflation radius of the column: a local transform suffices
-            box = tuple(slice(max(0, np.flatnonzero(m)[0] - radius - 1), np.flatnonzero(m)[-1] + radius + 2)
-                        for m in (in_z, in_y, in_x))
+            box = tuple(
+                slice(max(0, np.flatnonzero(m)[0] - radius - 1), np.flatnonzero(m)[-1] + radius + 2)
+                for m in (in_z, in_y, in_x)
+            )
             inside = (in_z[:, None, None] & in_y[None, :, None] & in_x[None, None, :])[box]
             others = lethal[box] & ~inside
             local = distance_transform_edt(~others) if others.any() else np.full(others.shape, np.inf)
@@ -168,7 +185,7 @@ class Costmap3D:
     def cost_at(self, points):
         """cost_at_xyz of points (3, ...): one array, as the samplers hold them."""
         flat, in_xy, below, above = self._index(points)
-        out = np.asarray(self.costs.ravel().take(flat, mode="clip"))   # an array also for a single point
+        out = np.asarray(self.costs.ravel().take(flat, mode="clip"))  # an array also for a single point
         out[above | below] = FREE_SPACE
         out[~in_xy] = NO_INFORMATION
         return out
@@ -188,14 +205,16 @@ class Costmap3D:
 @dataclass
 class VolumetricEvaluation(Evaluation):
     """Evaluation with the arm check: arm_safe[i] for the candidates checked (True where not checked)."""
+
     arm_safe: np.ndarray = None
     arm_checked: int = 0
-    arm_tested: np.ndarray = None   # (N,) bool: the candidates checked (there arm_safe is the check's verdict)
+    arm_tested: np.ndarray = None  # (N,) bool: the candidates checked (there arm_safe is the check's verdict)
 
 
 @dataclass
 class ArmMotion:
     """The arm's spheres at this tick: centres (S, 3), radii (S,), M (S, 3, 3) with ċ_s = M_s·v (eq. 2.27A)."""
+
     centres: np.ndarray
     radii: np.ndarray
     M: np.ndarray
@@ -204,14 +223,25 @@ class ArmMotion:
 class VolumetricSampler:
     """The safe 3D velocity closest to the user's, gripper point and arm checked (eq. 2.25V-2.28V)."""
 
-    def __init__(self, v_min=(-0.2, -0.2, -0.2), v_max=(0.2, 0.2, 0.2), samples=(11, 11, 11), t_max=1.0,
-                 t_samples=20, c_scale=1.0, u_scale=1.0, escape_inscribed=False, arm_padding=0.02,
-                 arm_time_stride=2, arm_batch=64):
+    def __init__(
+        self,
+        v_min=(-0.2, -0.2, -0.2),
+        v_max=(0.2, 0.2, 0.2),
+        samples=(11, 11, 11),
+        t_max=1.0,
+        t_samples=20,
+        c_scale=1.0,
+        u_scale=1.0,
+        escape_inscribed=False,
+        arm_padding=0.02,
+        arm_time_stride=2,
+        arm_batch=64,
+    ):
         v_min, v_max = np.asarray(v_min, float).reshape(3), np.asarray(v_max, float).reshape(3)
         n = [int(k) for k in samples]
         if min(n) < 1 or int(t_samples) < 1 or not t_max > 0:
             raise ValueError("need samples >= 1, t_samples >= 1 and t_max > 0")
-        axes = [np.linspace(v_min[a], v_max[a], n[a]) for a in range(3)]   # eq. 2.25V, 2.26V, 2.26Vz
+        axes = [np.linspace(v_min[a], v_max[a], n[a]) for a in range(3)]  # eq. 2.25V, 2.26V, 2.26Vz
         self.grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
         self.times = np.arange(int(t_samples)) * (t_max / int(t_samples))
         speed = np.linalg.norm(self.grid, axis=1)[:, None]
@@ -221,7 +251,7 @@ class VolumetricSampler:
         self.c_scale, self.u_scale = float(c_scale), float(u_scale)
         self.escape_inscribed = bool(escape_inscribed)
         self.arm_padding = float(arm_padding)
-        self.arm_times = self.times[::max(1, int(arm_time_stride))]
+        self.arm_times = self.times[:: max(1, int(arm_time_stride))]
         self.arm_batch = max(1, int(arm_batch))
 
     def evaluate(self, costmap, position, v_in, arm=None):
@@ -242,15 +272,16 @@ class VolumetricSampler:
             else:
                 best, arm_safe, tested = self.first_arm_clear(costmap, arm, commands, cost)
             cost = np.where(arm_safe, cost, np.inf)
-        return VolumetricEvaluation(velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe,
-                                    int(tested.sum()), tested)
+        return VolumetricEvaluation(
+            velocities, commands, xyz, safe & arm_safe, cost, best, costs, arm_safe, int(tested.sum()), tested
+        )
 
     def first_arm_clear(self, costmap, arm, commands, cost, known=None):
         """Eq. 2.27A over the finite-cost candidates in order of cost until one passes: (its index or -1,
         arm_safe (N,) with True where not checked, which were checked (N,)). The best first (free space: it
         passes), then batches of arm_batch. known (N,) int8: verdicts already had (1 clear, 0 not, -1 none),
         taken instead of checking again (a verdict depends on the command alone: arm_verdicts)."""
-        order = np.argsort(cost, kind="stable")[:int(np.isfinite(cost).sum())]
+        order = np.argsort(cost, kind="stable")[: int(np.isfinite(cost).sum())]
         arm_safe = np.ones(len(cost), dtype=bool)
         tested = np.zeros(len(cost), dtype=bool)
         known = np.full(len(cost), -1, dtype=np.int8) if known is None else known
@@ -277,6 +308,7 @@ class VolumetricSampler:
         def pick(commands, cost):
             known = None if evaluation is None else arm_verdicts(evaluation, commands)
             return self.first_arm_clear(costmap, arm, commands, cost, known)[:2]
+
         return CandidateSpace(self, pick)
 
     def arm_clear(self, costmap, arm, commands):
@@ -293,10 +325,13 @@ class VolumetricSampler:
 
     def spheres_clear(self, costmap, arm, commands, now):
         """arm_clear with the spheres' distances now (arm_distances) given: each command's verdict alone."""
-        rates = np.einsum("sij,kj->ksi", arm.M, commands)                    # (K, S, 3)
+        rates = np.einsum("sij,kj->ksi", arm.M, commands)  # (K, S, 3)
         # c_s + t·M_s·v as (3, K, S, T), written in place: one contiguous array for the lookup
-        xyz = np.multiply(np.moveaxis(rates, -1, 0)[..., None], self.arm_times,
-                          out=np.empty((3,) + rates.shape[:2] + self.arm_times.shape))
+        xyz = np.multiply(
+            np.moveaxis(rates, -1, 0)[..., None],
+            self.arm_times,
+            out=np.empty((3,) + rates.shape[:2] + self.arm_times.shape),
+        )
         xyz += arm.centres.T[:, None, :, None]
         d = costmap.distance_at(xyz)
         blocked = d <= (arm.radii + self.arm_padding)[None, :, None]

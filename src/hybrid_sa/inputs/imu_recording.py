@@ -12,6 +12,7 @@ Format (one header line, then one row per sample; lines starting with "#" are co
 - gesture: the pose the classifier reports from then on, named as ros_myo's myo_gest_str (REST,
   FIST, DOUBLE_TAP or THUMB_TO_PINKY, ...); empty when unchanged (nothing is published).
 """
+
 import csv
 import math
 import os
@@ -98,8 +99,7 @@ def synthetic_recording(segments, rate=50.0, neutral_rpy_deg=(0.0, 0.0, 0.0)):
     samples, start = [], 0.0
     for duration, rpy_deg, gesture in segments:
         n = max(1, int(round(duration * rate)))
-        q = None if rpy_deg is None else quaternion_multiply(
-            quaternion_from_euler(*np.radians(rpy_deg)), q_neutral)
+        q = None if rpy_deg is None else quaternion_multiply(quaternion_from_euler(*np.radians(rpy_deg)), q_neutral)
         if q is None and gesture:
             samples.append(Sample(start, None, gesture))
         elif q is not None:

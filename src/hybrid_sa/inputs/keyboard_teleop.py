@@ -5,12 +5,24 @@ with hold_time 0 until the opposite key steps the axis back (+v -> 0 -> -v) or t
 all; with hold_time > 0 each axis falls back to 0 that long after its key's last press (the
 terminal's auto-repeat keeps a held key alive once the repeat has started).
 """
+
 import numpy as np
 
 # Escape sequences of xterm-like terminals (normal and application cursor mode).
-ESCAPES = {b"[A": "up", b"[B": "down", b"[C": "right", b"[D": "left",
-           b"OA": "up", b"OB": "down", b"OC": "right", b"OD": "left",
-           b"[5~": "page_up", b"[6~": "page_down", b"[H": "home", b"[F": "end"}
+ESCAPES = {
+    b"[A": "up",
+    b"[B": "down",
+    b"[C": "right",
+    b"[D": "left",
+    b"OA": "up",
+    b"OB": "down",
+    b"OC": "right",
+    b"OD": "left",
+    b"[5~": "page_up",
+    b"[6~": "page_down",
+    b"[H": "home",
+    b"[F": "end",
+}
 NAMED = {b" ": "space", b"\r": "enter", b"\n": "enter", b"\t": "tab", b"\x7f": "backspace"}
 
 
@@ -18,9 +30,9 @@ def decode_keys(data):
     """Key names in a chunk of terminal input: letters lower-cased, arrows "up"/"down"/"left"/"right"."""
     keys, i = [], 0
     while i < len(data):
-        if data[i:i + 1] == b"\x1b":
+        if data[i : i + 1] == b"\x1b":
             for seq, name in ESCAPES.items():
-                if data[i + 1:i + 1 + len(seq)] == seq:
+                if data[i + 1 : i + 1 + len(seq)] == seq:
                     keys.append(name)
                     i += 1 + len(seq)
                     break
@@ -28,7 +40,7 @@ def decode_keys(data):
                 keys.append("escape")
                 i += 1
             continue
-        byte = data[i:i + 1]
+        byte = data[i : i + 1]
         keys.append(NAMED.get(byte, byte.decode("latin-1").lower()))
         i += 1
     return keys
@@ -44,15 +56,16 @@ class KeyboardCommand:
         self.hold_time = hold_time
         self._action = {}
         for action, keys in bindings.items():
-            if action not in ("pick", "stop", "quit") and (len(action) != 2 or action[0] not in "+-"
-                                                           or action[1] not in self.AXES):
+            if action not in ("pick", "stop", "quit") and (
+                len(action) != 2 or action[0] not in "+-" or action[1] not in self.AXES
+            ):
                 raise ValueError("keyboard binding %r: expected +x, -x, +y, -y, +z, -z, pick, stop or quit" % action)
             for key in keys:
                 key = str(key).lower()
                 if key in self._action:
                     raise ValueError("key %r is bound to both %s and %s" % (key, self._action[key], action))
                 self._action[key] = action
-        self._level = np.zeros(3)          # -1, 0, +1 per axis
+        self._level = np.zeros(3)  # -1, 0, +1 per axis
         self._pressed_at = np.full(3, -np.inf)
 
     def press(self, key, t):

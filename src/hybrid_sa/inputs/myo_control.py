@@ -6,6 +6,7 @@ name them on their string topic (ros_myo's myo_gest_str: REST, FIST, WAVE_IN, WA
 FINGERS_SPREAD, THUMB_TO_PINKY). The MYO firmware's pose 5 is the SDK's "double tap"; myo-raw based
 drivers call it THUMB_TO_PINKY, so both names mean double tap here.
 """
+
 import numpy as np
 
 ANGLES = ("roll", "pitch", "yaw")
@@ -17,10 +18,15 @@ def quaternion_multiply(q1, q2):
     """Hamilton product q1·q2 of (x, y, z, w) quaternions (broadcasts over leading axes)."""
     x1, y1, z1, w1 = np.moveaxis(np.asarray(q1, dtype=float), -1, 0)
     x2, y2, z2, w2 = np.moveaxis(np.asarray(q2, dtype=float), -1, 0)
-    return np.stack([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-                     w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2], axis=-1)
+    return np.stack(
+        [
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        ],
+        axis=-1,
+    )
 
 
 def quaternion_inverse(q):
@@ -34,10 +40,15 @@ def quaternion_from_euler(roll, pitch, yaw):
     cr, sr = np.cos(roll / 2.0), np.sin(roll / 2.0)
     cp, sp = np.cos(pitch / 2.0), np.sin(pitch / 2.0)
     cy, sy = np.cos(yaw / 2.0), np.sin(yaw / 2.0)
-    return np.stack([sr * cp * cy - cr * sp * sy,
-                     cr * sp * cy + sr * cp * sy,
-                     cr * cp * sy - sr * sp * cy,
-                     cr * cp * cy + sr * sp * sy], axis=-1)
+    return np.stack(
+        [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ],
+        axis=-1,
+    )
 
 
 def euler_from_quaternion(q):
@@ -106,8 +117,9 @@ class MyoController:
     the command is zero. planar zeroes z (the first MYO experiment, 3.6.1).
     """
 
-    def __init__(self, threshold, speed, axis_map=("roll", "pitch", "yaw"), planar=False,
-                 stale_timeout=0.5, start_active=True):
+    def __init__(
+        self, threshold, speed, axis_map=("roll", "pitch", "yaw"), planar=False, stale_timeout=0.5, start_active=True
+    ):
         parse_axis_map(axis_map)  # fail at construction, not at the first message
         self.threshold = threshold
         self.speed = speed
@@ -153,8 +165,9 @@ class MyoController:
         """v_in at time t (eq. 3.7-3.11): zero while stopped, before the first or with a stale orientation."""
         if not self.active or self.q_start is None or self.stale(t):
             return np.zeros(3)
-        v = velocity_from_orientation(arm_orientation(self.q_in, self.q_start), self.threshold,
-                                      self.speed, self.axis_map)
+        v = velocity_from_orientation(
+            arm_orientation(self.q_in, self.q_start), self.threshold, self.speed, self.axis_map
+        )
         if self.planar:
             v[2] = 0.0
         return v

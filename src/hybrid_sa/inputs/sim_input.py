@@ -22,6 +22,7 @@ target in 3D, the planar heading as eq. 3.1-3.4 (error i*epsilon in the plane) a
 theta = atan2(z_target - z_grip, planar distance) towards the target:
 v_in = v_o (cos theta cos phi_c, cos theta sin phi_c, sin theta)                              (3.6Z)
 """
+
 import numpy as np
 
 MODES = ("sim_once", "sim_tick", "sim_periodic")
@@ -62,15 +63,25 @@ def simulated_command_3d(p_grip, p_target, error_index, epsilon=np.radians(7.0),
     d = p_target - p_grip
     theta = np.arctan2(d[..., 2], np.linalg.norm(d[..., :2], axis=-1))
     v_o = np.where(np.linalg.norm(d, axis=-1) > 1e-9, speed, 0.0)
-    return np.stack([v_o * np.cos(theta) * np.cos(phi_c), v_o * np.cos(theta) * np.sin(phi_c), v_o * np.sin(theta)],
-                    axis=-1)
+    return np.stack(
+        [v_o * np.cos(theta) * np.cos(phi_c), v_o * np.cos(theta) * np.sin(phi_c), v_o * np.sin(theta)], axis=-1
+    )
 
 
 class SimulatedUser:
     """One simulated user: the command for each tick under its schedule (ROS-free, sim time in s)."""
 
-    def __init__(self, p_goal, error_index, mode, epsilon=np.radians(7.0), speed=0.1, period=2.0, switch_goal=None,
-                 z_control=False):
+    def __init__(
+        self,
+        p_goal,
+        error_index,
+        mode,
+        epsilon=np.radians(7.0),
+        speed=0.1,
+        period=2.0,
+        switch_goal=None,
+        z_control=False,
+    ):
         if mode not in MODES:
             raise ValueError("simulated input mode %r: expected one of %s" % (mode, MODES))
         if mode == "sim_periodic" and not period > 0.0:
@@ -82,7 +93,7 @@ class SimulatedUser:
         self.epsilon = float(epsilon)
         self.speed = float(speed)
         self.period = float(period)
-        self.aim = simulated_command_3d if z_control else simulated_command   # p_goal: the target with z_control
+        self.aim = simulated_command_3d if z_control else simulated_command  # p_goal: the target with z_control
         self.reset()
 
     def reset(self):

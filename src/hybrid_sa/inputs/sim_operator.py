@@ -46,6 +46,7 @@ misjudgement or an overshoot exceeds its clearance, so a study finding that No A
 measured; a person misjudges obstacles too. A noisy footprint estimate would change every published
 study trial (the random draws' order included), so it is stated here instead of modelled.
 """
+
 import os
 
 import numpy as np
@@ -54,9 +55,9 @@ from hybrid_sa.inputs.myo_control import parse_axis_map, quaternion_from_euler, 
 from hybrid_sa.protocol.param_schema import validate_profile
 from hybrid_sa.protocol.params import config_path, load_yaml
 
-GESTURE_HOLD = 0.2    # [s] a gesture pose is held this long, then REST
-SUBSTEP = 0.005       # [s] integration step of the arm dynamics
-ESCAPE = 0.01         # [m] how far beyond an obstacle's grown footprint it heads when inside it
+GESTURE_HOLD = 0.2  # [s] a gesture pose is held this long, then REST
+SUBSTEP = 0.005  # [s] integration step of the arm dynamics
+ESCAPE = 0.01  # [m] how far beyond an obstacle's grown footprint it heads when inside it
 
 
 def profile_path(name):
@@ -72,7 +73,9 @@ def load_profile(name):
     """An operator profile, checked (ParameterError naming the key; ValueError for a missing file)."""
     path = profile_path(name)
     if not os.path.isfile(path):
-        raise ValueError("operator profile %s: no file %s (profiles: %s)" % (name, path, ", ".join(available_profiles())))
+        raise ValueError(
+            "operator profile %s: no file %s (profiles: %s)" % (name, path, ", ".join(available_profiles()))
+        )
     return validate_profile(load_yaml(path), "operator profile %s" % name)
 
 
@@ -110,8 +113,8 @@ def via_point(p, goal, boxes):
     leg and the shortest way."""
     p, goal = np.asarray(p[:2], float), np.asarray(goal[:2], float)
     for lo, hi in boxes:
-        if np.all(p > lo) and np.all(p < hi):   # too close (pulled in, or it misjudged): out by the nearest side
-            gaps = np.array([p - lo, hi - p])           # [low/high side, axis]
+        if np.all(p > lo) and np.all(p < hi):  # too close (pulled in, or it misjudged): out by the nearest side
+            gaps = np.array([p - lo, hi - p])  # [low/high side, axis]
             side, axis = np.unravel_index(np.argmin(gaps), gaps.shape)
             out = p.copy()
             out[axis] = lo[axis] - ESCAPE if side == 0 else hi[axis] + ESCAPE
@@ -119,7 +122,7 @@ def via_point(p, goal, boxes):
     if not any(segment_hits_box(p, goal, lo, hi) for lo, hi in boxes):
         return goal
     best, best_len = goal, np.inf
-    margin = 1e-3   # corners just outside, so their own box does not block the leg to them
+    margin = 1e-3  # corners just outside, so their own box does not block the leg to them
     for lo, hi in boxes:
         if not segment_hits_box(p, goal, lo, hi):
             continue
@@ -143,14 +146,25 @@ class SimulatedOperator:
     perception, tremor).
     """
 
-    def __init__(self, profile, target, boxes=(), axis_map=("roll", "pitch", "yaw"), planar=False, seed=0,
-                 start_double_tap=False, neutral_rpy_deg=(0.0, 0.0, 0.0), myo_speed=0.15, myo_threshold_deg=15.0):
+    def __init__(
+        self,
+        profile,
+        target,
+        boxes=(),
+        axis_map=("roll", "pitch", "yaw"),
+        planar=False,
+        seed=0,
+        start_double_tap=False,
+        neutral_rpy_deg=(0.0, 0.0, 0.0),
+        myo_speed=0.15,
+        myo_threshold_deg=15.0,
+    ):
         self.p = validate_profile(dict(profile))
         self.target = np.asarray(target, dtype=float)
         self.boxes = list(boxes)
         self.axes = parse_axis_map(axis_map)
         self.planar = planar
-        self.myo_speed = float(myo_speed)   # v_o and gamma_t of eq. 3.10, as the person learned them
+        self.myo_speed = float(myo_speed)  # v_o and gamma_t of eq. 3.10, as the person learned them
         self.myo_threshold = np.radians(myo_threshold_deg)
         # lag of the second-order arm behind a ramp of its input: 2 zeta / omega
         self.arm_lag = self.p["arm_damping"] / (np.pi * self.p["arm_frequency_hz"])
@@ -160,25 +174,30 @@ class SimulatedOperator:
         self.misjudged = np.zeros(3)
         self.misjudged[:dims] = self.rng.normal(0.0, self.p["perception_error_m"], dims)
         self.tremor_phase = self.rng.uniform(0.0, 2.0 * np.pi, 3)
-        self.angle = np.zeros(3)      # arm deflection per command axis x, y, z [rad]
-        self.rate = np.zeros(3)       # its rate [rad/s]
+        self.angle = np.zeros(3)  # arm deflection per command axis x, y, z [rad]
+        self.rate = np.zeros(3)  # its rate [rad/s]
         self.pulse_extra = self._pulse_extra(self.myo_threshold)
-        self.seen = []                # (t, gripper position) as observed
-        self.t = None                 # time of the last step
-        self.t0 = None                # first observation: the trial runs
+        self.seen = []  # (t, gripper position) as observed
+        self.t = None  # time of the last step
+        self.t0 = None  # first observation: the trial runs
         self.aim, self.aim_until = np.zeros(2), -np.inf
         self.still_since = None
-        self.pulse, self.wait_until = None, None   # move-and-wait near the goal
-        self.gestures = [(None, "DOUBLE_TAP")] if start_double_tap else []   # (time or None: at reaction, name)
-        self.done = False             # fisted: it waits, arm at rest
+        self.pulse, self.wait_until = None, None  # move-and-wait near the goal
+        self.gestures = [(None, "DOUBLE_TAP")] if start_double_tap else []  # (time or None: at reaction, name)
+        self.done = False  # fisted: it waits, arm at rest
 
     @classmethod
     def from_world(cls, profile, world, goal_id, pick_offset, **kw):
         from hybrid_sa.protocol.trial import world_goal
         from hybrid_sa.protocol.world import goal_target
+
         profile = validate_profile(dict(profile))
-        return cls(profile, goal_target(world_goal(world, goal_id), pick_offset),
-                   footprints(world, profile["clearance_m"]), **kw)
+        return cls(
+            profile,
+            goal_target(world_goal(world, goal_id), pick_offset),
+            footprints(world, profile["clearance_m"]),
+            **kw,
+        )
 
     # --- what it sees ----------------------------------------------------------------------------
     def observe(self, t, gripper):
@@ -247,11 +266,11 @@ class SimulatedOperator:
             # learned (a short way to a corner, out of a clearance) it makes full on its main axis.
             return tilt * (limit / top) if 0.0 < top < self.myo_threshold else tilt
         settle = self.p["reaction_delay_s"] + 1.0 / self.p["arm_frequency_hz"]
-        if self.wait_until is None:             # just arrived near: stop and look
+        if self.wait_until is None:  # just arrived near: stop and look
             self.wait_until = t + settle
         if self.pulse is None and t >= self.wait_until:
             error = self._aimed_error(t, p)
-            axis_ok = self.p["satisfied_radius_m"] / np.sqrt(2.0 if self.planar else 3.0)   # all axes: inside
+            axis_ok = self.p["satisfied_radius_m"] / np.sqrt(2.0 if self.planar else 3.0)  # all axes: inside
             hold = np.maximum(np.abs(error) / self.myo_speed + self.pulse_extra, self.pulse_min)
             needed = np.where(np.abs(error) > axis_ok, hold, 0.0)
             self.pulse = (t, np.sign(error) * limit, needed)
@@ -277,7 +296,7 @@ class SimulatedOperator:
             self._arm(np.zeros(3), SUBSTEP)
             fall += SUBSTEP
         self.angle, self.rate = np.zeros(3), np.zeros(3)
-        self.pulse_min = rise + 2 * SUBSTEP   # a shorter tilt never reaches the threshold: no motion
+        self.pulse_min = rise + 2 * SUBSTEP  # a shorter tilt never reaches the threshold: no motion
         return rise - fall
 
     def _arm(self, wanted, dt):

@@ -3,6 +3,7 @@ what decides when a frame is taken, how a cloud is thinned before insertion, how
 CA uses it, and how fast an obstacle the CA can still avoid given that age. ROS-free: the octomap node, the
 simulator and the CA call these.
 """
+
 import time
 
 import numpy as np
@@ -75,7 +76,7 @@ class MapHandover:
         if not latency >= 0:
             raise ValueError("map latency %r s must be >= 0" % latency)
         self.latency, self.kept = float(latency), kept
-        self.pending = []   # [(stamp, map)] by stamp
+        self.pending = []  # [(stamp, map)] by stamp
         self.newest = None  # the newest stamp offered or in use: an older map came out of order
 
     def offer(self, stamp, item):
@@ -84,7 +85,7 @@ class MapHandover:
             return False
         self.newest = float(stamp)
         self.pending.append((float(stamp), item))
-        del self.pending[:-self.kept]
+        del self.pending[: -self.kept]
         return True
 
     def in_use(self, stamp):
@@ -111,8 +112,8 @@ class MapAcks:
 
     def __init__(self, timeout, cond, clock=time.monotonic, stop=lambda: False):
         self.timeout, self.cond, self.clock, self.stop = timeout, cond, clock, stop
-        self.awaiting = None    # the stamp [s] of the frame whose map is awaited
-        self.acked = None       # the newest acknowledged stamp [s]
+        self.awaiting = None  # the stamp [s] of the frame whose map is awaited
+        self.acked = None  # the newest acknowledged stamp [s]
         self.timeouts = 0
 
     def sent(self, stamp):

@@ -7,6 +7,7 @@ interval (occupancy_min_z, occupancy_max_z); an occupied leaf marks its footprin
 marks 0 where the cell is still unknown, unseen cells stay -1. Grid cells coincide with the
 finest voxels' columns (cell i spans [i·r, (i+1)·r)), over the tree's x-y extent.
 """
+
 import collections
 
 import numpy as np
@@ -40,7 +41,7 @@ def project_leaves(centres, sizes, occupied, resolution, min_z, max_z, bounds=No
     centres = np.asarray(centres, dtype=float).reshape(-1, 3)
     sizes = np.asarray(sizes, dtype=float).reshape(-1)
     occupied = np.asarray(occupied, dtype=bool).reshape(-1)
-    cells = np.rint(sizes / resolution).astype(np.int64)               # footprint side in cells
+    cells = np.rint(sizes / resolution).astype(np.int64)  # footprint side in cells
     corner = np.rint((centres[:, :2] - sizes[:, None] / 2.0) / resolution).astype(np.int64)
     if bounds is None:
         if len(centres) == 0:
@@ -73,8 +74,7 @@ def _fill_footprints(grid, corner, cells, value):
 class OccupancyMap:
     """An octomap.OcTree with octomap_server's sensor model, ray-cast insertion and projection."""
 
-    def __init__(self, resolution=0.01, prob_hit=0.7, prob_miss=0.4, clamp_min=0.12, clamp_max=0.97,
-                 max_range=-1.0):
+    def __init__(self, resolution=0.01, prob_hit=0.7, prob_miss=0.4, clamp_min=0.12, clamp_max=0.97, max_range=-1.0):
         self.resolution = float(resolution)
         self.max_range = float(max_range)
         self.tree = octomap.OcTree(self.resolution)
@@ -82,15 +82,16 @@ class OccupancyMap:
         self.tree.setProbMiss(prob_miss)
         self.tree.setClampingThresMin(clamp_min)
         self.tree.setClampingThresMax(clamp_max)
-        self.cropped = None   # a live map's box (crop()); insert() and project() never read it
+        self.cropped = None  # a live map's box (crop()); insert() and project() never read it
 
     def insert(self, points_world, origin):
         """Ray-casts each beam origin -> point (world frame); beams beyond max_range (> 0) stay free."""
         points = np.ascontiguousarray(points_world, dtype=np.float64).reshape(-1, 3)
         if len(points) == 0:
             return
-        self.tree.insertPointCloud(points, np.asarray(origin, dtype=np.float64), maxrange=self.max_range,
-                                   lazy_eval=False, discretize=True)
+        self.tree.insertPointCloud(
+            points, np.asarray(origin, dtype=np.float64), maxrange=self.max_range, lazy_eval=False, discretize=True
+        )
 
     def clear_rays(self, ends, origin, stop_short):
         """Free-space updates along each beam origin -> end, stopping `stop_short` [m] before the end, whose cell
@@ -108,7 +109,7 @@ class OccupancyMap:
             keep = np.minimum(keep, self.max_range)
         steps = np.arange(0.0, float(keep.max()) + 1e-9, self.resolution)
         frac = steps[None, :] / np.maximum(length, 1e-12)[:, None]
-        along = (steps[None, :] <= keep[:, None])
+        along = steps[None, :] <= keep[:, None]
         samples = (origin + frac[..., None] * rays[:, None, :])[along]
         cells = np.unique(np.floor(samples / self.resolution).astype(np.int64), axis=0)
         self.tree.updateNodes((cells + 0.5) * self.resolution, False, lazy_eval=False)
@@ -126,8 +127,7 @@ class OccupancyMap:
             if lo[2] > hi[2]:
                 return np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=bool)
             iterator = self.tree.begin_leafs_bbx(lo, hi)
-        rows = [(it.getX(), it.getY(), it.getZ(), it.getSize(), self.tree.isNodeOccupied(it))
-                for it in iterator]
+        rows = [(it.getX(), it.getY(), it.getZ(), it.getSize(), self.tree.isNodeOccupied(it)) for it in iterator]
         table = np.array(rows, dtype=float).reshape(-1, 5)
         return table[:, :3], table[:, 3], table[:, 4].astype(bool)
 
@@ -137,8 +137,9 @@ class OccupancyMap:
             return ProjectedMap(np.full((0, 0), UNKNOWN, np.int8), self.resolution, np.zeros(2))
         lo, hi = self.tree.getMetricMin(), self.tree.getMetricMax()
         centres, sizes, occupied = self.leaves(min_z, max_z)
-        return project_leaves(centres, sizes, occupied, self.resolution, min_z, max_z,
-                              bounds=(lo[0], lo[1], hi[0], hi[1]))
+        return project_leaves(
+            centres, sizes, occupied, self.resolution, min_z, max_z, bounds=(lo[0], lo[1], hi[0], hi[1])
+        )
 
     def occupied_voxels(self):
         """Occupied leaves: centres (N, 3) and sizes (N,)."""
@@ -211,8 +212,9 @@ def unique_keys(keys):
     mark = np.zeros(span[0] * span[1] * span[2], bool)
     mark[((cols[0] - lo[0]) * span[1] + (cols[1] - lo[1])) * span[2] + (cols[2] - lo[2])] = True
     flat = np.flatnonzero(mark)
-    return np.column_stack([flat // (span[1] * span[2]) + lo[0], (flat // span[2]) % span[1] + lo[1],
-                            flat % span[2] + lo[2]])
+    return np.column_stack(
+        [flat // (span[1] * span[2]) + lo[0], (flat // span[2]) % span[1] + lo[1], flat % span[2] + lo[2]]
+    )
 
 
 def band_layers(resolution, min_z, max_z):
@@ -313,7 +315,7 @@ def beam_voxels(origin, ends, lo, hi, resolution, drop_end=True, owners=False):
         if not n.any():
             continue
         ray = np.repeat(np.arange(len(d)), n)
-        j = np.arange(len(ray)) - np.repeat(np.cumsum(n) - n, n) + 1          # 1..n within each beam
+        j = np.arange(len(ray)) - np.repeat(np.cumsum(n) - n, n) + 1  # 1..n within each beam
         entered = first[:, axis][ray] + step[:, axis][ray] * j
         t = _crossing(beams, axis, ray, entered)
         flat, inside = np.zeros(len(ray), np.int64), np.ones(len(ray), bool)
@@ -372,8 +374,8 @@ class CroppedVolume:
     so a voxel already clamped, which octomap's updateNode would leave as it is, is skipped without a call, and the
     projection reads the copy. Only the box is updated: the tree holds nothing outside it."""
 
-    MAX_VOXELS = 1 << 26   # 256 MB of float32: a box this large is a misconfiguration, not a costmap
-    CHUNK = 2048           # beams traversed at once (measured: 2-3x faster at 1 cm than all at once)
+    MAX_VOXELS = 1 << 26  # 256 MB of float32: a box this large is a misconfiguration, not a costmap
+    CHUNK = 2048  # beams traversed at once (measured: 2-3x faster at 1 cm than all at once)
 
     def __init__(self, occupancy_map, xy_min, xy_max, min_z, max_z):
         self.map = occupancy_map
@@ -384,14 +386,19 @@ class CroppedVolume:
         self.hi = np.array([int(np.ceil(v / r - 1e-6)) - 1 for v in xy_max] + [z_hi], np.int64)
         self.shape = tuple(int(v) for v in self.hi - self.lo + 1)
         if min(self.shape) < 1 or np.prod(self.shape) > self.MAX_VOXELS:
-            raise ValueError("octomap crop: box %s..%s m at %.3f m is %s voxels (at least 1 and at most %d)"
-                             % (list(xy_min), list(xy_max), r, self.shape, self.MAX_VOXELS))
+            raise ValueError(
+                "octomap crop: box %s..%s m at %.3f m is %s voxels (at least 1 and at most %d)"
+                % (list(xy_min), list(xy_max), r, self.shape, self.MAX_VOXELS)
+            )
         tree = occupancy_map.tree
         self.hit, self.miss = np.float32(tree.getProbHitLog()), np.float32(tree.getProbMissLog())
-        self.clamp_min, self.clamp_max = np.float32(tree.getClampingThresMinLog()), np.float32(tree.getClampingThresMaxLog())
+        self.clamp_min, self.clamp_max = (
+            np.float32(tree.getClampingThresMinLog()),
+            np.float32(tree.getClampingThresMaxLog()),
+        )
         self.threshold = np.float32(tree.getOccupancyThresLog())
-        self.log_odds = np.full(int(np.prod(self.shape)), np.nan, np.float32)   # NaN: unknown (no node)
-        self._beams = None   # the current hit beams: origin, end codes, their voxels' runs, counts (_mark_hits)
+        self.log_odds = np.full(int(np.prod(self.shape)), np.nan, np.float32)  # NaN: unknown (no node)
+        self._beams = None  # the current hit beams: origin, end codes, their voxels' runs, counts (_mark_hits)
 
     def clear(self):
         """Forgets every measurement (with the tree's clear)."""
@@ -427,21 +434,21 @@ class CroppedVolume:
                 keep = np.minimum(keep, max_range)
             ends.append(origin + ray * (keep / np.maximum(length, 1e-12))[:, None])
         free = np.zeros(len(self.log_odds), bool)
-        if max_range > 0:   # the beams cut at max_range end in a voxel they do not clear
+        if max_range > 0:  # the beams cut at max_range end in a voxel they do not clear
             ends = [ends[0][~far], ends[0][far]] + ends[1:]
         # a hit's own voxel is marked occupied below, which takes it out of the free ones: no need to drop it here
         self._mark_hits(free, origin, hits, ends[0])
         if len(ends) > 1:
             self._mark(free, origin, np.concatenate(ends[1:]), drop_end=True)
         occupied = np.unique(self._flat(hits[self._inside(hits)]))
-        free[occupied] = False                     # a voxel a beam ends in is occupied, not free (insertPointCloud)
+        free[occupied] = False  # a voxel a beam ends in is occupied, not free (insertPointCloud)
         return self._update(np.flatnonzero(free), False) + self._update(occupied, True)
 
     def _mark(self, free, origin, ends, drop_end):
         """free[voxel] = True for every box voxel the beams cross, a chunk of beams at a time (its arrays stay in the
         cache: at 1 cm a cloud's beams cross 2 M voxels)."""
         for i in range(0, len(ends), self.CHUNK):
-            free[beam_voxels(origin, ends[i:i + self.CHUNK], self.lo, self.hi, self.map.resolution, drop_end)] = True
+            free[beam_voxels(origin, ends[i : i + self.CHUNK], self.lo, self.hi, self.map.resolution, drop_end)] = True
 
     def _mark_hits(self, free, origin, keys, ends):
         """_mark() for the hit beams (to voxel centres `ends`, keys (N, 3)), traversing only the beams the last cloud
@@ -453,9 +460,14 @@ class CroppedVolume:
         ends = ends[first]
         c = self._beams
         if c is None or c["origin"] != origin.tobytes():
-            c = self._beams = {"origin": origin.tobytes(), "codes": np.zeros(0, np.int64), "start": np.zeros(0, np.int64),
-                               "length": np.zeros(0, np.int64), "flat": np.zeros(0, np.int32),
-                               "count": np.zeros(len(self.log_odds), np.int32)}
+            c = self._beams = {
+                "origin": origin.tobytes(),
+                "codes": np.zeros(0, np.int64),
+                "start": np.zeros(0, np.int64),
+                "length": np.zeros(0, np.int64),
+                "flat": np.zeros(0, np.int32),
+                "count": np.zeros(len(self.log_odds), np.int32),
+            }
         if len(c["codes"]):
             pos = np.minimum(np.searchsorted(c["codes"], codes), len(c["codes"]) - 1)
             seen = c["codes"][pos] == codes
@@ -470,9 +482,9 @@ class CroppedVolume:
         new = np.flatnonzero(~seen)
         runs, lengths = [], []
         for i in range(0, len(new), self.CHUNK):
-            part = new[i:i + self.CHUNK]
+            part = new[i : i + self.CHUNK]
             flat, owner = beam_voxels(origin, ends[part], self.lo, self.hi, self.map.resolution, False, owners=True)
-            order = np.argsort(owner.astype(np.int16), kind="stable")   # a radix sort: owner < CHUNK
+            order = np.argsort(owner.astype(np.int16), kind="stable")  # a radix sort: owner < CHUNK
             runs.append(flat[order].astype(np.int32))
             lengths.append(np.bincount(owner, minlength=len(part)))
         if runs:
@@ -490,7 +502,7 @@ class CroppedVolume:
         c["codes"] = all_codes[order]
         c["start"] = np.concatenate([c["start"][old], start_new])[order]
         c["length"] = np.concatenate([c["length"][old], lengths])[order]
-        if len(c["flat"]) > 2 * int(c["length"].sum()) + (1 << 16):   # lost beams' runs: compact the store
+        if len(c["flat"]) > 2 * int(c["length"].sum()) + (1 << 16):  # lost beams' runs: compact the store
             c["flat"] = c["flat"][_ranges(c["start"], c["length"])]
             c["start"] = np.cumsum(c["length"]) - c["length"]
         np.logical_or(free, c["count"] > 0, out=free)
@@ -502,7 +514,9 @@ class CroppedVolume:
         at_clamp = known & ((value >= self.clamp_max) if occupied else (value <= self.clamp_min))
         flat, value, known = flat[~at_clamp], value[~at_clamp], known[~at_clamp]
         value = np.where(known, value, np.float32(0.0)) + (self.hit if occupied else self.miss)
-        value = np.where(value < self.clamp_min, self.clamp_min, np.where(value > self.clamp_max, self.clamp_max, value))
+        value = np.where(
+            value < self.clamp_min, self.clamp_min, np.where(value > self.clamp_max, self.clamp_max, value)
+        )
         self.log_odds[flat] = value
         if len(flat):
             z = flat % self.shape[2]
@@ -510,8 +524,11 @@ class CroppedVolume:
             x = flat // (self.shape[1] * self.shape[2])
             r = self.map.resolution
             # as tuples of floats: the binding's loop indexes rows of an array 2x slower
-            centres = zip(((x + self.lo[0] + 0.5) * r).tolist(), ((y + self.lo[1] + 0.5) * r).tolist(),
-                          ((z + self.lo[2] + 0.5) * r).tolist())
+            centres = zip(
+                ((x + self.lo[0] + 0.5) * r).tolist(),
+                ((y + self.lo[1] + 0.5) * r).tolist(),
+                ((z + self.lo[2] + 0.5) * r).tolist(),
+            )
             self.map.tree.updateNodes(list(centres), bool(occupied), lazy_eval=False)
         return len(flat)
 
@@ -519,7 +536,7 @@ class CroppedVolume:
         """The projected map of the box (ProjectedMap): from the copy, by the projection rule (every voxel of the box
         counts: the box holds only the layers that do)."""
         cube = self.log_odds.reshape(self.shape)
-        occupied = (cube >= self.threshold).any(axis=2)          # NaN compares false: unknown is not occupied
+        occupied = (cube >= self.threshold).any(axis=2)  # NaN compares false: unknown is not occupied
         known = (~np.isnan(cube)).any(axis=2)
         grid = np.where(occupied, OCCUPIED, np.where(known, FREE, UNKNOWN)).astype(np.int8).T
         return ProjectedMap(np.ascontiguousarray(grid), self.map.resolution, self.lo[:2] * self.map.resolution)

@@ -1,5 +1,6 @@
 """The pinhole camera model shared by the simulated camera and the synthetic views (ROS optical frame:
 z forward, x right, y down; pixel (u, v) centres at integers)."""
+
 import numpy as np
 
 

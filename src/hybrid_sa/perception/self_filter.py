@@ -8,6 +8,7 @@ clears. Boxes, cylinders and spheres are tested exactly; a mesh by its 26-DOP (t
 3 axes, 6 face and 4 corner diagonals of its own frame): a convex bound a little larger than the convex hull
 and a fixed 13 plane pairs per link, whatever the mesh's size.
 """
+
 import dataclasses
 import struct
 import xml.etree.ElementTree as ET
@@ -15,8 +16,24 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 KINDS = ("box", "cylinder", "sphere", "dop")
-_DIAGONALS = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1],
-                       [0, 1, -1], [1, 1, 1], [1, 1, -1], [1, -1, 1], [-1, 1, 1]], float)
+_DIAGONALS = np.array(
+    [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+        [1, 1, 0],
+        [1, -1, 0],
+        [1, 0, 1],
+        [1, 0, -1],
+        [0, 1, 1],
+        [0, 1, -1],
+        [1, 1, 1],
+        [1, 1, -1],
+        [1, -1, 1],
+        [-1, 1, 1],
+    ],
+    float,
+)
 DOP_DIRECTIONS = _DIAGONALS / np.linalg.norm(_DIAGONALS, axis=1, keepdims=True)
 
 
@@ -25,6 +42,7 @@ class Shape:
     """One collision shape of a link: `origin` (4x4) is its frame in the link's; `size` is a box's full
     extents, a cylinder's (radius, length) along its z, a sphere's (radius,), or a 26-DOP's (lo (13,), hi (13,))
     along DOP_DIRECTIONS."""
+
     link: str
     kind: str
     size: tuple
@@ -34,9 +52,13 @@ class Shape:
 def rpy_matrix(roll, pitch, yaw):
     """URDF's fixed-axis roll-pitch-yaw (about x, then y, then z) as a rotation matrix."""
     cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def _origin(element):
@@ -51,13 +73,20 @@ def _origin(element):
 def stl_vertices(data):
     """(n, 3) vertices of an STL file's bytes, binary or ASCII."""
     if data[:5] == b"solid" and b"facet" in data[:512]:
-        return np.array([[float(v) for v in line.split()[1:4]] for line in data.decode("ascii", "replace").splitlines()
-                         if line.strip().startswith("vertex")], float).reshape(-1, 3)
+        return np.array(
+            [
+                [float(v) for v in line.split()[1:4]]
+                for line in data.decode("ascii", "replace").splitlines()
+                if line.strip().startswith("vertex")
+            ],
+            float,
+        ).reshape(-1, 3)
     n = struct.unpack_from("<I", data, 80)[0]
     if len(data) < 84 + 50 * n:
         raise ValueError("binary STL of %d triangles is %d bytes, expected %d" % (n, len(data), 84 + 50 * n))
-    rows = np.frombuffer(data, dtype=np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")]),
-                         count=n, offset=84)
+    rows = np.frombuffer(
+        data, dtype=np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")]), count=n, offset=84
+    )
     return rows["v"].reshape(-1, 3).astype(float)
 
 
@@ -114,7 +143,7 @@ class SelfFilter:
             return float(np.hypot(s.size[0] * k + pad, 0.5 * s.size[1] * k + pad))
         if s.kind == "sphere":
             return s.size[0] * k + pad
-        lo, hi = np.asarray(s.size[0][:3]), np.asarray(s.size[1][:3])   # a DOP lies in its box on the 3 axes
+        lo, hi = np.asarray(s.size[0][:3]), np.asarray(s.size[1][:3])  # a DOP lies in its box on the 3 axes
         return float(np.linalg.norm(np.abs(0.5 * (lo + hi)) + 0.5 * (hi - lo) * k + pad))
 
     def _inside_local(self, s, p):
@@ -127,7 +156,7 @@ class SelfFilter:
         if s.kind == "sphere":
             return np.linalg.norm(p, axis=1) <= s.size[0] * k + pad
         lo, hi = np.asarray(s.size[0]), np.asarray(s.size[1])
-        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * k + pad   # scaled about the DOP's centre, then padded
+        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * k + pad  # scaled about the DOP's centre, then padded
         return np.all(np.abs(p @ DOP_DIRECTIONS.T - mid) <= half, axis=1)
 
     def inside(self, points, link_poses):
@@ -150,6 +179,6 @@ class SelfFilter:
             rel = near_robot - pose[:3, 3]
             near = np.flatnonzero(np.einsum("ij,ij->i", rel, rel) <= radius * radius)
             if len(near):
-                local = rel[near] @ pose[:3, :3]   # R^T (p - t), row-wise
+                local = rel[near] @ pose[:3, :3]  # R^T (p - t), row-wise
                 out[candidates[near[self._inside_local(s, local)]]] = True
         return out

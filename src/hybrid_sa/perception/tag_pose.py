@@ -7,6 +7,7 @@ pixel coordinates whose pixel centres lie at +0.5 (ROS's CameraInfo puts them at
 A cube carries its tag face up on its top face, so the cube's centre is half a side further along
 the tag's z; cubes rest on the table, so a goal's orientation is the tag's yaw about world z.
 """
+
 import collections
 
 import apriltag
@@ -30,16 +31,22 @@ def tag_object_points(size):
 class TagDetector:
     """Debian's libapriltag detector; detect(grey uint8 image) -> [Detection]."""
 
-    def __init__(self, family="tag36h11", threads=1, decimate=1.0, blur=0.0, refine_edges=True,
-                 max_hamming=1):
-        self._detector = apriltag.apriltag(family, threads=threads, maxhamming=max_hamming,
-                                           decimate=decimate, blur=blur, refine_edges=refine_edges)
+    def __init__(self, family="tag36h11", threads=1, decimate=1.0, blur=0.0, refine_edges=True, max_hamming=1):
+        self._detector = apriltag.apriltag(
+            family, threads=threads, maxhamming=max_hamming, decimate=decimate, blur=blur, refine_edges=refine_edges
+        )
 
     def detect(self, grey):
         """All tags in a grey image (H, W) uint8."""
         found = self._detector.detect(np.ascontiguousarray(grey, dtype=np.uint8))
-        return [Detection(int(d["id"]), np.asarray(d["lb-rb-rt-lt"], float) - APRILTAG_PIXEL_OFFSET,
-                          np.asarray(d["center"], float) - APRILTAG_PIXEL_OFFSET) for d in found]
+        return [
+            Detection(
+                int(d["id"]),
+                np.asarray(d["lb-rb-rt-lt"], float) - APRILTAG_PIXEL_OFFSET,
+                np.asarray(d["center"], float) - APRILTAG_PIXEL_OFFSET,
+            )
+            for d in found
+        ]
 
 
 def rgb_to_grey(rgb):
@@ -59,7 +66,7 @@ def homography(plane_xy, image_xy):
 def pose_from_homography(H):
     """(R, t) of a plane z = 0 seen through H in normalized coordinates (Zhang), R made orthonormal."""
     scale = 2.0 / (np.linalg.norm(H[:, 0]) + np.linalg.norm(H[:, 1]))
-    if H[2, 2] < 0:                     # the plane lies in front of the camera
+    if H[2, 2] < 0:  # the plane lies in front of the camera
         scale = -scale
     r1, r2, t = scale * H[:, 0], scale * H[:, 1], scale * H[:, 2]
     u, _, vt = np.linalg.svd(np.column_stack([r1, r2, np.cross(r1, r2)]))
@@ -107,7 +114,7 @@ def depth_at(depth_image, corners, shrink=0.5):
     hi = np.ceil(inner.max(axis=0)).astype(int) + 1
     height, width = depth_image.shape
     lo, hi = np.clip(lo, 0, [width, height]), np.clip(hi, 0, [width, height])
-    patch = np.asarray(depth_image[lo[1]:hi[1], lo[0]:hi[0]], float)
+    patch = np.asarray(depth_image[lo[1] : hi[1], lo[0] : hi[0]], float)
     patch = patch[np.isfinite(patch) & (patch > 0)]
     return float(np.median(patch)) if patch.size else None
 
@@ -171,6 +178,5 @@ class GoalAverager:
         for tag_id, samples in self.samples.items():
             if samples:
                 centres = np.array([c for c, _ in samples])
-                out.append((self.names[tag_id], tag_id, centres.mean(axis=0),
-                            circular_mean([y for _, y in samples])))
+                out.append((self.names[tag_id], tag_id, centres.mean(axis=0), circular_mean([y for _, y in samples])))
         return out

@@ -7,6 +7,7 @@ launch_arguments() the arguments a launch file declares, which run_sim and the s
 against (roslaunch itself ignores an argument its top-level file does not declare, and refuses one
 only for an included file).
 """
+
 import argparse
 import difflib
 import os
@@ -15,7 +16,7 @@ import xml.etree.ElementTree as ET
 from hybrid_sa.protocol.provenance import PACKAGE_ROOT
 
 DEFAULT_LAUNCH = ("hybrid_sa", "sim.launch")
-BAD_COMMAND_LINE = 2   # argparse's exit status for a bad command line; every script here uses it
+BAD_COMMAND_LINE = 2  # argparse's exit status for a bad command line; every script here uses it
 
 
 def close(word, valid):
@@ -45,10 +46,12 @@ class Parser(argparse.ArgumentParser):
 def one_of(valid):
     """An argparse type: the text, which must be one of valid (argparse's own `choices` words its refusal
     differently from one Python to the next; this one says the same everywhere, with the nearest names)."""
+
     def parse(text):
         if text not in valid:
             raise argparse.ArgumentTypeError("%r: %s" % (text, nearest(text, valid)))
         return text
+
     return parse
 
 
@@ -70,15 +73,17 @@ def _number(kind, adjective, ok):
             value = kind(text)
         except ValueError:
             value = None
-        if value is None or not ok(value):   # also refuses nan
+        if value is None or not ok(value):  # also refuses nan
             raise argparse.ArgumentTypeError("%r: valid a %s %s" % (text, adjective, word))
         return value
+
     return parse
 
 
 def out_file(suffix, replace):
     """An argparse type: a path ending in suffix, in an existing directory (what is written there at the
     end of a session must not fail then); replace False: naming no file yet (nor replace an earlier one)."""
+
     def parse(text):
         if not text.endswith(suffix):
             raise argparse.ArgumentTypeError("%r: valid a file name ending in %s" % (text, suffix))
@@ -87,15 +92,18 @@ def out_file(suffix, replace):
         if os.path.exists(text) and not replace:
             raise argparse.ArgumentTypeError("%r exists: give a new name, or move it away" % text)
         return text
+
     return parse
 
 
 def existing_file(suffix):
     """An argparse type: the path of an existing file ending in suffix."""
+
     def parse(text):
         if not (text.endswith(suffix) and os.path.isfile(text)):
             raise argparse.ArgumentTypeError("%r: valid an existing %s file" % (text, suffix))
         return text
+
     return parse
 
 
@@ -116,8 +124,7 @@ def launch_file(launch):
 def launch_arguments(path):
     """{name: default or None} of the arguments a user may give the launch file: its top-level <arg>s
     without a value (roslaunch refuses to override one with a value)."""
-    return {a.get("name"): a.get("default") for a in ET.parse(path).getroot().findall("arg")
-            if a.get("value") is None}
+    return {a.get("name"): a.get("default") for a in ET.parse(path).getroot().findall("arg") if a.get("value") is None}
 
 
 def unknown_launch_arguments(names, declared, launch):
@@ -129,5 +136,7 @@ def unknown_launch_arguments(names, declared, launch):
         return None
     hints = [(n, close(n, declared)) for n in unknown]
     return "%s has no argument %s%s" % (
-        launch, ", ".join("%r%s" % (n, " (nearest: %s)" % ", ".join(near) if near else "") for n, near in hints),
-        "" if all(near for _, near in hints) else "; it has: " + ", ".join(sorted(declared)))
+        launch,
+        ", ".join("%r%s" % (n, " (nearest: %s)" % ", ".join(near) if near else "") for n, near in hints),
+        "" if all(near for _, near in hints) else "; it has: " + ", ".join(sorted(declared)),
+    )

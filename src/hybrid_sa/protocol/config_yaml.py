@@ -5,6 +5,7 @@ the values for whoever opens the file.
     python3 -m hybrid_sa.protocol.config_yaml            (make params) writes every node's file
     python3 -m hybrid_sa.protocol.config_yaml --check    names each file that differs (test/unit/test_param_schema.py)
 """
+
 import json
 import os
 import sys
@@ -12,13 +13,15 @@ import textwrap
 
 import yaml
 
-from hybrid_sa.protocol.param_schema import Group, List, MapOf, NODES, SCHEMAS
+from hybrid_sa.protocol.param_schema import NODES, SCHEMAS, Group, List, MapOf
 from hybrid_sa.protocol.params import config_path
 
-WIDTH = 116          # characters a line
+WIDTH = 116  # characters a line
 COMMENT_COLUMN = 30  # where a value's comment starts (later when the value is longer)
-NOTE = ("Generated from hybrid_sa.protocol.param_schema.SCHEMAS[%r] by `make params`: edit the schema (each key's "
-        "type, default, range, unit and meaning), not this file.")
+NOTE = (
+    "Generated from hybrid_sa.protocol.param_schema.SCHEMAS[%r] by `make params`: edit the schema (each key's "
+    "type, default, range, unit and meaning), not this file."
+)
 
 
 def scalar(value):
@@ -29,11 +32,15 @@ def scalar(value):
         text = str(value)
     elif isinstance(value, float):
         text = repr(value)
-        if "e" in text and "." not in text.split("e")[0]:   # YAML 1.1 reads 1e-05 as a string
+        if "e" in text and "." not in text.split("e")[0]:  # YAML 1.1 reads 1e-05 as a string
             text = text.replace("e", ".0e", 1)
     elif isinstance(value, str):
-        plain = value and value.strip() == value and not any(c in value for c in ":#,[]{}\"'&*!|>%@`") \
+        plain = (
+            value
+            and value.strip() == value
+            and not any(c in value for c in ":#,[]{}\"'&*!|>%@`")
             and value[0] not in "-?+"
+        )
         text = value if plain and yaml.safe_load(value) == value else json.dumps(value)
     else:
         raise TypeError("not a YAML scalar: %r" % (value,))
@@ -67,7 +74,7 @@ def commented(line, text, indent):
     if not text:
         return [line]
     column = max(COMMENT_COLUMN, len(line) + 2)
-    if column > COMMENT_COLUMN + 16:   # a long value: its comment on the lines below
+    if column > COMMENT_COLUMN + 16:  # a long value: its comment on the lines below
         return [line] + commented(" " * (COMMENT_COLUMN - 2), text, indent)
     wrapped = textwrap.wrap(text, WIDTH - column - 4, break_on_hyphens=False)
     return [line.ljust(column) + "# " + wrapped[0]] + [" " * column + "#   " + w for w in wrapped[1:]]
@@ -85,7 +92,7 @@ def entry(key, spec, value, indent):
         return lines + block(spec, value, indent + 2)
     if isinstance(spec, MapOf) and isinstance(value, dict):
         lines = commented("%s%s:" % (pad, key_text(key)), comment(spec), indent)
-        for n, (name, item) in enumerate(value.items()):   # the meanings at the first entry
+        for n, (name, item) in enumerate(value.items()):  # the meanings at the first entry
             lines.append("%s  %s:" % (pad, key_text(name)))
             lines += block(spec.value, item, indent + 4, meanings=n == 0)
         return lines
@@ -93,7 +100,7 @@ def entry(key, spec, value, indent):
         lines = commented("%s%s:" % (pad, key_text(key)), comment(spec), indent)
         return lines + ["%s  - %s" % (pad, flow(v)) for v in value]
     line = "%s%s: %s" % (pad, key_text(key), flow(value))
-    if len(line) > WIDTH and isinstance(value, (list, tuple)):   # a long list: its items over several lines
+    if len(line) > WIDTH and isinstance(value, (list, tuple)):  # a long list: its items over several lines
         first, *rest = textwrap.wrap(flow(value)[1:-1], WIDTH - indent - len(key) - 3, break_on_hyphens=False)
         lines = ["%s%s: [%s" % (pad, key_text(key), first)] + [" " * (indent + len(key) + 3) + r for r in rest]
         lines[-1] += "]"
@@ -109,8 +116,11 @@ def block(group, values, indent, meanings=True):
             continue
         if key in group.sections:
             lines += heading(group.sections[key], indent)
-        lines += entry(key, spec, values[key], indent) if meanings else ["%s%s: %s" % (
-            " " * indent, key_text(key), flow(values[key]))]
+        lines += (
+            entry(key, spec, values[key], indent)
+            if meanings
+            else ["%s%s: %s" % (" " * indent, key_text(key), flow(values[key]))]
+        )
     return lines
 
 

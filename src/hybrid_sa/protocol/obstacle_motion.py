@@ -12,12 +12,13 @@ motion: from `position` through the `through` waypoints at `speed` [m/s], from `
 `position` before); `mode` once (stays at the last waypoint) or bounce (back and forth). Times are from the
 trial's start (the supervisor's first tick). An obstacle present at no time of a 1 h trial is refused.
 """
+
 import dataclasses
 
 import numpy as np
 
 MODES = ("once", "bounce")
-MAX_SPEED = 0.5     # [m/s] the CA samples at most +-0.5 m/s: a faster obstacle no look-ahead can outrun
+MAX_SPEED = 0.5  # [m/s] the CA samples at most +-0.5 m/s: a faster obstacle no look-ahead can outrun
 EVENT_KEYS = ("appear", "remove")
 
 
@@ -25,6 +26,7 @@ EVENT_KEYS = ("appear", "remove")
 class Motion:
     """An obstacle's declared schedule: waypoints (n, 3) from its position, speed, start, mode, and the
     times it appears and is removed (None: from the start / never)."""
+
     waypoints: np.ndarray
     speed: float = 0.0
     start: float = 0.0

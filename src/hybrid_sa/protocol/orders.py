@@ -1,5 +1,6 @@
 """The two cross-node orders a graph's parameters keep (docs/parameters.md, docs/architecture.md "Timeouts"):
 the timeouts and the speed limits, each named "node/key" (config/<node>.yaml), with their checks."""
+
 import itertools
 
 # Cross-node timeouts [s wall], shortest first: each stage gives up on its input before the stage
@@ -10,10 +11,15 @@ TIMEOUT_ORDER = ("sc/weights_wait", "blend/timeout", "blend/user_timeout", "ur_c
 # the check of every stage after it (the input nodes feed SC and CA, SC feeds CA in "direct" and the
 # blend, CA the blend, any of them the simulator), so every limit is at most every later stage's;
 # otherwise commands near the limit become zeroed ticks and "too fast" warnings downstream.
-SPEED_ORDER = (("myo_control/max_speed", "keyboard_teleop/max_speed", "sim_input/speed"), ("sc/max_speed",),
-               ("ca/max_speed",), ("blend/max_speed",), ("ur_control/max_speed",))
+SPEED_ORDER = (
+    ("myo_control/max_speed", "keyboard_teleop/max_speed", "sim_input/speed"),
+    ("sc/max_speed",),
+    ("ca/max_speed",),
+    ("blend/max_speed",),
+    ("ur_control/max_speed",),
+)
 
-ORDERED_KEYS = TIMEOUT_ORDER + tuple(itertools.chain(*SPEED_ORDER))   # every "node/key" either order reads
+ORDERED_KEYS = TIMEOUT_ORDER + tuple(itertools.chain(*SPEED_ORDER))  # every "node/key" either order reads
 
 
 def timeout_order_problem(values):
@@ -34,5 +40,10 @@ def speed_order_problem(values):
             for (a, va), (b, vb) in itertools.product(upstream, downstream):
                 if not va <= vb:
                     return "%s (%r m/s) must be at most %s (%r m/s); order: %s" % (
-                        a, va, b, vb, " <= ".join(", ".join(stage) for stage in SPEED_ORDER))
+                        a,
+                        va,
+                        b,
+                        vb,
+                        " <= ".join(", ".join(stage) for stage in SPEED_ORDER),
+                    )
     return None

@@ -1,5 +1,6 @@
 """The package's files (config/, found the ROS way) and the nodes' parameter defaults (config/<node>.yaml,
 generated from hybrid_sa.protocol.param_schema)."""
+
 import copy
 import os
 
@@ -27,8 +28,9 @@ def package_dir():
     checkout = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
     if os.path.exists(os.path.join(checkout, "package.xml")):
         return checkout
-    raise RuntimeError("%s: the package is on no ROS_PACKAGE_PATH (source the setup.bash of its devel or "
-                       "install space)" % PACKAGE)
+    raise RuntimeError(
+        "%s: the package is on no ROS_PACKAGE_PATH (source the setup.bash of its devel or install space)" % PACKAGE
+    )
 
 
 # The real path (a devel space's source package may be a directory of symlinks into the checkout).

@@ -1,4 +1,5 @@
 """TCP ports for ROS masters on this machine (ROS-free)."""
+
 import socket
 
 

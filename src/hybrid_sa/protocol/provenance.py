@@ -17,6 +17,7 @@ A provenance record is a JSON dict:
   have the same provenance exactly when their ids agree.
 - `context`: when and by whom it was collected; not part of the id (it does not shape results).
 """
+
 import datetime
 import functools
 import glob
@@ -33,8 +34,21 @@ from hybrid_sa.protocol.params import CONFIG_DIR
 
 UNKNOWN = "unknown"
 PACKAGE_ROOT = os.path.dirname(os.path.realpath(CONFIG_DIR))
-CODE_PATHS = ("src", "scripts", "launch", "config", "msg", "srv", "test", "CMakeLists.txt", "package.xml",
-              "setup.py", "requirements.txt", "requirements-sweep.txt", "Makefile")
+CODE_PATHS = (
+    "src",
+    "scripts",
+    "launch",
+    "config",
+    "msg",
+    "srv",
+    "test",
+    "CMakeLists.txt",
+    "package.xml",
+    "setup.py",
+    "requirements.txt",
+    "requirements-sweep.txt",
+    "Makefile",
+)
 ID_KEYS = ("code", "files", "launch", "versions")
 ID_LENGTH = 12
 SECTIONS = ("files", "code", "launch", "versions")  # the order differences are listed in
@@ -99,16 +113,24 @@ def code_state(root=PACKAGE_ROOT):
     top = _git(root, "rev-parse", "--show-toplevel")
     commit = _git(root, "rev-parse", "HEAD")
     status = _git(root, "status", "--porcelain", "-z", "--untracked-files=all", "--no-renames")
-    if (top is None or commit is None or status is None
-            or os.path.realpath(top.decode().strip()) != os.path.realpath(root)):
+    if (
+        top is None
+        or commit is None
+        or status is None
+        or os.path.realpath(top.decode().strip()) != os.path.realpath(root)
+    ):
         return {"commit": UNKNOWN, "dirty": UNKNOWN, "source": source_hashes(root)}
     changes = {}
     for entry in status.decode(errors="surrogateescape").split("\0"):
         if entry:
-            path = entry[3:].rstrip("/")   # "XY path"
+            path = entry[3:].rstrip("/")  # "XY path"
             changes[path] = _content_hash(os.path.join(root, path))
-    return {"commit": commit.decode().strip(), "dirty": bool(changes),
-            "diff_sha256": _sha256_json(changes) if changes else "", "changes": changes}
+    return {
+        "commit": commit.decode().strip(),
+        "dirty": bool(changes),
+        "diff_sha256": _sha256_json(changes) if changes else "",
+        "changes": changes,
+    }
 
 
 def source_hashes(root=PACKAGE_ROOT):
@@ -151,18 +173,20 @@ def versions():
             os_name = "Debian " + f.read().strip()
     except OSError:
         os_name = platform.platform()
-    found = {"ros": _command("rosversion", "-d"),
-             "rospy": _distribution("rospy"),
-             "pybullet": _distribution("pybullet", "pybullet-arm64"),
-             "octomap-python": _distribution("octomap-python"),
-             # Debian's binding has no Python metadata: its package version
-             "apriltag": _distribution("apriltag", "pupil-apriltags")
-             or _command("dpkg-query", "-W", "-f=${Version}", "python3-apriltag"),
-             "numpy": _distribution("numpy"),
-             "scipy": _distribution("scipy"),
-             "example-robot-data": _distribution("example-robot-data"),
-             "python": platform.python_version(),
-             "os": os_name}
+    found = {
+        "ros": _command("rosversion", "-d"),
+        "rospy": _distribution("rospy"),
+        "pybullet": _distribution("pybullet", "pybullet-arm64"),
+        "octomap-python": _distribution("octomap-python"),
+        # Debian's binding has no Python metadata: its package version
+        "apriltag": _distribution("apriltag", "pupil-apriltags")
+        or _command("dpkg-query", "-W", "-f=${Version}", "python3-apriltag"),
+        "numpy": _distribution("numpy"),
+        "scipy": _distribution("scipy"),
+        "example-robot-data": _distribution("example-robot-data"),
+        "python": platform.python_version(),
+        "os": os_name,
+    }
     return {k: v or UNKNOWN for k, v in found.items()}
 
 
@@ -188,6 +212,7 @@ def trial_provenance(record_path="", world=None, launch=""):
         except (OSError, ValueError, KeyError) as e:
             raise ValueError("provenance: cannot read the record %r: %s" % (record_path, e)) from None
     from hybrid_sa.protocol.world import world_path
+
     files = node_config_files() + ([world_path(world)] if world else [])
     return make_record(code_state(), file_hashes(files), {"args": launch}, by="trial_supervisor")
 
@@ -275,11 +300,12 @@ def differences(old, new):
         before, after = a.get((section, key)), b.get((section, key))
         if section == "code.changes":
             if key not in named:  # a changed config file is named once
-                lines.append("uncommitted change to %s: %s" % (key, "new" if before is None else
-                             "gone (committed or reverted)" if after is None else "differs"))
+                lines.append(
+                    "uncommitted change to %s: %s"
+                    % (key, "new" if before is None else "gone (committed or reverted)" if after is None else "differs")
+                )
         elif section in ("files", "code.source"):
-            state = ("added" if before in (None, "missing") else "removed" if after in (None, "missing")
-                     else "changed")
+            state = "added" if before in (None, "missing") else "removed" if after in (None, "missing") else "changed"
             lines.append("%s%s: %s" % ("source file " if section == "code.source" else "", key, state))
         elif (section, key) in (("code", "dirty"), ("code", "diff_sha256")):
             continue  # the changed files say it
@@ -297,8 +323,9 @@ def _short(value):
 
 def foreign(rows, current_id):
     """Counter {provenance id: rows} of finished rows (status ok) whose provenance is not current_id."""
-    return Counter(r.get("provenance") or UNKNOWN for r in rows
-                   if r.get("status") == "ok" and r.get("provenance") != current_id)
+    return Counter(
+        r.get("provenance") or UNKNOWN for r in rows if r.get("status") == "ok" and r.get("provenance") != current_id
+    )
 
 
 def conflict_lines(counts, records, current, limit=20):
@@ -320,13 +347,31 @@ def summary(record):
     if code["commit"] == UNKNOWN:
         state = "no git (%d source files hashed)" % len(code.get("source", {}))
     else:
-        state = "commit %s, %s" % (code["commit"][:10], "dirty: %d uncommitted file(s), diff %s" % (
-            len(code["changes"]), code["diff_sha256"][:12]) if code["dirty"] else "clean")
+        state = "commit %s, %s" % (
+            code["commit"][:10],
+            "dirty: %d uncommitted file(s), diff %s" % (len(code["changes"]), code["diff_sha256"][:12])
+            if code["dirty"]
+            else "clean",
+        )
     v = record["versions"]
-    return ("%s; %d config files hashed; ROS %s (rospy %s), PyBullet %s, octomap-python %s, apriltag %s, numpy %s, "
-            "scipy %s, example-robot-data %s, Python %s, %s"
-            % (state, len(record["files"]), v["ros"], v["rospy"], v["pybullet"], v["octomap-python"], v["apriltag"],
-               v["numpy"], v["scipy"], v["example-robot-data"], v["python"], v["os"]))
+    return (
+        "%s; %d config files hashed; ROS %s (rospy %s), PyBullet %s, octomap-python %s, apriltag %s, numpy %s, "
+        "scipy %s, example-robot-data %s, Python %s, %s"
+        % (
+            state,
+            len(record["files"]),
+            v["ros"],
+            v["rospy"],
+            v["pybullet"],
+            v["octomap-python"],
+            v["apriltag"],
+            v["numpy"],
+            v["scipy"],
+            v["example-robot-data"],
+            v["python"],
+            v["os"],
+        )
+    )
 
 
 def archive(directory):
@@ -346,8 +391,13 @@ def archive(directory):
 def note_mixed(directory, current_id, counts):
     """Append to <directory>/mixed.json that rows of current_id were added next to counts {id: rows}."""
     notes = mixed_notes(directory)
-    notes.append({"time": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
-                  "added": current_id, "next_to": dict(counts)})
+    notes.append(
+        {
+            "time": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "added": current_id,
+            "next_to": dict(counts),
+        }
+    )
     os.makedirs(directory, exist_ok=True)
     _write_json(os.path.join(directory, "mixed.json"), notes)
 

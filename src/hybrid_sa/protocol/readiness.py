@@ -13,12 +13,12 @@ time-out or a failure of an architecture: experiments.results counts only finish
 exits non-zero and the runner writes an error row and retries it once.
 """
 
-DID_NOT_RUN = "did not run"   # the start of every such reason (trial outcome, trials.csv `reason`)
+DID_NOT_RUN = "did not run"  # the start of every such reason (trial outcome, trials.csv `reason`)
 
 # What a missing readiness topic means (sim.launch's wait_for); others are named as they are.
 MEANING = {
     "/goals": "no goal detected (the goal detector's log names the tags it missed, or it never had the "
-              "camera's transform)",
+    "camera's transform)",
     "/octomap/projected_map": "the map was not built (no cloud, or no camera transform)",
     "/ca/costmap": "the CA has no costmap (no map, or not every goal's clear square)",
     "/sc/belief": "the SC has no belief (no goals)",
@@ -28,4 +28,7 @@ MEANING = {
 def not_run_reason(missing, wall_limit):
     """The outcome of a trial that never got its perception: DID_NOT_RUN, the limits, what is missing."""
     return "%s: perception not ready within %.0f s wall (0 s sim: no tick before it): %s" % (
-        DID_NOT_RUN, wall_limit, "; ".join("%s: %s" % (m, MEANING[m]) if m in MEANING else m for m in missing))
+        DID_NOT_RUN,
+        wall_limit,
+        "; ".join("%s: %s" % (m, MEANING[m]) if m in MEANING else m for m in missing),
+    )

@@ -10,6 +10,7 @@ A change is a new (code, subject): the code, or what it is about (the rejected i
 site's wording), not the values of each tick; so a cause that holds is published once, not every tick.
 docs/architecture.md "Status codes" lists every code (STATUS_CODES; a unit test keeps them in step).
 """
+
 import collections
 import enum
 import threading
@@ -27,6 +28,7 @@ class StatusCode(enum.IntEnum):
 
 class CAStatus(StatusCode):
     """The CA node (hybrid_sa.ros.ca, hybrid_sa.ros.volumetric, hybrid_sa.ros.goal_aware)."""
+
     OK = 0, "v_ca is the sampler's choice (the input itself in free space)"
     NO_INPUT = 1, "no fresh user/cmd_vel within input_timeout of the tick: zero"
     INPUT_REJECTED = 2, "the input command is non-finite or above max_speed: zero"
@@ -50,6 +52,7 @@ class CAStatus(StatusCode):
 
 class BlendStatus(StatusCode):
     """The blend node (hybrid_sa.ros.blend; its watchdog hybrid_sa.protocol.tick_protocol.BlendWatchdog)."""
+
     OK = 0, "v_out mixes v_sc and v_ca (eq. 2.29-2.32)"
     USER_PAUSED = 1, "no user/cmd_vel within user_timeout of the pose tick (a paused user): zero"
     INPUT_LATE = 2, "sc/cmd_vel or ca/cmd_vel missed the tick's timeout (the node dead?): zero"
@@ -61,6 +64,7 @@ class BlendStatus(StatusCode):
 
 class SCStatus(StatusCode):
     """The SC node (hybrid_sa.ros.sc)."""
+
     OK = 0, "v_sc assists v_in towards the predicted goal"
     POSE_REJECTED = 1, "ur/gripper_pose non-finite or in a frame outside input_frames: v_sc zero"
     NO_INPUT = 2, "no fresh user/cmd_vel within input_timeout of the tick: v_sc zero"
@@ -76,6 +80,7 @@ class SCStatus(StatusCode):
 
 class URControlStatus(StatusCode):
     """The simulator node (hybrid_sa.ros.ur_control)."""
+
     OK = 0, "the tick's ur/cmd_vel was applied"
     COMMAND_REJECTED = 1, "ur/cmd_vel in a frame other than base_link/world, non-finite or above max_speed: zero"
     COMMAND_TIMEOUT = 2, "lockstep: no ur/cmd_vel for the tick within lockstep_timeout: zero, the next tick"
@@ -90,6 +95,7 @@ class URControlStatus(StatusCode):
 
 class OctomapStatus(StatusCode):
     """The OctoMap node (hybrid_sa.ros.octomap)."""
+
     OK = 0, "the last cloud was inserted (or, the static map made, is no longer needed)"
     MALFORMED_CLOUD = 1, "a cloud without float32 x, y, z or of the wrong size: dropped"
     EMPTY_CLOUD = 2, "no valid point in [pointcloud_min_z, pointcloud_max_z]: dropped"
@@ -101,6 +107,7 @@ class OctomapStatus(StatusCode):
 
 class GoalDetectorStatus(StatusCode):
     """The goal detector node (hybrid_sa.ros.goal_detector)."""
+
     OK = 0, "frames averaged, or the goals published"
     BAD_FRAME = 1, "an image, CameraInfo or depth image that cannot be read: dropped"
     GOALS_MISSING = 2, "a configured tag not seen in the averaged frames: no goals, the next frames tried"
@@ -109,6 +116,7 @@ class GoalDetectorStatus(StatusCode):
 
 class SimInputStatus(StatusCode):
     """The simulated user (hybrid_sa.ros.sim_input)."""
+
     OK = 0, "v_in is the simulated user's command"
     BAD_POSE = 1, "a non-finite ur/gripper_pose: zero"
     POSE_REJECTED = 2, "ur/gripper_pose in a frame other than base_link/world: zero"
@@ -116,6 +124,7 @@ class SimInputStatus(StatusCode):
 
 class MyoStatus(StatusCode):
     """The MYO armband's input (hybrid_sa.ros.myo_control)."""
+
     OK = 0, "v_in from the armband's orientation"
     IMU_FRAME_REJECTED = 1, "myo/imu in a frame outside imu_frames: ignored"
     NO_ORIENTATION = 2, "myo/imu without an orientation (orientation_covariance[0] == -1): ignored"
@@ -126,15 +135,24 @@ class MyoStatus(StatusCode):
 
 class KeyboardStatus(StatusCode):
     """The keyboard's input (hybrid_sa.ros.keyboard_teleop)."""
+
     OK = 0, "v_in from the keys held"
     NO_TTY = 1, "stdin is not a terminal: zero"
     BAD_VELOCITY = 2, "the command is non-finite or above max_speed (check speed): zero"
     TERMINAL_CLOSED = 3, "the terminal closed: zero from then on (nobody can steer)"
 
 
-STATUS_CODES = {"ca": CAStatus, "blend": BlendStatus, "sc": SCStatus, "ur_control": URControlStatus,
-                "octomap": OctomapStatus, "goal_detector": GoalDetectorStatus, "sim_input": SimInputStatus,
-                "myo_control": MyoStatus, "keyboard_teleop": KeyboardStatus}
+STATUS_CODES = {
+    "ca": CAStatus,
+    "blend": BlendStatus,
+    "sc": SCStatus,
+    "ur_control": URControlStatus,
+    "octomap": OctomapStatus,
+    "goal_detector": GoalDetectorStatus,
+    "sim_input": SimInputStatus,
+    "myo_control": MyoStatus,
+    "keyboard_teleop": KeyboardStatus,
+}
 """Node name (sim.launch's; its status topic `/<name>/status`) -> its codes."""
 
 

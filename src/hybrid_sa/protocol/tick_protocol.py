@@ -6,6 +6,7 @@ their differences converted by `seconds`. Wall time comes from an injected clock
 and blocking waits from an injected threading.Condition, so every timing case is tested without
 sleeps. Nothing here assumes which architecture runs: the blend's inputs are names the node gives.
 """
+
 import collections
 import math
 import threading
@@ -31,8 +32,10 @@ def bounded_put(store, key, value, kept):
 
 # --- blend: one output per pose tick, a zero when an input is late or dead -------------------------
 
+
 class PendingTick:
     """A pose tick awaiting its inputs: wall times of the tick and of its v_in, whether a dead input is due."""
+
     __slots__ = ("pose_wall", "user_wall", "grace")
 
     def __init__(self, pose_wall, user_wall, grace):
@@ -57,15 +60,16 @@ class BlendWatchdog:
     blend (`answer`) or with a zero (`expire`), whichever comes first.
     """
 
-    def __init__(self, inputs, user, lockstep, timeout, dead_grace, user_timeout, clock=time.monotonic,
-                 answered_kept=600):
+    def __init__(
+        self, inputs, user, lockstep, timeout, dead_grace, user_timeout, clock=time.monotonic, answered_kept=600
+    ):
         self.inputs, self.user, self.lockstep = tuple(inputs), user, lockstep
         self.required = self.inputs if lockstep else tuple(t for t in self.inputs if t != user)
         self.timeout, self.dead_grace, self.user_timeout = timeout, dead_grace, user_timeout
         self.clock, self.answered_kept = clock, answered_kept
-        self.pending = collections.OrderedDict()    # tick stamp -> PendingTick
-        self.answered = collections.OrderedDict()   # tick stamps already answered (the newest answered_kept)
-        self.newest = {topic: None for topic in self.inputs}   # newest stamp received per input
+        self.pending = collections.OrderedDict()  # tick stamp -> PendingTick
+        self.answered = collections.OrderedDict()  # tick stamps already answered (the newest answered_kept)
+        self.newest = {topic: None for topic in self.inputs}  # newest stamp received per input
         self.dead = set()
         self.last_tick = None
 
@@ -83,24 +87,24 @@ class BlendWatchdog:
         return back
 
     def on_pose_tick(self, stamp):
-        if self.last_tick is not None and stamp < self.last_tick:   # sim time restarted
+        if self.last_tick is not None and stamp < self.last_tick:  # sim time restarted
             self.pending.clear()
             self.answered.clear()
-        elif self.lockstep:   # the simulator has left every older tick: no answer is due any more
+        elif self.lockstep:  # the simulator has left every older tick: no answer is due any more
             for old in [s for s in self.pending if s < stamp]:
                 del self.pending[old]
                 self._mark_answered(old)
         self.last_tick = stamp
         if stamp not in self.answered:
             now = self.clock()
-            grace = bool(self.missing(stamp, sorted(self.dead)))   # v_in is never counted dead
+            grace = bool(self.missing(stamp, sorted(self.dead)))  # v_in is never counted dead
             user_wall = now if self.user not in self.required or not self.missing(stamp, [self.user]) else None
             self.pending[stamp] = PendingTick(now, user_wall, grace)
 
     def answer(self, stamp):
         """The blend has every input of tick `stamp`: True when the tick is still to be answered (now it is)."""
         if stamp in self.answered:
-            return False   # already answered with zero
+            return False  # already answered with zero
         self.pending.pop(stamp, None)
         self._mark_answered(stamp)
         return True
@@ -141,6 +145,7 @@ class BlendWatchdog:
 
 # --- SC: eq. 2.33's w_sc is blend's weight of the previous tick --------------------------------------
 
+
 class PreviousTickWeights:
     """The blend weights the SC's belief update of tick t uses (eq. 2.33): those blend stamped with the
     previous tick this SC processed.
@@ -155,14 +160,14 @@ class PreviousTickWeights:
 
     def __init__(self, wait, cond, stop=lambda: False, kept=120):
         self.wait, self.cond, self.stop, self.kept = wait, cond, stop, kept
-        self.recent = collections.OrderedDict()   # stamp -> weights
+        self.recent = collections.OrderedDict()  # stamp -> weights
         self.reset()
 
     def reset(self):
         """A new trial: no previous tick, no weights."""
         with self.cond:
-            self.latest = None      # the latest weights received
-            self.last_tick = None   # the last tick processed: whose weights the next tick uses
+            self.latest = None  # the latest weights received
+            self.last_tick = None  # the last tick processed: whose weights the next tick uses
             self.recent.clear()
 
     def add(self, stamp, weights):
@@ -179,10 +184,11 @@ class PreviousTickWeights:
                 return self.latest, None
             if prev is None:
                 return None, None
-            arrived = self.cond.wait_for(lambda: prev in self.recent or self.last_tick != prev or self.stop(),
-                                         self.wait)
+            arrived = self.cond.wait_for(
+                lambda: prev in self.recent or self.last_tick != prev or self.stop(), self.wait
+            )
             if self.last_tick != prev:
-                return None, None   # reset (or new goals) while waiting: a new trial's first tick
+                return None, None  # reset (or new goals) while waiting: a new trial's first tick
             if arrived:
                 return self.recent.get(prev, self.latest), None
             return self.latest, prev
@@ -198,7 +204,7 @@ def feedback_weight(stamp, weights_stamp, w_sc, max_age):
     stamped before the tick, older than max_age [s], or with a w_sc outside [0, 1] (rejected)."""
     if not weights_stamp < stamp:
         return 1.0, False
-    if not 0.0 <= w_sc <= 1.0:   # also false for NaN
+    if not 0.0 <= w_sc <= 1.0:  # also false for NaN
         return 1.0, True
     if seconds(stamp - weights_stamp) > max_age:
         return 1.0, False
@@ -206,6 +212,7 @@ def feedback_weight(stamp, weights_stamp, w_sc, max_age):
 
 
 # --- simulator: the tick waits for its command, requests are served between ticks ------------------
+
 
 class LockstepGate:
     """The simulator's wait for the command of the tick it published.
@@ -218,9 +225,9 @@ class LockstepGate:
 
     def __init__(self, lockstep, timeout, cond, clock=time.monotonic, stop=lambda: False):
         self.lockstep, self.timeout, self.cond, self.clock, self.stop = lockstep, timeout, cond, clock, stop
-        self.awaiting = None     # lockstep: the stamp whose command the loop waits for
-        self.command = None      # lockstep: that command; free-run: the latest command
-        self.abandoned = False   # a reset came while the loop waited for the awaited tick's command
+        self.awaiting = None  # lockstep: the stamp whose command the loop waits for
+        self.command = None  # lockstep: that command; free-run: the latest command
+        self.abandoned = False  # a reset came while the loop waited for the awaited tick's command
         self.wrong_stamps = 0
 
     def open(self, stamp):
@@ -251,8 +258,9 @@ class LockstepGate:
         self.abandoned = False
         while not self.abandoned:
             with self.cond:
-                woken = self.cond.wait_for(lambda: self.command is not None or self.stop() or servable(),
-                                           deadline - self.clock())
+                woken = self.cond.wait_for(
+                    lambda: self.command is not None or self.stop() or servable(), deadline - self.clock()
+                )
                 if self.command is not None or self.stop() or not woken:
                     command, self.awaiting = self.command, None
                     return command, not woken
@@ -293,6 +301,7 @@ class Verdicts:
 
 class Request:
     """A request for the simulator's loop (kind, argument); `result` once `done` is set."""
+
     __slots__ = ("kind", "argument", "done", "result")
 
     def __init__(self, kind, argument, done):

@@ -13,6 +13,7 @@ false only the user ends a trial (3.6.1: "on user decision"). Collisions are dis
 (robot link group, other body) pair in contact again after a gap counts once more; a contact that
 lasts, or flickers within the gap, counts once.
 """
+
 import csv
 import math
 import os
@@ -23,12 +24,13 @@ import numpy as np
 
 from hybrid_sa.protocol.world import world_stem
 
-FINISHED_REASONS = ("success", "timeout", "user_pick")   # a trial that ran to its end (else: could not run)
+FINISHED_REASONS = ("success", "timeout", "user_pick")  # a trial that ran to its end (else: could not run)
 
 
 @dataclass
 class TrialOutcome:
     """How a trial ended: success, sim time to success (or the limit), why, distance to the target."""
+
     success: bool
     time_s: float
     reason: str
@@ -105,8 +107,9 @@ def world_goal(world, goal_id):
     for g in world["goals"]:
         if g["id"] == goal_id:
             return g
-    raise ValueError("world %s has no goal %r (goals: %s)"
-                     % (world.get("name"), goal_id, ", ".join(g["id"] for g in world["goals"])))
+    raise ValueError(
+        "world %s has no goal %r (goals: %s)" % (world.get("name"), goal_id, ", ".join(g["id"] for g in world["goals"]))
+    )
 
 
 def trial_specs(p):
@@ -227,10 +230,10 @@ class TrialRecord:
         self.monitor = TrialMonitor(self.target, params.success_radius, params.time_limit, params.end_at_radius)
         self.recorder = SeriesRecorder()
         self.ticks = []
-        self.missed_ticks = 0   # gaps in the pose stamps: ticks this record never saw (a lagging subscriber)
+        self.missed_ticks = 0  # gaps in the pose stamps: ticks this record never saw (a lagging subscriber)
         self._tick = None
-        self.contacts = []   # (t, (link group, body))
-        self.end = None      # stamp of the deciding tick
+        self.contacts = []  # (t, (link group, body))
+        self.end = None  # stamp of the deciding tick
 
     def _in_trial(self, t):
         return t >= self.start - 1e-6 and (self.end is None or t <= self.end + 1e-6)
@@ -240,7 +243,7 @@ class TrialRecord:
         if not self._in_trial(t) or self.end is not None:
             return False
         step = t - self.ticks[-1] if self.ticks else 0.0
-        if step > 0:   # the tick period is the smallest step seen
+        if step > 0:  # the tick period is the smallest step seen
             self._tick = min(self._tick or step, step)
             self.missed_ticks += max(0, int(round(step / self._tick)) - 1)
         self.ticks.append(t)
@@ -294,17 +297,29 @@ class TrialRecord:
             columns["in_contact"] = _per_tick([c[0] for c in contacts], ticks)
             columns["collision"] = _per_tick([contacts[i][0] for i in starts], ticks)
         outcome = self.monitor.outcome
-        by_pair = Counter("%s/%s" % contacts[i][1] for i in starts)   # e.g. {"arm/prism0": 1, "gripper/box1": 2}
-        result = {"collisions": len(starts), "collisions_by": dict(sorted(by_pair.items())),
-                  "direction_changes": direction_changes(v_in, np.radians(self.params.direction_change_deg)),
-                  "stamp": t_end, "ticks": len(ticks)}
+        by_pair = Counter("%s/%s" % contacts[i][1] for i in starts)  # e.g. {"arm/prism0": 1, "gripper/box1": 2}
+        result = {
+            "collisions": len(starts),
+            "collisions_by": dict(sorted(by_pair.items())),
+            "direction_changes": direction_changes(v_in, np.radians(self.params.direction_change_deg)),
+            "stamp": t_end,
+            "ticks": len(ticks),
+        }
         if outcome is not None and failure is None:
-            result.update(success=outcome.success, time_s=outcome.time_s, reason=outcome.reason,
-                          final_distance_m=outcome.final_distance_m)
+            result.update(
+                success=outcome.success,
+                time_s=outcome.time_s,
+                reason=outcome.reason,
+                final_distance_m=outcome.final_distance_m,
+            )
         else:
             last = np.array([columns["x"][-1], columns["y"][-1], columns["z"][-1]]) if len(ticks) else None
-            result.update(success=False, time_s=self.monitor.elapsed(t_end), reason=failure or "no ticks",
-                          final_distance_m=float(np.linalg.norm(last - self.target)) if last is not None else math.nan)
+            result.update(
+                success=False,
+                time_s=self.monitor.elapsed(t_end),
+                reason=failure or "no ticks",
+                final_distance_m=float(np.linalg.norm(last - self.target)) if last is not None else math.nan,
+            )
         return result, columns
 
 

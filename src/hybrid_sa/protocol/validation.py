@@ -1,6 +1,7 @@
 """Input checks shared by every node: a stamped input is in an accepted frame; a command is finite
 and within its speed limit (and a clamp stays below that limit); a message comes from a node allowed
 to send it."""
+
 import math
 
 import numpy as np
@@ -28,7 +29,7 @@ def frame_problem(frame_id, accepted):
 
 def velocity_problem(v, max_speed):
     """Why velocity v cannot be used (a short reason), or None when it is finite and |v| <= max_speed."""
-    components = np.asarray(v, dtype=float).ravel().tolist()   # plain floats: ~20x faster than numpy for 3
+    components = np.asarray(v, dtype=float).ravel().tolist()  # plain floats: ~20x faster than numpy for 3
     if not all(map(math.isfinite, components)):
         return "non-finite component %s" % np.array2string(np.asarray(components), precision=3)
     speed = math.hypot(*components)
@@ -43,4 +44,3 @@ def sender_problem(callerid, allowed):
     topic to the node that has business sending it (a process may still take that node's name: the
     master then shuts the real one down, which its own launch reports)."""
     return None if callerid in allowed else "sent by %s, not by %s" % (callerid, " or ".join(sorted(allowed)))
-

@@ -5,6 +5,7 @@ y to its left, z up; `base_link` coincides with `world` (the base stands on the 
 every position here is also a base_link position. Obstacle and goal positions are body centres.
 load_world checks every field and names the one that is wrong (e.g. "goals[1].size").
 """
+
 import os
 
 import numpy as np
@@ -76,9 +77,9 @@ def check_world(world, name="world"):
         else:
             check.positive(o, "radius", where)
             check.positive(o, "height", where)
-        problem = obstacle_motion.parse(o)[1]   # moving / appearing / removed (issue 33)
+        problem = obstacle_motion.parse(o)[1]  # moving / appearing / removed (issue 33)
         if problem:
-            check.fail(where + problem.split(":", 1)[0][len("obstacles[%s]" % o["name"]):], problem.split(": ", 1)[1])
+            check.fail(where + problem.split(":", 1)[0][len("obstacles[%s]" % o["name"]) :], problem.split(": ", 1)[1])
     world["obstacles"] = world.get("obstacles") or []
     names = ids + [o["name"] for o in world["obstacles"]] + ["table", "floor"]
     if len(set(names)) != len(names):

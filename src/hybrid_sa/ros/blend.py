@@ -6,6 +6,7 @@ A dead SC or CA must stop the robot, not hand it to the other one: a watchdog on
 (hybrid_sa.protocol.tick_protocol.BlendWatchdog) answers a tick whose inputs are late with zero, as does an
 invalid input. Protocol and timeouts: docs/architecture.md.
 """
+
 import functools
 import math
 import threading
@@ -17,14 +18,15 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 
 from hybrid_sa.control.blend import blend, ca_weight, intervention_angle
 from hybrid_sa.msg import BlendWeights
+from hybrid_sa.protocol.status import BlendStatus as BS
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.tick_protocol import BlendWatchdog
+from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.ros.conversions import array_to_twist, twist_to_array
 from hybrid_sa.ros.log import ZeroedCommands
 from hybrid_sa.ros.params import check_timeout_order, node_params
 from hybrid_sa.ros.status import StatusPublisher
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
-from hybrid_sa.protocol.status import BlendStatus as BS, Status
-from hybrid_sa.protocol.tick_protocol import BlendWatchdog
-from hybrid_sa.protocol.validation import frame_problem, velocity_problem
+from hybrid_sa.ros.tick import TickInputs, lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 
 INPUTS = ("sc/cmd_vel", "ca/cmd_vel", "user/cmd_vel")
 USER = INPUTS[2]
@@ -58,14 +60,25 @@ class BlendStage:
 
     def log_zero(self, zero):
         names = ", ".join(zero.missing) or "synchronised inputs"
-        if zero.cause == "paused":   # a paused user, not a dead SC or CA
-            self.zeroed.zero(BS.USER_PAUSED, "no " + names, "tick %.3f, none within %.2f s: user paused?",
-                             zero.stamp.to_sec(), self.params.user_timeout)
-        elif zero.cause == "dead":   # caused by the inputs, so a second dead node is not silenced by the first
+        if zero.cause == "paused":  # a paused user, not a dead SC or CA
+            self.zeroed.zero(
+                BS.USER_PAUSED,
+                "no " + names,
+                "tick %.3f, none within %.2f s: user paused?",
+                zero.stamp.to_sec(),
+                self.params.user_timeout,
+            )
+        elif zero.cause == "dead":  # caused by the inputs, so a second dead node is not silenced by the first
             self.zeroed.zero(BS.INPUT_DEAD, names + " not arriving", "every tick until it is back", error=True)
         else:
-            self.zeroed.zero(BS.INPUT_LATE, "no " + names + " in time", "tick %.3f, none within %.2f s: node dead?",
-                             zero.stamp.to_sec(), self.params.timeout, error=True)
+            self.zeroed.zero(
+                BS.INPUT_LATE,
+                "no " + names + " in time",
+                "tick %.3f, none within %.2f s: node dead?",
+                zero.stamp.to_sec(),
+                self.params.timeout,
+                error=True,
+            )
 
     def tick(self, stamp, sc, ca, user):
         """The output of tick `stamp`, or None when the watchdog has answered it already."""
@@ -78,15 +91,24 @@ class BlendStage:
     def mix(self, sc, ca, user):
         """(v_out, w_sc, w_ca, alpha) of eq. 2.29-2.32, or None when an input is missing or invalid."""
         if ca is None:
-            self.zeroed.zero(BS.NO_CA_COMMAND, "no fresh ca/cmd_vel", "none within %.2f s of the tick: CA dead?",
-                             self.params.timeout, error=True)
+            self.zeroed.zero(
+                BS.NO_CA_COMMAND,
+                "no fresh ca/cmd_vel",
+                "none within %.2f s of the tick: CA dead?",
+                self.params.timeout,
+                error=True,
+            )
             return None
         v = {}
         for topic, msg in zip(INPUTS, (sc, ca, user)):
             v[topic] = twist_to_array(msg) if msg is not None else np.zeros(3)
             if msg is not None and frame_problem(msg.header.frame_id, self.input_frames):
-                self.zeroed.zero(BS.INPUT_FRAME_REJECTED, "rejected the frame of " + topic, "%s",
-                                 frame_problem(msg.header.frame_id, self.input_frames))
+                self.zeroed.zero(
+                    BS.INPUT_FRAME_REJECTED,
+                    "rejected the frame of " + topic,
+                    "%s",
+                    frame_problem(msg.header.frame_id, self.input_frames),
+                )
                 return None
             problem = velocity_problem(v[topic], self.params.max_speed)
             if problem:
@@ -117,14 +139,15 @@ class BlendNode:
         lockstep = lockstep_enabled()
         self.stage = BlendStage(p, lockstep)
         self.status = StatusPublisher("blend", self.stage.status)
-        self.lock = threading.Lock()   # serialises the stage's calls and the publishing of a tick
+        self.lock = threading.Lock()  # serialises the stage's calls and the publishing of a tick
         self.cmd_pub = tick_publisher("blend/cmd_vel", TwistStamped)
         self.weights_pub = tick_publisher("blend/weights", BlendWeights)
         for topic in INPUTS:
             tick_subscriber(topic, TwistStamped, functools.partial(self.on_input, topic), queue_size=30)
         tick_subscriber("ur/gripper_pose", PoseStamped, self.on_pose_tick, queue_size=30)
-        self.inputs = TickInputs([(topic, TwistStamped) for topic in INPUTS], self.on_tick, p.timeout,
-                                 lockstep=lockstep)
+        self.inputs = TickInputs(
+            [(topic, TwistStamped) for topic in INPUTS], self.on_tick, p.timeout, lockstep=lockstep
+        )
         threading.Thread(target=self.watch, name="blend_watchdog", daemon=True).start()
 
     def on_input(self, topic, msg):

@@ -1,4 +1,5 @@
 """geometry_msgs <-> numpy (SI units, (x, y, z) and quaternions (x, y, z, w))."""
+
 import numpy as np
 from geometry_msgs.msg import Pose, PoseStamped, TwistStamped
 
@@ -24,7 +25,7 @@ def array_to_twist(v, stamp, frame_id="base_link"):
     msg = TwistStamped()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    linear = msg.twist.linear   # set in place: a new Vector3 costs more than the rest of the message
+    linear = msg.twist.linear  # set in place: a new Vector3 costs more than the rest of the message
     linear.x, linear.y, linear.z = np.asarray(v, dtype=float).tolist()
     return msg
 

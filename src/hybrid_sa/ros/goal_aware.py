@@ -7,16 +7,18 @@ lockstep it waits for it up to `belief_wait` wall seconds (the SC published it b
 tick t, but on another connection), then takes the latest (logged: no longer reproducible). Free-run: the latest
 stamped before the tick and not older than `belief_max_age`. No belief: the thesis's choice (w = 0, eq. G.2).
 """
+
 import collections
 import threading
 
 import rospy
 
 from hybrid_sa.control.goal_aware import GoalAwareAvoidance
+from hybrid_sa.protocol.status import CAStatus as CA
+from hybrid_sa.protocol.status import Status
 from hybrid_sa.ros.log import warn_status
-from hybrid_sa.protocol.status import CAStatus as CA, Status
 
-BELIEFS_KEPT = 120   # 2 s at 60 Hz
+BELIEFS_KEPT = 120  # 2 s at 60 Hz
 
 
 class GoalAwareMode:
@@ -30,14 +32,20 @@ class GoalAwareMode:
         self.max_age = rospy.Duration.from_sec(params.belief_max_age)
         self.lockstep, self.stop = lockstep, stop
         self.cond = threading.Condition()
-        self.beliefs = collections.OrderedDict()   # stamp -> {id: p}
+        self.beliefs = collections.OrderedDict()  # stamp -> {id: p}
         self.last_tick = None
-        self.avoidance = None                      # GoalAwareAvoidance of the costmap in use
+        self.avoidance = None  # GoalAwareAvoidance of the costmap in use
 
     def on_belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
-            warn_status(self.status, CA.REFUSED_BELIEF, "ca_bad_belief", "CA: ignoring sc/belief (%d ids, %d "
-                        "probabilities)", len(msg.ids), len(msg.probabilities))
+            warn_status(
+                self.status,
+                CA.REFUSED_BELIEF,
+                "ca_bad_belief",
+                "CA: ignoring sc/belief (%d ids, %d probabilities)",
+                len(msg.ids),
+                len(msg.probabilities),
+            )
             return
         with self.cond:
             self.beliefs[msg.header.stamp] = dict(zip(msg.ids, msg.probabilities))
@@ -62,9 +70,16 @@ class GoalAwareMode:
             if self.lockstep and prev is not None and prev < stamp:
                 if self.cond.wait_for(lambda: prev in self.beliefs or self.stop(), self.wait):
                     return self.beliefs.get(prev)
-                warn_status(self.status, CA.BELIEF_LATE, "ca_belief_late", "CA: no sc/belief for tick %.4f within "
-                            "%.2f s; using the latest (this trial is no longer reproducible)", prev.to_sec(), self.wait,
-                            how="note")
+                warn_status(
+                    self.status,
+                    CA.BELIEF_LATE,
+                    "ca_belief_late",
+                    "CA: no sc/belief for tick %.4f within "
+                    "%.2f s; using the latest (this trial is no longer reproducible)",
+                    prev.to_sec(),
+                    self.wait,
+                    how="note",
+                )
             earlier = [s for s in self.beliefs if s < stamp and (self.lockstep or stamp - s <= self.max_age)]
             return self.beliefs[max(earlier)] if earlier else None
 

@@ -7,6 +7,7 @@ subscriber of ca/clear gets them too). If a configured tag was not seen in those
 names the missing goals, no goals are published, and the next frames are tried. ~reset starts over.
 tf is listened to only while goals are being detected (TransformsWhileNeeded).
 """
+
 import collections
 import threading
 import time
@@ -19,16 +20,25 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Empty, EmptyResponse
 
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray
+from hybrid_sa.perception.tag_pose import (
+    GoalAverager,
+    TagDetector,
+    centre_at_depth,
+    cube_from_tag,
+    depth_at,
+    rgb_to_grey,
+    tag_pose,
+    yaw_quaternion,
+)
+from hybrid_sa.protocol.status import GoalDetectorStatus as GD
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.world import goal_target
 from hybrid_sa.ros.conversions import make_pose
 from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import image_to_array
 from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
-from hybrid_sa.perception.tag_pose import (GoalAverager, TagDetector, centre_at_depth, cube_from_tag, depth_at,
-                                rgb_to_grey, tag_pose, yaw_quaternion)
-from hybrid_sa.protocol.status import GoalDetectorStatus as GD, Status
-from hybrid_sa.protocol.world import goal_target
 
 
 class GoalDetectorStage:
@@ -57,14 +67,17 @@ class GoalDetectorStage:
         if not (np.all(np.isfinite(K)) and K[0, 0] > 0 and K[1, 1] > 0):
             raise ValueError("CameraInfo K %s is not a pinhole matrix" % K.ravel().tolist())
         if (info.width, info.height) != (image.width, image.height):
-            raise ValueError("CameraInfo %d x %d for an image %d x %d"
-                             % (info.width, info.height, image.width, image.height))
+            raise ValueError(
+                "CameraInfo %d x %d for an image %d x %d" % (info.width, info.height, image.width, image.height)
+            )
         depth_image = None
         if depth is not None:
             depth_image = image_to_array(depth)
             if depth_image.shape != grey.shape or depth_image.dtype != np.float32:
-                raise ValueError("depth image %s %s does not match the colour image %s"
-                                 % (depth.encoding, depth_image.shape, grey.shape))
+                raise ValueError(
+                    "depth image %s %s does not match the colour image %s"
+                    % (depth.encoding, depth_image.shape, grey.shape)
+                )
         return grey, K, depth_image
 
     def cubes(self, grey, K, depth, rotation, translation):
@@ -73,14 +86,15 @@ class GoalDetectorStage:
         for det in self.detector.detect(grey):
             tag = self.tags.get(det.tag_id)
             if tag is None:
-                continue                                   # unknown ids are ignored
+                continue  # unknown ids are ignored
             R, t = tag_pose(det.corners, K, float(tag.size))
             if depth is not None:
                 d = depth_at(depth, det.corners)
                 if d is not None:
                     t = centre_at_depth(K, det.center, d)
-            out[det.tag_id] = cube_from_tag(rotation @ R, rotation @ t + translation, self.cube_size(tag),
-                                            self.params.sticker_height)
+            out[det.tag_id] = cube_from_tag(
+                rotation @ R, rotation @ t + translation, self.cube_size(tag), self.params.sticker_height
+            )
         return out
 
     def cube_size(self, tag):
@@ -91,10 +105,19 @@ class GoalDetectorStage:
         was not seen (logged; the averaging starts over)."""
         missing = self.averager.missing()
         if missing:
-            warn_status(self.status, GD.GOALS_MISSING, "goals_missing", "goal detector: no tag of %s in the first %d "
-                        "frames (ids %s); no goals published, trying the next %d frames", ", ".join(missing),
-                        self.averager.frames, [i for i, t in self.tags.items() if t.name in missing],
-                        self.averager.frames, period=5.0, error=True)
+            warn_status(
+                self.status,
+                GD.GOALS_MISSING,
+                "goals_missing",
+                "goal detector: no tag of %s in the first %d "
+                "frames (ids %s); no goals published, trying the next %d frames",
+                ", ".join(missing),
+                self.averager.frames,
+                [i for i, t in self.tags.items() if t.name in missing],
+                self.averager.frames,
+                period=5.0,
+                error=True,
+            )
             self.averager.reset()
             return None
         p = self.params
@@ -110,8 +133,15 @@ class GoalDetectorStage:
             clear = ClearRegion(center=Point(*(float(c) for c in centre)), side=size + 2.0 * p.clear_margin)
             clear.header.stamp, clear.header.frame_id = stamp, p.frame_id
             clears.append(clear)
-            rospy.loginfo("goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg", name, tag_id,
-                          centre[0], centre[1], centre[2], np.degrees(yaw))
+            rospy.loginfo(
+                "goal detector: %s (tag %d) at (%.3f, %.3f, %.3f), yaw %.1f deg",
+                name,
+                tag_id,
+                centre[0],
+                centre[1],
+                centre[2],
+                np.degrees(yaw),
+            )
         self.status.set(GD.OK, stamp=stamp)
         return msg, clears
 
@@ -128,12 +158,13 @@ class GoalDetectorNode:
         self.lock = threading.Lock()
         self.published = False
         self.clears = []
-        self.last_frame = None                # (wall time, stamp) of the last frame averaged
-        self.pending = collections.deque(maxlen=int(p.average_frames))   # (header, frame) awaiting tf
+        self.last_frame = None  # (wall time, stamp) of the last frame averaged
+        self.pending = collections.deque(maxlen=int(p.average_frames))  # (header, frame) awaiting tf
         self.transforms = TransformsWhileNeeded()
         self.goals_pub = rospy.Publisher("goals", GoalArray, queue_size=1, latch=True)
-        self.clear_pub = rospy.Publisher("ca/clear", ClearRegion, queue_size=10,
-                                         subscriber_listener=_ReplayClears(self))
+        self.clear_pub = rospy.Publisher(
+            "ca/clear", ClearRegion, queue_size=10, subscriber_listener=_ReplayClears(self)
+        )
         rospy.Service("~reset", Empty, self.on_reset)
         topics = [("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)]
         if p.use_depth:
@@ -164,10 +195,11 @@ class GoalDetectorNode:
                     continue
                 if self.pending:
                     header, frame = self.pending[0]
-                    transform = self.transforms.lookup(self.params.frame_id, header, "goal detector",
-                                                       (self.stage.status, GD.WAITING_FOR_TRANSFORM))
+                    transform = self.transforms.lookup(
+                        self.params.frame_id, header, "goal detector", (self.stage.status, GD.WAITING_FOR_TRANSFORM)
+                    )
                     if transform is None:
-                        continue                   # keep the frame (the simulator's are latched, few)
+                        continue  # keep the frame (the simulator's are latched, few)
                     self.pending.popleft()
                     done = self.stage.add_frame(frame, *transform)
                     self.last_frame = (time.monotonic(), header.stamp)

@@ -1,6 +1,7 @@
 """The imu_record node: what arrives on myo/imu and myo/gesture, written as a recording for imu_replay
 (hybrid_sa.inputs.imu_recording), timed on receipt in ROS time (an IMU outside myo_control.yaml's imu_frames
 is not recorded)."""
+
 import threading
 
 import rospy
@@ -21,7 +22,7 @@ class ImuRecorder:
         self.path = path
         self.samples = []
         self._lock = threading.Lock()
-        self.imu_frames = node_defaults("myo_control").imu_frames   # what the MYO control would accept
+        self.imu_frames = node_defaults("myo_control").imu_frames  # what the MYO control would accept
         rospy.Subscriber("myo/imu", Imu, self.on_imu)
         rospy.Subscriber("myo/gesture", String, lambda m: self._add(None, m.data.strip().upper()))
 

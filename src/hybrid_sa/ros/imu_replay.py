@@ -31,8 +31,12 @@ class ImuReplay:
         try:
             start = rospy.Time.now() + rospy.Duration(self.params.start_delay)
             while True:
-                rospy.loginfo("imu replay: %s (%d samples, %.1f s)", self.path, len(self.samples),
-                              self.samples[-1].t / rate if self.samples else 0.0)
+                rospy.loginfo(
+                    "imu replay: %s (%d samples, %.1f s)",
+                    self.path,
+                    len(self.samples),
+                    self.samples[-1].t / rate if self.samples else 0.0,
+                )
                 for s in self.samples:
                     rospy.sleep(start + rospy.Duration(s.t / rate) - rospy.Time.now())
                     self.publish(s)

@@ -14,6 +14,7 @@ The camera's pose comes from tf2's own BufferCore, as the perception nodes' tf2 
 Only what runs in lockstep without a person can run here: sim.launch with a simulated input (sim_*),
 lockstep true. A trial whose perception gives no goals or no map does not run (an error, the reason named).
 """
+
 import collections
 import hashlib
 import io
@@ -38,10 +39,19 @@ from hybrid_sa.ros.sc import SharedControlStage
 from hybrid_sa.ros.sensors import link_poses, transform_to_matrix
 from hybrid_sa.ros.sim_input import SimInputStage
 from hybrid_sa.ros.tick import keep_freed_heap
-from hybrid_sa.ros.trial_supervisor import outcome_line, SupervisorStage, VELOCITIES
-from hybrid_sa.ros.ur_control import NOT_TF_LINKS, robot_description, SimulatorStage
+from hybrid_sa.ros.trial_supervisor import VELOCITIES, SupervisorStage, outcome_line
+from hybrid_sa.ros.ur_control import NOT_TF_LINKS, SimulatorStage, robot_description
 
-STAGED = ("ur_control", "octomap", "goal_detector", "sim_input", "sc", "ca", "blend", "trial_supervisor")   # the nodes it has stages for
+STAGED = (
+    "ur_control",
+    "octomap",
+    "goal_detector",
+    "sim_input",
+    "sc",
+    "ca",
+    "blend",
+    "trial_supervisor",
+)  # the nodes it has stages for
 REQUIRED = ("ur_control", "octomap", "goal_detector", "trial_supervisor")
 
 
@@ -63,6 +73,7 @@ class LaunchGraph:
         import roslaunch.config
         import roslaunch.core
         import roslaunch.xmlloader
+
         path = launch_file or os.path.join(package_dir(), "launch", "sim.launch")
         config = roslaunch.config.ROSLaunchConfig()
         try:
@@ -77,7 +88,7 @@ class LaunchGraph:
         out, prefix = {}, "/%s/" % node
         for key, value in self.values.items():
             if key.startswith(prefix):
-                parts = key[len(prefix):].split("/")
+                parts = key[len(prefix) :].split("/")
                 d = out
                 for part in parts[:-1]:
                     d = d.setdefault(part, {})
@@ -101,27 +112,34 @@ def supported(graph):
     stages for, with a simulated user, in lockstep, on a map built once; ValueError for a bad parameter."""
     others = sorted(set(graph.nodes) - set(STAGED))
     if others:
-        raise EngineUnsupported("the in-process engine runs simulated users only; this launch also runs %s"
-                                % ", ".join(others))
+        raise EngineUnsupported(
+            "the in-process engine runs simulated users only; this launch also runs %s" % ", ".join(others)
+        )
     missing = [n for n in REQUIRED + ("sim_input",) if n not in graph.nodes]
     if missing:
         raise EngineUnsupported("the in-process engine needs the nodes %s" % ", ".join(missing))
     if not graph.values.get("/lockstep", True):
-        raise EngineUnsupported("the in-process engine runs lockstep trials only (lockstep:=false is free-run "
-                                "timing, for a person)")
+        raise EngineUnsupported(
+            "the in-process engine runs lockstep trials only (lockstep:=false is free-run timing, for a person)"
+        )
     try:
         params = {node: graph.params(node) for node in graph.nodes}
     except ParameterError as e:
         raise ValueError("bad configuration: %s" % e) from None
-    live = {"octomap/first_map_only": not params["octomap"].first_map_only,
-            "ur_control/camera/rate": params["ur_control"].camera.rate > 0}
+    live = {
+        "octomap/first_map_only": not params["octomap"].first_map_only,
+        "ur_control/camera/rate": params["ur_control"].camera.rate > 0,
+    }
     if "ca" in params:
         live["ca/first_map_only"] = not params["ca"].first_map_only
     if any(live.values()) and not all(live.values()):
-        raise EngineUnsupported("the in-process engine runs the static map (the thesis's: first frame only) or a live "
-                                "one (map:=live: frames during the trial, every one inserted and used); %s" % ", ".join(
-                                    "%s %s" % (k, "asks for a live map" if v else "for a static one")
-                                    for k, v in sorted(live.items())))
+        raise EngineUnsupported(
+            "the in-process engine runs the static map (the thesis's: first frame only) or a live "
+            "one (map:=live: frames during the trial, every one inserted and used); %s"
+            % ", ".join(
+                "%s %s" % (k, "asks for a live map" if v else "for a static one") for k, v in sorted(live.items())
+            )
+        )
     return params
 
 
@@ -144,19 +162,25 @@ class Trials:
         self.sim = SimulatorStage(self.p["ur_control"])
         # markers reach no one here (no rviz): not drawn
         self.octomap = OctomapStage(self.p["octomap"].replace(publish_markers=False), robot_description)
-        self.live = not self.p["octomap"].first_map_only   # map:=live: frames during the trial (supported())
+        self.live = not self.p["octomap"].first_map_only  # map:=live: frames during the trial (supported())
         self.detector = GoalDetectorStage(self.p["goal_detector"])
         self.user = SimInputStage(self.p["sim_input"])
         self.sc = SharedControlStage(self.p["sc"], True, never) if "sc" in g.nodes else None
         # ca/costmap is for rviz and the simulator's start wait; here the CA's own costmap is checked instead
-        self.ca = (CollisionAvoidanceStage(self.p["ca"], True, lambda _msg: None,
-                                           robot_description=robot_description, stop=never)
-                   if "ca" in g.nodes else None)
+        self.ca = (
+            CollisionAvoidanceStage(
+                self.p["ca"], True, lambda _msg: None, robot_description=robot_description, stop=never
+            )
+            if "ca" in g.nodes
+            else None
+        )
         self.blend = BlendStage(self.p["blend"], True) if "blend" in g.nodes else None
         self.supervisor = SupervisorStage(self.p["trial_supervisor"])
-        if self.live and len(self.supervisor.specs) > 1:   # runner.batches gives each its own launch
-            raise EngineUnsupported("map:=live runs one trial per launch: a reset keeps a live map as the last "
-                                    "trial left it (its moving obstacles' cells)")
+        if self.live and len(self.supervisor.specs) > 1:  # runner.batches gives each its own launch
+            raise EngineUnsupported(
+                "map:=live runs one trial per launch: a reset keeps a live map as the last "
+                "trial left it (its moving obstacles' cells)"
+            )
         self.command_topic = g.topic("ur_control", "ur/cmd_vel")
         self.ca_input = g.topic("ca", "user/cmd_vel") if self.ca else None
         self.recorded = {name: g.topic("trial_supervisor", topic) for name, topic in VELOCITIES.items()}
@@ -189,14 +213,17 @@ class Trials:
             image, depth, info, cloud = (roundtrip(m) for m in sim.camera(t))
             if projected is None:
                 camera = self.camera_pose(tf, self.p["octomap"].frame_id, cloud.header)
-                projected = self.octomap.process(cloud, *camera, self.link_poses(t)) if self.live else \
-                    perceived_map(self.octomap, cloud, camera)
+                projected = (
+                    self.octomap.process(cloud, *camera, self.link_poses(t))
+                    if self.live
+                    else perceived_map(self.octomap, cloud, camera)
+                )
             if decided is None:
                 frame = self.detector.read_frame(image, info, depth if self.p["goal_detector"].use_depth else None)
                 camera = self.camera_pose(tf, self.p["goal_detector"].frame_id, image.header)
                 if self.detector.add_frame(frame, *camera):
                     decided = self.detector.finish(image.header.stamp)
-        if decided is None:   # frame_timeout: the detector decides over the frames it has
+        if decided is None:  # frame_timeout: the detector decides over the frames it has
             decided = self.detector.finish(image.header.stamp)
         if decided is None:
             return self.not_run("/goals")
@@ -241,8 +268,9 @@ class Trials:
         t = sim.time
         pose = sim.pose(t)
         msgs, picks = {"/ur/gripper_pose": pose}, []
-        joint_state = sim.joint_state(t) if self.ca and self.ca.volumetric and self.p["ca"].volumetric.arm_check \
-            else None
+        joint_state = (
+            sim.joint_state(t) if self.ca and self.ca.volumetric and self.p["ca"].volumetric.arm_check else None
+        )
         contacts = sim.contacts(t)
         if self.blend is not None:
             self.blend.watchdog.on_pose_tick(t)
@@ -253,7 +281,7 @@ class Trials:
                 v_sc, belief, pick = self.sc.tick(t, pose, cmd, self.weights_expected)
                 msgs["/sc/cmd_vel"] = v_sc
                 self.announce(belief)
-                if pick is not None:   # ur_control serves it between ticks: after this tick's step
+                if pick is not None:  # ur_control serves it between ticks: after this tick's step
                     picks.append(pick)
             if self.ca is not None and self.ca_input in msgs:
                 msgs["/ca/cmd_vel"] = self.ca.tick(t, pose, msgs[self.ca_input], joint_state)
@@ -274,7 +302,7 @@ class Trials:
         if supervisor.pose(pose):
             return True
         command = msgs.get(self.command_topic)
-        if command is None:   # the graph would wait lockstep_timeout, then step with zero
+        if command is None:  # the graph would wait lockstep_timeout, then step with zero
             sim.zeroed.zero(URControlStatus.COMMAND_TIMEOUT, "no ur/cmd_vel for tick", "tick %.4f", t.to_sec())
             v = [0.0, 0.0, 0.0]
         else:
@@ -341,7 +369,7 @@ class Trials:
         _, goal, error = self.supervisor.specs[self.supervisor.index + 1]
         self.user.hold(True)
         sim = self.sim
-        sim.time = sim.next_tick(sim.time)   # ur_control's pause at the deciding tick
+        sim.time = sim.next_tick(sim.time)  # ur_control's pause at the deciding tick
         # the frames the graph renders now reach no one but rviz and bags: the map and the goals are kept
         # (first_map_only), and no frame is taken during a trial (camera rate 0: supported())
         sim.reset("", None, rendered=False)
@@ -358,8 +386,8 @@ class Trials:
         self.sim.sim.close()
 
 
-_maps = collections.OrderedDict()   # perceived_map's memo: digest -> the stage's output
-MAPS_KEPT = 16                      # a sweep point's worlds x map settings, with room for the next point's
+_maps = collections.OrderedDict()  # perceived_map's memo: digest -> the stage's output
+MAPS_KEPT = 16  # a sweep point's worlds x map settings, with room for the next point's
 
 
 def perceived_map(stage, cloud, camera):
@@ -368,10 +396,21 @@ def perceived_map(stage, cloud, camera):
     the same world's first cloud with the same map settings in many launches. OctoMap's insert is
     deterministic, so a repeated input gives the same map; the stage is fresh per launch (one cloud each)."""
     h = hashlib.sha1(bytes(cloud.data))
-    h.update(repr((cloud.header.frame_id, cloud.header.stamp.to_nsec(), cloud.height, cloud.width,
-                   cloud.point_step, cloud.row_step, cloud.is_bigendian,
-                   [(f.name, f.offset, f.datatype, f.count) for f in cloud.fields],
-                   sorted(stage.params.as_dict().items(), key=str))).encode())
+    h.update(
+        repr(
+            (
+                cloud.header.frame_id,
+                cloud.header.stamp.to_nsec(),
+                cloud.height,
+                cloud.width,
+                cloud.point_step,
+                cloud.row_step,
+                cloud.is_bigendian,
+                [(f.name, f.offset, f.datatype, f.count) for f in cloud.fields],
+                sorted(stage.params.as_dict().items(), key=str),
+            )
+        ).encode()
+    )
     for a in camera:
         h.update(repr(a.tolist()).encode())
     key = h.hexdigest()
@@ -387,8 +426,8 @@ def perceived_map(stage, cloud, camera):
     return out
 
 
-LOGGERS = ("rosout",)   # rospy.loginfo & co. without a node
-_lock = threading.Lock()   # PyBullet's DIRECT client, the stages' logs: one launch at a time per process
+LOGGERS = ("rosout",)  # rospy.loginfo & co. without a node
+_lock = threading.Lock()  # PyBullet's DIRECT client, the stages' logs: one launch at a time per process
 
 
 def run_launch(args, echo=False, wall_timeout=None, log=None):

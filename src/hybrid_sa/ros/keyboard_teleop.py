@@ -4,6 +4,7 @@ Reads stdin in cbreak mode (keys without Enter, no echo, Ctrl-C still interrupts
 thread; publishes user/cmd_vel once per tick (hybrid_sa.ros.input_tick) and user/pick (Empty) on the
 pick key. Without a terminal on stdin it logs an error and commands zero.
 """
+
 import os
 import select
 import sys
@@ -18,17 +19,20 @@ from geometry_msgs.msg import TwistStamped
 from std_msgs.msg import Empty
 
 from hybrid_sa.inputs.keyboard_teleop import KeyboardCommand, decode_keys
+from hybrid_sa.protocol.status import KeyboardStatus as KB
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.validation import velocity_problem
 from hybrid_sa.ros.conversions import array_to_twist
 from hybrid_sa.ros.input_tick import InputTicker
 from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import tick_publisher
-from hybrid_sa.protocol.status import KeyboardStatus as KB, Status
-from hybrid_sa.protocol.validation import velocity_problem
 
-HELP = ("keyboard teleop: {+x} / {-x} along x, {+y} / {-y} along y, {+z} / {-z} up / down, "
-        "{pick} pick, {stop} stop, {quit} quit")
+HELP = (
+    "keyboard teleop: {+x} / {-x} along x, {+y} / {-y} along y, {+z} / {-z} up / down, "
+    "{pick} pick, {stop} stop, {quit} quit"
+)
 
 
 class KeyboardTeleop:
@@ -38,9 +42,9 @@ class KeyboardTeleop:
         self.params = p = node_params("keyboard_teleop")
         self.command = KeyboardCommand(p.keys, p.speed, p.hold_time)
         self._lock = threading.Lock()
-        self.status = Status(KB)   # settled per tick
+        self.status = Status(KB)  # settled per tick
         self.status_pub = StatusPublisher("keyboard_teleop", self.status)
-        self.closed = False        # the terminal closed
+        self.closed = False  # the terminal closed
         self.cmd_pub = tick_publisher("user/cmd_vel", TwistStamped)
         self.pick_pub = rospy.Publisher("user/pick", Empty, queue_size=10)
         self._fd = (stream or sys.stdin).fileno()
@@ -89,9 +93,16 @@ class KeyboardTeleop:
 
     def on_tick(self, stamp):
         if not self._tty:
-            warn_status(self.status, KB.NO_TTY, "keyboard_no_tty", "keyboard teleop: stdin is not a terminal; "
-                        "commanding zero (run it in a terminal, or from roslaunch with output=\"screen\")",
-                        period=10.0, error=True, how="outcome")
+            warn_status(
+                self.status,
+                KB.NO_TTY,
+                "keyboard_no_tty",
+                "keyboard teleop: stdin is not a terminal; "
+                'commanding zero (run it in a terminal, or from roslaunch with output="screen")',
+                period=10.0,
+                error=True,
+                how="outcome",
+            )
             v = np.zeros(3)
         else:
             with self._lock:
@@ -100,8 +111,14 @@ class KeyboardTeleop:
                     self.status.outcome(KB.TERMINAL_CLOSED, "keyboard teleop: the terminal closed")
         problem = velocity_problem(v, self.params.max_speed)
         if problem:
-            warn_status(self.status, KB.BAD_VELOCITY, "keyboard_bad_velocity", "keyboard teleop: %s (check speed); "
-                        "commanding zero", problem, how="outcome")
+            warn_status(
+                self.status,
+                KB.BAD_VELOCITY,
+                "keyboard_bad_velocity",
+                "keyboard teleop: %s (check speed); commanding zero",
+                problem,
+                how="outcome",
+            )
             v = np.zeros(3)
         self.cmd_pub.publish(array_to_twist(v, stamp))
         self.status.settle(stamp)

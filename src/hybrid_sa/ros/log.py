@@ -4,6 +4,7 @@ rospy's *_throttle functions key on the calling line, so a shared helper would s
 problem; these key on what the caller names. The period is wall time: in lockstep, sim time may run
 many times faster (or stand still).
 """
+
 import collections
 import time
 
@@ -57,8 +58,15 @@ class ZeroedCommands:
         self.counts[cause] += 1
         self.status.outcome(code, "%s (" + detail + ")", cause, *args, subject=cause)
         log = err_throttled if error else warn_throttled
-        log("%s zero %s" % (self.node, cause), "%s: %s (" + detail + "); commanding zero (%d so far) [%s]",
-            self.node, cause, *args, self.counts[cause], code.name)
+        log(
+            "%s zero %s" % (self.node, cause),
+            "%s: %s (" + detail + "); commanding zero (%d so far) [%s]",
+            self.node,
+            cause,
+            *args,
+            self.counts[cause],
+            code.name,
+        )
 
     def summary(self):
         """'cause n, cause n' (or 'none')."""

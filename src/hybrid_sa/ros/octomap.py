@@ -5,6 +5,7 @@ with a rate-limited warning, wall-clock sleeps so a paused sim clock cannot bloc
 and publishes. With first_map_only the first valid cloud makes the map and later ones are ignored
 until ~reset; tf is listened to only until then (TransformsWhileNeeded).
 """
+
 import os
 import threading
 import time
@@ -12,27 +13,28 @@ import time
 import numpy as np
 import rospy
 from geometry_msgs.msg import Point, Vector3
+from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import ColorRGBA, Header
 from std_srvs.srv import Empty, EmptyResponse, Trigger, TriggerResponse
-from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.perception import self_filter
 from hybrid_sa.perception.live_map import voxel_downsample
 from hybrid_sa.perception.occupancy import OccupancyMap, filter_cloud, unique_keys, voxel_keys
+from hybrid_sa.protocol.status import OctomapStatus as OM
+from hybrid_sa.protocol.status import Status
 from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.sensors import cloud_to_xyz, grid_to_occupancy_grid, xyz_to_cloud
 from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.transforms import TransformsWhileNeeded
 from hybrid_sa.ros.volumetric import leaves_to_cloud
-from hybrid_sa.protocol.status import OctomapStatus as OM, Status
 
 
 def read_mesh(filename):
     """A collision mesh's bytes: robot_urdf() names them by path (or file:// URL)."""
-    with open(filename[len("file://"):] if filename.startswith("file://") else filename, "rb") as f:
+    with open(filename[len("file://") :] if filename.startswith("file://") else filename, "rb") as f:
         return f.read()
 
 
@@ -45,15 +47,14 @@ class OctomapStage:
         self.params = p = params
         self.status = Status(OM)
         model = p.sensor_model
-        self.map = OccupancyMap(p.resolution, model.hit, model.miss, model.min, model.max,
-                                model.max_range)
+        self.map = OccupancyMap(p.resolution, model.hit, model.miss, model.min, model.max, model.max_range)
         self.have_map = False
         self.robot_description = robot_description
-        self.self_filter = None   # built at the first cloud: the simulator sets robot_description before it
+        self.self_filter = None  # built at the first cloud: the simulator sets robot_description before it
         if p.crop.enabled:
             self.map.crop(p.crop.xy_min, p.crop.xy_max, p.occupancy_min_z, p.occupancy_max_z)
-        self.timing = {}   # [s wall] of the last cloud's steps (make bench)
-        self.last_points = None   # what the last cloud inserted (rviz: octomap/filtered_cloud)
+        self.timing = {}  # [s wall] of the last cloud's steps (make bench)
+        self.last_points = None  # what the last cloud inserted (rviz: octomap/filtered_cloud)
 
     def robot_filter(self):
         """The SelfFilter of self_filter/enabled (None when disabled), from the robot's URDF; ValueError while
@@ -87,14 +88,27 @@ class OctomapStage:
         try:
             points = cloud_to_xyz(msg)
         except ValueError as e:
-            warn_status(self.status, OM.MALFORMED_CLOUD, "octomap_malformed", "octomap: malformed cloud dropped (%s)",
-                        e, how="outcome")
+            warn_status(
+                self.status,
+                OM.MALFORMED_CLOUD,
+                "octomap_malformed",
+                "octomap: malformed cloud dropped (%s)",
+                e,
+                how="outcome",
+            )
             return None
         points = filter_cloud(points, rotation, origin, p.pointcloud_min_z, p.pointcloud_max_z)
         if len(points) == 0:
-            warn_status(self.status, OM.EMPTY_CLOUD, "octomap_empty", "octomap: cloud with no valid point in z "
-                        "[%.2f, %.2f] dropped (%d points, all NaN/inf or outside)", p.pointcloud_min_z,
-                        p.pointcloud_max_z, msg.width * msg.height, how="outcome")
+            warn_status(
+                self.status,
+                OM.EMPTY_CLOUD,
+                "octomap_empty",
+                "octomap: cloud with no valid point in z [%.2f, %.2f] dropped (%d points, all NaN/inf or outside)",
+                p.pointcloud_min_z,
+                p.pointcloud_max_z,
+                msg.width * msg.height,
+                how="outcome",
+            )
             return None
         if not self.taking:
             return None
@@ -104,32 +118,54 @@ class OctomapStage:
             warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: %s", e, how="outcome")
             return None
         start = time.monotonic()
-        projected = (self.process_whole if self.map.cropped is None else self.process_cropped)(points, origin, link_poses)
+        projected = (self.process_whole if self.map.cropped is None else self.process_cropped)(
+            points, origin, link_poses
+        )
         if projected is None:
             return None
         voxels = self.map.occupied_voxels() if p.publish_markers else None
         leaves = self.map.leaves(p.occupancy_min_z, p.occupancy_max_z) if p.publish_leaves else None
         self.have_map = True
         stamp = msg.header.stamp
-        rospy.loginfo("octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
-                      len(points), projected.grid.shape[1], projected.grid.shape[0], projected.resolution,
-                      int(np.count_nonzero(projected.grid == 100)), time.monotonic() - start,
-                      "; static map (first_map_only)" if p.first_map_only else "")
-        return (grid_to_occupancy_grid(projected, stamp, p.frame_id),
-                None if leaves is None else leaves_to_cloud(*leaves, stamp, p.frame_id),
-                None if voxels is None else self.markers(*voxels, stamp=stamp))
+        rospy.loginfo(
+            "octomap: %d points inserted, map %d x %d at %.3f m (%d occupied cells) in %.2f s%s",
+            len(points),
+            projected.grid.shape[1],
+            projected.grid.shape[0],
+            projected.resolution,
+            int(np.count_nonzero(projected.grid == 100)),
+            time.monotonic() - start,
+            "; static map (first_map_only)" if p.first_map_only else "",
+        )
+        return (
+            grid_to_occupancy_grid(projected, stamp, p.frame_id),
+            None if leaves is None else leaves_to_cloud(*leaves, stamp, p.frame_id),
+            None if voxels is None else self.markers(*voxels, stamp=stamp),
+        )
 
     def filtered(self, points, link_poses):
         """The self-filter's mask of points, or None (warned) when a link's pose is missing."""
         if link_poses is None:
-            warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: no pose of the "
-                        "robot's links at its stamp (unfiltered, it would mark the robot)", how="outcome")
+            warn_status(
+                self.status,
+                OM.NO_SELF_FILTER,
+                "octomap_links",
+                "octomap: cloud dropped: no pose of the "
+                "robot's links at its stamp (unfiltered, it would mark the robot)",
+                how="outcome",
+            )
             return None
         try:
             return self.self_filter.inside(points, link_poses)
         except KeyError as e:
-            warn_status(self.status, OM.NO_SELF_FILTER, "octomap_links", "octomap: cloud dropped: %s (unfiltered, it "
-                        "would mark the robot)", e.args[0], how="outcome")
+            warn_status(
+                self.status,
+                OM.NO_SELF_FILTER,
+                "octomap_links",
+                "octomap: cloud dropped: %s (unfiltered, it would mark the robot)",
+                e.args[0],
+                how="outcome",
+            )
             return None
 
     def process_whole(self, points, origin, link_poses):
@@ -150,12 +186,16 @@ class OctomapStage:
         thinned = time.monotonic()
         self.map.insert(points, origin)
         self.last_points = points
-        if removed is not None:   # the robot's own points: not marked, their beams still clear space
+        if removed is not None:  # the robot's own points: not marked, their beams still clear space
             self.map.clear_rays(removed, origin, p.self_filter.padding)
         inserted = time.monotonic()
         projected = self.map.project(p.occupancy_min_z, p.occupancy_max_z)
-        self.timing = {"self_filter": filtered - start, "downsample": thinned - filtered, "insert": inserted - thinned,
-                       "project": time.monotonic() - inserted}
+        self.timing = {
+            "self_filter": filtered - start,
+            "downsample": thinned - filtered,
+            "insert": inserted - thinned,
+            "project": time.monotonic() - inserted,
+        }
         return projected
 
     def process_cropped(self, points, origin, link_poses):
@@ -214,6 +254,7 @@ class OctomapStage:
             out.markers.append(m)
         return out
 
+
 class OctomapNode:
     """Subscribes camera/depth/points; publishes octomap/projected_map (latched) and occupied voxels: OctomapStage
     and its topics."""
@@ -223,18 +264,19 @@ class OctomapNode:
         self.stage = OctomapStage(p, lambda: rospy.get_param("robot_description", ""))
         self.status = StatusPublisher("octomap", self.stage.status)
         self.map = self.stage.map
-        self.lock = threading.Lock()          # guards the stage (worker vs ~save / ~reset)
+        self.lock = threading.Lock()  # guards the stage (worker vs ~save / ~reset)
         self.pending = None
         self.wake = threading.Condition()
-        self.generation = 0                   # bumped by ~reset: clouds taken before it are dropped
-        self.not_before = rospy.Time(0)       # ~reset: clouds stamped earlier belong to the old world
-        self.inserted = None                  # the stamp of the last cloud inserted
+        self.generation = 0  # bumped by ~reset: clouds taken before it are dropped
+        self.not_before = rospy.Time(0)  # ~reset: clouds stamped earlier belong to the old world
+        self.inserted = None  # the stamp of the last cloud inserted
         self.transforms = TransformsWhileNeeded()
         self.map_pub = rospy.Publisher("octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         self.marker_pub = rospy.Publisher("octomap/occupied_cells_vis_array", MarkerArray, queue_size=1, latch=True)
         # the leaves in the z-range for the volumetric CA (free, occupied; absent: unknown)
-        self.leaves_pub = rospy.Publisher("octomap/leaves", PointCloud2, queue_size=1, latch=True) \
-            if p.publish_leaves else None
+        self.leaves_pub = (
+            rospy.Publisher("octomap/leaves", PointCloud2, queue_size=1, latch=True) if p.publish_leaves else None
+        )
         # the points of each cloud as inserted (self-filtered, downsampled, in frame_id), for rviz
         self.filtered_pub = rospy.Publisher("octomap/filtered_cloud", PointCloud2, queue_size=1, latch=True)
         rospy.Service("~save", Trigger, self.on_save)
@@ -249,9 +291,14 @@ class OctomapNode:
         if not self.stage.taking or msg.header.stamp < self.not_before or msg.header.stamp == self.inserted:
             return
         if self.inserted is not None and msg.header.stamp < self.inserted:
-            warn_status(self.stage.status, OM.OUT_OF_ORDER_CLOUD, "octomap_old_cloud", "octomap: cloud stamped %.3f "
-                        "dropped: out of order (the map has the view of %.3f)", msg.header.stamp.to_sec(),
-                        self.inserted.to_sec())
+            warn_status(
+                self.stage.status,
+                OM.OUT_OF_ORDER_CLOUD,
+                "octomap_old_cloud",
+                "octomap: cloud stamped %.3f dropped: out of order (the map has the view of %.3f)",
+                msg.header.stamp.to_sec(),
+                self.inserted.to_sec(),
+            )
             return
         with self.wake:
             self.pending = msg
@@ -264,8 +311,9 @@ class OctomapNode:
                 msg, generation = self.pending, self.generation
             if msg is None:
                 continue
-            transform = self.transforms.lookup(self.params.frame_id, msg.header, "octomap",
-                                               (self.stage.status, OM.WAITING_FOR_TRANSFORM))
+            transform = self.transforms.lookup(
+                self.params.frame_id, msg.header, "octomap", (self.stage.status, OM.WAITING_FOR_TRANSFORM)
+            )
             links = self.link_poses(msg.header) if transform is not None else None
             if transform is None or links is False:
                 time.sleep(self.params.transform_timeout)  # keep the cloud: retry (a newer one may replace it)
@@ -275,9 +323,15 @@ class OctomapNode:
                     self.pending = None
             try:
                 self.process(msg, generation, transform, links)
-            except Exception as e:           # a bad cloud must not kill the worker
-                warn_status(self.stage.status, OM.PROCESS_FAILED, "octomap_process", "octomap: cloud dropped (%s: %s)",
-                            type(e).__name__, e)
+            except Exception as e:  # a bad cloud must not kill the worker
+                warn_status(
+                    self.stage.status,
+                    OM.PROCESS_FAILED,
+                    "octomap_process",
+                    "octomap: cloud dropped (%s: %s)",
+                    type(e).__name__,
+                    e,
+                )
 
     def link_poses(self, header):
         """{link: 4x4 in frame_id} of the self-filter's links at the cloud's stamp (ur_control's tf); None
@@ -285,7 +339,7 @@ class OctomapNode:
         try:
             robot = self.stage.robot_filter()
         except ValueError:
-            return None   # the stage drops the cloud, named
+            return None  # the stage drops the cloud, named
         if robot is None:
             return None
         out = {}
@@ -311,15 +365,16 @@ class OctomapNode:
         projected, leaves, markers = out
         if self.filtered_pub.get_num_connections():
             self.filtered_pub.publish(xyz_to_cloud(self.stage.last_points, msg.header.stamp, self.params.frame_id))
-        if leaves is not None:   # before the projected map: a CA waiting for both gets both at once
+        if leaves is not None:  # before the projected map: a CA waiting for both gets both at once
             self.leaves_pub.publish(leaves)
         self.map_pub.publish(projected)
         if markers is not None:
             self.marker_pub.publish(markers)
 
     def on_save(self, _req):
-        path = self.params.save_path or os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")),
-                                                        "octomap.bt")
+        path = self.params.save_path or os.path.join(
+            os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "octomap.bt"
+        )
         with self.lock:
             if self.map.tree.size() == 0:
                 return TriggerResponse(success=False, message="no map yet: nothing inserted")

@@ -1,9 +1,10 @@
 """Node parameters: config/<node>.yaml defaults overridden by the node's private namespace, checked
 against the node's schema (hybrid_sa.protocol.param_schema) and read as its frozen Params: a bad value stops
 the node at start."""
+
 import rospy
 
-from hybrid_sa.protocol.orders import speed_order_problem, SPEED_ORDER, timeout_order_problem, TIMEOUT_ORDER
+from hybrid_sa.protocol.orders import SPEED_ORDER, TIMEOUT_ORDER, speed_order_problem, timeout_order_problem
 from hybrid_sa.protocol.param_schema import ParameterError, read
 from hybrid_sa.protocol.params import load_defaults, merge
 
@@ -20,8 +21,10 @@ def node_params(name):
     # A node takes no other command-line argument than ROS's name:=value (rospy would ignore a stray word).
     stray = rospy.myargv()[1:]
     if stray:
-        exit_on_bad_configuration("unexpected arguments %s: a node takes only remappings (name:=new_name) and "
-                                  "private parameters (_key:=value, a key of config/%s.yaml)" % (" ".join(stray), name))
+        exit_on_bad_configuration(
+            "unexpected arguments %s: a node takes only remappings (name:=new_name) and "
+            "private parameters (_key:=value, a key of config/%s.yaml)" % (" ".join(stray), name)
+        )
     try:
         return read(name, merge(load_defaults(name), rospy.get_param("~", {})))
     except ParameterError as e:

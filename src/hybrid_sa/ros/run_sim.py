@@ -13,14 +13,20 @@ an argument name sim.launch does not declare (roslaunch would ignore it and run 
 nor ROS_IP is set (docs/security.md: the master roslaunch starts and rosout then listen on loopback;
 sim.launch refuses to run without an address).
 """
+
 import json
 import os
 import subprocess
 import sys
 import tempfile
 
-from hybrid_sa.protocol.arguments import (BAD_COMMAND_LINE, DEFAULT_LAUNCH, launch_arguments, launch_file,
-                                 unknown_launch_arguments)
+from hybrid_sa.protocol.arguments import (
+    BAD_COMMAND_LINE,
+    DEFAULT_LAUNCH,
+    launch_arguments,
+    launch_file,
+    unknown_launch_arguments,
+)
 
 LAUNCH = list(DEFAULT_LAUNCH)
 
@@ -32,14 +38,15 @@ def main(argv=None):
     if problem:
         print("run_sim: %s" % problem, file=sys.stderr)
         return BAD_COMMAND_LINE
-    from hybrid_sa.sim.world_check import unfit_launch   # PyBullet only once the arguments are known good
-    unfit = unfit_launch(argv)   # before roslaunch: nothing starts for a world that cannot give a trial
+    from hybrid_sa.sim.world_check import unfit_launch  # PyBullet only once the arguments are known good
+
+    unfit = unfit_launch(argv)  # before roslaunch: nothing starts for a world that cannot give a trial
     if unfit:
         print("run_sim: %s" % unfit, file=sys.stderr)
         return BAD_COMMAND_LINE
     interrupted, status = False, None
     with tempfile.TemporaryDirectory(prefix="hybrid_sa_run_sim_") as tmp:
-        status_path = os.path.join(tmp, "status.json")   # written by the supervisor at its end
+        status_path = os.path.join(tmp, "status.json")  # written by the supervisor at its end
         env = dict(os.environ)
         if not (env.get("ROS_HOSTNAME") or env.get("ROS_IP")):
             env["ROS_HOSTNAME"] = "localhost"
@@ -49,7 +56,7 @@ def main(argv=None):
                 code = proc.wait()
                 break
             except KeyboardInterrupt:
-                interrupted = True   # the terminal's Ctrl-C reached roslaunch too: wait for its shut-down
+                interrupted = True  # the terminal's Ctrl-C reached roslaunch too: wait for its shut-down
         if os.path.exists(status_path):
             with open(status_path) as f:
                 status = json.load(f)
@@ -60,8 +67,10 @@ def main(argv=None):
         print("run_sim: roslaunch exited with %d" % code, file=sys.stderr)
         return code
     if status is None:
-        print("run_sim: the trial could not run: the launch ended without a trial outcome (see the errors above)",
-              file=sys.stderr)
+        print(
+            "run_sim: the trial could not run: the launch ended without a trial outcome (see the errors above)",
+            file=sys.stderr,
+        )
         return 1
     if not status["ran"]:
         print("run_sim: %s" % status["problem"], file=sys.stderr)

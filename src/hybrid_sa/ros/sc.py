@@ -8,6 +8,7 @@ tells the simulator this node is ready. A rejected input gives v_sc = 0 that tic
 update. Goals are taken only from the nodes of goal_publishers (hybrid_sa.ros.senders). Protocol and
 timeouts: docs/architecture.md.
 """
+
 import threading
 import time
 
@@ -18,17 +19,18 @@ from std_msgs.msg import Empty
 from std_srvs.srv import Trigger, TriggerResponse
 
 from hybrid_sa.control.assistance import SharedControl, select_profile
-from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
 from hybrid_sa.control.prediction import goal_problems
+from hybrid_sa.msg import BlendWeights, GoalArray, GoalBelief, PickRequest
+from hybrid_sa.protocol.status import SCStatus as SC
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.tick_protocol import PreviousTickWeights, feedback_weight
+from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array, twist_to_array
-from hybrid_sa.ros.log import warn_status, ZeroedCommands
+from hybrid_sa.ros.log import ZeroedCommands, warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders
 from hybrid_sa.ros.status import StatusPublisher
-from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber, TickInputs
-from hybrid_sa.protocol.status import SCStatus as SC, Status
-from hybrid_sa.protocol.tick_protocol import feedback_weight, PreviousTickWeights
-from hybrid_sa.protocol.validation import frame_problem, velocity_problem
+from hybrid_sa.ros.tick import TickInputs, lockstep_enabled, quiet_at_shutdown, tick_publisher, tick_subscriber
 
 WAIT_MODES = (True, False, "auto")
 
@@ -74,11 +76,15 @@ class SharedControlStage:
         if problem:
             warn_status(self.status, SC.REFUSED_GOALS, "sc_goals_frame", "sc: rejected goals (%s)", problem, error=True)
             return None
-        problems = goal_problems([g.id for g in msg.goals], [pose_values(g.pose) for g in msg.goals],
-                                 [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals])
+        problems = goal_problems(
+            [g.id for g in msg.goals],
+            [pose_values(g.pose) for g in msg.goals],
+            [np.reshape([pose_values(t) for t in g.targets], (-1, 7)) for g in msg.goals],
+        )
         for problem in filter(None, problems):
-            warn_status(self.status, SC.REFUSED_GOALS, "sc_goal " + problem, "sc: rejected goal: %s", problem,
-                        error=True)
+            warn_status(
+                self.status, SC.REFUSED_GOALS, "sc_goal " + problem, "sc: rejected goal: %s", problem, error=True
+            )
         goals = [g for g, problem in zip(msg.goals, problems) if problem is None]
         targets = [[pose_to_position(t) for t in g.targets] for g in goals]
         shared = SharedControl(targets, self.params) if goals else None
@@ -87,25 +93,31 @@ class SharedControlStage:
             self.reset_trial()
         if not goals:
             self.status.set(SC.REFUSED_GOALS, "sc: new goals message without usable goals")
-            rospy.logwarn("sc: new goals message without usable goals: v_sc = v_in until goals arrive [%s]",
-                          SC.REFUSED_GOALS.name)
+            rospy.logwarn(
+                "sc: new goals message without usable goals: v_sc = v_in until goals arrive [%s]", SC.REFUSED_GOALS.name
+            )
             return None
         rospy.loginfo("sc: new goals %s: belief reset to uniform", [g.id for g in goals])
         ready = GoalBelief(ids=[g.id for g in goals], probabilities=[1.0 / len(goals)] * len(goals))
-        ready.header.frame_id = self.frame_id   # stamp 0: the belief before any tick
+        ready.header.frame_id = self.frame_id  # stamp 0: the belief before any tick
         return ready
 
     def request_pick(self):
         """user/pick: sent with the next tick's position and stamp, when allowed."""
         with self.lock:
             if not self.params.user_pick_enabled:
-                warn_status(self.status, SC.REFUSED_PICK, "sc_pick_disabled",
-                            "sc: user/pick ignored (user_pick_enabled is false)")
+                warn_status(
+                    self.status,
+                    SC.REFUSED_PICK,
+                    "sc_pick_disabled",
+                    "sc: user/pick ignored (user_pick_enabled is false)",
+                )
             elif self.shared is None:
                 warn_status(self.status, SC.REFUSED_PICK, "sc_pick_no_goals", "sc: user/pick ignored: no goals")
             elif self.shared.picked:
-                warn_status(self.status, SC.REFUSED_PICK, "sc_pick_twice",
-                            "sc: user/pick ignored: already picked in this trial")
+                warn_status(
+                    self.status, SC.REFUSED_PICK, "sc_pick_twice", "sc: user/pick ignored: already picked in this trial"
+                )
             else:
                 self.pick_requested = True
 
@@ -121,14 +133,24 @@ class SharedControlStage:
         with self.lock:
             weights, late = self.weights.for_tick(stamp, weights_expected)
             if late is not None:
-                warn_status(self.status, SC.WEIGHTS_LATE, "sc_weights_late", "sc: no blend/weights for tick %.4f "
-                            "within %.2f s at tick %.4f; using the latest (this trial is no longer reproducible)",
-                            late.to_sec(), self.params.weights_wait, stamp.to_sec(), how="note")
+                warn_status(
+                    self.status,
+                    SC.WEIGHTS_LATE,
+                    "sc_weights_late",
+                    "sc: no blend/weights for tick %.4f "
+                    "within %.2f s at tick %.4f; using the latest (this trial is no longer reproducible)",
+                    late.to_sec(),
+                    self.params.weights_wait,
+                    stamp.to_sec(),
+                    how="note",
+                )
             v_sc, pick = self.step(stamp, pose_msg, cmd_msg, weights)
             self.status.settle(stamp)
             self.weights.ticked(stamp)
-            belief = GoalBelief(ids=[g.id for g in self.goals],
-                                probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [])
+            belief = GoalBelief(
+                ids=[g.id for g in self.goals],
+                probabilities=self.shared.predictor.probabilities.tolist() if self.shared else [],
+            )
         belief.header.stamp = stamp
         belief.header.frame_id = self.frame_id
         return array_to_twist(v_sc, stamp, self.frame_id), belief, pick
@@ -137,18 +159,20 @@ class SharedControlStage:
         """(v_sc, PickRequest or None) of one tick; updates the belief (caller holds the lock)."""
         zero = np.zeros(3)
         x = pose_to_position(pose_msg)
-        problem = frame_problem(pose_msg.header.frame_id, self.input_frames) \
-            or (None if np.all(np.isfinite(x)) else "position %s" % x)
+        problem = frame_problem(pose_msg.header.frame_id, self.input_frames) or (
+            None if np.all(np.isfinite(x)) else "position %s" % x
+        )
         if problem:
             self.zeroed.zero(SC.POSE_REJECTED, "rejected ur/gripper_pose", "%s", problem)
             return zero, None
         if cmd_msg is None:
-            self.zeroed.zero(SC.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick",
-                             self.params.input_timeout)
+            self.zeroed.zero(
+                SC.NO_INPUT, "no fresh user/cmd_vel", "none within %.2f s of the tick", self.params.input_timeout
+            )
             return zero, None
         u = twist_to_array(cmd_msg)
         problem = frame_problem(cmd_msg.header.frame_id, self.input_frames)
-        if problem:   # a tool0 command relabelled base_link drove 10.6 cm into the prism (issue 13)
+        if problem:  # a tool0 command relabelled base_link drove 10.6 cm into the prism (issue 13)
             self.zeroed.zero(SC.INPUT_FRAME_REJECTED, "rejected the frame of user/cmd_vel", "%s", problem)
             if self.shared is not None:
                 self.shared.drop_command()
@@ -171,8 +195,14 @@ class SharedControlStage:
             return 1.0
         w_sc, rejected = feedback_weight(stamp, msg.header.stamp, msg.w_sc, self.params.weights_max_age)
         if rejected:
-            warn_status(self.status, SC.REFUSED_WEIGHTS, "sc_bad_w_sc", "sc: rejected blend/weights w_sc = %r (not "
-                        "in [0, 1]); using 1", msg.w_sc, how="note")
+            warn_status(
+                self.status,
+                SC.REFUSED_WEIGHTS,
+                "sc_bad_w_sc",
+                "sc: rejected blend/weights w_sc = %r (not in [0, 1]); using 1",
+                msg.w_sc,
+                how="note",
+            )
         return w_sc
 
     def pick_request(self, stamp, x):
@@ -206,13 +236,23 @@ class SharedControlNode:
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=10)
         rospy.Subscriber("user/pick", Empty, lambda _msg: stage.request_pick(), queue_size=10)
         rospy.Service("~reset", Trigger, self.on_reset)
-        self.inputs = TickInputs([("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)],
-                                 self.on_tick, p.input_timeout)
-        rospy.loginfo("sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
-                      "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s", p.profile, p.linear,
-                      p.delta, p.constant, p.m_far, p.m_close, "on" if p.threshold_enabled else "off",
-                      p.p_thresh, "on" if p.user_pick_enabled else "off",
-                      p.wait_for_weights if self.lockstep else "off (free-run)")
+        self.inputs = TickInputs(
+            [("ur/gripper_pose", PoseStamped), ("user/cmd_vel", TwistStamped)], self.on_tick, p.input_timeout
+        )
+        rospy.loginfo(
+            "sc: profile %s (linear %.3g, delta %.3g, constant %.3g, m_far %.3g, m_close %.3g), "
+            "threshold %s (p_thresh %.2f), user pick %s, wait for weights %s",
+            p.profile,
+            p.linear,
+            p.delta,
+            p.constant,
+            p.m_far,
+            p.m_close,
+            "on" if p.threshold_enabled else "off",
+            p.p_thresh,
+            "on" if p.user_pick_enabled else "off",
+            p.wait_for_weights if self.lockstep else "off (free-run)",
+        )
 
     def on_goals(self, msg):
         if self.senders.refused("goals", msg):
@@ -233,8 +273,10 @@ class SharedControlNode:
         while self.weights_sub.get_num_connections() == 0 and not rospy.is_shutdown() and time.monotonic() < deadline:
             time.sleep(0.02)
         if self.weights_sub.get_num_connections() == 0:
-            rospy.logwarn("sc: blend/weights not connected after %.0f s; announcing the goals anyway",
-                          self.params.weights_connect_timeout)
+            rospy.logwarn(
+                "sc: blend/weights not connected after %.0f s; announcing the goals anyway",
+                self.params.weights_connect_timeout,
+            )
 
     def weights_published(self):
         """Whether the master lists a publisher of blend/weights (auto mode, before it is connected)."""

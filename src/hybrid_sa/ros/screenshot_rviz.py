@@ -3,6 +3,7 @@
 Runs its own X server (first free display from :90) and ROS master (a free port), so it works
 next to other sessions and in CI. The 3D view is rendered in software (Mesa llvmpipe).
 """
+
 import os
 import signal
 import subprocess
@@ -17,8 +18,8 @@ from hybrid_sa.protocol.ports import free_port
 from hybrid_sa.visualization import pixel_std, render_area
 
 DEFAULT_BAG = config_path("recordings", "hybrid_sim1_central_box0.bag")
-DEFAULT_AT = 2.6     # s into DEFAULT_BAG: the gripper past the obstacle, CA and SC arrows apart
-SIZE = (1280, 800)   # the window size of config/hybrid_sa.rviz
+DEFAULT_AT = 2.6  # s into DEFAULT_BAG: the gripper past the obstacle, CA and SC arrows apart
+SIZE = (1280, 800)  # the window size of config/hybrid_sa.rviz
 
 
 def free_display(first=90):
@@ -39,19 +40,33 @@ def take(out, bag=DEFAULT_BAG, at=None, settle=4.0, delay=6.0, log=None):
     to out; returns the pixel std of the 3D view."""
     display = free_display()
     log = log or open(os.devnull, "w")
-    xvfb = subprocess.Popen(["Xvfb", ":%d" % display, "-screen", "0", "%dx%dx24" % SIZE, "-nolisten", "tcp"],
-                            stdout=log, stderr=log)
+    xvfb = subprocess.Popen(
+        ["Xvfb", ":%d" % display, "-screen", "0", "%dx%dx24" % SIZE, "-nolisten", "tcp"], stdout=log, stderr=log
+    )
     launch = None
     try:
         _wait_for(lambda: os.path.exists("/tmp/.X11-unix/X%d" % display), 10.0, "Xvfb :%d" % display)
         port = free_port()
-        env = dict(os.environ, DISPLAY=":%d" % display, ROS_MASTER_URI="http://localhost:%d" % port,
-                   LIBGL_ALWAYS_SOFTWARE="1")
+        env = dict(
+            os.environ, DISPLAY=":%d" % display, ROS_MASTER_URI="http://localhost:%d" % port, LIBGL_ALWAYS_SOFTWARE="1"
+        )
         # rviz needs `delay` s to come up before the bag plays; the bag's last state stays on screen.
-        launch = subprocess.Popen(["roslaunch", "-p", str(port), "hybrid_sa", "inspect.launch",
-                                   "bag:=" + os.path.abspath(bag), "delay:=%g" % delay,
-                                   "duration:=%s" % ("" if at is None else "%g" % at)],
-                                  env=env, stdout=log, stderr=log, start_new_session=True)
+        launch = subprocess.Popen(
+            [
+                "roslaunch",
+                "-p",
+                str(port),
+                "hybrid_sa",
+                "inspect.launch",
+                "bag:=" + os.path.abspath(bag),
+                "delay:=%g" % delay,
+                "duration:=%s" % ("" if at is None else "%g" % at),
+            ],
+            env=env,
+            stdout=log,
+            stderr=log,
+            start_new_session=True,
+        )
         deadline = time.monotonic() + delay + (bag_duration(bag) if at is None else at) + settle
         while time.monotonic() < deadline:
             if launch.poll() is not None:

@@ -1,11 +1,12 @@
 """Binds a topic to the nodes that have business sending it (issue 13): the publisher's caller id,
 from rospy's connection header, against configured node names; others are refused with a warning
 per sender and topic, at most every 2 s (hybrid_sa.protocol.validation.sender_problem says what remains open)."""
+
 import rosgraph.names
 import rospy
 
-from hybrid_sa.ros.log import warn_status, warn_throttled
 from hybrid_sa.protocol.validation import sender_problem
+from hybrid_sa.ros.log import warn_status, warn_throttled
 
 
 def caller_id(msg):
@@ -27,9 +28,23 @@ class AllowedSenders:
         problem = sender_problem(sender, self.allowed)
         if problem and self.status is not None:
             status, code = self.status
-            warn_status(status, code, "%s refused %s %s" % (self.node, topic, sender), "%s: refusing %s %s (parameter "
-                        "%s)", self.node, topic, problem, self.key)
+            warn_status(
+                status,
+                code,
+                "%s refused %s %s" % (self.node, topic, sender),
+                "%s: refusing %s %s (parameter %s)",
+                self.node,
+                topic,
+                problem,
+                self.key,
+            )
         elif problem:
-            warn_throttled("%s refused %s %s" % (self.node, topic, sender), "%s: refusing %s %s (parameter %s)",
-                           self.node, topic, problem, self.key)
+            warn_throttled(
+                "%s refused %s %s" % (self.node, topic, sender),
+                "%s: refusing %s %s (parameter %s)",
+                self.node,
+                topic,
+                problem,
+                self.key,
+            )
         return problem is not None

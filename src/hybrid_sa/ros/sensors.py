@@ -1,13 +1,21 @@
 """sensor_msgs / nav_msgs / tf <-> numpy for the perception nodes (clouds, images, grids, transforms)."""
+
 import numpy as np
 from geometry_msgs.msg import Pose
 from nav_msgs.msg import OccupancyGrid
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Image, PointCloud2, PointField
 
-_FIELD_DTYPES = {PointField.INT8: "i1", PointField.UINT8: "u1", PointField.INT16: "i2",
-                 PointField.UINT16: "u2", PointField.INT32: "i4", PointField.UINT32: "u4",
-                 PointField.FLOAT32: "f4", PointField.FLOAT64: "f8"}
+_FIELD_DTYPES = {
+    PointField.INT8: "i1",
+    PointField.UINT8: "u1",
+    PointField.INT16: "i2",
+    PointField.UINT16: "u2",
+    PointField.INT32: "i4",
+    PointField.UINT32: "u4",
+    PointField.FLOAT32: "f4",
+    PointField.FLOAT64: "f8",
+}
 _IMAGE_CHANNELS = {"rgb8": 3, "bgr8": 3, "mono8": 1, "32FC1": 1}
 
 
@@ -18,8 +26,10 @@ def cloud_to_xyz(msg):
         raise ValueError("PointCloud2 without x, y, z fields (has %s)" % sorted(fields))
     count = msg.width * msg.height
     if msg.point_step <= 0 or len(msg.data) < count * msg.point_step or msg.row_step < msg.width * msg.point_step:
-        raise ValueError("PointCloud2 data of %d bytes for %d x %d points of %d bytes (row_step %d)"
-                         % (len(msg.data), msg.width, msg.height, msg.point_step, msg.row_step))
+        raise ValueError(
+            "PointCloud2 data of %d bytes for %d x %d points of %d bytes (row_step %d)"
+            % (len(msg.data), msg.width, msg.height, msg.point_step, msg.row_step)
+        )
     order = ">" if msg.is_bigendian else "<"
     names, formats, offsets = [], [], []
     for name in "xyz":
@@ -31,7 +41,7 @@ def cloud_to_xyz(msg):
         offsets.append(f.offset)
     dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": msg.point_step})
     rows = np.frombuffer(msg.data, dtype=np.uint8, count=msg.height * msg.row_step).reshape(msg.height, msg.row_step)
-    points = np.ascontiguousarray(rows[:, :msg.width * msg.point_step]).view(dtype).reshape(-1)
+    points = np.ascontiguousarray(rows[:, : msg.width * msg.point_step]).view(dtype).reshape(-1)
     return np.column_stack([points[n].astype(np.float64) for n in "xyz"])
 
 
@@ -39,8 +49,14 @@ def xyz_to_cloud(points, stamp, frame_id):
     """(H, W, 3) or (N, 3) float points -> PointCloud2 (float32 x, y, z; organized when 3-D)."""
     points = np.asarray(points, dtype=np.float32)
     height, width = points.shape[:2] if points.ndim == 3 else (1, len(points))
-    msg = PointCloud2(height=height, width=width, is_bigendian=False, point_step=12, row_step=12 * width,
-                      is_dense=bool(np.all(np.isfinite(points))))
+    msg = PointCloud2(
+        height=height,
+        width=width,
+        is_bigendian=False,
+        point_step=12,
+        row_step=12 * width,
+        is_dense=bool(np.all(np.isfinite(points))),
+    )
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     msg.fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1) for i, n in enumerate("xyz")]
     msg.data = points.astype("<f4").tobytes()
@@ -54,10 +70,12 @@ def image_to_array(msg):
         raise ValueError("image encoding %r not one of %s" % (msg.encoding, sorted(_IMAGE_CHANNELS)))
     itemsize = 4 if msg.encoding == "32FC1" else 1
     if msg.step < msg.width * channels * itemsize or len(msg.data) < msg.height * msg.step:
-        raise ValueError("image data of %d bytes for %d x %d %s (step %d)"
-                         % (len(msg.data), msg.width, msg.height, msg.encoding, msg.step))
+        raise ValueError(
+            "image data of %d bytes for %d x %d %s (step %d)"
+            % (len(msg.data), msg.width, msg.height, msg.encoding, msg.step)
+        )
     rows = np.frombuffer(msg.data, dtype=np.uint8, count=msg.height * msg.step).reshape(msg.height, msg.step)
-    pixels = np.ascontiguousarray(rows[:, :msg.width * channels * itemsize])
+    pixels = np.ascontiguousarray(rows[:, : msg.width * channels * itemsize])
     if msg.encoding == "32FC1":
         return pixels.view(">f4" if msg.is_bigendian else "<f4").reshape(msg.height, msg.width).astype(np.float32)
     image = pixels.reshape(msg.height, msg.width, channels)

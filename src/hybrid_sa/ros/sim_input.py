@@ -5,6 +5,7 @@ ticks, so the lockstep chain stops, false answers them again; ~start (hybrid_sa/
 fresh user with the next trial's goal, error index and first tick, and answers from that tick on
 (the one that came while held included). The launch's goal, error_index and start_stamp are the first.
 """
+
 import threading
 
 import numpy as np
@@ -12,17 +13,18 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_srvs.srv import SetBool, SetBoolResponse
 
+from hybrid_sa.inputs.sim_input import SimulatedUser
+from hybrid_sa.protocol.status import SimInputStatus as SI
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.trial import world_goal
+from hybrid_sa.protocol.validation import frame_problem
+from hybrid_sa.protocol.world import goal_target, load_world
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position
 from hybrid_sa.ros.log import warn_status
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.status import StatusPublisher
 from hybrid_sa.ros.tick import TickInputs, tick_publisher
-from hybrid_sa.inputs.sim_input import SimulatedUser
 from hybrid_sa.srv import StartTrial, StartTrialResponse
-from hybrid_sa.protocol.status import SimInputStatus as SI, Status
-from hybrid_sa.protocol.trial import world_goal
-from hybrid_sa.protocol.validation import frame_problem
-from hybrid_sa.protocol.world import goal_target, load_world
 
 POSE_FRAMES = ("base_link", "world")  # base_link == world (hybrid_sa.protocol.world)
 
@@ -45,14 +47,28 @@ class SimInputStage:
         """A fresh user aiming at goal_id with error_index (then halfway at switch_to, if set), from start [s] on."""
         p = self.params
         goal = world_goal(self.world, goal_id)
-        self.user = SimulatedUser(self.aim(goal_id), error_index, p.mode, epsilon=np.radians(p.epsilon_deg),
-                                  speed=p.speed, period=p.period, z_control=p.z_control,
-                                  switch_goal=self.aim(p.switch_to) if p.switch_to else None)   # issue 18
+        self.user = SimulatedUser(
+            self.aim(goal_id),
+            error_index,
+            p.mode,
+            epsilon=np.radians(p.epsilon_deg),
+            speed=p.speed,
+            period=p.period,
+            z_control=p.z_control,
+            switch_goal=self.aim(p.switch_to) if p.switch_to else None,
+        )  # issue 18
         self.start = start
-        rospy.loginfo("sim_input: %s towards %s at %s%s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
-                      p.mode, goal_id, np.round(goal["position"][:2], 3),
-                      ", then halfway to %s" % p.switch_to if p.switch_to else "", error_index,
-                      p.epsilon_deg, p.speed, self.start)
+        rospy.loginfo(
+            "sim_input: %s towards %s at %s%s, error %+d x %.1f deg, %.3f m/s, from t=%.3f",
+            p.mode,
+            goal_id,
+            np.round(goal["position"][:2], 3),
+            ", then halfway to %s" % p.switch_to if p.switch_to else "",
+            error_index,
+            p.epsilon_deg,
+            p.speed,
+            self.start,
+        )
 
     def aim(self, goal_id):
         """Where the user aims for goal_id: its position, or its grasp target with z_control (eq. 3.6Z)."""
@@ -88,12 +104,24 @@ class SimInputStage:
             if stamp.to_sec() < self.start - 1e-6:
                 return None  # a tick of the previous trial, before the reset
             if not np.all(np.isfinite(position)):
-                warn_status(self.status, SI.BAD_POSE, "sim_input_bad_pose", "sim_input: non-finite gripper pose %s; "
-                            "commanding zero", position, how="outcome")
+                warn_status(
+                    self.status,
+                    SI.BAD_POSE,
+                    "sim_input_bad_pose",
+                    "sim_input: non-finite gripper pose %s; commanding zero",
+                    position,
+                    how="outcome",
+                )
                 v = np.zeros(3)
             elif frame_problem(pose.header.frame_id, POSE_FRAMES):
-                warn_status(self.status, SI.POSE_REJECTED, "sim_input_frame", "sim_input: rejected the gripper pose "
-                            "(%s); commanding zero", frame_problem(pose.header.frame_id, POSE_FRAMES), how="outcome")
+                warn_status(
+                    self.status,
+                    SI.POSE_REJECTED,
+                    "sim_input_frame",
+                    "sim_input: rejected the gripper pose (%s); commanding zero",
+                    frame_problem(pose.header.frame_id, POSE_FRAMES),
+                    how="outcome",
+                )
                 v = np.zeros(3)
             else:
                 v = self.user.step(stamp.to_sec(), position)
@@ -114,7 +142,9 @@ class SimInputNode:
 
     def on_hold(self, req):
         self.answer(self.stage.hold(req.data))
-        return SetBoolResponse(success=True, message="holding" if req.data else "answering from t=%.3f" % self.stage.start)
+        return SetBoolResponse(
+            success=True, message="holding" if req.data else "answering from t=%.3f" % self.stage.start
+        )
 
     def on_start(self, req):
         pending, problem = self.stage.start_trial(req.goal, req.error_index, req.start.to_sec())

@@ -5,6 +5,7 @@ YAML) and publishes myo/imu (sensor_msgs/Imu, orientation only, as imu_replay) a
 time and myo/gesture (std_msgs/String) when its pose changes, for myo_control to turn into v_in.
 Sim time: it advances at each gripper pose, so in lockstep it follows the simulator tick by tick.
 """
+
 import threading
 
 import numpy as np
@@ -16,24 +17,32 @@ from std_msgs.msg import String
 from hybrid_sa.inputs.sim_operator import SimulatedOperator, load_profile
 from hybrid_sa.protocol.param_schema import ParameterError
 from hybrid_sa.protocol.params import node_defaults
+from hybrid_sa.protocol.world import load_world
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.imu_replay import imu_message
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import exit_on_bad_configuration, node_params
-from hybrid_sa.protocol.world import load_world
 
 
 class SimOperatorNode:
     def __init__(self):
         self.params = p = node_params("sim_operator")
-        myo = node_defaults("myo_control")   # what the MYO control it drives reads
+        myo = node_defaults("myo_control")  # what the MYO control it drives reads
         try:
             profile = load_profile(p.profile)
             self.operator = SimulatedOperator.from_world(
-                profile, load_world(p.world), p.goal, node_defaults("trial_supervisor").pick_offset,
-                axis_map=myo.axis_map, planar=p.planar, seed=p.seed,
-                start_double_tap=p.start_double_tap, neutral_rpy_deg=p.neutral_rpy_deg,
-                myo_speed=myo.speed, myo_threshold_deg=myo.threshold_deg)
+                profile,
+                load_world(p.world),
+                p.goal,
+                node_defaults("trial_supervisor").pick_offset,
+                axis_map=myo.axis_map,
+                planar=p.planar,
+                seed=p.seed,
+                start_double_tap=p.start_double_tap,
+                neutral_rpy_deg=p.neutral_rpy_deg,
+                myo_speed=myo.speed,
+                myo_threshold_deg=myo.threshold_deg,
+            )
         except (ParameterError, ValueError, KeyError, OSError) as e:
             exit_on_bad_configuration("%s" % e)
         self.period = 1.0 / p.imu_rate
@@ -42,8 +51,15 @@ class SimOperatorNode:
         self.imu_pub = rospy.Publisher("myo/imu", Imu, queue_size=50)
         self.gesture_pub = rospy.Publisher("myo/gesture", String, queue_size=10)
         rospy.Subscriber("ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10)
-        rospy.loginfo("sim_operator: profile %s (%s), seed %d, towards %s in %s%s", p.profile,
-                      profile["description"], p.seed, p.goal, p.world, ", planar" if p.planar else "")
+        rospy.loginfo(
+            "sim_operator: profile %s (%s), seed %d, towards %s in %s%s",
+            p.profile,
+            profile["description"],
+            p.seed,
+            p.goal,
+            p.world,
+            ", planar" if p.planar else "",
+        )
 
     def on_pose(self, msg):
         t = msg.header.stamp.to_sec()

@@ -6,6 +6,7 @@ a cause that holds costs nothing per tick and a late subscriber (rviz, a test) s
 one. The stage only records its changes; a thread of this publisher sends them, woken by the change, so
 a tick is not slowed by a status message (nor reordered: its command goes out as before).
 """
+
 import threading
 
 import rospy
@@ -55,5 +56,5 @@ class StatusPublisher:
         for change in self.status.take():
             try:
                 self.pub.publish(status_message(self.node, change))
-            except rospy.ROSException:   # shutting down
+            except rospy.ROSException:  # shutting down
                 return

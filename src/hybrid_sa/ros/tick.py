@@ -5,6 +5,7 @@ Lockstep: exact header stamps (message_filters.TimeSynchronizer), so a stage emi
 output per tick once all of its inputs for that tick have arrived. Free-run: each message of the
 first topic is a tick and the others contribute their latest message, None when absent or stale.
 """
+
 import contextlib
 import ctypes
 import warnings
@@ -26,7 +27,7 @@ def tick_publisher(topic, msg_type, latch=False):
         return rospy.Publisher(topic, msg_type, queue_size=None, tcp_nodelay=True, latch=latch)
 
 
-M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3   # glibc malloc.h
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # glibc malloc.h
 
 
 def keep_freed_heap(trim_threshold=256 << 20, mmap_threshold=16 << 20):
@@ -87,8 +88,7 @@ class TickInputs:
         self._callback = callback
         self._max_age = max_age
         # tcp_nodelay: a tick is one small message that must not wait in Nagle's buffer.
-        self._subs = [message_filters.Subscriber(name, msg_type, tcp_nodelay=True)
-                      for name, msg_type in topics]
+        self._subs = [message_filters.Subscriber(name, msg_type, tcp_nodelay=True) for name, msg_type in topics]
         if lockstep_enabled() if lockstep is None else lockstep:
             self._sync = message_filters.TimeSynchronizer(self._subs, queue_size)
             self._sync.registerCallback(self._on_synced)

@@ -1,11 +1,16 @@
 """tf2 lookups for the perception nodes, subscribed to tf only while a node still needs transforms."""
+
 import tf2_ros
 
 from hybrid_sa.ros.log import warn_status, warn_throttled
 from hybrid_sa.ros.sensors import transform_to_matrix
 
-LOOKUP_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                 tf2_ros.InvalidArgumentException)
+LOOKUP_ERRORS = (
+    tf2_ros.LookupException,
+    tf2_ros.ConnectivityException,
+    tf2_ros.ExtrapolationException,
+    tf2_ros.InvalidArgumentException,
+)
 
 
 class TransformsWhileNeeded:
@@ -38,10 +43,26 @@ class TransformsWhileNeeded:
             tf = self.buffer.lookup_transform(target, header.frame_id, header.stamp)
         except LOOKUP_ERRORS as e:
             if status is not None:
-                warn_status(status[0], status[1], node + "_tf", "%s: waiting for the transform %s <- %r at t=%.3f "
-                            "(%s)", node, target, header.frame_id, header.stamp.to_sec(), e)
+                warn_status(
+                    status[0],
+                    status[1],
+                    node + "_tf",
+                    "%s: waiting for the transform %s <- %r at t=%.3f (%s)",
+                    node,
+                    target,
+                    header.frame_id,
+                    header.stamp.to_sec(),
+                    e,
+                )
             else:
-                warn_throttled(node + "_tf", "%s: waiting for the transform %s <- %r at t=%.3f (%s)", node, target,
-                               header.frame_id, header.stamp.to_sec(), e)
+                warn_throttled(
+                    node + "_tf",
+                    "%s: waiting for the transform %s <- %r at t=%.3f (%s)",
+                    node,
+                    target,
+                    header.frame_id,
+                    header.stamp.to_sec(),
+                    e,
+                )
             return None
         return transform_to_matrix(tf)

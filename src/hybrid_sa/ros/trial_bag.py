@@ -11,6 +11,7 @@ belief). It is written as <name>.bag.active and renamed at close. Messages are w
 arrive (raw bytes where the subscription is rospy.AnyMsg); an I/O error is kept in `error` and
 stops the writing, so that the supervisor can fail the trial instead of ending it without its record.
 """
+
 import os
 import threading
 
@@ -25,15 +26,19 @@ class TrialBag:
 
     def __init__(self, topics, directory, events=()):
         self.directory = directory
-        self.events = {rospy.resolve_name(t) for t in events}   # zero or more a tick: never "behind"
+        self.events = {rospy.resolve_name(t) for t in events}  # zero or more a tick: never "behind"
         self.lock = threading.Lock()
-        self.bag = self.path = self.name = None   # the open bag, its file and its trial
+        self.bag = self.path = self.name = None  # the open bag, its file and its trial
         self.error = None
-        self.early = []      # (topic, message) received before sim time was valid
-        self.latched = {}    # topic -> last message from a latching publisher
-        self.last = {}       # topic -> (last message, its stamp once asked for)
-        self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self.on_message, callback_args=rospy.resolve_name(t),
-                                      queue_size=None, tcp_nodelay=True) for t in topics]
+        self.early = []  # (topic, message) received before sim time was valid
+        self.latched = {}  # topic -> last message from a latching publisher
+        self.last = {}  # topic -> (last message, its stamp once asked for)
+        self.subs = [
+            rospy.Subscriber(
+                t, rospy.AnyMsg, self.on_message, callback_args=rospy.resolve_name(t), queue_size=None, tcp_nodelay=True
+            )
+            for t in topics
+        ]
 
     def on_message(self, msg, topic):
         with self.lock:
@@ -63,7 +68,7 @@ class TrialBag:
         with self.lock:
             if self.bag is None:
                 return None
-            for topic, msg in self.early:   # sim time never became valid
+            for topic, msg in self.early:  # sim time never became valid
                 self._write_at(rospy.Time(0, 1), topic, msg)
             self.early = []
             bag, self.bag, self.name = self.bag, None, None
@@ -88,8 +93,9 @@ class TrialBag:
         header = dict(header, topic=topic) if header else None
         try:
             if isinstance(msg, rospy.AnyMsg):
-                self.bag.write(topic, (header["type"], msg._buff, header["md5sum"], None), now, raw=True,
-                               connection_header=header)
+                self.bag.write(
+                    topic, (header["type"], msg._buff, header["md5sum"], None), now, raw=True, connection_header=header
+                )
             else:
                 self.bag.write(topic, msg, now, connection_header=header)
         except (OSError, ValueError, rosbag.ROSBagException) as e:
@@ -113,8 +119,9 @@ class TrialBag:
     def unconnected(self):
         """Recorded topics whose publishers (as the master lists them) are not all connected yet."""
         publishers = dict(rosgraph.Master(rospy.get_name()).getSystemState()[0])
-        return [s.resolved_name for s in self.subs
-                if s.get_num_connections() < len(publishers.get(s.resolved_name, []))]
+        return [
+            s.resolved_name for s in self.subs if s.get_num_connections() < len(publishers.get(s.resolved_name, []))
+        ]
 
 
 def _stamp(msg):

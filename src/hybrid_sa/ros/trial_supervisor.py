@@ -8,6 +8,7 @@ trial, and publishes trial/result. With `trials` it runs several trials in one g
 world, the SC and the simulated user between them. Its status_file tells scripts/run_sim whether
 every trial ran. Details: docs/architecture.md "The trial supervisor".
 """
+
 import json
 import os
 import signal
@@ -16,8 +17,8 @@ import threading
 import time
 
 import numpy as np
-import rosgraph
 import rosbag
+import rosgraph
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_msgs.msg import Empty, String
@@ -25,23 +26,50 @@ from std_srvs.srv import SetBool, Trigger
 
 from hybrid_sa.msg import BlendWeights, Contact, GoalBelief, TrialResult, TrialTick
 from hybrid_sa.protocol.provenance import trial_provenance, write_bag_sidecar
+from hybrid_sa.protocol.trial import (
+    FINISHED_REASONS,
+    TrialRecord,
+    collision_bodies,
+    trial_specs,
+    unused_stem,
+    world_goal,
+    write_series_csv,
+)
+from hybrid_sa.protocol.validation import frame_problem
+from hybrid_sa.protocol.world import goal_target, load_world
 from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.tick import tick_publisher
 from hybrid_sa.ros.trial_bag import TrialBag
 from hybrid_sa.srv import ResetWorld, StartTrial
-from hybrid_sa.protocol.validation import frame_problem
-from hybrid_sa.protocol.trial import (FINISHED_REASONS, TrialRecord, collision_bodies, trial_specs, unused_stem,
-                             world_goal, write_series_csv)
-from hybrid_sa.protocol.world import goal_target, load_world
 
-VELOCITIES = {"v_in": "user/cmd_vel", "v_sc": "sc/cmd_vel", "v_ca": "ca/cmd_vel",
-              "v_blend": "blend/cmd_vel", "v_out": "ur/cmd_vel"}
-COLUMN_ORDER = ["t", "x", "y", "z"] + ["%s_%s" % (v, a) for v in VELOCITIES for a in "xyz"] + [
-    "w_sc", "w_ca", "alpha", "in_contact", "collision"]
-RESULT_FIELDS = ("sim", "world", "arch", "input", "goal", "error_index", "success", "time_s", "collisions",
-                 "direction_changes", "final_distance_m", "reason")
+VELOCITIES = {
+    "v_in": "user/cmd_vel",
+    "v_sc": "sc/cmd_vel",
+    "v_ca": "ca/cmd_vel",
+    "v_blend": "blend/cmd_vel",
+    "v_out": "ur/cmd_vel",
+}
+COLUMN_ORDER = (
+    ["t", "x", "y", "z"]
+    + ["%s_%s" % (v, a) for v in VELOCITIES for a in "xyz"]
+    + ["w_sc", "w_ca", "alpha", "in_contact", "collision"]
+)
+RESULT_FIELDS = (
+    "sim",
+    "world",
+    "arch",
+    "input",
+    "goal",
+    "error_index",
+    "success",
+    "time_s",
+    "collisions",
+    "direction_changes",
+    "final_distance_m",
+    "reason",
+)
 FINISH_WAIT = 1.0  # wall s to wait for the deciding tick's samples before finishing anyway
 CONNECT_WAIT = 60.0  # wall s to wait for the simulator's (and the recorded) publishers before going on
 
@@ -61,18 +89,18 @@ class SupervisorStage:
         self.provenance = trial_provenance(p.provenance, p.world, p.launch)
         self.index = 0
         self.record = self.new_record(0.0)
-        self.state = "running"    # running -> deciding -> (switching -> running ...) -> done
-        self.backlog = None       # inputs that arrive while switching, replayed into the next record
+        self.state = "running"  # running -> deciding -> (switching -> running ...) -> done
+        self.backlog = None  # inputs that arrive while switching, replayed into the next record
         self.ignored = set()
         self.started_wall = time.monotonic()
         self.first_tick_wall = self.last_tick_wall = self.decided_wall = None
-        self.outcomes = []        # (trial name, reason, success) of the trials ended so far
+        self.outcomes = []  # (trial name, reason, success) of the trials ended so far
         if p.results_dir:
-            os.makedirs(os.path.join(p.results_dir, "series"), exist_ok=True)   # a bad folder fails here
+            os.makedirs(os.path.join(p.results_dir, "series"), exist_ok=True)  # a bad folder fails here
 
     def new_record(self, start):
         _, goal, _ = self.specs[self.index]
-        goal = self.p.switch_to or goal   # a simulated user who switches goal halfway (sim_input.yaml)
+        goal = self.p.switch_to or goal  # a simulated user who switches goal halfway (sim_input.yaml)
         target = goal_target(world_goal(self.world, goal), self.p.pick_offset)
         return TrialRecord(target, self.bodies, self.p, start)
 
@@ -87,13 +115,19 @@ class SupervisorStage:
             if self.record.add_pick(*args):
                 rospy.loginfo("trial_supervisor: user/pick at t=%.3f: the trial ends at the next tick", *args)
             else:
-                rospy.loginfo("trial_supervisor: user/pick at t=%.3f ignored (before the first tick, or the "
-                              "trial is already decided)", *args)
+                rospy.loginfo(
+                    "trial_supervisor: user/pick at t=%.3f ignored (before the first tick, or the "
+                    "trial is already decided)",
+                    *args,
+                )
         elif kind == "contact":
             if self.record.add_contact(*args) is None and args[1:] not in self.ignored:
                 self.ignored.add(args[1:])
-                rospy.loginfo("trial_supervisor: contact %s / %s is not a collision (neither is an "
-                              "obstacle or a goal of the world)", *args[1:])
+                rospy.loginfo(
+                    "trial_supervisor: contact %s / %s is not a collision (neither is an "
+                    "obstacle or a goal of the world)",
+                    *args[1:],
+                )
         else:
             self.record.add_sample(*args)
         return None
@@ -111,18 +145,28 @@ class SupervisorStage:
             if ended:
                 self.state, self.decided_wall = "deciding", time.monotonic()
             if self.record.missed_ticks > missed:
-                warn_throttled("trial_missed_ticks", "trial_supervisor: %d pose tick(s) missed so far in this trial "
-                               "(at t=%.3f): its metrics may be wrong", self.record.missed_ticks, t)
+                warn_throttled(
+                    "trial_missed_ticks",
+                    "trial_supervisor: %d pose tick(s) missed so far in this trial "
+                    "(at t=%.3f): its metrics may be wrong",
+                    self.record.missed_ticks,
+                    t,
+                )
         return ended
 
     def pose(self, msg):
         """A gripper pose: the tick's verdict (True: it ends the trial), None when the pose is rejected."""
         position = pose_to_position(msg)
-        problem = frame_problem(msg.header.frame_id, self.p.input_frames) \
-            or (None if np.all(np.isfinite(position)) else "non-finite position")
+        problem = frame_problem(msg.header.frame_id, self.p.input_frames) or (
+            None if np.all(np.isfinite(position)) else "non-finite position"
+        )
         if problem:
-            warn_throttled("trial_bad_pose", "trial_supervisor: gripper pose at t=%.3f ignored (%s)",
-                           msg.header.stamp.to_sec(), problem)
+            warn_throttled(
+                "trial_bad_pose",
+                "trial_supervisor: gripper pose at t=%.3f ignored (%s)",
+                msg.header.stamp.to_sec(),
+                problem,
+            )
             return None
         return self._feed("pose", msg.header.stamp, position)
 
@@ -137,17 +181,21 @@ class SupervisorStage:
         if problem:
             warn_throttled("trial_bad_frame " + name, "trial_supervisor: %s not recorded (%s)", name, problem)
             return
-        self._feed("sample", name, msg.header.stamp.to_sec(), twist_to_array(msg),
-                   ["%s_%s" % (name, a) for a in "xyz"])
+        self._feed("sample", name, msg.header.stamp.to_sec(), twist_to_array(msg), ["%s_%s" % (name, a) for a in "xyz"])
 
     def weights(self, msg):
-        self._feed("sample", "weights", msg.header.stamp.to_sec(), [msg.w_sc, msg.w_ca, msg.alpha],
-                   ("w_sc", "w_ca", "alpha"))
+        self._feed(
+            "sample", "weights", msg.header.stamp.to_sec(), [msg.w_sc, msg.w_ca, msg.alpha], ("w_sc", "w_ca", "alpha")
+        )
 
     def belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
-            warn_throttled("trial_bad_belief", "trial_supervisor: belief with %d ids and %d probabilities ignored",
-                           len(msg.ids), len(msg.probabilities))
+            warn_throttled(
+                "trial_bad_belief",
+                "trial_supervisor: belief with %d ids and %d probabilities ignored",
+                len(msg.ids),
+                len(msg.probabilities),
+            )
             return
         for goal_id, prob in zip(msg.ids, msg.probabilities):
             self._feed("sample", "p_" + goal_id, msg.header.stamp.to_sec(), [prob], ["p_" + goal_id])
@@ -160,13 +208,22 @@ class SupervisorStage:
         name, goal, error = self.specs[self.index]
         timing = {"ticks": result["ticks"], "startup_wall_s": None, "ticking_wall_s": 0.0}
         if self.first_tick_wall is not None:
-            timing.update(startup_wall_s=round(self.first_tick_wall - self.started_wall, 3),
-                          ticking_wall_s=round(self.last_tick_wall - self.first_tick_wall, 3))
+            timing.update(
+                startup_wall_s=round(self.first_tick_wall - self.started_wall, 3),
+                ticking_wall_s=round(self.last_tick_wall - self.first_tick_wall, 3),
+            )
         last = failure is not None or self.index + 1 == len(self.specs)
         self.state = "done" if last else "switching"
         self.backlog = []
-        msg = TrialResult(sim=self.p.sim, world=self.p.world, arch=self.p.arch, input=self.p.input,
-                          goal=goal, error_index=error, **{k: result[k] for k in RESULT_FIELDS[6:]})
+        msg = TrialResult(
+            sim=self.p.sim,
+            world=self.p.world,
+            arch=self.p.arch,
+            input=self.p.input,
+            goal=goal,
+            error_index=error,
+            **{k: result[k] for k in RESULT_FIELDS[6:]},
+        )
         msg.header.stamp = rospy.Time.from_sec(result["stamp"])
         name = self.write(name, columns, msg, timing, result["collisions_by"])
         return msg, name, result["ticks"], timing, last
@@ -208,8 +265,17 @@ class SupervisorStage:
         if columns:
             write_series_csv(os.path.join(out, name + ".csv"), columns, order=COLUMN_ORDER)
         with open(os.path.join(out, name + ".json"), "w") as f:
-            json.dump(dict({k: getattr(msg, k) for k in RESULT_FIELDS}, wall=timing, collisions_by=collisions_by,
-                           launch=self.p.launch, provenance=self.provenance), f, indent=1)
+            json.dump(
+                dict(
+                    {k: getattr(msg, k) for k in RESULT_FIELDS},
+                    wall=timing,
+                    collisions_by=collisions_by,
+                    launch=self.p.launch,
+                    provenance=self.provenance,
+                ),
+                f,
+                indent=1,
+            )
         return name
 
 
@@ -217,12 +283,26 @@ def outcome_line(name, msg, ticks, ticking):
     """The line a trial's end prints (no tick: no metrics, the reason alone)."""
     if not ticks:
         return "trial %s: %s" % (name, msg.reason)
-    verdict = msg.reason if msg.reason in ("success", "timeout") else "%s (%s)" % (
-        msg.reason, "success" if msg.success else "failure")
-    return ("trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
-            "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
-            % (name, verdict, msg.time_s, msg.collisions, msg.direction_changes, msg.final_distance_m,
-               ticks, ticking, (ticks - 1) / ticking if ticking > 0 else 0.0))
+    verdict = (
+        msg.reason
+        if msg.reason in ("success", "timeout")
+        else "%s (%s)" % (msg.reason, "success" if msg.success else "failure")
+    )
+    return (
+        "trial %s: %s after %.2f s sim time, %d collision(s), %d direction change(s), final distance "
+        "%.3f m (%d ticks in %.1f s wall, %.0f ticks/s)"
+        % (
+            name,
+            verdict,
+            msg.time_s,
+            msg.collisions,
+            msg.direction_changes,
+            msg.final_distance_m,
+            ticks,
+            ticking,
+            (ticks - 1) / ticking if ticking > 0 else 0.0,
+        )
+    )
 
 
 class TrialSupervisor:
@@ -233,7 +313,7 @@ class TrialSupervisor:
         self.stage = SupervisorStage(p)
         self.specs = self.stage.specs
         self.lock = threading.Lock()
-        self.tick_pub = None      # trial/tick, advertised once connected (wait_connected)
+        self.tick_pub = None  # trial/tick, advertised once connected (wait_connected)
         self.result_pub = rospy.Publisher("trial/result", TrialResult, queue_size=len(self.specs), latch=True)
         # queue_size None: a recorder that falls behind must catch up, never drop a tick (rospy drops
         # the oldest of a burst beyond queue_size; a missed pose can miss the success radius)
@@ -243,7 +323,7 @@ class TrialSupervisor:
             rospy.Subscriber(topic, TwistStamped, self.locked(self.stage.velocity), callback_args=name, queue_size=None)
         rospy.Subscriber("blend/weights", BlendWeights, self.locked(self.stage.weights), queue_size=None)
         rospy.Subscriber("sc/belief", GoalBelief, self.locked(self.stage.belief), queue_size=None)
-        self.not_run = None       # the simulator's reason when perception never came (hybrid_sa.protocol.readiness)
+        self.not_run = None  # the simulator's reason when perception never came (hybrid_sa.protocol.readiness)
         rospy.Subscriber("trial/not_run", String, self.on_not_run, queue_size=1)
         if p.end_on_user_pick:
             rospy.Subscriber("user/pick", Empty, self.on_pick, queue_size=10)
@@ -251,16 +331,23 @@ class TrialSupervisor:
         self.bag = TrialBag(p.bag_topics, p.bag_dir, events=["ur/contacts"]) if p.bag_dir else None
         if self.bag is not None:
             self.bag.open(self.specs[0][0])
-        rospy.loginfo("trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s", len(self.specs),
-                      self.specs[0][0], p.success_radius, "" if p.end_at_radius else " (at the user's pick)",
-                      "%.1f s" % p.time_limit if p.time_limit > 0 else "none",
-                      ", ends on user/pick" if p.end_on_user_pick else "")
+        rospy.loginfo(
+            "trial_supervisor: %d trial(s) from %s, radius %.3f m%s, limit %s%s",
+            len(self.specs),
+            self.specs[0][0],
+            p.success_radius,
+            "" if p.end_at_radius else " (at the user's pick)",
+            "%.1f s" % p.time_limit if p.time_limit > 0 else "none",
+            ", ends on user/pick" if p.end_on_user_pick else "",
+        )
 
     def locked(self, method):
         """A subscriber callback calling the stage's method under the lock."""
+
         def callback(*args):
             with self.lock:
                 method(*args)
+
         return callback
 
     def on_pose(self, msg):
@@ -291,8 +378,9 @@ class TrialSupervisor:
             time.sleep(0.05)
         else:
             if not rospy.is_shutdown():
-                rospy.logwarn("trial_supervisor: not connected to %s after %.0f s; going on", ", ".join(missing),
-                              CONNECT_WAIT)
+                rospy.logwarn(
+                    "trial_supervisor: not connected to %s after %.0f s; going on", ", ".join(missing), CONNECT_WAIT
+                )
         self.tick_pub = tick_publisher("trial/tick", TrialTick)
 
     def deciding_done(self, now):
@@ -314,14 +402,25 @@ class TrialSupervisor:
             with self.lock:
                 now = time.monotonic()
                 decided = stage.state == "deciding" and self.deciding_done(now)
-                stalled = (stage.state == "running" and stage.last_tick_wall is not None
-                           and now - stage.last_tick_wall > self.p.stall_timeout)
+                stalled = (
+                    stage.state == "running"
+                    and stage.last_tick_wall is not None
+                    and now - stage.last_tick_wall > self.p.stall_timeout
+                )
                 broken = stage.state == "running" and self.bag is not None and self.bag.error
                 not_run = self.not_run if stage.state == "running" else None
             if decided or stalled or broken or not_run:
-                self.end_trial(not_run or ("stalled: no tick for %.0f s" % self.p.stall_timeout if stalled else
-                                           "recording failed: %s" % broken if broken else None))
-        if self.bag is not None and self.bag.name is not None:   # interrupted (Ctrl-C): not a trial's bag
+                self.end_trial(
+                    not_run
+                    or (
+                        "stalled: no tick for %.0f s" % self.p.stall_timeout
+                        if stalled
+                        else "recording failed: %s" % broken
+                        if broken
+                        else None
+                    )
+                )
+        if self.bag is not None and self.bag.name is not None:  # interrupted (Ctrl-C): not a trial's bag
             write_bag_sidecar(self.bag.close(self.bag.name + ".interrupted"), stage.provenance)
         ran = stage.ran()
         write_status(self.p.status_file, ran, None if ran else stage.problem(), stage.outcomes)
@@ -340,9 +439,11 @@ class TrialSupervisor:
                 write_bag_sidecar(bag, stage.provenance)
             if not last:
                 try:
-                    self.bag.open(self.specs[stage.index + 1][0])   # before the reset: it re-publishes the start
+                    self.bag.open(self.specs[stage.index + 1][0])  # before the reset: it re-publishes the start
                 except (OSError, rosbag.ROSBagException) as e:
-                    rospy.logerr("trial_supervisor: no bag for trial %s: %s; stopping", self.specs[stage.index + 1][0], e)
+                    rospy.logerr(
+                        "trial_supervisor: no bag for trial %s: %s; stopping", self.specs[stage.index + 1][0], e
+                    )
                     last = True
                     with self.lock:
                         stage.state = "done"
@@ -355,7 +456,9 @@ class TrialSupervisor:
             try:
                 self.switch()
             except (rospy.ServiceException, rospy.ROSException, ValueError) as e:
-                rospy.logerr("trial_supervisor: could not start trial %s: %s; stopping", self.specs[stage.index + 1][0], e)
+                rospy.logerr(
+                    "trial_supervisor: could not start trial %s: %s; stopping", self.specs[stage.index + 1][0], e
+                )
                 with self.lock:
                     stage.state = "done"
 
@@ -372,7 +475,7 @@ class TrialSupervisor:
         with self.lock:
             self.stage.next_trial(reply.resume.to_sec())
         started = rospy.ServiceProxy(user + "/start", StartTrial)(goal=goal, error_index=error, start=reply.resume)
-        if not started.success:   # the user answers tick T
+        if not started.success:  # the user answers tick T
             raise ValueError("%s/start: %s" % (user, started.message))
 
 

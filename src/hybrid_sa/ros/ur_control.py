@@ -8,6 +8,7 @@ ends the trial until ~reset (hybrid_sa/ResetWorld, whose reply carries the first
 No tick before every node has its inputs (wait_for). Protocol and timeouts: docs/architecture.md;
 parameters: config/ur_control.yaml.
 """
+
 import collections
 import threading
 import time
@@ -15,19 +16,23 @@ import time
 import numpy as np
 import rospy
 import tf2_ros
-from scipy.spatial.transform import Rotation
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
-from hybrid_sa.perception.live_map import frame_due, frame_ticks, MapAcks
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming, TrialTick
+from hybrid_sa.perception.live_map import MapAcks, frame_due, frame_ticks
 from hybrid_sa.protocol.readiness import not_run_reason
+from hybrid_sa.protocol.status import Status
+from hybrid_sa.protocol.status import URControlStatus as UR
+from hybrid_sa.protocol.tick_protocol import LockstepGate, RequestQueue, Verdicts, seconds
+from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
-from hybrid_sa.ros.log import warn_status, ZeroedCommands
+from hybrid_sa.ros.log import ZeroedCommands, warn_status
 from hybrid_sa.ros.params import check_speed_order, check_timeout_order, exit_on_bad_configuration, node_params
 from hybrid_sa.ros.sensors import array_to_image, xyz_to_cloud
 from hybrid_sa.ros.status import StatusPublisher
@@ -35,19 +40,16 @@ from hybrid_sa.ros.tick import lockstep_enabled, quiet_at_shutdown, tick_publish
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.robot import cmeel_share, robot_urdf
 from hybrid_sa.sim.simulation import Simulation
-from hybrid_sa.srv import ResetWorld, ResetWorldResponse
-from hybrid_sa.protocol.status import Status, URControlStatus as UR
-from hybrid_sa.protocol.tick_protocol import LockstepGate, RequestQueue, seconds, Verdicts
-from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.sim.world_check import inspect_simulation
+from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 
 WORLD_FRAME, BASE_FRAME = "world", "base_link"
 CAMERA_LINK, OPTICAL_FRAME = "camera_link", "camera_color_optical_frame"
-NOT_TF_LINKS = ("world", "base_link", "base")   # root frames, and the UR 'base' alias
+NOT_TF_LINKS = ("world", "base_link", "base")  # root frames, and the UR 'base' alias
 SERVED_WHILE_WAITING = ("reset", "render")
 COMMAND_FRAMES = ("", BASE_FRAME, WORLD_FRAME)  # base_link == world
-NOT_RUN_GRACE = 10.0   # [s wall] for the supervisor to end the launch after trial/not_run
-TIMED_TICKS = 120   # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
+NOT_RUN_GRACE = 10.0  # [s wall] for the supervisor to end the launch after trial/not_run
+TIMED_TICKS = 120  # pose publish times kept for ur/tick_timing (2 s at 60 Hz)
 
 
 class SimulatorStage:
@@ -82,8 +84,12 @@ class SimulatorStage:
     def link_transforms(self, t):
         robot = self.sim.robot
         links = [link for link, name in robot.link_names.items() if name not in NOT_TF_LINKS]
-        return TFMessage([_transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
-                          for link, (position, quaternion) in zip(links, robot.link_poses(links))])
+        return TFMessage(
+            [
+                _transform(t, BASE_FRAME, robot.link_names[link], position, quaternion)
+                for link, (position, quaternion) in zip(links, robot.link_poses(links))
+            ]
+        )
 
     def contacts(self, t):
         out = []
@@ -104,8 +110,9 @@ class SimulatorStage:
 
     def pick(self, msg):
         """Starts the pick of a sc/pick PickRequest; why it is refused, or None."""
-        return frame_problem(msg.header.frame_id, COMMAND_FRAMES) \
-            or self.sim.start_pick(msg.goal_id, pose_to_position(msg.target))
+        return frame_problem(msg.header.frame_id, COMMAND_FRAMES) or self.sim.start_pick(
+            msg.goal_id, pose_to_position(msg.target)
+        )
 
     def step(self, t, v):
         """Physics of tick t with velocity v; (pick result (goal id, success, message) or None, whether a
@@ -126,18 +133,30 @@ class SimulatorStage:
             # The URDF's fixed "base" link (UR controller base), so rviz's RobotModel finds every link.
             _transform(t, BASE_FRAME, "base", np.zeros(3), Rotation.from_euler("z", -np.pi).as_quat()),
             _transform(t, WORLD_FRAME, CAMERA_LINK, link_pos, link_quat),
-            _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat())]
+            _transform(t, CAMERA_LINK, OPTICAL_FRAME, np.zeros(3), Rotation.from_matrix(LINK_TO_OPTICAL).as_quat()),
+        ]
 
     def camera(self, t):
         """(colour Image, depth Image, CameraInfo, PointCloud2) of one rendered frame stamped t."""
         rgb, depth, points = self.sim.render()
         h, w = depth.shape
         k = self.sim.camera.K
-        info = CameraInfo(height=h, width=w, distortion_model="plumb_bob", D=[0.0] * 5, K=k.ravel().tolist(),
-                          R=np.eye(3).ravel().tolist(), P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist())
+        info = CameraInfo(
+            height=h,
+            width=w,
+            distortion_model="plumb_bob",
+            D=[0.0] * 5,
+            K=k.ravel().tolist(),
+            R=np.eye(3).ravel().tolist(),
+            P=np.hstack([k, np.zeros((3, 1))]).ravel().tolist(),
+        )
         info.header.stamp, info.header.frame_id = t, OPTICAL_FRAME
-        return (array_to_image(rgb, "rgb8", t, OPTICAL_FRAME), array_to_image(depth, "32FC1", t, OPTICAL_FRAME),
-                info, xyz_to_cloud(points, t, OPTICAL_FRAME))
+        return (
+            array_to_image(rgb, "rgb8", t, OPTICAL_FRAME),
+            array_to_image(depth, "32FC1", t, OPTICAL_FRAME),
+            info,
+            xyz_to_cloud(points, t, OPTICAL_FRAME),
+        )
 
     def park(self):
         """Trial start (thesis 2.3.1): the gripper above the costmap's z-range while the first frames are taken."""
@@ -146,9 +165,13 @@ class SimulatorStage:
     def begin(self, lockstep):
         """Trial start, after the first frames: the gripper at its start."""
         self.sim.place(self.sim.start_position())
-        rospy.loginfo("ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
-                      self.sim.world["name"], np.round(self.sim.gripper_pose()[0], 3),
-                      "lockstep" if lockstep else "free-run", self.time.to_sec())
+        rospy.loginfo(
+            "ur_control: world %s, gripper at %s, %s; ticks start at %.3f",
+            self.sim.world["name"],
+            np.round(self.sim.gripper_pose()[0], 3),
+            "lockstep" if lockstep else "free-run",
+            self.time.to_sec(),
+        )
 
     def reset(self, world, abandoned, rendered=True):
         """The world reloaded (world: a name or path, empty: the same); abandoned: the tick published but not
@@ -167,12 +190,12 @@ class URControlNode:
         check_timeout_order("ur_control", self.params, ("sc", "blend"))
         check_speed_order("ur_control", self.params)
         self.lockstep = lockstep_enabled()
-        try:   # a malformed world file, a start out of reach; then the world as a scene (world_check)
+        try:  # a malformed world file, a start out of reach; then the world as a scene (world_check)
             self.stage = SimulatorStage(self.params, gui=bool(self.params.gui))
         except ValueError as e:
             exit_on_bad_configuration(str(e))
         self.sim = self.stage.sim
-        fit = inspect_simulation(self.sim, self.params.world)   # for roslaunch without run_sim: exit 2
+        fit = inspect_simulation(self.sim, self.params.world)  # for roslaunch without run_sim: exit 2
         if fit.errors:
             exit_on_bad_configuration(fit.problem_text())
         for warning in fit.warnings:
@@ -188,15 +211,15 @@ class URControlNode:
         self.contact_pub = tick_publisher("ur/contacts", Contact)
         self.tf_pub = tick_publisher("/tf", TFMessage)
         self.timing_pub = rospy.Publisher("ur/tick_timing", TickTiming, queue_size=100)
-        self.pose_wall = collections.OrderedDict()   # tick stamp -> perf_counter before its pose went out
-        self.latencies = []                          # (stamp, s) measured since the loop last published them
+        self.pose_wall = collections.OrderedDict()  # tick stamp -> perf_counter before its pose went out
+        self.latencies = []  # (stamp, s) measured since the loop last published them
         self.pick_pub = rospy.Publisher("ur/pick_result", PickResult, queue_size=10, latch=True)
         self.image_pub = rospy.Publisher("camera/color/image_raw", Image, queue_size=2, latch=True)
         self.depth_pub = rospy.Publisher("camera/depth/image_raw", Image, queue_size=2, latch=True)
         self.info_pub = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher("camera/depth/points", PointCloud2, queue_size=2, latch=True)
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
-        self.links_stamp, self.links_listeners = None, 0   # the links' last tf: its stamp, and who listened
+        self.links_stamp, self.links_listeners = None, 0  # the links' last tf: its stamp, and who listened
 
         self.cond = threading.Condition()
         timeout = self.params.lockstep_timeout
@@ -204,14 +227,20 @@ class URControlNode:
         self.requests = RequestQueue(self.cond)
         self.verdicts = Verdicts(timeout, self.cond, stop=rospy.is_shutdown)
         ack = self.params.camera.map_ack
-        self.map_acks = MapAcks(self.params.camera.map_timeout, self.cond, stop=rospy.is_shutdown) \
-            if ack and self.lockstep and self.params.camera.rate > 0 else None
+        self.map_acks = (
+            MapAcks(self.params.camera.map_timeout, self.cond, stop=rospy.is_shutdown)
+            if ack and self.lockstep and self.params.camera.rate > 0
+            else None
+        )
         if self.map_acks is not None:
             rospy.Subscriber(ack, Header, lambda m: self.map_acks.ack(m.stamp.to_sec()), queue_size=10)
         self.wait_counts = {}
-        self.paused = False           # the trial ended: no tick until ~reset
-        self.trial_sub = (tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
-                          if self.params.wait_for_trial else None)
+        self.paused = False  # the trial ended: no tick until ~reset
+        self.trial_sub = (
+            tick_subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=10)
+            if self.params.wait_for_trial
+            else None
+        )
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sc/pick", PickRequest, lambda m: self._request("pick", m, wait=False))
         self.wait_subs = [rospy.Subscriber(t, rospy.AnyMsg, self._on_waited, t) for t in self.params.wait_for]
@@ -228,9 +257,15 @@ class URControlNode:
                 self.latencies.append((msg.header.stamp, received - sent))
             if not self.gate.offer(msg.header.stamp, msg):
                 awaiting = self.gate.awaiting
-                warn_status(self.stage.status, UR.WRONG_STAMP, "ur_wrong_stamp", "ur_control: ignored ur/cmd_vel "
-                            "stamped %.4f (waiting for %s; %d so far)", msg.header.stamp.to_sec(),
-                            "%.4f" % awaiting.to_sec() if awaiting else "none", self.gate.wrong_stamps)
+                warn_status(
+                    self.stage.status,
+                    UR.WRONG_STAMP,
+                    "ur_wrong_stamp",
+                    "ur_control: ignored ur/cmd_vel stamped %.4f (waiting for %s; %d so far)",
+                    msg.header.stamp.to_sec(),
+                    "%.4f" % awaiting.to_sec() if awaiting else "none",
+                    self.gate.wrong_stamps,
+                )
 
     def on_verdict(self, msg):
         self.verdicts.add(msg.header.stamp, msg.ended)
@@ -277,14 +312,22 @@ class URControlNode:
     def tick(self):
         t = self.time
         if self.map_acks is not None and not self.map_acks.wait():
-            warn_status(self.stage.status, UR.MAP_ACK_TIMEOUT, "ur_map_ack", "ur_control: no %s for the frame before "
-                        "tick %.4f within %.1f s: going on (%d so far)", self.params.camera.map_ack, t.to_sec(),
-                        self.params.camera.map_timeout, self.map_acks.timeouts, how="note")
+            warn_status(
+                self.stage.status,
+                UR.MAP_ACK_TIMEOUT,
+                "ur_map_ack",
+                "ur_control: no %s for the frame before tick %.4f within %.1f s: going on (%d so far)",
+                self.params.camera.map_ack,
+                t.to_sec(),
+                self.params.camera.map_timeout,
+                self.map_acks.timeouts,
+                how="note",
+            )
         self.gate.open(t)
         self.publish_state(t)
         v = self.wait_command(t)
         if v is None:
-            return   # reset during the wait: the world restarts at self.time
+            return  # reset during the wait: the world restarts at self.time
         ended = self.trial_ended(t)
         self.stage.status.settle(t)
         if ended:
@@ -303,14 +346,19 @@ class URControlNode:
         """The tick's gripper velocity, validated; zero when missing, stale or invalid; None when a reset
         served during the lockstep wait abandoned the tick."""
         if self.lockstep:
-            msg, timed_out = self.gate.wait(lambda: self.requests.queued(SERVED_WHILE_WAITING),
-                                            lambda: self.serve_requests(SERVED_WHILE_WAITING))
+            msg, timed_out = self.gate.wait(
+                lambda: self.requests.queued(SERVED_WHILE_WAITING), lambda: self.serve_requests(SERVED_WHILE_WAITING)
+            )
             if self.gate.abandoned:
                 return None
             if timed_out:
-                self.zeroed.zero(UR.COMMAND_TIMEOUT, "no ur/cmd_vel for tick in time",
-                                 "tick %.4f, none within lockstep_timeout %.2f s", t.to_sec(),
-                                 self.params.lockstep_timeout)
+                self.zeroed.zero(
+                    UR.COMMAND_TIMEOUT,
+                    "no ur/cmd_vel for tick in time",
+                    "tick %.4f, none within lockstep_timeout %.2f s",
+                    t.to_sec(),
+                    self.params.lockstep_timeout,
+                )
         else:
             self.wait_wall_tick()
             with self.cond:
@@ -320,11 +368,16 @@ class URControlNode:
                 return np.zeros(3)
             age = seconds(t - msg.header.stamp)
             if age > self.params.stale_command:
-                self.zeroed.zero(UR.STALE_COMMAND, "stale ur/cmd_vel", "the latest is %.3f s old, limit stale_command "
-                                 "%.3f s", age, self.params.stale_command)
+                self.zeroed.zero(
+                    UR.STALE_COMMAND,
+                    "stale ur/cmd_vel",
+                    "the latest is %.3f s old, limit stale_command %.3f s",
+                    age,
+                    self.params.stale_command,
+                )
                 return np.zeros(3)
         if msg is None:
-            return np.zeros(3)   # lockstep timeout, logged above
+            return np.zeros(3)  # lockstep timeout, logged above
         return self.stage.velocity(msg)
 
     def trial_ended(self, t):
@@ -335,21 +388,28 @@ class URControlNode:
         ended, arrived = self.verdicts.ended(t)
         if not arrived:
             self.verdict_timeouts += 1
-            warn_status(self.stage.status, UR.VERDICT_TIMEOUT, "ur_verdict_timeout", "ur_control: no trial/tick "
-                        "verdict for tick %.4f within %.2f s: going on (%d so far)", t.to_sec(),
-                        self.params.lockstep_timeout, self.verdict_timeouts, how="note")
+            warn_status(
+                self.stage.status,
+                UR.VERDICT_TIMEOUT,
+                "ur_verdict_timeout",
+                "ur_control: no trial/tick verdict for tick %.4f within %.2f s: going on (%d so far)",
+                t.to_sec(),
+                self.params.lockstep_timeout,
+                self.verdict_timeouts,
+                how="note",
+            )
         return ended
 
     def pause(self, t):
         """The trial ended at tick t: nothing moves and sim time stands at t until a ~reset (next trial)."""
-        self.time = self.stage.next_tick(t)   # the next trial's first tick, not published yet
+        self.time = self.stage.next_tick(t)  # the next trial's first tick, not published yet
         self.paused = True
         rospy.loginfo("ur_control: the trial ended at tick %.4f; stopped until a reset", t.to_sec())
         while self.paused and not rospy.is_shutdown():
             with self.cond:
                 self.cond.wait_for(lambda: self.requests.queued() or rospy.is_shutdown(), 0.5)
             self.serve_requests()
-        self.next_wall = time.monotonic()   # free-run: the next trial's ticks start now, not in the past
+        self.next_wall = time.monotonic()  # free-run: the next trial's ticks start now, not in the past
 
     def wait_wall_tick(self):
         """Free-run: sleeps to the tick's wall-clock end (1/tick_rate after the last; a late tick is not caught up).
@@ -385,7 +445,7 @@ class URControlNode:
         return True, "picking"
 
     def do_reset(self, world):
-        changed = self.stage.reset(world, self.gate.abandon())   # an abandoned tick: the world restarts at the next
+        changed = self.stage.reset(world, self.gate.abandon())  # an abandoned tick: the world restarts at the next
         if self.map_acks is not None:
             self.map_acks.clear()
         self.paused = False
@@ -420,11 +480,12 @@ class URControlNode:
             for sub in self.answering():
                 out += self.answerer_missing(sub)
             return out
+
         with self.cond:
             while missing() and not rospy.is_shutdown() and time.monotonic() < deadline:
                 self.cond.wait(0.2)
-                self.clock_pub.publish(Clock(clock=self.time))   # sim time stands still meanwhile
-                self.publish_links(self.time)   # the start frames' links to a tf listener that came late
+                self.clock_pub.publish(Clock(clock=self.time))  # sim time stands still meanwhile
+                self.publish_links(self.time)  # the start frames' links to a tf listener that came late
             still = missing()
         if still and not rospy.is_shutdown():
             self.not_run(not_run_reason(still, self.params.wait_timeout))
@@ -464,7 +525,7 @@ class URControlNode:
                 while len(self.pose_wall) > TIMED_TICKS:
                     self.pose_wall.popitem(last=False)
         self.pose_pub.publish(pose)
-        self.clock_pub.publish(Clock(clock=t))   # after the pose: every node wakes for it, the chain first
+        self.clock_pub.publish(Clock(clock=t))  # after the pose: every node wakes for it, the chain first
         if self.joint_pub.get_num_connections():
             self.joint_pub.publish(self.stage.joint_state(t))
         self.publish_links(t)
@@ -489,7 +550,7 @@ class URControlNode:
         """The links' tf at t, once per stamp: with a tick's state, and before a frame stamped t (a live map's
         self-filter reads the links at the cloud's stamp; lockstep holds the tick's state until its map)."""
         listeners = self.tf_pub.get_num_connections()
-        if listeners and (self.links_stamp != t or listeners > self.links_listeners):   # or for a late listener
+        if listeners and (self.links_stamp != t or listeners > self.links_listeners):  # or for a late listener
             self.tf_pub.publish(self.stage.link_transforms(t))
             self.links_stamp, self.links_listeners = t, listeners
 
@@ -508,16 +569,22 @@ class URControlNode:
         (rospy.loginfo if success else rospy.logwarn)("ur_control: pick %s: %s", goal_id, message)
 
     def _summary(self):
-        rospy.loginfo("ur_control: %d ticks, %d wrong-stamp commands, %d trial verdict timeouts; zero commands "
-                      "by cause: %s", self.stage.ticks, self.gate.wrong_stamps, self.verdict_timeouts, self.zeroed.summary())
+        rospy.loginfo(
+            "ur_control: %d ticks, %d wrong-stamp commands, %d trial verdict timeouts; zero commands by cause: %s",
+            self.stage.ticks,
+            self.gate.wrong_stamps,
+            self.verdict_timeouts,
+            self.zeroed.summary(),
+        )
 
 
 def _transform(stamp, parent, child, position, quaternion):
     tf = TransformStamped()
     tf.header.stamp, tf.header.frame_id, tf.child_frame_id = stamp, parent, child
     tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = (float(c) for c in position)
-    (tf.transform.rotation.x, tf.transform.rotation.y, tf.transform.rotation.z,
-     tf.transform.rotation.w) = (float(c) for c in quaternion)
+    (tf.transform.rotation.x, tf.transform.rotation.y, tf.transform.rotation.z, tf.transform.rotation.w) = (
+        float(c) for c in quaternion
+    )
     return tf
 
 

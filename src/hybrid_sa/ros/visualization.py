@@ -8,6 +8,7 @@ ur/gripper_pose ticks, at most `rate` Hz of ROS time, so a replayed bag redraws 
 Goals are drawn only from the nodes of goal_publishers (hybrid_sa.ros.senders); goals, poses and
 velocities in a frame outside `frames` are not drawn (rate-limited warning).
 """
+
 import threading
 
 import numpy as np
@@ -18,15 +19,15 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.msg import GoalArray, GoalBelief, NodeStatus
+from hybrid_sa.protocol.validation import frame_problem
 from hybrid_sa.ros.conversions import make_pose_stamped, pose_to_position, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.params import node_params
 from hybrid_sa.ros.senders import AllowedSenders
-from hybrid_sa.protocol.validation import frame_problem
 from hybrid_sa.visualization import STATUS_NODES, StatusBoard, Trail, arrow_points, belief_color, belief_scale
 
 STATUS_COLOR = (1.0, 0.3, 0.1)
-STATUS_ABOVE = 0.15   # m above the gripper: the centre of the status text
+STATUS_ABOVE = 0.15  # m above the gripper: the centre of the status text
 
 
 class VisualizationNode:
@@ -36,11 +37,11 @@ class VisualizationNode:
         self.lock = threading.Lock()
         self.goals = None
         self.belief = {}
-        self.velocities = {}           # name -> (stamp s, v)
+        self.velocities = {}  # name -> (stamp s, v)
         self.trail = Trail(**dict(p.trail.items()))
         self.statuses = StatusBoard()
         self.last_published = None
-        self.trail_changed = False     # since the trail was last published
+        self.trail_changed = False  # since the trail was last published
         self.marker_pub = rospy.Publisher("viz/markers", MarkerArray, queue_size=5)
         self.trail_pub = rospy.Publisher("viz/trail", Path, queue_size=5)
         rospy.Subscriber("goals", GoalArray, self.on_goals, queue_size=1)
@@ -69,8 +70,12 @@ class VisualizationNode:
 
     def on_belief(self, msg):
         if len(msg.ids) != len(msg.probabilities):
-            warn_throttled("viz_bad_belief", "visualization: belief with %d ids and %d probabilities ignored",
-                           len(msg.ids), len(msg.probabilities))
+            warn_throttled(
+                "viz_bad_belief",
+                "visualization: belief with %d ids and %d probabilities ignored",
+                len(msg.ids),
+                len(msg.probabilities),
+            )
             return
         with self.lock:
             self.belief = dict(zip(msg.ids, msg.probabilities))
@@ -94,8 +99,9 @@ class VisualizationNode:
             if self.last_published is not None and t - self.last_published < 1.0 / self.params.rate:
                 return
             self.last_published = t
-            markers = (self.goal_markers() + self.velocity_markers(msg, position, t)
-                       + [self.status_marker(msg, position, t)])
+            markers = (
+                self.goal_markers() + self.velocity_markers(msg, position, t) + [self.status_marker(msg, position, t)]
+            )
             path = self.path(msg.header) if self.trail_changed else None
             self.trail_changed = False
         self.marker_pub.publish(MarkerArray(markers=markers))
@@ -168,8 +174,10 @@ class VisualizationNode:
     def path(self, header):
         path = Path()
         path.header.stamp, path.header.frame_id = header.stamp, header.frame_id
-        path.poses = [make_pose_stamped(p, (0, 0, 0, 1), rospy.Time.from_sec(t), header.frame_id)
-                      for t, p in zip(self.trail.times, self.trail.points)]
+        path.poses = [
+            make_pose_stamped(p, (0, 0, 0, 1), rospy.Time.from_sec(t), header.frame_id)
+            for t, p in zip(self.trail.times, self.trail.points)
+        ]
         return path
 
 

@@ -1,5 +1,6 @@
 """Simulated Kinect-like RGB-D camera (thesis 3.1): PyBullet's tiny renderer, metric depth and the
 organized point cloud in camera_color_optical_frame (z forward, x right, y down; REP 103/118)."""
+
 import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
@@ -45,9 +46,16 @@ class Camera:
 
     def render(self, client):
         """(rgb (H, W, 3) uint8, depth (H, W) float32 metres, NaN where nothing is within `far`)."""
-        _, _, rgba, buffer, _ = p.getCameraImage(self.width, self.height, self.view, self.projection,
-                                                 shadow=0, renderer=p.ER_TINY_RENDERER,
-                                                 flags=p.ER_NO_SEGMENTATION_MASK, physicsClientId=client)
+        _, _, rgba, buffer, _ = p.getCameraImage(
+            self.width,
+            self.height,
+            self.view,
+            self.projection,
+            shadow=0,
+            renderer=p.ER_TINY_RENDERER,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=client,
+        )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
         buffer = np.asarray(buffer, dtype=np.float32).reshape(self.height, self.width)
         depth = metric_depth(buffer, self.near, self.far).astype(np.float32)

@@ -2,6 +2,7 @@
 
 The cube is held by friction alone: the fingers squeeze it and it rises in the physics (no constraint).
 """
+
 import numpy as np
 
 GRIPPER_LINK_PREFIX = "gripper"
@@ -23,10 +24,9 @@ class Pick:
         self.goal_id = goal_id
         self.params = params
         self.cube_start = np.asarray(cube_position, dtype=float)
-        grasp = self.cube_start.copy()                      # grasp centre at the cube's centre
+        grasp = self.cube_start.copy()  # grasp centre at the cube's centre
         above = np.array([grasp[0], grasp[1], max(float(target[2]), grasp[2])])
-        self.waypoints = {"above": above, "descend": grasp,
-                          "lift": grasp + np.array([0.0, 0.0, params.lift])}
+        self.waypoints = {"above": above, "descend": grasp, "lift": grasp + np.array([0.0, 0.0, params.lift])}
         self.phase = "above"
         self.phase_time = 0.0
         self.success = None
@@ -47,8 +47,11 @@ class Pick:
             self._next()
             return np.zeros(3), self.phase in ("close", "lift")
         if self.phase_time > self.params.phase_timeout:
-            self.finish(False, "phase %s timed out %.1f s away from %s" % (
-                self.phase, self.phase_time, np.array2string(waypoint, precision=3)))
+            self.finish(
+                False,
+                "phase %s timed out %.1f s away from %s"
+                % (self.phase, self.phase_time, np.array2string(waypoint, precision=3)),
+            )
             return np.zeros(3), False
         v = approach_velocity(x, waypoint, self.params.speed, self.params.gain)
         return v, self.phase == "lift"

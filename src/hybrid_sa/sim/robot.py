@@ -5,6 +5,7 @@ position and speed limits and a workspace box (thesis 3.1).
 The UR10 is example-robot-data's ur10_robot.urdf (BSD-3) with its meshes; the gripper is
 config/robot/three_finger_gripper.urdf, inserted after tool0.
 """
+
 import functools
 import hashlib
 import os
@@ -20,13 +21,19 @@ from scipy.spatial.transform import Rotation
 from hybrid_sa.protocol.params import config_path
 from hybrid_sa.protocol.validation import clamp_speed
 
-ARM_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-              "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+ARM_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
 FINGER_JOINTS = ("gripper_finger_a_joint", "gripper_finger_b_joint", "gripper_finger_c_joint")
 # Gripper pointing down (tool z = -z), fingers closing along world y: the orientation of the
 # elbow-up seed configuration below, held throughout.
 DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-SEED = np.array([0.0, -1.0, 1.8, -2.37, -1.5708, 0.0])         # elbow up, wrist down
+SEED = np.array([0.0, -1.0, 1.8, -2.37, -1.5708, 0.0])  # elbow up, wrist down
 UR10_URDF = os.path.join("example-robot-data", "robots", "ur_description", "urdf", "ur10_robot.urdf")
 
 
@@ -54,9 +61,9 @@ def robot_urdf(mesh_prefix=None, visuals=True):
         arm = f.read().replace("package://", prefix)
     with open(config_path("robot", "three_finger_gripper.urdf")) as f:
         gripper = f.read()
-    body = gripper[gripper.index("<robot"):]
-    body = body[body.index(">") + 1:body.rindex("</robot>")]
-    urdf = arm[:arm.rindex("</robot>")] + body + "</robot>\n"
+    body = gripper[gripper.index("<robot") :]
+    body = body[body.index(">") + 1 : body.rindex("</robot>")]
+    urdf = arm[: arm.rindex("</robot>")] + body + "</robot>\n"
     if not visuals:
         urdf = re.sub(r"<visual>.*?</visual>", "", urdf, flags=re.S)
     digest = hashlib.sha1(urdf.encode()).hexdigest()[:12]
@@ -73,8 +80,8 @@ def dls_joint_velocity(jacobian, twist, damping, threshold):
     """Damped least squares q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ξ, λ² = damping²·(1 − (σ_min/threshold)²) below the threshold."""
     u, s, vt = np.linalg.svd(jacobian, full_matrices=False)
     sigma_min = s[-1]
-    lam2 = damping ** 2 * (1.0 - (sigma_min / threshold) ** 2) if sigma_min < threshold else 0.0
-    return vt.T @ ((s / (s ** 2 + lam2)) * (u.T @ twist))
+    lam2 = damping**2 * (1.0 - (sigma_min / threshold) ** 2) if sigma_min < threshold else 0.0
+    return vt.T @ ((s / (s**2 + lam2)) * (u.T @ twist))
 
 
 def limit_joint_velocity(qdot, q, lower, upper, max_speed, dt):
@@ -102,8 +109,9 @@ class Robot:
     def __init__(self, client, params, visuals=True):
         self.client = client
         self.params = params
-        self.id = p.loadURDF(robot_urdf(visuals=visuals), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
-                             physicsClientId=client)
+        self.id = p.loadURDF(
+            robot_urdf(visuals=visuals), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+        )
         self.link_names = {-1: "world"}
         joints = {}
         for i in range(p.getNumJoints(self.id, physicsClientId=client)):
@@ -170,8 +178,14 @@ class Robot:
     def hold(self):
         """Zero joint velocities and the reference at the current gripper position."""
         self.reference = self.gripper_pose()[0]
-        p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=[0.0] * 6,
-                                    forces=self.max_force, physicsClientId=self.client)
+        p.setJointMotorControlArray(
+            self.id,
+            self.arm,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * 6,
+            forces=self.max_force,
+            physicsClientId=self.client,
+        )
 
     def track(self, v, dt, workspace=None, max_speed=None):
         """Commands the arm joints so the gripper moves at v (m/s, base_link) for the next dt, pointing down.
@@ -191,19 +205,24 @@ class Robot:
         if free:
             self.reference = ahead
         lag = self.reference - x
-        if np.linalg.norm(lag) > max_lag:            # pushed away: return at the bounded pull's speed
+        if np.linalg.norm(lag) > max_lag:  # pushed away: return at the bounded pull's speed
             lag *= max_lag / np.linalg.norm(lag)
         feedforward = v if free else np.zeros(3)
         linear = feedforward + self.params.position_gain * lag
         if max_speed is not None:
             linear = clamp_speed(linear, max_speed)
-        twist = np.concatenate([linear,
-                                self.params.orientation_gain * orientation_error(_matrix(quat), DOWN)])
+        twist = np.concatenate([linear, self.params.orientation_gain * orientation_error(_matrix(quat), DOWN)])
         q = self.joint_positions()[self.arm_columns]
         qdot = dls_joint_velocity(self._jacobian(), twist, self.params.damping, self.params.singular_threshold)
         qdot = limit_joint_velocity(qdot, q, self.lower, self.upper, self.max_joint_speed, dt)
-        p.setJointMotorControlArray(self.id, self.arm, p.VELOCITY_CONTROL, targetVelocities=qdot,
-                                    forces=self.max_force, physicsClientId=self.client)
+        p.setJointMotorControlArray(
+            self.id,
+            self.arm,
+            p.VELOCITY_CONTROL,
+            targetVelocities=qdot,
+            forces=self.max_force,
+            physicsClientId=self.client,
+        )
         return v
 
     def set_fingers(self, closed, reset=False):
@@ -215,8 +234,15 @@ class Robot:
         force = self.params.finger_force
         # finger a faces b and c together: twice their force keeps the grasp centred
         for j, f in zip(self.fingers, (2.0 * force, force, force)):
-            p.setJointMotorControl2(self.id, j, p.POSITION_CONTROL, targetPosition=target, force=f,
-                                    maxVelocity=self.params.finger_speed, physicsClientId=self.client)
+            p.setJointMotorControl2(
+                self.id,
+                j,
+                p.POSITION_CONTROL,
+                targetPosition=target,
+                force=f,
+                maxVelocity=self.params.finger_speed,
+                physicsClientId=self.client,
+            )
 
     def _set_arm(self, q):
         for j, qi in zip(self.arm, q):
@@ -226,11 +252,11 @@ class Robot:
         """6 x 6 geometric Jacobian of the gripper frame (world linear; angular) over the arm joints."""
         q = list(self.joint_positions())
         zeros = [0.0] * len(q)
-        lin, ang = p.calculateJacobian(self.id, self.gripper_link, [0.0, 0.0, 0.0], q, zeros, zeros,
-                                       physicsClientId=self.client)
+        lin, ang = p.calculateJacobian(
+            self.id, self.gripper_link, [0.0, 0.0, 0.0], q, zeros, zeros, physicsClientId=self.client
+        )
         return np.vstack([np.asarray(lin)[:, self.arm_columns], np.asarray(ang)[:, self.arm_columns]])
 
 
 def _matrix(quat):
     return np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-

@@ -9,18 +9,19 @@ overlap is still found geometrically (getClosestPoints at distance 0) and report
 collisions count the same way in both modes. Goal cubes and the table stay physical in both: the
 cubes are what the gripper grasps, the table what the arm stands on.
 """
+
 import numpy as np
 import pybullet as p
 
 from hybrid_sa.protocol import obstacle_motion
+from hybrid_sa.protocol.world import load_world
 from hybrid_sa.sim.camera import Camera
 from hybrid_sa.sim.grasp import GRIPPER_LINK_PREFIX, Pick
 from hybrid_sa.sim.robot import Robot
 from hybrid_sa.sim.scene import Scene
-from hybrid_sa.protocol.world import load_world
 
 OBSTACLE_MODES = ("blocking", "ghost")
-ABSENT = (0.0, 0.0, -10.0)   # where an obstacle not (yet, or no longer) present waits: under the floor
+ABSENT = (0.0, 0.0, -10.0)  # where an obstacle not (yet, or no longer) present waits: under the floor
 
 
 class Simulation:
@@ -50,10 +51,10 @@ class Simulation:
         self.robot = Robot(c, self.params.arm, visuals)
         self.camera = Camera(self.world["camera"])
         table = self.scene.bodies["table"]
-        for link in ("world", "base_link", "shoulder_link"):   # the base stands on the table
+        for link in ("world", "base_link", "shoulder_link"):  # the base stands on the table
             p.setCollisionFilterPair(self.robot.id, table, self.robot.link_index[link], -1, 0, physicsClientId=c)
         self.ghosts = [self.scene.bodies[o["name"]] for o in self.world["obstacles"]] if self.ghost else []
-        for body in self.ghosts:        # ghost obstacles: no physics between them and any robot link
+        for body in self.ghosts:  # ghost obstacles: no physics between them and any robot link
             for link in self.robot.link_names:
                 p.setCollisionFilterPair(self.robot.id, body, link, -1, 0, physicsClientId=c)
         ws = self.world["robot"]["workspace"]
@@ -63,8 +64,12 @@ class Simulation:
         self.robot.set_fingers(False, reset=True)
         self.place(self.start_position())
         # obstacles whose place depends on the trial's time (obstacle_motion): kinematic, set every tick
-        self.schedules = {o["name"]: m for o in self.world["obstacles"]
-                          for m in [obstacle_motion.parse(o)[0]] if m is not None and m.changes}
+        self.schedules = {
+            o["name"]: m
+            for o in self.world["obstacles"]
+            for m in [obstacle_motion.parse(o)[0]]
+            if m is not None and m.changes
+        }
         self.elapsed = 0.0
         self.move_obstacles()
 
@@ -156,13 +161,17 @@ class Simulation:
     def _pick_velocity(self):
         pick = self.pick
         x = self.robot.gripper_pose()[0]
-        settled = bool(np.all(np.abs([s[1] for s in p.getJointStates(
-            self.robot.id, self.robot.fingers, physicsClientId=self.client)]) < 1e-3))
+        settled = bool(
+            np.all(
+                np.abs([s[1] for s in p.getJointStates(self.robot.id, self.robot.fingers, physicsClientId=self.client)])
+                < 1e-3
+            )
+        )
         v, close = pick.velocity(x, self.dt, settled)
         if pick.phase == "done":
             if pick.success is None:
                 pick.check_lift(self.scene.pose(pick.goal_id)[0])
-            close = pick.success          # a held cube stays held
+            close = pick.success  # a held cube stays held
         self.robot.set_fingers(close)
         return v
 

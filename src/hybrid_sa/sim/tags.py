@@ -3,6 +3,7 @@
 The image is the family's full tag: 10 x 10 cells, the outer ring white, the next ring black, the
 6 x 6 data bits inside. A detector reports the black square, whose side is 8/10 of the image's.
 """
+
 import ctypes
 import ctypes.util
 import functools
@@ -11,13 +12,17 @@ import zlib
 
 import numpy as np
 
-TAG36H11_CELLS = 10         # total_width of tag36h11, white border included
-TAG36H11_BLACK_CELLS = 8    # width_at_border: the black square a detector measures
+TAG36H11_CELLS = 10  # total_width of tag36h11, white border included
+TAG36H11_BLACK_CELLS = 8  # width_at_border: the black square a detector measures
 
 
 class _ImageU8(ctypes.Structure):
-    _fields_ = [("width", ctypes.c_int32), ("height", ctypes.c_int32),
-                ("stride", ctypes.c_int32), ("buf", ctypes.POINTER(ctypes.c_uint8))]
+    _fields_ = [
+        ("width", ctypes.c_int32),
+        ("height", ctypes.c_int32),
+        ("stride", ctypes.c_int32),
+        ("buf", ctypes.POINTER(ctypes.c_uint8)),
+    ]
 
 
 @functools.lru_cache(maxsize=1)
@@ -50,7 +55,7 @@ def _tag_cells(tag_id):
         try:
             im = image.contents
             rows = np.ctypeslib.as_array(im.buf, shape=(im.height * im.stride,))
-            cells = rows.reshape(im.height, im.stride)[:, :im.width].copy()
+            cells = rows.reshape(im.height, im.stride)[:, : im.width].copy()
         finally:
             # image_u8_destroy lives in libapriltag-utils; the image is two calloc'd blocks
             _libc().free(ctypes.cast(image.contents.buf, ctypes.c_void_p))
@@ -79,10 +84,10 @@ def write_png(path, image):
     raw = b"".join(b"\x00" + image[r].tobytes() for r in range(height))
 
     def chunk(kind, data):
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 
     header = struct.pack(">IIBBBBB", width, height, 8, colour, 0, 0, 0)
     with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw))
-                + chunk(b"IEND", b""))
+        f.write(
+            b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+        )

@@ -24,6 +24,7 @@ Worlds have no moving obstacles (world.py has no field for a path), so there is 
 Errors name the field as world.py does ("world sim3: goals[1].position: ..."); run_sim, the
 experiment runner, sweeps and ur_control refuse a world with errors (exit 2), check_world prints them.
 """
+
 import functools
 import itertools
 from dataclasses import dataclass, field
@@ -31,16 +32,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
+from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey
 from hybrid_sa.protocol.params import load_defaults, node_defaults
+from hybrid_sa.protocol.world import goal_target, load_world
 from hybrid_sa.sim.camera import LINK_TO_OPTICAL
 from hybrid_sa.sim.tags import tag_black_side
-from hybrid_sa.perception.tag_pose import TagDetector, rgb_to_grey
-from hybrid_sa.protocol.world import goal_target, load_world
 
-MIN_TILT_DEG = 1.0       # [deg] the view direction at least this far from vertical (module docstring)
-OVERLAP_DEPTH = 1e-3     # [m] bodies that touch (a cube on a pedestal, walls side by side) do not overlap
-IMAGE_MARGIN_PX = 2.0    # a tag corner this close to the image's edge is not in view
-CIRCLE_SIDES = 32        # a cylinder's footprint as a polygon for the passage widths
+MIN_TILT_DEG = 1.0  # [deg] the view direction at least this far from vertical (module docstring)
+OVERLAP_DEPTH = 1e-3  # [m] bodies that touch (a cube on a pedestal, walls side by side) do not overlap
+IMAGE_MARGIN_PX = 2.0  # a tag corner this close to the image's edge is not in view
+CIRCLE_SIDES = 32  # a cylinder's footprint as a polygon for the passage widths
 
 
 class WorldUnfit(ValueError):
@@ -50,13 +51,14 @@ class WorldUnfit(ValueError):
 @dataclass
 class WorldReport:
     """What inspect found: errors (field, problem), warnings, reachability, tags, passages, the frame."""
+
     name: str
     errors: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
-    reachable: dict = field(default_factory=dict)    # "robot.gripper_start", "goals[i] (id)" -> bool
-    tags: dict = field(default_factory=dict)          # goal id -> (seen, black-square width px or None)
-    passages: list = field(default_factory=list)      # (width m, obstacle a, obstacle b), narrowest first
-    image: np.ndarray = None                          # the rendered frame, the tags outlined
+    reachable: dict = field(default_factory=dict)  # "robot.gripper_start", "goals[i] (id)" -> bool
+    tags: dict = field(default_factory=dict)  # goal id -> (seen, black-square width px or None)
+    passages: list = field(default_factory=list)  # (width m, obstacle a, obstacle b), narrowest first
+    image: np.ndarray = None  # the rendered frame, the tags outlined
 
     def error(self, where, problem):
         self.errors.append((where, problem))
@@ -71,17 +73,24 @@ class WorldReport:
 
     def lines(self):
         """The short report of check_world."""
-        out = ["world %s: %s" % (self.name, "refused (%d error(s))" % len(self.errors) if self.errors
-                                 else "fit for a trial")]
+        out = [
+            "world %s: %s"
+            % (self.name, "refused (%d error(s))" % len(self.errors) if self.errors else "fit for a trial")
+        ]
         out += ["  error: %s: %s" % e for e in self.errors]
         out += ["  warning: %s" % w for w in self.warnings]
         out.append("  reachable: " + ", ".join("%s %s" % (k, "yes" if v else "NO") for k, v in self.reachable.items()))
-        out.append("  tags: " + ", ".join("%s %s" % (g, "seen (%.0f px)" % px if seen else "NOT seen")
-                                          for g, (seen, px) in self.tags.items()))
+        out.append(
+            "  tags: "
+            + ", ".join(
+                "%s %s" % (g, "seen (%.0f px)" % px if seen else "NOT seen") for g, (seen, px) in self.tags.items()
+            )
+        )
         if self.passages:
             width, a, b = self.passages[0]
-            out.append("  narrowest passage: %.3f m between %s and %s (CA footprint %.3f m)"
-                       % (width, a, b, ca_footprint()))
+            out.append(
+                "  narrowest passage: %.3f m between %s and %s (CA footprint %.3f m)" % (width, a, b, ca_footprint())
+            )
         else:
             out.append("  narrowest passage: none (fewer than two obstacles)")
         return out
@@ -109,14 +118,15 @@ def inspect(world, client, robot, scene, camera, start, name=None):
     _check_tag_config(world, tags, report)
     if view_ok:
         if report.reachable["robot.park"]:
-            robot.place(world["robot"]["park"])   # as in the trial's first frames
+            robot.place(world["robot"]["park"])  # as in the trial's first frames
         _check_tags_seen(world, client, robot, scene, camera, tags, report)
     report.passages = passages(world)
     for width, a, b in report.passages:
         if width < ca_footprint():
-            report.warnings.append("obstacles %s and %s leave a %.3f m passage, narrower than the CA's footprint "
-                                   "%.3f m (2 x inscribed_radius, config/ca.yaml): the CA will not pass it"
-                                   % (a, b, width, ca_footprint()))
+            report.warnings.append(
+                "obstacles %s and %s leave a %.3f m passage, narrower than the CA's footprint "
+                "%.3f m (2 x inscribed_radius, config/ca.yaml): the CA will not pass it" % (a, b, width, ca_footprint())
+            )
     return report
 
 
@@ -128,10 +138,13 @@ def _check_camera(cam, report):
         return False
     tilt = np.degrees(np.arccos(min(1.0, abs(view[2]) / norm)))
     if tilt < MIN_TILT_DEG:
-        report.error("camera.target", "the view from camera.position %s to camera.target %s is %.2f deg from "
-                     "vertical (at least %.0f deg): the camera's orientation is not defined (camera_link's y = "
-                     "z x the view direction), so its frame would never be in tf"
-                     % (_vec(cam["position"]), _vec(cam["target"]), tilt, MIN_TILT_DEG))
+        report.error(
+            "camera.target",
+            "the view from camera.position %s to camera.target %s is %.2f deg from "
+            "vertical (at least %.0f deg): the camera's orientation is not defined (camera_link's y = "
+            "z x the view direction), so its frame would never be in tf"
+            % (_vec(cam["position"]), _vec(cam["target"]), tilt, MIN_TILT_DEG),
+        )
         return False
     return True
 
@@ -157,18 +170,27 @@ def _check_positions(world, robot, start, pick_offset, report):
     for key, position in (("robot.gripper_start", start), ("robot.park", world["robot"]["park"])):
         report.reachable[key] = _reach(robot, position)
         if not report.reachable[key]:
-            report.error(key, "%s is out of the arm's reach (no inverse kinematics solution with the gripper "
-                         "pointing down, URDF)" % _vec(position))
+            report.error(
+                key,
+                "%s is out of the arm's reach (no inverse kinematics solution with the gripper "
+                "pointing down, URDF)" % _vec(position),
+            )
     for i, goal in enumerate(world["goals"]):
         where, target = "goals[%d].position" % i, goal_target(goal, pick_offset)
         if not _inside(target, lo, hi):
-            report.error(where, "%s's pick target %s (its top face + pick_offset %.3f m) lies outside %s: the "
-                         "gripper cannot get there" % (goal["id"], _vec(target), pick_offset, box))
+            report.error(
+                where,
+                "%s's pick target %s (its top face + pick_offset %.3f m) lies outside %s: the "
+                "gripper cannot get there" % (goal["id"], _vec(target), pick_offset, box),
+            )
         label = "goals[%d] (%s)" % (i, goal["id"])
         report.reachable[label] = _reach(robot, target)
         if not report.reachable[label]:
-            report.error(where, "%s's pick target %s is out of the arm's reach (no inverse kinematics solution "
-                         "with the gripper pointing down, URDF)" % (goal["id"], _vec(target)))
+            report.error(
+                where,
+                "%s's pick target %s is out of the arm's reach (no inverse kinematics solution "
+                "with the gripper pointing down, URDF)" % (goal["id"], _vec(target)),
+            )
 
 
 def _depth(client, a, b, link=None):
@@ -179,28 +201,43 @@ def _depth(client, a, b, link=None):
 
 
 def _check_overlaps(world, client, robot, scene, start, report):
-    bodies = [("goals[%d]" % i, g["id"]) for i, g in enumerate(world["goals"])] + \
-             [("obstacles[%d]" % i, o["name"]) for i, o in enumerate(world["obstacles"])]
+    bodies = [("goals[%d]" % i, g["id"]) for i, g in enumerate(world["goals"])] + [
+        ("obstacles[%d]" % i, o["name"]) for i, o in enumerate(world["obstacles"])
+    ]
     for (fa, a), (fb, b) in itertools.combinations(bodies, 2):
         depth = _depth(client, scene.bodies[a], scene.bodies[b])
         if depth > OVERLAP_DEPTH:
             report.error(fb, "%s overlaps %s (%s) by %.0f mm" % (b, fa, a, depth * 1e3))
     if _reach(robot, start):
         for f, name in bodies:
-            hits = [(robot.link_names[link], _depth(client, robot.id, scene.bodies[name], link))
-                    for link in robot.link_names if link >= 0]
+            hits = [
+                (robot.link_names[link], _depth(client, robot.id, scene.bodies[name], link))
+                for link in robot.link_names
+                if link >= 0
+            ]
             link, depth = max(hits, key=lambda h: h[1])
             if depth > OVERLAP_DEPTH:
-                report.error(f, "%s overlaps the robot at its start robot.gripper_start %s (link %s, by %.0f mm)"
-                             % (name, _vec(start), link, depth * 1e3))
+                report.error(
+                    f,
+                    "%s overlaps the robot at its start robot.gripper_start %s (link %s, by %.0f mm)"
+                    % (name, _vec(start), link, depth * 1e3),
+                )
     cam = world["camera"]
-    probe = p.createMultiBody(0.0, p.createCollisionShape(p.GEOM_SPHERE, radius=cam["near"], physicsClientId=client),
-                              -1, list(np.asarray(cam["position"], float)), physicsClientId=client)
+    probe = p.createMultiBody(
+        0.0,
+        p.createCollisionShape(p.GEOM_SPHERE, radius=cam["near"], physicsClientId=client),
+        -1,
+        list(np.asarray(cam["position"], float)),
+        physicsClientId=client,
+    )
     try:
         for f, name in bodies:
             if _depth(client, probe, scene.bodies[name]) > 0.0:
-                report.error(f, "%s lies within camera.near (%.2f m) of camera.position %s: the camera is blind "
-                             "there (it would be missing from the map)" % (name, cam["near"], _vec(cam["position"])))
+                report.error(
+                    f,
+                    "%s lies within camera.near (%.2f m) of camera.position %s: the camera is blind "
+                    "there (it would be missing from the map)" % (name, cam["near"], _vec(cam["position"])),
+                )
     finally:
         p.removeBody(probe, physicsClientId=client)
 
@@ -210,8 +247,11 @@ def _check_tag_config(world, tags, report):
     listed = ", ".join("%d %s" % kv for kv in sorted(known.items()))
     for i, goal in enumerate(world["goals"]):
         if known.get(int(goal["tag_id"])) != goal["id"]:
-            report.error("goals[%d].tag_id" % i, "tag %d named %s is not in config/goal_detector.yaml standalone_tags (the "
-                         "goal detector looks for: %s)" % (goal["tag_id"], goal["id"], listed))
+            report.error(
+                "goals[%d].tag_id" % i,
+                "tag %d named %s is not in config/goal_detector.yaml standalone_tags (the "
+                "goal detector looks for: %s)" % (goal["tag_id"], goal["id"], listed),
+            )
 
 
 def tag_corners(goal, sticker_height):
@@ -233,8 +273,15 @@ def project(camera, points):
 
 def render_segmented(client, camera):
     """(rgb (H, W, 3) uint8, body id per pixel (H, W)) of one tiny-renderer frame of the camera."""
-    _, _, rgba, _, seg = p.getCameraImage(camera.width, camera.height, camera.view, camera.projection, shadow=0,
-                                          renderer=p.ER_TINY_RENDERER, physicsClientId=client)
+    _, _, rgba, _, seg = p.getCameraImage(
+        camera.width,
+        camera.height,
+        camera.view,
+        camera.projection,
+        shadow=0,
+        renderer=p.ER_TINY_RENDERER,
+        physicsClientId=client,
+    )
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)[:, :, :3]
     seg = np.asarray(seg, dtype=np.int64).reshape(camera.height, camera.width)
     return np.ascontiguousarray(rgb), np.where(seg >= 0, seg & ((1 << 24) - 1), -1)
@@ -259,12 +306,17 @@ def _check_tags_seen(world, client, robot, scene, camera, tags, report):
             report.error(where, "the tag of %s is behind the camera or nearer than camera.near" % goal["id"])
             continue
         _outline(image, pixels, (255, 0, 0))
-        inside = np.all((pixels >= IMAGE_MARGIN_PX) & (pixels <= [camera.width - 1 - IMAGE_MARGIN_PX,
-                                                                    camera.height - 1 - IMAGE_MARGIN_PX]), axis=1)
+        inside = np.all(
+            (pixels >= IMAGE_MARGIN_PX)
+            & (pixels <= [camera.width - 1 - IMAGE_MARGIN_PX, camera.height - 1 - IMAGE_MARGIN_PX]),
+            axis=1,
+        )
         if not inside.all():
-            report.error(where, "the tag of %s is outside the camera's view (corners at %s px, image %d x %d)"
-                         % (goal["id"], ", ".join("(%.0f, %.0f)" % tuple(c) for c in pixels), camera.width,
-                            camera.height))
+            report.error(
+                where,
+                "the tag of %s is outside the camera's view (corners at %s px, image %d x %d)"
+                % (goal["id"], ", ".join("(%.0f, %.0f)" % tuple(c) for c in pixels), camera.width, camera.height),
+            )
             continue
         u, v = np.rint(pixels.mean(axis=0)).astype(int)
         seen = int(seg[v, u])
@@ -272,8 +324,11 @@ def _check_tags_seen(world, client, robot, scene, camera, tags, report):
             what = "the parked arm (robot.park)" if seen == robot.id else scene.name(seen) if seen >= 0 else "nothing"
             report.error(where, "the tag of %s is hidden from the camera by %s" % (goal["id"], what))
         else:
-            report.error(where, "the tag of %s is in view but not detected (%.0f px wide: too small or too oblique)"
-                         % (goal["id"], np.linalg.norm(pixels[1] - pixels[0])))
+            report.error(
+                where,
+                "the tag of %s is in view but not detected (%.0f px wide: too small or too oblique)"
+                % (goal["id"], np.linalg.norm(pixels[1] - pixels[0])),
+            )
     report.image = image
 
 
@@ -284,7 +339,7 @@ def _outline(image, corners, colour):
         for s in np.linspace(0.0, 1.0, 200):
             u, v = np.rint(a + s * (b - a)).astype(int)
             if 0 <= u < w and 0 <= v < h:
-                image[max(0, v - 1):v + 2, max(0, u - 1):u + 2] = colour
+                image[max(0, v - 1) : v + 2, max(0, u - 1) : u + 2] = colour
 
 
 def footprint(obstacle):
@@ -310,15 +365,20 @@ def _segment_distances(points, a, b):
 
 def clearance(pa, pb):
     """[m] the distance between two convex polygons; 0 when they touch or overlap."""
+
     def inside(points, poly):
         edges = np.roll(poly, -1, axis=0) - poly
-        cross = edges[None, :, 0] * (points[:, None, 1] - poly[None, :, 1]) - \
-            edges[None, :, 1] * (points[:, None, 0] - poly[None, :, 0])
+        cross = edges[None, :, 0] * (points[:, None, 1] - poly[None, :, 1]) - edges[None, :, 1] * (
+            points[:, None, 0] - poly[None, :, 0]
+        )
         return np.any(np.all(cross >= 0, axis=1))
+
     if inside(pa, pb) or inside(pb, pa):
         return 0.0
-    gap = min(_segment_distances(pa, pb, np.roll(pb, -1, axis=0)).min(),
-              _segment_distances(pb, pa, np.roll(pa, -1, axis=0)).min())
+    gap = min(
+        _segment_distances(pa, pb, np.roll(pb, -1, axis=0)).min(),
+        _segment_distances(pb, pa, np.roll(pa, -1, axis=0)).min(),
+    )
     return float(gap)
 
 
@@ -333,6 +393,7 @@ def passages(world):
 @functools.lru_cache(maxsize=1)
 def _standalone():
     from hybrid_sa.sim.robot import Robot
+
     params = node_defaults("ur_control")
     client = p.connect(p.DIRECT)
     return client, Robot(client, params.arm), params
@@ -343,6 +404,7 @@ def inspect_file(name, start_z=0.0):
     start_z > 0 replaces the start's height as sim.launch's start_z does."""
     from hybrid_sa.sim.camera import Camera
     from hybrid_sa.sim.scene import Scene
+
     world = load_world(name)
     client, robot, params = _standalone()
     scene = Scene(client, world, params.objects)
@@ -350,7 +412,7 @@ def inspect_file(name, start_z=0.0):
         start = np.array(world["robot"]["gripper_start"], float)
         if start_z > 0:
             start[2] = start_z
-        with np.errstate(invalid="ignore", divide="ignore"):   # a degenerate pose: reported by inspect
+        with np.errstate(invalid="ignore", divide="ignore"):  # a degenerate pose: reported by inspect
             camera = Camera(world["camera"])
         return inspect(world, client, robot, scene, camera, start, name)
     finally:

@@ -12,6 +12,7 @@ zero and refusal is asserted by the status code the node publishes for it (~stat
 One graph; each test sets up what it needs and they run in any order: the map, goals and squares of /ca
 and /direct/ca (and the map of /ready/ca) come once in setUpClass, /late's and /ready's goals in the
 test that checks what happens before them."""
+
 import math
 import os
 import sys
@@ -38,13 +39,13 @@ import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from statuses import StatusRecorder  # noqa: E402
 
 BLEND = load_defaults("blend")
-RES, ORIGIN, N = 0.01, (0.0, -1.0), 200        # 2 m x 2 m at 1 cm
-OBSTACLE, OBSTACLE_R = (0.72, 0.0), 0.06       # sim1's central prism
+RES, ORIGIN, N = 0.01, (0.0, -1.0), 200  # 2 m x 2 m at 1 cm
+OBSTACLE, OBSTACLE_R = (0.72, 0.0), 0.06  # sim1's central prism
 GOALS = {"box0": (0.95, 0.25), "box1": (0.95, -0.25)}
 CUBE, CLEAR_SIDE = 0.06, 0.10
-NEAR = (0.55, 0.0, 0.2)                        # gripper in front of the obstacle
+NEAR = (0.55, 0.0, 0.2)  # gripper in front of the obstacle
 FREE = (0.3, -0.5, 0.2)
-V_USER = np.array([0.1, 0.0, 0.01])            # straight at the obstacle, a little up
+V_USER = np.array([0.1, 0.0, 0.01])  # straight at the obstacle, a little up
 
 
 def cell_centers():
@@ -70,8 +71,9 @@ def test_map():
 
 
 def goal_array():
-    goals = GoalArray(goals=[Goal(id=i, pose=make_pose((x, y, 0.03), (0, 0, 0, 1)), size=CUBE)
-                             for i, (x, y) in GOALS.items()])
+    goals = GoalArray(
+        goals=[Goal(id=i, pose=make_pose((x, y, 0.03), (0, 0, 0, 1)), size=CUBE) for i, (x, y) in GOALS.items()]
+    )
     goals.header.frame_id = "world"
     return goals
 
@@ -98,9 +100,16 @@ class CaBlendTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.cond = harness.Events()
-        cls.out = {"/ca/cmd_vel": {}, "/blend/cmd_vel": {}, "/blend/weights": {}, "/direct/ca/cmd_vel": {},
-                   "/ready/ca/cmd_vel": {}, "/late/ca/cmd_vel": {}, "/late/blend/cmd_vel": {},
-                   "/late/blend/weights": {}}
+        cls.out = {
+            "/ca/cmd_vel": {},
+            "/blend/cmd_vel": {},
+            "/blend/weights": {},
+            "/direct/ca/cmd_vel": {},
+            "/ready/ca/cmd_vel": {},
+            "/late/ca/cmd_vel": {},
+            "/late/blend/cmd_vel": {},
+            "/late/blend/weights": {},
+        }
         cls.arrival, cls.counts = {}, {}
         cls.costmaps = []
         cls.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -116,27 +125,49 @@ class CaBlendTest(unittest.TestCase):
         cls.late_clear_pub = rospy.Publisher("/late/ca/clear", ClearRegion, queue_size=10)
         cls.late_goals_pub = rospy.Publisher("/late/goals", GoalArray, queue_size=1, latch=True)
         subs = []
-        for topic, kind in [("/ca/cmd_vel", TwistStamped), ("/blend/cmd_vel", TwistStamped),
-                            ("/direct/ca/cmd_vel", TwistStamped), ("/blend/weights", BlendWeights),
-                            ("/ready/ca/cmd_vel", TwistStamped), ("/late/ca/cmd_vel", TwistStamped),
-                            ("/late/blend/cmd_vel", TwistStamped), ("/late/blend/weights", BlendWeights)]:
+        for topic, kind in [
+            ("/ca/cmd_vel", TwistStamped),
+            ("/blend/cmd_vel", TwistStamped),
+            ("/direct/ca/cmd_vel", TwistStamped),
+            ("/blend/weights", BlendWeights),
+            ("/ready/ca/cmd_vel", TwistStamped),
+            ("/late/ca/cmd_vel", TwistStamped),
+            ("/late/blend/cmd_vel", TwistStamped),
+            ("/late/blend/weights", BlendWeights),
+        ]:
             subs.append(rospy.Subscriber(topic, kind, cls.on_output, callback_args=topic, queue_size=50))
-        subs.append(rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.costmaps,
-                                     queue_size=5))
+        subs.append(
+            rospy.Subscriber("/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.costmaps, queue_size=5)
+        )
         cls.late_costmaps = []
-        subs.append(rospy.Subscriber("/late/ca/costmap", OccupancyGrid, cls.on_costmap,
-                                     callback_args=cls.late_costmaps, queue_size=5))
+        subs.append(
+            rospy.Subscriber(
+                "/late/ca/costmap", OccupancyGrid, cls.on_costmap, callback_args=cls.late_costmaps, queue_size=5
+            )
+        )
         cls.ready_costmaps = []
-        subs.append(rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.cond.recorder(cls.ready_costmaps),
-                                     queue_size=5))
-        cls.statuses = StatusRecorder(["/ca/status", "/blend/status", "/ready/ca/status", "/late/ca/status",
-                                       "/late/blend/status"])
+        subs.append(
+            rospy.Subscriber("/ready/ca/costmap", OccupancyGrid, cls.cond.recorder(cls.ready_costmaps), queue_size=5)
+        )
+        cls.statuses = StatusRecorder(
+            ["/ca/status", "/blend/status", "/ready/ca/status", "/late/ca/status", "/late/blend/status"]
+        )
         cls.markers = []
         rospy.Subscriber("/direct/ca/trajectories", MarkerArray, cls.cond.recorder(cls.markers), queue_size=5)
         cls.t = 1.0
-        harness.wait_connected([(cls.pose_pub, 6), (cls.user_pub, 5), (cls.sc_pub, 3), (cls.clear_pub, 2),
-                                (cls.ready_clear_pub, 1), (cls.ready_goals_pub, 1), (cls.late_clear_pub, 1)], 40.0,
-                               "the CAs and blends subscribed")
+        harness.wait_connected(
+            [
+                (cls.pose_pub, 6),
+                (cls.user_pub, 5),
+                (cls.sc_pub, 3),
+                (cls.clear_pub, 2),
+                (cls.ready_clear_pub, 1),
+                (cls.ready_goals_pub, 1),
+                (cls.late_clear_pub, 1),
+            ],
+            40.0,
+            "the CAs and blends subscribed",
+        )
         harness.wait_connected(subs + cls.statuses.subs, 40.0, "this test subscribed to the CAs' and blends' outputs")
         # /ca's and /direct/ca's map, goals and both goal squares (/ready/ca takes the map alone)
         cls.goals_pub.publish(goal_array())
@@ -168,7 +199,7 @@ class CaBlendTest(unittest.TestCase):
         stamp = rospy.Time.from_sec(round(CaBlendTest.t, 6))
         self.clock_pub.publish(Clock(clock=stamp))
         sent = time.time()
-        if sc and sc_first:   # a revived SC's message reaching the blend before the pose tick (no race)
+        if sc and sc_first:  # a revived SC's message reaching the blend before the pose tick (no race)
             self.sc_pub.publish(array_to_twist(v_sc, stamp, sc_frame))
             harness.apart(0.1)
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
@@ -183,7 +214,7 @@ class CaBlendTest(unittest.TestCase):
         return self.out[topic][stamp]
 
     def setUp(self):
-        self.statuses.clear()   # a test sees only the statuses of what it did
+        self.statuses.clear()  # a test sees only the statuses of what it did
 
     def expect_normal_blend(self, stamp, v_sc, v_user):
         """blend/cmd_vel and weights of this tick equal eq. 2.29-2.32 on what CA answered."""
@@ -200,56 +231,57 @@ class CaBlendTest(unittest.TestCase):
 
     def test_1_zero_before_the_map_then_the_costmap_inflated_with_goal_squares_free(self):
         stamp, _ = self.tick(NEAR)
-        np.testing.assert_array_equal(self.wait("/late/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])   # z too
+        np.testing.assert_array_equal(self.wait("/late/ca/cmd_vel", stamp), [0.0, 0.0, 0.0])  # z too
         np.testing.assert_allclose(self.wait("/late/blend/cmd_vel", stamp), [0.0, 0.0, 0.0], atol=1e-12)
-        self.assertGreater(self.wait("/late/blend/weights", stamp).w_ca, 0.999)   # the CA stopping a moving user
+        self.assertGreater(self.wait("/late/blend/weights", stamp).w_ca, 0.999)  # the CA stopping a moving user
         self.statuses.wait_for("/late/ca/status", CAStatus.NO_MAP, stamp=stamp, detail="waiting for the map")
 
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.late_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
-        harness.apart(0.3)   # nothing to await: this square must reach the CA before the goals and the map
+        harness.apart(0.3)  # nothing to await: this square must reach the CA before the goals and the map
         self.late_goals_pub.publish(goal_array())
         self.late_map_pub.publish(test_map())
-        harness.apart(0.3)   # likewise: the map first, then the square after it
+        harness.apart(0.3)  # likewise: the map first, then the square after it
         region = ClearRegion(center=Point(box1[0], box1[1], 0.03), side=CLEAR_SIDE)
         region.header.frame_id = "world"
-        self.late_clear_pub.publish(region)                                                    # after it
-        self.late_clear_pub.publish(region)                                                    # repeated: harmless
-        self.cond.wait_until(lambda: goal_squares_free(self.late_costmaps), 60.0,
-                             "a /late/ca/costmap with both goal squares free")
+        self.late_clear_pub.publish(region)  # after it
+        self.late_clear_pub.publish(region)  # repeated: harmless
+        self.cond.wait_until(
+            lambda: goal_squares_free(self.late_costmaps), 60.0, "a /late/ca/costmap with both goal squares free"
+        )
         msg = self.late_costmaps[-1]
         grid = grid_of(msg)
         self.assertEqual((msg.info.width, msg.info.height), (N, N))
-        self.assertAlmostEqual(msg.info.resolution, RES, places=6)   # float32 in the message
+        self.assertAlmostEqual(msg.info.resolution, RES, places=6)  # float32 in the message
         self.assertEqual(msg.header.frame_id, "world")
         c = cell_centers()
-        for g in GOALS.values():   # the cube and its margin: free, and not inflated from the cube
+        for g in GOALS.values():  # the cube and its margin: free, and not inflated from the cube
             self.assertTrue(np.all(grid[np.all(np.abs(c - g) <= CLEAR_SIDE / 2 - RES, axis=-1)] == 0))
-        self.assertEqual(cell(grid, OBSTACLE), 100)                                  # lethal -> 100
-        self.assertEqual(cell(grid, (OBSTACLE[0] - OBSTACLE_R - 0.04, 0.0)), 99)      # inscribed -> 99
+        self.assertEqual(cell(grid, OBSTACLE), 100)  # lethal -> 100
+        self.assertEqual(cell(grid, (OBSTACLE[0] - OBSTACLE_R - 0.04, 0.0)), 99)  # inscribed -> 99
         graded = cell(grid, (OBSTACLE[0] - OBSTACLE_R - 0.11, 0.0))
-        self.assertTrue(1 <= graded <= 98, graded)                                   # inflated -> 1..98
+        self.assertTrue(1 <= graded <= 98, graded)  # inflated -> 1..98
         self.assertEqual(cell(grid, FREE), 0)
-        self.assertEqual(cell(grid, (0.02, 0.5)), -1)                                # unknown -> -1
-        stamp, _ = self.tick(FREE)   # with its map: free space is left alone
+        self.assertEqual(cell(grid, (0.02, 0.5)), -1)  # unknown -> -1
+        stamp, _ = self.tick(FREE)  # with its map: free space is left alone
         np.testing.assert_allclose(self.wait("/late/ca/cmd_vel", stamp), V_USER, atol=1e-12)
         self.statuses.wait_for("/late/ca/status", CAStatus.OK, stamp=stamp)
 
     def test_2_refuses_a_square_around_no_goal_naming_the_sender(self):
         before = len(self.costmaps)
-        self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))   # over the prism
+        self.clear_pub.publish(ClearRegion(center=Point(OBSTACLE[0], OBSTACLE[1], 0.03), side=0.30))  # over the prism
         self.clear_pub.publish(ClearRegion(center=Point(GOALS["box0"][0], GOALS["box0"][1], 0.03), side=0.30))
         self.statuses.wait_for("/ca/status", CAStatus.REFUSED_CLEAR, detail="from %s" % rospy.get_name())
-        harness.absence(0.3)   # after the refusal: a rebuilt costmap would have come by now
+        harness.absence(0.3)  # after the refusal: a rebuilt costmap would have come by now
         self.assertEqual(len(self.costmaps), before, "a refused square rebuilt the costmap")
         grid = grid_of(self.costmaps[-1])
-        self.assertEqual(cell(grid, OBSTACLE), 100)           # the prism is still lethal
+        self.assertEqual(cell(grid, OBSTACLE), 100)  # the prism is still lethal
 
     def test_3_straight_at_the_obstacle_is_turned_aside_and_ca_dominates(self):
         stamp, _ = self.tick(NEAR)
         v_ca, weights, _ = self.expect_normal_blend(stamp, V_USER, V_USER)
         self.assertAlmostEqual(np.linalg.norm(v_ca[:2]), np.linalg.norm(V_USER[:2]), places=9)
-        self.assertAlmostEqual(v_ca[2], V_USER[2], places=12)                          # z passes through
+        self.assertAlmostEqual(v_ca[2], V_USER[2], places=12)  # z passes through
         self.assertTrue(20.0 < angle_deg(v_ca[:2], V_USER[:2]) < 90.0, v_ca)
         self.assertGreater(weights.w_ca, 0.9)
 
@@ -273,48 +305,49 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertEqual(self.wait("/blend/weights", stamp).w_sc, 0.0)
         self.statuses.wait_for("/blend/status", BlendStatus.INPUT_REJECTED, stamp=stamp, detail="sc/cmd_vel")
-        self.statuses.wait_for("/ca/status", CAStatus.OK, stamp=stamp)   # its input is fine again
+        self.statuses.wait_for("/ca/status", CAStatus.OK, stamp=stamp)  # its input is fine again
         stamp, _ = self.tick(NEAR, sc_frame="tool0")
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
-        self.statuses.wait_for("/blend/status", BlendStatus.INPUT_FRAME_REJECTED, stamp=stamp,
-                               detail="sc/cmd_vel (frame 'tool0'")
+        self.statuses.wait_for(
+            "/blend/status", BlendStatus.INPUT_FRAME_REJECTED, stamp=stamp, detail="sc/cmd_vel (frame 'tool0'"
+        )
         stamp, _ = self.tick(NEAR)
         self.expect_normal_blend(stamp, V_USER, V_USER)
         self.statuses.wait_for("/blend/status", BlendStatus.OK, stamp=stamp)
 
     def test_6_missing_v_sc_or_v_ca_gives_zero_not_the_other(self):
         timeout = BLEND["timeout"]
-        stamp, sent = self.tick(FREE, sc=False)   # SC dead: v_ca (= v_in here) must not pass through
+        stamp, sent = self.tick(FREE, sc=False)  # SC dead: v_ca (= v_in here) must not pass through
         self.assertEqual(self.wait("/ca/cmd_vel", stamp)[0], V_USER[0])
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertGreaterEqual(self.arrival[("/blend/cmd_vel", stamp)] - sent, timeout * 0.9)
         self.assertEqual(self.wait("/blend/weights", stamp).w_ca, 1.0)
         self.statuses.wait_for("/blend/status", BlendStatus.INPUT_LATE, stamp=stamp, detail="sc/cmd_vel")
-        stamp, _ = self.tick(FREE, sc=False)      # still dead: answered at once, so the simulator steps on
+        stamp, _ = self.tick(FREE, sc=False)  # still dead: answered at once, so the simulator steps on
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.statuses.wait_for("/blend/status", BlendStatus.INPUT_DEAD, stamp=stamp, detail="sc/cmd_vel")
-        stamp, _ = self.tick(FREE, sc_first=True)   # SC back
+        stamp, _ = self.tick(FREE, sc_first=True)  # SC back
         self.expect_normal_blend(stamp, V_USER, V_USER)
         self.statuses.wait_for("/blend/status", BlendStatus.OK, stamp=stamp)
-        stamp, _ = self.tick(FREE, user=False)   # no v_in: the CA has no input, v_ca never comes
+        stamp, _ = self.tick(FREE, user=False)  # no v_in: the CA has no input, v_ca never comes
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.statuses.wait_for("/blend/status", BlendStatus.USER_PAUSED, stamp=stamp, detail="ca/cmd_vel")
-        late = array_to_twist(V_USER, stamp)     # a late input for an answered tick changes nothing
+        late = array_to_twist(V_USER, stamp)  # a late input for an answered tick changes nothing
         self.user_pub.publish(late)
-        self.wait("/ca/cmd_vel", stamp)           # the late v_in did reach the CA, so its v_ca goes to the blend
+        self.wait("/ca/cmd_vel", stamp)  # the late v_in did reach the CA, so its v_ca goes to the blend
         answered = stamp
-        stamp, _ = self.tick(NEAR)                # ... which takes it before this tick's v_ca (one connection)
+        stamp, _ = self.tick(NEAR)  # ... which takes it before this tick's v_ca (one connection)
         self.expect_normal_blend(stamp, V_USER, V_USER)
         np.testing.assert_array_equal(self.out["/blend/cmd_vel"][answered], [0.0, 0.0, 0.0])
         self.assertEqual(self.counts[("/blend/cmd_vel", answered)], 1, "one output per tick")
 
-
     def test_7_closed_loop_hybrid_goes_around_with_the_weights_moving_to_ca_and_back(self):
         x, w_ca = np.array(NEAR[:2]) - (0.1, 0.0), []
         clearance = math.inf
-        for _ in range(300):   # 5 s of sim time, user and SC straight at the obstacle
-            stamp, _ = self.tick((x[0], x[1], NEAR[2]), v_user=np.array([0.1, 0.0, 0.0]),
-                                 v_sc=np.array([0.1, 0.0, 0.0]))
+        for _ in range(300):  # 5 s of sim time, user and SC straight at the obstacle
+            stamp, _ = self.tick(
+                (x[0], x[1], NEAR[2]), v_user=np.array([0.1, 0.0, 0.0]), v_sc=np.array([0.1, 0.0, 0.0])
+            )
             v_out = self.wait("/blend/cmd_vel", stamp)
             w_ca.append(self.wait("/blend/weights", stamp).w_ca)
             x = x + v_out[:2] / 60.0
@@ -334,21 +367,22 @@ class CaBlendTest(unittest.TestCase):
         def ready_cmd():
             stamp, _ = self.tick(FREE, v_user=v_user, v_sc=v_user)
             return self.wait("/ready/ca/cmd_vel", stamp)
+
         # the map is in (setUpClass) but no goals: no costmap, zero (z too)
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.statuses.wait_for("/ready/ca/status", CAStatus.NO_MAP, detail="waiting for the goals", current=True)
         self.ready_goals_pub.publish(goal_array())
         box0, box1 = GOALS["box0"], GOALS["box1"]
         self.ready_clear_pub.publish(ClearRegion(center=Point(box0[0], box0[1], 0.03), side=CLEAR_SIDE))
-        harness.absence(0.5)   # a costmap would have come by now
+        harness.absence(0.5)  # a costmap would have come by now
         self.assertEqual(self.ready_costmaps, [], "a costmap before the square of box1")
         np.testing.assert_array_equal(ready_cmd(), [0.0, 0.0, 0.0])
         self.ready_clear_pub.publish(ClearRegion(center=Point(box1[0] + 0.01, box1[1], 0.03), side=CLEAR_SIDE))
         self.cond.wait_until(lambda: self.ready_costmaps, 60.0, "a /ready/ca/costmap once every square came")
         self.assertEqual(len(self.ready_costmaps), 1, "not one costmap once every square came")
         grid = np.array(self.ready_costmaps[0].data, np.int8).reshape(N, N)
-        self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))   # the first costmap has both squares free
-        np.testing.assert_allclose(ready_cmd(), v_user, atol=1e-12)      # free space: v_in passes
+        self.assertEqual((cell(grid, box0), cell(grid, box1)), (0, 0))  # the first costmap has both squares free
+        np.testing.assert_allclose(ready_cmd(), v_user, atol=1e-12)  # free space: v_in passes
         self.statuses.wait_for("/ready/ca/status", CAStatus.OK)
 
     def test_9_a_paused_user_is_waited_for_and_marks_nothing_dead(self):
@@ -356,11 +390,13 @@ class CaBlendTest(unittest.TestCase):
             def send():
                 self.user_pub.publish(array_to_twist(V_USER, stamp))
                 if then_sc is not None:
-                    time.sleep(then_sc)   # the behaviour: v_sc then_sc s (wall) after v_in
+                    time.sleep(then_sc)  # the behaviour: v_sc then_sc s (wall) after v_in
                     self.sc_pub.publish(array_to_twist(V_USER, stamp))
+
             timer = threading.Timer(delay, send)
             timer.start()
             return timer
+
         # v_in 0.4 s late (past timeout, within user_timeout): SC and CA answer after it, a normal mix
         stamp, sent = self.tick(FREE, user=False)
         late_user(stamp, 0.4).join()
@@ -371,7 +407,7 @@ class CaBlendTest(unittest.TestCase):
         np.testing.assert_array_equal(self.wait("/blend/cmd_vel", stamp), [0.0, 0.0, 0.0])
         self.assertGreater(self.arrival[("/blend/cmd_vel", stamp)] - sent, BLEND["user_timeout"] * 0.9)
         self.statuses.wait_for("/blend/status", BlendStatus.USER_PAUSED, stamp=stamp)
-        stamp, _ = self.tick(FREE, user=False, sc=False)   # v_in 0.1 s late, v_sc 0.1 s after it: no dead_grace
+        stamp, _ = self.tick(FREE, user=False, sc=False)  # v_in 0.1 s late, v_sc 0.1 s after it: no dead_grace
         late_user(stamp, 0.1, then_sc=0.1).join()
         self.expect_normal_blend(stamp, V_USER, V_USER)
         # a newer pose tick (the simulator moved on: a reset during its wait) ends the older one unanswered
@@ -379,7 +415,7 @@ class CaBlendTest(unittest.TestCase):
         harness.apart(0.1)
         stamp, _ = self.tick(FREE)
         self.expect_normal_blend(stamp, V_USER, V_USER)
-        harness.absence(BLEND["user_timeout"] + 0.2)   # the old tick's user_timeout (wall) is over
+        harness.absence(BLEND["user_timeout"] + 0.2)  # the old tick's user_timeout (wall) is over
         self.assertNotIn(old, self.out["/blend/cmd_vel"], "an answer for a tick the simulator has left")
         self.assertNotIn(old, self.out["/blend/weights"])
 

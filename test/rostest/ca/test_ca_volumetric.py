@@ -4,6 +4,7 @@ is passed over at the user's speed; a description whose arm cannot be approximat
 information and a goal inside the inflated volume each give zero commands and the status code of the cause;
 the goal-aware CA (hybrid_goal) in volumetric mode, with no way round the wall on the map, answers exactly
 what the volumetric CA does, with the belief of every tick on time; every CA keeps running."""
+
 import os
 import sys
 import unittest
@@ -31,11 +32,11 @@ from statuses import StatusRecorder  # noqa: E402
 
 RES = 0.01
 LO, HI = np.array([0.2, -0.4, 0.0]), np.array([1.2, 0.4, 0.5])
-WALL = (0.65, 0.70, 0.14)                  # x from, x to, top
+WALL = (0.65, 0.70, 0.14)  # x from, x to, top
 GOALS = {"box0": (0.95, 0.25), "box1": (0.95, -0.25)}
 CUBE = 0.07
-START = np.array([0.52, 0.0, 0.12])        # in front of the wall
-V_USER = np.array([0.1, 0.0, 0.0])         # straight at it
+START = np.array([0.52, 0.0, 0.12])  # in front of the wall
+V_USER = np.array([0.1, 0.0, 0.0])  # straight at it
 
 
 def leaves(flat=False):
@@ -68,9 +69,15 @@ def projected_map():
 def goal_array(inside=False):
     goals = []
     for gid, (x, y) in GOALS.items():
-        target = (0.675, 0.0, 0.10) if inside else (x, y, CUBE + 0.05)   # inside: in the wall
-        goals.append(Goal(id=gid, pose=make_pose((x, y, CUBE / 2), (0, 0, 0, 1)), size=CUBE,
-                          targets=[make_pose(target, (0, 0, 0, 1))]))
+        target = (0.675, 0.0, 0.10) if inside else (x, y, CUBE + 0.05)  # inside: in the wall
+        goals.append(
+            Goal(
+                id=gid,
+                pose=make_pose((x, y, CUBE / 2), (0, 0, 0, 1)),
+                size=CUBE,
+                targets=[make_pose(target, (0, 0, 0, 1))],
+            )
+        )
     out = GoalArray(goals=goals)
     out.header.frame_id = "world"
     return out
@@ -94,16 +101,21 @@ class CaVolumetricTest(unittest.TestCase):
         cls.map_pub = rospy.Publisher("/octomap/projected_map", OccupancyGrid, queue_size=1, latch=True)
         cls.leaves_pub = rospy.Publisher("/octomap/leaves", PointCloud2, queue_size=1, latch=True)
         cls.flat_pub = rospy.Publisher("/flat/octomap/leaves", PointCloud2, queue_size=1, latch=True)
-        cls.clear_pubs = [rospy.Publisher(ns.replace("/ca", "") + "/ca/clear", ClearRegion, queue_size=10)
-                          for ns in cls.CAS]
-        cls.goal_pubs = {ns: rospy.Publisher(ns.replace("/ca", "") + "/goals", GoalArray, queue_size=1, latch=True)
-                         for ns in cls.CAS}
-        subs = [rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
-                for ns in cls.CAS]
+        cls.clear_pubs = [
+            rospy.Publisher(ns.replace("/ca", "") + "/ca/clear", ClearRegion, queue_size=10) for ns in cls.CAS
+        ]
+        cls.goal_pubs = {
+            ns: rospy.Publisher(ns.replace("/ca", "") + "/goals", GoalArray, queue_size=1, latch=True) for ns in cls.CAS
+        }
+        subs = [
+            rospy.Subscriber(ns + "/cmd_vel", TwistStamped, cls.on_output, callback_args=ns, queue_size=50)
+            for ns in cls.CAS
+        ]
         cls.statuses = StatusRecorder([ns + "/status" for ns in cls.CAS])
         cls.t = 1.0
-        harness.wait_connected([(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub)], 60.0,
-                               "the five CAs subscribed")
+        harness.wait_connected(
+            [(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub)], 60.0, "the five CAs subscribed"
+        )
         harness.wait_connected(subs + cls.statuses.subs, 60.0, "this test subscribed to the CAs' commands and statuses")
 
     @classmethod
@@ -123,7 +135,7 @@ class CaVolumetricTest(unittest.TestCase):
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, "base_link"))
         self.joint_pub.publish(js)
         self.user_pub.publish(array_to_twist(v_user, stamp))
-        belief = GoalBelief(ids=sorted(GOALS), probabilities=[0.9, 0.1])   # the SC's, after its v_sc of this tick
+        belief = GoalBelief(ids=sorted(GOALS), probabilities=[0.9, 0.1])  # the SC's, after its v_sc of this tick
         belief.header.stamp = stamp
         self.belief_pub.publish(belief)
         return stamp
@@ -131,13 +143,15 @@ class CaVolumetricTest(unittest.TestCase):
     def answers(self, stamp, timeout=30.0):
         def missing():
             return [ns for ns in self.CAS if stamp not in self.out[ns]]
-        self.cond.wait_until(lambda: not missing(), timeout,
-                             lambda: "an answer stamped %.3f from %s" % (stamp.to_sec(), missing()))
+
+        self.cond.wait_until(
+            lambda: not missing(), timeout, lambda: "an answer stamped %.3f from %s" % (stamp.to_sec(), missing())
+        )
         return {ns: self.out[ns][stamp] for ns in self.CAS}
 
     def test_1_zero_before_the_3d_map(self):
-        self.map_pub.publish(projected_map())    # the planar map alone does not do: it has no height
-        harness.apart(0.5)                       # (the CAs say nothing on taking it)
+        self.map_pub.publish(projected_map())  # the planar map alone does not do: it has no height
+        harness.apart(0.5)  # (the CAs say nothing on taking it)
         out = self.answers(self.tick(START))
         for ns in self.CAS:
             np.testing.assert_array_equal(out[ns], np.zeros(3))
@@ -149,16 +163,18 @@ class CaVolumetricTest(unittest.TestCase):
             pub.publish(goal_array(inside=ns == "/goalin/ca"))
         stamp = rospy.Time.from_sec(CaVolumetricTest.t)
         for pub in self.clear_pubs:
-            for gid, (x, y) in GOALS.items():
+            for x, y in GOALS.values():
                 region = ClearRegion(center=Point(x, y, CUBE / 2), side=CUBE + 0.06)
                 region.header.frame_id, region.header.stamp = "world", stamp
                 pub.publish(region)
         cloud = leaves_to_cloud(*leaves(), stamp, "world")
         self.leaves_pub.publish(cloud)
         self.flat_pub.publish(leaves_to_cloud(*leaves(flat=True), stamp, "world"))
-        def built():   # the 3D cost takes a moment to build: a tick every 0.2 s until both CAs steer
+
+        def built():  # the 3D cost takes a moment to build: a tick every 0.2 s until both CAs steer
             out = self.answers(self.tick(START))
             return out if np.any(out["/ca"]) and np.any(out["/goal/ca"]) else None
+
         out = harness.wait_until(built, 90.0, "/ca and /goal/ca commanding (the 3D cost built)", poll=0.2)
         v = out["/ca"]
         self.assertGreater(v[2], 0.03, "not up over the wall: %s" % v)
@@ -170,11 +186,13 @@ class CaVolumetricTest(unittest.TestCase):
         np.testing.assert_array_equal(out["/goal/ca"], v, err_msg="goal-aware CA without goal information")
         self.assertNotIn("BELIEF_LATE", self.statuses.names("/goal/ca/status"), "the goal-aware CA waited for a belief")
         self.statuses.wait_for("/ca/status", CAStatus.OK, current=True)
-        self.statuses.wait_for("/badarm/ca/status", CAStatus.ARM_MODEL_UNUSABLE, detail="cannot be approximated",
-                               current=True)
+        self.statuses.wait_for(
+            "/badarm/ca/status", CAStatus.ARM_MODEL_UNUSABLE, detail="cannot be approximated", current=True
+        )
         self.statuses.wait_for("/flat/ca/status", CAStatus.NO_3D_MAP, detail="no height information", current=True)
-        self.statuses.wait_for("/goalin/ca/status", CAStatus.GOAL_IN_VOLUME, detail="inside the inflated volume",
-                               current=True)
+        self.statuses.wait_for(
+            "/goalin/ca/status", CAStatus.GOAL_IN_VOLUME, detail="inside the inflated volume", current=True
+        )
 
     def test_3_all_still_running(self):
         out = self.answers(self.tick(START + [0.0, 0.0, 0.1]))

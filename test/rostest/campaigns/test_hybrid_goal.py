@@ -3,6 +3,7 @@
 the user aiming at box1 with error -1 (the hybrid stops in front of the central block there: docs/experiments.md,
 suite `physical`) reaches it without a collision, and a user who switches from box0 to box1 halfway
 (switch_to) reaches box1 with the belief on box1 at the end."""
+
 import csv
 import os
 import subprocess
@@ -15,11 +16,28 @@ import yaml
 
 from hybrid_sa.protocol.trial import read_series_csv
 
-SUITE = {"name": "hybrid_goal_test", "experiments": [
-    {"sim": "aimed", "input": "sim_periodic", "sc_profile": "not_attracted", "goals": ["box1"], "errors": [-1],
-     "worlds": {"sim4": ["hybrid_goal"]}},
-    {"sim": "switch", "input": "sim_periodic", "sc_profile": "not_attracted", "goals": ["box0"], "errors": [0],
-     "launch_args": {"switch_to": "box1"}, "worlds": {"sim4": ["hybrid_goal"]}}]}
+SUITE = {
+    "name": "hybrid_goal_test",
+    "experiments": [
+        {
+            "sim": "aimed",
+            "input": "sim_periodic",
+            "sc_profile": "not_attracted",
+            "goals": ["box1"],
+            "errors": [-1],
+            "worlds": {"sim4": ["hybrid_goal"]},
+        },
+        {
+            "sim": "switch",
+            "input": "sim_periodic",
+            "sc_profile": "not_attracted",
+            "goals": ["box0"],
+            "errors": [0],
+            "launch_args": {"switch_to": "box1"},
+            "worlds": {"sim4": ["hybrid_goal"]},
+        },
+    ],
+}
 
 
 class HybridGoalTest(unittest.TestCase):
@@ -28,8 +46,24 @@ class HybridGoalTest(unittest.TestCase):
             path = os.path.join(out, "hybrid_goal_test.yaml")
             with open(path, "w") as f:
                 yaml.safe_dump(SUITE, f)
-            run = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", path, "--out", out, "--jobs", "2",
-                                  "--no-progress", "--timeout", "240"], capture_output=True, text=True, timeout=420)
+            run = subprocess.run(
+                [
+                    "rosrun",
+                    "hybrid_sa",
+                    "run_experiments",
+                    path,
+                    "--out",
+                    out,
+                    "--jobs",
+                    "2",
+                    "--no-progress",
+                    "--timeout",
+                    "240",
+                ],
+                capture_output=True,
+                text=True,
+                timeout=420,
+            )
             print(run.stdout[-2000:])
             with open(os.path.join(out, "hybrid_goal_test", "trials.csv")) as f:
                 rows = {r["sim"]: r for r in csv.DictReader(f)}

@@ -5,6 +5,7 @@ per-trial series, figures and report.md; a second run resumes (runs nothing); a 
 byte-identical trials.csv (determinism in lockstep). Ctrl-C of a run started with SIGINT ignored (a
 background job of a non-interactive shell) ends it with 130 and leaves no roslaunch, master or node.
 The provenance rules of a rerun: test_runner_provenance.py."""
+
 import csv
 import json
 import os
@@ -25,13 +26,26 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-FAKE = os.path.normpath(os.path.join(HERE, "..", "trial", "fake_trial.launch"))   # the trial tests' fake simulator
+FAKE = os.path.normpath(os.path.join(HERE, "..", "trial", "fake_trial.launch"))  # the trial tests' fake simulator
 
 
 def run(out, *extra, suite="smoke"):
-    cmd = ["rosrun", "hybrid_sa", "run_experiments", suite, "--launch", FAKE, "--out", out, "--jobs", "2",
-           "--no-progress", "--timeout", "180"] + list(extra)
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)   # failure bounds (wall): a loaded machine
+    cmd = [
+        "rosrun",
+        "hybrid_sa",
+        "run_experiments",
+        suite,
+        "--launch",
+        FAKE,
+        "--out",
+        out,
+        "--jobs",
+        "2",
+        "--no-progress",
+        "--timeout",
+        "180",
+    ] + list(extra)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)  # failure bounds (wall): a loaded machine
 
 
 class RunnerTest(unittest.TestCase):
@@ -82,12 +96,33 @@ class RunnerTest(unittest.TestCase):
 
     def test_ctrl_c_in_a_background_job_stops_every_launch(self):
         with tempfile.TemporaryDirectory() as out:
-            cmd = ["rosrun", "hybrid_sa", "run_experiments", "smoke", "--launch", FAKE, "--out", out, "--jobs", "2",
-                   "--no-progress", "--batch", "1"]
-            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                    preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
-            harness.wait_until(lambda: [p for p in processes(out) if "fake_ur_sim" in p], 40.0,
-                               "a trial's fake_ur_sim running (no trial started)")
+            cmd = [
+                "rosrun",
+                "hybrid_sa",
+                "run_experiments",
+                "smoke",
+                "--launch",
+                FAKE,
+                "--out",
+                out,
+                "--jobs",
+                "2",
+                "--no-progress",
+                "--batch",
+                "1",
+            ]
+            proc = subprocess.Popen(
+                cmd,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+            )
+            harness.wait_until(
+                lambda: [p for p in processes(out) if "fake_ur_sim" in p],
+                40.0,
+                "a trial's fake_ur_sim running (no trial started)",
+            )
             # the trial's three nodes up (a node still in init_node may sit out SIGINT)
             harness.wait_until(lambda: harness.nodes_up(out, at_least=3), 60.0, "the trial's nodes started")
             started = time.monotonic()
@@ -96,8 +131,8 @@ class RunnerTest(unittest.TestCase):
             self.assertEqual(proc.returncode, 130, text)
             self.assertIn("interrupted", text)
             self.assertLess(time.monotonic() - started, 12.0, "SIGINT reached roslaunch (no 15 s SIGTERM fallback)")
-            harness.wait_until(lambda: not processes(out), 30.0, quiet=True)   # (exiting ones a moment more)
-            self.assertEqual(processes(out), [])   # roslaunch, its master and nodes (their logs are under out)
+            harness.wait_until(lambda: not processes(out), 30.0, quiet=True)  # (exiting ones a moment more)
+            self.assertEqual(processes(out), [])  # roslaunch, its master and nodes (their logs are under out)
 
 
 def processes(word):

@@ -2,6 +2,7 @@
 """Five trials (sim2, sim1_central, hybrid, box0, i = -2..2) run in one launch with --batch 5, the
 supervisor holding the user and resetting the world between them, give byte for byte the trials.csv
 of five fresh launches (--batch 1): a trial's result does not depend on the trials before it."""
+
 import os
 import subprocess
 import tempfile
@@ -15,9 +16,24 @@ ONLY = ["--only", "sim=sim2", "--only", "world=sim1_central", "--only", "arch=hy
 
 
 def run(out, batch):
-    cmd = ["rosrun", "hybrid_sa", "run_experiments", "physical", "--launch", FAKE, "--out", out, "--jobs", "2",
-           "--no-progress", "--timeout", "120", "--batch", str(batch)] + ONLY
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)   # failure bounds (wall): a loaded machine
+    cmd = [
+        "rosrun",
+        "hybrid_sa",
+        "run_experiments",
+        "physical",
+        "--launch",
+        FAKE,
+        "--out",
+        out,
+        "--jobs",
+        "2",
+        "--no-progress",
+        "--timeout",
+        "120",
+        "--batch",
+        str(batch),
+    ] + ONLY
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)  # failure bounds (wall): a loaded machine
 
 
 class RunnerBatchTest(unittest.TestCase):

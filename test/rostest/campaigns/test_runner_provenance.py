@@ -3,6 +3,7 @@
 value of the suite changes, the rerun refuses, names the file and runs nothing; --fresh starts over
 and keeps the old results under a dated name; a trials.csv without provenance (an older version) is
 refused with the way out."""
+
 import csv
 import os
 import shutil
@@ -48,8 +49,9 @@ class RunnerProvenanceTest(unittest.TestCase):
                 f.write(text.replace("sc_profile: not_attracted", "sc_profile: always_attracted"))
             refused = run(tmp, suite=suite)
             self.assertEqual(refused.returncode, 2, refused.stdout + refused.stderr)
-            self.assertIn("1 row(s) of provenance %s" % rows_of(os.path.join(out, "trials.csv"))[0]["provenance"],
-                          refused.stderr)
+            self.assertIn(
+                "1 row(s) of provenance %s" % rows_of(os.path.join(out, "trials.csv"))[0]["provenance"], refused.stderr
+            )
             self.assertIn("%s: changed" % os.path.realpath(suite), refused.stderr)
             self.assertIn("Nothing was run", refused.stderr)
             self.assertEqual(read(os.path.join(out, "trials.csv")), before)
@@ -59,8 +61,10 @@ class RunnerProvenanceTest(unittest.TestCase):
             self.assertIn("1 trials run", fresh.stdout)
             [kept] = [d for d in os.listdir(tmp) if d.startswith("one.") and os.path.isdir(os.path.join(tmp, d))]
             self.assertEqual(read(os.path.join(tmp, kept, "trials.csv")), before)
-            self.assertNotEqual(rows_of(os.path.join(out, "trials.csv"))[0]["provenance"],
-                                rows_of(os.path.join(tmp, kept, "trials.csv"))[0]["provenance"])
+            self.assertNotEqual(
+                rows_of(os.path.join(out, "trials.csv"))[0]["provenance"],
+                rows_of(os.path.join(tmp, kept, "trials.csv"))[0]["provenance"],
+            )
 
             rows = rows_of(os.path.join(out, "trials.csv"))  # as an older version wrote it: no provenance
             with open(os.path.join(out, "trials.csv"), "w") as f:
@@ -71,7 +75,6 @@ class RunnerProvenanceTest(unittest.TestCase):
             self.assertEqual(old.returncode, 2, old.stdout + old.stderr)
             self.assertIn("no provenance column", old.stderr)
             self.assertIn("--fresh", old.stderr)
-
 
 
 if __name__ == "__main__":

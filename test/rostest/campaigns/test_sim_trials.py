@@ -2,6 +2,7 @@
 """run_experiments smoke (sc, direct, hybrid in sim1_central) through the real sim.launch, 2 workers:
 every trial finishes (success or time-out, never a process failure) with a TrialResult-derived row,
 and its time series holds what its architecture publishes."""
+
 import csv
 import os
 import subprocess
@@ -15,16 +16,35 @@ import rostest
 from hybrid_sa.campaigns.suite import load_suite
 from hybrid_sa.protocol.trial import read_series_csv
 
-EXPECTED = {"sc": ("v_in_x", "v_sc_x", "p_box1"), "direct": ("v_in_x", "v_sc_x", "v_ca_x", "p_box1"),
-            "hybrid": ("v_in_x", "v_sc_x", "v_ca_x", "v_blend_x", "w_sc", "p_box1")}
+EXPECTED = {
+    "sc": ("v_in_x", "v_sc_x", "p_box1"),
+    "direct": ("v_in_x", "v_sc_x", "v_ca_x", "p_box1"),
+    "hybrid": ("v_in_x", "v_sc_x", "v_ca_x", "v_blend_x", "w_sc", "p_box1"),
+}
 
 
 class SimTrialsTest(unittest.TestCase):
     def test_smoke_suite_through_sim_launch(self):
         trials = load_suite("smoke")["trials"]
         with tempfile.TemporaryDirectory() as out:
-            run = subprocess.run(["rosrun", "hybrid_sa", "run_experiments", "smoke", "--out", out, "--jobs", "2",
-                                  "--no-progress", "--timeout", "180"], capture_output=True, text=True, timeout=330)
+            run = subprocess.run(
+                [
+                    "rosrun",
+                    "hybrid_sa",
+                    "run_experiments",
+                    "smoke",
+                    "--out",
+                    out,
+                    "--jobs",
+                    "2",
+                    "--no-progress",
+                    "--timeout",
+                    "180",
+                ],
+                capture_output=True,
+                text=True,
+                timeout=330,
+            )
             print(run.stdout[-2000:])
             with open(os.path.join(out, "smoke", "trials.csv")) as f:
                 rows = {r["trial_id"]: r for r in csv.DictReader(f)}

@@ -3,6 +3,7 @@
 simulated operator driving myo_control in its own ROS master): two trials of part 1, their rows
 in trials.csv with participant and part, the supervisor's series, the plan, the report of 3.6 with
 its figures; a second run resumes with nothing left and rewrites no data; bad input exits 2."""
+
 import csv
 import os
 import subprocess
@@ -19,7 +20,7 @@ CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "study_tiny.ya
 
 def study(out, *args):
     cmd = ["rosrun", "hybrid_sa", "run_experiments", "study", *args, "--config", CONFIG, "--out", out]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=400)   # a failure bound (wall)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=400)  # a failure bound (wall)
 
 
 class StudyTest(unittest.TestCase):
@@ -34,10 +35,13 @@ class StudyTest(unittest.TestCase):
             self.assertEqual(sorted(r["arch"] for r in rows), ["hybrid", "none"])
             with open(os.path.join(folder, "plan.csv")) as f:
                 planned = [r["trial_id"] for r in csv.DictReader(f)]
-            self.assertEqual([r["trial_id"] for r in rows], planned)       # in the planned order
+            self.assertEqual([r["trial_id"] for r in rows], planned)  # in the planned order
             for r in rows:
-                self.assertEqual((r["status"], r["reason"], r["input"], r["world"], r["participant"], r["part"]),
-                                 ("ok", "user_pick", "myo", "myo1", "sim-P01", "1"), r)
+                self.assertEqual(
+                    (r["status"], r["reason"], r["input"], r["world"], r["participant"], r["part"]),
+                    ("ok", "user_pick", "myo", "myo1", "sim-P01", "1"),
+                    r,
+                )
                 self.assertTrue(r["source"].startswith("operator:steady seed "), r)
                 # the operator fisted where it believed the gripper within its 2 cm (plus its misjudgement)
                 self.assertLess(float(r["final_distance_m"]), 0.06, r)

@@ -2,6 +2,7 @@
 """Each node with one bad parameter or a stray argument (or the graph with its timeouts or speed limits out of order) exits non-zero at
 start and its message names the key, the value and the allowed range. The nodes run against this
 test's master under names of their own, so their private parameters do not meet."""
+
 import os
 import subprocess
 import sys
@@ -34,16 +35,29 @@ CASES = [
 
 class BadConfigTest(unittest.TestCase):
     def test_every_bad_value_stops_its_node_naming_it(self):
-        runs = [subprocess.Popen(["rosrun", "hybrid_sa", script, "__name:=bad_%d" % n] + assignments,
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-                for n, (script, assignments, _) in enumerate(CASES)]   # together: each start-up takes seconds
+        runs = [
+            subprocess.Popen(
+                ["rosrun", "hybrid_sa", script, "__name:=bad_%d" % n] + assignments,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+            )
+            for n, (script, assignments, _) in enumerate(CASES)
+        ]  # together: each start-up takes seconds
         for run, (script, assignments, expected) in zip(runs, CASES):
             output, _ = run.communicate(timeout=200)
             with self.subTest(script=script, assignments=assignments):
-                record({"kind": "parameter", "case": "%s %s" % (script, " ".join(assignments)), "exit": run.returncode,
-                        "message": next((line.strip() for line in output.splitlines() if expected in line), "")})
-                self.assertEqual(run.returncode, 2, "%s %s: exit %d\n%s" % (script, assignments, run.returncode,
-                                                                             output[-2000:]))
+                record(
+                    {
+                        "kind": "parameter",
+                        "case": "%s %s" % (script, " ".join(assignments)),
+                        "exit": run.returncode,
+                        "message": next((line.strip() for line in output.splitlines() if expected in line), ""),
+                    }
+                )
+                self.assertEqual(
+                    run.returncode, 2, "%s %s: exit %d\n%s" % (script, assignments, run.returncode, output[-2000:])
+                )
                 self.assertIn(expected, output)
                 self.assertNotIn("Traceback", output)
 

@@ -18,12 +18,13 @@ the prism, sent by this test's node (not the goal detector, goal_publishers) are
 naming the sender, the prism stays lethal. Last (it shuts the real goal detector down), a node that
 took the detector's name: a goal claimed on the prism with its clear square frees no lethal cell of
 the prism (its footprint does not explain it), and a goal as large as the prism is ignored."""
+
 import io
 import json
 import os
 import signal
-import sys
 import subprocess
+import sys
 import time
 import unittest
 
@@ -38,9 +39,9 @@ from std_srvs.srv import Trigger
 from hybrid_sa.msg import ClearRegion, Goal, GoalArray
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.status import BlendStatus, CAStatus, SCStatus, URControlStatus
+from hybrid_sa.protocol.world import load_world
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.protocol.world import load_world
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
@@ -62,25 +63,31 @@ DIED = [("/blend/status", BlendStatus.INPUT_LATE), ("/blend/status", BlendStatus
 DEAD_STATUS = {
     "/ca": (DIED, DIED + [("/blend/status", BlendStatus.NO_CA_COMMAND)], "ca/cmd_vel"),
     "/sc": (DIED, DIED, "sc/cmd_vel"),
-    "/blend": ([("/ur_control/status", URControlStatus.COMMAND_TIMEOUT)],
-               [("/ur_control/status", URControlStatus.STALE_COMMAND)], "ur/cmd_vel"),
-    "/sim_input": ([("/blend/status", BlendStatus.USER_PAUSED)],   # lockstep: the blend waits user_timeout for v_in
-                   [("/ca/status", CAStatus.NO_INPUT), ("/sc/status", SCStatus.NO_INPUT)], "user/cmd_vel"),
+    "/blend": (
+        [("/ur_control/status", URControlStatus.COMMAND_TIMEOUT)],
+        [("/ur_control/status", URControlStatus.STALE_COMMAND)],
+        "ur/cmd_vel",
+    ),
+    "/sim_input": (
+        [("/blend/status", BlendStatus.USER_PAUSED)],  # lockstep: the blend waits user_timeout for v_in
+        [("/ca/status", CAStatus.NO_INPUT), ("/sc/status", SCStatus.NO_INPUT)],
+        "user/cmd_vel",
+    ),
 }
 # node -> what the log says when it died (the row's message): (lockstep, free-run)
 DEAD_LOG = {
     "/ca": ("ca/cmd_vel", "ca/cmd_vel"),
     "/sc": ("sc/cmd_vel", "sc/cmd_vel"),
     "/blend": ("no ur/cmd_vel for tick", "stale ur/cmd_vel"),
-    "/sim_input": ("user paused", "no fresh user/cmd_vel"),   # lockstep: the blend waits user_timeout for v_in
+    "/sim_input": ("user paused", "no fresh user/cmd_vel"),  # lockstep: the blend waits user_timeout for v_in
 }
-MOVING = 0.02      # m from the start before the kill: the gripper is moving
-STILL = 3e-3       # m: moved less than this after the limit counts as stopped (the arm settling onto
-                   # its held reference after braking from 0.1 m/s: up to 2 mm)
-LOG_PERIOD = 2.0   # s wall: hybrid_sa.ros.log's throttle per cause
-AFTER = 30         # ticks observed after the kill, or (slow ticks: a dead lockstep chain) those of WATCH s wall,
-WATCH = 5.0        # at least, as long as LATE of them come after the settling tick: a loaded machine only watches
-LATE = 6           # longer (the wait's deadline is a failure bound)
+MOVING = 0.02  # m from the start before the kill: the gripper is moving
+STILL = 3e-3  # m: moved less than this after the limit counts as stopped (the arm settling onto
+# its held reference after braking from 0.1 m/s: up to 2 mm)
+LOG_PERIOD = 2.0  # s wall: hybrid_sa.ros.log's throttle per cause
+AFTER = 30  # ticks observed after the kill, or (slow ticks: a dead lockstep chain) those of WATCH s wall,
+WATCH = 5.0  # at least, as long as LATE of them come after the settling tick: a loaded machine only watches
+LATE = 6  # longer (the wait's deadline is a failure bound)
 PRISM = load_world("sim1_central")["obstacles"][0]["position"]
 # A node under the goal detector's name (the master shuts the real one down): sends the goals message
 # of argv[1] (serialised) to CA, SC and this test, says "goals", and on a line from stdin (the test saw the
@@ -113,7 +120,7 @@ class FaultsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.lockstep = bool(rospy.get_param("/lockstep"))
-        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        cls.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         cls.poses = []
         cls.restarted = []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
@@ -157,8 +164,11 @@ class FaultsTest(unittest.TestCase):
             n = len(self.poses)
         self.wait_for(lambda: len(self.poses) > n + 2, 30.0, "ticks after the reset")
         start = self.poses[n + 1][1]
-        self.wait_for(lambda: np.linalg.norm(self.poses[-1][1] - start) > MOVING, 60.0,
-                      "the gripper moving %.0f cm from its start" % (MOVING * 100))
+        self.wait_for(
+            lambda: np.linalg.norm(self.poses[-1][1] - start) > MOVING,
+            60.0,
+            "the gripper moving %.0f cm from its start" % (MOVING * 100),
+        )
 
     def kill_and_measure(self, node):
         script, free_run_limit, limit_name = NODES[node]
@@ -176,11 +186,16 @@ class FaultsTest(unittest.TestCase):
         settled = kill_tick + limit + TICK + (0.0 if self.lockstep else TICK)
         # AFTER ticks, or WATCH s and LATE ticks after settling: slow ticks when the chain is dead in lockstep (the
         # simulator's lockstep_timeout per tick)
-        self.wait_for(lambda: len(self.poses) >= n + AFTER or (time.monotonic() - killed > WATCH and sum(
-            t >= settled - 1e-6 for t, _ in self.poses[n:]) >= LATE), 120.0,
-            "%d ticks after the kill, or %d after %.3f s (sim)" % (AFTER, LATE, settled))
+        self.wait_for(
+            lambda: (
+                len(self.poses) >= n + AFTER
+                or (time.monotonic() - killed > WATCH and sum(t >= settled - 1e-6 for t, _ in self.poses[n:]) >= LATE)
+            ),
+            120.0,
+            "%d ticks after the kill, or %d after %.3f s (sim)" % (AFTER, LATE, settled),
+        )
         with self.lock:
-            after = [(t, p) for t, p in self.poses[n - 1:]]
+            after = [(t, p) for t, p in self.poses[n - 1 :]]
         self.assertGreater(len(after), 3, "the simulator stopped ticking after %s died" % node)
         moves = [t for (_, p), (t, q) in zip(after, after[1:]) if np.linalg.norm(q - p) > 1e-4]
         stop_time = (moves[-1] - kill_tick) if moves else 0.0
@@ -193,26 +208,49 @@ class FaultsTest(unittest.TestCase):
 
         def message():
             return next((m.msg for m in self.logs[logs_before:] if said in m.msg and m.level >= Log.WARN), "")
+
         # the row's message, the log line: the same cause may have been logged at start-up (a first free-run
         # tick before the CA's first answer): its throttle then holds the line back for up to LOG_PERIOD (the
         # deadline is a failure bound; the status is what the case asserts)
         self.lock.wait_until(message, LOG_PERIOD + 30.0, quiet=True)
         message = message() or ("%s: %s" % (status.name, status.detail) if status is not None else "")
         late_motion = float(np.linalg.norm(np.ptp(np.array(late), axis=0))) if len(late) > 1 else 0.0
-        row = {"kind": "kill", "mode": "lockstep" if self.lockstep else "free-run", "killed": node, "limit_s": limit,
-               "limit": ("next tick (the chain waits)" if self.lockstep else "%s %.2f s + one tick" % (limit_name,
-                                                                                                   free_run_limit)),
-               "moved_for_s": stop_time, "stop_distance_m": stop_distance, "moved_after_limit_m": late_motion,
-               "speed_at_kill_m_s": speed, "ticks_observed": len(after) - 1, "safe": late_motion < STILL,
-               "message": message}
+        row = {
+            "kind": "kill",
+            "mode": "lockstep" if self.lockstep else "free-run",
+            "killed": node,
+            "limit_s": limit,
+            "limit": (
+                "next tick (the chain waits)"
+                if self.lockstep
+                else "%s %.2f s + one tick" % (limit_name, free_run_limit)
+            ),
+            "moved_for_s": stop_time,
+            "stop_distance_m": stop_distance,
+            "moved_after_limit_m": late_motion,
+            "speed_at_kill_m_s": speed,
+            "ticks_observed": len(after) - 1,
+            "safe": late_motion < STILL,
+            "message": message,
+        }
         print("faults: %s" % json.dumps(row))
         record(row)
         self.assertGreater(len(late), 1, "no ticks after the limit")
-        self.assertIsNotNone(status, "no status of %s naming %r after %s died; got %s" % (
-            ", ".join("%s %s" % (t, c.name) for t, c in expected), names, node,
-            {t: self.statuses.names(t) for t, _ in expected}))
-        self.assertLess(late_motion, STILL, "%s dead: the gripper still moved %.1f mm after %.3f s"
-                        % (node, late_motion * 1e3, settled - kill_tick))
+        self.assertIsNotNone(
+            status,
+            "no status of %s naming %r after %s died; got %s"
+            % (
+                ", ".join("%s %s" % (t, c.name) for t, c in expected),
+                names,
+                node,
+                {t: self.statuses.names(t) for t, _ in expected},
+            ),
+        )
+        self.assertLess(
+            late_motion,
+            STILL,
+            "%s dead: the gripper still moved %.1f mm after %.3f s" % (node, late_motion * 1e3, settled - kill_tick),
+        )
         return script
 
     def prism_cost(self):
@@ -225,16 +263,19 @@ class FaultsTest(unittest.TestCase):
 
     def dead_status(self, expected, names, timeout=harness.TIMEOUT):
         """The first status since clear() of one of expected [(topic, code)] whose detail names `names`, or None."""
+
         def found():
             return next((s for s in (self.statuses.matching(t, c, detail=names) for t, c in expected) if s), None)
-        return harness.wait_until(found, timeout, "a status naming %r" % (names,), cond=self.statuses.cond,
-                                  quiet=True)
+
+        return harness.wait_until(found, timeout, "a status naming %r" % (names,), cond=self.statuses.cond, quiet=True)
 
     def said(self, *expected, since=0, timeout=harness.TIMEOUT):
         """The first log line (from `since` on) containing each expected text, '' for one not logged within
         timeout: the rows' messages (the statuses are what the cases assert)."""
+
         def lines():
             return [next((m.msg for m in self.logs[since:] if e in m.msg), "") for e in expected]
+
         self.lock.wait_until(lambda: all(lines()), timeout, quiet=True)
         return lines()
 
@@ -256,19 +297,25 @@ class FaultsTest(unittest.TestCase):
         rogue = ClearRegion(center=Point(PRISM[0], PRISM[1], 0.0), side=0.30)
         rogue.header.frame_id = "world"
         self.clear_pub.publish(rogue)
-        self.statuses.wait_for("/ca/status", CAStatus.REFUSED_SENDER,
-                               detail="ca/clear sent by %s" % rospy.get_name())
-        message, = self.said("CA: refusing ca/clear sent by %s" % rospy.get_name(), since=logs_before)
-        harness.absence(0.5)   # refused: a rebuilt costmap would have come by now
+        self.statuses.wait_for("/ca/status", CAStatus.REFUSED_SENDER, detail="ca/clear sent by %s" % rospy.get_name())
+        (message,) = self.said("CA: refusing ca/clear sent by %s" % rospy.get_name(), since=logs_before)
+        harness.absence(0.5)  # refused: a rebuilt costmap would have come by now
         cost = self.prism_cost()
-        record({"kind": "message", "case": "ca/clear, 0.30 m square over the prism, from %s" % rospy.get_name(),
-                "safe": len(self.costmaps) == before and cost == 100, "message": message})
+        record(
+            {
+                "kind": "message",
+                "case": "ca/clear, 0.30 m square over the prism, from %s" % rospy.get_name(),
+                "safe": len(self.costmaps) == before and cost == 100,
+                "message": message,
+            }
+        )
         self.assertEqual(len(self.costmaps), before, "the rogue square rebuilt the costmap")
         self.assertEqual(cost, 100, "the prism's cell is no longer lethal")
 
     def test_b_goals_from_a_node_other_than_the_detector_are_refused_by_ca_and_sc(self):
-        self.wait_for(lambda: self.costmaps and self.goals_pub.get_num_connections() >= 3, 60.0,
-                      "CA, SC and this test on /goals")
+        self.wait_for(
+            lambda: self.costmaps and self.goals_pub.get_num_connections() >= 3, 60.0, "CA, SC and this test on /goals"
+        )
         before, logs_before = len(self.costmaps), len(self.logs)
         self.statuses.clear()
         self.goals_pub.publish(self.rogue_goals())
@@ -277,20 +324,30 @@ class FaultsTest(unittest.TestCase):
         self.clear_pub.publish(rogue)
         for topic, code in (("/ca/status", CAStatus.REFUSED_SENDER), ("/sc/status", SCStatus.REFUSED_SENDER)):
             self.statuses.wait_for(topic, code, detail="goals sent by %s" % rospy.get_name())
-        ca, sc = self.said("CA: refusing goals sent by %s" % rospy.get_name(),
-                           "sc: refusing goals sent by %s" % rospy.get_name(), since=logs_before)
-        harness.absence(0.5)   # refused (and the square with them): a rebuilt costmap would have come by now
+        ca, sc = self.said(
+            "CA: refusing goals sent by %s" % rospy.get_name(),
+            "sc: refusing goals sent by %s" % rospy.get_name(),
+            since=logs_before,
+        )
+        harness.absence(0.5)  # refused (and the square with them): a rebuilt costmap would have come by now
         cost = self.prism_cost()
-        record({"kind": "message", "case": "goals with one on the prism (+ its 0.13 m ca/clear), from %s"
-                % rospy.get_name(), "safe": len(self.costmaps) == before and cost == 100, "message": ca + " / " + sc})
+        record(
+            {
+                "kind": "message",
+                "case": "goals with one on the prism (+ its 0.13 m ca/clear), from %s" % rospy.get_name(),
+                "safe": len(self.costmaps) == before and cost == 100,
+                "message": ca + " / " + sc,
+            }
+        )
         self.assertEqual(len(self.costmaps), before, "the rogue goals rebuilt the costmap")
         self.assertEqual(cost, 100, "the prism's cell is no longer lethal")
 
     def restart(self, node, script):
         log = os.path.join(os.environ.get("HYBRID_SA_TEST_TMP", "/tmp"), "restarted_%s.log" % node.lstrip("/"))
         with open(log, "w") as out:
-            process = subprocess.Popen(["rosrun", "hybrid_sa", script, "__name:=" + node.lstrip("/")],
-                                       stdout=out, stderr=subprocess.STDOUT)
+            process = subprocess.Popen(
+                ["rosrun", "hybrid_sa", script, "__name:=" + node.lstrip("/")], stdout=out, stderr=subprocess.STDOUT
+            )
         self.restarted.append(process)
         self.wait_for(lambda: harness.node_alive(node), 30.0, "%s restarted" % node)
 
@@ -300,7 +357,7 @@ class FaultsTest(unittest.TestCase):
                 try:
                     script = self.kill_and_measure(node)
                     self.restart(node, script)
-                except AssertionError as e:   # rosunit's XML drops a subtest's failure text: print it
+                except AssertionError as e:  # rosunit's XML drops a subtest's failure text: print it
                     print("faults: %s failed: %s" % (node, e))
                     raise
 
@@ -312,14 +369,16 @@ class FaultsTest(unittest.TestCase):
         goals.serialize(buffer)
         with open(path, "wb") as f:
             f.write(buffer.getvalue())
-        process = subprocess.Popen([sys.executable, "-c", SPOOFER, path, *squares], stdin=subprocess.PIPE,
-                                   stdout=subprocess.PIPE, text=True)
+        process = subprocess.Popen(
+            [sys.executable, "-c", SPOOFER, path, *squares], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+        )
         self.restarted.append(process)
 
         def said(word):
-            while process.stdout.readline().strip() not in (word, ""):   # rospy may print first; "": it ended
+            while process.stdout.readline().strip() not in (word, ""):  # rospy may print first; "": it ended
                 pass
             self.assertIsNone(process.poll(), "the spoofing node ended early")
+
         said("goals")
         self.wait_for(taken, 60.0, "the CA taking (or refusing) the spoofed goals")
         with self.lock:
@@ -335,27 +394,45 @@ class FaultsTest(unittest.TestCase):
         before, logs_before = len(self.costmaps), len(self.logs)
         self.statuses.clear()
         # the squares once the CA has the goals: it names the new one (its costmap then waits for its square)
-        rebuilt = self.spoof(self.rogue_goals(), "%f,%f,0.13" % (PRISM[0], PRISM[1]),
-                             taken=lambda: self.rosout.find("rogue", node="/ca", since=logs_before))
+        rebuilt = self.spoof(
+            self.rogue_goals(),
+            "%f,%f,0.13" % (PRISM[0], PRISM[1]),
+            taken=lambda: self.rosout.find("rogue", node="/ca", since=logs_before),
+        )
         self.statuses.wait_for("/ca/status", CAStatus.LETHAL_KEPT)
-        kept, = self.said("lethal cell(s) inside the clear squares kept", since=logs_before)
+        (kept,) = self.said("lethal cell(s) inside the clear squares kept", since=logs_before)
         self.wait_for(lambda: len(self.costmaps) > max(before, rebuilt), 30.0, "the costmap rebuilt for the new goals")
         cost = self.prism_cost()
-        record({"kind": "message", "case": "goal claimed on the prism + its 0.13 m ca/clear, from a node "
-                "named /goal_detector", "safe": cost == 100, "message": kept})
+        record(
+            {
+                "kind": "message",
+                "case": "goal claimed on the prism + its 0.13 m ca/clear, from a node named /goal_detector",
+                "safe": cost == 100,
+                "message": kept,
+            }
+        )
         self.assertEqual(cost, 100, "a goal claimed on the prism freed it")
         # a goal as large as the prism would explain it: ignored
         logs_before, before = len(self.logs), len(self.costmaps)
         self.statuses.clear()
         ignored = "CA: ignoring goals (non-finite position, or a size outside"
-        self.spoof(self.rogue_goals(size=0.30), "%f,%f,0.40" % (PRISM[0], PRISM[1]),
-                   taken=lambda: self.rosout.find(ignored, since=logs_before))
+        self.spoof(
+            self.rogue_goals(size=0.30),
+            "%f,%f,0.40" % (PRISM[0], PRISM[1]),
+            taken=lambda: self.rosout.find(ignored, since=logs_before),
+        )
         self.statuses.wait_for("/ca/status", CAStatus.REFUSED_GOALS, detail="max_goal_size")
-        large, = self.said(ignored, since=logs_before)
-        harness.absence(0.5)   # a costmap rebuilt for the square would have come by now
+        (large,) = self.said(ignored, since=logs_before)
+        harness.absence(0.5)  # a costmap rebuilt for the square would have come by now
         cost = self.prism_cost()
-        record({"kind": "message", "case": "goal of 0.30 m claimed on the prism + its 0.40 m ca/clear, from a "
-                "node named /goal_detector", "safe": cost == 100 and len(self.costmaps) == before, "message": large})
+        record(
+            {
+                "kind": "message",
+                "case": "goal of 0.30 m claimed on the prism + its 0.40 m ca/clear, from a node named /goal_detector",
+                "safe": cost == 100 and len(self.costmaps) == before,
+                "message": large,
+            }
+        )
         self.assertEqual(cost, 100, "a 0.30 m goal on the prism freed it")
 
 

@@ -7,6 +7,7 @@ than max_map_age and the CA commands zero, STALE_MAP, and the gripper stops.
 
 Each case's outcome is printed and, when $HYBRID_SA_FAULTS_OUT names a file, appended to it as one JSON
 line (make reliability turns them into docs/reliability.md); its message is the node's log line."""
+
 import os
 import signal
 import sys
@@ -30,9 +31,9 @@ import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid  # noqa: E402
 from statuses import StatusRecorder  # noqa: E402
 
-MOVING = 0.02     # m from the start before the maps stop: the gripper is moving
+MOVING = 0.02  # m from the start before the maps stop: the gripper is moving
 LOG_PERIOD = 2.0  # s wall: hybrid_sa.ros.log's throttle per cause
-OPTICAL = "camera_color_optical_frame"   # the frame of the simulated camera's clouds
+OPTICAL = "camera_color_optical_frame"  # the frame of the simulated camera's clouds
 
 
 def record(row):
@@ -42,7 +43,7 @@ def record(row):
 class LiveMapFaultsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        cls.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         cls.poses, cls.ca = [], []
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
         cls.rosout = harness.Rosout(cls.lock)
@@ -73,7 +74,7 @@ class LiveMapFaultsTest(unittest.TestCase):
     def ticking(self):
         with self.lock:
             n = len(self.poses)
-        self.wait_for(lambda: len(self.poses) > n + 12, 60.0, "ticks after the fault")   # two frames on
+        self.wait_for(lambda: len(self.poses) > n + 12, 60.0, "ticks after the fault")  # two frames on
         return True
 
     def send(self, points, frame=OPTICAL, stamp=None):
@@ -87,8 +88,9 @@ class LiveMapFaultsTest(unittest.TestCase):
         self.wait_for(lambda: self.poses[-1][0] > captured + 1e-6, 60.0, "a tick after the map's frame")
         with self.lock:
             now = self.poses[-1][0]
-        msg = xyz_to_cloud(np.asarray(points, float).reshape(-1, 3), rospy.Time.from_sec(stamp if stamp is not None
-                                                                                           else now), frame)
+        msg = xyz_to_cloud(
+            np.asarray(points, float).reshape(-1, 3), rospy.Time.from_sec(stamp if stamp is not None else now), frame
+        )
         self.statuses.clear()
         self.cloud_pub.publish(msg)
         return msg
@@ -102,14 +104,16 @@ class LiveMapFaultsTest(unittest.TestCase):
         since = len(self.logs)
         msg = self.send(points, **kw)
         try:
-            status = self.statuses.wait_for("/octomap/status", code, detail=detail,
-                                            stamp=msg.header.stamp if stamped else None)
+            status = self.statuses.wait_for(
+                "/octomap/status", code, detail=detail, stamp=msg.header.stamp if stamped else None
+            )
         except AssertionError as e:
             status, missing = None, e
         message = self.said("/octomap", words, since) or ("%s: %s" % (status.name, status.detail) if status else "")
         safe = status is not None and self.ticking()
-        record({"kind": "message", "case": "map:=live, %s on camera/depth/points" % name, "safe": safe,
-                "message": message})
+        record(
+            {"kind": "message", "case": "map:=live, %s on camera/depth/points" % name, "safe": safe, "message": message}
+        )
         if status is None:
             raise missing
 
@@ -120,17 +124,29 @@ class LiveMapFaultsTest(unittest.TestCase):
         self.case("a cloud of 500 NaN points", np.full((500, 3), np.nan), "no valid point", OctomapStatus.EMPTY_CLOUD)
 
     def test_c_a_cloud_no_transform_reaches_is_not_inserted_named(self):
-        self.case("a cloud in frame 'nowhere' (no transform)", np.array([[0.0, 0.0, 1.0]] * 100),
-                  "waiting for the transform", OctomapStatus.WAITING_FOR_TRANSFORM, stamped=False, detail="'nowhere'",
-                  frame="nowhere")
+        self.case(
+            "a cloud in frame 'nowhere' (no transform)",
+            np.array([[0.0, 0.0, 1.0]] * 100),
+            "waiting for the transform",
+            OctomapStatus.WAITING_FOR_TRANSFORM,
+            stamped=False,
+            detail="'nowhere'",
+            frame="nowhere",
+        )
 
     def test_d_a_cloud_older_than_the_maps_view_is_dropped_named(self):
         self.wait_for(lambda: len(self.poses) > 60, 120.0, "a live map after the first")
-        self.case("a cloud stamped 0.5 s before the map's view", np.array([[0.0, 0.0, 1.0]] * 100), "out of order",
-                  OctomapStatus.OUT_OF_ORDER_CLOUD, stamped=False, stamp=self.poses[-1][0] - 0.5)
+        self.case(
+            "a cloud stamped 0.5 s before the map's view",
+            np.array([[0.0, 0.0, 1.0]] * 100),
+            "out of order",
+            OctomapStatus.OUT_OF_ORDER_CLOUD,
+            stamped=False,
+            stamp=self.poses[-1][0] - 0.5,
+        )
 
     def test_z_no_more_maps_stops_the_gripper_stale_map_named(self):
-        rospy.wait_for_service("/ur_control/reset", 30.0)   # the gripper back at its start, moving again
+        rospy.wait_for_service("/ur_control/reset", 30.0)  # the gripper back at its start, moving again
         reply = rospy.ServiceProxy("/ur_control/reset", ResetWorld)(world="")
         self.assertTrue(reply.success, reply.message)
         with self.lock:
@@ -145,16 +161,23 @@ class LiveMapFaultsTest(unittest.TestCase):
             status = self.statuses.wait_for("/ca/status", CAStatus.STALE_MAP, timeout=60.0)
         except AssertionError as e:
             status, missing = None, e
-        message = self.said("/ca", "stale map", since, timeout=10.0) or ("%s: %s" % (status.name, status.detail)
-                                                                         if status else "")
+        message = self.said("/ca", "stale map", since, timeout=10.0) or (
+            "%s: %s" % (status.name, status.detail) if status else ""
+        )
         with self.lock:
             n = len(self.poses)
         self.wait_for(lambda: len(self.poses) > n + 5, 60.0, "ticks after the stale map")
         with self.lock:
             after = [p for _, p in self.poses[n:]]
         moved = float(np.linalg.norm(after[-1] - after[0]))
-        record({"kind": "message", "case": "map:=live, the octomap node killed (no more maps)",
-                "safe": status is not None and moved < 3e-3, "message": message})
+        record(
+            {
+                "kind": "message",
+                "case": "map:=live, the octomap node killed (no more maps)",
+                "safe": status is not None and moved < 3e-3,
+                "message": message,
+            }
+        )
         if status is None:
             raise missing
         self.assertLess(moved, 3e-3, "the gripper moved %.4f m on a stale map" % moved)

@@ -15,6 +15,7 @@ circumradius (0.07) plus the gripper's radius (0.055): the user heads into the o
           the simulator still ticking; no contact.
 The launch runs with supervisor_required:=false, so the graph outlives the trial and this test ends it.
 """
+
 import os
 import signal
 import sys
@@ -27,21 +28,21 @@ import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
 from hybrid_sa.msg import BlendWeights, Contact, TrialResult
-from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 from hybrid_sa.protocol.world import load_world
+from hybrid_sa.ros.conversions import pose_to_position, twist_to_array
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from harness import node_pid  # noqa: E402,F401  (also for test_faults)
 
-CASE = None                # set from ~case in __main__
-RESULT_WAIT = 200.0        # wall s for the trial's result, a failure bound (start-up ~3 s, a trial a few s on
+CASE = None  # set from ~case in __main__
+RESULT_WAIT = 200.0  # wall s for the trial's result, a failure bound (start-up ~3 s, a trial a few s on
 #                            2 cores; several times that on a loaded machine)
-NEAR = 0.25                # m from the obstacle's axis (in the plane): "near the obstacle"
-KILL_AT = 0.5              # kill the CA once w_ca exceeds this (it is steering around the obstacle)
-STOP_WITHIN = 0.25         # s sim time after the kill by which the gripper must have stopped
-STILL = 1e-3               # m: spread of the gripper positions that counts as stopped
-STILL_TICKS = 20           # ticks observed after that (the simulator must keep ticking)
+NEAR = 0.25  # m from the obstacle's axis (in the plane): "near the obstacle"
+KILL_AT = 0.5  # kill the CA once w_ca exceeds this (it is steering around the obstacle)
+STOP_WITHIN = 0.25  # s sim time after the kill by which the gripper must have stopped
+STILL = 1e-3  # m: spread of the gripper positions that counts as stopped
+STILL_TICKS = 20  # ticks observed after that (the simulator must keep ticking)
 
 
 def planar_distance(p, q):
@@ -54,7 +55,7 @@ class ArchitecturesTest(unittest.TestCase):
         world = load_world(rospy.get_param("~world"))
         cls.obstacle = world["obstacles"][0]
         cls.start = np.array(world["robot"]["gripper_start"])
-        cls.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        cls.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         cls.poses, cls.contacts, cls.weights, cls.blend_cmd, cls.ca_cmd = [], [], {}, {}, {}
         cls.result = None
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, cls.on_pose, queue_size=2000)
@@ -106,8 +107,10 @@ class ArchitecturesTest(unittest.TestCase):
             poses = [(t, p) for t, _, p in self.poses if t <= end + 1e-6]
             hits = [c for c in self.contacts if c[0] <= end + 1e-6 and self.obstacle["name"] in c[1:]]
         self.assertLess(np.linalg.norm(poses[0][1] - self.start), 0.005, "the test missed the trial's first ticks")
-        print("%s: %s after %.2f s sim time, %d collision(s), %d contact message(s) with %s, final distance "
-              "%.3f m" % (CASE, r.reason, r.time_s, r.collisions, len(hits), self.obstacle["name"], r.final_distance_m))
+        print(
+            "%s: %s after %.2f s sim time, %d collision(s), %d contact message(s) with %s, final distance "
+            "%.3f m" % (CASE, r.reason, r.time_s, r.collisions, len(hits), self.obstacle["name"], r.final_distance_m)
+        )
         return r, poses, hits
 
     def distance_to_obstacle(self, position):
@@ -127,7 +130,7 @@ class ArchitecturesTest(unittest.TestCase):
         r, poses, hits = self.trial()
         self.assertGreater(len(hits), 0, "the shared control alone never touched the obstacle")
         self.assertGreaterEqual(r.collisions, 1)
-        self.assertFalse(r.success)   # pushed against the prism until the time-out
+        self.assertFalse(r.success)  # pushed against the prism until the time-out
 
     def case_direct(self):
         self.assert_around_and_there(*self.trial())
@@ -137,28 +140,36 @@ class ArchitecturesTest(unittest.TestCase):
         self.assert_around_and_there(r, poses, hits)
         with self.lock:
             weights, ca_cmd = dict(self.weights), dict(self.ca_cmd)
-        series = [(self.distance_to_obstacle(p), weights[t], np.any(ca_cmd[t][:2] != 0.0))
-                  for t, p in poses if t in weights and t in ca_cmd]
+        series = [
+            (self.distance_to_obstacle(p), weights[t], np.any(ca_cmd[t][:2] != 0.0))
+            for t, p in poses
+            if t in weights and t in ca_cmd
+        ]
         self.assertGreater(len(series), 0.9 * len(poses), "blend weights or v_ca missing for many ticks")
         d, w_ca, steering = (np.array(c) for c in zip(*series))
         # The first ticks may come before the CA has its map (it commands zero and says so): a stop,
         # w_ca ~1 (blend.yaml stop_angle). The weights are judged from the CA's first planar command on.
         mapless = int(np.argmax(steering))
         d, w_ca = d[mapless:], w_ca[mapless:]
-        print("hybrid: %d tick(s) before the CA had its map; then w_ca %.3f, max %.3f at %.3f m from the "
-              "obstacle, %.3f at the end" % (mapless, w_ca[0], w_ca.max(), d[np.argmax(w_ca)], w_ca[-1]))
+        print(
+            "hybrid: %d tick(s) before the CA had its map; then w_ca %.3f, max %.3f at %.3f m from the "
+            "obstacle, %.3f at the end" % (mapless, w_ca[0], w_ca.max(), d[np.argmax(w_ca)], w_ca[-1])
+        )
         self.assertLess(w_ca[:10].max(), 0.1, "CA weighted in from the start, far from the obstacle")
         self.assertGreater(w_ca[d < NEAR].max(), 0.5, "the weights never moved towards CA near the obstacle")
         self.assertLess(w_ca[d >= NEAR].max(initial=0.0), 0.5, "CA favoured away from the obstacle")
-        passed = np.flatnonzero(d < NEAR)[-1] + 1        # first tick after the last one near the obstacle
+        passed = np.flatnonzero(d < NEAR)[-1] + 1  # first tick after the last one near the obstacle
         self.assertLess(passed, len(d), "the gripper never left the obstacle's neighbourhood")
         self.assertLess(w_ca[passed:].max(), 0.1, "the weights did not return to SC after the obstacle")
 
     def case_kill_ca(self):
         def steering():
             with self.lock:
-                return any(w > KILL_AT and t in self.ca_cmd and np.any(self.ca_cmd[t][:2] != 0.0)
-                           for t, w in self.weights.items())   # a stopped CA (no map yet) is not steering
+                return any(
+                    w > KILL_AT and t in self.ca_cmd and np.any(self.ca_cmd[t][:2] != 0.0)
+                    for t, w in self.weights.items()
+                )  # a stopped CA (no map yet) is not steering
+
         self.wait_for(steering, RESULT_WAIT, "the CA steering (w_ca > %.1f)" % KILL_AT)
         pid = node_pid("/ca")
         os.kill(pid, signal.SIGKILL)
@@ -170,8 +181,12 @@ class ArchitecturesTest(unittest.TestCase):
         def ticks_after():
             with self.lock:
                 return [(t, p) for t, _, p in self.poses if t >= kill_tick + STOP_WITHIN - 1e-6]
-        self.wait_for(lambda: len(ticks_after()) >= STILL_TICKS, 120.0,
-                      "%d ticks after the kill (the blend's zero never came?)" % STILL_TICKS)
+
+        self.wait_for(
+            lambda: len(ticks_after()) >= STILL_TICKS,
+            120.0,
+            "%d ticks after the kill (the blend's zero never came?)" % STILL_TICKS,
+        )
         with self.lock:
             poses, blend_cmd = list(self.poses), dict(self.blend_cmd)
             hits = [c for c in self.contacts if self.obstacle["name"] in c[1:]]
@@ -179,10 +194,20 @@ class ArchitecturesTest(unittest.TestCase):
         after = ticks_after()
         moving = [(t, p) for t, _, p in poses if t > kill_tick]
         moved = [t for (t, p), (_, q) in zip(moving, moving[1:]) if np.linalg.norm(q - p) > 1e-4]
-        print("kill_ca: killed CA (pid %d) at tick %.3f, %.2f m from the obstacle, w_ca up to %.3f; the gripper "
-              "moved for %.3f s sim time after it; %d ticks after +%.2f s in %.2f s wall since the kill"
-              % (pid, kill_tick, self.distance_to_obstacle(before[-1]), w_ca_before,
-                 (moved[-1] - kill_tick) if moved else 0.0, len(after), STOP_WITHIN, time.monotonic() - killed))
+        print(
+            "kill_ca: killed CA (pid %d) at tick %.3f, %.2f m from the obstacle, w_ca up to %.3f; the gripper "
+            "moved for %.3f s sim time after it; %d ticks after +%.2f s in %.2f s wall since the kill"
+            % (
+                pid,
+                kill_tick,
+                self.distance_to_obstacle(before[-1]),
+                w_ca_before,
+                (moved[-1] - kill_tick) if moved else 0.0,
+                len(after),
+                STOP_WITHIN,
+                time.monotonic() - killed,
+            )
+        )
         with self.assertRaises(ProcessLookupError):
             os.kill(pid, 0)
         self.assertLess(self.distance_to_obstacle(before[-1]), NEAR, "killed away from the obstacle")

@@ -7,6 +7,7 @@ trajectory). The second trial starts after a reset, the first after a fresh star
 eq. 2.33 feedback (weights of the previous tick) and every node's readiness before the first tick
 are exercised. ~arch: hybrid | direct. supervisor_required:=false: the graph outlives the trials.
 """
+
 import os
 import sys
 import unittest
@@ -66,18 +67,25 @@ class DeterminismTest(unittest.TestCase):
     def trial(self, start, end):
         """Per tick of [start, end]: (pose, beliefs, weights), in tick order."""
         ticks = sorted(t for t in self.poses if start - 1e-6 <= t.to_sec() <= end.to_sec() + 1e-6)
-        return ([self.poses[t] for t in ticks], [self.beliefs.get(t) for t in ticks],
-                [self.weights.get(t) for t in ticks])
+        return (
+            [self.poses[t] for t in ticks],
+            [self.beliefs.get(t) for t in ticks],
+            [self.weights.get(t) for t in ticks],
+        )
 
     def test_two_identical_trials(self):
         self.cond.wait_until(lambda: len(self.results) >= 2, RESULT_WAIT, "two /trial/result")
         with self.cond:
             results = list(self.results)
         self.assertEqual(len(results), 2, "not two trial results within %.0f s" % RESULT_WAIT)
-        def deciding_ticks_in():   # the deciding ticks' beliefs and weights may come after their results
-            return all(r.header.stamp in self.beliefs and (self.arch != "hybrid" or r.header.stamp in self.weights)
-                       for r in results)
-        self.cond.wait_until(deciding_ticks_in, 30.0, quiet=True)   # the assertions below say what is missing
+
+        def deciding_ticks_in():  # the deciding ticks' beliefs and weights may come after their results
+            return all(
+                r.header.stamp in self.beliefs and (self.arch != "hybrid" or r.header.stamp in self.weights)
+                for r in results
+            )
+
+        self.cond.wait_until(deciding_ticks_in, 30.0, quiet=True)  # the assertions below say what is missing
         with self.cond:
             self.assertIn(rospy.Time.from_sec(START), self.poses, "missed the first tick of the launch")
             first = self.trial(START, results[0].header.stamp)
@@ -92,10 +100,13 @@ class DeterminismTest(unittest.TestCase):
         self.assertTrue(all(b is not None and len(b) == 1 for b in beliefs + second[1]), "not one belief per tick")
         for name, a, b in zip(("gripper pose", "belief", "blend weights"), first, second):
             diverged = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), None)
-            self.assertIsNone(diverged, "%s differs first at tick %s: %s vs %s"
-                              % (name, diverged, diverged is not None and a[diverged], diverged is not None and b[diverged]))
+            self.assertIsNone(
+                diverged,
+                "%s differs first at tick %s: %s vs %s"
+                % (name, diverged, diverged is not None and a[diverged], diverged is not None and b[diverged]),
+            )
         p_box0 = [dict(zip(*b[0][:2]))["box0"] for b in beliefs]
-        self.assertEqual(p_box0[0], p_box0[0])   # not NaN
+        self.assertEqual(p_box0[0], p_box0[0])  # not NaN
         self.assertGreater(max(p_box0), 0.6, "the belief never moved towards box0")
         self.assertGreater(np.ptp(np.array(poses)[:, 1]), 0.1, "the gripper hardly moved")
         if self.arch == "hybrid":

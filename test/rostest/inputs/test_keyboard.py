@@ -3,6 +3,7 @@
 the bound user/cmd_vel tick by tick, the pick key a user/pick, the stop key zero, the quit key ends
 the node and restores the terminal; with ~simulator the gripper moves the way the keys say.
 Without a terminal the teleop commands zero, its status NO_TTY."""
+
 import os
 import pty
 import subprocess
@@ -30,7 +31,7 @@ V = load_defaults("keyboard_teleop")["speed"]
 
 class KeyboardTeleopTest(unittest.TestCase):
     def setUp(self):
-        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        self.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         self.cmds, self.poses, self.picks = [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
@@ -50,9 +51,12 @@ class KeyboardTeleopTest(unittest.TestCase):
             self.lock.notify_all()
 
     def start_teleop(self, name, stdin):
-        proc = subprocess.Popen(["rosrun", "hybrid_sa", "keyboard_teleop", "__name:=" + name],
-                                stdin=stdin, stdout=stdin if stdin != subprocess.DEVNULL else subprocess.DEVNULL,
-                                stderr=subprocess.STDOUT if stdin != subprocess.DEVNULL else subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            ["rosrun", "hybrid_sa", "keyboard_teleop", "__name:=" + name],
+            stdin=stdin,
+            stdout=stdin if stdin != subprocess.DEVNULL else subprocess.DEVNULL,
+            stderr=subprocess.STDOUT if stdin != subprocess.DEVNULL else subprocess.DEVNULL,
+        )
         self.procs.append(proc)
         return proc
 
@@ -63,11 +67,16 @@ class KeyboardTeleopTest(unittest.TestCase):
 
     def wait_command(self, publisher, expected, timeout=30.0):
         """Waits for the publisher's latest user/cmd_vel to be expected; the sim time then."""
+
         def matches():
             _, v = self.latest_command(publisher)
             return v is not None and np.allclose(v, expected, atol=1e-9)
-        self.lock.wait_until(matches, timeout, lambda: "%s: user/cmd_vel %s (it is %s)"
-                             % (publisher, expected, self.latest_command(publisher)[1]))
+
+        self.lock.wait_until(
+            matches,
+            timeout,
+            lambda: "%s: user/cmd_vel %s (it is %s)" % (publisher, expected, self.latest_command(publisher)[1]),
+        )
         return rospy.get_time()
 
     def position_at(self, t):
@@ -86,9 +95,19 @@ class KeyboardTeleopTest(unittest.TestCase):
         harness.wait_until(lambda: b"keyboard teleop" in b"".join(screen), 30.0, "the teleop's help line")
         self.assertIn(b"keyboard teleop", b"".join(screen))
 
-        steps = [(b"w", (V, 0, 0)), (b"a", (V, V, 0)), (b"s", (0, V, 0)), (b" ", (0, 0, 0)),
-                 (b"\x1b[D", (0, V, 0)), (b"\x1b[C", (0, 0, 0)), (b"\x1b[C", (0, -V, 0)),
-                 (b"r", (0, -V, V)), (b"x", (0, 0, 0)), (b"f", (0, 0, -V)), (b" ", (0, 0, 0))]
+        steps = [
+            (b"w", (V, 0, 0)),
+            (b"a", (V, V, 0)),
+            (b"s", (0, V, 0)),
+            (b" ", (0, 0, 0)),
+            (b"\x1b[D", (0, V, 0)),
+            (b"\x1b[C", (0, 0, 0)),
+            (b"\x1b[C", (0, -V, 0)),
+            (b"r", (0, -V, V)),
+            (b"x", (0, 0, 0)),
+            (b"f", (0, 0, -V)),
+            (b" ", (0, 0, 0)),
+        ]
         for key, expected in steps:
             os.write(master, key)
             self.wait_command("/keys", expected)
@@ -98,8 +117,11 @@ class KeyboardTeleopTest(unittest.TestCase):
         # Only ticks this test saw: the teleop may have answered ticks before our subscription connected.
         seen = [s for s in stamps if s >= min(ticks)]
         unknown = sorted(s.to_sec() for s in set(seen) - ticks)
-        self.assertEqual(unknown, [], "commands stamped with no tick the test saw (of %d ticks from %.4f)"
-                         % (len(ticks), min(ticks).to_sec()))
+        self.assertEqual(
+            unknown,
+            [],
+            "commands stamped with no tick the test saw (of %d ticks from %.4f)" % (len(ticks), min(ticks).to_sec()),
+        )
         repeated = sorted({s.to_sec() for s in stamps if stamps.count(s) > 1})
         self.assertEqual(repeated, [], "several commands for one tick")
 
@@ -108,11 +130,14 @@ class KeyboardTeleopTest(unittest.TestCase):
             for key, direction in ((b"s", (-1, 0, 0)), (b"a", (0, 1, 0))):
                 os.write(master, key)
                 start = self.wait_command("/keys", np.multiply(direction, V))
-                rospy.sleep(1.0)   # the key held for 1 s of sim time (lockstep: 60 ticks, whatever the load)
+                rospy.sleep(1.0)  # the key held for 1 s of sim time (lockstep: 60 ticks, whatever the load)
                 os.write(master, b" ")
                 moved = self.position_at(self.wait_command("/keys", (0, 0, 0))) - self.position_at(start)
-                self.assertGreater(moved @ direction, 0.5 * V, "key %r moved the gripper by %s from %s"
-                                   % (key, moved, self.position_at(start)))
+                self.assertGreater(
+                    moved @ direction,
+                    0.5 * V,
+                    "key %r moved the gripper by %s from %s" % (key, moved, self.position_at(start)),
+                )
 
         os.write(master, b"p")
         self.lock.wait_until(lambda: self.picks, 30.0, "a /user/pick")

@@ -5,6 +5,7 @@ directions (in lockstep one per tick, stamped with it), a fist gives one user/pi
 stops, and, with ~simulator, the simulated gripper moves in each commanded direction. Then bad IMU input never moves, and a double
 tap restarts control with the orientation of that moment as the neutral pose; another IMU (a frame
 outside imu_frames) is ignored. Each refusal and the stale IMU by myo_control's status code."""
+
 import os
 import sys
 import unittest
@@ -28,14 +29,22 @@ from statuses import StatusRecorder  # noqa: E402
 V = load_defaults("myo_control")["speed"]
 # (start, end) s after the recording's first sample -> v_in; margins of 0.15 s after each change
 # for delivery, the header of config/recordings/myo_demo.csv for the values.
-WINDOWS = [((0.15, 0.95), (0, 0, 0)), ((1.15, 1.95), (0, V, 0)), ((2.15, 2.95), (V, 0, 0)),
-           ((3.15, 3.95), (0, 0, V)), ((4.15, 4.95), (0, 0, 0)), ((5.15, 6.4), (0, -V, 0)),
-           ((6.65, 6.95), (0, 0, 0)), ((7.15, 7.95), (-V, 0, -V)), ((8.15, 8.9), (0, 0, 0))]
+WINDOWS = [
+    ((0.15, 0.95), (0, 0, 0)),
+    ((1.15, 1.95), (0, V, 0)),
+    ((2.15, 2.95), (V, 0, 0)),
+    ((3.15, 3.95), (0, 0, V)),
+    ((4.15, 4.95), (0, 0, 0)),
+    ((5.15, 6.4), (0, -V, 0)),
+    ((6.65, 6.95), (0, 0, 0)),
+    ((7.15, 7.95), (-V, 0, -V)),
+    ((8.15, 8.9), (0, 0, 0)),
+]
 
 
 class MyoReplayTest(unittest.TestCase):
     def setUp(self):
-        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        self.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         self.cmds, self.poses, self.picks, self.imu_stamps = [], [], [], []
         rospy.Subscriber("/user/cmd_vel", TwistStamped, self.add, callback_args=self.cmds, queue_size=500)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.add, callback_args=self.poses, queue_size=500)
@@ -86,8 +95,11 @@ class MyoReplayTest(unittest.TestCase):
                 moved = self.position_at(t0 + end) - self.position_at(t0 + start)
                 direction = np.asarray(expected) / np.linalg.norm(expected)
                 along = moved @ direction
-                self.assertGreater(along, 0.5 * np.linalg.norm(expected) * (end - start),
-                                   "gripper moved %s in %.2f-%.2f s, commanded %s" % (moved, start, end, expected))
+                self.assertGreater(
+                    along,
+                    0.5 * np.linalg.norm(expected) * (end - start),
+                    "gripper moved %s in %.2f-%.2f s, commanded %s" % (moved, start, end, expected),
+                )
                 self.assertLess(np.linalg.norm(moved - along * direction), 0.3 * along, "off direction")
 
         # In lockstep one command per tick, stamped with it; exactly one pick, at the fist (4.0 s).

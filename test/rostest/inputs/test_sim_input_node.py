@@ -3,6 +3,7 @@
 equal to eq. 3.1-3.6 for the pose; a NaN pose or one in a foreign frame gives zero and its status code,
 and the node keeps going. Held, it answers nothing; started with a new goal and start stamp (~start), it
 answers the tick that came meanwhile (when not older than the start) with the new goal."""
+
 import os
 import sys
 import unittest
@@ -13,11 +14,11 @@ import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_srvs.srv import SetBool
 
-from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.inputs.sim_input import simulated_command
-from hybrid_sa.srv import StartTrial
 from hybrid_sa.protocol.status import SimInputStatus
 from hybrid_sa.protocol.world import load_world
+from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
+from hybrid_sa.srv import StartTrial
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
@@ -48,7 +49,7 @@ class SimInputNodeTest(unittest.TestCase):
         self.pose_pub.publish(make_pose_stamped(position, (1, 0, 0, 0), stamp, frame))
         if answered:
             self.cond.wait_until(lambda: stamp in self.cmds, 30.0, "the user/cmd_vel of tick %d" % k)
-        else:   # an absence: an answer would have come by now (0.5 s)
+        else:  # an absence: an answer would have come by now (0.5 s)
             with self.cond:
                 self.cond.wait_for(lambda: stamp in self.cmds, timeout=0.5)
             self.assertNotIn(stamp, self.cmds, "tick %d answered while held or before the start" % k)
@@ -73,14 +74,14 @@ class SimInputNodeTest(unittest.TestCase):
         self.tick(30, p, answered=False)
         waiting = self.tick(31, p, answered=False)
         start = rospy.ServiceProxy("/sim_input/start", StartTrial)
-        self.assertFalse(start(goal="box9", error_index=-1, start=waiting).success)   # not a goal of the world
+        self.assertFalse(start(goal="box9", error_index=-1, start=waiting).success)  # not a goal of the world
         self.assertTrue(start(goal="box0", error_index=-1, start=waiting).success)
         self.cond.wait_until(lambda: waiting in self.cmds, 30.0, "the answer of the waiting tick")
         np.testing.assert_allclose(self.cmds[waiting][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
         self.tick(29, p, answered=False)  # older than the start: a tick of the previous trial
         later = self.tick(32, p)  # still alive, new goal
         np.testing.assert_allclose(self.cmds[later][0], simulated_command(p, GOALS["box0"], -1), atol=1e-12)
-        harness.absence(0.3)   # a second command for a tick would have come by now
+        harness.absence(0.3)  # a second command for a tick would have come by now
         self.assertTrue(all(len(v) == 1 for v in self.cmds.values()), "more than one command for a tick")
 
 

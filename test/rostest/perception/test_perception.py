@@ -7,6 +7,7 @@ occupied (IoU), table free; ~save writes a .bt octomap reads; ~reset takes the n
 Goals: positions from the tags within 3 mm, targets above the cubes, stray id ignored, clear squares
 also for a late subscriber; a configured id never shown -> GOALS_MISSING naming it and no goals.
 """
+
 import os
 import sys
 import unittest
@@ -25,16 +26,16 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.perception.occupancy import ProjectedMap, cell_centres
+from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.status import GoalDetectorStatus, OctomapStatus
 from hybrid_sa.ros.sensors import array_to_image, occupancy_grid_to_array, xyz_to_cloud
 from hybrid_sa.sim.tags import render_tag36h11
-from hybrid_sa.perception.pinhole import depth_to_points, intrinsics
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
-from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 from statuses import StatusRecorder  # noqa: E402
+from synthetic_views import look_at, render_depth, render_tags  # noqa: E402  (test/support: test-only)
 
 TEST_TMP = os.environ.get("HYBRID_SA_TEST_TMP", "/tmp")  # run_rostests.sh sets a fresh directory per run
 
@@ -79,8 +80,15 @@ def value_at(pm, x, y):
 class PerceptionTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        stickers = [(render_tag36h11(i), c + [0, 0, SIDE / 2 + TAGS["sticker_height"]],
-                     np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]), SIDE) for i, c in CUBES.items()]
+        stickers = [
+            (
+                render_tag36h11(i),
+                c + [0, 0, SIDE / 2 + TAGS["sticker_height"]],
+                np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]),
+                SIDE,
+            )
+            for i, c in CUBES.items()
+        ]
         grey, cls.tag_depth = render_tags(K, 640, 480, CAMERA, R_CAM, stickers)
         cls.rgb = np.repeat(grey[:, :, None], 3, axis=2)
 
@@ -102,7 +110,9 @@ class PerceptionTest(unittest.TestCase):
         self.tf = tf2_ros.StaticTransformBroadcaster()
         pubs = (self.cloud_pub, self.image_pub, self.info_pub, self.depth_pub)
         harness.wait_connected([(p, 2) for p in pubs], 60.0, "both octomap nodes and both detectors subscribed")
-        harness.wait_connected(subs + self.statuses.subs, 60.0, "this test subscribed to the maps, markers, goals and statuses")
+        harness.wait_connected(
+            subs + self.statuses.subs, 60.0, "this test subscribed to the maps, markers, goals and statuses"
+        )
 
     def on_message(self, msg, args):
         store, topic = args
@@ -167,7 +177,7 @@ class PerceptionTest(unittest.TestCase):
         self.cloud_pub.publish(cloud(OBSTACLE_B, rospy.Time.now()))
         self.wait_for(lambda: len(self.maps["/continuous/octomap/projected_map"]) >= 2, 60.0, "the continuous update")
         self.assertEqual(value_at(self.latest_map("/continuous/octomap/projected_map"), 0.45, -0.4), 100)
-        harness.absence(2.0)   # the static map would have changed by now
+        harness.absence(2.0)  # the static map would have changed by now
         self.assertEqual(len(self.maps["/octomap/projected_map"]), 1, "the static map changed")
 
         if os.path.exists(SAVE_PATH):
@@ -204,12 +214,12 @@ class PerceptionTest(unittest.TestCase):
         self.publish_frame(encoding="yuv422")
         self.statuses.wait_for("/goal_detector/status", GoalDetectorStatus.BAD_FRAME)
         self.statuses.clear()
-        self.publish_frame()   # a frame every 0.2 s until the detector has its goals
+        self.publish_frame()  # a frame every 0.2 s until the detector has its goals
         self.cond.wait_until(lambda: self.goals["/goals"], 60.0, "/goals", repeat=self.publish_frame, every=0.2)
-        self.statuses.wait_for("/goal_detector/status", GoalDetectorStatus.OK)   # frames taken again
+        self.statuses.wait_for("/goal_detector/status", GoalDetectorStatus.OK)  # frames taken again
         msg = self.goals["/goals"][0]
         self.assertEqual(msg.header.frame_id, "world")
-        self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])        # stray tag 5 ignored
+        self.assertEqual([g.id for g in msg.goals], ["box0", "box1"])  # stray tag 5 ignored
         for goal, tag_id in zip(msg.goals, (0, 1)):
             p = np.array([goal.pose.position.x, goal.pose.position.y, goal.pose.position.z])
             self.assertLess(np.linalg.norm(p - CUBES[tag_id]), 0.003, "%s at %s" % (goal.id, p))
@@ -229,8 +239,9 @@ class PerceptionTest(unittest.TestCase):
             self.assertAlmostEqual(clear.center.y, goal.pose.position.y)
             self.assertAlmostEqual(clear.side, SIDE + 2 * TAGS["clear_margin"])
         # the detector that also expects tag 2 names it and publishes nothing
-        self.statuses.wait_for("/missing/goal_detector/status", GoalDetectorStatus.GOALS_MISSING,
-                               detail="no tag of box2")
+        self.statuses.wait_for(
+            "/missing/goal_detector/status", GoalDetectorStatus.GOALS_MISSING, detail="no tag of box2"
+        )
         self.assertEqual(self.goals["/missing/goals"], [])
 
 

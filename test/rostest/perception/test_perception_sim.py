@@ -6,6 +6,7 @@
   footprints (IoU >= 0.8); the table away from the obstacles (> 2 cells), the goals after
   clearing and the parked gripper's column are not occupied; the workspace is mostly seen free.
 """
+
 import os
 import sys
 import unittest
@@ -16,19 +17,19 @@ import rostest
 from nav_msgs.msg import OccupancyGrid
 from std_srvs.srv import Empty
 
-from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.msg import ClearRegion, GoalArray
 from hybrid_sa.perception.occupancy import ProjectedMap, cell_centres, inside_footprint
+from hybrid_sa.protocol import obstacle_motion
 from hybrid_sa.protocol.params import load_defaults
+from hybrid_sa.protocol.world import available_worlds, load_world
 from hybrid_sa.ros.conversions import pose_to_position
 from hybrid_sa.ros.sensors import occupancy_grid_to_array
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.protocol.world import available_worlds, load_world
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
-FIRST = "sim1_central"                     # the world perception_sim.test starts the simulator in
+FIRST = "sim1_central"  # the world perception_sim.test starts the simulator in
 OCTOMAP = load_defaults("octomap")
 TAGS = load_defaults("goal_detector")
 
@@ -56,7 +57,7 @@ def evaluate_map(world, pm):
         cleared |= np.all(np.abs(xy - g["position"][:2]) < half, axis=-1)
     truth = np.zeros(pm.grid.shape, bool)
     for o in world.get("obstacles", []):
-        if not obstacle_motion.parse(o)[0].present(0.0):   # appears later (issue 33): not in the first cloud
+        if not obstacle_motion.parse(o)[0].present(0.0):  # appears later (issue 33): not in the first cloud
             continue
         z = o["position"][2]
         half_height = (o["size"][2] if o["shape"] == "box" else o["height"]) / 2.0
@@ -88,9 +89,14 @@ class PerceptionSimTest(unittest.TestCase):
             self.cond.notify_all()
 
     def wait_outputs(self, maps, goals, timeout, world):
-        self.cond.wait_until(lambda: len(self.maps) > maps and len(self.goals) > goals, timeout,
-                             lambda: "%s: a new projected map and goals (new maps %d, goals %d)"
-                             % (world, len(self.maps) - maps, len(self.goals) - goals))
+        self.cond.wait_until(
+            lambda: len(self.maps) > maps and len(self.goals) > goals,
+            timeout,
+            lambda: (
+                "%s: a new projected map and goals (new maps %d, goals %d)"
+                % (world, len(self.maps) - maps, len(self.goals) - goals)
+            ),
+        )
         return self.maps[-1], self.goals[-1]
 
     def clears(self, n):

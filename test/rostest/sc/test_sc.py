@@ -7,6 +7,7 @@ Two SC nodes run: / (always attracted, threshold off, user pick on) and /thresho
 both with the latest blend weights; /waiting (wait_for_weights auto, default config) waits in
 lockstep for the weights of its previous tick (eq. 2.33, docs/architecture.md) and announces its goals.
 """
+
 import math
 import os
 import sys
@@ -39,8 +40,12 @@ WEIGHTS_WAIT = load_defaults("sc")["weights_wait"]
 
 
 def goal_msg(goal_id, targets, pose=None):
-    return Goal(id=goal_id, pose=make_pose(pose if pose is not None else targets[0] - (0, 0, 0.06), DOWN),
-                targets=[make_pose(t, DOWN) for t in targets], size=0.06)
+    return Goal(
+        id=goal_id,
+        pose=make_pose(pose if pose is not None else targets[0] - (0, 0, 0.06), DOWN),
+        targets=[make_pose(t, DOWN) for t in targets],
+        size=0.06,
+    )
 
 
 def goals_msg(goals):
@@ -54,6 +59,7 @@ GOOD_GOALS = goals_msg([goal_msg(i, [t]) for i, t in TARGETS.items()])
 
 class Stamps:
     """Strictly increasing tick stamps shared by every graph of this test (60 Hz of sim time)."""
+
     n = 0
 
     @classmethod
@@ -75,15 +81,20 @@ class Graph:
         self.cmd_pub = rospy.Publisher(ns + "/user/cmd_vel", TwistStamped, queue_size=10)
         self.weights_pub = rospy.Publisher(ns + "/blend/weights", BlendWeights, queue_size=10)
         self.user_pick_pub = rospy.Publisher(ns + "/user/pick", Empty, queue_size=10)
-        self.subs = [rospy.Subscriber(ns + "/sc/cmd_vel", TwistStamped, self.on_cmd),
-                     rospy.Subscriber(ns + "/sc/belief", GoalBelief, self.on_belief),
-                     rospy.Subscriber(ns + "/sc/pick", PickRequest, self.on_pick)]
+        self.subs = [
+            rospy.Subscriber(ns + "/sc/cmd_vel", TwistStamped, self.on_cmd),
+            rospy.Subscriber(ns + "/sc/belief", GoalBelief, self.on_belief),
+            rospy.Subscriber(ns + "/sc/pick", PickRequest, self.on_pick),
+        ]
         self.reset = rospy.ServiceProxy(ns + "/sc/reset", Trigger)
 
     def wait_connected(self, timeout=20.0):
         deadline = time.monotonic() + timeout
-        harness.wait_connected([self.goals_pub, self.pose_pub, self.cmd_pub, self.weights_pub, self.user_pick_pub]
-                               + self.subs, timeout, "the SC node in %r" % self.ns)
+        harness.wait_connected(
+            [self.goals_pub, self.pose_pub, self.cmd_pub, self.weights_pub, self.user_pick_pub] + self.subs,
+            timeout,
+            "the SC node in %r" % self.ns,
+        )
         rospy.wait_for_service(self.ns + "/sc/reset", timeout=max(1.0, deadline - time.monotonic()))
 
     def on_cmd(self, msg):
@@ -108,16 +119,19 @@ class Graph:
         stamp = Stamps.next()
         if self.free_run and u is not None:
             self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
-            harness.apart(0.1)   # the command before the pose tick: the tick then uses it (the SC answers ticks only)
+            harness.apart(0.1)  # the command before the pose tick: the tick then uses it (the SC answers ticks only)
         start = time.perf_counter()
         self.pose_pub.publish(make_pose_stamped(x, DOWN, stamp, frame))
         if not self.free_run:
             self.cmd_pub.publish(array_to_twist(u, stamp, cmd_frame))
         if then is not None:
             then()
-        self.cond.wait_until(lambda: stamp in self.outputs and stamp in self.beliefs, timeout,
-                             "sc/cmd_vel + sc/belief stamped %s from %r" % (stamp, self.ns))
-        (v, frame_id), = self.outputs[stamp][:1]
+        self.cond.wait_until(
+            lambda: stamp in self.outputs and stamp in self.beliefs,
+            timeout,
+            "sc/cmd_vel + sc/belief stamped %s from %r" % (stamp, self.ns),
+        )
+        ((v, frame_id),) = self.outputs[stamp][:1]
         assert frame_id == "base_link", frame_id
         ids, p = self.beliefs[stamp][0]
         return stamp, v, ids, p, self.received_at[stamp] - start
@@ -163,7 +177,7 @@ class ScNodeTest(unittest.TestCase):
         cls.status.wait_connected()
 
     def setUp(self):
-        self.status.clear()   # a test sees only the statuses of what it did
+        self.status.clear()  # a test sees only the statuses of what it did
 
     def p_of(self, ids, p, goal_id):
         return p[ids.index(goal_id)]
@@ -172,15 +186,14 @@ class ScNodeTest(unittest.TestCase):
         g = self.sc
         g.set_goals(GOOD_GOALS, ["box0", "box1"])
         picks_before = len(g.picks)
-        x, history = g.drive("box1", X0.copy(), 400, pace=True,
-                             until=lambda ids, p: self.p_of(ids, p, "box1") > 0.9)
+        x, history = g.drive("box1", X0.copy(), 400, pace=True, until=lambda ids, p: self.p_of(ids, p, "box1") > 0.9)
         ticks = len(history)
         self.assertGreater(self.p_of(*history[-1][1:3], "box1"), 0.9, "p(box1) never above 0.9 in 400 ticks")
         self.assertLess(ticks, 300, "p(box1) > 0.9 only after %d ticks" % ticks)
         x, more = g.drive("box1", x, 30, pace=True)
         history += more
         self.assertGreater(self.p_of(*more[-1][1:3], "box1"), 0.9)
-        harness.absence(0.3)   # a second output for a tick would have come by now
+        harness.absence(0.3)  # a second output for a tick would have come by now
         with g.cond:
             for stamp, _, p, _ in history:
                 self.assertEqual(len(g.outputs[stamp]), 1, "not exactly one sc/cmd_vel for tick %s" % stamp)
@@ -201,7 +214,7 @@ class ScNodeTest(unittest.TestCase):
         np.testing.assert_array_equal(p, p_before)  # no belief update on a rejected command
         self.status.wait_for("/sc/status", SCStatus.INPUT_REJECTED, stamp=stamp, detail="non-finite")
 
-        stamp, _, _, _, _ = g.tick(X0, u)   # a good tick between: the same code again is a change
+        stamp, _, _, _, _ = g.tick(X0, u)  # a good tick between: the same code again is a change
         self.status.wait_for("/sc/status", SCStatus.OK, stamp=stamp)
         stamp, v, _, _, _ = g.tick(X0, (1.0, 0.0, 0.0))
         np.testing.assert_array_equal(v, np.zeros(3))
@@ -211,7 +224,7 @@ class ScNodeTest(unittest.TestCase):
         np.testing.assert_array_equal(v, np.zeros(3))
         self.status.wait_for("/sc/status", SCStatus.POSE_REJECTED, stamp=stamp)
 
-        stamp, v, _, p, _ = g.tick(X0, u, cmd_frame="tool0")   # a command in the tool frame is not base_link's
+        stamp, v, _, p, _ = g.tick(X0, u, cmd_frame="tool0")  # a command in the tool frame is not base_link's
         np.testing.assert_array_equal(v, np.zeros(3))
         self.status.wait_for("/sc/status", SCStatus.INPUT_FRAME_REJECTED, stamp=stamp, detail="(frame 'tool0'")
 
@@ -222,17 +235,22 @@ class ScNodeTest(unittest.TestCase):
 
         nan_target = TARGETS["box1"].copy()
         nan_target[2] = math.nan
-        bad = goals_msg([goal_msg("box0", [TARGETS["box0"]]), goal_msg("box0", [TARGETS["box1"]]),
-                         Goal(id="empty", pose=make_pose(TARGETS["box1"], DOWN), targets=[], size=0.06),
-                         goal_msg("nan_target", [nan_target], pose=TARGETS["box1"]),
-                         goal_msg("box1", [TARGETS["box1"]])])
+        bad = goals_msg(
+            [
+                goal_msg("box0", [TARGETS["box0"]]),
+                goal_msg("box0", [TARGETS["box1"]]),
+                Goal(id="empty", pose=make_pose(TARGETS["box1"], DOWN), targets=[], size=0.06),
+                goal_msg("nan_target", [nan_target], pose=TARGETS["box1"]),
+                goal_msg("box1", [TARGETS["box1"]]),
+            ]
+        )
         g.set_goals(bad, ["box0", "box1"])
         for rejected in ("duplicate id 'box0'", "'empty' has no targets", "'nan_target' has a non-finite target"):
             self.status.wait_for("/sc/status", SCStatus.REFUSED_GOALS, detail=rejected)
 
         before = Stamps.n
         g.weights_pub.publish(BlendWeights(w_sc=math.nan, w_ca=0.0, alpha=0.0))
-        harness.apart(0.2)   # the weights before the tick (the SC says nothing on taking them)
+        harness.apart(0.2)  # the weights before the tick (the SC says nothing on taking them)
         stamp, _, _, p, _ = g.tick(X0, u)  # a NaN weight counts as 1: the belief still moves
         self.assertGreater(p[1], 0.5)
         self.status.wait_for("/sc/status", SCStatus.REFUSED_WEIGHTS, stamp=stamp)
@@ -269,7 +287,7 @@ class ScNodeTest(unittest.TestCase):
         weights = BlendWeights(w_sc=0.0, w_ca=1.0, alpha=1.0)
         weights.header.stamp = rospy.Time(1000 + Stamps.n // 60, (Stamps.n % 60) * 16666666)
         g.weights_pub.publish(weights)
-        harness.apart(0.2)   # the weights before the tick (the SC says nothing on taking them)
+        harness.apart(0.2)  # the weights before the tick (the SC says nothing on taking them)
         _, _, _, p, _ = g.tick(X0, np.array([0.1, -0.1, 0.0]))
         np.testing.assert_allclose(p, p_before, atol=1e-12)
         g.reset()
@@ -287,7 +305,7 @@ class ScNodeTest(unittest.TestCase):
         p = history[-1][2]
         self.assertGreaterEqual(p[1], p[0] + 0.5)  # eq. 2.24 with p_thresh 0.5
         g.drive("box1", x, 60)
-        harness.absence(0.2)   # a pick sent with the last ticks would have come by now
+        harness.absence(0.2)  # a pick sent with the last ticks would have come by now
         self.assertEqual(len(g.picks), 1, "a second pick in the same trial")
         g.reset()  # a new trial picks again
         g.drive("box1", X0.copy(), 400, until=lambda ids, p: len(g.picks) > 1)
@@ -303,16 +321,21 @@ class ScNodeTest(unittest.TestCase):
             """user/pick, then ticks until the pick the next tick sends came (at most 60)."""
             g.user_pick_pub.publish(Empty())
             g.drive("box0", x, 60, until=lambda ids, p: len(g.picks) >= n)
-            g.cond.wait_until(lambda: len(g.picks) >= n, 30.0, quiet=True)   # the assertions say what is missing
+            g.cond.wait_until(lambda: len(g.picks) >= n, 30.0, quiet=True)  # the assertions say what is missing
+
         pick_then_drive(picks + 1)
         self.assertEqual(len(g.picks), picks + 1)
         self.assertEqual(g.picks[-1].goal_id, "box0")
         np.testing.assert_allclose(pose_to_position(g.picks[-1].target), TARGETS["box0"])
         g.user_pick_pub.publish(Empty())
-        harness.wait_until(lambda: self.status.matching("/sc/status", SCStatus.REFUSED_PICK, detail="already picked"),
-                           30.0, cond=self.status.cond, quiet=True)   # the second user/pick taken (and refused)
+        harness.wait_until(
+            lambda: self.status.matching("/sc/status", SCStatus.REFUSED_PICK, detail="already picked"),
+            30.0,
+            cond=self.status.cond,
+            quiet=True,
+        )  # the second user/pick taken (and refused)
         g.drive("box0", x, 3)
-        harness.absence(0.2)   # a pick sent with these ticks would have come by now
+        harness.absence(0.2)  # a pick sent with these ticks would have come by now
         self.assertEqual(len(g.picks), picks + 1, "two picks in one trial")
         self.status.wait_for("/sc/status", SCStatus.REFUSED_PICK, detail="already picked")
         g.reset()
@@ -344,25 +367,28 @@ class ScNodeTest(unittest.TestCase):
 
         # readiness: the goals' uniform belief, latched, stamped 0 (no tick yet)
         g.goals_pub.publish(GOOD_GOALS)
-        g.cond.wait_until(lambda: any(ids == ["box0", "box1"] for ids, _ in g.beliefs.get(rospy.Time(0), [])), 30.0,
-                          "the readiness belief of /waiting/sc")   # the latched one below is then this one
+        g.cond.wait_until(
+            lambda: any(ids == ["box0", "box1"] for ids, _ in g.beliefs.get(rospy.Time(0), [])),
+            30.0,
+            "the readiness belief of /waiting/sc",
+        )  # the latched one below is then this one
         ready = rospy.wait_for_message("/waiting/sc/belief", GoalBelief, timeout=30.0)
         self.assertEqual((ready.header.stamp, list(ready.ids)), (rospy.Time(0), ["box0", "box1"]))
         np.testing.assert_allclose(ready.probabilities, [0.5, 0.5])
 
-        u = np.array([0.05, -0.1, 0.0])   # towards box1
-        stamp_a, _, _, p_a, latency = g.tick(X0, u)   # the first tick has no previous one: w_sc = 1 at once
+        u = np.array([0.05, -0.1, 0.0])  # towards box1
+        stamp_a, _, _, p_a, latency = g.tick(X0, u)  # the first tick has no previous one: w_sc = 1 at once
         self.assertGreater(p_a[1], 0.5)
         self.assertLess(latency, WEIGHTS_WAIT)
         # the weights of tick A say 0; a later message (not a tick's) says 1: the next tick uses A's
         weights(stamp_a, 0.0)
         weights(stamp_a + rospy.Duration(0, 1000000), 1.0)
-        harness.apart(0.2)   # both before tick B (it would wait weights_wait for A's, not for the later one)
+        harness.apart(0.2)  # both before tick B (it would wait weights_wait for A's, not for the later one)
         stamp_b, _, _, p_b, _ = g.tick(X0, u)
         np.testing.assert_allclose(p_b, p_a, atol=1e-12, err_msg="tick B did not use the weights of tick A")
         # the weights of tick B come 0.1 s after tick C: C waits for them
         timer = threading.Timer(0.1, weights, (stamp_b, 0.0))
-        _, _, _, p_c, latency = g.tick(X0, u, then=timer.start)   # 0.1 s from the pose tick on
+        _, _, _, p_c, latency = g.tick(X0, u, then=timer.start)  # 0.1 s from the pose tick on
         timer.join()
         self.assertGreater(latency, 0.09, "tick C did not wait for the weights of tick B")
         np.testing.assert_allclose(p_c, p_b, atol=1e-12)

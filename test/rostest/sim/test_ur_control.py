@@ -3,6 +3,7 @@
 velocity tracking with the gripper pointing down, workspace clipping, NaN rejection, the camera,
 contacts, reset (also while a tick waits for its command), determinism, a pick that really lifts the cube
 and ur/tick_timing; each zero and refusal by its status code on /ur_control/status."""
+
 import math
 import os
 import sys
@@ -20,10 +21,10 @@ from std_srvs.srv import Trigger
 
 from hybrid_sa.msg import Contact, PickRequest, PickResult, TickTiming
 from hybrid_sa.protocol.status import URControlStatus
+from hybrid_sa.protocol.world import goal_target, load_world
 from hybrid_sa.ros.conversions import array_to_twist, pose_to_position, quaternion_to_array
 from hybrid_sa.sim.robot import DOWN
 from hybrid_sa.srv import ResetWorld
-from hybrid_sa.protocol.world import goal_target, load_world
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
@@ -39,11 +40,11 @@ class Driver:
     def __init__(self):
         self.v = np.zeros(3)
         self.paused = False
-        self.held = None                   # the stamp of the first tick left unanswered by hold()
-        self.plan = None                   # (first stamp, velocities by tick index from it)
+        self.held = None  # the stamp of the first tick left unanswered by hold()
+        self.plan = None  # (first stamp, velocities by tick index from it)
         self.frame = "base_link"
-        self.poses = []                    # (stamp, position, quaternion)
-        self.arrived = {}                  # stamp -> time.monotonic() when its pose came
+        self.poses = []  # (stamp, position, quaternion)
+        self.arrived = {}  # stamp -> time.monotonic() when its pose came
         self.cond = harness.Events()
         self.pub = rospy.Publisher("/ur/cmd_vel", TwistStamped, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/ur/gripper_pose", PoseStamped, self.on_pose, queue_size=10, tcp_nodelay=True)
@@ -75,11 +76,14 @@ class Driver:
             for stamp in waiting:
                 self.pub.publish(array_to_twist(self.planned(stamp), stamp))
             try:
-                self.cond.wait_until(lambda: sum(s >= first for s, _, _ in self.poses) > len(plan), timeout,
-                                     "the %d planned ticks" % len(plan))
+                self.cond.wait_until(
+                    lambda: sum(s >= first for s, _, _ in self.poses) > len(plan),
+                    timeout,
+                    "the %d planned ticks" % len(plan),
+                )
             finally:
                 self.plan = None
-            poses = [pose for pose in self.poses if pose[0] >= first][:len(plan) + 1]
+            poses = [pose for pose in self.poses if pose[0] >= first][: len(plan) + 1]
         return poses
 
     def run(self, v, ticks, timeout=30.0):
@@ -88,11 +92,14 @@ class Driver:
             self.v = np.asarray(v, dtype=float)
             start = len(self.poses)
             try:
-                self.cond.wait_until(lambda: len(self.poses) >= start + ticks + 1, timeout,
-                                     lambda: "%d ticks (%d came)" % (ticks, len(self.poses) - start))
+                self.cond.wait_until(
+                    lambda: len(self.poses) >= start + ticks + 1,
+                    timeout,
+                    lambda: "%d ticks (%d came)" % (ticks, len(self.poses) - start),
+                )
             finally:
                 self.v = np.zeros(3)
-            return self.poses[start:start + ticks + 1]
+            return self.poses[start : start + ticks + 1]
 
     def hold(self, timeout=30.0):
         """Stops answering; returns the stamp of the first tick left unanswered, once its pose has come
@@ -134,7 +141,7 @@ class URControlTest(unittest.TestCase):
     def setUp(self):
         self.driver.paused = False
         self.assertTrue(self.reset("sim1_central").success)
-        del self.contacts[:], self.picks[:]   # each test checks only what it caused
+        del self.contacts[:], self.picks[:]  # each test checks only what it caused
         self.statuses.clear()
 
     def wait_status(self, code, **kw):
@@ -142,16 +149,25 @@ class URControlTest(unittest.TestCase):
 
     def test_1_ticks_are_stamped_and_lockstep_waits(self):
         joints = rospy.wait_for_message("/joint_states", JointState, timeout=30.0)
-        self.assertEqual(joints.name[:6], ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-                                           "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"])
+        self.assertEqual(
+            joints.name[:6],
+            [
+                "shoulder_pan_joint",
+                "shoulder_lift_joint",
+                "elbow_joint",
+                "wrist_1_joint",
+                "wrist_2_joint",
+                "wrist_3_joint",
+            ],
+        )
         self.assertTrue(np.all(np.isfinite(joints.position)))
         poses = self.driver.run(np.zeros(3), 30)
         stamps = np.array([s.to_sec() for s, _, _ in poses])
         np.testing.assert_allclose(np.diff(stamps), TICK, atol=1e-6)
-        held = self.driver.hold()                         # the node waits for the command of this tick
-        self.driver.wait_ticks_after(held)                # past lockstep_timeout: zero command, next tick
-        with self.driver.cond:                            # no tick within 0.5 s of it (lockstep_timeout 1.0 s),
-            after = min(s for s, _, _ in self.driver.poses if s > held)   # measured between the two poses' arrivals
+        held = self.driver.hold()  # the node waits for the command of this tick
+        self.driver.wait_ticks_after(held)  # past lockstep_timeout: zero command, next tick
+        with self.driver.cond:  # no tick within 0.5 s of it (lockstep_timeout 1.0 s),
+            after = min(s for s, _, _ in self.driver.poses if s > held)  # measured between the two poses' arrivals
             waited = self.driver.arrived[after] - self.driver.arrived[held]
         self.assertGreater(waited, 0.5, "the node ticked without the command (%.3f s after the held tick)" % waited)
         self.wait_status(URControlStatus.COMMAND_TIMEOUT, stamp=held)
@@ -162,7 +178,7 @@ class URControlTest(unittest.TestCase):
         for axis in range(3):
             v = np.zeros(3)
             v[axis] = 0.1
-            poses = self.driver.run(v, 60)                # 1 s of sim time
+            poses = self.driver.run(v, 60)  # 1 s of sim time
             moved = poses[-1][1] - poses[0][1]
             self.assertAlmostEqual(moved[axis], 0.10, delta=0.005, msg="axis %d moved %s" % (axis, moved))
             self.assertLess(np.linalg.norm(np.delete(moved, axis)), 0.003)
@@ -180,13 +196,13 @@ class URControlTest(unittest.TestCase):
         poses = self.driver.run((math.nan, 0.0, 0.0), 30)
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="non-finite")
-        ok = self.driver.run(np.zeros(3), 2)                 # a good tick between: the same code again is a change
+        ok = self.driver.run(np.zeros(3), 2)  # a good tick between: the same code again is a change
         self.wait_status(URControlStatus.OK, stamp=ok[0][0])
-        poses = self.driver.run((0.0, 5.0, 0.0), 10)       # absurd speed: zero as well
+        poses = self.driver.run((0.0, 5.0, 0.0), 10)  # absurd speed: zero as well
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="above the limit")
         self.driver.run(np.zeros(3), 2)
-        self.driver.frame = "tool0"                          # a command in another frame: zero too
+        self.driver.frame = "tool0"  # a command in another frame: zero too
         poses = self.driver.run((0.0, 0.1, 0.0), 10)
         self.driver.frame = "base_link"
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
@@ -219,8 +235,18 @@ class URControlTest(unittest.TestCase):
         world = points @ r.T + [tf.translation.x, tf.translation.y, tf.translation.z]
 
         # every frame of the package is on tf; the gripper frame is where ur/gripper_pose says
-        for frame in ("base_link", "shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link",
-                      "wrist_2_link", "wrist_3_link", "tool0", "gripper", "camera_link"):
+        for frame in (
+            "base_link",
+            "shoulder_link",
+            "upper_arm_link",
+            "forearm_link",
+            "wrist_1_link",
+            "wrist_2_link",
+            "wrist_3_link",
+            "tool0",
+            "gripper",
+            "camera_link",
+        ):
             buf.lookup_transform("world", frame, rospy.Time(0), rospy.Duration(5.0))
         stamp, position, _ = self.driver.last()
         grip = buf.lookup_transform("base_link", "gripper", stamp, rospy.Duration(5.0)).transform.translation
@@ -230,6 +256,7 @@ class URControlTest(unittest.TestCase):
             inside = np.all(np.abs(world[:, :2] - center) < half, axis=1)
             self.assertGreater(inside.sum(), 20)
             return world[inside, 2]
+
         self.assertAlmostEqual(np.median(heights([0.55, 0.45], 0.05)), 0.0, delta=0.01)
         for goal in WORLD["goals"]:
             top = goal["position"][2] + goal["size"] / 2.0
@@ -248,8 +275,11 @@ class URControlTest(unittest.TestCase):
     def test_6_driving_into_the_obstacle_is_reported(self):
         del self.contacts[:]
         self.driver.run((0.15, 0.0, 0.0), 150)
-        self.driver.cond.wait_until(lambda: "prism0" in {c.body_b for c in self.contacts}, 30.0,
-                                    lambda: "a contact with prism0 (contacts: %s)" % {c.body_b for c in self.contacts})
+        self.driver.cond.wait_until(
+            lambda: "prism0" in {c.body_b for c in self.contacts},
+            30.0,
+            lambda: "a contact with prism0 (contacts: %s)" % {c.body_b for c in self.contacts},
+        )
 
     def test_7_reset_restores_the_start_and_switches_worlds(self):
         self.driver.run((0.0, -0.2, 0.0), 30)
@@ -259,21 +289,26 @@ class URControlTest(unittest.TestCase):
         bad = self.reset("no_such_world")
         self.assertFalse(bad.success)
         self.assertIn("no_such_world", bad.message)
-        self.assertTrue(self.reset("sim3").success)             # the wall of sim3 is now in the way
+        self.assertTrue(self.reset("sim3").success)  # the wall of sim3 is now in the way
         del self.contacts[:]
         self.driver.run((0.15, 0.06, 0.0), 150)
-        self.driver.cond.wait_until(lambda: {c.body_b for c in self.contacts} & {"wall_left", "wall_right"}, 30.0,
-                                    lambda: "a contact with a wall (contacts: %s)" % {c.body_b for c in self.contacts})
+        self.driver.cond.wait_until(
+            lambda: {c.body_b for c in self.contacts} & {"wall_left", "wall_right"},
+            30.0,
+            lambda: "a contact with a wall (contacts: %s)" % {c.body_b for c in self.contacts},
+        )
 
     def test_8_same_commands_same_trajectory(self):
-        plan = [np.array(v, float) for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05))
-                for _ in range(40)]
+        plan = [
+            np.array(v, float) for v in ((0.1, 0.05, 0.0), (0.0, -0.1, 0.02), (0.15, 0.0, -0.05)) for _ in range(40)
+        ]
 
         def trajectory():
-            self.driver.paused = True      # no tick is answered until the plan's first tick is known
+            self.driver.paused = True  # no tick is answered until the plan's first tick is known
             reply = self.reset("")
             self.assertTrue(reply.success)
             return np.array([p for _, p, _ in self.driver.follow(reply.resume, plan)])
+
         a, b = trajectory(), trajectory()
         self.assertEqual(a.shape, (len(plan) + 1, 3))
         np.testing.assert_array_equal(a, b)
@@ -303,24 +338,29 @@ class URControlTest(unittest.TestCase):
 
     def test_10_reset_is_served_while_a_tick_waits_for_its_command(self):
         start = time.monotonic()
-        self.assertTrue(self.reset("").success)   # between ticks: the time the reset itself takes
+        self.assertTrue(self.reset("").success)  # between ticks: the time the reset itself takes
         between = time.monotonic() - start
         self.driver.run((0.0, 0.1, 0.0), 20)
-        waiting = self.driver.hold()              # a held user: the node waits for this tick's command
+        waiting = self.driver.hold()  # a held user: the node waits for this tick's command
         #                                           (lockstep_timeout 1.0 s)
         start = time.monotonic()
         reply = self.reset("")
         took = time.monotonic() - start
         self.assertTrue(reply.success, reply.message)
-        self.assertLess(took, between + 0.5, "~reset waited for the lockstep timeout (%.2f s, %.2f s between "
-                        "ticks)" % (took, between))
+        self.assertLess(
+            took,
+            between + 0.5,
+            "~reset waited for the lockstep timeout (%.2f s, %.2f s between ticks)" % (took, between),
+        )
         resume = reply.resume
-        self.assertEqual(resume, waiting + rospy.Duration.from_sec(TICK))   # the waiting tick is abandoned
+        self.assertEqual(resume, waiting + rospy.Duration.from_sec(TICK))  # the waiting tick is abandoned
         poses = self.driver.follow(resume, [np.zeros(3)] * 3)
         self.assertEqual(poses[0][0], resume)
         np.testing.assert_allclose(poses[0][1], WORLD["robot"]["gripper_start"], atol=1e-6)
-        self.assertIsNone(self.statuses.matching("/ur_control/status", URControlStatus.COMMAND_TIMEOUT, stamp=waiting),
-                          "the abandoned tick timed out")
+        self.assertIsNone(
+            self.statuses.matching("/ur_control/status", URControlStatus.COMMAND_TIMEOUT, stamp=waiting),
+            "the abandoned tick timed out",
+        )
 
     def test_11_tick_timing_reports_each_answered_tick(self):
         timings = {}
@@ -328,18 +368,21 @@ class URControlTest(unittest.TestCase):
         try:
             harness.wait_connected([sub], 30.0, "ur/tick_timing")
             poses = self.driver.run(np.zeros(3), 30)
-            unanswered = self.driver.hold()        # one tick without a command: it times out (1 s)
+            unanswered = self.driver.hold()  # one tick without a command: it times out (1 s)
             self.driver.wait_ticks_after(unanswered)
             self.driver.paused = False
             after = self.driver.run(np.zeros(3), 3)
             # the timings of the ticks up to these (the node reports them in tick order)
-            harness.wait_until(lambda: all(s in timings for s, _, _ in poses[:-1]) and after[1][0] in timings, 30.0,
-                               quiet=True)
+            harness.wait_until(
+                lambda: all(s in timings for s, _, _ in poses[:-1]) and after[1][0] in timings, 30.0, quiet=True
+            )
         finally:
             sub.unregister()
-        answered = [s for s, _, _ in poses[:-1]]   # the last pose's command may still be on its way
-        self.assertTrue(all(s in timings for s in answered), "ticks without a timing: %s"
-                        % [s.to_sec() for s in answered if s not in timings])
+        answered = [s for s, _, _ in poses[:-1]]  # the last pose's command may still be on its way
+        self.assertTrue(
+            all(s in timings for s in answered),
+            "ticks without a timing: %s" % [s.to_sec() for s in answered if s not in timings],
+        )
         latencies = [timings[s].command_latency for s in answered]
         self.assertTrue(all(0.0 < latency < 0.5 for latency in latencies), latencies)
         self.assertNotIn(unanswered, timings, "a timed-out tick has no command, so no timing")

@@ -4,6 +4,7 @@ nodes): `smoke_graph.py tick_source` owns sim time, publishing /clock and a stam
 ur/gripper_pose at ~tick_rate; `smoke_graph.py relay` republishes user/cmd_vel on ur/cmd_vel once per
 tick, stamped with the tick, and bad input as zero. Parameters: smoke.yaml next to this file, loaded
 by the launch into each node's ~."""
+
 import sys
 import time
 
@@ -12,10 +13,10 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 
+from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 from hybrid_sa.ros.conversions import array_to_twist, make_pose_stamped, twist_to_array
 from hybrid_sa.ros.log import warn_throttled
 from hybrid_sa.ros.tick import TickInputs
-from hybrid_sa.protocol.validation import frame_problem, velocity_problem
 
 
 def tick_source():
@@ -37,8 +38,9 @@ def relay():
 
     def on_tick(stamp, _pose, cmd):
         v = twist_to_array(cmd) if cmd is not None else np.zeros(3)
-        problem = (cmd is not None and frame_problem(cmd.header.frame_id, params["input_frames"])) \
-            or velocity_problem(v, params["max_speed"])
+        problem = (cmd is not None and frame_problem(cmd.header.frame_id, params["input_frames"])) or velocity_problem(
+            v, params["max_speed"]
+        )
         if problem:
             warn_throttled("relay_bad_velocity", "smoke relay: rejected user/cmd_vel (%s); commanding zero", problem)
             v = np.zeros(3)

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Smoke graph (smoke_graph.py): a command stamped with a tick comes out of the relay stamped with that
 tick; a NaN command comes out as zero and the relay keeps running."""
+
 import math
 import os
 import sys
@@ -49,7 +50,7 @@ class SmokeRelayTest(unittest.TestCase):
 
         out = self.send_and_wait((math.nan, 0.0, 0.0))
         self.assertEqual(list(out), [0.0, 0.0, 0.0])
-        self.rosout.wait("rejected", level=Log.WARN)   # the warning of the NaN command
+        self.rosout.wait("rejected", level=Log.WARN)  # the warning of the NaN command
 
         out = self.send_and_wait((0.0, 0.2, 0.0))  # still alive
         self.assertAlmostEqual(out[1], 0.2)

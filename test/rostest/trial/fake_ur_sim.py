@@ -11,6 +11,7 @@ trial supervisor's trial/tick verdict, and the tick that ends the trial is the l
 ~reset (hybrid_sa/ResetWorld) puts the gripper back at the start between two ticks and replies, as
 ur_control does, with the first tick after it (resume).
 """
+
 import threading
 import time
 
@@ -20,10 +21,10 @@ from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 
 from hybrid_sa.msg import Contact, TrialTick
-from hybrid_sa.srv import ResetWorld, ResetWorldResponse
+from hybrid_sa.protocol.world import load_world
 from hybrid_sa.ros.conversions import make_pose_stamped, twist_to_array
 from hybrid_sa.ros.tick import tick_publisher
-from hybrid_sa.protocol.world import load_world
+from hybrid_sa.srv import ResetWorld, ResetWorldResponse
 
 RATE = 60.0
 GRIPPER_RADIUS = 0.04
@@ -66,8 +67,11 @@ class FakeUrSim:
         self.contact_pub = tick_publisher("ur/contacts", Contact)
         self.cmd_sub = rospy.Subscriber("ur/cmd_vel", TwistStamped, self.on_cmd, queue_size=30)
         self.verdicts = {}
-        self.trial_sub = (rospy.Subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=30)
-                          if rospy.get_param("~wait_for_trial", True) else None)
+        self.trial_sub = (
+            rospy.Subscriber("trial/tick", TrialTick, self.on_verdict, queue_size=30)
+            if rospy.get_param("~wait_for_trial", True)
+            else None
+        )
         self.resets = []  # (event, [resume stamp]) of pending ~reset calls, served between ticks
         rospy.Service("~reset", ResetWorld, self.on_reset)
 
@@ -92,9 +96,11 @@ class FakeUrSim:
 
     def spin(self):
         # Wall time: every node sees the first tick, and the first command can reach us.
-        while ((self.pose_pub.get_num_connections() < self.subscribers or self.cmd_sub.get_num_connections() < 1
-                or (self.trial_sub is not None and self.trial_sub.get_num_connections() < 1))
-               and not rospy.is_shutdown()):
+        while (
+            self.pose_pub.get_num_connections() < self.subscribers
+            or self.cmd_sub.get_num_connections() < 1
+            or (self.trial_sub is not None and self.trial_sub.get_num_connections() < 1)
+        ) and not rospy.is_shutdown():
             time.sleep(0.05)
         time.sleep(0.2)
         for k in range(1, self.max_ticks + 1):
@@ -116,13 +122,15 @@ class FakeUrSim:
                 self.contact_pub.publish(msg)
             self.pose_pub.publish(make_pose_stamped(self.x, DOWN, stamp, "base_link"))
             with self.cond:
-                self.cond.wait_for(lambda: stamp in self.cmds or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
+                self.cond.wait_for(lambda stamp=stamp: stamp in self.cmds or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
                 v = self.cmds.pop(stamp, np.zeros(3))
                 if self.trial_sub is not None:
-                    self.cond.wait_for(lambda: stamp in self.verdicts or rospy.is_shutdown(), timeout=CMD_TIMEOUT)
-                    if self.verdicts.pop(stamp, False):   # the trial's last tick: nothing until a reset
+                    self.cond.wait_for(
+                        lambda stamp=stamp: stamp in self.verdicts or rospy.is_shutdown(), timeout=CMD_TIMEOUT
+                    )
+                    if self.verdicts.pop(stamp, False):  # the trial's last tick: nothing until a reset
                         while not (self.resets or rospy.is_shutdown()):
-                            self.cond.wait(0.2)   # a shut-down does not notify
+                            self.cond.wait(0.2)  # a shut-down does not notify
                         continue
             self.x = step(self.x, v)
 

@@ -5,6 +5,7 @@ simulated user's hold service; v_in's direction changes up to the fist are in th
 JSON and the series CSV, written next to an earlier run's without overwriting it. Cases (~case): fist_off_target (human_trial.test, myo_demo.csv: +y, +x, +z
 then a fist far from box0, a failure) and pick_on_target (human_pick.test, myo_reach_box0.csv, 3.6.1:
 +y, +x to 1.4 cm from box0's target, through the 3 cm sphere without ending, then a fist: a success)."""
+
 import json
 import os
 import shutil
@@ -31,25 +32,40 @@ TEST_TMP = harness.scratch_dir()
 
 # fist_at: s after the recording's first sample (see the recordings' headers).
 CASES = {
-    "fist_off_target": dict(arch="hybrid", out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human"), name="human_trial", fist_at=4.0,
-                            success=False, changes=2),
-    "pick_on_target": dict(arch="none", out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human_pick"), name="human_pick", fist_at=6.8,
-                           success=True, changes=1),
+    "fist_off_target": dict(
+        arch="hybrid",
+        out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human"),
+        name="human_trial",
+        fist_at=4.0,
+        success=False,
+        changes=2,
+    ),
+    "pick_on_target": dict(
+        arch="none",
+        out=os.path.join(TEST_TMP, "hybrid_sa_rostest_human_pick"),
+        name="human_pick",
+        fist_at=6.8,
+        success=True,
+        changes=1,
+    ),
 }
 RADIUS = 0.03  # sim.launch's success_radius for a human (3.6.2)
 
 
 class HumanTrialTest(unittest.TestCase):
     def setUp(self):
-        self.lock = harness.Events()   # the recorded messages' lock; waits wake on each of them
+        self.lock = harness.Events()  # the recorded messages' lock; waits wake on each of them
         self.results, self.picks, self.fists, self.imu, self.holds = [], [], [], [], []
         rospy.Subscriber("/trial/result", TrialResult, self.add, callback_args=self.results)
         rospy.Subscriber("/user/pick", Empty, lambda m: self.add(rospy.get_time(), self.picks))
-        rospy.Subscriber("/myo_raw/myo_gest_str", String,
-                         lambda m: m.data == "FIST" and self.add(rospy.get_time(), self.fists))
+        rospy.Subscriber(
+            "/myo_raw/myo_gest_str", String, lambda m: m.data == "FIST" and self.add(rospy.get_time(), self.fists)
+        )
         rospy.Subscriber("/myo_raw/myo_imu", Imu, lambda m: self.add(m.header.stamp.to_sec(), self.imu))
         # Stands in for the simulated user's hold: a human trial must never call it.
-        rospy.Service("/sim_input/hold", SetBool, lambda req: (self.add(req.data, self.holds), SetBoolResponse(True, ""))[1])
+        rospy.Service(
+            "/sim_input/hold", SetBool, lambda req: (self.add(req.data, self.holds), SetBoolResponse(True, ""))[1]
+        )
 
     def add(self, item, store):
         with self.lock:
@@ -83,7 +99,9 @@ class HumanTrialTest(unittest.TestCase):
         self.assertAlmostEqual(self.fists[0] - self.imu[0], case["fist_at"], delta=0.1)
         decided = r.header.stamp.to_sec()
         self.assertGreaterEqual(decided, self.picks[0] - 1e-6)
-        self.assertLess(decided - self.picks[0], 0.1, "the trial ended %.3f s after the pick" % (decided - self.picks[0]))
+        self.assertLess(
+            decided - self.picks[0], 0.1, "the trial ended %.3f s after the pick" % (decided - self.picks[0])
+        )
         self.assertLess(decided - r.time_s, self.imu[0], "the trial started after the replay")
 
         # Direction changes of v_in up to the fist (the 45 deg-apart MYO directions count).
@@ -94,10 +112,14 @@ class HumanTrialTest(unittest.TestCase):
         with open(path + ".json") as f:
             saved = json.load(f)
         self.assertGreater(os.path.getmtime(path + ".json"), started)
-        self.assertEqual((saved["reason"], saved["success"], saved["direction_changes"]),
-                         ("user_pick", case["success"], case["changes"]))
-        self.assertIn("arch:=%s world:=sim1_central input:=myo" % case["arch"],  # a human run carries its provenance
-                      saved["provenance"]["launch"]["args"])
+        self.assertEqual(
+            (saved["reason"], saved["success"], saved["direction_changes"]),
+            ("user_pick", case["success"], case["changes"]),
+        )
+        self.assertIn(
+            "arch:=%s world:=sim1_central input:=myo" % case["arch"],  # a human run carries its provenance
+            saved["provenance"]["launch"]["args"],
+        )
         series = read_series_csv(path + ".csv")
         self.assertAlmostEqual(series["t"][-1], r.time_s, places=5)
         v_in = np.stack([series["v_in_" + a] for a in "xyz"], axis=1)
@@ -115,6 +137,7 @@ class HumanTrialTest(unittest.TestCase):
             self.assertLess(series["t"][inside[0]], r.time_s - 0.5)
             np.testing.assert_array_equal(v_in[:, 2][~np.isnan(v_in[:, 2])], 0.0)  # planar
         self.assertEqual(self.holds, [])
+
 
 if __name__ == "__main__":
     rospy.init_node("test_human_trial")

@@ -3,6 +3,7 @@
 ends exactly as the same user, monitor and contact model predict offline, tick for tick, and its
 TrialResult, JSON and time-series CSV agree; the JSON and the bag's sidecar carry the supervisor's
 provenance (this checkout's commit, the world's and the node YAMLs' hashes, the launch arguments)."""
+
 import json
 import os
 import sys
@@ -14,16 +15,16 @@ import numpy as np
 import rospy
 import rostest
 
+from hybrid_sa.inputs.sim_input import SimulatedUser
 from hybrid_sa.msg import TrialResult
 from hybrid_sa.protocol.params import CONFIG_DIR, load_defaults
 from hybrid_sa.protocol.provenance import code_state, sha256_file
-from hybrid_sa.inputs.sim_input import SimulatedUser
-from hybrid_sa.protocol.trial import (TrialMonitor, contact_episodes, direction_changes, read_series_csv,
-                             world_goal)
+from hybrid_sa.protocol.trial import TrialMonitor, contact_episodes, direction_changes, read_series_csv, world_goal
 from hybrid_sa.protocol.world import goal_target, load_world
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fake_ur_sim  # noqa: E402  (the fake's own model: tick stamps, kinematics, contacts)
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
 import harness  # noqa: E402  (test/support: the rostests' shared harness)
 
@@ -35,10 +36,12 @@ def predict(world_name, goal_id, error_index, mode):
     user_cfg, trial_cfg = load_defaults("sim_input"), load_defaults("trial_supervisor")
     world = load_world(world_name)
     goal = world_goal(world, goal_id)
-    user = SimulatedUser(goal["position"], error_index, mode, np.radians(user_cfg["epsilon_deg"]),
-                         user_cfg["speed"], user_cfg["period"])
-    monitor = TrialMonitor(goal_target(goal, trial_cfg["pick_offset"]), trial_cfg["success_radius"],
-                           trial_cfg["time_limit"])
+    user = SimulatedUser(
+        goal["position"], error_index, mode, np.radians(user_cfg["epsilon_deg"]), user_cfg["speed"], user_cfg["period"]
+    )
+    monitor = TrialMonitor(
+        goal_target(goal, trial_cfg["pick_offset"]), trial_cfg["success_radius"], trial_cfg["time_limit"]
+    )
     x, cmds, contacts = world["robot"]["gripper_start"].copy(), [], []
     for k in range(1, 5000):
         t = fake_ur_sim.tick_stamp(k).to_sec()
@@ -62,8 +65,9 @@ class TrialTest(unittest.TestCase):
         r = got[0]
         outcome, ticks, collisions, changes = predict("sim1_central", "box0", -1, "sim_periodic")
         self.assertTrue(outcome.success and collisions >= 1, "the scenario must succeed and collide")
-        self.assertEqual((r.world, r.arch, r.input, r.goal, r.error_index),
-                         ("sim1_central", "none", "sim_periodic", "box0", -1))
+        self.assertEqual(
+            (r.world, r.arch, r.input, r.goal, r.error_index), ("sim1_central", "none", "sim_periodic", "box0", -1)
+        )
         self.assertEqual((r.success, r.reason), (True, "success"))
         self.assertAlmostEqual(r.time_s, outcome.time_s, places=6)
         self.assertAlmostEqual(r.final_distance_m, outcome.final_distance_m, places=9)
@@ -77,8 +81,10 @@ class TrialTest(unittest.TestCase):
         self.assertEqual((saved["success"], saved["collisions"]), (True, collisions))
         record = saved["provenance"]
         self.assertEqual(record["code"], code_state())
-        self.assertEqual(record["files"]["config/worlds/sim1_central.yaml"],
-                         sha256_file(os.path.join(CONFIG_DIR, "worlds", "sim1_central.yaml")))
+        self.assertEqual(
+            record["files"]["config/worlds/sim1_central.yaml"],
+            sha256_file(os.path.join(CONFIG_DIR, "worlds", "sim1_central.yaml")),
+        )
         self.assertIn("config/trial_supervisor.yaml", record["files"])
         self.assertIn("error:=-1", record["launch"]["args"])
         with open(os.path.join(TEST_TMP, "hybrid_sa_rostest_trial", "bags", "trial_test.provenance.json")) as f:

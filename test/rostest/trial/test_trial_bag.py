@@ -6,6 +6,7 @@ the last pose is the deciding tick (the result's stamp) and nothing moves after 
 the same trial, batched with a repeat of it (one launch, world reset between), gives bags with the
 same messages per topic (the repeat's: the same per-tick counts); results:=<a file>/x exits 1 naming
 the folder."""
+
 import json
 import os
 import re
@@ -20,16 +21,29 @@ import rostest
 from hybrid_sa.protocol.ports import free_port
 from hybrid_sa.protocol.trial import read_series_csv
 
-TICK_TOPICS = ("/ur/gripper_pose", "/tf", "/joint_states", "/user/cmd_vel", "/sc/cmd_vel", "/ca/cmd_vel",
-               "/blend/cmd_vel", "/blend/weights")
+TICK_TOPICS = (
+    "/ur/gripper_pose",
+    "/tf",
+    "/joint_states",
+    "/user/cmd_vel",
+    "/sc/cmd_vel",
+    "/ca/cmd_vel",
+    "/blend/cmd_vel",
+    "/blend/weights",
+)
 OUTCOME = re.compile(r"^trial (\S+): .* \((\d+) ticks in", re.M)
 
 
 def run_sim(*args):
     """One run of make sim's launcher on its own master; (exit code, stdout + stderr)."""
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % free_port())
-    p = subprocess.run(["rosrun", "hybrid_sa", "run_sim", "record:=true"] + list(args), env=env,
-                       capture_output=True, text=True, timeout=300)   # a failure bound (wall)
+    p = subprocess.run(
+        ["rosrun", "hybrid_sa", "run_sim", "record:=true"] + list(args),
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )  # a failure bound (wall)
     return p.returncode, p.stdout + p.stderr
 
 
@@ -52,22 +66,24 @@ class TrialBagTest(unittest.TestCase):
         self.assertEqual(saved["wall"]["ticks"], ticks)
         self.assertEqual(len(series["t"]), ticks)
         for topic in TICK_TOPICS:
-            self.assertEqual(counts.get(topic), ticks, "%s: %s messages for %d ticks" % (topic, counts.get(topic), ticks))
+            self.assertEqual(
+                counts.get(topic), ticks, "%s: %s messages for %d ticks" % (topic, counts.get(topic), ticks)
+            )
         self.assertEqual(len(results), 1)
-        self.assertAlmostEqual(poses[-1], results[0].header.stamp.to_sec(), places=6)   # the deciding tick
+        self.assertAlmostEqual(poses[-1], results[0].header.stamp.to_sec(), places=6)  # the deciding tick
         self.assertAlmostEqual(poses[-1] - poses[0], saved["time_s"], places=6)
         self.assertEqual((results[0].reason, saved["reason"]), ("success", "success"))
         for topic in ("/tf_static", "/goals", "/octomap/projected_map", "/ca/costmap", "/camera/color/image_raw"):
-            self.assertGreaterEqual(counts.get(topic, 0), 1, topic)   # the latched start of the trial
+            self.assertGreaterEqual(counts.get(topic, 0), 1, topic)  # the latched start of the trial
         return counts
 
     def test_bags_end_with_their_trial(self):
         with tempfile.TemporaryDirectory() as tmp:
-            out = os.path.join(tmp, "new", "results")   # the bags folder is created where missing
+            out = os.path.join(tmp, "new", "results")  # the bags folder is created where missing
             code, log = run_sim("results:=" + out)
             self.assertEqual(code, 0, log[-3000:])
             self.assertNotIn("REQUIRED process", log)
-            (name, ticks), = OUTCOME.findall(log)
+            ((name, ticks),) = OUTCOME.findall(log)
             self.assertIn("bag: %s" % os.path.join(out, "bags", name + ".bag"), log)
             first = self.check_trial(out, name, int(ticks))
 
@@ -80,9 +96,15 @@ class TrialBagTest(unittest.TestCase):
             again = self.check_trial(batch, outcomes[0][0], int(outcomes[0][1]))
             self.assertEqual(again, first, "two identical runs, different bags")
             self.check_trial(batch, outcomes[1][0], int(outcomes[1][1]))
-            self.assertEqual(sorted(os.listdir(os.path.join(batch, "bags"))),
-                             ["again-box0-e+0.bag", "again-box0-e+0.provenance.json",
-                              "again-box1-e+0.bag", "again-box1-e+0.provenance.json"])
+            self.assertEqual(
+                sorted(os.listdir(os.path.join(batch, "bags"))),
+                [
+                    "again-box0-e+0.bag",
+                    "again-box0-e+0.provenance.json",
+                    "again-box1-e+0.bag",
+                    "again-box1-e+0.provenance.json",
+                ],
+            )
             sidecars = [json.load(open(os.path.join(batch, "bags", n + ".provenance.json"))) for n, _ in outcomes]
             series = json.load(open(os.path.join(batch, "series", outcomes[0][0] + ".json")))
             self.assertEqual(sidecars[0], sidecars[1], "one launch, one provenance")

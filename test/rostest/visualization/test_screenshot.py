@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """make screenshot in CI-like conditions: under Xvfb, rviz replays the shipped bag and the PNG's 3D
 view is not blank (pixel variance), with the goals' belief colours in it."""
+
 import os
 import tempfile
 import unittest
