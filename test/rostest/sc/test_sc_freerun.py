@@ -2,16 +2,20 @@
 """SC node in free-run with the "not attracted" profile: one output per pose tick with the latest
 command, v_sc = 0 while the user does not command, zero and NO_INPUT once the command is older than input_timeout."""
 
+import os
+import sys
 import unittest
 
 import numpy as np
 import rospy
 import rostest
-from statuses import StatusRecorder  # noqa: E402,I001
-from test_sc import GOOD_GOALS, X0, Graph  # test_sc puts test/support on sys.path
+from test_sc import GOOD_GOALS, X0, Graph
 
 from hybrid_sa.protocol.params import load_defaults
 from hybrid_sa.protocol.status import SCStatus
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
+from statuses import StatusRecorder  # noqa: E402
 
 
 class ScFreeRunTest(unittest.TestCase):
