@@ -12,10 +12,10 @@ import time
 import pytest
 
 from hybrid_sa.campaigns import runner
+from hybrid_sa.campaigns.campaign import ProvenanceError
 from hybrid_sa.campaigns.report import analyse
 from hybrid_sa.campaigns.results import (
     COLUMNS,
-    ProvenanceError,
     read_results,
     result_row,
     run_provenance,
