@@ -211,6 +211,18 @@ def test_the_ca_stage_sets_the_code_of_each_tick_and_refusal():
     ]
 
 
+def test_the_ca_stage_names_anew_what_its_map_still_waits_for():
+    ca = CollisionAvoidanceStage(node_defaults("ca", wait_for_goals=True), True, lambda _msg: None)
+    ca_tick(ca, 0.9)
+    ca.on_map(occupancy(1.0))
+    ca_tick(ca, 1.1)
+    ca_tick(ca, 1.2)  # the same wait: no new status
+    assert [(c.code.name, c.detail.split("waiting for ")[1].split(";")[0]) for c in ca.status.take()] == [
+        ("NO_MAP", "the map"),
+        ("NO_MAP", "the goals"),
+    ]
+
+
 def test_the_ca_stage_notes_no_safe_trajectory_without_zeroing_z():
     ca = CollisionAvoidanceStage(node_defaults("ca", wait_for_goals=False), True, lambda _msg: None)
     grid = occupancy()

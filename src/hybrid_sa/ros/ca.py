@@ -323,6 +323,7 @@ class CollisionAvoidanceStage:
                 "no map yet",
                 "waiting for %s; z too: the gripper stays parked until the map is taken",
                 missing,
+                subject="no map yet: %s" % missing,  # a status each time what is missing changes
             )
             return np.zeros(3)
         if not self.params.first_map_only:  # a live map (map:=live) is only as good as it is recent

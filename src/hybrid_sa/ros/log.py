@@ -52,11 +52,12 @@ class ZeroedCommands:
         self.node, self.status = node, status
         self.counts = collections.Counter()
 
-    def zero(self, code, cause, detail, *args, error=False):
+    def zero(self, code, cause, detail, *args, error=False, subject=None):
         """Count one zero command of this cause, make `code` the outcome of the decision under way and log it
-        (at most every 2 s per cause), the code's name last."""
+        (at most every 2 s per cause), the code's name last. `subject`: what makes a new status of the same
+        cause (default: the cause alone)."""
         self.counts[cause] += 1
-        self.status.outcome(code, "%s (" + detail + ")", cause, *args, subject=cause)
+        self.status.outcome(code, "%s (" + detail + ")", cause, *args, subject=cause if subject is None else subject)
         log = err_throttled if error else warn_throttled
         log(
             "%s zero %s" % (self.node, cause),

@@ -114,7 +114,12 @@ class CaVolumetricTest(unittest.TestCase):
         cls.statuses = StatusRecorder([ns + "/status" for ns in cls.CAS])
         cls.t = 1.0
         harness.wait_connected(
-            [(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub)], 60.0, "the five CAs subscribed"
+            [(pub, 5) for pub in (cls.pose_pub, cls.user_pub, cls.joint_pub, cls.map_pub)],
+            60.0,
+            "the five CAs subscribed",
+        )
+        harness.wait_connected(
+            cls.clear_pubs + list(cls.goal_pubs.values()), 60.0, "each CA subscribed to its goals and clear squares"
         )
         harness.wait_connected(subs + cls.statuses.subs, 60.0, "this test subscribed to the CAs' commands and statuses")
 
