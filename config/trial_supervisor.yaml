@@ -48,7 +48,9 @@ status_file: ""               # JSON written at the end: {"ran", "problem", "tri
 bag_dir: ""                   # one bag per trial, <bag_dir>/<trial name>.bag (created where missing); empty: none
 bag_topics: [tf, tf_static, joint_states, ur/gripper_pose, user/cmd_vel, sc/cmd_vel, sc/belief, ca/cmd_vel,
              ca/costmap, blend/cmd_vel, blend/weights, goals, octomap/projected_map, ur/contacts,
-             camera/color/image_raw, camera/color/camera_info, user/pick, myo/imu, myo/gesture]
+             camera/color/image_raw, camera/color/camera_info, user/pick, myo/imu, myo/gesture, ca/status,
+             blend/status, sc/status, ur_control/status, octomap/status, goal_detector/status, sim_input/status,
+             myo_control/status, keyboard_teleop/status]
                               # topics recorded into each trial's bag (+ trial/result); relative names (sim.launch
                               #   remaps myo/*)
 input_frames: [world, base_link, ""]  # accepted frame_ids of ur/gripper_pose and the recorded velocities; another

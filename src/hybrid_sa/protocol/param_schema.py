@@ -22,6 +22,8 @@ import keyword
 import math
 import numbers
 
+from hybrid_sa.protocol.status import STATUS_CODES
+
 NO_DEFAULT = object()  # a spec without a default: an optional key, a data file's (study, operator profiles)
 
 
@@ -1268,6 +1270,8 @@ SCHEMAS = {
                     "user/pick",
                     "myo/imu",
                     "myo/gesture",
+                    # each node's status codes (latched: a bag opens with every running node's current one)
+                    *("%s/status" % node for node in STATUS_CODES),
                 ],
             ),
             "input_frames": FRAMES(

@@ -75,7 +75,9 @@ class TrialBagTest(unittest.TestCase):
         self.assertEqual((results[0].reason, saved["reason"]), ("success", "success"))
         for topic in ("/tf_static", "/goals", "/octomap/projected_map", "/ca/costmap", "/camera/color/image_raw"):
             self.assertGreaterEqual(counts.get(topic, 0), 1, topic)  # the latched start of the trial
-        return counts
+        for node in ("ur_control", "octomap", "sc", "ca", "blend", "sim_input"):  # what rviz on the bag shows
+            self.assertGreaterEqual(counts.get("/%s/status" % node, 0), 1, "no status of %s in the bag" % node)
+        return {t: n for t, n in counts.items() if not t.endswith("/status")}  # (status changes: not per tick)
 
     def test_bags_end_with_their_trial(self):
         with tempfile.TemporaryDirectory() as tmp:
