@@ -285,6 +285,22 @@ def test_analysis_without_series_still_reports(tmp_path):
     assert analyse("nothing_here", str(tmp_path)) is None
 
 
+def test_analysis_alone_reports_the_timing_of_the_folders_trials(tmp_path):
+    suite = load_suite("smoke")
+    out_dir = tmp_path / "smoke"
+    out_dir.mkdir()
+    rows = [result_row(t, _result(True, 5.0 + k)) for k, t in enumerate(suite["trials"])]
+    write_trials_csv(str(out_dir / "trials.csv"), rows, suite["trials"])
+    (out_dir / "timing.csv").write_text(
+        "trial_id,launch_wall_s,trials_in_launch,startup_wall_s,ticking_wall_s,ticks,exit_code,port,port_retries\n"
+        "%s,10.0,1,4.0,5.0,1200,0,,0\n" % suite["trials"][0].trial_id
+    )
+    text = open(analyse("smoke", str(tmp_path))).read()
+    assert "## Timing of the trials (timing.csv" in text and "1 trials: 10.0 s wall per trial" in text
+    text = open(analyse("smoke", str(tmp_path), timings=[])).read()  # a run that ran nothing: no timing
+    assert "## Timing" not in text
+
+
 def test_timing_summary():
     line = timing_summary(
         [

@@ -81,6 +81,20 @@ def read_trials_csv(path):
         return list(csv.DictReader(f))
 
 
+def read_timing_csv(path):
+    """Rows of a timing.csv (the runner's per-trial timing) with its numbers as numbers, an empty cell None."""
+
+    def value(text):
+        for kind in (int, float):
+            try:
+                return kind(text)
+            except ValueError:
+                pass
+        return text or None
+
+    return [{k: v if k == "trial_id" else value(v) for k, v in row.items()} for row in read_trials_csv(path)]
+
+
 def pending(trials, rows):
     """Trials without a finished row (status ok): these run; error rows are retried."""
     done = {r["trial_id"] for r in rows if r.get("status") == "ok"}

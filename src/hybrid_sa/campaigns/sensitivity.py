@@ -619,13 +619,13 @@ def graph_costs(root=None):
 def cost_rows(out_dir, root=None):
     """[(what, value)] of what the study's batches cost: from timing.csv (every batch this folder's runs
     ran, retries included) and, for the graph, an estimate from the published benchmarks."""
-    timing = results.read_trials_csv(os.path.join(out_dir, "timing.csv"))
+    timing = results.read_timing_csv(os.path.join(out_dir, "timing.csv"))
     if not timing:
         return []
-    share = [1.0 / max(1, int(r.get("trials_in_launch") or 1)) for r in timing]  # a row's part of its batch
-    worker_s = sum(float(r.get("launch_wall_s") or 0) * k for r, k in zip(timing, share))
+    share = [1.0 / max(1, r.get("trials_in_launch") or 1) for r in timing]  # a row's part of its batch
+    worker_s = sum((r.get("launch_wall_s") or 0) * k for r, k in zip(timing, share))
     batches = round(sum(share))
-    ticks = sum(int(r.get("ticks") or 0) for r in timing)
+    ticks = sum(r.get("ticks") or 0 for r in timing)
     out = [
         ("batches, trials", "%d, %d" % (batches, len(timing))),
         (
