@@ -39,6 +39,6 @@ if(CATKIN_ENABLE_TESTING)
   get_filename_component(HYBRID_SA_ROOT ${HYBRID_SA_ROOT} DIRECTORY)
   get_filename_component(HYBRID_SA_PYTHON_BIN ${PYTHON_EXECUTABLE} DIRECTORY)
   catkin_run_tests_target("pytest" "unit" "pytest-unit.xml"
-    COMMAND "PATH=${HYBRID_SA_PYTHON_BIN}:$PATH PYTHONPATH=$PYTHONPATH:${HYBRID_SA_ROOT}/src ${PYTHON_EXECUTABLE} -m pytest ${HYBRID_SA_ROOT}/test/unit -q -p no:cacheprovider --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml"
+    COMMAND "PATH=${HYBRID_SA_PYTHON_BIN}:$PATH PYTHONPATH=$PYTHONPATH:${HYBRID_SA_ROOT}/src ${PYTHON_EXECUTABLE} -m pytest ${HYBRID_SA_ROOT}/test/unit -q -p no:cacheprovider -n auto --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml"
     WORKING_DIRECTORY ${HYBRID_SA_ROOT})
 endif()

@@ -70,7 +70,7 @@ sim: setup
 	@$(ROS_ENV); rosrun hybrid_sa run_sim record:=true results:=$(ROOT)/results $(ARGS)
 
 unit: setup
-	@$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider
+	@$(ROS_ENV); cd $(ROOT) && python3 -m pytest test/unit -q -p no:cacheprovider -n auto
 
 rostest: setup sweep-setup
 	@$(ROS_ENV); bash test/run_rostests.sh

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make test: ruff's lint and format checks (ruff.toml), the pytest unit suite (no ROS master; it checks the
+# make test: ruff's lint and format checks (ruff.toml), the pytest unit suite (on every core, pytest-xdist; no ROS master; it checks the
 # layer contract, .importlinter), every rostest, the package from an install
 # space (install_check.sh), then the docs' generated blocks against docs/results/ (make docs-check).
 # The rostests' count, failed cases and tests near their time-limit, then pytest's summary line, are
@@ -11,7 +11,7 @@ ros_log=$(mktemp -t hybrid_sa_rostests.XXXXXX)
 trap 'rm -f "$unit_log" "$ros_log"' EXIT
 ruff check . && ruff format --check .
 lint=$?
-python3 -m pytest test/unit -q -p no:cacheprovider 2>&1 | tee "$unit_log"
+python3 -m pytest test/unit -q -p no:cacheprovider -n auto 2>&1 | tee "$unit_log"
 unit=${PIPESTATUS[0]}
 bash test/run_rostests.sh 2>&1 | tee "$ros_log"
 ros=${PIPESTATUS[0]}
