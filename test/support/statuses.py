@@ -32,9 +32,9 @@ class StatusRecorder:
         with self.cond:
             del self.seen[:]
 
-    def matching(self, topic, code, stamp=None, detail=None, current=False):
+    def matching(self, topic, code, stamp=None, detail=None, current=False, after=None):
         """The first status of topic since clear() (current: or the latest, older) with this code, stamp
-        (None: any) and detail containing `detail` (None: any), or None."""
+        (None: any; after: any later than it) and detail containing `detail` (None: any), or None."""
         candidates = [m for t, m in self.seen if t == topic]
         if current and topic in self.latest:
             candidates.append(self.latest[topic])
@@ -42,16 +42,19 @@ class StatusRecorder:
             if (
                 m.code == int(code)
                 and (stamp is None or m.header.stamp == stamp)
+                and (after is None or m.header.stamp > after)
                 and (detail is None or detail in m.detail)
             ):
                 return m
         return None
 
-    def wait_for(self, topic, code, timeout=harness.TIMEOUT, stamp=None, detail=None, current=False):
+    def wait_for(self, topic, code, timeout=harness.TIMEOUT, stamp=None, detail=None, current=False, after=None):
         """The status of matching(), waited for up to timeout; AssertionError naming what came instead."""
         with self.cond:
-            self.cond.wait_for(lambda: self.matching(topic, code, stamp, detail, current) is not None, timeout=timeout)
-            found = self.matching(topic, code, stamp, detail, current)
+            self.cond.wait_for(
+                lambda: self.matching(topic, code, stamp, detail, current, after) is not None, timeout=timeout
+            )
+            found = self.matching(topic, code, stamp, detail, current, after)
             if found is None:
                 got = [(m.name, m.header.stamp.to_sec(), m.detail[:70]) for t, m in self.seen if t == topic]
                 raise AssertionError(
@@ -59,7 +62,8 @@ class StatusRecorder:
                     % (
                         topic,
                         code.name,
-                        "" if stamp is None else " stamped %.4f" % stamp.to_sec(),
+                        ("" if stamp is None else " stamped %.4f" % stamp.to_sec())
+                        + ("" if after is None else " stamped after %.4f" % after.to_sec()),
                         "" if detail is None else " naming %r" % detail,
                         timeout,
                         got,

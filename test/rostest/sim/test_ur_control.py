@@ -196,20 +196,22 @@ class URControlTest(unittest.TestCase):
         poses = self.driver.run((math.nan, 0.0, 0.0), 30)
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="non-finite")
-        ok = self.driver.run(np.zeros(3), 2)  # a good tick between: the same code again is a change
-        self.wait_status(URControlStatus.OK, stamp=ok[0][0])
+        # a good tick between: the same code again is a change. The first zero may answer a tick before
+        # run() counts its own (the pose that came between the two runs): OK at any tick after the rejected.
+        self.driver.run(np.zeros(3), 2)
+        self.wait_status(URControlStatus.OK, after=poses[-1][0])
         poses = self.driver.run((0.0, 5.0, 0.0), 10)  # absurd speed: zero as well
         self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
         self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="above the limit")
         self.driver.run(np.zeros(3), 2)
         self.driver.frame = "tool0"  # a command in another frame: zero too
-        poses = self.driver.run((0.0, 0.1, 0.0), 10)
+        rejected = self.driver.run((0.0, 0.1, 0.0), 10)
         self.driver.frame = "base_link"
-        self.assertLess(np.linalg.norm(poses[-1][1] - poses[0][1]), 1e-3)
-        self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=poses[0][0], detail="frame 'tool0'")
+        self.assertLess(np.linalg.norm(rejected[-1][1] - rejected[0][1]), 1e-3)
+        self.wait_status(URControlStatus.COMMAND_REJECTED, stamp=rejected[0][0], detail="frame 'tool0'")
         poses = self.driver.run((0.0, 0.1, 0.0), 30)
         self.assertGreater(poses[-1][1][1] - poses[0][1][1], 0.04)
-        self.wait_status(URControlStatus.OK, stamp=poses[0][0])
+        self.wait_status(URControlStatus.OK, after=rejected[0][0])  # (as above: from the first good tick on)
 
     def test_5_camera_sees_the_table_and_the_cube_tops(self):
         image = rospy.wait_for_message("/camera/color/image_raw", Image, timeout=30.0)
